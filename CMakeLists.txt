@@ -1,0 +1,40 @@
+cmake_minimum_required(VERSION 3.20)
+project(quadcage VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+list(PREPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(QC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(QC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+set(QC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder with meshes/ and osd-shapes/ used by tests and benchmarks (skipped when absent)")
+
+find_package(OpenMesh CONFIG REQUIRED)          # no version file on Debian: give no version
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(OpenSubdiv 3.5 MODULE REQUIRED)    # cmake/FindOpenSubdiv.cmake (Debian's config is broken)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)    # JSON reports (--report, --json)
+
+add_compile_definitions(_USE_MATH_DEFINES QC_VERSION="${PROJECT_VERSION}")
+set(QC_WARNINGS -Wall -Wextra)
+if(QC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_subdirectory(remesh)
+add_subdirectory(subdiv)
+add_subdirectory(export)
+add_subdirectory(tools)
+if(QC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,10 @@
+# quadcage_export (namespace qc::gltf): tessellation of limit surfaces, glTF writer and reader.
+file(GLOB QC_EXPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(QC_EXPORT_SOURCES)
+  add_library(quadcage_export STATIC ${QC_EXPORT_SOURCES})
+  target_link_libraries(quadcage_export PUBLIC quadcage_subdiv TinyGLTF::TinyGLTF)
+  target_compile_options(quadcage_export PRIVATE ${QC_WARNINGS})
+else()  # folder not yet populated
+  add_library(quadcage_export INTERFACE)
+  target_link_libraries(quadcage_export INTERFACE quadcage_subdiv TinyGLTF::TinyGLTF)
+endif()

@@ -1,0 +1,45 @@
+// qc::RawMesh: a polygon soup exactly as a file describes it (before any repair), plus the
+// OpenSubdiv-style tags of OBJ `t` lines. Readers produce it (remesh/io.h); repair turns it into
+// manifold OpenMesh meshes (remesh/repair.h); subdiv/ may refine it directly (non-manifold cages).
+#pragma once
+
+#include "remesh/mesh_types.h"
+
+#include <string>
+#include <vector>
+
+namespace qc {
+
+/// Boundary interpolation, OpenSubdiv's Sdc::Options::VtxBoundaryInterpolation.
+enum class BoundaryInterpolation { None, EdgeOnly, EdgeAndCorner };
+/// Crease method, OpenSubdiv's Sdc::Options::CreasingMethod.
+enum class CreaseMethod { Uniform, Chaikin };
+
+struct CreaseTag { int v0 = -1, v1 = -1; double sharpness = 0.0; };
+struct CornerTag { int v = -1; double sharpness = 0.0; };
+
+/// Tags as in ../shared/osd-shapes/README.md. Defaults are OpenSubdiv's regression defaults.
+struct MeshTags {
+  std::vector<CreaseTag> creases;   // `t crease`: edge pairs with sharpness (10 = infinitely sharp)
+  std::vector<CornerTag> corners;   // `t corner`
+  std::vector<int> holes;           // `t hole`: face indices
+  BoundaryInterpolation boundary = BoundaryInterpolation::EdgeOnly;  // `t interpolateboundary`
+  bool boundary_tagged = false;     // true when the file set `t interpolateboundary`
+  CreaseMethod crease_method = CreaseMethod::Uniform;                // `t creasemethod`
+  bool smooth_triangles = false;    // `t smoothtriangles smooth`
+  std::vector<int> t_vertices;      // `t tvertex N/0/0 v...` (quadcage's own tag, see docs/formats.md)
+  std::vector<std::string> unsupported;  // names of tags we read but do not support (vertexedit, ...)
+  bool empty() const {
+    return creases.empty() && corners.empty() && holes.empty() && t_vertices.empty() && !boundary_tagged;
+  }
+};
+
+struct RawMesh {
+  std::vector<Vec3d> points;
+  std::vector<std::vector<int>> faces;  // 0-based vertex indices, as listed in the file
+  std::vector<long> face_lines;         // source line (text formats) or 0 per face, for error messages
+  MeshTags tags;
+  std::string source;                   // file name used in error messages
+};
+
+}  // namespace qc
