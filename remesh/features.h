@@ -1,0 +1,34 @@
+// Feature detection on the input mesh M (paper §3.2, §3.3: features and boundaries are preserved).
+// A feature edge is a boundary edge or an interior edge whose dihedral angle (angle between the two
+// face normals) exceeds angle_deg. Feature vertices: 1 = on a feature curve (exactly two incident
+// feature edges), 2 = corner (one or three and more incident feature edges): corners stay fixed,
+// curve vertices slide along their curve.
+#pragma once
+
+#include "remesh/mesh_types.h"
+
+#include <vector>
+
+namespace qc {
+
+struct FeatureOptions {
+  double angle_deg = 35.0;      // dihedral angle threshold in degrees (issue 3 default)
+  bool boundaries_are_features = true;
+};
+
+enum FeatureVertexKind : int { kNotFeature = 0, kOnFeatureCurve = 1, kFeatureCorner = 2 };
+
+struct Features {
+  std::vector<char> edge;       // per edge index of M: 1 if feature (incl. boundary)
+  std::vector<char> boundary;   // per edge index of M: 1 if boundary
+  std::vector<int> vertex;      // per vertex index of M: FeatureVertexKind
+  int num_feature_edges = 0;    // incl. boundary edges
+  int num_boundary_edges = 0;
+  int num_corners = 0;
+  bool is_feature(EdgeHandle e) const { return edge[e.idx()] != 0; }
+};
+
+/// Detects features. Needs face normals: computed here from the geometry (not read from M).
+Features detect_features(const TriMesh& mesh, const FeatureOptions& options = {});
+
+}  // namespace qc
