@@ -46,3 +46,22 @@ if(QC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- Installation: headers, libraries, quadcageConfig.cmake (find_package(quadcage)) ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS quadcage_remesh quadcage_subdiv quadcage_export EXPORT quadcageTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS quadcage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir remesh subdiv export)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage/${dir} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(DIRECTORY include/quadcage/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage FILES_MATCHING PATTERN "*.h")
+install(FILES cmake/FindOpenSubdiv.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadcage)
+install(EXPORT quadcageTargets NAMESPACE quadcage:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadcage)
+configure_package_config_file(cmake/quadcageConfig.cmake.in ${CMAKE_BINARY_DIR}/quadcageConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadcage)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/quadcageConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/quadcageConfig.cmake ${CMAKE_BINARY_DIR}/quadcageConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/quadcage)

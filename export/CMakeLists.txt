@@ -8,3 +8,5 @@ else()  # folder not yet populated
   add_library(quadcage_export INTERFACE)
   target_link_libraries(quadcage_export INTERFACE quadcage_subdiv TinyGLTF::TinyGLTF)
 endif()
+set_target_properties(quadcage_export PROPERTIES EXPORT_NAME export)
+add_library(quadcage::export ALIAS quadcage_export)

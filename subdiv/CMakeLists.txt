@@ -8,3 +8,5 @@ else()  # folder not yet populated
   add_library(quadcage_subdiv INTERFACE)
   target_link_libraries(quadcage_subdiv INTERFACE quadcage_remesh OpenSubdiv::osdCPU)
 endif()
+set_target_properties(quadcage_subdiv PROPERTIES EXPORT_NAME subdiv)
+add_library(quadcage::subdiv ALIAS quadcage_subdiv)

@@ -31,3 +31,9 @@ foreach(src ${QC_E2E_TESTS})
   add_dependencies(e2e_${stem} quadcage)
   gtest_discover_tests(e2e_${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 900)
 endforeach()
+
+# find_package(quadcage) from an installed tree (issue 10).
+add_test(NAME downstream_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "downstream ok: 6 feature edges, 4 corners")
