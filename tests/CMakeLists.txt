@@ -5,7 +5,7 @@ include(GoogleTest)
 
 add_library(qc_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(qc_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh GTest::gtest GTest::gmock)
+target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh GTest::gtest GTest::gmock ${QC_STB_LIBRARY})
 target_compile_definitions(qc_test_support PUBLIC
   QC_TEST_DATA_DEFAULT="${QC_TEST_DATA}"
   QC_CLI_PATH="$<TARGET_FILE:quadcage>"
