@@ -1,6 +1,6 @@
 // Mesh file readers and writers (OBJ, OFF, PLY ascii/binary incl. tristrips, STL ascii/binary;
 // glTF is read by export/gltf_reader). Strict own readers: every malformed file raises
-// qc::InputError "FILE:LINE: what" (binary formats: "FILE: what at byte N").
+// qc::InputError "FILE:LINE: what" (binary formats: "FILE: what (byte N)").
 #pragma once
 
 #include "remesh/raw_mesh.h"

@@ -19,6 +19,7 @@ struct CreaseTag { int v0 = -1, v1 = -1; double sharpness = 0.0; };
 struct CornerTag { int v = -1; double sharpness = 0.0; };
 
 /// Tags as in ../shared/osd-shapes/README.md. Defaults are OpenSubdiv's regression defaults.
+/// Vertex and face indices are 0-based indices into RawMesh::points / RawMesh::faces.
 struct MeshTags {
   std::vector<CreaseTag> creases;   // `t crease`: edge pairs with sharpness (10 = infinitely sharp)
   std::vector<CornerTag> corners;   // `t corner`
@@ -28,9 +29,10 @@ struct MeshTags {
   CreaseMethod crease_method = CreaseMethod::Uniform;                // `t creasemethod`
   bool smooth_triangles = false;    // `t smoothtriangles smooth`
   std::vector<int> t_vertices;      // `t tvertex N/0/0 v...` (quadcage's own tag, see docs/formats.md)
-  std::vector<std::string> unsupported;  // names of tags we read but do not support (vertexedit, ...)
+  std::vector<std::string> unsupported;  // names of tags we read but do not support (vertexedit, ...), each once
   bool empty() const {
-    return creases.empty() && corners.empty() && holes.empty() && t_vertices.empty() && !boundary_tagged;
+    return creases.empty() && corners.empty() && holes.empty() && t_vertices.empty() && !boundary_tagged &&
+           crease_method == CreaseMethod::Uniform && !smooth_triangles;
   }
 };
 
@@ -40,6 +42,12 @@ struct RawMesh {
   std::vector<long> face_lines;         // source line (text formats) or 0 per face, for error messages
   MeshTags tags;
   std::string source;                   // file name used in error messages
+  /// Optional per-vertex normals (same size as points, or empty). Readers leave it empty; writers
+  /// use it for WriteOptions::write_normals (computed from the faces when empty).
+  std::vector<Vec3d> normals;
+  /// Non-fatal oddities the reader resolved by a documented rule ("FILE:LINE: what"), e.g. the
+  /// kitten_messy.off face lines (docs/formats.md).
+  std::vector<std::string> warnings;
 };
 
 }  // namespace qc
