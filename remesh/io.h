@@ -20,12 +20,17 @@ RawMesh read_raw_mesh(const std::filesystem::path& path);
 
 struct WriteOptions {
   int precision = 17;          // significant digits for coordinates (17 = lossless double)
-  bool write_normals = false;  // OBJ `vn` / PLY nx,ny,nz from the mesh's vertex normals
+  bool write_normals = false;  // OBJ `vn` (f v//vn), OFF as NOFF, PLY nx,ny,nz: RawMesh::normals when given,
+                               // else area-weighted (Newell) face normals summed per vertex, unit length
   bool binary_ply = false;     // PLY: binary_little_endian instead of ascii
 };
 
-/// Writes a polygon mesh to OBJ, OFF or PLY (by extension), atomically (remesh/atomic_file.h).
-/// OBJ output also writes `tags` as OpenSubdiv `t` lines (creases, corners, tvertex).
+/// Writes a polygon mesh to OBJ, OFF or PLY (by extension, case-insensitive; other extensions are a
+/// qc::UsageError), atomically (remesh/atomic_file.h). Coordinates are lossless at precision 17
+/// (shortest round-trip form). OBJ output also writes `tags` as OpenSubdiv `t` lines (one
+/// `t crease 2/1/0 v0 v1 s` per crease edge, `t corner 1/1/0 v s`, `t hole`, `t tvertex`,
+/// interpolateboundary / creasemethod / smoothtriangles when not default); OFF and PLY drop tags.
+/// PolyMesh / TriMesh: vertex order preserved (see to_raw_mesh in remesh/repair.h).
 void write_mesh(const std::filesystem::path& path, const RawMesh& mesh, const WriteOptions& options = {});
 void write_mesh(const std::filesystem::path& path, const PolyMesh& mesh, const MeshTags& tags = {},
                 const WriteOptions& options = {});
