@@ -1,6 +1,15 @@
 // qc::SurfaceIndex: a BVH over the triangles of the input mesh M with exact closest-point queries.
 // Used by metrics (Hausdorff), isotropic remeshing and alignment (back-projection, §3.3),
 // relaxation (§3.4.2). Queries are thread-safe (const) and allocation-free.
+//
+// Build: binned SAH (16 bins on triangle centroids, all three axes tried), leaves of <= 4
+// triangles, O(n log n); deep degenerate splits fall back to an object-median split so the tree
+// depth stays bounded (the query stack is a fixed array). Deleted faces are skipped.
+// Query: depth-first, nearer child first, pruned by squared point-box distance; the result is the
+// exact closest point (closest_point_on_triangle below), ties broken deterministically by
+// traversal order.
+// Vertex normals (for normal_at) are computed once at build time from the geometry (M's own
+// normal properties are not read), angle-weighted by default (Thürmer & Wüthrich 1998).
 #pragma once
 
 #include "remesh/mesh_types.h"
@@ -24,40 +33,74 @@ struct ClosestPoint {
   double distance = std::numeric_limits<double>::infinity();
 };
 
+/// How per-vertex normals (used by normal_at) are accumulated from the incident triangles.
+enum class VertexNormalWeighting {
+  Angle,  // unit face normal times the corner angle at the vertex (default; mesh-density independent)
+  Area,   // unit face normal times the triangle area
+};
+
+struct SurfaceIndexOptions {
+  VertexNormalWeighting normal_weighting = VertexNormalWeighting::Angle;
+};
+
 class SurfaceIndex {
  public:
   /// Builds the BVH (SAH-binned, leaves of <= 4 triangles). The mesh must outlive the index and
-  /// its geometry must not change (rebuild after edits).
+  /// its geometry must not change (rebuild after edits). A mesh without faces gives an empty index.
   explicit SurfaceIndex(const TriMesh& mesh);
+  SurfaceIndex(const TriMesh& mesh, const SurfaceIndexOptions& options);
 
   /// Exact closest point on M to p. Returns distance = inf only when M has no faces.
   ClosestPoint closest(const Vec3d& p) const;
   /// Closest point within max_distance (faster when a bound is known); distance = inf if none.
+  /// A point at exactly max_distance counts as within.
   ClosestPoint closest_within(const Vec3d& p, double max_distance) const;
 
-  /// Position and (interpolated vertex) unit normal at a location.
+  /// Position and (interpolated vertex) unit normal at a location. normal_at falls back to the
+  /// face normal when the interpolated vertex normal vanishes, and returns (0,0,0) only when the
+  /// triangle itself is degenerate and its vertex normals vanish as well.
   Vec3d point_at(const SurfaceLocation& loc) const;
   Vec3d normal_at(const SurfaceLocation& loc) const;
+  /// Unit normal of face f from its cached corners ((0,0,0) for a degenerate triangle).
+  Vec3d face_normal(FaceHandle f) const;
+  /// Unit vertex normal computed at build time ((0,0,0) for isolated / only-degenerate vertices).
+  const Vec3d& vertex_normal(VertexHandle v) const { return vnormals_[v.idx()]; }
 
   const TriMesh& mesh() const { return *mesh_; }
   /// Corner positions of face f in fv order (cached).
   const std::array<Vec3d, 3>& triangle(FaceHandle f) const { return tris_[f.idx()]; }
+  /// Number of indexed (non-deleted) triangles.
+  int num_triangles() const { return static_cast<int>(prims_.size()); }
+  /// Number of BVH nodes and the maximal depth (root = 0), for reports and benchmarks.
+  int num_nodes() const { return static_cast<int>(nodes_.size()); }
+  int depth() const { return depth_; }
+  /// Bounding box of M's triangles (lo > hi when empty).
+  Vec3d bbox_min() const;
+  Vec3d bbox_max() const;
 
  private:
   struct Node {
     Vec3d lo, hi;
-    int left_or_first = 0;  // internal: index of left child; leaf: first primitive
+    int left_or_first = 0;  // internal: index of left child (right = left + 1); leaf: first primitive
     int count = 0;          // 0 for internal nodes
   };
+  static constexpr int kMaxDepth = 96;  // depth bound enforced by the build (query stack size)
   const TriMesh* mesh_;
+  SurfaceIndexOptions options_;
   std::vector<std::array<Vec3d, 3>> tris_;
+  std::vector<std::array<int, 3>> fverts_;  // vertex indices of each face in fv order
   std::vector<int> prims_;
   std::vector<Node> nodes_;
   std::vector<Vec3d> vnormals_;
+  int depth_ = 0;
   void build();
+  ClosestPoint query(const Vec3d& p, double max_d2) const;
 };
 
-/// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates.
+/// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates
+/// (w.r.t. a,b,c; nonnegative, summing to 1). Exact up to rounding (Ericson, Real-Time Collision
+/// Detection §5.1.5); degenerate triangles (collinear or coincident corners) are handled as the
+/// union of their three edges. bary may be null.
 Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, Vec3d* bary);
 
 }  // namespace qc

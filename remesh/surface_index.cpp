@@ -1,0 +1,383 @@
+#include "remesh/surface_index.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace qc {
+
+namespace {
+
+inline double sq(double x) { return x * x; }
+
+/// Closest point on segment [a,b] to p; t in [0,1] is the parameter (a + t (b-a)).
+inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, double* t_out) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.sqrnorm();
+  double t = 0.0;
+  if (l2 > 0.0) t = std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0);
+  *t_out = t;
+  return a + ab * t;
+}
+
+inline double box_dist2(const Vec3d& p, const Vec3d& lo, const Vec3d& hi) {
+  double d = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (p[k] < lo[k]) d += sq(lo[k] - p[k]);
+    else if (p[k] > hi[k]) d += sq(p[k] - hi[k]);
+  }
+  return d;
+}
+
+inline double half_area(const Vec3d& lo, const Vec3d& hi) {
+  const Vec3d e = hi - lo;
+  if (e[0] < 0 || e[1] < 0 || e[2] < 0) return 0.0;
+  return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+}
+
+struct Box {
+  Vec3d lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+           std::numeric_limits<double>::infinity()};
+  Vec3d hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+           -std::numeric_limits<double>::infinity()};
+  void grow(const Vec3d& p) {
+    lo.minimize(p);
+    hi.maximize(p);
+  }
+  void grow(const Box& b) {
+    lo.minimize(b.lo);
+    hi.maximize(b.hi);
+  }
+};
+
+inline double corner_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  // angle at a between (b-a) and (c-a); atan2 form is accurate for small and large angles
+  const Vec3d u = b - a, v = c - a;
+  const double s = OpenMesh::cross(u, v).norm();
+  const double co = OpenMesh::dot(u, v);
+  if (s == 0.0 && co == 0.0) return 0.0;
+  return std::atan2(s, co);
+}
+
+}  // namespace
+
+Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, Vec3d* bary) {
+  Vec3d local_bary;
+  Vec3d& w = bary ? *bary : local_bary;
+  const Vec3d ab = b - a, ac = c - a, bc = c - b;
+  const double scale2 = std::max({ab.sqrnorm(), ac.sqrnorm(), bc.sqrnorm()});
+  const double n2 = OpenMesh::cross(ab, ac).sqrnorm();
+  if (!(n2 > 1e-24 * scale2 * scale2)) {
+    // Degenerate (collinear or coincident corners): closest point on the union of the edges.
+    double t0, t1, t2;
+    const Vec3d q0 = closest_on_segment(p, a, b, &t0);
+    const Vec3d q1 = closest_on_segment(p, a, c, &t1);
+    const Vec3d q2 = closest_on_segment(p, b, c, &t2);
+    const double d0 = (p - q0).sqrnorm(), d1 = (p - q1).sqrnorm(), d2 = (p - q2).sqrnorm();
+    if (d0 <= d1 && d0 <= d2) {
+      w = Vec3d(1.0 - t0, t0, 0.0);
+      return q0;
+    }
+    if (d1 <= d2) {
+      w = Vec3d(1.0 - t1, 0.0, t1);
+      return q1;
+    }
+    w = Vec3d(0.0, 1.0 - t2, t2);
+    return q2;
+  }
+  // Ericson, Real-Time Collision Detection, §5.1.5 (Voronoi regions of the triangle).
+  const Vec3d ap = p - a;
+  const double d1 = OpenMesh::dot(ab, ap), d2 = OpenMesh::dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) {
+    w = Vec3d(1, 0, 0);
+    return a;
+  }
+  const Vec3d bp = p - b;
+  const double d3 = OpenMesh::dot(ab, bp), d4 = OpenMesh::dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) {
+    w = Vec3d(0, 1, 0);
+    return b;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double v = d1 / (d1 - d3);
+    w = Vec3d(1.0 - v, v, 0.0);
+    return a + ab * v;
+  }
+  const Vec3d cp = p - c;
+  const double d5 = OpenMesh::dot(ab, cp), d6 = OpenMesh::dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) {
+    w = Vec3d(0, 0, 1);
+    return c;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double t = d2 / (d2 - d6);
+    w = Vec3d(1.0 - t, 0.0, t);
+    return a + ac * t;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    w = Vec3d(0.0, 1.0 - t, t);
+    return b + bc * t;
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, t = vc * denom;
+  w = Vec3d(1.0 - v - t, v, t);
+  return a + ab * v + ac * t;
+}
+
+SurfaceIndex::SurfaceIndex(const TriMesh& mesh) : SurfaceIndex(mesh, SurfaceIndexOptions{}) {}
+
+SurfaceIndex::SurfaceIndex(const TriMesh& mesh, const SurfaceIndexOptions& options)
+    : mesh_(&mesh), options_(options) {
+  build();
+}
+
+void SurfaceIndex::build() {
+  const TriMesh& m = *mesh_;
+  const size_t nf = m.n_faces();
+  tris_.assign(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
+  fverts_.assign(nf, {-1, -1, -1});
+  prims_.clear();
+  prims_.reserve(nf);
+  for (FaceHandle f : m.faces()) {  // skips deleted faces
+    int k = 0;
+    for (VertexHandle v : m.fv_range(f)) {
+      if (k < 3) {
+        tris_[f.idx()][k] = m.point(v);
+        fverts_[f.idx()][k] = v.idx();
+      }
+      ++k;
+    }
+    if (k == 3) prims_.push_back(f.idx());
+  }
+
+  // Vertex normals: sum of unit face normals weighted by corner angle or triangle area.
+  vnormals_.assign(m.n_vertices(), Vec3d(0, 0, 0));
+  for (int fi : prims_) {
+    const auto& t = tris_[fi];
+    const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
+    const double len = cr.norm();
+    if (!(len > 0.0)) continue;
+    const Vec3d n = cr / len;
+    for (int k = 0; k < 3; ++k) {
+      double wgt = options_.normal_weighting == VertexNormalWeighting::Area
+                       ? 0.5 * len
+                       : corner_angle(t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+      vnormals_[fverts_[fi][k]] += n * wgt;
+    }
+  }
+  for (auto& n : vnormals_) {
+    const double l = n.norm();
+    n = l > 0.0 ? n / l : Vec3d(0, 0, 0);
+  }
+
+  // BVH: binned SAH over centroids.
+  nodes_.clear();
+  depth_ = 0;
+  const int n = static_cast<int>(prims_.size());
+  if (n == 0) return;
+  std::vector<Box> pbox(nf);
+  std::vector<Vec3d> cent(nf);
+  for (int fi : prims_) {
+    Box b;
+    for (const Vec3d& q : tris_[fi]) b.grow(q);
+    pbox[fi] = b;
+    cent[fi] = (b.lo + b.hi) * 0.5;
+  }
+  nodes_.reserve(2 * static_cast<size_t>(n / 2 + 1));
+  nodes_.push_back(Node{});
+  nodes_[0].left_or_first = 0;
+  nodes_[0].count = n;
+
+  struct Task { int node, depth; };
+  std::vector<Task> tasks{{0, 0}};
+  constexpr int kBins = 16;
+  constexpr int kLeafSize = 4;
+  while (!tasks.empty()) {
+    const Task task = tasks.back();
+    tasks.pop_back();
+    const int first = nodes_[task.node].left_or_first, count = nodes_[task.node].count;
+    Box bounds, cbounds;
+    for (int i = first; i < first + count; ++i) {
+      bounds.grow(pbox[prims_[i]]);
+      cbounds.grow(cent[prims_[i]]);
+    }
+    nodes_[task.node].lo = bounds.lo;
+    nodes_[task.node].hi = bounds.hi;
+    depth_ = std::max(depth_, task.depth);
+    if (count <= kLeafSize) continue;
+
+    int mid = -1;
+    const bool force_median = task.depth >= kMaxDepth - 32;  // median: <= 32 more levels
+    if (!force_median) {
+      double best_cost = std::numeric_limits<double>::infinity();
+      int best_axis = -1, best_split = -1;
+      for (int axis = 0; axis < 3; ++axis) {
+        const double lo = cbounds.lo[axis], ext = cbounds.hi[axis] - lo;
+        if (!(ext > 0.0)) continue;
+        Box bins[kBins];
+        int cnt[kBins] = {};
+        const double scale = kBins / ext;
+        for (int i = first; i < first + count; ++i) {
+          const int fi = prims_[i];
+          const int b = std::min(kBins - 1, static_cast<int>((cent[fi][axis] - lo) * scale));
+          bins[b].grow(pbox[fi]);
+          ++cnt[b];
+        }
+        double right_area[kBins];
+        int right_cnt[kBins];
+        Box acc;
+        int c = 0;
+        for (int b = kBins - 1; b > 0; --b) {
+          acc.grow(bins[b]);
+          c += cnt[b];
+          right_area[b] = half_area(acc.lo, acc.hi);
+          right_cnt[b] = c;
+        }
+        Box lacc;
+        int lc = 0;
+        for (int b = 0; b < kBins - 1; ++b) {  // split between bin b and b+1
+          lacc.grow(bins[b]);
+          lc += cnt[b];
+          if (lc == 0 || right_cnt[b + 1] == 0) continue;
+          const double cost = lc * half_area(lacc.lo, lacc.hi) + right_cnt[b + 1] * right_area[b + 1];
+          if (cost < best_cost) {
+            best_cost = cost;
+            best_axis = axis;
+            best_split = b;
+          }
+        }
+      }
+      if (best_axis >= 0) {
+        const double lo = cbounds.lo[best_axis];
+        const double scale = kBins / (cbounds.hi[best_axis] - lo);
+        auto it = std::partition(prims_.begin() + first, prims_.begin() + first + count, [&](int fi) {
+          const int b = std::min(kBins - 1, static_cast<int>((cent[fi][best_axis] - lo) * scale));
+          return b <= best_split;
+        });
+        mid = static_cast<int>(it - prims_.begin());
+        if (mid == first || mid == first + count) mid = -1;
+      }
+    }
+    if (mid < 0) {
+      // Object median along the widest centroid axis (coincident centroids: split by order).
+      const Vec3d ext = cbounds.hi - cbounds.lo;
+      const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+      mid = first + count / 2;
+      std::nth_element(prims_.begin() + first, prims_.begin() + mid, prims_.begin() + first + count,
+                       [&](int x, int y) {
+                         if (cent[x][axis] != cent[y][axis]) return cent[x][axis] < cent[y][axis];
+                         return x < y;
+                       });
+    }
+    const int left = static_cast<int>(nodes_.size());
+    nodes_.push_back(Node{});
+    nodes_.push_back(Node{});
+    nodes_[left].left_or_first = first;
+    nodes_[left].count = mid - first;
+    nodes_[left + 1].left_or_first = mid;
+    nodes_[left + 1].count = first + count - mid;
+    nodes_[task.node].left_or_first = left;
+    nodes_[task.node].count = 0;
+    tasks.push_back({left + 1, task.depth + 1});
+    tasks.push_back({left, task.depth + 1});
+  }
+}
+
+ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
+  ClosestPoint best;
+  if (nodes_.empty()) return best;
+  double best_d2 = max_d2;
+  bool found = false;
+  int stack[kMaxDepth + 4];
+  int sp = 0;
+  if (box_dist2(p, nodes_[0].lo, nodes_[0].hi) > best_d2) return best;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& node = nodes_[stack[--sp]];
+    if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
+    if (node.count > 0) {
+      for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i) {
+        const int fi = prims_[i];
+        const auto& t = tris_[fi];
+        Vec3d bary;
+        const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
+        const double d2 = (p - q).sqrnorm();
+        if (found ? d2 < best_d2 : d2 <= best_d2) {
+          found = true;
+          best_d2 = d2;
+          best.location.face = FaceHandle(fi);
+          best.location.bary = bary;
+          best.point = q;
+        }
+      }
+      continue;
+    }
+    const int l = node.left_or_first, r = l + 1;
+    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
+    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
+    // push the farther child first so the nearer one is visited first
+    if (dl <= dr) {
+      if (dr <= best_d2) stack[sp++] = r;
+      if (dl <= best_d2) stack[sp++] = l;
+    } else {
+      if (dl <= best_d2) stack[sp++] = l;
+      if (dr <= best_d2) stack[sp++] = r;
+    }
+  }
+  if (found) best.distance = std::sqrt(best_d2);
+  return best;
+}
+
+ClosestPoint SurfaceIndex::closest(const Vec3d& p) const {
+  return query(p, std::numeric_limits<double>::infinity());
+}
+
+ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) const {
+  if (!(max_distance >= 0.0)) {
+    ClosestPoint none;
+    return none;
+  }
+  return query(p, max_distance * max_distance);
+}
+
+Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {
+  const auto& t = tris_[loc.face.idx()];
+  return t[0] * loc.bary[0] + t[1] * loc.bary[1] + t[2] * loc.bary[2];
+}
+
+Vec3d SurfaceIndex::face_normal(FaceHandle f) const {
+  const auto& t = tris_[f.idx()];
+  const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
+  const double l = cr.norm();
+  return l > 0.0 ? cr / l : Vec3d(0, 0, 0);
+}
+
+Vec3d SurfaceIndex::normal_at(const SurfaceLocation& loc) const {
+  const auto& fv = fverts_[loc.face.idx()];
+  Vec3d n(0, 0, 0);
+  for (int k = 0; k < 3; ++k)
+    if (fv[k] >= 0) n += vnormals_[fv[k]] * loc.bary[k];
+  const double l = n.norm();
+  if (l > 1e-12) return n / l;
+  return face_normal(loc.face);
+}
+
+Vec3d SurfaceIndex::bbox_min() const {
+  if (nodes_.empty()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    return Vec3d(inf, inf, inf);
+  }
+  return nodes_[0].lo;
+}
+Vec3d SurfaceIndex::bbox_max() const {
+  if (nodes_.empty()) {
+    const double inf = std::numeric_limits<double>::infinity();
+    return Vec3d(-inf, -inf, -inf);
+  }
+  return nodes_[0].hi;
+}
+
+}  // namespace qc
