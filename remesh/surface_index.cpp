@@ -19,13 +19,25 @@ inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, 
   return a + ab * t;
 }
 
-inline double box_dist2(const Vec3d& p, const Vec3d& lo, const Vec3d& hi) {
+inline double box_dist2(const Vec3d& p, const float* lo, const float* hi) {
   double d = 0.0;
   for (int k = 0; k < 3; ++k) {
-    if (p[k] < lo[k]) d += sq(lo[k] - p[k]);
-    else if (p[k] > hi[k]) d += sq(p[k] - hi[k]);
+    const double l = lo[k], h = hi[k];
+    if (p[k] < l) d += sq(l - p[k]);
+    else if (p[k] > h) d += sq(p[k] - h);
   }
   return d;
+}
+
+inline float round_down(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+inline float round_up(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
 }
 
 inline double half_area(const Vec3d& lo, const Vec3d& hi) {
@@ -204,8 +216,14 @@ void SurfaceIndex::build() {
       bounds.grow(pbox[prims_[i]]);
       cbounds.grow(cent[prims_[i]]);
     }
-    nodes_[task.node].lo = bounds.lo;
-    nodes_[task.node].hi = bounds.hi;
+    for (int k = 0; k < 3; ++k) {
+      nodes_[task.node].lo[k] = round_down(bounds.lo[k]);
+      nodes_[task.node].hi[k] = round_up(bounds.hi[k]);
+    }
+    if (task.node == 0) {
+      bbox_lo_ = bounds.lo;
+      bbox_hi_ = bounds.hi;
+    }
     depth_ = std::max(depth_, task.depth);
     if (count <= kLeafSize) continue;
 
@@ -284,6 +302,8 @@ void SurfaceIndex::build() {
     tasks.push_back({left + 1, task.depth + 1});
     tasks.push_back({left, task.depth + 1});
   }
+  leaf_tris_.resize(prims_.size());
+  for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris_[prims_[i]];
 }
 
 ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
@@ -300,15 +320,14 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
     if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
     if (node.count > 0) {
       for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i) {
-        const int fi = prims_[i];
-        const auto& t = tris_[fi];
+        const auto& t = leaf_tris_[i];
         Vec3d bary;
         const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
         const double d2 = (p - q).sqrnorm();
         if (found ? d2 < best_d2 : d2 <= best_d2) {
           found = true;
           best_d2 = d2;
-          best.location.face = FaceHandle(fi);
+          best.location.face = FaceHandle(prims_[i]);
           best.location.bary = bary;
           best.point = q;
         }
@@ -370,14 +389,14 @@ Vec3d SurfaceIndex::bbox_min() const {
     const double inf = std::numeric_limits<double>::infinity();
     return Vec3d(inf, inf, inf);
   }
-  return nodes_[0].lo;
+  return bbox_lo_;
 }
 Vec3d SurfaceIndex::bbox_max() const {
   if (nodes_.empty()) {
     const double inf = std::numeric_limits<double>::infinity();
     return Vec3d(-inf, -inf, -inf);
   }
-  return nodes_[0].hi;
+  return bbox_hi_;
 }
 
 }  // namespace qc

@@ -79,8 +79,8 @@ class SurfaceIndex {
   Vec3d bbox_max() const;
 
  private:
-  struct Node {
-    Vec3d lo, hi;
+  struct alignas(32) Node {
+    float lo[3], hi[3];     // bounds rounded outward to float (conservative; 32-byte nodes)
     int left_or_first = 0;  // internal: index of left child (right = left + 1); leaf: first primitive
     int count = 0;          // 0 for internal nodes
   };
@@ -90,9 +90,11 @@ class SurfaceIndex {
   std::vector<std::array<Vec3d, 3>> tris_;
   std::vector<std::array<int, 3>> fverts_;  // vertex indices of each face in fv order
   std::vector<int> prims_;
+  std::vector<std::array<Vec3d, 3>> leaf_tris_;  // tris_ in prims_ order (contiguous per leaf)
   std::vector<Node> nodes_;
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
+  Vec3d bbox_lo_, bbox_hi_;
   void build();
   ClosestPoint query(const Vec3d& p, double max_d2) const;
 };
