@@ -1,0 +1,369 @@
+#include "remesh/cross_field.h"
+
+#include "remesh/errors.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <fstream>
+#include <sstream>
+
+namespace qc {
+
+namespace {
+
+constexpr double kTwoPi = 2.0 * M_PI;
+
+double now_seconds() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+/// Wraps an angle to (−π, π].
+double wrap_pi(double a) {
+  a = std::fmod(a + M_PI, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a - M_PI;
+}
+double wrap_2pi(double a) {
+  a = std::fmod(a, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  return a;
+}
+
+Vec3d any_perpendicular(const Vec3d& n) {
+  Vec3d a = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+  Vec3d t = OpenMesh::cross(n, a);
+  double l = t.norm();
+  return l > 0 ? t / l : Vec3d(1, 0, 0);
+}
+
+/// Rotation of a frame's x by k quarter turns about n: 0 x, 1 y, 2 −x, 3 −y.
+inline Vec3d rotated_x(const Frame& F, int k) {
+  switch (k & 3) {
+    case 0: return F.x;
+    case 1: return F.y;
+    case 2: return -F.x;
+    default: return -F.y;
+  }
+}
+
+/// Discrete Levi-Civita connection of Knöppel et al. 2013 on the vertex tangent planes.
+/// Each vertex v gets polar coordinates: outgoing halfedges h_0..h_{d-1} in ccw order get the
+/// "scaled" angles θ_k (cumulative corner angles × 2π/Θ_v, or × π/Θ_v at boundary vertices, whose
+/// gap sector then spans [π, 2π)), and tangent-plane angles ψ_k (projection onto the plane of the
+/// vertex normal, basis e1 = projection of h_0). A tangent direction is mapped between ψ and θ
+/// piecewise linearly per sector, so the two maps are exact inverses.
+struct Connection {
+  std::vector<Vec3d> n, e1, e2;
+  std::vector<int> begin;          // per vertex: first sector index; size nv+1
+  std::vector<double> theta, psi;  // per sector start; per vertex followed implicitly by 2π
+  std::vector<double> he_theta;    // per halfedge: θ of the halfedge at its from-vertex
+  std::vector<double> face_K;      // per face: Σ scaled corner angles − π (Gauss-Bonnet exact)
+
+  Connection(const TriMesh& M, const std::vector<Vec3d>& normals) {
+    const int nv = static_cast<int>(M.n_vertices());
+    n = normals;
+    e1.assign(nv, Vec3d(1, 0, 0));
+    e2.assign(nv, Vec3d(0, 1, 0));
+    begin.assign(nv + 1, 0);
+    he_theta.assign(M.n_halfedges(), 0.0);
+    std::vector<double> scale(nv, 1.0);
+    std::vector<HalfedgeHandle> ring;
+    std::vector<double> alpha;
+    for (int vi = 0; vi < nv; ++vi) {
+      VertexHandle v(vi);
+      begin[vi] = static_cast<int>(theta.size());
+      const Vec3d nv3 = n[vi];
+      ring.clear();
+      alpha.clear();
+      HalfedgeHandle h0 = M.halfedge_handle(v);
+      if (h0.is_valid() && !M.status(v).deleted()) {
+        bool boundary = M.is_boundary(v);
+        if (boundary) {
+          // Sweep ccw from the outgoing halfedge after the boundary gap to the boundary one.
+          HalfedgeHandle hb = h0;
+          for (auto h : M.voh_range(v))
+            if (M.is_boundary(h)) { hb = h; break; }
+          h0 = M.opposite_halfedge_handle(M.prev_halfedge_handle(hb));
+        }
+        HalfedgeHandle h = h0;
+        const Vec3d p = M.point(v);
+        for (int guard = 0; guard < 1 << 20; ++guard) {
+          ring.push_back(h);
+          if (M.is_boundary(h)) break;  // reached the boundary halfedge (boundary vertex)
+          HalfedgeHandle nh = M.opposite_halfedge_handle(M.prev_halfedge_handle(h));
+          Vec3d a = M.point(M.to_vertex_handle(h)) - p, b = M.point(M.to_vertex_handle(nh)) - p;
+          alpha.push_back(std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b)));
+          h = nh;
+          if (h == h0) break;
+        }
+        double total = 0;
+        for (double a : alpha) total += a;
+        const double target = boundary ? M_PI : kTwoPi;
+        scale[vi] = total > 1e-300 ? target / total : 1.0;
+        // θ per outgoing halfedge.
+        double acc = 0;
+        for (size_t k = 0; k < ring.size(); ++k) {
+          theta.push_back(acc);
+          he_theta[ring[k].idx()] = acc;
+          if (k < alpha.size()) acc += alpha[k] * scale[vi];
+        }
+        // Tangent basis and ψ.
+        Vec3d d0 = M.point(M.to_vertex_handle(ring[0])) - p;
+        d0 -= OpenMesh::dot(d0, nv3) * nv3;
+        double l = d0.norm();
+        e1[vi] = l > 1e-300 ? d0 / l : any_perpendicular(nv3);
+        e2[vi] = OpenMesh::cross(nv3, e1[vi]);
+        const size_t first = begin[vi];
+        bool monotone = true;
+        double prev = -1;
+        for (size_t k = 0; k < ring.size(); ++k) {
+          Vec3d d = M.point(M.to_vertex_handle(ring[k])) - p;
+          double ang = k == 0 ? 0.0 : wrap_2pi(std::atan2(OpenMesh::dot(d, e2[vi]), OpenMesh::dot(d, e1[vi])));
+          if (!(ang > prev + 1e-9)) monotone = false;
+          prev = ang;
+          psi.push_back(ang);
+        }
+        if (prev > kTwoPi - 1e-9) monotone = false;
+        if (!monotone)  // folded projection: use the intrinsic angles as tangent-plane angles
+          for (size_t k = 0; k < ring.size(); ++k) psi[first + k] = theta[first + k];
+      } else {
+        theta.push_back(0.0);
+        psi.push_back(0.0);
+        e1[vi] = any_perpendicular(nv3);
+        e2[vi] = OpenMesh::cross(nv3, e1[vi]);
+      }
+    }
+    begin[nv] = static_cast<int>(theta.size());
+    face_K.assign(M.n_faces(), 0.0);
+    for (auto f : M.faces()) {
+      double s = 0;
+      for (auto h : M.fh_range(f)) {
+        // corner at to-vertex of h: between next(h) and opposite(h)
+        VertexHandle v = M.to_vertex_handle(h);
+        Vec3d a = M.point(M.to_vertex_handle(M.next_halfedge_handle(h))) - M.point(v);
+        Vec3d b = M.point(M.from_vertex_handle(h)) - M.point(v);
+        s += std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b)) * scale[v.idx()];
+      }
+      face_K[f.idx()] = s - M_PI;
+    }
+  }
+
+  /// Transport angle across halfedge h (i -> j): a direction at angle φ at i is φ + ρ at j.
+  double rho(const TriMesh& M, HalfedgeHandle h) const {
+    return he_theta[M.opposite_halfedge_handle(h).idx()] + M_PI - he_theta[h.idx()];
+  }
+
+  /// Scaled angle θ of a tangent direction d at vertex v.
+  double angle_of(int v, const Vec3d& d) const {
+    double ps = wrap_2pi(std::atan2(OpenMesh::dot(d, e2[v]), OpenMesh::dot(d, e1[v])));
+    const int b = begin[v], e = begin[v + 1];
+    for (int k = b; k < e; ++k) {
+      double p0 = psi[k], p1 = k + 1 < e ? psi[k + 1] : kTwoPi;
+      if (ps >= p0 && (ps < p1 || k + 1 == e)) {
+        double t0 = theta[k], t1 = k + 1 < e ? theta[k + 1] : kTwoPi;
+        double t = p1 > p0 ? (ps - p0) / (p1 - p0) : 0.0;
+        return t0 + t * (t1 - t0);
+      }
+    }
+    return ps;
+  }
+
+  /// Unit tangent direction at vertex v with scaled angle φ.
+  Vec3d direction_of(int v, double phi) const {
+    phi = wrap_2pi(phi);
+    const int b = begin[v], e = begin[v + 1];
+    double ps = phi;
+    for (int k = b; k < e; ++k) {
+      double t0 = theta[k], t1 = k + 1 < e ? theta[k + 1] : kTwoPi;
+      if (phi >= t0 && (phi < t1 || k + 1 == e)) {
+        double p0 = psi[k], p1 = k + 1 < e ? psi[k + 1] : kTwoPi;
+        double t = t1 > t0 ? (phi - t0) / (t1 - t0) : 0.0;
+        ps = p0 + t * (p1 - p0);
+        break;
+      }
+    }
+    return std::cos(ps) * e1[v] + std::sin(ps) * e2[v];
+  }
+};
+
+/// Frame with x projected to n and y = n × x.
+Frame orthonormalised(Frame F) {
+  double ln = F.n.norm();
+  F.n = ln > 1e-300 ? F.n / ln : Vec3d(0, 0, 1);
+  F.x -= OpenMesh::dot(F.x, F.n) * F.n;
+  double lx = F.x.norm();
+  F.x = lx > 1e-300 ? F.x / lx : any_perpendicular(F.n);
+  F.y = OpenMesh::cross(F.n, F.x);
+  return F;
+}
+
+/// Per-face index (quarter turns) of a field given by scaled angles φ per vertex.
+void find_singularities(const TriMesh& M, const Connection& C, const std::vector<double>& phi,
+                        std::vector<Singularity>& out) {
+  out.clear();
+  for (auto f : M.faces()) {
+    double s = 0;
+    Vec3d c(0, 0, 0);
+    for (auto h : M.fh_range(f)) {
+      int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
+      s += wrap_pi(4.0 * phi[j] - 4.0 * phi[i] - 4.0 * C.rho(M, h));
+      c += M.point(M.to_vertex_handle(h));
+    }
+    int index = static_cast<int>(std::lround((s + 4.0 * C.face_K[f.idx()]) / kTwoPi));
+    if (index != 0) out.push_back({f, index, c / 3.0});
+  }
+}
+
+/// Builds the evaluator tables (§3.1 64-permutation consistency) and singularities.
+void finish_field(const TriMesh& M, const Connection& C, CrossField& cf, std::vector<Frame>& frames,
+                  std::vector<std::array<int, 3>>& fverts, std::vector<std::uint8_t>& codes,
+                  std::vector<Singularity>& sings) {
+  const size_t nf = M.n_faces();
+  fverts.assign(nf, {0, 0, 0});
+  codes.assign(nf, 0);
+  for (auto f : M.faces()) {
+    std::array<int, 3> vi{};
+    int c = 0;
+    for (auto v : M.fv_range(f)) {
+      if (c < 3) vi[c] = v.idx();
+      ++c;
+    }
+    fverts[f.idx()] = vi;
+    const Frame& Fi = frames[vi[0]];
+    const Frame& Fj = frames[vi[1]];
+    const Frame& Fk = frames[vi[2]];
+    // consistency(D_i, D_j, D_k) = D_i·D_j + D_j·D_k + D_k·D_i over all 4^3 choices (§3.1).
+    double best = -1e300;
+    std::uint8_t best_code = 0;
+    for (int a = 0; a < 4; ++a) {
+      Vec3d Di = rotated_x(Fi, a);
+      for (int b = 0; b < 4; ++b) {
+        Vec3d Dj = rotated_x(Fj, b);
+        double dij = OpenMesh::dot(Di, Dj);
+        for (int k = 0; k < 4; ++k) {
+          Vec3d Dk = rotated_x(Fk, k);
+          double cons = dij + OpenMesh::dot(Dj, Dk) + OpenMesh::dot(Dk, Di);
+          if (cons > best + 1e-12) {
+            best = cons;
+            best_code = static_cast<std::uint8_t>(a | (b << 2) | (k << 4));
+          }
+        }
+      }
+    }
+    codes[f.idx()] = best_code;
+  }
+  std::vector<double> phi(frames.size());
+  for (size_t v = 0; v < frames.size(); ++v) phi[v] = C.angle_of(static_cast<int>(v), frames[v].x);
+  find_singularities(M, C, phi, sings);
+  (void)cf;
+}
+
+}  // namespace
+
+CrossField CrossField::from_vertex_frames(const TriMesh& M, std::vector<Frame> frames) {
+  if (frames.size() != M.n_vertices())
+    throw UsageError("CrossField::from_vertex_frames: " + std::to_string(frames.size()) +
+                     " frames for " + std::to_string(M.n_vertices()) + " vertices");
+  CrossField cf;
+  cf.mesh_ = &M;
+  std::vector<Vec3d> normals(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    frames[i] = orthonormalised(frames[i]);
+    normals[i] = frames[i].n;
+  }
+  Connection C(M, normals);
+  finish_field(M, C, cf, frames, cf.face_vertices_, cf.face_codes_, cf.singularities_);
+  cf.frames_ = std::move(frames);
+  return cf;
+}
+
+Frame CrossField::frame_at(const SurfaceLocation& loc) const {
+  const int f = loc.face.idx();
+  const std::array<int, 3>& vi = face_vertices_[f];
+  const std::uint8_t code = face_codes_[f];
+  const Frame& F0 = frames_[vi[0]];
+  const Frame& F1 = frames_[vi[1]];
+  const Frame& F2 = frames_[vi[2]];
+  const double b0 = loc.bary[0], b1 = loc.bary[1], b2 = loc.bary[2];
+  Vec3d D0 = rotated_x(F0, code & 3), D1 = rotated_x(F1, (code >> 2) & 3), D2 = rotated_x(F2, (code >> 4) & 3);
+  Frame out;
+  out.n = b0 * F0.n + b1 * F1.n + b2 * F2.n;
+  double ln = out.n.norm();
+  // Largest weight corner, for the degenerate fallbacks.
+  const int m = (b0 >= b1 && b0 >= b2) ? 0 : (b1 >= b2 ? 1 : 2);
+  const Frame& Fm = m == 0 ? F0 : (m == 1 ? F1 : F2);
+  const Vec3d& Dm = m == 0 ? D0 : (m == 1 ? D1 : D2);
+  out.n = ln > 1e-12 ? out.n / ln : Fm.n;
+  out.x = b0 * D0 + b1 * D1 + b2 * D2;
+  out.x -= OpenMesh::dot(out.x, out.n) * out.n;
+  double lx = out.x.norm();
+  if (lx < 1e-9) {
+    out.x = Dm - OpenMesh::dot(Dm, out.n) * out.n;
+    lx = out.x.norm();
+    if (lx < 1e-12) {
+      out.x = any_perpendicular(out.n);
+      lx = 1.0;
+    }
+  }
+  out.x /= lx;
+  out.y = OpenMesh::cross(out.n, out.x);
+  return out;
+}
+
+int CrossField::index_sum() const {
+  int s = 0;
+  for (const auto& x : singularities_) s += x.index;
+  return s;
+}
+
+std::array<std::uint8_t, 3> CrossField::face_permutation(FaceHandle f) const {
+  std::uint8_t c = face_codes_[f.idx()];
+  return {static_cast<std::uint8_t>(c & 3), static_cast<std::uint8_t>((c >> 2) & 3),
+          static_cast<std::uint8_t>((c >> 4) & 3)};
+}
+
+std::vector<GuideVector> read_guide_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open guide file");
+  std::vector<GuideVector> out;
+  std::string line;
+  long lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    std::string tok;
+    std::vector<double> vals;
+    while (ss >> tok) {
+      try {
+        size_t pos = 0;
+        double v = std::stod(tok, &pos);
+        if (pos != tok.size()) throw std::invalid_argument("trailing");
+        vals.push_back(v);
+      } catch (const std::exception&) {
+        throw InputError(path, lineno, "expected a number, got '" + tok + "'");
+      }
+    }
+    if (vals.empty()) continue;
+    if (vals.size() != 6) throw InputError(path, lineno, "expected 6 numbers 'x y z dx dy dz', got " + std::to_string(vals.size()));
+    for (double v : vals)
+      if (!std::isfinite(v)) throw InputError(path, lineno, "non-finite value");
+    GuideVector g;
+    g.point = Vec3d(vals[0], vals[1], vals[2]);
+    g.direction = Vec3d(vals[3], vals[4], vals[5]);
+    double l = g.direction.norm();
+    if (!(l > 0)) throw InputError(path, lineno, "zero direction");
+    g.direction /= l;
+    out.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace qc

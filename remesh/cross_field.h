@@ -1,0 +1,135 @@
+// A smooth 4-symmetric cross field on the input mesh M and its evaluator (paper §3.1).
+//
+// Pipeline: principal directions per vertex (remesh/curvature.h) -> 4-RoSy smoothing -> one
+// orthonormal frame F_i = (X_i, Y_i, Z_i) per vertex -> per-face most consistent permutation of the
+// three corner frames (the 4^3 = 64 combinations of §3.1) -> barycentric interpolation.
+//
+// Smoothing (replaces the Hertzmann-Zorin nonlinear smoothing [16] of the paper by the globally
+// optimal linear formulation of Knöppel, Crane, Pinkall & Schröder 2013): each vertex tangent
+// plane gets polar coordinates from the mesh corner angles scaled to 2π (π at boundary vertices);
+// the field is u_i = e^{4iφ_i} (φ_i = angle of X_i); parallel transport across edge ij rotates by
+// ρ_ij; we minimise
+//     E(u) = Σ_ij w_ij |u_j − e^{4iρ_ij} u_i|² + λ Σ_i W_i |u_i − u0_i|²
+// (w_ij cotangent weights, clamped positive; W_i = vertex area × normalised anisotropy
+// |k_max − k_min|, so umbilic/flat regions follow their neighbours and strongly curved ones keep
+// their principal directions; u0_i from the principal directions or --guide vectors) by one sparse
+// Hermitian solve (L + λW) u = λW u0 (Eigen SimplicialLDLT), then normalise u_i. Vertices on
+// feature or boundary curves (remesh/features.h) are hard constraints: their u is fixed to the
+// tangent of the feature curve and eliminated from the system. Feature corners stay free.
+//
+// Singularities: per face, index (quarter turns) = (Σ_edges wrap(4φ_j − 4φ_i − 4ρ_ij) +
+// 4·K_f) / 2π with K_f = Σ scaled corner angles − π, which sums exactly to 2πχ on a closed mesh,
+// so the index sum is exactly 4χ.
+#pragma once
+
+#include "remesh/features.h"
+#include "remesh/mesh_types.h"
+#include "remesh/curvature.h"
+#include "remesh/surface_index.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace qc {
+
+/// Orthonormal frame: x (smoothed) minimum-curvature direction, y = n × x, n unit normal.
+struct Frame {
+  Vec3d x{1, 0, 0}, y{0, 1, 0}, n{0, 0, 1};
+};
+
+/// A face whose cross field has non-zero index; index in quarter turns (+1 = +90°).
+struct Singularity {
+  FaceHandle face;
+  int index = 0;
+  Vec3d position{0, 0, 0};  // face centroid
+};
+
+/// A user key vector (paper Fig. 9): direction (dx,dy,dz) at point (x,y,z), projected onto the
+/// tangent plane of the closest vertex.
+struct GuideVector {
+  Vec3d point{0, 0, 0};
+  Vec3d direction{1, 0, 0};
+};
+
+struct CrossFieldOptions {
+  CurvatureOptions curvature;          // principal direction estimation (remesh/curvature.h)
+  /// λ: weight of the alignment term relative to the smoothness term, dimensionless (the vertex
+  /// area is divided by the squared mean edge length). Larger keeps the principal directions,
+  /// smaller smooths more. 1.0 keeps the field within ~1° of clean principal directions on
+  /// anisotropic regions while filling umbilic regions smoothly (tests/cross_field_test.cpp).
+  double alignment_weight = 1.0;
+  /// Normalised anisotropy |k_max − k_min| / median is clamped to this (one outlier vertex must
+  /// not pin its neighbourhood).
+  double max_anisotropy_weight = 4.0;
+  /// Small alignment weight everywhere (relative to the mean), keeps the system definite on
+  /// umbilic surfaces (sphere) where no direction is preferred.
+  double min_anisotropy_weight = 1e-3;
+  /// Fix vertices on feature/boundary curves to the curve tangent (hard constraints).
+  bool feature_constraints = true;
+  /// Key vectors (--guide). When non-empty they replace the principal directions as the data
+  /// term: only the closest vertex of each key gets alignment weight `guide_weight` (features stay
+  /// hard constraints).
+  std::vector<GuideVector> guides;
+  double guide_weight = 100.0;
+};
+
+struct CrossFieldStats {
+  int singularities = 0;            // faces with non-zero index
+  int index_sum = 0;                // quarter turns; == 4χ on closed meshes
+  int constrained_vertices = 0;     // fixed by features/boundaries
+  int guide_vertices = 0;           // vertices carrying a guide key
+  double seconds_curvature = 0.0;
+  double seconds_smoothing = 0.0;   // connection, assembly, factorisation, solve, normalisation
+  double mean_change_deg = 0.0;     // mean angle (mod 90°) between input and smoothed directions
+};
+
+class CrossField {
+ public:
+  CrossField() = default;
+
+  /// Frames given per vertex of M (x unit tangent to n). Precomputes per face the most consistent
+  /// of the 64 corner permutations (§3.1) so frame_at is allocation-free, and the singularities.
+  /// x is re-orthogonalised against n and y recomputed as n × x. M must outlive the field.
+  static CrossField from_vertex_frames(const TriMesh& M, std::vector<Frame> frames);
+
+  /// §3.1: barycentric blend of the permuted corner x (corner order = fv_begin order), interpolated
+  /// normal n, x projected to n and normalised, y = n × x. Allocation-free, thread-safe.
+  Frame frame_at(const SurfaceLocation& loc) const;
+  const Frame& vertex_frame(VertexHandle v) const { return frames_[v.idx()]; }
+  const std::vector<Frame>& vertex_frames() const { return frames_; }
+  const std::vector<Singularity>& singularities() const { return singularities_; }
+  /// Sum of all singularity indices (quarter turns).
+  int index_sum() const;
+  const TriMesh& mesh() const { return *mesh_; }
+
+  /// Per face: which of {x, y, −x, −y} of each corner frame (fv order) is used in frame_at
+  /// (code k = rotation by k quarter turns about n: 0 x, 1 y, 2 −x, 3 −y).
+  std::array<std::uint8_t, 3> face_permutation(FaceHandle f) const;
+
+  /// Principal curvatures per vertex when the field came from compute_cross_field (else empty).
+  const std::vector<double>& k_min() const { return k_min_; }
+  const std::vector<double>& k_max() const { return k_max_; }
+
+ private:
+  friend CrossField compute_cross_field(const TriMesh&, const Features&, const CrossFieldOptions&,
+                                        CrossFieldStats*);
+  const TriMesh* mesh_ = nullptr;
+  std::vector<Frame> frames_;
+  std::vector<std::array<int, 3>> face_vertices_;  // fv order
+  std::vector<std::uint8_t> face_codes_;           // 2 bits per corner
+  std::vector<Singularity> singularities_;
+  std::vector<double> k_min_, k_max_;
+};
+
+/// §3.1: principal directions (remesh/curvature.h) + 4-symmetric smoothing with feature/boundary
+/// constraints (Knöppel et al. 2013, see top of file). Normals are area-weighted vertex normals.
+CrossField compute_cross_field(const TriMesh& M, const Features& features,
+                               const CrossFieldOptions& options = {}, CrossFieldStats* stats = nullptr);
+
+/// Reads key vectors, one per line "x y z dx dy dz" (blank lines and '#' comments skipped).
+/// Throws InputError "FILE:LINE: ..." on malformed lines, non-finite or zero directions.
+std::vector<GuideVector> read_guide_file(const std::string& path);
+
+}  // namespace qc
