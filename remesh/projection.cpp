@@ -1,0 +1,367 @@
+#include "remesh/projection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace qc {
+
+namespace {
+
+inline double box_dist2(const Vec3d& p, const Vec3d& lo, const Vec3d& hi) {
+  double d = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (p[k] < lo[k]) d += (lo[k] - p[k]) * (lo[k] - p[k]);
+    else if (p[k] > hi[k]) d += (p[k] - hi[k]) * (p[k] - hi[k]);
+  }
+  return d;
+}
+
+inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, double* t_out) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.sqrnorm();
+  double t = 0.0;
+  if (l2 > 0.0) t = std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0);
+  *t_out = t;
+  return a + ab * t;
+}
+
+/// Location on face f with weights w0 at vertex a and w1 at vertex b (both vertices of f).
+SurfaceLocation location_on_face(const TriMesh& m, FaceHandle f, VertexHandle a, double wa, VertexHandle b,
+                                 double wb) {
+  SurfaceLocation loc;
+  loc.face = f;
+  loc.bary = Vec3d(0, 0, 0);
+  int k = 0;
+  for (auto v : m.fv_range(f)) {
+    if (v == a) loc.bary[k] += wa;
+    if (v == b) loc.bary[k] += wb;
+    ++k;
+  }
+  return loc;
+}
+
+constexpr int kLeafSize = 4;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// WorkingMeshProps
+
+WorkingMeshProps WorkingMeshProps::get_or_add(TriMesh& mesh) {
+  WorkingMeshProps p;
+  if (!mesh.get_property_handle(p.location, prop::kSurfaceLocation)) mesh.add_property(p.location, prop::kSurfaceLocation);
+  if (!mesh.get_property_handle(p.feature_vertex, prop::kFeatureVertex)) {
+    mesh.add_property(p.feature_vertex, prop::kFeatureVertex);
+    for (auto v : mesh.vertices()) mesh.property(p.feature_vertex, v) = kNotFeature;
+  }
+  if (!mesh.get_property_handle(p.feature_edge, prop::kFeatureEdge)) {
+    mesh.add_property(p.feature_edge, prop::kFeatureEdge);
+    for (auto e : mesh.edges()) mesh.property(p.feature_edge, e) = false;
+  }
+  return p;
+}
+
+WorkingMeshProps WorkingMeshProps::get(const TriMesh& mesh) {
+  WorkingMeshProps p;
+  if (!mesh.get_property_handle(p.location, prop::kSurfaceLocation) ||
+      !mesh.get_property_handle(p.feature_vertex, prop::kFeatureVertex) ||
+      !mesh.get_property_handle(p.feature_edge, prop::kFeatureEdge))
+    throw std::logic_error("mesh is not a working mesh M' (missing qc:surface_location/feature properties)");
+  return p;
+}
+
+bool WorkingMeshProps::present(const TriMesh& mesh) {
+  WorkingMeshProps p;
+  return mesh.get_property_handle(p.location, prop::kSurfaceLocation) &&
+         mesh.get_property_handle(p.feature_vertex, prop::kFeatureVertex) &&
+         mesh.get_property_handle(p.feature_edge, prop::kFeatureEdge);
+}
+
+// ---------------------------------------------------------------------------------------------
+// SegmentIndex: median split on the longest axis of the centroid box, leaves of <= 4 segments.
+
+SegmentIndex::SegmentIndex(std::vector<std::array<Vec3d, 2>> segments) : segs_(std::move(segments)) {
+  if (segs_.empty()) return;
+  prims_.resize(segs_.size());
+  for (size_t i = 0; i < segs_.size(); ++i) prims_[i] = static_cast<int>(i);
+  nodes_.reserve(2 * segs_.size() / kLeafSize + 2);
+  build(0, static_cast<int>(segs_.size()));
+}
+
+int SegmentIndex::build(int first, int count) {
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.push_back({});
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf), clo = lo, chi = hi;
+  for (int i = first; i < first + count; ++i) {
+    const auto& s = segs_[prims_[i]];
+    lo.minimize(s[0]);
+    lo.minimize(s[1]);
+    hi.maximize(s[0]);
+    hi.maximize(s[1]);
+    const Vec3d c = (s[0] + s[1]) * 0.5;
+    clo.minimize(c);
+    chi.maximize(c);
+  }
+  nodes_[id].lo = lo;
+  nodes_[id].hi = hi;
+  if (count <= kLeafSize) {
+    nodes_[id].first = first;
+    nodes_[id].count = count;
+    return id;
+  }
+  const Vec3d ext = chi - clo;
+  const int axis = (ext[0] >= ext[1] && ext[0] >= ext[2]) ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+  const int mid = first + count / 2;
+  std::nth_element(prims_.begin() + first, prims_.begin() + mid, prims_.begin() + first + count,
+                   [&](int a, int b) {
+                     const double ca = segs_[a][0][axis] + segs_[a][1][axis];
+                     const double cb = segs_[b][0][axis] + segs_[b][1][axis];
+                     return ca < cb || (ca == cb && a < b);
+                   });
+  const int left = build(first, mid - first);
+  const int right = build(mid, first + count - mid);
+  nodes_[id].left = left;
+  nodes_[id].right = right;
+  nodes_[id].count = 0;
+  return id;
+}
+
+SegmentIndex::Hit SegmentIndex::closest(const Vec3d& p) const {
+  Hit best;
+  if (segs_.empty()) return best;
+  double best2 = std::numeric_limits<double>::infinity();
+  // Depth-first branch and bound, nearer child first (tree depth <= log2(n/4) + 1 < 64).
+  struct Item {
+    int node;
+    double d2;
+  };
+  Item stack[128];
+  int sp = 0;
+  stack[sp++] = {0, box_dist2(p, nodes_[0].lo, nodes_[0].hi)};
+  while (sp > 0) {
+    const Item it = stack[--sp];
+    if (it.d2 >= best2) continue;
+    const Node& n = nodes_[it.node];
+    if (n.count > 0) {
+      for (int i = n.first; i < n.first + n.count; ++i) {
+        const int s = prims_[i];
+        double t;
+        const Vec3d q = closest_on_segment(p, segs_[s][0], segs_[s][1], &t);
+        const double d2 = (q - p).sqrnorm();
+        if (d2 < best2 || (d2 == best2 && s < best.segment)) {
+          best2 = d2;
+          best.segment = s;
+          best.t = t;
+          best.point = q;
+        }
+      }
+      continue;
+    }
+    const int l = n.left, r = n.right;
+    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
+    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
+    // Push the farther child first so the nearer one is visited first.
+    if (dl <= dr) {
+      if (dr < best2 && sp < 128) stack[sp++] = {r, dr};
+      if (dl < best2 && sp < 128) stack[sp++] = {l, dl};
+    } else {
+      if (dl < best2 && sp < 128) stack[sp++] = {l, dl};
+      if (dr < best2 && sp < 128) stack[sp++] = {r, dr};
+    }
+  }
+  best.distance = std::sqrt(best2);
+  return best;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ReferenceSurface
+
+ReferenceSurface::ReferenceSurface(const TriMesh& input, const ReferenceOptions& options)
+    : mesh_(&input), features_(detect_features(input, options.features)) {
+  init(options);
+}
+
+ReferenceSurface::ReferenceSurface(const TriMesh& input, Features features, const ReferenceOptions& options)
+    : mesh_(&input), features_(std::move(features)) {
+  if (features_.edge.size() != input.n_edges() || features_.vertex.size() != input.n_vertices())
+    throw std::invalid_argument("ReferenceSurface: features do not match the mesh");
+  init(options);
+}
+
+void ReferenceSurface::init(const ReferenceOptions& options) {
+  const TriMesh& m = *mesh_;
+  // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices).
+  const double cos_turn = std::cos(options.curve_corner_angle_deg * M_PI / 180.0);
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted() || features_.vertex[v.idx()] != kOnFeatureCurve) continue;
+    Vec3d d[2];
+    int k = 0;
+    for (auto h : m.voh_range(v)) {
+      if (!features_.is_feature(m.edge_handle(h)) || k >= 2) continue;
+      d[k++] = m.point(m.to_vertex_handle(h)) - m.point(v);
+    }
+    if (k != 2) continue;
+    const double l0 = d[0].norm(), l1 = d[1].norm();
+    if (!(l0 > 0 && l1 > 0)) continue;
+    // Straight curve: the two directions are opposite (dot = -1); turning angle = pi - angle.
+    const double cos_turn_here = -OpenMesh::dot(d[0], d[1]) / (l0 * l1);
+    if (cos_turn_here < cos_turn) {
+      features_.vertex[v.idx()] = kFeatureCorner;
+      ++features_.num_corners;
+    }
+  }
+  index_ = std::make_unique<SurfaceIndex>(m);
+  std::vector<std::array<Vec3d, 2>> segs;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || !features_.is_feature(e)) continue;
+    auto h = m.halfedge_handle(e, 0);
+    segs.push_back({m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h))});
+    segment_edge_.push_back(e);
+  }
+  segments_ = SegmentIndex(std::move(segs));
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted()) continue;
+    lo.minimize(m.point(v));
+    hi.maximize(m.point(v));
+  }
+  diagonal_ = m.n_vertices() ? (hi - lo).norm() : 0.0;
+  area_ = 0.0;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    const auto& t = index_->triangle(f);
+    area_ += 0.5 * OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
+  }
+}
+
+ClosestPoint ReferenceSurface::closest_on_surface(const Vec3d& p) const { return index_->closest(p); }
+
+ClosestPoint ReferenceSurface::closest_on_surface(const Vec3d& p, double upper_bound) const {
+  if (std::isfinite(upper_bound)) {
+    ClosestPoint c = index_->closest_within(p, upper_bound * (1.0 + 1e-9) + 1e-300);
+    if (std::isfinite(c.distance)) return c;
+  }
+  return index_->closest(p);
+}
+
+ClosestPoint ReferenceSurface::closest_on_features(const Vec3d& p) const {
+  if (segments_.empty()) return closest_on_surface(p);
+  const SegmentIndex::Hit hit = segments_.closest(p);
+  const TriMesh& m = *mesh_;
+  const EdgeHandle e = segment_edge_[hit.segment];
+  HalfedgeHandle h = m.halfedge_handle(e, 0);
+  const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+  FaceHandle f = m.face_handle(h);
+  if (!f.is_valid()) f = m.face_handle(m.opposite_halfedge_handle(h));
+  ClosestPoint c;
+  c.location = location_on_face(m, f, a, 1.0 - hit.t, b, hit.t);
+  c.point = hit.point;
+  c.distance = hit.distance;
+  return c;
+}
+
+SurfaceLocation ReferenceSurface::vertex_location(VertexHandle v) const {
+  const TriMesh& m = *mesh_;
+  for (auto h : m.voh_range(v)) {
+    FaceHandle f = m.face_handle(h);
+    if (f.is_valid() && !m.status(f).deleted()) return location_on_face(m, f, v, 1.0, v, 0.0);
+  }
+  SurfaceLocation none;  // isolated vertex: no location (invalid face)
+  return none;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TriMesh make_working_mesh(const ReferenceSurface& ref) {
+  const TriMesh& m = ref.mesh();
+  TriMesh out;
+  const WorkingMeshProps P = WorkingMeshProps::get_or_add(out);
+  std::vector<VertexHandle> map(m.n_vertices());
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted()) continue;
+    map[v.idx()] = out.add_vertex(m.point(v));
+  }
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    std::array<VertexHandle, 3> vs;
+    int k = 0;
+    for (auto v : m.fv_range(f)) vs[k++] = map[v.idx()];
+    out.add_face(vs[0], vs[1], vs[2]);
+  }
+  const Features& F = ref.features();
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted()) continue;
+    const VertexHandle w = map[v.idx()];
+    SurfaceLocation loc = ref.vertex_location(v);
+    out.property(P.location, w) = loc;
+    out.property(P.feature_vertex, w) = F.vertex[v.idx()];
+    out.set_normal(w, loc.face.is_valid() ? ref.normal_at(loc) : Vec3d(0, 0, 0));
+  }
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted()) continue;
+    auto h = m.halfedge_handle(e, 0);
+    const VertexHandle a = map[m.from_vertex_handle(h).idx()], b = map[m.to_vertex_handle(h).idx()];
+    const HalfedgeHandle hh = out.find_halfedge(a, b);
+    if (hh.is_valid()) out.property(P.feature_edge, out.edge_handle(hh)) = F.is_feature(e);
+  }
+  return out;
+}
+
+ClosestPoint project_point(const ReferenceSurface& ref, const Vec3d& p, FeatureVertexKind kind,
+                           const ProjectionOptions& options) {
+  if (kind != kNotFeature && options.slide_on_features) return ref.closest_on_features(p);
+  return ref.closest_on_surface(p);
+}
+
+double project_vertex(TriMesh& mp, const WorkingMeshProps& P, VertexHandle v, const ReferenceSurface& ref,
+                      const ProjectionOptions& options) {
+  const FeatureVertexKind kind = P.kind(mp, v);
+  SurfaceLocation& loc = mp.property(P.location, v);
+  if (kind == kFeatureCorner && loc.face.is_valid()) {
+    // Corners stay at their input corner: restore the position if something moved it.
+    const Vec3d q = ref.point_at(loc);
+    const double d = (q - mp.point(v)).norm();
+    mp.set_point(v, q);
+    mp.set_normal(v, ref.normal_at(loc));
+    return d;
+  }
+  const Vec3d p = mp.point(v);
+  ClosestPoint c;
+  if (kind != kNotFeature && options.slide_on_features) {
+    c = ref.closest_on_features(p);
+  } else {
+    // The previous location bounds the distance to the closest point (cheap pruned query).
+    const double bound = loc.face.is_valid() ? (ref.point_at(loc) - p).norm()
+                                             : std::numeric_limits<double>::infinity();
+    c = ref.closest_on_surface(p, bound);
+  }
+  if (!c.location.face.is_valid()) return 0.0;
+  loc = c.location;
+  mp.set_point(v, c.point);
+  mp.set_normal(v, ref.normal_at(loc));
+  return c.distance;
+}
+
+ProjectionStats project_to_surface(TriMesh& mp, const ReferenceSurface& ref, const ProjectionOptions& options) {
+  const WorkingMeshProps P = WorkingMeshProps::get_or_add(mp);
+  ProjectionStats s;
+  double sum = 0.0;
+  for (auto v : mp.vertices()) {
+    if (mp.status(v).deleted()) continue;
+    ++s.vertices;
+    const FeatureVertexKind kind = P.kind(mp, v);
+    if (kind == kFeatureCorner && mp.property(P.location, v).face.is_valid()) ++s.fixed;
+    else if (kind != kNotFeature && options.slide_on_features) ++s.on_features;
+    else ++s.on_surface;
+    const double d = project_vertex(mp, P, v, ref, options);
+    sum += d;
+    s.max_distance = std::max(s.max_distance, d);
+  }
+  s.mean_distance = s.vertices ? sum / s.vertices : 0.0;
+  return s;
+}
+
+}  // namespace qc

@@ -1,0 +1,159 @@
+// Projection of the working mesh M' onto the input mesh M (paper §3.2, §3.3: "we project the
+// vertices of M' back to the nearest point of M after every iteration").
+//
+// The M' contract (used by isotropic_remesh and the alignment stage):
+//   - M' is a qc::TriMesh whose vertices carry a SurfaceLocation on M (prop::kSurfaceLocation), so
+//     the cross field can be evaluated there; M'.normal(v) is the interpolated normal of M at it.
+//   - prop::kFeatureVertex (int, FeatureVertexKind) per vertex of M': 0 free, 1 on an input feature
+//     curve or boundary (slides along it), 2 corner (never moves; sits on an input corner).
+//   - prop::kFeatureEdge (bool) per edge of M': the edge follows an input feature curve / boundary.
+// Use WorkingMeshProps to access these; never re-declare the handles elsewhere.
+//
+// ReferenceSurface bundles what projection needs about M: the BVH (SurfaceIndex), the detected
+// features (remesh/features.h) and a BVH over the feature segments, so that curve vertices of M'
+// are projected onto the nearest input feature polyline and free vertices onto the surface.
+#pragma once
+
+#include "remesh/features.h"
+#include "remesh/mesh_types.h"
+#include "remesh/surface_index.h"
+
+#include <array>
+#include <limits>
+#include <memory>
+#include <vector>
+
+namespace qc {
+
+/// Handles of the persistent M' properties (see the contract above).
+struct WorkingMeshProps {
+  OpenMesh::VPropHandleT<SurfaceLocation> location;  // prop::kSurfaceLocation
+  OpenMesh::VPropHandleT<int> feature_vertex;        // prop::kFeatureVertex (FeatureVertexKind)
+  OpenMesh::EPropHandleT<bool> feature_edge;         // prop::kFeatureEdge
+
+  /// Looks the three properties up by name, adding those that are missing (new values: invalid
+  /// location, kNotFeature, false).
+  static WorkingMeshProps get_or_add(TriMesh& mesh);
+  /// Looks them up; throws std::logic_error when one is missing (mesh is not a working mesh).
+  static WorkingMeshProps get(const TriMesh& mesh);
+  /// True when the mesh carries all three properties.
+  static bool present(const TriMesh& mesh);
+
+  FeatureVertexKind kind(const TriMesh& m, VertexHandle v) const {
+    return static_cast<FeatureVertexKind>(m.property(feature_vertex, v));
+  }
+  bool is_feature(const TriMesh& m, EdgeHandle e) const { return m.property(feature_edge, e); }
+  const SurfaceLocation& loc(const TriMesh& m, VertexHandle v) const { return m.property(location, v); }
+};
+
+/// Closest point on a set of segments (the feature edges of M): a small median-split AABB tree.
+class SegmentIndex {
+ public:
+  struct Hit {
+    int segment = -1;  // index into the segments given to the constructor
+    double t = 0.0;    // parameter on the segment, point = a + t (b - a)
+    Vec3d point{0, 0, 0};
+    double distance = std::numeric_limits<double>::infinity();
+  };
+  SegmentIndex() = default;
+  explicit SegmentIndex(std::vector<std::array<Vec3d, 2>> segments);
+  bool empty() const { return segs_.empty(); }
+  size_t size() const { return segs_.size(); }
+  /// Exact closest point; distance = inf when empty.
+  Hit closest(const Vec3d& p) const;
+
+ private:
+  struct Node {
+    Vec3d lo, hi;
+    int left = -1, right = -1;   // children (internal nodes)
+    int first = 0, count = 0;    // primitives (leaf when count > 0)
+  };
+  std::vector<std::array<Vec3d, 2>> segs_;
+  std::vector<int> prims_;
+  std::vector<Node> nodes_;
+  int build(int first, int count);
+};
+
+struct ReferenceOptions {
+  FeatureOptions features;  // feature detection on M (dihedral angle threshold, boundaries)
+  /// A curve vertex of M (two feature edges) where its feature curve turns by more than this angle
+  /// (degrees between the two edge directions) is made a corner, so that the corner of e.g. a
+  /// square hole is kept exactly instead of being cut by sliding vertices. 180 = never.
+  double curve_corner_angle_deg = 50.0;
+};
+
+/// What projection needs to know about the input M. M must outlive this object and stay unchanged.
+class ReferenceSurface {
+ public:
+  /// Detects features (options.features) and builds the indices.
+  explicit ReferenceSurface(const TriMesh& input, const ReferenceOptions& options = {});
+  /// Uses the given features (per edge/vertex index of `input`); sharp curve turns still become
+  /// corners per options.curve_corner_angle_deg.
+  ReferenceSurface(const TriMesh& input, Features features, const ReferenceOptions& options = {});
+  ReferenceSurface(const ReferenceSurface&) = delete;
+  ReferenceSurface& operator=(const ReferenceSurface&) = delete;
+
+  const TriMesh& mesh() const { return *mesh_; }
+  const SurfaceIndex& surface() const { return *index_; }
+  const Features& features() const { return features_; }
+  const SegmentIndex& feature_segments() const { return segments_; }
+  /// Bounding-box diagonal of M (length unit of relative tolerances).
+  double diagonal() const { return diagonal_; }
+  /// Total area of M.
+  double area() const { return area_; }
+
+  /// Closest point on the surface M.
+  ClosestPoint closest_on_surface(const Vec3d& p) const;
+  /// Same, with a known upper bound on the distance (faster); falls back to the exact query.
+  ClosestPoint closest_on_surface(const Vec3d& p, double upper_bound) const;
+  /// Closest point on the input feature curves (feature and boundary edges); when M has no feature
+  /// edges, the closest point on the surface.
+  ClosestPoint closest_on_features(const Vec3d& p) const;
+  /// Location of vertex v of M (bary = 1 at v in an incident face).
+  SurfaceLocation vertex_location(VertexHandle v) const;
+  Vec3d point_at(const SurfaceLocation& loc) const { return index_->point_at(loc); }
+  Vec3d normal_at(const SurfaceLocation& loc) const { return index_->normal_at(loc); }
+
+ private:
+  void init(const ReferenceOptions& options);
+  const TriMesh* mesh_;
+  Features features_;
+  std::unique_ptr<SurfaceIndex> index_;
+  SegmentIndex segments_;
+  std::vector<EdgeHandle> segment_edge_;  // input edge of each segment
+  double diagonal_ = 0.0, area_ = 0.0;
+};
+
+/// A fresh working mesh M' = a copy of M's connectivity and geometry with the M' properties set:
+/// every vertex located exactly on its input vertex, feature kinds and feature edges copied from
+/// ref.features(), normals from M (interpolated normal at the location).
+TriMesh make_working_mesh(const ReferenceSurface& ref);
+
+struct ProjectionOptions {
+  /// Curve vertices (kind 1) are projected onto the nearest input feature polyline (true) or onto
+  /// the surface like free vertices (false). Corners never move.
+  bool slide_on_features = true;
+};
+
+struct ProjectionStats {
+  int vertices = 0;          // vertices of M' visited
+  int on_surface = 0;        // projected onto the surface
+  int on_features = 0;       // projected onto a feature curve
+  int fixed = 0;             // corners (unchanged)
+  double max_distance = 0;   // largest displacement by the projection (length units)
+  double mean_distance = 0;
+};
+
+/// Where a point p would go for a vertex of the given kind (corner: caller keeps it fixed).
+ClosestPoint project_point(const ReferenceSurface& ref, const Vec3d& p, FeatureVertexKind kind,
+                           const ProjectionOptions& options = {});
+/// Projects one vertex of M': moves it, stores its SurfaceLocation and sets M'.normal(v) to the
+/// normal of M there. Corners keep position and location (only the normal is refreshed).
+/// Returns the displacement.
+double project_vertex(TriMesh& mprime, const WorkingMeshProps& props, VertexHandle v,
+                      const ReferenceSurface& ref, const ProjectionOptions& options = {});
+/// Projects every (non-deleted) vertex of M' (§3.3 back-projection after every iteration).
+ProjectionStats project_to_surface(TriMesh& mprime, const ReferenceSurface& ref,
+                                   const ProjectionOptions& options = {});
+
+}  // namespace qc

@@ -1,0 +1,216 @@
+// Projection of M' onto M: property accessors, the feature segment index (vs brute force),
+// surface / feature-curve / corner projection on generated meshes.
+#include "remesh/projection.h"
+#include "support/test_support.h"
+
+#include <cmath>
+#include <random>
+
+using namespace qc;
+
+namespace {
+
+/// Axis-aligned box [0,2]x[0,1]x[0,1], each face an n x n grid: 8 corners, 12 sharp feature curves.
+TriMesh box(int n) {
+  TriMesh m;
+  std::map<std::array<long, 3>, VertexHandle> ids;
+  auto vert = [&](const Vec3d& p) {
+    std::array<long, 3> k{std::lround(p[0] * 1e6), std::lround(p[1] * 1e6), std::lround(p[2] * 1e6)};
+    auto it = ids.find(k);
+    if (it != ids.end()) return it->second;
+    return ids[k] = m.add_vertex(p);
+  };
+  const Vec3d size(2, 1, 1);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          auto P = [&](int a, int b) {
+            Vec3d p;
+            p[axis] = side * size[axis];
+            p[u] = size[u] * a / n;
+            p[w] = size[w] * b / n;
+            return vert(p);
+          };
+          VertexHandle q[4] = {P(i, j), P(i + 1, j), P(i + 1, j + 1), P(i, j + 1)};
+          if (side == 1) {
+            m.add_face(q[0], q[1], q[2]);
+            m.add_face(q[0], q[2], q[3]);
+          } else {
+            m.add_face(q[0], q[2], q[1]);
+            m.add_face(q[0], q[3], q[2]);
+          }
+        }
+    }
+  return m;
+}
+
+double dist_to_box_edges(const Vec3d& p) {
+  // Distance to the 12 edges of [0,2]x[0,1]x[0,1].
+  const Vec3d size(2, 1, 1);
+  double best = 1e300;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        const double t = std::clamp(p[axis], 0.0, size[axis]);
+        const double du = p[u] - a * size[u], dw = p[w] - b * size[w];
+        const double dt = p[axis] - t;
+        best = std::min(best, std::sqrt(du * du + dw * dw + dt * dt));
+      }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(WorkingMeshProps, GetOrAddIsIdempotentAndGetChecks) {
+  TriMesh m;
+  EXPECT_FALSE(WorkingMeshProps::present(m));
+  EXPECT_THROW(WorkingMeshProps::get(m), std::logic_error);
+  auto a = WorkingMeshProps::get_or_add(m);
+  auto b = WorkingMeshProps::get_or_add(m);
+  EXPECT_TRUE(WorkingMeshProps::present(m));
+  EXPECT_EQ(a.location, b.location);
+  EXPECT_EQ(a.feature_vertex, b.feature_vertex);
+  EXPECT_EQ(a.feature_edge, b.feature_edge);
+  auto c = WorkingMeshProps::get(m);
+  EXPECT_EQ(c.location, a.location);
+  // Properties survive a copy of the mesh (the alignment stage copies M').
+  auto v = m.add_vertex(Vec3d(0, 0, 0));
+  m.property(a.feature_vertex, v) = kFeatureCorner;
+  TriMesh copy = m;
+  auto d = WorkingMeshProps::get(copy);
+  EXPECT_EQ(d.kind(copy, v), kFeatureCorner);
+}
+
+TEST(SegmentIndex, MatchesBruteForce) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<std::array<Vec3d, 2>> segs;
+  for (int i = 0; i < 700; ++i) {
+    Vec3d a(U(rng), U(rng), U(rng));
+    segs.push_back({a, a + Vec3d(U(rng), U(rng), U(rng)) * 0.1});
+  }
+  SegmentIndex idx(segs);
+  EXPECT_EQ(idx.size(), 700u);
+  for (int q = 0; q < 300; ++q) {
+    const Vec3d p(1.5 * U(rng), 1.5 * U(rng), 1.5 * U(rng));
+    double best = 1e300;
+    for (const auto& s : segs) {
+      const Vec3d ab = s[1] - s[0];
+      const double t = std::clamp(OpenMesh::dot(p - s[0], ab) / ab.sqrnorm(), 0.0, 1.0);
+      best = std::min(best, (s[0] + ab * t - p).norm());
+    }
+    const auto hit = idx.closest(p);
+    ASSERT_GE(hit.segment, 0);
+    EXPECT_NEAR(hit.distance, best, 1e-12);
+    const auto& s = segs[hit.segment];
+    EXPECT_NEAR((s[0] + (s[1] - s[0]) * hit.t - hit.point).norm(), 0.0, 1e-12);
+  }
+  EXPECT_FALSE(std::isfinite(SegmentIndex().closest(Vec3d(0, 0, 0)).distance));
+}
+
+TEST(ReferenceSurface, BoxFeaturesAndWorkingMesh) {
+  TriMesh in = box(4);
+  ReferenceSurface ref(in);
+  EXPECT_EQ(ref.features().num_corners, 8);
+  EXPECT_EQ(ref.features().num_feature_edges, 12 * 4);  // every box edge has 4 segments
+  EXPECT_NEAR(ref.diagonal(), std::sqrt(6.0), 1e-12);
+  EXPECT_NEAR(ref.area(), 2 * (2 + 2 + 1), 1e-9);
+  TriMesh wm = make_working_mesh(ref);
+  auto P = WorkingMeshProps::get(wm);
+  EXPECT_EQ(wm.n_vertices(), in.n_vertices());
+  int corners = 0, curve = 0, fe = 0;
+  for (auto v : wm.vertices()) {
+    corners += P.kind(wm, v) == kFeatureCorner;
+    curve += P.kind(wm, v) == kOnFeatureCurve;
+    EXPECT_NEAR((ref.point_at(P.loc(wm, v)) - wm.point(v)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(wm.normal(v).norm(), 1.0, 1e-9);
+  }
+  for (auto e : wm.edges()) fe += P.is_feature(wm, e);
+  EXPECT_EQ(corners, 8);
+  EXPECT_EQ(fe, ref.features().num_feature_edges);
+  EXPECT_EQ(curve, fe - 12);  // each of 12 curves with k segments has k-1 interior vertices
+}
+
+TEST(Projection, FreeCurveAndCornerVertices) {
+  TriMesh in = box(6);
+  ReferenceSurface ref(in);
+  TriMesh wm = make_working_mesh(ref);
+  auto P = WorkingMeshProps::get(wm);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> N(0.0, 0.02);
+  std::vector<Vec3d> original;
+  for (auto v : wm.vertices()) {
+    original.push_back(wm.point(v));
+    wm.set_point(v, wm.point(v) + Vec3d(N(rng), N(rng), N(rng)));
+  }
+  const ProjectionStats s = project_to_surface(wm, ref);
+  EXPECT_EQ(s.vertices, static_cast<int>(wm.n_vertices()));
+  EXPECT_EQ(s.fixed, 8);
+  EXPECT_GT(s.on_features, 0);
+  EXPECT_GT(s.max_distance, 0.0);
+  for (auto v : wm.vertices()) {
+    const Vec3d p = wm.point(v);
+    // On M: the location reproduces the point, and the BVH finds no closer point.
+    EXPECT_NEAR((ref.point_at(P.loc(wm, v)) - p).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(ref.closest_on_surface(p).distance, 0.0, 1e-12);
+    switch (P.kind(wm, v)) {
+      case kFeatureCorner:
+        // Corners did not follow the perturbation: still at the input corner.
+        EXPECT_NEAR((p - original[v.idx()]).norm(), 0.0, 1e-15);
+        break;
+      case kOnFeatureCurve:
+        EXPECT_NEAR(dist_to_box_edges(p), 0.0, 1e-12);
+        break;
+      default:
+        break;
+    }
+  }
+  // Without feature sliding, curve vertices go to the nearest surface point instead.
+  const Vec3d off(1.0, -0.05, 0.5);  // outside the face y = 0, away from edges
+  const ClosestPoint a = project_point(ref, off, kOnFeatureCurve);
+  ProjectionOptions free;
+  free.slide_on_features = false;
+  const ClosestPoint b = project_point(ref, off, kOnFeatureCurve, free);
+  EXPECT_NEAR(dist_to_box_edges(a.point), 0.0, 1e-12);
+  EXPECT_NEAR((b.point - Vec3d(1.0, 0.0, 0.5)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((ref.point_at(a.location) - a.point).norm(), 0.0, 1e-12);
+}
+
+TEST(Projection, SmoothSurfaceWithoutFeatures) {
+  // A coarse UV sphere as M: no features; projected points land on M (distance to the BVH's
+  // closest point 0), displacement is reported.
+  TriMesh m;
+  const int nu = 24, nv = 12;
+  std::vector<VertexHandle> vh;
+  VertexHandle top = m.add_vertex(Vec3d(0, 0, 1)), bottom = m.add_vertex(Vec3d(0, 0, -1));
+  for (int j = 1; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double th = M_PI * j / nv, ph = 2 * M_PI * i / nu;
+      vh.push_back(m.add_vertex(Vec3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th))));
+    }
+  auto id = [&](int i, int j) { return vh[(j - 1) * nu + (i % nu)]; };
+  for (int i = 0; i < nu; ++i) {
+    m.add_face(top, id(i, 1), id(i + 1, 1));
+    m.add_face(bottom, id(i + 1, nv - 1), id(i, nv - 1));
+    for (int j = 1; j < nv - 1; ++j) {
+      m.add_face(id(i, j), id(i, j + 1), id(i + 1, j + 1));
+      m.add_face(id(i, j), id(i + 1, j + 1), id(i + 1, j));
+    }
+  }
+  ReferenceSurface ref(m);
+  EXPECT_EQ(ref.features().num_feature_edges, 0);
+  TriMesh wm = make_working_mesh(ref);
+  for (auto v : wm.vertices()) wm.set_point(v, wm.point(v) * 1.1);
+  const auto s = project_to_surface(wm, ref);
+  EXPECT_NEAR(s.max_distance, 0.1, 0.02);
+  auto P = WorkingMeshProps::get(wm);
+  for (auto v : wm.vertices()) {
+    EXPECT_NEAR(ref.closest_on_surface(wm.point(v)).distance, 0.0, 1e-12);
+    EXPECT_NEAR(OpenMesh::dot(wm.normal(v), wm.point(v).normalized()), 1.0, 0.05);
+    (void)P;
+  }
+}
