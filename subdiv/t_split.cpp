@@ -1,0 +1,179 @@
+// T-vertex detection and splitting (see t_split.h, paper §5).
+#include "subdiv/t_split.h"
+
+#include "subdiv/cage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace qc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// |π - inner angle| at corner k of face f, in degrees (180 for degenerate corners).
+double straightness_deg(const RawMesh& m, int f, int k) {
+  const auto& fv = m.faces[f];
+  const int n = static_cast<int>(fv.size());
+  const Vec3d& p = m.points[fv[k]];
+  Vec3d u = m.points[fv[(k + n - 1) % n]] - p, w = m.points[fv[(k + 1) % n]] - p;
+  double lu = u.norm(), lw = w.norm();
+  if (lu <= 0 || lw <= 0) return 180.0;
+  double c = std::clamp(OpenMesh::dot(u, w) / (lu * lw), -1.0, 1.0);
+  return (kPi - std::acos(c)) * 180.0 / kPi;
+}
+
+using EdgeFaces = std::unordered_map<std::uint64_t, std::vector<int>>;
+
+EdgeFaces edge_faces(const RawMesh& m) {
+  EdgeFaces ef;
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto& fv = m.faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) ef[sdc::edge_key(fv[i], fv[(i + 1) % fv.size()])].push_back(f);
+  }
+  return ef;
+}
+
+}  // namespace
+
+std::vector<TVertex> find_t_vertices(const RawMesh& m, const TSplitOptions& o) {
+  const int nv = static_cast<int>(m.points.size());
+  std::vector<char> tagged(nv, 0);
+  for (int v : m.tags.t_vertices)
+    if (v >= 0 && v < nv) tagged[v] = 1;
+  EdgeFaces ef = edge_faces(m);
+  std::vector<TVertex> best(nv);
+  std::vector<double> best_dev(nv, 1e9);
+  for (int f = 0; f < static_cast<int>(m.faces.size()); ++f) {
+    const auto& fv = m.faces[f];
+    const int n = static_cast<int>(fv.size());
+    if (n < 4) continue;  // a T face keeps at least 3 geometric corners
+    for (int k = 0; k < n; ++k) {
+      int v = fv[k];
+      if (!o.detect && !tagged[v]) continue;
+      if (std::count(fv.begin(), fv.end(), v) != 1) continue;
+      double dev = straightness_deg(m, f, k);
+      double tol = tagged[v] ? std::max(o.tagged_tolerance_deg, o.angle_tolerance_deg) : o.angle_tolerance_deg;
+      if (dev > tol) continue;
+      int a = fv[(k + n - 1) % n], b = fv[(k + 1) % n];
+      const auto& f1 = ef[sdc::edge_key(a, v)];
+      const auto& f2 = ef[sdc::edge_key(v, b)];
+      if (f1.size() != 2 || f2.size() != 2) continue;
+      int g1 = f1[0] == f ? f1[1] : f1[0], g2 = f2[0] == f ? f2[1] : f2[0];
+      if (g1 == f || g2 == f || g1 == g2) continue;
+      // The other side must not see v as straight as well (that is a subdivided straight edge).
+      auto straight_in = [&](int g) {
+        const auto& gv = m.faces[g];
+        int j = static_cast<int>(std::find(gv.begin(), gv.end(), v) - gv.begin());
+        return j < static_cast<int>(gv.size()) && straightness_deg(m, g, j) <= tol;
+      };
+      if (straight_in(g1) || straight_in(g2)) continue;
+      if (dev < best_dev[v]) {
+        best_dev[v] = dev;
+        best[v] = TVertex{v, f, k, tagged[v] != 0};
+      }
+    }
+  }
+  std::vector<TVertex> out;
+  for (int v = 0; v < nv; ++v)
+    if (best[v].vertex >= 0) out.push_back(best[v]);
+  return out;
+}
+
+int max_t_vertices_per_edge(const RawMesh& m, const std::vector<TVertex>& tvs) {
+  std::vector<std::vector<char>> mark(m.faces.size());
+  for (size_t f = 0; f < m.faces.size(); ++f) mark[f].assign(m.faces[f].size(), 0);
+  for (const auto& t : tvs) mark[t.face][t.corner] = 1;
+  int best = 0;
+  for (size_t f = 0; f < m.faces.size(); ++f) {
+    const int n = static_cast<int>(mark[f].size());
+    int start = -1;
+    for (int k = 0; k < n; ++k)
+      if (!mark[f][k]) {
+        start = k;
+        break;
+      }
+    if (start < 0) continue;
+    int run = 0;
+    for (int i = 1; i <= n; ++i) {
+      int k = (start + i) % n;
+      if (mark[f][k]) {
+        best = std::max(best, ++run);
+      } else {
+        run = 0;
+      }
+    }
+  }
+  return best;
+}
+
+RawMesh split_t_edges(const RawMesh& mesh, const TSplitOptions& o, TSplitStats* stats) {
+  RawMesh m = mesh;
+  std::vector<char> hole(m.faces.size(), 0);
+  for (int h : m.tags.holes)
+    if (h >= 0 && h < static_cast<int>(hole.size())) hole[h] = 1;
+  int splits = 0;
+  const int max_rounds = static_cast<int>(m.faces.size()) + 16;
+  std::vector<TVertex> tvs;
+  for (int round = 0; round < max_rounds; ++round) {
+    tvs = find_t_vertices(m, o);
+    std::vector<std::vector<char>> mark(m.faces.size());
+    for (size_t f = 0; f < m.faces.size(); ++f) mark[f].assign(m.faces[f].size(), 0);
+    for (const auto& t : tvs) mark[t.face][t.corner] = 1;
+    bool changed = false;
+    const int nf = static_cast<int>(m.faces.size());
+    for (int f = 0; f < nf; ++f) {
+      const auto fv = m.faces[f];
+      const int n = static_cast<int>(fv.size());
+      // Find a T corner k whose next corner is also a T (two on one span).
+      int k = -1;
+      for (int i = 0; i < n; ++i)
+        if (mark[f][i] && mark[f][(i + 1) % n] && !mark[f][(i + n - 1) % n]) {
+          k = i;
+          break;
+        }
+      if (k < 0) continue;
+      // a = previous geometric corner of the span, d = the geometric corner before a.
+      int ia = (k + n - 1) % n;
+      int id = (ia + n - 1) % n;
+      while (mark[f][id] && id != k) id = (id + n - 1) % n;
+      if (id == k) continue;
+      std::vector<int> f1, f2;  // f1 = (d ... a, t1), f2 = (t1, t2, ..., d)
+      for (int i = id;; i = (i + 1) % n) {
+        f1.push_back(fv[i]);
+        if (i == k) break;
+      }
+      for (int i = k;; i = (i + 1) % n) {
+        f2.push_back(fv[i]);
+        if (i == id) break;
+      }
+      if (f1.size() < 3 || f2.size() < 3) continue;
+      m.faces[f] = f1;
+      m.faces.push_back(f2);
+      if (!m.face_lines.empty()) m.face_lines.push_back(f < static_cast<int>(m.face_lines.size()) ? m.face_lines[f] : 0);
+      hole.push_back(hole[f]);
+      ++splits;
+      changed = true;
+      break;  // recompute the T-vertices after each split
+    }
+    if (!changed) break;
+  }
+  m.tags.holes.clear();
+  for (int f = 0; f < static_cast<int>(hole.size()); ++f)
+    if (hole[f]) m.tags.holes.push_back(f);
+  m.tags.t_vertices.clear();
+  for (const auto& t : tvs) m.tags.t_vertices.push_back(t.vertex);
+  if (stats) {
+    stats->t_vertices = static_cast<int>(tvs.size());
+    stats->tagged = static_cast<int>(std::count_if(tvs.begin(), tvs.end(), [](const TVertex& t) { return t.tagged; }));
+    int ntag = 0;
+    for (int v : mesh.tags.t_vertices)
+      if (v >= 0 && v < static_cast<int>(mesh.points.size())) ++ntag;
+    stats->rejected_tags = std::max(0, ntag - stats->tagged);
+    stats->split_faces = splits;
+  }
+  return m;
+}
+
+}  // namespace qc
