@@ -1,0 +1,342 @@
+#include "export/tessellate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace qc::gltf {
+namespace {
+
+bool finite(const Vec3d& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+Vec3d newell_normal(const std::vector<Vec3d>& pts, const std::vector<int>& poly) {
+  Vec3d n(0, 0, 0);
+  const size_t m = poly.size();
+  for (size_t i = 0; i < m; ++i) {
+    const Vec3d& a = pts[static_cast<size_t>(poly[i])];
+    const Vec3d& b = pts[static_cast<size_t>(poly[(i + 1) % m])];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  return n;
+}
+
+/// Cost of one triangle: (bad ? 1 : 0, perimeter).
+struct Cost {
+  int bad = 0;
+  double length = 0.0;
+  bool operator<(const Cost& o) const { return bad != o.bad ? bad < o.bad : length < o.length; }
+  Cost operator+(const Cost& o) const { return {bad + o.bad, length + o.length}; }
+};
+
+Cost triangle_cost(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& poly_normal,
+                   double min_quality) {
+  const Vec3d ab = b - a, bc = c - b, ca = a - c;
+  const double l2 = ab.sqrnorm() + bc.sqrnorm() + ca.sqrnorm();
+  const Vec3d cr = OpenMesh::cross(ab, c - a);
+  const double area = 0.5 * cr.norm();
+  const double q = l2 > 0 ? 4.0 * std::sqrt(3.0) * area / l2 : 0.0;
+  const bool folded = OpenMesh::dot(cr, poly_normal) <= 0.0;
+  Cost cost;
+  cost.bad = (folded || q < min_quality) ? 1 : 0;
+  cost.length = ab.norm() + bc.norm() + ca.norm();
+  return cost;
+}
+
+// Polygons larger than this are fanned from their best corner instead of the O(n^3) programme.
+constexpr size_t kMaxDpCorners = 48;
+
+}  // namespace
+
+int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
+                        std::vector<std::array<int, 3>>& out, double min_quality) {
+  const size_t n = polygon.size();
+  if (n < 3) return 0;
+  auto P = [&](size_t i) -> const Vec3d& { return points[static_cast<size_t>(polygon[i])]; };
+  const Vec3d N = newell_normal(points, polygon);
+  if (n == 3) {
+    out.push_back({polygon[0], polygon[1], polygon[2]});
+    return triangle_cost(P(0), P(1), P(2), N, min_quality).bad;
+  }
+  if (n > kMaxDpCorners) {
+    // Fan from the corner whose fan is best (lexicographic cost), deterministic first minimum.
+    size_t best = 0;
+    Cost best_cost{std::numeric_limits<int>::max(), 0.0};
+    for (size_t s = 0; s < n; ++s) {
+      Cost c;
+      for (size_t k = 1; k + 1 < n; ++k)
+        c = c + triangle_cost(P(s), P((s + k) % n), P((s + k + 1) % n), N, min_quality);
+      if (c < best_cost) best_cost = c, best = s;
+    }
+    for (size_t k = 1; k + 1 < n; ++k)
+      out.push_back({polygon[best], polygon[(best + k) % n], polygon[(best + k + 1) % n]});
+    return best_cost.bad;
+  }
+  // cost[i][j]: best triangulation of the sub-polygon i..j (closed by the chord i-j).
+  std::vector<Cost> cost(n * n);
+  std::vector<int> split(n * n, -1);
+  for (size_t gap = 2; gap < n; ++gap) {
+    for (size_t i = 0; i + gap < n; ++i) {
+      const size_t j = i + gap;
+      Cost best{std::numeric_limits<int>::max(), 0.0};
+      int best_k = -1;
+      for (size_t k = i + 1; k < j; ++k) {
+        Cost c = cost[i * n + k] + cost[k * n + j] + triangle_cost(P(i), P(k), P(j), N, min_quality);
+        if (best_k < 0 || c < best) best = c, best_k = static_cast<int>(k);
+      }
+      cost[i * n + j] = best;
+      split[i * n + j] = best_k;
+    }
+  }
+  // Reconstruct without recursion.
+  std::vector<std::pair<size_t, size_t>> stack{{0, n - 1}};
+  while (!stack.empty()) {
+    auto [i, j] = stack.back();
+    stack.pop_back();
+    if (j < i + 2) continue;
+    const size_t k = static_cast<size_t>(split[i * n + j]);
+    out.push_back({polygon[i], polygon[k], polygon[j]});
+    stack.push_back({k, j});
+    stack.push_back({i, k});
+  }
+  return cost[n - 1].bad;
+}
+
+std::vector<Vec3d> vertex_normals(const std::vector<Vec3d>& points,
+                                  const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<Vec3d> acc(points.size(), Vec3d(0, 0, 0));
+  for (const auto& t : triangles) {
+    const Vec3d& a = points[static_cast<size_t>(t[0])];
+    const Vec3d& b = points[static_cast<size_t>(t[1])];
+    const Vec3d& c = points[static_cast<size_t>(t[2])];
+    Vec3d fn = OpenMesh::cross(b - a, c - a);
+    const double len = fn.norm();
+    if (!(len > 0) || !std::isfinite(len)) continue;
+    fn /= len;
+    const Vec3d* p[3] = {&a, &b, &c};
+    for (int k = 0; k < 3; ++k) {
+      Vec3d e1 = *p[(k + 1) % 3] - *p[k], e2 = *p[(k + 2) % 3] - *p[k];
+      const double l1 = e1.norm(), l2 = e2.norm();
+      if (!(l1 > 0) || !(l2 > 0)) continue;
+      const double cosang = std::clamp(OpenMesh::dot(e1, e2) / (l1 * l2), -1.0, 1.0);
+      acc[static_cast<size_t>(t[k])] += std::acos(cosang) * fn;
+    }
+  }
+  for (auto& n : acc) {
+    const double len = n.norm();
+    n = (len > 0 && std::isfinite(len)) ? n / len : Vec3d(0, 0, 1);
+  }
+  return acc;
+}
+
+EdgeCheck check_edges(const std::vector<std::array<int, 3>>& triangles) {
+  // (min, max, +1 if traversed min->max else -1)
+  std::vector<std::array<int, 3>> edges;
+  edges.reserve(triangles.size() * 3);
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      edges.push_back(a < b ? std::array<int, 3>{a, b, 1} : std::array<int, 3>{b, a, -1});
+    }
+  std::sort(edges.begin(), edges.end());
+  EdgeCheck check;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    int fwd = 0, bwd = 0;
+    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) {
+      (edges[j][2] > 0 ? fwd : bwd)++;
+      ++j;
+    }
+    const size_t count = j - i;
+    if (count == 1) ++check.boundary_edges;
+    else if (count > 2) ++check.nonmanifold_edges;
+    else if (fwd != 1) ++check.inconsistent_edges;
+    i = j;
+  }
+  return check;
+}
+
+namespace {
+
+/// Inserts, into faces whose directed edge a->b has no twin b->a, the vertices of a chain
+/// b->t1->...->a of twinless half-edges of other faces lying along the segment a-b.
+std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag,
+                                std::vector<std::vector<int>>& faces) {
+  std::map<std::pair<int, int>, int> directed;
+  for (const auto& f : faces)
+    for (size_t i = 0; i < f.size(); ++i) ++directed[{f[i], f[(i + 1) % f.size()]}];
+  // Twinless half-edges, as adjacency from their start vertex.
+  std::map<int, std::vector<int>> open;
+  for (const auto& [e, c] : directed)
+    if (!directed.count({e.second, e.first})) open[e.first].push_back(e.second);
+  if (open.empty()) return 0;
+
+  std::int64_t inserted = 0;
+  constexpr int kMaxChain = 8;
+  for (auto& f : faces) {
+    std::vector<int> result;
+    bool changed = false;
+    for (size_t i = 0; i < f.size(); ++i) {
+      const int a = f[i], b = f[(i + 1) % f.size()];
+      result.push_back(a);
+      if (directed.count({b, a})) continue;
+      const Vec3d pa = pts[static_cast<size_t>(a)], pb = pts[static_cast<size_t>(b)];
+      const Vec3d ab = pb - pa;
+      const double len2 = ab.sqrnorm();
+      if (!(len2 > 0)) continue;
+      // Depth-first search b -> ... -> a along open half-edges whose inner vertices lie along a-b
+      // (projection strictly inside, distance below a quarter of |ab|, or flagged as T-vertex).
+      auto on_segment = [&](int v) {
+        const Vec3d pv = pts[static_cast<size_t>(v)] - pa;
+        const double s = OpenMesh::dot(pv, ab) / len2;
+        if (!(s > 0.0 && s < 1.0)) return false;
+        const double d2 = (pv - s * ab).sqrnorm();
+        const bool flagged = !t_flag.empty() && t_flag[static_cast<size_t>(v)];
+        return d2 <= (flagged ? 0.25 : 0.0625) * len2;
+      };
+      std::vector<int> path{b};
+      std::vector<size_t> next_child{0};
+      std::vector<int> found;
+      while (!path.empty() && found.empty()) {
+        const int x = path.back();
+        auto it = open.find(x);
+        size_t& c = next_child.back();
+        if (it == open.end() || c >= it->second.size() || static_cast<int>(path.size()) > kMaxChain) {
+          path.pop_back();
+          next_child.pop_back();
+          continue;
+        }
+        const int y = it->second[c++];
+        if (y == a && path.size() >= 2) { found = path; break; }
+        if (y == a || y == b || std::find(path.begin(), path.end(), y) != path.end() || !on_segment(y))
+          continue;
+        path.push_back(y);
+        next_child.push_back(0);
+      }
+      if (found.empty()) continue;
+      // found = b, t1, ..., tm; the face runs a -> tm -> ... -> t1 -> b.
+      for (size_t k = found.size() - 1; k >= 1; --k) result.push_back(found[k]);
+      inserted += static_cast<std::int64_t>(found.size() - 1);
+      changed = true;
+    }
+    if (changed) f = std::move(result);
+  }
+  return inserted;
+}
+
+}  // namespace
+
+TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions& options) {
+  const size_t nv = surface.points.size();
+  if (!surface.normals.empty() && surface.normals.size() != nv)
+    throw std::invalid_argument("tessellate: " + std::to_string(surface.normals.size()) +
+                                " normals for " + std::to_string(nv) + " points");
+  if (!surface.t_vertex.empty() && surface.t_vertex.size() != nv)
+    throw std::invalid_argument("tessellate: t_vertex flags do not match the point count");
+  for (size_t i = 0; i < nv; ++i)
+    if (!finite(surface.points[i]))
+      throw std::invalid_argument("tessellate: point " + std::to_string(i) + " is not finite");
+
+  TessellateResult result;
+  TessellateStats& st = result.stats;
+  st.input_faces = static_cast<std::int64_t>(surface.faces.size());
+
+  // Clean faces: indices in range, consecutive duplicates removed.
+  std::vector<std::vector<int>> faces;
+  faces.reserve(surface.faces.size());
+  for (size_t fi = 0; fi < surface.faces.size(); ++fi) {
+    std::vector<int> f;
+    f.reserve(surface.faces[fi].size());
+    for (int v : surface.faces[fi]) {
+      if (v < 0 || static_cast<size_t>(v) >= nv)
+        throw std::invalid_argument("tessellate: face " + std::to_string(fi) + " has vertex index " +
+                                    std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
+      if (f.empty() || f.back() != v) f.push_back(v);
+    }
+    while (f.size() > 1 && f.front() == f.back()) f.pop_back();
+    if (f.size() < 3) {
+      ++st.skipped_faces;
+      continue;
+    }
+    faces.push_back(std::move(f));
+  }
+  for (const auto& f : faces) {
+    if (f.size() == 3) ++st.triangles_in;
+    else if (f.size() == 4) ++st.quads;
+    else ++st.ngons;
+  }
+  if (options.insert_missing_t_vertices)
+    st.inserted_t_vertices = insert_t_junctions(surface.points, surface.t_vertex, faces);
+
+  TriSurface& mesh = result.mesh;
+  mesh.points = surface.points;
+  mesh.triangles.reserve(faces.size() * 2);
+  for (const auto& f : faces) {
+    if (!surface.t_vertex.empty() &&
+        std::any_of(f.begin(), f.end(), [&](int v) { return surface.t_vertex[static_cast<size_t>(v)] != 0; }))
+      ++st.t_vertex_faces;
+    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, options.min_quality);
+  }
+
+  // Normals: input (re-normalised) where valid, angle-weighted from the triangles otherwise.
+  const bool have_input = options.use_input_normals && surface.normals.size() == nv;
+  std::vector<Vec3d> computed;
+  mesh.normals.resize(nv);
+  for (size_t i = 0; i < nv; ++i) {
+    if (have_input) {
+      const Vec3d& n = surface.normals[i];
+      const double len = n.norm();
+      if (finite(n) && len > 1e-300) {
+        mesh.normals[i] = n / len;
+        continue;
+      }
+    }
+    if (computed.empty()) computed = vertex_normals(mesh.points, mesh.triangles);
+    mesh.normals[i] = computed[i];
+    ++st.normals_computed;
+  }
+  return result;
+}
+
+}  // namespace qc::gltf
+
+namespace qc::gltf {
+
+std::int64_t ngon_encode(const std::vector<Vec3d>& points, const std::vector<std::vector<int>>& polygons,
+                         std::vector<std::array<int, 3>>& out) {
+  std::int64_t encoded = 0;
+  int prev_first = -1;
+  for (const auto& raw : polygons) {
+    std::vector<int> poly;
+    for (int v : raw)
+      if (poly.empty() || poly.back() != v) poly.push_back(v);
+    while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
+    const size_t n = poly.size();
+    if (n < 3) continue;
+    const Vec3d N = newell_normal(points, poly);
+    size_t best = n;
+    Cost best_cost;
+    for (size_t s = 0; s < n; ++s) {
+      if (poly[s] == prev_first) continue;
+      Cost c;
+      for (size_t k = 1; k + 1 < n; ++k)
+        c = c + triangle_cost(points[static_cast<size_t>(poly[s])],
+                              points[static_cast<size_t>(poly[(s + k) % n])],
+                              points[static_cast<size_t>(poly[(s + k + 1) % n])], N, 0.02);
+      // Prefer the polygon's own first corner unless another start removes bad triangles.
+      if (best == n || c.bad < best_cost.bad) best = s, best_cost = c;
+    }
+    for (size_t k = 1; k + 1 < n; ++k)
+      out.push_back({poly[best], poly[(best + k) % n], poly[(best + k + 1) % n]});
+    prev_first = poly[best];
+    ++encoded;
+  }
+  return encoded;
+}
+
+}  // namespace qc::gltf
