@@ -179,7 +179,8 @@ void add_cage(tinygltf::Model& model, ModelBuilder& builder, const RawMesh& cage
       if (v < 0 || static_cast<size_t>(v) >= nv)
         throw std::invalid_argument("write_gltf: cage face " + std::to_string(f) + " has vertex index " +
                                     std::to_string(v) + " out of range");
-  const int pos = builder.add_vec3(to_floats(cage.points, opt.scale, "cage point"), true, name + "_positions");
+  const int pos = builder.add_vec3(to_floats(cage.points, opt.scale, "cage point"), true,
+                                   name + "_cage_positions");
 
   // Edges: each undirected polygon edge once, sorted (deterministic).
   std::vector<std::pair<int, int>> edges;
