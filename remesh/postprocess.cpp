@@ -1,0 +1,654 @@
+// Post-processing: merging and splitting (paper §3.4.1), the single entry point running all phases
+// (§3.4.1, §3.4.2) and face-count control (issue 6).
+#include "remesh/postprocess.h"
+
+#include "remesh/errors.h"
+#include "remesh/progress.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <tuple>
+#include <vector>
+
+namespace qc {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+FaceQuality quality_of(const std::vector<double>& angles, const CornerOptions& o) {
+  FaceQuality q;
+  int perp = 0;
+  for (double a : angles) {
+    switch (classify_corner(a, o)) {
+      case CornerKind::Perpendicular: ++perp; break;
+      case CornerKind::Flat: break;  // T-vertices are not penalised (§3.4.1)
+      case CornerKind::NonConvex: ++q.nonconvex; break;
+      case CornerKind::Other: ++q.other; break;
+    }
+  }
+  q.perpendicular_defect = std::abs(4 - perp);
+  return q;
+}
+
+/// Sum over non-flat corners of |θ - 90°| in degrees (tie-break: rectangularity).
+double rect_deviation(const std::vector<double>& angles, const CornerOptions& o) {
+  double s = 0;
+  for (double a : angles)
+    if (classify_corner(a, o) != CornerKind::Flat) s += std::abs(a / kDeg - 90.0);
+  return s;
+}
+
+void set_new_vertex_props(PolyMesh& m, VertexHandle v, int feature_kind) {
+  OpenMesh::VPropHandleT<int> fv;
+  if (m.get_property_handle(fv, prop::kFeatureVertex)) m.property(fv, v) = feature_kind;
+  OpenMesh::VPropHandleT<int> ii;
+  if (m.get_property_handle(ii, prop::kInputIndex)) m.property(ii, v) = -1;
+  OpenMesh::VPropHandleT<double> cs;
+  if (m.get_property_handle(cs, prop::kCornerSharpness)) m.property(cs, v) = 0.0;
+  OpenMesh::VPropHandleT<bool> tv;
+  if (m.get_property_handle(tv, prop::kTVertex)) m.property(tv, v) = false;
+}
+
+void set_new_edge_props(PolyMesh& m, EdgeHandle e) {
+  OpenMesh::EPropHandleT<bool> fe;
+  if (m.get_property_handle(fe, prop::kFeatureEdge)) m.property(fe, e) = false;
+  OpenMesh::EPropHandleT<double> cs;
+  if (m.get_property_handle(cs, prop::kCreaseSharpness)) m.property(cs, e) = 0.0;
+}
+
+HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v) {
+  for (auto h : m.fh_range(f))
+    if (m.from_vertex_handle(h) == v) return h;
+  return HalfedgeHandle();
+}
+
+int count_quads(const PolyMesh& m) {
+  int n = 0;
+  for (auto f : m.faces()) n += m.valence(f) == 4 ? 1 : 0;
+  return n;
+}
+
+int count_nonconvex(const CageGeometry& geo, const CornerOptions& o) {
+  int n = 0;
+  for (auto f : geo.cage().faces())
+    for (auto h : geo.cage().fh_range(f))
+      if (classify_corner(geo.corner_angle(h), o) == CornerKind::NonConvex) ++n;
+  return n;
+}
+
+double face_area(const PolyMesh& m, FaceHandle f) {
+  Vec3d s(0, 0, 0);
+  for (auto h : m.fh_range(f)) s += OpenMesh::cross(m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h)));
+  return 0.5 * s.norm();
+}
+}  // namespace
+
+bool FaceQuality::better_than(const FaceQuality& q) const {
+  return std::tie(nonconvex, perpendicular_defect, other) < std::tie(q.nonconvex, q.perpendicular_defect, q.other);
+}
+
+FaceQuality face_quality(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  std::vector<double> a;
+  for (auto h : geo.cage().fh_range(f)) a.push_back(geo.corner_angle(h));
+  return quality_of(a, o);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Merging (§3.4.1): "An edge is removed if the quality of the resulting face is superior to the
+// quality of the two faces before the merge."
+
+MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions& o) {
+  MergeStats st;
+  CageGeometry geo(cage, &M);
+  std::vector<int> mark;
+  for (int pass = 0; pass < 64; ++pass) {
+    check_interrupt();
+    struct Cand {
+      int gain;
+      int edge;
+    };
+    std::vector<Cand> cands;
+    mark.assign(cage.n_vertices(), 0);
+    for (auto e : cage.edges()) {
+      if (geo.is_feature(e)) continue;
+      const HalfedgeHandle h0 = cage.halfedge_handle(e, 0), h1 = cage.halfedge_handle(e, 1);
+      const FaceHandle f0 = cage.face_handle(h0), f1 = cage.face_handle(h1);
+      if (!f0.is_valid() || !f1.is_valid() || f0 == f1) continue;
+      const VertexHandle v0 = cage.from_vertex_handle(h0), v1 = cage.to_vertex_handle(h0);
+      if (cage.valence(v0) < 3 || cage.valence(v1) < 3) continue;
+      const int n0 = static_cast<int>(cage.valence(f0)), n1 = static_cast<int>(cage.valence(f1));
+      if (n0 + n1 - 2 > o.max_face_vertices) continue;
+      // The two faces must share exactly the two endpoints (simple merged face).
+      for (auto v : cage.fv_range(f0)) mark[v.idx()] = e.idx() + 1;
+      int common = 0;
+      for (auto v : cage.fv_range(f1)) common += mark[v.idx()] == e.idx() + 1 ? 1 : 0;
+      if (common != 2) continue;
+      std::vector<double> a0, a1, am;
+      for (auto h : cage.fh_range(f0)) a0.push_back(geo.corner_angle(h));
+      for (auto h : cage.fh_range(f1)) a1.push_back(geo.corner_angle(h));
+      const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
+      // Corners of the merged face: all but the endpoints' from each face, plus the two sums.
+      for (auto h : cage.fh_range(f0))
+        if (h != h0 && h != p0) am.push_back(geo.corner_angle(h));
+      for (auto h : cage.fh_range(f1))
+        if (h != h1 && h != p1) am.push_back(geo.corner_angle(h));
+      am.push_back(geo.corner_angle(h0) + geo.corner_angle(p1));  // at v1
+      am.push_back(geo.corner_angle(p0) + geo.corner_angle(h1));  // at v0
+      const FaceQuality q0 = quality_of(a0, o.corners), q1 = quality_of(a1, o.corners),
+                        qm = quality_of(am, o.corners);
+      if (!(qm.better_than(q0) && qm.better_than(q1))) continue;
+      cands.push_back({q0.penalty() + q1.penalty() - qm.penalty(), e.idx()});
+    }
+    if (cands.empty()) break;
+    std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
+      return a.gain != b.gain ? a.gain > b.gain : a.edge < b.edge;
+    });
+    std::vector<char> touched(cage.n_faces(), 0);
+    int merged = 0;
+    for (const Cand& c : cands) {
+      const EdgeHandle e(c.edge);
+      if (cage.status(e).deleted()) continue;
+      const FaceHandle f0 = cage.face_handle(cage.halfedge_handle(e, 0));
+      const FaceHandle f1 = cage.face_handle(cage.halfedge_handle(e, 1));
+      if (touched[f0.idx()] || touched[f1.idx()]) continue;
+      if (!cage.is_simple_link(e)) continue;
+      touched[f0.idx()] = touched[f1.idx()] = 1;
+      cage.remove_edge(e);
+      ++merged;
+    }
+    st.passes = pass + 1;
+    st.merges += merged;
+    if (merged == 0) break;
+  }
+  if (o.dissolve_valence2) st.dissolved = dissolve_valence2_vertices(cage, geo, o.corners);
+  cage.garbage_collection();
+  return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Splitting (§3.4.1): "we remove the remaining non-convex corners by splitting the corresponding
+// non-convex faces into convex ones. Here a simple heuristic finds the most rectangular
+// decomposition of a non-convex face."
+
+namespace {
+struct P2 {
+  double x, y;
+};
+P2 operator-(P2 a, P2 b) { return {a.x - b.x, a.y - b.y}; }
+double cross2(P2 a, P2 b) { return a.x * b.y - a.y * b.x; }
+
+double angle2(P2 prev, P2 at, P2 next) {
+  const P2 a = prev - at, b = next - at;
+  double ang = std::atan2(cross2(b, a), b.x * a.x + b.y * a.y);
+  if (ang < 0) ang += 2 * kPi;
+  return ang;
+}
+
+double signed_area(const std::vector<P2>& p) {
+  double s = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) s += cross2(p[i], p[(i + 1) % p.size()]);
+  return 0.5 * s;
+}
+
+std::vector<double> angles2(const std::vector<P2>& p) {
+  std::vector<double> a(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    a[i] = angle2(p[(i + p.size() - 1) % p.size()], p[i], p[(i + 1) % p.size()]);
+  return a;
+}
+
+/// Proper intersection of segments ab and cd (touching at endpoints does not count).
+bool segments_cross(P2 a, P2 b, P2 c, P2 d) {
+  const double d1 = cross2(b - a, c - a), d2 = cross2(b - a, d - a);
+  const double d3 = cross2(d - c, a - c), d4 = cross2(d - c, b - c);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+struct SplitChoice {
+  bool valid = false;
+  int r = -1;          // index of the reflex vertex in the face loop
+  int j = -1;          // chord to vertex j, or -1 with a new point on edge (e_from, e_from+1)
+  int e_from = -1;
+  double s = 0;        // parameter of the new point on that edge
+  int penalty = std::numeric_limits<int>::max();
+  double deviation = std::numeric_limits<double>::infinity();
+};
+
+/// Evaluates the chord r -> (vertex j | new point X on edge k) of polygon p; updates best.
+void evaluate_chord(const std::vector<P2>& p, int r, int j, int k, double s, P2 X, const CornerOptions& o,
+                    int nonconvex_face, SplitChoice* best) {
+  const int n = static_cast<int>(p.size());
+  const P2 R = p[r];
+  const P2 T = j >= 0 ? p[j] : X;
+  // The chord must not cross any edge of the polygon and must run inside it.
+  for (int i = 0; i < n; ++i) {
+    const int i2 = (i + 1) % n;
+    if (i == r || i2 == r) continue;
+    if (j >= 0 && (i == j || i2 == j)) continue;
+    if (j < 0 && i == k) continue;
+    if (segments_cross(R, T, p[i], p[i2])) return;
+  }
+  // Sub-polygons: A = r .. t (forward), B = t .. r (forward).
+  std::vector<P2> A, B;
+  if (j >= 0) {
+    for (int i = r;; i = (i + 1) % n) {
+      A.push_back(p[i]);
+      if (i == j) break;
+    }
+    for (int i = j;; i = (i + 1) % n) {
+      B.push_back(p[i]);
+      if (i == r) break;
+    }
+  } else {
+    // X lies on edge k -> k+1.
+    for (int i = r;; i = (i + 1) % n) {
+      A.push_back(p[i]);
+      if (i == k) break;
+    }
+    A.push_back(X);
+    B.push_back(X);
+    for (int i = (k + 1) % n;; i = (i + 1) % n) {
+      B.push_back(p[i]);
+      if (i == r) break;
+    }
+  }
+  if (A.size() < 3 || B.size() < 3) return;
+  if (signed_area(A) <= 0 || signed_area(B) <= 0) return;
+  const std::vector<double> aa = angles2(A), ab = angles2(B);
+  const FaceQuality qa = quality_of(aa, o), qb = quality_of(ab, o);
+  if (qa.nonconvex + qb.nonconvex >= nonconvex_face) return;  // must remove a non-convex corner
+  const int pen = qa.penalty() + qb.penalty();
+  const double dev = rect_deviation(aa, o) + rect_deviation(ab, o);
+  if (pen < best->penalty || (pen == best->penalty && dev < best->deviation - 1e-9)) {
+    best->valid = true;
+    best->r = r;
+    best->j = j;
+    best->e_from = k;
+    best->s = s;
+    best->penalty = pen;
+    best->deviation = dev;
+  }
+}
+
+/// Splits f once if possible; returns the new face (or invalid). *added_vertex set when a vertex
+/// was inserted on an edge.
+FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const SplitOptions& o, bool* added_vertex) {
+  *added_vertex = false;
+  std::vector<HalfedgeHandle> hs;  // hs[i] ends at vertex i
+  for (auto h : cage.fh_range(f)) hs.push_back(h);
+  const int n = static_cast<int>(hs.size());
+  if (n < 4) return FaceHandle();
+  // 2D frame: the face's Newell normal (consistent with the cage orientation).
+  Vec3d nn(0, 0, 0);
+  for (auto h : hs) nn += OpenMesh::cross(cage.point(cage.from_vertex_handle(h)), cage.point(cage.to_vertex_handle(h)));
+  if (nn.norm() <= 0) return FaceHandle();
+  nn.normalize();
+  Vec3d t1 = std::abs(nn[0]) < 0.9 ? OpenMesh::cross(nn, Vec3d(1, 0, 0)) : OpenMesh::cross(nn, Vec3d(0, 1, 0));
+  t1.normalize();
+  const Vec3d t2 = OpenMesh::cross(nn, t1);
+  std::vector<P2> p(n);
+  std::vector<Vec3d> p3(n);
+  for (int i = 0; i < n; ++i) {
+    p3[i] = cage.point(cage.to_vertex_handle(hs[i]));
+    p[i] = {OpenMesh::dot(p3[i], t1), OpenMesh::dot(p3[i], t2)};
+  }
+  std::vector<double> ang(n);
+  int nonconvex = 0;
+  for (int i = 0; i < n; ++i) {
+    ang[i] = geo.corner_angle(hs[i]);
+    if (classify_corner(ang[i], o.corners) == CornerKind::NonConvex) ++nonconvex;
+  }
+  if (nonconvex == 0) return FaceHandle();
+  SplitChoice best;
+  for (int r = 0; r < n; ++r) {
+    if (classify_corner(ang[r], o.corners) != CornerKind::NonConvex) continue;
+    const int rp = (r + n - 1) % n, rn = (r + 1) % n;
+    for (int j = 0; j < n; ++j) {
+      if (j == r || j == rp || j == rn) continue;
+      evaluate_chord(p, r, j, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+    }
+    // Continuations of the two edges at r.
+    const P2 dirs[2] = {p[r] - p[rp], p[r] - p[rn]};
+    for (const P2& d : dirs) {
+      double best_t = std::numeric_limits<double>::infinity();
+      int hit = -1;
+      double hit_s = 0;
+      for (int k = 0; k < n; ++k) {
+        const int k2 = (k + 1) % n;
+        if (k == r || k2 == r) continue;
+        const P2 e = p[k2] - p[k];
+        const double den = cross2(d, e);
+        if (std::abs(den) < 1e-300) continue;
+        const P2 w = p[k] - p[r];
+        const double t = cross2(w, e) / den;  // along d
+        const double s = cross2(w, d) / den;  // along e
+        if (t > 1e-12 && s >= 0 && s <= 1 && t < best_t) {
+          best_t = t;
+          hit = k;
+          hit_s = s;
+        }
+      }
+      if (hit < 0) continue;
+      const int k2 = (hit + 1) % n;
+      if (hit_s < o.snap_fraction) {
+        if (hit != rp && hit != rn && hit != r) evaluate_chord(p, r, hit, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+      } else if (hit_s > 1 - o.snap_fraction) {
+        if (k2 != rp && k2 != rn && k2 != r) evaluate_chord(p, r, k2, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+      } else {
+        const P2 X{p[hit].x + hit_s * (p[k2].x - p[hit].x), p[hit].y + hit_s * (p[k2].y - p[hit].y)};
+        evaluate_chord(p, r, -1, hit, hit_s, X, o.corners, nonconvex, &best);
+      }
+    }
+  }
+  if (!best.valid) return FaceHandle();
+  const HalfedgeHandle hr = hs[best.r];
+  VertexHandle target;
+  if (best.j >= 0) {
+    target = cage.to_vertex_handle(hs[best.j]);
+  } else {
+    const HalfedgeHandle he = hs[(best.e_from + 1) % n];  // from vertex e_from to e_from+1
+    const EdgeHandle e = cage.edge_handle(he);
+    const bool feat = geo.is_feature(e);
+    const Vec3d x = (1.0 - best.s) * p3[best.e_from] + best.s * p3[(best.e_from + 1) % n];
+    target = cage.add_vertex(geo.project(x));
+    set_new_vertex_props(cage, target, feat ? 1 : 0);
+    cage.split_edge_copy(e, target);
+    *added_vertex = true;
+  }
+  const HalfedgeHandle next = outgoing_in_face(cage, f, target);
+  if (!next.is_valid()) return FaceHandle();
+  const HalfedgeHandle nh = cage.insert_edge(hr, next);
+  set_new_edge_props(cage, cage.edge_handle(nh));
+  const FaceHandle f0 = cage.face_handle(nh), f1 = cage.face_handle(cage.opposite_halfedge_handle(nh));
+  return f0 == f ? f1 : f0;
+}
+}  // namespace
+
+SplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const SplitOptions& o) {
+  SplitStats st;
+  CageGeometry geo(cage, &M);
+  st.nonconvex_before = count_nonconvex(geo, o.corners);
+  std::vector<FaceHandle> work;
+  for (auto f : cage.faces()) work.push_back(f);
+  std::vector<int> splits_of;  // per original face id: splits used (new faces inherit the budget)
+  splits_of.assign(cage.n_faces(), 0);
+  std::vector<int> root(cage.n_faces());
+  std::iota(root.begin(), root.end(), 0);
+  for (std::size_t i = 0; i < work.size(); ++i) {
+    check_interrupt();
+    const FaceHandle f = work[i];
+    if (cage.status(f).deleted()) continue;
+    const int rt = root[f.idx()];
+    if (splits_of[rt] >= o.max_splits_per_face) continue;
+    bool added = false;
+    const FaceHandle g = split_once(cage, geo, f, o, &added);
+    if (!g.is_valid()) continue;
+    ++st.splits;
+    st.vertices_added += added ? 1 : 0;
+    ++splits_of[rt];
+    if (root.size() <= static_cast<std::size_t>(g.idx())) root.resize(g.idx() + 1, 0);
+    root[g.idx()] = rt;
+    work.push_back(f);
+    work.push_back(g);
+  }
+  cage.garbage_collection();
+  CageGeometry after(cage, &M);
+  st.nonconvex_after = count_nonconvex(after, o.corners);
+  return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Face-count control
+
+long isotropic_vertices_for_target(long vertices_used, long faces_obtained, long target_faces) {
+  if (vertices_used <= 0 || faces_obtained <= 0 || target_faces <= 0)
+    throw UsageError("isotropic_vertices_for_target: counts must be positive");
+  const double r = std::clamp(static_cast<double>(target_faces) / static_cast<double>(faces_obtained), 0.125, 8.0);
+  return std::max(4L, std::lround(static_cast<double>(vertices_used) * r));
+}
+
+namespace {
+/// Inserts one edge sequence through the largest regular 4-vertex quad, across its long sides, and
+/// extends both new T-vertices. Returns faces added (0 if no candidate).
+int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+  FaceHandle best;
+  double best_area = -1;
+  for (auto f : cage.faces()) {
+    if (cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
+    const double a = face_area(cage, f);
+    if (a > best_area && is_regular_quad_face(geo, f, o.corners)) {
+      best_area = a;
+      best = f;
+    }
+  }
+  if (!best.is_valid()) return 0;
+  if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
+  tried[best.idx()] = 1;
+  std::vector<HalfedgeHandle> hs;
+  for (auto h : cage.fh_range(best)) hs.push_back(h);
+  const double l02 = cage.calc_edge_length(hs[0]) + cage.calc_edge_length(hs[2]);
+  const double l13 = cage.calc_edge_length(hs[1]) + cage.calc_edge_length(hs[3]);
+  const int a = l02 >= l13 ? 0 : 1;
+  const HalfedgeHandle ha = hs[a], hb = hs[a + 2];
+  if (geo.is_tagged_feature(cage.edge_handle(ha)) || geo.is_tagged_feature(cage.edge_handle(hb))) return 0;
+  const bool ba = cage.is_boundary(cage.edge_handle(ha)), bb = cage.is_boundary(cage.edge_handle(hb));
+  const VertexHandle ua = cage.add_vertex(geo.project(cage.calc_edge_midpoint(ha)));
+  const VertexHandle ub = cage.add_vertex(geo.project(cage.calc_edge_midpoint(hb)));
+  set_new_vertex_props(cage, ua, ba ? 1 : 0);
+  set_new_vertex_props(cage, ub, bb ? 1 : 0);
+  cage.split_edge_copy(cage.edge_handle(ha), ua);
+  cage.split_edge_copy(cage.edge_handle(hb), ub);
+  // Halfedge of `best` ending at ua, and the one starting at ub.
+  HalfedgeHandle in_a;
+  for (auto h : cage.fh_range(best))
+    if (cage.to_vertex_handle(h) == ua) in_a = h;
+  const HalfedgeHandle out_b = outgoing_in_face(cage, best, ub);
+  const HalfedgeHandle nh = cage.insert_edge(in_a, out_b);
+  set_new_edge_props(cage, cage.edge_handle(nh));
+  int added = 1;
+  geo.invalidate();
+  for (VertexHandle u : {ua, ub}) {
+    if (added >= budget) break;
+    TVertex t;
+    if (!is_t_vertex(geo, u, o.corners, &t)) continue;
+    bool met = false, boundary = false;
+    added += extend_one_sequence(cage, geo, t, o.extend, budget - added, &met, &boundary);
+  }
+  return added;
+}
+
+/// Removes one straight chain of edges through the smallest regular quad (merging the quad pairs
+/// along it). Returns faces removed.
+int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+  FaceHandle best;
+  double best_area = std::numeric_limits<double>::infinity();
+  for (auto f : cage.faces()) {
+    if (cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
+    const double a = face_area(cage, f);
+    if (a < best_area && is_regular_quad_face(geo, f, o.corners)) {
+      best_area = a;
+      best = f;
+    }
+  }
+  if (!best.is_valid()) return 0;
+  if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
+  tried[best.idx()] = 1;
+  std::vector<HalfedgeHandle> hs;
+  for (auto h : cage.fh_range(best)) hs.push_back(h);
+  // Merge across the long sides: the chain runs along them.
+  const double l02 = cage.calc_edge_length(hs[0]) + cage.calc_edge_length(hs[2]);
+  const double l13 = cage.calc_edge_length(hs[1]) + cage.calc_edge_length(hs[3]);
+  HalfedgeHandle start = l02 >= l13 ? hs[0] : hs[1];
+  auto usable_edge = [&](HalfedgeHandle h) {
+    const EdgeHandle e = cage.edge_handle(h);
+    if (geo.is_feature(e)) return false;
+    return cage.valence(cage.face_handle(h)) == 4 && cage.valence(cage.opposite_face_handle(h)) == 4;
+  };
+  auto pass_through = [&](VertexHandle w) {
+    return !cage.is_boundary(w) && cage.valence(w) == 4 && !geo.on_feature(w);
+  };
+  if (!usable_edge(start)) return 0;
+  std::vector<HalfedgeHandle> chain{start};
+  // Forward.
+  HalfedgeHandle h = start;
+  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+    const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
+    if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), nx) != chain.end()) break;
+    chain.push_back(nx);
+    h = nx;
+  }
+  // Backward (prepend): walk from the start's origin against the direction.
+  h = cage.opposite_halfedge_handle(start);
+  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+    const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
+    const HalfedgeHandle fw = cage.opposite_halfedge_handle(nx);
+    if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), fw) != chain.end()) break;
+    chain.insert(chain.begin(), fw);
+    h = nx;
+  }
+  EdgeSequence seq;
+  seq.halfedges = chain;
+  return remove_sequence(cage, geo, seq, false);
+}
+}  // namespace
+
+AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target, const AdjustOptions& o) {
+  AdjustStats st;
+  st.target = target;
+  st.faces_before = st.faces_after = static_cast<int>(cage.n_faces());
+  if (target <= 0) return st;
+  CageGeometry geo(cage, &M);
+  const int max_change = std::max(1, static_cast<int>(o.max_adjust_fraction * st.faces_before));
+  const int aim = static_cast<int>(std::floor(o.aim * target));
+  std::vector<char> tried;
+  int changed = 0;
+  for (int guard = 0; guard < 100000; ++guard) {
+    check_interrupt();
+    int live = 0;  // n_faces() counts deleted faces until garbage collection
+    for (auto f : cage.faces()) live += cage.status(f).deleted() ? 0 : 1;
+    const int diff = target - live;
+    if (std::abs(diff) <= aim || changed >= max_change) break;
+    const int budget = std::min(std::abs(diff), max_change - changed);
+    int delta = 0;
+    if (diff > 0) {
+      delta = insert_sequence(cage, geo, budget, o, tried);
+      if (delta > 0) ++st.sequences_inserted;
+    } else {
+      // Prefer removing existing T-vertex sequences (shortest first); then chains of small quads.
+      std::vector<std::pair<int, int>> seqs;  // (length, start vertex)
+      for (const TVertex& t : find_t_vertices(geo, o.corners)) {
+        if (geo.on_feature(t.vertex)) continue;
+        const EdgeSequence s = trace_sequence(geo, t, o.corners);
+        if (s.end_is_t && static_cast<int>(s.halfedges.size()) <= budget)
+          seqs.push_back({static_cast<int>(s.halfedges.size()), t.vertex.idx()});
+      }
+      std::sort(seqs.begin(), seqs.end());
+      for (const auto& [len, vi] : seqs) {
+        TVertex t;
+        if (!is_t_vertex(geo, VertexHandle(vi), o.corners, &t)) continue;
+        const EdgeSequence s = trace_sequence(geo, t, o.corners);
+        if (!s.end_is_t) continue;
+        delta = remove_sequence(cage, geo, s, true);
+        if (delta > 0) {
+          ++st.sequences_removed;
+          break;
+        }
+      }
+      if (delta == 0) {
+        delta = remove_chain(cage, geo, budget, o, tried);
+        if (delta > 0) ++st.pairs_merged;
+      }
+    }
+    if (delta == 0) break;
+    changed += delta;
+    geo.invalidate();
+  }
+  cage.garbage_collection();
+  st.faces_after = static_cast<int>(cage.n_faces());
+  st.within_tolerance = std::abs(st.faces_after - target) <= o.tolerance * target;
+  return st;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
+                             Progress* progress) {
+  using Clock = std::chrono::steady_clock;
+  auto secs = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  const auto t_all = Clock::now();
+  PostprocessStats st;
+  cage.garbage_collection();
+  st.faces_before = static_cast<int>(cage.n_faces());
+  st.quads_before = count_quads(cage);
+  {
+    CageGeometry geo(cage, &M);
+    st.t_vertices_before = static_cast<int>(find_t_vertices(geo, options.corners).size());
+  }
+  progress_stage(progress, "postprocess", 6);
+  if (options.merge) {
+    const auto t = Clock::now();
+    MergeOptions mo = options.merge_options;
+    mo.corners = options.corners;
+    st.merge = merge_faces(cage, M, mo);
+    st.merges = st.merge.merges;
+    st.seconds_merge = secs(t);
+  }
+  progress_advance(progress);
+  if (options.split) {
+    const auto t = Clock::now();
+    SplitOptions so = options.split_options;
+    so.corners = options.corners;
+    st.split = split_nonconvex_faces(cage, M, so);
+    st.splits = st.split.splits;
+    st.seconds_split = secs(t);
+  }
+  progress_advance(progress);
+  if (options.extend_t_vertices) {
+    const auto t = Clock::now();
+    TExtendOptions eo = options.extend_options;
+    eo.corners = options.corners;
+    st.extend = extend_t_vertex_sequences(cage, M, eo);
+    st.t_extended = st.extend.sequences_extended;
+    st.t_met = st.extend.sequences_met;
+    st.seconds_extend = secs(t);
+  }
+  progress_advance(progress);
+  if (options.remove_sequences) {
+    const auto t = Clock::now();
+    TRemoveOptions ro = options.remove_options;
+    ro.corners = options.corners;
+    st.remove = remove_short_sequences(cage, M, ro);
+    st.t_removed = st.remove.removed_short + st.remove.removed_close;
+    st.seconds_remove = secs(t);
+  }
+  progress_advance(progress);
+  if (options.target_faces > 0) {
+    const auto t = Clock::now();
+    AdjustOptions ao = options.adjust_options;
+    ao.corners = options.corners;
+    ao.extend.corners = options.corners;
+    st.adjust = adjust_face_count(cage, M, options.target_faces, ao);
+    st.seconds_adjust = secs(t);
+  }
+  progress_advance(progress);
+  if (options.relax) {
+    const auto t = Clock::now();
+    RelaxOptions ro = options.relax_options;
+    ro.corners = options.corners;
+    st.relax = relax_cage(cage, M, ro);
+    st.relax_iterations = st.relax.iterations;
+    st.seconds_relax = secs(t);
+  }
+  progress_advance(progress);
+  st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
+  st.faces_after = static_cast<int>(cage.n_faces());
+  st.quads_after = count_quads(cage);
+  st.seconds_total = secs(t_all);
+  return st;
+}
+
+}  // namespace qc

@@ -1,0 +1,150 @@
+// Post-processing of the raw quad-dominant cage (paper §3.4.1, §3.4.2) and face-count control.
+//
+// Input: the cage from quad extraction (a PolyMesh whose vertices lie on the input surface M),
+// M's SurfaceIndex for back-projection and tangent-plane normals, optional feature tags on the cage
+// (prop::kFeatureEdge / prop::kCreaseSharpness, boundary edges are always features; see
+// t_vertices.h). Phases, in the order postprocess() runs them:
+//   1. merge_faces            (§3.4.1) remove a common edge when the merged face is more rectangular
+//   2. split_nonconvex_faces  (§3.4.1) split faces with non-convex corners, most rectangular split
+//   3. extend_t_vertex_sequences (§3.4.2, t_vertices.h) extend T-vertex edge sequences
+//   4. remove_short_sequences    (§3.4.2, t_vertices.h) remove too short / too close sequences
+//   5. adjust_face_count      (ours) insert / remove edge sequences toward options.target_faces
+//   6. relax_cage             (§3.4.2, relaxation.h) relaxation with back-projection
+//   7. tag_t_vertices         writes prop::kTVertex for subdiv/
+// Every phase is a public function; each keeps the mesh manifold, keeps faces simple, never removes
+// or crosses a feature edge, and garbage-collects before returning (handles are renumbered).
+#pragma once
+
+#include "remesh/mesh_types.h"
+#include "remesh/relaxation.h"
+#include "remesh/surface_index.h"
+#include "remesh/t_vertices.h"
+
+namespace qc {
+
+class Progress;
+
+/// Rectangularity of a face (§3.4.1): non-convex corners (should be 0), |4 - quasi-perpendicular
+/// corners| (should be 0) and corners that are neither perpendicular nor flat (should be 0).
+/// Flat corners (T-vertices) are not penalised. Smaller is better, compared lexicographically.
+struct FaceQuality {
+  int nonconvex = 0;
+  int perpendicular_defect = 0;
+  int other = 0;
+  bool better_than(const FaceQuality& q) const;
+  int penalty() const { return 100 * nonconvex + 10 * perpendicular_defect + other; }
+};
+
+FaceQuality face_quality(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
+
+struct MergeOptions {
+  CornerOptions corners;
+  int max_face_vertices = 12;   // never create a face with more vertices than this
+  bool dissolve_valence2 = true;  // dissolve flat valence-2 vertices left behind by merges
+};
+
+struct MergeStats {
+  int merges = 0;
+  int passes = 0;
+  int dissolved = 0;            // valence-2 vertices dissolved
+};
+
+/// Merging phase (§3.4.1): greedily (largest penalty decrease first, ties by edge index) removes
+/// the common edge of two faces when the merged face's quality is strictly better than both faces'.
+/// Never across a feature / boundary edge, never when the two faces share more than that edge
+/// (the result would not be simple) or an endpoint has valence < 3.
+MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions& options = {});
+
+struct SplitOptions {
+  CornerOptions corners;
+  /// A split ray that hits an edge within snap_fraction × edge length of an endpoint ends at that
+  /// vertex instead of creating a new one.
+  double snap_fraction = 0.2;
+  int max_splits_per_face = 8;
+};
+
+struct SplitStats {
+  int splits = 0;
+  int vertices_added = 0;        // new vertices on edges (they become T-vertices of the neighbour)
+  int nonconvex_before = 0, nonconvex_after = 0;  // non-convex corners over the cage
+};
+
+/// Splitting phase (§3.4.1): removes non-convex corners by splitting each non-convex face along the
+/// most rectangular chord from its reflex vertex: candidates are the diagonals to the face's other
+/// vertices and the continuations of the two edges at the reflex vertex (ending on an opposite edge,
+/// where a vertex is inserted), scored by the quality of the two parts. An L-shaped hexagon becomes
+/// two rectangles.
+SplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const SplitOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Face-count control (issue 6: --target-faces N gives N ± 5% faces).
+//
+// The cage's face count is governed by the isotropic vertex count of the initial remesh (§5,
+// Fig. 10: roughly one quad per vertex of M'). The pipeline therefore:
+//   1. runs with isotropic vertices V0 = N × options.faces_per_vertex_guess, gets F0 faces after
+//      postprocess (with target_faces = 0);
+//   2. if |F0 - N| > 5% N, re-runs isotropic remeshing with V1 = isotropic_vertices_for_target(V0, F0, N)
+//      (faces scale linearly with vertices) — one re-run is normally enough, at most two;
+//   3. calls postprocess with target_faces = N: adjust_face_count closes the remaining gap by
+//      inserting edge sequences (splitting the largest quads along their long midline, extended
+//      through regular regions) or removing them (shortest T-vertex sequences first, then merging
+//      the smallest quad pairs), limited to options.max_adjust_fraction of the faces.
+
+/// Isotropic vertex count to re-run with: V × target / faces (clamped to [V/8, 8V]).
+long isotropic_vertices_for_target(long vertices_used, long faces_obtained, long target_faces);
+
+struct AdjustOptions {
+  CornerOptions corners;
+  double tolerance = 0.05;          // stop once | faces - target | <= tolerance × target... 
+  double aim = 0.01;                // ...but aim at | faces - target | <= aim × target
+  double max_adjust_fraction = 0.25;  // never change the face count by more than this fraction
+  TExtendOptions extend;            // how inserted sequences are extended
+};
+
+struct AdjustStats {
+  int faces_before = 0, faces_after = 0, target = 0;
+  int sequences_inserted = 0, sequences_removed = 0, pairs_merged = 0;
+  bool within_tolerance = false;
+};
+
+/// Moves the face count toward target (see above). No-op when target <= 0.
+AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target, const AdjustOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+
+struct PostprocessOptions {
+  CornerOptions corners;        // shared corner thresholds (degrees), copied into every phase
+  bool merge = true;            // §3.4.1 merging
+  bool split = true;            // §3.4.1 splitting
+  bool extend_t_vertices = true;  // §3.4.2 extension (increases the face count, §5)
+  bool remove_sequences = true;   // §3.4.2 removal
+  bool relax = true;            // §3.4.2 final relaxation
+  MergeOptions merge_options;
+  SplitOptions split_options;
+  TExtendOptions extend_options;
+  TRemoveOptions remove_options;
+  RelaxOptions relax_options;
+  int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
+  AdjustOptions adjust_options;
+};
+
+struct PostprocessStats {
+  int faces_before = 0, faces_after = 0;
+  int quads_before = 0, quads_after = 0;        // faces with exactly 4 vertices
+  int t_vertices_before = 0, t_vertices_after = 0;
+  int merges = 0, splits = 0, t_extended = 0, t_met = 0, t_removed = 0, relax_iterations = 0;
+  MergeStats merge;
+  SplitStats split;
+  TExtendStats extend;
+  TRemoveStats remove;
+  AdjustStats adjust;
+  RelaxStats relax;
+  double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0,
+         seconds_adjust = 0, seconds_relax = 0, seconds_total = 0;
+};
+
+/// Runs all phases (see the header comment) on `cage` in place and tags T-vertices (prop::kTVertex).
+PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options = {},
+                             Progress* progress = nullptr);
+
+}  // namespace qc

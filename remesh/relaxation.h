@@ -1,0 +1,47 @@
+// Final relaxation of a quad-dominant cage with back-projection onto the input surface M
+// (paper §3.4.2, last paragraph; Fig. 8).
+//
+// Vertex classes (paper): regular = interior, valence 4, all four faces quads (4 vertices): moved
+// toward the average of its four neighbours; T-vertex (t_vertices.h): moved toward the midpoint of
+// the edge it lies on (its two neighbours in the face where its corner is flat); irregular (all the
+// rest): fixed. Features (our addition, documented in docs/postprocess.md): a vertex with exactly two
+// incident feature edges (a feature curve or the boundary) whose two non-feature sides are regular
+// (valence 3 or 4) slides along its feature polyline toward the midpoint of its two feature
+// neighbours when feature_mode = Slide; feature corners (1 or >= 3 feature edges) never move.
+//
+// One iteration (Jacobi, deterministic): targets from the current positions, p += step (target - p),
+// back-projection p = closest point on M. A vertex move that would make an incident face non-convex
+// or flip it (relative to its local normal) is undone. Stops early when the largest move is below
+// tolerance × the median edge length.
+#pragma once
+
+#include "remesh/mesh_types.h"
+#include "remesh/surface_index.h"
+#include "remesh/t_vertices.h"
+
+namespace qc {
+
+class Progress;
+
+struct RelaxOptions {
+  CornerOptions corners;         // T-vertex detection thresholds (degrees)
+  int iterations = 10;           // maximum number of smoothing iterations (paper: "iterating")
+  double step = 0.5;             // fraction of the way to the target per iteration, in (0, 1]
+  double tolerance = 1e-4;       // stop when max move < tolerance × median edge length
+  enum class FeatureMode { Slide, Fixed };
+  FeatureMode feature_mode = FeatureMode::Slide;
+  bool back_project = true;      // project every moved vertex onto M (paper: "back-projection")
+};
+
+struct RelaxStats {
+  int iterations = 0;            // iterations run
+  int regular = 0, t_vertices = 0, feature_sliding = 0, fixed = 0;  // classes (first iteration)
+  int reverted = 0;              // vertex moves undone because a face would fold
+  double first_max_move = 0, last_max_move = 0;  // in model units
+};
+
+/// Relaxes `cage` in place. M is the input surface the vertices lie on.
+RelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const RelaxOptions& options = {},
+                      Progress* progress = nullptr);
+
+}  // namespace qc
