@@ -70,7 +70,11 @@ TEST(Render, PngHasSizeAndAllColours) {
   EXPECT_TRUE(has_near(cs, qc::cli::kQuadColour, 3)) << "no quad colour";
   EXPECT_TRUE(has_near(cs, qc::cli::kTriangleColour, 3)) << "no triangle colour";
   EXPECT_TRUE(has_near(cs, qc::cli::kNgonColour, 3)) << "no n-gon colour";
-  EXPECT_TRUE(cs.count({qc::cli::kEdgeColour[0], qc::cli::kEdgeColour[1], qc::cli::kEdgeColour[2]})) << "no edge colour";
+  bool dark = false;  // edges are anti-aliased: some pixels must be close to the edge colour
+  for (const auto& p : cs)
+    dark = dark || (std::abs(p[0] - qc::cli::kEdgeColour[0]) + std::abs(p[1] - qc::cli::kEdgeColour[1]) +
+                        std::abs(p[2] - qc::cli::kEdgeColour[2]) < 30);
+  EXPECT_TRUE(dark) << "no edge colour";
   EXPECT_TRUE(cs.count({qc::cli::kTVertexColour[0], qc::cli::kTVertexColour[1], qc::cli::kTVertexColour[2]}))
       << "T-vertex not marked";
 }

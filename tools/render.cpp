@@ -189,7 +189,7 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
     for (size_t i = 1; i + 1 < f.size(); ++i) fill_triangle(cv, sp[f[0]], sp[f[i]], sp[f[i + 1]], col, shade);
   }
   if (o.edges) {
-    const int r = ss >= 2 ? (o.width >= 1000 ? 1 : 0) : 0;
+    const int r = ss / 2;  // about one output pixel wide
     for (const auto& f : mesh.faces)
       for (size_t i = 0; i < f.size(); ++i) draw_line(cv, sp[f[i]], sp[f[(i + 1) % f.size()]], kEdgeColour, eps, r);
   }
@@ -197,7 +197,7 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
     draw_line(cv, cam.project(strokes[i]), cam.project(strokes[i + 1]), {40, 60, 200}, eps, 0);
   if (o.mark_vertices) {
     auto cls = classify_vertices(mesh);
-    const int r = std::max(2, 3 * ss * o.width / 1200);
+    const int r = ss * std::max(2, 4 * o.width / 1200);
     for (size_t v = 0; v < cls.size(); ++v)
       if (cls[v]) draw_disc(cv, sp[v], r, cls[v] == 1 ? kTVertexColour : kIrregularColour, eps);
   }
