@@ -15,6 +15,7 @@ list(PREPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(QC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(QC_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; implies sanitizers)" OFF)
 set(QC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with meshes/ and osd-shapes/ used by tests and benchmarks (skipped when absent)")
 
@@ -27,9 +28,12 @@ find_package(nlohmann_json 3 CONFIG REQUIRED)    # JSON reports (--report, --jso
 
 add_compile_definitions(_USE_MATH_DEFINES QC_VERSION="${PROJECT_VERSION}")
 set(QC_WARNINGS -Wall -Wextra)
-if(QC_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+if(QC_SANITIZE OR QC_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(QC_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -38,6 +42,9 @@ add_subdirectory(remesh)
 add_subdirectory(subdiv)
 add_subdirectory(export)
 add_subdirectory(tools)
+if(QC_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_subdirectory(bench)
