@@ -369,8 +369,9 @@ RawMesh read_off(const std::string& data, const std::string& name) {
     fail(name, counts_line, "bad counts line (expected three integers 'VERTICES FACES EDGES')");
   if (tok.size() - first_count > 3) fail(name, counts_line, "extra values on the counts line");
   if (nv < 0 || nf < 0) fail(name, counts_line, "negative vertex or face count");
-  // Fail fast on absurd counts: a vertex line takes at least 6 bytes ("0 0 0\n"), a face 8 ("3 0 1 2\n").
-  const long double need = 6.0L * nv + 8.0L * nf;
+  // Fail fast on absurd counts (before allocating): a vertex line takes at least 6 bytes ("0 0 0\n"),
+  // a face line at least 2 (the last line may lack its newline).
+  const long double need = 6.0L * nv + 2.0L * nf - 1;
   if (need > static_cast<long double>(lines.remaining()) || nv > kMaxCount || nf > kMaxCount)
     fail(name, counts_line, "header declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
                                 " faces but only " + std::to_string(lines.remaining()) + " bytes follow");
@@ -555,14 +556,15 @@ class BinaryCursor {
 class AsciiTokens {
  public:
   AsciiTokens(const std::string& data, size_t pos, long line, const std::string& name)
-      : p_(data.data() + pos), end_(data.data() + data.size()), line_(line), name_(name) {}
+      : p_(data.data() + pos), end_(data.data() + data.size()), line_(line), last_line_(line - 1), name_(name) {}
   long line() const { return line_; }
   std::string_view next(const char* what) {
     while (p_ < end_ && (is_space(*p_) || *p_ == '\n')) {
       if (*p_ == '\n') ++line_;
       ++p_;
     }
-    if (p_ >= end_) fail(name_, line_, std::string("unexpected end of file while reading ") + what);
+    if (p_ >= end_) fail(name_, last_line_, std::string("unexpected end of file while reading ") + what);
+    last_line_ = line_;
     const char* s = p_;
     while (p_ < end_ && !is_space(*p_) && *p_ != '\n') ++p_;
     return std::string_view(s, static_cast<size_t>(p_ - s));
@@ -584,6 +586,7 @@ class AsciiTokens {
   const char* p_;
   const char* end_;
   long line_;
+  long last_line_;  // line of the last token (end-of-file errors point there)
   const std::string& name_;
 };
 

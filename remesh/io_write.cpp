@@ -67,7 +67,7 @@ std::vector<Vec3d> vertex_normals(const RawMesh& m) {
   }
   for (auto& v : n) {
     double l = v.norm();
-    v = l > 0 ? v / l : Vec3d(0, 0, 0);
+    v = l > 0 && std::isfinite(l) ? v / l : Vec3d(0, 0, 0);
   }
   return n;
 }

@@ -202,7 +202,8 @@ Repaired repair(const RawMesh& raw, bool triangulate_faces, const RepairOptions&
     for (size_t i = 0; i < rf.size(); ++i) f[i] = remap[static_cast<size_t>(rf[i])];
     std::vector<int> s = f;
     std::sort(s.begin(), s.end());
-    if (std::adjacent_find(s.begin(), s.end()) != s.end() || newell(raw.points, f).sqrnorm() == 0.0) {
+    const Vec3d n = newell(raw.points, f);  // zero area: all components exactly 0 (no underflow issue)
+    if (std::adjacent_find(s.begin(), s.end()) != s.end() || (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0)) {
       ++rep.degenerate_faces;
       continue;
     }
@@ -289,15 +290,25 @@ Repaired repair(const RawMesh& raw, bool triangulate_faces, const RepairOptions&
         glue[static_cast<size_t>(he[i + 1].second)] = he[i].second;
       } else if (cnt > 2) {
         ++rep.nonmanifold_edges_split;
-        const int c0 = he[i].second;
-        int c1 = he[i + 1].second;
-        for (size_t k = i + 1; k < j; ++k)
-          if (cv(he[k].second) != cv(c0)) {  // runs the other way: consistently oriented with c0
-            c1 = he[k].second;
-            break;
+        // Faces in input order: each unpaired face is glued to the first later unpaired face that
+        // runs the other way (consistently oriented); the first pair stays on the edge, later pairs
+        // (e.g. a second tetrahedron on the same edge) and unpaired faces are detached from it.
+        for (size_t k = i; k < j; ++k) {
+          const int c0 = he[k].second;
+          if (glue[static_cast<size_t>(c0)] >= 0) continue;
+          for (size_t l = k + 1; l < j; ++l) {
+            const int c1 = he[l].second;
+            if (glue[static_cast<size_t>(c1)] < 0 && cv(c1) != cv(c0)) {
+              glue[static_cast<size_t>(c0)] = c1;
+              glue[static_cast<size_t>(c1)] = c0;
+              break;
+            }
           }
-        glue[static_cast<size_t>(c0)] = c1;
-        glue[static_cast<size_t>(c1)] = c0;
+        }
+        if (glue[static_cast<size_t>(he[i].second)] < 0) {  // no opposite face at all: glue the first two
+          glue[static_cast<size_t>(he[i].second)] = he[i + 1].second;
+          glue[static_cast<size_t>(he[i + 1].second)] = he[i].second;
+        }
         cut_vertex[static_cast<size_t>(he[i].first >> 32)] = 1;
         cut_vertex[static_cast<size_t>(he[i].first & 0xffffffffu)] = 1;
       }

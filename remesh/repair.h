@@ -12,7 +12,9 @@
 //     left without faces count as unused too;
 //  4. (build_trimesh only) polygons are triangulated;
 //  5. an edge with more than two faces keeps the first face and the first later face that runs the
-//     other way (else the second face); the other faces are detached from it (nonmanifold_edges_split);
+//     other way (else the second face); the other faces are detached from it (nonmanifold_edges_split),
+//     and among them again each is paired with the next one running the other way (two closed
+//     tetrahedra sharing an edge come out as two closed tetrahedra);
 //  6. faces are oriented by a BFS over the glued edges, per component; the orientation with fewer
 //     flips is kept (flipped_faces); an edge whose faces cannot agree (Moebius strip) is cut
 //     (nonorientable_edges_cut);
