@@ -125,9 +125,13 @@ TEST(Repair, EdgeWithThreeFacesKeepsConsistentPair) {
       idx.push_back(v.idx());
     }
     const bool detached = std::find(in.begin(), in.end(), 4) != in.end();
-    for (int i : idx)
-      if (detached) EXPECT_TRUE(i == 4 || i >= 5);
-      else EXPECT_LT(i, 5);
+    for (int i : idx) {
+      if (detached) {
+        EXPECT_TRUE(i == 4 || i >= 5);
+      } else {
+        EXPECT_LT(i, 5);
+      }
+    }
   }
   // The interior edge between the kept pair.
   EXPECT_EQ(boundary_edges(m), 7);
