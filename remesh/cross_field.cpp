@@ -328,6 +328,199 @@ std::array<std::uint8_t, 3> CrossField::face_permutation(FaceHandle f) const {
           static_cast<std::uint8_t>((c >> 4) & 3)};
 }
 
+CrossField compute_cross_field(const TriMesh& M, const Features& features, const CrossFieldOptions& options,
+                               CrossFieldStats* stats) {
+  using cd = std::complex<double>;
+  const double t0 = now_seconds();
+  PrincipalFrames pf = estimate_curvature(M, options.curvature);
+  const double t1 = now_seconds();
+  const int nv = static_cast<int>(M.n_vertices());
+  Connection C(M, pf.normal);
+
+  // Data term u0 and weights W (§3.1 smoothing, Knöppel et al. 2013 with alignment weights).
+  std::vector<double> area(nv, 0.0);
+  for (auto f : M.faces()) {
+    auto h = M.halfedge_handle(f);
+    const Vec3d& a = M.point(M.from_vertex_handle(h));
+    const Vec3d& b = M.point(M.to_vertex_handle(h));
+    const Vec3d& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
+    double A = 0.5 * OpenMesh::cross(b - a, c - a).norm();
+    for (auto v : M.fv_range(f)) area[v.idx()] += A / 3.0;
+  }
+  const double h2 = std::max(1e-300, pf.mean_edge_length * pf.mean_edge_length);
+  std::vector<double> phi0(nv), W(nv, 0.0);
+  std::vector<cd> u0(nv, cd(0, 0));
+  for (int v = 0; v < nv; ++v) phi0[v] = C.angle_of(v, pf.dir_min[v]);
+  int guide_vertices = 0;
+  if (options.guides.empty()) {
+    std::vector<double> an(nv);
+    for (int v = 0; v < nv; ++v) an[v] = std::abs(pf.k_max[v] - pf.k_min[v]);
+    std::vector<double> tmp = an;
+    double med = 0;
+    if (!tmp.empty()) {
+      std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+      med = tmp[tmp.size() / 2];
+    }
+    if (!(med > 0)) {
+      double s = 0;
+      for (double a : an) s += a;
+      med = nv ? s / nv : 0;
+    }
+    if (!(med > 0)) med = 1;
+    for (int v = 0; v < nv; ++v) {
+      double w = std::clamp(an[v] / med, options.min_anisotropy_weight, options.max_anisotropy_weight);
+      W[v] = options.alignment_weight * w * area[v] / h2;
+      u0[v] = std::polar(1.0, 4.0 * phi0[v]);
+    }
+  } else {
+    // Key vectors replace the principal directions (paper Fig. 9): closest vertex (brute force),
+    // direction projected to its tangent plane; elsewhere only a tiny magnitude regulariser.
+    for (int v = 0; v < nv; ++v) W[v] = options.min_anisotropy_weight * area[v] / h2;
+    std::vector<char> has_guide(nv, 0);
+    for (const auto& g : options.guides) {
+      int best = -1;
+      double bd = 1e300;
+      for (int v = 0; v < nv; ++v) {
+        if (M.is_isolated(VertexHandle(v))) continue;
+        double d = (M.point(VertexHandle(v)) - g.point).sqrnorm();
+        if (d < bd) bd = d, best = v;
+      }
+      if (best < 0) continue;
+      Vec3d d = g.direction - OpenMesh::dot(g.direction, pf.normal[best]) * pf.normal[best];
+      if (d.norm() < 1e-9) continue;  // key vector along the normal: no tangent information
+      double wg = options.guide_weight * std::max(area[best], 1e-300) / h2;
+      // Several keys on one vertex: weighted sum of their 4-fold representatives.
+      u0[best] = (W[best] * u0[best] + wg * std::polar(1.0, 4.0 * C.angle_of(best, d))) / (W[best] + wg);
+      W[best] += wg;
+      has_guide[best] = 1;
+    }
+    for (char c : has_guide) guide_vertices += c;
+  }
+
+  // Hard constraints: vertices on feature/boundary curves follow the curve tangent.
+  std::vector<int> unknown(nv, -1);
+  std::vector<cd> fixed(nv, cd(0, 0));
+  std::vector<char> is_fixed(nv, 0);
+  int constrained = 0;
+  if (options.feature_constraints && features.vertex.size() == static_cast<size_t>(nv)) {
+    for (int vi = 0; vi < nv; ++vi) {
+      if (features.vertex[vi] != kOnFeatureCurve) continue;
+      VertexHandle v(vi);
+      Vec3d dirs[2];
+      int k = 0;
+      for (auto h : M.voh_range(v)) {
+        if (!features.is_feature(M.edge_handle(h)) || k >= 2) continue;
+        Vec3d d = M.point(M.to_vertex_handle(h)) - M.point(v);
+        double l = d.norm();
+        if (l > 0) dirs[k++] = d / l;
+      }
+      if (k != 2) continue;
+      Vec3d t = dirs[0] - dirs[1];
+      t -= OpenMesh::dot(t, pf.normal[vi]) * pf.normal[vi];
+      if (t.norm() < 1e-9) continue;
+      fixed[vi] = std::polar(1.0, 4.0 * C.angle_of(vi, t));
+      is_fixed[vi] = 1;
+      ++constrained;
+    }
+  }
+  int nu = 0;
+  for (int v = 0; v < nv; ++v)
+    if (!is_fixed[v] && !M.is_isolated(VertexHandle(v))) unknown[v] = nu++;
+
+  // Cotangent weights per edge, clamped positive (obtuse/Delaunay-violating edges would make the
+  // connection Laplacian indefinite).
+  auto cot_at = [&](HalfedgeHandle h) {
+    if (M.is_boundary(h)) return 0.0;
+    // angle opposite to h, at the vertex to(next(h))
+    const Vec3d& a = M.point(M.from_vertex_handle(h));
+    const Vec3d& b = M.point(M.to_vertex_handle(h));
+    const Vec3d& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
+    Vec3d u = a - c, w = b - c;
+    double cr = OpenMesh::cross(u, w).norm();
+    return cr > 1e-300 ? OpenMesh::dot(u, w) / cr : 0.0;
+  };
+  std::vector<cd> u(nv, cd(0, 0));
+  if (nu > 0) {
+    std::vector<Eigen::Triplet<cd>> trip;
+    trip.reserve(static_cast<size_t>(nu) + 2 * M.n_edges());
+    Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nu);
+    std::vector<double> diag(nu, 0.0);
+    for (int v = 0; v < nv; ++v)
+      if (unknown[v] >= 0) {
+        diag[unknown[v]] += W[v];
+        rhs[unknown[v]] += W[v] * u0[v];
+      }
+    for (auto e : M.edges()) {
+      auto h = M.halfedge_handle(e, 0);
+      double w = 0.5 * (cot_at(h) + cot_at(M.opposite_halfedge_handle(h)));
+      w = std::max(w, 1e-3);
+      const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
+      const cd r = std::polar(1.0, 4.0 * C.rho(M, h));  // transport i -> j
+      const int ui = unknown[i], uj = unknown[j];
+      // E += w |u_j − r u_i|²: row i: w u_i − w conj(r) u_j; row j: w u_j − w r u_i.
+      if (ui >= 0) diag[ui] += w;
+      if (uj >= 0) diag[uj] += w;
+      if (ui >= 0 && uj >= 0) {
+        trip.emplace_back(ui, uj, -w * std::conj(r));
+        trip.emplace_back(uj, ui, -w * r);
+      } else if (ui >= 0 && is_fixed[j]) {
+        rhs[ui] += w * std::conj(r) * fixed[j];
+      } else if (uj >= 0 && is_fixed[i]) {
+        rhs[uj] += w * r * fixed[i];
+      }
+    }
+    for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
+    Eigen::SparseMatrix<cd> A(nu, nu);
+    A.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> solver;
+    solver.compute(A);
+    if (solver.info() != Eigen::Success) throw std::runtime_error("cross field: factorisation failed");
+    Eigen::VectorXcd x = solver.solve(rhs);
+    for (int v = 0; v < nv; ++v)
+      if (unknown[v] >= 0) u[v] = x[unknown[v]];
+  }
+  for (int v = 0; v < nv; ++v)
+    if (is_fixed[v]) u[v] = fixed[v];
+
+  // Normalise: φ = arg(u)/4, representative closest to the principal minimum direction.
+  std::vector<Frame> frames(nv);
+  double change = 0;
+  for (int v = 0; v < nv; ++v) {
+    double phi = std::abs(u[v]) > 0 ? std::arg(u[v]) / 4.0 : phi0[v];
+    change += std::abs(wrap_pi(4.0 * (phi - phi0[v]))) / 4.0;
+    Vec3d d = C.direction_of(v, phi);
+    const Vec3d& n = pf.normal[v];
+    Frame F;
+    F.n = n;
+    double best = -2;
+    for (int k = 0; k < 4; ++k) {
+      Frame G{d, OpenMesh::cross(n, d), n};
+      Vec3d c = rotated_x(G, k);
+      double dd = OpenMesh::dot(c, pf.dir_min[v]);
+      if (dd > best) best = dd, F.x = c;
+    }
+    F.y = OpenMesh::cross(n, F.x);
+    frames[v] = F;
+  }
+  CrossField cf;
+  cf.mesh_ = &M;
+  finish_field(M, C, cf, frames, cf.face_vertices_, cf.face_codes_, cf.singularities_);
+  cf.frames_ = std::move(frames);
+  cf.k_min_ = std::move(pf.k_min);
+  cf.k_max_ = std::move(pf.k_max);
+  const double t2 = now_seconds();
+  if (stats) {
+    stats->singularities = static_cast<int>(cf.singularities_.size());
+    stats->index_sum = cf.index_sum();
+    stats->constrained_vertices = constrained;
+    stats->guide_vertices = guide_vertices;
+    stats->seconds_curvature = t1 - t0;
+    stats->seconds_smoothing = t2 - t1;
+    stats->mean_change_deg = nv ? change / nv * 180.0 / M_PI : 0.0;
+  }
+  return cf;
+}
+
 std::vector<GuideVector> read_guide_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open guide file");

@@ -32,7 +32,10 @@ struct CurvatureOptions {
   /// Neighbourhood radius in units of the mean edge length of M (Yang et al. 2006 multi-scale idea:
   /// larger is smoother and more robust to noise, smaller resolves finer detail). 0 disables the
   /// relative rule and uses `radius` below.
-  double radius_edge_factor = 2.5;
+  double radius_edge_factor = 3.0;
+  /// Weight edges and areas by the smooth kernel (1 − d²/radius²)² of their distance to the
+  /// vertex instead of the hard ball (1 inside, 1/2 for edges crossing the sphere).
+  bool smooth_kernel = true;
   /// Absolute radius in model units, used only when radius_edge_factor == 0.
   double radius = 0.0;
 };

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -234,6 +235,7 @@ struct ParamSurface {
   std::function<Vec3d(double, double)> X;
   std::function<double(double, double)> area_density;  // relative area element, max <= 1
   double area = 1;
+  double min_scale = 1;  // minimum of |dX| / |d(s,t)| (conformal factor), for the margin
   // analytic geometry at (s, t)
   std::function<void(double, double, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax)> analytic;
 };
@@ -285,7 +287,7 @@ AnalyticShape sample_param_surface(const ParamSurface& S, const ShapeOptions& op
   }
   const int n = static_cast<int>(uv.size());
   // Periodic copies within a margin.
-  const double margin = 6.0 * d * std::max(1.0, S.W / std::max(1e-300, 0.0 + S.W));
+  const double margin = 6.0 * d / S.min_scale;
   std::vector<P2> ext;
   std::vector<int> orig;
   for (int i = 0; i < n; ++i) {
@@ -393,18 +395,30 @@ std::vector<std::array<int, 3>> convex_hull(const std::vector<Vec3d>& p) {
 
 AnalyticShape make_torus(double R, double r, const ShapeOptions& options) {
   if (!(R > r && r > 0)) throw std::invalid_argument("make_torus: need R > r > 0");
+  // Conformal coordinates (u, w): dw = r dv / (R + r cos v), metric (R + r cos v)² (du² + dw²),
+  // so the parameter-domain Delaunay triangulation is (locally) the 3D one: isotropic triangles.
+  const double q = std::sqrt(R * R - r * r);
+  const double kk = std::sqrt((R + r) / (R - r));
+  auto v_of_w = [=](double w) {
+    double ph = w * q / (2 * r);  // in [0, π)
+    return 2.0 * std::atan2(kk * std::sin(ph), std::cos(ph));
+  };
   ParamSurface S;
-  S.W = 2 * M_PI * R;
-  S.H = 2 * M_PI * r;
+  S.W = 2 * M_PI;
+  S.H = 2 * M_PI * r / q;
   S.periodic_t = true;
-  S.X = [=](double s, double t) {
-    double u = s / R, v = t / r, rho = R + r * std::cos(v);
+  S.min_scale = R - r;
+  S.X = [=](double u, double w) {
+    double v = v_of_w(w), rho = R + r * std::cos(v);
     return Vec3d(rho * std::cos(u), rho * std::sin(u), r * std::sin(v));
   };
-  S.area_density = [=](double, double t) { return (R + r * std::cos(t / r)) / (R + r); };
+  S.area_density = [=](double, double w) {
+    double l = (R + r * std::cos(v_of_w(w))) / (R + r);
+    return l * l;
+  };
   S.area = 4 * M_PI * M_PI * R * r;
-  S.analytic = [=](double s, double t, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
-    double u = s / R, v = t / r;
+  S.analytic = [=](double u, double w, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
+    double v = v_of_w(w);
     n = Vec3d(std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v));
     dmin = Vec3d(-std::sin(u), std::cos(u), 0);
     kmin = std::cos(v) / (R + r * std::cos(v));
@@ -437,30 +451,48 @@ AnalyticShape make_revolution_surface(const ShapeOptions& options) {
   auto rad = [](double z) { return 1.0 + 0.3 * std::sin(z); };
   auto drad = [](double z) { return 0.3 * std::cos(z); };
   auto ddrad = [](double z) { return -0.3 * std::sin(z); };
-  ParamSurface S;
-  S.W = 2 * M_PI;  // s = angle × mean radius (1)
-  S.H = 2 * M_PI;
-  S.X = [=](double s, double z) { return Vec3d(rad(z) * std::cos(s), rad(z) * std::sin(s), z); };
-  // area element r(z) sqrt(1 + r'^2) relative to its maximum (1.3 · sqrt(1.09))
-  S.area_density = [=](double, double z) {
-    return rad(z) * std::sqrt(1 + drad(z) * drad(z)) / (1.3 * std::sqrt(1.09));
-  };
+  // Conformal coordinates (θ, w), dw = sqrt(1 + r'²) / r dz, tabulated; z(w) by interpolation.
+  const int m = 4096;
+  const double zmax = 2 * M_PI;
+  auto wtab = std::make_shared<std::vector<double>>(m + 1, 0.0);
   double area = 0;
-  for (int i = 0; i < 4096; ++i) {
-    double z = (i + 0.5) * S.H / 4096;
-    area += 2 * M_PI * rad(z) * std::sqrt(1 + drad(z) * drad(z)) * S.H / 4096;
+  for (int i = 0; i < m; ++i) {
+    double z = (i + 0.5) * zmax / m, g = std::sqrt(1 + drad(z) * drad(z));
+    (*wtab)[i + 1] = (*wtab)[i] + g / rad(z) * zmax / m;
+    area += 2 * M_PI * rad(z) * g * zmax / m;
   }
+  auto z_of_w = [=](double w) {
+    const auto& T = *wtab;
+    auto it = std::upper_bound(T.begin(), T.end(), w);
+    int i = std::clamp(static_cast<int>(it - T.begin()) - 1, 0, m - 1);
+    double f = (w - T[i]) / (T[i + 1] - T[i]);
+    return (i + std::clamp(f, 0.0, 1.0)) * zmax / m;
+  };
+  const double H = (*wtab)[m];
+  ParamSurface S;
+  S.W = 2 * M_PI;
+  S.H = H;
+  S.min_scale = 0.7;
+  S.X = [=](double th, double w) {
+    double z = w >= H ? zmax : z_of_w(w);
+    return Vec3d(rad(z) * std::cos(th), rad(z) * std::sin(th), z);
+  };
+  S.area_density = [=](double, double w) {
+    double l = rad(z_of_w(w)) / 1.3;
+    return l * l;
+  };
   S.area = area;
-  S.analytic = [=](double s, double z, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
+  S.analytic = [=](double th, double w, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
+    double z = w >= H ? zmax : z_of_w(w);
     double r = rad(z), r1 = drad(z), r2 = ddrad(z), q = std::sqrt(1 + r1 * r1);
-    n = Vec3d(std::cos(s), std::sin(s), -r1) / q;
-    dmin = Vec3d(r1 * std::cos(s), r1 * std::sin(s), 1) / q;  // meridian
+    n = Vec3d(std::cos(th), std::sin(th), -r1) / q;
+    dmin = Vec3d(r1 * std::cos(th), r1 * std::sin(th), 1) / q;  // meridian
     double k_mer = -r2 / (q * q * q), k_par = 1.0 / (r * q);
     kmin = k_mer;
     kmax = k_par;
     if (k_mer > k_par) {  // not reached for this profile, kept for safety
       std::swap(kmin, kmax);
-      dmin = Vec3d(-std::sin(s), std::cos(s), 0);
+      dmin = Vec3d(-std::sin(th), std::cos(th), 0);
     }
   };
   return sample_param_surface(S, options);

@@ -3,8 +3,10 @@
 // Sampling: seeded std::mt19937_64 with our own uniform/normal transforms (portable across
 // standard libraries), dart throwing with a minimum 3D distance (Poisson-disk-like, so triangles are
 // well shaped), Delaunay triangulation (never grid-aligned):
-//  - torus, cylinder, surface of revolution: Bowyer-Watson Delaunay in the arc-length-scaled
-//    (u, v) parameter domain, made periodic by copying points within a margin across the seams and
+//  - torus, cylinder, surface of revolution: Bowyer-Watson Delaunay in a conformal parameter
+//    domain (angle around the axis × conformal profile coordinate, e.g. dw = r dv / (R + r cos v)
+//    on the torus; arc length on the cylinder), so parameter-domain Delaunay triangles are
+//    isotropic in 3D, made periodic by copying points within a margin across the seams and
 //    keeping the triangles whose centroid lies in the fundamental domain; boundary loops (open
 //    surfaces) carry jittered points on the boundary lines and interior points keep a clearance, so
 //    every boundary segment is a Delaunay (Gabriel) edge;

@@ -1,0 +1,170 @@
+#include "remesh/curvature.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace qc {
+
+namespace {
+
+Vec3d perpendicular(const Vec3d& n) {
+  Vec3d a = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+  Vec3d t = OpenMesh::cross(n, a);
+  double l = t.norm();
+  return l > 0 ? t / l : Vec3d(1, 0, 0);
+}
+
+}  // namespace
+
+PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& options, CurvatureStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nv = static_cast<int>(M.n_vertices());
+  const int ne = static_cast<int>(M.n_edges());
+  PrincipalFrames out;
+  out.dir_min.assign(nv, Vec3d(1, 0, 0));
+  out.dir_max.assign(nv, Vec3d(0, 1, 0));
+  out.normal.assign(nv, Vec3d(0, 0, 1));
+  out.k_min.assign(nv, 0.0);
+  out.k_max.assign(nv, 0.0);
+
+  // Face normals (area-weighted, i.e. twice the area times the unit normal) and vertex areas.
+  std::vector<Vec3d> fn(M.n_faces(), Vec3d(0, 0, 0));
+  std::vector<double> varea(nv, 0.0);
+  std::vector<Vec3d> vn(nv, Vec3d(0, 0, 0));
+  for (auto f : M.faces()) {
+    auto h = M.halfedge_handle(f);
+    VertexHandle a = M.from_vertex_handle(h), b = M.to_vertex_handle(h),
+                 c = M.to_vertex_handle(M.next_halfedge_handle(h));
+    Vec3d n = OpenMesh::cross(M.point(b) - M.point(a), M.point(c) - M.point(a));
+    fn[f.idx()] = n;
+    double area = 0.5 * n.norm();
+    for (VertexHandle v : {a, b, c}) {
+      varea[v.idx()] += area / 3.0;
+      vn[v.idx()] += n;
+    }
+  }
+  for (int v = 0; v < nv; ++v) {
+    double l = vn[v].norm();
+    out.normal[v] = l > 0 ? vn[v] / l : Vec3d(0, 0, 1);
+  }
+
+  // Per edge: signed dihedral angle beta (positive convex), unit direction, length.
+  std::vector<double> beta(ne, 0.0), len(ne, 0.0);
+  std::vector<Vec3d> dir(ne, Vec3d(0, 0, 0)), enormal(ne, Vec3d(0, 0, 1));
+  double total_len = 0;
+  int counted = 0;
+  for (auto e : M.edges()) {
+    auto h = M.halfedge_handle(e, 0);
+    Vec3d d = M.point(M.to_vertex_handle(h)) - M.point(M.from_vertex_handle(h));
+    double l = d.norm();
+    len[e.idx()] = l;
+    total_len += l;
+    ++counted;
+    if (l > 0) dir[e.idx()] = d / l;
+    if (M.is_boundary(e)) continue;
+    Vec3d n1 = fn[M.face_handle(h).idx()], n2 = fn[M.face_handle(M.opposite_halfedge_handle(h)).idx()];
+    double l1 = n1.norm(), l2 = n2.norm();
+    if (l1 <= 0 || l2 <= 0 || l <= 0) continue;
+    n1 /= l1;
+    n2 /= l2;
+    Vec3d ns = n1 + n2;
+    if (ns.norm() > 1e-12) enormal[e.idx()] = ns / ns.norm();
+    Vec3d cr = OpenMesh::cross(n1, n2);
+    double s = OpenMesh::dot(cr, dir[e.idx()]) >= 0 ? 1.0 : -1.0;  // face(h) is left of h
+    beta[e.idx()] = s * std::atan2(cr.norm(), OpenMesh::dot(n1, n2));
+  }
+  const double mean_edge = counted ? total_len / counted : 0.0;
+  const double radius = options.radius_edge_factor > 0 ? options.radius_edge_factor * mean_edge : options.radius;
+  out.radius = radius;
+  out.mean_edge_length = mean_edge;
+  const double r2 = radius * radius;
+
+  // Smooth kernel (1 − d²/ρ²)² instead of a hard ball clip: the hard cut makes the estimate
+  // jump as edges enter or leave the ball (noise ~1% of k at 25 vertices per ball).
+  const bool smooth = options.smooth_kernel;
+  auto kernel = [&](double d2) {
+    if (!smooth) return d2 <= r2 ? 1.0 : 0.5;
+    double t = 1.0 - d2 / r2;
+    return t > 0 ? t * t : 0.0;
+  };
+  // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan).
+  std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1);
+  std::vector<int> inside, stack;
+  long total_inside = 0;
+  for (int vi = 0; vi < nv; ++vi) {
+    VertexHandle v(vi);
+    if (M.is_isolated(v)) continue;
+    const Vec3d p = M.point(v);
+    const Vec3d n = out.normal[vi];
+    const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
+    inside.clear();
+    stack.assign(1, vi);
+    stamp_v[vi] = vi;
+    while (!stack.empty()) {
+      int u = stack.back();
+      stack.pop_back();
+      inside.push_back(u);
+      for (auto w : M.vv_range(VertexHandle(u))) {
+        if (stamp_v[w.idx()] == vi) continue;
+        if ((M.point(w) - p).sqrnorm() > r2) continue;
+        stamp_v[w.idx()] = vi;
+        stack.push_back(w.idx());
+      }
+    }
+    // Always include the 1-ring (the radius may be smaller than the local edges).
+    for (auto w : M.vv_range(v))
+      if (stamp_v[w.idx()] != vi) {
+        stamp_v[w.idx()] = vi;
+        inside.push_back(w.idx());
+      }
+    total_inside += static_cast<long>(inside.size());
+    double area = 0, a00 = 0, a01 = 0, a11 = 0;
+    for (int u : inside) {
+      area += varea[u] * kernel((M.point(VertexHandle(u)) - p).sqrnorm());
+      for (auto e : M.ve_range(VertexHandle(u))) {
+        const int ei = e.idx();
+        if (stamp_e[ei] == vi) continue;
+        stamp_e[ei] = vi;
+        if (beta[ei] == 0) continue;
+        auto h = M.halfedge_handle(e, 0);
+        Vec3d mid = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
+        double w = beta[ei] * len[ei] * kernel((mid - p).sqrnorm());
+        // Transport the edge direction from the edge's tangent plane to the one at v (minimal
+        // rotation n_e -> n) instead of projecting: projection would shorten edges tilted by the
+        // curvature inside the ball and bias the estimate by ~(radius·k)²/4.
+        const Vec3d& ne_ = enormal[ei];
+        const Vec3d& ed = dir[ei];
+        Vec3d axis = OpenMesh::cross(ne_, n);
+        double c = OpenMesh::dot(ne_, n);
+        Vec3d rd = ed;
+        if (c > -0.9) rd = ed * c + OpenMesh::cross(axis, ed) + axis * (OpenMesh::dot(axis, ed) / (1.0 + c));
+        double x = OpenMesh::dot(rd, t1), y = OpenMesh::dot(rd, t2);
+        a00 += w * x * x;
+        a01 += w * x * y;
+        a11 += w * y * y;
+      }
+    }
+    if (area <= 0) continue;
+    a00 /= area, a01 /= area, a11 /= area;
+    // Eigen-decomposition of the symmetric 2x2 tensor.
+    double tr = 0.5 * (a00 + a11), df = 0.5 * (a00 - a11);
+    double disc = std::sqrt(df * df + a01 * a01);
+    double l1 = tr + disc, l2 = tr - disc;  // l1 >= l2
+    double ang = 0.5 * std::atan2(2 * a01, a00 - a11);  // direction of the l1 eigenvector
+    Vec3d e1 = std::cos(ang) * t1 + std::sin(ang) * t2;
+    // Eigenvalues are swapped w.r.t. their directions: curvature along e1 is l2 (the minimum).
+    out.dir_min[vi] = e1;
+    out.dir_max[vi] = OpenMesh::cross(n, e1);
+    out.k_min[vi] = l2;
+    out.k_max[vi] = l1;
+  }
+  if (stats) {
+    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->radius = radius;
+    stats->mean_neighbourhood_vertices = nv ? double(total_inside) / nv : 0.0;
+  }
+  return out;
+}
+
+}  // namespace qc

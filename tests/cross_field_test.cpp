@@ -1,0 +1,294 @@
+// Tests of the smoothed 4-symmetric cross field and its §3.1 evaluator (remesh/cross_field.h) on
+// generated irregular shapes with analytic principal directions (remesh/shapes.h).
+#include "remesh/cross_field.h"
+#include "remesh/errors.h"
+#include "remesh/shapes.h"
+
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace {
+
+using qc::AnalyticShape;
+using qc::CrossField;
+using qc::Frame;
+using qc::Vec3d;
+
+/// Angle (degrees, in [0, 45]) between the crosses spanned by a and b around normal n (mod 90°).
+double cross_angle_deg(const Vec3d& a, const Vec3d& b, const Vec3d& n) {
+  Vec3d e1 = b - OpenMesh::dot(b, n) * n;
+  e1.normalize();
+  Vec3d e2 = OpenMesh::cross(n, e1);
+  double ang = std::atan2(OpenMesh::dot(a, e2), OpenMesh::dot(a, e1));
+  double q = std::remainder(ang, M_PI / 2);  // (−45°, 45°]
+  return std::abs(q) * 180 / M_PI;
+}
+
+struct FieldError {
+  double mean = 0, max = 0;
+};
+FieldError field_error(const CrossField& cf, const AnalyticShape& s, const std::vector<char>* mask = nullptr) {
+  FieldError e;
+  int n = 0;
+  for (auto v : s.mesh.vertices()) {
+    if (mask && !(*mask)[v.idx()]) continue;
+    double a = cross_angle_deg(cf.vertex_frame(v).x, s.dir_min[v.idx()], s.normal[v.idx()]);
+    e.mean += a;
+    e.max = std::max(e.max, a);
+    ++n;
+  }
+  e.mean /= std::max(1, n);
+  return e;
+}
+
+int euler(const qc::TriMesh& m) {
+  return int(m.n_vertices()) - int(m.n_edges()) + int(m.n_faces());
+}
+
+TEST(CrossField, TorusMatchesPrincipalDirectionsWithoutSingularities) {
+  auto s = qc::make_torus(3.0, 1.0, {4000, 1, 0.0});
+  auto features = qc::detect_features(s.mesh);
+  EXPECT_EQ(features.num_feature_edges, 0);
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(s.mesh, features, {}, &st);
+  FieldError e = field_error(cf, s);
+  std::printf("torus: mean %.3f max %.3f deg, singularities %d, curvature %.3fs smoothing %.3fs\n", e.mean,
+              e.max, st.singularities, st.seconds_curvature, st.seconds_smoothing);
+  EXPECT_LT(e.mean, 1.5);
+  EXPECT_EQ(st.singularities, 0);
+  EXPECT_EQ(cf.singularities().size(), 0u);
+  EXPECT_EQ(st.index_sum, 0);
+  // Frames are orthonormal, x tangent.
+  for (auto v : s.mesh.vertices()) {
+    const Frame& F = cf.vertex_frame(v);
+    EXPECT_NEAR(F.x.norm(), 1, 1e-9);
+    EXPECT_NEAR(F.n.norm(), 1, 1e-9);
+    EXPECT_NEAR(OpenMesh::dot(F.x, F.n), 0, 1e-9);
+    EXPECT_NEAR((F.y - OpenMesh::cross(F.n, F.x)).norm(), 0, 1e-9);
+  }
+  // x is the representative closest to the minimum-curvature direction: within 45°.
+  int near_min = 0;
+  for (auto v : s.mesh.vertices())
+    near_min += std::abs(OpenMesh::dot(cf.vertex_frame(v).x, s.dir_min[v.idx()])) > std::cos(M_PI / 4) ? 1 : 0;
+  EXPECT_EQ(near_min, int(s.mesh.n_vertices()));
+}
+
+TEST(CrossField, NoisyTorusStaysWithinFourDegrees) {
+  auto s = qc::make_torus(3.0, 1.0, {4000, 1, 0.002});
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(s.mesh, qc::detect_features(s.mesh), {}, &st);
+  FieldError e = field_error(cf, s);
+  std::printf("noisy torus: mean %.3f max %.3f deg, singularities %d\n", e.mean, e.max, st.singularities);
+  EXPECT_LT(e.mean, 4.0);
+  EXPECT_EQ(st.index_sum, 0);
+}
+
+TEST(CrossField, CylinderWithBoundaryConstraints) {
+  auto s = qc::make_cylinder(1.0, 3.0, {2500, 2, 0.0});
+  auto features = qc::detect_features(s.mesh);
+  EXPECT_GT(features.num_boundary_edges, 0);
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(s.mesh, features, {}, &st);
+  FieldError e = field_error(cf, s);
+  std::printf("cylinder: mean %.3f max %.3f deg, singularities %d, constrained %d\n", e.mean, e.max,
+              st.singularities, st.constrained_vertices);
+  EXPECT_LT(e.mean, 1.5);
+  EXPECT_EQ(st.singularities, 0);
+  EXPECT_EQ(st.constrained_vertices, features.num_boundary_edges);  // loops: one vertex per edge
+  // Boundary vertices are exactly aligned with the boundary circle (hard constraint).
+  for (auto v : s.mesh.vertices()) {
+    if (!s.mesh.is_boundary(v)) continue;
+    Vec3d p = s.mesh.point(v);
+    Vec3d tangent(-p[1], p[0], 0);
+    EXPECT_LT(cross_angle_deg(cf.vertex_frame(v).x, tangent.normalized(), s.normal[v.idx()]), 3.0);
+  }
+}
+
+TEST(CrossField, EllipsoidIndexSumIsFourChiAndFieldFollowsPrincipalDirections) {
+  auto s = qc::make_ellipsoid(2.0, 1.4, 1.0, {3000, 4, 0.0});
+  ASSERT_EQ(euler(s.mesh), 2);
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(s.mesh, qc::detect_features(s.mesh), {}, &st);
+  EXPECT_EQ(st.index_sum, 8);
+  EXPECT_EQ(cf.index_sum(), 8);
+  EXPECT_GE(st.singularities, 2);
+  // Away from the umbilics (anisotropy above 30% of its median) the field follows the principal
+  // directions.
+  std::vector<double> an(s.mesh.n_vertices());
+  for (size_t i = 0; i < an.size(); ++i) an[i] = s.k_max[i] - s.k_min[i];
+  std::vector<double> sorted = an;
+  std::sort(sorted.begin(), sorted.end());
+  const double med = sorted[sorted.size() / 2];
+  std::vector<char> mask(an.size());
+  for (size_t i = 0; i < an.size(); ++i) mask[i] = an[i] > 0.3 * med;
+  FieldError e = field_error(cf, s, &mask);
+  std::printf("ellipsoid: mean %.3f deg (anisotropic part), singularities %d, index sum %d\n", e.mean,
+              st.singularities, st.index_sum);
+  EXPECT_LT(e.mean, 2.0);
+  for (const auto& sg : cf.singularities()) EXPECT_NE(sg.index, 0);
+}
+
+TEST(CrossField, SharpBoxFollowsFeatureEdgesAndIndexSumIsEight) {
+  auto m = qc::make_rounded_box(1.0, 0.7, 0.5, 0.0, {3000, 3, 0.0});
+  auto features = qc::detect_features(m);
+  EXPECT_EQ(features.num_corners, 8);
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(m, features, {}, &st);
+  EXPECT_EQ(st.index_sum, 8);
+  EXPECT_GT(st.constrained_vertices, 0);
+  // On flat faces the cross is axis-aligned (follows the box edges) everywhere.
+  double worst = 0;
+  for (auto v : m.vertices()) {
+    if (features.vertex[v.idx()] != qc::kNotFeature) continue;
+    const Frame& F = cf.vertex_frame(v);
+    // angle of x to the nearest coordinate axis in the face plane
+    double best = 90;
+    for (int a = 0; a < 3; ++a) {
+      Vec3d ax(a == 0, a == 1, a == 2);
+      if (std::abs(OpenMesh::dot(ax, F.n)) > 0.5) continue;
+      best = std::min(best, cross_angle_deg(F.x, ax, F.n));
+    }
+    worst = std::max(worst, best);
+  }
+  std::printf("box: worst axis deviation %.4f deg, singularities %d\n", worst, st.singularities);
+  EXPECT_LT(worst, 1.0);
+}
+
+TEST(CrossField, FrameAtIsInvariantUnderCornerPermutationsAndContinuous) {
+  auto s = qc::make_torus(3.0, 1.0, {1500, 8, 0.0});
+  std::vector<Frame> frames(s.mesh.n_vertices()), permuted(frames.size());
+  qc::ShapeRng rng(3);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    frames[i] = {s.dir_min[i], s.dir_max[i], s.normal[i]};
+    int k = static_cast<int>(rng.uniform() * 4);  // replace x by one of x, y, −x, −y
+    Vec3d x = k == 0 ? s.dir_min[i] : k == 1 ? s.dir_max[i] : k == 2 ? -s.dir_min[i] : -s.dir_max[i];
+    permuted[i] = {x, OpenMesh::cross(s.normal[i], x), s.normal[i]};
+  }
+  CrossField a = CrossField::from_vertex_frames(s.mesh, frames);
+  CrossField b = CrossField::from_vertex_frames(s.mesh, permuted);
+  EXPECT_EQ(a.singularities().size(), 0u);
+  EXPECT_EQ(b.singularities().size(), 0u);
+  double max_perm = 0, max_vertex = 0, max_edge = 0, max_ortho = 0;
+  for (auto f : s.mesh.faces()) {
+    for (int t = 0; t < 4; ++t) {
+      double b0 = rng.uniform(), b1 = rng.uniform() * (1 - b0);
+      qc::SurfaceLocation loc{f, Vec3d(b0, b1, 1 - b0 - b1)};
+      Frame fa = a.frame_at(loc), fb = b.frame_at(loc);
+      max_perm = std::max(max_perm, cross_angle_deg(fa.x, fb.x, fa.n));
+      max_ortho = std::max({max_ortho, std::abs(OpenMesh::dot(fa.x, fa.n)), std::abs(fa.x.norm() - 1),
+                            (fa.y - OpenMesh::cross(fa.n, fa.x)).norm()});
+    }
+    // At a corner the evaluator returns the corner's cross.
+    int c = 0;
+    for (auto v : s.mesh.fv_range(f)) {
+      Vec3d bary(c == 0, c == 1, c == 2);
+      Frame fv = b.frame_at({f, bary});
+      max_vertex = std::max(max_vertex, cross_angle_deg(fv.x, b.vertex_frame(v).x, b.vertex_frame(v).n));
+      ++c;
+    }
+  }
+  // Across each interior edge: the frames at the edge midpoint seen from both faces agree.
+  for (auto e : s.mesh.edges()) {
+    auto h0 = s.mesh.halfedge_handle(e, 0), h1 = s.mesh.halfedge_handle(e, 1);
+    auto eval_mid = [&](qc::HalfedgeHandle h) {
+      auto f = s.mesh.face_handle(h);
+      auto va = s.mesh.from_vertex_handle(h), vb = s.mesh.to_vertex_handle(h);
+      Vec3d bary(0, 0, 0);
+      int c = 0;
+      for (auto v : s.mesh.fv_range(f)) {
+        if (v == va || v == vb) bary[c] = 0.5;
+        ++c;
+      }
+      return b.frame_at({f, bary});
+    };
+    Frame p = eval_mid(h0), q = eval_mid(h1);
+    max_edge = std::max(max_edge, cross_angle_deg(p.x, q.x, p.n));
+  }
+  std::printf("frame_at: perm %.2e vertex %.2e edge %.2e ortho %.2e\n", max_perm, max_vertex, max_edge, max_ortho);
+  EXPECT_LT(max_perm, 1e-9);
+  EXPECT_LT(max_vertex, 1e-9);
+  EXPECT_LT(max_edge, 1e-9);
+  EXPECT_LT(max_ortho, 1e-12);
+  // Permutation codes differ where the corner frames were permuted.
+  int differing = 0;
+  for (auto f : s.mesh.faces()) differing += a.face_permutation(f) != b.face_permutation(f) ? 1 : 0;
+  EXPECT_GT(differing, int(s.mesh.n_faces()) / 2);
+}
+
+TEST(CrossField, FromVertexFramesCountsASingularity) {
+  // A radial-like field on the ellipsoid built from a fixed direction projected to the tangent
+  // planes: sphere topology forces index sum 8 whatever the field.
+  auto s = qc::make_ellipsoid(1.0, 1.0, 1.0, {1500, 2, 0.0});
+  std::vector<Frame> frames(s.mesh.n_vertices());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    Vec3d n = s.normal[i];
+    Vec3d x = Vec3d(0, 0, 1) - n[2] * n;
+    if (x.norm() < 1e-6) x = Vec3d(1, 0, 0) - n[0] * n;
+    frames[i] = {x.normalized(), Vec3d(0, 0, 0), n};
+  }
+  CrossField cf = CrossField::from_vertex_frames(s.mesh, frames);
+  EXPECT_EQ(cf.index_sum(), 8);
+  // The field of meridians has two +4 singularities (poles), split into at most a few faces.
+  int at_poles = 0;
+  for (const auto& sg : cf.singularities()) at_poles += std::abs(sg.position[2]) > 0.9 ? sg.index : 0;
+  EXPECT_EQ(at_poles, 8);
+}
+
+TEST(CrossField, GuideVectorsReplacePrincipalDirections) {
+  auto s = qc::make_torus(3.0, 1.0, {2000, 6, 0.0});
+  // Keys at 30° from the minimum direction, at 12 spread vertices.
+  qc::CrossFieldOptions opt;
+  const double rot = 30 * M_PI / 180;
+  std::vector<int> keys;
+  for (int k = 0; k < 12; ++k) keys.push_back(k * int(s.mesh.n_vertices()) / 12);
+  for (int k : keys) {
+    Vec3d d = std::cos(rot) * s.dir_min[k] + std::sin(rot) * s.dir_max[k];
+    opt.guides.push_back({s.mesh.point(qc::VertexHandle(k)) + 1e-4 * s.normal[k], d});
+  }
+  qc::CrossFieldStats st;
+  CrossField cf = qc::compute_cross_field(s.mesh, qc::detect_features(s.mesh), opt, &st);
+  EXPECT_EQ(st.guide_vertices, 12);
+  for (int k : keys) {
+    Vec3d d = std::cos(rot) * s.dir_min[k] + std::sin(rot) * s.dir_max[k];
+    EXPECT_LT(cross_angle_deg(cf.vertex_frame(qc::VertexHandle(k)).x, d, s.normal[k]), 2.0);
+  }
+  // The whole field follows the rotated principal field (rotation by a constant commutes with
+  // transport), not the principal directions themselves.
+  double mean = 0;
+  for (auto v : s.mesh.vertices()) {
+    int i = v.idx();
+    Vec3d d = std::cos(rot) * s.dir_min[i] + std::sin(rot) * s.dir_max[i];
+    mean += cross_angle_deg(cf.vertex_frame(v).x, d, s.normal[i]);
+  }
+  mean /= s.mesh.n_vertices();
+  std::printf("guides: mean deviation from rotated field %.3f deg\n", mean);
+  EXPECT_LT(mean, 8.0);
+  EXPECT_EQ(st.index_sum, 0);
+}
+
+TEST(CrossField, GuideFileParsing) {
+  qc::test::TempDir dir;
+  qc::test::write_text(dir / "g.txt", "# keys\n0 0 0 1 0 0\n\n1 2 3  0 2 0 # comment\n");
+  auto g = qc::read_guide_file((dir / "g.txt").string());
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[1].point, Vec3d(1, 2, 3));
+  EXPECT_EQ(g[1].direction, Vec3d(0, 1, 0));
+  qc::test::write_text(dir / "bad.txt", "0 0 0 1 0 0\n0 0 0 1 0\n");
+  try {
+    qc::read_guide_file((dir / "bad.txt").string());
+    FAIL() << "expected InputError";
+  } catch (const qc::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.txt:2:"), std::string::npos) << e.what();
+  }
+  qc::test::write_text(dir / "zero.txt", "0 0 0 0 0 0\n");
+  EXPECT_THROW(qc::read_guide_file((dir / "zero.txt").string()), qc::InputError);
+  qc::test::write_text(dir / "nan.txt", "0 0 nan 1 0 0\n");
+  EXPECT_THROW(qc::read_guide_file((dir / "nan.txt").string()), qc::InputError);
+  EXPECT_THROW(qc::read_guide_file((dir / "missing.txt").string()), qc::InputError);
+}
+
+}  // namespace

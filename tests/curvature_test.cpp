@@ -1,0 +1,117 @@
+// Tests of the normal-cycle principal curvature estimator (remesh/curvature.h) against the analytic
+// curvatures of generated irregular shapes (remesh/shapes.h).
+#include "remesh/curvature.h"
+#include "remesh/shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+using qc::Vec3d;
+
+/// Angle between two tangent lines (mod 180°), degrees, in [0, 90].
+double line_angle_deg(const Vec3d& a, const Vec3d& b) {
+  double c = std::abs(OpenMesh::dot(a, b)) / (a.norm() * b.norm());
+  return std::acos(std::clamp(c, 0.0, 1.0)) * 180 / M_PI;
+}
+
+struct Errors {
+  double kmin_rel = 0, kmax_rel = 0, dir_deg = 0;
+  int n = 0;
+};
+
+TEST(Curvature, TorusValuesWithinFivePercentAwayFromInnerEquator) {
+  const double R = 3, r = 1;
+  auto s = qc::make_torus(R, r, {4000, 1, 0.0});
+  qc::CurvatureStats st;
+  auto pf = qc::estimate_curvature(s.mesh, {}, &st);
+  ASSERT_EQ(pf.k_min.size(), s.mesh.n_vertices());
+  Errors e;
+  double max_kmax_rel = 0;
+  for (auto v : s.mesh.vertices()) {
+    const int i = v.idx();
+    const Vec3d p = s.mesh.point(v);
+    // v = angle around the tube; inner equator at cos v = -1. Keep cos v > -0.5 (away from it).
+    double cv = (std::sqrt(p[0] * p[0] + p[1] * p[1]) - R) / r;
+    if (cv < -0.5) continue;
+    ++e.n;
+    e.kmax_rel += std::abs(pf.k_max[i] - s.k_max[i]) / std::abs(s.k_max[i]);
+    max_kmax_rel = std::max(max_kmax_rel, std::abs(pf.k_max[i] - s.k_max[i]) / std::abs(s.k_max[i]));
+    // k_min crosses zero at the top/bottom circles: relative to the curvature scale there.
+    e.kmin_rel += std::abs(pf.k_min[i] - s.k_min[i]) / std::max(std::abs(s.k_min[i]), 1.0 / (R + r));
+    e.dir_deg += line_angle_deg(pf.dir_min[i], s.dir_min[i]);
+  }
+  ASSERT_GT(e.n, 2000);
+  e.kmin_rel /= e.n, e.kmax_rel /= e.n, e.dir_deg /= e.n;
+  RecordProperty("kmax_rel", std::to_string(e.kmax_rel));
+  std::printf("torus: mean rel err kmax %.4f (max %.4f) kmin %.4f, dir err %.3f deg, radius %.4f, nbhd %.1f\n",
+              e.kmax_rel, max_kmax_rel, e.kmin_rel, e.dir_deg, st.radius, st.mean_neighbourhood_vertices);
+  EXPECT_LT(e.kmax_rel, 0.05);
+  EXPECT_LT(e.kmin_rel, 0.05);
+  EXPECT_LT(e.dir_deg, 3.0);
+}
+
+TEST(Curvature, CylinderAndSphereLikeEllipsoid) {
+  auto c = qc::make_cylinder(1.0, 4.0, {2500, 2, 0.0});
+  auto pf = qc::estimate_curvature(c.mesh);
+  double kmax = 0, kmin = 0, dir = 0;
+  int n = 0;
+  for (auto v : c.mesh.vertices()) {
+    if (c.mesh.is_boundary(v)) continue;
+    Vec3d p = c.mesh.point(v);
+    if (p[2] < 0.8 || p[2] > 3.2) continue;  // neighbourhood clipped by the boundary otherwise
+    ++n;
+    kmax += pf.k_max[v.idx()];
+    kmin += std::abs(pf.k_min[v.idx()]);
+    dir += line_angle_deg(pf.dir_min[v.idx()], c.dir_min[v.idx()]);
+  }
+  ASSERT_GT(n, 500);
+  std::printf("cylinder: mean kmax %.4f |kmin| %.4f dir %.3f\n", kmax / n, kmin / n, dir / n);
+  EXPECT_NEAR(kmax / n, 1.0, 0.05);
+  EXPECT_LT(kmin / n, 0.05);
+  EXPECT_LT(dir / n, 2.0);
+
+  // Sphere: umbilic, both curvatures 1/R.
+  auto s = qc::make_ellipsoid(2.0, 2.0, 2.0, {2000, 3, 0.0});
+  auto ps = qc::estimate_curvature(s.mesh);
+  double sum = 0;
+  for (auto v : s.mesh.vertices()) sum += 0.5 * (ps.k_min[v.idx()] + ps.k_max[v.idx()]);
+  EXPECT_NEAR(sum / s.mesh.n_vertices(), 0.5, 0.02);
+}
+
+TEST(Curvature, SaddleSignsOnTorusInside) {
+  // Inner equator: Gaussian curvature negative, k_min < 0 < k_max.
+  const double R = 3, r = 1;
+  auto s = qc::make_torus(R, r, {3000, 4, 0.0});
+  auto pf = qc::estimate_curvature(s.mesh);
+  int n = 0, ok = 0;
+  for (auto v : s.mesh.vertices()) {
+    Vec3d p = s.mesh.point(v);
+    if (std::sqrt(p[0] * p[0] + p[1] * p[1]) > R - 0.9 * r) continue;
+    ++n;
+    ok += (pf.k_min[v.idx()] < 0 && pf.k_max[v.idx()] > 0) ? 1 : 0;
+  }
+  ASSERT_GT(n, 20);
+  EXPECT_EQ(ok, n);
+}
+
+TEST(Curvature, RadiusParameterControlsNeighbourhood) {
+  auto s = qc::make_torus(3, 1, {2000, 5, 0.0});
+  qc::CurvatureStats a, b;
+  qc::CurvatureOptions small, big;
+  small.radius_edge_factor = 1.5;
+  big.radius_edge_factor = 4.0;
+  qc::estimate_curvature(s.mesh, small, &a);
+  auto pb = qc::estimate_curvature(s.mesh, big, &b);
+  EXPECT_GT(b.mean_neighbourhood_vertices, 3 * a.mean_neighbourhood_vertices);
+  EXPECT_NEAR(b.radius / a.radius, 4.0 / 1.5, 1e-9);
+  qc::CurvatureOptions abs_opt;
+  abs_opt.radius_edge_factor = 0;
+  abs_opt.radius = pb.radius;
+  auto pc = qc::estimate_curvature(s.mesh, abs_opt);
+  EXPECT_EQ(pc.k_max, pb.k_max);
+}
+
+}  // namespace
