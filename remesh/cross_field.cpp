@@ -264,6 +264,79 @@ void finish_field(const TriMesh& M, const Connection& C, CrossField& cf, std::ve
   (void)cf;
 }
 
+/// Feature edges used as hard constraints, and corners cut out of the smoothness term.
+struct AcceptedFeatures {
+  std::vector<char> edge;    // per edge: feature edge of an accepted chain
+  std::vector<char> corner;  // per vertex: corner with >= 2 accepted feature edges
+};
+
+AcceptedFeatures accept_features(const TriMesh& M, const Features& features, const CrossFieldOptions& options) {
+  const int nv = static_cast<int>(M.n_vertices());
+  AcceptedFeatures out{std::vector<char>(M.n_edges(), 0), std::vector<char>(nv, 0)};
+  std::vector<char>& is_corner = out.corner;
+    // Feature chains: maximal runs of feature edges joined at curve vertices (kind 1). Short
+    // chains of non-boundary edges are dihedral-angle noise (scans): not constrained.
+    const int ne = static_cast<int>(M.n_edges());
+    std::vector<int> chain(ne, -1), chain_len, chain_boundary;
+    std::vector<int> stack;
+    for (int e0 = 0; e0 < ne; ++e0) {
+      if (!features.edge[e0] || chain[e0] >= 0) continue;
+      const int id = static_cast<int>(chain_len.size());
+      chain_len.push_back(0);
+      chain_boundary.push_back(0);
+      stack.assign(1, e0);
+      chain[e0] = id;
+      while (!stack.empty()) {
+        int e = stack.back();
+        stack.pop_back();
+        ++chain_len[id];
+        if (features.boundary[e]) chain_boundary[id] = 1;
+        auto h = M.halfedge_handle(EdgeHandle(e), 0);
+        for (VertexHandle w : {M.from_vertex_handle(h), M.to_vertex_handle(h)}) {
+          if (features.vertex[w.idx()] != kOnFeatureCurve) continue;
+          for (auto e2 : M.ve_range(w))
+            if (features.edge[e2.idx()] && chain[e2.idx()] < 0) {
+              chain[e2.idx()] = id;
+              stack.push_back(e2.idx());
+            }
+        }
+      }
+    }
+    // Turning angle at each curve vertex, averaged per chain: real creases are smooth curves,
+    // noise chains zigzag through the triangulation.
+    std::vector<double> turn_sum(chain_len.size(), 0.0);
+    std::vector<int> turn_cnt(chain_len.size(), 0);
+    for (int vi = 0; vi < nv; ++vi) {
+      if (features.vertex[vi] != kOnFeatureCurve) continue;
+      Vec3d d[2];
+      int k = 0, id = -1;
+      for (auto h : M.voh_range(VertexHandle(vi))) {
+        if (!features.is_feature(M.edge_handle(h)) || k >= 2) continue;
+        id = chain[M.edge_handle(h).idx()];
+        d[k++] = (M.point(M.to_vertex_handle(h)) - M.point(VertexHandle(vi))).normalized();
+      }
+      if (k != 2 || id < 0) continue;
+      turn_sum[id] += std::acos(std::clamp(-OpenMesh::dot(d[0], d[1]), -1.0, 1.0)) * 180.0 / M_PI;
+      ++turn_cnt[id];
+    }
+    auto accepted = [&](int id) {
+      return id >= 0 && (chain_boundary[id] || (chain_len[id] >= options.min_feature_chain_edges &&
+                                                turn_sum[id] <= options.max_feature_chain_turn_deg * std::max(1, turn_cnt[id])));
+    };
+    // Corners of accepted chains carry no direction (cone points of the field): they are cut out
+    // of the smoothness term so that they do not twist the field on the adjacent faces.
+    for (int vi = 0; vi < nv; ++vi) {
+      if (features.vertex[vi] != kFeatureCorner) continue;
+      int n_acc = 0;
+      for (auto e : M.ve_range(VertexHandle(vi)))
+        if (features.edge[e.idx()] && accepted(chain[e.idx()])) ++n_acc;
+      if (n_acc >= 2) is_corner[vi] = 1;
+    }
+  for (int e = 0; e < ne; ++e)
+    if (features.edge[e] && accepted(chain[e])) out.edge[e] = 1;
+  return out;
+}
+
 }  // namespace
 
 CrossField CrossField::from_vertex_frames(const TriMesh& M, std::vector<Frame> frames) {
@@ -300,7 +373,14 @@ Frame CrossField::frame_at(const SurfaceLocation& loc) const {
   const Frame& Fm = m == 0 ? F0 : (m == 1 ? F1 : F2);
   const Vec3d& Dm = m == 0 ? D0 : (m == 1 ? D1 : D2);
   out.n = ln > 1e-12 ? out.n / ln : Fm.n;
-  out.x = b0 * D0 + b1 * D1 + b2 * D2;
+  // §3.1 blends the permuted X and sets Y = Z × X. We blend X and the permuted Y = n_c × D_c
+  // (rotated back by −90° about the interpolated normal) together: x ∝ ΣbD − n × Σb(n_c × D_c).
+  // This equals 2ΣbD when the corner normals agree, and makes the result independent of which of
+  // the four global rotations of the triplet the 64-search picked, so frames evaluated on a shared
+  // edge from its two faces coincide exactly.
+  const Vec3d X = b0 * D0 + b1 * D1 + b2 * D2;
+  const Vec3d Y = b0 * OpenMesh::cross(F0.n, D0) + b1 * OpenMesh::cross(F1.n, D1) + b2 * OpenMesh::cross(F2.n, D2);
+  out.x = X - OpenMesh::cross(out.n, Y);
   out.x -= OpenMesh::dot(out.x, out.n) * out.n;
   double lx = out.x.norm();
   if (lx < 1e-9) {
@@ -332,9 +412,18 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
                                CrossFieldStats* stats) {
   using cd = std::complex<double>;
   const double t0 = now_seconds();
-  PrincipalFrames pf = estimate_curvature(M, options.curvature);
-  const double t1 = now_seconds();
   const int nv = static_cast<int>(M.n_vertices());
+  const bool use_features = options.feature_constraints && features.vertex.size() == static_cast<size_t>(nv) &&
+                            features.edge.size() == M.n_edges() && features.boundary.size() == M.n_edges();
+  AcceptedFeatures acc = use_features ? accept_features(M, features, options)
+                                      : AcceptedFeatures{std::vector<char>(M.n_edges(), 0), std::vector<char>(nv, 0)};
+  // Constrained creases are left out of the curvature tensor: their direction enters as a hard
+  // constraint, and their (huge) dihedral angle would dominate the principal directions of every
+  // vertex within the curvature radius (garbage near corners where creases meet).
+  CurvatureOptions copt = options.curvature;
+  if (use_features) copt.ignore_edges = acc.edge;
+  PrincipalFrames pf = estimate_curvature(M, copt);
+  const double t1 = now_seconds();
   Connection C(M, pf.normal);
 
   // Data term u0 and weights W (§3.1 smoothing, Knöppel et al. 2013 with alignment weights).
@@ -350,7 +439,23 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   const double h2 = std::max(1e-300, pf.mean_edge_length * pf.mean_edge_length);
   std::vector<double> phi0(nv), W(nv, 0.0);
   std::vector<cd> u0(nv, cd(0, 0));
-  for (int v = 0; v < nv; ++v) phi0[v] = C.angle_of(v, pf.dir_min[v]);
+  // The field is represented in each vertex tangent plane's basis (e1, e2) (angle ψ) and moved
+  // between vertices by the minimal rotation of their normals (extrinsic discrete Levi-Civita
+  // transport). Unlike the intrinsic corner-angle connection (used for the exact index count), it
+  // does not see the Gaussian-curvature noise of scanned meshes, so smoothing does not twist the
+  // field away from the (extrinsic) principal directions.
+  auto psi_of = [&](int v, const Vec3d& d) { return std::atan2(OpenMesh::dot(d, C.e2[v]), OpenMesh::dot(d, C.e1[v])); };
+  auto dir_of = [&](int v, double psi) { return std::cos(psi) * C.e1[v] + std::sin(psi) * C.e2[v]; };
+  auto transport = [&](int i, int j) {
+    const Vec3d& a = C.n[i];
+    const Vec3d& b = C.n[j];
+    const Vec3d& e = C.e1[i];
+    Vec3d axis = OpenMesh::cross(a, b);
+    double c = OpenMesh::dot(a, b);
+    Vec3d r = c > -0.999 ? e * c + OpenMesh::cross(axis, e) + axis * (OpenMesh::dot(axis, e) / (1.0 + c)) : e;
+    return psi_of(j, r);  // a direction at angle ψ at i arrives at angle ψ + transport at j
+  };
+  for (int v = 0; v < nv; ++v) phi0[v] = psi_of(v, pf.dir_min[v]);
   int guide_vertices = 0;
   if (options.guides.empty()) {
     std::vector<double> an(nv);
@@ -390,7 +495,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       if (d.norm() < 1e-9) continue;  // key vector along the normal: no tangent information
       double wg = options.guide_weight * std::max(area[best], 1e-300) / h2;
       // Several keys on one vertex: weighted sum of their 4-fold representatives.
-      u0[best] = (W[best] * u0[best] + wg * std::polar(1.0, 4.0 * C.angle_of(best, d))) / (W[best] + wg);
+      u0[best] = (W[best] * u0[best] + wg * std::polar(1.0, 4.0 * psi_of(best, d))) / (W[best] + wg);
       W[best] += wg;
       has_guide[best] = 1;
     }
@@ -401,10 +506,16 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   std::vector<int> unknown(nv, -1);
   std::vector<cd> fixed(nv, cd(0, 0));
   std::vector<char> is_fixed(nv, 0);
+  const std::vector<char>& is_corner = acc.corner;
   int constrained = 0;
-  if (options.feature_constraints && features.vertex.size() == static_cast<size_t>(nv)) {
+  if (use_features) {
     for (int vi = 0; vi < nv; ++vi) {
       if (features.vertex[vi] != kOnFeatureCurve) continue;
+      {
+        bool ok = false;
+        for (auto e : M.ve_range(VertexHandle(vi))) ok = ok || acc.edge[e.idx()];
+        if (!ok) continue;
+      }
       VertexHandle v(vi);
       Vec3d dirs[2];
       int k = 0;
@@ -418,7 +529,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       Vec3d t = dirs[0] - dirs[1];
       t -= OpenMesh::dot(t, pf.normal[vi]) * pf.normal[vi];
       if (t.norm() < 1e-9) continue;
-      fixed[vi] = std::polar(1.0, 4.0 * C.angle_of(vi, t));
+      fixed[vi] = std::polar(1.0, 4.0 * psi_of(vi, t));
       is_fixed[vi] = 1;
       ++constrained;
     }
@@ -455,7 +566,8 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       double w = 0.5 * (cot_at(h) + cot_at(M.opposite_halfedge_handle(h)));
       w = std::max(w, 1e-3);
       const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
-      const cd r = std::polar(1.0, 4.0 * C.rho(M, h));  // transport i -> j
+      if (is_corner[i] || is_corner[j]) continue;
+      const cd r = std::polar(1.0, 4.0 * transport(M.from_vertex_handle(h).idx(), M.to_vertex_handle(h).idx()));  // i -> j
       const int ui = unknown[i], uj = unknown[j];
       // E += w |u_j − r u_i|²: row i: w u_i − w conj(r) u_j; row j: w u_j − w r u_i.
       if (ui >= 0) diag[ui] += w;
@@ -488,7 +600,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   for (int v = 0; v < nv; ++v) {
     double phi = std::abs(u[v]) > 0 ? std::arg(u[v]) / 4.0 : phi0[v];
     change += std::abs(wrap_pi(4.0 * (phi - phi0[v]))) / 4.0;
-    Vec3d d = C.direction_of(v, phi);
+    Vec3d d = dir_of(v, phi);
     const Vec3d& n = pf.normal[v];
     Frame F;
     F.n = n;

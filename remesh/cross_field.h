@@ -68,6 +68,13 @@ struct CrossFieldOptions {
   double min_anisotropy_weight = 1e-3;
   /// Fix vertices on feature/boundary curves to the curve tangent (hard constraints).
   bool feature_constraints = true;
+  /// Feature chains (runs of feature edges between corners) with fewer edges are ignored unless
+  /// they lie on a boundary: on scans, the dihedral-angle test fires on noise as isolated edges and
+  /// short chains (814 spurious feature edges on the 0.2%-noise test torus, chains of 1-3 edges).
+  int min_feature_chain_edges = 5;
+  /// ... and so are non-boundary chains whose mean turning angle between consecutive edges exceeds
+  /// this (degrees): creases are smooth curves, noise chains zigzag (~60° per vertex).
+  double max_feature_chain_turn_deg = 25.0;
   /// Key vectors (--guide). When non-empty they replace the principal directions as the data
   /// term: only the closest vertex of each key gets alignment weight `guide_weight` (features stay
   /// hard constraints).
@@ -94,8 +101,10 @@ class CrossField {
   /// x is re-orthogonalised against n and y recomputed as n × x. M must outlive the field.
   static CrossField from_vertex_frames(const TriMesh& M, std::vector<Frame> frames);
 
-  /// §3.1: barycentric blend of the permuted corner x (corner order = fv_begin order), interpolated
-  /// normal n, x projected to n and normalised, y = n × x. Allocation-free, thread-safe.
+  /// §3.1: barycentric blend of the permuted corner directions (corner order = fv_begin order),
+  /// interpolated normal n, x projected to n and normalised, y = n × x. The blend averages the
+  /// permuted X and the permuted Y rotated by −90° (see cross_field.cpp), which is rotation
+  /// covariant, so the two faces of an edge give the same frame on it. Allocation-free, thread-safe.
   Frame frame_at(const SurfaceLocation& loc) const;
   const Frame& vertex_frame(VertexHandle v) const { return frames_[v.idx()]; }
   const std::vector<Frame>& vertex_frames() const { return frames_; }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace qc {
 
@@ -21,6 +23,9 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
   const auto t0 = std::chrono::steady_clock::now();
   const int nv = static_cast<int>(M.n_vertices());
   const int ne = static_cast<int>(M.n_edges());
+  if (!options.ignore_edges.empty() && options.ignore_edges.size() != static_cast<size_t>(ne))
+    throw std::invalid_argument("estimate_curvature: ignore_edges has " + std::to_string(options.ignore_edges.size()) +
+                                " entries for " + std::to_string(ne) + " edges");
   PrincipalFrames out;
   out.dir_min.assign(nv, Vec3d(1, 0, 0));
   out.dir_max.assign(nv, Vec3d(0, 1, 0));
@@ -44,10 +49,17 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
       vn[v.idx()] += n;
     }
   }
+  std::vector<Vec3d> normal1(nv), centroid(M.n_faces());
   for (int v = 0; v < nv; ++v) {
     double l = vn[v].norm();
-    out.normal[v] = l > 0 ? vn[v] / l : Vec3d(0, 0, 1);
+    normal1[v] = out.normal[v] = l > 0 ? vn[v] / l : Vec3d(0, 0, 1);
   }
+  for (auto f : M.faces()) {
+    Vec3d c(0, 0, 0);
+    for (auto v : M.fv_range(f)) c += M.point(v);
+    centroid[f.idx()] = c / 3.0;
+  }
+  const double cos_sharp = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
 
   // Per edge: signed dihedral angle beta (positive convex), unit direction, length.
   std::vector<double> beta(ne, 0.0), len(ne, 0.0);
@@ -63,6 +75,7 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     ++counted;
     if (l > 0) dir[e.idx()] = d / l;
     if (M.is_boundary(e)) continue;
+    if (!options.ignore_edges.empty() && options.ignore_edges[e.idx()]) continue;
     Vec3d n1 = fn[M.face_handle(h).idx()], n2 = fn[M.face_handle(M.opposite_halfedge_handle(h)).idx()];
     double l1 = n1.norm(), l2 = n2.norm();
     if (l1 <= 0 || l2 <= 0 || l <= 0) continue;
@@ -89,15 +102,13 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     return t > 0 ? t * t : 0.0;
   };
   // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan).
-  std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1);
+  std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1), stamp_f(M.n_faces(), -1);
   std::vector<int> inside, stack;
   long total_inside = 0;
   for (int vi = 0; vi < nv; ++vi) {
     VertexHandle v(vi);
     if (M.is_isolated(v)) continue;
     const Vec3d p = M.point(v);
-    const Vec3d n = out.normal[vi];
-    const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
     inside.clear();
     stack.assign(1, vi);
     stamp_v[vi] = vi;
@@ -119,6 +130,25 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
         inside.push_back(w.idx());
       }
     total_inside += static_cast<long>(inside.size());
+    // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across a
+    // sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals stay
+    // those of their side of a crease.
+    Vec3d n = normal1[vi];
+    if (options.smooth_normals) {
+      Vec3d acc(0, 0, 0);
+      for (int u : inside)
+        for (auto f : M.vf_range(VertexHandle(u))) {
+          if (stamp_f[f.idx()] == vi) continue;
+          stamp_f[f.idx()] = vi;
+          const Vec3d& fa = fn[f.idx()];
+          double l = fa.norm();
+          if (l <= 0 || OpenMesh::dot(fa, normal1[vi]) < cos_sharp * l) continue;
+          acc += kernel((centroid[f.idx()] - p).sqrnorm()) * fa;
+        }
+      if (acc.norm() > 0) n = acc / acc.norm();
+    }
+    out.normal[vi] = n;
+    const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
     double area = 0, a00 = 0, a01 = 0, a11 = 0;
     for (int u : inside) {
       area += varea[u] * kernel((M.point(VertexHandle(u)) - p).sqrnorm());

@@ -36,6 +36,14 @@ struct CurvatureOptions {
   /// Weight edges and areas by the smooth kernel (1 − d²/radius²)² of their distance to the
   /// vertex instead of the hard ball (1 inside, 1/2 for edges crossing the sphere).
   bool smooth_kernel = true;
+  /// Normals: kernel-weighted average of the face normals in the neighbourhood (robust to scan
+  /// noise) instead of the 1-ring area-weighted normal. Faces whose normal deviates from the 1-ring
+  /// normal by more than max_normal_angle_deg (across a crease) are left out.
+  bool smooth_normals = true;
+  double max_normal_angle_deg = 60.0;
+  /// Per edge index: 1 = leave this edge out of the tensor (e.g. creases that the cross field
+  /// constrains anyway). Empty = use all edges.
+  std::vector<char> ignore_edges;
   /// Absolute radius in model units, used only when radius_edge_factor == 0.
   double radius = 0.0;
 };
@@ -43,7 +51,7 @@ struct CurvatureOptions {
 struct PrincipalFrames {
   std::vector<Vec3d> dir_min;   // unit, tangent: minimum curvature direction
   std::vector<Vec3d> dir_max;   // unit, tangent: normal × dir_min
-  std::vector<Vec3d> normal;    // unit outward vertex normal (area-weighted face normals)
+  std::vector<Vec3d> normal;    // unit outward vertex normal (smoothed, see CurvatureOptions)
   std::vector<double> k_min, k_max;
   double radius = 0.0;          // neighbourhood radius used (model units)
   double mean_edge_length = 0.0;

@@ -240,34 +240,42 @@ TEST(CrossField, FromVertexFramesCountsASingularity) {
 
 TEST(CrossField, GuideVectorsReplacePrincipalDirections) {
   auto s = qc::make_torus(3.0, 1.0, {2000, 6, 0.0});
-  // Keys at 30° from the minimum direction, at 12 spread vertices.
-  qc::CrossFieldOptions opt;
-  const double rot = 30 * M_PI / 180;
+  const auto features = qc::detect_features(s.mesh);
   std::vector<int> keys;
-  for (int k = 0; k < 12; ++k) keys.push_back(k * int(s.mesh.n_vertices()) / 12);
+  for (int k = 0; k < 40; ++k) keys.push_back(k * int(s.mesh.n_vertices()) / 40);
+  auto run = [&](double rot_deg, qc::CrossFieldStats* st) {
+    qc::CrossFieldOptions opt;
+    const double rot = rot_deg * M_PI / 180;
+    for (int k : keys) {
+      Vec3d d = std::cos(rot) * s.dir_min[k] + std::sin(rot) * s.dir_max[k];
+      opt.guides.push_back({s.mesh.point(qc::VertexHandle(k)) + 1e-4 * s.normal[k], d});
+    }
+    return qc::compute_cross_field(s.mesh, features, opt, st);
+  };
+  qc::CrossFieldStats st0, st30;
+  CrossField f0 = run(0, &st0), f30 = run(30, &st30);
+  EXPECT_EQ(st30.guide_vertices, 40);
+  // Keys are honoured.
+  const double rot = 30 * M_PI / 180;
   for (int k : keys) {
     Vec3d d = std::cos(rot) * s.dir_min[k] + std::sin(rot) * s.dir_max[k];
-    opt.guides.push_back({s.mesh.point(qc::VertexHandle(k)) + 1e-4 * s.normal[k], d});
+    EXPECT_LT(cross_angle_deg(f30.vertex_frame(qc::VertexHandle(k)).x, d, s.normal[k]), 1.0);
   }
-  qc::CrossFieldStats st;
-  CrossField cf = qc::compute_cross_field(s.mesh, qc::detect_features(s.mesh), opt, &st);
-  EXPECT_EQ(st.guide_vertices, 12);
-  for (int k : keys) {
-    Vec3d d = std::cos(rot) * s.dir_min[k] + std::sin(rot) * s.dir_max[k];
-    EXPECT_LT(cross_angle_deg(cf.vertex_frame(qc::VertexHandle(k)).x, d, s.normal[k]), 2.0);
-  }
-  // The whole field follows the rotated principal field (rotation by a constant commutes with
-  // transport), not the principal directions themselves.
-  double mean = 0;
+  // The data term is linear in the keys: rotating every key by 30° rotates the whole field by 30°
+  // (the principal directions play no role any more).
+  double max_dev = 0, mean0 = 0;
   for (auto v : s.mesh.vertices()) {
-    int i = v.idx();
-    Vec3d d = std::cos(rot) * s.dir_min[i] + std::sin(rot) * s.dir_max[i];
-    mean += cross_angle_deg(cf.vertex_frame(v).x, d, s.normal[i]);
+    const Frame& F = f0.vertex_frame(v);
+    Vec3d expect = std::cos(rot) * F.x + std::sin(rot) * F.y;
+    max_dev = std::max(max_dev, cross_angle_deg(f30.vertex_frame(v).x, expect, F.n));
+    mean0 += cross_angle_deg(F.x, s.dir_min[v.idx()], s.normal[v.idx()]);
   }
-  mean /= s.mesh.n_vertices();
-  std::printf("guides: mean deviation from rotated field %.3f deg\n", mean);
-  EXPECT_LT(mean, 8.0);
-  EXPECT_EQ(st.index_sum, 0);
+  mean0 /= s.mesh.n_vertices();
+  std::printf("guides: max deviation from rotated field %.2e deg, keys at 0 deg: mean error %.3f deg\n", max_dev, mean0);
+  EXPECT_LT(max_dev, 0.05);  // not exact: keys are projected onto the (smoothed) vertex tangent planes
+  // 40 keys along the principal directions reproduce them well (smooth interpolation between keys).
+  EXPECT_LT(mean0, 10.0);
+  EXPECT_EQ(st0.index_sum, 0);
 }
 
 TEST(CrossField, GuideFileParsing) {
