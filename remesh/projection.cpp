@@ -190,8 +190,69 @@ ReferenceSurface::ReferenceSurface(const TriMesh& input, Features features, cons
   init(options);
 }
 
+void ReferenceSurface::drop_short_curves(double min_length) {
+  const TriMesh& m = *mesh_;
+  std::vector<int> count(m.n_vertices(), 0);
+  for (auto e : m.edges())
+    if (!m.status(e).deleted() && features_.is_feature(e)) {
+      auto h = m.halfedge_handle(e, 0);
+      ++count[m.from_vertex_handle(h).idx()];
+      ++count[m.to_vertex_handle(h).idx()];
+    }
+  std::vector<char> visited(m.n_edges(), 0);
+  std::vector<EdgeHandle> chain;
+  for (auto e0 : m.edges()) {
+    if (m.status(e0).deleted() || !features_.is_feature(e0) || visited[e0.idx()]) continue;
+    chain.clear();
+    chain.push_back(e0);
+    visited[e0.idx()] = 1;
+    // Walk from both ends through curve vertices (exactly two feature edges).
+    for (int dir = 0; dir < 2; ++dir) {
+      HalfedgeHandle h = m.halfedge_handle(e0, dir);
+      while (true) {
+        const VertexHandle v = m.to_vertex_handle(h);
+        if (count[v.idx()] != 2) break;
+        HalfedgeHandle next;
+        for (auto g : m.voh_range(v)) {
+          const EdgeHandle ge = m.edge_handle(g);
+          if (ge != m.edge_handle(h) && features_.is_feature(ge)) next = g;
+        }
+        if (!next.is_valid() || visited[m.edge_handle(next).idx()]) break;  // closed loop done
+        visited[m.edge_handle(next).idx()] = 1;
+        chain.push_back(m.edge_handle(next));
+        h = next;
+      }
+    }
+    double length = 0;
+    bool boundary = false;
+    for (auto e : chain) {
+      length += m.calc_edge_length(e);
+      boundary = boundary || m.is_boundary(e);
+    }
+    if (boundary || length >= min_length) continue;
+    for (auto e : chain) features_.edge[e.idx()] = 0;
+  }
+  // Recount and reclassify the vertices (features.h rule: 2 feature edges = curve, else corner).
+  features_.num_feature_edges = 0;
+  features_.num_corners = 0;
+  std::fill(count.begin(), count.end(), 0);
+  for (auto e : m.edges())
+    if (!m.status(e).deleted() && features_.is_feature(e)) {
+      ++features_.num_feature_edges;
+      auto h = m.halfedge_handle(e, 0);
+      ++count[m.from_vertex_handle(h).idx()];
+      ++count[m.to_vertex_handle(h).idx()];
+    }
+  for (auto v : m.vertices()) {
+    const int c = count[v.idx()];
+    features_.vertex[v.idx()] = c == 0 ? kNotFeature : (c == 2 ? kOnFeatureCurve : kFeatureCorner);
+    if (c != 0 && c != 2) ++features_.num_corners;
+  }
+}
+
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
+  if (options.min_curve_length > 0) drop_short_curves(options.min_curve_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices).
   const double cos_turn = std::cos(options.curve_corner_angle_deg * M_PI / 180.0);
   for (auto v : m.vertices()) {

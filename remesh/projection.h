@@ -80,6 +80,10 @@ struct ReferenceOptions {
   /// (degrees between the two edge directions) is made a corner, so that the corner of e.g. a
   /// square hole is kept exactly instead of being cut by sliding vertices. 180 = never.
   double curve_corner_angle_deg = 50.0;
+  /// Feature curves (chains of feature edges between corners, or closed loops) that contain no
+  /// boundary edge and are shorter than this (length units) are ignored: on scanned meshes the
+  /// dihedral-angle test marks short noisy chains that would pin M' vertices. 0 = keep all.
+  double min_curve_length = 0.0;
 };
 
 /// What projection needs to know about the input M. M must outlive this object and stay unchanged.
@@ -87,8 +91,8 @@ class ReferenceSurface {
  public:
   /// Detects features (options.features) and builds the indices.
   explicit ReferenceSurface(const TriMesh& input, const ReferenceOptions& options = {});
-  /// Uses the given features (per edge/vertex index of `input`); sharp curve turns still become
-  /// corners per options.curve_corner_angle_deg.
+  /// Uses the given features (per edge/vertex index of `input`); short curves are still dropped
+  /// and sharp curve turns become corners per `options`.
   ReferenceSurface(const TriMesh& input, Features features, const ReferenceOptions& options = {});
   ReferenceSurface(const ReferenceSurface&) = delete;
   ReferenceSurface& operator=(const ReferenceSurface&) = delete;
@@ -116,6 +120,7 @@ class ReferenceSurface {
 
  private:
   void init(const ReferenceOptions& options);
+  void drop_short_curves(double min_length);
   const TriMesh* mesh_;
   Features features_;
   std::unique_ptr<SurfaceIndex> index_;

@@ -1,0 +1,447 @@
+#include "remesh/isotropic_remesh.h"
+
+#include "remesh/errors.h"
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+namespace qc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+int live_vertices(const TriMesh& m) {
+  int n = 0;
+  for (auto v : m.vertices())
+    if (!m.status(v).deleted()) ++n;
+  return n;
+}
+
+struct Quality {
+  double min_angle = 0, mean_min_angle = 0, below30 = 0;
+};
+
+Quality quality(const TriMesh& m) {
+  Quality q;
+  double mn = M_PI, sum = 0;
+  int n = 0, bad = 0;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    // The smallest angle is opposite the shortest edge: one atan2 per triangle.
+    auto h = m.halfedge_handle(f);
+    const Vec3d& p0 = m.point(m.from_vertex_handle(h));
+    const Vec3d& p1 = m.point(m.to_vertex_handle(h));
+    const Vec3d& p2 = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+    const double l0 = (p1 - p2).sqrnorm(), l1 = (p2 - p0).sqrnorm(), l2 = (p0 - p1).sqrnorm();
+    const Vec3d &apex = (l0 <= l1 && l0 <= l2) ? p0 : (l1 <= l2 ? p1 : p2);
+    const Vec3d &u = (&apex == &p0) ? p1 : p0, &w = (&apex == &p2) ? p1 : p2;
+    const Vec3d du = u - apex, dw = w - apex;
+    const double fm = std::atan2(OpenMesh::cross(du, dw).norm(), OpenMesh::dot(du, dw));
+    mn = std::min(mn, fm);
+    sum += fm;
+    ++n;
+    if (fm < M_PI / 6) ++bad;
+  }
+  if (n == 0) return q;
+  q.min_angle = mn * 180 / M_PI;
+  q.mean_min_angle = sum / n * 180 / M_PI;
+  q.below30 = static_cast<double>(bad) / n;
+  return q;
+}
+
+/// The remeshing state shared by the passes.
+class Remesher {
+ public:
+  Remesher(const ReferenceSurface& ref, const IsotropicOptions& o) : ref_(ref), o_(o) {
+    mesh_ = make_working_mesh(ref);
+    P_ = WorkingMeshProps::get(mesh_);
+    metric_.omega = o.omega * ref.diagonal();
+  }
+
+  TriMesh& mesh() { return mesh_; }
+  const EdgeMetric& metric() const { return metric_; }
+
+  /// One Botsch-Kobbelt iteration at target length L (split, collapse, flip, relax + project).
+  IsotropicPassStats iterate(double L, bool change_count) {
+    const auto t0 = Clock::now();
+    IsotropicPassStats s;
+    s.target_length = L;
+    if (change_count) {
+      s.splits = split_long(4.0 / 3.0 * L);
+      check_interrupt();
+      s.collapses = collapse_short(4.0 / 5.0 * L, 4.0 / 3.0 * L);
+      check_interrupt();
+    }
+    // Final iterations (count fixed) flip to Delaunay: raises the smallest angles, which matters
+    // most for omega > 0 where Eq. 1 is anisotropic in 3D (stretched along max curvature).
+    s.flips = change_count ? equalize_valences() : delaunay_flips();
+    check_interrupt();
+    s.relaxed = relax();
+    check_interrupt();
+    finish_stats(s, t0);
+    return s;
+  }
+
+  /// Collapses the shortest / splits the longest edges until the count is within `tol` of N.
+  IsotropicPassStats fix_count(int N, double tol, double L) {
+    const auto t0 = Clock::now();
+    IsotropicPassStats s;
+    s.target_length = L;
+    for (int sweep = 0; sweep < 6; ++sweep) {
+      const int V = live_vertices(mesh_);
+      const int lo = static_cast<int>(std::ceil(N * (1 - tol))), hi = static_cast<int>(std::floor(N * (1 + tol)));
+      if (V >= lo && V <= hi) break;
+      std::vector<std::pair<double, int>> edges;
+      for (auto e : mesh_.edges())
+        if (!mesh_.status(e).deleted()) edges.push_back({metric_.length(mesh_, e), e.idx()});
+      if (V > hi) {
+        std::sort(edges.begin(), edges.end());
+        int need = V - N;
+        for (const auto& [len, idx] : edges) {
+          if (need <= 0) break;
+          const EdgeHandle e(idx);
+          if (mesh_.status(e).deleted()) continue;
+          CollapseOptions co;
+          co.metric = metric_;
+          co.max_edge_length = 1.6 * L;
+          co.max_normal_angle_deg = o_.max_normal_angle_deg;
+          if (collapse_edge(mesh_, P_, e, co).is_valid()) {
+            ++s.collapses;
+            --need;
+          }
+        }
+        mesh_.garbage_collection();
+      } else {
+        std::sort(edges.begin(), edges.end(), [](const auto& a, const auto& b) {
+          return a.first > b.first || (a.first == b.first && a.second < b.second);
+        });
+        int need = N - V;
+        SplitOptions so;
+        so.max_normal_angle_deg = o_.max_normal_angle_deg;
+        for (const auto& [len, idx] : edges) {
+          if (need <= 0) break;
+          if (split(mesh_, P_, EdgeHandle(idx), ref_, so).is_valid()) {
+            ++s.splits;
+            --need;
+          }
+        }
+      }
+      check_interrupt();
+    }
+    finish_stats(s, t0);
+    return s;
+  }
+
+ private:
+  void finish_stats(IsotropicPassStats& s, Clock::time_point t0) {
+    s.vertices = static_cast<int>(mesh_.n_vertices());
+    s.faces = static_cast<int>(mesh_.n_faces());
+    const Quality q = quality(mesh_);
+    s.min_angle_deg = q.min_angle;
+    s.mean_min_angle_deg = q.mean_min_angle;
+    s.seconds = seconds_since(t0);
+  }
+
+  int split_long(double Lmax) {
+    int count = 0;
+    SplitOptions so;
+    so.max_normal_angle_deg = o_.max_normal_angle_deg;
+    for (int sweep = 0; sweep < 8; ++sweep) {
+      int here = 0;
+      const size_t n = mesh_.n_edges();  // edges created in this sweep wait for the next one
+      for (size_t i = 0; i < n; ++i) {
+        const EdgeHandle e(static_cast<int>(i));
+        if (mesh_.status(e).deleted()) continue;
+        if (metric_.length(mesh_, e) <= Lmax) continue;
+        if (split(mesh_, P_, e, ref_, so).is_valid()) ++here;
+      }
+      count += here;
+      if (here == 0) break;
+    }
+    return count;
+  }
+
+  int collapse_short(double Lmin, double Lmax) {
+    int count = 0;
+    CollapseOptions co;
+    co.metric = metric_;
+    co.max_edge_length = Lmax;
+    co.max_normal_angle_deg = o_.max_normal_angle_deg;
+    for (int sweep = 0; sweep < 4; ++sweep) {
+      int here = 0;
+      for (auto e : mesh_.edges()) {
+        if (mesh_.status(e).deleted()) continue;
+        if (metric_.length(mesh_, e) >= Lmin) continue;
+        if (collapse_edge(mesh_, P_, e, co).is_valid()) ++here;
+      }
+      count += here;
+      if (here == 0) break;
+    }
+    mesh_.garbage_collection();
+    return count;
+  }
+
+  int equalize_valences() {
+    // flip(kValence) with cached valences (OpenMesh's valence() walks the 1-ring).
+    int count = 0;
+    FlipOptions fo;
+    fo.criterion = FlipCriterion::kValence;
+    fo.max_normal_angle_deg = o_.max_normal_angle_deg;
+    val_.resize(mesh_.n_vertices());
+    tgt_.resize(mesh_.n_vertices());
+    for (auto v : mesh_.vertices()) {
+      val_[v.idx()] = static_cast<int>(mesh_.valence(v));
+      tgt_[v.idx()] = mesh_.is_boundary(v) ? 4 : 6;
+    }
+    for (auto e : mesh_.edges()) {
+      if (mesh_.status(e).deleted() || mesh_.is_boundary(e) || P_.is_feature(mesh_, e)) continue;
+      const HalfedgeHandle h0 = mesh_.halfedge_handle(e, 0), h1 = mesh_.halfedge_handle(e, 1);
+      const int a = mesh_.from_vertex_handle(h0).idx(), b = mesh_.to_vertex_handle(h0).idx();
+      const int c = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h0)).idx();
+      const int d = mesh_.to_vertex_handle(mesh_.next_halfedge_handle(h1)).idx();
+      const int before = std::abs(val_[a] - tgt_[a]) + std::abs(val_[b] - tgt_[b]) + std::abs(val_[c] - tgt_[c]) +
+                         std::abs(val_[d] - tgt_[d]);
+      const int after = std::abs(val_[a] - 1 - tgt_[a]) + std::abs(val_[b] - 1 - tgt_[b]) +
+                        std::abs(val_[c] + 1 - tgt_[c]) + std::abs(val_[d] + 1 - tgt_[d]);
+      if (after >= before || !is_flip_legal(mesh_, P_, e, fo)) continue;
+      mesh_.flip(e);
+      --val_[a];
+      --val_[b];
+      ++val_[c];
+      ++val_[d];
+      ++count;
+    }
+    return count;
+  }
+
+  int delaunay_flips() {
+    int count = 0;
+    FlipOptions fo;
+    fo.criterion = FlipCriterion::kDelaunay;
+    fo.max_normal_angle_deg = o_.max_normal_angle_deg;
+    for (auto e : mesh_.edges())
+      if (flip(mesh_, P_, e, fo)) ++count;
+    return count;
+  }
+
+  int relax() {
+    RelaxOptions ro;
+    ro.metric = metric_;
+    ro.damping = o_.relax_damping;
+    ro.max_normal_angle_deg = o_.max_normal_angle_deg;
+    // Jacobi: all targets from the current positions, then move (each move is checked).
+    targets_.resize(mesh_.n_vertices());
+    for (auto v : mesh_.vertices()) targets_[v.idx()] = relaxation_target(mesh_, P_, v, ro);
+    int count = 0;
+    for (auto v : mesh_.vertices()) {
+      if (P_.kind(mesh_, v) == kFeatureCorner) {
+        project_vertex(mesh_, P_, v, ref_);
+        continue;
+      }
+      if (move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro)) ++count;
+    }
+    return count;
+  }
+
+  const ReferenceSurface& ref_;
+  const IsotropicOptions& o_;
+  TriMesh mesh_;
+  WorkingMeshProps P_;
+  EdgeMetric metric_;
+  std::vector<Vec3d> targets_;
+  std::vector<int> val_, tgt_;
+};
+
+void validate(const IsotropicOptions& o) {
+  auto bad = [](const std::string& what) { throw UsageError("isotropic remeshing: " + what); };
+  if (o.target_vertices < 0) bad("target_vertices must be >= 0");
+  if (o.target_vertices != 0 && o.target_vertices < 4) bad("target_vertices must be at least 4");
+  if (!(o.target_edge_length >= 0) || !std::isfinite(o.target_edge_length)) bad("target_edge_length must be >= 0");
+  if (!(o.omega >= 0) || !std::isfinite(o.omega)) bad("omega must be a finite number >= 0");
+  if (o.iterations < 0 || o.iterations > 1000) bad("iterations must be in [0, 1000]");
+  if (o.correction_rounds < 0 || o.correction_iterations < 0 || o.final_iterations < 0)
+    bad("round/iteration counts must be >= 0");
+  if (!(o.tolerance > 0 && o.tolerance < 1)) bad("tolerance must be in (0, 1)");
+  if (!(o.relax_damping > 0 && o.relax_damping <= 1)) bad("relax_damping must be in (0, 1]");
+  if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) bad("feature angle must be in [0, 180] degrees");
+  if (!(o.max_normal_angle_deg > 0 && o.max_normal_angle_deg <= 180)) bad("max_normal_angle_deg must be in (0, 180]");
+}
+
+}  // namespace
+
+void to_json(nlohmann::json& j, const IsotropicPassStats& s) {
+  j = nlohmann::json{{"round", s.round},
+                     {"iteration", s.iteration},
+                     {"target_length", s.target_length},
+                     {"vertices", s.vertices},
+                     {"faces", s.faces},
+                     {"splits", s.splits},
+                     {"collapses", s.collapses},
+                     {"flips", s.flips},
+                     {"relaxed", s.relaxed},
+                     {"min_angle_deg", s.min_angle_deg},
+                     {"mean_min_angle_deg", s.mean_min_angle_deg},
+                     {"seconds", s.seconds}};
+}
+
+void to_json(nlohmann::json& j, const IsotropicStats& s) {
+  j = nlohmann::json{{"input_vertices", s.input_vertices},
+                     {"input_faces", s.input_faces},
+                     {"target_vertices", s.target_vertices},
+                     {"vertices", s.vertices},
+                     {"faces", s.faces},
+                     {"diagonal", s.diagonal},
+                     {"omega_abs", s.omega_abs},
+                     {"metric_area", s.metric_area},
+                     {"initial_length", s.initial_length},
+                     {"final_length", s.final_length},
+                     {"feature_edges", s.feature_edges},
+                     {"corners", s.corners},
+                     {"min_angle_deg", s.min_angle_deg},
+                     {"mean_min_angle_deg", s.mean_min_angle_deg},
+                     {"fraction_below_30deg", s.fraction_below_30deg},
+                     {"seconds", s.seconds},
+                     {"passes", s.passes}};
+}
+
+double metric_area(const ReferenceSurface& ref, double omega_abs) {
+  const TriMesh& m = ref.mesh();
+  const SurfaceIndex& S = ref.surface();
+  double area = 0;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    std::array<Eigen::Matrix<double, 6, 1>, 3> q;
+    int k = 0;
+    for (auto v : m.fv_range(f)) {
+      const Vec3d p = m.point(v), n = S.vertex_normal(v) * omega_abs;
+      q[k++] << p[0], p[1], p[2], n[0], n[1], n[2];
+    }
+    const auto e1 = q[1] - q[0], e2 = q[2] - q[0];
+    const double g = e1.squaredNorm() * e2.squaredNorm() - std::pow(e1.dot(e2), 2);
+    area += 0.5 * std::sqrt(std::max(0.0, g));  // Gram determinant: area of a triangle in R^6
+  }
+  return area;
+}
+
+IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
+  validate(options);
+  if (input.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");
+  ReferenceOptions ro;
+  ro.features.angle_deg = options.feature_angle_deg;
+  ro.features.boundaries_are_features = options.boundaries_are_features;
+  ro.curve_corner_angle_deg = options.curve_corner_angle_deg;
+  if (options.min_feature_curve_length > 0) {
+    // Euclidean estimate of the target length (the metric one needs the index built below).
+    double area = 0;
+    for (auto f : input.faces())
+      if (!input.status(f).deleted()) area += input.calc_face_area(f);
+    const int N = options.target_vertices > 0 ? options.target_vertices : static_cast<int>(input.n_vertices());
+    double L = std::sqrt(2.0 * area / (std::sqrt(3.0) * N));
+    if (options.target_vertices == 0 && options.target_edge_length > 0) {
+      double inf = std::numeric_limits<double>::infinity();
+      Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
+      for (auto v : input.vertices()) {
+        lo.minimize(input.point(v));
+        hi.maximize(input.point(v));
+      }
+      L = options.target_edge_length * (hi - lo).norm();
+    }
+    ro.min_curve_length = options.min_feature_curve_length * L;
+  }
+  ReferenceSurface ref(input, ro);
+  return isotropic_remesh(ref, options, progress);
+}
+
+IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOptions& o, Progress* progress) {
+  validate(o);
+  const TriMesh& M = ref.mesh();
+  if (M.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");
+  const auto t0 = Clock::now();
+  IsotropicResult result;
+  IsotropicStats& st = result.stats;
+  st.input_vertices = static_cast<int>(M.n_vertices());
+  st.input_faces = static_cast<int>(M.n_faces());
+  st.diagonal = ref.diagonal();
+  st.omega_abs = o.omega * ref.diagonal();
+  st.metric_area = metric_area(ref, st.omega_abs);
+
+  // Target count and initial length: A = (sqrt(3)/2) N L^2 for equilateral triangles (F = 2N).
+  int N = o.target_vertices;
+  double L = 0;
+  if (N > 0) {
+    L = std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
+  } else if (o.target_edge_length > 0) {
+    L = o.target_edge_length * ref.diagonal();
+  } else {
+    N = st.input_vertices;
+    L = std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
+  }
+  st.target_vertices = N;  // 0 when only a length was given
+  st.initial_length = L;
+  if (!(L > 0) || !std::isfinite(L)) throw InputError("isotropic remeshing: the input mesh has zero area");
+
+  const bool count_control = N > 0 && o.target_vertices > 0;
+  const int total = o.iterations + (count_control ? o.correction_rounds * o.correction_iterations + 1 : 0) +
+                    o.final_iterations;
+  progress_stage(progress, "isotropic remeshing", total);
+
+  Remesher R(ref, o);
+  auto record = [&](IsotropicPassStats s, int round, int it) {
+    s.round = round;
+    s.iteration = it;
+    st.passes.push_back(s);
+    progress_advance(progress, 1);
+    if (progress) {
+      char text[64];
+      if (N > 0) std::snprintf(text, sizeof text, "V %d/%d", s.vertices, N);
+      else std::snprintf(text, sizeof text, "V %d", s.vertices);
+      progress->detail(text);
+    }
+  };
+
+  for (int it = 0; it < o.iterations; ++it) record(R.iterate(L, true), 0, it);
+
+  if (count_control) {
+    // §3.2 resolution control: correct L by sqrt(V/N) (V ~ 1/L^2) until within tolerance.
+    for (int round = 1; round <= o.correction_rounds; ++round) {
+      const int V = static_cast<int>(R.mesh().n_vertices());
+      if (std::abs(V - N) <= 0.5 * o.tolerance * N) break;
+      L *= std::sqrt(static_cast<double>(V) / N);
+      for (int it = 0; it < o.correction_iterations; ++it) record(R.iterate(L, true), round, it);
+    }
+    // Count fix: the last local changes bring |V - N| within 1% (well inside the tolerance).
+    record(R.fix_count(N, std::min(0.01, o.tolerance / 3), L), -1, 0);
+  }
+  for (int it = 0; it < o.final_iterations; ++it) record(R.iterate(L, false), -1, it + 1);
+
+  TriMesh& out = R.mesh();
+  out.garbage_collection();
+  const WorkingMeshProps P = WorkingMeshProps::get(out);
+  st.vertices = static_cast<int>(out.n_vertices());
+  st.faces = static_cast<int>(out.n_faces());
+  for (auto e : out.edges()) st.feature_edges += P.is_feature(out, e);
+  for (auto v : out.vertices()) st.corners += P.kind(out, v) == kFeatureCorner;
+  const Quality q = quality(out);
+  st.min_angle_deg = q.min_angle;
+  st.mean_min_angle_deg = q.mean_min_angle;
+  st.fraction_below_30deg = q.below30;
+  st.final_length = L;
+  st.seconds = seconds_since(t0);
+  result.mesh = std::move(out);
+  return result;
+}
+
+}  // namespace qc

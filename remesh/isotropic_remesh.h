@@ -1,0 +1,114 @@
+// Curvature-adaptive isotropic remeshing with exact resolution control (paper §3.2): builds the
+// starting mesh M' of the incremental optimisation.
+//
+// The paper distributes particles with uniform density w.r.t. the augmented metric of Eq. 1,
+//   dist(Vi,Ni,Vj,Nj) = sqrt(|Vi - Vj|^2 + omega^2 |Ni - Nj|^2),
+// and triangulates them (Lai et al. 2007). We use the accepted alternative named in the issue: the
+// incremental scheme of Botsch & Kobbelt 2004 (split edges longer than 4/3 L, collapse edges
+// shorter than 4/5 L, flip towards valence 6 (4 on the boundary), tangential relaxation, projection
+// onto M), with every edge length measured in the Eq. 1 metric so that the vertex density grows
+// with the normal variation (curvature). Normals N are those of M (interpolated vertex normals at
+// each vertex's SurfaceLocation). Features (remesh/features.h) and boundaries are preserved:
+// corners stay fixed, curve vertices slide along the input feature polylines.
+//
+// Resolution control: target_vertices = N gives N +- 3% vertices. The target length L is first
+// estimated from the (metric) surface area, A = (sqrt(3)/2) N L^2 for an equilateral mesh, then
+// corrected by L *= sqrt(V/N) in a few short rounds; a last count-fixing pass collapses the
+// shortest / splits the longest edges until |V - N| <= 1% N, followed by flip/relax iterations
+// that keep the count.
+//
+// Input: M (TriMesh, manifold, e.g. from load_trimesh). Output: M' as a working mesh (see
+// remesh/projection.h for its properties): SurfaceLocations refer to the faces of the M passed
+// in (or of ref.mesh()), which must be kept to use them.
+#pragma once
+
+#include "remesh/local_updates.h"
+#include "remesh/progress.h"
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <vector>
+
+namespace qc {
+
+struct IsotropicOptions {
+  /// Requested vertex count N (result within +-tolerance). 0: use target_edge_length.
+  int target_vertices = 0;
+  /// Target Eq. 1 edge length as a fraction of the bounding-box diagonal, used when
+  /// target_vertices == 0. 0 with target_vertices == 0: keep M's vertex count.
+  double target_edge_length = 0.0;
+  /// omega of Eq. 1 as a fraction of the bounding-box diagonal (omega_abs = omega * diag).
+  /// 0 = uniform density; the paper's feature-sensitive examples use 0.1.
+  double omega = 0.0;
+  /// Botsch-Kobbelt iterations at the initial target length.
+  int iterations = 8;
+  /// Correction rounds of L *= sqrt(V/N) (stop early once within tolerance), and iterations per round.
+  int correction_rounds = 4;
+  int correction_iterations = 3;
+  /// Relative vertex-count tolerance the result must meet (the issue asks for 3%).
+  double tolerance = 0.03;
+  /// Flip/relax iterations after the count-fixing pass (the vertex count no longer changes).
+  int final_iterations = 3;
+  /// Feature detection on M (dihedral angle in degrees; the features issue default) and the turn
+  /// angle above which a curve vertex is a corner (see ReferenceOptions).
+  double feature_angle_deg = 35.0;
+  double curve_corner_angle_deg = 50.0;
+  bool boundaries_are_features = true;
+  /// Non-boundary feature curves shorter than this many target edge lengths are ignored (noise on
+  /// scanned meshes; see ReferenceOptions::min_curve_length). 0 = keep all.
+  double min_feature_curve_length = 3.0;
+  /// Tangential relaxation damping lambda in (0, 1].
+  double relax_damping = 1.0;
+  /// Fold-over limit of every local update (degrees of normal rotation).
+  double max_normal_angle_deg = 60.0;
+};
+
+/// Statistics of one pass (one iteration of split/collapse/flip/relax/project).
+struct IsotropicPassStats {
+  int round = 0;        // 0 = main round, 1.. = correction rounds, -1 = count fix / final iterations
+  int iteration = 0;
+  double target_length = 0;  // Eq. 1 target length L (length units)
+  int vertices = 0, faces = 0;
+  int splits = 0, collapses = 0, flips = 0, relaxed = 0;
+  double min_angle_deg = 0;       // smallest inner angle over all triangles
+  double mean_min_angle_deg = 0;  // mean over triangles of their smallest inner angle
+  double seconds = 0;
+};
+
+struct IsotropicStats {
+  std::vector<IsotropicPassStats> passes;
+  int input_vertices = 0, input_faces = 0;
+  int target_vertices = 0;             // N actually aimed at
+  int vertices = 0, faces = 0;         // result
+  double diagonal = 0;                 // of M
+  double omega_abs = 0;                // omega * diagonal
+  double metric_area = 0;              // Eq. 1 area of M (= area for omega = 0)
+  double initial_length = 0, final_length = 0;
+  int feature_edges = 0, corners = 0;  // of the result
+  double min_angle_deg = 0, mean_min_angle_deg = 0;
+  double fraction_below_30deg = 0;     // triangles whose min angle is below 30 degrees
+  double seconds = 0;
+};
+
+struct IsotropicResult {
+  TriMesh mesh;  // M' (working mesh properties set; locations refer to the input M's faces)
+  IsotropicStats stats;
+};
+
+/// Remeshes `input` (features detected with options.feature_angle_deg). Throws UsageError for
+/// invalid options, InputError for an input without faces. Polls check_interrupt().
+IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options = {},
+                                 Progress* progress = nullptr);
+/// Same on a prepared reference (its features are used; the feature options are ignored).
+IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOptions& options = {},
+                                 Progress* progress = nullptr);
+
+/// JSON of the statistics (for --report): every field, passes as an array of objects.
+void to_json(nlohmann::json& j, const IsotropicPassStats& s);
+void to_json(nlohmann::json& j, const IsotropicStats& s);
+
+/// Eq. 1 area of M: sum over triangles of the area of the triangle (p_i, omega_abs n_i) in R^6
+/// (n_i = vertex normals of the SurfaceIndex). Equals the area for omega_abs = 0.
+double metric_area(const ReferenceSurface& ref, double omega_abs);
+
+}  // namespace qc

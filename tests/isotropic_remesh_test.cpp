@@ -1,0 +1,314 @@
+// Isotropic remeshing (paper §3.2) on generated meshes: vertex count within +-3%, triangle
+// quality, two-sided Hausdorff distance, feature and boundary preservation, curvature adaptivity
+// with omega > 0 (Eq. 1), M' contract (locations on M), determinism, option validation.
+#include "remesh/errors.h"
+#include "remesh/isotropic_remesh.h"
+#include "remesh/shapes.h"
+#include "support/test_support.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace qc;
+
+namespace {
+
+/// Sample points of a mesh: vertices, edge midpoints and face centroids.
+std::vector<Vec3d> samples(const TriMesh& m) {
+  std::vector<Vec3d> s;
+  for (auto v : m.vertices()) s.push_back(m.point(v));
+  for (auto e : m.edges()) {
+    auto h = m.halfedge_handle(e, 0);
+    s.push_back((m.point(m.from_vertex_handle(h)) + m.point(m.to_vertex_handle(h))) * 0.5);
+  }
+  for (auto f : m.faces()) {
+    Vec3d c(0, 0, 0);
+    for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
+    s.push_back(c);
+  }
+  return s;
+}
+
+/// Two-sided Hausdorff distance estimated on the samples of both meshes (exact point-to-surface).
+double hausdorff(const TriMesh& a, const TriMesh& b) {
+  SurfaceIndex ia(a), ib(b);
+  double d = 0;
+  for (const auto& p : samples(a)) d = std::max(d, ib.closest(p).distance);
+  for (const auto& p : samples(b)) d = std::max(d, ia.closest(p).distance);
+  return d;
+}
+
+double fraction_min_angle_below(const TriMesh& m, double deg) {
+  int bad = 0;
+  for (auto f : m.faces()) {
+    const auto a = triangle_angles(m, f);
+    if (std::min({a[0], a[1], a[2]}) < deg * M_PI / 180) ++bad;
+  }
+  return static_cast<double>(bad) / m.n_faces();
+}
+
+/// Largest distance from a point of an input feature edge (ends and midpoint) to the nearest
+/// output feature edge.
+double feature_deviation(const ReferenceSurface& ref, const TriMesh& out) {
+  const auto P = WorkingMeshProps::get(out);
+  std::vector<std::array<Vec3d, 2>> segs;
+  for (auto e : out.edges())
+    if (P.is_feature(out, e)) {
+      auto h = out.halfedge_handle(e, 0);
+      segs.push_back({out.point(out.from_vertex_handle(h)), out.point(out.to_vertex_handle(h))});
+    }
+  SegmentIndex idx(segs);
+  const TriMesh& m = ref.mesh();
+  double worst = 0;
+  for (auto e : m.edges()) {
+    if (!ref.features().is_feature(e)) continue;
+    auto h = m.halfedge_handle(e, 0);
+    const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+    for (double t : {0.0, 0.5, 1.0}) worst = std::max(worst, idx.closest(a + (b - a) * t).distance);
+  }
+  return worst;
+}
+
+int boundary_loops(const TriMesh& m) {
+  std::vector<char> seen(m.n_halfedges(), 0);
+  int loops = 0;
+  for (auto h : m.halfedges()) {
+    if (!m.is_boundary(h) || seen[h.idx()]) continue;
+    ++loops;
+    auto x = h;
+    do {
+      seen[x.idx()] = 1;
+      x = m.next_halfedge_handle(x);
+    } while (x != h);
+  }
+  return loops;
+}
+
+void expect_core_quality(const TriMesh& input, const IsotropicResult& r, int N, const char* what) {
+  SCOPED_TRACE(what);
+  const ReferenceSurface ref(input);
+  const double diag = ref.diagonal();
+  EXPECT_NEAR(r.mesh.n_vertices(), N, 0.03 * N);
+  EXPECT_EQ(r.stats.vertices, static_cast<int>(r.mesh.n_vertices()));
+  EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
+  EXPECT_LT(hausdorff(input, r.mesh), 0.002 * diag);
+  EXPECT_EQ(boundary_loops(r.mesh), boundary_loops(input));
+  // M' contract: every vertex sits at its SurfaceLocation on M.
+  const auto P = WorkingMeshProps::get(r.mesh);
+  double worst = 0;
+  for (auto v : r.mesh.vertices())
+    worst = std::max(worst, (ref.point_at(P.loc(r.mesh, v)) - r.mesh.point(v)).norm());
+  EXPECT_LT(worst, 1e-9 * diag);
+}
+
+}  // namespace
+
+TEST(IsotropicRemesh, IrregularTorusHitsCountQualityAndDistance) {
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 3;
+  const TriMesh torus = make_torus(1.0, 0.35, so).mesh;
+  // (At N = 800 the chord error of the coarse triangles alone exceeds 0.2% of the diagonal, so the
+  // distance bound is checked from N = 2500 on.)
+  for (int N : {800, 2500, 5000}) {
+    IsotropicOptions o;
+    o.target_vertices = N;
+    const IsotropicResult r = isotropic_remesh(torus, o);
+    if (N >= 2500) expect_core_quality(torus, r, N, ("torus N=" + std::to_string(N)).c_str());
+    EXPECT_NEAR(r.mesh.n_vertices(), N, 0.03 * N);
+    EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
+    EXPECT_EQ(r.stats.feature_edges, 0);
+    // Closed genus 1: chi = 0.
+    EXPECT_EQ(static_cast<int>(r.mesh.n_vertices()) - static_cast<int>(r.mesh.n_edges()) +
+                  static_cast<int>(r.mesh.n_faces()),
+              0);
+    ASSERT_FALSE(r.stats.passes.empty());
+    EXPECT_EQ(r.stats.passes.back().vertices, r.stats.vertices);
+  }
+}
+
+TEST(IsotropicRemesh, SharpBoxKeepsFeatureCurvesAndCorners) {
+  ShapeOptions so;
+  so.samples = 2500;
+  so.seed = 5;
+  const TriMesh box = make_rounded_box(1.0, 0.7, 0.5, 0.0, so);
+  IsotropicOptions o;
+  o.target_vertices = 1500;
+  const IsotropicResult r = isotropic_remesh(box, o);
+  expect_core_quality(box, r, 1500, "sharp box");
+  const ReferenceSurface ref(box);
+  ASSERT_EQ(ref.features().num_corners, 8);
+  EXPECT_LT(feature_deviation(ref, r.mesh), 0.001 * ref.diagonal());
+  EXPECT_EQ(r.stats.corners, 8);
+  // The output's feature edges all lie on the box edges (|two coordinates| at their extremes).
+  const auto P = WorkingMeshProps::get(r.mesh);
+  for (auto e : r.mesh.edges()) {
+    if (!P.is_feature(r.mesh, e)) continue;
+    auto h = r.mesh.halfedge_handle(e, 0);
+    const Vec3d mid = (r.mesh.point(r.mesh.from_vertex_handle(h)) + r.mesh.point(r.mesh.to_vertex_handle(h))) * 0.5;
+    int extreme = 0;
+    const Vec3d half(1.0, 0.7, 0.5);
+    for (int k = 0; k < 3; ++k) extreme += std::abs(std::abs(mid[k]) - half[k]) < 1e-9;
+    EXPECT_GE(extreme, 2) << "feature edge off the box edges at " << mid;
+  }
+}
+
+TEST(IsotropicRemesh, CylinderKeepsBothBoundaryLoops) {
+  ShapeOptions so;
+  so.samples = 2500;
+  so.seed = 9;
+  const TriMesh cyl = make_cylinder(0.5, 2.0, so).mesh;
+  IsotropicOptions o;
+  o.target_vertices = 2500;  // boundary chords of the radius-0.5 circles sag < 0.1% of the diagonal
+  const IsotropicResult r = isotropic_remesh(cyl, o);
+  expect_core_quality(cyl, r, 2500, "cylinder");
+  EXPECT_EQ(boundary_loops(r.mesh), 2);
+  // Boundary vertices stay on the boundary circles z = 0 and z = 2 (radius 0.5 chords allowed).
+  for (auto v : r.mesh.vertices()) {
+    if (!r.mesh.is_boundary(v)) continue;
+    const Vec3d p = r.mesh.point(v);
+    EXPECT_LT(std::min(std::abs(p[2]), std::abs(p[2] - 2.0)), 1e-9);
+  }
+  const ReferenceSurface ref(cyl);
+  EXPECT_LT(feature_deviation(ref, r.mesh), 0.001 * ref.diagonal());
+}
+
+TEST(IsotropicRemesh, OmegaConcentratesVerticesWhereCurved) {
+  // Ellipsoid 1.8 x 1 x 0.5: curvature varies strongly. Measure: mean Euclidean edge length of the
+  // edges whose midpoint's analytic Gaussian curvature lies in the top quartile, divided by that
+  // of the bottom quartile. Uniform (omega = 0) ~ 1; Eq. 1 with omega = 0.1 must be < 0.8.
+  ShapeOptions so;
+  so.samples = 4000;
+  so.seed = 2;
+  const AnalyticShape shape = make_ellipsoid(1.8, 1.0, 0.5, so);
+  const double a = 1.8, b = 1.0, c = 0.5;
+  auto curvature = [&](const Vec3d& p) {
+    // Gaussian curvature of the ellipsoid, K = 1 / (a^2 b^2 c^2 q^2), q = x^2/a^4 + y^2/b^4 + z^2/c^4.
+    const double q = p[0] * p[0] / std::pow(a, 4) + p[1] * p[1] / std::pow(b, 4) + p[2] * p[2] / std::pow(c, 4);
+    return 1.0 / (a * a * b * b * c * c * q * q);
+  };
+  auto ratio = [&](double omega, double* uniformity) {
+    IsotropicOptions o;
+    o.target_vertices = 2500;
+    o.omega = omega;
+    const IsotropicResult r = isotropic_remesh(shape.mesh, o);
+    EXPECT_NEAR(r.mesh.n_vertices(), 2500, 0.03 * 2500);
+    std::vector<std::pair<double, double>> eh;  // (curvature, length)
+    for (auto e : r.mesh.edges()) {
+      auto h = r.mesh.halfedge_handle(e, 0);
+      const Vec3d p = r.mesh.point(r.mesh.from_vertex_handle(h)), q = r.mesh.point(r.mesh.to_vertex_handle(h));
+      eh.push_back({curvature((p + q) * 0.5), (p - q).norm()});
+    }
+    std::sort(eh.begin(), eh.end());
+    const size_t n = eh.size(), k = n / 4;
+    double lo = 0, hi = 0;
+    for (size_t i = 0; i < k; ++i) lo += eh[i].second;
+    for (size_t i = n - k; i < n; ++i) hi += eh[i].second;
+    if (uniformity) *uniformity = fraction_min_angle_below(r.mesh, 30.0);
+    return hi / lo;
+  };
+  double bad0 = 0, bad1 = 0;
+  const double r0 = ratio(0.0, &bad0), r1 = ratio(0.1, &bad1);
+  std::printf("edge length ratio top/bottom curvature quartile: omega 0: %.3f (%.2f%% < 30 deg), omega 0.1: %.3f (%.2f%% < 30 deg)\n",
+              r0, 100 * bad0, r1, 100 * bad1);
+  EXPECT_GT(r0, 0.85);
+  EXPECT_LT(r1, 0.8);
+  EXPECT_LT(r1, r0 - 0.1);
+  EXPECT_LE(bad0, 0.01);
+  EXPECT_LE(bad1, 0.01);
+}
+
+TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
+  ShapeOptions so;
+  so.samples = 1500;
+  so.seed = 4;
+  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  IsotropicOptions o;
+  o.target_vertices = 900;
+  const IsotropicResult r1 = isotropic_remesh(torus, o), r2 = isotropic_remesh(torus, o);
+  ASSERT_EQ(r1.mesh.n_vertices(), r2.mesh.n_vertices());
+  for (auto v : r1.mesh.vertices()) ASSERT_EQ(r1.mesh.point(v), r2.mesh.point(v));
+  EXPECT_GT(r1.stats.passes.size(), static_cast<size_t>(o.iterations));
+  EXPECT_GT(r1.stats.passes.front().collapses + r1.stats.passes.front().splits, 0);
+  EXPECT_NEAR(r1.stats.metric_area, 4 * M_PI * M_PI * 0.4, 0.05 * 4 * M_PI * M_PI * 0.4);
+  nlohmann::json j = r1.stats;
+  EXPECT_EQ(j["vertices"].get<int>(), r1.stats.vertices);
+  EXPECT_EQ(j["passes"].size(), r1.stats.passes.size());
+}
+
+TEST(IsotropicRemesh, RejectsBadOptionsAndEmptyInput) {
+  TriMesh empty;
+  EXPECT_THROW(isotropic_remesh(empty, IsotropicOptions{}), InputError);
+  ShapeOptions so;
+  so.samples = 300;
+  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  IsotropicOptions o;
+  o.target_vertices = 2;
+  EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
+  o.target_vertices = 100;
+  o.omega = -1;
+  EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
+  o.omega = 0;
+  o.tolerance = 0;
+  EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
+}
+
+TEST(IsotropicRemesh, ProgressReportsStagesAndInterruptStops) {
+  struct Counter : Progress {
+    int stages = 0;
+    std::int64_t total = 0, done = 0;
+    void stage(const std::string&, std::int64_t t) override {
+      ++stages;
+      total = t;
+    }
+    void advance(std::int64_t n) override { done += n; }
+  } counter;
+  ShapeOptions so;
+  so.samples = 600;
+  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  IsotropicOptions o;
+  o.target_vertices = 400;
+  isotropic_remesh(torus, o, &counter);
+  EXPECT_EQ(counter.stages, 1);
+  EXPECT_GT(counter.done, 0);
+  EXPECT_LE(counter.done, counter.total);
+  interrupt_flag() = true;
+  EXPECT_THROW(isotropic_remesh(torus, o), Interrupted);
+  interrupt_flag() = false;
+}
+
+TEST(IsotropicCli, WritesMeshAndReportAndRejectsBadUsage) {
+  qc::test::TempDir dir;
+  ShapeOptions so;
+  so.samples = 800;
+  TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  const auto in = dir / "torus.obj";
+  ASSERT_TRUE(OpenMesh::IO::write_mesh(torus, in.string()));
+  const auto out = dir / "out.obj", rep = dir / "r.json";
+  auto r = qc::test::run_cli({"isotropic", in.string(), "-o", out.string(), "--target-vertices", "500", "--report",
+                              rep.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
+  TriMesh back;
+  ASSERT_TRUE(OpenMesh::IO::read_mesh(back, out.string()));
+  EXPECT_NEAR(back.n_vertices(), 500, 15);
+  const auto j = nlohmann::json::parse(qc::test::read_text(rep));
+  EXPECT_EQ(j["stats"]["vertices"].get<int>(), static_cast<int>(back.n_vertices()));
+  EXPECT_FALSE(j["stats"]["passes"].empty());
+  // Usage errors: missing target, bad omega, bad output extension; bad input file: exit 3.
+  EXPECT_EQ(qc::test::run_cli({"isotropic", in.string(), "-o", out.string()}).exit_code, 2);
+  EXPECT_EQ(qc::test::run_cli({"isotropic", in.string(), "-o", out.string(), "--target-vertices", "500", "--omega",
+                               "abc"})
+                .exit_code,
+            2);
+  EXPECT_EQ(qc::test::run_cli({"isotropic", in.string(), "-o", (dir / "x.stl").string(), "--target-vertices", "500"})
+                .exit_code,
+            2);
+  qc::test::write_text(dir / "bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
+  const auto bad = qc::test::run_cli({"isotropic", (dir / "bad.off").string(), "-o", (dir / "b.obj").string(),
+                                      "--target-vertices", "500"});
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.obj"));
+}
