@@ -101,45 +101,30 @@ int face_size_geometric(const SubdivLevel& L, int f) {
   return n;
 }
 
-/// Edges, incidences, non-manifold tags and the counter-clockwise ordering of vertex neighbours
-/// (Vtr::Level::completeTopologyFromFaceVertices + orderVertexFacesAndEdges, own code).
-void build_topology(SubdivLevel& L) {
+/// Incidences, non-manifold tags and the counter-clockwise ordering of vertex neighbours from
+/// L.edges / L.face_edges (Vtr::Level::completeTopologyFromFaceVertices + orderVertexFacesAndEdges
+/// semantics, own code). `inherited_edge_nm` / `inherited_vert_nm` (may be empty) are OR-ed in:
+/// Vtr propagates non-manifold tags to child components.
+void complete_topology(SubdivLevel& L, const std::vector<char>& inherited_edge_nm,
+                       const std::vector<char>& inherited_vert_nm) {
   const int nv = L.num_vertices(), nf = L.num_faces();
-  std::unordered_map<std::uint64_t, int> emap;
-  emap.reserve(static_cast<size_t>(nf) * 4);
-  L.edges.clear();
-  L.edge_faces.clear();
-  L.face_edges.assign(nf, {});
-  std::vector<std::vector<char>> edge_dir;
+  const int ne = static_cast<int>(L.edges.size());
+  L.edge_faces.assign(ne, {});
+  std::vector<std::vector<char>> edge_dir(ne);
   for (int f = 0; f < nf; ++f) {
     const auto& fv = L.faces[f];
-    const int n = static_cast<int>(fv.size());
-    L.face_edges[f].resize(n);
-    for (int i = 0; i < n; ++i) {
-      int a = fv[i], b = fv[(i + 1) % n];
-      auto key = sdc::edge_key(a, b);
-      auto it = emap.find(key);
-      int e;
-      if (it == emap.end()) {
-        e = static_cast<int>(L.edges.size());
-        emap.emplace(key, e);
-        L.edges.push_back({a, b});
-        L.edge_faces.emplace_back();
-        edge_dir.emplace_back();
-      } else {
-        e = it->second;
-      }
-      L.face_edges[f][i] = e;
+    for (size_t i = 0; i < fv.size(); ++i) {
+      int e = L.face_edges[f][i];
       L.edge_faces[e].push_back(f);
-      edge_dir[e].push_back(L.edges[e][0] == a ? 1 : 0);
+      edge_dir[e].push_back(L.edges[e][0] == fv[i] ? 1 : 0);
     }
   }
-  const int ne = static_cast<int>(L.edges.size());
   L.edge_nonmanifold.assign(ne, 0);
   for (int e = 0; e < ne; ++e) {
     const auto& ef = L.edge_faces[e];
     bool nm = ef.size() > 2 || L.edges[e][0] == L.edges[e][1];
     if (ef.size() == 2 && (edge_dir[e][0] == edge_dir[e][1] || ef[0] == ef[1])) nm = true;
+    if (!inherited_edge_nm.empty() && inherited_edge_nm[e]) nm = true;
     L.edge_nonmanifold[e] = nm ? 1 : 0;
   }
   L.vert_faces.assign(nv, {});
@@ -148,6 +133,7 @@ void build_topology(SubdivLevel& L) {
   L.vert_nonmanifold.assign(nv, 0);
   L.vert_boundary.assign(nv, 0);
   L.vert_ordered.assign(nv, 0);
+  for (int v = 0; v < nv && !inherited_vert_nm.empty(); ++v) L.vert_nonmanifold[v] = inherited_vert_nm[v];
   for (int f = 0; f < nf; ++f) {
     const auto& fv = L.faces[f];
     for (size_t i = 0; i < fv.size(); ++i) {
@@ -233,6 +219,36 @@ void build_topology(SubdivLevel& L) {
     L.vert_edges[v] = oe;
     L.vert_ordered[v] = 1;
   }
+}
+
+
+/// Level-0 edges: one per distinct vertex pair in face order (degenerate edges never shared).
+void build_topology(SubdivLevel& L) {
+  const int nf = L.num_faces();
+  std::unordered_map<std::uint64_t, int> emap;
+  emap.reserve(static_cast<size_t>(nf) * 4);
+  L.edges.clear();
+  L.face_edges.assign(nf, {});
+  for (int f = 0; f < nf; ++f) {
+    const auto& fv = L.faces[f];
+    const int n = static_cast<int>(fv.size());
+    L.face_edges[f].resize(n);
+    for (int i = 0; i < n; ++i) {
+      int a = fv[i], b = fv[(i + 1) % n];
+      auto key = sdc::edge_key(a, b);
+      auto it = a == b ? emap.end() : emap.find(key);
+      int e;
+      if (it == emap.end()) {
+        e = static_cast<int>(L.edges.size());
+        if (a != b) emap.emplace(key, e);
+        L.edges.push_back({a, b});
+      } else {
+        e = it->second;
+      }
+      L.face_edges[f][i] = e;
+    }
+  }
+  complete_topology(L, {}, {});
 }
 
 void compute_rules(SubdivLevel& L) {
@@ -555,56 +571,96 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
     C.points[echild(e2)] = 0.5 * (C.points[vchild(t)] + C.points[vchild(b)]);
   }
 
-  // Child faces: one per geometric corner.
+  // Child faces (one per geometric corner) with their edges built structurally like Vtr: parent
+  // edge e has children 2e (at edges[e][0]) and 2e+1; then one interior edge per geometric span.
+  // Like Vtr: interior (face) edges first, then the two children of each parent edge.
+  int n_interior = 0;
+  for (int f = 0; f < nf; ++f) n_interior += face_size_geometric(P, f);
+  C.edges.resize(static_cast<size_t>(n_interior + 2 * ne));
+  for (int e = 0; e < ne; ++e) {
+    C.edges[n_interior + 2 * e] = {vchild(P.edges[e][0]), echild(e)};
+    C.edges[n_interior + 2 * e + 1] = {echild(e), vchild(P.edges[e][1])};
+  }
+  auto child_from = [&](int f, int i) {  // child of face edge i touching corner i
+    int e = P.face_edges[f][i];
+    bool dir = P.edges[e][0] == P.faces[f][i];
+    return n_interior + (dir ? 2 * e : 2 * e + 1);
+  };
+  auto child_to = [&](int f, int i) {  // child of face edge i touching corner i+1
+    int e = P.face_edges[f][i];
+    bool dir = P.edges[e][0] == P.faces[f][i];
+    return n_interior + (dir ? 2 * e + 1 : 2 * e);
+  };
+  int next_interior = 0;
   C.faces.reserve(static_cast<size_t>(nf) * 4);
+  std::vector<int> span_edge;
   for (int f = 0; f < nf; ++f) {
     const auto& fv = P.faces[f];
     const auto& ft = P.face_t[f];
     const int n = static_cast<int>(fv.size());
+    span_edge.assign(n, -1);
+    for (int p = 0; p < n; ++p) {  // interior edge from the face point to each span's midpoint
+      if (ft[p]) continue;
+      int q = (p + 1) % n;
+      int mid = ft[q] ? vchild(fv[q]) : echild(P.face_edges[f][p]);
+      span_edge[p] = next_interior;
+      C.edges[next_interior++] = {fchild(f), mid};
+    }
     for (int p = 0; p < n; ++p) {
       if (ft[p]) continue;
-      std::vector<int> cf;
+      std::vector<int> cf, ce;
       std::vector<char> ct;
+      int q = (p + 1) % n;
+      int r = (p + n - 1) % n;
+      int rg = ft[r] ? (r + n - 1) % n : r;  // previous geometric corner
       cf.push_back(vchild(fv[p]));
       ct.push_back(0);
-      int q = (p + 1) % n;
       if (ft[q]) {  // forward span holds the T-vertex fv[q]
         cf.push_back(echild(P.face_edges[f][p]));
         ct.push_back(1);
+        ce.push_back(child_from(f, p));
         cf.push_back(vchild(fv[q]));
         ct.push_back(0);
+        ce.push_back(child_to(f, p));
       } else {
         cf.push_back(echild(P.face_edges[f][p]));
         ct.push_back(0);
+        ce.push_back(child_from(f, p));
       }
       cf.push_back(fchild(f));
       ct.push_back(0);
-      int r = (p + n - 1) % n;
+      ce.push_back(span_edge[p]);
       if (ft[r]) {  // backward span holds the T-vertex fv[r]
         cf.push_back(vchild(fv[r]));
         ct.push_back(0);
+        ce.push_back(span_edge[rg]);
         cf.push_back(echild(P.face_edges[f][r]));
         ct.push_back(1);
+        ce.push_back(child_from(f, r));
+        ce.push_back(child_to(f, r));
       } else {
         cf.push_back(echild(P.face_edges[f][r]));
         ct.push_back(0);
+        ce.push_back(span_edge[rg]);
+        ce.push_back(child_to(f, r));
       }
       C.faces.push_back(std::move(cf));
       C.face_t.push_back(std::move(ct));
+      C.face_edges.push_back(std::move(ce));
       C.face_hole.push_back(P.face_hole[f]);
       C.face_parent.push_back(f);
-      C.face_parent_corner.push_back(fv[p]);
+      C.face_parent_corner.push_back(p);
     }
   }
-  build_topology(C);
-  const int cne = static_cast<int>(C.edges.size());
-  C.edge_sharpness.assign(cne, 0.0f);
+  std::vector<char> enm(C.edges.size(), 0), vnm(C.points.size(), 0);
+  for (int e = 0; e < ne; ++e) enm[n_interior + 2 * e] = enm[n_interior + 2 * e + 1] = P.edge_nonmanifold[e];
+  for (int v = 0; v < nv; ++v) vnm[vchild(v)] = P.vert_nonmanifold[v];
+  for (int e = 0; e < ne; ++e) vnm[echild(e)] = P.edge_nonmanifold[e];
+  complete_topology(C, enm, vnm);
+  C.edge_sharpness.assign(C.edges.size(), 0.0f);
   for (int e = 0; e < ne; ++e) {
-    if (P.edge_sharpness[e] == 0.0f) continue;
-    int c0 = C.find_edge(vchild(P.edges[e][0]), echild(e));
-    int c1 = C.find_edge(echild(e), vchild(P.edges[e][1]));
-    if (c0 >= 0) C.edge_sharpness[c0] = csharp[e][0];
-    if (c1 >= 0) C.edge_sharpness[c1] = csharp[e][1];
+    C.edge_sharpness[n_interior + 2 * e] = csharp[e][0];
+    C.edge_sharpness[n_interior + 2 * e + 1] = csharp[e][1];
   }
   C.vert_sharpness.assign(C.points.size(), 0.0f);
   for (int v = 0; v < nv; ++v) C.vert_sharpness[v] = sdc::decrement(P.vert_sharpness[v]);

@@ -82,7 +82,7 @@ struct SubdivLevel {
   std::vector<char> origin_kind;
   std::vector<int> origin_index;
   std::vector<int> face_parent;          // parent face of each face
-  std::vector<int> face_parent_corner;   // the parent corner vertex whose child is this face's corner 0
+  std::vector<int> face_parent_corner;   // corner index in the parent face whose child is corner 0
 
   int num_vertices() const { return static_cast<int>(points.size()); }
   int num_faces() const { return static_cast<int>(faces.size()); }

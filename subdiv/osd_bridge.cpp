@@ -247,11 +247,29 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     const SubdivLevel& P = ours.levels[l - 1];
     const SubdivLevel& C = ours.levels[l];
     Far::TopologyLevel const& op = R.GetLevel(l - 1);
-    Far::TopologyLevel const& oc = R.GetLevel(l);
+    // Edges through the faces (vertex pairs can repeat around degenerate edges), then FindEdge.
     std::vector<int> emap(P.edges.size(), -1);
+    std::vector<int> frot(P.num_faces(), 0);  // OSD corner = (our corner + frot) % n
+    for (int f = 0; f < P.num_faces(); ++f) {
+      if (fmap[f] < 0) continue;
+      auto ofv = op.GetFaceVertices(fmap[f]);
+      auto ofe = op.GetFaceEdges(fmap[f]);
+      const auto& fv = P.faces[f];
+      const int n = static_cast<int>(fv.size());
+      if (ofv.size() != n) continue;
+      for (int r = 0; r < n; ++r) {
+        bool ok = true;
+        for (int i = 0; i < n && ok; ++i) ok = vmap[fv[i]] == ofv[(i + r) % n];
+        if (!ok) continue;
+        for (int i = 0; i < n; ++i)
+          if (emap[P.face_edges[f][i]] < 0) emap[P.face_edges[f][i]] = ofe[(i + r) % n];
+        frot[f] = r;
+        break;
+      }
+    }
     for (size_t e = 0; e < P.edges.size(); ++e) {
       int a = vmap[P.edges[e][0]], b = vmap[P.edges[e][1]];
-      if (a >= 0 && b >= 0) emap[e] = op.FindEdge(a, b);
+      if (emap[e] < 0 && a >= 0 && b >= 0) emap[e] = op.FindEdge(a, b);
     }
     std::vector<int> nvmap(C.num_vertices(), -1), nfmap(C.num_faces(), -1);
     for (int v = 0; v < C.num_vertices(); ++v) {
@@ -262,21 +280,14 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       if (k == 2 && emap[p] >= 0) r = op.GetEdgeChildVertex(emap[p]);
       nvmap[v] = r >= 0 ? r : -1;
     }
-    for (int f = 0; f < C.num_faces(); ++f) {
+    for (int f = 0; f < C.num_faces(); ++f) {  // Vtr orders child faces by parent corner
       int pf = C.face_parent[f];
       int pc = C.face_parent_corner[f];
-      if (fmap[pf] < 0 || vmap[pc] < 0) continue;
-      int cv = op.GetVertexChildVertex(vmap[pc]);
+      if (fmap[pf] < 0) continue;
       auto kids = op.GetFaceChildFaces(fmap[pf]);
-      for (int i = 0; i < kids.size(); ++i) {
-        auto fv = oc.GetFaceVertices(kids[i]);
-        bool has = false;
-        for (int j = 0; j < fv.size(); ++j) has = has || fv[j] == cv;
-        if (has) {
-          nfmap[f] = kids[i];
-          break;
-        }
-      }
+      int n = static_cast<int>(P.faces[pf].size());
+      int oc = (pc + frot[pf]) % n;
+      if (oc < kids.size()) nfmap[f] = kids[oc];
     }
     vmap.swap(nvmap);
     fmap.swap(nfmap);
