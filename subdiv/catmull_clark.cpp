@@ -229,6 +229,8 @@ void build_topology(SubdivLevel& L) {
   emap.reserve(static_cast<size_t>(nf) * 4);
   L.edges.clear();
   L.face_edges.assign(nf, {});
+  std::vector<int> last_face;
+  std::vector<char> nm;
   for (int f = 0; f < nf; ++f) {
     const auto& fv = L.faces[f];
     const int n = static_cast<int>(fv.size());
@@ -237,18 +239,23 @@ void build_topology(SubdivLevel& L) {
       int a = fv[i], b = fv[(i + 1) % n];
       auto key = sdc::edge_key(a, b);
       auto it = a == b ? emap.end() : emap.find(key);
-      int e;
-      if (it == emap.end()) {
-        e = static_cast<int>(L.edges.size());
-        if (a != b) emap.emplace(key, e);
-        L.edges.push_back({a, b});
-      } else {
-        e = it->second;
+      int e = it == emap.end() ? -1 : it->second;
+      if (e >= 0 && last_face[e] == f) {  // edge repeated within a face: a new instance (Vtr)
+        nm[e] = 1;
+        e = -1;
       }
+      if (e < 0) {
+        e = static_cast<int>(L.edges.size());
+        if (a != b && it == emap.end()) emap.emplace(key, e);
+        L.edges.push_back({a, b});
+        last_face.push_back(f);
+        nm.push_back(a == b || it != emap.end() ? 1 : 0);
+      }
+      last_face[e] = f;
       L.face_edges[f][i] = e;
     }
   }
-  complete_topology(L, {}, {});
+  complete_topology(L, nm, {});
 }
 
 void compute_rules(SubdivLevel& L) {

@@ -10,7 +10,10 @@
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -134,13 +137,32 @@ OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limi
     push(cur);
   }
   if (limit) {
+    // PrimvarRefiner::Limit sizes its mask buffer by the last level's max valence, which Vtr
+    // inherits from the base level; with tangents it writes one face weight per incident face and
+    // overflows the heap where a refined vertex has more incident components than that (e.g. the
+    // edge point of an edge shared by 100 faces, catmark_nonman_edge100). Only positions then.
+    int base_valence = 0;
+    {
+      Far::TopologyLevel const& b = R.GetLevel(0);
+      for (int f = 0; f < b.GetNumFaces(); ++f) base_valence = std::max(base_valence, b.GetFaceVertices(f).size());
+      for (int v = 0; v < b.GetNumVertices(); ++v)
+        base_valence = std::max({base_valence, b.GetVertexFaces(v).size(), b.GetVertexEdges(v).size()});
+    }
+    int last_valence = 0;
+    Far::TopologyLevel const& t = R.GetLevel(levels);
+    for (int v = 0; v < t.GetNumVertices(); ++v)
+      last_valence = std::max({last_valence, t.GetVertexFaces(v).size(), t.GetVertexEdges(v).size()});
+    out.tangents_available = last_valence <= base_valence;
     std::vector<P3> pos(cur.size()), t1(cur.size()), t2(cur.size());
     g_osd_error.clear();
     P3* src = cur.data();
     P3* dp = pos.data();
     P3* d1 = t1.data();
     P3* d2 = t2.data();
-    pr.Limit(src, dp, d1, d2);
+    if (out.tangents_available)
+      pr.Limit(src, dp, d1, d2);
+    else
+      pr.Limit(src, dp);
     if (!g_osd_error.empty()) throw InputError(cage.source, 0, "OpenSubdiv limit failed: " + g_osd_error);
     for (size_t i = 0; i < cur.size(); ++i) {
       out.limit_positions.push_back(to_vec(pos[i]));
@@ -294,6 +316,27 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     compare_points(l, vmap);
   }
 
+  // Back-to-back face pairs (same vertex set, opposite winding) bound a doubly covered sheet whose
+  // limit normal has no defined sign; faces descending from them are flagged.
+  std::vector<char> twin(ours.levels[0].num_faces(), 0);
+  {
+    const auto& L0 = ours.levels[0];
+    std::map<std::vector<int>, std::vector<int>> by_set;
+    for (int f = 0; f < L0.num_faces(); ++f) {
+      std::vector<int> key = L0.faces[f];
+      std::sort(key.begin(), key.end());
+      by_set[key].push_back(f);
+    }
+    for (const auto& kv : by_set)
+      if (kv.second.size() > 1)
+        for (int f : kv.second) twin[f] = 1;
+    for (int l = 1; l < L; ++l) {
+      std::vector<char> next(ours.levels[l].num_faces());
+      for (int f = 0; f < ours.levels[l].num_faces(); ++f) next[f] = twin[ours.levels[l].face_parent[f]];
+      twin.swap(next);
+    }
+  }
+  cmp.osd_tangents_available = osd.tangents_available;
   // Limit positions and normals on the last level.
   const SubdivLevel& last = ours.levels.back();
   LimitResult lim = evaluate_limit(last, ours.scheme);
@@ -313,7 +356,10 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     ++cmp.compared_limit;
     cmp.max_limit_deviation = std::max(cmp.max_limit_deviation, d);
     // Normals: undefined at valence-2 smooth vertices (stack.md), non-manifold / isolated ones.
-    bool skip = !last.vert_ordered[v] || last.vert_nonmanifold[v] || last.vert_edges[v].empty() ||
+    bool on_twin = false;
+    for (int f : last.vert_faces[v]) on_twin = on_twin || twin[f];
+    bool skip = !osd.tangents_available || on_twin || !last.vert_ordered[v] || last.vert_nonmanifold[v] ||
+                last.vert_edges[v].empty() ||
                 ((last.rule[v] == VertexRule::Smooth || last.rule[v] == VertexRule::Dart) &&
                  last.vert_faces[v].size() == 2);
     Vec3d on = OpenMesh::cross(osd.limit_tangent1[o], osd.limit_tangent2[o]);
@@ -331,6 +377,10 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       best = std::min(best, ang);
     }
     ++cmp.compared_normals;
+    if (std::getenv("QC_OSD_DEBUG") && best > 1e-4)
+      std::fprintf(stderr, "normal v%d (osd %d) %.3g deg rule %d faces %zu edges %zu boundary %d\n", v, o, best,
+                   static_cast<int>(last.rule[v]), last.vert_faces[v].size(), last.vert_edges[v].size(),
+                   last.vert_boundary[v]);
     cmp.max_normal_angle_deg = std::max(cmp.max_normal_angle_deg, best);
   }
   return cmp;

@@ -17,6 +17,7 @@ namespace qc {
 struct OsdRefinement {
   std::vector<std::vector<Vec3d>> points;      // per level 0..levels
   std::vector<Vec3d> limit_positions, limit_tangent1, limit_tangent2;  // last level
+  bool tangents_available = true;  // false where OpenSubdiv's Limit() would overflow (see .cpp)
 };
 
 /// Refines `cage` (its tags, with `scheme` overriding boundary / crease method / triangles) with
@@ -30,10 +31,11 @@ struct OsdComparison {
   double max_limit_deviation = 0;       // same for limit positions of the last level / diag
   double max_normal_angle_deg = 0;      // largest angle between limit normals
   int compared_points = 0, compared_limit = 0, compared_normals = 0;
-  int skipped_normals = 0;              // valence-2, non-manifold, T-influenced or undefined tangents
+  int skipped_normals = 0;  // valence-2, non-manifold, back-to-back sheets, T-influenced, no tangents
   int excluded_points = 0;              // T-influenced vertices (their rule differs by design)
   int unmapped = 0;                     // vertices without an OpenSubdiv counterpart (must be 0)
   int worst_level = -1, worst_vertex = -1;
+  bool osd_tangents_available = true;   // false: OSD cannot give tangents here, normals not compared
   bool passes(double tolerance = 1e-6, double normal_tolerance_deg = 1e-4) const {
     return unmapped == 0 && max_refined_deviation <= tolerance && max_limit_deviation <= tolerance &&
            max_normal_angle_deg <= normal_tolerance_deg;
