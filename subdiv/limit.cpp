@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace qc {
 namespace {
@@ -208,6 +209,46 @@ std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& L, int v) {
     if (len > 1e-300) out.push_back(n / len);
   }
   return out;
+}
+
+}  // namespace qc
+
+namespace qc {
+
+double max_normal_jump_deg(const std::vector<Vec3d>& pts, const std::vector<std::vector<int>>& faces,
+                           const Vec3d& center, double radius) {
+  std::vector<Vec3d> fn(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    Vec3d n(0, 0, 0);
+    const auto& fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) {
+      const Vec3d& a = pts[fv[i]];
+      const Vec3d& b = pts[fv[(i + 1) % fv.size()]];
+      n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
+    }
+    double len = n.norm();
+    fn[f] = len > 0 ? n / len : n;
+  }
+  std::unordered_map<std::uint64_t, int> first;
+  double worst = 0;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto& fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) {
+      int a = fv[i], b = fv[(i + 1) % fv.size()];
+      if ((pts[a] - center).norm() > radius || (pts[b] - center).norm() > radius) continue;
+      auto key = sdc::edge_key(a, b);
+      auto it = first.find(key);
+      if (it == first.end()) {
+        first.emplace(key, static_cast<int>(f));
+        continue;
+      }
+      const Vec3d& n0 = fn[it->second];
+      const Vec3d& n1 = fn[f];
+      double ang = std::atan2(OpenMesh::cross(n0, n1).norm(), OpenMesh::dot(n0, n1)) * 180.0 / kPi;
+      worst = std::max(worst, ang);
+    }
+  }
+  return worst;
 }
 
 }  // namespace qc

@@ -32,3 +32,14 @@ LimitResult evaluate_limit(const SubdivLevel& level, const SchemeOptions& scheme
 std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& level, int v);
 
 }  // namespace qc
+
+namespace qc {
+
+/// Smoothness measure for T-vertex tests (issue 7): the largest angle, in degrees, between the
+/// (Newell) normals of two faces sharing an edge whose both endpoints lie within `radius` of
+/// `center`. On a refined mesh this "normal jump" shrinks with the level where the limit surface is
+/// smooth (G1) and stays large at a kink.
+double max_normal_jump_deg(const std::vector<Vec3d>& points, const std::vector<std::vector<int>>& faces,
+                           const Vec3d& center, double radius);
+
+}  // namespace qc

@@ -128,6 +128,14 @@ OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limi
     for (const auto& p : v) out.points.back().push_back(to_vec(p));
   };
   push(cur);
+  {
+    Far::TopologyLevel const& t = R.GetLevel(levels);
+    out.faces.resize(t.GetNumFaces());
+    for (int f = 0; f < t.GetNumFaces(); ++f) {
+      auto fv = t.GetFaceVertices(f);
+      out.faces[f].assign(fv.begin(), fv.end());
+    }
+  }
   for (int l = 1; l <= levels; ++l) {
     std::vector<P3> next(R.GetLevel(l).GetNumVertices());
     P3* src = cur.data();

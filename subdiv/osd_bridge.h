@@ -16,6 +16,7 @@ namespace qc {
 /// OpenSubdiv's refinement of a cage, level by level, plus limit data on the last level.
 struct OsdRefinement {
   std::vector<std::vector<Vec3d>> points;      // per level 0..levels
+  std::vector<std::vector<int>> faces;          // last level's faces
   std::vector<Vec3d> limit_positions, limit_tangent1, limit_tangent2;  // last level
   bool tangents_available = true;  // false where OpenSubdiv's Limit() would overflow (see .cpp)
 };
