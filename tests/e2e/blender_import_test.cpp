@@ -49,8 +49,11 @@ BlenderRun blender_import(const std::filesystem::path& file, const std::filesyst
   const auto script = tmp / "import.py";
   test::write_text(script,
                    "import sys\n"
-                   "import numpy\n"
-                   "numpy.__dict__.setdefault('bool', bool)\n"  // Blender 3.4 importer vs NumPy 1.24
+                   "try:\n"
+                   "    import numpy\n"
+                   "    numpy.__dict__.setdefault('bool', bool)\n"  // Blender 3.4 importer vs NumPy 1.24
+                   "except ImportError:\n"
+                   "    pass\n"
                    "import bpy\n"
                    "bpy.ops.import_scene.gltf(filepath=sys.argv[sys.argv.index('--') + 1])\n"
                    "for o in sorted(bpy.data.objects, key=lambda o: o.name):\n"
@@ -115,8 +118,9 @@ TEST(BlenderImport, GltfWithSidecarAndCage) {
   EXPECT_EQ(run.meshes.at("house").vertices, static_cast<long>(s.points.size()));
   EXPECT_EQ(run.meshes.at("house").triangles, static_cast<long>(s.triangles.size()));
   const ImportedMesh& c = run.meshes.at("house_cage");
-  EXPECT_EQ(c.vertices, static_cast<long>(cage.points.size()));
+  // Blender keeps the vertices of each primitive apart (LINES and TRIANGLES share one accessor):
+  EXPECT_EQ(c.vertices, 2 * static_cast<long>(cage.points.size()));
   EXPECT_EQ(c.triangles, 16);  // 5 quads + 2 pentagons, as triangles (n-gons decoded or not)
   EXPECT_GE(c.edges, 15);      // every cage edge (LINES) is an edge of the imported mesh
-  EXPECT_EQ(c.role, "control_cage");
+  EXPECT_EQ(c.role, "control_cage") << run.output;
 }

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -30,7 +32,7 @@ std::filesystem::path find_on_path(const std::string& exe) {
 }
 
 struct Validation {
-  int errors = -1, warnings = -1;
+  int errors = -1, warnings = -1, infos = -1, hints = -1;
   std::string details;
 };
 
@@ -48,23 +50,32 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-Validation validate(const std::filesystem::path& file) {
+/// Runs scripts/validate_gltf.js once on all files (one node start-up: ~1 s saved per file).
+std::vector<Validation> validate_all(const std::vector<std::filesystem::path>& files) {
   const auto script = std::filesystem::path(QC_SOURCE_DIR) / "scripts/validate_gltf.js";
-  const auto err_file = std::filesystem::path(file.string() + ".validator-stderr");
-  const std::string cmd = "node " + quote(script.string()) + " " + quote(file.string()) + " 2>" + quote(err_file.string());
-  Validation v;
+  const auto err_file = std::filesystem::temp_directory_path() /
+                        ("qc-validator-stderr-" + std::to_string(::getpid()) + ".txt");
+  std::string cmd = "node " + quote(script.string());
+  for (const auto& f : files) cmd += " " + quote(f.string());
+  cmd += " 2>" + quote(err_file.string());
+  std::vector<Validation> out(files.size());
   FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return v;
+  if (!p) return out;
   char buf[256];
-  std::string out;
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  std::string text;
+  while (std::fgets(buf, sizeof buf, p)) text += buf;
   ::pclose(p);
-  std::istringstream is(out);
-  is >> v.errors >> v.warnings;
-  v.details = out + test::read_text(err_file);
+  const std::string err = test::read_text(err_file);
   std::filesystem::remove(err_file);
-  return v;
+  std::istringstream is(text);
+  for (auto& v : out) {
+    is >> v.errors >> v.warnings >> v.infos >> v.hints;
+    v.details = "validator stdout:\n" + text + "stderr:\n" + err;
+  }
+  return out;
 }
+
+Validation validate(const std::filesystem::path& file) { return validate_all({file}).front(); }
 
 #define QC_REQUIRE_VALIDATOR()                                  \
   do {                                                          \
@@ -79,6 +90,15 @@ Validation validate(const std::filesystem::path& file) {
     EXPECT_EQ(v_.warnings, 0) << (path) << "\n" << v_.details;              \
   } while (0)
 
+/// Validates all files in one run; every one must have zero errors and zero warnings.
+void expect_all_clean(const std::vector<std::filesystem::path>& files) {
+  const auto results = validate_all(files);
+  for (size_t i = 0; i < files.size(); ++i) {
+    EXPECT_EQ(results[i].errors, 0) << files[i] << "\n" << results[i].details;
+    EXPECT_EQ(results[i].warnings, 0) << files[i] << "\n" << results[i].details;
+  }
+}
+
 }  // namespace
 
 TEST(GltfValidator, AllContainersWithAndWithoutCage) {
@@ -86,17 +106,19 @@ TEST(GltfValidator, AllContainersWithAndWithoutCage) {
   test::TempDir dir;
   const TriSurface s = tessellate(test::cube_sphere(6)).mesh;
   const RawMesh cage = test::house_cage();
+  std::vector<std::filesystem::path> files;
   for (bool with_cage : {false, true}) {
     const std::string tag = with_cage ? "_cage" : "";
     GltfOptions embed;
     embed.embed_buffers = true;
-    write_gltf(dir / ("s" + tag + ".glb"), s, {}, with_cage ? &cage : nullptr);
-    write_gltf(dir / ("e" + tag + ".gltf"), s, embed, with_cage ? &cage : nullptr);
-    write_gltf(dir / ("side " + tag + ".gltf"), s, {}, with_cage ? &cage : nullptr);
-    EXPECT_VALIDATOR_CLEAN(dir / ("s" + tag + ".glb"));
-    EXPECT_VALIDATOR_CLEAN(dir / ("e" + tag + ".gltf"));
-    EXPECT_VALIDATOR_CLEAN(dir / ("side " + tag + ".gltf"));
+    files.push_back(dir / ("s" + tag + ".glb"));
+    write_gltf(files.back(), s, {}, with_cage ? &cage : nullptr);
+    files.push_back(dir / ("e" + tag + ".gltf"));
+    write_gltf(files.back(), s, embed, with_cage ? &cage : nullptr);
+    files.push_back(dir / ("side " + tag + ".gltf"));  // space: percent-encoded .bin URI
+    write_gltf(files.back(), s, {}, with_cage ? &cage : nullptr);
   }
+  expect_all_clean(files);
 }
 
 TEST(GltfValidator, Uint32IndicesScaleAndTVertexSurface) {
@@ -105,10 +127,9 @@ TEST(GltfValidator, Uint32IndicesScaleAndTVertexSurface) {
   GltfOptions mm;
   mm.scale = 0.001;
   write_gltf(dir / "big.glb", tessellate(test::cube_sphere(105)).mesh, mm);
-  EXPECT_VALIDATOR_CLEAN(dir / "big.glb");
   const auto tbox = tessellate(test::t_vertex_box(true)).mesh;
   write_gltf(dir / "tbox.gltf", tbox);
-  EXPECT_VALIDATOR_CLEAN(dir / "tbox.gltf");
+  expect_all_clean({dir / "big.glb", dir / "tbox.gltf"});
 }
 
 TEST(GltfValidator, DetectsABrokenFile) {
