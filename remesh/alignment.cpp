@@ -1,0 +1,852 @@
+// Incremental alignment (paper §3.3, §4). See alignment.h for the algorithm and the choices made.
+#include "remesh/alignment.h"
+
+#include "remesh/cross_field.h"
+#include "remesh/errors.h"
+#include "remesh/features.h"
+#include "remesh/local_updates.h"
+#include "remesh/progress.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <thread>
+
+namespace qc {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+namespace align_detail {
+
+namespace {
+
+inline double wrap_pi(double a) {  // to (-π, π]
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a < 0) a += 2 * kPi;
+  return a - kPi;
+}
+inline double angle_between(const Vec3d& a, const Vec3d& b) {
+  return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
+}
+}  // namespace
+
+// Core of §4.1 without allocation: ring[k] edge vectors (neighbour - center), out[k] 2D points.
+// Returns false for degenerate rings.
+static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const Frame3& frame, Vec2d* out,
+                                double* polar) {
+  if (k < 2) return false;
+  double total = 0;
+  const int wedges = boundary ? k - 1 : k;
+  for (int i = 0; i < wedges; ++i) {
+    double t = angle_between(edges[i], edges[(i + 1) % k]);
+    polar[i + 1 < k ? i + 1 : 0] = t;  // temporarily: angle of wedge i stored at i+1
+    total += t;
+  }
+  if (!(total > 1e-12)) return false;
+  const double scale = (boundary ? kPi : 2 * kPi) / total;
+  // cumulative scaled angles
+  double cum = 0;
+  double sx = 0, sy = 0;
+  for (int i = 0; i < k; ++i) {
+    if (i > 0) cum += polar[i] * scale;
+    const double ex = OpenMesh::dot(edges[i], frame.x), ey = OpenMesh::dot(edges[i], frame.y);
+    const double w = ex * ex + ey * ey;
+    const double psi = std::atan2(ey, ex);
+    sx += w * std::cos(psi - cum);
+    sy += w * std::sin(psi - cum);
+    out[i] = Vec2d(cum, 0);  // stash the cumulative angle
+  }
+  const double offset = (sx == 0 && sy == 0) ? 0.0 : std::atan2(sy, sx);
+  for (int i = 0; i < k; ++i) {
+    const double phi = out[i][0] + offset;
+    polar[i] = phi;
+    const double l = edges[i].norm();
+    out[i] = Vec2d(l * std::cos(phi), l * std::sin(phi));
+  }
+  return true;
+}
+
+std::vector<Vec2d> exponential_map(const Vec3d& center, const std::vector<Vec3d>& ring, bool boundary,
+                                   const Frame3& frame) {
+  const int k = static_cast<int>(ring.size());
+  std::vector<Vec3d> e(k);
+  for (int i = 0; i < k; ++i) e[i] = ring[i] - center;
+  std::vector<Vec2d> out(k);
+  std::vector<double> polar(k);
+  if (!exponential_map_raw(e.data(), k, boundary, frame, out.data(), polar.data())) return {};
+  return out;
+}
+
+static std::array<int, 4> select_candidates_raw(const Vec2d* p, int k, double max_angle) {
+  std::array<int, 4> cand{-1, -1, -1, -1};
+  // Greedy assignment of (edge, axis) pairs by increasing angle (alignment.h: candidate conflicts).
+  unsigned used_mask_small = 0;  // for k <= 32
+  std::vector<char> used_big;
+  if (k > 32) used_big.assign(k, 0);
+  auto used = [&](int i) { return k > 32 ? used_big[i] != 0 : ((used_mask_small >> i) & 1u) != 0; };
+  auto set_used = [&](int i) {
+    if (k > 32) used_big[i] = 1;
+    else used_mask_small |= 1u << i;
+  };
+  double ang[4 * 64];
+  const bool small = k <= 64;
+  std::vector<double> ang_big;
+  if (!small) ang_big.resize(4 * k);
+  double* A = small ? ang : ang_big.data();
+  for (int i = 0; i < k; ++i) {
+    const double phi = std::atan2(p[i][1], p[i][0]);
+    for (int a = 0; a < 4; ++a) A[i * 4 + a] = std::abs(wrap_pi(phi - a * kPi / 2));
+  }
+  for (int round = 0; round < 4; ++round) {
+    double best = max_angle;
+    int bi = -1, ba = -1;
+    for (int i = 0; i < k; ++i) {
+      if (used(i)) continue;
+      for (int a = 0; a < 4; ++a) {
+        if (cand[a] >= 0) continue;
+        if (A[i * 4 + a] < best || (bi < 0 && A[i * 4 + a] <= best)) {
+          best = A[i * 4 + a];
+          bi = i;
+          ba = a;
+        }
+      }
+    }
+    if (bi < 0) break;
+    cand[ba] = bi;
+    set_used(bi);
+  }
+  return cand;
+}
+
+std::array<int, 4> select_candidates(const std::vector<Vec2d>& param, double max_angle_rad) {
+  return select_candidates_raw(param.data(), static_cast<int>(param.size()), max_angle_rad);
+}
+
+Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
+  // The 4 rotations of the cross about n: (x,y), (y,-x), (-x,-y), (-y,x).
+  const double cxx = OpenMesh::dot(f.x, r.x), cxy = OpenMesh::dot(f.x, r.y);
+  const double cyx = OpenMesh::dot(f.y, r.x), cyy = OpenMesh::dot(f.y, r.y);
+  const double s0 = cxx + cyy;    // X'=x,  Y'=y
+  const double s1 = cyx - cxy;    // X'=y,  Y'=-x
+  const double s2 = -s0;          // X'=-x, Y'=-y
+  const double s3 = -s1;          // X'=-y, Y'=x
+  int k = 0;
+  double best = s0;
+  if (s1 > best) { best = s1; k = 1; }
+  if (s2 > best) { best = s2; k = 2; }
+  if (s3 > best) { best = s3; k = 3; }
+  switch (k) {
+    case 1: return {f.y, -f.x, f.n};
+    case 2: return {-f.x, -f.y, f.n};
+    case 3: return {-f.y, f.x, f.n};
+    default: return f;
+  }
+}
+
+Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
+  const Frame3 c = consistent_frame(fe, fv);
+  return Vec2d(OpenMesh::dot(e, c.x), OpenMesh::dot(e, c.y));
+}
+
+Targets compute_targets(const std::array<Vec2d, 4>& c, const std::array<bool, 4>& present) {
+  Targets t;
+  t.n_x = int(present[0]) + int(present[2]);
+  t.n_y = int(present[1]) + int(present[3]);
+  // x from the Y candidates 2 (+Y, axis 1) and 4 (-Y, axis 3).
+  if (present[1] && present[3]) {
+    const double x2 = c[1][0], y2 = c[1][1], x4 = c[3][0], y4 = c[3][1];
+    const double den = std::abs(y2) + std::abs(y4);
+    t.collinear[0] = den > 0 ? (std::abs(y4) * x2 + std::abs(y2) * x4) / den : 0.5 * (x2 + x4);
+    t.snap[0] = std::abs(x2) <= std::abs(x4) ? x2 : x4;
+  } else if (present[1] || present[3]) {
+    const double x = present[1] ? c[1][0] : c[3][0];
+    t.collinear[0] = x;
+    t.snap[0] = x;
+  }
+  if (present[0] && present[2]) t.relax[0] = 0.5 * (c[0][0] + c[2][0]);
+  // y from the X candidates 1 (+X, axis 0) and 3 (-X, axis 2).
+  if (present[0] && present[2]) {
+    const double x1 = c[0][0], y1 = c[0][1], x3 = c[2][0], y3 = c[2][1];
+    const double den = std::abs(x1) + std::abs(x3);
+    t.collinear[1] = den > 0 ? (std::abs(x3) * y1 + std::abs(x1) * y3) / den : 0.5 * (y1 + y3);
+    t.snap[1] = std::abs(y1) <= std::abs(y3) ? y1 : y3;
+  } else if (present[0] || present[2]) {
+    const double y = present[0] ? c[0][1] : c[2][1];
+    t.collinear[1] = y;
+    t.snap[1] = y;
+  }
+  if (present[1] && present[3]) t.relax[1] = 0.5 * (c[1][1] + c[3][1]);
+  return t;
+}
+
+// One coordinate of §4.3: n_perp candidates on the perpendicular axis pair (collinearity and
+// snapping), all_four: relaxation allowed.
+static double blend_coordinate(double coll, double snap, double relax, int n_perp, bool all_four, double alpha,
+                               double beta, bool* updated) {
+  if (n_perp == 0) {
+    *updated = false;
+    return 0.0;
+  }
+  *updated = true;
+  if (n_perp == 1) return snap;
+  if (all_four) return alpha * coll + (1 - alpha - beta) * snap + beta * relax;
+  return alpha * coll + (1 - alpha) * snap;
+}
+
+Vec2d blend_update(const Targets& t, double lambda, double alpha, double beta, bool* update_x, bool* update_y) {
+  bool ux = false, uy = false;
+  const bool four = t.n_x == 2 && t.n_y == 2;
+  const double tx = blend_coordinate(t.collinear[0], t.snap[0], t.relax[0], t.n_y, four, alpha, beta, &ux);
+  const double ty = blend_coordinate(t.collinear[1], t.snap[1], t.relax[1], t.n_x, four, alpha, beta, &uy);
+  if (update_x) *update_x = ux;
+  if (update_y) *update_y = uy;
+  // (1-λ)x + λ(target) with x = 0 (v at the origin of its parameterization).
+  return Vec2d(ux ? lambda * tx : 0.0, uy ? lambda * ty : 0.0);
+}
+
+std::pair<double, double> schedule(const AlignmentOptions& o, int i) {
+  const int n = std::max(1, o.iterations);
+  const int na = std::max(1, static_cast<int>(std::lround(o.alpha_fraction * n)));
+  const int nb = std::max(1, static_cast<int>(std::lround(o.beta_fraction * n)));
+  if (i < na) return {o.alpha0 * (1.0 - double(i) / na), 0.0};
+  const int j = i - na;
+  return {0.0, o.beta_max * std::min(1.0, double(j + 1) / nb)};
+}
+
+}  // namespace align_detail
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+using align_detail::Frame3;
+
+inline Frame3 to_frame3(const Frame& f) { return Frame3{f.x, f.y, f.n}; }
+
+inline Vec2d axis_unit(int a) {
+  switch (a & 3) {
+    case 0: return Vec2d(1, 0);
+    case 1: return Vec2d(0, 1);
+    case 2: return Vec2d(-1, 0);
+    default: return Vec2d(0, -1);
+  }
+}
+inline double dot2(const Vec2d& a, const Vec2d& b) { return a[0] * b[0] + a[1] * b[1]; }
+
+/// Deterministic static-partition parallel loop.
+template <class F>
+void parallel_for(int threads, int n, const F& f) {
+  if (threads <= 1 || n < 256) {
+    for (int i = 0; i < n; ++i) f(i);
+    return;
+  }
+  const int t = std::min(threads, n / 128 + 1);
+  std::vector<std::thread> pool;
+  pool.reserve(t);
+  for (int k = 0; k < t; ++k) {
+    const int lo = static_cast<int>(static_cast<long long>(n) * k / t);
+    const int hi = static_cast<int>(static_cast<long long>(n) * (k + 1) / t);
+    pool.emplace_back([lo, hi, &f] {
+      for (int i = lo; i < hi; ++i) f(i);
+    });
+  }
+  for (auto& th : pool) th.join();
+}
+
+inline Vec3d tri_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  return OpenMesh::cross(b - a, c - a);
+}
+
+double edge_deviation(const Vec3d& E, const Frame3& f) {
+  const double ex = std::abs(OpenMesh::dot(E, f.x)), ey = std::abs(OpenMesh::dot(E, f.y));
+  if (ex == 0 && ey == 0) return kPi / 4;
+  const double a = std::atan2(ey, ex);  // [0, π/2]
+  return std::min(a, kPi / 2 - a);
+}
+
+ClosestPoint project(const SurfaceIndex& index, const Vec3d& p, double radius) {
+  ClosestPoint c = index.closest_within(p, radius);
+  if (!std::isfinite(c.distance)) c = index.closest(p);
+  return c;
+}
+
+struct Props {
+  OpenMesh::VPropHandleT<SurfaceLocation> loc;
+  OpenMesh::VPropHandleT<int> kind;
+  OpenMesh::EPropHandleT<bool> feat;
+  OpenMesh::VPropHandleT<double> target;  // internal, removed at the end
+};
+
+// ----------------------------------------------------------------------------------- §3.3 updates
+// Collapse < Θmin, split > Θmax, flip when a triangle's largest angle exceeds Φmax, through the
+// legality-checked operations of remesh/local_updates.h. Θ are relative to the per-vertex target.
+struct LocalUpdater {
+  TriMesh& m;
+  const ReferenceSurface& ref;
+  const WorkingMeshProps& W;
+  OpenMesh::VPropHandleT<double> target;
+  const AlignmentOptions& o;
+
+  double h(VertexHandle a, VertexHandle b) const { return 0.5 * (m.property(target, a) + m.property(target, b)); }
+
+  int split_long() {
+    int count = 0;
+    const int ne = static_cast<int>(m.n_edges());
+    SplitOptions so;
+    for (int i = 0; i < ne; ++i) {
+      EdgeHandle e(i);
+      if (m.status(e).deleted()) continue;
+      HalfedgeHandle hh = m.halfedge_handle(e, 0);
+      VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
+      if ((m.point(a) - m.point(b)).norm() <= o.split_ratio * h(a, b)) continue;
+      const double ht = h(a, b);
+      VertexHandle v = split(m, W, e, ref, so);
+      if (!v.is_valid()) continue;
+      m.property(target, v) = ht;
+      ++count;
+    }
+    return count;
+  }
+
+  int collapse_short() {
+    int count = 0;
+    const int ne = static_cast<int>(m.n_edges());
+    CollapseOptions co;
+    for (int i = 0; i < ne; ++i) {
+      EdgeHandle e(i);
+      if (m.status(e).deleted()) continue;
+      HalfedgeHandle hh = m.halfedge_handle(e, 0);
+      VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
+      const double ht = h(a, b);
+      if ((m.point(a) - m.point(b)).norm() >= o.collapse_ratio * ht) continue;
+      co.max_edge_length = o.split_ratio * ht;
+      if (collapse_edge(m, W, e, co).is_valid()) ++count;
+    }
+    return count;
+  }
+
+  int flip_obtuse() {
+    int count = 0;
+    FlipOptions fo;
+    fo.criterion = FlipCriterion::kMaxAngle;
+    fo.max_angle_deg = 180.0 - o.flip_epsilon_deg;
+    const int ne = static_cast<int>(m.n_edges());
+    for (int i = 0; i < ne; ++i) {
+      EdgeHandle e(i);
+      if (m.status(e).deleted()) continue;
+      if (flip(m, W, e, fo)) ++count;
+    }
+    return count;
+  }
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+std::vector<double> edge_deviations(const TriMesh& Mp, const CrossField& field, const SurfaceIndex& index,
+                                    int threads) {
+  std::vector<double> dev(Mp.n_edges(), -1.0);
+  parallel_for(threads, static_cast<int>(Mp.n_edges()), [&](int i) {
+    EdgeHandle e(i);
+    if (Mp.status(e).deleted()) return;
+    HalfedgeHandle h = Mp.halfedge_handle(e, 0);
+    const Vec3d a = Mp.point(Mp.from_vertex_handle(h)), b = Mp.point(Mp.to_vertex_handle(h));
+    const double len = (b - a).norm();
+    ClosestPoint cp = project(index, 0.5 * (a + b), std::max(len, 1e-12));
+    dev[i] = edge_deviation(b - a, to_frame3(field.frame_at(cp.location)));
+  });
+  return dev;
+}
+
+AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const ReferenceSurface& ref,
+                              const AlignmentOptions& o, Progress* progress) {
+  using namespace align_detail;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.iterations < 0) throw UsageError("alignment: iterations must be >= 0");
+  if (!(o.lambda > 0 && o.lambda <= 1)) throw UsageError("alignment: lambda must be in (0, 1]");
+  if (!(o.split_ratio > 2 * o.collapse_ratio) || !(o.collapse_ratio >= 0))
+    throw UsageError("alignment: need 0 <= collapse_ratio < split_ratio / 2");
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+
+  Props P;
+  AlignmentStats stats;
+  stats.vertices_before = static_cast<int>(m.n_vertices());
+  const SurfaceIndex& index = ref.surface();
+  const bool had_loc = m.get_property_handle(P.loc, prop::kSurfaceLocation);
+  const bool had_kind = m.get_property_handle(P.kind, prop::kFeatureVertex);
+  const bool had_feat = m.get_property_handle(P.feat, prop::kFeatureEdge);
+  const WorkingMeshProps W = WorkingMeshProps::get_or_add(m);
+  P.loc = W.location;
+  P.kind = W.feature_vertex;
+  P.feat = W.feature_edge;
+  if (!had_loc)
+    for (auto v : m.vertices()) m.property(P.loc, v) = index.closest(m.point(v)).location;
+  if (!had_feat)
+    for (auto e : m.edges()) m.property(P.feat, e) = false;
+  for (auto e : m.edges())
+    if (m.is_boundary(e)) m.property(P.feat, e) = true;
+  for (auto v : m.vertices()) {
+    int nf = 0;
+    for (auto e : m.ve_range(v)) nf += m.property(P.feat, e) ? 1 : 0;
+    const int derived = nf == 0 ? kNotFeature : (nf == 2 ? kOnFeatureCurve : kFeatureCorner);
+    m.property(P.kind, v) = had_kind ? std::max(m.property(P.kind, v), derived) : derived;
+  }
+  for (auto v : m.vertices()) m.set_normal(v, index.normal_at(m.property(P.loc, v)));
+  m.add_property(P.target);
+  for (auto v : m.vertices()) {
+    double s = 0;
+    int c = 0;
+    for (auto w : m.vv_range(v)) {
+      s += (m.point(w) - m.point(v)).norm();
+      ++c;
+    }
+    m.property(P.target, v) = c ? s / c : 0.0;
+  }
+
+  const double max_angle = o.candidate_max_angle_deg * kPi / 180.0;
+  const double well = o.well_aligned_deg * kPi / 180.0;
+  LocalUpdater updater{m, ref, W, P.target, o};
+
+  // Per-iteration buffers (resized, not reallocated, when sizes shrink).
+  std::vector<Frame3> vframe, eframe;
+  std::vector<double> dev;
+  std::vector<int> ring_off;
+  std::vector<Vec2d> ring_param;
+  std::vector<double> ring_polar;
+  std::vector<int> ring_heh;
+  std::vector<int> cand;        // per vertex 4 slots: index into the ring (global ring index) or -1
+  std::vector<Vec2d> comp;      // compensated candidate coordinates per slot
+  std::vector<char> link;       // per slot: the candidate edge is a chain link
+  std::vector<align_detail::Targets> targets;
+  std::vector<int> chain_of, chain_fwd;  // per vertex×parity
+  std::vector<Vec2d> disp;
+  std::vector<Vec3d> newpos, oldpos;
+  std::vector<SurfaceLocation> newloc, oldloc;
+  std::vector<char> ok_ring, moved;
+  // Chains
+  std::vector<int> ch_off, ch_v, ch_f;
+  std::vector<double> ch_len;  // link lengths (per chain element, link to the next)
+  struct ChainInfo {
+    bool cycle = false;
+    double af = 0, pf = 0, ab = 0, pb = 0;  // end virtual pieces (along, perp)
+    double relax_sum = 0;
+    int relax_count = 0;
+  };
+  std::vector<ChainInfo> chains;
+  std::vector<double> ch_cum;   // cumulative link length from the chain start to each element
+  std::vector<int> chain_pos;   // per vertex×parity: element index in ch_v
+
+  auto evaluate = [&](AlignmentIterationStats& s) {
+    int nondiag = 0, aligned = 0, total = 0;
+    double err = 0;
+    for (auto e : m.edges()) {
+      const double d = dev[e.idx()];
+      if (d < 0) continue;
+      ++total;
+      if (d < kPi / 8) {
+        ++nondiag;
+        err += d;
+      }
+      if (d < well) ++aligned;
+    }
+    s.aligned_share = nondiag ? double(aligned) / nondiag : 0.0;
+    s.aligned_share_all = total ? double(aligned) / total : 0.0;
+    s.mean_error_deg = nondiag ? err / nondiag * 180.0 / kPi : 0.0;
+  };
+
+  auto compute_frames = [&]() {
+    const int nv = static_cast<int>(m.n_vertices()), ne = static_cast<int>(m.n_edges());
+    vframe.resize(nv);
+    eframe.resize(ne);
+    dev.assign(ne, -1.0);
+    parallel_for(threads, nv, [&](int i) { vframe[i] = to_frame3(field.frame_at(m.property(P.loc, VertexHandle(i)))); });
+    parallel_for(threads, ne, [&](int i) {
+      EdgeHandle e(i);
+      HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+      const double len = (b - a).norm();
+      ClosestPoint cp = project(index, 0.5 * (a + b), std::max(len, 1e-12));
+      eframe[i] = to_frame3(field.frame_at(cp.location));
+      dev[i] = edge_deviation(b - a, eframe[i]);
+    });
+  };
+
+  progress_stage(progress, "align", o.iterations);
+  for (int it = 0; it < o.iterations; ++it) {
+    check_interrupt();
+    const auto [alpha, beta] = schedule(o, it);
+    compute_frames();
+    if (it > 0) evaluate(stats.iterations.back());
+    AlignmentIterationStats S;
+    S.iteration = it;
+    S.alpha = alpha;
+    S.beta = beta;
+
+    const int nv = static_cast<int>(m.n_vertices());
+    // ---- §4.1/§4.2: ring parameterization, candidates, curl compensation (parallel).
+    ring_off.resize(nv + 1);
+    ring_off[0] = 0;
+    for (int i = 0; i < nv; ++i) ring_off[i + 1] = ring_off[i] + static_cast<int>(m.valence(VertexHandle(i)));
+    ring_param.resize(ring_off[nv]);
+    ring_polar.resize(ring_off[nv]);
+    ring_heh.resize(ring_off[nv]);
+    cand.assign(4 * nv, -1);
+    comp.assign(4 * nv, Vec2d(0, 0));
+    ok_ring.assign(nv, 0);
+    parallel_for(threads, nv, [&](int i) {
+      VertexHandle v(i);
+      const int k = ring_off[i + 1] - ring_off[i];
+      if (k < 2) return;
+      const bool boundary = m.is_boundary(v);
+      // Outgoing halfedges in counter-clockwise order; for boundary vertices the wedge from the
+      // last to the first is the hole.
+      HalfedgeHandle h0 = m.halfedge_handle(v);
+      if (boundary) h0 = m.ccw_rotated_halfedge_handle(h0);
+      Vec3d edges[256];
+      if (k > 256) return;
+      HalfedgeHandle h = h0;
+      const Vec3d pv = m.point(v);
+      for (int j = 0; j < k; ++j) {
+        ring_heh[ring_off[i] + j] = h.idx();
+        edges[j] = m.point(m.to_vertex_handle(h)) - pv;
+        h = m.ccw_rotated_halfedge_handle(h);
+      }
+      Vec2d* out = &ring_param[ring_off[i]];
+      if (!exponential_map_raw(edges, k, boundary, vframe[i], out, &ring_polar[ring_off[i]])) return;
+      ok_ring[i] = 1;
+      const std::array<int, 4> c = select_candidates_raw(out, k, max_angle);
+      for (int a = 0; a < 4; ++a) {
+        if (c[a] < 0) continue;
+        cand[4 * i + a] = ring_off[i] + c[a];
+        const HalfedgeHandle hc(ring_heh[ring_off[i] + c[a]]);
+        comp[4 * i + a] = o.curl_compensation
+                              ? curl_compensate(edges[c[a]], eframe[m.edge_handle(hc).idx()], vframe[i])
+                              : out[c[a]];
+      }
+    });
+
+    // ---- §4.4: classification and chains.
+    auto slot_of = [&](int vi, int heh) {
+      for (int a = 0; a < 4; ++a)
+        if (cand[4 * vi + a] >= 0 && ring_heh[cand[4 * vi + a]] == heh) return a;
+      return -1;
+    };
+    link.assign(4 * nv, 0);
+    if (o.aggregation) {
+      for (int i = 0; i < nv; ++i)
+        for (int a = 0; a < 4; ++a) {
+          if (cand[4 * i + a] < 0) continue;
+          HalfedgeHandle h(ring_heh[cand[4 * i + a]]);
+          if (dev[m.edge_handle(h).idx()] >= well) continue;
+          const int w = m.to_vertex_handle(h).idx();
+          if (slot_of(w, m.opposite_halfedge_handle(h).idx()) >= 0) link[4 * i + a] = 1;
+        }
+    }
+    chain_of.assign(2 * nv, -1);
+    chain_fwd.assign(2 * nv, -1);
+    ch_off.assign(1, 0);
+    ch_v.clear();
+    ch_f.clear();
+    ch_len.clear();
+    chains.clear();
+    auto step = [&](int vi, int axis, int* w, int* waxis) {  // follow the link; waxis = axis at w towards vi
+      HalfedgeHandle h(ring_heh[cand[4 * vi + axis]]);
+      *w = m.to_vertex_handle(h).idx();
+      *waxis = slot_of(*w, m.opposite_halfedge_handle(h).idx());
+    };
+    if (o.aggregation) {
+      for (int v = 0; v < nv; ++v)
+        for (int p = 0; p < 2; ++p) {
+          if (chain_of[2 * v + p] >= 0) continue;
+          if (!link[4 * v + p] && !link[4 * v + p + 2]) continue;
+          // Walk backwards to the start (or detect a cycle).
+          int s = v, f = p;
+          bool cycle = false;
+          for (int guard = 0; guard <= nv; ++guard) {
+            const int back = (f + 2) & 3;
+            if (!link[4 * s + back]) break;
+            int w, wa;
+            step(s, back, &w, &wa);
+            if (wa < 0) break;
+            s = w;
+            f = wa;  // at w, the axis towards the previous vertex is the forward axis
+            if (s == v && (f & 1) == p) {
+              cycle = true;
+              break;
+            }
+            if (chain_of[2 * s + (f & 1)] >= 0) break;  // safety (should not happen)
+          }
+          const int id = static_cast<int>(chains.size());
+          ChainInfo info;
+          info.cycle = cycle;
+          int cur = s, cf = f;
+          for (int guard = 0; guard <= nv; ++guard) {
+            if (chain_of[2 * cur + (cf & 1)] >= 0) break;
+            chain_of[2 * cur + (cf & 1)] = id;
+            chain_fwd[2 * cur + (cf & 1)] = cf;
+            ch_v.push_back(cur);
+            ch_f.push_back(cf);
+            if (!link[4 * cur + cf]) {
+              ch_len.push_back(0.0);
+              break;
+            }
+            int w, wa;
+            step(cur, cf, &w, &wa);
+            if (wa < 0) {
+              ch_len.push_back(0.0);
+              break;
+            }
+            const double along_here = dot2(comp[4 * cur + cf], axis_unit(cf));
+            const double along_there = dot2(comp[4 * w + wa], axis_unit(wa));
+            ch_len.push_back(0.5 * (along_here - along_there));
+            cur = w;
+            cf = (wa + 2) & 3;
+          }
+          const int first = ch_off.back(), last = static_cast<int>(ch_v.size()) - 1;
+          if (!cycle) {
+            // Forward end: the end vertex's candidate continuing the chain (not a link).
+            const int u = ch_v[last], fu = ch_f[last];
+            if (cand[4 * u + fu] >= 0 && !link[4 * u + fu]) {
+              info.af = dot2(comp[4 * u + fu], axis_unit(fu));
+              info.pf = dot2(comp[4 * u + fu], axis_unit(fu + 1));
+            }
+            const int s0 = ch_v[first], bs = (ch_f[first] + 2) & 3;
+            if (cand[4 * s0 + bs] >= 0 && !link[4 * s0 + bs]) {
+              info.ab = dot2(comp[4 * s0 + bs], axis_unit(bs));
+              info.pb = dot2(comp[4 * s0 + bs], axis_unit(bs + 1));
+            }
+          }
+          chains.push_back(info);
+          ch_off.push_back(static_cast<int>(ch_v.size()));
+        }
+    }
+    S.chains = static_cast<int>(chains.size());
+    S.chain_vertices = static_cast<int>(ch_v.size());
+
+    // ---- §4.3 targets per vertex (parallel), chain relaxation averages (serial, index order).
+    targets.assign(nv, Targets{});
+    parallel_for(threads, nv, [&](int i) {
+      if (!ok_ring[i]) return;
+      std::array<Vec2d, 4> c;
+      std::array<bool, 4> pr;
+      for (int a = 0; a < 4; ++a) {
+        pr[a] = cand[4 * i + a] >= 0;
+        c[a] = comp[4 * i + a];
+      }
+      targets[i] = compute_targets(c, pr);
+    });
+    for (size_t c = 0; c < chains.size(); ++c)
+      for (int j = ch_off[c]; j < ch_off[c + 1]; ++j) {
+        const int v = ch_v[j], f = ch_f[j];
+        const Targets& t = targets[v];
+        const bool perp_pair = (f & 1) == 0 ? t.n_y == 2 : t.n_x == 2;
+        const bool along_pair = (f & 1) == 0 ? t.n_x == 2 : t.n_y == 2;
+        if (!perp_pair || !along_pair) continue;
+        chains[c].relax_sum += dot2(t.relax, axis_unit(f + 1));
+        ++chains[c].relax_count;
+      }
+    // Cumulative link lengths along each chain (virtual edges of §4.4).
+    ch_cum.assign(ch_v.size(), 0.0);
+    chain_pos.assign(2 * nv, -1);
+    for (size_t c = 0; c < chains.size(); ++c) {
+      double acc = 0;
+      for (int j = ch_off[c]; j < ch_off[c + 1]; ++j) {
+        ch_cum[j] = acc;
+        acc += ch_len[j];
+        chain_pos[2 * ch_v[j] + (ch_f[j] & 1)] = j;
+      }
+    }
+
+    // ---- displacement per vertex (parallel)
+    disp.assign(nv, Vec2d(0, 0));
+    parallel_for(threads, nv, [&](int i) {
+      if (!ok_ring[i]) return;
+      VertexHandle v(i);
+      if (m.property(P.kind, v) == kFeatureCorner) return;
+      Vec2d d = blend_update(targets[i], o.lambda, alpha, beta);
+      for (int p = 0; p < 2; ++p) {
+        const int c = chain_of[2 * i + p];
+        if (c < 0) continue;
+        const ChainInfo& info = chains[c];
+        const int f = chain_fwd[2 * i + p];
+        const Vec2d across = axis_unit(f + 1);
+        const int coord = (f + 1) & 1;  // 0: x, 1: y
+        const double rbar = info.relax_count ? info.relax_sum / info.relax_count : 0.0;
+        double tgt;
+        if (info.cycle) {
+          tgt = info.relax_count ? beta * rbar : 0.0;
+        } else {
+          // Virtual edges towards both chain ends (§4.4).
+          const int j = chain_pos[2 * i + p];
+          if (j < 0) continue;
+          const int last = ch_off[c + 1] - 1;
+          const double sf = info.af + (ch_cum[last] - ch_cum[j]);
+          const double sb = info.ab + (ch_cum[j] - ch_cum[ch_off[c]]);
+          std::array<Vec2d, 4> cv;
+          std::array<bool, 4> pr{false, false, false, false};
+          cv[f & 3] = sf * axis_unit(f) + info.pf * axis_unit(f + 1);
+          cv[(f + 2) & 3] = sb * axis_unit(f + 2) + info.pb * axis_unit(f + 3);
+          pr[f & 3] = pr[(f + 2) & 3] = true;
+          const Targets tv = compute_targets(cv, pr);
+          const double coll = dot2(tv.collinear, across), snap = dot2(tv.snap, across);
+          tgt = info.relax_count ? alpha * coll + (1 - alpha - beta) * snap + beta * rbar
+                                 : alpha * coll + (1 - alpha) * snap;
+        }
+        // Replace the across coordinate: its value along `across` becomes λ·tgt.
+        const double sign = across[coord];  // ±1
+        d[coord] = o.lambda * tgt * sign;
+      }
+      disp[i] = d;
+    });
+
+    // ---- map to 3D through the 1-ring, project back onto M (parallel).
+    newpos.resize(nv);
+    newloc.resize(nv);
+    oldpos.resize(nv);
+    oldloc.resize(nv);
+    moved.assign(nv, 0);
+    parallel_for(threads, nv, [&](int i) {
+      VertexHandle v(i);
+      oldpos[i] = m.point(v);
+      oldloc[i] = m.property(P.loc, v);
+      newpos[i] = oldpos[i];
+      newloc[i] = oldloc[i];
+      const Vec2d d = disp[i];
+      if (!ok_ring[i] || (d[0] == 0 && d[1] == 0)) return;
+      const int k = ring_off[i + 1] - ring_off[i];
+      const Vec2d* p = &ring_param[ring_off[i]];
+      const double* polar = &ring_polar[ring_off[i]];
+      const Vec3d pv = oldpos[i];
+      auto nb = [&](int j) { return m.point(m.to_vertex_handle(HalfedgeHandle(ring_heh[ring_off[i] + j]))); };
+      Vec3d target = pv;
+      const int kind = m.property(P.kind, v);
+      if (kind == kOnFeatureCurve) {
+        // 1D motion along the two feature edges.
+        int fa = -1, fb = -1;
+        for (int j = 0; j < k; ++j)
+          if (m.property(P.feat, m.edge_handle(HalfedgeHandle(ring_heh[ring_off[i] + j])))) (fa < 0 ? fa : fb) = j;
+        if (fa < 0 || fb < 0) return;
+        Vec2d u = p[fa] - p[fb];
+        const double ul = std::sqrt(dot2(u, u));
+        if (ul <= 0) return;
+        u = u / ul;
+        const double s = dot2(d, u);
+        const int j = s > 0 ? fa : fb;
+        const double lj = std::sqrt(dot2(p[j], p[j]));
+        if (lj <= 0) return;
+        const double t = std::min(std::abs(s) / lj, 0.45);
+        target = pv + t * (nb(j) - pv);
+      } else {
+        const bool boundary = m.is_boundary(v);
+        const double span = boundary ? kPi : 2 * kPi;
+        const double theta = std::atan2(d[1], d[0]);
+        double rel = std::fmod(theta - polar[0], 2 * kPi);
+        if (rel < 0) rel += 2 * kPi;
+        if (rel > span) return;  // into the hole of a boundary vertex
+        int j = k - 1;
+        for (int q = 0; q + 1 < k; ++q) {
+          double rq = std::fmod(polar[q + 1] - polar[0], 2 * kPi);
+          if (rq < 0) rq += 2 * kPi;
+          if (rel < rq) {
+            j = q;
+            break;
+          }
+        }
+        const int j2 = (j + 1) % k;
+        if (boundary && j == k - 1) return;
+        // d = a p_j + b p_j2
+        const double det = p[j][0] * p[j2][1] - p[j][1] * p[j2][0];
+        if (std::abs(det) < 1e-300) return;
+        double a = (d[0] * p[j2][1] - d[1] * p[j2][0]) / det;
+        double b = (p[j][0] * d[1] - p[j][1] * d[0]) / det;
+        if (a < 0) a = 0;
+        if (b < 0) b = 0;
+        if (a + b > 0.5) {
+          const double s = 0.5 / (a + b);
+          a *= s;
+          b *= s;
+        }
+        target = pv + a * (nb(j) - pv) + b * (nb(j2) - pv);
+      }
+      ClosestPoint cp = kind == kOnFeatureCurve
+                            ? project_point(ref, target, kOnFeatureCurve)
+                            : ref.closest_on_surface(target, 2 * (target - pv).norm() + 1e-12);
+      newpos[i] = cp.point;
+      newloc[i] = cp.location;
+      moved[i] = 1;
+    });
+    for (int i = 0; i < nv; ++i) m.point(VertexHandle(i)) = newpos[i];
+
+    // ---- undo moves that fold triangles (rounds until none).
+    for (int round = 0; round < 8; ++round) {
+      int bad = 0;
+      for (auto f : m.faces()) {
+        std::array<VertexHandle, 3> vs;
+        int k = 0;
+        bool any = false;
+        for (auto w : m.fv_range(f)) {
+          vs[k++] = w;
+          any = any || moved[w.idx()];
+        }
+        if (!any) continue;
+        const Vec3d n_new = tri_normal(m.point(vs[0]), m.point(vs[1]), m.point(vs[2]));
+        const Vec3d n_old = tri_normal(oldpos[vs[0].idx()], oldpos[vs[1].idx()], oldpos[vs[2].idx()]);
+        const double ln = n_new.norm(), lo = n_old.norm();
+        if (ln > 1e-3 * lo && OpenMesh::dot(n_new, n_old) > 0.2 * ln * lo) continue;
+        for (auto w : vs)
+          if (moved[w.idx()]) {
+            moved[w.idx()] = 0;
+            m.point(w) = oldpos[w.idx()];
+            newloc[w.idx()] = oldloc[w.idx()];
+            ++S.reverted;
+          }
+        ++bad;
+      }
+      if (!bad) break;
+    }
+    double motion = 0, elen = 0;
+    for (int i = 0; i < nv; ++i) {
+      VertexHandle v(i);
+      m.property(P.loc, v) = newloc[i];
+      if (newloc[i].face.is_valid()) m.set_normal(v, index.normal_at(newloc[i]));
+      motion += (m.point(v) - oldpos[i]).norm();
+    }
+    int ecount = 0;
+    for (auto e : m.edges()) {
+      elen += m.calc_edge_length(e);
+      ++ecount;
+    }
+    S.mean_motion = (nv && elen > 0) ? (motion / nv) / (elen / ecount) : 0.0;
+
+    // ---- §3.3 connectivity updates.
+    if (o.connectivity_updates) {
+      S.splits = updater.split_long();
+      S.collapses = updater.collapse_short();
+      S.flips = updater.flip_obtuse();
+      if (S.collapses) m.garbage_collection();
+    }
+    stats.iterations.push_back(S);
+    progress_advance(progress);
+    if (progress) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "iter %d motion %.2e chains %d", it, S.mean_motion, S.chains);
+      progress->detail(buf);
+    }
+    if (beta >= o.beta_max && S.mean_motion < o.motion_tolerance) {
+      stats.converged_by_tolerance = true;
+      break;
+    }
+  }
+  if (!stats.iterations.empty()) {
+    compute_frames();
+    evaluate(stats.iterations.back());
+  }
+  m.remove_property(P.target);
+  stats.vertices_after = static_cast<int>(m.n_vertices());
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+}  // namespace qc

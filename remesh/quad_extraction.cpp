@@ -1,0 +1,275 @@
+// Quad extraction (paper §3.4). See quad_extraction.h for the rules.
+#include "remesh/quad_extraction.h"
+
+#include "remesh/features.h"
+#include "remesh/surface_index.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace qc {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+struct Extractor {
+  const TriMesh& m;
+  std::vector<char> removed;   // per edge
+  std::vector<int> parent;     // union-find over faces
+  std::vector<int> sides;      // per root: polygon size
+  std::vector<int> degree;     // per vertex: non-removed incident edges
+
+  int find(int f) {
+    while (parent[f] != f) f = parent[f] = parent[parent[f]];
+    return f;
+  }
+
+  // Boundary loop of the (merged) face containing halfedge h (h's edge must not be removed).
+  bool loop(HalfedgeHandle h, std::vector<HalfedgeHandle>& out, int max_len = 64) const {
+    out.clear();
+    HalfedgeHandle start = h;
+    do {
+      out.push_back(h);
+      if (static_cast<int>(out.size()) > max_len) return false;
+      HalfedgeHandle n = m.next_halfedge_handle(h);
+      int guard = 0;
+      while (removed[m.edge_handle(n).idx()]) {
+        n = m.next_halfedge_handle(m.opposite_halfedge_handle(n));
+        if (++guard > 64) return false;
+      }
+      h = n;
+    } while (h != start);
+    return true;
+  }
+
+  // Corner angles (radians, in [0, 2π)) of a loop, measured around its Newell normal.
+  void corner_angles(const std::vector<HalfedgeHandle>& L, std::vector<double>& ang) const {
+    const int n = static_cast<int>(L.size());
+    Vec3d N(0, 0, 0);
+    for (int i = 0; i < n; ++i) {
+      const Vec3d& p = m.point(m.from_vertex_handle(L[i]));
+      const Vec3d& q = m.point(m.to_vertex_handle(L[i]));
+      N += OpenMesh::cross(p, q);
+    }
+    const double nl = N.norm();
+    if (nl > 0) N /= nl;
+    ang.resize(n);
+    for (int i = 0; i < n; ++i) {
+      // corner at from(L[i]): previous vertex from(L[i-1]), next to(L[i])
+      const Vec3d q = m.point(m.from_vertex_handle(L[i]));
+      const Vec3d r = m.point(m.to_vertex_handle(L[i]));
+      const Vec3d p = m.point(m.from_vertex_handle(L[(i + n - 1) % n]));
+      Vec3d u = r - q, w = p - q;
+      u -= OpenMesh::dot(u, N) * N;
+      w -= OpenMesh::dot(w, N) * N;
+      double a = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
+      if (a < 0) a += 2 * kPi;
+      ang[i] = a;
+    }
+  }
+
+  bool distinct(const std::vector<HalfedgeHandle>& L) const {
+    for (size_t i = 0; i < L.size(); ++i)
+      for (size_t j = i + 1; j < L.size(); ++j)
+        if (m.from_vertex_handle(L[i]) == m.from_vertex_handle(L[j])) return false;
+    return true;
+  }
+
+  bool valence_ok(VertexHandle v) const {
+    return degree[v.idx()] - 1 >= (m.is_boundary(v) ? 2 : 3);
+  }
+};
+
+Vec3d face_normal(const TriMesh& m, FaceHandle f) {
+  auto h = m.halfedge_handle(f);
+  const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+  const Vec3d c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+  return OpenMesh::cross(b - a, c - a);
+}
+}  // namespace
+
+QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& deviation,
+                                   const QuadExtractionOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (deviation.size() != m.n_edges())
+    throw std::invalid_argument("extract_quads: deviation must have one entry per edge");
+  QuadExtractionResult R;
+  QuadExtractionStats& S = R.stats;
+
+  OpenMesh::EPropHandleT<bool> feat;
+  const bool has_feat = m.get_property_handle(feat, prop::kFeatureEdge);
+  auto is_feature = [&](EdgeHandle e) { return m.is_boundary(e) || (has_feat && m.property(feat, e)); };
+
+  Extractor X{m, std::vector<char>(m.n_edges(), 0), std::vector<int>(m.n_faces()), std::vector<int>(m.n_faces(), 3),
+              std::vector<int>(m.n_vertices(), 0)};
+  std::iota(X.parent.begin(), X.parent.end(), 0);
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted()) continue;
+    auto h = m.halfedge_handle(e, 0);
+    ++X.degree[m.from_vertex_handle(h).idx()];
+    ++X.degree[m.to_vertex_handle(h).idx()];
+  }
+  for (auto f : m.faces()) (void)f, ++S.triangles_in;
+
+  const double diag = o.diagonal_min_deg * kPi / 180.0;
+  std::vector<int> order;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || is_feature(e)) continue;
+    if (deviation[e.idx()] > diag) order.push_back(e.idx());
+  }
+  S.diagonals = static_cast<int>(order.size());
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return deviation[a] > deviation[b]; });
+
+  const double max_corner = o.max_corner_deg * kPi / 180.0;
+  const double cos_fold = std::cos(o.max_fold_deg * kPi / 180.0);
+  std::vector<HalfedgeHandle> L;
+  std::vector<double> ang;
+
+  // Pass 1: triangle pairs -> quads.
+  for (int ei : order) {
+    EdgeHandle e(ei);
+    HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
+    const int f0 = m.face_handle(h).idx(), f1 = m.face_handle(g).idx();
+    const int r0 = X.find(f0), r1 = X.find(f1);
+    if (r0 == r1 || X.sides[r0] != 3 || X.sides[r1] != 3) continue;
+    VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+    if (!X.valence_ok(a) || !X.valence_ok(b)) continue;
+    const Vec3d n0 = face_normal(m, FaceHandle(f0)), n1 = face_normal(m, FaceHandle(f1));
+    const double l0 = n0.norm(), l1 = n1.norm();
+    if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) continue;
+    X.removed[ei] = 1;
+    bool ok = X.loop(m.next_halfedge_handle(h), L) && L.size() == 4 && X.distinct(L);
+    if (ok) {
+      X.corner_angles(L, ang);
+      for (double x : ang) ok = ok && x < max_corner;
+    }
+    if (!ok) {
+      X.removed[ei] = 0;
+      continue;
+    }
+    X.parent[r1] = r0;
+    X.sides[r0] = 4;
+    --X.degree[a.idx()];
+    --X.degree[b.idx()];
+    ++S.removed;
+  }
+
+  // Pass 2: triangle + quad -> pentagon with one T-vertex.
+  if (o.t_vertex_pentagons) {
+    const double tmin = o.t_vertex_min_deg * kPi / 180.0;
+    const double tmax = (180.0 + o.t_vertex_slack_deg) * kPi / 180.0;
+    for (int ei : order) {
+      if (X.removed[ei]) continue;
+      EdgeHandle e(ei);
+      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
+      const int r0 = X.find(m.face_handle(h).idx()), r1 = X.find(m.face_handle(g).idx());
+      if (r0 == r1) continue;
+      const int s0 = X.sides[r0], s1 = X.sides[r1];
+      if (!((s0 == 3 && s1 == 4) || (s0 == 4 && s1 == 3))) continue;
+      VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      if (!X.valence_ok(a) || !X.valence_ok(b)) continue;
+      X.removed[ei] = 1;
+      bool ok = X.loop(m.next_halfedge_handle(h), L) && L.size() == 5 && X.distinct(L);
+      if (ok) {
+        X.corner_angles(L, ang);
+        int t = 0;
+        for (double x : ang) {
+          if (x > tmin) ++t;
+          if (x > tmax) ok = false;
+        }
+        ok = ok && t == 1;
+      }
+      if (!ok) {
+        X.removed[ei] = 0;
+        continue;
+      }
+      X.parent[r1] = r0;
+      X.sides[r0] = 5;
+      --X.degree[a.idx()];
+      --X.degree[b.idx()];
+      ++S.removed;
+    }
+  }
+
+  // Assemble the cage.
+  PolyMesh& P = R.mesh;
+  std::vector<int> vmap(m.n_vertices(), -1);
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted() || m.is_isolated(v)) continue;
+    vmap[v.idx()] = static_cast<int>(P.n_vertices());
+    P.add_vertex(m.point(v));
+  }
+  std::vector<char> emitted(m.n_faces(), 0);
+  std::vector<PolyMesh::VertexHandle> fv;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    const int r = X.find(f.idx());
+    if (emitted[r]) continue;
+    emitted[r] = 1;
+    HalfedgeHandle start;
+    for (auto h : m.fh_range(f))
+      if (!X.removed[m.edge_handle(h).idx()]) {
+        start = h;
+        break;
+      }
+    if (!start.is_valid() || !X.loop(start, L)) throw std::logic_error("extract_quads: broken face loop");
+    fv.clear();
+    for (auto h : L) fv.push_back(PolyMesh::VertexHandle(vmap[m.from_vertex_handle(h).idx()]));
+    if (!P.add_face(fv).is_valid()) throw std::logic_error("extract_quads: non-manifold face");
+    const int n = static_cast<int>(fv.size());
+    ++S.faces;
+    if (n == 4) ++S.quads;
+    else if (n == 3) ++S.triangles;
+    else if (n == 5) ++S.pentagons;
+    else ++S.other;
+  }
+  S.quad_share = S.faces ? double(S.quads) / S.faces : 0.0;
+
+  // Features -> creases and cage properties.
+  OpenMesh::EPropHandleT<double> crease;
+  P.add_property(crease, prop::kCreaseSharpness);
+  OpenMesh::EPropHandleT<bool> pfeat;
+  P.add_property(pfeat, prop::kFeatureEdge);
+  for (auto e : P.edges()) {
+    P.property(crease, e) = 0.0;
+    P.property(pfeat, e) = P.is_boundary(e);
+  }
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || !has_feat || !m.property(feat, e)) continue;
+    auto h = m.halfedge_handle(e, 0);
+    const int a = vmap[m.from_vertex_handle(h).idx()], b = vmap[m.to_vertex_handle(h).idx()];
+    if (a < 0 || b < 0) continue;
+    auto ph = P.find_halfedge(PolyMesh::VertexHandle(a), PolyMesh::VertexHandle(b));
+    if (!ph.is_valid()) continue;
+    auto pe = P.edge_handle(ph);
+    P.property(pfeat, pe) = true;
+    if (P.is_boundary(pe)) continue;
+    P.property(crease, pe) = o.crease_sharpness;
+    R.tags.creases.push_back(CreaseTag{std::min(a, b), std::max(a, b), o.crease_sharpness});
+  }
+  std::sort(R.tags.creases.begin(), R.tags.creases.end(),
+            [](const CreaseTag& x, const CreaseTag& y) { return x.v0 != y.v0 ? x.v0 < y.v0 : x.v1 < y.v1; });
+  S.creases = static_cast<int>(R.tags.creases.size());
+
+  OpenMesh::VPropHandleT<int> kind;
+  if (m.get_property_handle(kind, prop::kFeatureVertex)) {
+    OpenMesh::VPropHandleT<int> pk;
+    P.add_property(pk, prop::kFeatureVertex);
+    for (auto v : m.vertices())
+      if (vmap[v.idx()] >= 0) P.property(pk, PolyMesh::VertexHandle(vmap[v.idx()])) = m.property(kind, v);
+  }
+  OpenMesh::VPropHandleT<SurfaceLocation> loc;
+  if (m.get_property_handle(loc, prop::kSurfaceLocation)) {
+    OpenMesh::VPropHandleT<SurfaceLocation> pl;
+    P.add_property(pl, prop::kSurfaceLocation);
+    for (auto v : m.vertices())
+      if (vmap[v.idx()] >= 0) P.property(pl, PolyMesh::VertexHandle(vmap[v.idx()])) = m.property(loc, v);
+  }
+  S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return R;
+}
+
+}  // namespace qc

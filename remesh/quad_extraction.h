@@ -1,0 +1,64 @@
+// Quad extraction (Lai, Kobbelt & Hu 2010, §3.4): after the incremental alignment (§4), the
+// badly aligned edges of M' (the diagonals) are removed so that pairs of triangles become quads.
+//
+// extract_quads(Mp, deviation, options) -> {PolyMesh cage, MeshTags creases, stats}
+//   Mp          aligned triangle mesh (remesh/alignment.h); may carry prop::kFeatureEdge,
+//               prop::kFeatureVertex and prop::kSurfaceLocation (copied to the cage).
+//   deviation   per edge index of Mp: angle (radians, [0, π/4]) between the edge and the nearest
+//               axis of the frame at its midpoint (qc::edge_deviations), -1 for deleted edges.
+//
+// Choices (the paper only says "removing the badly aligned edges"):
+//   - An edge is a diagonal when its deviation exceeds diagonal_min_deg (default 25°: aligned edges
+//     sit near 0°, diagonals of aligned quads near 45°). Feature and boundary edges are never
+//     removed.
+//   - Diagonals are removed most-diagonal first. Pass 1 merges two triangles into a quad; the
+//     quad must be a valid face: four distinct vertices, every corner (measured in the plane of
+//     the summed triangle normals) below max_corner_deg, the two triangles folded by less than
+//     max_fold_deg, and no interior vertex left with valence below 3 (valence-2 vertices have no
+//     proper limit in Catmull-Clark, see docs/stack.md).
+//   - Pass 2 (T-vertices): a remaining triangle is merged across a diagonal with an adjacent quad
+//     when the result is a pentagon with exactly one corner near π (a T-vertex, corner above
+//     t_vertex_min_deg), all corners below 180° + t_vertex_slack_deg.
+//   - Interior feature edges become creases (MeshTags::creases and prop::kCreaseSharpness on the
+//     cage) with sharpness crease_sharpness (10 = infinitely sharp in OpenSubdiv). Boundary
+//     edges are not tagged: boundary interpolation handles them.
+// Output vertex i is the i-th non-deleted vertex of Mp; faces are ordered by their first triangle.
+#pragma once
+
+#include "remesh/mesh_types.h"
+#include "remesh/raw_mesh.h"
+
+#include <vector>
+
+namespace qc {
+
+struct QuadExtractionOptions {
+  double diagonal_min_deg = 25.0;     // deviation above which an edge is a diagonal (degrees)
+  double max_corner_deg = 170.0;      // quads: every corner below this (degrees)
+  double max_fold_deg = 60.0;         // quads: dihedral between the two triangles below this
+  bool t_vertex_pentagons = true;     // pass 2
+  double t_vertex_min_deg = 150.0;    // pass 2: the T-corner is above this
+  double t_vertex_slack_deg = 10.0;   // pass 2: corners may exceed 180° by this much
+  double crease_sharpness = 10.0;     // sharpness written for interior feature edges
+};
+
+struct QuadExtractionStats {
+  int triangles_in = 0;
+  int diagonals = 0;          // edges classified as diagonals
+  int removed = 0;            // diagonals removed
+  int faces = 0, quads = 0, triangles = 0, pentagons = 0, other = 0;
+  int creases = 0;
+  double quad_share = 0;      // quads / faces
+  double seconds = 0;
+};
+
+struct QuadExtractionResult {
+  PolyMesh mesh;
+  MeshTags tags;
+  QuadExtractionStats stats;
+};
+
+QuadExtractionResult extract_quads(const TriMesh& Mp, const std::vector<double>& deviation,
+                                   const QuadExtractionOptions& options = {});
+
+}  // namespace qc

@@ -1,0 +1,368 @@
+// Tests of the incremental alignment (paper §4): each force on a hand-built 1-ring with a known
+// answer, the local parameterization, candidate selection, curl compensation, the schedule, and
+// whole-mesh runs on generated irregular shapes (aggregation helps, features kept, determinism).
+#include "remesh/alignment.h"
+
+#include "remesh/cross_field.h"
+#include "remesh/errors.h"
+#include "remesh/projection.h"
+#include "remesh/quad_extraction.h"
+#include "remesh/shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace qc {
+namespace {
+
+using align_detail::Frame3;
+constexpr double kPi = 3.14159265358979323846;
+const Frame3 kWorld{Vec3d(1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, 0, 1)};
+
+Vec3d polar3(double r, double deg, double z = 0) {
+  return Vec3d(r * std::cos(deg * kPi / 180), r * std::sin(deg * kPi / 180), z);
+}
+double angle_deg(const Vec2d& p) { return std::atan2(p[1], p[0]) * 180 / kPi; }
+
+// ---------------------------------------------------------------- §4.1 exponential map
+TEST(ExponentialMap, PlanarRingIsReproducedExactly) {
+  std::vector<Vec3d> ring;
+  const double angles[] = {10, 75, 130, 200, 250, 320};
+  const double radii[] = {1.0, 0.8, 1.2, 0.9, 1.1, 1.0};
+  for (int i = 0; i < 6; ++i) ring.push_back(polar3(radii[i], angles[i]));
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, kWorld);
+  ASSERT_EQ(p.size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(p[i][0], ring[i][0], 1e-12);
+    EXPECT_NEAR(p[i][1], ring[i][1], 1e-12);
+  }
+}
+
+TEST(ExponentialMap, ConeKeepsLengthsAndScalesAnglesTo2Pi) {
+  // A cone: neighbours lifted to z = 0.8, so the 3D angles sum to less than 2π.
+  std::vector<Vec3d> ring;
+  for (int i = 0; i < 5; ++i) ring.push_back(polar3(1.0, 72.0 * i, 0.8));
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, kWorld);
+  ASSERT_EQ(p.size(), 5u);
+  double sum = 0;
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(std::hypot(p[i][0], p[i][1]), ring[i].norm(), 1e-12);  // lengths kept
+    double d = angle_deg(p[(i + 1) % 5]) - angle_deg(p[i]);
+    if (d < 0) d += 360;
+    EXPECT_NEAR(d, 72.0, 1e-9);  // equal 3D angles stay equal after scaling
+    sum += d;
+  }
+  EXPECT_NEAR(sum, 360.0, 1e-9);
+  // Rotation: the frame x axis (world x) is the param x axis, so the neighbour at 0° stays at 0°.
+  EXPECT_NEAR(angle_deg(p[0]), 0.0, 1e-9);
+}
+
+TEST(ExponentialMap, BoundaryVertexSpansPi) {
+  // Half ring at 0°, 45°, 90° (3D span 90°): boundary scaling to π puts them at 0°, 90°, 180°
+  // up to the rotation; the rotation is the least-squares fit to the tangent-plane angles.
+  std::vector<Vec3d> ring = {polar3(1, 0), polar3(1, 45), polar3(1, 90)};
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, true, kWorld);
+  ASSERT_EQ(p.size(), 3u);
+  double d01 = angle_deg(p[1]) - angle_deg(p[0]);
+  double d12 = angle_deg(p[2]) - angle_deg(p[1]);
+  EXPECT_NEAR(d01, 90.0, 1e-9);
+  EXPECT_NEAR(d12, 90.0, 1e-9);
+  EXPECT_NEAR(angle_deg(p[1]), 45.0, 1e-9);  // symmetric fit: middle edge keeps its angle
+}
+
+TEST(ExponentialMap, RotatedFrameRotatesParameterization) {
+  std::vector<Vec3d> ring;
+  for (int i = 0; i < 6; ++i) ring.push_back(polar3(1.0, 60.0 * i + 5));
+  const double t = 30 * kPi / 180;
+  Frame3 f{Vec3d(std::cos(t), std::sin(t), 0), Vec3d(-std::sin(t), std::cos(t), 0), Vec3d(0, 0, 1)};
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, f);
+  EXPECT_NEAR(angle_deg(p[0]), 5.0 - 30.0, 1e-9);
+  EXPECT_NEAR(angle_deg(p[2]), 125.0 - 30.0, 1e-9);
+}
+
+// ---------------------------------------------------------------- §4.1 candidates
+TEST(Candidates, LeastAngleEdgePerAxis) {
+  std::vector<Vec2d> p;
+  for (double a : {5.0, 40.0, 80.0, 170.0, 265.0, 320.0}) p.push_back(Vec2d(std::cos(a * kPi / 180), std::sin(a * kPi / 180)));
+  auto c = align_detail::select_candidates(p, kPi / 3);
+  EXPECT_EQ(c[0], 0);  // +X: 5°
+  EXPECT_EQ(c[1], 2);  // +Y: 80°
+  EXPECT_EQ(c[2], 3);  // -X: 170°
+  EXPECT_EQ(c[3], 4);  // -Y: 265°
+}
+
+TEST(Candidates, RejectsMoreThanSixtyDegreesOff) {
+  // Edges at 0°, 90°, 180° only: -Y's nearest edges are 90° away -> no candidate.
+  std::vector<Vec2d> p = {Vec2d(1, 0), Vec2d(0, 1), Vec2d(-1, 0)};
+  auto c = align_detail::select_candidates(p, kPi / 3);
+  EXPECT_EQ(c[0], 0);
+  EXPECT_EQ(c[1], 1);
+  EXPECT_EQ(c[2], 2);
+  EXPECT_EQ(c[3], -1);
+  // With +Y taken by an edge at 90°, an edge 61° off +X is rejected, one 59° off accepted.
+  auto at = [](double deg) { return Vec2d(std::cos(deg * kPi / 180), std::sin(deg * kPi / 180)); };
+  std::vector<Vec2d> q = {at(90), at(61)};
+  EXPECT_EQ(align_detail::select_candidates(q, kPi / 3)[0], -1);
+  std::vector<Vec2d> r = {at(90), at(59)};
+  auto cr = align_detail::select_candidates(r, kPi / 3);
+  EXPECT_EQ(cr[1], 0);
+  EXPECT_EQ(cr[0], 1);
+}
+
+TEST(Candidates, EdgeServesOneAxisGreedyByAngle) {
+  // One edge at 40°: nearer to +Y (50° off)? No: 40° off +X, 50° off +Y -> +X only.
+  std::vector<Vec2d> p = {Vec2d(std::cos(40 * kPi / 180), std::sin(40 * kPi / 180))};
+  auto c = align_detail::select_candidates(p, kPi / 3);
+  EXPECT_EQ(c[0], 0);
+  EXPECT_EQ(c[1], -1);
+}
+
+// ---------------------------------------------------------------- §4.2 curl compensation
+TEST(CurlCompensation, EdgeFramePermutedAndRotated) {
+  // Edge frame = vertex frame rotated by 90° + 10° about n: the permutation undoes the 90°, and
+  // the compensated edge is the edge expressed in a frame rotated by 10°.
+  const double t = 100 * kPi / 180;
+  Frame3 fe{Vec3d(std::cos(t), std::sin(t), 0), Vec3d(-std::sin(t), std::cos(t), 0), Vec3d(0, 0, 1)};
+  Frame3 c = align_detail::consistent_frame(fe, kWorld);
+  EXPECT_NEAR(c.x[0], std::cos(10 * kPi / 180), 1e-12);
+  EXPECT_NEAR(c.x[1], std::sin(10 * kPi / 180), 1e-12);
+  const Vec3d E(1.0, 0.0, 0.0);
+  Vec2d xy = align_detail::curl_compensate(E, fe, kWorld);
+  EXPECT_NEAR(xy[0], std::cos(10 * kPi / 180), 1e-12);
+  EXPECT_NEAR(xy[1], -std::sin(10 * kPi / 180), 1e-12);
+  // Identical frames: no change.
+  Vec2d same = align_detail::curl_compensate(Vec3d(0.3, 0.4, 0), kWorld, kWorld);
+  EXPECT_NEAR(same[0], 0.3, 1e-15);
+  EXPECT_NEAR(same[1], 0.4, 1e-15);
+}
+
+// ---------------------------------------------------------------- §4.3 forces
+struct Ring4 {
+  std::array<Vec2d, 4> c{Vec2d(1.0, 0.1), Vec2d(0.2, 1.0), Vec2d(-1.0, -0.1), Vec2d(-0.4, -3.0)};
+  std::array<bool, 4> present{true, true, true, true};
+};
+
+TEST(Forces, CollinearityIsLineThroughOppositeCandidates) {
+  Ring4 r;
+  auto t = align_detail::compute_targets(r.c, r.present);
+  // x': the line through (x2,y2)=(0.2,1) and (x4,y4)=(-0.4,-3) crosses y = 0 at x = 0.05.
+  EXPECT_NEAR(t.collinear[0], 0.05, 1e-15);
+  // y': the line through (1,0.1) and (-1,-0.1) passes through the origin.
+  EXPECT_NEAR(t.collinear[1], 0.0, 1e-15);
+}
+
+TEST(Forces, SnappingTakesCloserCoordinate) {
+  Ring4 r;
+  auto t = align_detail::compute_targets(r.c, r.present);
+  EXPECT_DOUBLE_EQ(t.snap[0], 0.2);   // |0.2| <= |-0.4|
+  EXPECT_DOUBLE_EQ(t.snap[1], 0.1);   // tie |0.1| = |-0.1|: x2 rule "<=" -> y1
+  r.c[0] = Vec2d(1.0, 0.3);
+  t = align_detail::compute_targets(r.c, r.present);
+  EXPECT_DOUBLE_EQ(t.snap[1], -0.1);
+}
+
+TEST(Forces, RelaxationIsMidpointOfSameAxisCandidates) {
+  Ring4 r;
+  r.c[0] = Vec2d(1.5, 0.1);
+  auto t = align_detail::compute_targets(r.c, r.present);
+  EXPECT_DOUBLE_EQ(t.relax[0], 0.25);   // (x1 + x3) / 2
+  EXPECT_DOUBLE_EQ(t.relax[1], -1.0);   // (y2 + y4) / 2
+}
+
+TEST(Forces, BlendWithDampingAndSchedule) {
+  Ring4 r;
+  auto t = align_detail::compute_targets(r.c, r.present);
+  Vec2d d = align_detail::blend_update(t, 0.5, 0.3, 0.0);
+  EXPECT_NEAR(d[0], 0.5 * (0.3 * 0.05 + 0.7 * 0.2), 1e-15);
+  EXPECT_NEAR(d[1], 0.5 * (0.3 * 0.0 + 0.7 * 0.1), 1e-15);
+  d = align_detail::blend_update(t, 0.5, 0.0, 0.2);
+  EXPECT_NEAR(d[0], 0.5 * (0.8 * 0.2 + 0.2 * 0.0), 1e-15);
+  EXPECT_NEAR(d[1], 0.5 * (0.8 * 0.1 + 0.2 * -1.0), 1e-15);
+}
+
+TEST(Forces, FewerThanFourCandidates) {
+  Ring4 r;
+  r.present[3] = false;  // no -Y candidate
+  auto t = align_detail::compute_targets(r.c, r.present);
+  bool ux, uy;
+  Vec2d d = align_detail::blend_update(t, 0.5, 0.3, 0.2, &ux, &uy);
+  // x: one Y candidate -> snapping only, to x2.
+  EXPECT_TRUE(ux);
+  EXPECT_NEAR(d[0], 0.5 * 0.2, 1e-15);
+  // y: two X candidates -> collinearity and snapping, no relaxation (weights α, 1-α).
+  EXPECT_TRUE(uy);
+  EXPECT_NEAR(d[1], 0.5 * (0.3 * 0.0 + 0.7 * 0.1), 1e-15);
+  // No Y candidate at all: x is not updated.
+  r.present[1] = false;
+  t = align_detail::compute_targets(r.c, r.present);
+  d = align_detail::blend_update(t, 0.5, 0.3, 0.2, &ux, &uy);
+  EXPECT_FALSE(ux);
+  EXPECT_EQ(d[0], 0.0);
+  EXPECT_TRUE(uy);
+}
+
+TEST(Schedule, AlphaDecreasesInConstantStepsThenBetaRises) {
+  AlignmentOptions o;
+  o.iterations = 20;
+  auto [a0, b0] = align_detail::schedule(o, 0);
+  EXPECT_DOUBLE_EQ(a0, 0.3);
+  EXPECT_DOUBLE_EQ(b0, 0.0);
+  double prev = a0;
+  const double step = 0.3 / 10;
+  for (int i = 1; i < 10; ++i) {
+    auto [a, b] = align_detail::schedule(o, i);
+    EXPECT_NEAR(prev - a, step, 1e-12);
+    EXPECT_EQ(b, 0.0);
+    prev = a;
+  }
+  double pb = 0;
+  for (int i = 10; i < 20; ++i) {
+    auto [a, b] = align_detail::schedule(o, i);
+    EXPECT_EQ(a, 0.0);
+    EXPECT_GE(b, pb);
+    EXPECT_LE(b, 0.2 + 1e-15);
+    pb = b;
+  }
+  EXPECT_DOUBLE_EQ(pb, 0.2);
+}
+
+// ---------------------------------------------------------------- whole-mesh runs
+CrossField analytic_field(const AnalyticShape& s) {
+  std::vector<Frame> frames(s.mesh.n_vertices());
+  for (size_t i = 0; i < frames.size(); ++i) frames[i] = Frame{s.dir_min[i], s.dir_max[i], s.normal[i]};
+  return CrossField::from_vertex_frames(s.mesh, frames);
+}
+
+double aligned_share(const TriMesh& m, const CrossField& f, const SurfaceIndex& idx) {
+  auto dev = edge_deviations(m, f, idx);
+  int n = 0, a = 0;
+  for (double d : dev) {
+    if (d < 0) continue;
+    if (d < kPi / 8) {
+      ++n;
+      if (d < 5 * kPi / 180) ++a;
+    }
+  }
+  return n ? double(a) / n : 0;
+}
+
+TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
+  ShapeOptions so;
+  so.samples = 1500;
+  so.seed = 7;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  TriMesh mp = make_working_mesh(ref);
+  const double before = aligned_share(mp, field, ref.surface());
+  AlignmentOptions o;
+  AlignmentStats st = align_to_field(mp, field, ref, o);
+  ASSERT_FALSE(st.iterations.empty());
+  const double after = aligned_share(mp, field, ref.surface());
+  EXPECT_LT(before, 0.5);
+  EXPECT_GT(after, 0.85) << "before " << before;
+  EXPECT_LT(st.iterations.back().mean_error_deg, 4.0);
+  auto q = extract_quads(mp, edge_deviations(mp, field, ref.surface()));
+  EXPECT_GT(q.stats.quad_share, 0.9) << q.stats.faces << " faces, " << q.stats.triangles << " triangles";
+}
+
+TEST(Alignment, AggregationRaisesAlignedShare) {
+  ShapeOptions so;
+  so.samples = 1500;
+  so.seed = 3;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  AlignmentOptions o;
+  o.iterations = 12;  // a fixed, small number of iterations
+  TriMesh with = make_working_mesh(ref), without = make_working_mesh(ref);
+  align_to_field(with, field, ref, o);
+  o.aggregation = false;
+  align_to_field(without, field, ref, o);
+  const double sw = aligned_share(with, field, ref.surface()), so_ = aligned_share(without, field, ref.surface());
+  EXPECT_GT(sw, so_ + 0.02) << "with " << sw << " without " << so_;
+}
+
+TEST(Alignment, DeterministicForAnyThreadCount) {
+  ShapeOptions so;
+  so.samples = 800;
+  so.seed = 11;
+  AnalyticShape s = make_ellipsoid(1.5, 1.0, 0.7, so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  AlignmentOptions o;
+  o.iterations = 10;
+  TriMesh a = make_working_mesh(ref), b = make_working_mesh(ref);
+  o.threads = 1;
+  align_to_field(a, field, ref, o);
+  o.threads = 3;
+  align_to_field(b, field, ref, o);
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  ASSERT_EQ(a.n_faces(), b.n_faces());
+  for (auto v : a.vertices()) ASSERT_EQ(a.point(v), b.point(VertexHandle(v.idx())));
+}
+
+TEST(Alignment, BoundaryStaysOnBoundaryAndMeshStaysValid) {
+  ShapeOptions so;
+  so.samples = 1200;
+  so.seed = 5;
+  AnalyticShape s = make_revolution_surface(so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  TriMesh mp = make_working_mesh(ref);
+  const int boundary_before = [&] {
+    int n = 0;
+    for (auto e : mp.edges()) n += mp.is_boundary(e);
+    return n;
+  }();
+  AlignmentOptions o;
+  o.iterations = 20;
+  align_to_field(mp, field, ref, o);
+  int boundary_after = 0;
+  double zmin = 1e9, zmax = -1e9;
+  for (auto v : mp.vertices())
+    if (mp.is_boundary(v)) {
+      zmin = std::min(zmin, mp.point(v)[2]);
+      zmax = std::max(zmax, mp.point(v)[2]);
+    }
+  for (auto e : mp.edges()) boundary_after += mp.is_boundary(e);
+  EXPECT_NEAR(zmin, 0.0, 1e-9);
+  EXPECT_NEAR(zmax, 2 * kPi, 1e-9);
+  // Boundary vertices may be split but no boundary edge disappears into the interior.
+  EXPECT_GE(boundary_after, boundary_before - 2);
+  // Every vertex of a boundary loop still lies on z = 0 or z = 2π.
+  for (auto v : mp.vertices())
+    if (mp.is_boundary(v)) {
+      const double z = mp.point(v)[2];
+      EXPECT_TRUE(std::abs(z) < 1e-9 || std::abs(z - 2 * kPi) < 1e-9) << z;
+    }
+  // No flipped faces with respect to the analytic (outward) surface normal.
+  const SurfaceIndex& idx = ref.surface();
+  for (auto f : mp.faces()) {
+    auto h = mp.halfedge_handle(f);
+    Vec3d a = mp.point(mp.from_vertex_handle(h)), b = mp.point(mp.to_vertex_handle(h)),
+          c = mp.point(mp.to_vertex_handle(mp.next_halfedge_handle(h)));
+    Vec3d n = OpenMesh::cross(b - a, c - a);
+    Vec3d ns = idx.normal_at(idx.closest((a + b + c) / 3).location);
+    EXPECT_GT(OpenMesh::dot(n, ns), 0);
+  }
+}
+
+TEST(Alignment, RejectsBadOptions) {
+  ShapeOptions so;
+  so.samples = 200;
+  AnalyticShape s = make_ellipsoid(1, 1, 1, so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  TriMesh mp = make_working_mesh(ref);
+  AlignmentOptions o;
+  o.lambda = 0;
+  EXPECT_THROW(align_to_field(mp, field, ref, o), UsageError);
+  o.lambda = 0.5;
+  o.split_ratio = 0.5;
+  EXPECT_THROW(align_to_field(mp, field, ref, o), UsageError);
+}
+
+}  // namespace
+}  // namespace qc
