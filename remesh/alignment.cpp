@@ -600,7 +600,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
             }
             const double along_here = dot2(comp[4 * cur + cf], axis_unit(cf));
             const double along_there = dot2(comp[4 * w + wa], axis_unit(wa));
-            ch_len.push_back(0.5 * (along_here - along_there));
+            ch_len.push_back(0.5 * (along_here + along_there));
             cur = w;
             cf = (wa + 2) & 3;
           }
@@ -696,7 +696,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         }
         // Replace the across coordinate: its value along `across` becomes λ·tgt.
         const double sign = across[coord];  // ±1
-        d[coord] = o.lambda * tgt * sign;
+        double step = o.lambda * tgt;
+        if (o.chain_max_step > 0) {
+          const int n_links = ch_off[c + 1] - ch_off[c] - (info.cycle ? 0 : 1);
+          const double mean_link = n_links > 0 ? (ch_cum[ch_off[c + 1] - 1] + ch_len[ch_off[c + 1] - 1]) / std::max(1, n_links) : 0.0;
+          const double lim = o.chain_max_step * std::abs(mean_link);
+          step = std::clamp(step, -lim, lim);
+        }
+        d[coord] = step * sign;
       }
       disp[i] = d;
     });

@@ -89,6 +89,7 @@ struct AlignmentOptions {
   bool curl_compensation = true;    // §4.2 (off only for tests/ablation)
   bool aggregation = true;          // §4.4 (off only for tests/ablation)
   double well_aligned_deg = 5.0;    // §4.4 threshold for "well aligned", degrees
+  double chain_max_step = 0.1;      // |across motion of a chain| <= this × its mean link length (0 = off)
   double collapse_ratio = 0.5;      // Θmin = collapse_ratio × local target length (§3.3)
   double split_ratio = 1.8;         // Θmax = split_ratio × local target length (§3.3)
   double flip_epsilon_deg = 10.0;   // Φmax = π − ε (§3.3), ε in degrees
