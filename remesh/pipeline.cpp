@@ -1,0 +1,216 @@
+// The remeshing pipeline: the only code that orders the stages (see pipeline.h).
+#include "remesh/pipeline.h"
+
+#include "remesh/errors.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace qc {
+
+namespace {
+
+class Clock {
+ public:
+  Clock() : t0_(std::chrono::steady_clock::now()) {}
+  double lap() {
+    const auto t = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(t - t0_).count();
+    t0_ = t;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+};
+
+void add_time(RemeshResult& r, const std::string& stage, double s) {
+  for (auto& t : r.timings)
+    if (t.stage == stage) {
+      t.seconds += s;
+      return;
+    }
+  r.timings.push_back({stage, s});
+}
+
+}  // namespace
+
+RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
+  if (M.n_faces() == 0) throw InputError("input mesh has no faces");
+  if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
+  if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
+  RemeshResult R;
+  Clock clock, total;
+
+  // Reference surface: BVH, features (with sharp turns as corners), feature-segment BVH.
+  progress_stage(progress, "features", 0);
+  ReferenceSurface ref(M, o.reference);
+  R.features = ref.features().num_feature_edges;
+  R.corners = 0;
+  for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
+  add_time(R, "features", clock.lap());
+
+  // §3.1 cross field on M.
+  progress_stage(progress, "cross field", 0);
+  CrossField field = compute_cross_field(M, ref.features(), o.field, &R.field);
+  add_time(R, "cross_field", clock.lap());
+
+  IsotropicOptions iso = o.isotropic;
+  iso.feature_angle_deg = o.reference.features.angle_deg;
+  iso.boundaries_are_features = o.reference.features.boundaries_are_features;
+  if (o.target_faces > 0)
+    iso.target_vertices = std::max(4, static_cast<int>(std::lround(o.target_faces / o.faces_per_isotropic_vertex)));
+  AlignmentOptions align = o.alignment;
+  align.threads = o.threads;
+
+  TriMesh Mp;
+  QuadExtractionResult Q;
+  for (int run = 0; run < 2; ++run) {
+    R.runs = run + 1;
+    R.isotropic_target = iso.target_vertices;
+    // §3.2 isotropic, curvature adaptive M'.
+    IsotropicResult I = isotropic_remesh(ref, iso, progress);
+    R.isotropic = I.stats;
+    Mp = std::move(I.mesh);
+    add_time(R, "isotropic", clock.lap());
+
+    // §3.3 + §4 incremental alignment.
+    R.alignment = align_to_field(Mp, field, ref, align, progress);
+    add_time(R, "alignment", clock.lap());
+
+    // §3.4 quad extraction.
+    progress_stage(progress, "extract", 0);
+    Q = extract_quads(Mp, edge_deviations(Mp, field, ref.surface(), align.threads), o.extraction);
+    R.extraction = Q.stats;
+    add_time(R, "extraction", clock.lap());
+
+    if (o.target_faces <= 0 || o.rerun_tolerance <= 0 || run == 1) break;
+    const double off = std::abs(Q.stats.faces - o.target_faces) / double(o.target_faces);
+    if (off <= o.rerun_tolerance) break;
+    iso.target_vertices = static_cast<int>(
+        isotropic_vertices_for_target(std::max(1, R.isotropic.vertices), std::max(1, Q.stats.faces), o.target_faces));
+  }
+  R.cage = std::move(Q.mesh);
+  R.tags = std::move(Q.tags);
+
+  // §3.4.1, §3.4.2 post-processing.
+  if (o.postprocess) {
+    PostprocessOptions post = o.post;
+    post.target_faces = o.target_faces;
+    R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
+    R.postprocessed = true;
+    // Creases from the (garbage-collected) cage's edge properties.
+    R.tags.creases.clear();
+    OpenMesh::EPropHandleT<double> crease;
+    if (R.cage.get_property_handle(crease, prop::kCreaseSharpness))
+      for (auto e : R.cage.edges()) {
+        const double s = R.cage.property(crease, e);
+        if (s <= 0 || R.cage.is_boundary(e)) continue;
+        auto h = R.cage.halfedge_handle(e, 0);
+        const int a = R.cage.from_vertex_handle(h).idx(), b = R.cage.to_vertex_handle(h).idx();
+        R.tags.creases.push_back(CreaseTag{std::min(a, b), std::max(a, b), s});
+      }
+    std::sort(R.tags.creases.begin(), R.tags.creases.end(),
+              [](const CreaseTag& x, const CreaseTag& y) { return x.v0 != y.v0 ? x.v0 < y.v0 : x.v1 < y.v1; });
+    OpenMesh::VPropHandleT<bool> tv;
+    R.tags.t_vertices.clear();
+    if (R.cage.get_property_handle(tv, prop::kTVertex))
+      for (auto v : R.cage.vertices())
+        if (R.cage.property(tv, v)) R.tags.t_vertices.push_back(v.idx());
+    add_time(R, "postprocess", clock.lap());
+  }
+  R.timings.push_back({"total", total.lap()});
+  return R;
+}
+
+std::string summary(const PolyMesh& cage) {
+  int q = 0, t = 0, other = 0;
+  for (auto f : cage.faces()) {
+    const size_t n = cage.valence(f);
+    if (n == 4) ++q;
+    else if (n == 3) ++t;
+    else ++other;
+  }
+  const int nf = q + t + other;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%d faces: %d quads (%.1f%%), %d triangles, %d other", nf, q,
+                nf ? 100.0 * q / nf : 0.0, t, other);
+  return buf;
+}
+
+nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
+  using nlohmann::json;
+  json j;
+  j["options"] = {{"target_faces", o.target_faces},
+                  {"faces_per_isotropic_vertex", o.faces_per_isotropic_vertex},
+                  {"feature_angle_deg", o.reference.features.angle_deg},
+                  {"omega", o.isotropic.omega},
+                  {"iterations", o.alignment.iterations},
+                  {"postprocess", o.postprocess},
+                  {"guides", o.field.guides.size()},
+                  {"seed", o.seed},
+                  {"threads", o.threads}};
+  json timings = json::object();
+  for (const auto& t : r.timings) timings[t.stage] = t.seconds;
+  j["timings_seconds"] = timings;
+  j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}};
+  j["cross_field"] = {{"singularities", r.field.singularities},
+                      {"index_sum", r.field.index_sum},
+                      {"constrained_vertices", r.field.constrained_vertices},
+                      {"guide_vertices", r.field.guide_vertices},
+                      {"mean_change_deg", r.field.mean_change_deg}};
+  json iso;
+  to_json(iso, r.isotropic);
+  iso["target_vertices_requested"] = r.isotropic_target;
+  iso["runs"] = r.runs;
+  j["isotropic"] = iso;
+  json al;
+  al["vertices_before"] = r.alignment.vertices_before;
+  al["vertices_after"] = r.alignment.vertices_after;
+  al["converged_by_tolerance"] = r.alignment.converged_by_tolerance;
+  al["seconds"] = r.alignment.seconds;
+  json its = json::array();
+  for (const auto& s : r.alignment.iterations)
+    its.push_back({{"iteration", s.iteration},
+                   {"alpha", s.alpha},
+                   {"beta", s.beta},
+                   {"aligned_share", s.aligned_share},
+                   {"aligned_share_all", s.aligned_share_all},
+                   {"mean_error_deg", s.mean_error_deg},
+                   {"mean_motion", s.mean_motion},
+                   {"chains", s.chains},
+                   {"chain_vertices", s.chain_vertices},
+                   {"collapses", s.collapses},
+                   {"splits", s.splits},
+                   {"flips", s.flips},
+                   {"reverted", s.reverted}});
+  al["iterations"] = its;
+  j["alignment"] = al;
+  const auto& e = r.extraction;
+  j["extraction"] = {{"triangles_in", e.triangles_in}, {"diagonals", e.diagonals}, {"removed", e.removed},
+                     {"faces", e.faces},               {"quads", e.quads},         {"triangles", e.triangles},
+                     {"pentagons", e.pentagons},       {"other", e.other},         {"quad_share", e.quad_share},
+                     {"creases", e.creases}};
+  if (r.postprocessed) {
+    const auto& p = r.post;
+    j["postprocess"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
+                        {"quads_before", p.quads_before}, {"quads_after", p.quads_after},
+                        {"t_vertices_before", p.t_vertices_before}, {"t_vertices_after", p.t_vertices_after},
+                        {"merges", p.merges}, {"splits", p.splits}, {"t_extended", p.t_extended},
+                        {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
+                        {"target_within_tolerance", p.adjust.within_tolerance}};
+  }
+  int q = 0, t = 0, other = 0;
+  for (auto f : r.cage.faces()) {
+    const size_t n = r.cage.valence(f);
+    (n == 4 ? q : n == 3 ? t : other)++;
+  }
+  j["output"] = {{"vertices", r.cage.n_vertices()}, {"faces", r.cage.n_faces()}, {"quads", q},
+                 {"triangles", t}, {"other", other}, {"creases", r.tags.creases.size()},
+                 {"t_vertices", r.tags.t_vertices.size()}};
+  return j;
+}
+
+}  // namespace qc

@@ -1,0 +1,100 @@
+// The remeshing pipeline (Lai, Kobbelt & Hu 2010, Fig. 4): the ONLY place that orders the stages.
+//
+//   M ──features/ReferenceSurface──▶ cross field (§3.1) ──▶ isotropic M' (§3.2, Eq. 1)
+//     ──▶ incremental alignment (§3.3, §4) ──▶ quad extraction (§3.4) ──▶ post-processing (§3.4.1,
+//     §3.4.2; skipped with postprocess = false) ──▶ cage PolyMesh + MeshTags (creases)
+//
+// remesh(M, options, progress) -> RemeshResult {cage, tags, per-stage stats, timings}
+//   M        manifold triangle mesh (e.g. qc::load_trimesh); it must outlive nothing: the result
+//            owns all its data.
+//   options  per-stage option structs with documented defaults (see each stage's header).
+//
+// Resolution (target_faces = N > 0): a quad-dominant mesh has about as many faces as vertices,
+// but the alignment stage merges vertices (collapses of §3.3) and extraction leaves some
+// triangles, so the isotropic stage is asked for N / faces_per_isotropic_vertex vertices
+// (the ratio is calibrated on the test meshes, see docs/alignment.md). When the extracted face
+// count is off by more than rerun_tolerance, the isotropic, alignment and extraction stages are
+// re-run once with the corrected vertex count isotropic_vertices_for_target (postprocess.h);
+// post-processing then adjusts the count to N ± 5% (issue 6).
+// Deterministic: the same M and options give the same result for any thread count.
+#pragma once
+
+#include "remesh/alignment.h"
+#include "remesh/cross_field.h"
+#include "remesh/features.h"
+#include "remesh/mesh_types.h"
+#include "remesh/progress.h"
+#include "remesh/projection.h"
+#include "remesh/quad_extraction.h"
+#include "remesh/raw_mesh.h"
+
+// postprocess.h/relaxation.h and local_updates.h (included by isotropic_remesh.h) both declare
+// qc::SplitOptions and qc::RelaxOptions. Until one side renames them, the post-processing ones are
+// seen here as qc::PostSplitOptions / qc::PostRelaxOptions (same layout; only PostprocessOptions,
+// whose own name is unchanged, crosses the interface).
+#define SplitOptions PostSplitOptions
+#define RelaxOptions PostRelaxOptions
+#include "remesh/postprocess.h"
+#undef RelaxOptions
+#undef SplitOptions
+#include "remesh/isotropic_remesh.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace qc {
+
+struct RemeshOptions {
+  /// Requested number of output faces; 0 = keep the isotropic stage's own resolution
+  /// (isotropic.target_vertices, or M's vertex count when that is 0 too).
+  int target_faces = 0;
+  /// Output faces per isotropic vertex, used to choose isotropic.target_vertices from
+  /// target_faces (calibrated, docs/alignment.md).
+  double faces_per_isotropic_vertex = 0.8;
+  /// Re-run isotropic → extraction once when the extracted face count is off by more than this
+  /// fraction of target_faces (0 = never re-run).
+  double rerun_tolerance = 0.10;
+  ReferenceOptions reference;       // feature detection on M (dihedral angle, boundaries, corners)
+  CrossFieldOptions field;          // §3.1 (guides for --guide)
+  IsotropicOptions isotropic;       // §3.2 (omega for --omega)
+  AlignmentOptions alignment;       // §3.3, §4 (iterations for --iterations)
+  QuadExtractionOptions extraction; // §3.4
+  bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
+  PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
+  int threads = 1;                  // worker threads of the alignment stage (0 = hardware)
+  std::uint64_t seed = 1;           // reported; no stage draws random numbers at present
+};
+
+struct StageTiming {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct RemeshResult {
+  PolyMesh cage;                    // quad-dominant cage (props: kFeatureEdge, kCreaseSharpness, ...)
+  MeshTags tags;                    // creases of the interior feature edges
+  int isotropic_target = 0;         // vertices asked from the isotropic stage (last run)
+  int runs = 1;                     // isotropic → extraction runs (2 after a re-run)
+  int features = 0, corners = 0;    // of the reference
+  CrossFieldStats field;
+  IsotropicStats isotropic;
+  AlignmentStats alignment;
+  QuadExtractionStats extraction;
+  bool postprocessed = false;
+  PostprocessStats post;
+  std::vector<StageTiming> timings; // in order; "total" last
+};
+
+/// Runs the pipeline. Throws UsageError for invalid options, InputError for unusable input
+/// (no faces), qc::Interrupted when check_interrupt() fires.
+RemeshResult remesh(const TriMesh& M, const RemeshOptions& options = {}, Progress* progress = nullptr);
+
+/// The cage's face-size histogram in one line, e.g. "1234 faces: 1200 quads, 30 tri, 4 other".
+std::string summary(const PolyMesh& cage);
+
+/// JSON report (--report): options that matter, per-stage stats, timings, output counts.
+nlohmann::json to_json(const RemeshResult& result, const RemeshOptions& options);
+
+}  // namespace qc

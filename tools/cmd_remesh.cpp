@@ -1,0 +1,79 @@
+// `quadcage remesh IN -o OUT.{obj,off,ply} [...]`: triangle mesh -> feature-aligned quad-dominant
+// cage (remesh/pipeline.h). Output via qc::write_mesh (atomic), creases as `t crease` lines (OBJ).
+#include "remesh/atomic_file.h"
+#include "remesh/io.h"
+#include "remesh/pipeline.h"
+#include "remesh/repair.h"
+#include "tools/cli.h"
+#include "tools/progress_bar.h"
+
+#include <iostream>
+
+namespace qc::cli {
+namespace {
+
+int run(const Args& args) {
+  if (!args.value("output")) throw UsageError("missing -o OUT.{obj,off,ply}");
+  const std::string out = *args.value("output");
+  const MeshFormat fmt = format_from_extension(out);
+  if (fmt != MeshFormat::Obj && fmt != MeshFormat::Off && fmt != MeshFormat::Ply)
+    throw UsageError("-o: output must end in .obj, .off or .ply, got '" + out + "'");
+  std::string report_path;
+  if (auto r = args.value("report")) report_path = *r;
+
+  RemeshOptions o;
+  o.target_faces = static_cast<int>(args.get_int("target-faces", 0, 0, 100000000));
+  o.isotropic.omega = args.get_double("omega", o.isotropic.omega, 0.0, 10.0);
+  o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
+  o.postprocess = !args.flag("no-post");
+  o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
+  o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
+  o.threads = static_cast<int>(args.get_int("threads", 1, 0, 256));
+  const bool quiet = args.flag("quiet");
+  check_output_path(out);
+  if (!report_path.empty()) check_output_path(report_path);
+
+  TriMesh M = load_trimesh(args.positional()[0]);
+  if (auto g = args.value("guide")) o.field.guides = read_guide_file(*g);
+
+  ProgressBar bar(stderr_is_tty() && !quiet);
+  RemeshResult r = remesh(M, o, &bar);
+  bar.finish();
+  write_mesh(out, r.cage, r.tags);
+  if (!report_path.empty()) {
+    nlohmann::json j = to_json(r, o);
+    j["input"] = args.positional()[0];
+    j["output_file"] = out;
+    const std::string text = j.dump(2) + "\n";
+    write_file_atomic(report_path, [&](std::ostream& os) { os << text; });
+  }
+  if (!quiet) {
+    std::cerr << "remesh: " << summary(r.cage) << "; wrote " << out << "\n";
+    for (const auto& t : r.timings) std::cerr << "  " << t.stage << ": " << t.seconds << " s\n";
+  }
+  return 0;
+}
+
+CommandRegistrar reg(
+    {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
+     "remesh IN -o OUT.{obj,off,ply} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
+     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--quiet]",
+     "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
+     "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
+     "feature edges are written as `t crease` lines (OBJ). The output is the same, byte for byte, for the\n"
+     "same input and options (any --threads).",
+     {{"output", "OUT", "output cage (.obj, .off or .ply)", ""},
+      {"target-faces", "N", "approximate number of output faces (0 = from the isotropic stage)", "0"},
+      {"omega", "W", "feature sensitivity of Eq. 1, fraction of the bounding-box diagonal", "0"},
+      {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
+      {"iterations", "K", "alignment iterations (§4.3 schedule)", "40"},
+      {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
+      {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
+      {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
+      {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
+      {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "1"},
+      {"quiet", "", "no progress bar or messages", ""}},
+     1, 1, run});
+
+}  // namespace
+}  // namespace qc::cli
