@@ -414,7 +414,8 @@ long isotropic_vertices_for_target(long vertices_used, long faces_obtained, long
 namespace {
 /// Inserts one edge sequence through the largest regular 4-vertex quad, across its long sides, and
 /// extends both new T-vertices. Returns faces added (0 if no candidate).
-int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+/// Returns -1 when no candidate face is left.
+int insert_sequence_once(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
   FaceHandle best;
   double best_area = -1;
   for (auto f : cage.faces()) {
@@ -425,7 +426,7 @@ int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustO
       best = f;
     }
   }
-  if (!best.is_valid()) return 0;
+  if (!best.is_valid()) return -1;
   if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
   tried[best.idx()] = 1;
   std::vector<HalfedgeHandle> hs;
@@ -463,7 +464,8 @@ int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustO
 
 /// Removes one straight chain of edges through the smallest regular quad (merging the quad pairs
 /// along it). Returns faces removed.
-int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+/// Returns -1 when no candidate face is left.
+int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
   FaceHandle best;
   double best_area = std::numeric_limits<double>::infinity();
   for (auto f : cage.faces()) {
@@ -474,7 +476,7 @@ int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOpti
       best = f;
     }
   }
-  if (!best.is_valid()) return 0;
+  if (!best.is_valid()) return -1;
   if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
   tried[best.idx()] = 1;
   std::vector<HalfedgeHandle> hs;
@@ -512,7 +514,24 @@ int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOpti
   }
   EdgeSequence seq;
   seq.halfedges = chain;
-  return remove_sequence(cage, geo, seq, false);
+  // Chain ends on the boundary (valence 3, flat boundary) are dissolved with the chain; interior ends
+  // keep their vertex and become T-vertices.
+  auto flat_boundary_end = [&](VertexHandle w) { return cage.is_boundary(w) && cage.valence(w) == 3; };
+  seq.end_is_boundary = flat_boundary_end(cage.to_vertex_handle(chain.back()));
+  return remove_sequence(cage, geo, seq, flat_boundary_end(cage.from_vertex_handle(chain.front())), o.corners);
+}
+int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+  for (;;) {
+    const int r = insert_sequence_once(cage, geo, budget, o, tried);
+    if (r != 0) return std::max(r, 0);
+  }
+}
+
+int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+  for (;;) {
+    const int r = remove_chain_once(cage, geo, budget, o, tried);
+    if (r != 0) return std::max(r, 0);
+  }
 }
 }  // namespace
 
@@ -552,7 +571,7 @@ AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target,
         if (!is_t_vertex(geo, VertexHandle(vi), o.corners, &t)) continue;
         const EdgeSequence s = trace_sequence(geo, t, o.corners);
         if (!s.end_is_t) continue;
-        delta = remove_sequence(cage, geo, s, true);
+        delta = remove_sequence(cage, geo, s, true, o.corners);
         if (delta > 0) {
           ++st.sequences_removed;
           break;

@@ -74,16 +74,14 @@ Vec3d CageGeometry::normal(VertexHandle v) const {
     normals_.resize(cached_.size());
   }
   if (cached_[i]) return normals_[i];
-  // Area-weighted cage normal: sum of the Newell normals of the incident faces.
+  // Area-weighted cage normal: sum of the Newell normals (area vectors) of the incident faces,
+  // which stays correct at reflex corners, unlike corner cross products.
   Vec3d cn(0, 0, 0);
   const PolyMesh& m = *cage_;
-  for (auto h : m.vih_range(v)) {
-    if (m.is_boundary(h)) continue;
-    // Corner cross product (next - v) x (prev - v) weighted by the corner: robust for n-gons.
-    const Vec3d p = m.point(m.from_vertex_handle(h));
-    const Vec3d n = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-    const Vec3d c = m.point(v);
-    cn += OpenMesh::cross(n - c, p - c);
+  for (auto f : m.vf_range(v)) {
+    const Vec3d o = m.point(v);
+    for (auto h : m.fh_range(f))
+      cn += OpenMesh::cross(m.point(m.from_vertex_handle(h)) - o, m.point(m.to_vertex_handle(h)) - o);
   }
   Vec3d nrm = cn;
   if (surface_) {
@@ -397,9 +395,15 @@ EdgeSequence trace_sequence(const CageGeometry& geo, const TVertex& t, const Cor
 }
 
 namespace {
-bool can_dissolve(const PolyMesh& m, const CageGeometry& geo, VertexHandle w, bool allow_boundary) {
-  // w has valence 2 now (after the sequence removal) or is about to.
+bool can_dissolve(const PolyMesh& m, const CageGeometry& geo, VertexHandle w, bool allow_boundary,
+                  const CornerOptions& o) {
   if (m.status(w).deleted() || m.valence(w) != 2) return false;
+  // Only a flat vertex may go: dissolving must not change the shape of the faces.
+  for (auto h : m.vih_range(w)) {
+    if (m.is_boundary(h)) continue;
+    if (classify_corner(geo.corner_angle(h), o) != CornerKind::Flat) return false;
+    break;
+  }
   if (m.is_boundary(w)) {
     if (!allow_boundary) return false;
     for (auto e : m.ve_range(w))
@@ -432,15 +436,15 @@ int dissolve_valence2_vertices(PolyMesh& cage, const CageGeometry& geo, const Co
     if (cage.status(v).deleted() || cage.is_boundary(v) || cage.valence(v) != 2) continue;
     HalfedgeHandle h = *cage.vih_range(v).begin();
     if (cage.is_boundary(h)) continue;
-    if (classify_corner(geo.corner_angle(h), o) != CornerKind::Flat) continue;
-    if (!can_dissolve(cage, geo, v, false)) continue;
+    if (!can_dissolve(cage, geo, v, false, o)) continue;
     dissolve(cage, v);
     ++n;
   }
   return n;
 }
 
-int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start) {
+int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start,
+                    const CornerOptions& o) {
   const auto& hs = seq.halfedges;
   if (hs.empty()) return 0;
   std::set<int> faces;
@@ -458,15 +462,17 @@ int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, 
   const bool dissolve_end = seq.end_is_t || seq.end_is_boundary;
   for (std::size_t i = 1; i + 1 < verts.size(); ++i)
     if (geo.on_feature(verts[i])) return 0;
-  if (dissolve_start && geo.on_feature(verts.front())) return 0;
-  if (seq.end_is_t && geo.on_feature(verts.back())) return 0;
+  // Ends that will be dissolved: interior ends must be off features; boundary ends are checked by
+  // can_dissolve (untagged boundary edges only).
+  if (dissolve_start && !cage.is_boundary(verts.front()) && geo.on_feature(verts.front())) return 0;
+  if (dissolve_end && !cage.is_boundary(verts.back()) && geo.on_feature(verts.back())) return 0;
   for (auto h : hs) cage.remove_edge(cage.edge_handle(h));
   // Dissolve the vertices left with valence 2: the interior vertices, and the ends when asked.
   for (std::size_t i = 0; i < verts.size(); ++i) {
     if (i == 0 && !dissolve_start) continue;
     if (i + 1 == verts.size() && !dissolve_end) continue;
     const VertexHandle w = verts[i];
-    if (can_dissolve(cage, geo, w, true)) dissolve(cage, w);
+    if (can_dissolve(cage, geo, w, true, o)) dissolve(cage, w);
   }
   geo.invalidate();
   return static_cast<int>(hs.size());
@@ -523,7 +529,7 @@ TRemoveStats remove_short_sequences(PolyMesh& cage, const SurfaceIndex& M, const
     crossing_widths(cage, seq, &wl, &wr);
     const bool is_close = std::min(wl, wr) < o.close_fraction * h;
     if (!is_short && !is_close) continue;
-    const int removed = remove_sequence(cage, geo, seq, true);
+    const int removed = remove_sequence(cage, geo, seq, true, o.corners);
     if (removed > 0) {
       st.faces_removed += removed;
       if (is_short)

@@ -169,7 +169,8 @@ TRemoveStats remove_short_sequences(PolyMesh& cage, const SurfaceIndex& M, const
 /// Removes the edges of `seq` and dissolves the vertices left with valence 2 (interior vertices; the
 /// start when dissolve_start; the end when seq.end_is_t or seq.end_is_boundary). Returns the number of
 /// faces removed (0 when the removal is not valid). Does not garbage-collect.
-int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start);
+int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start,
+                    const CornerOptions& options = {});
 
 /// Dissolves interior, non-feature vertices of valence 2 with a flat corner whose two faces keep >= 3
 /// vertices (the vertex is collapsed into one neighbour). Returns the number dissolved. No garbage

@@ -1,0 +1,219 @@
+// Tests for remesh/relaxation: final relaxation with back-projection (§3.4.2).
+#include "remesh/relaxation.h"
+
+#include "remesh/errors.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace {
+
+using qc::PolyMesh;
+using qc::Vec3d;
+
+qc::TriMesh plane(double lo = -100, double hi = 100) {
+  qc::TriMesh m;
+  auto a = m.add_vertex({lo, lo, 0}), b = m.add_vertex({hi, lo, 0}), c = m.add_vertex({hi, hi, 0}),
+       d = m.add_vertex({lo, hi, 0});
+  m.add_face(a, b, c);
+  m.add_face(a, c, d);
+  return m;
+}
+
+/// n x n cells of size h on the plane z = 0; vertex (i,j) has index i*(n+1)+j... (row-major in i).
+PolyMesh grid(int n, double h) {
+  PolyMesh m;
+  std::vector<qc::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(Vec3d(i * h, j * h, 0)));
+  auto id = [n](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) m.add_face({v[id(i, j)], v[id(i + 1, j)], v[id(i + 1, j + 1)], v[id(i, j + 1)]});
+  return m;
+}
+
+/// Deterministic LCG in [-1, 1] (not std distributions: their output differs between libraries).
+struct Lcg {
+  std::uint64_t s;
+  double next() {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) / static_cast<double>(1ULL << 53) * 2.0 - 1.0;
+  }
+};
+
+/// Mean |θ - 90°| over all corners of all quads, in degrees, using plain 3D angles.
+double mean_angle_deviation(const PolyMesh& m) {
+  double s = 0;
+  int n = 0;
+  for (auto f : m.faces()) {
+    if (m.valence(f) != 4) continue;
+    for (auto h : m.fh_range(f)) {
+      const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
+                  q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+      const Vec3d a = (p - c).normalized(), b = (q - c).normalized();
+      s += std::abs(std::acos(std::clamp(OpenMesh::dot(a, b), -1.0, 1.0)) * 180.0 / M_PI - 90.0);
+      ++n;
+    }
+  }
+  return s / n;
+}
+
+TEST(Relaxation, RegularGridIsAFixedPoint) {
+  const qc::TriMesh M = plane();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid(6, 0.5);
+  const PolyMesh ref = cage;
+  const qc::RelaxStats st = qc::relax_cage(cage, index, {});
+  EXPECT_EQ(st.regular, 25);          // the 5 x 5 interior vertices
+  EXPECT_EQ(st.feature_sliding, 20);  // boundary vertices between corners slide along the boundary
+  EXPECT_EQ(st.fixed, 4);             // the four corners
+  EXPECT_EQ(st.reverted, 0);
+  for (auto v : cage.vertices()) {
+    const Vec3d d = cage.point(v) - ref.point(v);
+    EXPECT_LE(d.norm(), 1e-12) << "vertex " << v.idx();
+  }
+  EXPECT_LE(st.last_max_move, 1e-12);
+}
+
+TEST(Relaxation, JitteredGridBecomesRectangular) {
+  const qc::TriMesh M = plane();
+  const qc::SurfaceIndex index(M);
+  const int n = 8;
+  const double h = 1.0;
+  PolyMesh cage = grid(n, h);
+  Lcg rng{12345};
+  for (auto v : cage.vertices()) {
+    if (cage.is_boundary(v)) continue;
+    cage.point(v) += Vec3d(0.25 * h * rng.next(), 0.25 * h * rng.next(), 0);
+  }
+  const double before = mean_angle_deviation(cage);
+  qc::RelaxOptions o;
+  o.iterations = 30;
+  const qc::RelaxStats st = qc::relax_cage(cage, index, o);
+  const double after = mean_angle_deviation(cage);
+  EXPECT_GT(before, 8.0);
+  EXPECT_LT(after, before / 5.0) << "before " << before << " after " << after;
+  EXPECT_GT(st.iterations, 1);
+  EXPECT_LT(st.last_max_move, st.first_max_move);
+  // Everything stays on the plane and the corners did not move.
+  for (auto v : cage.vertices()) EXPECT_NEAR(cage.point(v)[2], 0.0, 1e-12);
+  EXPECT_EQ(cage.point(qc::VertexHandle(0)), Vec3d(0, 0, 0));
+}
+
+TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
+  const qc::TriMesh M = plane();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid(4, 1.0);
+  // Move one boundary vertex along the boundary: it slides back toward the midpoint.
+  const qc::VertexHandle b(2);  // (2, 0)
+  cage.point(b) = Vec3d(2.3, 0, 0);
+  PolyMesh fixed_cage = cage;
+  qc::RelaxOptions o;
+  o.iterations = 40;
+  qc::relax_cage(cage, index, o);
+  EXPECT_NEAR(cage.point(b)[1], 0.0, 1e-12);
+  EXPECT_NEAR(cage.point(b)[0], 2.0, 0.02);
+  o.feature_mode = qc::RelaxOptions::FeatureMode::Fixed;
+  const qc::RelaxStats st = qc::relax_cage(fixed_cage, index, o);
+  EXPECT_EQ(st.feature_sliding, 0);
+  EXPECT_EQ(fixed_cage.point(b), Vec3d(2.3, 0, 0));
+}
+
+TEST(Relaxation, TVertexMovesToTheMidpointAndIrregularStaysFixed) {
+  // Two cells [0,1]x[0,1] and [0,1]x[1,2] on the left of a tall cell [1,2]x[0,2] whose left side
+  // contains (1,1): a T-vertex. Displace it to (1, 1.3): it must return toward y = 1.
+  const qc::TriMesh M = plane();
+  const qc::SurfaceIndex index(M);
+  PolyMesh m;
+  auto P = [&](double x, double y) { return m.add_vertex(Vec3d(x, y, 0)); };
+  auto v00 = P(0, 0), v10 = P(1, 0), v20 = P(2, 0), v01 = P(0, 1), v11 = P(1, 1.3), v02 = P(0, 2), v12 = P(1, 2),
+       v22 = P(2, 2);
+  using VL = std::vector<qc::VertexHandle>;
+  m.add_face(VL{v00, v10, v11, v01});
+  m.add_face(VL{v01, v11, v12, v02});
+  m.add_face(VL{v10, v20, v22, v12, v11});
+  // (1,1) is interior: its three edges, to (1,0), (1,2) and (0,1), each have two faces.
+  ASSERT_FALSE(m.is_boundary(v11));
+  qc::RelaxOptions o;
+  o.iterations = 60;
+  o.corners.flat_tolerance_deg = 25;
+  const qc::RelaxStats st = qc::relax_cage(m, index, o);
+  EXPECT_EQ(st.t_vertices, 1);
+  EXPECT_NEAR(m.point(v11)[1], 1.0, 0.05);
+  EXPECT_NEAR(m.point(v11)[0], 1.0, 1e-12);
+}
+
+/// A cylinder x^2 + y^2 = r^2, z in [0, H], finely triangulated (the surface M).
+qc::TriMesh cylinder(double r, double H, int nu, int nv) {
+  qc::TriMesh m;
+  std::vector<qc::VertexHandle> v;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double a = 2 * M_PI * i / nu;
+      v.push_back(m.add_vertex(Vec3d(r * std::cos(a), r * std::sin(a), H * j / nv)));
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const int i2 = (i + 1) % nu;
+      m.add_face(v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2]);
+      m.add_face(v[j * nu + i], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]);
+    }
+  return m;
+}
+
+TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
+  const double r = 1.0, H = 2.0;
+  const qc::TriMesh M = cylinder(r, H, 256, 32);
+  const qc::SurfaceIndex index(M);
+  // Quad cage: 24 around x 8 up, vertices on the fine cylinder's circles (projected), jittered in
+  // the tangent directions then projected back.
+  const int nu = 24, nv = 8;
+  PolyMesh cage;
+  std::vector<qc::VertexHandle> v;
+  Lcg rng{777};
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      double a = 2 * M_PI * i / nu, z = H * j / nv;
+      if (j > 0 && j < nv) {
+        a += 0.3 * (2 * M_PI / nu) * rng.next();
+        z += 0.3 * (H / nv) * rng.next();
+      }
+      const Vec3d p(r * std::cos(a), r * std::sin(a), z);
+      v.push_back(cage.add_vertex(index.closest(p).point));
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const int i2 = (i + 1) % nu;
+      cage.add_face({v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]});
+    }
+  const double before = mean_angle_deviation(cage);
+  qc::RelaxOptions o;
+  o.iterations = 30;
+  qc::relax_cage(cage, index, o);
+  const double after = mean_angle_deviation(cage);
+  EXPECT_LT(after, before / 3.0) << "before " << before << " after " << after;
+  for (auto vh : cage.vertices()) {
+    EXPECT_LE(index.closest(cage.point(vh)).distance, 1e-9);
+    const Vec3d p = cage.point(vh);
+    EXPECT_GE(p[2], -1e-12);
+    EXPECT_LE(p[2], H + 1e-12);
+  }
+}
+
+TEST(Relaxation, RejectsBadOptions) {
+  const qc::TriMesh M = plane();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid(2, 1.0);
+  qc::RelaxOptions o;
+  o.step = 0.0;
+  EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
+  o.step = 0.5;
+  o.iterations = -1;
+  EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
+}
+
+}  // namespace
