@@ -5,7 +5,7 @@ include(GoogleTest)
 
 add_library(qc_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(qc_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh GTest::gtest GTest::gmock)
+target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh GTest::gtest GTest::gmock ${QC_STB_LIBRARY})
 target_compile_definitions(qc_test_support PUBLIC
   QC_TEST_DATA_DEFAULT="${QC_TEST_DATA}"
   QC_CLI_PATH="$<TARGET_FILE:quadcage>"
@@ -31,3 +31,9 @@ foreach(src ${QC_E2E_TESTS})
   add_dependencies(e2e_${stem} quadcage)
   gtest_discover_tests(e2e_${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 900)
 endforeach()
+
+# find_package(quadcage) from an installed tree (issue 10).
+add_test(NAME downstream_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "downstream ok: 6 feature edges, 4 corners")
