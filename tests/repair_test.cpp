@@ -338,6 +338,30 @@ TEST(Repair, QuadCubeAsPolyAndTriMesh) {
   expect_manifold(tm, cube);
 }
 
+TEST(Repair, ToRawMeshSkipsDeletedElementsAndKeepsOrder) {
+  RawMesh raw = make({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}}, {{0, 1, 2, 3}, {1, 4, 2}});
+  PolyMesh m = build_polymesh(raw);
+  m.delete_face(FaceHandle(1), true);  // vertex 4 becomes isolated and is deleted too
+  RawMesh back = to_raw_mesh(m);
+  ASSERT_EQ(back.points.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(back.points[i], raw.points[i]);
+  ASSERT_EQ(back.faces.size(), 1u);
+  auto f = back.faces[0];
+  std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  EXPECT_EQ(f, (std::vector<int>{0, 1, 2, 3}));
+  // Deleting a vertex in the middle renumbers the later ones.
+  PolyMesh m2 = build_polymesh(raw);
+  m2.delete_vertex(VertexHandle(0), true);
+  RawMesh b2 = to_raw_mesh(m2);
+  ASSERT_EQ(b2.points.size(), 3u);  // 1, 2, 4 (3 lost its only face)
+  EXPECT_EQ(b2.points[0], raw.points[1]);
+  EXPECT_EQ(b2.points[2], raw.points[4]);
+  ASSERT_EQ(b2.faces.size(), 1u);
+  f = b2.faces[0];
+  std::rotate(f.begin(), std::min_element(f.begin(), f.end()), f.end());
+  EXPECT_EQ(f, (std::vector<int>{0, 2, 1}));
+}
+
 TEST(Repair, LoadFromFile) {
   test::TempDir dir;
   test::write_text(dir / "m.off", "OFF\n5 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n9 9 9\n3 0 1 2\n3 0 2 3\n3 2 1 0\n");
