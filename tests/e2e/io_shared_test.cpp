@@ -9,6 +9,8 @@
 
 #include <gmock/gmock.h>
 
+#include <cstring>
+
 namespace qc {
 namespace {
 
@@ -151,6 +153,32 @@ TEST(SharedMessy, StanfordBunnyUnreferenced) {
   TriMesh m = load_trimesh(path.string(), &r);
   EXPECT_EQ(r.unused_vertices, 1113);  // MANIFEST: 1113 unreferenced vertices
   EXPECT_EQ(m.n_vertices(), 35947u - 1113u);
+}
+
+TEST(SharedRoundTrip, BitExactInEveryFormat) {
+  for (const char* rel : {"meshes/bunny.off", "meshes/spot_control_mesh.obj", "osd-shapes/catmark_car.obj"}) {
+    QC_REQUIRE_SHARED(path, rel);
+    RawMesh in = read_raw_mesh(path);
+    test::TempDir dir;
+    for (const char* name : {"r.obj", "r.off", "r.ply", "rb.ply"}) {
+      WriteOptions o;
+      o.binary_ply = std::string(name) == "rb.ply";
+      write_mesh(dir / name, in, o);
+      RawMesh back = read_raw_mesh(dir / name);
+      ASSERT_EQ(back.points.size(), in.points.size()) << rel << " " << name;
+      size_t differ = 0;
+      for (size_t i = 0; i < in.points.size(); ++i)
+        for (int k = 0; k < 3; ++k)
+          differ += std::memcmp(&back.points[i][k], &in.points[i][k], sizeof(double)) != 0;
+      EXPECT_EQ(differ, 0u) << rel << " " << name;
+      EXPECT_EQ(back.faces, in.faces) << rel << " " << name;
+      if (std::string(name) == "r.obj") {  // tags survive
+        EXPECT_EQ(back.tags.creases.size(), in.tags.creases.size());
+        EXPECT_EQ(back.tags.corners.size(), in.tags.corners.size());
+        EXPECT_EQ(back.tags.boundary, in.tags.boundary);
+      }
+    }
+  }
 }
 
 TEST(SharedOsdShapes, AllLoadWithTags) {
