@@ -210,21 +210,41 @@ Repaired repair(const RawMesh& raw, bool triangulate_faces, const RepairOptions&
     faces.push_back(std::move(f));
   }
   {
-    std::vector<std::vector<int>> keys(faces.size());
+    // Sorted vertex sets in one flat array, ordered by (hash, set, index): equal sets are adjacent.
+    std::vector<int> koff(faces.size() + 1, 0), kflat;
+    for (size_t i = 0; i < faces.size(); ++i) koff[i + 1] = koff[i] + static_cast<int>(faces[i].size());
+    kflat.reserve(static_cast<size_t>(koff.back()));
+    std::vector<uint64_t> khash(faces.size());
     for (size_t i = 0; i < faces.size(); ++i) {
-      keys[i] = faces[i];
-      std::sort(keys[i].begin(), keys[i].end());
+      const size_t b = kflat.size();
+      kflat.insert(kflat.end(), faces[i].begin(), faces[i].end());
+      std::sort(kflat.begin() + static_cast<long>(b), kflat.end());
+      uint64_t h = 1469598103934665603ull ^ faces[i].size();
+      for (size_t j = b; j < kflat.size(); ++j) h = (h ^ static_cast<uint32_t>(kflat[j])) * 1099511628211ull;
+      khash[i] = h;
     }
+    auto key_cmp = [&](int a, int b) {  // <0, 0, >0 on the sorted vertex sets
+      const int na = koff[static_cast<size_t>(a) + 1] - koff[static_cast<size_t>(a)];
+      const int nb = koff[static_cast<size_t>(b) + 1] - koff[static_cast<size_t>(b)];
+      if (na != nb) return na < nb ? -1 : 1;
+      for (int j = 0; j < na; ++j) {
+        const int x = kflat[static_cast<size_t>(koff[static_cast<size_t>(a)] + j)];
+        const int y = kflat[static_cast<size_t>(koff[static_cast<size_t>(b)] + j)];
+        if (x != y) return x < y ? -1 : 1;
+      }
+      return 0;
+    };
     std::vector<int> order(faces.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) {
-      if (keys[static_cast<size_t>(a)] != keys[static_cast<size_t>(b)])
-        return keys[static_cast<size_t>(a)] < keys[static_cast<size_t>(b)];
-      return a < b;
+      if (khash[static_cast<size_t>(a)] != khash[static_cast<size_t>(b)])
+        return khash[static_cast<size_t>(a)] < khash[static_cast<size_t>(b)];
+      const int c = key_cmp(a, b);
+      return c != 0 ? c < 0 : a < b;
     });
     std::vector<char> drop(faces.size(), 0);
     for (size_t i = 1; i < order.size(); ++i)
-      if (keys[static_cast<size_t>(order[i])] == keys[static_cast<size_t>(order[i - 1])]) {
+      if (key_cmp(order[i], order[i - 1]) == 0) {
         drop[static_cast<size_t>(order[i])] = 1;
         ++rep.duplicate_faces;
       }
@@ -260,15 +280,18 @@ Repaired repair(const RawMesh& raw, bool triangulate_faces, const RepairOptions&
   std::vector<int> corner_face(nc);
   for (size_t f = 0; f < nf; ++f)
     for (int c = off[f]; c < off[f + 1]; ++c) corner_face[static_cast<size_t>(c)] = static_cast<int>(f);
-  auto cv = [&](int c) { return faces[static_cast<size_t>(corner_face[static_cast<size_t>(c)])][static_cast<size_t>(c - off[static_cast<size_t>(corner_face[static_cast<size_t>(c)])])]; };
-  auto cnext = [&](int c) {
-    int f = corner_face[static_cast<size_t>(c)];
-    return c + 1 < off[static_cast<size_t>(f) + 1] ? c + 1 : off[static_cast<size_t>(f)];
-  };
-  auto cprev = [&](int c) {
-    int f = corner_face[static_cast<size_t>(c)];
-    return c > off[static_cast<size_t>(f)] ? c - 1 : off[static_cast<size_t>(f) + 1] - 1;
-  };
+  std::vector<int> corner_vertex(nc), corner_next(nc), corner_prev(nc);
+  for (size_t f = 0; f < nf; ++f) {
+    const int b = off[f], e = off[f + 1];
+    for (int c = b; c < e; ++c) {
+      corner_vertex[static_cast<size_t>(c)] = faces[f][static_cast<size_t>(c - b)];
+      corner_next[static_cast<size_t>(c)] = c + 1 < e ? c + 1 : b;
+      corner_prev[static_cast<size_t>(c)] = c > b ? c - 1 : e - 1;
+    }
+  }
+  auto cv = [&](int c) { return corner_vertex[static_cast<size_t>(c)]; };
+  auto cnext = [&](int c) { return corner_next[static_cast<size_t>(c)]; };
+  auto cprev = [&](int c) { return corner_prev[static_cast<size_t>(c)]; };
 
   // 5. edge groups (undirected), glue pairs.
   std::vector<int> glue(nc, -1);  // halfedge -> glued partner halfedge
@@ -439,9 +462,10 @@ Repaired repair(const RawMesh& raw, bool triangulate_faces, const RepairOptions&
   std::vector<std::pair<int, int>> extra;  // (vertex, class root) in corner order
   std::vector<int> nclasses(nv, 0);
   // Corners in vertex order, then corner order: deterministic.
-  std::vector<int> corder(nc);
-  std::iota(corder.begin(), corder.end(), 0);
-  std::stable_sort(corder.begin(), corder.end(), [&](int a, int b) { return cv(a) < cv(b); });
+  std::vector<int> corder(nc), vstart(nv + 1, 0);  // counting sort of the corners by vertex
+  for (size_t c = 0; c < nc; ++c) ++vstart[static_cast<size_t>(cv(static_cast<int>(c))) + 1];
+  for (size_t v = 0; v < nv; ++v) vstart[v + 1] += vstart[v];
+  for (size_t c = 0; c < nc; ++c) corder[static_cast<size_t>(vstart[static_cast<size_t>(cv(static_cast<int>(c)))]++)] = static_cast<int>(c);
   std::vector<char> class_seen(nc, 0);
   for (int c : corder) {
     const int root = cls[static_cast<size_t>(c)];
