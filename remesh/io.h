@@ -14,12 +14,17 @@ enum class MeshFormat { Obj, Off, Ply, Stl, Gltf, Unknown };
 /// Format from the file extension (case-insensitive); Unknown when not recognised.
 MeshFormat format_from_extension(const std::filesystem::path& path);
 
-/// Reads any supported polygon/triangle file into a RawMesh. No repair is done here, but NaN/Inf
-/// coordinates, out-of-range or negative indices, truncation, empty files are InputErrors.
+/// Reads any supported polygon/triangle file into a RawMesh (format by extension; an unknown
+/// extension is sniffed from the content; .gltf/.glb are an InputError here). No repair is done,
+/// but NaN/Inf coordinates, out-of-range or invalid indices, faces with < 3 vertices, truncation,
+/// header counts larger than the file, empty files, directories and unreadable paths are
+/// InputErrors. Rules applied to malformed but unambiguous input (the kitten_messy.off face lines)
+/// are listed in RawMesh::warnings. Exact accepted syntax: docs/formats.md.
 RawMesh read_raw_mesh(const std::filesystem::path& path);
 
 struct WriteOptions {
-  int precision = 17;          // significant digits for coordinates (17 = lossless double)
+  int precision = 17;          // significant digits for coordinates, 1..17 (17 = lossless double,
+                               // shortest round-trip form); outside 1..17: UsageError
   bool write_normals = false;  // OBJ `vn` (f v//vn), OFF as NOFF, PLY nx,ny,nz: RawMesh::normals when given,
                                // else area-weighted (Newell) face normals summed per vertex, unit length
   bool binary_ply = false;     // PLY: binary_little_endian instead of ascii

@@ -526,8 +526,11 @@ Mesh build(const RawMesh& raw, bool tri, RepairReport* report, const RepairOptio
     vh[i] = mesh.add_vertex(r.points[i]);
     mesh.property(input_index, vh[i]) = r.input_index[i];
   }
-  const bool err_on = ::omerr().is_enabled();
+  // The index mesh is manifold, so add_face has nothing to complain about; silence OpenMesh anyway
+  // (a refused face is handled below and counted in the report).
+  const bool err_on = ::omerr().is_enabled(), log_on = ::omlog().is_enabled();
   ::omerr().disable();
+  ::omlog().disable();
   std::vector<VertexHandle> fv;
   for (const auto& f : r.faces) {
     fv.clear();
@@ -545,6 +548,7 @@ Mesh build(const RawMesh& raw, bool tri, RepairReport* report, const RepairOptio
     }
   }
   if (err_on) ::omerr().enable();
+  if (log_on) ::omlog().enable();
   // Components of the result (faces sharing vertices).
   UnionFind uf(mesh.n_vertices());
   for (auto f : mesh.faces()) {
