@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PKGS="cmake ninja-build g++ libopenmesh-dev libeigen3-dev libosd-dev libtinygltf-dev libgtest-dev \
-nlohmann-json3-dev libstb-dev libbenchmark-dev ccache nodejs npm"
+nlohmann-json3-dev libstb-dev libbenchmark-dev ccache nodejs npm pybind11-dev python3-dev python3-numpy"
 missing=""
 for p in $PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 if [ -n "$missing" ]; then
