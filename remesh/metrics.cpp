@@ -422,21 +422,37 @@ void compare_to_reference(const RawMesh& m, const SurfaceIndex& ref, QualityRepo
   // Flipped faces: the face's (Newell) normal against the normal of the reference triangle
   // closest to the face centroid.
   if (ref.num_triangles() > 0) {
-    for (const auto& f : m.faces) {
+    // per face: -1 not tested, 0 agrees, 1 flipped (parallel over contiguous face ranges)
+    std::vector<signed char> state(m.faces.size(), -1);
+    auto work = [&](size_t b, size_t e) {
       std::vector<int> g;
-      for (int v : f)
-        if (v >= 0 && v < nv && std::find(g.begin(), g.end(), v) == g.end()) g.push_back(v);
-      if (g.size() < 3) continue;
-      const Vec3d n = newell(m, g);
-      if (!(n.norm() > 0)) continue;
-      Vec3d c(0, 0, 0);
-      for (int v : g) c += m.points[v];
-      c /= static_cast<double>(g.size());
-      const ClosestPoint cp = ref.closest(c);
-      const Vec3d rn = ref.face_normal(cp.location.face);
-      if (rn.sqrnorm() == 0) continue;
-      ++oriented;
-      if (OpenMesh::dot(n, rn) < 0) ++flipped;
+      for (size_t fi = b; fi < e; ++fi) {
+        g.clear();
+        for (int v : m.faces[fi])
+          if (v >= 0 && v < nv && std::find(g.begin(), g.end(), v) == g.end()) g.push_back(v);
+        if (g.size() < 3) continue;
+        const Vec3d n = newell(m, g);
+        if (!(n.norm() > 0)) continue;
+        Vec3d c(0, 0, 0);
+        for (int v : g) c += m.points[v];
+        c /= static_cast<double>(g.size());
+        const ClosestPoint cp = ref.closest(c);
+        const Vec3d rn = ref.face_normal(cp.location.face);
+        if (rn.sqrnorm() == 0) continue;
+        state[fi] = OpenMesh::dot(n, rn) < 0 ? 1 : 0;
+      }
+    };
+    const int ft = thread_count(options, m.faces.size());
+    std::vector<std::thread> pool;
+    const size_t chunk = (m.faces.size() + ft - 1) / ft;
+    for (int t = 0; t < ft; ++t) {
+      const size_t b = std::min(m.faces.size(), t * chunk), e = std::min(m.faces.size(), b + chunk);
+      pool.emplace_back(work, b, e);
+    }
+    for (auto& th : pool) th.join();
+    for (signed char st : state) {
+      oriented += st >= 0;
+      flipped += st == 1;
     }
   }
   r.flipped_pct = oriented ? 100.0 * static_cast<double>(flipped) / static_cast<double>(oriented) : QualityReport::kNaN;
