@@ -1,5 +1,6 @@
 // `quadcage stats` through the CLI: table and JSON output on generated files, --ref, and the
 // error contract (bad input: exit 3 with one "error: FILE..." line; bad usage: exit 2).
+#include "export/gltf_writer.h"
 #include "support/test_support.h"
 
 #include <nlohmann/json.hpp>
@@ -123,6 +124,37 @@ TEST(StatsCli, ReferenceAgainstItselfAndScaled) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("hausdorff_pct"), std::string::npos);
   EXPECT_NE(r.out.find("flipped_pct"), std::string::npos);
+}
+
+TEST(StatsCli, GltfInputGoesToTheGltfReader) {
+  // the unit cube as 12 triangles with shared corners, written as .glb and .gltf
+  TempDir dir;
+  write_text(dir / "cube.obj", kCubeObj);
+  qc::gltf::TriSurface s;
+  for (int i = 0; i < 8; ++i) {
+    s.points.push_back(qc::Vec3d(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+    s.normals.push_back((s.points.back() - qc::Vec3d(0.5, 0.5, 0.5)).normalized());
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (auto& q : quads) {
+    s.triangles.push_back({q[0], q[1], q[2]});
+    s.triangles.push_back({q[0], q[2], q[3]});
+  }
+  for (const char* name : {"cube.glb", "cube.gltf"}) {
+    SCOPED_TRACE(name);
+    qc::gltf::write_gltf(dir / name, s);
+    auto r = run_cli({"stats", (dir / name).string(), "--json", "--ref", (dir / "cube.obj").string(), "--samples",
+                      "2000"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["vertices"], 8);
+    EXPECT_EQ(j["faces"], 12);
+    EXPECT_EQ(j["triangles"], 12);
+    EXPECT_EQ(j["genus"], 0);
+    EXPECT_EQ(j["boundary_loops"], 0);
+    EXPECT_LT(j["hausdorff_pct"].get<double>(), 1e-5);  // glTF stores float coordinates
+    EXPECT_EQ(j["flipped_pct"].get<double>(), 0.0);
+  }
 }
 
 struct BadInput {
