@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <utility>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace qc {
 
@@ -102,93 +105,176 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     return t > 0 ? t * t : 0.0;
   };
   // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan).
-  std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1), stamp_f(M.n_faces(), -1);
-  std::vector<int> inside, stack;
-  long total_inside = 0;
+  // Flat adjacency (CSR) for the neighbourhood walks: per vertex its outgoing halfedges' target
+  // vertex, edge and face (-1 at a boundary).
+  std::vector<int> off(nv + 1, 0), nb_v, nb_e, nb_f;
+  nb_v.reserve(M.n_halfedges());
+  nb_e.reserve(M.n_halfedges());
+  nb_f.reserve(M.n_halfedges());
+  std::vector<Vec3d> pts(nv), emid(ne);
   for (int vi = 0; vi < nv; ++vi) {
-    VertexHandle v(vi);
-    if (M.is_isolated(v)) continue;
-    const Vec3d p = M.point(v);
-    inside.clear();
-    stack.assign(1, vi);
-    stamp_v[vi] = vi;
-    while (!stack.empty()) {
-      int u = stack.back();
-      stack.pop_back();
-      inside.push_back(u);
-      for (auto w : M.vv_range(VertexHandle(u))) {
-        if (stamp_v[w.idx()] == vi) continue;
-        if ((M.point(w) - p).sqrnorm() > r2) continue;
-        stamp_v[w.idx()] = vi;
-        stack.push_back(w.idx());
-      }
+    pts[vi] = M.point(VertexHandle(vi));
+    off[vi] = static_cast<int>(nb_v.size());
+    for (auto h : M.voh_range(VertexHandle(vi))) {
+      nb_v.push_back(M.to_vertex_handle(h).idx());
+      nb_e.push_back(M.edge_handle(h).idx());
+      auto f = M.face_handle(h);
+      nb_f.push_back(f.is_valid() ? f.idx() : -1);
     }
-    // Always include the 1-ring (the radius may be smaller than the local edges).
-    for (auto w : M.vv_range(v))
-      if (stamp_v[w.idx()] != vi) {
-        stamp_v[w.idx()] = vi;
-        inside.push_back(w.idx());
-      }
-    total_inside += static_cast<long>(inside.size());
-    // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across a
-    // sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals stay
-    // those of their side of a crease.
-    Vec3d n = normal1[vi];
-    if (options.smooth_normals) {
-      Vec3d acc(0, 0, 0);
-      for (int u : inside)
-        for (auto f : M.vf_range(VertexHandle(u))) {
-          if (stamp_f[f.idx()] == vi) continue;
-          stamp_f[f.idx()] = vi;
-          const Vec3d& fa = fn[f.idx()];
-          double l = fa.norm();
-          if (l <= 0 || OpenMesh::dot(fa, normal1[vi]) < cos_sharp * l) continue;
-          acc += kernel((centroid[f.idx()] - p).sqrnorm()) * fa;
-        }
-      if (acc.norm() > 0) n = acc / acc.norm();
-    }
-    out.normal[vi] = n;
-    const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
-    double area = 0, a00 = 0, a01 = 0, a11 = 0;
-    for (int u : inside) {
-      area += varea[u] * kernel((M.point(VertexHandle(u)) - p).sqrnorm());
-      for (auto e : M.ve_range(VertexHandle(u))) {
-        const int ei = e.idx();
-        if (stamp_e[ei] == vi) continue;
-        stamp_e[ei] = vi;
-        if (beta[ei] == 0) continue;
-        auto h = M.halfedge_handle(e, 0);
-        Vec3d mid = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
-        double w = beta[ei] * len[ei] * kernel((mid - p).sqrnorm());
-        // Transport the edge direction from the edge's tangent plane to the one at v (minimal
-        // rotation n_e -> n) instead of projecting: projection would shorten edges tilted by the
-        // curvature inside the ball and bias the estimate by ~(radius·k)²/4.
-        const Vec3d& ne_ = enormal[ei];
-        const Vec3d& ed = dir[ei];
-        Vec3d axis = OpenMesh::cross(ne_, n);
-        double c = OpenMesh::dot(ne_, n);
-        Vec3d rd = ed;
-        if (c > -0.9) rd = ed * c + OpenMesh::cross(axis, ed) + axis * (OpenMesh::dot(axis, ed) / (1.0 + c));
-        double x = OpenMesh::dot(rd, t1), y = OpenMesh::dot(rd, t2);
-        a00 += w * x * x;
-        a01 += w * x * y;
-        a11 += w * y * y;
-      }
-    }
-    if (area <= 0) continue;
-    a00 /= area, a01 /= area, a11 /= area;
-    // Eigen-decomposition of the symmetric 2x2 tensor.
-    double tr = 0.5 * (a00 + a11), df = 0.5 * (a00 - a11);
-    double disc = std::sqrt(df * df + a01 * a01);
-    double l1 = tr + disc, l2 = tr - disc;  // l1 >= l2
-    double ang = 0.5 * std::atan2(2 * a01, a00 - a11);  // direction of the l1 eigenvector
-    Vec3d e1 = std::cos(ang) * t1 + std::sin(ang) * t2;
-    // Eigenvalues are swapped w.r.t. their directions: curvature along e1 is l2 (the minimum).
-    out.dir_min[vi] = e1;
-    out.dir_max[vi] = OpenMesh::cross(n, e1);
-    out.k_min[vi] = l2;
-    out.k_max[vi] = l1;
   }
+  off[nv] = static_cast<int>(nb_v.size());
+  for (auto e : M.edges()) {
+    auto h = M.halfedge_handle(e, 0);
+    emid[e.idx()] = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
+    beta[e.idx()] *= len[e.idx()];  // from here on: beta × length
+  }
+  const int nf = static_cast<int>(M.n_faces());
+  const bool smooth_normals = options.smooth_normals;
+  // Packed per-edge / per-face records: one cache line per access in the inner loops.
+  struct EdgeRec {
+    Vec3d mid, dir, normal;
+    double bl;  // beta × length
+  };
+  struct FaceRec {
+    Vec3d centroid, an;  // an: area-weighted normal
+  };
+  std::vector<EdgeRec> erec(ne);
+  for (int e = 0; e < ne; ++e) erec[e] = {emid[e], dir[e], enormal[e], beta[e]};
+  std::vector<FaceRec> frec(nf);
+  for (int f = 0; f < nf; ++f) frec[f] = {centroid[f], fn[f]};
+
+  // Visit vertices in Morton (Z-curve) order: consecutive neighbourhoods overlap, so the random
+  // accesses of the walks hit the cache (scanned meshes often have poorly ordered vertices).
+  std::vector<int> order(nv);
+  {
+    Vec3d lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+    for (const auto& q : pts) lo.minimize(q), hi.maximize(q);
+    const Vec3d ext = hi - lo;
+    const double sc = 1048575.0 / std::max({ext[0], ext[1], ext[2], 1e-300});
+    auto spread = [](std::uint64_t x) {
+      x &= 0x1FFFFF;
+      x = (x | x << 32) & 0x1F00000000FFFFULL;
+      x = (x | x << 16) & 0x1F0000FF0000FFULL;
+      x = (x | x << 8) & 0x100F00F00F00F00FULL;
+      x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
+      x = (x | x << 2) & 0x1249249249249249ULL;
+      return x;
+    };
+    std::vector<std::pair<std::uint64_t, int>> keys(nv);
+    for (int i = 0; i < nv; ++i) {
+      Vec3d q = (pts[i] - lo) * sc;
+      keys[i] = {spread(static_cast<std::uint64_t>(q[0])) | spread(static_cast<std::uint64_t>(q[1])) << 1 |
+                     spread(static_cast<std::uint64_t>(q[2])) << 2,
+                 i};
+    }
+    std::sort(keys.begin(), keys.end());
+    for (int i = 0; i < nv; ++i) order[i] = keys[i].second;
+  }
+  // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan),
+  // per vertex independently: split over threads by vertex ranges (deterministic).
+  auto work = [&](int begin, int end, long* inside_count) {
+    std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1), stamp_f(nf, -1);
+    std::vector<int> inside, stack;
+    long total = 0;
+    for (int oi = begin; oi < end; ++oi) {
+      const int vi = order[oi];
+      if (off[vi] == off[vi + 1]) continue;  // isolated
+      const Vec3d p = pts[vi];
+      inside.clear();
+      stack.assign(1, vi);
+      stamp_v[vi] = vi;
+      while (!stack.empty()) {
+        int u = stack.back();
+        stack.pop_back();
+        inside.push_back(u);
+        for (int k = off[u]; k < off[u + 1]; ++k) {
+          int w = nb_v[k];
+          if (stamp_v[w] == vi) continue;
+          // Always include the 1-ring (the radius may be smaller than the local edges).
+          if (u != vi && (pts[w] - p).sqrnorm() > r2) continue;
+          stamp_v[w] = vi;
+          stack.push_back(w);
+        }
+      }
+      total += static_cast<long>(inside.size());
+      // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across
+      // a sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals
+      // stay those of their side of a crease.
+      Vec3d n = normal1[vi];
+      if (smooth_normals) {
+        Vec3d acc(0, 0, 0);
+        for (int u : inside)
+          for (int k = off[u]; k < off[u + 1]; ++k) {
+            int f = nb_f[k];
+            if (f < 0 || stamp_f[f] == vi) continue;
+            stamp_f[f] = vi;
+            const FaceRec& fr = frec[f];
+            double kw = kernel((fr.centroid - p).sqrnorm());
+            if (kw == 0) continue;
+            double l = fr.an.norm();
+            if (l <= 0 || OpenMesh::dot(fr.an, normal1[vi]) < cos_sharp * l) continue;
+            acc += kw * fr.an;
+          }
+        if (acc.norm() > 0) n = acc / acc.norm();
+      }
+      out.normal[vi] = n;
+      const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
+      double area = 0, a00 = 0, a01 = 0, a11 = 0;
+      for (int u : inside) {
+        area += varea[u] * kernel((pts[u] - p).sqrnorm());
+        for (int k = off[u]; k < off[u + 1]; ++k) {
+          const int ei = nb_e[k];
+          if (stamp_e[ei] == vi) continue;
+          stamp_e[ei] = vi;
+          const EdgeRec& er = erec[ei];
+          if (er.bl == 0) continue;
+          double w = er.bl * kernel((er.mid - p).sqrnorm());
+          if (w == 0) continue;
+          // Transport the edge direction from the edge's tangent plane to the one at v (minimal
+          // rotation n_e -> n) instead of projecting: projection would shorten edges tilted by
+          // the curvature inside the ball and bias the estimate by ~(radius·k)²/4.
+          const Vec3d& ne_ = er.normal;
+          const Vec3d& ed = er.dir;
+          Vec3d axis = OpenMesh::cross(ne_, n);
+          double c = OpenMesh::dot(ne_, n);
+          Vec3d rd = ed;
+          if (c > -0.9) rd = ed * c + OpenMesh::cross(axis, ed) + axis * (OpenMesh::dot(axis, ed) / (1.0 + c));
+          double x = OpenMesh::dot(rd, t1), y = OpenMesh::dot(rd, t2);
+          a00 += w * x * x;
+          a01 += w * x * y;
+          a11 += w * y * y;
+        }
+      }
+      if (area <= 0) continue;
+      a00 /= area, a01 /= area, a11 /= area;
+      // Eigen-decomposition of the symmetric 2x2 tensor.
+      double tr = 0.5 * (a00 + a11), df = 0.5 * (a00 - a11);
+      double disc = std::sqrt(df * df + a01 * a01);
+      double l1 = tr + disc, l2 = tr - disc;               // l1 >= l2
+      double ang = 0.5 * std::atan2(2 * a01, a00 - a11);  // direction of the l1 eigenvector
+      Vec3d e1 = std::cos(ang) * t1 + std::sin(ang) * t2;
+      // Eigenvalues are swapped w.r.t. their directions: curvature along e1 is l2 (the minimum).
+      out.dir_min[vi] = e1;
+      out.dir_max[vi] = OpenMesh::cross(n, e1);
+      out.k_min[vi] = l2;
+      out.k_max[vi] = l1;
+    }
+    *inside_count = total;
+  };
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, std::max(1, nv / 2000));
+  std::vector<long> counts(threads, 0);
+  if (threads == 1) {
+    work(0, nv, &counts[0]);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back(work, static_cast<int>(static_cast<long>(nv) * t / threads),
+                        static_cast<int>(static_cast<long>(nv) * (t + 1) / threads), &counts[t]);
+    for (auto& th : pool) th.join();
+  }
+  long total_inside = 0;
+  for (long c : counts) total_inside += c;
   if (stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats->radius = radius;

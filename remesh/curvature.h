@@ -44,6 +44,9 @@ struct CurvatureOptions {
   /// Per edge index: 1 = leave this edge out of the tensor (e.g. creases that the cross field
   /// constrains anyway). Empty = use all edges.
   std::vector<char> ignore_edges;
+  /// Worker threads for the per-vertex estimates (0 = hardware concurrency; results do not
+  /// depend on it).
+  int threads = 0;
   /// Absolute radius in model units, used only when radius_edge_factor == 0.
   double radius = 0.0;
 };

@@ -115,3 +115,30 @@ TEST(Curvature, RadiusParameterControlsNeighbourhood) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Curvature, ThreadCountDoesNotChangeResults) {
+  auto s = qc::make_ellipsoid(2.0, 1.5, 1.0, {5000, 8, 0.001});
+  qc::CurvatureOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  auto a = qc::estimate_curvature(s.mesh, one);
+  auto b = qc::estimate_curvature(s.mesh, two);
+  EXPECT_EQ(a.k_min, b.k_min);
+  EXPECT_EQ(a.k_max, b.k_max);
+  for (size_t i = 0; i < a.dir_min.size(); ++i) ASSERT_EQ(a.dir_min[i], b.dir_min[i]);
+}
+TEST(Curvature, IgnoredEdgesAndBadSizes) {
+  auto m = qc::make_rounded_box(1.0, 1.0, 1.0, 0.0, {1500, 1, 0.0});
+  qc::CurvatureOptions o;
+  o.ignore_edges.assign(m.n_edges(), 1);  // nothing left: zero curvature everywhere
+  auto pf = qc::estimate_curvature(m, o);
+  for (size_t i = 0; i < pf.k_max.size(); ++i) EXPECT_EQ(pf.k_max[i], 0.0);
+  auto full = qc::estimate_curvature(m);
+  double mx = 0;
+  for (double k : full.k_max) mx = std::max(mx, k);
+  EXPECT_GT(mx, 1.0);  // the 90° creases dominate
+  o.ignore_edges.assign(3, 0);
+  EXPECT_THROW(qc::estimate_curvature(m, o), std::invalid_argument);
+}
+}  // namespace
