@@ -56,10 +56,11 @@ struct GuideVector {
 struct CrossFieldOptions {
   CurvatureOptions curvature;          // principal direction estimation (remesh/curvature.h)
   /// λ: weight of the alignment term relative to the smoothness term, dimensionless (the vertex
-  /// area is divided by the squared mean edge length). Larger keeps the principal directions,
-  /// smaller smooths more. 1.0 keeps the field within ~1° of clean principal directions on
-  /// anisotropic regions while filling umbilic regions smoothly (tests/cross_field_test.cpp).
-  double alignment_weight = 1.0;
+  /// area is divided by the squared mean edge length, so the smoothing length is ~sqrt(4/λ) edges).
+  /// Larger keeps the raw principal directions, smaller smooths more. 0.1: 0.03° mean error on the
+  /// clean test torus, 0.3° with 0.2% noise, 8 singularities (the minimum) on the test ellipsoid,
+  /// 174 on bunny.off (612 at 1.0) (tests/cross_field_test.cpp, docs/field.md).
+  double alignment_weight = 0.1;
   /// Normalised anisotropy |k_max − k_min| / median is clamped to this (one outlier vertex must
   /// not pin its neighbourhood).
   double max_anisotropy_weight = 4.0;

@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <sstream>
 
 namespace {
 
@@ -297,6 +299,122 @@ TEST(CrossField, GuideFileParsing) {
   qc::test::write_text(dir / "nan.txt", "0 0 nan 1 0 0\n");
   EXPECT_THROW(qc::read_guide_file((dir / "nan.txt").string()), qc::InputError);
   EXPECT_THROW(qc::read_guide_file((dir / "missing.txt").string()), qc::InputError);
+}
+
+}  // namespace
+
+// ---- CLI: quadcage field ----
+namespace {
+
+using qc::test::run_cli;
+
+/// Writes an OFF file of a generated torus plus one unused vertex and one exact duplicate of vertex
+/// 0 (welded by the repair): the CSV must still have one row per input vertex.
+size_t write_torus_off(const std::filesystem::path& path, const AnalyticShape& s) {
+  std::string t = "OFF\n" + std::to_string(s.mesh.n_vertices() + 2) + " " + std::to_string(s.mesh.n_faces()) + " 0\n";
+  char buf[128];
+  for (auto v : s.mesh.vertices()) {
+    auto p = s.mesh.point(v);
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", p[0], p[1], p[2]);
+    t += buf;
+  }
+  t += "100 100 100\n";  // unused
+  auto p0 = s.mesh.point(qc::VertexHandle(0));
+  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g\n", p0[0], p0[1], p0[2]);
+  t += buf;  // duplicate of vertex 0, used by the first face instead of 0
+  bool first = true;
+  const int dup = int(s.mesh.n_vertices()) + 1;
+  for (auto f : s.mesh.faces()) {
+    t += "3";
+    for (auto v : s.mesh.fv_range(f)) {
+      t += ' ';
+      t += std::to_string(first && v.idx() == 0 ? dup : v.idx());
+    }
+    t += '\n';
+    first = false;
+  }
+  qc::test::write_text(path, t);
+  return s.mesh.n_vertices() + 2;
+}
+
+std::vector<std::vector<double>> read_csv(const std::filesystem::path& p, std::string* header) {
+  std::istringstream in(qc::test::read_text(p));
+  std::string line;
+  std::getline(in, *header);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(FieldCli, CsvHasOneRowPerInputVertexInInputOrder) {
+  qc::test::TempDir dir;
+  auto s = qc::make_torus(3.0, 1.0, {1500, 2, 0.0});
+  const size_t n = write_torus_off(dir / "t.off", s);
+  auto r = run_cli({"field", (dir / "t.off").string(), "-o", (dir / "f.csv").string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("singularities 0"), std::string::npos) << r.out;
+  std::string header;
+  auto rows = read_csv(dir / "f.csv", &header);
+  EXPECT_EQ(header, "x,y,z,dx,dy,dz,kmin,kmax");
+  ASSERT_EQ(rows.size(), n);
+  double err = 0;
+  for (size_t i = 0; i < s.mesh.n_vertices(); ++i) {
+    ASSERT_EQ(rows[i].size(), 8u);
+    Vec3d p(rows[i][0], rows[i][1], rows[i][2]), d(rows[i][3], rows[i][4], rows[i][5]);
+    EXPECT_NEAR((p - s.mesh.point(qc::VertexHandle(int(i)))).norm(), 0.0, 1e-8);
+    EXPECT_NEAR(d.norm(), 1.0, 1e-6);
+    err += cross_angle_deg(d, s.dir_min[i], s.normal[i]);
+    EXPECT_NEAR(rows[i][7], 1.0, 0.1);  // k_max = 1/r
+  }
+  EXPECT_LT(err / s.mesh.n_vertices(), 1.5);
+  // Unused vertex: zero direction; welded duplicate of vertex 0: the same row values as vertex 0.
+  EXPECT_EQ(Vec3d(rows[n - 2][3], rows[n - 2][4], rows[n - 2][5]), Vec3d(0, 0, 0));
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(rows[n - 1][k], rows[0][k], 1e-8);
+}
+
+TEST(FieldCli, ObjOutputAndGuides) {
+  qc::test::TempDir dir;
+  auto s = qc::make_torus(3.0, 1.0, {800, 3, 0.0});
+  write_torus_off(dir / "t.off", s);
+  qc::test::write_text(dir / "g.txt", "4 0 0 0 0 1\n-4 0 0 0 0 1\n0 4 0 0 0 1\n");
+  auto r = run_cli({"field", (dir / "t.off").string(), "-o", (dir / "f.obj").string(), "--guide",
+                    (dir / "g.txt").string(), "--feature-angle", "50"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string obj = qc::test::read_text(dir / "f.obj");
+  size_t lines = 0, verts = 0;
+  std::istringstream in(obj);
+  std::string line;
+  while (std::getline(in, line)) {
+    lines += line.rfind("l ", 0) == 0;
+    verts += line.rfind("v ", 0) == 0;
+  }
+  EXPECT_EQ(verts, 4 * s.mesh.n_vertices());
+  EXPECT_EQ(lines, 2 * s.mesh.n_vertices());
+  EXPECT_NE(r.err.find("3 guide vertices"), std::string::npos) << r.err;
+}
+
+TEST(FieldCli, BadUsageAndInput) {
+  qc::test::TempDir dir;
+  auto s = qc::make_torus(3.0, 1.0, {300, 3, 0.0});
+  write_torus_off(dir / "t.off", s);
+  const std::string in = (dir / "t.off").string();
+  EXPECT_EQ(run_cli({"field", in}).exit_code, 2);                                    // no -o
+  EXPECT_EQ(run_cli({"field", in, "-o", (dir / "f.txt").string()}).exit_code, 2);    // bad extension
+  EXPECT_EQ(run_cli({"field", in, "-o", (dir / "f.csv").string(), "--feature-angle", "x"}).exit_code, 2);
+  EXPECT_EQ(run_cli({"field", in, "-o", (dir / "nodir" / "f.csv").string()}).exit_code, 2);
+  auto r = run_cli({"field", (dir / "missing.off").string(), "-o", (dir / "f.csv").string()});
+  EXPECT_EQ(r.exit_code, 3);
+  qc::test::write_text(dir / "g.txt", "1 2 3\n");
+  r = run_cli({"field", in, "-o", (dir / "f.csv").string(), "--guide", (dir / "g.txt").string()});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("g.txt:1:"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "f.csv"));  // nothing written on errors
 }
 
 }  // namespace
