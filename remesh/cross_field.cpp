@@ -4,6 +4,7 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
+#include <Eigen/IterativeLinearSolvers>
 
 #include <algorithm>
 #include <chrono>
@@ -551,6 +552,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     return cr > 1e-300 ? OpenMesh::dot(u, w) / cr : 0.0;
   };
   std::vector<cd> u(nv, cd(0, 0));
+  int iterations = 0;
   if (nu > 0) {
     std::vector<Eigen::Triplet<cd>> trip;
     trip.reserve(static_cast<size_t>(nu) + 2 * M.n_edges());
@@ -584,10 +586,31 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
     Eigen::SparseMatrix<cd> A(nu, nu);
     A.setFromTriplets(trip.begin(), trip.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> solver;
-    solver.compute(A);
-    if (solver.info() != Eigen::Success) throw std::runtime_error("cross field: factorisation failed");
-    Eigen::VectorXcd x = solver.solve(rhs);
+    bool direct = options.solver == CrossFieldSolver::kDirect ||
+                  (options.solver == CrossFieldSolver::kAuto &&
+                   (nu <= options.direct_solver_max_unknowns || !options.guides.empty()));
+    Eigen::VectorXcd x;
+    if (!direct) {
+      // Conjugate gradients (the matrix is Hermitian positive definite), Jacobi preconditioner,
+      // warm start from the data term u0 (exact where the alignment weight dominates).
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<cd>, Eigen::Lower | Eigen::Upper> cg;
+      cg.setTolerance(options.iterative_tolerance);
+      cg.setMaxIterations(options.iterative_max_iterations);
+      cg.compute(A);
+      Eigen::VectorXcd guess(nu);
+      for (int v = 0; v < nv; ++v)
+        if (unknown[v] >= 0) guess[unknown[v]] = u0[v];
+      x = cg.solveWithGuess(rhs, guess);
+      iterations = static_cast<int>(cg.iterations());
+      if (cg.info() != Eigen::Success) direct = true;  // not converged: fall back to the exact solve
+    }
+    if (direct) {
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> solver;
+      solver.compute(A);
+      if (solver.info() != Eigen::Success) throw std::runtime_error("cross field: factorisation failed");
+      x = solver.solve(rhs);
+      iterations = 0;
+    }
     for (int v = 0; v < nv; ++v)
       if (unknown[v] >= 0) u[v] = x[unknown[v]];
   }
@@ -629,6 +652,8 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     stats->seconds_curvature = t1 - t0;
     stats->seconds_smoothing = t2 - t1;
     stats->mean_change_deg = nv ? change / nv * 180.0 / M_PI : 0.0;
+    stats->solver_iterations = iterations;
+    stats->unknowns = nu;
   }
   return cf;
 }

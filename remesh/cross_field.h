@@ -53,6 +53,13 @@ struct GuideVector {
   Vec3d direction{1, 0, 0};
 };
 
+enum class CrossFieldSolver {
+  kAuto,       // direct up to direct_solver_max_unknowns unknowns or with guides (ill-conditioned:
+               // tiny weights away from the keys), else iterative (falls back to direct if CG fails)
+  kDirect,     // sparse LDLT (Eigen SimplicialLDLT, AMD ordering): exact, fill grows ~n^1.5
+  kIterative,  // conjugate gradients, Jacobi preconditioner, warm start from the data term
+};
+
 struct CrossFieldOptions {
   CurvatureOptions curvature;          // principal direction estimation (remesh/curvature.h)
   /// λ: weight of the alignment term relative to the smoothness term, dimensionless (the vertex
@@ -81,6 +88,11 @@ struct CrossFieldOptions {
   /// hard constraints).
   std::vector<GuideVector> guides;
   double guide_weight = 100.0;
+  /// Linear solver for (L + λW) u = λW u0.
+  CrossFieldSolver solver = CrossFieldSolver::kAuto;
+  int direct_solver_max_unknowns = 20000;  // CG is faster above (bunny: 0.44 s vs 0.75 s)
+  double iterative_tolerance = 1e-7;     // relative residual
+  int iterative_max_iterations = 2000;
 };
 
 struct CrossFieldStats {
@@ -91,6 +103,8 @@ struct CrossFieldStats {
   double seconds_curvature = 0.0;
   double seconds_smoothing = 0.0;   // connection, assembly, factorisation, solve, normalisation
   double mean_change_deg = 0.0;     // mean angle (mod 90°) between input and smoothed directions
+  int unknowns = 0;                 // free vertices in the solve
+  int solver_iterations = 0;        // conjugate-gradient iterations (0 = direct solve)
 };
 
 class CrossField {

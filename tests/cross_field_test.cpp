@@ -280,6 +280,40 @@ TEST(CrossField, GuideVectorsReplacePrincipalDirections) {
   EXPECT_EQ(st0.index_sum, 0);
 }
 
+TEST(CrossField, IterativeAndDirectSolversAgree) {
+  auto s = qc::make_torus(3.0, 1.0, {3000, 12, 0.001});
+  const auto features = qc::detect_features(s.mesh);
+  qc::CrossFieldOptions d, it;
+  d.solver = qc::CrossFieldSolver::kDirect;
+  it.solver = qc::CrossFieldSolver::kIterative;
+  qc::CrossFieldStats sd, si;
+  CrossField a = qc::compute_cross_field(s.mesh, features, d, &sd);
+  CrossField b = qc::compute_cross_field(s.mesh, features, it, &si);
+  EXPECT_EQ(sd.solver_iterations, 0);
+  EXPECT_GT(si.solver_iterations, 0);
+  EXPECT_EQ(sd.unknowns, int(s.mesh.n_vertices()));
+  double mx = 0;
+  for (auto v : s.mesh.vertices())
+    mx = std::max(mx, cross_angle_deg(a.vertex_frame(v).x, b.vertex_frame(v).x, a.vertex_frame(v).n));
+  EXPECT_LT(mx, 0.05);
+  EXPECT_EQ(sd.singularities, si.singularities);
+}
+
+TEST(CrossField, DeterministicAndEmptyInputs) {
+  auto s = qc::make_ellipsoid(1.5, 1.0, 0.8, {1200, 2, 0.0});
+  const auto features = qc::detect_features(s.mesh);
+  CrossField a = qc::compute_cross_field(s.mesh, features);
+  CrossField b = qc::compute_cross_field(s.mesh, features);
+  for (auto v : s.mesh.vertices()) ASSERT_EQ(a.vertex_frame(v).x, b.vertex_frame(v).x);
+  ASSERT_EQ(a.singularities().size(), b.singularities().size());
+  // Wrong frame count is a usage error; an empty mesh gives an empty field.
+  EXPECT_THROW(CrossField::from_vertex_frames(s.mesh, std::vector<Frame>(3)), qc::UsageError);
+  qc::TriMesh empty;
+  CrossField e = qc::compute_cross_field(empty, qc::detect_features(empty));
+  EXPECT_TRUE(e.singularities().empty());
+  EXPECT_TRUE(e.vertex_frames().empty());
+}
+
 TEST(CrossField, GuideFileParsing) {
   qc::test::TempDir dir;
   qc::test::write_text(dir / "g.txt", "# keys\n0 0 0 1 0 0\n\n1 2 3  0 2 0 # comment\n");
