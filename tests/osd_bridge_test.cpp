@@ -1,0 +1,97 @@
+// OpenSubdiv bridge: options reach OpenSubdiv (boundary, crease method), errors become InputError,
+// the hierarchy mapping compares the right vertices, and the `osd-check` command's exit codes.
+#include "remesh/errors.h"
+#include "remesh/io.h"
+#include "subdiv/cage_builders.h"
+#include "subdiv/osd_bridge.h"
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+using namespace qc;
+
+namespace {
+
+RawMesh cube() {
+  RawMesh m;
+  m.source = "cube";
+  for (int i = 0; i < 8; ++i) m.points.push_back(Vec3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  m.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  return m;
+}
+
+}  // namespace
+
+TEST(OsdBridge, RefinesWithVertexChildrenFirst) {
+  SchemeOptions s;
+  OsdRefinement r = osd_refine(cube(), s, 2, true);
+  ASSERT_EQ(r.points.size(), 3u);
+  EXPECT_EQ(r.points[1].size(), 26u);
+  EXPECT_EQ(r.points[2].size(), 98u);
+  EXPECT_EQ(r.faces.size(), 96u);
+  EXPECT_EQ(r.limit_positions.size(), 98u);
+  // Our refinement uses the same vertex order on a manifold quad mesh.
+  SubdivOptions o;
+  o.levels = 2;
+  SubdivResult ours = refine(cube(), o);
+  for (size_t v = 0; v < 98; ++v) EXPECT_LT((ours.levels[2].points[v] - r.points[2][v]).norm(), 1e-14);
+}
+
+TEST(OsdBridge, BoundaryOptionIsPassedExplicitly) {
+  RawMesh g = make_t_grid(TGridSpec{});
+  SchemeOptions corner, edge;
+  corner.boundary = BoundaryInterpolation::EdgeAndCorner;
+  edge.boundary = BoundaryInterpolation::EdgeOnly;
+  auto a = osd_refine(g, corner, 1, false);
+  auto b = osd_refine(g, edge, 1, false);
+  EXPECT_LT((a.points[1][0] - g.points[0]).norm(), 1e-15);  // sharpened corner stays
+  EXPECT_GT((b.points[1][0] - g.points[0]).norm(), 1e-3);   // edge-only rounds it
+}
+
+TEST(OsdBridge, CreaseMethodIsPassed) {
+  RawMesh g = make_t_grid(TGridSpec{});
+  for (int i = 0; i < 6; ++i) g.tags.creases.push_back({7 * 2 + i, 7 * 2 + i + 1, 0.3 + 0.6 * i});
+  SchemeOptions u, c;
+  c.crease_method = CreaseMethod::Chaikin;
+  auto a = osd_refine(g, u, 3, false), b = osd_refine(g, c, 3, false);
+  double d = 0;
+  for (size_t v = 0; v < a.points[3].size(); ++v) d = std::max(d, (a.points[3][v] - b.points[3][v]).norm());
+  EXPECT_GT(d, 1e-4);
+}
+
+TEST(OsdBridge, InvalidCageIsInputErrorNotACrash) {
+  RawMesh m = cube();
+  m.faces[2][1] = 99;
+  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, false), InputError);
+  m = cube();
+  m.faces[2] = {0, 1};
+  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, false), InputError);
+  EXPECT_THROW(osd_refine(cube(), SchemeOptions{}, 11, false), UsageError);
+}
+
+TEST(OsdBridge, ComparisonCoversEveryVertexWithoutTVertices) {
+  RawMesh m = cube();
+  m.tags.creases = {{0, 1, 2.2}, {1, 3, 0.7}};
+  m.tags.corners = {{6, 1.5}};
+  SubdivOptions o;
+  o.levels = 3;
+  OsdComparison c = compare_with_opensubdiv(m, o);
+  EXPECT_EQ(c.compared_points, 8 + 26 + 98 + 386);
+  EXPECT_EQ(c.excluded_points, 0);
+  EXPECT_EQ(c.compared_limit, 386);
+  EXPECT_TRUE(c.passes(1e-12, 1e-8));
+  EXPECT_LT(c.max_refined_deviation, 1e-14);
+}
+
+TEST(OsdBridge, OsdCheckCommandExitCodes) {
+  test::TempDir dir;
+  write_mesh(dir / "cube.obj", cube());
+  auto r = test::run_cli({"osd-check", (dir / "cube.obj").string(), "--levels", "2", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"pass\": true"), std::string::npos);
+  auto t = test::run_cli({"osd-check", (dir / "cube.obj").string()});
+  EXPECT_EQ(t.exit_code, 0);
+  EXPECT_NE(t.out.find("AGREE"), std::string::npos);
+  EXPECT_EQ(test::run_cli({"osd-check", (dir / "missing.obj").string()}).exit_code, 3);
+  EXPECT_EQ(test::run_cli({"osd-check", (dir / "cube.obj").string(), "--levels", "x"}).exit_code, 2);
+}
