@@ -52,6 +52,9 @@ std::vector<TVertex> find_t_vertices(const RawMesh& m, const TSplitOptions& o) {
     for (int k = 0; k < n; ++k) {
       int v = fv[k];
       if (!o.detect && !tagged[v]) continue;
+      // Untagged: only in faces with >= 5 corners (a quad whose corner is nearly straight, next to
+      // an extraordinary valence-3 vertex, is a quad, not a triangle with a T-vertex).
+      if (!tagged[v] && n < 5) continue;
       if (std::count(fv.begin(), fv.end(), v) != 1) continue;
       double dev = straightness_deg(m, f, k);
       double tol = tagged[v] ? std::max(o.tagged_tolerance_deg, o.angle_tolerance_deg) : o.angle_tolerance_deg;

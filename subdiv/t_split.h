@@ -4,8 +4,10 @@
 //
 // A T-vertex t of face F is a corner of F with inner angle within `angle_tolerance_deg` of π whose
 // two edges in F, (a,t) and (t,b), are interior manifold edges with two different faces G1, G2 on
-// the other side: the geometric ("long") edge (a,b) of F is two edges of the other side. Vertices
-// tagged `t tvertex` (MeshTags::t_vertices) are accepted with a relaxed angle (45°).
+// the other side: the geometric ("long") edge (a,b) of F is two edges of the other side, and F has
+// at least 5 corners (a nearly straight quad corner next to a valence-3 vertex, common in smooth
+// cages such as spot_control_mesh, stays a quad corner). Vertices tagged `t tvertex`
+// (MeshTags::t_vertices) are accepted with a relaxed angle (45°) in faces of 4 or more corners.
 #pragma once
 
 #include "remesh/raw_mesh.h"
