@@ -20,6 +20,12 @@ struct Hood {
 };
 
 Vec3d opposite_in_face(const SubdivLevel& L, int f, int v) {
+  const auto& fv = L.faces[f];
+  if (std::find(L.face_t[f].begin(), L.face_t[f].end(), 1) == L.face_t[f].end()) {  // common case
+    int n = static_cast<int>(fv.size());
+    int j = static_cast<int>(std::find(fv.begin(), fv.end(), v) - fv.begin());
+    return j < n ? L.points[fv[(j + 2) % n]] : L.points[v];
+  }
   std::vector<int> g = L.geometric_corners(f);
   int n = static_cast<int>(g.size());
   int j = static_cast<int>(std::find(g.begin(), g.end(), v) - g.begin());
