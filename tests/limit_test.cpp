@@ -47,7 +47,9 @@ void check_invariance(const RawMesh& m, int levels, double tol_pos, double tol_d
   for (int v = 0; v < r.levels[levels].num_vertices(); ++v) {
     EXPECT_LT((a.positions[v] - b.positions[v]).norm(), tol_pos) << "v" << v;
     if (a.tangent_defined[v] && b.tangent_defined[v] && r.levels[levels].vert_faces[v].size() > 2 &&
-        !r.levels[levels].vert_nonmanifold[v]) {
+        !r.levels[levels].vert_nonmanifold[v] && r.levels[levels].rule[v] != VertexRule::Corner) {
+      // (Corner "tangents" are the chords to the first two neighbours, as in OpenSubdiv: they
+      // converge with the level but are not refinement invariant.)
       double ang = std::atan2(OpenMesh::cross(a.normals[v], b.normals[v]).norm(),
                               OpenMesh::dot(a.normals[v], b.normals[v])) * 180 / M_PI;
       EXPECT_LT(ang, tol_deg) << "v" << v;
