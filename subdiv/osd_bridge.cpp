@@ -10,8 +10,6 @@
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -385,10 +383,6 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       best = std::min(best, ang);
     }
     ++cmp.compared_normals;
-    if (std::getenv("QC_OSD_DEBUG") && best > 1e-4)
-      std::fprintf(stderr, "normal v%d (osd %d) %.3g deg rule %d faces %zu edges %zu boundary %d\n", v, o, best,
-                   static_cast<int>(last.rule[v]), last.vert_faces[v].size(), last.vert_edges[v].size(),
-                   last.vert_boundary[v]);
     cmp.max_normal_angle_deg = std::max(cmp.max_normal_angle_deg, best);
   }
   return cmp;
