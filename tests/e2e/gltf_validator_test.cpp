@@ -1,7 +1,9 @@
 // The Khronos glTF-Validator (npm gltf-validator under Node.js, installed by scripts/setup.sh into
 // .tools/node) on every kind of file the exporter writes: zero errors and zero warnings.
 // Skipped with a message when node or the validator is absent.
+#include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
+#include "remesh/io.h"
 #include "gltf_test_meshes.h"
 #include "support/test_support.h"
 
@@ -9,7 +11,9 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
+#include <set>
 #include <cstdlib>
 #include <sstream>
 
@@ -148,4 +152,81 @@ TEST(GltfValidator, DetectsABrokenFile) {
   test::write_text(dir / "bad.gltf", json);
   const Validation v = validate(dir / "bad.gltf");
   EXPECT_GT(v.errors + v.warnings, 0) << v.details;
+}
+
+// ---- `quadcage export` on the shared cages (issue 8 acceptance): levels 1-3, validator-clean,
+// watertight (no boundary edge after welding by index: both cages are closed).
+namespace {
+
+struct SharedCase {
+  const char* mesh;
+  int levels;
+};
+
+class SharedCageExport : public ::testing::TestWithParam<SharedCase> {};
+
+std::array<int, 3> triangle(const std::vector<int>& f) { return {f[0], f[1], f[2]}; }
+
+}  // namespace
+
+TEST_P(SharedCageExport, ValidatorCleanAndWatertight) {
+  const SharedCase c = GetParam();
+  QC_REQUIRE_SHARED(cage_path, std::string("meshes/") + c.mesh);
+  QC_REQUIRE_VALIDATOR();
+  test::TempDir dir;
+  const auto out = dir / "limit.glb";
+  auto r = test::run_cli({"export", cage_path.string(), "-o", out.string(), "--levels", std::to_string(c.levels),
+                          "--cage", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_VALIDATOR_CLEAN(out);
+  const auto back = read_gltf(out);
+  std::vector<std::array<int, 3>> tris;
+  for (const auto& f : back.mesh.faces) tris.push_back(triangle(f));
+  const EdgeCheck e = check_edges(tris);
+  EXPECT_EQ(e.boundary_edges, 0);
+  EXPECT_EQ(e.nonmanifold_edges, 0);
+  EXPECT_EQ(e.inconsistent_edges, 0);
+  // Euler characteristic of the closed limit surface equals the cage's (subdivision keeps topology).
+  const RawMesh cage = read_raw_mesh(cage_path);
+  std::set<std::pair<int, int>> cage_edges;
+  for (const auto& f : cage.faces)
+    for (size_t i = 0; i < f.size(); ++i)
+      cage_edges.insert({std::min(f[i], f[(i + 1) % f.size()]), std::max(f[i], f[(i + 1) % f.size()])});
+  const long chi_cage = static_cast<long>(cage.points.size()) - static_cast<long>(cage_edges.size()) +
+                        static_cast<long>(cage.faces.size());
+  const long chi = static_cast<long>(back.mesh.points.size()) - static_cast<long>(3 * tris.size() / 2) +
+                   static_cast<long>(tris.size());
+  EXPECT_EQ(chi, chi_cage);
+  // Unit normals survived the round trip.
+  ASSERT_EQ(back.normals.size(), back.mesh.points.size());
+  for (const auto& n : back.normals) ASSERT_NEAR(n.norm(), 1.0, 1e-5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Acceptance, SharedCageExport,
+                         ::testing::Values(SharedCase{"fandisk_quads.off", 1}, SharedCase{"fandisk_quads.off", 2},
+                                           SharedCase{"fandisk_quads.off", 3},
+                                           SharedCase{"spot_control_mesh.obj", 1},
+                                           SharedCase{"spot_control_mesh.obj", 2},
+                                           SharedCase{"spot_control_mesh.obj", 3}),
+                         [](const auto& info) {
+                           std::string n = info.param.mesh;
+                           n = n.substr(0, n.find('.'));
+                           return n + "_level" + std::to_string(info.param.levels);
+                         });
+
+TEST(GltfValidator, CliGltfContainersOnSharedCage) {
+  QC_REQUIRE_SHARED(cage_path, "meshes/spot_control_mesh.obj");
+  QC_REQUIRE_VALIDATOR();
+  test::TempDir dir;
+  for (bool embed : {false, true}) {
+    const auto out = dir / (embed ? "spot_embedded.gltf" : "spot.gltf");
+    std::vector<std::string> args{"export", cage_path.string(), "-o", out.string(), "--levels", "2", "--cage",
+                                  "--quiet", "--scale", "0.01"};
+    if (embed) args.push_back("--embed");
+    auto r = test::run_cli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(dir / "spot.bin"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "spot_embedded.bin"));
+  expect_all_clean({dir / "spot.gltf", dir / "spot_embedded.gltf"});
 }
