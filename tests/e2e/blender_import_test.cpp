@@ -2,6 +2,7 @@
 // the cage's subdivision tags arrive as custom properties. Runs only when `blender` is on PATH
 // (Debian's package is large; .ci/run does not install it), GTEST_SKIP otherwise.
 // Recipe and pitfalls (NumPy 1.24 `np.bool`, exit code): ../shared/docs/stack.md.
+#include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
 #include "gltf_test_meshes.h"
 #include "support/test_support.h"
@@ -123,4 +124,21 @@ TEST(BlenderImport, GltfWithSidecarAndCage) {
   EXPECT_EQ(c.triangles, 16);  // 5 quads + 2 pentagons, as triangles (n-gons decoded or not)
   EXPECT_GE(c.edges, 15);      // every cage edge (LINES) is an edge of the imported mesh
   EXPECT_EQ(c.role, "control_cage") << run.output;
+}
+
+TEST(BlenderImport, SharedCageLimitSurfaceFromTheCli) {
+  QC_REQUIRE_BLENDER();
+  QC_REQUIRE_SHARED(cage_path, "meshes/spot_control_mesh.obj");
+  test::TempDir dir;
+  const auto out = dir / "spot.glb";
+  auto r = test::run_cli({"export", cage_path.string(), "-o", out.string(), "--levels", "2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const GltfReadResult back = read_gltf(out);
+  const BlenderRun run = blender_import(out, dir.path());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(run.meshes.count("spot_control_mesh"), 1u) << run.output;
+  const ImportedMesh& m = run.meshes.at("spot_control_mesh");
+  EXPECT_EQ(m.vertices, static_cast<long>(back.mesh.points.size()));
+  EXPECT_EQ(m.triangles, static_cast<long>(back.mesh.faces.size()));
+  EXPECT_EQ(m.edges, static_cast<long>(3 * back.mesh.faces.size() / 2));  // closed surface
 }
