@@ -163,6 +163,8 @@ struct SharedCase {
   int levels;
 };
 
+void PrintTo(const SharedCase& c, std::ostream* os) { *os << c.mesh << " level " << c.levels; }
+
 class SharedCageExport : public ::testing::TestWithParam<SharedCase> {};
 
 std::array<int, 3> triangle(const std::vector<int>& f) { return {f[0], f[1], f[2]}; }
