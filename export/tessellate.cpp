@@ -63,6 +63,19 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
     out.push_back({polygon[0], polygon[1], polygon[2]});
     return triangle_cost(P(0), P(1), P(2), N, min_quality).bad;
   }
+  if (n == 4) {
+    // Shorter diagonal unless it is bad (cost = (bad triangles, perimeters) as in the programme).
+    const Cost a = triangle_cost(P(0), P(1), P(2), N, min_quality) + triangle_cost(P(0), P(2), P(3), N, min_quality);
+    const Cost b = triangle_cost(P(0), P(1), P(3), N, min_quality) + triangle_cost(P(1), P(2), P(3), N, min_quality);
+    if (b < a) {
+      out.push_back({polygon[0], polygon[1], polygon[3]});
+      out.push_back({polygon[1], polygon[2], polygon[3]});
+      return b.bad;
+    }
+    out.push_back({polygon[0], polygon[1], polygon[2]});
+    out.push_back({polygon[0], polygon[2], polygon[3]});
+    return a.bad;
+  }
   if (n > kMaxDpCorners) {
     // Fan from the corner whose fan is best (lexicographic cost), deterministic first minimum.
     size_t best = 0;
@@ -167,14 +180,30 @@ namespace {
 /// b->t1->...->a of twinless half-edges of other faces lying along the segment a-b.
 std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag,
                                 std::vector<std::vector<int>>& faces) {
-  std::map<std::pair<int, int>, int> directed;
+  // Directed half-edges as sorted 64-bit keys (cheap even for millions of faces).
+  auto key = [](int a, int b) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
+  std::vector<std::uint64_t> keys;
   for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) ++directed[{f[i], f[(i + 1) % f.size()]}];
+    for (size_t i = 0; i < f.size(); ++i) keys.push_back(key(f[i], f[(i + 1) % f.size()]));
+  std::sort(keys.begin(), keys.end());
+  auto exists = [&](int a, int b) { return std::binary_search(keys.begin(), keys.end(), key(a, b)); };
   // Twinless half-edges, as adjacency from their start vertex.
   std::map<int, std::vector<int>> open;
-  for (const auto& [e, c] : directed)
-    if (!directed.count({e.second, e.first})) open[e.first].push_back(e.second);
+  for (std::uint64_t k : keys) {
+    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+    if (!exists(b, a)) open[a].push_back(b);
+  }
   if (open.empty()) return 0;
+  struct Directed {
+    const std::vector<std::uint64_t>* keys;
+    size_t count(std::pair<int, int> e) const {
+      const std::uint64_t k = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(e.first)) << 32) |
+                              static_cast<std::uint32_t>(e.second);
+      return std::binary_search(keys->begin(), keys->end(), k) ? 1 : 0;
+    }
+  } directed{&keys};
 
   std::int64_t inserted = 0;
   constexpr int kMaxChain = 8;
