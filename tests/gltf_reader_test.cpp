@@ -215,3 +215,35 @@ TEST(GltfReader, PercentEncodedSidecarNameIsFound) {
   const auto r = read_gltf(dir / "with space.gltf");
   EXPECT_EQ(r.mesh.faces.size(), s.triangles.size());
 }
+
+TEST(GltfReader, CorruptedFilesNeverCrash) {
+  // Seeded byte flips and truncations of valid files: the reader either succeeds or raises
+  // InputError (ASan-checked by hand with 3000 iterations per container).
+  test::TempDir dir;
+  const TriSurface s = tessellate(test::cube_sphere(1)).mesh;
+  GltfOptions embed;
+  embed.embed_buffers = true;
+  for (const char* name : {"f.glb", "f.gltf"}) {
+    write_gltf(dir / name, s, embed);
+    const std::string bytes = test::read_text(dir / name);
+    std::mt19937 rng(42);
+    int ok = 0, errors = 0;
+    for (int it = 0; it < 300; ++it) {
+      std::string b = bytes;
+      const int flips = 1 + static_cast<int>(rng() % 4);
+      for (int k = 0; k < flips; ++k) b[rng() % b.size()] = static_cast<char>(rng());
+      if (rng() % 5 == 0) b.resize(rng() % b.size());
+      test::write_text(dir / ("x_" + std::string(name)), b);
+      try {
+        const auto r = read_gltf(dir / ("x_" + std::string(name)));
+        for (const auto& f : r.mesh.faces)
+          for (int v : f) ASSERT_LT(static_cast<size_t>(v), r.mesh.points.size());
+        ++ok;
+      } catch (const InputError&) {
+        ++errors;
+      }
+    }
+    EXPECT_EQ(ok + errors, 300);
+    EXPECT_GT(errors, 0);
+  }
+}
