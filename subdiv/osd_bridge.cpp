@@ -10,7 +10,10 @@
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -125,6 +128,14 @@ OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limi
     for (const auto& p : v) out.points.back().push_back(to_vec(p));
   };
   push(cur);
+  {
+    Far::TopologyLevel const& t = R.GetLevel(levels);
+    out.faces.resize(t.GetNumFaces());
+    for (int f = 0; f < t.GetNumFaces(); ++f) {
+      auto fv = t.GetFaceVertices(f);
+      out.faces[f].assign(fv.begin(), fv.end());
+    }
+  }
   for (int l = 1; l <= levels; ++l) {
     std::vector<P3> next(R.GetLevel(l).GetNumVertices());
     P3* src = cur.data();
@@ -134,13 +145,32 @@ OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limi
     push(cur);
   }
   if (limit) {
+    // PrimvarRefiner::Limit sizes its mask buffer by the last level's max valence, which Vtr
+    // inherits from the base level; with tangents it writes one face weight per incident face and
+    // overflows the heap where a refined vertex has more incident components than that (e.g. the
+    // edge point of an edge shared by 100 faces, catmark_nonman_edge100). Only positions then.
+    int base_valence = 0;
+    {
+      Far::TopologyLevel const& b = R.GetLevel(0);
+      for (int f = 0; f < b.GetNumFaces(); ++f) base_valence = std::max(base_valence, b.GetFaceVertices(f).size());
+      for (int v = 0; v < b.GetNumVertices(); ++v)
+        base_valence = std::max({base_valence, b.GetVertexFaces(v).size(), b.GetVertexEdges(v).size()});
+    }
+    int last_valence = 0;
+    Far::TopologyLevel const& t = R.GetLevel(levels);
+    for (int v = 0; v < t.GetNumVertices(); ++v)
+      last_valence = std::max({last_valence, t.GetVertexFaces(v).size(), t.GetVertexEdges(v).size()});
+    out.tangents_available = last_valence <= base_valence;
     std::vector<P3> pos(cur.size()), t1(cur.size()), t2(cur.size());
     g_osd_error.clear();
     P3* src = cur.data();
     P3* dp = pos.data();
     P3* d1 = t1.data();
     P3* d2 = t2.data();
-    pr.Limit(src, dp, d1, d2);
+    if (out.tangents_available)
+      pr.Limit(src, dp, d1, d2);
+    else
+      pr.Limit(src, dp);
     if (!g_osd_error.empty()) throw InputError(cage.source, 0, "OpenSubdiv limit failed: " + g_osd_error);
     for (size_t i = 0; i < cur.size(); ++i) {
       out.limit_positions.push_back(to_vec(pos[i]));
@@ -247,11 +277,29 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     const SubdivLevel& P = ours.levels[l - 1];
     const SubdivLevel& C = ours.levels[l];
     Far::TopologyLevel const& op = R.GetLevel(l - 1);
-    Far::TopologyLevel const& oc = R.GetLevel(l);
+    // Edges through the faces (vertex pairs can repeat around degenerate edges), then FindEdge.
     std::vector<int> emap(P.edges.size(), -1);
+    std::vector<int> frot(P.num_faces(), 0);  // OSD corner = (our corner + frot) % n
+    for (int f = 0; f < P.num_faces(); ++f) {
+      if (fmap[f] < 0) continue;
+      auto ofv = op.GetFaceVertices(fmap[f]);
+      auto ofe = op.GetFaceEdges(fmap[f]);
+      const auto& fv = P.faces[f];
+      const int n = static_cast<int>(fv.size());
+      if (ofv.size() != n) continue;
+      for (int r = 0; r < n; ++r) {
+        bool ok = true;
+        for (int i = 0; i < n && ok; ++i) ok = vmap[fv[i]] == ofv[(i + r) % n];
+        if (!ok) continue;
+        for (int i = 0; i < n; ++i)
+          if (emap[P.face_edges[f][i]] < 0) emap[P.face_edges[f][i]] = ofe[(i + r) % n];
+        frot[f] = r;
+        break;
+      }
+    }
     for (size_t e = 0; e < P.edges.size(); ++e) {
       int a = vmap[P.edges[e][0]], b = vmap[P.edges[e][1]];
-      if (a >= 0 && b >= 0) emap[e] = op.FindEdge(a, b);
+      if (emap[e] < 0 && a >= 0 && b >= 0) emap[e] = op.FindEdge(a, b);
     }
     std::vector<int> nvmap(C.num_vertices(), -1), nfmap(C.num_faces(), -1);
     for (int v = 0; v < C.num_vertices(); ++v) {
@@ -262,27 +310,41 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       if (k == 2 && emap[p] >= 0) r = op.GetEdgeChildVertex(emap[p]);
       nvmap[v] = r >= 0 ? r : -1;
     }
-    for (int f = 0; f < C.num_faces(); ++f) {
+    for (int f = 0; f < C.num_faces(); ++f) {  // Vtr orders child faces by parent corner
       int pf = C.face_parent[f];
       int pc = C.face_parent_corner[f];
-      if (fmap[pf] < 0 || vmap[pc] < 0) continue;
-      int cv = op.GetVertexChildVertex(vmap[pc]);
+      if (fmap[pf] < 0) continue;
       auto kids = op.GetFaceChildFaces(fmap[pf]);
-      for (int i = 0; i < kids.size(); ++i) {
-        auto fv = oc.GetFaceVertices(kids[i]);
-        bool has = false;
-        for (int j = 0; j < fv.size(); ++j) has = has || fv[j] == cv;
-        if (has) {
-          nfmap[f] = kids[i];
-          break;
-        }
-      }
+      int n = static_cast<int>(P.faces[pf].size());
+      int oc = (pc + frot[pf]) % n;
+      if (oc < kids.size()) nfmap[f] = kids[oc];
     }
     vmap.swap(nvmap);
     fmap.swap(nfmap);
     compare_points(l, vmap);
   }
 
+  // Back-to-back face pairs (same vertex set, opposite winding) bound a doubly covered sheet whose
+  // limit normal has no defined sign; faces descending from them are flagged.
+  std::vector<char> twin(ours.levels[0].num_faces(), 0);
+  {
+    const auto& L0 = ours.levels[0];
+    std::map<std::vector<int>, std::vector<int>> by_set;
+    for (int f = 0; f < L0.num_faces(); ++f) {
+      std::vector<int> key = L0.faces[f];
+      std::sort(key.begin(), key.end());
+      by_set[key].push_back(f);
+    }
+    for (const auto& kv : by_set)
+      if (kv.second.size() > 1)
+        for (int f : kv.second) twin[f] = 1;
+    for (int l = 1; l < L; ++l) {
+      std::vector<char> next(ours.levels[l].num_faces());
+      for (int f = 0; f < ours.levels[l].num_faces(); ++f) next[f] = twin[ours.levels[l].face_parent[f]];
+      twin.swap(next);
+    }
+  }
+  cmp.osd_tangents_available = osd.tangents_available;
   // Limit positions and normals on the last level.
   const SubdivLevel& last = ours.levels.back();
   LimitResult lim = evaluate_limit(last, ours.scheme);
@@ -302,7 +364,10 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     ++cmp.compared_limit;
     cmp.max_limit_deviation = std::max(cmp.max_limit_deviation, d);
     // Normals: undefined at valence-2 smooth vertices (stack.md), non-manifold / isolated ones.
-    bool skip = !last.vert_ordered[v] || last.vert_nonmanifold[v] || last.vert_edges[v].empty() ||
+    bool on_twin = false;
+    for (int f : last.vert_faces[v]) on_twin = on_twin || twin[f];
+    bool skip = !osd.tangents_available || on_twin || !last.vert_ordered[v] || last.vert_nonmanifold[v] ||
+                last.vert_edges[v].empty() ||
                 ((last.rule[v] == VertexRule::Smooth || last.rule[v] == VertexRule::Dart) &&
                  last.vert_faces[v].size() == 2);
     Vec3d on = OpenMesh::cross(osd.limit_tangent1[o], osd.limit_tangent2[o]);
@@ -320,6 +385,10 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       best = std::min(best, ang);
     }
     ++cmp.compared_normals;
+    if (std::getenv("QC_OSD_DEBUG") && best > 1e-4)
+      std::fprintf(stderr, "normal v%d (osd %d) %.3g deg rule %d faces %zu edges %zu boundary %d\n", v, o, best,
+                   static_cast<int>(last.rule[v]), last.vert_faces[v].size(), last.vert_edges[v].size(),
+                   last.vert_boundary[v]);
     cmp.max_normal_angle_deg = std::max(cmp.max_normal_angle_deg, best);
   }
   return cmp;
