@@ -354,7 +354,7 @@ std::vector<double> edge_deviations(const TriMesh& Mp, const CrossField& field, 
     HalfedgeHandle h = Mp.halfedge_handle(e, 0);
     const Vec3d a = Mp.point(Mp.from_vertex_handle(h)), b = Mp.point(Mp.to_vertex_handle(h));
     const double len = (b - a).norm();
-    ClosestPoint cp = project(index, 0.5 * (a + b), std::max(len, 1e-12));
+    ClosestPoint cp = project(index, 0.5 * (a + b), std::max(0.1 * len, 1e-12));
     dev[i] = edge_deviation(b - a, to_frame3(field.frame_at(cp.location)));
   });
   return dev;
@@ -467,7 +467,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h = m.halfedge_handle(e, 0);
       const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
       const double len = (b - a).norm();
-      ClosestPoint cp = project(index, 0.5 * (a + b), std::max(len, 1e-12));
+      ClosestPoint cp = project(index, 0.5 * (a + b), std::max(0.1 * len, 1e-12));
       eframe[i] = to_frame3(field.frame_at(cp.location));
       dev[i] = edge_deviation(b - a, eframe[i]);
     });

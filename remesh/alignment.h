@@ -34,6 +34,12 @@
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
 //      feature edges, boundaries or corners (see the choices below).
 //
+// Aggregation (§4.4) is implemented as described and raises the share of well-aligned edges
+// (tests/alignment_test.cpp), but on our generated shapes the rigid chain moves churn the
+// connectivity (many §3.3 collapses/splits per iteration) and the extracted quad share drops
+// (torus: 0.70 with chains vs 0.81 without, docs/alignment.md). It is therefore off by default
+// (AlignmentOptions::aggregation, CLI --aggregation) until that is resolved.
+//
 // Choices where the paper is vague (each tested in tests/alignment_test.cpp):
 //   - Rotation of the exponential map (§4.1): the rotation is the circular mean, weighted by the
 //     squared projected lengths, of (tangent-plane angle of each edge in the frame) minus (its
@@ -87,7 +93,7 @@ struct AlignmentOptions {
   double beta_fraction = 0.25;      // share of the iterations over which β rises to beta_max
   double candidate_max_angle_deg = 60.0;  // reject candidates more than π/3 off their axis (§4.1)
   bool curl_compensation = true;    // §4.2 (off only for tests/ablation)
-  bool aggregation = true;          // §4.4 (off only for tests/ablation)
+  bool aggregation = false;         // §4.4 chains; off by default, see "Aggregation" above
   double well_aligned_deg = 5.0;    // §4.4 threshold for "well aligned", degrees
   double chain_max_step = 0.1;      // |across motion of a chain| <= this × its mean link length (0 = off)
   double collapse_ratio = 0.5;      // Θmin = collapse_ratio × local target length (§3.3)

@@ -29,6 +29,7 @@ int run(const Args& args) {
   o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   o.threads = static_cast<int>(args.get_int("threads", 1, 0, 256));
+  if (args.flag("aggregation")) o.alignment.aggregation = true;
   const bool quiet = args.flag("quiet");
   check_output_path(out);
   if (!report_path.empty()) check_output_path(report_path);
@@ -57,7 +58,7 @@ int run(const Args& args) {
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
      "remesh IN -o OUT.{obj,off,ply} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
-     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--quiet]",
+     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
      "feature edges are written as `t crease` lines (OBJ). The output is the same, byte for byte, for the\n"
@@ -72,6 +73,7 @@ CommandRegistrar reg(
       {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "1"},
+      {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"quiet", "", "no progress bar or messages", ""}},
      1, 1, run});
 

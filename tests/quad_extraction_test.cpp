@@ -1,0 +1,140 @@
+// Quad extraction (§3.4) on hand-built meshes with known answers.
+#include "remesh/quad_extraction.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace qc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// n x n grid of unit squares in the plane, each split by its (i+j)-dependent diagonal.
+TriMesh grid(int n, bool alternate) {
+  TriMesh m;
+  std::vector<VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(Vec3d(i, j, 0)));
+  auto id = [&](int i, int j) { return v[j * (n + 1) + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (!alternate || (i + j) % 2 == 0) {
+        m.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+        m.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+      } else {
+        m.add_face(id(i, j), id(i + 1, j), id(i, j + 1));
+        m.add_face(id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+      }
+    }
+  return m;
+}
+
+// Deviation of each edge from the world x/y axes.
+std::vector<double> axis_deviation(const TriMesh& m) {
+  std::vector<double> d(m.n_edges());
+  for (auto e : m.edges()) {
+    auto h = m.halfedge_handle(e, 0);
+    Vec3d E = m.point(m.to_vertex_handle(h)) - m.point(m.from_vertex_handle(h));
+    double a = std::atan2(std::abs(E[1]), std::abs(E[0]));
+    d[e.idx()] = std::min(a, kPi / 2 - a);
+  }
+  return d;
+}
+
+TEST(QuadExtraction, AlignedGridBecomesAllQuads) {
+  for (bool alt : {false, true}) {
+    TriMesh m = grid(6, alt);
+    auto r = extract_quads(m, axis_deviation(m));
+    EXPECT_EQ(r.stats.faces, 36);
+    EXPECT_EQ(r.stats.quads, 36);
+    EXPECT_EQ(r.stats.removed, 36);
+    EXPECT_DOUBLE_EQ(r.stats.quad_share, 1.0);
+    EXPECT_EQ(r.mesh.n_vertices(), 49u);
+    for (auto f : r.mesh.faces()) EXPECT_EQ(r.mesh.valence(f), 4u);
+  }
+}
+
+TEST(QuadExtraction, FeatureEdgesAreKeptAndBecomeCreases) {
+  TriMesh m = grid(4, false);
+  OpenMesh::EPropHandleT<bool> feat;
+  m.add_property(feat, prop::kFeatureEdge);
+  int marked = 0;
+  for (auto e : m.edges()) {
+    auto h = m.halfedge_handle(e, 0);
+    Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+    // the diagonal of the square (1,1)-(2,2) and the interior line x = 2 are features
+    const bool diag = (a == Vec3d(1, 1, 0) && b == Vec3d(2, 2, 0)) || (b == Vec3d(1, 1, 0) && a == Vec3d(2, 2, 0));
+    const bool line = a[0] == 2 && b[0] == 2 && !m.is_boundary(e);
+    m.property(feat, e) = diag || line;
+    marked += diag || line;
+  }
+  ASSERT_EQ(marked, 5);  // 4 unit segments on x = 2 (interior edges) + 1 diagonal
+  auto r = extract_quads(m, axis_deviation(m));
+  EXPECT_EQ(r.stats.quads, 15);      // the square with the feature diagonal stays two triangles
+  EXPECT_EQ(r.stats.triangles, 2);
+  EXPECT_EQ(r.stats.creases, 5);
+  ASSERT_EQ(r.tags.creases.size(), 5u);
+  for (const auto& c : r.tags.creases) {
+    EXPECT_LT(c.v0, c.v1);
+    EXPECT_DOUBLE_EQ(c.sharpness, 10.0);
+  }
+  OpenMesh::EPropHandleT<double> crease;
+  ASSERT_TRUE(r.mesh.get_property_handle(crease, prop::kCreaseSharpness));
+  int sharp = 0;
+  for (auto e : r.mesh.edges()) sharp += r.mesh.property(crease, e) > 0;
+  EXPECT_EQ(sharp, 5);
+}
+
+TEST(QuadExtraction, NonConvexPairIsNotMerged) {
+  // Two triangles forming a dart (non-convex quad): removing the shared edge gives a reflex corner.
+  TriMesh m;
+  auto a = m.add_vertex(Vec3d(0, 0, 0)), b = m.add_vertex(Vec3d(2, 0, 0)), c = m.add_vertex(Vec3d(1, 0.3, 0)),
+       d = m.add_vertex(Vec3d(1, 2, 0));
+  m.add_face(a, b, c);
+  m.add_face(a, c, d);
+  std::vector<double> dev(m.n_edges(), 0.0);
+  for (auto e : m.edges())
+    if (!m.is_boundary(e)) dev[e.idx()] = kPi / 4;  // the shared edge a-c is "diagonal"
+  auto r = extract_quads(m, dev);
+  EXPECT_EQ(r.stats.diagonals, 1);
+  EXPECT_EQ(r.stats.removed, 0);
+  EXPECT_EQ(r.stats.triangles, 2);
+}
+
+TEST(QuadExtraction, FanPairsIntoQuadsAndDegenerateQuadsAreRejected) {
+  // A fan of 6 triangles: every spoke is a "diagonal"; three alternate spokes can go (three
+  // quads, centre valence 3). A fan of 4 around a centre on the quads' diagonals would give
+  // quads with a 180° corner at the centre: rejected (max_corner_deg).
+  for (int n : {6, 4}) {
+    TriMesh m;
+    auto o = m.add_vertex(Vec3d(0, 0, 0));
+    std::vector<VertexHandle> r;
+    for (int k = 0; k < n; ++k) r.push_back(m.add_vertex(Vec3d(std::cos(2 * k * kPi / n), std::sin(2 * k * kPi / n), 0)));
+    for (int k = 0; k < n; ++k) m.add_face(o, r[k], r[(k + 1) % n]);
+    std::vector<double> dev(m.n_edges(), 0.0);
+    for (auto e : m.edges())
+      if (!m.is_boundary(e)) dev[e.idx()] = kPi / 4;
+    auto res = extract_quads(m, dev);
+    if (n == 6) {
+      EXPECT_EQ(res.stats.removed, 3);
+      EXPECT_EQ(res.stats.quads, 3);
+      EXPECT_EQ(res.mesh.valence(PolyMesh::VertexHandle(0)), 3u);
+    } else {
+      EXPECT_EQ(res.stats.removed, 0);
+      EXPECT_EQ(res.stats.triangles, 4);
+    }
+  }
+}
+
+TEST(QuadExtraction, AlignedEdgesAreNotRemoved) {
+  TriMesh m = grid(3, false);
+  std::vector<double> dev(m.n_edges(), 0.0);  // nothing is diagonal
+  auto r = extract_quads(m, dev);
+  EXPECT_EQ(r.stats.removed, 0);
+  EXPECT_EQ(r.stats.triangles, 18);
+  EXPECT_THROW(extract_quads(m, std::vector<double>(3, 0.0)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace qc
