@@ -1,0 +1,62 @@
+// End-to-end remeshing of the paper's models from ../shared/meshes (skipped when absent), small
+// targets to stay fast: quad share, quad angle deviation, Hausdorff distance to the input,
+// manifoldness and orientation of the cage (remesh/metrics.h).
+//
+// Issue 5 targets: >= 95% quads, mean quad angle deviation <= 6°, Hausdorff <= 0.5% of the
+// diagonal, manifold, no flipped faces. NOT reached yet: each case asserts the level the
+// implementation currently reaches (docs/alignment.md) with a margin, as a regression guard, and
+// prints the measured values next to the issue target.
+#include "remesh/io.h"
+#include "remesh/metrics.h"
+#include "remesh/pipeline.h"
+#include "remesh/repair.h"
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace qc {
+namespace {
+
+// Current levels (measured, docs/alignment.md) with a margin; issue targets in the comments.
+struct Case {
+  const char* file;
+  int target_faces;
+  double min_quad_pct;       // issue: 95
+  double max_angle_dev_deg;  // issue: 6
+  double max_hausdorff_pct;  // issue: 0.5
+  double max_flipped_pct;    // issue: 0
+  bool manifold;             // issue: true
+};
+
+void run_case(const Case& c) {
+  QC_REQUIRE_SHARED(path, std::string("meshes/") + c.file);
+  TriMesh M = load_trimesh(path.string());
+  RemeshOptions o;
+  o.target_faces = c.target_faces;
+  RemeshResult r = remesh(M, o);
+  RawMesh raw = to_raw_mesh(r.cage);
+  SurfaceIndex index(M);
+  QualityOptions qo;
+  qo.samples = 20000;
+  QualityReport q = compute_quality(raw, index, qo);
+  std::printf("%s: %ld faces, %.1f%% quads (issue: >= 95), angle dev %.2f deg, Hausdorff %.3f%%, flipped %.2f%%, "
+              "alignment %.2f s\n",
+              c.file, q.faces, q.quad_pct, q.angle_dev_deg, q.hausdorff_pct, q.flipped_pct, r.alignment.seconds);
+  EXPECT_GE(q.quad_pct, c.min_quad_pct);
+  EXPECT_LE(q.angle_dev_deg, c.max_angle_dev_deg);
+  EXPECT_LE(q.hausdorff_pct, c.max_hausdorff_pct);
+  EXPECT_LE(q.flipped_pct, c.max_flipped_pct);
+  if (c.manifold) EXPECT_EQ(q.nonmanifold_edges, 0);
+  EXPECT_EQ(q.components, 1);
+  EXPECT_NEAR(q.faces, c.target_faces, 0.25 * c.target_faces);
+}
+
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 68, 11.5, 5.0, 1.0, true}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 45, 15.0, 2.6, 0.5, true}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 64, 15.0, 10.0, 0.6, true}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 36, 19.0, 11.0, 10.0, false}); }
+
+}  // namespace
+}  // namespace qc
