@@ -138,6 +138,13 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
         if (h != h1 && h != p1) am.push_back(geo.corner_angle(h));
       am.push_back(geo.corner_angle(h0) + geo.corner_angle(p1));  // at v1
       am.push_back(geo.corner_angle(p0) + geo.corner_angle(h1));  // at v0
+      // An endpoint of valence 3 keeps only two edges: allowed only when its merged corner is flat
+      // (it is then dissolved), never as a bent valence-2 vertex.
+      if (!cage.is_boundary(v1) && cage.valence(v1) == 3 &&
+          classify_corner(am[am.size() - 2], o.corners) != CornerKind::Flat)
+        continue;
+      if (!cage.is_boundary(v0) && cage.valence(v0) == 3 && classify_corner(am.back(), o.corners) != CornerKind::Flat)
+        continue;
       const FaceQuality q0 = quality_of(a0, o.corners), q1 = quality_of(a1, o.corners),
                         qm = quality_of(am, o.corners);
       if (!(qm.better_than(q0) && qm.better_than(q1))) continue;
@@ -490,14 +497,16 @@ int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const Adjus
     if (geo.is_feature(e)) return false;
     return cage.valence(cage.face_handle(h)) == 4 && cage.valence(cage.opposite_face_handle(h)) == 4;
   };
-  auto pass_through = [&](VertexHandle w) {
-    return !cage.is_boundary(w) && cage.valence(w) == 4 && !geo.on_feature(w);
+  auto pass_through = [&](HalfedgeHandle in) {
+    const VertexHandle w = cage.to_vertex_handle(in);
+    return !cage.is_boundary(w) && cage.valence(w) == 4 && !geo.on_feature(w) &&
+           crossing_is_straight(cage, in, o.corners);
   };
   if (!usable_edge(start)) return 0;
   std::vector<HalfedgeHandle> chain{start};
   // Forward.
   HalfedgeHandle h = start;
-  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+  while (static_cast<int>(chain.size()) < budget && pass_through(h)) {
     const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
     if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), nx) != chain.end()) break;
     chain.push_back(nx);
@@ -505,20 +514,48 @@ int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const Adjus
   }
   // Backward (prepend): walk from the start's origin against the direction.
   h = cage.opposite_halfedge_handle(start);
-  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+  while (static_cast<int>(chain.size()) < budget && pass_through(h)) {
     const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
     const HalfedgeHandle fw = cage.opposite_halfedge_handle(nx);
     if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), fw) != chain.end()) break;
     chain.insert(chain.begin(), fw);
     h = nx;
   }
+  // Chain ends: a vertex of valence 3 (boundary or interior) is left with two edges, which must be
+  // straight so that it can be dissolved; otherwise the chain is shortened. Valence >= 4 ends keep
+  // their vertex (interior ones become T-vertices).
+  auto remaining_straight = [&](VertexHandle w, EdgeHandle removed) {
+    std::vector<Vec3d> d;
+    for (auto oh : cage.voh_range(w))
+      if (cage.edge_handle(oh) != removed) d.push_back(cage.point(cage.to_vertex_handle(oh)) - cage.point(w));
+    if (d.size() != 2 || d[0].norm() <= 0 || d[1].norm() <= 0) return false;
+    const double ang = std::acos(std::clamp(OpenMesh::dot(d[0], d[1]) / (d[0].norm() * d[1].norm()), -1.0, 1.0));
+    return std::abs(ang / kDeg - 180.0) <= o.corners.flat_tolerance_deg;
+  };
+  bool dissolve_start = false, dissolve_end = false;
+  while (!chain.empty()) {
+    const VertexHandle w = cage.to_vertex_handle(chain.back());
+    if (cage.valence(w) != 3) break;
+    if (remaining_straight(w, cage.edge_handle(chain.back()))) {
+      dissolve_end = true;
+      break;
+    }
+    chain.pop_back();
+  }
+  while (!chain.empty()) {
+    const VertexHandle w = cage.from_vertex_handle(chain.front());
+    if (cage.valence(w) != 3) break;
+    if (remaining_straight(w, cage.edge_handle(chain.front()))) {
+      dissolve_start = true;
+      break;
+    }
+    chain.erase(chain.begin());
+  }
+  if (chain.empty()) return 0;
   EdgeSequence seq;
   seq.halfedges = chain;
-  // Chain ends on the boundary (valence 3, flat boundary) are dissolved with the chain; interior ends
-  // keep their vertex and become T-vertices.
-  auto flat_boundary_end = [&](VertexHandle w) { return cage.is_boundary(w) && cage.valence(w) == 3; };
-  seq.end_is_boundary = flat_boundary_end(cage.to_vertex_handle(chain.back()));
-  return remove_sequence(cage, geo, seq, flat_boundary_end(cage.from_vertex_handle(chain.front())), o.corners);
+  seq.end_is_boundary = dissolve_end;  // "dissolve the end": remove_sequence checks flatness again
+  return remove_sequence(cage, geo, seq, dissolve_start, o.corners);
 }
 int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
   for (;;) {
@@ -586,6 +623,7 @@ AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target,
     changed += delta;
     geo.invalidate();
   }
+  dissolve_valence2_vertices(cage, geo, o.corners);
   cage.garbage_collection();
   st.faces_after = static_cast<int>(cage.n_faces());
   st.within_tolerance = std::abs(st.faces_after - target) <= o.tolerance * target;

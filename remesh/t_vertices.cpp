@@ -422,6 +422,18 @@ bool can_dissolve(const PolyMesh& m, const CageGeometry& geo, VertexHandle w, bo
   return true;
 }
 
+/// At w = to_vertex(h) (valence 4), are the two edges other than h and its straight continuation
+/// nearly collinear (3D angle within the flat tolerance of 180°)?
+bool crossing_is_straight_impl(const PolyMesh& m, HalfedgeHandle h, const CornerOptions& o) {
+  const VertexHandle w = m.to_vertex_handle(h);
+  const Vec3d a = m.point(m.to_vertex_handle(m.next_halfedge_handle(h))) - m.point(w);
+  const Vec3d b = m.point(m.from_vertex_handle(m.prev_halfedge_handle(m.opposite_halfedge_handle(h)))) - m.point(w);
+  const double la = a.norm(), lb = b.norm();
+  if (la <= 0 || lb <= 0) return false;
+  const double ang = std::acos(std::clamp(OpenMesh::dot(a, b) / (la * lb), -1.0, 1.0));
+  return std::abs(ang / kDeg - 180.0) <= o.flat_tolerance_deg;
+}
+
 void dissolve(PolyMesh& m, VertexHandle w) {
   // Collapse w into one neighbour; prefer an interior edge for boundary vertices? Both edges are
   // boundary for a boundary vertex of valence 2, either works.
@@ -429,6 +441,10 @@ void dissolve(PolyMesh& m, VertexHandle w) {
   m.collapse(h);
 }
 }  // namespace
+
+bool crossing_is_straight(const PolyMesh& cage, HalfedgeHandle h, const CornerOptions& o) {
+  return crossing_is_straight_impl(cage, h, o);
+}
 
 int dissolve_valence2_vertices(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& o) {
   int n = 0;
@@ -460,8 +476,12 @@ int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, 
     verts.push_back(cage.to_vertex_handle(h));
   }
   const bool dissolve_end = seq.end_is_t || seq.end_is_boundary;
-  for (std::size_t i = 1; i + 1 < verts.size(); ++i)
+  for (std::size_t i = 1; i + 1 < verts.size(); ++i) {
     if (geo.on_feature(verts[i])) return 0;
+    // The crossing line through an interior vertex must be straight, so that the vertex can be
+    // dissolved without bending the merged faces.
+    if (!crossing_is_straight(cage, hs[i - 1], o)) return 0;
+  }
   // Ends that will be dissolved: interior ends must be off features; boundary ends are checked by
   // can_dissolve (untagged boundary edges only).
   if (dissolve_start && !cage.is_boundary(verts.front()) && geo.on_feature(verts.front())) return 0;

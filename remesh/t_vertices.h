@@ -172,6 +172,10 @@ TRemoveStats remove_short_sequences(PolyMesh& cage, const SurfaceIndex& M, const
 int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start,
                     const CornerOptions& options = {});
 
+/// At w = to_vertex(h), an interior valence-4 vertex, are the two edges crossing the line
+/// (h, straight continuation) collinear within the flat tolerance (3D angle)?
+bool crossing_is_straight(const PolyMesh& cage, HalfedgeHandle h, const CornerOptions& options);
+
 /// Dissolves interior, non-feature vertices of valence 2 with a flat corner whose two faces keep >= 3
 /// vertices (the vertex is collapsed into one neighbour). Returns the number dissolved. No garbage
 /// collection. Valence-2 vertices have no defined limit normal in Catmull-Clark (docs/stack.md).

@@ -3,10 +3,14 @@
 #include "remesh/postprocess.h"
 
 #include "remesh/errors.h"
+#include "remesh/shapes.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -281,5 +285,136 @@ TEST(Postprocess, TargetFacesWithinFivePercent) {
     EXPECT_GE(st.quads_after, st.faces_after * 0.9) << target;
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Generated curved surfaces (remesh/shapes.h): a torus cage damaged like a raw extraction result.
+
+namespace curved {
+
+struct TorusCage {
+  PolyMesh cage;
+  int cells = 0;
+};
+
+/// nu x nv cage of the torus (R, r) with vertices jittered tangentially (fraction `jitter` of a cell)
+/// and projected onto M; a fraction `tri` of the cells is split into two triangles by a random
+/// diagonal and a fraction `pair` of horizontal cell pairs is merged (two T-vertices each).
+TorusCage damaged_torus(const qc::SurfaceIndex& M, double R, double r, int nu, int nv, double jitter, double tri,
+                        double pair, std::uint64_t seed) {
+  qc::ShapeRng rng(seed);
+  TorusCage out;
+  std::vector<qc::VertexHandle> v(nu * nv);
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double u = 2 * M_PI * (i + jitter * rng.uniform(-1, 1)) / nu;
+      const double w = 2 * M_PI * (j + jitter * rng.uniform(-1, 1)) / nv;
+      const Vec3d p((R + r * std::cos(w)) * std::cos(u), (R + r * std::cos(w)) * std::sin(u), r * std::sin(w));
+      v[j * nu + i] = out.cage.add_vertex(M.closest(p).point);
+    }
+  auto id = [&](int i, int j) { return v[((j + nv) % nv) * nu + ((i + nu) % nu)]; };
+  using VL = std::vector<qc::VertexHandle>;
+  std::vector<char> used(nu * nv, 0);
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      if (used[j * nu + i]) continue;
+      const double x = rng.uniform();
+      if (x < pair && i + 1 < nu && !used[j * nu + i + 1]) {
+        used[j * nu + i] = used[j * nu + i + 1] = 1;
+        out.cage.add_face(VL{id(i, j), id(i + 1, j), id(i + 2, j), id(i + 2, j + 1), id(i + 1, j + 1), id(i, j + 1)});
+      } else if (x < pair + tri) {
+        used[j * nu + i] = 1;
+        if (rng.uniform() < 0.5) {
+          out.cage.add_face(VL{id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+          out.cage.add_face(VL{id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        } else {
+          out.cage.add_face(VL{id(i, j), id(i + 1, j), id(i, j + 1)});
+          out.cage.add_face(VL{id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+      } else {
+        used[j * nu + i] = 1;
+        out.cage.add_face(VL{id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    }
+  out.cells = nu * nv;
+  return out;
+}
+
+/// Checks the cage is a valid closed 2-manifold of genus 1 with simple faces (and, after
+/// post-processing, no valence-2 vertex).
+void expect_valid_torus(const PolyMesh& m, bool check_valence = true) {
+  for (auto f : m.faces()) {
+    std::vector<int> ids;
+    for (auto vh : m.fv_range(f)) ids.push_back(vh.idx());
+    ASSERT_GE(ids.size(), 3u);
+    std::sort(ids.begin(), ids.end());
+    EXPECT_TRUE(std::adjacent_find(ids.begin(), ids.end()) == ids.end()) << "face " << f.idx() << " repeats a vertex";
+  }
+  for (auto e : m.edges()) EXPECT_FALSE(m.is_boundary(e));
+  if (check_valence) {
+    for (auto vh : m.vertices()) {
+      EXPECT_GE(m.valence(vh), 3u) << "vertex " << vh.idx();
+    }
+  }
+  const long chi = static_cast<long>(m.n_vertices()) - static_cast<long>(m.n_edges()) + static_cast<long>(m.n_faces());
+  EXPECT_EQ(chi, 0);
+}
+
+double mean_quad_angle_deviation(const PolyMesh& m) {
+  double s = 0;
+  int n = 0;
+  for (auto f : m.faces()) {
+    if (m.valence(f) != 4) continue;
+    for (auto h : m.fh_range(f)) {
+      const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
+                  q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+      const double d = OpenMesh::dot((p - c).normalized(), (q - c).normalized());
+      s += std::abs(std::acos(std::clamp(d, -1.0, 1.0)) * 180.0 / M_PI - 90.0);
+      ++n;
+    }
+  }
+  return n ? s / n : 0.0;
+}
+
+TEST(PostprocessCurved, DamagedTorusCageIsRepaired) {
+  const qc::AnalyticShape torus = qc::make_torus(2.0, 0.7, {.samples = 6000, .seed = 3});
+  const qc::SurfaceIndex M(torus.mesh);
+  TorusCage tc = damaged_torus(M, 2.0, 0.7, 48, 16, 0.1, 0.12, 0.04, 11);
+  PolyMesh& cage = tc.cage;
+  expect_valid_torus(cage, false);  // the generator may leave a valence-2 vertex between two merged pairs
+  const double dev_before = mean_quad_angle_deviation(cage);
+  const qc::PostprocessStats st = qc::postprocess(cage, M, {});
+  expect_valid_torus(cage);
+  EXPECT_GT(st.merges, 0);
+  EXPECT_GT(st.t_vertices_before, 0);
+  // Every triangle pair is merged back and every merged pair re-split: the 768 cells return.
+  EXPECT_NEAR(st.faces_after, tc.cells, 0.02 * tc.cells);
+  EXPECT_GE(st.quads_after, 0.98 * st.faces_after);
+  EXPECT_LE(st.t_vertices_after, st.t_vertices_before / 4);
+  EXPECT_EQ(st.split.nonconvex_after, 0);
+  const double dev_after = mean_quad_angle_deviation(cage);
+  EXPECT_LT(dev_after, dev_before) << dev_before << " -> " << dev_after;
+  for (auto vh : cage.vertices()) EXPECT_LE(M.closest(cage.point(vh)).distance, 1e-9);
+  std::printf("[ measured ] torus 48x16: faces %d -> %d, quads %d, T %d -> %d, merges %d, mean angle dev %.2f -> %.2f deg\n",
+              st.faces_before, st.faces_after, st.quads_after, st.t_vertices_before, st.t_vertices_after, st.merges,
+              dev_before, dev_after);
+}
+
+TEST(PostprocessCurved, HeavilyDamagedCagesStayManifold) {
+  // Robustness: many triangles and merged pairs, strong jitter, several seeds, and a face target.
+  const qc::AnalyticShape torus = qc::make_torus(2.0, 0.7, {.samples = 4000, .seed = 5});
+  const qc::SurfaceIndex M(torus.mesh);
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    TorusCage tc = damaged_torus(M, 2.0, 0.7, 32, 12, 0.25, 0.35, 0.15, seed);
+    qc::PostprocessOptions o;
+    o.target_faces = seed % 2 ? 300 : 450;
+    const qc::PostprocessStats st = qc::postprocess(tc.cage, M, o);
+    SCOPED_TRACE(seed);
+    expect_valid_torus(tc.cage);
+    EXPECT_LE(std::abs(st.faces_after - o.target_faces), 0.05 * o.target_faces);
+    for (auto vh : tc.cage.vertices()) EXPECT_LE(M.closest(tc.cage.point(vh)).distance, 1e-9);
+  }
+}
+
+}  // namespace curved
 
 }  // namespace
