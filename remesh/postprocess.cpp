@@ -283,7 +283,7 @@ void evaluate_chord(const std::vector<P2>& p, int r, int j, int k, double s, P2 
 
 /// Splits f once if possible; returns the new face (or invalid). *added_vertex set when a vertex
 /// was inserted on an edge.
-FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const SplitOptions& o, bool* added_vertex) {
+FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const FaceSplitOptions& o, bool* added_vertex) {
   *added_vertex = false;
   std::vector<HalfedgeHandle> hs;  // hs[i] ends at vertex i
   for (auto h : cage.fh_range(f)) hs.push_back(h);
@@ -375,8 +375,8 @@ FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const Spl
 }
 }  // namespace
 
-SplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const SplitOptions& o) {
-  SplitStats st;
+FaceSplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const FaceSplitOptions& o) {
+  FaceSplitStats st;
   CageGeometry geo(cage, &M);
   st.nonconvex_before = count_nonconvex(geo, o.corners);
   std::vector<FaceHandle> work;
@@ -657,7 +657,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
   progress_advance(progress);
   if (options.split) {
     const auto t = Clock::now();
-    SplitOptions so = options.split_options;
+    FaceSplitOptions so = options.split_options;
     so.corners = options.corners;
     st.split = split_nonconvex_faces(cage, M, so);
     st.splits = st.split.splits;
@@ -694,7 +694,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
   progress_advance(progress);
   if (options.relax) {
     const auto t = Clock::now();
-    RelaxOptions ro = options.relax_options;
+    CageRelaxOptions ro = options.relax_options;
     ro.corners = options.corners;
     st.relax = relax_cage(cage, M, ro);
     st.relax_iterations = st.relax.iterations;

@@ -55,7 +55,7 @@ struct MergeStats {
 /// (the result would not be simple) or an endpoint has valence < 3.
 MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions& options = {});
 
-struct SplitOptions {
+struct FaceSplitOptions {
   CornerOptions corners;
   /// A split ray that hits an edge within snap_fraction × edge length of an endpoint ends at that
   /// vertex instead of creating a new one.
@@ -63,7 +63,7 @@ struct SplitOptions {
   int max_splits_per_face = 8;
 };
 
-struct SplitStats {
+struct FaceSplitStats {
   int splits = 0;
   int vertices_added = 0;        // new vertices on edges (they become T-vertices of the neighbour)
   int nonconvex_before = 0, nonconvex_after = 0;  // non-convex corners over the cage
@@ -74,7 +74,7 @@ struct SplitStats {
 /// vertices and the continuations of the two edges at the reflex vertex (ending on an opposite edge,
 /// where a vertex is inserted), scored by the quality of the two parts. An L-shaped hexagon becomes
 /// two rectangles.
-SplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const SplitOptions& options = {});
+FaceSplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const FaceSplitOptions& options = {});
 
 // ---------------------------------------------------------------------------------------------
 // Face-count control (issue 6: --target-faces N gives N ± 5% faces).
@@ -120,10 +120,10 @@ struct PostprocessOptions {
   bool remove_sequences = true;   // §3.4.2 removal
   bool relax = true;            // §3.4.2 final relaxation
   MergeOptions merge_options;
-  SplitOptions split_options;
+  FaceSplitOptions split_options;
   TExtendOptions extend_options;
   TRemoveOptions remove_options;
-  RelaxOptions relax_options;
+  CageRelaxOptions relax_options;
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
   AdjustOptions adjust_options;
 };
@@ -134,11 +134,11 @@ struct PostprocessStats {
   int t_vertices_before = 0, t_vertices_after = 0;
   int merges = 0, splits = 0, t_extended = 0, t_met = 0, t_removed = 0, relax_iterations = 0;
   MergeStats merge;
-  SplitStats split;
+  FaceSplitStats split;
   TExtendStats extend;
   TRemoveStats remove;
   AdjustStats adjust;
-  RelaxStats relax;
+  CageRelaxStats relax;
   double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0,
          seconds_adjust = 0, seconds_relax = 0, seconds_total = 0;
 };

@@ -52,10 +52,10 @@ int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
 }
 }  // namespace
 
-RelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const RelaxOptions& o, Progress* progress) {
+CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o, Progress* progress) {
   if (!(o.step > 0.0 && o.step <= 1.0)) throw UsageError("relaxation step must be in (0, 1], got " + std::to_string(o.step));
   if (o.iterations < 0) throw UsageError("relaxation iterations must be >= 0");
-  RelaxStats st;
+  CageRelaxStats st;
   CageGeometry geo(cage, &M);
   const std::size_t nv = cage.n_vertices();
   const double h = median_edge_length(cage);
@@ -68,7 +68,11 @@ RelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const RelaxOptions&
   for (auto v : cage.vertices()) {
     const std::size_t i = static_cast<std::size_t>(v.idx());
     const int fdeg = geo.feature_degree(v);
-    if (fdeg == 0 && !cage.is_boundary(v)) {
+    if (geo.feature_kind_prop(v) == 2) {  // a feature corner of M (remesh/features.h): never moves
+      ++st.fixed;
+      continue;
+    }
+    if (fdeg == 0 && !geo.on_feature(v) && !cage.is_boundary(v)) {
       bool reg = cage.valence(v) == 4;
       for (auto f : cage.vf_range(v))
         if (cage.valence(f) != 4) reg = false;
@@ -85,7 +89,7 @@ RelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const RelaxOptions&
         ++st.t_vertices;
         continue;
       }
-    } else if (fdeg == 2 && o.feature_mode == RelaxOptions::FeatureMode::Slide) {
+    } else if (fdeg == 2 && o.feature_mode == CageRelaxOptions::FeatureMode::Slide) {
       VertexHandle a, b;
       for (auto oh : cage.voh_range(v)) {
         if (!geo.is_feature(cage.edge_handle(oh))) continue;

@@ -23,7 +23,7 @@ namespace qc {
 
 class Progress;
 
-struct RelaxOptions {
+struct CageRelaxOptions {
   CornerOptions corners;         // T-vertex detection thresholds (degrees)
   int iterations = 10;           // maximum number of smoothing iterations (paper: "iterating")
   double step = 0.5;             // fraction of the way to the target per iteration, in (0, 1]
@@ -33,7 +33,7 @@ struct RelaxOptions {
   bool back_project = true;      // project every moved vertex onto M (paper: "back-projection")
 };
 
-struct RelaxStats {
+struct CageRelaxStats {
   int iterations = 0;            // iterations run
   int regular = 0, t_vertices = 0, feature_sliding = 0, fixed = 0;  // classes (first iteration)
   int reverted = 0;              // vertex moves undone because a face would fold
@@ -41,7 +41,7 @@ struct RelaxStats {
 };
 
 /// Relaxes `cage` in place. M is the input surface the vertices lie on.
-RelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const RelaxOptions& options = {},
+CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& options = {},
                       Progress* progress = nullptr);
 
 }  // namespace qc

@@ -60,6 +60,7 @@ CornerKind classify_corner(double angle_rad, const CornerOptions& o) {
 CageGeometry::CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface) : cage_(&cage), surface_(surface) {
   has_feature_ = cage.get_property_handle(feature_, prop::kFeatureEdge);
   has_sharp_ = cage.get_property_handle(sharp_, prop::kCreaseSharpness);
+  has_fvert_ = cage.get_property_handle(fvert_, prop::kFeatureVertex);
   if (surface_ && surface_->mesh().n_faces() == 0) surface_ = nullptr;
 }
 

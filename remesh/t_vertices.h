@@ -58,7 +58,10 @@ class CageGeometry {
   bool is_tagged_feature(EdgeHandle e) const;
   /// Number of incident feature edges (boundary edges count as features).
   int feature_degree(VertexHandle v) const;
-  bool on_feature(VertexHandle v) const { return feature_degree(v) > 0; }
+  /// On a feature: incident feature edge, or prop::kFeatureVertex > 0 when the cage carries it.
+  bool on_feature(VertexHandle v) const { return feature_degree(v) > 0 || feature_kind_prop(v) > 0; }
+  /// prop::kFeatureVertex of v (0 when the property is absent): 1 on a curve, 2 corner.
+  int feature_kind_prop(VertexHandle v) const { return has_fvert_ ? cage_->property(fvert_, v) : 0; }
 
   /// Closest point on M (identity without M).
   Vec3d project(const Vec3d& p) const;
@@ -72,7 +75,8 @@ class CageGeometry {
   const SurfaceIndex* surface_;
   OpenMesh::EPropHandleT<bool> feature_;
   OpenMesh::EPropHandleT<double> sharp_;
-  bool has_feature_ = false, has_sharp_ = false;
+  OpenMesh::VPropHandleT<int> fvert_;
+  bool has_feature_ = false, has_sharp_ = false, has_fvert_ = false;
   mutable std::vector<Vec3d> normals_;
   mutable std::vector<char> cached_;
 };

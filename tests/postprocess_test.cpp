@@ -140,7 +140,7 @@ TEST(Split, LShapedHexagonBecomesTwoRectangles) {
   CageBuilder b;
   b.face({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}});
   PolyMesh cage = b.mesh;
-  const qc::SplitStats st = qc::split_nonconvex_faces(cage, index, {});
+  const qc::FaceSplitStats st = qc::split_nonconvex_faces(cage, index, {});
   EXPECT_EQ(st.nonconvex_before, 1);
   EXPECT_EQ(st.nonconvex_after, 0);
   EXPECT_EQ(st.splits, 1);
@@ -173,7 +173,7 @@ TEST(Split, UsesAnExistingVertexWhenTheChordEndsThere) {
   CageBuilder b;
   b.face({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}, {0, 1}});
   PolyMesh cage = b.mesh;
-  const qc::SplitStats st = qc::split_nonconvex_faces(cage, index, {});
+  const qc::FaceSplitStats st = qc::split_nonconvex_faces(cage, index, {});
   EXPECT_EQ(st.splits, 1);
   EXPECT_EQ(st.vertices_added, 0);
   EXPECT_EQ(st.nonconvex_after, 0);

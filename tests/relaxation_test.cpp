@@ -67,7 +67,7 @@ TEST(Relaxation, RegularGridIsAFixedPoint) {
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(6, 0.5);
   const PolyMesh ref = cage;
-  const qc::RelaxStats st = qc::relax_cage(cage, index, {});
+  const qc::CageRelaxStats st = qc::relax_cage(cage, index, {});
   EXPECT_EQ(st.regular, 25);          // the 5 x 5 interior vertices
   EXPECT_EQ(st.feature_sliding, 20);  // boundary vertices between corners slide along the boundary
   EXPECT_EQ(st.fixed, 4);             // the four corners
@@ -91,9 +91,9 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
     cage.point(v) += Vec3d(0.25 * h * rng.next(), 0.25 * h * rng.next(), 0);
   }
   const double before = mean_angle_deviation(cage);
-  qc::RelaxOptions o;
+  qc::CageRelaxOptions o;
   o.iterations = 30;
-  const qc::RelaxStats st = qc::relax_cage(cage, index, o);
+  const qc::CageRelaxStats st = qc::relax_cage(cage, index, o);
   const double after = mean_angle_deviation(cage);
   EXPECT_GT(before, 8.0);
   EXPECT_LT(after, before / 5.0) << "before " << before << " after " << after;
@@ -112,13 +112,13 @@ TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
   const qc::VertexHandle b(2);  // (2, 0)
   cage.point(b) = Vec3d(2.3, 0, 0);
   PolyMesh fixed_cage = cage;
-  qc::RelaxOptions o;
+  qc::CageRelaxOptions o;
   o.iterations = 40;
   qc::relax_cage(cage, index, o);
   EXPECT_NEAR(cage.point(b)[1], 0.0, 1e-12);
   EXPECT_NEAR(cage.point(b)[0], 2.0, 0.02);
-  o.feature_mode = qc::RelaxOptions::FeatureMode::Fixed;
-  const qc::RelaxStats st = qc::relax_cage(fixed_cage, index, o);
+  o.feature_mode = qc::CageRelaxOptions::FeatureMode::Fixed;
+  const qc::CageRelaxStats st = qc::relax_cage(fixed_cage, index, o);
   EXPECT_EQ(st.feature_sliding, 0);
   EXPECT_EQ(fixed_cage.point(b), Vec3d(2.3, 0, 0));
 }
@@ -138,10 +138,10 @@ TEST(Relaxation, TVertexMovesToTheMidpointAndIrregularStaysFixed) {
   m.add_face(VL{v10, v20, v22, v12, v11});
   // (1,1) is interior: its three edges, to (1,0), (1,2) and (0,1), each have two faces.
   ASSERT_FALSE(m.is_boundary(v11));
-  qc::RelaxOptions o;
+  qc::CageRelaxOptions o;
   o.iterations = 60;
   o.corners.flat_tolerance_deg = 25;
-  const qc::RelaxStats st = qc::relax_cage(m, index, o);
+  const qc::CageRelaxStats st = qc::relax_cage(m, index, o);
   EXPECT_EQ(st.t_vertices, 1);
   EXPECT_NEAR(m.point(v11)[1], 1.0, 0.05);
   EXPECT_NEAR(m.point(v11)[0], 1.0, 1e-12);
@@ -191,7 +191,7 @@ TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
       cage.add_face({v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]});
     }
   const double before = mean_angle_deviation(cage);
-  qc::RelaxOptions o;
+  qc::CageRelaxOptions o;
   o.iterations = 30;
   qc::relax_cage(cage, index, o);
   const double after = mean_angle_deviation(cage);
@@ -208,7 +208,7 @@ TEST(Relaxation, RejectsBadOptions) {
   const qc::TriMesh M = plane();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(2, 1.0);
-  qc::RelaxOptions o;
+  qc::CageRelaxOptions o;
   o.step = 0.0;
   EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
   o.step = 0.5;
