@@ -147,7 +147,12 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
         continue;
       const FaceQuality q0 = quality_of(a0, o.corners), q1 = quality_of(a1, o.corners),
                         qm = quality_of(am, o.corners);
-      if (!(qm.better_than(q0) && qm.better_than(q1))) continue;
+      // "Superior to the quality of the two faces" (§3.4.1): strictly better than the worse face and
+      // not worse than the better one (a triangle next to a perfect quad may become a rectangle with
+      // a T-vertex corner, which is not penalised; two perfect quads never merge).
+      const FaceQuality& worse = q0.better_than(q1) ? q1 : q0;
+      const FaceQuality& better = q0.better_than(q1) ? q0 : q1;
+      if (!(qm.better_than(worse) && !better.better_than(qm))) continue;
       cands.push_back({q0.penalty() + q1.penalty() - qm.penalty(), e.idx()});
     }
     if (cands.empty()) break;
@@ -170,6 +175,60 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
     st.passes = pass + 1;
     st.merges += merged;
     if (merged == 0) break;
+  }
+  if (o.merge_triangle_pairs) {
+    // Beyond the paper's rule (§5: "heuristic rules that try to split or merge them"): two
+    // triangles that form a convex quad (every corner below max_pair_corner_deg, none flat or
+    // reflex) are merged even when the quad is not more rectangular; the relaxation then squares it.
+    // Best quads first (smallest sum of |θ - 90°|), ties by edge index; independent per pass.
+    for (int pass = 0; pass < 8; ++pass) {
+      struct PairCand {
+        double dev;
+        int edge;
+      };
+      std::vector<PairCand> cands;
+      for (auto e : cage.edges()) {
+        if (geo.is_feature(e)) continue;
+        const HalfedgeHandle h0 = cage.halfedge_handle(e, 0), h1 = cage.halfedge_handle(e, 1);
+        const FaceHandle f0 = cage.face_handle(h0), f1 = cage.face_handle(h1);
+        if (!f0.is_valid() || !f1.is_valid() || f0 == f1) continue;
+        if (cage.valence(f0) != 3 || cage.valence(f1) != 3) continue;
+        const VertexHandle v0 = cage.from_vertex_handle(h0), v1 = cage.to_vertex_handle(h0);
+        if (cage.valence(v0) < 4 && !cage.is_boundary(v0)) continue;
+        if (cage.valence(v1) < 4 && !cage.is_boundary(v1)) continue;
+        const VertexHandle a = cage.to_vertex_handle(cage.next_halfedge_handle(h0));
+        const VertexHandle b = cage.to_vertex_handle(cage.next_halfedge_handle(h1));
+        if (a == b) continue;
+        const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
+        const double am[4] = {geo.corner_angle(h0) + geo.corner_angle(p1), geo.corner_angle(cage.next_halfedge_handle(h0)),
+                              geo.corner_angle(p0) + geo.corner_angle(h1), geo.corner_angle(cage.next_halfedge_handle(h1))};
+        bool ok = true;
+        double dev = 0;
+        for (double x : am) {
+          if (x / kDeg >= o.max_pair_corner_deg || x <= 0) ok = false;
+          dev += std::abs(x / kDeg - 90.0);
+        }
+        if (ok) cands.push_back({dev, e.idx()});
+      }
+      if (cands.empty()) break;
+      std::sort(cands.begin(), cands.end(), [](const PairCand& x, const PairCand& y) {
+        return x.dev != y.dev ? x.dev < y.dev : x.edge < y.edge;
+      });
+      std::vector<char> touched(cage.n_faces(), 0);
+      int merged = 0;
+      for (const PairCand& c : cands) {
+        const EdgeHandle e(c.edge);
+        if (cage.status(e).deleted()) continue;
+        const FaceHandle f0 = cage.face_handle(cage.halfedge_handle(e, 0));
+        const FaceHandle f1 = cage.face_handle(cage.halfedge_handle(e, 1));
+        if (touched[f0.idx()] || touched[f1.idx()] || !cage.is_simple_link(e)) continue;
+        touched[f0.idx()] = touched[f1.idx()] = 1;
+        cage.remove_edge(e);
+        ++merged;
+      }
+      st.pair_merges += merged;
+      if (merged == 0) break;
+    }
   }
   if (o.dissolve_valence2) st.dissolved = dissolve_valence2_vertices(cage, geo, o.corners);
   cage.garbage_collection();
@@ -651,7 +710,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     MergeOptions mo = options.merge_options;
     mo.corners = options.corners;
     st.merge = merge_faces(cage, M, mo);
-    st.merges = st.merge.merges;
+    st.merges = st.merge.merges + st.merge.pair_merges;
     st.seconds_merge = secs(t);
   }
   progress_advance(progress);

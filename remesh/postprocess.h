@@ -41,16 +41,22 @@ struct MergeOptions {
   CornerOptions corners;
   int max_face_vertices = 12;   // never create a face with more vertices than this
   bool dissolve_valence2 = true;  // dissolve flat valence-2 vertices left behind by merges
+  /// Second stage (ours, §5 "heuristic rules"): merge two triangles into a convex quad whose corners
+  /// are all below max_pair_corner_deg even when rectangularity does not improve.
+  bool merge_triangle_pairs = true;
+  double max_pair_corner_deg = 150.0;
 };
 
 struct MergeStats {
-  int merges = 0;
+  int merges = 0;               // paper rule (§3.4.1)
+  int pair_merges = 0;          // triangle pairs merged by the second stage
   int passes = 0;
   int dissolved = 0;            // valence-2 vertices dissolved
 };
 
 /// Merging phase (§3.4.1): greedily (largest penalty decrease first, ties by edge index) removes
-/// the common edge of two faces when the merged face's quality is strictly better than both faces'.
+/// the common edge of two faces when the merged face's quality is strictly better than the worse
+/// face's and not worse than the better face's ("superior to the quality of the two faces").
 /// Never across a feature / boundary edge, never when the two faces share more than that edge
 /// (the result would not be simple) or an endpoint has valence < 3.
 MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions& options = {});
