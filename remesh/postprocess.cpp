@@ -138,9 +138,21 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
         if (h != h1 && h != p1) am.push_back(geo.corner_angle(h));
       am.push_back(geo.corner_angle(h0) + geo.corner_angle(p1));  // at v1
       am.push_back(geo.corner_angle(p0) + geo.corner_angle(h1));  // at v0
+      // An endpoint of valence 3 keeps only two edges: allowed only when its merged corner is flat
+      // (it is then dissolved), never as a bent valence-2 vertex.
+      if (!cage.is_boundary(v1) && cage.valence(v1) == 3 &&
+          classify_corner(am[am.size() - 2], o.corners) != CornerKind::Flat)
+        continue;
+      if (!cage.is_boundary(v0) && cage.valence(v0) == 3 && classify_corner(am.back(), o.corners) != CornerKind::Flat)
+        continue;
       const FaceQuality q0 = quality_of(a0, o.corners), q1 = quality_of(a1, o.corners),
                         qm = quality_of(am, o.corners);
-      if (!(qm.better_than(q0) && qm.better_than(q1))) continue;
+      // "Superior to the quality of the two faces" (§3.4.1): strictly better than the worse face and
+      // not worse than the better one (a triangle next to a perfect quad may become a rectangle with
+      // a T-vertex corner, which is not penalised; two perfect quads never merge).
+      const FaceQuality& worse = q0.better_than(q1) ? q1 : q0;
+      const FaceQuality& better = q0.better_than(q1) ? q0 : q1;
+      if (!(qm.better_than(worse) && !better.better_than(qm))) continue;
       cands.push_back({q0.penalty() + q1.penalty() - qm.penalty(), e.idx()});
     }
     if (cands.empty()) break;
@@ -163,6 +175,60 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
     st.passes = pass + 1;
     st.merges += merged;
     if (merged == 0) break;
+  }
+  if (o.merge_triangle_pairs) {
+    // Beyond the paper's rule (§5: "heuristic rules that try to split or merge them"): two
+    // triangles that form a convex quad (every corner below max_pair_corner_deg, none flat or
+    // reflex) are merged even when the quad is not more rectangular; the relaxation then squares it.
+    // Best quads first (smallest sum of |θ - 90°|), ties by edge index; independent per pass.
+    for (int pass = 0; pass < 8; ++pass) {
+      struct PairCand {
+        double dev;
+        int edge;
+      };
+      std::vector<PairCand> cands;
+      for (auto e : cage.edges()) {
+        if (geo.is_feature(e)) continue;
+        const HalfedgeHandle h0 = cage.halfedge_handle(e, 0), h1 = cage.halfedge_handle(e, 1);
+        const FaceHandle f0 = cage.face_handle(h0), f1 = cage.face_handle(h1);
+        if (!f0.is_valid() || !f1.is_valid() || f0 == f1) continue;
+        if (cage.valence(f0) != 3 || cage.valence(f1) != 3) continue;
+        const VertexHandle v0 = cage.from_vertex_handle(h0), v1 = cage.to_vertex_handle(h0);
+        if (cage.valence(v0) < 4 && !cage.is_boundary(v0)) continue;
+        if (cage.valence(v1) < 4 && !cage.is_boundary(v1)) continue;
+        const VertexHandle a = cage.to_vertex_handle(cage.next_halfedge_handle(h0));
+        const VertexHandle b = cage.to_vertex_handle(cage.next_halfedge_handle(h1));
+        if (a == b) continue;
+        const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
+        const double am[4] = {geo.corner_angle(h0) + geo.corner_angle(p1), geo.corner_angle(cage.next_halfedge_handle(h0)),
+                              geo.corner_angle(p0) + geo.corner_angle(h1), geo.corner_angle(cage.next_halfedge_handle(h1))};
+        bool ok = true;
+        double dev = 0;
+        for (double x : am) {
+          if (x / kDeg >= o.max_pair_corner_deg || x <= 0) ok = false;
+          dev += std::abs(x / kDeg - 90.0);
+        }
+        if (ok) cands.push_back({dev, e.idx()});
+      }
+      if (cands.empty()) break;
+      std::sort(cands.begin(), cands.end(), [](const PairCand& x, const PairCand& y) {
+        return x.dev != y.dev ? x.dev < y.dev : x.edge < y.edge;
+      });
+      std::vector<char> touched(cage.n_faces(), 0);
+      int merged = 0;
+      for (const PairCand& c : cands) {
+        const EdgeHandle e(c.edge);
+        if (cage.status(e).deleted()) continue;
+        const FaceHandle f0 = cage.face_handle(cage.halfedge_handle(e, 0));
+        const FaceHandle f1 = cage.face_handle(cage.halfedge_handle(e, 1));
+        if (touched[f0.idx()] || touched[f1.idx()] || !cage.is_simple_link(e)) continue;
+        touched[f0.idx()] = touched[f1.idx()] = 1;
+        cage.remove_edge(e);
+        ++merged;
+      }
+      st.pair_merges += merged;
+      if (merged == 0) break;
+    }
   }
   if (o.dissolve_valence2) st.dissolved = dissolve_valence2_vertices(cage, geo, o.corners);
   cage.garbage_collection();
@@ -276,7 +342,7 @@ void evaluate_chord(const std::vector<P2>& p, int r, int j, int k, double s, P2 
 
 /// Splits f once if possible; returns the new face (or invalid). *added_vertex set when a vertex
 /// was inserted on an edge.
-FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const SplitOptions& o, bool* added_vertex) {
+FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const FaceSplitOptions& o, bool* added_vertex) {
   *added_vertex = false;
   std::vector<HalfedgeHandle> hs;  // hs[i] ends at vertex i
   for (auto h : cage.fh_range(f)) hs.push_back(h);
@@ -368,8 +434,8 @@ FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const Spl
 }
 }  // namespace
 
-SplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const SplitOptions& o) {
-  SplitStats st;
+FaceSplitStats split_nonconvex_faces(PolyMesh& cage, const SurfaceIndex& M, const FaceSplitOptions& o) {
+  FaceSplitStats st;
   CageGeometry geo(cage, &M);
   st.nonconvex_before = count_nonconvex(geo, o.corners);
   std::vector<FaceHandle> work;
@@ -490,14 +556,16 @@ int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const Adjus
     if (geo.is_feature(e)) return false;
     return cage.valence(cage.face_handle(h)) == 4 && cage.valence(cage.opposite_face_handle(h)) == 4;
   };
-  auto pass_through = [&](VertexHandle w) {
-    return !cage.is_boundary(w) && cage.valence(w) == 4 && !geo.on_feature(w);
+  auto pass_through = [&](HalfedgeHandle in) {
+    const VertexHandle w = cage.to_vertex_handle(in);
+    return !cage.is_boundary(w) && cage.valence(w) == 4 && !geo.on_feature(w) &&
+           crossing_is_straight(cage, in, o.corners);
   };
   if (!usable_edge(start)) return 0;
   std::vector<HalfedgeHandle> chain{start};
   // Forward.
   HalfedgeHandle h = start;
-  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+  while (static_cast<int>(chain.size()) < budget && pass_through(h)) {
     const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
     if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), nx) != chain.end()) break;
     chain.push_back(nx);
@@ -505,20 +573,48 @@ int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const Adjus
   }
   // Backward (prepend): walk from the start's origin against the direction.
   h = cage.opposite_halfedge_handle(start);
-  while (static_cast<int>(chain.size()) < budget && pass_through(cage.to_vertex_handle(h))) {
+  while (static_cast<int>(chain.size()) < budget && pass_through(h)) {
     const HalfedgeHandle nx = cage.next_halfedge_handle(cage.opposite_halfedge_handle(cage.next_halfedge_handle(h)));
     const HalfedgeHandle fw = cage.opposite_halfedge_handle(nx);
     if (!usable_edge(nx) || std::find(chain.begin(), chain.end(), fw) != chain.end()) break;
     chain.insert(chain.begin(), fw);
     h = nx;
   }
+  // Chain ends: a vertex of valence 3 (boundary or interior) is left with two edges, which must be
+  // straight so that it can be dissolved; otherwise the chain is shortened. Valence >= 4 ends keep
+  // their vertex (interior ones become T-vertices).
+  auto remaining_straight = [&](VertexHandle w, EdgeHandle removed) {
+    std::vector<Vec3d> d;
+    for (auto oh : cage.voh_range(w))
+      if (cage.edge_handle(oh) != removed) d.push_back(cage.point(cage.to_vertex_handle(oh)) - cage.point(w));
+    if (d.size() != 2 || d[0].norm() <= 0 || d[1].norm() <= 0) return false;
+    const double ang = std::acos(std::clamp(OpenMesh::dot(d[0], d[1]) / (d[0].norm() * d[1].norm()), -1.0, 1.0));
+    return std::abs(ang / kDeg - 180.0) <= o.corners.flat_tolerance_deg;
+  };
+  bool dissolve_start = false, dissolve_end = false;
+  while (!chain.empty()) {
+    const VertexHandle w = cage.to_vertex_handle(chain.back());
+    if (cage.valence(w) != 3) break;
+    if (remaining_straight(w, cage.edge_handle(chain.back()))) {
+      dissolve_end = true;
+      break;
+    }
+    chain.pop_back();
+  }
+  while (!chain.empty()) {
+    const VertexHandle w = cage.from_vertex_handle(chain.front());
+    if (cage.valence(w) != 3) break;
+    if (remaining_straight(w, cage.edge_handle(chain.front()))) {
+      dissolve_start = true;
+      break;
+    }
+    chain.erase(chain.begin());
+  }
+  if (chain.empty()) return 0;
   EdgeSequence seq;
   seq.halfedges = chain;
-  // Chain ends on the boundary (valence 3, flat boundary) are dissolved with the chain; interior ends
-  // keep their vertex and become T-vertices.
-  auto flat_boundary_end = [&](VertexHandle w) { return cage.is_boundary(w) && cage.valence(w) == 3; };
-  seq.end_is_boundary = flat_boundary_end(cage.to_vertex_handle(chain.back()));
-  return remove_sequence(cage, geo, seq, flat_boundary_end(cage.from_vertex_handle(chain.front())), o.corners);
+  seq.end_is_boundary = dissolve_end;  // "dissolve the end": remove_sequence checks flatness again
+  return remove_sequence(cage, geo, seq, dissolve_start, o.corners);
 }
 int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
   for (;;) {
@@ -586,6 +682,7 @@ AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target,
     changed += delta;
     geo.invalidate();
   }
+  dissolve_valence2_vertices(cage, geo, o.corners);
   cage.garbage_collection();
   st.faces_after = static_cast<int>(cage.n_faces());
   st.within_tolerance = std::abs(st.faces_after - target) <= o.tolerance * target;
@@ -613,13 +710,13 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     MergeOptions mo = options.merge_options;
     mo.corners = options.corners;
     st.merge = merge_faces(cage, M, mo);
-    st.merges = st.merge.merges;
+    st.merges = st.merge.merges + st.merge.pair_merges;
     st.seconds_merge = secs(t);
   }
   progress_advance(progress);
   if (options.split) {
     const auto t = Clock::now();
-    SplitOptions so = options.split_options;
+    FaceSplitOptions so = options.split_options;
     so.corners = options.corners;
     st.split = split_nonconvex_faces(cage, M, so);
     st.splits = st.split.splits;
@@ -656,7 +753,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
   progress_advance(progress);
   if (options.relax) {
     const auto t = Clock::now();
-    RelaxOptions ro = options.relax_options;
+    CageRelaxOptions ro = options.relax_options;
     ro.corners = options.corners;
     st.relax = relax_cage(cage, M, ro);
     st.relax_iterations = st.relax.iterations;
