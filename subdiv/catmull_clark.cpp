@@ -676,6 +676,33 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
   return C;
 }
 
+SubdivLevel extract_faces(const SubdivLevel& L, const std::vector<char>& keep) {
+  SubdivLevel S;
+  S.points = L.points;
+  for (int f = 0; f < L.num_faces(); ++f) {
+    if (!keep[f]) continue;
+    S.faces.push_back(L.faces[f]);
+    S.face_t.push_back(L.face_t[f]);
+    S.face_hole.push_back(L.face_hole[f]);
+  }
+  build_topology(S);
+  for (int v = 0; v < S.num_vertices(); ++v) S.vert_nonmanifold[v] = S.vert_nonmanifold[v] || L.vert_nonmanifold[v];
+  S.edge_sharpness.assign(S.edges.size(), 0.0f);
+  for (size_t e = 0; e < S.edges.size(); ++e) {
+    int full = L.find_edge(S.edges[e][0], S.edges[e][1]);
+    if (full >= 0) {
+      S.edge_sharpness[e] = L.edge_sharpness[full];
+      S.edge_nonmanifold[e] = S.edge_nonmanifold[e] || L.edge_nonmanifold[full];
+    }
+  }
+  S.vert_sharpness = L.vert_sharpness;
+  S.rule = L.rule;
+  for (int v = 0; v < S.num_vertices(); ++v)
+    if (S.vert_faces[v].empty()) S.rule[v] = VertexRule::Smooth;  // unused vertex: kept in place
+  validate_t_vertices(S);
+  return S;
+}
+
 SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats) {
   if (options.levels < 0 || options.levels > 10)
     throw UsageError("subdivision levels must be in [0,10], got " + std::to_string(options.levels));

@@ -110,6 +110,11 @@ SubdivLevel build_cage_level(const RawMesh& cage, const SchemeOptions& scheme,
 /// Refines one level.
 SubdivLevel refine_level(const SubdivLevel& parent, const SchemeOptions& scheme);
 
+/// The faces of `level` flagged in `keep_face` with the level's vertex indices, sharpness, rules
+/// and T-vertices (topology rebuilt on the subset). Refining it gives the same points as refining
+/// `level` wherever the refinement stencil lies inside the subset (used to evaluate T-vertices).
+SubdivLevel extract_faces(const SubdivLevel& level, const std::vector<char>& keep_face);
+
 /// Full uniform refinement (T-vertex detection and splitting included when options.t_vertices).
 SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats = nullptr);
 

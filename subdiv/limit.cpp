@@ -193,7 +193,22 @@ LimitResult evaluate_limit(const SubdivLevel& L, const SchemeOptions& scheme) {
   R.tangent_defined.assign(nv, 0);
   for (int v = 0; v < nv; ++v) eval_vertex(L, v, R, v);
   if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) != L.t_vertex.end()) {
-    SubdivLevel X = refine_level(L, scheme);  // vertex children first: child of v is v
+    // Refine only the faces within two edge rings of the T-vertices: the child of a T-vertex and
+    // its 1-ring depend on nothing farther (vertex children first: the child of v is v).
+    std::vector<char> near(nv, 0), keep(L.num_faces(), 0);
+    for (int v = 0; v < nv; ++v) near[v] = L.t_vertex[v] ? 1 : 0;
+    for (int ring = 0; ring < 2; ++ring) {
+      std::vector<char> next = near;
+      for (size_t e = 0; e < L.edges.size(); ++e) {
+        int a = L.edges[e][0], b = L.edges[e][1];
+        if (near[a] || near[b]) next[a] = next[b] = 1;
+      }
+      near.swap(next);
+    }
+    for (int v = 0; v < nv; ++v)
+      if (near[v])
+        for (int f : L.vert_faces[v]) keep[f] = 1;
+    SubdivLevel X = refine_level(extract_faces(L, keep), scheme);
     for (int v = 0; v < nv; ++v)
       if (L.t_vertex[v]) eval_vertex(X, v, R, v);
   }

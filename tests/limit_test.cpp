@@ -102,8 +102,13 @@ TEST(Limit, RefinementInvariantAtRegularExtraordinaryCreaseAndCornerVertices) {
   SubdivResult r = refine(t, o);
   LimitResult a = evaluate_limit(r.levels[1], r.scheme);
   LimitResult b = evaluate_limit(r.levels[2], r.scheme);
-  for (int v = 0; v < r.levels[1].num_vertices(); ++v)
-    if (r.levels[1].t_vertex[v]) EXPECT_LT((a.positions[v] - b.positions[v]).norm(), 1e-13);
+  int nt = 0;
+  for (int v = 0; v < r.levels[1].num_vertices(); ++v) {
+    if (!r.levels[1].t_vertex[v]) continue;
+    ++nt;
+    EXPECT_LT((a.positions[v] - b.positions[v]).norm(), 1e-13);
+  }
+  EXPECT_EQ(nt, 4);
 }
 
 TEST(Limit, SharpCreaseLimitLiesOnTheCreaseCurve) {
