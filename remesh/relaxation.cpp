@@ -33,6 +33,16 @@ double median_edge_length(const PolyMesh& m) {
   return l[l.size() / 2];
 }
 
+/// Sum over the non-flat corners of f of |θ - 90°| (radians): the face's rectangularity defect.
+double face_defect(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  double s = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    const double a = geo.corner_angle(h);
+    if (classify_corner(a, o) != CornerKind::Flat) s += std::abs(a - 0.5 * kPi);
+  }
+  return s;
+}
+
 /// Number of non-convex corners of f, or -1 when its signed area (w.r.t. the local normals) is <= 0.
 int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   const PolyMesh& m = geo.cage();
@@ -117,7 +127,11 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
     for (auto v : cage.vertices()) old[v.idx()] = cage.point(v);
     // Fold state before the move, per face.
     std::vector<int> before(cage.n_faces());
-    for (auto f : cage.faces()) before[f.idx()] = fold_state(geo, f, o.corners);
+    std::vector<double> defect_before(cage.n_faces());
+    for (auto f : cage.faces()) {
+      before[f.idx()] = fold_state(geo, f, o.corners);
+      defect_before[f.idx()] = face_defect(geo, f, o.corners);
+    }
     double max_move = 0;
     for (auto v : cage.vertices()) {
       const std::size_t i = static_cast<std::size_t>(v.idx());
@@ -148,6 +162,24 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
       const std::size_t i = static_cast<std::size_t>(v.idx());
       moved[i] = (next[i] - old[i]).sqrnorm() > 0;
       cage.point(v) = next[i];
+    }
+    // Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
+    // in sum, so that the relaxation never trades corner quality for uniformity.
+    if (o.keep_rectangularity) {
+      std::vector<double> defect_after(cage.n_faces());
+      for (auto f : cage.faces()) defect_after[f.idx()] = face_defect(geo, f, o.corners);
+      std::vector<VertexHandle> undo;
+      for (auto v : cage.vertices()) {
+        if (!moved[v.idx()]) continue;
+        double d = 0;
+        for (auto f : cage.vf_range(v)) d += defect_after[f.idx()] - defect_before[f.idx()];
+        if (d > 1e-12) undo.push_back(v);
+      }
+      for (auto v : undo) {
+        cage.point(v) = old[v.idx()];
+        moved[v.idx()] = 0;
+        ++st.reverted;
+      }
     }
     // Undo moves that fold a face (angles measured with the normals cached at the old positions).
     for (int round = 0; round < 8; ++round) {

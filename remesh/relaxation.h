@@ -11,7 +11,8 @@
 //
 // One iteration (Jacobi, deterministic): targets from the current positions, p += step (target - p),
 // back-projection p = closest point on M. A vertex move that would make an incident face non-convex
-// or flip it (relative to its local normal) is undone. Stops early when the largest move is below
+// or flip it (relative to its local normal) is undone, and so is a move that makes the vertex's faces
+// less rectangular in sum (keep_rectangularity). Stops early when the largest move is below
 // tolerance × the median edge length.
 #pragma once
 
@@ -31,6 +32,9 @@ struct CageRelaxOptions {
   enum class FeatureMode { Slide, Fixed };
   FeatureMode feature_mode = FeatureMode::Slide;
   bool back_project = true;      // project every moved vertex onto M (paper: "back-projection")
+  /// Undo a vertex move when the summed |θ - 90°| of its faces' non-flat corners grows (ours: keeps
+  /// the relaxation from trading rectangularity for uniformity on irregular cages).
+  bool keep_rectangularity = true;
 };
 
 struct CageRelaxStats {
