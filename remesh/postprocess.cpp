@@ -199,6 +199,12 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
         const VertexHandle a = cage.to_vertex_handle(cage.next_halfedge_handle(h0));
         const VertexHandle b = cage.to_vertex_handle(cage.next_halfedge_handle(h1));
         if (a == b) continue;
+        {  // the two triangles must not be folded against each other (planar enough quad)
+          const Vec3d pv0 = cage.point(v0), pv1 = cage.point(v1);
+          Vec3d n0 = OpenMesh::cross(pv1 - pv0, cage.point(a) - pv0), n1 = OpenMesh::cross(cage.point(b) - pv0, pv1 - pv0);
+          if (n0.norm() <= 0 || n1.norm() <= 0) continue;
+          if (OpenMesh::dot(n0.normalized(), n1.normalized()) < std::cos(o.max_pair_fold_deg * kDeg)) continue;
+        }
         const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
         const double am[4] = {geo.corner_angle(h0) + geo.corner_angle(p1), geo.corner_angle(cage.next_halfedge_handle(h0)),
                               geo.corner_angle(p0) + geo.corner_angle(h1), geo.corner_angle(cage.next_halfedge_handle(h1))};

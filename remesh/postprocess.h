@@ -45,6 +45,7 @@ struct MergeOptions {
   /// are all below max_pair_corner_deg even when rectangularity does not improve.
   bool merge_triangle_pairs = true;
   double max_pair_corner_deg = 150.0;
+  double max_pair_fold_deg = 30.0;  // ... and whose triangle normals differ by less than this
 };
 
 struct MergeStats {
