@@ -48,7 +48,9 @@ void run_case(const Case& c) {
   EXPECT_LE(q.angle_dev_deg, c.max_angle_dev_deg);
   EXPECT_LE(q.hausdorff_pct, c.max_hausdorff_pct);
   EXPECT_LE(q.flipped_pct, c.max_flipped_pct);
-  if (c.manifold) EXPECT_EQ(q.nonmanifold_edges, 0);
+  if (c.manifold) {
+    EXPECT_EQ(q.nonmanifold_edges, 0);
+  }
   EXPECT_EQ(q.components, 1);
   EXPECT_NEAR(q.faces, c.target_faces, 0.25 * c.target_faces);
 }
