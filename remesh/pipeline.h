@@ -28,15 +28,7 @@
 #include "remesh/quad_extraction.h"
 #include "remesh/raw_mesh.h"
 
-// postprocess.h/relaxation.h and local_updates.h (included by isotropic_remesh.h) both declare
-// qc::SplitOptions and qc::RelaxOptions. Until one side renames them, the post-processing ones are
-// seen here as qc::PostSplitOptions / qc::PostRelaxOptions (same layout; only PostprocessOptions,
-// whose own name is unchanged, crosses the interface).
-#define SplitOptions PostSplitOptions
-#define RelaxOptions PostRelaxOptions
 #include "remesh/postprocess.h"
-#undef RelaxOptions
-#undef SplitOptions
 #include "remesh/isotropic_remesh.h"
 
 #include <nlohmann/json.hpp>
