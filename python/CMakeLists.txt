@@ -1,0 +1,25 @@
+# quadcage Python module (issue 10): `import quadcage` via pybind11. Added by the top-level
+# CMakeLists.txt when pybind11 is found (option QC_PYTHON). The module lands in
+# ${CMAKE_BINARY_DIR}/python so `PYTHONPATH=build/python python3 -c "import quadcage"` works.
+
+# The libraries are static; a Python extension is a shared object, so they need -fPIC
+# (targets are global, so this works from here).
+set_target_properties(quadcage_remesh quadcage_subdiv quadcage_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB QC_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The CLI executable is already the target `quadcage`: the module's target is quadcage_python,
+# its file name quadcage.<abi>.so.
+pybind11_add_module(quadcage_python ${QC_PYTHON_SOURCES})
+target_link_libraries(quadcage_python PRIVATE quadcage_export quadcage_subdiv quadcage_remesh)
+target_include_directories(quadcage_python PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(quadcage_python PRIVATE ${QC_WARNINGS})
+set_target_properties(quadcage_python PROPERTIES OUTPUT_NAME quadcage LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+
+if(QC_BUILD_TESTS)
+  enable_testing()
+  add_test(NAME python_module
+           COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/python -v)
+  set_tests_properties(python_module PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QC_TEST_DATA=${QC_TEST_DATA}"
+                       LABELS python TIMEOUT 300)
+endif()

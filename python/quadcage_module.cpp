@@ -1,0 +1,234 @@
+// quadcage Python module (issue 10): NumPy in, NumPy/lists out, around the C++ pipeline.
+//
+//   remesh(V, F, ...)            triangle mesh -> quad-dominant cage (remesh/pipeline.h, paper Fig. 4)
+//   subdivide(V, faces, ...)     T-vertex-aware Catmull-Clark (subdiv/catmull_clark.h, paper §5)
+//   limit(V, faces, ...)         same, at the limit surface with unit normals
+//   export_gltf(V, faces, path)  limit surface (+ cage) as .glb/.gltf (export/gltf_writer.h)
+//   stats(V, faces, ...)         quality report (remesh/metrics.h), as a dict
+//
+// Shapes: V is (n, 3) float64 (any real dtype is converted); faces is an (m, k) integer array or
+// a sequence of sequences of integers (polygons of any size >= 3), 0-based indices into V.
+// Every input is validated here (shape, finite coordinates, integer indices in range, >= 3
+// corners) and raises quadcage.InputError (a ValueError) with a one-line message; C++
+// qc::InputError -> quadcage.InputError, qc::UsageError -> quadcage.UsageError (ValueError),
+// qc::Interrupted -> KeyboardInterrupt, everything else RuntimeError/ValueError (pybind11 rules).
+// The GIL is released while the C++ code runs (conversion in and out holds it).
+#include "python/py_convert.h"
+
+#include "export/gltf_writer.h"
+#include "export/tessellate.h"
+#include "remesh/errors.h"
+#include "remesh/metrics.h"
+#include "remesh/pipeline.h"
+#include "remesh/repair.h"
+#include "remesh/surface_index.h"
+#include "subdiv/catmull_clark.h"
+
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace py = pybind11;
+
+namespace qc::python {
+namespace {
+
+/// nlohmann::json -> Python object through json text (NaN was already turned into null by the
+/// producers; json.loads gives None for it).
+py::object json_to_py(const nlohmann::json& j) {
+  static py::object loads = py::module_::import("json").attr("loads");
+  return loads(j.dump());
+}
+
+SubdivOptions subdiv_options(int levels, bool limit) {
+  if (levels < 0 || levels > 10) throw UsageError("levels must be in [0,10], got " + std::to_string(levels));
+  SubdivOptions o;
+  o.levels = levels;
+  o.limit = limit;
+  return o;
+}
+
+py::tuple surface_to_py(const SurfaceMesh& s) {
+  py::object normals = py::none();
+  if (!s.normals.empty()) normals = points_to_array(s.normals);
+  return py::make_tuple(points_to_array(s.points), faces_to_list(s.faces), normals);
+}
+
+py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
+                     std::optional<int> iterations, bool post, double feature_angle, int threads,
+                     bool return_stats) {
+  RawMesh raw = raw_mesh_from_py(V, F, "remesh");
+  RemeshOptions o;
+  if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
+  if (!std::isfinite(omega) || omega < 0) throw UsageError("omega must be finite and >= 0");
+  if (iterations && *iterations < 0) throw UsageError("iterations must be >= 0");
+  if (!std::isfinite(feature_angle) || feature_angle < 0 || feature_angle > 180)
+    throw UsageError("feature_angle must be in [0,180] degrees");
+  if (threads < 0) throw UsageError("threads must be >= 0");
+  o.target_faces = target_faces;
+  o.isotropic.omega = omega;
+  if (iterations) o.alignment.iterations = *iterations;
+  o.postprocess = post;
+  o.reference.features.angle_deg = feature_angle;
+  o.threads = threads;
+
+  RawMesh cage;
+  nlohmann::json report;
+  {
+    py::gil_scoped_release release;
+    const TriMesh M = build_trimesh(raw);
+    RemeshResult r = remesh(M, o, nullptr);
+    cage = to_raw_mesh(r.cage);
+    cage.tags = r.tags;
+    if (return_stats) report = to_json(r, o);
+  }
+  py::array_t<double> Vout = points_to_array(cage.points);
+  py::list faces = faces_to_list(cage.faces);
+  if (!return_stats) return py::make_tuple(Vout, faces);
+  py::dict d = json_to_py(report);
+  d["creases"] = creases_to_list(cage.tags);
+  return py::make_tuple(Vout, faces, d);
+}
+
+py::tuple subdivide_py(const py::object& V, const py::object& faces, int levels, bool limit,
+                       const py::object& creases) {
+  RawMesh cage = raw_mesh_from_py(V, faces, "subdivide");
+  add_creases_from_py(creases, &cage);
+  const SubdivOptions o = subdiv_options(levels, limit);
+  SurfaceMesh s;
+  {
+    py::gil_scoped_release release;
+    s = subdivide(cage, o);
+  }
+  return surface_to_py(s);
+}
+
+py::dict export_gltf_py(const py::object& V, const py::object& faces, const std::string& path, int levels,
+                        bool cage, const py::object& creases, double scale) {
+  RawMesh raw = raw_mesh_from_py(V, faces, "export_gltf");
+  add_creases_from_py(creases, &raw);
+  const SubdivOptions o = subdiv_options(levels, true);
+  gltf::GltfOptions go;
+  if (!std::isfinite(scale) || scale <= 0) throw UsageError("scale must be finite and > 0");
+  go.scale = scale;
+  gltf::GltfWriteStats ws;
+  gltf::TessellateStats ts;
+  {
+    py::gil_scoped_release release;
+    const SurfaceMesh s = subdivide(raw, o);
+    gltf::TessellateResult t = gltf::tessellate(s);
+    ts = t.stats;
+    ws = gltf::write_gltf(path, t.mesh, go, cage ? &raw : nullptr);
+  }
+  py::dict d;
+  d["vertices"] = ws.vertices;
+  d["triangles"] = ws.triangles;
+  d["index_bits"] = ws.index_bits;
+  d["cage_vertices"] = ws.cage_vertices;
+  d["cage_edges"] = ws.cage_edges;
+  d["cage_polygons"] = ws.cage_polygons;
+  d["buffer_bytes"] = ws.buffer_bytes;
+  d["bad_triangles"] = ts.bad_triangles;
+  d["bin_path"] = ws.bin_path.string();
+  return d;
+}
+
+py::dict stats_py(const py::object& V, const py::object& faces, const py::object& ref_V, const py::object& ref_F,
+                  long samples, std::uint64_t seed, int threads) {
+  RawMesh mesh = raw_mesh_from_py(V, faces, "stats");
+  const bool has_ref = !ref_V.is_none() || !ref_F.is_none();
+  if (has_ref && (ref_V.is_none() || ref_F.is_none()))
+    throw UsageError("stats: give both ref_V and ref_F, or neither");
+  RawMesh ref;
+  if (has_ref) ref = raw_mesh_from_py(ref_V, ref_F, "stats (reference)");
+  if (samples < 0) throw UsageError("samples must be >= 0");
+  if (threads < 0) throw UsageError("threads must be >= 0");
+  QualityOptions o;
+  o.samples = samples;
+  o.seed = seed;
+  o.threads = threads;
+  nlohmann::json j;
+  {
+    py::gil_scoped_release release;
+    QualityReport report = compute_quality(mesh, o);
+    if (has_ref) {
+      const TriMesh ref_mesh = build_trimesh(ref);
+      const SurfaceIndex index(ref_mesh);
+      compare_to_reference(mesh, index, &report, o);
+    }
+    j = to_json(report);
+  }
+  return json_to_py(j);
+}
+
+}  // namespace
+}  // namespace qc::python
+
+PYBIND11_MODULE(quadcage, m) {
+  using namespace qc::python;
+  m.doc() =
+      "quadcage: triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010) -> "
+      "T-vertex-aware Catmull-Clark -> glTF. See docs/python.md.";
+  m.attr("__version__") = QC_VERSION;
+
+  static py::exception<qc::InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<qc::UsageError> usage_error(m, "UsageError", PyExc_ValueError);
+  input_error.doc() = "Bad input data (shape, NaN/Inf, index out of range, unusable mesh). A ValueError.";
+  usage_error.doc() = "Invalid option value. A ValueError.";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const qc::InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const qc::UsageError& e) {
+      PyErr_SetString(usage_error.ptr(), e.what());
+    } catch (const qc::Interrupted&) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, "interrupted");
+    }
+  });
+
+  using namespace pybind11::literals;
+  m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
+        "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0, "threads"_a = 1,
+        "return_stats"_a = false,
+        R"doc(Remesh a triangle mesh into a feature-aligned quad-dominant cage (paper Fig. 4).
+
+V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
+repaired like files are (remesh/repair.h). target_faces: requested output face count (0 = the
+isotropic stage's own resolution); omega: weight of the isotropic stage's alignment term (§3.2,
+Eq. 1); iterations: alignment iterations (None = default); post: run §3.4.1/§3.4.2
+post-processing; feature_angle: dihedral angle (degrees) of feature edges; threads: alignment
+threads (0 = hardware).
+
+Returns (V_out (k,3) float64, faces list of lists of int), plus a stats dict (the --report JSON
+with an extra "creases": [[v0, v1, sharpness], ...]) when return_stats=True. Releases the GIL.)doc");
+  m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,
+        "creases"_a = py::none(),
+        R"doc(Uniform T-vertex-aware Catmull-Clark subdivision (OpenSubdiv Catmark rules, paper §5).
+
+V: (n,3); faces: polygons (list of lists or (m,k) int array); levels: 0..10; limit: move the
+points to the limit surface; creases: optional [(v0, v1, sharpness), ...] (10 = infinitely sharp).
+Returns (V (k,3) float64, faces list of lists, normals (k,3) unit or None when limit=False).)doc");
+  m.def(
+      "limit",
+      [](const py::object& V, const py::object& faces, int levels, const py::object& creases) {
+        return subdivide_py(V, faces, levels, true, creases);
+      },
+      "V"_a, "faces"_a, py::kw_only(), "levels"_a = 2, "creases"_a = py::none(),
+      "subdivide(V, faces, levels=levels, limit=True): limit positions and unit limit normals.");
+  m.def("export_gltf", &export_gltf_py, "V"_a, "faces"_a, "path"_a, py::kw_only(), "levels"_a = 2,
+        "cage"_a = false, "creases"_a = py::none(), "scale"_a = 1.0,
+        R"doc(Write the limit surface of the cage (V, faces) after `levels` refinements to path
+(.glb or .gltf), tessellated conformingly; cage=True adds the control cage as a second node.
+Returns a dict of write statistics (vertices, triangles, ...). Output is atomic.)doc");
+  m.def("stats", &stats_py, "V"_a, "faces"_a, "ref_V"_a = py::none(), "ref_F"_a = py::none(), py::kw_only(),
+        "samples"_a = 200000L, "seed"_a = 1, "threads"_a = 0,
+        R"doc(Quality report of a polygon mesh (remesh/metrics.h, docs/metrics.md) as a dict:
+vertices, faces, quads, triangles, ngons, quad_pct, angle_dev_deg, t_vertices, irregular_pct, genus, ...
+With ref_V/ref_F (a triangle mesh) also hausdorff_pct, rms_pct, flipped_pct (samples per surface).
+NaN values are None.)doc");
+}
