@@ -5,6 +5,7 @@ Meshes are generated here with NumPy (seeded, deterministic); nothing needs the 
 import os
 import tempfile
 import threading
+import time
 import unittest
 
 import numpy as np
@@ -90,7 +91,7 @@ class RemeshTest(unittest.TestCase):
     def test_stats_against_reference(self):
         V, faces, _ = self.out
         s = quadcage.stats(V, faces, self.V, self.F, samples=5000)
-        self.assertTrue(s["has_reference"] if "has_reference" in s else True)
+        self.assertGreater(s["samples_reference"], 0)
         self.assertIn("hausdorff_pct", s)
         self.assertGreater(s["hausdorff_pct"], 0.0)
         self.assertLess(s["hausdorff_pct"], 5.0)
@@ -111,22 +112,32 @@ class RemeshTest(unittest.TestCase):
         self.assertEqual(faces2, self.out[1])
 
     def test_gil_released(self):
+        # The main thread ticks (sleeping 1 ms per tick, which needs the GIL to wake up) while a
+        # worker thread runs remesh. With the GIL held during the C++ call the main thread would be
+        # stuck for the whole call: its longest gap between two ticks would cover the call. With
+        # the GIL released it keeps ticking: the longest gap is a small part of the call.
         result = {}
 
         def work():
+            t0 = time.perf_counter()
             result["out"] = quadcage.remesh(self.V, self.F, target_faces=self.target)
+            result["seconds"] = time.perf_counter() - t0
 
         t = threading.Thread(target=work)
-        counter = 0
+        counter, max_gap = 0, 0.0
         t.start()
+        last = time.perf_counter()
         while t.is_alive():
+            time.sleep(0.001)
+            now = time.perf_counter()
+            max_gap = max(max_gap, now - last)
+            last = now
             counter += 1
         t.join()
         self.assertIn("out", result)
-        # with the GIL held for the whole C++ call, the main thread would run at most a few
-        # switch intervals (5 ms each) before the call returns; a released GIL lets it spin freely
-        self.assertGreater(counter, 1000, counter)
         self.assertEqual(result["out"][1], self.out[1])
+        self.assertGreater(counter, 10, counter)
+        self.assertLess(max_gap, 0.5 * result["seconds"], (max_gap, result["seconds"], counter))
 
 
 class SubdivTest(unittest.TestCase):
