@@ -40,8 +40,7 @@ namespace {
 /// nlohmann::json -> Python object through json text (NaN was already turned into null by the
 /// producers; json.loads gives None for it).
 py::object json_to_py(const nlohmann::json& j) {
-  static py::object loads = py::module_::import("json").attr("loads");
-  return loads(j.dump());
+  return py::module_::import("json").attr("loads")(j.dump());
 }
 
 SubdivOptions subdiv_options(int levels, bool limit) {
@@ -175,17 +174,18 @@ PYBIND11_MODULE(quadcage, m) {
       "T-vertex-aware Catmull-Clark -> glTF. See docs/python.md.";
   m.attr("__version__") = QC_VERSION;
 
-  static py::exception<qc::InputError> input_error(m, "InputError", PyExc_ValueError);
-  static py::exception<qc::UsageError> usage_error(m, "UsageError", PyExc_ValueError);
-  input_error.doc() = "Bad input data (shape, NaN/Inf, index out of range, unusable mesh). A ValueError.";
-  usage_error.doc() = "Invalid option value. A ValueError.";
+  // Leaked on purpose: a static py::object would be released after the interpreter is finalized.
+  static auto* input_error = new py::exception<qc::InputError>(m, "InputError", PyExc_ValueError);
+  static auto* usage_error = new py::exception<qc::UsageError>(m, "UsageError", PyExc_ValueError);
+  input_error->doc() = "Bad input data (shape, NaN/Inf, index out of range, unusable mesh). A ValueError.";
+  usage_error->doc() = "Invalid option value. A ValueError.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const qc::InputError& e) {
-      PyErr_SetString(input_error.ptr(), e.what());
+      PyErr_SetString(input_error->ptr(), e.what());
     } catch (const qc::UsageError& e) {
-      PyErr_SetString(usage_error.ptr(), e.what());
+      PyErr_SetString(usage_error->ptr(), e.what());
     } catch (const qc::Interrupted&) {
       PyErr_SetString(PyExc_KeyboardInterrupt, "interrupted");
     }
