@@ -15,11 +15,12 @@ target_include_directories(quadcage_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(quadcage_python PRIVATE ${QC_WARNINGS})
 set_target_properties(quadcage_python PROPERTIES OUTPUT_NAME quadcage LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 
+# Shared meshes: $QC_TEST_DATA when set, else the configured QC_TEST_DATA (as the C++ tests).
 if(QC_BUILD_TESTS)
   enable_testing()
   add_test(NAME python_module
            COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/python -v)
   set_tests_properties(python_module PROPERTIES
-                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QC_TEST_DATA=${QC_TEST_DATA}"
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QC_TEST_DATA_DEFAULT=${QC_TEST_DATA}"
                        LABELS python TIMEOUT 300)
 endif()

@@ -14,7 +14,10 @@ namespace {
 
 std::string shape_string(const py::array& a) {
   std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+    if (i) s.append(", ");
+    s.append(std::to_string(a.shape(i)));
+  }
   if (a.ndim() == 1) s += ",";
   return s + ")";
 }

@@ -143,6 +143,46 @@ class RemeshTest(unittest.TestCase):
         self.assertLess(max_gap, 0.5 * result["seconds"], (max_gap, result["seconds"], counter))
 
 
+def read_off(path):
+    """Minimal OFF reader (ASCII, no comments) for the shared test meshes."""
+    with open(path) as f:
+        toks = f.read().split()
+    if toks[0] != "OFF":
+        raise ValueError(path + ": not an OFF file")
+    nv, nf = int(toks[1]), int(toks[2])
+    i = 4
+    V = np.array(toks[i:i + 3 * nv], dtype=np.float64).reshape(nv, 3)
+    i += 3 * nv
+    F = []
+    for _ in range(nf):
+        k = int(toks[i])
+        F.append([int(x) for x in toks[i + 1:i + 1 + k]])
+        i += 1 + k
+    return V, F
+
+
+class SharedMeshTest(unittest.TestCase):
+    """rockerarm_800.off from the shared data (QC_TEST_DATA, else the configured default); skipped when absent."""
+
+    def test_rockerarm_800(self):
+        # like the C++ tests: the QC_TEST_DATA environment variable wins over the configured default
+        root = os.environ.get("QC_TEST_DATA") or os.environ.get("QC_TEST_DATA_DEFAULT", "")
+        path = os.path.join(root, "meshes", "rockerarm_800.off")
+        if not os.path.exists(path):
+            self.skipTest("shared mesh absent: " + path)
+        V, F = read_off(path)
+        Q, faces = quadcage.remesh(V, F, target_faces=400)
+        check_mesh(self, Q, faces)
+        s = quadcage.stats(Q, faces, V, F, samples=20000)
+        # measured: 400 faces, 54.0 % quads, Hausdorff 2.61 %, RMS 0.43 % of the diagonal
+        self.assertLess(abs(s["faces"] - 400), 20)
+        self.assertGreaterEqual(s["quad_pct"], 50.0)
+        self.assertLess(s["hausdorff_pct"], 4.0)
+        self.assertLess(s["rms_pct"], 1.0)
+        self.assertEqual(s["boundary_loops"], 0)
+        self.assertAlmostEqual(s["genus"], 1.0)
+
+
 class SubdivTest(unittest.TestCase):
     def test_cube_one_level(self):
         V, F = cube()
