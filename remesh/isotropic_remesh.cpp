@@ -69,14 +69,23 @@ class Remesher {
     mesh_ = make_working_mesh(ref);
     P_ = WorkingMeshProps::get(mesh_);
     metric_.omega = o.omega * ref.diagonal();
+    set_length(0.0);
   }
 
   TriMesh& mesh() { return mesh_; }
   const EdgeMetric& metric() const { return metric_; }
 
+  /// Fidelity limit for target length L: max(max_surface_distance * diag, factor * L).
+  void set_length(double L) {
+    max_dist_ = o_.max_surface_distance > 0
+                    ? std::max(o_.max_surface_distance * ref_.diagonal(), o_.max_surface_distance_per_length * L)
+                    : std::numeric_limits<double>::infinity();
+  }
+
   /// One Botsch-Kobbelt iteration at target length L (split, collapse, flip, relax + project).
   IsotropicPassStats iterate(double L, bool change_count) {
     const auto t0 = Clock::now();
+    set_length(L);
     IsotropicPassStats s;
     s.target_length = L;
     if (change_count) {
@@ -98,6 +107,7 @@ class Remesher {
   /// Collapses the shortest / splits the longest edges until the count is within `tol` of N.
   IsotropicPassStats fix_count(int N, double tol, double L) {
     const auto t0 = Clock::now();
+    set_length(L);
     IsotropicPassStats s;
     s.target_length = L;
     for (int sweep = 0; sweep < 6; ++sweep) {
@@ -118,6 +128,8 @@ class Remesher {
           co.metric = metric_;
           co.max_edge_length = 1.6 * L;
           co.max_normal_angle_deg = o_.max_normal_angle_deg;
+          co.max_surface_distance = max_dist_;
+          co.surface = &ref_;
           if (collapse_edge(mesh_, P_, e, co).is_valid()) {
             ++s.collapses;
             --need;
@@ -180,6 +192,8 @@ class Remesher {
     co.metric = metric_;
     co.max_edge_length = Lmax;
     co.max_normal_angle_deg = o_.max_normal_angle_deg;
+    co.max_surface_distance = max_dist_;
+    co.surface = &ref_;
     for (int sweep = 0; sweep < 4; ++sweep) {
       int here = 0;
       for (auto e : mesh_.edges()) {
@@ -200,6 +214,8 @@ class Remesher {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kValence;
     fo.max_normal_angle_deg = o_.max_normal_angle_deg;
+    fo.max_surface_distance = max_dist_;
+    fo.surface = &ref_;
     val_.resize(mesh_.n_vertices());
     tgt_.resize(mesh_.n_vertices());
     for (auto v : mesh_.vertices()) {
@@ -232,6 +248,8 @@ class Remesher {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kDelaunay;
     fo.max_normal_angle_deg = o_.max_normal_angle_deg;
+    fo.max_surface_distance = max_dist_;
+    fo.surface = &ref_;
     for (auto e : mesh_.edges())
       if (flip(mesh_, P_, e, fo)) ++count;
     return count;
@@ -242,6 +260,7 @@ class Remesher {
     ro.metric = metric_;
     ro.damping = o_.relax_damping;
     ro.max_normal_angle_deg = o_.max_normal_angle_deg;
+    ro.max_surface_distance = max_dist_;
     // Jacobi: all targets from the current positions, then move (each move is checked).
     targets_.resize(mesh_.n_vertices());
     for (auto v : mesh_.vertices()) targets_[v.idx()] = relaxation_target(mesh_, P_, v, ro);
@@ -263,6 +282,7 @@ class Remesher {
   EdgeMetric metric_;
   std::vector<Vec3d> targets_;
   std::vector<int> val_, tgt_;
+  double max_dist_ = 0;
 };
 
 void validate(const IsotropicOptions& o) {
@@ -278,6 +298,9 @@ void validate(const IsotropicOptions& o) {
   if (!(o.relax_damping > 0 && o.relax_damping <= 1)) bad("relax_damping must be in (0, 1]");
   if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) bad("feature angle must be in [0, 180] degrees");
   if (!(o.max_normal_angle_deg > 0 && o.max_normal_angle_deg <= 180)) bad("max_normal_angle_deg must be in (0, 180]");
+  if (!(o.max_surface_distance >= 0) || !std::isfinite(o.max_surface_distance)) bad("max_surface_distance must be >= 0");
+  if (!(o.max_surface_distance_per_length >= 0) || !std::isfinite(o.max_surface_distance_per_length))
+    bad("max_surface_distance_per_length must be >= 0");
 }
 
 }  // namespace

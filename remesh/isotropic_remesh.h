@@ -52,15 +52,24 @@ struct IsotropicOptions {
   /// Feature detection on M (dihedral angle in degrees; the features issue default) and the turn
   /// angle above which a curve vertex is a corner (see ReferenceOptions).
   double feature_angle_deg = 35.0;
-  double curve_corner_angle_deg = 50.0;
+  double curve_corner_angle_deg = 20.0;
   bool boundaries_are_features = true;
   /// Non-boundary feature curves shorter than this many target edge lengths are ignored (noise on
   /// scanned meshes; see ReferenceOptions::min_curve_length). 0 = keep all.
-  double min_feature_curve_length = 3.0;
+  double min_feature_curve_length = 1.5;
   /// Tangential relaxation damping lambda in (0, 1].
   double relax_damping = 1.0;
   /// Fold-over limit of every local update (degrees of normal rotation).
   double max_normal_angle_deg = 60.0;
+  /// Fidelity limit of collapses, flips and relaxation moves, fraction of the bounding-box
+  /// diagonal: changed triangles' centroids and new edges' midpoints stay this close to M, and the
+  /// removed/moved vertex's old position stays this close to the new triangles (two-sided, half
+  /// of the issue's 0.2% Hausdorff bound). 0 = no limit. The limit used is
+  /// max(max_surface_distance * diag, max_surface_distance_per_length * L): at coarse resolutions
+  /// the chord error of any mesh with edge length L exceeds the first term everywhere, so only
+  /// regions with a curvature radius below ~L (thin tips, tight fillets) are protected.
+  double max_surface_distance = 0.001;
+  double max_surface_distance_per_length = 0.05;
 };
 
 /// Statistics of one pass (one iteration of split/collapse/flip/relax/project).

@@ -63,6 +63,54 @@ bool faces_ok_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, doubl
   return true;
 }
 
+/// True when p is within d of the surface (or no test is configured).
+inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p) {
+  if (!s || !std::isfinite(d)) return true;
+  return std::isfinite(s->surface().closest_within(p, d).distance);
+}
+
+inline double point_segment_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.sqrnorm();
+  const double t = l2 > 0 ? std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + ab * t - p).norm();
+}
+
+/// Feature-curve coverage: old_point stays within d of one of the feature edges of v, with v at q.
+bool curve_covered_after_move(const TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Vec3d& q,
+                              const Vec3d& old_point, double d, VertexHandle skip = VertexHandle()) {
+  if (!std::isfinite(d)) return true;
+  bool any = false;
+  for (auto h : m.voh_range(v)) {
+    if (!P.is_feature(m, m.edge_handle(h))) continue;
+    const VertexHandle w = m.to_vertex_handle(h);
+    if (w == skip) continue;
+    any = true;
+    if (point_segment_distance(old_point, q, m.point(w)) <= d) return true;
+  }
+  return !any;
+}
+
+inline double point_triangle_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  return (closest_point_on_triangle(p, a, b, c, nullptr) - p).norm();
+}
+
+/// Coverage test (the other direction of the Hausdorff distance): the point `old_point`, which
+/// lay on M' before the update, must stay within d of one of the triangles (q, b, c) formed by
+/// the moved/surviving vertex at q and the 1-ring of v (skipping faces that contain `skip`).
+bool covered_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, const Vec3d& old_point, double d,
+                        VertexHandle skip = VertexHandle()) {
+  if (!std::isfinite(d)) return true;
+  for (auto h : m.voh_range(v)) {
+    if (m.is_boundary(h)) continue;
+    const VertexHandle b = m.to_vertex_handle(h);
+    const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
+    if (skip.is_valid() && (b == skip || c == skip)) continue;
+    if (point_triangle_distance(old_point, q, m.point(b), m.point(c)) <= d) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::array<double, 3> triangle_angles(const TriMesh& m, FaceHandle f) {
@@ -109,6 +157,20 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
     for (auto w : m.vv_range(v0)) {
       if (w == v1) continue;
       if (o.metric.length(m, v1, w) > o.max_edge_length) return false;
+    }
+  }
+  if (o.surface && std::isfinite(o.max_surface_distance)) {
+    const Vec3d& p1 = m.point(v1);
+    if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
+    if (fe && !curve_covered_after_move(m, P, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
+    for (auto hh : m.voh_range(v0)) {
+      const VertexHandle b = m.to_vertex_handle(hh);
+      if (b == v1) continue;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5)) return false;
+      if (m.is_boundary(hh)) continue;
+      const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(hh));
+      if (c == v1) continue;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0)) return false;
     }
   }
   return true;
@@ -222,6 +284,15 @@ bool is_flip_legal(const TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, co
   };
   const double new_dihedral = angle_between(m1, m2);
   if (new_dihedral > deg2rad(o.max_dihedral_deg) && new_dihedral > angle_between(n1, n2)) return false;
+  if (o.surface && std::isfinite(o.max_surface_distance)) {
+    const double d = o.max_surface_distance;
+    if (!near_surface(o.surface, d, (pc + pd) * 0.5) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0) ||
+        !near_surface(o.surface, d, (pc + pa + pd) / 3.0))
+      return false;
+    // Coverage: the old edge's midpoint stays close to the new pair (no ridge is cut).
+    const Vec3d mid = (pa + pb) * 0.5;
+    if (std::min(point_triangle_distance(mid, pd, pb, pc), point_triangle_distance(mid, pc, pa, pd)) > d) return false;
+  }
   return true;
 }
 
@@ -332,6 +403,18 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
   if (!c.location.face.is_valid()) return false;
   const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
   if (!faces_ok_after_move(m, v, c.point, cos_max)) return false;
+  if (std::isfinite(o.max_surface_distance)) {
+    const Vec3d& q = c.point;
+    if (!covered_after_move(m, v, q, p, o.max_surface_distance)) return false;
+    if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance)) return false;
+    for (auto hh : m.voh_range(v)) {
+      const Vec3d& pb = m.point(m.to_vertex_handle(hh));
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5)) return false;
+      if (m.is_boundary(hh)) continue;
+      const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(hh)));
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0)) return false;
+    }
+  }
   m.set_point(v, c.point);
   m.property(P.location, v) = c.location;
   m.set_normal(v, ref.normal_at(c.location));

@@ -51,6 +51,11 @@ struct CollapseOptions {
   double max_edge_length = std::numeric_limits<double>::infinity();
   /// Fold-over test: largest allowed rotation of a surviving triangle's normal (degrees).
   double max_normal_angle_deg = 60.0;
+  /// Fidelity test (needs `surface`): the centroid of every changed triangle and the midpoint of
+  /// every new edge must lie within this distance of M (length units), so that collapses cannot
+  /// cut off thin tips or flatten creases. inf = no test.
+  double max_surface_distance = std::numeric_limits<double>::infinity();
+  const ReferenceSurface* surface = nullptr;
 };
 
 /// True when collapsing halfedge h (from(h) moves onto to(h), to(h) stays) is legal.
@@ -87,6 +92,10 @@ struct FlipOptions {
   double max_angle_deg = 179.0;        // Phi_max of §3.3 ("pi - epsilon"), kMaxAngle only
   double max_normal_angle_deg = 60.0;  // fold-over: new triangles vs the old mean normal
   double max_dihedral_deg = 60.0;      // reject if the new pair is creased more than this and more than the old pair
+  /// Fidelity test as in CollapseOptions: the new edge's midpoint and the new triangles' centroids
+  /// within this distance of M (needs `surface`). inf = no test.
+  double max_surface_distance = std::numeric_limits<double>::infinity();
+  const ReferenceSurface* surface = nullptr;
 };
 
 /// True when flipping e is legal (ignores the criterion).
@@ -100,6 +109,10 @@ struct RelaxOptions {
   EdgeMetric metric;                   // weights of the centroid (see relaxation_target)
   double damping = 1.0;                // lambda in p += lambda (I - n n^T)(c - p), in (0, 1]
   double max_normal_angle_deg = 60.0;  // fold-over test for the moved vertex's triangles
+  /// Fidelity test: the centroids of the moved vertex's triangles and its edges' midpoints stay
+  /// within this distance of M (length units); stops the slow shrinking of thin tips by repeated
+  /// smoothing. inf = no test.
+  double max_surface_distance = std::numeric_limits<double>::infinity();
   ProjectionOptions projection;
 };
 

@@ -79,7 +79,7 @@ struct ReferenceOptions {
   /// A curve vertex of M (two feature edges) where its feature curve turns by more than this angle
   /// (degrees between the two edge directions) is made a corner, so that the corner of e.g. a
   /// square hole is kept exactly instead of being cut by sliding vertices. 180 = never.
-  double curve_corner_angle_deg = 50.0;
+  double curve_corner_angle_deg = 20.0;
   /// Feature curves (chains of feature edges between corners, or closed loops) that contain no
   /// boundary edge and are shorter than this (length units) are ignored: on scanned meshes the
   /// dihedral-angle test marks short noisy chains that would pin M' vertices. 0 = keep all.
