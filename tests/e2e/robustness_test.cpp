@@ -143,7 +143,7 @@ TEST(Robustness, BadInputCorpus) {
   std::string big_face = "";
   for (int i = 0; i < 10000; ++i) big_face += "v " + std::to_string(std::cos(i * 1e-3)) + " " + std::to_string(std::sin(i * 1e-3)) + " 0\n";
   big_face += "f";
-  for (int i = 1; i <= 10000; ++i) big_face += " " + std::to_string(i);
+  for (int i = 1; i <= 10000; ++i) big_face.append(" ").append(std::to_string(i));
   big_face += "\n";
   std::string ply_bin = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                         "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
@@ -191,7 +191,9 @@ TEST(Robustness, DeterministicWithThreads) {
   write_text(tmp / "s.obj", sphere_obj(1, 0, 40, 20));
   std::vector<std::string> outs;
   for (const char* threads : {"1", "2", "2"}) {
-    fs::path out = tmp / ("o" + std::string(threads) + std::to_string(outs.size()) + ".obj");
+    std::string name("o");
+    name.append(threads).append(std::to_string(outs.size())).append(".obj");
+    fs::path out = tmp / name;
     auto r = run_cli({"remesh", (tmp / "s.obj").string(), "-o", out.string(), "--target-faces", "400", "--threads",
                       threads, "--quiet"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -220,5 +222,5 @@ TEST(Robustness, InterruptLeavesNoOutput) {
   ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of exiting";
   EXPECT_EQ(WEXITSTATUS(status), 130);
   EXPECT_FALSE(fs::exists(out));
-  for (const auto& e : fs::directory_iterator(tmp)) ADD_FAILURE() << "left behind: " << e.path();
+  for (const auto& e : fs::directory_iterator(tmp.path())) ADD_FAILURE() << "left behind: " << e.path();
 }
