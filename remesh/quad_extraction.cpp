@@ -122,39 +122,80 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
   }
   S.diagonals = static_cast<int>(order.size());
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return deviation[a] > deviation[b]; });
-
-  const double max_corner = o.max_corner_deg * kPi / 180.0;
-  const double cos_fold = std::cos(o.max_fold_deg * kPi / 180.0);
   std::vector<HalfedgeHandle> L;
   std::vector<double> ang;
 
-  // Pass 1: triangle pairs -> quads.
-  for (int ei : order) {
+  const double max_corner = o.max_corner_deg * kPi / 180.0;
+  const double cos_fold = std::cos(o.max_fold_deg * kPi / 180.0);
+
+  // Pass 1: triangle pairs -> quads, as a greedy maximum-weight matching of the triangle pairs.
+  // Each candidate (a diagonal, or in the fill round any interior non-feature edge) is scored by
+  // the merged quad's shape: the largest |corner - 90°| plus how far the removed edge is from a
+  // perfect diagonal (45°). Best-scored pairs are merged first, so good quads are never blocked by
+  // a poor neighbour taken earlier (most-diagonal-first did exactly that).
+  struct Cand {
+    double score;
+    int edge;
+  };
+  auto quad_score = [&](int ei, double& score) {
     EdgeHandle e(ei);
     HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
     const int f0 = m.face_handle(h).idx(), f1 = m.face_handle(g).idx();
-    const int r0 = X.find(f0), r1 = X.find(f1);
-    if (r0 == r1 || X.sides[r0] != 3 || X.sides[r1] != 3) continue;
-    VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
-    if (!X.valence_ok(a) || !X.valence_ok(b)) continue;
     const Vec3d n0 = face_normal(m, FaceHandle(f0)), n1 = face_normal(m, FaceHandle(f1));
     const double l0 = n0.norm(), l1 = n1.norm();
-    if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) continue;
+    if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) return false;
     X.removed[ei] = 1;
     bool ok = X.loop(m.next_halfedge_handle(h), L) && L.size() == 4 && X.distinct(L);
-    if (ok) {
-      X.corner_angles(L, ang);
-      for (double x : ang) ok = ok && x < max_corner;
+    X.removed[ei] = 0;
+    if (!ok) return false;
+    X.corner_angles(L, ang);
+    double worst = 0;
+    for (double x : ang) {
+      if (x >= max_corner) return false;
+      worst = std::max(worst, std::abs(x - kPi / 2));
     }
-    if (!ok) {
-      X.removed[ei] = 0;
-      continue;
+    const double dev = deviation[ei] >= 0 ? deviation[ei] : 0.0;
+    score = worst + 0.5 * (kPi / 4 - std::min(dev, kPi / 4));
+    return true;
+  };
+  auto run_matching = [&](const std::vector<int>& edges, double max_score) {
+    std::vector<Cand> cands;
+    for (int ei : edges) {
+      double sc;
+      if (quad_score(ei, sc) && sc <= max_score) cands.push_back({sc, ei});
     }
-    X.parent[r1] = r0;
-    X.sides[r0] = 4;
-    --X.degree[a.idx()];
-    --X.degree[b.idx()];
-    ++S.removed;
+    std::stable_sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
+      return a.score != b.score ? a.score < b.score : a.edge < b.edge;
+    });
+    for (const Cand& c : cands) {
+      const int ei = c.edge;
+      EdgeHandle e(ei);
+      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
+      const int f0 = m.face_handle(h).idx(), f1 = m.face_handle(g).idx();
+      const int r0 = X.find(f0), r1 = X.find(f1);
+      if (r0 == r1 || X.sides[r0] != 3 || X.sides[r1] != 3) continue;
+      VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      if (!X.valence_ok(a) || !X.valence_ok(b)) continue;
+      X.removed[ei] = 1;
+      X.parent[r1] = r0;
+      X.sides[r0] = 4;
+      --X.degree[a.idx()];
+      --X.degree[b.idx()];
+      ++S.removed;
+    }
+  };
+  run_matching(order, 1e9);
+  if (o.fill_max_corner_dev_deg > 0) {
+    // Fill round: leftover triangle pairs across any interior non-feature edge, when the quad is
+    // close to a rectangle (they would otherwise stay triangles; cf. §3.4.1 merging).
+    std::vector<int> rest;
+    for (auto e : m.edges()) {
+      if (m.status(e).deleted() || is_feature(e) || X.removed[e.idx()]) continue;
+      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
+      if (X.sides[X.find(m.face_handle(h).idx())] != 3 || X.sides[X.find(m.face_handle(g).idx())] != 3) continue;
+      rest.push_back(e.idx());
+    }
+    run_matching(rest, o.fill_max_corner_dev_deg * kPi / 180.0 + 0.5 * kPi / 4);
   }
 
   // Pass 2: triangle + quad -> pentagon with one T-vertex.

@@ -11,11 +11,14 @@
 //   - An edge is a diagonal when its deviation exceeds diagonal_min_deg (default 25°: aligned edges
 //     sit near 0°, diagonals of aligned quads near 45°). Feature and boundary edges are never
 //     removed.
-//   - Diagonals are removed most-diagonal first. Pass 1 merges two triangles into a quad; the
+//   - Pass 1 is a greedy maximum-weight matching: candidate pairs are ranked by the merged quad's
+//     largest |corner - 90°| plus 0.5 * (45° - deviation), best first. It merges two triangles into a quad; the
 //     quad must be a valid face: four distinct vertices, every corner (measured in the plane of
 //     the summed triangle normals) below max_corner_deg, the two triangles folded by less than
 //     max_fold_deg, and no interior vertex left with valence below 3 (valence-2 vertices have no
 //     proper limit in Catmull-Clark, see docs/stack.md).
+//   - Fill round (fill_max_corner_dev_deg > 0): triangles left unpaired are matched the same way
+//     across any interior non-feature edge whose quad has all corners within that of 90°.
 //   - Pass 2 (T-vertices): a remaining triangle is merged across a diagonal with an adjacent quad
 //     when the result is a pentagon with exactly one corner near π (a T-vertex, corner above
 //     t_vertex_min_deg), all corners below 180° + t_vertex_slack_deg.
@@ -36,6 +39,8 @@ struct QuadExtractionOptions {
   double diagonal_min_deg = 25.0;     // deviation above which an edge is a diagonal (degrees)
   double max_corner_deg = 170.0;      // quads: every corner below this (degrees)
   double max_fold_deg = 60.0;         // quads: dihedral between the two triangles below this
+  double fill_max_corner_dev_deg = 0.0;   // fill round: leftover pairs across any interior edge
+                                          // when every corner is within this of 90° (0 = off)
   bool t_vertex_pentagons = true;     // pass 2
   double t_vertex_min_deg = 150.0;    // pass 2: the T-corner is above this
   double t_vertex_slack_deg = 10.0;   // pass 2: corners may exceed 180° by this much
