@@ -71,8 +71,8 @@ TEST(Pipeline, TorusNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("torus: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.76);
-  EXPECT_LT(q.mean_error_deg, 6.5);
+  EXPECT_GT(q.quad_share, 0.80);  // measured 0.830
+  EXPECT_LT(q.mean_error_deg, 5.8);  // measured 5.17
   EXPECT_NEAR(q.faces, 900, 0.35 * 900);
   EXPECT_EQ(r.alignment.iterations.size(), 40u);
 }
@@ -85,8 +85,8 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("revolution: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.80);
-  EXPECT_LT(q.mean_error_deg, 6.0);
+  EXPECT_GT(q.quad_share, 0.82);  // measured 0.849
+  EXPECT_LT(q.mean_error_deg, 5.4);  // measured 4.78
   int boundary = 0;
   for (auto e : r.cage.edges()) boundary += r.cage.is_boundary(e);
   EXPECT_GT(boundary, 20);  // both boundary loops survive
@@ -100,8 +100,8 @@ TEST(Pipeline, EllipsoidNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("ellipsoid: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.74);
-  EXPECT_LT(q.mean_error_deg, 7.0);  // 4 umbilics: the field is singular there
+  EXPECT_GT(q.quad_share, 0.80);  // measured 0.828
+  EXPECT_LT(q.mean_error_deg, 6.6);  // 4 umbilics: the field is singular there
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {

@@ -55,10 +55,10 @@ void run_case(const Case& c) {
   EXPECT_NEAR(q.faces, c.target_faces, 0.25 * c.target_faces);
 }
 
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 68, 11.5, 5.0, 1.0, true}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 45, 15.0, 2.6, 0.5, true}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 64, 15.0, 10.0, 0.6, true}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 36, 19.0, 11.0, 10.0, false}); }
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 74, 9.5, 4.6, 1.0, true}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 59, 12.5, 2.6, 0.5, true}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 70, 11.5, 7.0, 0.6, true}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 45, 14.5, 11.0, 10.0, false}); }
 
 }  // namespace
 }  // namespace qc
