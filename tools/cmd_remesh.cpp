@@ -1,5 +1,6 @@
 // `quadcage remesh IN -o OUT.{obj,off,ply} [...]`: triangle mesh -> feature-aligned quad-dominant
 // cage (remesh/pipeline.h). Output via qc::write_mesh (atomic), creases as `t crease` lines (OBJ).
+#include "export/export_limit_surface.h"
 #include "remesh/atomic_file.h"
 #include "remesh/io.h"
 #include "remesh/pipeline.h"
@@ -16,8 +17,18 @@ int run(const Args& args) {
   if (!args.value("output")) throw UsageError("missing -o OUT.{obj,off,ply}");
   const std::string out = *args.value("output");
   const MeshFormat fmt = format_from_extension(out);
-  if (fmt != MeshFormat::Obj && fmt != MeshFormat::Off && fmt != MeshFormat::Ply)
-    throw UsageError("-o: output must end in .obj, .off or .ply, got '" + out + "'");
+  const bool gltf_out = fmt == MeshFormat::Gltf;
+  if (fmt != MeshFormat::Obj && fmt != MeshFormat::Off && fmt != MeshFormat::Ply && !gltf_out)
+    throw UsageError("-o: output must end in .obj, .off, .ply, .glb or .gltf, got '" + out + "'");
+  std::string cage_out;
+  if (auto c = args.value("cage-out")) {
+    cage_out = *c;
+    const MeshFormat cf = format_from_extension(cage_out);
+    if (cf != MeshFormat::Obj && cf != MeshFormat::Off && cf != MeshFormat::Ply)
+      throw UsageError("--cage-out: must end in .obj, .off or .ply, got '" + cage_out + "'");
+    check_output_path(cage_out);
+  }
+  const int levels = static_cast<int>(args.get_int("levels", 3, 0, 6));
   std::string report_path;
   if (auto r = args.value("report")) report_path = *r;
 
@@ -40,7 +51,19 @@ int run(const Args& args) {
   ProgressBar bar(stderr_is_tty() && !quiet);
   RemeshResult r = remesh(M, o, &bar);
   bar.finish();
-  write_mesh(out, r.cage, r.tags);
+  if (gltf_out) {
+    // Straight to the glTF limit surface (T-vertex-aware Catmull-Clark, paper §5).
+    gltf::ExportOptions eo;
+    eo.levels = levels;
+    eo.gltf.name = std::filesystem::path(args.positional()[0]).stem().string();
+    eo.include_cage = args.flag("cage");
+    RawMesh cage = to_raw_mesh(r.cage);
+    cage.tags = r.tags;
+    gltf::export_limit_surface(cage, out, eo);
+  } else {
+    write_mesh(out, r.cage, r.tags);
+  }
+  if (!cage_out.empty()) write_mesh(cage_out, r.cage, r.tags);
   if (!report_path.empty()) {
     nlohmann::json j = to_json(r, o);
     j["input"] = args.positional()[0];
@@ -57,7 +80,7 @@ int run(const Args& args) {
 
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
-     "remesh IN -o OUT.{obj,off,ply} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
+     "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
      "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
@@ -74,6 +97,9 @@ CommandRegistrar reg(
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "1"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
+      {"levels", "K", "with -o .glb/.gltf: Catmull-Clark levels of the exported limit surface", "3"},
+      {"cage", "", "with -o .glb/.gltf: also embed the control cage", ""},
+      {"cage-out", "FILE", "also write the cage (.obj/.off/.ply) beside a glTF output", ""},
       {"quiet", "", "no progress bar or messages", ""}},
      1, 1, run});
 
