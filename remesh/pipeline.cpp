@@ -1,6 +1,10 @@
 // The remeshing pipeline: the only code that orders the stages (see pipeline.h).
 #include "remesh/pipeline.h"
 
+#include "remesh/repair.h"
+
+#include <map>
+
 #include "remesh/errors.h"
 
 #include <algorithm>
@@ -35,6 +39,49 @@ void add_time(RemeshResult& r, const std::string& stage, double s) {
   r.timings.push_back({stage, s});
 }
 
+}  // namespace
+
+namespace {
+// Safety net for the two-outcome rule (issue 9): the local updates should keep the cage manifold,
+// but if an index-level non-manifold edge (two faces using the same vertex pair twice, e.g. after
+// a collapse created a multi-edge) reaches the output, the cage goes through input repair
+// (remesh/repair.h), which splits it into manifold pieces. Crease and T-vertex tags follow the
+// vertices through prop::kInputIndex. Counted in RemeshResult::repaired_nonmanifold_edges.
+void ensure_manifold_output(RemeshResult& R) {
+  std::map<std::pair<int, int>, int> uses;
+  for (auto f : R.cage.faces()) {
+    std::vector<int> vs;
+    for (auto v : R.cage.fv_range(f)) vs.push_back(v.idx());
+    for (size_t i = 0; i < vs.size(); ++i) {
+      int a = vs[i], b = vs[(i + 1) % vs.size()];
+      ++uses[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  int bad = 0;
+  for (const auto& [e, n] : uses) bad += n > 2;
+  if (bad == 0) return;
+  RawMesh raw = to_raw_mesh(R.cage);
+  RepairOptions ro;
+  ro.weld_exact_duplicates = false;
+  PolyMesh fixed = build_polymesh(raw, nullptr, ro);
+  OpenMesh::VPropHandleT<int> in;
+  std::vector<int> first(R.cage.n_vertices(), -1);
+  if (fixed.get_property_handle(in, prop::kInputIndex))
+    for (auto v : fixed.vertices()) {
+      int old = fixed.property(in, v);
+      if (old >= 0 && old < static_cast<int>(first.size()) && first[old] < 0) first[old] = v.idx();
+    }
+  MeshTags tags = R.tags;
+  tags.creases.clear();
+  for (const auto& c : R.tags.creases)
+    if (first[c.v0] >= 0 && first[c.v1] >= 0) tags.creases.push_back({first[c.v0], first[c.v1], c.sharpness});
+  tags.t_vertices.clear();
+  for (int t : R.tags.t_vertices)
+    if (first[t] >= 0) tags.t_vertices.push_back(first[t]);
+  R.cage = std::move(fixed);
+  R.tags = std::move(tags);
+  R.repaired_nonmanifold_edges = bad;
+}
 }  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
@@ -121,6 +168,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
         if (R.cage.property(tv, v)) R.tags.t_vertices.push_back(v.idx());
     add_time(R, "postprocess", clock.lap());
   }
+  ensure_manifold_output(R);
   R.timings.push_back({"total", total.lap()});
   return R;
 }
@@ -156,6 +204,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
   j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}};
+  j["repaired_nonmanifold_edges"] = r.repaired_nonmanifold_edges;
   j["cross_field"] = {{"singularities", r.field.singularities},
                       {"index_sum", r.field.index_sum},
                       {"constrained_vertices", r.field.constrained_vertices},

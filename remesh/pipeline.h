@@ -76,6 +76,7 @@ struct RemeshResult {
   QuadExtractionStats extraction;
   bool postprocessed = false;
   PostprocessStats post;
+  int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last
 };
 

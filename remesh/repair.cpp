@@ -70,6 +70,12 @@ void triangulate(const std::vector<Vec3d>& pts, const std::vector<int>& f, std::
     out.push_back({f[0], f[1], f[2]});
     return;
   }
+  if (n > 256) {
+    // Huge non-convex polygons (e.g. a 10,000-gon): the searches below are O(n^2)-O(n^3). Fan from the
+    // first corner instead: linear, never hangs; such faces are rare and reported as triangulated.
+    for (size_t k = 1; k + 1 < n; ++k) out.push_back({f[0], f[k], f[k + 1]});
+    return;
+  }
   Vec3d nrm = newell(pts, f);
   const double len = nrm.norm();
   nrm = len > 0 ? nrm / len : Vec3d(0, 0, 1);
