@@ -318,15 +318,20 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
 
   // Interior vertices, T-vertices, irregular vertices.
   long regular_or_irregular = 0;
+  if (options.vertex_classes) r.vertex_class.assign(static_cast<size_t>(nv), kVertexOther);
   for (int v = 0; v < nv; ++v) {
     if (!used[v] || on_bad_edge[v]) continue;
     ++r.interior_vertices;
     if (valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg) {
       ++r.t_vertices;
+      if (options.vertex_classes) r.vertex_class[v] = kVertexT;
       continue;
     }
     ++regular_or_irregular;
-    if (valence[v] != 4) ++r.irregular_vertices;
+    if (valence[v] != 4) {
+      ++r.irregular_vertices;
+      if (options.vertex_classes) r.vertex_class[v] = kVertexIrregular;
+    }
   }
   r.irregular_pct = regular_or_irregular
                         ? 100.0 * static_cast<double>(r.irregular_vertices) / static_cast<double>(regular_or_irregular)

@@ -28,7 +28,11 @@ struct QualityOptions {
   std::uint64_t seed = 1;     // seed of the stratified sampling (results are a function of it)
   int threads = 0;            // worker threads for the distance queries; 0 = hardware concurrency.
                               // Results do not depend on the thread count.
+  bool vertex_classes = false; // also fill QualityReport::vertex_class (for pictures, tests)
 };
+
+/// Per-vertex class of QualityReport::vertex_class, by the definitions of docs/metrics.md.
+enum VertexClass : signed char { kVertexOther = 0, kVertexT = 1, kVertexIrregular = 2 };
 
 /// Every field of `quadcage stats`; the JSON keys are the field names. Angle and Jacobian fields
 /// are NaN (JSON null) when the mesh has no valid quad; reference fields are NaN without --ref.
@@ -42,6 +46,7 @@ struct QualityReport {
   // vertex classification (interior = every incident edge has exactly two faces)
   long t_vertices = 0, irregular_vertices = 0;
   double irregular_pct = 0;
+  std::vector<signed char> vertex_class;    // per vertex, VertexClass (only with options.vertex_classes)
   // topology
   long boundary_loops = 0, components = 0;
   double genus = 0;                         // sum over components of (2 - chi - b) / 2

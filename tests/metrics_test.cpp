@@ -3,6 +3,7 @@
 
 #include "remesh/errors.h"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -234,6 +235,14 @@ TEST(Metrics, TVertices) {
   QualityOptions o;
   o.t_vertex_angle_deg = 120.0;
   EXPECT_EQ(qc::compute_quality(t_vertex_grid(2.5), o).t_vertices, 2);
+  // per-vertex classes (used by `quadcage render`) agree with the counts
+  EXPECT_TRUE(r3.vertex_class.empty());
+  QualityOptions c;
+  c.vertex_classes = true;
+  QualityReport r4 = qc::compute_quality(t_vertex_grid(2.5), c);
+  ASSERT_EQ(r4.vertex_class.size(), static_cast<size_t>(r4.vertices));
+  EXPECT_EQ(std::count(r4.vertex_class.begin(), r4.vertex_class.end(), qc::kVertexT), r4.t_vertices);
+  EXPECT_EQ(std::count(r4.vertex_class.begin(), r4.vertex_class.end(), qc::kVertexIrregular), r4.irregular_vertices);
 }
 
 TEST(Metrics, TorusGenusOne) {

@@ -2,13 +2,13 @@
 
 #include "remesh/atomic_file.h"
 #include "remesh/errors.h"
+#include "remesh/metrics.h"
 
 #include <stb/stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
 
 namespace qc::cli {
@@ -58,41 +58,6 @@ Camera make_camera(const RawMesh& mesh, const std::string& view, int w, int h) {
   c.ox = w * 0.5 - c.scale * 0.5 * (xmin + xmax);
   c.oy = h * 0.5 + c.scale * 0.5 * (ymin + ymax);
   return c;
-}
-
-// Interior vertex classes for markers, with the definitions of docs/metrics.md: a T-vertex is an
-// interior vertex of valence 3 with one corner angle above 160°; irregular: interior, valence != 4.
-std::vector<int> classify_vertices(const RawMesh& m) {
-  const size_t n = m.points.size();
-  std::map<std::pair<int, int>, int> edge_faces;
-  std::vector<int> valence(n, 0);
-  std::vector<double> max_angle(n, 0.0);
-  for (const auto& f : m.faces) {
-    const size_t k = f.size();
-    for (size_t i = 0; i < k; ++i) {
-      int a = f[i], b = f[(i + 1) % k];
-      edge_faces[{std::min(a, b), std::max(a, b)}]++;
-      const Vec3d& p = m.points[f[i]];
-      Vec3d e1 = m.points[f[(i + k - 1) % k]] - p, e2 = m.points[f[(i + 1) % k]] - p;
-      double l = e1.norm() * e2.norm();
-      if (l > 0) {
-        double ang = std::acos(std::clamp(OpenMesh::dot(e1, e2) / l, -1.0, 1.0)) * 180.0 / M_PI;
-        max_angle[f[i]] = std::max(max_angle[f[i]], ang);
-      }
-    }
-  }
-  std::vector<char> boundary(n, 0);
-  for (const auto& [e, count] : edge_faces) {
-    valence[e.first]++, valence[e.second]++;
-    if (count != 2) boundary[e.first] = boundary[e.second] = 1;
-  }
-  std::vector<int> cls(n, 0);  // 0 regular/boundary/unused, 1 T-vertex, 2 irregular
-  for (size_t v = 0; v < n; ++v) {
-    if (boundary[v] || valence[v] == 0) continue;
-    if (valence[v] == 3 && max_angle[v] > 160.0) cls[v] = 1;
-    else if (valence[v] != 4) cls[v] = 2;
-  }
-  return cls;
 }
 
 struct Canvas {
@@ -196,10 +161,12 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
   for (size_t i = 0; i + 1 < strokes.size(); i += 2)
     draw_line(cv, cam.project(strokes[i]), cam.project(strokes[i + 1]), {40, 60, 200}, eps, 0);
   if (o.mark_vertices) {
-    auto cls = classify_vertices(mesh);
+    QualityOptions qo;
+    qo.vertex_classes = true;
+    const std::vector<signed char> cls = compute_quality(mesh, qo).vertex_class;  // as `quadcage stats`
     const int r = ss * std::max(2, 4 * o.width / 1200);
     for (size_t v = 0; v < cls.size(); ++v)
-      if (cls[v]) draw_disc(cv, sp[v], r, cls[v] == 1 ? kTVertexColour : kIrregularColour, eps);
+      if (cls[v] != kVertexOther) draw_disc(cv, sp[v], r, cls[v] == kVertexT ? kTVertexColour : kIrregularColour, eps);
   }
   Image img;
   img.width = o.width;
