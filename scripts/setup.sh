@@ -7,17 +7,27 @@ cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PKGS="cmake ninja-build g++ libopenmesh-dev libeigen3-dev libosd-dev libtinygltf-dev libgtest-dev \
-nlohmann-json3-dev libstb-dev libbenchmark-dev ccache nodejs npm pybind11-dev python3-dev python3-numpy"
+nlohmann-json3-dev libstb-dev libbenchmark-dev ccache pybind11-dev python3-dev python3-numpy"
 missing=""
 for p in $PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
+updated=0
 if [ -n "$missing" ]; then
   echo "setup: installing$missing"
-  $SUDO apt-get update -qq
+  $SUDO apt-get update -qq; updated=1
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
+fi
+# Node.js + npm are only needed for the offline glTF validator. Many machines ship a Node.js
+# (e.g. nodesource's) that bundles npm and conflicts with Debian's separate `npm` package, so
+# install them from Debian only when no npm is on PATH, and never fail the build over them.
+if ! command -v npm >/dev/null 2>&1; then
+  echo "setup: installing nodejs npm (for the glTF validator tests)"
+  [ "$updated" = 1 ] || $SUDO apt-get update -qq || true
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq nodejs npm >/dev/null ||
+    echo "setup: warning: could not install nodejs/npm; glTF validator tests will be skipped"
 fi
 
 # Khronos glTF-Validator (offline use by the tests, see docs/stack notes in README).
-if [ ! -d .tools/node/node_modules/gltf-validator ]; then
+if [ ! -d .tools/node/node_modules/gltf-validator ] && command -v npm >/dev/null 2>&1; then
   mkdir -p .tools/node
   (cd .tools/node && { [ -f package.json ] || npm init -y >/dev/null; } &&
      npm install --silent --no-audit --no-fund gltf-validator >/dev/null 2>&1) ||
