@@ -9,7 +9,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 find_program(QC_CCACHE ccache)
 if(QC_CCACHE)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${QC_CCACHE})
+  # Precompiled headers (cmake/pch) need these sloppiness settings to be cacheable; base_dir lets
+  # worktrees of the same repository share cache entries.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      CCACHE_BASEDIR=${CMAKE_CURRENT_SOURCE_DIR} ${QC_CCACHE})
 endif()
 list(PREPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 

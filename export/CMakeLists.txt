@@ -4,6 +4,7 @@ if(QC_EXPORT_SOURCES)
   add_library(quadcage_export STATIC ${QC_EXPORT_SOURCES})
   target_link_libraries(quadcage_export PUBLIC quadcage_subdiv TinyGLTF::TinyGLTF)
   target_compile_options(quadcage_export PRIVATE ${QC_WARNINGS})
+  target_precompile_headers(quadcage_export PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_pch.h)
 else()  # folder not yet populated
   add_library(quadcage_export INTERFACE)
   target_link_libraries(quadcage_export INTERFACE quadcage_subdiv TinyGLTF::TinyGLTF)

@@ -66,7 +66,7 @@ bool faces_ok_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, doubl
 /// True when p is within d of the surface (or no test is configured).
 inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p) {
   if (!s || !std::isfinite(d)) return true;
-  return std::isfinite(s->surface().closest_within(p, d).distance);
+  return s->surface().within(p, d);
 }
 
 inline double point_segment_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b) {

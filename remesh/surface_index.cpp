@@ -350,6 +350,40 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
   return best;
 }
 
+bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
+  if (nodes_.empty()) return false;
+  int stack[kMaxDepth + 4];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& node = nodes_[stack[--sp]];
+    if (box_dist2(p, node.lo, node.hi) > max_d2) continue;
+    if (node.count > 0) {
+      for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i) {
+        const auto& t = leaf_tris_[i];
+        if ((p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2) return true;
+      }
+      continue;
+    }
+    const int l = node.left_or_first, r = l + 1;
+    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
+    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
+    if (dl <= dr) {
+      if (dr <= max_d2) stack[sp++] = r;
+      if (dl <= max_d2) stack[sp++] = l;
+    } else {
+      if (dl <= max_d2) stack[sp++] = l;
+      if (dr <= max_d2) stack[sp++] = r;
+    }
+  }
+  return false;
+}
+
+bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {
+  if (!(max_distance >= 0.0)) return false;
+  return any_within(p, max_distance * max_distance);
+}
+
 ClosestPoint SurfaceIndex::closest(const Vec3d& p) const {
   return query(p, std::numeric_limits<double>::infinity());
 }

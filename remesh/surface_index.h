@@ -55,6 +55,11 @@ class SurfaceIndex {
   /// Closest point within max_distance (faster when a bound is known); distance = inf if none.
   /// A point at exactly max_distance counts as within.
   ClosestPoint closest_within(const Vec3d& p, double max_distance) const;
+  /// True when some triangle of M lies within max_distance of p (inclusive). Stops at the first
+  /// such triangle (nearer child first), so it is much cheaper than closest_within for the
+  /// fidelity tests of remesh/local_updates.h, and stays cheap on inputs whose triangle boxes
+  /// overlap heavily (fans of slivers), where an exact closest-point query visits most leaves.
+  bool within(const Vec3d& p, double max_distance) const;
 
   /// Position and (interpolated vertex) unit normal at a location. normal_at falls back to the
   /// face normal when the interpolated vertex normal vanishes, and returns (0,0,0) only when the
@@ -97,6 +102,7 @@ class SurfaceIndex {
   Vec3d bbox_lo_, bbox_hi_;
   void build();
   ClosestPoint query(const Vec3d& p, double max_d2) const;
+  bool any_within(const Vec3d& p, double max_d2) const;
 };
 
 /// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates

@@ -4,6 +4,7 @@ if(QC_SUBDIV_SOURCES)
   add_library(quadcage_subdiv STATIC ${QC_SUBDIV_SOURCES})
   target_link_libraries(quadcage_subdiv PUBLIC quadcage_remesh OpenSubdiv::osdCPU)
   target_compile_options(quadcage_subdiv PRIVATE ${QC_WARNINGS})
+  target_precompile_headers(quadcage_subdiv PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_pch.h)
 else()  # folder not yet populated
   add_library(quadcage_subdiv INTERFACE)
   target_link_libraries(quadcage_subdiv INTERFACE quadcage_remesh OpenSubdiv::osdCPU)

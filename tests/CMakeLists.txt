@@ -11,26 +11,29 @@ target_compile_definitions(qc_test_support PUBLIC
   QC_CLI_PATH="$<TARGET_FILE:quadcage>"
   QC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Two test executables, not one per file: each test file (stem = the stage's stem) is one source
+# of qc_unit_tests (tests/*_test.cpp, label "unit") or qc_e2e_tests (tests/e2e/*_test.cpp, label
+# "e2e", ctest names prefixed "e2e."). One executable per file meant 37 links against every
+# library and 37 parses of GoogleTest/OpenMesh; with a shared precompiled header the cold CI
+# build on 2 cores is much shorter (README, "Build time"). Run one file's tests with
+# --gtest_filter or ctest -R.
 file(GLOB QC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-foreach(src ${QC_UNIT_TESTS})
-  get_filename_component(stem ${src} NAME_WE)
-  add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE qc_test_support GTest::gtest_main)
-  target_compile_options(${stem} PRIVATE ${QC_WARNINGS})
-  add_dependencies(${stem} quadcage)
-  gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 300)
-endforeach()
+add_executable(qc_unit_tests ${QC_UNIT_TESTS})
+target_link_libraries(qc_unit_tests PRIVATE qc_test_support GTest::gtest_main)
+# Test code itself at -O1: it is mostly GoogleTest macros, and -O3 on it doubled the compile time
+# of the suite; the libraries under test keep the project's build type.
+target_compile_options(qc_unit_tests PRIVATE ${QC_WARNINGS} -O1)
+target_precompile_headers(qc_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_test_pch.h)
+add_dependencies(qc_unit_tests quadcage)
+gtest_discover_tests(qc_unit_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit TIMEOUT 300)
 
-# End-to-end tests on ../shared meshes: labelled "e2e" (and "slow" by their own choice).
 file(GLOB QC_E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
-foreach(src ${QC_E2E_TESTS})
-  get_filename_component(stem ${src} NAME_WE)
-  add_executable(e2e_${stem} ${src})
-  target_link_libraries(e2e_${stem} PRIVATE qc_test_support GTest::gtest_main)
-  target_compile_options(e2e_${stem} PRIVATE ${QC_WARNINGS})
-  add_dependencies(e2e_${stem} quadcage)
-  gtest_discover_tests(e2e_${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 900)
-endforeach()
+add_executable(qc_e2e_tests ${QC_E2E_TESTS})
+target_link_libraries(qc_e2e_tests PRIVATE qc_test_support GTest::gtest_main)
+target_compile_options(qc_e2e_tests PRIVATE ${QC_WARNINGS} -O1)
+target_precompile_headers(qc_e2e_tests REUSE_FROM qc_unit_tests)
+add_dependencies(qc_e2e_tests quadcage)
+gtest_discover_tests(qc_e2e_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 900)
 
 # find_package(quadcage) from an installed tree (issue 10).
 add_test(NAME downstream_find_package

@@ -251,6 +251,28 @@ TEST(SurfaceIndex, ClosestWithinRespectsBound) {
   EXPECT_TRUE(std::isinf(idx.closest_within(on, -1.0).distance));
 }
 
+TEST(SurfaceIndex, WithinAgreesWithBruteForce) {
+  TriMesh m = make_soup(1000, 13);
+  SurfaceIndex idx(m);
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> u(-0.5, 1.5);
+  int hits = 0, misses = 0;
+  for (int i = 0; i < 2000; ++i) {
+    Vec3d p(u(rng), u(rng), u(rng));
+    const double d = brute_force(m, p);
+    const double bound = 0.08;
+    if (std::abs(d - bound) < 1e-9) continue;  // too close to the bound to call
+    const bool in = idx.within(p, bound);
+    ASSERT_EQ(in, d <= bound) << "d = " << d;
+    (in ? hits : misses)++;
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(misses, 100);
+  EXPECT_FALSE(idx.within(Vec3d(0.5, 0.5, 0.5), -1.0));
+  TriMesh empty;
+  EXPECT_FALSE(SurfaceIndex(empty).within(Vec3d(0, 0, 0), 10.0));
+}
+
 TEST(SurfaceIndex, ExactBarycentricOnVerticesAndFaces) {
   TriMesh m = make_icosphere(2);
   SurfaceIndex idx(m);
