@@ -54,27 +54,40 @@ constexpr size_t kMaxDpCorners = 48;
 }  // namespace
 
 int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
-                        std::vector<std::array<int, 3>>& out, double min_quality) {
+                        std::vector<std::array<int, 3>>& out, double min_quality, ChordSet* forbidden) {
   const size_t n = polygon.size();
   if (n < 3) return 0;
   auto P = [&](size_t i) -> const Vec3d& { return points[static_cast<size_t>(polygon[i])]; };
   const Vec3d N = newell_normal(points, polygon);
+  constexpr int kChordPenalty = 1000;
+  auto chord = [&](size_t i, size_t j) {  // penalty of the chord between corners i and j
+    return forbidden && forbidden->count(chord_key(polygon[i], polygon[j])) ? Cost{kChordPenalty, 0.0} : Cost{};
+  };
+  const size_t first_out = out.size();
+  auto finish = [&](int bad) {  // record the chords used; report real bad triangles only
+    if (forbidden)
+      for (size_t t = first_out; t < out.size(); ++t)
+        for (int k = 0; k < 3; ++k) forbidden->insert(chord_key(out[t][k], out[t][(k + 1) % 3]));
+    return bad % kChordPenalty;
+  };
   if (n == 3) {
     out.push_back({polygon[0], polygon[1], polygon[2]});
-    return triangle_cost(P(0), P(1), P(2), N, min_quality).bad;
+    return finish(triangle_cost(P(0), P(1), P(2), N, min_quality).bad);
   }
   if (n == 4) {
     // Shorter diagonal unless it is bad (cost = (bad triangles, perimeters) as in the programme).
-    const Cost a = triangle_cost(P(0), P(1), P(2), N, min_quality) + triangle_cost(P(0), P(2), P(3), N, min_quality);
-    const Cost b = triangle_cost(P(0), P(1), P(3), N, min_quality) + triangle_cost(P(1), P(2), P(3), N, min_quality);
+    const Cost a = triangle_cost(P(0), P(1), P(2), N, min_quality) + triangle_cost(P(0), P(2), P(3), N, min_quality) +
+                   chord(0, 2);
+    const Cost b = triangle_cost(P(0), P(1), P(3), N, min_quality) + triangle_cost(P(1), P(2), P(3), N, min_quality) +
+                   chord(1, 3);
     if (b < a) {
       out.push_back({polygon[0], polygon[1], polygon[3]});
       out.push_back({polygon[1], polygon[2], polygon[3]});
-      return b.bad;
+      return finish(b.bad);
     }
     out.push_back({polygon[0], polygon[1], polygon[2]});
     out.push_back({polygon[0], polygon[2], polygon[3]});
-    return a.bad;
+    return finish(a.bad);
   }
   if (n > kMaxDpCorners) {
     // Fan from the corner whose fan is best (lexicographic cost), deterministic first minimum.
@@ -82,13 +95,15 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
     Cost best_cost{std::numeric_limits<int>::max(), 0.0};
     for (size_t s = 0; s < n; ++s) {
       Cost c;
-      for (size_t k = 1; k + 1 < n; ++k)
+      for (size_t k = 1; k + 1 < n; ++k) {
         c = c + triangle_cost(P(s), P((s + k) % n), P((s + k + 1) % n), N, min_quality);
+        if (k >= 2) c = c + chord(s, (s + k) % n);
+      }
       if (c < best_cost) best_cost = c, best = s;
     }
     for (size_t k = 1; k + 1 < n; ++k)
       out.push_back({polygon[best], polygon[(best + k) % n], polygon[(best + k + 1) % n]});
-    return best_cost.bad;
+    return finish(best_cost.bad);
   }
   // cost[i][j]: best triangulation of the sub-polygon i..j (closed by the chord i-j).
   std::vector<Cost> cost(n * n);
@@ -102,6 +117,7 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
         Cost c = cost[i * n + k] + cost[k * n + j] + triangle_cost(P(i), P(k), P(j), N, min_quality);
         if (best_k < 0 || c < best) best = c, best_k = static_cast<int>(k);
       }
+      if (!(i == 0 && j == n - 1)) best = best + chord(i, j);  // i-j closes this sub-polygon
       cost[i * n + j] = best;
       split[i * n + j] = best_k;
     }
@@ -117,7 +133,7 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
     stack.push_back({k, j});
     stack.push_back({i, k});
   }
-  return cost[n - 1].bad;
+  return finish(cost[n - 1].bad);
 }
 
 std::vector<Vec3d> vertex_normals(const std::vector<Vec3d>& points,
@@ -305,11 +321,14 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
   TriSurface& mesh = result.mesh;
   mesh.points = surface.points;
   mesh.triangles.reserve(faces.size() * 2);
+  ChordSet edges;  // every polygon edge: triangulations must not duplicate one as a chord
+  for (const auto& f : faces)
+    for (size_t i = 0; i < f.size(); ++i) edges.insert(chord_key(f[i], f[(i + 1) % f.size()]));
   for (const auto& f : faces) {
     if (!surface.t_vertex.empty() &&
         std::any_of(f.begin(), f.end(), [&](int v) { return surface.t_vertex[static_cast<size_t>(v)] != 0; }))
       ++st.t_vertex_faces;
-    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, options.min_quality);
+    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, options.min_quality, &edges);
   }
 
   // Normals: input (re-normalised) where valid, angle-weighted from the triangles otherwise.

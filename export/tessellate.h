@@ -20,6 +20,10 @@
 // polygon's Newell normal and slivers formed by a T-vertex and its two collinear neighbours.
 #pragma once
 
+#include <cstdint>
+#include <unordered_set>
+#include <utility>
+
 #include "subdiv/surface_mesh.h"
 
 #include <array>
@@ -70,10 +74,23 @@ struct TessellateResult {
 /// of range, normals/t_vertex arrays of the wrong size): that is a bug upstream, not bad input.
 TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions& options = {});
 
+/// Edges (vertex pairs, key edge_key(a, b) with a < b) a triangulation must not add as a chord:
+/// tessellate passes every edge of the surface, so that a diagonal never duplicates an existing
+/// edge (that made the welded triangle mesh non-manifold: a level-1 limit surface of a cage with
+/// T-vertices had 5 such edges). Each such chord counts as 1000 bad triangles, so it is used
+/// only when every triangulation needs one.
+using ChordSet = std::unordered_set<std::uint64_t>;
+inline std::uint64_t chord_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
 /// Triangulates one polygon (indices into points) with the rule above; appends to out.
-/// Returns the number of bad triangles of the chosen triangulation.
+/// Returns the number of bad triangles of the chosen triangulation. forbidden: see ChordSet
+/// (nullptr = none); the chords used are added to it.
 int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
-                        std::vector<std::array<int, 3>>& out, double min_quality = 0.02);
+                        std::vector<std::array<int, 3>>& out, double min_quality = 0.02,
+                        ChordSet* forbidden = nullptr);
 
 /// FB_ngon_encoding triangulation of polygons: each polygon with n corners becomes n-2 fan
 /// triangles (first, i, i+1) from a corner chosen so that its first index differs from the

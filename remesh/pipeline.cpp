@@ -88,6 +88,21 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
+  if (o.max_faces > 0) {
+    // Estimated output faces: the target, or the isotropic stage's own resolution.
+    const double faces = o.target_faces > 0 ? double(o.target_faces)
+                         : o.isotropic.target_vertices > 0
+                             ? o.isotropic.target_vertices * o.faces_per_isotropic_vertex
+                             : double(M.n_vertices()) * o.faces_per_isotropic_vertex;
+    if (faces > o.max_faces) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "about %.0f output faces requested (roughly %.1f GB of memory), above the limit of %d; "
+                    "raise --max-faces to allow it",
+                    faces, faces * 2048.0 / 1e9, o.max_faces);
+      throw UsageError(buf);
+    }
+  }
   RemeshResult R;
   Clock clock, total;
 

@@ -56,6 +56,10 @@ struct RemeshOptions {
   bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
   int threads = 1;                  // worker threads of the alignment stage (0 = hardware)
+  /// Memory guard (issue 9): remesh() refuses, with a UsageError naming the estimate, a run whose
+  /// output (target_faces, or the isotropic resolution when target_faces is 0) would exceed this
+  /// many faces; peak memory is roughly 2 KB per output face. 0 = no limit.
+  int max_faces = 5'000'000;
   std::uint64_t seed = 1;           // reported; no stage draws random numbers at present
 };
 

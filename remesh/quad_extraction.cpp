@@ -198,6 +198,138 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
     run_matching(rest, o.fill_max_corner_dev_deg * kPi / 180.0 + 0.5 * kPi / 4);
   }
 
+  // Augmenting paths (our addition to §3.4): the dual graph of a closed triangle mesh is cubic and
+  // bridgeless, so a perfect matching of its triangles exists (Petersen); the greedy pass leaves
+  // ~10% of them single because their diagonal partner was taken. From each single triangle a
+  // breadth-first search over alternating paths (an unmatched edge to a neighbour, that
+  // neighbour's matched edge to its partner, ...) finds the nearest other single triangle and
+  // re-pairs the triangles along the path. Well-aligned edges (deviation below
+  // augment_min_deviation_deg) are never removed, and only pairs whose quad has every corner within
+  // augment_max_corner_dev_deg of 90° are used (the greedy pairs are preferred, the path is the
+  // shortest), and a path that would leave a vertex with too low valence is undone. No blossom
+  // contraction: paths through odd cycles are missed, never wrong.
+  if (o.augment_max_corner_dev_deg > 0) {
+    const int nf = static_cast<int>(m.n_faces());
+    std::vector<int> mate(nf, -1);  // removed edge of a paired triangle
+    for (auto e : m.edges())
+      if (!m.status(e).deleted() && X.removed[e.idx()]) {
+        mate[m.face_handle(m.halfedge_handle(e, 0)).idx()] = e.idx();
+        mate[m.face_handle(m.halfedge_handle(e, 1)).idx()] = e.idx();
+      }
+    const double lim = o.augment_max_corner_dev_deg * kPi / 180.0;
+    const double aug_min_dev = o.augment_min_deviation_deg * kPi / 180.0;
+    std::vector<signed char> allowed(m.n_edges(), -1);
+    auto is_allowed = [&](int ei) {
+      if (allowed[ei] >= 0) return allowed[ei] == 1;
+      allowed[ei] = 0;
+      EdgeHandle e(ei);
+      if (is_feature(e) || deviation[ei] < aug_min_dev) return false;
+      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
+      const Vec3d n0 = face_normal(m, m.face_handle(h)), n1 = face_normal(m, m.face_handle(g));
+      const double l0 = n0.norm(), l1 = n1.norm();
+      if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) return false;
+      // quad a, d, b, c (c opposite in h's face, d in g's face), counter-clockwise
+      const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+      const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
+      const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(g));
+      if (c == d) return false;
+      const Vec3d N = (n0 / l0 + n1 / l1).normalized();
+      const std::array<Vec3d, 4> q = {m.point(a), m.point(d), m.point(b), m.point(c)};
+      for (int i = 0; i < 4; ++i) {
+        Vec3d u = q[(i + 1) % 4] - q[i], w = q[(i + 3) % 4] - q[i];
+        u -= OpenMesh::dot(u, N) * N;
+        w -= OpenMesh::dot(w, N) * N;
+        double ang = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
+        if (ang < 0) ang += 2 * kPi;
+        if (std::abs(ang - kPi / 2) > lim) return false;
+      }
+      allowed[ei] = 1;
+      return true;
+    };
+    auto other_face = [&](int ei, int f) {
+      const int f0 = m.face_handle(m.halfedge_handle(EdgeHandle(ei), 0)).idx();
+      return f0 == f ? m.face_handle(m.halfedge_handle(EdgeHandle(ei), 1)).idx() : f0;
+    };
+    auto set_removed = [&](int ei, bool r) {
+      X.removed[ei] = r ? 1 : 0;
+      HalfedgeHandle h = m.halfedge_handle(EdgeHandle(ei), 0);
+      const int dlt = r ? -1 : 1;
+      X.degree[m.from_vertex_handle(h).idx()] += dlt;
+      X.degree[m.to_vertex_handle(h).idx()] += dlt;
+    };
+    std::vector<int> stamp(nf, -1), via(nf, -1), from(nf, -1), queue;
+    std::vector<int> added, dropped;
+    for (int s0 = 0; s0 < nf; ++s0) {
+      if (mate[s0] >= 0 || m.status(FaceHandle(s0)).deleted()) continue;
+      queue.assign(1, s0);
+      stamp[s0] = s0;
+      int found = -1, found_edge = -1, found_from = -1;
+      for (size_t qi = 0; qi < queue.size() && found < 0 && queue.size() < 4096; ++qi) {
+        const int t = queue[qi];
+        for (auto th : m.fh_range(FaceHandle(t))) {
+          const int ei = m.edge_handle(th).idx();
+          if (ei == mate[t] || m.is_boundary(m.edge_handle(th))) continue;
+          const int u = other_face(ei, t);
+          if (stamp[u] == s0 || !is_allowed(ei)) continue;
+          if (mate[u] < 0) {
+            found = u, found_edge = ei, found_from = t;
+            break;
+          }
+          const int w = other_face(mate[u], u);
+          if (stamp[w] == s0) continue;
+          stamp[u] = stamp[w] = s0;
+          via[u] = ei, from[u] = t;  // u reached from t over ei
+          from[w] = u;               // w is u's partner
+          queue.push_back(w);
+        }
+      }
+      if (found < 0) continue;
+      // Re-pair along the path: found_from–found over found_edge, then back to s0.
+      added.clear(), dropped.clear();
+      int t = found_from, e = found_edge, u = found;
+      for (;;) {
+        added.push_back(e);
+        const int prev_mate = mate[t];
+        mate[u] = e;
+        mate[t] = e;
+        if (t == s0) break;
+        dropped.push_back(prev_mate);
+        const int pu = from[t];          // t's old partner
+        e = via[pu], u = pu, t = from[pu];
+      }
+      for (int ei : dropped) set_removed(ei, false);
+      for (int ei : added) set_removed(ei, true);
+      bool ok = true;
+      for (int pass = 0; pass < 2 && ok; ++pass)
+        for (int ei : pass ? dropped : added) {
+          HalfedgeHandle h = m.halfedge_handle(EdgeHandle(ei), 0);
+          for (VertexHandle v : {m.from_vertex_handle(h), m.to_vertex_handle(h)})
+            if (X.degree[v.idx()] < (m.is_boundary(v) ? 2 : 3)) ok = false;
+        }
+      if (!ok) {  // undo
+        for (int ei : added) set_removed(ei, false);
+        for (int ei : dropped) set_removed(ei, true);
+        for (int ei : dropped) {
+          mate[m.face_handle(m.halfedge_handle(EdgeHandle(ei), 0)).idx()] = ei;
+          mate[m.face_handle(m.halfedge_handle(EdgeHandle(ei), 1)).idx()] = ei;
+        }
+        mate[s0] = -1;
+        mate[found] = -1;
+        continue;
+      }
+      S.removed += 1;
+    }
+    // Rebuild the face partition from the removed edges.
+    std::iota(X.parent.begin(), X.parent.end(), 0);
+    std::fill(X.sides.begin(), X.sides.end(), 3);
+    for (auto e : m.edges())
+      if (!m.status(e).deleted() && X.removed[e.idx()]) {
+        const int f0 = m.face_handle(m.halfedge_handle(e, 0)).idx(), f1 = m.face_handle(m.halfedge_handle(e, 1)).idx();
+        X.parent[X.find(f1)] = X.find(f0);
+        X.sides[X.find(f0)] = 4;
+      }
+  }
+
   // Pass 2: triangle + quad -> pentagon with one T-vertex.
   if (o.t_vertex_pentagons) {
     const double tmin = o.t_vertex_min_deg * kPi / 180.0;

@@ -19,6 +19,12 @@
 //     proper limit in Catmull-Clark, see docs/stack.md).
 //   - Fill round (fill_max_corner_dev_deg > 0): triangles left unpaired are matched the same way
 //     across any interior non-feature edge whose quad has all corners within that of 90°.
+//   - Augmenting paths (augment_max_corner_dev_deg > 0): the triangles pass 1 left single are
+//     re-paired along the shortest alternating path to another single triangle, using only quads
+//     whose corners are all within that of 90° and removing only edges that deviate at least
+//     augment_min_deviation_deg from the field (see quad_extraction.cpp). Measured on the
+//     generated torus / revolution / ellipsoid (~900 faces, no post-processing): quads 80/82/85%
+//     without, 83/86/87% at 45°, 94/95/94% at 60° but with alignment error 6-9° instead of 5-6°.
 //   - Pass 2 (T-vertices): a remaining triangle is merged across a diagonal with an adjacent quad
 //     when the result is a pentagon with exactly one corner near π (a T-vertex, corner above
 //     t_vertex_min_deg), all corners below 180° + t_vertex_slack_deg.
@@ -41,6 +47,9 @@ struct QuadExtractionOptions {
   double max_fold_deg = 60.0;         // quads: dihedral between the two triangles below this
   double fill_max_corner_dev_deg = 0.0;   // fill round: leftover pairs across any interior edge
                                           // when every corner is within this of 90° (0 = off)
+  double augment_max_corner_dev_deg = 45.0;  // augmenting paths: quads with corners within this
+                                             // of 90° (0 = off), see the choices above
+  double augment_min_deviation_deg = 15.0;   // augmenting paths never remove edges aligned better
   bool t_vertex_pentagons = true;     // pass 2
   double t_vertex_min_deg = 150.0;    // pass 2: the T-corner is above this
   double t_vertex_slack_deg = 10.0;   // pass 2: corners may exceed 180° by this much

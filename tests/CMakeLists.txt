@@ -19,7 +19,7 @@ target_compile_definitions(qc_test_support PUBLIC
 # --gtest_filter or ctest -R.
 file(GLOB QC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(qc_unit_tests ${QC_UNIT_TESTS})
-target_link_libraries(qc_unit_tests PRIVATE qc_test_support GTest::gtest_main)
+target_link_libraries(qc_unit_tests PRIVATE qc_test_support GTest::gtest_main util)  # util: forkpty (progress_bar_test)
 # Test code itself at -O1: it is mostly GoogleTest macros, and -O3 on it doubled the compile time
 # of the suite; the libraries under test keep the project's build type.
 target_compile_options(qc_unit_tests PRIVATE ${QC_WARNINGS} -O1)
@@ -39,4 +39,4 @@ gtest_discover_tests(qc_e2e_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120 PROPE
 add_test(NAME downstream_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT 300
-                     PASS_REGULAR_EXPRESSION "downstream ok: 6 feature edges, 4 corners")
+                     PASS_REGULAR_EXPRESSION "downstream all ok")

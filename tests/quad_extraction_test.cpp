@@ -55,6 +55,48 @@ TEST(QuadExtraction, AlignedGridBecomesAllQuads) {
   }
 }
 
+// Two unit squares side by side, split by (0,0)-(1,1) and (1,0)-(2,1). The deviations call only
+// the middle edge (1,0)-(1,1) a diagonal, so the greedy pass merges across it (a parallelogram)
+// and leaves two single triangles; the augmenting path T2-T1, T1-T4 (undone), T4-T3 re-pairs
+// them into the two squares.
+TEST(QuadExtraction, AugmentingPathRepairsAGreedyPairing) {
+  TriMesh m;
+  std::vector<VertexHandle> v;
+  for (int j = 0; j <= 1; ++j)
+    for (int i = 0; i <= 2; ++i) v.push_back(m.add_vertex(Vec3d(i, j, 0)));
+  auto id = [&](int i, int j) { return v[j * 3 + i]; };
+  m.add_face(id(0, 0), id(1, 0), id(1, 1));  // T1
+  m.add_face(id(0, 0), id(1, 1), id(0, 1));  // T2
+  m.add_face(id(1, 0), id(2, 0), id(2, 1));  // T3
+  m.add_face(id(1, 0), id(2, 1), id(1, 1));  // T4
+  std::vector<double> dev(m.n_edges(), 0.0);
+  auto e_of = [&](VertexHandle a, VertexHandle b) { return m.edge_handle(m.find_halfedge(a, b)).idx(); };
+  dev[e_of(id(1, 0), id(1, 1))] = 40 * kPi / 180;  // the "diagonal"
+  dev[e_of(id(0, 0), id(1, 1))] = 20 * kPi / 180;  // the true diagonals, classified aligned
+  dev[e_of(id(1, 0), id(2, 1))] = 20 * kPi / 180;
+  QuadExtractionOptions off;
+  off.augment_max_corner_dev_deg = 0;
+  off.t_vertex_pentagons = false;
+  auto greedy = extract_quads(m, dev, off);
+  EXPECT_EQ(greedy.stats.quads, 1);
+  EXPECT_EQ(greedy.stats.triangles, 2);
+  QuadExtractionOptions on = off;
+  on.augment_max_corner_dev_deg = 45.0 + 1e-9;  // the parallelogram's corners are 45° off
+  auto aug = extract_quads(m, dev, on);
+  EXPECT_EQ(aug.stats.quads, 2);
+  EXPECT_EQ(aug.stats.triangles, 0);
+  for (auto f : aug.mesh.faces()) {  // both faces are the unit squares
+    Vec3d lo(1e9, 1e9, 0), hi(-1e9, -1e9, 0);
+    for (auto w : aug.mesh.fv_range(f))
+      for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], aug.mesh.point(w)[k]), hi[k] = std::max(hi[k], aug.mesh.point(w)[k]);
+    EXPECT_DOUBLE_EQ(hi[0] - lo[0], 1.0);
+    EXPECT_DOUBLE_EQ(hi[1] - lo[1], 1.0);
+  }
+  // Tighter than the squares allow: the path is not taken.
+  on.augment_max_corner_dev_deg = 1e-6;
+  EXPECT_EQ(extract_quads(m, dev, on).stats.quads, 2) << "squares have exact right corners";
+}
+
 TEST(QuadExtraction, FeatureEdgesAreKeptAndBecomeCreases) {
   TriMesh m = grid(4, false);
   OpenMesh::EPropHandleT<bool> feat;

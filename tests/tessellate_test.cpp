@@ -121,6 +121,38 @@ TEST(Tessellate, QuadsUseTheShorterDiagonal) {
   EXPECT_TRUE(has_edge(tris, 1, 3));
 }
 
+TEST(Tessellate, ChordsNeverDuplicateAnExistingEdge) {
+  // The rhombus again: its shorter diagonal 1-3 is already an edge elsewhere (forbidden), so the
+  // longer one is used; a pentagon whose best chords are forbidden routes around them; the chords
+  // used are added to the set.
+  std::vector<Vec3d> pts{{-2, 0, 0}, {0, -1, 0}, {2, 0, 0}, {0, 1, 0}, {0, 3, 0}};
+  std::vector<std::array<int, 3>> tris;
+  ChordSet forbidden{chord_key(3, 1)};
+  EXPECT_EQ(triangulate_polygon(pts, {0, 1, 2, 3}, tris, 0.02, &forbidden), 0);
+  EXPECT_TRUE(has_edge(tris, 0, 2));
+  EXPECT_FALSE(has_edge(tris, 1, 3));
+  EXPECT_TRUE(forbidden.count(chord_key(2, 0)));
+  // Pentagon 0,1,2,4,3... as a convex fan-like polygon: forbid the chords from corner 1.
+  std::vector<Vec3d> pent{{0, 0, 0}, {2, 0, 0}, {3, 1.5, 0}, {1, 3, 0}, {-1, 1.5, 0}};
+  for (int start = 0; start < 5; ++start) {
+    tris.clear();
+    ChordSet f{chord_key(start, (start + 2) % 5), chord_key(start, (start + 3) % 5)};
+    const ChordSet before = f;
+    EXPECT_EQ(triangulate_polygon(pent, {0, 1, 2, 3, 4}, tris, 0.02, &f), 0);
+    ASSERT_EQ(tris.size(), 3u);
+    for (const auto& key : before) {
+      const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
+      EXPECT_FALSE(has_edge(tris, a, b)) << "start " << start << ": chord " << a << "-" << b;
+    }
+  }
+  // When every triangulation needs a forbidden chord (a quad with both diagonals forbidden), one
+  // is still produced and reported without phantom bad triangles.
+  tris.clear();
+  ChordSet both{chord_key(0, 2), chord_key(1, 3)};
+  EXPECT_EQ(triangulate_polygon(pts, {0, 1, 2, 3}, tris, 0.02, &both), 0);
+  EXPECT_EQ(tris.size(), 2u);
+}
+
 TEST(Tessellate, NonConvexQuadAvoidsTheFoldingDiagonal) {
   // Arrowhead with reflex corner 2: the short diagonal 1-3 lies outside.
   std::vector<Vec3d> pts{{0, 0, 0}, {3, -0.5, 0}, {2.5, 0, 0}, {3, 0.5, 0}};

@@ -41,7 +41,8 @@ int run(const Args& args) {
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   o.threads = static_cast<int>(args.get_int("threads", 1, 0, 256));
   if (args.flag("aggregation")) o.alignment.aggregation = true;
-  const bool quiet = args.flag("quiet");
+  o.max_faces = static_cast<int>(args.get_int("max-faces", o.max_faces, 0, 2000000000L));
+  const bool quiet = args.flag("quiet") || args.flag("no-progress");
   check_output_path(out);
   if (!report_path.empty()) check_output_path(report_path);
 
@@ -81,7 +82,7 @@ int run(const Args& args) {
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
      "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
-     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--quiet]",
+     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
      "feature edges are written as `t crease` lines (OBJ). The output is the same, byte for byte, for the\n"
@@ -97,6 +98,9 @@ CommandRegistrar reg(
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "1"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
+      {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
+      {"progress", "", "progress bar on stderr (stage, iteration, percent); shown only on a terminal", ""},
+      {"no-progress", "", "no progress bar, even on a terminal", ""},
       {"levels", "K", "with -o .glb/.gltf: Catmull-Clark levels of the exported limit surface", "3"},
       {"cage", "", "with -o .glb/.gltf: also embed the control cage", ""},
       {"cage-out", "FILE", "also write the cage (.obj/.off/.ply) beside a glTF output", ""},

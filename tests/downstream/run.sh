@@ -9,3 +9,7 @@ cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 cmake -S "$src_dir/tests/downstream" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/build" >/dev/null
 "$work/build/downstream"
+# docs/api.md's example, on the bundled example mesh, in the scratch folder (it writes there).
+(cd "$work" && "$work/build/api_example" "$src_dir/examples/rounded_box.off")
+test -s "$work/cage.obj" && test -s "$work/limit.glb"
+echo "downstream all ok: find_package, remesh() and the docs/api.md example"

@@ -8,6 +8,7 @@
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <unistd.h>
 
@@ -231,4 +232,49 @@ TEST(GltfValidator, CliGltfContainersOnSharedCage) {
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "spot_embedded.bin"));
   expect_all_clean({dir / "spot.gltf", dir / "spot_embedded.gltf"});
+}
+
+// Issue 8 acceptance on a cage of our own: rockerarm.off remeshed (a closed genus-1 part with
+// creases and T-vertices), its limit surface exported at levels 1-3. Validator-clean, watertight,
+// same Euler characteristic as the cage, and `stats OUT.glb --ref IN` reports the Hausdorff
+// distance of the limit surface to the input triangle mesh.
+TEST(GltfValidator, RemeshedRockerarmLevels1To3) {
+  QC_REQUIRE_SHARED(in, "meshes/rockerarm.off");
+  QC_REQUIRE_VALIDATOR();
+  test::TempDir dir;
+  const auto cage = dir / "rockerarm_cage.obj";
+  auto r = test::run_cli({"remesh", in.string(), "-o", cage.string(), "--target-faces", "1500", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RawMesh cage_mesh = read_raw_mesh(cage);
+  std::set<std::pair<int, int>> cage_edges;
+  for (const auto& f : cage_mesh.faces)
+    for (size_t i = 0; i < f.size(); ++i)
+      cage_edges.insert({std::min(f[i], f[(i + 1) % f.size()]), std::max(f[i], f[(i + 1) % f.size()])});
+  const long chi_cage = static_cast<long>(cage_mesh.points.size()) - static_cast<long>(cage_edges.size()) +
+                        static_cast<long>(cage_mesh.faces.size());
+  std::vector<std::filesystem::path> files;
+  for (int level = 1; level <= 3; ++level) {
+    files.push_back(dir / ("rockerarm_l" + std::to_string(level) + ".glb"));
+    r = test::run_cli({"export", cage.string(), "-o", files.back().string(), "--levels", std::to_string(level),
+                       "--cage", "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto back = read_gltf(files.back());
+    std::vector<std::array<int, 3>> tris;
+    for (const auto& f : back.mesh.faces) tris.push_back(triangle(f));
+    const EdgeCheck e = check_edges(tris);
+    EXPECT_EQ(e.boundary_edges, 0) << "level " << level;
+    EXPECT_EQ(e.nonmanifold_edges, 0) << "level " << level;
+    const long chi = static_cast<long>(back.mesh.points.size()) - static_cast<long>(3 * tris.size() / 2) +
+                     static_cast<long>(tris.size());
+    EXPECT_EQ(chi, chi_cage) << "level " << level;
+  }
+  expect_all_clean(files);
+  r = test::run_cli({"stats", files.back().string(), "--ref", in.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["hausdorff_pct"].is_number()) << r.out;
+  const double h = j["hausdorff_pct"].get<double>();
+  std::printf("[ measured ] rockerarm 1500-face cage, level-3 limit surface: Hausdorff %.3f%% of the diagonal\n", h);
+  EXPECT_GT(h, 0.0);
+  EXPECT_LT(h, 4.0);  // a 1500-face cage's limit surface (measured 2.76%) stays within 4% of the part
 }
