@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -128,6 +129,20 @@ TEST(Pipeline, RejectsEmptyMeshAndBadOptions) {
   RemeshOptions o;
   o.target_faces = -5;
   EXPECT_THROW(remesh(s.mesh, o), UsageError);
+  // Memory guard (issue 9): an absurd target is refused before any work, with the estimate.
+  o.target_faces = 50'000'000;
+  try {
+    remesh(s.mesh, o);
+    ADD_FAILURE() << "no UsageError for 5e7 faces";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("max-faces"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("GB"), std::string::npos) << e.what();
+  }
+  o.max_faces = 100;
+  o.target_faces = 101;
+  EXPECT_THROW(remesh(s.mesh, o), UsageError);
+  o.target_faces = 0;  // the isotropic resolution counts too: 300 vertices -> ~240 faces
+  EXPECT_THROW(remesh(s.mesh, o), UsageError);
 }
 
 // ------------------------------------------------------------------------------------ CLI
@@ -163,6 +178,14 @@ TEST(RemeshCli, UsageAndInputErrors) {
   EXPECT_EQ(r.exit_code, 2);
   r = test::run_cli({"remesh", "x.obj", "-o", (dir / "out.obj").string(), "--target-faces", "-3"});
   EXPECT_EQ(r.exit_code, 2);
+  // --max-faces: exit 2 (an error line, then the usage hint), nothing written.
+  test::write_text(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  r = test::run_cli({"remesh", (dir / "tri.obj").string(), "-o", (dir / "big.obj").string(), "--target-faces",
+                     "90000000"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.substr(0, r.err.find('\n')).find("--max-faces"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "big.obj"));
   test::write_text(dir / "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
   r = test::run_cli({"remesh", (dir / "bad.obj").string(), "-o", (dir / "out.obj").string()});
   EXPECT_EQ(r.exit_code, 3) << r.err;
