@@ -6,6 +6,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 data=${QC_TEST_DATA:-$(pwd)/../shared}
+# clang with its sanitizer/libFuzzer runtime (Debian: clang, libclang-rt-14-dev).
+if ! command -v clang++ >/dev/null 2>&1 || ! dpkg -s libclang-rt-14-dev >/dev/null 2>&1; then
+  SUDO=""; if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "fuzz: installing clang libclang-rt-14-dev"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq clang libclang-rt-14-dev >/dev/null
+fi
 CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DQC_FUZZ=ON -DQC_BUILD_TESTS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build-fuzz --target fuzz_read_obj fuzz_read_off fuzz_read_ply fuzz_read_stl
 work=$(mktemp -d)
