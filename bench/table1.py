@@ -3,7 +3,7 @@
 ../shared/meshes (plus fandisk, bunny, camelhead) at face counts close to the paper's and writes
 docs/RESULTS.md with our figures beside the paper's, per-stage seconds and a picture per model.
 
-    python3 bench/table1.py [--build build] [--data ../shared] [--out docs/RESULTS.md] [--models a,b]
+    python3 bench/table1.py [--build build] [--data ../shared] [--out docs/RESULTS.md] [--models a,b] [--reuse]
 
 Uses only the quadcage executable (remesh --report, stats --json --ref, render)."""
 import argparse, json, os, subprocess, sys, time
@@ -35,6 +35,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(root, "docs", "RESULTS.md"))
     ap.add_argument("--models", default="")
     ap.add_argument("--work", default="/tmp/quadcage-table1")
+    ap.add_argument("--reuse", action="store_true",
+                    help="reuse cages and reports already in --work (re-run only stats and render)")
     a = ap.parse_args()
     exe = os.path.join(a.build, "bin", "quadcage")
     if not os.path.exists(exe):
@@ -53,8 +55,12 @@ def main():
             continue
         cage = os.path.join(a.work, name + ".obj")
         rep = os.path.join(a.work, name + ".json")
-        p, secs = run([exe, "remesh", src, "-o", cage, "--target-faces", str(target), "--report", rep, "--quiet"])
-        if p.returncode != 0:
+        if a.reuse and os.path.exists(cage) and os.path.exists(rep):
+            # --reuse: the cage and report of an earlier run (same build): only stats and pictures.
+            p, secs = None, json.load(open(rep)).get("timings_seconds", {}).get("total", 0.0)
+        else:
+            p, secs = run([exe, "remesh", src, "-o", cage, "--target-faces", str(target), "--report", rep, "--quiet"])
+        if p is not None and p.returncode != 0:
             print("table1: %s: remesh failed: %s" % (name, p.stderr.strip()), file=sys.stderr)
             rows.append((name, target, None, None, paper, secs, p.stderr.strip()))
             continue
@@ -69,7 +75,7 @@ def main():
     write(a.out, rows)
 
 def stage_times(report):
-    t = report.get("timings", [])
+    t = report.get("timings_seconds", report.get("timings", []))
     if isinstance(t, dict):
         return ", ".join("%s %.2f" % (k, v) for k, v in t.items())
     return ", ".join("%s %.2f" % (x.get("stage"), x.get("seconds", 0)) for x in t)
