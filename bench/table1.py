@@ -86,16 +86,20 @@ def write(path, rows):
          "--ref INPUT` (definitions in docs/metrics.md); the paper's from its Table 1 (2008 hardware: "
          "Core2Duo 1.86 GHz; optimisation alone 15–20 s for 10k vertices). Models: ../shared/meshes "
          "(see its MANIFEST.md; frog and bahkauv are not public, tweety exists only as a 192-vertex mesh, "
-         "hand.obj is a stand-in).", "",
-         "| model | target | faces | quads (%) | angle dev (°) | planarity (°) | T-vertices | irregular | Hausdorff (% diag) | seconds | paper: faces / quads (%) / angle dev / planarity |",
-         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+         "hand.obj is a stand-in). \"quads\" counts faces with four indices; \"quads incl. T-quads\" also "
+         "counts faces that are quads with T-vertices on their sides, as the paper does (docs/metrics.md). "
+         "Seconds: one thread, including the one re-run of isotropic → extraction when the face count "
+         "misses the target by more than 10%.", "",
+         "| model | target | faces | quads (%) | quads incl. T-quads (%) | angle dev (°) | planarity (°) | T-vertices | irregular | Hausdorff (% diag) | seconds | paper: faces / quads (%) / angle dev / planarity |",
+         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name, target, st, rep, paper, secs, err in rows:
         pp = "%d / %d (%.2f%%) / %.2f / %.3f" % paper if paper else "—"
         if st is None or not st:
-            L.append("| %s | %d | failed: %s | | | | | | | %.1f | %s |" % (name, target, err, secs, pp))
+            L.append("| %s | %d | failed: %s | | | | | | | | %.1f | %s |" % (name, target, err, secs, pp))
             continue
-        L.append("| %s | %d | %d | %d (%.2f%%) | %.2f | %.3f | %d | %d | %.3f | %.2f | %s |" % (
-            name, target, st["faces"], st["quads"], st["quad_pct"], st["angle_dev_deg"], st["planarity_deg"],
+        L.append("| %s | %d | %d | %d (%.2f%%) | %d (%.2f%%) | %.2f | %.3f | %d | %d | %.3f | %.2f | %s |" % (
+            name, target, st["faces"], st["quads"], st["quad_pct"], st["quads"] + st.get("t_quads", 0),
+            st.get("quad_pct_with_t", float("nan")), st["angle_dev_deg"], st["planarity_deg"],
             st["t_vertices"], st["irregular_vertices"], st.get("hausdorff_pct", float("nan")), secs, pp))
     L += ["", "## Seconds per stage", "", "| model | stages (s) |", "| --- | --- |"]
     for name, target, st, rep, paper, secs, err in rows:

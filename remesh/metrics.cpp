@@ -336,6 +336,25 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
   r.irregular_pct = regular_or_irregular
                         ? 100.0 * static_cast<double>(r.irregular_vertices) / static_cast<double>(regular_or_irregular)
                         : 0.0;
+
+  // T-quads: faces of k >= 5 indices whose k - 4 extra corners are T-vertex corners (the vertex is
+  // a T-vertex and this corner is its flat one). Geometrically quads, as the paper counts them.
+  std::vector<char> is_t(static_cast<size_t>(nv), 0);
+  for (int v = 0; v < nv; ++v)
+    is_t[v] = used[v] && !on_bad_edge[v] && valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg;
+  for (const auto& f : good) {
+    const size_t k = f.size();
+    if (k < 5) continue;
+    size_t flat = 0;
+    for (size_t j = 0; j < k; ++j)
+      if (is_t[f[j]] &&
+          corner_angle(m.points[f[(j + k - 1) % k]], m.points[f[j]], m.points[f[(j + 1) % k]]) * kRadToDeg >
+              options.t_vertex_angle_deg)
+        ++flat;
+    if (k - flat == 4) ++r.t_quads;
+  }
+  r.quad_pct_with_t =
+      r.faces ? 100.0 * static_cast<double>(r.quads + r.t_quads) / static_cast<double>(r.faces) : 0.0;
   return r;
 }
 
@@ -485,6 +504,8 @@ nlohmann::json to_json(const QualityReport& r) {
   j["quad_pct"] = num(r.quad_pct);
   j["triangles"] = r.triangles;
   j["ngons"] = r.ngons;
+  j["t_quads"] = r.t_quads;
+  j["quad_pct_with_t"] = num(r.quad_pct_with_t);
   j["angle_dev_deg"] = num(r.angle_dev_deg);
   j["planarity_deg"] = num(r.planarity_deg);
   j["t_vertices"] = r.t_vertices;
@@ -556,6 +577,7 @@ std::string format_table(const QualityReport& r) {
       {"quads", std::to_string(r.quads) + "  (" + fmt(r.quad_pct, 2) + " %)"},
       {"triangles", std::to_string(r.triangles)},
       {"ngons", std::to_string(r.ngons)},
+      {"t_quads", std::to_string(r.t_quads) + "  (quads incl. T-quads " + fmt(r.quad_pct_with_t, 2) + " %)"},
       {"angle_dev_deg", fmt(r.angle_dev_deg, 3)},
       {"planarity_deg", fmt(r.planarity_deg, 3)},
       {"t_vertices", std::to_string(r.t_vertices)},

@@ -43,6 +43,10 @@ struct QualityReport {
   double quad_pct = 0;
   // quad quality (degrees, averaged over valid quads: 4 distinct vertices, no zero-length edge)
   double angle_dev_deg = kNaN, planarity_deg = kNaN;
+  // T-quads: n-gons (n >= 5) whose corners other than T-vertex corners are exactly four, i.e.
+  // quads with T-vertices on their sides (the paper counts these as quads; docs/metrics.md).
+  long t_quads = 0;
+  double quad_pct_with_t = 0;  // 100 (quads + t_quads) / faces
   // vertex classification (interior = every incident edge has exactly two faces)
   long t_vertices = 0, irregular_vertices = 0;
   double irregular_pct = 0;

@@ -22,18 +22,30 @@ add_executable(qc_unit_tests ${QC_UNIT_TESTS})
 target_link_libraries(qc_unit_tests PRIVATE qc_test_support GTest::gtest_main util)  # util: forkpty (progress_bar_test)
 # Test code itself at -O1: it is mostly GoogleTest macros, and -O3 on it doubled the compile time
 # of the suite; the libraries under test keep the project's build type.
-target_compile_options(qc_unit_tests PRIVATE ${QC_WARNINGS} -O1)
+target_compile_options(qc_unit_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)  # OpenMesh headers at -O1
 target_precompile_headers(qc_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_test_pch.h)
 add_dependencies(qc_unit_tests quadcage)
 gtest_discover_tests(qc_unit_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit TIMEOUT 300)
 
 file(GLOB QC_E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+# The robustness tests take minutes (every shared mesh, the bad-input corpus): their own executable
+# with a high COST, so that ctest -j starts them first on a fresh tree (no cost data yet) instead
+# of leaving them as a serial tail.
+list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp)
 add_executable(qc_e2e_tests ${QC_E2E_TESTS})
 target_link_libraries(qc_e2e_tests PRIVATE qc_test_support GTest::gtest_main)
-target_compile_options(qc_e2e_tests PRIVATE ${QC_WARNINGS} -O1)
+target_compile_options(qc_e2e_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
 target_precompile_headers(qc_e2e_tests REUSE_FROM qc_unit_tests)
 add_dependencies(qc_e2e_tests quadcage)
 gtest_discover_tests(qc_e2e_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 900)
+
+add_executable(qc_robustness_tests ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp)
+target_link_libraries(qc_robustness_tests PRIVATE qc_test_support GTest::gtest_main)
+target_compile_options(qc_robustness_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
+target_precompile_headers(qc_robustness_tests REUSE_FROM qc_unit_tests)
+add_dependencies(qc_robustness_tests quadcage)
+gtest_discover_tests(qc_robustness_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120
+                     PROPERTIES LABELS e2e TIMEOUT 900 COST 10000)
 
 # find_package(quadcage) from an installed tree (issue 10).
 add_test(NAME downstream_find_package

@@ -224,12 +224,18 @@ TEST(Metrics, TVertices) {
   EXPECT_DOUBLE_EQ(r.irregular_pct, 0.0);
   EXPECT_EQ(r.boundary_loops, 1);
   EXPECT_EQ(r.genus, 0.0);
+  // the hexagon is a quad with two T-vertices on its sides: a T-quad
+  EXPECT_EQ(r.t_quads, 1);
+  EXPECT_DOUBLE_EQ(r.quad_pct_with_t, 100.0);
+  EXPECT_NEAR(r.quad_pct, 100.0 * 14 / 15, 1e-12);
   // moved by 0.1: the corner is 180 - 2 atan(0.1) = 168.6 > 160, still a T-vertex
   EXPECT_EQ(qc::compute_quality(t_vertex_grid(2.1)).t_vertices, 2);
   // moved by 0.5: 180 - 2 atan(0.5) = 126.9 degrees: an ordinary irregular valence-3 vertex
   QualityReport r3 = qc::compute_quality(t_vertex_grid(2.5));
   EXPECT_EQ(r3.t_vertices, 1);
   EXPECT_EQ(r3.irregular_vertices, 1);
+  EXPECT_EQ(r3.t_quads, 0);  // five real corners: a pentagon, not a T-quad
+  EXPECT_NEAR(r3.quad_pct_with_t, 100.0 * 14 / 15, 1e-12);
   EXPECT_NEAR(r3.irregular_pct, 100.0 / 8.0, 1e-12);
   // the threshold is an option
   QualityOptions o;
@@ -493,7 +499,7 @@ TEST(Report, JsonHasExactlyTheIssueKeys) {
     EXPECT_EQ(value, col) << line;
     ++lines;
   }
-  EXPECT_EQ(lines, 17);
+  EXPECT_EQ(lines, 18);
   EXPECT_NE(table.find("genus"), std::string::npos);
 }
 

@@ -55,7 +55,7 @@ TEST(StatsCli, TableOnGeneratedCube) {
     EXPECT_EQ(value, col) << line;
     ++rows;
   }
-  EXPECT_EQ(rows, 17);
+  EXPECT_EQ(rows, 18);
   for (const auto& k : kIssueKeys) {
     if (k == "quad_pct" || k == "irregular_pct") continue;  // shown next to quads / irregular_vertices
     EXPECT_NE(r.out.find(k + " "), std::string::npos) << k;
