@@ -31,13 +31,24 @@ file(GLOB QC_E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.
 # The robustness tests take minutes (every shared mesh, the bad-input corpus): their own executable
 # with a high COST, so that ctest -j starts them first on a fresh tree (no cost data yet) instead
 # of leaving them as a serial tail.
-list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp)
+list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
 add_executable(qc_e2e_tests ${QC_E2E_TESTS})
 target_link_libraries(qc_e2e_tests PRIVATE qc_test_support GTest::gtest_main)
 target_compile_options(qc_e2e_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
 target_precompile_headers(qc_e2e_tests REUSE_FROM qc_unit_tests)
 add_dependencies(qc_e2e_tests quadcage)
 gtest_discover_tests(qc_e2e_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 900)
+
+# Blender import (issue 8): label "blender" (ctest -L blender; one label: gtest_discover_tests
+# flattens a list), skipped with a message when blender is not on PATH.
+add_executable(qc_blender_tests ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
+target_link_libraries(qc_blender_tests PRIVATE qc_test_support GTest::gtest_main)
+target_compile_options(qc_blender_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
+target_precompile_headers(qc_blender_tests REUSE_FROM qc_unit_tests)
+add_dependencies(qc_blender_tests quadcage)
+gtest_discover_tests(qc_blender_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120
+                     PROPERTIES LABELS blender TIMEOUT 900)
 
 add_executable(qc_robustness_tests ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp)
 target_link_libraries(qc_robustness_tests PRIVATE qc_test_support GTest::gtest_main)
