@@ -17,46 +17,46 @@ target_compile_definitions(qc_test_support PUBLIC
 # library and 37 parses of GoogleTest/OpenMesh; with a shared precompiled header the cold CI
 # build on 2 cores is much shorter (README, "Build time"). Run one file's tests with
 # --gtest_filter or ctest -R.
+# qc_test_executable(NAME SOURCES... PREFIX p LABEL l TIMEOUT s [COST c] [PCH header | PCH_FROM target])
+# One GoogleTest executable, discovered into ctest tests named PREFIX + Suite.Test. Test code is
+# compiled at -O1 (mostly GoogleTest macros; -O3 on it doubled the suite's compile time; the
+# libraries under test keep the project's build type); -Wno-maybe-uninitialized silences OpenMesh
+# headers at -O1. LABEL is a single label (gtest_discover_tests flattens lists).
+function(qc_test_executable name)
+  cmake_parse_arguments(T "" "PREFIX;LABEL;TIMEOUT;COST;PCH;PCH_FROM" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE qc_test_support GTest::gtest_main ${T_LIBS})
+  target_compile_options(${name} PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
+  if(T_PCH)
+    target_precompile_headers(${name} PRIVATE ${T_PCH})
+  else()
+    target_precompile_headers(${name} REUSE_FROM ${T_PCH_FROM})
+  endif()
+  add_dependencies(${name} quadcage)
+  set(props LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT})
+  if(T_COST)
+    list(APPEND props COST ${T_COST})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" DISCOVERY_TIMEOUT 120 PROPERTIES ${props})
+endfunction()
+
 file(GLOB QC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(qc_unit_tests ${QC_UNIT_TESTS})
-target_link_libraries(qc_unit_tests PRIVATE qc_test_support GTest::gtest_main util)  # util: forkpty (progress_bar_test)
-# Test code itself at -O1: it is mostly GoogleTest macros, and -O3 on it doubled the compile time
-# of the suite; the libraries under test keep the project's build type.
-target_compile_options(qc_unit_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)  # OpenMesh headers at -O1
-target_precompile_headers(qc_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_test_pch.h)
-add_dependencies(qc_unit_tests quadcage)
-gtest_discover_tests(qc_unit_tests DISCOVERY_TIMEOUT 120 PROPERTIES LABELS unit TIMEOUT 300)
+qc_test_executable(qc_unit_tests SOURCES ${QC_UNIT_TESTS} LIBS util  # util: forkpty (progress_bar_test)
+                   LABEL unit TIMEOUT 300 PCH ${PROJECT_SOURCE_DIR}/cmake/pch/qc_test_pch.h)
 
 file(GLOB QC_E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
+qc_test_executable(qc_e2e_tests SOURCES ${QC_E2E_TESTS} PREFIX "e2e." LABEL e2e TIMEOUT 900 PCH_FROM qc_unit_tests)
+# Blender import (issue 8): label "blender" (ctest -L blender), skipped with a message when
+# blender is not on PATH.
+qc_test_executable(qc_blender_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp PREFIX "e2e."
+                   LABEL blender TIMEOUT 900 PCH_FROM qc_unit_tests)
 # The robustness tests take minutes (every shared mesh, the bad-input corpus): their own executable
 # with a high COST, so that ctest -j starts them first on a fresh tree (no cost data yet) instead
 # of leaving them as a serial tail.
-list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
-add_executable(qc_e2e_tests ${QC_E2E_TESTS})
-target_link_libraries(qc_e2e_tests PRIVATE qc_test_support GTest::gtest_main)
-target_compile_options(qc_e2e_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
-target_precompile_headers(qc_e2e_tests REUSE_FROM qc_unit_tests)
-add_dependencies(qc_e2e_tests quadcage)
-gtest_discover_tests(qc_e2e_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120 PROPERTIES LABELS e2e TIMEOUT 900)
-
-# Blender import (issue 8): label "blender" (ctest -L blender; one label: gtest_discover_tests
-# flattens a list), skipped with a message when blender is not on PATH.
-add_executable(qc_blender_tests ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
-target_link_libraries(qc_blender_tests PRIVATE qc_test_support GTest::gtest_main)
-target_compile_options(qc_blender_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
-target_precompile_headers(qc_blender_tests REUSE_FROM qc_unit_tests)
-add_dependencies(qc_blender_tests quadcage)
-gtest_discover_tests(qc_blender_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120
-                     PROPERTIES LABELS blender TIMEOUT 900)
-
-add_executable(qc_robustness_tests ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp)
-target_link_libraries(qc_robustness_tests PRIVATE qc_test_support GTest::gtest_main)
-target_compile_options(qc_robustness_tests PRIVATE ${QC_WARNINGS} -O1 -Wno-maybe-uninitialized)
-target_precompile_headers(qc_robustness_tests REUSE_FROM qc_unit_tests)
-add_dependencies(qc_robustness_tests quadcage)
-gtest_discover_tests(qc_robustness_tests TEST_PREFIX "e2e." DISCOVERY_TIMEOUT 120
-                     PROPERTIES LABELS e2e TIMEOUT 900 COST 10000)
+qc_test_executable(qc_robustness_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp PREFIX "e2e."
+                   LABEL e2e TIMEOUT 900 COST 10000 PCH_FROM qc_unit_tests)
 
 # find_package(quadcage) from an installed tree (issue 10).
 add_test(NAME downstream_find_package

@@ -170,6 +170,16 @@ class SharedCageExport : public ::testing::TestWithParam<SharedCase> {};
 
 std::array<int, 3> triangle(const std::vector<int>& f) { return {f[0], f[1], f[2]}; }
 
+/// V - E + F of an indexed polygon mesh (edges counted once per vertex pair).
+long euler_characteristic(const RawMesh& mesh) {
+  std::set<std::pair<int, int>> edges;
+  for (const auto& f : mesh.faces)
+    for (size_t i = 0; i < f.size(); ++i)
+      edges.insert({std::min(f[i], f[(i + 1) % f.size()]), std::max(f[i], f[(i + 1) % f.size()])});
+  return static_cast<long>(mesh.points.size()) - static_cast<long>(edges.size()) +
+         static_cast<long>(mesh.faces.size());
+}
+
 }  // namespace
 
 TEST_P(SharedCageExport, ValidatorCleanAndWatertight) {
@@ -190,16 +200,7 @@ TEST_P(SharedCageExport, ValidatorCleanAndWatertight) {
   EXPECT_EQ(e.nonmanifold_edges, 0);
   EXPECT_EQ(e.inconsistent_edges, 0);
   // Euler characteristic of the closed limit surface equals the cage's (subdivision keeps topology).
-  const RawMesh cage = read_raw_mesh(cage_path);
-  std::set<std::pair<int, int>> cage_edges;
-  for (const auto& f : cage.faces)
-    for (size_t i = 0; i < f.size(); ++i)
-      cage_edges.insert({std::min(f[i], f[(i + 1) % f.size()]), std::max(f[i], f[(i + 1) % f.size()])});
-  const long chi_cage = static_cast<long>(cage.points.size()) - static_cast<long>(cage_edges.size()) +
-                        static_cast<long>(cage.faces.size());
-  const long chi = static_cast<long>(back.mesh.points.size()) - static_cast<long>(3 * tris.size() / 2) +
-                   static_cast<long>(tris.size());
-  EXPECT_EQ(chi, chi_cage);
+  EXPECT_EQ(euler_characteristic(back.mesh), euler_characteristic(read_raw_mesh(cage_path)));
   // Unit normals survived the round trip.
   ASSERT_EQ(back.normals.size(), back.mesh.points.size());
   for (const auto& n : back.normals) ASSERT_NEAR(n.norm(), 1.0, 1e-5);
@@ -245,13 +246,7 @@ TEST(GltfValidator, RemeshedRockerarmLevels1To3) {
   const auto cage = dir / "rockerarm_cage.obj";
   auto r = test::run_cli({"remesh", in.string(), "-o", cage.string(), "--target-faces", "1500", "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const RawMesh cage_mesh = read_raw_mesh(cage);
-  std::set<std::pair<int, int>> cage_edges;
-  for (const auto& f : cage_mesh.faces)
-    for (size_t i = 0; i < f.size(); ++i)
-      cage_edges.insert({std::min(f[i], f[(i + 1) % f.size()]), std::max(f[i], f[(i + 1) % f.size()])});
-  const long chi_cage = static_cast<long>(cage_mesh.points.size()) - static_cast<long>(cage_edges.size()) +
-                        static_cast<long>(cage_mesh.faces.size());
+  const long chi_cage = euler_characteristic(read_raw_mesh(cage));
   std::vector<std::filesystem::path> files;
   for (int level = 1; level <= 3; ++level) {
     files.push_back(dir / ("rockerarm_l" + std::to_string(level) + ".glb"));
@@ -264,9 +259,7 @@ TEST(GltfValidator, RemeshedRockerarmLevels1To3) {
     const EdgeCheck e = check_edges(tris);
     EXPECT_EQ(e.boundary_edges, 0) << "level " << level;
     EXPECT_EQ(e.nonmanifold_edges, 0) << "level " << level;
-    const long chi = static_cast<long>(back.mesh.points.size()) - static_cast<long>(3 * tris.size() / 2) +
-                     static_cast<long>(tris.size());
-    EXPECT_EQ(chi, chi_cage) << "level " << level;
+    EXPECT_EQ(euler_characteristic(back.mesh), chi_cage) << "level " << level;
   }
   expect_all_clean(files);
   r = test::run_cli({"stats", files.back().string(), "--ref", in.string(), "--json"});
