@@ -1,6 +1,7 @@
 // Tests for remesh/postprocess: merging and splitting (§3.4.1), the whole post-processing chain and
 // face-count control, on hand-built planar cages lying on a planar SurfaceIndex mesh.
 #include "remesh/postprocess.h"
+#include "support/planar_fixtures.h"
 
 #include "remesh/errors.h"
 #include "remesh/shapes.h"
@@ -16,17 +17,9 @@
 
 namespace {
 
+using qc::test::plane_square;
 using qc::PolyMesh;
 using qc::Vec3d;
-
-qc::TriMesh plane(double lo = -100, double hi = 100) {
-  qc::TriMesh m;
-  auto a = m.add_vertex({lo, lo, 0}), b = m.add_vertex({hi, lo, 0}), c = m.add_vertex({hi, hi, 0}),
-       d = m.add_vertex({lo, hi, 0});
-  m.add_face(a, b, c);
-  m.add_face(a, c, d);
-  return m;
-}
 
 class CageBuilder {
  public:
@@ -69,7 +62,7 @@ int count_faces_with(const PolyMesh& m, int n) {
 }
 
 TEST(Merge, TwoTrianglesBecomeARectangle) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   b.face({{0, 0}, {2, 0}, {2, 1}});
@@ -84,7 +77,7 @@ TEST(Merge, TwoTrianglesBecomeARectangle) {
 
 TEST(Merge, DoesNotCreateANonConvexFace) {
   // A dart: triangles (A,B,D) and (B,C,D) merge into a quad with a reflex corner at D.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   b.face({{0, 0}, {2, 1}, {0.5, 1}});
@@ -96,7 +89,7 @@ TEST(Merge, DoesNotCreateANonConvexFace) {
 }
 
 TEST(Merge, NeverAcrossACrease) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   for (const char* name : {qc::prop::kFeatureEdge, qc::prop::kCreaseSharpness}) {
     CageBuilder b;
@@ -124,7 +117,7 @@ TEST(Merge, NeverAcrossACrease) {
 
 TEST(Merge, TwoSquaresStayApart) {
   // Equal quality (both faces and the 2:1 merged rectangle are perfect): no merge.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   b.face({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
@@ -135,7 +128,7 @@ TEST(Merge, TwoSquaresStayApart) {
 }
 
 TEST(Split, LShapedHexagonBecomesTwoRectangles) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   b.face({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}});
@@ -168,7 +161,7 @@ TEST(Split, LShapedHexagonBecomesTwoRectangles) {
 
 TEST(Split, UsesAnExistingVertexWhenTheChordEndsThere) {
   // L-shaped octagon of grid vertices: the split chord (1,1)-(0,1) needs no new vertex.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   b.face({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}, {0, 1}});
@@ -205,7 +198,7 @@ PolyMesh damaged_grid(int n) {
 }
 
 TEST(Postprocess, RepairsADamagedGridIntoTheRegularGrid) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = damaged_grid(6);
   ASSERT_EQ(cage.n_faces(), 37u);  // 36 - 3 (L) + 1 (L) + 3 (extra triangles)
@@ -238,7 +231,7 @@ PolyMesh grid(int n, double h) {
 }
 
 TEST(AdjustFaceCount, InsertsSequencesUpToTheTarget) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(10, 1.0);
   const qc::AdjustStats st = qc::adjust_face_count(cage, index, 120, {});
@@ -250,7 +243,7 @@ TEST(AdjustFaceCount, InsertsSequencesUpToTheTarget) {
 }
 
 TEST(AdjustFaceCount, RemovesChainsDownToTheTarget) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(10, 1.0);
   const qc::AdjustStats st = qc::adjust_face_count(cage, index, 80, {});
@@ -274,7 +267,7 @@ TEST(AdjustFaceCount, IsotropicRatio) {
 }
 
 TEST(Postprocess, TargetFacesWithinFivePercent) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   for (int target : {90, 115, 130}) {
     PolyMesh cage = grid(10, 1.0);

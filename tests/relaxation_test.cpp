@@ -1,5 +1,6 @@
 // Tests for remesh/relaxation: final relaxation with back-projection (§3.4.2).
 #include "remesh/relaxation.h"
+#include "support/planar_fixtures.h"
 
 #include "remesh/errors.h"
 
@@ -12,17 +13,9 @@
 
 namespace {
 
+using qc::test::plane_square;
 using qc::PolyMesh;
 using qc::Vec3d;
-
-qc::TriMesh plane(double lo = -100, double hi = 100) {
-  qc::TriMesh m;
-  auto a = m.add_vertex({lo, lo, 0}), b = m.add_vertex({hi, lo, 0}), c = m.add_vertex({hi, hi, 0}),
-       d = m.add_vertex({lo, hi, 0});
-  m.add_face(a, b, c);
-  m.add_face(a, c, d);
-  return m;
-}
 
 /// n x n cells of size h on the plane z = 0; vertex (i,j) has index i*(n+1)+j... (row-major in i).
 PolyMesh grid(int n, double h) {
@@ -63,7 +56,7 @@ double mean_angle_deviation(const PolyMesh& m) {
 }
 
 TEST(Relaxation, RegularGridIsAFixedPoint) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(6, 0.5);
   const PolyMesh ref = cage;
@@ -80,7 +73,7 @@ TEST(Relaxation, RegularGridIsAFixedPoint) {
 }
 
 TEST(Relaxation, JitteredGridBecomesRectangular) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   const int n = 8;
   const double h = 1.0;
@@ -105,7 +98,7 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
 }
 
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(4, 1.0);
   // Move one boundary vertex along the boundary: it slides back toward the midpoint.
@@ -126,7 +119,7 @@ TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
 TEST(Relaxation, TVertexMovesToTheMidpointAndIrregularStaysFixed) {
   // Two cells [0,1]x[0,1] and [0,1]x[1,2] on the left of a tall cell [1,2]x[0,2] whose left side
   // contains (1,1): a T-vertex. Displace it to (1, 1.3): it must return toward y = 1.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh m;
   auto P = [&](double x, double y) { return m.add_vertex(Vec3d(x, y, 0)); };
@@ -205,7 +198,7 @@ TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
 }
 
 TEST(Relaxation, RejectsBadOptions) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid(2, 1.0);
   qc::CageRelaxOptions o;

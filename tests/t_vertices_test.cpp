@@ -1,6 +1,7 @@
 // Tests for remesh/t_vertices: T-vertex detection, edge-sequence extension and removal (§3.4.2),
 // on hand-built planar cages lying on a planar SurfaceIndex mesh.
 #include "remesh/t_vertices.h"
+#include "support/planar_fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -10,18 +11,9 @@
 
 namespace {
 
+using qc::test::plane_square;
 using qc::PolyMesh;
 using qc::Vec3d;
-
-/// A large square in the plane z = 0 (two triangles): back-projection is exact for cages on it.
-qc::TriMesh plane(double lo = -100, double hi = 100) {
-  qc::TriMesh m;
-  auto a = m.add_vertex({lo, lo, 0}), b = m.add_vertex({hi, lo, 0}), c = m.add_vertex({hi, hi, 0}),
-       d = m.add_vertex({lo, hi, 0});
-  m.add_face(a, b, c);
-  m.add_face(a, c, d);
-  return m;
-}
 
 /// Builds a PolyMesh from 2D points (z = 0) and faces given as point lists; points are shared by
 /// exact coordinates.
@@ -83,7 +75,7 @@ PolyMesh transition_grid() {
 }
 
 TEST(TVertices, DetectsTransitionTVertices) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = transition_grid();
   qc::CageGeometry geo(cage, &index);
@@ -102,7 +94,7 @@ TEST(TVertices, DetectsTransitionTVertices) {
 }
 
 TEST(TVertices, ExtensionRunsToTheBoundaryAndLeavesAllQuads) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = transition_grid();
   ASSERT_EQ(cage.n_faces(), 24u);
@@ -133,7 +125,7 @@ TEST(TVertices, ExtensionRunsToTheBoundaryAndLeavesAllQuads) {
 
 TEST(TVertices, OpposingTVertexSequencesMeet) {
   // Columns: fine [0,1], coarse [1,2], fine [2,3]; the coarse cells have T-vertices on both sides.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   for (int j = 0; j < 2; ++j) {
@@ -158,7 +150,7 @@ TEST(TVertices, OpposingTVertexSequencesMeet) {
 TEST(TVertices, ExtensionStopsNearAParallelSequence) {
   // The T-vertex sits at 15% of its side: the extension would create a sliver next to the corner
   // line, so it must stop immediately (close_fraction = 0.25).
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   cell(b, 0, 0, 1, 1, {0.15});
@@ -180,7 +172,7 @@ TEST(TVertices, ExtensionStopsNearAParallelSequence) {
 }
 
 TEST(TVertices, ExtensionNeverCrossesAFeatureEdge) {
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   PolyMesh cage = transition_grid();
   OpenMesh::EPropHandleT<bool> fe;
@@ -201,7 +193,7 @@ TEST(TVertices, ExtensionNeverCrossesAFeatureEdge) {
 TEST(TVertices, RemovesASingleEdgeSequenceBetweenTwoTVertices) {
   // Bottom cell [0,2]x[0,1] with (1,1) on its top side, two middle cells, top cell [0,2]x[2,3] with
   // (1,2) on its bottom side: the edge (1,1)-(1,2) is a sequence of one edge between two T-vertices.
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   cell(b, 0, 0, 2, 1, {}, {}, {1.0});
@@ -228,7 +220,7 @@ TEST(TVertices, RemovesASingleEdgeSequenceBetweenTwoTVertices) {
 TEST(TVertices, KeepsLongSequencesAndRemovesCrowdedOnes) {
   // Regular 4x4 grid of unit cells except that row y in [1,2] is split at y = 1.1 between x = 1 and
   // x = 3 (a sequence of 2 edges between two T-vertices, 0.1 away from the line y = 1).
-  const qc::TriMesh M = plane();
+  const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   auto build = [](double ysplit) {
     CageBuilder b;
