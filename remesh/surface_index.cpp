@@ -306,32 +306,22 @@ void SurfaceIndex::build() {
   for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris_[prims_[i]];
 }
 
-ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
-  ClosestPoint best;
-  if (nodes_.empty()) return best;
-  double best_d2 = max_d2;
-  bool found = false;
+// Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
+// bound_d2, which the visitor may shrink while it runs (closest point). visit(i) is called for
+// every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound and returns
+// true to stop the descent. Returns true when stopped.
+template <class Visit>
+bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const {
+  if (nodes_.empty()) return false;
   int stack[kMaxDepth + 4];
   int sp = 0;
-  if (box_dist2(p, nodes_[0].lo, nodes_[0].hi) > best_d2) return best;
   stack[sp++] = 0;
   while (sp > 0) {
     const Node& node = nodes_[stack[--sp]];
-    if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
+    if (box_dist2(p, node.lo, node.hi) > bound_d2) continue;
     if (node.count > 0) {
-      for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i) {
-        const auto& t = leaf_tris_[i];
-        Vec3d bary;
-        const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
-        const double d2 = (p - q).sqrnorm();
-        if (found ? d2 < best_d2 : d2 <= best_d2) {
-          found = true;
-          best_d2 = d2;
-          best.location.face = FaceHandle(prims_[i]);
-          best.location.bary = bary;
-          best.point = q;
-        }
-      }
+      for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i)
+        if (visit(i)) return true;
       continue;
     }
     const int l = node.left_or_first, r = l + 1;
@@ -339,44 +329,43 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
     const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
     // push the farther child first so the nearer one is visited first
     if (dl <= dr) {
-      if (dr <= best_d2) stack[sp++] = r;
-      if (dl <= best_d2) stack[sp++] = l;
+      if (dr <= bound_d2) stack[sp++] = r;
+      if (dl <= bound_d2) stack[sp++] = l;
     } else {
-      if (dl <= best_d2) stack[sp++] = l;
-      if (dr <= best_d2) stack[sp++] = r;
+      if (dl <= bound_d2) stack[sp++] = l;
+      if (dr <= bound_d2) stack[sp++] = r;
     }
   }
+  return false;
+}
+
+ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
+  ClosestPoint best;
+  double best_d2 = max_d2;
+  bool found = false;
+  descend(p, best_d2, [&](int i) {
+    const auto& t = leaf_tris_[i];
+    Vec3d bary;
+    const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
+    const double d2 = (p - q).sqrnorm();
+    if (found ? d2 < best_d2 : d2 <= best_d2) {
+      found = true;
+      best_d2 = d2;
+      best.location.face = FaceHandle(prims_[i]);
+      best.location.bary = bary;
+      best.point = q;
+    }
+    return false;
+  });
   if (found) best.distance = std::sqrt(best_d2);
   return best;
 }
 
 bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
-  if (nodes_.empty()) return false;
-  int stack[kMaxDepth + 4];
-  int sp = 0;
-  stack[sp++] = 0;
-  while (sp > 0) {
-    const Node& node = nodes_[stack[--sp]];
-    if (box_dist2(p, node.lo, node.hi) > max_d2) continue;
-    if (node.count > 0) {
-      for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i) {
-        const auto& t = leaf_tris_[i];
-        if ((p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2) return true;
-      }
-      continue;
-    }
-    const int l = node.left_or_first, r = l + 1;
-    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
-    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
-    if (dl <= dr) {
-      if (dr <= max_d2) stack[sp++] = r;
-      if (dl <= max_d2) stack[sp++] = l;
-    } else {
-      if (dl <= max_d2) stack[sp++] = l;
-      if (dr <= max_d2) stack[sp++] = r;
-    }
-  }
-  return false;
+  return descend(p, max_d2, [&](int i) {
+    const auto& t = leaf_tris_[i];
+    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+  });
 }
 
 bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {

@@ -103,6 +103,8 @@ class SurfaceIndex {
   void build();
   ClosestPoint query(const Vec3d& p, double max_d2) const;
   bool any_within(const Vec3d& p, double max_d2) const;
+  template <class Visit>
+  bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const;
 };
 
 /// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates
