@@ -319,11 +319,13 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
   // Interior vertices, T-vertices, irregular vertices.
   long regular_or_irregular = 0;
   if (options.vertex_classes) r.vertex_class.assign(static_cast<size_t>(nv), kVertexOther);
+  std::vector<char> is_t(static_cast<size_t>(nv), 0);
   for (int v = 0; v < nv; ++v) {
     if (!used[v] || on_bad_edge[v]) continue;
     ++r.interior_vertices;
     if (valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg) {
       ++r.t_vertices;
+      is_t[v] = 1;
       if (options.vertex_classes) r.vertex_class[v] = kVertexT;
       continue;
     }
@@ -339,9 +341,6 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
 
   // T-quads: faces of k >= 5 indices whose k - 4 extra corners are T-vertex corners (the vertex is
   // a T-vertex and this corner is its flat one). Geometrically quads, as the paper counts them.
-  std::vector<char> is_t(static_cast<size_t>(nv), 0);
-  for (int v = 0; v < nv; ++v)
-    is_t[v] = used[v] && !on_bad_edge[v] && valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg;
   for (const auto& f : good) {
     const size_t k = f.size();
     if (k < 5) continue;
