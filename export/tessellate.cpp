@@ -26,12 +26,17 @@ Vec3d newell_normal(const std::vector<Vec3d>& pts, const std::vector<int>& poly)
   return n;
 }
 
-/// Cost of one triangle: (bad ? 1 : 0, perimeter).
+/// Cost of a (partial) triangulation, compared lexicographically: chords that duplicate an
+/// existing edge (ChordSet), bad triangles, total perimeter.
 struct Cost {
   int bad = 0;
   double length = 0.0;
-  bool operator<(const Cost& o) const { return bad != o.bad ? bad < o.bad : length < o.length; }
-  Cost operator+(const Cost& o) const { return {bad + o.bad, length + o.length}; }
+  int chords = 0;
+  bool operator<(const Cost& o) const {
+    if (chords != o.chords) return chords < o.chords;
+    return bad != o.bad ? bad < o.bad : length < o.length;
+  }
+  Cost operator+(const Cost& o) const { return {bad + o.bad, length + o.length, chords + o.chords}; }
 };
 
 Cost triangle_cost(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& poly_normal,
@@ -59,16 +64,15 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
   if (n < 3) return 0;
   auto P = [&](size_t i) -> const Vec3d& { return points[static_cast<size_t>(polygon[i])]; };
   const Vec3d N = newell_normal(points, polygon);
-  constexpr int kChordPenalty = 1000;
-  auto chord = [&](size_t i, size_t j) {  // penalty of the chord between corners i and j
-    return forbidden && forbidden->count(chord_key(polygon[i], polygon[j])) ? Cost{kChordPenalty, 0.0} : Cost{};
+  auto chord = [&](size_t i, size_t j) {  // cost of the chord between corners i and j
+    return forbidden && forbidden->count(chord_key(polygon[i], polygon[j])) ? Cost{0, 0.0, 1} : Cost{};
   };
   const size_t first_out = out.size();
-  auto finish = [&](int bad) {  // record the chords used; report real bad triangles only
+  auto finish = [&](int bad) {  // record the chords used
     if (forbidden)
       for (size_t t = first_out; t < out.size(); ++t)
         for (int k = 0; k < 3; ++k) forbidden->insert(chord_key(out[t][k], out[t][(k + 1) % 3]));
-    return bad % kChordPenalty;
+    return bad;
   };
   if (n == 3) {
     out.push_back({polygon[0], polygon[1], polygon[2]});
@@ -92,7 +96,7 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
   if (n > kMaxDpCorners) {
     // Fan from the corner whose fan is best (lexicographic cost), deterministic first minimum.
     size_t best = 0;
-    Cost best_cost{std::numeric_limits<int>::max(), 0.0};
+    Cost best_cost{std::numeric_limits<int>::max(), 0.0, std::numeric_limits<int>::max()};
     for (size_t s = 0; s < n; ++s) {
       Cost c;
       for (size_t k = 1; k + 1 < n; ++k) {
@@ -111,7 +115,7 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
   for (size_t gap = 2; gap < n; ++gap) {
     for (size_t i = 0; i + gap < n; ++i) {
       const size_t j = i + gap;
-      Cost best{std::numeric_limits<int>::max(), 0.0};
+      Cost best{std::numeric_limits<int>::max(), 0.0, std::numeric_limits<int>::max()};
       int best_k = -1;
       for (size_t k = i + 1; k < j; ++k) {
         Cost c = cost[i * n + k] + cost[k * n + j] + triangle_cost(P(i), P(k), P(j), N, min_quality);

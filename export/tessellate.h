@@ -20,14 +20,12 @@
 // polygon's Newell normal and slivers formed by a T-vertex and its two collinear neighbours.
 #pragma once
 
-#include <cstdint>
-#include <unordered_set>
-#include <utility>
-
 #include "subdiv/surface_mesh.h"
 
 #include <array>
 #include <cstdint>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 namespace qc::gltf {
@@ -77,7 +75,7 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
 /// Edges (vertex pairs, key edge_key(a, b) with a < b) a triangulation must not add as a chord:
 /// tessellate passes every edge of the surface, so that a diagonal never duplicates an existing
 /// edge (that made the welded triangle mesh non-manifold: a level-1 limit surface of a cage with
-/// T-vertices had 5 such edges). Each such chord counts as 1000 bad triangles, so it is used
+/// T-vertices had 5 such edges). Triangulations are ranked by such chords first, so one is used
 /// only when every triangulation needs one.
 using ChordSet = std::unordered_set<std::uint64_t>;
 inline std::uint64_t chord_key(int a, int b) {
