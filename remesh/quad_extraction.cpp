@@ -15,6 +15,17 @@ namespace qc {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
+// Corner angle (radians, in [0, 2π)) at q between the directions to the next corner r and the
+// previous corner p, measured around the unit normal N after projecting both onto its plane.
+double corner_angle_around(const Vec3d& p, const Vec3d& q, const Vec3d& r, const Vec3d& N) {
+  Vec3d u = r - q, w = p - q;
+  u -= OpenMesh::dot(u, N) * N;
+  w -= OpenMesh::dot(w, N) * N;
+  double a = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
+  if (a < 0) a += 2 * kPi;
+  return a;
+}
+
 struct Extractor {
   const TriMesh& m;
   std::vector<char> removed;   // per edge
@@ -59,15 +70,8 @@ struct Extractor {
     ang.resize(n);
     for (int i = 0; i < n; ++i) {
       // corner at from(L[i]): previous vertex from(L[i-1]), next to(L[i])
-      const Vec3d q = m.point(m.from_vertex_handle(L[i]));
-      const Vec3d r = m.point(m.to_vertex_handle(L[i]));
-      const Vec3d p = m.point(m.from_vertex_handle(L[(i + n - 1) % n]));
-      Vec3d u = r - q, w = p - q;
-      u -= OpenMesh::dot(u, N) * N;
-      w -= OpenMesh::dot(w, N) * N;
-      double a = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
-      if (a < 0) a += 2 * kPi;
-      ang[i] = a;
+      ang[i] = corner_angle_around(m.point(m.from_vertex_handle(L[(i + n - 1) % n])),
+                                   m.point(m.from_vertex_handle(L[i])), m.point(m.to_vertex_handle(L[i])), N);
     }
   }
 
@@ -137,13 +141,20 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
     double score;
     int edge;
   };
-  auto quad_score = [&](int ei, double& score) {
-    EdgeHandle e(ei);
-    HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
-    const int f0 = m.face_handle(h).idx(), f1 = m.face_handle(g).idx();
-    const Vec3d n0 = face_normal(m, FaceHandle(f0)), n1 = face_normal(m, FaceHandle(f1));
+  // The two triangles of interior edge e are non-degenerate and folded by less than max_fold_deg;
+  // *normal (optional) = the normalised sum of their unit normals.
+  auto unfolded_pair = [&](EdgeHandle e, Vec3d* normal) {
+    const Vec3d n0 = face_normal(m, m.face_handle(m.halfedge_handle(e, 0)));
+    const Vec3d n1 = face_normal(m, m.face_handle(m.halfedge_handle(e, 1)));
     const double l0 = n0.norm(), l1 = n1.norm();
     if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) return false;
+    if (normal) *normal = (n0 / l0 + n1 / l1).normalized();
+    return true;
+  };
+  auto quad_score = [&](int ei, double& score) {
+    EdgeHandle e(ei);
+    HalfedgeHandle h = m.halfedge_handle(e, 0);
+    if (!unfolded_pair(e, nullptr)) return false;
     X.removed[ei] = 1;
     bool ok = X.loop(m.next_halfedge_handle(h), L) && L.size() == 4 && X.distinct(L);
     X.removed[ei] = 0;
@@ -224,25 +235,17 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
       allowed[ei] = 0;
       EdgeHandle e(ei);
       if (is_feature(e) || deviation[ei] < aug_min_dev) return false;
-      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
-      const Vec3d n0 = face_normal(m, m.face_handle(h)), n1 = face_normal(m, m.face_handle(g));
-      const double l0 = n0.norm(), l1 = n1.norm();
-      if (l0 <= 0 || l1 <= 0 || OpenMesh::dot(n0, n1) < cos_fold * l0 * l1) return false;
+      Vec3d N;
+      if (!unfolded_pair(e, &N)) return false;
       // quad a, d, b, c (c opposite in h's face, d in g's face), counter-clockwise
+      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
       const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
       const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(h));
       const VertexHandle d = m.to_vertex_handle(m.next_halfedge_handle(g));
       if (c == d) return false;
-      const Vec3d N = (n0 / l0 + n1 / l1).normalized();
       const std::array<Vec3d, 4> q = {m.point(a), m.point(d), m.point(b), m.point(c)};
-      for (int i = 0; i < 4; ++i) {
-        Vec3d u = q[(i + 1) % 4] - q[i], w = q[(i + 3) % 4] - q[i];
-        u -= OpenMesh::dot(u, N) * N;
-        w -= OpenMesh::dot(w, N) * N;
-        double ang = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
-        if (ang < 0) ang += 2 * kPi;
-        if (std::abs(ang - kPi / 2) > lim) return false;
-      }
+      for (int i = 0; i < 4; ++i)
+        if (std::abs(corner_angle_around(q[(i + 3) % 4], q[i], q[(i + 1) % 4], N) - kPi / 2) > lim) return false;
       allowed[ei] = 1;
       return true;
     };
