@@ -5,6 +5,11 @@ set -euo pipefail
 build_dir=$1; src_dir=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+# docs/api.md's example and tests/downstream/api_example.cpp (after its first comment line) must be
+# the same program, so that the example the docs show is the one built and run here.
+awk '/^## Example/{s=1} s&&/^```cpp/{c=1; next} c&&/^```/{exit} c' "$src_dir/docs/api.md" > "$work/doc_example.cpp"
+tail -n +2 "$src_dir/tests/downstream/api_example.cpp" | diff -u "$work/doc_example.cpp" - ||
+  { echo "downstream: docs/api.md example differs from tests/downstream/api_example.cpp"; exit 1; }
 cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 cmake -S "$src_dir/tests/downstream" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/build" >/dev/null
