@@ -2,6 +2,7 @@
 #include "remesh/quad_extraction.h"
 
 #include "remesh/features.h"
+#include "remesh/geometry.h"
 #include "remesh/surface_index.h"
 
 #include <algorithm>
@@ -14,17 +15,6 @@ namespace qc {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-
-// Corner angle (radians, in [0, 2π)) at q between the directions to the next corner r and the
-// previous corner p, measured around the unit normal N after projecting both onto its plane.
-double corner_angle_around(const Vec3d& p, const Vec3d& q, const Vec3d& r, const Vec3d& N) {
-  Vec3d u = r - q, w = p - q;
-  u -= OpenMesh::dot(u, N) * N;
-  w -= OpenMesh::dot(w, N) * N;
-  double a = std::atan2(OpenMesh::dot(N, OpenMesh::cross(u, w)), OpenMesh::dot(u, w));
-  if (a < 0) a += 2 * kPi;
-  return a;
-}
 
 struct Extractor {
   const TriMesh& m;
@@ -70,7 +60,7 @@ struct Extractor {
     ang.resize(n);
     for (int i = 0; i < n; ++i) {
       // corner at from(L[i]): previous vertex from(L[i-1]), next to(L[i])
-      ang[i] = corner_angle_around(m.point(m.from_vertex_handle(L[(i + n - 1) % n])),
+      ang[i] = corner_angle_in_plane(m.point(m.from_vertex_handle(L[(i + n - 1) % n])),
                                    m.point(m.from_vertex_handle(L[i])), m.point(m.to_vertex_handle(L[i])), N);
     }
   }
@@ -245,7 +235,7 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
       if (c == d) return false;
       const std::array<Vec3d, 4> q = {m.point(a), m.point(d), m.point(b), m.point(c)};
       for (int i = 0; i < 4; ++i)
-        if (std::abs(corner_angle_around(q[(i + 3) % 4], q[i], q[(i + 1) % 4], N) - kPi / 2) > lim) return false;
+        if (std::abs(corner_angle_in_plane(q[(i + 3) % 4], q[i], q[(i + 1) % 4], N) - kPi / 2) > lim) return false;
       allowed[ei] = 1;
       return true;
     };

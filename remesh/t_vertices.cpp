@@ -1,6 +1,8 @@
 // T-vertex detection, edge-sequence extension and removal (paper §3.4.2); corner geometry (§3.4.1).
 #include "remesh/t_vertices.h"
 
+#include "remesh/geometry.h"
+
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -102,12 +104,7 @@ Vec3d CageGeometry::normal(VertexHandle v) const {
 }
 
 double CageGeometry::angle_of(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n) {
-  Vec3d a = prev - at, b = next - at;
-  a -= OpenMesh::dot(a, n) * n;
-  b -= OpenMesh::dot(b, n) * n;
-  double ang = std::atan2(OpenMesh::dot(n, OpenMesh::cross(b, a)), OpenMesh::dot(b, a));
-  if (ang < 0) ang += 2 * kPi;
-  return ang;
+  return corner_angle_in_plane(prev, at, next, n);
 }
 
 double CageGeometry::corner_angle(HalfedgeHandle h) const {
