@@ -359,32 +359,40 @@ double metric_area(const ReferenceSurface& ref, double omega_abs) {
   return area;
 }
 
-IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
-  validate(options);
-  if (input.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");
+double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options) {
+  // Euclidean estimate (the metric one needs the surface index): A = (sqrt(3)/2) N L^2.
+  if (options.target_vertices == 0 && options.target_edge_length > 0) {
+    const double inf = std::numeric_limits<double>::infinity();
+    Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
+    for (auto v : input.vertices()) {
+      if (input.status(v).deleted()) continue;
+      lo.minimize(input.point(v));
+      hi.maximize(input.point(v));
+    }
+    return options.target_edge_length * (hi - lo).norm();
+  }
+  double area = 0;
+  for (auto f : input.faces())
+    if (!input.status(f).deleted()) area += input.calc_face_area(f);
+  const int N = options.target_vertices > 0 ? options.target_vertices : static_cast<int>(input.n_vertices());
+  return std::sqrt(2.0 * area / (std::sqrt(3.0) * std::max(1, N)));
+}
+
+ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options) {
   ReferenceOptions ro;
   ro.features.angle_deg = options.feature_angle_deg;
   ro.features.boundaries_are_features = options.boundaries_are_features;
   ro.curve_corner_angle_deg = options.curve_corner_angle_deg;
-  if (options.min_feature_curve_length > 0) {
-    // Euclidean estimate of the target length (the metric one needs the index built below).
-    double area = 0;
-    for (auto f : input.faces())
-      if (!input.status(f).deleted()) area += input.calc_face_area(f);
-    const int N = options.target_vertices > 0 ? options.target_vertices : static_cast<int>(input.n_vertices());
-    double L = std::sqrt(2.0 * area / (std::sqrt(3.0) * N));
-    if (options.target_vertices == 0 && options.target_edge_length > 0) {
-      double inf = std::numeric_limits<double>::infinity();
-      Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
-      for (auto v : input.vertices()) {
-        lo.minimize(input.point(v));
-        hi.maximize(input.point(v));
-      }
-      L = options.target_edge_length * (hi - lo).norm();
-    }
-    ro.min_curve_length = options.min_feature_curve_length * L;
-  }
-  ReferenceSurface ref(input, ro);
+  const double L = estimate_edge_length(input, options);
+  if (options.min_feature_curve_length > 0) ro.min_curve_length = options.min_feature_curve_length * L;
+  ro.corner_scale = options.corner_scale * L;
+  return ro;
+}
+
+IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
+  validate(options);
+  if (input.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");
+  ReferenceSurface ref(input, reference_options(input, options));
   return isotropic_remesh(ref, options, progress);
 }
 

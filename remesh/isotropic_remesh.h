@@ -57,6 +57,9 @@ struct IsotropicOptions {
   /// Non-boundary feature curves shorter than this many target edge lengths are ignored (noise on
   /// scanned meshes; see ReferenceOptions::min_curve_length). 0 = keep all.
   double min_feature_curve_length = 1.5;
+  /// Scale of the corner test of curve turns, in target edge lengths (ReferenceOptions::corner_scale).
+  /// 0 = adjacent input edges only.
+  double corner_scale = 0.5;
   /// Tangential relaxation damping lambda in (0, 1].
   double relax_damping = 1.0;
   /// Fold-over limit of every local update (degrees of normal rotation).
@@ -111,6 +114,15 @@ IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& o
 /// Same on a prepared reference (its features are used; the feature options are ignored).
 IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOptions& options = {},
                                  Progress* progress = nullptr);
+
+/// Euclidean estimate of the target edge length L for `options` on `input` (from the area and
+/// target_vertices, or target_edge_length, or M's vertex count), A = (sqrt(3)/2) N L^2.
+double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options);
+
+/// The reference-surface options the isotropic stage uses on `input`: its feature angle, corner
+/// turn angle and boundaries, and min_curve_length = min_feature_curve_length * estimated L (noisy
+/// short feature chains are dropped at the scale of the output).
+ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options);
 
 /// JSON of the statistics (for --report): every field, passes as an array of objects.
 void to_json(nlohmann::json& j, const IsotropicPassStats& s);

@@ -1,16 +1,14 @@
 // The remeshing pipeline: the only code that orders the stages (see pipeline.h).
 #include "remesh/pipeline.h"
 
-#include "remesh/repair.h"
-
-#include <map>
-
 #include "remesh/errors.h"
+#include "remesh/repair.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 namespace qc {
 
@@ -37,6 +35,27 @@ void add_time(RemeshResult& r, const std::string& stage, double s) {
       return;
     }
   r.timings.push_back({stage, s});
+}
+
+/// The creases and T-vertices of R.cage (its prop::kCreaseSharpness / prop::kTVertex) into R.tags.
+void collect_tags(RemeshResult& R) {
+  R.tags.creases.clear();
+  OpenMesh::EPropHandleT<double> crease;
+  if (R.cage.get_property_handle(crease, prop::kCreaseSharpness))
+    for (auto e : R.cage.edges()) {
+      const double s = R.cage.property(crease, e);
+      if (s <= 0 || R.cage.is_boundary(e)) continue;
+      auto h = R.cage.halfedge_handle(e, 0);
+      const int a = R.cage.from_vertex_handle(h).idx(), b = R.cage.to_vertex_handle(h).idx();
+      R.tags.creases.push_back(CreaseTag{std::min(a, b), std::max(a, b), s});
+    }
+  std::sort(R.tags.creases.begin(), R.tags.creases.end(),
+            [](const CreaseTag& x, const CreaseTag& y) { return x.v0 != y.v0 ? x.v0 < y.v0 : x.v1 < y.v1; });
+  OpenMesh::VPropHandleT<bool> tv;
+  R.tags.t_vertices.clear();
+  if (R.cage.get_property_handle(tv, prop::kTVertex))
+    for (auto v : R.cage.vertices())
+      if (R.cage.property(tv, v)) R.tags.t_vertices.push_back(v.idx());
 }
 
 }  // namespace
@@ -106,9 +125,27 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   RemeshResult R;
   Clock clock, total;
 
-  // Reference surface: BVH, features (with sharp turns as corners), feature-segment BVH.
+  IsotropicOptions iso = o.isotropic;
+  iso.feature_angle_deg = o.reference.features.angle_deg;
+  iso.boundaries_are_features = o.reference.features.boundaries_are_features;
+  // With pure_quad the cage is split into ~4 quads per face at the end: aim the cage at a quarter.
+  int cage_target = o.target_faces;
+  if (o.pure_quad && o.target_faces > 0)
+    cage_target = std::max(1, static_cast<int>(std::lround(o.target_faces / kPureQuadFacesPerFace)));
+  if (o.target_faces > 0)
+    iso.target_vertices = std::max(4, static_cast<int>(std::lround(cage_target / o.faces_per_isotropic_vertex)));
+
+  // Reference surface: BVH, features (with sharp turns as corners), feature-segment BVH. Feature
+  // chains shorter than isotropic.min_feature_curve_length target edges are dropped, as in the
+  // isotropic stage alone: the dihedral test marks many short noisy chains on scans and fine
+  // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
-  ReferenceSurface ref(M, o.reference);
+  ReferenceOptions refo = o.reference;
+  const double target_length = estimate_edge_length(M, iso);
+  if (refo.min_curve_length <= 0 && iso.min_feature_curve_length > 0)
+    refo.min_curve_length = iso.min_feature_curve_length * target_length;
+  if (refo.corner_scale <= 0) refo.corner_scale = iso.corner_scale * target_length;
+  ReferenceSurface ref(M, refo);
   R.features = ref.features().num_feature_edges;
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
@@ -119,11 +156,6 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   CrossField field = compute_cross_field(M, ref.features(), o.field, &R.field);
   add_time(R, "cross_field", clock.lap());
 
-  IsotropicOptions iso = o.isotropic;
-  iso.feature_angle_deg = o.reference.features.angle_deg;
-  iso.boundaries_are_features = o.reference.features.boundaries_are_features;
-  if (o.target_faces > 0)
-    iso.target_vertices = std::max(4, static_cast<int>(std::lround(o.target_faces / o.faces_per_isotropic_vertex)));
   AlignmentOptions align = o.alignment;
   align.threads = o.threads;
 
@@ -148,40 +180,44 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.extraction = Q.stats;
     add_time(R, "extraction", clock.lap());
 
-    if (o.target_faces <= 0 || o.rerun_tolerance <= 0 || run == 1) break;
-    const double off = std::abs(Q.stats.faces - o.target_faces) / double(o.target_faces);
-    if (off <= o.rerun_tolerance) break;
-    iso.target_vertices = static_cast<int>(
-        isotropic_vertices_for_target(std::max(1, R.isotropic.vertices), std::max(1, Q.stats.faces), o.target_faces));
-  }
-  R.cage = std::move(Q.mesh);
-  R.tags = std::move(Q.tags);
+    R.cage = std::move(Q.mesh);
+    R.tags = std::move(Q.tags);
+    int faces = Q.stats.faces, natural_faces = Q.stats.faces;
 
-  // §3.4.1, §3.4.2 post-processing.
-  if (o.postprocess) {
-    PostprocessOptions post = o.post;
-    post.target_faces = o.target_faces;
-    R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
-    R.postprocessed = true;
-    // Creases from the (garbage-collected) cage's edge properties.
-    R.tags.creases.clear();
-    OpenMesh::EPropHandleT<double> crease;
-    if (R.cage.get_property_handle(crease, prop::kCreaseSharpness))
-      for (auto e : R.cage.edges()) {
-        const double s = R.cage.property(crease, e);
-        if (s <= 0 || R.cage.is_boundary(e)) continue;
-        auto h = R.cage.halfedge_handle(e, 0);
-        const int a = R.cage.from_vertex_handle(h).idx(), b = R.cage.to_vertex_handle(h).idx();
-        R.tags.creases.push_back(CreaseTag{std::min(a, b), std::max(a, b), s});
-      }
-    std::sort(R.tags.creases.begin(), R.tags.creases.end(),
-              [](const CreaseTag& x, const CreaseTag& y) { return x.v0 != y.v0 ? x.v0 < y.v0 : x.v1 < y.v1; });
-    OpenMesh::VPropHandleT<bool> tv;
-    R.tags.t_vertices.clear();
-    if (R.cage.get_property_handle(tv, prop::kTVertex))
-      for (auto v : R.cage.vertices())
-        if (R.cage.property(tv, v)) R.tags.t_vertices.push_back(v.idx());
-    add_time(R, "postprocess", clock.lap());
+    // §3.4.1, §3.4.2 post-processing.
+    if (o.postprocess) {
+      PostprocessOptions post = o.post;
+      post.target_faces = cage_target;
+      R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
+      R.postprocessed = true;
+      collect_tags(R);
+      add_time(R, "postprocess", clock.lap());
+      faces = R.post.faces_after;
+      // The count before adjust_face_count: what this resolution gives by itself (the T-vertex
+      // extension of §3.4.2 adds up to ~30% to the extracted count).
+      natural_faces = R.post.adjust.faces_before > 0 ? R.post.adjust.faces_before : faces;
+    }
+
+    // Resolution control: re-run once with the vertex count corrected by the final face count
+    // (after the quad split with pure_quad: one face per corner).
+    if (o.target_faces <= 0 || o.rerun_tolerance <= 0 || run == 1) break;
+    const long final_faces = o.pure_quad ? pure_quad_face_count(R.cage) : faces;
+    const double off = std::abs(final_faces - o.target_faces) / double(o.target_faces);
+    if (off <= o.rerun_tolerance) break;
+    // The cage face count that would give target_faces, and the vertices for it.
+    const double want = o.target_faces * double(std::max(1, faces)) / double(std::max(1L, final_faces));
+    cage_target = std::max(1, static_cast<int>(std::lround(want)));
+    iso.target_vertices = static_cast<int>(isotropic_vertices_for_target(
+        std::max(1, R.isotropic.vertices), std::max(1, natural_faces), cage_target));
+  }
+
+  // Quad-only output (--pure-quad): one Catmull-Clark topology step with cage positions.
+  if (o.pure_quad) {
+    progress_stage(progress, "pure quad", 0);
+    R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
+    R.pure_quad_split = true;
+    collect_tags(R);
+    add_time(R, "pure_quad", clock.lap());
   }
   ensure_manifold_output(R);
   R.timings.push_back({"total", total.lap()});
@@ -212,6 +248,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                   {"omega", o.isotropic.omega},
                   {"iterations", o.alignment.iterations},
                   {"postprocess", o.postprocess},
+                  {"pure_quad", o.pure_quad},
                   {"guides", o.field.guides.size()},
                   {"seed", o.seed},
                   {"threads", o.threads}};
@@ -264,7 +301,14 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                         {"t_vertices_before", p.t_vertices_before}, {"t_vertices_after", p.t_vertices_after},
                         {"merges", p.merges}, {"splits", p.splits}, {"t_extended", p.t_extended},
                         {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
-                        {"target_within_tolerance", p.adjust.within_tolerance}};
+                        {"target_within_tolerance", p.adjust.within_tolerance},
+                        {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs}};
+  }
+  if (r.pure_quad_split) {
+    const auto& p = r.pure_quad;
+    j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
+                      {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
+                      {"non_quads_before", p.non_quads_before}};
   }
   int q = 0, t = 0, other = 0;
   for (auto f : r.cage.faces()) {

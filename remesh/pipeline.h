@@ -12,10 +12,16 @@
 // Resolution (target_faces = N > 0): a quad-dominant mesh has about as many faces as vertices,
 // but the alignment stage merges vertices (collapses of §3.3) and extraction leaves some
 // triangles, so the isotropic stage is asked for N / faces_per_isotropic_vertex vertices
-// (the ratio is calibrated on the test meshes, see docs/alignment.md). When the extracted face
-// count is off by more than rerun_tolerance, the isotropic, alignment and extraction stages are
-// re-run once with the corrected vertex count isotropic_vertices_for_target (postprocess.h);
-// post-processing then adjusts the count to N ± 5% (issue 6).
+// (the ratio is calibrated on the test meshes, see docs/alignment.md). Post-processing adjusts
+// the count toward N (adjust_face_count, issue 6). When the final count is still off by more
+// than rerun_tolerance, the isotropic → post-processing stages are re-run once with the vertex
+// count corrected by the count before that adjustment (isotropic_vertices_for_target,
+// postprocess.h): the T-vertex extension of §3.4.2 adds a share of faces that the extracted
+// count cannot predict.
+//
+// Features: the reference drops feature chains shorter than isotropic.min_feature_curve_length
+// target edge lengths and makes a curve turn a corner only when it shows at half a target edge
+// length (ReferenceOptions::corner_scale), as the isotropic stage alone does.
 // Deterministic: the same M and options give the same result for any thread count.
 #pragma once
 
@@ -30,6 +36,7 @@
 
 #include "remesh/postprocess.h"
 #include "remesh/isotropic_remesh.h"
+#include "remesh/pure_quad.h"
 
 #include <nlohmann/json.hpp>
 
@@ -38,6 +45,10 @@
 
 namespace qc {
 
+/// Faces per cage face after the pure-quad split (4 for quads, 5 for T-faces): the mean over the
+/// shared test meshes' cages, used to aim the cage at target_faces / this.
+inline constexpr double kPureQuadFacesPerFace = 4.05;
+
 struct RemeshOptions {
   /// Requested number of output faces; 0 = keep the isotropic stage's own resolution
   /// (isotropic.target_vertices, or M's vertex count when that is 0 too).
@@ -45,9 +56,11 @@ struct RemeshOptions {
   /// Output faces per isotropic vertex, used to choose isotropic.target_vertices from
   /// target_faces (calibrated, docs/alignment.md).
   double faces_per_isotropic_vertex = 0.8;
-  /// Re-run isotropic → extraction once when the extracted face count is off by more than this
-  /// fraction of target_faces (0 = never re-run).
-  double rerun_tolerance = 0.10;
+  /// Re-run isotropic → post-processing once when the final face count (after post-processing
+  /// and its face-count adjustment, or after extraction with postprocess = false) is off by more
+  /// than this fraction of target_faces (0 = never re-run). The re-run's vertex count is corrected
+  /// by the face count before the adjustment (isotropic_vertices_for_target).
+  double rerun_tolerance = 0.05;
   ReferenceOptions reference;       // feature detection on M (dihedral angle, boundaries, corners)
   CrossFieldOptions field;          // §3.1 (guides for --guide)
   IsotropicOptions isotropic;       // §3.2 (omega for --omega)
@@ -55,6 +68,11 @@ struct RemeshOptions {
   QuadExtractionOptions extraction; // §3.4
   bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
+  /// Quad-only output (--pure-quad, remesh/pure_quad.h): after post-processing every face with n
+  /// corners becomes n quads. target_faces then counts the split faces (the cage is aimed at
+  /// target_faces / kPureQuadFacesPerFace).
+  bool pure_quad = false;
+  PureQuadOptions pure;
   int threads = 1;                  // worker threads of the alignment stage (0 = hardware)
   /// Memory guard (issue 9): remesh() refuses, with a UsageError naming the estimate, a run whose
   /// output (target_faces, or the isotropic resolution when target_faces is 0) would exceed this
@@ -80,6 +98,8 @@ struct RemeshResult {
   QuadExtractionStats extraction;
   bool postprocessed = false;
   PostprocessStats post;
+  bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
+  PureQuadStats pure_quad;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace qc {
@@ -253,25 +254,57 @@ void ReferenceSurface::drop_short_curves(double min_length) {
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0) drop_short_curves(options.min_curve_length);
-  // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices).
+  // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
+  // corner_scale > 0 the turn must also show at that scale (the directions to the curve points
+  // corner_scale away on both sides): zigzags of a noisy curve turn sharply at every vertex but
+  // not at the scale of the output mesh.
   const double cos_turn = std::cos(options.curve_corner_angle_deg * M_PI / 180.0);
-  for (auto v : m.vertices()) {
-    if (m.status(v).deleted() || features_.vertex[v.idx()] != kOnFeatureCurve) continue;
-    Vec3d d[2];
+  auto curve_neighbours = [&](VertexHandle v, VertexHandle out[2]) {
     int k = 0;
     for (auto h : m.voh_range(v)) {
-      if (!features_.is_feature(m.edge_handle(h)) || k >= 2) continue;
-      d[k++] = m.point(m.to_vertex_handle(h)) - m.point(v);
+      if (!features_.is_feature(m.edge_handle(h))) continue;
+      if (k < 2) out[k] = m.to_vertex_handle(h);
+      ++k;
     }
-    if (k != 2) continue;
-    const double l0 = d[0].norm(), l1 = d[1].norm();
-    if (!(l0 > 0 && l1 > 0)) continue;
-    // Straight curve: the two directions are opposite (dot = -1); turning angle = pi - angle.
-    const double cos_turn_here = -OpenMesh::dot(d[0], d[1]) / (l0 * l1);
-    if (cos_turn_here < cos_turn) {
-      features_.vertex[v.idx()] = kFeatureCorner;
-      ++features_.num_corners;
+    return k;
+  };
+  // The point at arc length `r` from v along the curve through `next`; nullopt when the curve ends
+  // (at a corner or junction) before: a turn that close to a corner need not pin another vertex.
+  auto point_along = [&](VertexHandle v, VertexHandle next, double r) -> std::optional<Vec3d> {
+    VertexHandle prev = v, cur = next;
+    double travelled = (m.point(cur) - m.point(prev)).norm();
+    for (int guard = 0; travelled < r && guard < 100000; ++guard) {
+      if (features_.vertex[cur.idx()] != kOnFeatureCurve || cur == v) break;
+      VertexHandle nb[2];
+      if (curve_neighbours(cur, nb) != 2) break;
+      const VertexHandle step = nb[0] == prev ? nb[1] : nb[0];
+      travelled += (m.point(step) - m.point(cur)).norm();
+      prev = cur;
+      cur = step;
     }
+    if (travelled < r) return std::nullopt;
+    return m.point(cur);
+  };
+  auto turns_more = [&](const Vec3d& a, const Vec3d& b) {  // a: incoming, b: outgoing direction
+    const double la = a.norm(), lb = b.norm();
+    return la > 0 && lb > 0 && OpenMesh::dot(a, b) / (la * lb) < cos_turn;
+  };
+  std::vector<int> new_corners;
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted() || features_.vertex[v.idx()] != kOnFeatureCurve) continue;
+    VertexHandle nb[2];
+    if (curve_neighbours(v, nb) != 2) continue;
+    const Vec3d p = m.point(v);
+    if (!turns_more(p - m.point(nb[0]), m.point(nb[1]) - p)) continue;
+    if (options.corner_scale > 0) {
+      const auto a = point_along(v, nb[0], options.corner_scale), b = point_along(v, nb[1], options.corner_scale);
+      if (!a || !b || !turns_more(p - *a, *b - p)) continue;
+    }
+    new_corners.push_back(v.idx());
+  }
+  for (int i : new_corners) {
+    features_.vertex[i] = kFeatureCorner;
+    ++features_.num_corners;
   }
   index_ = std::make_unique<SurfaceIndex>(m);
   std::vector<std::array<Vec3d, 2>> segs;

@@ -80,6 +80,11 @@ struct ReferenceOptions {
   /// (degrees between the two edge directions) is made a corner, so that the corner of e.g. a
   /// square hole is kept exactly instead of being cut by sliding vertices. 180 = never.
   double curve_corner_angle_deg = 20.0;
+  /// When > 0 (length units), a turn makes a corner only if the curve also turns by more than
+  /// curve_corner_angle_deg between the points this far along it on both sides, so that the
+  /// zigzags of noisy curves do not pin vertices; nor does a turn closer than this to a curve end
+  /// or junction. The remesher uses half its target edge length.
+  double corner_scale = 0.0;
   /// Feature curves (chains of feature edges between corners, or closed loops) that contain no
   /// boundary edge and are shorter than this (length units) are ignored: on scanned meshes the
   /// dihedral-angle test marks short noisy chains that would pin M' vertices. 0 = keep all.

@@ -233,7 +233,7 @@ bool face_sides(const CageGeometry& geo, FaceHandle f, const CornerOptions& o, F
 }  // namespace
 
 int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, const TExtendOptions& o,
-                        int max_faces, bool* met, bool* boundary) {
+                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps) {
   *met = false;
   *boundary = false;
   int added = 0;
@@ -283,6 +283,7 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
           const HalfedgeHandle next = cage.next_halfedge_handle(s.side[k2][best_j]);
           const HalfedgeHandle nh = cage.insert_edge(hin, next);
           set_new_edge_props(cage, cage.edge_handle(nh));
+          if (steps) steps->push_back({cage.edge_handle(nh), VertexHandle()});
           ++added;
           *met = true;
         }
@@ -314,6 +315,7 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
     const HalfedgeHandle uo = outgoing_in_face(cage, F, u);
     const HalfedgeHandle nh = cage.insert_edge(hin, uo);
     set_new_edge_props(cage, cage.edge_handle(nh));
+    if (steps) steps->push_back({cage.edge_handle(nh), u});
     ++added;
     if (was_boundary) {
       *boundary = true;
@@ -333,6 +335,15 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
   return added;
 }
 
+namespace {
+void undo_steps(PolyMesh& cage, const std::vector<SequenceStep>& steps) {
+  for (auto it = steps.rbegin(); it != steps.rend(); ++it) {
+    cage.remove_edge(it->edge);
+    if (it->vertex.is_valid()) cage.collapse(*cage.voh_range(it->vertex).begin());
+  }
+}
+}  // namespace
+
 TExtendStats extend_t_vertex_sequences(PolyMesh& cage, const SurfaceIndex& M, const TExtendOptions& o) {
   TExtendStats st;
   CageGeometry geo(cage, &M);
@@ -349,7 +360,19 @@ TExtendStats extend_t_vertex_sequences(PolyMesh& cage, const SurfaceIndex& M, co
       budget = budget > 0 ? std::min(budget, left) : left;
     }
     bool met = false, boundary = false;
-    const int added = extend_one_sequence(cage, geo, t, o, budget, &met, &boundary);
+    std::vector<SequenceStep> steps;
+    const int added = extend_one_sequence(cage, geo, t, o, budget, &met, &boundary, &steps);
+    if (o.max_unended_faces >= 0 && added > o.max_unended_faces && !met && !boundary) {
+      // A long sequence that ended in a regular region or at an irregular face: the T-vertex
+      // would only have moved there, at the price of `added` thinner quads. Undo, newest step
+      // first: remove
+      // the inserted edge, then the vertex it split the opposite side with (now of valence 2).
+      undo_steps(cage, steps);
+      geo.invalidate();
+      ++st.sequences_undone;
+      st.faces_undone += added;
+      continue;
+    }
     if (added > 0) ++st.sequences_extended;
     if (met) ++st.sequences_met;
     if (boundary) ++st.sequences_to_boundary;

@@ -114,6 +114,13 @@ struct TExtendOptions {
   int max_faces_per_sequence = 0;
   /// Maximum total number of faces added (0 = no limit). Used by adjust_face_count.
   int max_total_faces = 0;
+  /// An extension that ends neither at another T-vertex (both resolved) nor at the boundary, but
+  /// close to a parallel sequence, at an irregular face or a feature, only moves its T-vertex; when
+  /// it split more than this many quads it is undone (a runaway row of thinner quads). Ours: without
+  /// it (-1) the hand at 3,800 vertices went from 3,477 to 9,000 faces; 20 kept the best quads at
+  /// 3,000 faces on rockerarm and hand (docs/postprocess.md). 0 = keep only extensions
+  /// that end; -1 = keep all (the paper's rule as written).
+  int max_unended_faces = 20;
 };
 
 struct TExtendStats {
@@ -121,7 +128,9 @@ struct TExtendStats {
   int sequences_extended = 0;   // T-vertices whose sequence was extended by at least one split
   int sequences_met = 0;        // extensions that ended at another T-vertex (both resolved)
   int sequences_to_boundary = 0;
-  int faces_added = 0;          // quads split
+  int faces_added = 0;          // quads split (kept)
+  int sequences_undone = 0;     // extensions undone (max_unended_faces)
+  int faces_undone = 0;         // quads split by them and merged again
 };
 
 /// Extends the edge sequence ending at each T-vertex through regular quad regions by splitting the
@@ -129,10 +138,18 @@ struct TExtendStats {
 /// or gets close to a parallel sequence (§3.4.2). New vertices are back-projected onto M.
 TExtendStats extend_t_vertex_sequences(PolyMesh& cage, const SurfaceIndex& M, const TExtendOptions& options = {});
 
+/// One step of an extension: the inserted edge and the vertex it ends at on the split opposite
+/// side (invalid when the step connected to an existing T-vertex).
+struct SequenceStep {
+  EdgeHandle edge;
+  VertexHandle vertex;
+};
+
 /// Extends one sequence: v must be a T-vertex (flat corner in face(flat)). Returns faces added and
-/// sets *met / *boundary. Exposed for adjust_face_count; max_faces 0 = unlimited.
+/// sets *met / *boundary; appends the steps to *steps when given (no garbage collection, so the
+/// handles stay valid). Exposed for adjust_face_count; max_faces 0 = unlimited.
 int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, const TExtendOptions& options,
-                        int max_faces, bool* met, bool* boundary);
+                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps = nullptr);
 
 // ---------------------------------------------------------------------------------------------
 // Removal of short / crowded sequences (§3.4.2, second half)

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 namespace qc {
 namespace {
@@ -190,6 +191,37 @@ TEST(RemeshCli, UsageAndInputErrors) {
   r = test::run_cli({"remesh", (dir / "bad.obj").string(), "-o", (dir / "out.obj").string()});
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out.obj"));
+}
+
+TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
+  // Issue 6 --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
+  // manifold and closed like the input torus (χ = 0), and a report with the split's counts.
+  test::TempDir dir;
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 5;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  write_mesh(dir / "torus.obj", s.mesh);
+  const int target = 2400;
+  auto r = test::run_cli({"remesh", (dir / "torus.obj").string(), "-o", (dir / "q.obj").string(), "--target-faces",
+                          std::to_string(target), "--iterations", "20", "--pure-quad", "--report",
+                          (dir / "r.json").string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const RawMesh q = read_raw_mesh(dir / "q.obj");
+  const int faces = static_cast<int>(q.faces.size());
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& f : q.faces) {
+    EXPECT_EQ(f.size(), 4u);
+    for (std::size_t i = 0; i < f.size(); ++i) ++uses[std::minmax(f[i], f[(i + 1) % f.size()])];
+  }
+  EXPECT_NEAR(faces, target, 0.05 * target);
+  for (const auto& [e, n] : uses) EXPECT_EQ(n, 2) << e.first << "-" << e.second;  // closed, manifold
+  EXPECT_EQ(static_cast<int>(q.points.size()) - static_cast<int>(uses.size()) + faces, 0);
+  auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
+  EXPECT_TRUE(j["options"]["pure_quad"].get<bool>());
+  EXPECT_EQ(j["pure_quad"]["faces_after"].get<int>(), faces);
+  EXPECT_GT(j["pure_quad"]["faces_before"].get<int>() * 4, faces * 9 / 10);
+  EXPECT_TRUE(j["timings_seconds"].contains("pure_quad"));
 }
 
 }  // namespace

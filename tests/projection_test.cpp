@@ -135,6 +135,81 @@ TEST(ReferenceSurface, BoxFeaturesAndWorkingMesh) {
   EXPECT_EQ(curve, fe - 12);  // each of 12 curves with k segments has k-1 interior vertices
 }
 
+/// A flat n x n grid (unit cells, diagonal (i,j)-(i+1,j+1)) with two marked feature paths: a
+/// staircase (diagonal, horizontal, diagonal, ...: a 45° turn at every vertex, straight on
+/// average) and an L (5 edges right, then 5 up: one real corner).
+struct FlatFeaturePaths {
+  TriMesh mesh;
+  Features features;
+  VertexHandle knee;
+};
+FlatFeaturePaths flat_feature_paths() {
+  FlatFeaturePaths r;
+  const int n = 14;
+  auto id = [&](int i, int j) { return VertexHandle(j * (n + 1) + i); };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) r.mesh.add_vertex(Vec3d(i, j, 0));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      r.mesh.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      r.mesh.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  r.features.edge.assign(r.mesh.n_edges(), 0);
+  r.features.boundary.assign(r.mesh.n_edges(), 0);
+  r.features.vertex.assign(r.mesh.n_vertices(), kNotFeature);
+  auto mark = [&](VertexHandle a, VertexHandle b) {
+    const HalfedgeHandle h = r.mesh.find_halfedge(a, b);
+    ASSERT_TRUE(h.is_valid());
+    r.features.edge[r.mesh.edge_handle(h).idx()] = 1;
+    ++r.features.num_feature_edges;
+  };
+  // Staircase from (1,1): 6 diagonal + 6 horizontal steps, ending at (13,7).
+  int i = 1, j = 1;
+  for (int k = 0; k < 12; ++k) {
+    const int i2 = i + 1, j2 = k % 2 == 0 ? j + 1 : j;
+    mark(id(i, j), id(i2, j2));
+    i = i2;
+    j = j2;
+  }
+  // L from (2,9): right to (7,9), up to (7,14) is the boundary, so stop at (7,13).
+  for (int k = 2; k < 7; ++k) mark(id(k, 9), id(k + 1, 9));
+  for (int k = 9; k < 13; ++k) mark(id(7, k), id(7, k + 1));
+  r.knee = id(7, 9);
+  std::vector<int> count(r.mesh.n_vertices(), 0);
+  for (auto e : r.mesh.edges())
+    if (r.features.edge[e.idx()]) {
+      const HalfedgeHandle h = r.mesh.halfedge_handle(e, 0);
+      ++count[r.mesh.from_vertex_handle(h).idx()];
+      ++count[r.mesh.to_vertex_handle(h).idx()];
+    }
+  for (std::size_t v = 0; v < count.size(); ++v) {
+    r.features.vertex[v] = count[v] == 0 ? kNotFeature : (count[v] == 2 ? kOnFeatureCurve : kFeatureCorner);
+    r.features.num_corners += r.features.vertex[v] == kFeatureCorner;
+  }
+  return r;
+}
+
+TEST(ReferenceSurface, CornerScaleIgnoresZigzagsButKeepsRealCorners) {
+  FlatFeaturePaths a = flat_feature_paths();
+  ASSERT_EQ(a.features.num_corners, 4);  // the four path ends
+  ReferenceOptions o;
+  o.features.boundaries_are_features = false;
+  {
+    // Adjacent edges only: every inner vertex of the staircase turns by 45° and is a corner.
+    o.corner_scale = 0;
+    ReferenceSurface ref(a.mesh, a.features, o);
+    EXPECT_EQ(ref.features().num_corners, 4 + 11 + 1);
+    EXPECT_EQ(ref.features().vertex[a.knee.idx()], kFeatureCorner);
+  }
+  {
+    // At the scale of three edges the staircase is straight (slope 1/2); the knee of the L stays.
+    o.corner_scale = 3.0;
+    ReferenceSurface ref(a.mesh, a.features, o);
+    EXPECT_EQ(ref.features().num_corners, 4 + 1);
+    EXPECT_EQ(ref.features().vertex[a.knee.idx()], kFeatureCorner);
+  }
+}
+
 TEST(Projection, FreeCurveAndCornerVertices) {
   TriMesh in = box(6);
   ReferenceSurface ref(in);

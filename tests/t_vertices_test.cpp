@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 #include <vector>
 
 namespace {
@@ -169,6 +170,77 @@ TEST(TVertices, ExtensionStopsNearAParallelSequence) {
   EXPECT_EQ(st2.faces_added, 1);
   EXPECT_EQ(st2.t_vertices_after, 0);
   EXPECT_EQ(cage.n_faces(), 4u);
+}
+
+/// One row of cells: the fine column x in [N, N+1] is split at y = 0.5, so (N, 0.5) is a T-vertex
+/// whose sequence runs left through the coarse cells x in [1, N]; the cell x in [0, 1] is a
+/// pentagon with five real corners (no quad sides), where the extension has to stop unended.
+PolyMesh row_ending_at_an_irregular_face(int N) {
+  CageBuilder b;
+  b.face({{0, 0}, {1, 0}, {1, 1}, {0.5, 1.4}, {0, 1}});
+  for (int i = 1; i < N - 1; ++i) cell(b, i, 0, i + 1, 1);
+  cell(b, N - 1, 0, N, 1, {0.5});
+  cell(b, N, 0, N + 1, 0.5);
+  cell(b, N, 0.5, N + 1, 1);
+  return b.mesh;
+}
+
+TEST(TVertices, UnendedExtensionsLongerThanTheLimitAreUndone) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  const int N = 6;  // the sequence would split the 5 coarse quads x in [1, 6]
+  {
+    // The paper's rule as written: extend regardless of how the sequence ends.
+    PolyMesh cage = row_ending_at_an_irregular_face(N);
+    qc::TExtendOptions o;
+    o.max_unended_faces = -1;
+    const qc::TExtendStats st = qc::extend_t_vertex_sequences(cage, index, o);
+    EXPECT_EQ(st.faces_added, N - 1);
+    EXPECT_EQ(st.sequences_undone, 0);
+    EXPECT_EQ(st.t_vertices_after, 1);  // the T-vertex only moved to (1, 0.5)
+    EXPECT_EQ(cage.n_faces(), static_cast<size_t>(N + 2 + N - 1));
+  }
+  {
+    // Shorter than the limit: kept.
+    PolyMesh cage = row_ending_at_an_irregular_face(N);
+    qc::TExtendOptions o;
+    o.max_unended_faces = N - 1;
+    const qc::TExtendStats st = qc::extend_t_vertex_sequences(cage, index, o);
+    EXPECT_EQ(st.faces_added, N - 1);
+    EXPECT_EQ(st.sequences_undone, 0);
+  }
+  {
+    // Longer than the limit: undone, and the cage is the one we started from.
+    const PolyMesh before = row_ending_at_an_irregular_face(N);
+    PolyMesh cage = before;
+    qc::TExtendOptions o;
+    o.max_unended_faces = N - 2;
+    const qc::TExtendStats st = qc::extend_t_vertex_sequences(cage, index, o);
+    EXPECT_EQ(st.faces_added, 0);
+    EXPECT_EQ(st.sequences_undone, 1);
+    EXPECT_EQ(st.faces_undone, N - 1);
+    EXPECT_EQ(st.t_vertices_after, 1);
+    ASSERT_EQ(cage.n_faces(), before.n_faces());
+    ASSERT_EQ(cage.n_vertices(), before.n_vertices());
+    EXPECT_EQ(count_faces_with(cage, 5), 2);  // the pentagon and the T-face
+    // Same vertex positions (as a set: garbage collection may renumber).
+    std::set<std::pair<long long, long long>> a, b;
+    for (auto v : before.vertices())
+      a.insert({std::llround(before.point(v)[0] * 1e6), std::llround(before.point(v)[1] * 1e6)});
+    for (auto v : cage.vertices())
+      b.insert({std::llround(cage.point(v)[0] * 1e6), std::llround(cage.point(v)[1] * 1e6)});
+    EXPECT_EQ(a, b);
+  }
+  {
+    // A sequence that reaches the boundary is kept however long it is.
+    PolyMesh cage = transition_grid();
+    qc::TExtendOptions o;
+    o.max_unended_faces = 0;
+    const qc::TExtendStats st = qc::extend_t_vertex_sequences(cage, index, o);
+    EXPECT_EQ(st.sequences_to_boundary, 4);
+    EXPECT_EQ(st.sequences_undone, 0);
+    EXPECT_EQ(st.t_vertices_after, 0);
+  }
 }
 
 TEST(TVertices, ExtensionNeverCrossesAFeatureEdge) {

@@ -37,6 +37,7 @@ int run(const Args& args) {
   o.isotropic.omega = args.get_double("omega", o.isotropic.omega, 0.0, 10.0);
   o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
   o.postprocess = !args.flag("no-post");
+  o.pure_quad = args.flag("pure-quad");
   o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   o.threads = static_cast<int>(args.get_int("threads", 1, 0, 256));
@@ -81,7 +82,7 @@ int run(const Args& args) {
 
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
-     "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] "
+     "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] [--pure-quad] "
      "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
@@ -93,6 +94,7 @@ CommandRegistrar reg(
       {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
       {"iterations", "K", "alignment iterations (§4.3 schedule)", "40"},
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
+      {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
       {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
