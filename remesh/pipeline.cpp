@@ -202,8 +202,13 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     // (after the quad split with pure_quad: one face per corner).
     if (o.target_faces <= 0 || o.rerun_tolerance <= 0 || run == 1) break;
     const long final_faces = o.pure_quad ? pure_quad_face_count(R.cage) : faces;
+    const long natural_final = o.pure_quad ? std::lround(natural_faces * double(final_faces) / std::max(1, faces))
+                                           : natural_faces;
     const double off = std::abs(final_faces - o.target_faces) / double(o.target_faces);
-    if (off <= o.rerun_tolerance) break;
+    const double natural_off = std::abs(natural_final - o.target_faces) / double(o.target_faces);
+    // adjust_face_count removes or inserts whole sequences and merges quad pairs: fine for a few
+    // percent, but it costs quads beyond (tweety: 10% removed, 84% -> 80% quads).
+    if (off <= o.rerun_tolerance && natural_off <= o.rerun_adjusted_tolerance) break;
     // The cage face count that would give target_faces, and the vertices for it.
     const double want = o.target_faces * double(std::max(1, faces)) / double(std::max(1L, final_faces));
     cage_target = std::max(1, static_cast<int>(std::lround(want)));

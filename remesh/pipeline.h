@@ -61,6 +61,9 @@ struct RemeshOptions {
   /// than this fraction of target_faces (0 = never re-run). The re-run's vertex count is corrected
   /// by the face count before the adjustment (isotropic_vertices_for_target).
   double rerun_tolerance = 0.05;
+  /// ... or when post-processing had to adjust the count by more than this fraction of
+  /// target_faces (the adjustment costs quads; see pipeline.cpp).
+  double rerun_adjusted_tolerance = 0.10;
   ReferenceOptions reference;       // feature detection on M (dihedral angle, boundaries, corners)
   CrossFieldOptions field;          // §3.1 (guides for --guide)
   IsotropicOptions isotropic;       // §3.2 (omega for --omega)
