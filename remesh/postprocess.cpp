@@ -765,6 +765,13 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.relax_iterations = st.relax.iterations;
     st.seconds_relax = secs(t);
   }
+  if (options.orthogonalize) {
+    const auto t = Clock::now();
+    OrthogonalizeOptions oo = options.orthogonalize_options;
+    oo.corners = options.corners;
+    st.orthogonalize = orthogonalize_cage(cage, M, oo);
+    st.seconds_orthogonalize = secs(t);
+  }
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
   st.faces_after = static_cast<int>(cage.n_faces());

@@ -10,6 +10,7 @@
 //   4. remove_short_sequences    (§3.4.2, t_vertices.h) remove too short / too close sequences
 //   5. adjust_face_count      (ours) insert / remove edge sequences toward options.target_faces
 //   6. relax_cage             (§3.4.2, relaxation.h) relaxation with back-projection
+//   6b. orthogonalize_cage    (ours, relaxation.h) corner angles toward π/2, back-projected
 //   7. tag_t_vertices         writes prop::kTVertex for subdiv/
 // Every phase is a public function; each keeps the mesh manifold, keeps faces simple, never removes
 // or crosses a feature edge, and garbage-collects before returning (handles are renumbered).
@@ -126,11 +127,13 @@ struct PostprocessOptions {
   bool extend_t_vertices = true;  // §3.4.2 extension (increases the face count, §5)
   bool remove_sequences = true;   // §3.4.2 removal
   bool relax = true;            // §3.4.2 final relaxation
+  bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   MergeOptions merge_options;
   FaceSplitOptions split_options;
   TExtendOptions extend_options;
   TRemoveOptions remove_options;
   CageRelaxOptions relax_options;
+  OrthogonalizeOptions orthogonalize_options;
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
   AdjustOptions adjust_options;
 };
@@ -146,8 +149,9 @@ struct PostprocessStats {
   TRemoveStats remove;
   AdjustStats adjust;
   CageRelaxStats relax;
+  OrthogonalizeStats orthogonalize;
   double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0,
-         seconds_adjust = 0, seconds_relax = 0, seconds_total = 0;
+         seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_total = 0;
 };
 
 /// Runs all phases (see the header comment) on `cage` in place and tags T-vertices (prop::kTVertex).

@@ -62,6 +62,162 @@ int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
 }
 }  // namespace
 
+namespace {
+/// Smallest scaled Jacobian over the corners of f that are not flat (skip[h] = 0 for the halfedge
+/// h into the corner): (e_next × e_prev)·n / (|e_next| |e_prev|) with n the face's Newell normal
+/// (plain 3D, independent of M). T corners (flat) have a Jacobian near 0 by design.
+double min_scaled_jacobian(const PolyMesh& m, FaceHandle f, const std::vector<char>& skip) {
+  Vec3d n(0, 0, 0);
+  for (auto h : m.fh_range(f)) {
+    const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+    n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
+  }
+  const double ln = n.norm();
+  if (!(ln > 0)) return -1;
+  n /= ln;
+  double mn = 1;
+  for (auto h : m.fh_range(f)) {
+    if (skip[h.idx()]) continue;
+    const Vec3d c = m.point(m.to_vertex_handle(h));
+    const Vec3d u = m.point(m.to_vertex_handle(m.next_halfedge_handle(h))) - c;
+    const Vec3d w = m.point(m.from_vertex_handle(h)) - c;
+    const double lu = u.norm(), lw = w.norm();
+    if (!(lu > 0 && lw > 0)) return -1;
+    mn = std::min(mn, OpenMesh::dot(OpenMesh::cross(u, w), n) / (lu * lw));
+  }
+  return mn;
+}
+
+/// Faces with exactly four geometric (non-flat) corners: the faces whose corners count.
+bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  int n = 0;
+  for (auto h : geo.cage().fh_range(f)) n += classify_corner(geo.corner_angle(h), o) != CornerKind::Flat;
+  return n == 4;
+}
+
+/// Σ (θ − θ*)² over the corners of f; θ* from the corner's kind at the start (flat: π, else π/2).
+double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char>& flat_corner) {
+  double e = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    const double a = geo.corner_angle(h);
+    const double t = flat_corner[h.idx()] ? kPi : 0.5 * kPi;
+    e += (a - t) * (a - t);
+  }
+  return e;
+}
+}  // namespace
+
+OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
+  if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
+  if (!(o.max_step > 0)) throw UsageError("orthogonalization max_step must be > 0");
+  OrthogonalizeStats st;
+  CageGeometry geo(cage, &M);
+  const double h = median_edge_length(cage);
+  if (!(h > 0)) return st;
+  // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
+  std::vector<char> counted(cage.n_faces(), 0), flat(cage.n_halfedges(), 0);
+  for (auto f : cage.faces()) {
+    counted[f.idx()] = counted_face(geo, f, o.corners);
+    for (auto hh : cage.fh_range(f)) flat[hh.idx()] = classify_corner(geo.corner_angle(hh), o.corners) == CornerKind::Flat;
+  }
+  auto mean_deviation = [&] {
+    double s = 0;
+    int n = 0;
+    for (auto f : cage.faces()) {
+      if (!counted[f.idx()]) continue;
+      for (auto hh : cage.fh_range(f)) {
+        if (flat[hh.idx()]) continue;
+        s += std::abs(geo.corner_angle(hh) - 0.5 * kPi);
+        ++n;
+      }
+    }
+    return n ? s / n * 180.0 / kPi : 0.0;
+  };
+  std::vector<VertexHandle> free_vertices;
+  for (auto v : cage.vertices()) {
+    if (cage.is_boundary(v) || geo.on_feature(v)) continue;
+    bool any = false;
+    for (auto f : cage.vf_range(v)) any = any || counted[f.idx()];
+    if (any) free_vertices.push_back(v);
+  }
+  st.free_vertices = static_cast<int>(free_vertices.size());
+  st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
+  auto energy = [&](VertexHandle v) {
+    double e = 0;
+    for (auto f : cage.vf_range(v))
+      if (counted[f.idx()]) e += face_energy(geo, f, flat);
+    return e;
+  };
+  // A step must not fold an incident face nor give it more non-convex corners (corner angles in
+  // the tangent planes of M), nor lower its smallest scaled Jacobian in its own plane (Newell
+  // normal) below min(before, kMinJacobian): across creases M's vertex normals and the face's
+  // plane disagree.
+  constexpr double kMinJacobian = 0.2;
+  std::vector<int> state_before;
+  std::vector<double> jacobian_before;
+  auto record_states = [&](VertexHandle v) {
+    state_before.clear();
+    jacobian_before.clear();
+    for (auto f : cage.vf_range(v)) {
+      state_before.push_back(fold_state(geo, f, o.corners));
+      jacobian_before.push_back(min_scaled_jacobian(cage, f, flat));
+    }
+  };
+  auto folds = [&](VertexHandle v) {
+    std::size_t k = 0;
+    for (auto f : cage.vf_range(v)) {
+      const int b = state_before[k], a = fold_state(geo, f, o.corners);
+      const double jb = jacobian_before[k++];
+      if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
+      if (min_scaled_jacobian(cage, f, flat) < std::min(jb, kMinJacobian)) return true;
+    }
+    return false;
+  };
+  const double delta = 1e-3 * h, max_move = o.max_step * h;
+  for (int it = 0; it < o.iterations; ++it) {
+    check_interrupt();
+    for (VertexHandle v : free_vertices) {
+      const Vec3d p = cage.point(v);
+      const Vec3d n = geo.normal(v);
+      // Tangent basis.
+      Vec3d t1 = std::abs(n[0]) < 0.9 ? OpenMesh::cross(n, Vec3d(1, 0, 0)) : OpenMesh::cross(n, Vec3d(0, 1, 0));
+      if (!(t1.norm() > 0)) continue;
+      t1.normalize();
+      const Vec3d t2 = OpenMesh::cross(n, t1);
+      const double e0 = energy(v);
+      if (!(e0 > 0)) continue;
+      record_states(v);
+      auto at = [&](const Vec3d& q) {
+        cage.point(v) = q;
+        return energy(v);
+      };
+      const double gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
+      const double gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
+      cage.point(v) = p;
+      const double g = std::sqrt(gx * gx + gy * gy);
+      if (!(g > 0)) continue;
+      // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
+      Vec3d dir = -(gx * t1 + gy * t2) / g;
+      double s = std::min(max_move, e0 / g);
+      bool done = false;
+      for (int k = 0; k < 6 && !done; ++k, s *= 0.5) {
+        Vec3d q = p + s * dir;
+        if (o.back_project) q = geo.project(q);
+        cage.point(v) = q;
+        if (energy(v) < e0 && !folds(v)) done = true;
+      }
+      if (!done) cage.point(v) = p;
+    }
+    geo.invalidate();
+    ++st.sweeps;
+    const double dev = mean_deviation();
+    const double gain = st.mean_deviation_after_deg - dev;
+    st.mean_deviation_after_deg = dev;
+    if (gain < o.tolerance) break;
+  }
+  return st;
+}
+
 CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o, Progress* progress) {
   if (!(o.step > 0.0 && o.step <= 1.0)) throw UsageError("relaxation step must be in (0, 1], got " + std::to_string(o.step));
   if (o.iterations < 0) throw UsageError("relaxation iterations must be >= 0");

@@ -44,6 +44,30 @@ struct CageRelaxStats {
   double first_max_move = 0, last_max_move = 0;  // in model units
 };
 
+/// Orthogonalization (ours, after the relaxation of §3.4.2): the paper's quality measure is the
+/// mean deviation of quad corners from π/2, which averaging neighbours does not minimise (and it
+/// keeps irregular vertices fixed). Each free vertex (interior, not on a feature) takes gradient
+/// steps in its tangent plane on E(v) = Σ (θ − θ*)² over all corners of its incident faces that
+/// have four geometric corners (quads and T-quads), θ* = π/2, or π for flat (T) corners;
+/// a step is kept only when E(v) decreases and no incident face folds or gains a non-convex
+/// corner, then back-projected onto M. Gauss-Seidel sweeps in vertex order (deterministic).
+struct OrthogonalizeOptions {
+  CornerOptions corners;    // which corners are flat (target π) and which faces count
+  int iterations = 10;      // sweeps
+  double max_step = 0.1;    // largest move per sweep, fraction of the median edge length
+  double tolerance = 1e-3;  // stop when the mean |θ − θ*| improves by less than this (degrees)
+  bool back_project = true;
+};
+
+struct OrthogonalizeStats {
+  int sweeps = 0;
+  int free_vertices = 0;
+  double mean_deviation_before_deg = 0, mean_deviation_after_deg = 0;  // over the counted corners
+};
+
+/// Orthogonalizes `cage` in place (see above). M is the input surface the vertices lie on.
+OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& options = {});
+
 /// Relaxes `cage` in place. M is the input surface the vertices lie on.
 CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& options = {},
                       Progress* progress = nullptr);

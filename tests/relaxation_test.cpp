@@ -97,6 +97,61 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
   EXPECT_EQ(cage.point(qc::VertexHandle(0)), Vec3d(0, 0, 0));
 }
 
+TEST(Orthogonalize, RegularGridIsAFixedPoint) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid(6, 0.5);
+  const PolyMesh ref = cage;
+  const qc::OrthogonalizeStats st = qc::orthogonalize_cage(cage, index, {});
+  EXPECT_EQ(st.free_vertices, 25);
+  EXPECT_NEAR(st.mean_deviation_before_deg, 0.0, 1e-9);
+  for (auto v : cage.vertices()) EXPECT_LE((cage.point(v) - ref.point(v)).norm(), 1e-12) << v.idx();
+}
+
+TEST(Orthogonalize, LowersTheAngleDeviationLeftByTheRelaxation) {
+  // The relaxation averages neighbours, which makes cells uniform but not exactly rectangular on a
+  // jittered grid; orthogonalization then minimises the corner deviation itself.
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  const int n = 8;
+  PolyMesh cage = grid(n, 1.0);
+  Lcg rng{777};
+  for (auto v : cage.vertices()) {
+    if (cage.is_boundary(v)) continue;
+    cage.point(v) += Vec3d(0.3 * rng.next(), 0.3 * rng.next(), 0);
+  }
+  const double jittered = mean_angle_deviation(cage);
+  qc::CageRelaxOptions ro;
+  ro.iterations = 3;  // a short relaxation, as in the pipeline when the cage is far from a fixed point
+  qc::relax_cage(cage, index, ro);
+  const double relaxed = mean_angle_deviation(cage);
+  qc::OrthogonalizeOptions oo;
+  oo.iterations = 30;
+  const qc::OrthogonalizeStats st = qc::orthogonalize_cage(cage, index, oo);
+  const double after = mean_angle_deviation(cage);
+  EXPECT_GT(jittered, 10.0);
+  EXPECT_LT(after, 0.6 * relaxed) << "jittered " << jittered << " relaxed " << relaxed << " after " << after;
+  EXPECT_LT(after, 3.0);
+  EXPECT_NEAR(st.mean_deviation_after_deg, after, 1e-6);
+  EXPECT_GT(st.sweeps, 1);
+  for (auto v : cage.vertices()) EXPECT_NEAR(cage.point(v)[2], 0.0, 1e-12);
+  // Boundary vertices are not moved by the orthogonalization.
+  EXPECT_EQ(cage.point(qc::VertexHandle(0)), Vec3d(0, 0, 0));
+  EXPECT_EQ(cage.point(qc::VertexHandle(3)), Vec3d(3, 0, 0));
+}
+
+TEST(Orthogonalize, RejectsBadOptions) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid(2, 1.0);
+  qc::OrthogonalizeOptions o;
+  o.iterations = -1;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  o = {};
+  o.max_step = 0;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+}
+
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
