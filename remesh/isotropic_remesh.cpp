@@ -19,6 +19,18 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Measured V / N after the main iterations at L = sqrt(2A / (sqrt(3) N)): 1.09 (bunny 10k),
+/// so L is scaled by sqrt(1.09).
+constexpr double kLengthCalibration = 1.045;
+/// Correction rounds scale L by (V/N)^gain. V ~ 1/L^2 suggests 1/2, but within a round of 3
+/// iterations the hysteresis of the band realises only ~20-40% of the change (bunny: 10917 ->
+/// 10735 for a 9% excess), so the gain is doubled.
+constexpr double kCorrectionGain = 1.0;
+/// Relaxation moves skip the fidelity test while a vertex's moves since its last test sum to less
+/// than this fraction of the limit (RelaxOptions::fidelity_slack): M' then stays within ~1.25× the
+/// limit of M instead of 1×, well inside the bound (the limit is half of it).
+constexpr double kFidelitySlack = 0.25;
+
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -261,6 +273,9 @@ class Remesher {
     ro.damping = o_.relax_damping;
     ro.max_normal_angle_deg = o_.max_normal_angle_deg;
     ro.max_surface_distance = max_dist_;
+    ro.fidelity_slack = kFidelitySlack * max_dist_;
+    // Drift accounts (per vertex index; splits and collapses renumber, a reset only tests earlier).
+    drift_.resize(mesh_.n_vertices(), 0.0);
     // Jacobi: all targets from the current positions, then move (each move is checked).
     targets_.resize(mesh_.n_vertices());
     for (auto v : mesh_.vertices()) targets_[v.idx()] = relaxation_target(mesh_, P_, v, ro);
@@ -270,7 +285,7 @@ class Remesher {
         project_vertex(mesh_, P_, v, ref_);
         continue;
       }
-      if (move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro)) ++count;
+      if (move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro, &drift_[v.idx()])) ++count;
     }
     return count;
   }
@@ -282,6 +297,7 @@ class Remesher {
   EdgeMetric metric_;
   std::vector<Vec3d> targets_;
   std::vector<int> val_, tgt_;
+  std::vector<double> drift_;
   double max_dist_ = 0;
 };
 
@@ -413,7 +429,10 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
   int N = o.target_vertices;
   double L = 0;
   if (N > 0) {
-    L = std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
+    // The split/collapse band [4/5 L, 4/3 L] leaves edges shorter than L on average: calibrated
+    // (kLengthCalibration), the main iterations land within ~2% of N instead of ~9% above it,
+    // which saves most correction rounds.
+    L = kLengthCalibration * std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
   } else if (o.target_edge_length > 0) {
     L = o.target_edge_length * ref.diagonal();
   } else {
@@ -446,11 +465,11 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
   for (int it = 0; it < o.iterations; ++it) record(R.iterate(L, true), 0, it);
 
   if (count_control) {
-    // §3.2 resolution control: correct L by sqrt(V/N) (V ~ 1/L^2) until within tolerance.
+    // §3.2 resolution control: correct L by (V/N)^kCorrectionGain until within tolerance.
     for (int round = 1; round <= o.correction_rounds; ++round) {
       const int V = static_cast<int>(R.mesh().n_vertices());
       if (std::abs(V - N) <= 0.5 * o.tolerance * N) break;
-      L *= std::sqrt(static_cast<double>(V) / N);
+      L *= std::pow(static_cast<double>(V) / N, kCorrectionGain);
       for (int it = 0; it < o.correction_iterations; ++it) record(R.iterate(L, true), round, it);
     }
     // Count fix: the last local changes bring |V - N| within 1% (well inside the tolerance).

@@ -384,7 +384,7 @@ Vec3d relaxation_target(const TriMesh& m, const WorkingMeshProps& P, VertexHandl
 }
 
 bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Vec3d& target,
-                 const ReferenceSurface& ref, const RelaxOptions& o) {
+                 const ReferenceSurface& ref, const RelaxOptions& o, double* unchecked) {
   if (m.status(v).deleted()) return false;
   const FeatureVertexKind kind = P.kind(m, v);
   if (kind == kFeatureCorner) return false;
@@ -403,7 +403,11 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
   if (!c.location.face.is_valid()) return false;
   const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
   if (!faces_ok_after_move(m, v, c.point, cos_max)) return false;
-  if (std::isfinite(o.max_surface_distance)) {
+  const double step = (c.point - p).norm();
+  const bool test = std::isfinite(o.max_surface_distance) &&
+                    !(unchecked && o.fidelity_slack > 0 && *unchecked + step <= o.fidelity_slack);
+  if (unchecked) *unchecked = test ? 0.0 : *unchecked + step;
+  if (test) {
     const Vec3d& q = c.point;
     if (!covered_after_move(m, v, q, p, o.max_surface_distance)) return false;
     if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance)) return false;

@@ -113,6 +113,11 @@ struct RelaxOptions {
   /// within this distance of M (length units); stops the slow shrinking of thin tips by repeated
   /// smoothing. inf = no test.
   double max_surface_distance = std::numeric_limits<double>::infinity();
+  /// With a drift account (move_vertex's `unchecked`): moves whose accumulated length since the
+  /// vertex's last fidelity test stays below this skip the test (length units; 0 = test every
+  /// move). The late relaxation passes move vertices by small fractions of the limit, and the test
+  /// (a dozen BVH queries per move) was half of the isotropic stage's time.
+  double fidelity_slack = 0.0;
   ProjectionOptions projection;
 };
 
@@ -124,9 +129,10 @@ Vec3d relaxation_target(const TriMesh& m, const WorkingMeshProps& props, VertexH
                         const RelaxOptions& options = {});
 /// Moves v towards `target`, projects it onto M (curve vertices onto the feature curve) and
 /// commits position, SurfaceLocation and normal unless a triangle would fold over. Corners never
-/// move. Returns true when moved.
+/// move. Returns true when moved. unchecked (optional): v's moved length since its last fidelity
+/// test, read and updated (see RelaxOptions::fidelity_slack).
 bool move_vertex(TriMesh& m, const WorkingMeshProps& props, VertexHandle v, const Vec3d& target,
-                 const ReferenceSurface& ref, const RelaxOptions& options = {});
+                 const ReferenceSurface& ref, const RelaxOptions& options = {}, double* unchecked = nullptr);
 /// relaxation_target + move_vertex.
 bool relax_vertex(TriMesh& m, const WorkingMeshProps& props, VertexHandle v, const ReferenceSurface& ref,
                   const RelaxOptions& options = {});

@@ -308,8 +308,8 @@ void SurfaceIndex::build() {
 
 // Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
 // bound_d2, which the visitor may shrink while it runs (closest point). visit(i) is called for
-// every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound and returns
-// true to stop the descent. Returns true when stopped.
+// every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound, with the index
+// of its leaf node, and returns true to stop the descent. Returns true when stopped.
 template <class Visit>
 bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const {
   if (nodes_.empty()) return false;
@@ -317,11 +317,12 @@ bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit
   int sp = 0;
   stack[sp++] = 0;
   while (sp > 0) {
-    const Node& node = nodes_[stack[--sp]];
+    const int index = stack[--sp];
+    const Node& node = nodes_[index];
     if (box_dist2(p, node.lo, node.hi) > bound_d2) continue;
     if (node.count > 0) {
       for (int i = node.left_or_first; i < node.left_or_first + node.count; ++i)
-        if (visit(i)) return true;
+        if (visit(i, index)) return true;
       continue;
     }
     const int l = node.left_or_first, r = l + 1;
@@ -343,7 +344,7 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
   ClosestPoint best;
   double best_d2 = max_d2;
   bool found = false;
-  descend(p, best_d2, [&](int i) {
+  descend(p, best_d2, [&](int i, int) {
     const auto& t = leaf_tris_[i];
     Vec3d bary;
     const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
@@ -362,9 +363,27 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
 }
 
 bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
-  return descend(p, max_d2, [&](int i) {
+  auto near = [&](int i) {
     const auto& t = leaf_tris_[i];
     return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+  };
+  // Coherence cache (per thread): the fidelity tests of local_updates query points a fraction of
+  // an edge apart, so the leaf that answered the previous query often answers the next one. Any
+  // triangle within the distance is a valid answer, so a stale entry (another index at the same
+  // address, another thread's tree) can only cost a few triangle tests, never a wrong result.
+  thread_local const SurfaceIndex* owner = nullptr;
+  thread_local int leaf = -1;
+  if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
+    const Node& n = nodes_[leaf];
+    if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= max_d2)
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i)
+        if (near(i)) return true;
+  }
+  return descend(p, max_d2, [&](int i, int node) {
+    if (!near(i)) return false;
+    owner = this;
+    leaf = node;
+    return true;
   });
 }
 
