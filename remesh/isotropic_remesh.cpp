@@ -30,6 +30,9 @@ constexpr double kCorrectionGain = 1.0;
 /// than this fraction of the limit (RelaxOptions::fidelity_slack): M' then stays within ~1.25× the
 /// limit of M instead of 1×, well inside the bound (the limit is half of it).
 constexpr double kFidelitySlack = 0.25;
+/// With omega > 0, no split of an edge whose Euclidean length is below this fraction of L: the
+/// density may grow 1/kMinSplitLength-fold (linear) in curved regions, not without bound.
+constexpr double kMinSplitLength = 0.4;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -190,6 +193,10 @@ class Remesher {
         const EdgeHandle e(static_cast<int>(i));
         if (mesh_.status(e).deleted()) continue;
         if (metric_.length(mesh_, e) <= Lmax) continue;
+        // Eq. 1 with omega > 0 on noisy normals: halving an edge does not halve the normal term,
+        // so such edges would be split without end (bunny, omega 0.1: thousands of vertices per
+        // pass). Edges already shorter than kMinSplitLength * L (Euclidean) are left alone.
+        if (metric_.omega > 0 && mesh_.calc_edge_length(e) < kMinSplitLength * Lmax * 0.75) continue;
         if (split(mesh_, P_, e, ref_, so).is_valid()) ++here;
       }
       count += here;
@@ -465,11 +472,22 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
   for (int it = 0; it < o.iterations; ++it) record(R.iterate(L, true), 0, it);
 
   if (count_control) {
-    // §3.2 resolution control: correct L by (V/N)^kCorrectionGain until within tolerance.
+    // §3.2 resolution control: correct L by (V/N)^gain until within tolerance. The first round
+    // uses kCorrectionGain; later rounds a secant estimate of the response, gain = 1 / -(d log V /
+    // d log L), clamped: with omega > 0 the response is steep and a fixed gain oscillates (bunny,
+    // omega 0.1: 1300 <-> 3400 vertices for 2000).
+    double prev_L = 0, prev_V = 0;
     for (int round = 1; round <= o.correction_rounds; ++round) {
       const int V = static_cast<int>(R.mesh().n_vertices());
       if (std::abs(V - N) <= 0.5 * o.tolerance * N) break;
-      L *= std::pow(static_cast<double>(V) / N, kCorrectionGain);
+      double gain = kCorrectionGain;
+      if (prev_L > 0 && prev_L != L && prev_V > 0 && prev_V != V) {
+        const double slope = std::log(V / prev_V) / std::log(L / prev_L);  // negative when sane
+        if (slope < 0) gain = std::clamp(-1.0 / slope, 0.1, kCorrectionGain);
+      }
+      prev_L = L;
+      prev_V = V;
+      L *= std::pow(static_cast<double>(V) / N, gain);
       for (int it = 0; it < o.correction_iterations; ++it) record(R.iterate(L, true), round, it);
     }
     // Count fix: the last local changes bring |V - N| within 1% (well inside the tolerance).

@@ -153,6 +153,25 @@ TEST(IsotropicRemesh, OmegaConcentratesVerticesWhereCurved) {
   EXPECT_LE(bad1, 0.01);
 }
 
+TEST(IsotropicRemesh, OmegaOnNoisyNormalsStillHitsTheCount) {
+  // Count control with omega > 0 on a noisy surface (the secant gain of the correction rounds).
+  // The runaway splitting on bunny is guarded by IsotropicShared.BunnyOmegaCountControl.
+  ShapeOptions so;
+  so.samples = 6000;
+  so.seed = 4;
+  so.normal_noise = 0.002;
+  AnalyticShape s = make_ellipsoid(1.0, 0.8, 0.6, so);
+  IsotropicOptions o;
+  o.target_vertices = 1500;
+  o.omega = 0.1;
+  const IsotropicResult r = isotropic_remesh(s.mesh, o);
+  EXPECT_NEAR(r.stats.vertices, 1500, 0.03 * 1500);
+  EXPECT_LE(r.stats.passes.size(), 24u);
+  int max_vertices = 0;
+  for (const auto& p : r.stats.passes) max_vertices = std::max(max_vertices, p.vertices);
+  EXPECT_LT(max_vertices, 3 * 1500) << "count control overshoot";
+}
+
 TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
   ShapeOptions so;
   so.samples = 1500;

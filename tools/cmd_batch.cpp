@@ -130,6 +130,9 @@ int run(const Args& args) {
   for (const char* name : {"target-faces", "omega", "iterations", "feature-angle", "seed", "threads", "guide"})
     if (auto v = args.value(name)) pass.insert(pass.end(), {std::string("--") + name, *v});
   if (args.flag("no-post")) pass.push_back("--no-post");
+  if (args.flag("pure-quad")) pass.push_back("--pure-quad");
+  // remesh uses all cores by default; batch already runs --jobs children side by side.
+  if (!args.value("threads")) pass.insert(pass.end(), {"--threads", "1"});
 
   const std::string exe = self_exe();
   const bool quiet = args.flag("quiet");
@@ -237,7 +240,8 @@ CommandRegistrar reg(
       {"iterations", "K", "as in remesh", ""},
       {"feature-angle", "DEG", "as in remesh", ""},
       {"seed", "S", "as in remesh", ""},
-      {"threads", "T", "as in remesh", ""},
+      {"threads", "T", "threads per remesh child (default 1: the children already run side by side)", ""},
+      {"pure-quad", "", "as in remesh", ""},
       {"guide", "FILE", "as in remesh", ""},
       {"no-post", "", "as in remesh", ""},
       {"quiet", "", "no progress lines", ""}},

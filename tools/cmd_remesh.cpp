@@ -40,7 +40,7 @@ int run(const Args& args) {
   o.pure_quad = args.flag("pure-quad");
   o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
-  o.threads = static_cast<int>(args.get_int("threads", 1, 0, 256));
+  o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   if (args.flag("aggregation")) o.alignment.aggregation = true;
   o.max_faces = static_cast<int>(args.get_int("max-faces", o.max_faces, 0, 2000000000L));
   const bool quiet = args.flag("quiet") || args.flag("no-progress");
@@ -98,7 +98,7 @@ CommandRegistrar reg(
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
       {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
-      {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "1"},
+      {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
       {"progress", "", "progress bar on stderr (stage, iteration, percent); shown only on a terminal", ""},

@@ -59,3 +59,23 @@ TEST(IsotropicShared, Rockerarm) { run_case({"rockerarm.off", 10000}, false); }
 TEST(IsotropicShared, Fertility) { run_case({"fertility.off", 10000}, false); }
 TEST(IsotropicShared, FandiskFeatures) { run_case({"fandisk.off", 8000}, true); }
 TEST(IsotropicShared, CamelheadOpenBoundary) { run_case({"camelhead.off", 10000}, false); }
+
+// Eq. 1 with omega = 0.1 on a scan: halving an edge does not halve the normal term of noisy
+// normals, so without the split floor (kMinSplitLength in isotropic_remesh.cpp) splitting ran
+// away (bunny at 10000 vertices: over 5 minutes), and a fixed correction gain oscillated between
+// 0.6x and 1.7x the count. Measured now: 21 passes, ~8 s.
+TEST(IsotropicShared, BunnyOmegaCountControl) {
+  QC_REQUIRE_SHARED(path, "meshes/bunny.off");
+  const TriMesh input = load_trimesh(path.string());
+  IsotropicOptions o;
+  o.target_vertices = 10000;
+  o.omega = 0.1;
+  const IsotropicResult r = isotropic_remesh(input, o);
+  int max_vertices = 0;
+  for (const auto& p : r.stats.passes) max_vertices = std::max(max_vertices, p.vertices);
+  std::printf("bunny omega 0.1: %d vertices, %zu passes, at most %d vertices, %.2f s\n", r.stats.vertices,
+              r.stats.passes.size(), max_vertices, r.stats.seconds);
+  EXPECT_NEAR(r.stats.vertices, 10000, 300);
+  EXPECT_LE(r.stats.passes.size(), 24u);
+  EXPECT_LT(max_vertices, 20000);
+}
