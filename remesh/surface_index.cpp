@@ -343,22 +343,44 @@ bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit
 ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
   ClosestPoint best;
   double best_d2 = max_d2;
-  bool found = false;
-  descend(p, best_d2, [&](int i, int) {
+  int best_prim = -1;
+  // Lexicographic (distance, face index): the answer does not depend on the visiting order, so
+  // the per-thread leaf cache below (a first upper bound that prunes the descent) cannot change it.
+  auto consider = [&](int i) {
     const auto& t = leaf_tris_[i];
     Vec3d bary;
     const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
     const double d2 = (p - q).sqrnorm();
-    if (found ? d2 < best_d2 : d2 <= best_d2) {
-      found = true;
-      best_d2 = d2;
-      best.location.face = FaceHandle(prims_[i]);
-      best.location.bary = bary;
-      best.point = q;
-    }
+    if (d2 > best_d2) return;
+    if (best_prim >= 0 && d2 == best_d2 && prims_[i] > prims_[best_prim]) return;
+    if (best_prim >= 0 && d2 == best_d2 && prims_[i] == prims_[best_prim]) return;
+    best_prim = i;
+    best_d2 = d2;
+    best.location.face = FaceHandle(prims_[i]);
+    best.location.bary = bary;
+    best.point = q;
+  };
+  thread_local const SurfaceIndex* owner = nullptr;
+  thread_local int leaf = -1;
+  if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
+    const Node& n = nodes_[leaf];
+    if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= best_d2)
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(i);
+  }
+  int best_leaf = -1;
+  descend(p, best_d2, [&](int i, int node) {
+    const int before = best_prim;
+    consider(i);
+    if (best_prim != before) best_leaf = node;
     return false;
   });
-  if (found) best.distance = std::sqrt(best_d2);
+  if (best_prim >= 0) {
+    best.distance = std::sqrt(best_d2);
+    if (best_leaf >= 0) {
+      owner = this;
+      leaf = best_leaf;
+    }
+  }
   return best;
 }
 
