@@ -147,14 +147,18 @@ TEST(Pipeline, RejectsEmptyMeshAndBadOptions) {
 }
 
 // ------------------------------------------------------------------------------------ CLI
+/// Writes an irregular torus (R 2, r 0.7) with `samples` vertices to dir/torus.obj; returns the path.
+std::string write_torus(const test::TempDir& dir, int samples, std::uint64_t seed) {
+  ShapeOptions so;
+  so.samples = samples;
+  so.seed = seed;
+  write_mesh(dir / "torus.obj", make_torus(2.0, 0.7, so).mesh);
+  return (dir / "torus.obj").string();
+}
+
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   test::TempDir dir;
-  ShapeOptions so;
-  so.samples = 1500;
-  so.seed = 3;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
-  write_mesh(dir / "torus.obj", s.mesh);
-  const std::string in = (dir / "torus.obj").string();
+  const std::string in = write_torus(dir, 1500, 3);
   auto r1 = test::run_cli({"remesh", in, "-o", (dir / "a.obj").string(), "--target-faces", "400", "--iterations",
                            "15", "--report", (dir / "r.json").string(), "--quiet"});
   ASSERT_EQ(r1.exit_code, 0) << r1.err;
@@ -197,13 +201,9 @@ TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
   // Issue 6 --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
   // manifold and closed like the input torus (χ = 0), and a report with the split's counts.
   test::TempDir dir;
-  ShapeOptions so;
-  so.samples = 3000;
-  so.seed = 5;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
-  write_mesh(dir / "torus.obj", s.mesh);
+  const std::string in = write_torus(dir, 3000, 5);
   const int target = 2400;
-  auto r = test::run_cli({"remesh", (dir / "torus.obj").string(), "-o", (dir / "q.obj").string(), "--target-faces",
+  auto r = test::run_cli({"remesh", in, "-o", (dir / "q.obj").string(), "--target-faces",
                           std::to_string(target), "--iterations", "20", "--pure-quad", "--report",
                           (dir / "r.json").string(), "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
