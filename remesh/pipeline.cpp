@@ -186,8 +186,11 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
     // §3.4.1, §3.4.2 post-processing.
     if (o.postprocess) {
+      // The smoothing phases (relaxation, orthogonalization) change no count: they run once on
+      // the final cage below instead of in every run.
       PostprocessOptions post = o.post;
       post.target_faces = cage_target;
+      post.relax = post.orthogonalize = false;
       R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
       R.postprocessed = true;
       collect_tags(R);
@@ -214,6 +217,25 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     cage_target = std::max(1, static_cast<int>(std::lround(want)));
     iso.target_vertices = static_cast<int>(isotropic_vertices_for_target(
         std::max(1, R.isotropic.vertices), std::max(1, natural_faces), cage_target));
+  }
+
+  // §3.4.2 final relaxation and our orthogonalization, on the final cage only.
+  if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
+    PostprocessOptions fin = o.post;
+    fin.merge = fin.split = fin.extend_t_vertices = fin.remove_sequences = false;
+    fin.target_faces = 0;
+    const PostprocessStats S = qc::postprocess(R.cage, ref.surface(), fin, progress);
+    R.post.relax = S.relax;
+    R.post.relax_iterations = S.relax_iterations;
+    R.post.orthogonalize = S.orthogonalize;
+    R.post.seconds_relax = S.seconds_relax;
+    R.post.seconds_orthogonalize = S.seconds_orthogonalize;
+    R.post.seconds_total += S.seconds_total;
+    R.post.t_vertices_after = S.t_vertices_after;
+    R.post.quads_after = S.quads_after;
+    R.post.faces_after = S.faces_after;
+    collect_tags(R);
+    add_time(R, "postprocess", clock.lap());
   }
 
   // Quad-only output (--pure-quad): one Catmull-Clark topology step with cage positions.
@@ -307,7 +329,13 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                         {"merges", p.merges}, {"splits", p.splits}, {"t_extended", p.t_extended},
                         {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
                         {"target_within_tolerance", p.adjust.within_tolerance},
-                        {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs}};
+                        {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs},
+                        {"mean_angle_deviation_deg", {{"before_orthogonalize", p.orthogonalize.mean_deviation_before_deg},
+                                                      {"after", p.orthogonalize.mean_deviation_after_deg}}},
+                        {"seconds", {{"merge", p.seconds_merge}, {"split", p.seconds_split},
+                                     {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
+                                     {"adjust", p.seconds_adjust}, {"relax", p.seconds_relax},
+                                     {"orthogonalize", p.seconds_orthogonalize}, {"total", p.seconds_total}}}};
   }
   if (r.pure_quad_split) {
     const auto& p = r.pure_quad;

@@ -174,9 +174,15 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     return false;
   };
   const double delta = 1e-3 * h, max_move = o.max_step * h;
+  // Active set: after the first sweep only vertices with a moved neighbour (or themselves moved)
+  // are revisited; a vertex whose corners are all within kSettledDeg of their targets is skipped.
+  constexpr double kSettledRad = 0.25 * kPi / 180.0;
+  std::vector<char> active(cage.n_vertices(), 1), moved(cage.n_vertices(), 0);
   for (int it = 0; it < o.iterations; ++it) {
     check_interrupt();
+    std::fill(moved.begin(), moved.end(), 0);
     for (VertexHandle v : free_vertices) {
+      if (!active[v.idx()]) continue;
       const Vec3d p = cage.point(v);
       const Vec3d n = geo.normal(v);
       // Tangent basis.
@@ -185,7 +191,10 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       t1.normalize();
       const Vec3d t2 = OpenMesh::cross(n, t1);
       const double e0 = energy(v);
-      if (!(e0 > 0)) continue;
+      int corners = 0;
+      for (auto f : cage.vf_range(v))
+        if (counted[f.idx()]) corners += static_cast<int>(cage.valence(f));
+      if (!(e0 > corners * kSettledRad * kSettledRad)) continue;
       record_states(v);
       auto at = [&](const Vec3d& q) {
         cage.point(v) = q;
@@ -207,7 +216,15 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         if (energy(v) < e0 && !folds(v)) done = true;
       }
       if (!done) cage.point(v) = p;
+      else moved[v.idx()] = 1;
     }
+    // Next sweep: the moved vertices and their neighbours.
+    std::fill(active.begin(), active.end(), 0);
+    for (auto v : cage.vertices())
+      if (moved[v.idx()]) {
+        active[v.idx()] = 1;
+        for (auto u : cage.vv_range(v)) active[u.idx()] = 1;
+      }
     geo.invalidate();
     ++st.sweeps;
     const double dev = mean_deviation();
