@@ -59,7 +59,7 @@ def main():
             # --reuse: the cage and report of an earlier run (same build): only stats and pictures.
             p, secs = None, json.load(open(rep)).get("timings_seconds", {}).get("total", 0.0)
         else:
-            p, secs = run([exe, "remesh", src, "-o", cage, "--target-faces", str(target), "--report", rep, "--quiet"])
+            p, secs = run([exe, "remesh", src, "-o", cage, "--target-faces", str(target), "--report", rep, "--threads", "1", "--quiet"])
         if p is not None and p.returncode != 0:
             print("table1: %s: remesh failed: %s" % (name, p.stderr.strip()), file=sys.stderr)
             rows.append((name, target, None, None, paper, secs, p.stderr.strip()))
@@ -88,8 +88,9 @@ def write(path, rows):
          "(see its MANIFEST.md; frog and bahkauv are not public, tweety exists only as a 192-vertex mesh, "
          "hand.obj is a stand-in). \"quads\" counts faces with four indices; \"quads incl. T-quads\" also "
          "counts faces that are quads with T-vertices on their sides, as the paper does (docs/metrics.md). "
-         "Seconds: one thread, including the one re-run of isotropic → extraction when the face count "
-         "misses the target by more than 10%.", "",
+         "Seconds: one thread (`--threads 1`), including the one re-run of isotropic → post-processing when "
+         "the final face count misses the target by more than 5% or post-processing had to adjust it by "
+         "more than 10%.", "",
          "| model | target | faces | quads (%) | quads incl. T-quads (%) | angle dev (°) | planarity (°) | T-vertices | irregular | Hausdorff (% diag) | seconds | paper: faces / quads (%) / angle dev / planarity |",
          "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name, target, st, rep, paper, secs, err in rows:

@@ -79,6 +79,23 @@ TEST(Pipeline, TorusNoPost) {
   EXPECT_EQ(r.alignment.iterations.size(), 40u);
 }
 
+TEST(Pipeline, TorusWithPostProcessing) {
+  // Issue 6: mean edge alignment error <= 3° after post-processing on the generated torus, with
+  // the face count within 5% of the target.
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 2;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  RemeshOptions o;
+  o.target_faces = 900;
+  RemeshResult r = remesh(s.mesh, o);
+  CageQuality q = evaluate(r.cage, s);
+  std::printf("torus with post: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
+  EXPECT_NEAR(q.faces, 900, 0.05 * 900);
+  EXPECT_GT(q.quad_share, 0.85);
+  EXPECT_LT(q.mean_error_deg, 3.0);
+}
+
 TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   ShapeOptions so;
   so.samples = 3000;
