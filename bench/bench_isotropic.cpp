@@ -1,6 +1,7 @@
 // Benchmark of isotropic remeshing (paper §3.2, remesh/isotropic_remesh.h) on the shared meshes:
 // bunny.off (70k faces) to 10k vertices (issue target: < 1.5 s) and igea.ply (269k faces, PLY
-// tristrips) to 20k vertices, omega = 0 and omega = 0.1. Loading/repair is outside the timed loop;
+// tristrips) to 20k vertices, omega = 0 and omega = 0.1, one thread (and bunny on all cores).
+// Loading/repair is outside the timed loop;
 // the ReferenceSurface (BVH, features) is built inside it (part of the stage's cost).
 // Counters: output vertices, fraction of triangles with min angle < 30 degrees, passes.
 // Skips when the shared meshes are absent (QC_TEST_DATA overrides the configured default).
@@ -29,7 +30,7 @@ const qc::TriMesh* shared_mesh(const std::string& name) {
   return (cache[name] = std::move(m)).get();
 }
 
-void run(benchmark::State& state, const std::string& name, int target, double omega) {
+void run(benchmark::State& state, const std::string& name, int target, double omega, int threads = 1) {
   const qc::TriMesh* m = shared_mesh(name);
   if (!m) {
     state.SkipWithError((name + " not found (set QC_TEST_DATA)").c_str());
@@ -38,6 +39,7 @@ void run(benchmark::State& state, const std::string& name, int target, double om
   qc::IsotropicOptions o;
   o.target_vertices = target;
   o.omega = omega;
+  o.threads = threads;
   qc::IsotropicStats last;
   for (auto _ : state) {
     qc::IsotropicResult r = qc::isotropic_remesh(*m, o);
@@ -50,10 +52,12 @@ void run(benchmark::State& state, const std::string& name, int target, double om
 }
 
 void BM_Bunny10k(benchmark::State& s) { run(s, "bunny.off", 10000, 0.0); }
+void BM_Bunny10kAllCores(benchmark::State& s) { run(s, "bunny.off", 10000, 0.0, 0); }
 void BM_Bunny10kOmega(benchmark::State& s) { run(s, "bunny.off", 10000, 0.1); }
 void BM_Igea20k(benchmark::State& s) { run(s, "igea.ply", 20000, 0.0); }
 
 BENCHMARK(BM_Bunny10k)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Bunny10kAllCores)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_Bunny10kOmega)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_Igea20k)->Unit(benchmark::kMillisecond)->Iterations(2);
 

@@ -5,6 +5,7 @@
 #include "remesh/errors.h"
 #include "remesh/features.h"
 #include "remesh/local_updates.h"
+#include "remesh/parallel.h"
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -235,26 +236,6 @@ inline Vec2d axis_unit(int a) {
 }
 inline double dot2(const Vec2d& a, const Vec2d& b) { return a[0] * b[0] + a[1] * b[1]; }
 
-/// Deterministic static-partition parallel loop.
-template <class F>
-void parallel_for(int threads, int n, const F& f) {
-  if (threads <= 1 || n < 256) {
-    for (int i = 0; i < n; ++i) f(i);
-    return;
-  }
-  const int t = std::min(threads, n / 128 + 1);
-  std::vector<std::thread> pool;
-  pool.reserve(t);
-  for (int k = 0; k < t; ++k) {
-    const int lo = static_cast<int>(static_cast<long long>(n) * k / t);
-    const int hi = static_cast<int>(static_cast<long long>(n) * (k + 1) / t);
-    pool.emplace_back([lo, hi, &f] {
-      for (int i = lo; i < hi; ++i) f(i);
-    });
-  }
-  for (auto& th : pool) th.join();
-}
-
 inline Vec3d tri_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   return OpenMesh::cross(b - a, c - a);
 }
@@ -368,7 +349,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   if (!(o.lambda > 0 && o.lambda <= 1)) throw UsageError("alignment: lambda must be in (0, 1]");
   if (!(o.split_ratio > 2 * o.collapse_ratio) || !(o.collapse_ratio >= 0))
     throw UsageError("alignment: need 0 <= collapse_ratio < split_ratio / 2");
-  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int threads = resolve_threads(o.threads);
 
   Props P;
   AlignmentStats stats;

@@ -1,5 +1,7 @@
 #include "remesh/isotropic_remesh.h"
 
+#include "remesh/parallel.h"
+
 #include "remesh/errors.h"
 
 #include <Eigen/Core>
@@ -84,6 +86,7 @@ class Remesher {
     mesh_ = make_working_mesh(ref);
     P_ = WorkingMeshProps::get(mesh_);
     metric_.omega = o.omega * ref.diagonal();
+    threads_ = resolve_threads(o.threads);
     set_length(0.0);
   }
 
@@ -283,18 +286,50 @@ class Remesher {
     ro.fidelity_slack = kFidelitySlack * max_dist_;
     // Drift accounts (per vertex index; splits and collapses renumber, a reset only tests earlier).
     drift_.resize(mesh_.n_vertices(), 0.0);
-    // Jacobi: all targets from the current positions, then move (each move is checked).
-    targets_.resize(mesh_.n_vertices());
-    for (auto v : mesh_.vertices()) targets_[v.idx()] = relaxation_target(mesh_, P_, v, ro);
-    int count = 0;
-    for (auto v : mesh_.vertices()) {
-      if (P_.kind(mesh_, v) == kFeatureCorner) {
-        project_vertex(mesh_, P_, v, ref_);
-        continue;
-      }
-      if (move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro, &drift_[v.idx()])) ++count;
+    // Jacobi: all targets from the current positions, then move (each move is checked). Moves
+    // go colour by colour (greedy colouring in index order, no two neighbours alike): a move
+    // reads only its 1-ring, so the moves of one colour are independent and run in parallel,
+    // and the result is the same for any thread count.
+    const int nv = static_cast<int>(mesh_.n_vertices());
+    targets_.resize(nv);
+    parallel_for(threads_, nv, [&](int i) {
+      targets_[i] = relaxation_target(mesh_, P_, VertexHandle(i), ro);
+    });
+    color_vertices();
+    std::vector<char> moved(nv, 0);
+    for (const std::vector<int>& group : colors_) {
+      parallel_for(threads_, static_cast<int>(group.size()), [&](int k) {
+        const VertexHandle v(group[k]);
+        if (P_.kind(mesh_, v) == kFeatureCorner) {
+          project_vertex(mesh_, P_, v, ref_);
+          return;
+        }
+        moved[v.idx()] = move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro, &drift_[v.idx()]);
+      });
     }
+    int count = 0;
+    for (char c : moved) count += c;
     return count;
+  }
+
+  /// Greedy colouring of the vertices in index order into colors_ (lists of vertex indices).
+  void color_vertices() {
+    const int nv = static_cast<int>(mesh_.n_vertices());
+    color_.assign(nv, -1);
+    colors_.clear();
+    std::vector<char> used;
+    for (int i = 0; i < nv; ++i) {
+      const VertexHandle v(i);
+      if (mesh_.status(v).deleted()) continue;
+      used.assign(colors_.size() + 1, 0);
+      for (auto u : mesh_.vv_range(v))
+        if (color_[u.idx()] >= 0) used[color_[u.idx()]] = 1;
+      int c = 0;
+      while (used[c]) ++c;
+      color_[i] = c;
+      if (c == static_cast<int>(colors_.size())) colors_.emplace_back();
+      colors_[c].push_back(i);
+    }
   }
 
   const ReferenceSurface& ref_;
@@ -305,6 +340,9 @@ class Remesher {
   std::vector<Vec3d> targets_;
   std::vector<int> val_, tgt_;
   std::vector<double> drift_;
+  std::vector<int> color_;
+  std::vector<std::vector<int>> colors_;
+  int threads_ = 1;
   double max_dist_ = 0;
 };
 

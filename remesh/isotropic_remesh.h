@@ -60,6 +60,9 @@ struct IsotropicOptions {
   /// Scale of the corner test of curve turns, in target edge lengths (ReferenceOptions::corner_scale).
   /// 0 = adjacent input edges only.
   double corner_scale = 0.5;
+  /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
+  /// depend on it (moves go by vertex colour).
+  int threads = 1;
   /// Tangential relaxation damping lambda in (0, 1].
   double relax_damping = 1.0;
   /// Fold-over limit of every local update (degrees of normal rotation).

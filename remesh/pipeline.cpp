@@ -128,6 +128,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   IsotropicOptions iso = o.isotropic;
   iso.feature_angle_deg = o.reference.features.angle_deg;
   iso.boundaries_are_features = o.reference.features.boundaries_are_features;
+  iso.threads = o.threads;
   // With pure_quad the cage is split into ~4 quads per face at the end: aim the cage at a quarter.
   int cage_target = o.target_faces;
   if (o.pure_quad && o.target_faces > 0)

@@ -179,7 +179,8 @@ TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
   const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
   IsotropicOptions o;
   o.target_vertices = 900;
-  const IsotropicResult r1 = isotropic_remesh(torus, o), r2 = isotropic_remesh(torus, o);
+  const IsotropicResult r1 = isotropic_remesh(torus, o);
+  const IsotropicResult r2 = isotropic_remesh(torus, o);
   ASSERT_EQ(r1.mesh.n_vertices(), r2.mesh.n_vertices());
   for (auto v : r1.mesh.vertices()) ASSERT_EQ(r1.mesh.point(v), r2.mesh.point(v));
   EXPECT_GT(r1.stats.passes.size(), static_cast<size_t>(o.iterations));
@@ -188,6 +189,24 @@ TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
   nlohmann::json j = r1.stats;
   EXPECT_EQ(j["vertices"].get<int>(), r1.stats.vertices);
   EXPECT_EQ(j["passes"].size(), r1.stats.passes.size());
+}
+
+TEST(IsotropicRemesh, SameResultForAnyThreadCount) {
+  // The relaxation moves vertices colour by colour; a colour group of >= 256 vertices is split over
+  // the threads (remesh/parallel.h), so 3000 vertices (~7 colours) take the parallel path.
+  ShapeOptions so;
+  so.samples = 4000;
+  so.seed = 6;
+  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  IsotropicOptions o;
+  o.target_vertices = 3000;
+  o.threads = 1;
+  const IsotropicResult r1 = isotropic_remesh(torus, o);
+  o.threads = 3;
+  const IsotropicResult r3 = isotropic_remesh(torus, o);
+  ASSERT_EQ(r1.mesh.n_vertices(), r3.mesh.n_vertices());
+  ASSERT_EQ(r1.mesh.n_faces(), r3.mesh.n_faces());
+  for (auto v : r1.mesh.vertices()) ASSERT_EQ(r1.mesh.point(v), r3.mesh.point(v));
 }
 
 TEST(IsotropicRemesh, RejectsBadOptionsAndEmptyInput) {

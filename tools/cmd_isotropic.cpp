@@ -24,6 +24,7 @@ int run(const qc::cli::Args& args) {
   o.omega = args.get_double("omega", o.omega, 0.0, 10.0);
   o.feature_angle_deg = args.get_double("feature-angle", o.feature_angle_deg, 0.0, 180.0);
   o.iterations = static_cast<int>(args.get_int("iterations", o.iterations, 0, 1000));
+  o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   const auto report = args.value("report");
   // Fail on unwritable outputs before the work starts.
   if (qc::format_from_extension(*out) == qc::MeshFormat::Unknown || qc::format_from_extension(*out) == qc::MeshFormat::Gltf ||
@@ -68,7 +69,7 @@ qc::cli::CommandRegistrar reg({
     "isotropic",
     "curvature-adaptive isotropic remeshing with exact vertex count (paper §3.2)",
     "isotropic IN -o OUT.obj --target-vertices N [--omega W] [--feature-angle DEG] [--iterations K] "
-    "[--report R.json] [--quiet]",
+    "[--threads T] [--report R.json] [--quiet]",
     "Remeshes IN into a well-shaped triangle mesh with N +- 3% vertices (Botsch & Kobbelt 2004\n"
     "split/collapse/flip/relax with projection onto IN), edge lengths measured in the metric of\n"
     "Eq. 1, dist = sqrt(|Vi-Vj|^2 + w^2 |Ni-Nj|^2), so that the density follows the curvature when\n"
@@ -80,6 +81,7 @@ qc::cli::CommandRegistrar reg({
      {"omega", "W", "curvature sensitivity of Eq. 1, fraction of the bbox diagonal", "0"},
      {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
      {"iterations", "K", "remeshing iterations at the initial target length", "8"},
+     {"threads", "T", "threads of the relaxation (0 = all cores; output does not depend on it)", "0"},
      {"report", "R.json", "write per-pass statistics as JSON", ""},
      {"quiet", "", "no progress bar and no summary line", ""}},
     1,
