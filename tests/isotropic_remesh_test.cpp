@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 using namespace qc;
 
@@ -172,18 +173,30 @@ TEST(IsotropicRemesh, OmegaOnNoisyNormalsStillHitsTheCount) {
   EXPECT_LT(max_vertices, 3 * 1500) << "count control overshoot";
 }
 
-TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
+/// Remeshes an irregular torus (R 1, r 0.4, `samples` input vertices) to `target` vertices twice,
+/// with 1 and with `threads` threads, and checks that both runs give the same mesh.
+static IsotropicResult remesh_twice_and_compare(int samples, std::uint64_t seed, int target, int threads) {
   ShapeOptions so;
-  so.samples = 1500;
-  so.seed = 4;
+  so.samples = samples;
+  so.seed = seed;
   const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
   IsotropicOptions o;
-  o.target_vertices = 900;
-  const IsotropicResult r1 = isotropic_remesh(torus, o);
+  o.target_vertices = target;
+  o.threads = 1;
+  IsotropicResult r1 = isotropic_remesh(torus, o);
+  o.threads = threads;
   const IsotropicResult r2 = isotropic_remesh(torus, o);
-  ASSERT_EQ(r1.mesh.n_vertices(), r2.mesh.n_vertices());
-  for (auto v : r1.mesh.vertices()) ASSERT_EQ(r1.mesh.point(v), r2.mesh.point(v));
-  EXPECT_GT(r1.stats.passes.size(), static_cast<size_t>(o.iterations));
+  EXPECT_EQ(r1.mesh.n_vertices(), r2.mesh.n_vertices());
+  EXPECT_EQ(r1.mesh.n_faces(), r2.mesh.n_faces());
+  if (r1.mesh.n_vertices() == r2.mesh.n_vertices()) {
+    for (auto v : r1.mesh.vertices()) EXPECT_EQ(r1.mesh.point(v), r2.mesh.point(v));
+  }
+  return r1;
+}
+
+TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
+  const IsotropicResult r1 = remesh_twice_and_compare(1500, 4, 900, 1);
+  EXPECT_GT(r1.stats.passes.size(), static_cast<size_t>(IsotropicOptions{}.iterations));
   EXPECT_GT(r1.stats.passes.front().collapses + r1.stats.passes.front().splits, 0);
   EXPECT_NEAR(r1.stats.metric_area, 4 * M_PI * M_PI * 0.4, 0.05 * 4 * M_PI * M_PI * 0.4);
   nlohmann::json j = r1.stats;
@@ -194,19 +207,7 @@ TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
 TEST(IsotropicRemesh, SameResultForAnyThreadCount) {
   // The relaxation moves vertices colour by colour; a colour group of >= 256 vertices is split over
   // the threads (remesh/parallel.h), so 3000 vertices (~7 colours) take the parallel path.
-  ShapeOptions so;
-  so.samples = 4000;
-  so.seed = 6;
-  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
-  IsotropicOptions o;
-  o.target_vertices = 3000;
-  o.threads = 1;
-  const IsotropicResult r1 = isotropic_remesh(torus, o);
-  o.threads = 3;
-  const IsotropicResult r3 = isotropic_remesh(torus, o);
-  ASSERT_EQ(r1.mesh.n_vertices(), r3.mesh.n_vertices());
-  ASSERT_EQ(r1.mesh.n_faces(), r3.mesh.n_faces());
-  for (auto v : r1.mesh.vertices()) ASSERT_EQ(r1.mesh.point(v), r3.mesh.point(v));
+  remesh_twice_and_compare(4000, 6, 3000, 3);
 }
 
 TEST(IsotropicRemesh, RejectsBadOptionsAndEmptyInput) {
