@@ -3,7 +3,8 @@
 #include "remesh/projection.h"
 
 #include <chrono>
-#include <map>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace qc {
@@ -98,7 +99,9 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
       const VertexHandle corner_v(cage.to_vertex_handle(a).idx());
       const std::vector<VertexHandle> quad{corner_v, edge_point[cage.edge_handle(b).idx()], P,
                                            edge_point[cage.edge_handle(a).idx()]};
-      out.add_face(quad);
+      if (!out.add_face(quad).is_valid())
+        throw std::runtime_error("pure-quad split: quad of face " + std::to_string(f.idx()) +
+                                 " could not be added (the cage is not manifold)");
     }
   }
   // Edge properties: halves of old edges inherit, inner edges get none.

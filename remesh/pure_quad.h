@@ -20,7 +20,8 @@
 // = 1), other new vertices free; prop::kTVertex is cleared (no face has a T corner now: a former
 // T-vertex is a flat corner of one quad). The cage is rebuilt, so handles change.
 //
-// Input: a PolyMesh cage (manifold, faces simple). Output: faces = Σ corners over the old faces;
+// Input: a PolyMesh cage (manifold, faces simple; std::runtime_error otherwise, nothing is
+// dropped silently). Output: faces = Σ corners over the old faces;
 // vertices = V + E + F.
 #pragma once
 
