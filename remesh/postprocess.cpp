@@ -104,6 +104,8 @@ FaceQuality face_quality(const CageGeometry& geo, FaceHandle f, const CornerOpti
 MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions& o) {
   MergeStats st;
   CageGeometry geo(cage, &M);
+  const double max_distance =
+      o.max_surface_distance > 0 && M.num_triangles() > 0 ? o.max_surface_distance * (M.bbox_max() - M.bbox_min()).norm() : 0.0;
   std::vector<int> mark;
   for (int pass = 0; pass < 64; ++pass) {
     check_interrupt();
@@ -153,6 +155,22 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
       const FaceQuality& worse = q0.better_than(q1) ? q1 : q0;
       const FaceQuality& better = q0.better_than(q1) ? q0 : q1;
       if (!(qm.better_than(worse) && !better.better_than(qm))) continue;
+      // Fidelity (ours): the merged face must stay close to M; on fillets a merged face spans
+      // more of the curve and its chord error is the cage's Hausdorff distance.
+      if (max_distance > 0) {
+        Vec3d c(0, 0, 0);
+        int n = 0;
+        for (auto v : cage.fv_range(f0)) {
+          c += cage.point(v);
+          ++n;
+        }
+        for (auto v : cage.fv_range(f1))
+          if (v != v0 && v != v1) {
+            c += cage.point(v);
+            ++n;
+          }
+        if (!M.within(c / n, max_distance)) continue;
+      }
       cands.push_back({q0.penalty() + q1.penalty() - qm.penalty(), e.idx()});
     }
     if (cands.empty()) break;

@@ -42,6 +42,10 @@ struct MergeOptions {
   CornerOptions corners;
   int max_face_vertices = 12;   // never create a face with more vertices than this
   bool dissolve_valence2 = true;  // dissolve flat valence-2 vertices left behind by merges
+  /// Ours: a merge is refused when the merged face's vertex centroid is farther from M than this
+  /// fraction of M's bounding-box diagonal (merged faces across fillets made most of the cage's
+  /// Hausdorff distance: rounded box 0.86% without merges, 1.55% with). 0 = no test.
+  double max_surface_distance = 0.0025;
   /// Second stage (ours, §5 "heuristic rules"): merge two triangles into a convex quad whose corners
   /// are all below max_pair_corner_deg even when rectangularity does not improve.
   bool merge_triangle_pairs = true;

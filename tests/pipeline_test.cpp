@@ -5,6 +5,8 @@
 
 #include "remesh/errors.h"
 #include "remesh/io.h"
+#include "remesh/metrics.h"
+#include "remesh/repair.h"
 #include "remesh/shapes.h"
 #include "support/test_support.h"
 
@@ -96,6 +98,29 @@ TEST(Pipeline, TorusWithPostProcessing) {
   EXPECT_NEAR(q.faces, 900, 0.05 * 900);
   EXPECT_GT(q.quad_share, 0.85);
   EXPECT_LT(q.mean_error_deg, 3.6);
+}
+
+TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
+  // Merged faces across the fillets of a rounded box made most of the cage's Hausdorff distance
+  // (bundled example at 1200 faces: 1.55% with unchecked merges, 0.97% with the check of
+  // MergeOptions::max_surface_distance).
+  ShapeOptions so;
+  so.samples = 6000;
+  so.seed = 3;
+  const TriMesh box = make_rounded_box(1.0, 1.0, 1.0, 0.3, so);
+  const SurfaceIndex index(box);
+  auto hausdorff = [&](const RemeshOptions& o) {
+    const RemeshResult r = remesh(box, o);
+    return compute_quality(to_raw_mesh(r.cage), index).hausdorff_pct;
+  };
+  RemeshOptions o;
+  o.target_faces = 1200;
+  const double checked = hausdorff(o);
+  o.post.merge_options.max_surface_distance = 0;
+  const double unchecked = hausdorff(o);
+  std::printf("rounded box: Hausdorff %.3f%% with the merge check, %.3f%% without\n", checked, unchecked);
+  EXPECT_LT(checked, 1.2);
+  EXPECT_LT(checked, unchecked);
 }
 
 TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
