@@ -52,13 +52,17 @@ void run_case(const Case& c) {
     EXPECT_EQ(q.nonmanifold_edges, 0);
   }
   EXPECT_EQ(q.components, 1);
-  EXPECT_NEAR(q.faces, c.target_faces, 0.25 * c.target_faces);
+  EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);  // issue 6: ± 5%
 }
 
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 74, 9.5, 4.6, 1.0, true}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 55, 13.5, 3.3, 0.5, true}); }  // measured 58.5%, 12.7°, 2.99% (augmenting paths)
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 70, 11.5, 7.0, 0.6, true}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 45, 15.5, 11.0, 10.0, false}); }
+// Session 3 levels (feature pruning, final-count re-runs, orthogonalization, merge fidelity),
+// measured: fertility 87.1% / 4.86° / 1.05% / 0.27%, rockerarm 87.5% / 3.83° / 1.65% / 0.53%,
+// kitten 83.6% / 5.84° / 1.78% / 0.10%, elephant 80.6% / 5.82° / 2.29% / 1.39% (quads / angle
+// deviation / Hausdorff / flipped). Session 2: 55-74% quads, 9.5-15.5°.
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 82, 6.0, 1.6, 0.6, true}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 5.0, 2.3, 0.8, true}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 7.0, 2.6, 0.6, true}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 7.0, 3.2, 3.0, false}); }
 
 }  // namespace
 }  // namespace qc
