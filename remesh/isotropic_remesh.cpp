@@ -87,6 +87,8 @@ class Remesher {
     P_ = WorkingMeshProps::get(mesh_);
     metric_.omega = o.omega * ref.diagonal();
     threads_ = resolve_threads(o.threads);
+    mesh_.add_property(drift_);
+    for (auto v : mesh_.vertices()) mesh_.property(drift_, v) = 0.0;
     set_length(0.0);
   }
 
@@ -107,7 +109,7 @@ class Remesher {
     IsotropicPassStats s;
     s.target_length = L;
     if (change_count) {
-      s.splits = split_long(4.0 / 3.0 * L);
+      s.splits = split_long(L);
       check_interrupt();
       s.collapses = collapse_short(4.0 / 5.0 * L, 4.0 / 3.0 * L);
       check_interrupt();
@@ -185,7 +187,9 @@ class Remesher {
     s.seconds = seconds_since(t0);
   }
 
-  int split_long(double Lmax) {
+  /// Splits edges longer than 4/3 L (Eq. 1 metric).
+  int split_long(double L) {
+    const double Lmax = 4.0 / 3.0 * L;
     int count = 0;
     SplitOptions so;
     so.max_normal_angle_deg = o_.max_normal_angle_deg;
@@ -199,7 +203,7 @@ class Remesher {
         // Eq. 1 with omega > 0 on noisy normals: halving an edge does not halve the normal term,
         // so such edges would be split without end (bunny, omega 0.1: thousands of vertices per
         // pass). Edges already shorter than kMinSplitLength * L (Euclidean) are left alone.
-        if (metric_.omega > 0 && mesh_.calc_edge_length(e) < kMinSplitLength * Lmax * 0.75) continue;
+        if (metric_.omega > 0 && mesh_.calc_edge_length(e) < kMinSplitLength * L) continue;
         if (split(mesh_, P_, e, ref_, so).is_valid()) ++here;
       }
       count += here;
@@ -284,8 +288,6 @@ class Remesher {
     ro.max_normal_angle_deg = o_.max_normal_angle_deg;
     ro.max_surface_distance = max_dist_;
     ro.fidelity_slack = kFidelitySlack * max_dist_;
-    // Drift accounts (per vertex index; splits and collapses renumber, a reset only tests earlier).
-    drift_.resize(mesh_.n_vertices(), 0.0);
     // Jacobi: all targets from the current positions, then move (each move is checked). Moves
     // go colour by colour (greedy colouring in index order, no two neighbours alike): a move
     // reads only its 1-ring, so the moves of one colour are independent and run in parallel,
@@ -304,7 +306,7 @@ class Remesher {
           project_vertex(mesh_, P_, v, ref_);
           return;
         }
-        moved[v.idx()] = move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro, &drift_[v.idx()]);
+        moved[v.idx()] = move_vertex(mesh_, P_, v, targets_[v.idx()], ref_, ro, &mesh_.property(drift_, v));
       });
     }
     int count = 0;
@@ -315,7 +317,7 @@ class Remesher {
   /// Greedy colouring of the vertices in index order into colors_ (lists of vertex indices).
   void color_vertices() {
     const int nv = static_cast<int>(mesh_.n_vertices());
-    color_.assign(nv, -1);
+    std::vector<int> color(nv, -1);
     colors_.clear();
     std::vector<char> used;
     for (int i = 0; i < nv; ++i) {
@@ -323,10 +325,10 @@ class Remesher {
       if (mesh_.status(v).deleted()) continue;
       used.assign(colors_.size() + 1, 0);
       for (auto u : mesh_.vv_range(v))
-        if (color_[u.idx()] >= 0) used[color_[u.idx()]] = 1;
+        if (color[u.idx()] >= 0) used[color[u.idx()]] = 1;
       int c = 0;
       while (used[c]) ++c;
-      color_[i] = c;
+      color[i] = c;
       if (c == static_cast<int>(colors_.size())) colors_.emplace_back();
       colors_[c].push_back(i);
     }
@@ -339,8 +341,9 @@ class Remesher {
   EdgeMetric metric_;
   std::vector<Vec3d> targets_;
   std::vector<int> val_, tgt_;
-  std::vector<double> drift_;
-  std::vector<int> color_;
+  // Drift accounts of RelaxOptions::fidelity_slack: a vertex property, so that garbage collection
+  // after collapses moves each account with its vertex (split vertices start at 0).
+  OpenMesh::VPropHandleT<double> drift_;
   std::vector<std::vector<int>> colors_;
   int threads_ = 1;
   double max_dist_ = 0;

@@ -352,8 +352,7 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
     const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
     const double d2 = (p - q).sqrnorm();
     if (d2 > best_d2) return;
-    if (best_prim >= 0 && d2 == best_d2 && prims_[i] > prims_[best_prim]) return;
-    if (best_prim >= 0 && d2 == best_d2 && prims_[i] == prims_[best_prim]) return;
+    if (best_prim >= 0 && d2 == best_d2 && prims_[i] >= prims_[best_prim]) return;
     best_prim = i;
     best_d2 = d2;
     best.location.face = FaceHandle(prims_[i]);
