@@ -267,16 +267,32 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
   }
   std::sort(r.genus_per_component.begin(), r.genus_per_component.end(), std::greater<double>());
 
-  // Corner angles: per-vertex maximum (T-vertex test) and quad metrics.
+  // Corner angles: per-vertex maximum (T-vertex test) and quad metrics. The T-vertex test measures
+  // corners in the vertex's tangent plane (normal: sum of the incident faces' Newell vectors), as
+  // post-processing does (§3.4.1): a straight edge chain on a curved surface bends in 3D by about
+  // edge length × curvature (a T-vertex on a 12-segment cylinder has a 3D corner of 150°).
+  std::vector<Vec3d> vnormal(static_cast<size_t>(nv), Vec3d(0, 0, 0));
+  for (const auto& f : good) {
+    const Vec3d n = newell(m, f);
+    for (int v : f) vnormal[static_cast<size_t>(v)] += n;
+  }
+  auto tangent_corner_deg = [&](int prev, int at, int next) {
+    Vec3d n = vnormal[static_cast<size_t>(at)];
+    const double nl = n.norm();
+    if (!(nl > 0)) return corner_angle(m.points[prev], m.points[at], m.points[next]) * kRadToDeg;
+    n /= nl;
+    Vec3d u = m.points[prev] - m.points[at], w = m.points[next] - m.points[at];
+    u -= OpenMesh::dot(u, n) * n;
+    w -= OpenMesh::dot(w, n) * n;
+    return corner_angle(u, Vec3d(0, 0, 0), w) * kRadToDeg;
+  };
   std::vector<double> max_corner(static_cast<size_t>(nv), 0.0);
   double dev_sum = 0, planar_sum = 0, sj_sum = 0, sj_min = std::numeric_limits<double>::infinity();
   long quad_corners = 0;
   for (const auto& f : good) {
     const size_t k = f.size();
-    for (size_t j = 0; j < k; ++j) {
-      const double ang = corner_angle(m.points[f[(j + k - 1) % k]], m.points[f[j]], m.points[f[(j + 1) % k]]);
-      max_corner[f[j]] = std::max(max_corner[f[j]], ang * kRadToDeg);
-    }
+    for (size_t j = 0; j < k; ++j)
+      max_corner[f[j]] = std::max(max_corner[f[j]], tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]));
   }
   for (const auto& f : m.faces) {
     if (f.size() != 4) continue;
@@ -346,9 +362,7 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
     if (k < 5) continue;
     size_t flat = 0;
     for (size_t j = 0; j < k; ++j)
-      if (is_t[f[j]] &&
-          corner_angle(m.points[f[(j + k - 1) % k]], m.points[f[j]], m.points[f[(j + 1) % k]]) * kRadToDeg >
-              options.t_vertex_angle_deg)
+      if (is_t[f[j]] && tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]) > options.t_vertex_angle_deg)
         ++flat;
     if (k - flat == 4) ++r.t_quads;
   }

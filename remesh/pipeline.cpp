@@ -229,6 +229,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.post.relax = S.relax;
     R.post.relax_iterations = S.relax_iterations;
     R.post.orthogonalize = S.orthogonalize;
+    R.post.pairing_after_relax = S.pairing_after_relax;
+    R.post.seconds_pairing += S.seconds_pairing;
     R.post.seconds_relax = S.seconds_relax;
     R.post.seconds_orthogonalize = S.seconds_orthogonalize;
     R.post.seconds_total += S.seconds_total;
@@ -331,10 +333,17 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                         {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
                         {"target_within_tolerance", p.adjust.within_tolerance},
                         {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs},
+                        {"defect_pairing", {{"defects_before", p.pairing.defects_before},
+                                            {"defects_after", p.pairing.defects_after},
+                                            {"regions", p.pairing.regions},
+                                            {"after_relaxation", {{"defects_before", p.pairing_after_relax.defects_before},
+                                                                  {"defects_after", p.pairing_after_relax.defects_after},
+                                                                  {"regions", p.pairing_after_relax.regions}}}}},
                         {"mean_angle_deviation_deg", {{"before_orthogonalize", p.orthogonalize.mean_deviation_before_deg},
                                                       {"after", p.orthogonalize.mean_deviation_after_deg}}},
                         {"seconds", {{"merge", p.seconds_merge}, {"split", p.seconds_split},
                                      {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
+                                     {"pairing", p.seconds_pairing},
                                      {"adjust", p.seconds_adjust}, {"relax", p.seconds_relax},
                                      {"orthogonalize", p.seconds_orthogonalize}, {"total", p.seconds_total}}}};
   }

@@ -765,6 +765,14 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.t_removed = st.remove.removed_short + st.remove.removed_close;
     st.seconds_remove = secs(t);
   }
+  // Defect pairing runs once: after the relaxation when there is one (the corner angles it
+  // judges are then nearly final), else after the sequence removal.
+  const bool pair_after_relax = options.relax;
+  if (options.pair_defects && !pair_after_relax) {
+    const auto t = Clock::now();
+    st.pairing = pair_defects(cage, M, options.pairing_options);
+    st.seconds_pairing = secs(t);
+  }
   progress_advance(progress);
   if (options.target_faces > 0) {
     const auto t = Clock::now();
@@ -782,6 +790,11 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.relax = relax_cage(cage, M, ro);
     st.relax_iterations = st.relax.iterations;
     st.seconds_relax = secs(t);
+  }
+  if (options.pair_defects && pair_after_relax) {
+    const auto t = Clock::now();
+    st.pairing_after_relax = pair_defects(cage, M, options.pairing_options);
+    st.seconds_pairing = secs(t);
   }
   if (options.orthogonalize) {
     const auto t = Clock::now();

@@ -8,6 +8,8 @@
 //   2. split_nonconvex_faces  (§3.4.1) split faces with non-convex corners, most rectangular split
 //   3. extend_t_vertex_sequences (§3.4.2, t_vertices.h) extend T-vertex edge sequences
 //   4. remove_short_sequences    (§3.4.2, t_vertices.h) remove too short / too close sequences
+//   4b. pair_defects          (ours, defect_pairing.h) re-quadrangulate small regions around non-quad
+//                             faces; when relax_cage runs it runs after it instead (as 6a)
 //   5. adjust_face_count      (ours) insert / remove edge sequences toward options.target_faces
 //   6. relax_cage             (§3.4.2, relaxation.h) relaxation with back-projection
 //   6b. orthogonalize_cage    (ours, relaxation.h) corner angles toward π/2, back-projected
@@ -16,6 +18,7 @@
 // or crosses a feature edge, and garbage-collects before returning (handles are renumbered).
 #pragma once
 
+#include "remesh/defect_pairing.h"
 #include "remesh/mesh_types.h"
 #include "remesh/relaxation.h"
 #include "remesh/surface_index.h"
@@ -130,12 +133,14 @@ struct PostprocessOptions {
   bool split = true;            // §3.4.1 splitting
   bool extend_t_vertices = true;  // §3.4.2 extension (increases the face count, §5)
   bool remove_sequences = true;   // §3.4.2 removal
+  bool pair_defects = true;       // ours: defect pairing (defect_pairing.h), after relaxing if relax
   bool relax = true;            // §3.4.2 final relaxation
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   MergeOptions merge_options;
   FaceSplitOptions split_options;
   TExtendOptions extend_options;
   TRemoveOptions remove_options;
+  DefectPairingOptions pairing_options;
   CageRelaxOptions relax_options;
   OrthogonalizeOptions orthogonalize_options;
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
@@ -151,10 +156,12 @@ struct PostprocessStats {
   FaceSplitStats split;
   TExtendStats extend;
   TRemoveStats remove;
+  DefectPairingStats pairing;              // phase 4b (relax off)
+  DefectPairingStats pairing_after_relax;  // phase 6a (relax on)
   AdjustStats adjust;
   CageRelaxStats relax;
   OrthogonalizeStats orthogonalize;
-  double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0,
+  double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0, seconds_pairing = 0,
          seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_total = 0;
 };
 

@@ -251,6 +251,30 @@ TEST(Metrics, TVertices) {
   EXPECT_EQ(std::count(r4.vertex_class.begin(), r4.vertex_class.end(), qc::kVertexIrregular), r4.irregular_vertices);
 }
 
+TEST(Metrics, TVertexOnACurvedSurfaceIsMeasuredInTheTangentPlane) {
+  // The T-vertex grid rolled onto a cylinder of radius 1.5 about the x axis: the side of the
+  // hexagon through the T-vertex (2,2) runs around the cylinder and bends by 1/1.5 rad = 38° in
+  // 3D (a 3D corner of 142°), but it is straight on the surface: the corner in the tangent plane
+  // is 180°, so (2,2) is still a T-vertex and the hexagon a T-quad.
+  RawMesh g = t_vertex_grid(2.0);
+  const double R = 1.5;
+  for (auto& p : g.points) {
+    const double y = p[1];
+    p = Vec3d(p[0], R * std::sin(y / R), R * std::cos(y / R));
+  }
+  const QualityReport r = qc::compute_quality(g);
+  EXPECT_EQ(r.t_vertices, 2);
+  EXPECT_EQ(r.t_quads, 1);
+  EXPECT_DOUBLE_EQ(r.quad_pct_with_t, 100.0);
+  // Bent within the surface (moved by 0.5 along x, as above) it is an irregular vertex again.
+  RawMesh h = t_vertex_grid(2.5);
+  for (auto& p : h.points) {
+    const double y = p[1];
+    p = Vec3d(p[0], R * std::sin(y / R), R * std::cos(y / R));
+  }
+  EXPECT_EQ(qc::compute_quality(h).t_quads, 0);
+}
+
 TEST(Metrics, TorusGenusOne) {
   QualityReport r = qc::compute_quality(torus(12, 8));
   EXPECT_EQ(r.genus, 1.0);

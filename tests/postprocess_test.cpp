@@ -17,32 +17,10 @@
 
 namespace {
 
+using qc::test::CageBuilder;
 using qc::test::plane_square;
 using qc::PolyMesh;
 using qc::Vec3d;
-
-class CageBuilder {
- public:
-  qc::VertexHandle v(double x, double y) {
-    auto key = std::make_pair(std::llround(x * 1e6), std::llround(y * 1e6));
-    auto it = ids_.find(key);
-    if (it != ids_.end()) return qc::VertexHandle(it->second);
-    const qc::VertexHandle h = mesh.add_vertex(Vec3d(x, y, 0));
-    ids_[key] = h.idx();
-    return h;
-  }
-  qc::FaceHandle face(const std::vector<std::pair<double, double>>& pts) {
-    std::vector<qc::VertexHandle> vs;
-    for (auto [x, y] : pts) vs.push_back(v(x, y));
-    const qc::FaceHandle f = mesh.add_face(vs);
-    EXPECT_TRUE(f.is_valid());
-    return f;
-  }
-  PolyMesh mesh;
-
- private:
-  std::map<std::pair<long long, long long>, int> ids_;
-};
 
 /// Geometric corner angles (non-flat) of a face, in degrees.
 std::vector<double> geometric_angles_deg(const PolyMesh& m, qc::FaceHandle f, const qc::SurfaceIndex& index) {

@@ -3,6 +3,13 @@
 
 #include "remesh/mesh_types.h"
 
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
 namespace qc::test {
 
 /// A large square [lo, hi]² in the plane z = 0 as two triangles: the reference surface of cages
@@ -15,5 +22,30 @@ inline TriMesh plane_square(double lo = -100, double hi = 100) {
   m.add_face(a, c, d);
   return m;
 }
+
+/// Builds a planar PolyMesh cage from faces given as (x, y) corner lists; equal points share a
+/// vertex (rounded to 1e-6). A face OpenMesh refuses fails the test.
+class CageBuilder {
+ public:
+  VertexHandle v(double x, double y) {
+    auto key = std::make_pair(std::llround(x * 1e6), std::llround(y * 1e6));
+    auto it = ids_.find(key);
+    if (it != ids_.end()) return VertexHandle(it->second);
+    const VertexHandle h = mesh.add_vertex(Vec3d(x, y, 0));
+    ids_[key] = h.idx();
+    return h;
+  }
+  FaceHandle face(const std::vector<std::pair<double, double>>& pts) {
+    std::vector<VertexHandle> vs;
+    for (auto [x, y] : pts) vs.push_back(v(x, y));
+    const FaceHandle f = mesh.add_face(vs);
+    EXPECT_TRUE(f.is_valid());
+    return f;
+  }
+  PolyMesh mesh;
+
+ private:
+  std::map<std::pair<long long, long long>, int> ids_;
+};
 
 }  // namespace qc::test
