@@ -375,6 +375,7 @@ namespace {
 
 struct SideStats {
   double max = QualityReport::kNaN, rms = QualityReport::kNaN;
+  Vec3d at{QualityReport::kNaN, QualityReport::kNaN, QualityReport::kNaN};  // where max is attained
   long count = 0;
 };
 
@@ -385,12 +386,19 @@ SideStats one_sided(const std::vector<Vec3d>& samples, const std::vector<Vec3d>&
   if (other.num_triangles() == 0 || (samples.empty() && verts.empty())) return s;
   const auto ds = distances(samples, other, threads);
   const auto dv = distances(verts, other, threads);
-  double mx = 0, sq = 0;
-  for (double d : ds) {
-    mx = std::max(mx, d);
-    sq += d * d;
+  double mx = -1, sq = 0;
+  for (size_t i = 0; i < ds.size(); ++i) {
+    if (ds[i] > mx) {
+      mx = ds[i];
+      s.at = samples[i];
+    }
+    sq += ds[i] * ds[i];
   }
-  for (double d : dv) mx = std::max(mx, d);
+  for (size_t i = 0; i < dv.size(); ++i)
+    if (dv[i] > mx) {
+      mx = dv[i];
+      s.at = verts[i];
+    }
   if (ds.empty())  // no area (all degenerate): RMS over the vertices
     for (double d : dv) sq += d * d;
   s.max = mx;
@@ -448,6 +456,8 @@ void compare_to_reference(const RawMesh& m, const SurfaceIndex& ref, QualityRepo
   const double scale = diag > 0 ? 100.0 / diag : QualityReport::kNaN;
   r.hausdorff_to_ref_pct = to.max * scale;
   r.hausdorff_from_ref_pct = from.max * scale;
+  r.hausdorff_to_ref_at = to.at;
+  r.hausdorff_from_ref_at = from.at;
   r.rms_to_ref_pct = to.rms * scale;
   r.rms_from_ref_pct = from.rms * scale;
   r.hausdorff_pct = std::max(r.hausdorff_to_ref_pct, r.hausdorff_from_ref_pct);
@@ -541,6 +551,9 @@ nlohmann::json to_json(const QualityReport& r) {
     j["flipped_pct"] = num(r.flipped_pct);
     j["hausdorff_to_ref_pct"] = num(r.hausdorff_to_ref_pct);
     j["hausdorff_from_ref_pct"] = num(r.hausdorff_from_ref_pct);
+    j["hausdorff_to_ref_at"] = {num(r.hausdorff_to_ref_at[0]), num(r.hausdorff_to_ref_at[1]), num(r.hausdorff_to_ref_at[2])};
+    j["hausdorff_from_ref_at"] = {num(r.hausdorff_from_ref_at[0]), num(r.hausdorff_from_ref_at[1]),
+                                  num(r.hausdorff_from_ref_at[2])};
     j["rms_to_ref_pct"] = num(r.rms_to_ref_pct);
     j["rms_from_ref_pct"] = num(r.rms_from_ref_pct);
     j["samples_mesh"] = r.samples_mesh;

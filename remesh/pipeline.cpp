@@ -230,6 +230,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.post.relax_iterations = S.relax_iterations;
     R.post.orthogonalize = S.orthogonalize;
     R.post.pairing_after_relax = S.pairing_after_relax;
+    R.post.fidelity = S.fidelity;
+    R.post.seconds_fidelity = S.seconds_fidelity;
     R.post.seconds_pairing += S.seconds_pairing;
     R.post.seconds_relax = S.seconds_relax;
     R.post.seconds_orthogonalize = S.seconds_orthogonalize;
@@ -333,6 +335,9 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                         {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
                         {"target_within_tolerance", p.adjust.within_tolerance},
                         {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs},
+                        {"fidelity", {{"faces_over_before", p.fidelity.faces_over_before},
+                                      {"faces_over_after", p.fidelity.faces_over_after},
+                                      {"sequences", p.fidelity.sequences}, {"faces_added", p.fidelity.faces_added}}},
                         {"defect_pairing", {{"defects_before", p.pairing.defects_before},
                                             {"defects_after", p.pairing.defects_after},
                                             {"regions", p.pairing.regions},
@@ -345,7 +350,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                                      {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
                                      {"pairing", p.seconds_pairing},
                                      {"adjust", p.seconds_adjust}, {"relax", p.seconds_relax},
-                                     {"orthogonalize", p.seconds_orthogonalize}, {"total", p.seconds_total}}}};
+                                     {"orthogonalize", p.seconds_orthogonalize},
+                                     {"fidelity", p.seconds_fidelity}, {"total", p.seconds_total}}}};
   }
   if (r.pure_quad_split) {
     const auto& p = r.pure_quad;

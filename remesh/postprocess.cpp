@@ -505,20 +505,9 @@ namespace {
 /// Inserts one edge sequence through the largest regular 4-vertex quad, across its long sides, and
 /// extends both new T-vertices. Returns faces added (0 if no candidate).
 /// Returns -1 when no candidate face is left.
-int insert_sequence_once(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
-  FaceHandle best;
-  double best_area = -1;
-  for (auto f : cage.faces()) {
-    if (cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
-    const double a = face_area(cage, f);
-    if (a > best_area && is_regular_quad_face(geo, f, o.corners)) {
-      best_area = a;
-      best = f;
-    }
-  }
-  if (!best.is_valid()) return -1;
-  if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
-  tried[best.idx()] = 1;
+/// Splits the quad `best` along its longer midline and extends the two new T-vertices' sequences
+/// (at most `budget` faces in all). Returns the faces added (0: a side is a tagged feature).
+int insert_sequence_through(PolyMesh& cage, CageGeometry& geo, FaceHandle best, int budget, const AdjustOptions& o) {
   std::vector<HalfedgeHandle> hs;
   for (auto h : cage.fh_range(best)) hs.push_back(h);
   const double l02 = cage.calc_edge_length(hs[0]) + cage.calc_edge_length(hs[2]);
@@ -550,6 +539,23 @@ int insert_sequence_once(PolyMesh& cage, CageGeometry& geo, int budget, const Ad
     added += extend_one_sequence(cage, geo, t, o.extend, budget - added, &met, &boundary);
   }
   return added;
+}
+
+int insert_sequence_once(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
+  FaceHandle best;
+  double best_area = -1;
+  for (auto f : cage.faces()) {
+    if (cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
+    const double a = face_area(cage, f);
+    if (a > best_area && is_regular_quad_face(geo, f, o.corners)) {
+      best_area = a;
+      best = f;
+    }
+  }
+  if (!best.is_valid()) return -1;
+  if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
+  tried[best.idx()] = 1;
+  return insert_sequence_through(cage, geo, best, budget, o);
 }
 
 /// Removes one straight chain of edges through the smallest regular quad (merging the quad pairs
@@ -653,7 +659,70 @@ int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOpti
     if (r != 0) return std::max(r, 0);
   }
 }
+
+/// Largest distance to M over the face's sample points: its vertex centroid, its edge midpoints
+/// and the centroids of its fan triangles (the surface `quadcage stats` measures).
+double face_surface_error(const PolyMesh& cage, const SurfaceIndex& M, FaceHandle f) {
+  std::vector<Vec3d> p;
+  for (auto v : cage.fv_range(f)) p.push_back(cage.point(v));
+  const size_t k = p.size();
+  Vec3d c(0, 0, 0);
+  for (const auto& q : p) c += q;
+  double e = M.closest(c / static_cast<double>(k)).distance;
+  for (size_t i = 0; i < k; ++i) e = std::max(e, M.closest(0.5 * (p[i] + p[(i + 1) % k])).distance);
+  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, M.closest((p[0] + p[i] + p[i + 1]) / 3.0).distance);
+  return e;
+}
 }  // namespace
+
+FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o) {
+  if (!(o.max_distance >= 0) || o.max_sequences < 0 || !(o.max_added_fraction >= 0))
+    throw UsageError("refine_far_faces: max_distance, max_sequences and max_added_fraction must be >= 0");
+  FidelityStats st;
+  if (o.max_distance <= 0 || M.num_triangles() == 0) return st;
+  const double limit = o.max_distance * (M.bbox_max() - M.bbox_min()).norm();
+  CageGeometry geo(cage, &M);
+  AdjustOptions ao;
+  ao.corners = o.corners;
+  ao.extend = o.extend;
+  ao.extend.corners = o.corners;
+  std::vector<char> tried;
+  // The face count is the user's: refinement adds at most max_added_fraction of it.
+  int budget = static_cast<int>(o.max_added_fraction * static_cast<double>(cage.n_faces()));
+  for (int round = 0; round < o.max_sequences && budget >= 2; ++round) {
+    check_interrupt();
+    FaceHandle worst;
+    double worst_e = limit;
+    int over = 0;
+    for (auto f : cage.faces()) {
+      const double e = face_surface_error(cage, M, f);
+      if (e <= limit) continue;
+      ++over;
+      if (round == 0) st.faces_over_before = over;
+      if (cage.valence(f) != 4 || e <= worst_e || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]))
+        continue;
+      // Any convex quad (corners below the flat range): far faces sit at irregular vertices.
+      bool convex = true;
+      for (auto h : cage.fh_range(f))
+        convex = convex && geo.corner_angle(h) < kPi - o.corners.flat_tolerance_deg * kDeg;
+      if (!convex) continue;
+      worst_e = e;
+      worst = f;
+    }
+    st.faces_over_after = over;
+    if (!worst.is_valid()) break;
+    if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
+    tried[worst.idx()] = 1;
+    const int added = insert_sequence_through(cage, geo, worst, std::min(o.max_faces_per_sequence, budget), ao);
+    if (added > 0) {
+      ++st.sequences;
+      st.faces_added += added;
+      budget -= added;
+    }
+  }
+  cage.garbage_collection();
+  return st;
+}
 
 AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target, const AdjustOptions& o) {
   AdjustStats st;
@@ -802,6 +871,13 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     oo.corners = options.corners;
     st.orthogonalize = orthogonalize_cage(cage, M, oo);
     st.seconds_orthogonalize = secs(t);
+  }
+  if (options.refine && (options.relax || options.orthogonalize)) {
+    const auto t = Clock::now();
+    FidelityOptions fo = options.fidelity_options;
+    fo.corners = options.corners;
+    st.fidelity = refine_far_faces(cage, M, fo);
+    st.seconds_fidelity = secs(t);
   }
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);

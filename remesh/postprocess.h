@@ -126,6 +126,33 @@ struct AdjustStats {
 AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target, const AdjustOptions& options = {});
 
 // ---------------------------------------------------------------------------------------------
+// Fidelity refinement (ours): the Hausdorff distance of a cage to M is set by a few large faces
+// on curved parts (a quad spanning a fillet is flat where M bends).
+
+struct FidelityOptions {
+  CornerOptions corners;
+  /// A face is too far when one of its sample points (vertex centroid, edge midpoints, fan
+  /// triangle centroids) is farther from M than this fraction of M's bounding-box diagonal.
+  /// 0 = off.
+  double max_distance = 0.004;
+  int max_sequences = 200;         // edge sequences inserted at most
+  double max_added_fraction = 0.02;  // faces added at most, as a fraction of the cage's faces
+  int max_faces_per_sequence = 40; // faces one insertion may add (the split quad and its extension)
+  TExtendOptions extend;           // how the two new T-vertices' sequences are extended
+};
+
+struct FidelityStats {
+  int faces_over_before = 0, faces_over_after = 0;  // faces beyond max_distance
+  int sequences = 0, faces_added = 0;
+};
+
+/// While a convex quad (four corners below the flat range) is farther from M than max_distance,
+/// splits the farthest one along its
+/// longer midline (midpoints projected onto M) and extends the new T-vertices' edge sequences
+/// through regular quads (§3.4.2 extension rules), as adjust_face_count inserts sequences.
+FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
 
 struct PostprocessOptions {
   CornerOptions corners;        // shared corner thresholds (degrees), copied into every phase
@@ -136,11 +163,13 @@ struct PostprocessOptions {
   bool pair_defects = true;       // ours: defect pairing (defect_pairing.h), after relaxing if relax
   bool relax = true;            // §3.4.2 final relaxation
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
+  bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
   MergeOptions merge_options;
   FaceSplitOptions split_options;
   TExtendOptions extend_options;
   TRemoveOptions remove_options;
   DefectPairingOptions pairing_options;
+  FidelityOptions fidelity_options;
   CageRelaxOptions relax_options;
   OrthogonalizeOptions orthogonalize_options;
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
@@ -161,8 +190,9 @@ struct PostprocessStats {
   AdjustStats adjust;
   CageRelaxStats relax;
   OrthogonalizeStats orthogonalize;
+  FidelityStats fidelity;
   double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0, seconds_pairing = 0,
-         seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_total = 0;
+         seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_fidelity = 0, seconds_total = 0;
 };
 
 /// Runs all phases (see the header comment) on `cage` in place and tags T-vertices (prop::kTVertex).

@@ -472,6 +472,26 @@ TEST(Reference, SphereVersusScaledSphere) {
   EXPECT_EQ(r.flipped_pct, 0.0);
 }
 
+TEST(Reference, ReportsWhereTheLargestDistanceIs) {
+  // The icosphere with one vertex pulled out to radius 1.5: the mesh point farthest from the
+  // reference is that vertex, and the reference point farthest from the mesh lies on the
+  // reference (radius 1).
+  RawMesh ref = icosphere(2), mesh = icosphere(2);
+  mesh.points[0] *= 1.5;
+  qc::TriMesh t = to_trimesh(ref);
+  qc::SurfaceIndex idx(t);
+  QualityOptions o;
+  o.samples = 20000;
+  const QualityReport r = qc::compute_quality(mesh, idx, o);
+  EXPECT_NEAR((r.hausdorff_to_ref_at - mesh.points[0]).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(r.hausdorff_to_ref_pct * r.reference_bbox_diagonal / 100.0, 0.5, 1e-9);
+  EXPECT_LE(r.hausdorff_from_ref_at.norm(), 1.0 + 1e-9);
+  EXPECT_GT(r.hausdorff_from_ref_at.norm(), 0.9);
+  const auto j = qc::to_json(r);
+  ASSERT_TRUE(j.contains("hausdorff_to_ref_at"));
+  EXPECT_DOUBLE_EQ(j["hausdorff_to_ref_at"][0].get<double>(), r.hausdorff_to_ref_at[0]);
+}
+
 TEST(Reference, FlippedFaces) {
   RawMesh s = icosphere(2);
   qc::TriMesh t = to_trimesh(s);

@@ -389,3 +389,73 @@ TEST(PostprocessCurved, HeavilyDamagedCagesStayManifold) {
 }  // namespace curved
 
 }  // namespace
+
+namespace {
+/// Open cylinder x² + y² = 1, 0 <= z <= 2, as a triangle mesh (nu × nv cells, two triangles each)
+/// or as a quad cage (nu × nv quads) with the same vertex rings.
+qc::TriMesh cylinder_tris(int nu, int nv) {
+  qc::TriMesh m;
+  std::vector<qc::VertexHandle> v;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double a = 2 * M_PI * i / nu;
+      v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), 2.0 * j / nv)));
+    }
+  auto id = [&](int i, int j) { return v[static_cast<size_t>(j * nu + (i % nu))]; };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      m.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      m.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return m;
+}
+PolyMesh cylinder_quads(int nu, int nv) {
+  PolyMesh m;
+  std::vector<qc::VertexHandle> v;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double a = 2 * M_PI * i / nu;
+      v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), 2.0 * j / nv)));
+    }
+  auto id = [&](int i, int j) { return v[static_cast<size_t>(j * nu + (i % nu))]; };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) m.add_face(std::vector<qc::VertexHandle>{id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return m;
+}
+}  // namespace
+
+TEST(Fidelity, FarQuadsOnACylinderAreSplitAlongTheAxis) {
+  // 8 quads around: each spans 45° of the unit circle, its centre is 1 − cos 22.5° = 0.076 from
+  // the surface (2.2% of the diagonal 2√3). Splitting the circumferential sides (the longer
+  // ones, 0.77 against 0.25) halves the span: 1 − cos 11.25° = 0.019 = 0.55% < 1%.
+  const qc::TriMesh M = cylinder_tris(128, 8);
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = cylinder_quads(8, 8);
+  qc::FidelityOptions o;
+  o.max_distance = 0.01;
+  // The face budget: 2% of 64 faces allows no full column; one column takes 8 more faces.
+  {
+    PolyMesh capped = cylinder_quads(8, 8);
+    const qc::FidelityStats c = qc::refine_far_faces(capped, index, o);
+    EXPECT_EQ(c.sequences, 0);
+    EXPECT_EQ(capped.n_faces(), 64u);
+  }
+  o.max_added_fraction = 1.0;
+  const qc::FidelityStats st = qc::refine_far_faces(cage, index, o);
+  EXPECT_EQ(st.faces_over_before, 64);
+  EXPECT_EQ(st.faces_over_after, 0);
+  EXPECT_EQ(st.sequences, 8);  // one per column: each extends from boundary to boundary
+  EXPECT_EQ(cage.n_faces(), 128u);
+  EXPECT_EQ(count_faces_with(cage, 4), 128);
+  for (auto v : cage.vertices()) {
+    const Vec3d p = cage.point(v);
+    EXPECT_NEAR(std::hypot(p[0], p[1]), 1.0, 1e-3);  // new vertices are projected onto M
+  }
+  // Off (0) changes nothing; bad options are rejected.
+  PolyMesh same = cylinder_quads(8, 8);
+  o.max_distance = 0;
+  EXPECT_EQ(qc::refine_far_faces(same, index, o).sequences, 0);
+  EXPECT_EQ(same.n_faces(), 64u);
+  o.max_distance = -1;
+  EXPECT_THROW(qc::refine_far_faces(same, index, o), qc::UsageError);
+}

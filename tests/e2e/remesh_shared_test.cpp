@@ -24,6 +24,7 @@ struct Case {
   const char* file;
   int target_faces;
   double min_quad_pct;       // issue: 95
+  double min_quad_with_t_pct;  // quads incl. T-quads (as the paper counts; issue 6: 98.5)
   double max_angle_dev_deg;  // issue: 6
   double max_hausdorff_pct;  // issue: 0.5
   double max_flipped_pct;    // issue: 0
@@ -41,10 +42,12 @@ void run_case(const Case& c) {
   QualityOptions qo;
   qo.samples = 20000;
   QualityReport q = compute_quality(raw, index, qo);
-  std::printf("%s: %ld faces, %.1f%% quads (issue: >= 95), angle dev %.2f deg, Hausdorff %.3f%%, flipped %.2f%%, "
-              "alignment %.2f s\n",
-              c.file, q.faces, q.quad_pct, q.angle_dev_deg, q.hausdorff_pct, q.flipped_pct, r.alignment.seconds);
+  std::printf("%s: %ld faces, %.1f%% quads (issue: >= 95), %.2f%% incl. T-quads, angle dev %.2f deg, Hausdorff "
+              "%.3f%%, flipped %.2f%%, alignment %.2f s\n",
+              c.file, q.faces, q.quad_pct, q.quad_pct_with_t, q.angle_dev_deg, q.hausdorff_pct, q.flipped_pct,
+              r.alignment.seconds);
   EXPECT_GE(q.quad_pct, c.min_quad_pct);
+  EXPECT_GE(q.quad_pct_with_t, c.min_quad_with_t_pct);
   EXPECT_LE(q.angle_dev_deg, c.max_angle_dev_deg);
   EXPECT_LE(q.hausdorff_pct, c.max_hausdorff_pct);
   EXPECT_LE(q.flipped_pct, c.max_flipped_pct);
@@ -59,10 +62,14 @@ void run_case(const Case& c) {
 // measured: fertility 87.1% / 4.86° / 1.05% / 0.27%, rockerarm 87.5% / 3.83° / 1.65% / 0.53%,
 // kitten 83.6% / 5.84° / 1.78% / 0.10%, elephant 80.6% / 5.82° / 2.29% / 1.39% (quads / angle
 // deviation / Hausdorff / flipped). Session 2: 55-74% quads, 9.5-15.5°.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 82, 6.0, 1.6, 0.6, true}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 5.0, 2.3, 0.8, true}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 7.0, 2.6, 0.6, true}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 7.0, 3.2, 3.0, false}); }
+// Session 4 (defect pairing, fidelity refinement): fertility 86.5% / 95.8% incl. T-quads / 4.88° /
+// 1.12% / 0.13%, rockerarm 88.6 / 96.9 / 3.55° / 1.16% / 0.13%, kitten 83.7 / 95.9 / 6.40° /
+// 2.10% / 0.30%, elephant 84.1 / 93.2 / 5.95° / 2.21% / 0.91%. At these sizes (a sixth of the
+// paper's) the cages are coarse; at the paper's sizes see docs/RESULTS.md.
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 82, 93, 6.0, 1.4, 0.6, true}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 94, 5.0, 1.5, 0.8, true}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 93, 7.0, 2.6, 0.6, true}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 90, 7.0, 2.8, 3.0, false}); }
 
 }  // namespace
 }  // namespace qc
