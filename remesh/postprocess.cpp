@@ -709,7 +709,6 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
       worst_e = e;
       worst = f;
     }
-    st.faces_over_after = over;
     if (!worst.is_valid()) break;
     if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
     tried[worst.idx()] = 1;
@@ -721,6 +720,8 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     }
   }
   cage.garbage_collection();
+  st.faces_over_after = 0;
+  for (auto f : cage.faces()) st.faces_over_after += face_surface_error(cage, M, f) > limit ? 1 : 0;
   return st;
 }
 
