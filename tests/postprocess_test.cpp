@@ -393,14 +393,20 @@ TEST(PostprocessCurved, HeavilyDamagedCagesStayManifold) {
 namespace {
 /// Open cylinder x² + y² = 1, 0 <= z <= 2, as a triangle mesh (nu × nv cells, two triangles each)
 /// or as a quad cage (nu × nv quads) with the same vertex rings.
-qc::TriMesh cylinder_tris(int nu, int nv) {
-  qc::TriMesh m;
+/// Vertex rings i = 0..nu-1 (around), j = 0..nv (up) of the cylinder, added to m.
+template <class Mesh>
+std::vector<qc::VertexHandle> cylinder_rings(Mesh& m, int nu, int nv) {
   std::vector<qc::VertexHandle> v;
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const double a = 2 * M_PI * i / nu;
       v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), 2.0 * j / nv)));
     }
+  return v;
+}
+qc::TriMesh cylinder_tris(int nu, int nv) {
+  qc::TriMesh m;
+  const auto v = cylinder_rings(m, nu, nv);
   auto id = [&](int i, int j) { return v[static_cast<size_t>(j * nu + (i % nu))]; };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
@@ -411,12 +417,7 @@ qc::TriMesh cylinder_tris(int nu, int nv) {
 }
 PolyMesh cylinder_quads(int nu, int nv) {
   PolyMesh m;
-  std::vector<qc::VertexHandle> v;
-  for (int j = 0; j <= nv; ++j)
-    for (int i = 0; i < nu; ++i) {
-      const double a = 2 * M_PI * i / nu;
-      v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), 2.0 * j / nv)));
-    }
+  const auto v = cylinder_rings(m, nu, nv);
   auto id = [&](int i, int j) { return v[static_cast<size_t>(j * nu + (i % nu))]; };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) m.add_face(std::vector<qc::VertexHandle>{id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
