@@ -687,19 +687,35 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   ao.extend = o.extend;
   ao.extend.corners = o.corners;
   std::vector<char> tried;
+  // Per-face errors, computed once and then only for faces an insertion changed: every face whose
+  // vertex loop changed holds one of the vertices the insertion created (vertices never move).
+  std::vector<double> error;
+  auto update_errors = [&](std::size_t first_new_vertex) {
+    error.resize(cage.n_faces(), -1.0);
+    for (auto f : cage.faces())
+      if (error[f.idx()] < 0) error[f.idx()] = face_surface_error(cage, M, f);
+    for (std::size_t v = first_new_vertex; v < cage.n_vertices(); ++v) {
+      const VertexHandle vh(static_cast<int>(v));
+      if (cage.status(vh).deleted()) continue;
+      for (auto f : cage.vf_range(vh)) error[f.idx()] = face_surface_error(cage, M, f);
+    }
+  };
+  auto count_over = [&] {
+    int n = 0;
+    for (auto f : cage.faces()) n += error[f.idx()] > limit ? 1 : 0;
+    return n;
+  };
+  update_errors(cage.n_vertices());
+  st.faces_over_before = count_over();
   // The face count is the user's: refinement adds at most max_added_fraction of it.
   int budget = static_cast<int>(o.max_added_fraction * static_cast<double>(cage.n_faces()));
   for (int round = 0; round < o.max_sequences && budget >= 2; ++round) {
     check_interrupt();
     FaceHandle worst;
     double worst_e = limit;
-    int over = 0;
     for (auto f : cage.faces()) {
-      const double e = face_surface_error(cage, M, f);
-      if (e <= limit) continue;
-      ++over;
-      if (round == 0) st.faces_over_before = over;
-      if (cage.valence(f) != 4 || e <= worst_e || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]))
+      const double e = error[f.idx()];
+      if (e <= worst_e || cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]))
         continue;
       // Any convex quad (corners below the flat range): far faces sit at irregular vertices.
       bool convex = true;
@@ -712,16 +728,17 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     if (!worst.is_valid()) break;
     if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
     tried[worst.idx()] = 1;
+    const std::size_t first_new_vertex = cage.n_vertices();
     const int added = insert_sequence_through(cage, geo, worst, std::min(o.max_faces_per_sequence, budget), ao);
     if (added > 0) {
       ++st.sequences;
       st.faces_added += added;
       budget -= added;
     }
+    update_errors(first_new_vertex);
   }
+  st.faces_over_after = count_over();
   cage.garbage_collection();
-  st.faces_over_after = 0;
-  for (auto f : cage.faces()) st.faces_over_after += face_surface_error(cage, M, f) > limit ? 1 : 0;
   return st;
 }
 
