@@ -3,6 +3,7 @@
 #include "remesh/defect_pairing.h"
 
 #include "remesh/errors.h"
+#include "remesh/face_loop.h"
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -20,17 +21,19 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence
-/// `valence` (3) whose inner angle is within 180° − t_min of 180°.
-bool t_corner(double angle_rad, double t_min_deg) { return std::abs(angle_rad / kDeg - 180.0) <= 180.0 - t_min_deg; }
+/// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence 3
+/// (`valence`: its valence in the mesh being judged) whose inner angle is within 180° − t_min of
+/// 180°.
+bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad, double t_min_deg) {
+  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - t_min_deg;
+}
 
 /// Geometric corners of f: all corners but the T-vertex corners.
 int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, double t_min_deg) {
   int g = 0;
   for (auto h : m.fh_range(f)) {
     const VertexHandle v = m.to_vertex_handle(h);
-    const bool flat = !m.is_boundary(v) && m.valence(v) == 3 && t_corner(geo.corner_angle(h), t_min_deg);
-    g += flat ? 0 : 1;
+    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h), t_min_deg) ? 0 : 1;
   }
   return g;
 }
@@ -51,33 +54,23 @@ struct Plan {
 /// vertex).
 bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<HalfedgeHandle>& loop) {
   loop.clear();
+  auto inside = [&](HalfedgeHandle n) {  // n's edge is interior to the region
+    const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(n));
+    return o.is_valid() && contains(region, o);
+  };
   int boundary = 0;
   HalfedgeHandle start;
   std::vector<VertexHandle> verts;
   for (auto f : region)
     for (auto h : m.fh_range(f)) {
       verts.push_back(m.to_vertex_handle(h));
-      const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(h));
-      if (!o.is_valid() || !contains(region, o)) {
+      if (!inside(h)) {
         ++boundary;
         if (!start.is_valid()) start = h;
       }
     }
   if (!start.is_valid()) return false;
-  HalfedgeHandle h = start;
-  do {
-    loop.push_back(h);
-    if (static_cast<int>(loop.size()) > boundary) return false;
-    HalfedgeHandle n = m.next_halfedge_handle(h);
-    int guard = 0;
-    while (true) {
-      const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(n));
-      if (!o.is_valid() || !contains(region, o)) break;
-      n = m.next_halfedge_handle(m.opposite_halfedge_handle(n));
-      if (++guard > 64) return false;
-    }
-    h = n;
-  } while (h != start);
+  if (!merged_face_loop(m, start, inside, boundary, loop)) return false;
   if (static_cast<int>(loop.size()) != boundary) return false;
   std::vector<VertexHandle> lv;
   for (auto x : loop) lv.push_back(m.from_vertex_handle(x));
@@ -97,6 +90,22 @@ std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<Face
       if (o.is_valid() && contains(region, o) && f.idx() < o.idx()) out.push_back(m.edge_handle(h));
     }
   return out;
+}
+
+/// Would an edge a-b duplicate an edge that stays (one not among the region's interior edges)?
+bool duplicates_kept_edge(const PolyMesh& m, VertexHandle a, VertexHandle b, const std::vector<EdgeHandle>& interior) {
+  const HalfedgeHandle h = m.find_halfedge(a, b);
+  return h.is_valid() && std::find(interior.begin(), interior.end(), m.edge_handle(h)) == interior.end();
+}
+
+/// Vertex index -> number of the given edges incident to it.
+std::map<int, int> edge_degree(const PolyMesh& m, const std::vector<EdgeHandle>& edges) {
+  std::map<int, int> d;
+  for (auto e : edges) {
+    ++d[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+    ++d[m.to_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+  }
+  return d;
 }
 
 class Planner {
@@ -119,11 +128,7 @@ class Planner {
       if (geo_.is_feature(e)) return best;
     const int n = static_cast<int>(loop.size());
     if (n < 4 || n > o_.max_loop_vertices) return best;
-    removed_.clear();
-    for (auto e : interior_) {
-      ++removed_[m_.from_vertex_handle(m_.halfedge_handle(e, 0)).idx()];
-      ++removed_[m_.to_vertex_handle(m_.halfedge_handle(e, 0)).idx()];
-    }
+    removed_ = edge_degree(m_, interior_);
     std::vector<VertexHandle> vs(n);
     std::vector<double> ang(n);
     for (int t = 0; t < n; ++t) vs[t] = m_.from_vertex_handle(loop[t]);
@@ -186,13 +191,38 @@ class Planner {
     return best;
   }
 
+  /// Topological and surface checks on the current mesh (other regions may have changed it).
+  bool still_valid(const Plan& p) const {
+    const auto inner = interior_edges(m_, p.region);
+    for (const auto& [a, b] : p.chords)
+      if (duplicates_kept_edge(m_, a, b, inner)) return false;
+    std::map<int, int> delta = edge_degree(m_, inner);  // edges removed at each vertex...
+    for (auto& [vi, d] : delta) d = -d;
+    for (const auto& [a, b] : p.chords) {  // ... and chords added
+      ++delta[a.idx()];
+      ++delta[b.idx()];
+    }
+    for (const auto& [vi, d] : delta) {
+      const VertexHandle v(vi);
+      if (!m_.is_boundary(v) && static_cast<int>(m_.valence(v)) + d < 3) return false;
+    }
+    if (max_dist_ > 0)
+      for (const auto& f : p.faces) {
+        Vec3d c(0, 0, 0);
+        for (auto v : f) c += m_.point(v);
+        c /= static_cast<double>(f.size());
+        if (!M_.within(c, max_dist_)) return false;
+      }
+    return true;
+  }
+
  private:
   /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
   /// there: interior, valence 3 once the region's interior edges are gone, and flat.
   bool is_flat(VertexHandle v, double angle) const {
     const auto it = removed_.find(v.idx());
     const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
-    return !m_.is_boundary(v) && keep == 3 && t_corner(angle, o_.t_corner_min_deg);
+    return is_t_vertex_corner(m_, v, keep, angle, o_.t_corner_min_deg);
   }
 
   struct Choice {
@@ -274,11 +304,7 @@ class Planner {
   }
 
   /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
-  bool chord_blocked(int s, int t) const {
-    const HalfedgeHandle h = m_.find_halfedge(V_[s], V_[t]);
-    if (!h.is_valid()) return false;
-    return std::find(interior_.begin(), interior_.end(), m_.edge_handle(h)) == interior_.end();
-  }
+  bool chord_blocked(int s, int t) const { return duplicates_kept_edge(m_, V_[s], V_[t], interior_); }
 
   void collect(int i, int j, const Choice& ch, bool closing_run, Plan& out) const {
     const int q[4] = {i, ch.k, ch.l, j};
@@ -316,36 +342,6 @@ class Planner {
   std::vector<EdgeHandle> interior_;
   std::map<int, int> removed_;  // vertex index -> interior edges of the region at it
 
- public:
-  /// Topological and surface checks on the current mesh (other regions may have changed it).
-  bool still_valid(const Plan& p) const {
-    const auto inner = interior_edges(m_, p.region);
-    for (const auto& [a, b] : p.chords) {
-      const HalfedgeHandle h = m_.find_halfedge(a, b);
-      if (h.is_valid() && std::find(inner.begin(), inner.end(), m_.edge_handle(h)) == inner.end()) return false;
-    }
-    std::map<int, int> delta;
-    for (auto e : inner) {
-      --delta[m_.from_vertex_handle(m_.halfedge_handle(e, 0)).idx()];
-      --delta[m_.to_vertex_handle(m_.halfedge_handle(e, 0)).idx()];
-    }
-    for (const auto& [a, b] : p.chords) {
-      ++delta[a.idx()];
-      ++delta[b.idx()];
-    }
-    for (const auto& [vi, d] : delta) {
-      const VertexHandle v(vi);
-      if (!m_.is_boundary(v) && static_cast<int>(m_.valence(v)) + d < 3) return false;
-    }
-    if (max_dist_ > 0)
-      for (const auto& f : p.faces) {
-        Vec3d c(0, 0, 0);
-        for (auto v : f) c += m_.point(v);
-        c /= static_cast<double>(f.size());
-        if (!M_.within(c, max_dist_)) return false;
-      }
-    return true;
-  }
 };
 
 struct EdgeTags {

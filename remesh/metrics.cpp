@@ -1,6 +1,7 @@
 #include "remesh/metrics.h"
 
 #include "remesh/errors.h"
+#include "remesh/geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -280,11 +281,8 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
     Vec3d n = vnormal[static_cast<size_t>(at)];
     const double nl = n.norm();
     if (!(nl > 0)) return corner_angle(m.points[prev], m.points[at], m.points[next]) * kRadToDeg;
-    n /= nl;
-    Vec3d u = m.points[prev] - m.points[at], w = m.points[next] - m.points[at];
-    u -= OpenMesh::dot(u, n) * n;
-    w -= OpenMesh::dot(w, n) * n;
-    return corner_angle(u, Vec3d(0, 0, 0), w) * kRadToDeg;
+    const double a = corner_angle_in_plane(m.points[prev], m.points[at], m.points[next], n / nl) * kRadToDeg;
+    return std::min(a, 360.0 - a);  // unsigned, as the 3D angle was
   };
   std::vector<double> max_corner(static_cast<size_t>(nv), 0.0);
   double dev_sum = 0, planar_sum = 0, sj_sum = 0, sj_min = std::numeric_limits<double>::infinity();

@@ -855,11 +855,12 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
   // Defect pairing runs once: after the relaxation when there is one (the corner angles it
   // judges are then nearly final), else after the sequence removal.
   const bool pair_after_relax = options.relax;
-  if (options.pair_defects && !pair_after_relax) {
+  auto run_pairing = [&](DefectPairingStats& out) {
     const auto t = Clock::now();
-    st.pairing = pair_defects(cage, M, options.pairing_options);
+    out = pair_defects(cage, M, options.pairing_options);
     st.seconds_pairing = secs(t);
-  }
+  };
+  if (options.pair_defects && !pair_after_relax) run_pairing(st.pairing);
   progress_advance(progress);
   if (options.target_faces > 0) {
     const auto t = Clock::now();
@@ -878,11 +879,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.relax_iterations = st.relax.iterations;
     st.seconds_relax = secs(t);
   }
-  if (options.pair_defects && pair_after_relax) {
-    const auto t = Clock::now();
-    st.pairing_after_relax = pair_defects(cage, M, options.pairing_options);
-    st.seconds_pairing = secs(t);
-  }
+  if (options.pair_defects && pair_after_relax) run_pairing(st.pairing_after_relax);
   if (options.orthogonalize) {
     const auto t = Clock::now();
     OrthogonalizeOptions oo = options.orthogonalize_options;

@@ -1,6 +1,7 @@
 // Quad extraction (paper §3.4). See quad_extraction.h for the rules.
 #include "remesh/quad_extraction.h"
 
+#include "remesh/face_loop.h"
 #include "remesh/features.h"
 #include "remesh/geometry.h"
 #include "remesh/surface_index.h"
@@ -30,20 +31,8 @@ struct Extractor {
 
   // Boundary loop of the (merged) face containing halfedge h (h's edge must not be removed).
   bool loop(HalfedgeHandle h, std::vector<HalfedgeHandle>& out, int max_len = 64) const {
-    out.clear();
-    HalfedgeHandle start = h;
-    do {
-      out.push_back(h);
-      if (static_cast<int>(out.size()) > max_len) return false;
-      HalfedgeHandle n = m.next_halfedge_handle(h);
-      int guard = 0;
-      while (removed[m.edge_handle(n).idx()]) {
-        n = m.next_halfedge_handle(m.opposite_halfedge_handle(n));
-        if (++guard > 64) return false;
-      }
-      h = n;
-    } while (h != start);
-    return true;
+    return merged_face_loop(m, h, [&](HalfedgeHandle n) { return removed[m.edge_handle(n).idx()] != 0; }, max_len,
+                            out);
   }
 
   // Corner angles (radians, in [0, 2π)) of a loop, measured around its Newell normal.
