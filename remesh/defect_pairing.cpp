@@ -1,5 +1,5 @@
-// Defect pairing (ours, see remesh/defect_pairing.h): re-quadrangulation of small regions holding
-// two non-quad faces, by chords chosen with a dynamic programme over the region's corner polygon.
+// Defect pairing (ours, see remesh/defect_pairing.h): re-quadrangulation of small face paths
+// starting at a non-quad face, by chords chosen with a dynamic programme over the path's polygon.
 #include "remesh/defect_pairing.h"
 
 #include "remesh/errors.h"

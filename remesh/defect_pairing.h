@@ -1,6 +1,6 @@
 // Defect pairing (ours; the paper's §5 "Such polygons may be further improved by some heuristic
 // rules that try to split or merge them appropriately"): removes leftover non-quad faces of a
-// quad-dominant cage by re-quadrangulating small regions that contain two of them.
+// quad-dominant cage by re-quadrangulating small face paths that start at one of them.
 //
 // pair_defects(cage, M, options) -> DefectPairingStats
 //   cage   quad-dominant PolyMesh whose vertices lie on M (post-processing input, postprocess.h).
