@@ -309,8 +309,27 @@ struct SplitChoice {
 };
 
 /// Evaluates the chord r -> (vertex j | new point X on edge k) of polygon p; updates best.
-void evaluate_chord(const std::vector<P2>& p, int r, int j, int k, double s, P2 X, const CornerOptions& o,
-                    int nonconvex_face, SplitChoice* best) {
+/// The face in 3D for the tangent-plane test of a split: vertex positions and normals (on M).
+struct Face3 {
+  std::vector<Vec3d> p, n;
+};
+
+/// Non-convex corners of the sub-polygon `idx` of f (index -1: the new vertex x with normal nx),
+/// each measured in its vertex's tangent plane as the rest of post-processing measures them.
+int tangent_nonconvex(const Face3& f, const std::vector<int>& idx, const Vec3d& x, const Vec3d& nx,
+                      const CornerOptions& o) {
+  const int m = static_cast<int>(idx.size());
+  auto pos = [&](int i) { return idx[i] < 0 ? x : f.p[idx[i]]; };
+  int n = 0;
+  for (int i = 0; i < m; ++i) {
+    const double a = CageGeometry::angle_of(pos((i + m - 1) % m), pos(i), pos((i + 1) % m), idx[i] < 0 ? nx : f.n[idx[i]]);
+    n += classify_corner(a, o) == CornerKind::NonConvex ? 1 : 0;
+  }
+  return n;
+}
+
+void evaluate_chord(const std::vector<P2>& p, const Face3& f3, int r, int j, int k, double s, P2 X,
+                    const CornerOptions& o, int nonconvex_face, SplitChoice* best) {
   const int n = static_cast<int>(p.size());
   const P2 R = p[r];
   const P2 T = j >= 0 ? p[j] : X;
@@ -322,35 +341,48 @@ void evaluate_chord(const std::vector<P2>& p, int r, int j, int k, double s, P2 
     if (j < 0 && i == k) continue;
     if (segments_cross(R, T, p[i], p[i2])) return;
   }
-  // Sub-polygons: A = r .. t (forward), B = t .. r (forward).
-  std::vector<P2> A, B;
+  // Sub-polygons: A = r .. t (forward), B = t .. r (forward), as indices into p (-1: X).
+  std::vector<int> ia, ib;
   if (j >= 0) {
     for (int i = r;; i = (i + 1) % n) {
-      A.push_back(p[i]);
+      ia.push_back(i);
       if (i == j) break;
     }
     for (int i = j;; i = (i + 1) % n) {
-      B.push_back(p[i]);
+      ib.push_back(i);
       if (i == r) break;
     }
   } else {
     // X lies on edge k -> k+1.
     for (int i = r;; i = (i + 1) % n) {
-      A.push_back(p[i]);
+      ia.push_back(i);
       if (i == k) break;
     }
-    A.push_back(X);
-    B.push_back(X);
+    ia.push_back(-1);
+    ib.push_back(-1);
     for (int i = (k + 1) % n;; i = (i + 1) % n) {
-      B.push_back(p[i]);
+      ib.push_back(i);
       if (i == r) break;
     }
   }
-  if (A.size() < 3 || B.size() < 3) return;
+  if (ia.size() < 3 || ib.size() < 3) return;
+  std::vector<P2> A, B;
+  for (int i : ia) A.push_back(i < 0 ? X : p[i]);
+  for (int i : ib) B.push_back(i < 0 ? X : p[i]);
   if (signed_area(A) <= 0 || signed_area(B) <= 0) return;
   const std::vector<double> aa = angles2(A), ab = angles2(B);
   const FaceQuality qa = quality_of(aa, o), qb = quality_of(ab, o);
   if (qa.nonconvex + qb.nonconvex >= nonconvex_face) return;  // must remove a non-convex corner
+  // The same in the tangent planes: a split that is fine in the face's plane can leave a folded
+  // triangle on a bent face (corners like 358° / 1° / 171°), which `stats` counts as flipped.
+  Vec3d x3(0, 0, 0), nx(0, 0, 0);
+  if (j < 0) {
+    const int k2 = (k + 1) % n;
+    x3 = (1.0 - s) * f3.p[k] + s * f3.p[k2];
+    nx = f3.n[k] + f3.n[k2];
+    if (nx.norm() > 0) nx.normalize();
+  }
+  if (tangent_nonconvex(f3, ia, x3, nx, o) + tangent_nonconvex(f3, ib, x3, nx, o) >= nonconvex_face) return;
   const int pen = qa.penalty() + qb.penalty();
   const double dev = rect_deviation(aa, o) + rect_deviation(ab, o);
   if (pen < best->penalty || (pen == best->penalty && dev < best->deviation - 1e-9)) {
@@ -387,6 +419,9 @@ FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const Fac
     p[i] = {OpenMesh::dot(p3[i], t1), OpenMesh::dot(p3[i], t2)};
   }
   std::vector<double> ang(n);
+  Face3 f3;
+  f3.p = p3;
+  for (int i = 0; i < n; ++i) f3.n.push_back(geo.normal(cage.to_vertex_handle(hs[i])));
   int nonconvex = 0;
   for (int i = 0; i < n; ++i) {
     ang[i] = geo.corner_angle(hs[i]);
@@ -399,7 +434,7 @@ FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const Fac
     const int rp = (r + n - 1) % n, rn = (r + 1) % n;
     for (int j = 0; j < n; ++j) {
       if (j == r || j == rp || j == rn) continue;
-      evaluate_chord(p, r, j, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+      evaluate_chord(p, f3, r, j, -1, 0, {0, 0}, o.corners, nonconvex, &best);
     }
     // Continuations of the two edges at r.
     const P2 dirs[2] = {p[r] - p[rp], p[r] - p[rn]};
@@ -425,12 +460,12 @@ FaceHandle split_once(PolyMesh& cage, CageGeometry& geo, FaceHandle f, const Fac
       if (hit < 0) continue;
       const int k2 = (hit + 1) % n;
       if (hit_s < o.snap_fraction) {
-        if (hit != rp && hit != rn && hit != r) evaluate_chord(p, r, hit, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+        if (hit != rp && hit != rn && hit != r) evaluate_chord(p, f3, r, hit, -1, 0, {0, 0}, o.corners, nonconvex, &best);
       } else if (hit_s > 1 - o.snap_fraction) {
-        if (k2 != rp && k2 != rn && k2 != r) evaluate_chord(p, r, k2, -1, 0, {0, 0}, o.corners, nonconvex, &best);
+        if (k2 != rp && k2 != rn && k2 != r) evaluate_chord(p, f3, r, k2, -1, 0, {0, 0}, o.corners, nonconvex, &best);
       } else {
         const P2 X{p[hit].x + hit_s * (p[k2].x - p[hit].x), p[hit].y + hit_s * (p[k2].y - p[hit].y)};
-        evaluate_chord(p, r, -1, hit, hit_s, X, o.corners, nonconvex, &best);
+        evaluate_chord(p, f3, r, -1, hit, hit_s, X, o.corners, nonconvex, &best);
       }
     }
   }
@@ -502,26 +537,101 @@ long isotropic_vertices_for_target(long vertices_used, long faces_obtained, long
 }
 
 namespace {
-/// Inserts one edge sequence through the largest regular 4-vertex quad, across its long sides, and
-/// extends both new T-vertices. Returns faces added (0 if no candidate).
-/// Returns -1 when no candidate face is left.
-/// Splits the quad `best` along its longer midline and extends the two new T-vertices' sequences
-/// (at most `budget` faces in all). Returns the faces added (0: a side is a tagged feature).
-int insert_sequence_through(PolyMesh& cage, CageGeometry& geo, FaceHandle best, int budget, const AdjustOptions& o) {
+/// The geometric sides of face f: chains of halfedges between its non-flat corners (a quad, or a
+/// T-face whose other corners are flat T-vertex corners, §3.4.2, has four). False when f has a
+/// non-convex corner or fewer than three non-flat corners.
+bool geometric_sides(const PolyMesh& cage, const CageGeometry& geo, FaceHandle f, const CornerOptions& o,
+                     std::vector<std::vector<HalfedgeHandle>>& sides) {
+  sides.clear();
   std::vector<HalfedgeHandle> hs;
-  for (auto h : cage.fh_range(best)) hs.push_back(h);
-  const double l02 = cage.calc_edge_length(hs[0]) + cage.calc_edge_length(hs[2]);
-  const double l13 = cage.calc_edge_length(hs[1]) + cage.calc_edge_length(hs[3]);
-  const int a = l02 >= l13 ? 0 : 1;
-  const HalfedgeHandle ha = hs[a], hb = hs[a + 2];
-  if (geo.is_tagged_feature(cage.edge_handle(ha)) || geo.is_tagged_feature(cage.edge_handle(hb))) return 0;
-  const bool ba = cage.is_boundary(cage.edge_handle(ha)), bb = cage.is_boundary(cage.edge_handle(hb));
-  const VertexHandle ua = cage.add_vertex(geo.project(cage.calc_edge_midpoint(ha)));
-  const VertexHandle ub = cage.add_vertex(geo.project(cage.calc_edge_midpoint(hb)));
-  set_new_vertex_props(cage, ua, ba ? 1 : 0);
-  set_new_vertex_props(cage, ub, bb ? 1 : 0);
-  cage.split_edge_copy(cage.edge_handle(ha), ua);
-  cage.split_edge_copy(cage.edge_handle(hb), ub);
+  std::vector<char> flat;  // flat[i]: the corner at from_vertex(hs[i]) is flat
+  for (auto h : cage.fh_range(f)) hs.push_back(h);
+  const std::size_t k = hs.size();
+  int corners = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const double a = geo.corner_angle(hs[(i + k - 1) % k]);
+    if (a > kPi + o.flat_tolerance_deg * kDeg) return false;
+    flat.push_back(a >= kPi - o.flat_tolerance_deg * kDeg ? 1 : 0);
+    corners += flat.back() ? 0 : 1;
+  }
+  if (corners < 3) return false;
+  std::size_t first = 0;
+  while (flat[first]) ++first;
+  for (std::size_t j = 0; j < k; ++j) {
+    const std::size_t i = (first + j) % k;
+    if (!flat[i]) sides.emplace_back();
+    sides.back().push_back(hs[i]);
+  }
+  return true;
+}
+
+/// End of a midline on one geometric side: the side's flat vertex nearest its middle (arc length)
+/// when that lies within the middle `snap` fraction of the side, else the point at the middle of
+/// the edge holding it (a new vertex there).
+struct MidlineEnd {
+  VertexHandle existing;  // valid: end at this flat vertex
+  HalfedgeHandle edge;    // else: split this halfedge's edge at parameter t from its from-vertex
+  double t = 0.5;
+};
+
+MidlineEnd plan_midline_end(const PolyMesh& cage, const std::vector<HalfedgeHandle>& side, double snap) {
+  MidlineEnd end;
+  double total = 0;
+  for (auto h : side) total += cage.calc_edge_length(h);
+  double best_off = snap * 0.5 * total, s = 0;
+  for (std::size_t i = 0; i + 1 < side.size(); ++i) {
+    s += cage.calc_edge_length(side[i]);
+    if (std::abs(s - 0.5 * total) <= best_off) {
+      best_off = std::abs(s - 0.5 * total);
+      end.existing = cage.to_vertex_handle(side[i]);
+    }
+  }
+  if (end.existing.is_valid()) return end;
+  s = 0;
+  for (auto h : side) {
+    const double l = cage.calc_edge_length(h);
+    if (s + l >= 0.5 * total || h == side.back()) {
+      end.edge = h;
+      end.t = side.size() == 1 || l <= 0 ? 0.5 : std::clamp((0.5 * total - s) / l, 0.0, 1.0);
+      return end;
+    }
+    s += l;
+  }
+  return end;
+}
+
+VertexHandle apply_midline_end(PolyMesh& cage, CageGeometry& geo, const MidlineEnd& end) {
+  if (end.existing.is_valid()) return end.existing;
+  const EdgeHandle e = cage.edge_handle(end.edge);
+  const Vec3d a = cage.point(cage.from_vertex_handle(end.edge)), b = cage.point(cage.to_vertex_handle(end.edge));
+  const VertexHandle u = cage.add_vertex(geo.project(a + (b - a) * end.t));
+  set_new_vertex_props(cage, u, cage.is_boundary(e) ? 1 : 0);
+  cage.split_edge_copy(e, u);
+  return u;
+}
+
+/// Splits face `best` (four geometric corners, see geometric_sides) along its longer midline, the
+/// segment between the middles of its two longer opposite sides, and extends the new T-vertices'
+/// sequences (§3.4.2) with at most `budget` faces in all. A flat vertex near a side's middle ends
+/// the midline instead of a new vertex (it stops being a T-vertex). Returns the faces added (0: no
+/// split, because a side's middle lies on a tagged feature edge or the two ends share an edge).
+int insert_sequence_through(PolyMesh& cage, CageGeometry& geo, FaceHandle best, int budget, const AdjustOptions& o) {
+  std::vector<std::vector<HalfedgeHandle>> sides;
+  if (!geometric_sides(cage, geo, best, o.corners, sides) || sides.size() != 4) return 0;
+  auto length = [&](int i) {
+    double l = 0;
+    for (auto h : sides[i]) l += cage.calc_edge_length(h);
+    return l;
+  };
+  const int a = length(0) + length(2) >= length(1) + length(3) ? 0 : 1;
+  constexpr double kSnap = 0.4;  // flat vertices within the middle 40% of a side end the midline
+  const MidlineEnd ea = plan_midline_end(cage, sides[a], kSnap), eb = plan_midline_end(cage, sides[a + 2], kSnap);
+  for (const MidlineEnd* e : {&ea, &eb})
+    if (!e->existing.is_valid() && geo.is_tagged_feature(cage.edge_handle(e->edge))) return 0;
+  if (ea.existing.is_valid() && eb.existing.is_valid() && cage.find_halfedge(ea.existing, eb.existing).is_valid())
+    return 0;
+  const VertexHandle ua = apply_midline_end(cage, geo, ea);
+  const VertexHandle ub = apply_midline_end(cage, geo, eb);
   // Halfedge of `best` ending at ua, and the one starting at ub.
   HalfedgeHandle in_a;
   for (auto h : cage.fh_range(best))
@@ -534,7 +644,50 @@ int insert_sequence_through(PolyMesh& cage, CageGeometry& geo, FaceHandle best, 
   for (VertexHandle u : {ua, ub}) {
     if (added >= budget) break;
     TVertex t;
-    if (!is_t_vertex(geo, u, o.corners, &t)) continue;
+    if (cage.valence(u) != 3 || !is_t_vertex(geo, u, o.corners, &t)) continue;
+    bool met = false, boundary = false;
+    added += extend_one_sequence(cage, geo, t, o.extend, budget - added, &met, &boundary);
+  }
+  return added;
+}
+
+/// Splits the triangle-shaped face `tri` (three geometric corners; its sides may hold flat
+/// T-vertices) into three quads around a new centre vertex, Catmull-Clark style: each side's
+/// middle (a flat vertex near it, else a new vertex, as for midlines) is joined to the centroid
+/// projected onto M. New side vertices are T-vertices of the neighbours, whose sequences are
+/// extended (§3.4.2) with at most `budget` faces in all. Returns the faces added (0: a side's
+/// middle lies on a tagged feature edge).
+int split_triangle_into_quads(PolyMesh& cage, CageGeometry& geo, FaceHandle tri, int budget, const AdjustOptions& o) {
+  std::vector<std::vector<HalfedgeHandle>> sides;
+  if (!geometric_sides(cage, geo, tri, o.corners, sides) || sides.size() != 3) return 0;
+  constexpr double kSnap = 0.4;  // as in insert_sequence_through
+  std::vector<MidlineEnd> ends;
+  for (const auto& side : sides) {
+    ends.push_back(plan_midline_end(cage, side, kSnap));
+    if (!ends.back().existing.is_valid() && geo.is_tagged_feature(cage.edge_handle(ends.back().edge))) return 0;
+  }
+  Vec3d centroid(0, 0, 0);
+  for (const auto& side : sides) centroid += cage.point(cage.from_vertex_handle(side.front())) / 3.0;
+  std::vector<VertexHandle> mids;
+  const int old_vertices = static_cast<int>(cage.n_vertices());
+  for (const MidlineEnd& e : ends) mids.push_back(apply_midline_end(cage, geo, e));
+  const VertexHandle c = cage.add_vertex(geo.project(centroid));
+  set_new_vertex_props(cage, c, 0);
+  cage.split(tri, c);  // a fan of triangles around c
+  std::vector<EdgeHandle> spokes;
+  for (auto h : cage.voh_range(c)) {
+    set_new_edge_props(cage, cage.edge_handle(h));
+    const VertexHandle u = cage.to_vertex_handle(h);
+    if (std::find(mids.begin(), mids.end(), u) == mids.end()) spokes.push_back(cage.edge_handle(h));
+  }
+  for (EdgeHandle e : spokes) cage.remove_edge(e);
+  int added = 2;
+  geo.invalidate();
+  for (VertexHandle u : mids) {
+    if (added >= budget) break;
+    TVertex t;
+    if (u.idx() < old_vertices) continue;  // an existing flat vertex: no longer a T-vertex
+    if (cage.valence(u) != 3 || !is_t_vertex(geo, u, o.corners, &t)) continue;
     bool met = false, boundary = false;
     added += extend_one_sequence(cage, geo, t, o.extend, budget - added, &met, &boundary);
   }
@@ -660,18 +813,42 @@ int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOpti
   }
 }
 
-/// Largest distance to M over the face's sample points: its vertex centroid, its edge midpoints
-/// and the centroids of its fan triangles (the surface `quadcage stats` measures).
-double face_surface_error(const PolyMesh& cage, const SurfaceIndex& M, FaceHandle f) {
-  std::vector<Vec3d> p;
-  for (auto v : cage.fv_range(f)) p.push_back(cage.point(v));
+/// Largest distance to M over the sample points of the polygon p (in order): its vertex centroid,
+/// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
+/// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
+/// per triangle): on a curved n-gon the largest distance is often off the centroids.
+double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above) {
   const size_t k = p.size();
   Vec3d c(0, 0, 0);
   for (const auto& q : p) c += q;
   double e = M.closest(c / static_cast<double>(k)).distance;
   for (size_t i = 0; i < k; ++i) e = std::max(e, M.closest(0.5 * (p[i] + p[(i + 1) % k])).distance);
   for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, M.closest((p[0] + p[i] + p[i + 1]) / 3.0).distance);
+  if (e <= dense_above) return e;
+  constexpr int kSteps = 8;
+  for (size_t i = 1; i + 1 < k; ++i)
+    for (int u = 0; u <= kSteps; ++u)
+      for (int w = 0; u + w <= kSteps; ++w) {
+        const int r = kSteps - u - w;
+        if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
+        const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
+        e = std::max(e, M.closest(q).distance);
+      }
   return e;
+}
+
+/// The face's vertices in the order the writers list them (to_raw_mesh): from the from-vertex of
+/// its halfedge handle. Fan-triangulating readers (`quadcage stats`, most importers) fan from the
+/// first of them.
+std::vector<Vec3d> written_polygon(const PolyMesh& cage, FaceHandle f) {
+  std::vector<Vec3d> p;
+  for (auto h : cage.fh_range(f)) p.push_back(cage.point(cage.from_vertex_handle(h)));
+  return p;
+}
+
+/// fan_error of the face as written.
+double face_surface_error(const PolyMesh& cage, const SurfaceIndex& M, FaceHandle f, double dense_above) {
+  return fan_error(written_polygon(cage, f), M, dense_above);
 }
 }  // namespace
 
@@ -687,25 +864,53 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   ao.extend = o.extend;
   ao.extend.corners = o.corners;
   std::vector<char> tried;
-  // Per-face errors, computed once and then only for faces an insertion changed: every face whose
-  // vertex loop changed holds one of the vertices the insertion created (vertices never move).
+  std::vector<std::vector<HalfedgeHandle>> sides;
+  // Per-face errors, computed once and then only for faces an insertion changed: every such face
+  // holds a vertex of the split face or one the insertion created, or a neighbour of a created
+  // vertex (vertices never move).
   std::vector<double> error;
-  auto update_errors = [&](std::size_t first_new_vertex) {
+  auto update_errors = [&](const std::vector<int>& changed) {
     error.resize(cage.n_faces(), -1.0);
-    for (auto f : cage.faces())
-      if (error[f.idx()] < 0) error[f.idx()] = face_surface_error(cage, M, f);
-    for (std::size_t v = first_new_vertex; v < cage.n_vertices(); ++v) {
-      const VertexHandle vh(static_cast<int>(v));
-      if (cage.status(vh).deleted()) continue;
-      for (auto f : cage.vf_range(vh)) error[f.idx()] = face_surface_error(cage, M, f);
+    for (int fi : changed) {
+      error[fi] = -1.0;
+      if (fi < static_cast<int>(tried.size())) tried[fi] = 0;  // a changed face may be split again
     }
+    for (auto f : cage.faces())
+      if (error[f.idx()] < 0) error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
   };
   auto count_over = [&] {
     int n = 0;
     for (auto f : cage.faces()) n += error[f.idx()] > limit ? 1 : 0;
     return n;
   };
-  update_errors(cage.n_vertices());
+  // Faces around `verts` in `mesh` (sorted face indices).
+  auto faces_around = [](const PolyMesh& mesh, const std::vector<int>& verts) {
+    std::vector<int> fs;
+    for (int v : verts)
+      for (auto f : mesh.vf_range(VertexHandle(v))) fs.push_back(f.idx());
+    std::sort(fs.begin(), fs.end());
+    fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
+    return fs;
+  };
+  // Faces whose (Newell) normal disagrees with M's at the closest point to their centroid: the
+  // flipped faces `quadcage stats` counts (metrics.h).
+  auto flipped_faces = [&](const PolyMesh& mesh, const std::vector<int>& fs) {
+    int n = 0;
+    for (int fi : fs) {
+      Vec3d nn(0, 0, 0), c(0, 0, 0);
+      int k = 0;
+      for (auto h : mesh.fh_range(FaceHandle(fi))) {
+        const Vec3d a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
+        nn += OpenMesh::cross(a, b);
+        c += b;
+        ++k;
+      }
+      const ClosestPoint cp = M.closest(c / static_cast<double>(k));
+      n += OpenMesh::dot(nn, M.face_normal(cp.location.face)) < 0 ? 1 : 0;
+    }
+    return n;
+  };
+  update_errors({});
   st.faces_over_before = count_over();
   // The face count is the user's: refinement adds at most max_added_fraction of it.
   int budget = static_cast<int>(o.max_added_fraction * static_cast<double>(cage.n_faces()));
@@ -715,27 +920,73 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     double worst_e = limit;
     for (auto f : cage.faces()) {
       const double e = error[f.idx()];
-      if (e <= worst_e || cage.valence(f) != 4 || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]))
-        continue;
-      // Any convex quad (corners below the flat range): far faces sit at irregular vertices.
-      bool convex = true;
-      for (auto h : cage.fh_range(f))
-        convex = convex && geo.corner_angle(h) < kPi - o.corners.flat_tolerance_deg * kDeg;
-      if (!convex) continue;
+      if (e <= worst_e || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
+      // A triangle, or any convex face with four geometric corners (a quad or a T-face): far
+      // faces sit at irregular vertices, and large T-faces are where sequences ended.
+      if (!geometric_sides(cage, geo, f, o.corners, sides) || sides.size() > 4) continue;
       worst_e = e;
       worst = f;
     }
     if (!worst.is_valid()) break;
     if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
     tried[worst.idx()] = 1;
-    const std::size_t first_new_vertex = cage.n_vertices();
-    const int added = insert_sequence_through(cage, geo, worst, std::min(o.max_faces_per_sequence, budget), ao);
-    if (added > 0) {
-      ++st.sequences;
-      st.faces_added += added;
-      budget -= added;
+    std::vector<int> around;  // the split face's vertices, then the created ones and their neighbours
+    for (auto v : cage.fv_range(worst)) around.push_back(v.idx());
+    const int old_vertices = static_cast<int>(cage.n_vertices());
+    const PolyMesh backup = cage;
+    const int max_added = std::min(o.max_faces_per_sequence, budget);
+    geometric_sides(cage, geo, worst, o.corners, sides);
+    const int added = sides.size() == 3 ? split_triangle_into_quads(cage, geo, worst, max_added, ao)
+                                        : insert_sequence_through(cage, geo, worst, max_added, ao);
+    if (added <= 0) continue;
+    for (int v = old_vertices; v < static_cast<int>(cage.n_vertices()); ++v) {
+      around.push_back(v);
+      for (auto u : cage.vv_range(VertexHandle(v))) around.push_back(u.idx());
     }
-    update_errors(first_new_vertex);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    const std::vector<int> changed = faces_around(cage, around);
+    // Undo an insertion that flips a face: projecting a midpoint onto a thin or sharply bent part
+    // of M can put it on the far side (counted over the same old vertices before and after).
+    std::vector<int> old_around;
+    for (int v : around)
+      if (v < old_vertices) old_around.push_back(v);
+    if (flipped_faces(cage, changed) > flipped_faces(backup, faces_around(backup, old_around))) {
+      cage = backup;
+      geo.invalidate();
+      ++st.undone;
+      continue;
+    }
+    ++st.sequences;
+    st.faces_added += added;
+    budget -= added;
+    update_errors(changed);
+  }
+  // The fan each face is written with: the start vertex whose fan triangles lie closest to M
+  // (a quad has two, an n-gon n), for faces beyond a quarter of the limit. Subdivision ignores the
+  // start vertex; triangulating readers see the closer surface.
+  for (auto f : cage.faces()) {
+    if (cage.valence(f) < 4 || error[f.idx()] <= 0.25 * limit) continue;
+    std::vector<HalfedgeHandle> hs;
+    for (auto h : cage.fh_range(f)) hs.push_back(h);
+    const std::vector<Vec3d> p = written_polygon(cage, f);
+    const std::size_t k = p.size();
+    double best = fan_error(p, M, 0.0);
+    std::size_t best_r = 0;
+    for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
+      std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
+      q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
+      const double e = fan_error(q, M, 0.0);
+      if (e < best - 1e-15) {
+        best = e;
+        best_r = r;
+      }
+    }
+    if (best_r > 0) {
+      cage.set_halfedge_handle(f, hs[best_r]);
+      ++st.fans_rotated;
+    }
+    error[f.idx()] = best;
   }
   st.faces_over_after = count_over();
   cage.garbage_collection();
@@ -871,6 +1122,9 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.seconds_adjust = secs(t);
   }
   progress_advance(progress);
+  // Slivers left by extraction and the structural phases, merged before the smoothing phases
+  // judge their corners (sliver_removal.h).
+  if (options.dissolve_slivers) st.slivers = dissolve_slivers(cage, options.sliver_options);
   if (options.relax) {
     const auto t = Clock::now();
     CageRelaxOptions ro = options.relax_options;

@@ -11,8 +11,11 @@
 //   4b. pair_defects          (ours, defect_pairing.h) re-quadrangulate small regions around non-quad
 //                             faces; when relax_cage runs it runs after it instead (as 6a)
 //   5. adjust_face_count      (ours) insert / remove edge sequences toward options.target_faces
+//   5b. dissolve_slivers      (ours, sliver_removal.h) merge near-collinear triangles into the face
+//                             across their long edge
 //   6. relax_cage             (§3.4.2, relaxation.h) relaxation with back-projection
 //   6b. orthogonalize_cage    (ours, relaxation.h) corner angles toward π/2, back-projected
+//   6c. refine_far_faces      (ours) split faces far from M along their midlines
 //   7. tag_t_vertices         writes prop::kTVertex for subdiv/
 // Every phase is a public function; each keeps the mesh manifold, keeps faces simple, never removes
 // or crosses a feature edge, and garbage-collects before returning (handles are renumbered).
@@ -21,6 +24,7 @@
 #include "remesh/defect_pairing.h"
 #include "remesh/mesh_types.h"
 #include "remesh/relaxation.h"
+#include "remesh/sliver_removal.h"
 #include "remesh/surface_index.h"
 #include "remesh/t_vertices.h"
 
@@ -137,25 +141,36 @@ struct FidelityOptions {
   double max_distance = 0.004;
   int max_sequences = 200;         // edge sequences inserted at most
   double max_added_fraction = 0.02;  // faces added at most, as a fraction of the cage's faces
-  int max_faces_per_sequence = 40; // faces one insertion may add (the split quad and its extension)
+  int max_faces_per_sequence = 12; // faces one insertion may add (the split quad and its extension)
   TExtendOptions extend;           // how the two new T-vertices' sequences are extended
 };
 
 struct FidelityStats {
   int faces_over_before = 0, faces_over_after = 0;  // faces beyond max_distance
   int sequences = 0, faces_added = 0;
+  int undone = 0;        // insertions undone because they flipped a face
+  int fans_rotated = 0;  // faces whose written start vertex was changed
 };
 
-/// While a convex quad (four corners below the flat range) is farther from M than max_distance,
-/// splits the farthest one along its
-/// longer midline (midpoints projected onto M) and extends the new T-vertices' edge sequences
-/// through regular quads (§3.4.2 extension rules), as adjust_face_count inserts sequences.
+/// While a face is farther from M than max_distance (sampled as face_surface_error does: centroid,
+/// edge midpoints, fan centroids, and a barycentric grid on faces above half the limit), splits the
+/// farthest one (§3.4.2 rules for the new T-vertices):
+///   - a convex face with four geometric corners (a quad, or a T-face whose other corners are flat)
+///     along its longer midline, between the middles of its two longer opposite sides; a flat
+///     vertex within the middle 40% of a side ends the midline (it stops being a T-vertex), else a
+///     new vertex does, projected onto M;
+///   - a triangle into three quads around its projected centroid (Catmull-Clark style);
+/// then extends the new T-vertices' edge sequences through regular quads, as adjust_face_count
+/// inserts sequences. An insertion that adds a flipped face (normal against M's at the closest
+/// point to its centroid, as `stats` counts them) is undone: on thin parts of M a projected
+/// midpoint can land on the far side.
 FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& options = {});
 
 // ---------------------------------------------------------------------------------------------
 
 struct PostprocessOptions {
   CornerOptions corners;        // shared corner thresholds (degrees), copied into every phase
+  bool dissolve_slivers = true; // ours: near-collinear triangles merged before relaxing (sliver_removal.h)
   bool merge = true;            // §3.4.1 merging
   bool split = true;            // §3.4.1 splitting
   bool extend_t_vertices = true;  // §3.4.2 extension (increases the face count, §5)
@@ -164,6 +179,7 @@ struct PostprocessOptions {
   bool relax = true;            // §3.4.2 final relaxation
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
+  SliverOptions sliver_options;
   MergeOptions merge_options;
   FaceSplitOptions split_options;
   TExtendOptions extend_options;
@@ -181,6 +197,7 @@ struct PostprocessStats {
   int quads_before = 0, quads_after = 0;        // faces with exactly 4 vertices
   int t_vertices_before = 0, t_vertices_after = 0;
   int merges = 0, splits = 0, t_extended = 0, t_met = 0, t_removed = 0, relax_iterations = 0;
+  SliverStats slivers;
   MergeStats merge;
   FaceSplitStats split;
   TExtendStats extend;

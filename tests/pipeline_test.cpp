@@ -118,6 +118,9 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   };
   RemeshOptions o;
   o.target_faces = 1200;
+  // Without the fidelity refinement, which splits far faces whatever made them (with it: 0.60%
+  // checked, 0.57% unchecked; without it 0.89% and 3.77%).
+  o.post.refine = false;
   const double checked = hausdorff(o);
   o.post.merge_options.max_surface_distance = 0;
   const double unchecked = hausdorff(o);

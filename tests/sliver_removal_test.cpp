@@ -1,0 +1,96 @@
+// Tests for dissolve_slivers (remesh/sliver_removal.h) on small hand-built planar cages.
+#include "remesh/sliver_removal.h"
+#include "support/planar_fixtures.h"
+
+#include "remesh/errors.h"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using qc::PolyMesh;
+using qc::test::CageBuilder;
+
+int faces_with(const PolyMesh& m, int n) {
+  int c = 0;
+  for (auto f : m.faces()) c += static_cast<int>(m.valence(f)) == n ? 1 : 0;
+  return c;
+}
+
+/// A 2 × 2 block: one quad below the segment a = (0, 0) – b = (2, 0), two quads above it sharing
+/// v = (1, h), and between them the triangle (a, b, v), a sliver when h is small (its corner at v
+/// is 180° − 2 atan(h)). Below the bottom quad and around, a frame of quads keeps every vertex of
+/// the segment at valence >= 3.
+CageBuilder sliver_block(double h) {
+  CageBuilder b;
+  b.face({{0, -1}, {2, -1}, {2, 0}, {0, 0}});         // below
+  b.face({{0, 0}, {1, h}, {1, 1}, {0, 1}});           // above, left
+  b.face({{1, h}, {2, 0}, {2, 1}, {1, 1}});           // above, right
+  b.face({{0, 0}, {2, 0}, {1, h}});                   // the sliver
+  b.face({{-1, -1}, {0, -1}, {0, 0}, {0, 1}, {-1, 1}});  // left frame (a at valence 4)
+  b.face({{2, -1}, {3, -1}, {3, 1}, {2, 1}, {2, 0}});    // right frame (b at valence 4)
+  return b;
+}
+
+TEST(SliverRemoval, ANearlyCollinearTriangleBecomesAFlatCornerOfItsNeighbour) {
+  CageBuilder b = sliver_block(0.02);  // corner at v: 177.7°
+  const qc::SliverStats st = qc::dissolve_slivers(b.mesh);
+  EXPECT_EQ(st.slivers, 1);
+  EXPECT_EQ(st.dissolved, 1);
+  EXPECT_EQ(b.mesh.n_faces(), 5u);
+  EXPECT_EQ(faces_with(b.mesh, 3), 0);
+  // The bottom quad now runs a → v → b along its top: a T-face with five vertices.
+  bool found = false;
+  for (auto f : b.mesh.faces())
+    if (b.mesh.valence(f) == 5) {
+      double ymax = -1;
+      for (auto v : b.mesh.fv_range(f)) ymax = std::max(ymax, b.mesh.point(v)[1]);
+      found = found || ymax == 0.02;
+    }
+  EXPECT_TRUE(found);
+  for (auto v : b.mesh.vertices()) EXPECT_FALSE(b.mesh.is_isolated(v));
+}
+
+TEST(SliverRemoval, ProperTrianglesFeaturesAndBadOptionsAreLeftAlone) {
+  // A triangle with a 127° corner (h = 0.5) is no sliver at the default 150°.
+  CageBuilder fat = sliver_block(0.5);
+  EXPECT_EQ(qc::dissolve_slivers(fat.mesh).slivers, 0);
+  EXPECT_EQ(fat.mesh.n_faces(), 6u);
+  // ... but is at a 120° threshold.
+  qc::SliverOptions loose;
+  loose.min_corner_deg = 120;
+  EXPECT_EQ(qc::dissolve_slivers(fat.mesh, loose).dissolved, 1);
+
+  // A tagged feature edge under the sliver is kept.
+  CageBuilder tagged = sliver_block(0.02);
+  OpenMesh::EPropHandleT<bool> fe;
+  tagged.mesh.add_property(fe, qc::prop::kFeatureEdge);
+  for (auto e : tagged.mesh.edges()) tagged.mesh.property(fe, e) = false;
+  const auto he = tagged.mesh.find_halfedge(tagged.v(0, 0), tagged.v(2, 0));
+  ASSERT_TRUE(he.is_valid());
+  tagged.mesh.property(fe, tagged.mesh.edge_handle(he)) = true;
+  const qc::SliverStats st = qc::dissolve_slivers(tagged.mesh);
+  EXPECT_EQ(st.slivers, 1);
+  EXPECT_EQ(st.dissolved, 0);
+  EXPECT_EQ(faces_with(tagged.mesh, 3), 1);
+
+  qc::SliverOptions bad;
+  bad.min_corner_deg = 180;
+  EXPECT_THROW(qc::dissolve_slivers(fat.mesh, bad), qc::UsageError);
+  bad.min_corner_deg = 150;
+  bad.max_merged_vertices = 3;
+  EXPECT_THROW(qc::dissolve_slivers(fat.mesh, bad), qc::UsageError);
+}
+
+TEST(SliverRemoval, TheMergedFaceSizeIsCapped) {
+  // Merging the sliver into the bottom quad gives a face of 5 vertices, above a cap of 4.
+  CageBuilder b = sliver_block(0.02);
+  qc::SliverOptions o;
+  o.max_merged_vertices = 4;
+  const qc::SliverStats st = qc::dissolve_slivers(b.mesh, o);
+  EXPECT_EQ(st.slivers, 1);
+  EXPECT_EQ(st.dissolved, 0);
+  EXPECT_EQ(b.mesh.n_faces(), 6u);
+}
+
+}  // namespace
