@@ -140,9 +140,6 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
     HalfedgeHandle bh = m.is_boundary(h) ? h : m.opposite_halfedge_handle(h);
     if (boundary_loop_length(m, bh, 4) <= 3) return false;
   }
-  // Topology: OpenMesh's link condition and boundary cases.
-  // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
-  if (!const_cast<TriMesh&>(m).is_collapse_ok(h)) return false;
   // A triangle whose other two edges are both feature edges would lose a feature edge.
   for (HalfedgeHandle side : {h, m.opposite_halfedge_handle(h)}) {
     if (m.is_boundary(side)) continue;
@@ -150,15 +147,23 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
     const HalfedgeHandle h2 = m.next_halfedge_handle(h1);
     if (P.is_feature(m, m.edge_handle(h1)) && P.is_feature(m, m.edge_handle(h2))) return false;
   }
-  // Geometry: no fold-over of the surviving triangles, optional max resulting edge length.
-  const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
-  if (!faces_ok_after_move(m, v0, m.point(v1), cos_max, v1)) return false;
+  // The tests below are a conjunction, ordered cheapest (and most often failing) first; the order
+  // does not change the answer. Max resulting edge length (Botsch & Kobbelt 2004: 4/3 L) first:
+  // it rejects most candidates of the remesher's collapse sweeps.
   if (std::isfinite(o.max_edge_length)) {
     for (auto w : m.vv_range(v0)) {
       if (w == v1) continue;
       if (o.metric.length(m, v1, w) > o.max_edge_length) return false;
     }
   }
+  // Geometry: no fold-over of the surviving triangles (only the faces around v0 that survive are
+  // read, so this is safe before the topology test).
+  const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
+  if (!faces_ok_after_move(m, v0, m.point(v1), cos_max, v1)) return false;
+  // Topology: OpenMesh's link condition and boundary cases (about as costly as the tests above
+  // together: it tags both 1-rings).
+  // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
+  if (!const_cast<TriMesh&>(m).is_collapse_ok(h)) return false;
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const Vec3d& p1 = m.point(v1);
     if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
@@ -223,7 +228,10 @@ VertexHandle split(TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, const Re
   const bool fe = P.is_feature(m, e);
   const FeatureVertexKind kind = fe ? kOnFeatureCurve : kNotFeature;
   const Vec3d mid = (m.point(a) + m.point(b)) * 0.5;
-  const ClosestPoint c = project_point(ref, mid, kind, o.projection);
+  // project_point(ref, mid, kind, o.projection), with the surface query seeded by a's face of M.
+  const ClosestPoint c = fe && o.projection.slide_on_features
+                             ? ref.closest_on_features(mid)
+                             : ref.closest_on_surface_from(mid, m.property(P.location, a).face);
   if (!c.location.face.is_valid()) return VertexHandle();
   const Vec3d q = c.point;
   // Fold-over: both halves of each split triangle keep the orientation of the triangle.
@@ -395,10 +403,9 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
   if (kind == kOnFeatureCurve && o.projection.slide_on_features) {
     c = ref.closest_on_features(target);
   } else {
-    c = ref.closest_on_surface(target, (target - p).norm() +
-                                           (m.property(P.location, v).face.is_valid()
-                                                ? (ref.point_at(m.property(P.location, v)) - p).norm()
-                                                : std::numeric_limits<double>::infinity()));
+    // Seeded with v's current face of M (target is a short step away): same exact closest point,
+    // a much tighter first bound than the step length.
+    c = ref.closest_on_surface_from(target, m.property(P.location, v).face);
   }
   if (!c.location.face.is_valid()) return false;
   const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));

@@ -427,10 +427,9 @@ double project_vertex(TriMesh& mp, const WorkingMeshProps& P, VertexHandle v, co
   if (kind != kNotFeature && options.slide_on_features) {
     c = ref.closest_on_features(p);
   } else {
-    // The previous location bounds the distance to the closest point (cheap pruned query).
-    const double bound = loc.face.is_valid() ? (ref.point_at(loc) - p).norm()
-                                             : std::numeric_limits<double>::infinity();
-    c = ref.closest_on_surface(p, bound);
+    // The previous location's face bounds the distance to the closest point (pruned query; the
+    // answer is the exact closest point either way).
+    c = ref.closest_on_surface_from(p, loc.face);
   }
   if (!c.location.face.is_valid()) return 0.0;
   loc = c.location;

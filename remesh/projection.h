@@ -115,6 +115,9 @@ class ReferenceSurface {
   ClosestPoint closest_on_surface(const Vec3d& p) const;
   /// Same, with a known upper bound on the distance (faster); falls back to the exact query.
   ClosestPoint closest_on_surface(const Vec3d& p, double upper_bound) const;
+  /// Same answer as closest_on_surface(p), faster when `hint` (e.g. the face of the SurfaceLocation
+  /// of a vertex that moved a short way to p) is near p; an invalid hint is ignored.
+  ClosestPoint closest_on_surface_from(const Vec3d& p, FaceHandle hint) const { return index_->closest_from(p, hint); }
   /// Closest point on the input feature curves (feature and boundary edges); when M has no feature
   /// edges, the closest point on the surface.
   ClosestPoint closest_on_features(const Vec3d& p) const;

@@ -340,40 +340,41 @@ bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit
   return false;
 }
 
-ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
+ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) const {
   ClosestPoint best;
   double best_d2 = max_d2;
-  int best_prim = -1;
+  int best_face = -1;
   // Lexicographic (distance, face index): the answer does not depend on the visiting order, so
-  // the per-thread leaf cache below (a first upper bound that prunes the descent) cannot change it.
-  auto consider = [&](int i) {
-    const auto& t = leaf_tris_[i];
+  // the hint face and the per-thread leaf cache below (first upper bounds that prune the descent)
+  // cannot change it.
+  auto consider = [&](int face, const std::array<Vec3d, 3>& t) {
     Vec3d bary;
     const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
     const double d2 = (p - q).sqrnorm();
-    if (d2 > best_d2) return;
-    if (best_prim >= 0 && d2 == best_d2 && prims_[i] >= prims_[best_prim]) return;
-    best_prim = i;
+    if (d2 > best_d2) return false;
+    if (best_face >= 0 && d2 == best_d2 && face >= best_face) return false;
+    best_face = face;
     best_d2 = d2;
-    best.location.face = FaceHandle(prims_[i]);
+    best.location.face = FaceHandle(face);
     best.location.bary = bary;
     best.point = q;
+    return true;
   };
+  if (hint_face >= 0 && hint_face < static_cast<int>(tris_.size()) && fverts_[hint_face][0] >= 0)
+    consider(hint_face, tris_[hint_face]);
   thread_local const SurfaceIndex* owner = nullptr;
   thread_local int leaf = -1;
   if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
     const Node& n = nodes_[leaf];
     if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= best_d2)
-      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(i);
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_tris_[i]);
   }
   int best_leaf = -1;
   descend(p, best_d2, [&](int i, int node) {
-    const int before = best_prim;
-    consider(i);
-    if (best_prim != before) best_leaf = node;
+    if (consider(prims_[i], leaf_tris_[i])) best_leaf = node;
     return false;
   });
-  if (best_prim >= 0) {
+  if (best_face >= 0) {
     best.distance = std::sqrt(best_d2);
     if (best_leaf >= 0) {
       owner = this;
@@ -414,7 +415,11 @@ bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {
 }
 
 ClosestPoint SurfaceIndex::closest(const Vec3d& p) const {
-  return query(p, std::numeric_limits<double>::infinity());
+  return query(p, std::numeric_limits<double>::infinity(), -1);
+}
+
+ClosestPoint SurfaceIndex::closest_from(const Vec3d& p, FaceHandle hint) const {
+  return query(p, std::numeric_limits<double>::infinity(), hint.is_valid() ? hint.idx() : -1);
 }
 
 ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) const {
@@ -422,7 +427,7 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
     ClosestPoint none;
     return none;
   }
-  return query(p, max_distance * max_distance);
+  return query(p, max_distance * max_distance, -1);
 }
 
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {

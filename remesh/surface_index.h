@@ -55,6 +55,10 @@ class SurfaceIndex {
   /// Closest point within max_distance (faster when a bound is known); distance = inf if none.
   /// A point at exactly max_distance counts as within.
   ClosestPoint closest_within(const Vec3d& p, double max_distance) const;
+  /// Same answer as closest(p), found faster when triangle `hint` is near p (e.g. the face of a
+  /// vertex that moved a short way): its distance prunes the descent from the start. An invalid
+  /// or deleted hint is ignored.
+  ClosestPoint closest_from(const Vec3d& p, FaceHandle hint) const;
   /// True when some triangle of M lies within max_distance of p (inclusive). Stops at the first
   /// such triangle (nearer child first), so it is much cheaper than closest_within for the
   /// fidelity tests of remesh/local_updates.h, and stays cheap on inputs whose triangle boxes
@@ -101,7 +105,7 @@ class SurfaceIndex {
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
   void build();
-  ClosestPoint query(const Vec3d& p, double max_d2) const;
+  ClosestPoint query(const Vec3d& p, double max_d2, int hint_face) const;
   bool any_within(const Vec3d& p, double max_d2) const;
   template <class Visit>
   bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const;
