@@ -63,10 +63,12 @@ bool faces_ok_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, doubl
   return true;
 }
 
-/// True when p is within d of the surface (or no test is configured).
-inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p) {
+/// True when p is within d of the surface (or no test is configured). hint: a face of M near p
+/// (the location of a corner of the M' triangle p lies on); it speeds the search up, the answer
+/// does not depend on it.
+inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p, FaceHandle hint) {
   if (!s || !std::isfinite(d)) return true;
-  return s->surface().within(p, d);
+  return s->surface().within_from(p, d, hint);
 }
 
 inline double point_segment_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
@@ -166,16 +168,17 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
   if (!const_cast<TriMesh&>(m).is_collapse_ok(h)) return false;
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const Vec3d& p1 = m.point(v1);
+    const FaceHandle hint = P.loc(m, v1).face;
     if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
     if (fe && !curve_covered_after_move(m, P, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
     for (auto hh : m.voh_range(v0)) {
       const VertexHandle b = m.to_vertex_handle(hh);
       if (b == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5, hint)) return false;
       if (m.is_boundary(hh)) continue;
       const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(hh));
       if (c == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0, hint)) return false;
     }
   }
   return true;
@@ -294,8 +297,9 @@ bool is_flip_legal(const TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, co
   if (new_dihedral > deg2rad(o.max_dihedral_deg) && new_dihedral > angle_between(n1, n2)) return false;
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const double d = o.max_surface_distance;
-    if (!near_surface(o.surface, d, (pc + pd) * 0.5) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0) ||
-        !near_surface(o.surface, d, (pc + pa + pd) / 3.0))
+    const FaceHandle hc = P.loc(m, c).face, hd = P.loc(m, m.to_vertex_handle(m.next_halfedge_handle(h1))).face;
+    if (!near_surface(o.surface, d, (pc + pd) * 0.5, hc) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0, hc) ||
+        !near_surface(o.surface, d, (pc + pa + pd) / 3.0, hd))
       return false;
     // Coverage: the old edge's midpoint stays close to the new pair (no ridge is cut).
     const Vec3d mid = (pa + pb) * 0.5;
@@ -338,7 +342,10 @@ bool flip_wanted(const TriMesh& m, EdgeHandle e, const FlipOptions& o) {
 }
 
 bool flip(TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, const FlipOptions& o) {
-  if (!is_flip_legal(m, P, e, o) || !flip_wanted(m, e, o)) return false;
+  // Wanted before legal (same answer): the criterion is a few angles, the legality test ends with
+  // the fidelity queries, and most edges of a remeshed surface are not wanted (Delaunay passes).
+  if (!e.is_valid() || m.status(e).deleted() || m.is_boundary(e) || P.is_feature(m, e)) return false;
+  if (!flip_wanted(m, e, o) || !is_flip_legal(m, P, e, o)) return false;
   m.flip(e);
   return true;
 }
@@ -420,10 +427,10 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
     if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance)) return false;
     for (auto hh : m.voh_range(v)) {
       const Vec3d& pb = m.point(m.to_vertex_handle(hh));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5)) return false;
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5, c.location.face)) return false;
       if (m.is_boundary(hh)) continue;
       const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(hh)));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0)) return false;
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0, c.location.face)) return false;
     }
   }
   m.set_point(v, c.point);

@@ -304,6 +304,18 @@ void SurfaceIndex::build() {
   }
   leaf_tris_.resize(prims_.size());
   for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris_[prims_[i]];
+  // Parents and the leaf of every face, for the bottom-up searches of within_from.
+  parent_.assign(nodes_.size(), -1);
+  face_leaf_.assign(nf, -1);
+  for (int i = 0; i < static_cast<int>(nodes_.size()); ++i) {
+    const Node& node = nodes_[i];
+    if (node.count == 0) {
+      parent_[node.left_or_first] = i;
+      parent_[node.left_or_first + 1] = i;
+    } else {
+      for (int k = node.left_or_first; k < node.left_or_first + node.count; ++k) face_leaf_[prims_[k]] = i;
+    }
+  }
 }
 
 // Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
@@ -311,11 +323,11 @@ void SurfaceIndex::build() {
 // every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound, with the index
 // of its leaf node, and returns true to stop the descent. Returns true when stopped.
 template <class Visit>
-bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const {
+bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const {
   if (nodes_.empty()) return false;
   int stack[kMaxDepth + 4];
   int sp = 0;
-  stack[sp++] = 0;
+  stack[sp++] = start;
   while (sp > 0) {
     const int index = stack[--sp];
     const Node& node = nodes_[index];
@@ -373,7 +385,7 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
   descend(p, best_d2, [&](int i, int node) {
     if (consider(prims_[i], leaf_tris_[i])) best_leaf = node;
     return false;
-  });
+  }, 0);
   if (best_face >= 0) {
     best.distance = std::sqrt(best_d2);
     if (best_leaf >= 0) {
@@ -406,7 +418,27 @@ bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
     owner = this;
     leaf = node;
     return true;
-  });
+  }, 0);
+}
+
+bool SurfaceIndex::within_from(const Vec3d& p, double max_distance, FaceHandle hint) const {
+  if (!(max_distance >= 0.0)) return false;
+  const int f = hint.is_valid() && hint.idx() < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint.idx()] : -1;
+  if (f < 0) return any_within(p, max_distance * max_distance);
+  const double max_d2 = max_distance * max_distance;
+  auto near = [&](int i, int) {
+    const auto& t = leaf_tris_[i];
+    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+  };
+  // Bottom-up: the hint's leaf, then the sibling subtree of each ancestor in turn. At the root
+  // every leaf has been offered, so the answer is that of within(); it only comes sooner when p
+  // is near the hint, as it is for the fidelity tests (points of triangles whose corners lie on M).
+  if (descend(p, max_d2, near, f)) return true;
+  for (int child = f, node = parent_[f]; node >= 0; child = node, node = parent_[node]) {
+    const int l = nodes_[node].left_or_first;
+    if (descend(p, max_d2, near, child == l ? l + 1 : l)) return true;
+  }
+  return false;
 }
 
 bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {

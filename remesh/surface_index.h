@@ -64,6 +64,10 @@ class SurfaceIndex {
   /// fidelity tests of remesh/local_updates.h, and stays cheap on inputs whose triangle boxes
   /// overlap heavily (fans of slivers), where an exact closest-point query visits most leaves.
   bool within(const Vec3d& p, double max_distance) const;
+  /// Same answer as within(p, max_distance), searched bottom-up from the leaf of triangle `hint`
+  /// (its leaf, then the sibling subtree of each ancestor): much cheaper when p is near the hint,
+  /// as for the points of a triangle of M' whose corners lie on M. An invalid hint: within().
+  bool within_from(const Vec3d& p, double max_distance, FaceHandle hint) const;
 
   /// Position and (interpolated vertex) unit normal at a location. normal_at falls back to the
   /// face normal when the interpolated vertex normal vanishes, and returns (0,0,0) only when the
@@ -101,6 +105,8 @@ class SurfaceIndex {
   std::vector<int> prims_;
   std::vector<std::array<Vec3d, 3>> leaf_tris_;  // tris_ in prims_ order (contiguous per leaf)
   std::vector<Node> nodes_;
+  std::vector<int> parent_;     // parent of each node (-1 for the root)
+  std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
@@ -108,7 +114,7 @@ class SurfaceIndex {
   ClosestPoint query(const Vec3d& p, double max_d2, int hint_face) const;
   bool any_within(const Vec3d& p, double max_d2) const;
   template <class Visit>
-  bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const;
+  bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const;
 };
 
 /// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates
