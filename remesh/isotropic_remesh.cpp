@@ -298,6 +298,16 @@ class Remesher {
       targets_[i] = relaxation_target(mesh_, P_, VertexHandle(i), ro);
     });
     color_vertices();
+    // Within a colour the moves are independent, so their order is free: sorted by the BVH leaf
+    // order of the vertices' faces of M, consecutive moves query nearby (cached) parts of the BVH.
+    // The result is the same as in index order.
+    const SurfaceIndex& S = ref_.surface();
+    for (std::vector<int>& group : colors_) {
+      keyed_.clear();
+      for (int i : group) keyed_.push_back({S.spatial_key(P_.loc(mesh_, VertexHandle(i)).face), i});
+      std::sort(keyed_.begin(), keyed_.end());
+      for (size_t k = 0; k < group.size(); ++k) group[k] = keyed_[k].second;
+    }
     std::vector<char> moved(nv, 0);
     for (const std::vector<int>& group : colors_) {
       parallel_for(threads_, static_cast<int>(group.size()), [&](int k) {
@@ -345,6 +355,7 @@ class Remesher {
   // after collapses moves each account with its vertex (split vertices start at 0).
   OpenMesh::VPropHandleT<double> drift_;
   std::vector<std::vector<int>> colors_;
+  std::vector<std::pair<int, int>> keyed_;  // (spatial key, vertex) of one colour, reused
   int threads_ = 1;
   double max_dist_ = 0;
 };

@@ -307,6 +307,8 @@ void SurfaceIndex::build() {
   // Parents and the leaf of every face, for the bottom-up searches of within_from.
   parent_.assign(nodes_.size(), -1);
   face_leaf_.assign(nf, -1);
+  face_pos_.assign(nf, -1);
+  for (int i = 0; i < static_cast<int>(prims_.size()); ++i) face_pos_[prims_[i]] = i;
   for (int i = 0; i < static_cast<int>(nodes_.size()); ++i) {
     const Node& node = nodes_[i];
     if (node.count == 0) {
@@ -372,8 +374,23 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
     best.point = q;
     return true;
   };
-  if (hint_face >= 0 && hint_face < static_cast<int>(tris_.size()) && fverts_[hint_face][0] >= 0)
-    consider(hint_face, tris_[hint_face]);
+  const int hint_leaf =
+      hint_face >= 0 && hint_face < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint_face] : -1;
+  if (hint_leaf >= 0) {
+    // Bottom-up from the hint's leaf: the leaf, then the sibling subtree of each ancestor (pruned
+    // by the bound found so far). At the root every leaf within the bound has been offered once.
+    auto visit = [&](int i, int) {
+      consider(prims_[i], leaf_tris_[i]);
+      return false;
+    };
+    descend(p, best_d2, visit, hint_leaf);
+    for (int child = hint_leaf, node = parent_[hint_leaf]; node >= 0; child = node, node = parent_[node]) {
+      const int l = nodes_[node].left_or_first;
+      descend(p, best_d2, visit, child == l ? l + 1 : l);
+    }
+    if (best_face >= 0) best.distance = std::sqrt(best_d2);
+    return best;
+  }
   thread_local const SurfaceIndex* owner = nullptr;
   thread_local int leaf = -1;
   if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {

@@ -82,6 +82,11 @@ class SurfaceIndex {
   const TriMesh& mesh() const { return *mesh_; }
   /// Corner positions of face f in fv order (cached).
   const std::array<Vec3d, 3>& triangle(FaceHandle f) const { return tris_[f.idx()]; }
+  /// Position of face f in the BVH's leaf order (-1 for a deleted or unknown face): faces close in
+  /// this order are close in space and in memory, so queries issued in this order hit the cache.
+  int spatial_key(FaceHandle f) const {
+    return f.is_valid() && f.idx() < static_cast<int>(face_pos_.size()) ? face_pos_[f.idx()] : -1;
+  }
   /// Number of indexed (non-deleted) triangles.
   int num_triangles() const { return static_cast<int>(prims_.size()); }
   /// Number of BVH nodes and the maximal depth (root = 0), for reports and benchmarks.
@@ -107,6 +112,7 @@ class SurfaceIndex {
   std::vector<Node> nodes_;
   std::vector<int> parent_;     // parent of each node (-1 for the root)
   std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
+  std::vector<int> face_pos_;   // index of each face in prims_ / leaf_tris_ (-1 for deleted faces)
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
