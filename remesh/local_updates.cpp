@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace qc {
 
@@ -113,6 +114,49 @@ bool covered_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, const 
   return false;
 }
 
+/// OpenMesh's TriConnectivity::is_collapse_ok for triangle meshes (the link condition of
+/// Dey et al. / Hoppe et al. plus OpenMesh's boundary cases), without its status tagging: the
+/// OpenMesh 9 version looks up the status property by name for every tag it sets and costs
+/// ~7000 instructions per call. Same answer on triangle meshes:
+///   - edge and end vertices not deleted;
+///   - for each side triangle (v0, v1, vl): its other two edges are not both boundary edges;
+///   - vl != vr; an interior edge does not join two boundary vertices;
+///   - the 1-rings of v0 and v1 share no vertex but vl and vr.
+bool link_condition_ok(const TriMesh& m, HalfedgeHandle v0v1) {
+  if (m.status(m.edge_handle(v0v1)).deleted()) return false;
+  const HalfedgeHandle v1v0 = m.opposite_halfedge_handle(v0v1);
+  const VertexHandle v0 = m.to_vertex_handle(v1v0), v1 = m.to_vertex_handle(v0v1);
+  if (m.status(v0).deleted() || m.status(v1).deleted()) return false;
+  VertexHandle vl, vr;
+  const bool left = !m.is_boundary(v0v1), right = !m.is_boundary(v1v0);
+  if (left) {
+    const HalfedgeHandle h1 = m.next_halfedge_handle(v0v1), h2 = m.next_halfedge_handle(h1);
+    vl = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (right) {
+    const HalfedgeHandle h1 = m.next_halfedge_handle(v1v0), h2 = m.next_halfedge_handle(h1);
+    vr = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (vl.is_valid() && vl == vr) return false;
+  if (m.is_boundary(v0) && m.is_boundary(v1) && left && right) return false;
+  // 1-ring intersection: small rings, so a plain scan beats tagging.
+  constexpr int kMaxRing = 64;
+  VertexHandle ring1[kMaxRing];
+  int n1 = 0;
+  for (auto w : m.vv_range(v1)) {
+    if (n1 == kMaxRing) return const_cast<TriMesh&>(m).is_collapse_ok(v0v1);  // huge valence: OpenMesh's test
+    ring1[n1++] = w;
+  }
+  for (auto w : m.vv_range(v0)) {
+    if ((left && w == vl) || (right && w == vr)) continue;
+    for (int i = 0; i < n1; ++i)
+      if (ring1[i] == w) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::array<double, 3> triangle_angles(const TriMesh& m, FaceHandle f) {
@@ -164,8 +208,11 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
   if (!faces_ok_after_move(m, v0, m.point(v1), cos_max, v1)) return false;
   // Topology: OpenMesh's link condition and boundary cases (about as costly as the tests above
   // together: it tags both 1-rings).
+  if (!link_condition_ok(m, h)) return false;
+#ifdef QC_CHECK_LINK_CONDITION
   // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
-  if (!const_cast<TriMesh&>(m).is_collapse_ok(h)) return false;
+  if (link_condition_ok(m, h) != const_cast<TriMesh&>(m).is_collapse_ok(h)) std::abort();
+#endif
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const Vec3d& p1 = m.point(v1);
     const FaceHandle hint = P.loc(m, v1).face;
@@ -201,6 +248,8 @@ bool collapse(TriMesh& m, const WorkingMeshProps& P, HalfedgeHandle h, const Col
   }
   m.collapse(h);
   for (int i = 0; i < n; ++i) {
+    // Both merged edges unflagged: so is the survivor (no need to look it up).
+    if (!flag[i]) continue;
     const HalfedgeHandle x = m.find_halfedge(v1, opp[i]);
     if (x.is_valid()) m.property(P.feature_edge, m.edge_handle(x)) = flag[i];
   }
