@@ -371,6 +371,27 @@ SurfaceLocation ReferenceSurface::vertex_location(VertexHandle v) const {
 
 TriMesh make_working_mesh(const ReferenceSurface& ref) {
   const TriMesh& m = ref.mesh();
+  bool deleted = false;
+  for (auto v : m.all_vertices()) deleted = deleted || m.status(v).deleted();
+  for (auto e : m.all_edges()) deleted = deleted || m.status(e).deleted();
+  for (auto f : m.all_faces()) deleted = deleted || m.status(f).deleted();
+  if (!deleted) {
+    // M' takes M's connectivity arrays as they are (handles of M' = handles of M; OpenMesh's
+    // add_face, which the general path below calls per face, was most of the copy's cost).
+    TriMesh out;
+    out.assign_connectivity(m);
+    const WorkingMeshProps P = WorkingMeshProps::get_or_add(out);
+    const Features& F = ref.features();
+    for (auto v : m.vertices()) {
+      out.set_point(v, m.point(v));
+      const SurfaceLocation loc = ref.vertex_location(v);
+      out.property(P.location, v) = loc;
+      out.property(P.feature_vertex, v) = F.vertex[v.idx()];
+      out.set_normal(v, loc.face.is_valid() ? ref.normal_at(loc) : Vec3d(0, 0, 0));
+    }
+    for (auto e : m.edges()) out.property(P.feature_edge, e) = F.is_feature(e);
+    return out;
+  }
   TriMesh out;
   const WorkingMeshProps P = WorkingMeshProps::get_or_add(out);
   std::vector<VertexHandle> map(m.n_vertices());

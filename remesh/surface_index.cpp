@@ -232,18 +232,32 @@ void SurfaceIndex::build() {
     if (!force_median) {
       double best_cost = std::numeric_limits<double>::infinity();
       int best_axis = -1, best_split = -1;
+      // One pass over the primitives bins all three axes (the same bins as one pass per axis).
+      Box bins3[3][kBins];
+      int cnt3[3][kBins] = {};
+      double lo3[3], scale3[3];
+      bool live[3];
       for (int axis = 0; axis < 3; ++axis) {
-        const double lo = cbounds.lo[axis], ext = cbounds.hi[axis] - lo;
-        if (!(ext > 0.0)) continue;
-        Box bins[kBins];
-        int cnt[kBins] = {};
-        const double scale = kBins / ext;
-        for (int i = first; i < first + count; ++i) {
-          const int fi = prims_[i];
-          const int b = std::min(kBins - 1, static_cast<int>((cent[fi][axis] - lo) * scale));
-          bins[b].grow(pbox[fi]);
-          ++cnt[b];
+        lo3[axis] = cbounds.lo[axis];
+        const double ext = cbounds.hi[axis] - lo3[axis];
+        live[axis] = ext > 0.0;
+        scale3[axis] = live[axis] ? kBins / ext : 0.0;
+      }
+      for (int i = first; i < first + count; ++i) {
+        const int fi = prims_[i];
+        const Box& pb = pbox[fi];
+        const Vec3d& c = cent[fi];
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!live[axis]) continue;
+          const int b = std::min(kBins - 1, static_cast<int>((c[axis] - lo3[axis]) * scale3[axis]));
+          bins3[axis][b].grow(pb);
+          ++cnt3[axis][b];
         }
+      }
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!live[axis]) continue;
+        const Box* bins = bins3[axis];
+        const int* cnt = cnt3[axis];
         double right_area[kBins];
         int right_cnt[kBins];
         Box acc;
