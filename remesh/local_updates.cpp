@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace qc {
 
@@ -63,10 +64,12 @@ bool faces_ok_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, doubl
   return true;
 }
 
-/// True when p is within d of the surface (or no test is configured).
-inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p) {
+/// True when p is within d of the surface (or no test is configured). hint: a face of M near p
+/// (the location of a corner of the M' triangle p lies on); it speeds the search up, the answer
+/// does not depend on it.
+inline bool near_surface(const ReferenceSurface* s, double d, const Vec3d& p, FaceHandle hint) {
   if (!s || !std::isfinite(d)) return true;
-  return s->surface().within(p, d);
+  return s->surface().within_from(p, d, hint);
 }
 
 inline double point_segment_distance(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
@@ -111,6 +114,49 @@ bool covered_after_move(const TriMesh& m, VertexHandle v, const Vec3d& q, const 
   return false;
 }
 
+/// OpenMesh's TriConnectivity::is_collapse_ok for triangle meshes (the link condition of
+/// Dey et al. / Hoppe et al. plus OpenMesh's boundary cases), without its status tagging: the
+/// OpenMesh 9 version looks up the status property by name for every tag it sets and costs
+/// ~7000 instructions per call. Same answer on triangle meshes:
+///   - edge and end vertices not deleted;
+///   - for each side triangle (v0, v1, vl): its other two edges are not both boundary edges;
+///   - vl != vr; an interior edge does not join two boundary vertices;
+///   - the 1-rings of v0 and v1 share no vertex but vl and vr.
+bool link_condition_ok(const TriMesh& m, HalfedgeHandle v0v1) {
+  if (m.status(m.edge_handle(v0v1)).deleted()) return false;
+  const HalfedgeHandle v1v0 = m.opposite_halfedge_handle(v0v1);
+  const VertexHandle v0 = m.to_vertex_handle(v1v0), v1 = m.to_vertex_handle(v0v1);
+  if (m.status(v0).deleted() || m.status(v1).deleted()) return false;
+  VertexHandle vl, vr;
+  const bool left = !m.is_boundary(v0v1), right = !m.is_boundary(v1v0);
+  if (left) {
+    const HalfedgeHandle h1 = m.next_halfedge_handle(v0v1), h2 = m.next_halfedge_handle(h1);
+    vl = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (right) {
+    const HalfedgeHandle h1 = m.next_halfedge_handle(v1v0), h2 = m.next_halfedge_handle(h1);
+    vr = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (vl.is_valid() && vl == vr) return false;
+  if (m.is_boundary(v0) && m.is_boundary(v1) && left && right) return false;
+  // 1-ring intersection: small rings, so a plain scan beats tagging.
+  constexpr int kMaxRing = 64;
+  VertexHandle ring1[kMaxRing];
+  int n1 = 0;
+  for (auto w : m.vv_range(v1)) {
+    if (n1 == kMaxRing) return const_cast<TriMesh&>(m).is_collapse_ok(v0v1);  // huge valence: OpenMesh's test
+    ring1[n1++] = w;
+  }
+  for (auto w : m.vv_range(v0)) {
+    if ((left && w == vl) || (right && w == vr)) continue;
+    for (int i = 0; i < n1; ++i)
+      if (ring1[i] == w) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::array<double, 3> triangle_angles(const TriMesh& m, FaceHandle f) {
@@ -140,9 +186,6 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
     HalfedgeHandle bh = m.is_boundary(h) ? h : m.opposite_halfedge_handle(h);
     if (boundary_loop_length(m, bh, 4) <= 3) return false;
   }
-  // Topology: OpenMesh's link condition and boundary cases.
-  // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
-  if (!const_cast<TriMesh&>(m).is_collapse_ok(h)) return false;
   // A triangle whose other two edges are both feature edges would lose a feature edge.
   for (HalfedgeHandle side : {h, m.opposite_halfedge_handle(h)}) {
     if (m.is_boundary(side)) continue;
@@ -150,27 +193,39 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
     const HalfedgeHandle h2 = m.next_halfedge_handle(h1);
     if (P.is_feature(m, m.edge_handle(h1)) && P.is_feature(m, m.edge_handle(h2))) return false;
   }
-  // Geometry: no fold-over of the surviving triangles, optional max resulting edge length.
-  const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
-  if (!faces_ok_after_move(m, v0, m.point(v1), cos_max, v1)) return false;
+  // The tests below are a conjunction, ordered cheapest (and most often failing) first; the order
+  // does not change the answer. Max resulting edge length (Botsch & Kobbelt 2004: 4/3 L) first:
+  // it rejects most candidates of the remesher's collapse sweeps.
   if (std::isfinite(o.max_edge_length)) {
     for (auto w : m.vv_range(v0)) {
       if (w == v1) continue;
       if (o.metric.length(m, v1, w) > o.max_edge_length) return false;
     }
   }
+  // Geometry: no fold-over of the surviving triangles (only the faces around v0 that survive are
+  // read, so this is safe before the topology test).
+  const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
+  if (!faces_ok_after_move(m, v0, m.point(v1), cos_max, v1)) return false;
+  // Topology: OpenMesh's link condition and boundary cases (about as costly as the tests above
+  // together: it tags both 1-rings).
+  if (!link_condition_ok(m, h)) return false;
+#ifdef QC_CHECK_LINK_CONDITION
+  // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
+  if (link_condition_ok(m, h) != const_cast<TriMesh&>(m).is_collapse_ok(h)) std::abort();
+#endif
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const Vec3d& p1 = m.point(v1);
+    const FaceHandle hint = P.loc(m, v1).face;
     if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
     if (fe && !curve_covered_after_move(m, P, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
     for (auto hh : m.voh_range(v0)) {
       const VertexHandle b = m.to_vertex_handle(hh);
       if (b == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5, hint)) return false;
       if (m.is_boundary(hh)) continue;
       const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(hh));
       if (c == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0, hint)) return false;
     }
   }
   return true;
@@ -193,6 +248,8 @@ bool collapse(TriMesh& m, const WorkingMeshProps& P, HalfedgeHandle h, const Col
   }
   m.collapse(h);
   for (int i = 0; i < n; ++i) {
+    // Both merged edges unflagged: so is the survivor (no need to look it up).
+    if (!flag[i]) continue;
     const HalfedgeHandle x = m.find_halfedge(v1, opp[i]);
     if (x.is_valid()) m.property(P.feature_edge, m.edge_handle(x)) = flag[i];
   }
@@ -223,7 +280,10 @@ VertexHandle split(TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, const Re
   const bool fe = P.is_feature(m, e);
   const FeatureVertexKind kind = fe ? kOnFeatureCurve : kNotFeature;
   const Vec3d mid = (m.point(a) + m.point(b)) * 0.5;
-  const ClosestPoint c = project_point(ref, mid, kind, o.projection);
+  // project_point(ref, mid, kind, o.projection), with the surface query seeded by a's face of M.
+  const ClosestPoint c = fe && o.projection.slide_on_features
+                             ? ref.closest_on_features(mid)
+                             : ref.closest_on_surface_from(mid, m.property(P.location, a).face);
   if (!c.location.face.is_valid()) return VertexHandle();
   const Vec3d q = c.point;
   // Fold-over: both halves of each split triangle keep the orientation of the triangle.
@@ -286,8 +346,9 @@ bool is_flip_legal(const TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, co
   if (new_dihedral > deg2rad(o.max_dihedral_deg) && new_dihedral > angle_between(n1, n2)) return false;
   if (o.surface && std::isfinite(o.max_surface_distance)) {
     const double d = o.max_surface_distance;
-    if (!near_surface(o.surface, d, (pc + pd) * 0.5) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0) ||
-        !near_surface(o.surface, d, (pc + pa + pd) / 3.0))
+    const FaceHandle hc = P.loc(m, c).face, hd = P.loc(m, m.to_vertex_handle(m.next_halfedge_handle(h1))).face;
+    if (!near_surface(o.surface, d, (pc + pd) * 0.5, hc) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0, hc) ||
+        !near_surface(o.surface, d, (pc + pa + pd) / 3.0, hd))
       return false;
     // Coverage: the old edge's midpoint stays close to the new pair (no ridge is cut).
     const Vec3d mid = (pa + pb) * 0.5;
@@ -330,7 +391,10 @@ bool flip_wanted(const TriMesh& m, EdgeHandle e, const FlipOptions& o) {
 }
 
 bool flip(TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, const FlipOptions& o) {
-  if (!is_flip_legal(m, P, e, o) || !flip_wanted(m, e, o)) return false;
+  // Wanted before legal (same answer): the criterion is a few angles, the legality test ends with
+  // the fidelity queries, and most edges of a remeshed surface are not wanted (Delaunay passes).
+  if (!e.is_valid() || m.status(e).deleted() || m.is_boundary(e) || P.is_feature(m, e)) return false;
+  if (!flip_wanted(m, e, o) || !is_flip_legal(m, P, e, o)) return false;
   m.flip(e);
   return true;
 }
@@ -395,10 +459,9 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
   if (kind == kOnFeatureCurve && o.projection.slide_on_features) {
     c = ref.closest_on_features(target);
   } else {
-    c = ref.closest_on_surface(target, (target - p).norm() +
-                                           (m.property(P.location, v).face.is_valid()
-                                                ? (ref.point_at(m.property(P.location, v)) - p).norm()
-                                                : std::numeric_limits<double>::infinity()));
+    // Seeded with v's current face of M (target is a short step away): same exact closest point,
+    // a much tighter first bound than the step length.
+    c = ref.closest_on_surface_from(target, m.property(P.location, v).face);
   }
   if (!c.location.face.is_valid()) return false;
   const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
@@ -413,10 +476,10 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
     if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance)) return false;
     for (auto hh : m.voh_range(v)) {
       const Vec3d& pb = m.point(m.to_vertex_handle(hh));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5)) return false;
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5, c.location.face)) return false;
       if (m.is_boundary(hh)) continue;
       const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(hh)));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0)) return false;
+      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0, c.location.face)) return false;
     }
   }
   m.set_point(v, c.point);

@@ -232,18 +232,32 @@ void SurfaceIndex::build() {
     if (!force_median) {
       double best_cost = std::numeric_limits<double>::infinity();
       int best_axis = -1, best_split = -1;
+      // One pass over the primitives bins all three axes (the same bins as one pass per axis).
+      Box bins3[3][kBins];
+      int cnt3[3][kBins] = {};
+      double lo3[3], scale3[3];
+      bool live[3];
       for (int axis = 0; axis < 3; ++axis) {
-        const double lo = cbounds.lo[axis], ext = cbounds.hi[axis] - lo;
-        if (!(ext > 0.0)) continue;
-        Box bins[kBins];
-        int cnt[kBins] = {};
-        const double scale = kBins / ext;
-        for (int i = first; i < first + count; ++i) {
-          const int fi = prims_[i];
-          const int b = std::min(kBins - 1, static_cast<int>((cent[fi][axis] - lo) * scale));
-          bins[b].grow(pbox[fi]);
-          ++cnt[b];
+        lo3[axis] = cbounds.lo[axis];
+        const double ext = cbounds.hi[axis] - lo3[axis];
+        live[axis] = ext > 0.0;
+        scale3[axis] = live[axis] ? kBins / ext : 0.0;
+      }
+      for (int i = first; i < first + count; ++i) {
+        const int fi = prims_[i];
+        const Box& pb = pbox[fi];
+        const Vec3d& c = cent[fi];
+        for (int axis = 0; axis < 3; ++axis) {
+          if (!live[axis]) continue;
+          const int b = std::min(kBins - 1, static_cast<int>((c[axis] - lo3[axis]) * scale3[axis]));
+          bins3[axis][b].grow(pb);
+          ++cnt3[axis][b];
         }
+      }
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!live[axis]) continue;
+        const Box* bins = bins3[axis];
+        const int* cnt = cnt3[axis];
         double right_area[kBins];
         int right_cnt[kBins];
         Box acc;
@@ -304,6 +318,20 @@ void SurfaceIndex::build() {
   }
   leaf_tris_.resize(prims_.size());
   for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris_[prims_[i]];
+  // Parents and the leaf of every face, for the bottom-up searches of within_from.
+  parent_.assign(nodes_.size(), -1);
+  face_leaf_.assign(nf, -1);
+  face_pos_.assign(nf, -1);
+  for (int i = 0; i < static_cast<int>(prims_.size()); ++i) face_pos_[prims_[i]] = i;
+  for (int i = 0; i < static_cast<int>(nodes_.size()); ++i) {
+    const Node& node = nodes_[i];
+    if (node.count == 0) {
+      parent_[node.left_or_first] = i;
+      parent_[node.left_or_first + 1] = i;
+    } else {
+      for (int k = node.left_or_first; k < node.left_or_first + node.count; ++k) face_leaf_[prims_[k]] = i;
+    }
+  }
 }
 
 // Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
@@ -311,11 +339,11 @@ void SurfaceIndex::build() {
 // every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound, with the index
 // of its leaf node, and returns true to stop the descent. Returns true when stopped.
 template <class Visit>
-bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const {
+bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const {
   if (nodes_.empty()) return false;
   int stack[kMaxDepth + 4];
   int sp = 0;
-  stack[sp++] = 0;
+  stack[sp++] = start;
   while (sp > 0) {
     const int index = stack[--sp];
     const Node& node = nodes_[index];
@@ -340,40 +368,56 @@ bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit
   return false;
 }
 
-ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2) const {
+ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) const {
   ClosestPoint best;
   double best_d2 = max_d2;
-  int best_prim = -1;
+  int best_face = -1;
   // Lexicographic (distance, face index): the answer does not depend on the visiting order, so
-  // the per-thread leaf cache below (a first upper bound that prunes the descent) cannot change it.
-  auto consider = [&](int i) {
-    const auto& t = leaf_tris_[i];
+  // the hint face and the per-thread leaf cache below (first upper bounds that prune the descent)
+  // cannot change it.
+  auto consider = [&](int face, const std::array<Vec3d, 3>& t) {
     Vec3d bary;
     const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
     const double d2 = (p - q).sqrnorm();
-    if (d2 > best_d2) return;
-    if (best_prim >= 0 && d2 == best_d2 && prims_[i] >= prims_[best_prim]) return;
-    best_prim = i;
+    if (d2 > best_d2) return false;
+    if (best_face >= 0 && d2 == best_d2 && face >= best_face) return false;
+    best_face = face;
     best_d2 = d2;
-    best.location.face = FaceHandle(prims_[i]);
+    best.location.face = FaceHandle(face);
     best.location.bary = bary;
     best.point = q;
+    return true;
   };
+  const int hint_leaf =
+      hint_face >= 0 && hint_face < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint_face] : -1;
+  if (hint_leaf >= 0) {
+    // Bottom-up from the hint's leaf: the leaf, then the sibling subtree of each ancestor (pruned
+    // by the bound found so far). At the root every leaf within the bound has been offered once.
+    auto visit = [&](int i, int) {
+      consider(prims_[i], leaf_tris_[i]);
+      return false;
+    };
+    descend(p, best_d2, visit, hint_leaf);
+    for (int child = hint_leaf, node = parent_[hint_leaf]; node >= 0; child = node, node = parent_[node]) {
+      const int l = nodes_[node].left_or_first;
+      descend(p, best_d2, visit, child == l ? l + 1 : l);
+    }
+    if (best_face >= 0) best.distance = std::sqrt(best_d2);
+    return best;
+  }
   thread_local const SurfaceIndex* owner = nullptr;
   thread_local int leaf = -1;
   if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
     const Node& n = nodes_[leaf];
     if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= best_d2)
-      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(i);
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_tris_[i]);
   }
   int best_leaf = -1;
   descend(p, best_d2, [&](int i, int node) {
-    const int before = best_prim;
-    consider(i);
-    if (best_prim != before) best_leaf = node;
+    if (consider(prims_[i], leaf_tris_[i])) best_leaf = node;
     return false;
-  });
-  if (best_prim >= 0) {
+  }, 0);
+  if (best_face >= 0) {
     best.distance = std::sqrt(best_d2);
     if (best_leaf >= 0) {
       owner = this;
@@ -405,7 +449,27 @@ bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
     owner = this;
     leaf = node;
     return true;
-  });
+  }, 0);
+}
+
+bool SurfaceIndex::within_from(const Vec3d& p, double max_distance, FaceHandle hint) const {
+  if (!(max_distance >= 0.0)) return false;
+  const int f = hint.is_valid() && hint.idx() < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint.idx()] : -1;
+  if (f < 0) return any_within(p, max_distance * max_distance);
+  const double max_d2 = max_distance * max_distance;
+  auto near = [&](int i, int) {
+    const auto& t = leaf_tris_[i];
+    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+  };
+  // Bottom-up: the hint's leaf, then the sibling subtree of each ancestor in turn. At the root
+  // every leaf has been offered, so the answer is that of within(); it only comes sooner when p
+  // is near the hint, as it is for the fidelity tests (points of triangles whose corners lie on M).
+  if (descend(p, max_d2, near, f)) return true;
+  for (int child = f, node = parent_[f]; node >= 0; child = node, node = parent_[node]) {
+    const int l = nodes_[node].left_or_first;
+    if (descend(p, max_d2, near, child == l ? l + 1 : l)) return true;
+  }
+  return false;
 }
 
 bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {
@@ -414,7 +478,11 @@ bool SurfaceIndex::within(const Vec3d& p, double max_distance) const {
 }
 
 ClosestPoint SurfaceIndex::closest(const Vec3d& p) const {
-  return query(p, std::numeric_limits<double>::infinity());
+  return query(p, std::numeric_limits<double>::infinity(), -1);
+}
+
+ClosestPoint SurfaceIndex::closest_from(const Vec3d& p, FaceHandle hint) const {
+  return query(p, std::numeric_limits<double>::infinity(), hint.is_valid() ? hint.idx() : -1);
 }
 
 ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) const {
@@ -422,7 +490,7 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
     ClosestPoint none;
     return none;
   }
-  return query(p, max_distance * max_distance);
+  return query(p, max_distance * max_distance, -1);
 }
 
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {

@@ -55,11 +55,19 @@ class SurfaceIndex {
   /// Closest point within max_distance (faster when a bound is known); distance = inf if none.
   /// A point at exactly max_distance counts as within.
   ClosestPoint closest_within(const Vec3d& p, double max_distance) const;
+  /// Same answer as closest(p), found faster when triangle `hint` is near p (e.g. the face of a
+  /// vertex that moved a short way): its distance prunes the descent from the start. An invalid
+  /// or deleted hint is ignored.
+  ClosestPoint closest_from(const Vec3d& p, FaceHandle hint) const;
   /// True when some triangle of M lies within max_distance of p (inclusive). Stops at the first
   /// such triangle (nearer child first), so it is much cheaper than closest_within for the
   /// fidelity tests of remesh/local_updates.h, and stays cheap on inputs whose triangle boxes
   /// overlap heavily (fans of slivers), where an exact closest-point query visits most leaves.
   bool within(const Vec3d& p, double max_distance) const;
+  /// Same answer as within(p, max_distance), searched bottom-up from the leaf of triangle `hint`
+  /// (its leaf, then the sibling subtree of each ancestor): much cheaper when p is near the hint,
+  /// as for the points of a triangle of M' whose corners lie on M. An invalid hint: within().
+  bool within_from(const Vec3d& p, double max_distance, FaceHandle hint) const;
 
   /// Position and (interpolated vertex) unit normal at a location. normal_at falls back to the
   /// face normal when the interpolated vertex normal vanishes, and returns (0,0,0) only when the
@@ -74,6 +82,11 @@ class SurfaceIndex {
   const TriMesh& mesh() const { return *mesh_; }
   /// Corner positions of face f in fv order (cached).
   const std::array<Vec3d, 3>& triangle(FaceHandle f) const { return tris_[f.idx()]; }
+  /// Position of face f in the BVH's leaf order (-1 for a deleted or unknown face): faces close in
+  /// this order are close in space and in memory, so queries issued in this order hit the cache.
+  int spatial_key(FaceHandle f) const {
+    return f.is_valid() && f.idx() < static_cast<int>(face_pos_.size()) ? face_pos_[f.idx()] : -1;
+  }
   /// Number of indexed (non-deleted) triangles.
   int num_triangles() const { return static_cast<int>(prims_.size()); }
   /// Number of BVH nodes and the maximal depth (root = 0), for reports and benchmarks.
@@ -97,14 +110,17 @@ class SurfaceIndex {
   std::vector<int> prims_;
   std::vector<std::array<Vec3d, 3>> leaf_tris_;  // tris_ in prims_ order (contiguous per leaf)
   std::vector<Node> nodes_;
+  std::vector<int> parent_;     // parent of each node (-1 for the root)
+  std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
+  std::vector<int> face_pos_;   // index of each face in prims_ / leaf_tris_ (-1 for deleted faces)
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
   void build();
-  ClosestPoint query(const Vec3d& p, double max_d2) const;
+  ClosestPoint query(const Vec3d& p, double max_d2, int hint_face) const;
   bool any_within(const Vec3d& p, double max_d2) const;
   template <class Visit>
-  bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit) const;
+  bool descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const;
 };
 
 /// Closest point on triangle (a,b,c) to p; returns the point and its barycentric coordinates
