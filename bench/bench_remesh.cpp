@@ -32,6 +32,9 @@ void run_pipeline(benchmark::State& state, const char* file, int target_faces, i
   qc::RemeshResult r;
   for (auto _ : state) r = qc::remesh(M, o);
   for (const auto& t : r.timings) state.counters["s_" + t.stage] = t.seconds;
+  // CPU seconds of the last run's alignment (the pipeline may run the stages twice, see pipeline.cpp).
+  state.counters["cpu_align_last"] = r.alignment.cpu_seconds;
+  state.counters["align_iters"] = static_cast<double>(r.alignment.iterations.size());
   state.counters["faces"] = static_cast<double>(r.cage.n_faces());
   int quads = 0;
   for (auto f : r.cage.faces()) quads += r.cage.valence(f) == 4;
@@ -53,13 +56,18 @@ void BM_AlignTorus10k(benchmark::State& state) {
   qc::ReferenceSurface ref(s.mesh);
   qc::AlignmentOptions o;
   o.threads = static_cast<int>(state.range(0));
+  qc::AlignmentStats st;
   for (auto _ : state) {
     state.PauseTiming();
     qc::TriMesh mp = qc::make_working_mesh(ref);
     state.ResumeTiming();
-    auto st = qc::align_to_field(mp, field, ref, o);
+    st = qc::align_to_field(mp, field, ref, o);
     benchmark::DoNotOptimize(st.vertices_after);
   }
+  state.counters["cpu_align"] = st.cpu_seconds;
+  state.counters["vertices"] = st.vertices_after;
+  state.counters["align_iters"] = static_cast<double>(st.iterations.size());
+  if (!st.iterations.empty()) state.counters["aligned_share"] = st.iterations.back().aligned_share;
 }
 
 BENCHMARK(BM_Rockerarm6000)->Unit(benchmark::kSecond)->Iterations(1);

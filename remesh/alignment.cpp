@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <numeric>
 #include <thread>
@@ -345,6 +346,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
                               const AlignmentOptions& o, Progress* progress) {
   using namespace align_detail;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   if (o.iterations < 0) throw UsageError("alignment: iterations must be >= 0");
   if (!(o.lambda > 0 && o.lambda <= 1)) throw UsageError("alignment: lambda must be in (0, 1]");
   if (!(o.split_ratio > 2 * o.collapse_ratio) || !(o.collapse_ratio >= 0))
@@ -834,6 +836,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   m.remove_property(P.target);
   stats.vertices_after = static_cast<int>(m.n_vertices());
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return stats;
 }
 

@@ -121,7 +121,8 @@ struct AlignmentStats {
   std::vector<AlignmentIterationStats> iterations;
   int vertices_before = 0, vertices_after = 0;
   bool converged_by_tolerance = false;
-  double seconds = 0;
+  double seconds = 0;      // wall clock of align_to_field
+  double cpu_seconds = 0;  // CPU time of the calling process during align_to_field (all threads)
 };
 
 /// Runs the incremental alignment of §4 on the working mesh Mp (modified in place: positions,
