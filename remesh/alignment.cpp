@@ -254,6 +254,152 @@ ClosestPoint project(const SurfaceIndex& index, const Vec3d& p, double radius) {
   return c;
 }
 
+// Closest point on M by local descent from a nearby location (§3.3 back-projection and the frame
+// re-evaluation at edge midpoints). Every iteration projects every vertex and every edge midpoint
+// of M' onto M, each a fraction of an edge away from a known location, so walking over M's
+// triangles from there replaces most BVH queries: from the start triangle, while the closest point
+// lies on an edge (vertex) of the current triangle, the neighbour across that edge (the triangles
+// around that vertex) are tried, and the walk moves to the best one when it is lexicographically
+// closer in (distance, face index), the order of SurfaceIndex::query. The answer is the BVH's
+// whenever the global closest point is this local minimum; otherwise it is the nearer local one
+// (the points are a fraction of an edge from the start). The walk gives up (caller falls back to
+// the BVH) after kMaxSteps moves or at an invalid start.
+class LocalProjector {
+ public:
+  explicit LocalProjector(const SurfaceIndex& index) : index_(index) {
+    const TriMesh& M = index.mesh();
+    const int nf = static_cast<int>(M.n_faces()), nvm = static_cast<int>(M.n_vertices());
+    corner_.assign(nf, {-1, -1, -1});
+    across_.assign(nf, {-1, -1, -1});
+    altitude_.assign(nf, {0.0, 0.0, 0.0});
+    deleted_.assign(nf, 0);
+    std::vector<int> count(nvm + 1, 0);
+    for (int f = 0; f < nf; ++f) {
+      const FaceHandle fh(f);
+      if (M.status(fh).deleted()) {
+        deleted_[f] = 1;
+        continue;
+      }
+      int k = 0;
+      for (auto v : M.fv_range(fh)) {
+        if (k < 3) corner_[f][k] = v.idx();
+        ++k;
+      }
+      if (k != 3) {
+        deleted_[f] = 1;
+        continue;
+      }
+      for (auto h : M.fh_range(fh)) {
+        const int a = M.from_vertex_handle(h).idx(), b = M.to_vertex_handle(h).idx();
+        const FaceHandle g = M.opposite_face_handle(h);
+        for (int i = 0; i < 3; ++i)
+          if (corner_[f][i] != a && corner_[f][i] != b) across_[f][i] = g.is_valid() ? g.idx() : -1;
+      }
+      for (int i = 0; i < 3; ++i) ++count[corner_[f][i] + 1];
+      const auto& t = index.triangle(fh);
+      const double area2 = OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
+      for (int i = 0; i < 3; ++i) {
+        const double opp = (t[(i + 2) % 3] - t[(i + 1) % 3]).norm();
+        altitude_[f][i] = opp > 0 ? area2 / opp : 0.0;
+      }
+    }
+    for (int v = 0; v < nvm; ++v) count[v + 1] += count[v];
+    vf_off_ = count;
+    vf_.assign(count[nvm], -1);
+    for (int f = 0; f < nf; ++f) {
+      if (deleted_[f]) continue;
+      for (int i = 0; i < 3; ++i) vf_[count[corner_[f][i]]++] = f;
+    }
+  }
+
+  /// Closest point to p by descent from face `start`; false when the walk gave up.
+  bool closest(const Vec3d& p, FaceHandle start, ClosestPoint* out) const {
+    int f = start.idx();
+    if (f < 0 || f >= static_cast<int>(corner_.size()) || deleted_[f]) return false;
+    Vec3d bary;
+    Vec3d q = eval(p, f, &bary);
+    double d2 = (p - q).sqrnorm();
+    for (int step = 0;; ++step) {
+      const int zeros = int(bary[0] == 0) + int(bary[1] == 0) + int(bary[2] == 0);
+      if (step == kMaxSteps) return false;
+      int best = -1;
+      double best_d2 = d2;
+      Vec3d best_q, best_bary;
+      auto consider = [&](int g) {
+        if (g < 0 || g == f || deleted_[g]) return;
+        Vec3d b;
+        const Vec3d qg = eval(p, g, &b);
+        const double dg = (p - qg).sqrnorm();
+        const int cur = best >= 0 ? best : f;
+        if (dg < best_d2 || (dg == best_d2 && g < cur)) {
+          best = g;
+          best_d2 = dg;
+          best_q = qg;
+          best_bary = b;
+        }
+      };
+      if (zeros == 1) {
+        for (int i = 0; i < 3; ++i)
+          if (bary[i] == 0) consider(across_[f][i]);
+      } else if (zeros >= 2) {
+        int c = 0;
+        for (int i = 1; i < 3; ++i)
+          if (bary[i] > bary[c]) c = i;
+        const int v = corner_[f][c];
+        for (int j = vf_off_[v]; j < vf_off_[v + 1]; ++j) consider(vf_[j]);
+      }
+      if (best < 0 && !certified(f, bary, d2)) {
+        // A local minimum among the tried neighbours: try all triangles around f's corners
+        // (a concave neighbour can be nearer than an interior foot point on f).
+        for (int i = 0; i < 3; ++i) {
+          const int v = corner_[f][i];
+          for (int j = vf_off_[v]; j < vf_off_[v + 1]; ++j) consider(vf_[j]);
+        }
+      }
+      if (best < 0) break;
+      f = best;
+      d2 = best_d2;
+      q = best_q;
+      bary = best_bary;
+    }
+    out->location.face = FaceHandle(f);
+    out->location.bary = bary;
+    out->point = q;
+    out->distance = std::sqrt(d2);
+    return true;
+  }
+
+ private:
+  static constexpr int kMaxSteps = 64;
+  // A triangle g sharing an edge with f at the inner angle θ (θ = π: flat continuation, θ → 0:
+  // folded onto f) comes within |p - q| = d of p only if the foot point q on f is within 2d of
+  // their common edge (θ >= π/2) or within 2d / sin θ (θ < π/2). A foot point at least
+  // kFoldRatio·d from all edges of f is therefore the answer unless a neighbour is folded onto f
+  // to an inner angle below asin(2 / kFoldRatio) = 30°, a slit rather than a crease.
+  static constexpr double kFoldRatio = 4.0;
+  // Foot points within rounding of an edge (p on an edge of M, e.g. the midpoint of two vertices
+  // of M) are never certified: the neighbour across may win the (distance, face index) tie.
+  static constexpr double kEdgeMargin = 1e-9;
+  bool certified(int f, const Vec3d& bary, double d2) const {
+    const double lim2 = kFoldRatio * kFoldRatio * d2;
+    for (int i = 0; i < 3; ++i) {
+      const double delta = bary[i] * altitude_[f][i];  // distance of q to the edge opposite corner i
+      if (!(delta * delta >= lim2) || !(bary[i] > kEdgeMargin)) return false;
+    }
+    return true;
+  }
+  Vec3d eval(const Vec3d& p, int f, Vec3d* bary) const {
+    const auto& t = index_.triangle(FaceHandle(f));
+    return closest_point_on_triangle(p, t[0], t[1], t[2], bary);
+  }
+  const SurfaceIndex& index_;
+  std::vector<std::array<int, 3>> corner_;  // M's vertex indices of each face, fv order
+  std::vector<std::array<int, 3>> across_;  // face across the edge opposite corner i (-1: none)
+  std::vector<std::array<double, 3>> altitude_;  // distance of corner i to the opposite edge
+  std::vector<char> deleted_;
+  std::vector<int> vf_off_, vf_;            // faces around each vertex of M (CSR)
+};
+
 struct Props {
   OpenMesh::VPropHandleT<SurfaceLocation> loc;
   OpenMesh::VPropHandleT<int> kind;
@@ -309,15 +455,38 @@ struct LocalUpdater {
     return count;
   }
 
+  // A corner of triangle (a, b, c) may exceed the angle whose cosine is cos_limit (< 0). Dot
+  // products only; the caller passes a limit a little below Φmax, so this never rejects a triangle
+  // that flip_wanted's atan2 angles would find above Φmax.
+  static bool may_have_angle_above(const Vec3d& a, const Vec3d& b, const Vec3d& c, double cos_limit) {
+    auto corner = [cos_limit](const Vec3d& p, const Vec3d& q, const Vec3d& r) {
+      const Vec3d u = q - p, v = r - p;
+      const double d = OpenMesh::dot(u, v);
+      return d < 0 && d * d > cos_limit * cos_limit * u.sqrnorm() * v.sqrnorm();
+    };
+    return corner(a, b, c) || corner(b, c, a) || corner(c, a, b);
+  }
+
   int flip_obtuse() {
     int count = 0;
     FlipOptions fo;
     fo.criterion = FlipCriterion::kMaxAngle;
     fo.max_angle_deg = 180.0 - o.flip_epsilon_deg;
+    // §3.3 flips only edges next to a triangle with an inner angle above Φmax; the cheap test below
+    // skips the others before the legality checks of flip() (same flips as calling flip() on all).
+    const double cos_limit = std::cos((fo.max_angle_deg - 0.5) * kPi / 180.0);
+    const bool prefilter = cos_limit < 0;  // the test assumes an obtuse limit
     const int ne = static_cast<int>(m.n_edges());
     for (int i = 0; i < ne; ++i) {
       EdgeHandle e(i);
-      if (m.status(e).deleted()) continue;
+      if (m.status(e).deleted() || m.is_boundary(e)) continue;
+      const HalfedgeHandle h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
+      const Vec3d& pa = m.point(m.from_vertex_handle(h0));
+      const Vec3d& pb = m.point(m.to_vertex_handle(h0));
+      const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(h0)));
+      const Vec3d& pd = m.point(m.to_vertex_handle(m.next_halfedge_handle(h1)));
+      if (prefilter && !may_have_angle_above(pa, pb, pc, cos_limit) && !may_have_angle_above(pb, pa, pd, cos_limit))
+        continue;
       if (flip(m, W, e, fo)) ++count;
     }
     return count;
@@ -391,6 +560,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   const double max_angle = o.candidate_max_angle_deg * kPi / 180.0;
   const double well = o.well_aligned_deg * kPi / 180.0;
   LocalUpdater updater{m, ref, W, P.target, o};
+  const LocalProjector local(index);
 
   // Per-iteration buffers (resized, not reallocated, when sizes shrink).
   std::vector<Frame3> vframe, eframe;
@@ -407,7 +577,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<Vec2d> disp;
   std::vector<Vec3d> newpos, oldpos;
   std::vector<SurfaceLocation> newloc, oldloc;
-  std::vector<char> ok_ring, moved;
+  std::vector<char> ok_ring, moved, fan_mismatch;
   // Chains
   std::vector<int> ch_off, ch_v, ch_f;
   std::vector<double> ch_len;  // link lengths (per chain element, link to the next)
@@ -450,7 +620,11 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h = m.halfedge_handle(e, 0);
       const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
       const double len = (b - a).norm();
-      ClosestPoint cp = project(index, 0.5 * (a + b), std::max(0.1 * len, 1e-12));
+      const double radius = std::max(0.1 * len, 1e-12);
+      const Vec3d mid = 0.5 * (a + b);
+      ClosestPoint cp;
+      if (!local.closest(mid, m.property(P.loc, m.from_vertex_handle(h)).face, &cp) || !(cp.distance <= radius))
+        cp = project(index, mid, radius);
       eframe[i] = to_frame3(field.frame_at(cp.location));
       dev[i] = edge_deviation(b - a, eframe[i]);
     });
@@ -469,16 +643,28 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
 
     const int nv = static_cast<int>(m.n_vertices());
     // ---- §4.1/§4.2: ring parameterization, candidates, curl compensation (parallel).
-    ring_off.resize(nv + 1);
-    ring_off[0] = 0;
-    for (int i = 0; i < nv; ++i) ring_off[i + 1] = ring_off[i] + static_cast<int>(m.valence(VertexHandle(i)));
+    // Valences from one scan of the halfedge array (cheaper than nv circulations); a vertex whose
+    // circulation does not match (a complex vertex with several fans) makes the pass below rerun
+    // with the circulation valences, so the rings are those of m.valence() in any case.
+    ring_off.assign(nv + 1, 0);
+    {
+      const int nh = static_cast<int>(m.n_halfedges());
+      const bool hstatus = m.has_halfedge_status();
+      for (int h = 0; h < nh; ++h) {
+        const HalfedgeHandle hh(h);
+        if (hstatus && m.status(hh).deleted()) continue;
+        ++ring_off[m.from_vertex_handle(hh).idx() + 1];
+      }
+      for (int i = 0; i < nv; ++i) ring_off[i + 1] += ring_off[i];
+    }
     ring_param.resize(ring_off[nv]);
     ring_polar.resize(ring_off[nv]);
     ring_heh.resize(ring_off[nv]);
     cand.assign(4 * nv, -1);
     comp.assign(4 * nv, Vec2d(0, 0));
     ok_ring.assign(nv, 0);
-    parallel_for(threads, nv, [&](int i) {
+    fan_mismatch.assign(nv, 0);
+    auto parameterize = [&](int i) {
       VertexHandle v(i);
       const int k = ring_off[i + 1] - ring_off[i];
       if (k < 2) return;
@@ -488,13 +674,24 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h0 = m.halfedge_handle(v);
       if (boundary) h0 = m.ccw_rotated_halfedge_handle(h0);
       Vec3d edges[256];
-      if (k > 256) return;
+      if (k > 256) {
+        if (static_cast<int>(m.valence(v)) != k) fan_mismatch[i] = 1;
+        return;
+      }
       HalfedgeHandle h = h0;
       const Vec3d pv = m.point(v);
       for (int j = 0; j < k; ++j) {
+        if (j > 0 && h == h0) {
+          fan_mismatch[i] = 1;
+          return;
+        }
         ring_heh[ring_off[i] + j] = h.idx();
         edges[j] = m.point(m.to_vertex_handle(h)) - pv;
         h = m.ccw_rotated_halfedge_handle(h);
+      }
+      if (h != h0) {
+        fan_mismatch[i] = 1;
+        return;
       }
       Vec2d* out = &ring_param[ring_off[i]];
       if (!exponential_map_raw(edges, k, boundary, vframe[i], out, &ring_polar[ring_off[i]])) return;
@@ -508,7 +705,19 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
                               ? curl_compensate(edges[c[a]], eframe[m.edge_handle(hc).idx()], vframe[i])
                               : out[c[a]];
       }
-    });
+    };
+    parallel_for(threads, nv, parameterize);
+    if (std::find(fan_mismatch.begin(), fan_mismatch.end(), 1) != fan_mismatch.end()) {
+      for (int i = 0; i < nv; ++i) ring_off[i + 1] = ring_off[i] + static_cast<int>(m.valence(VertexHandle(i)));
+      ring_param.resize(ring_off[nv]);
+      ring_polar.resize(ring_off[nv]);
+      ring_heh.resize(ring_off[nv]);
+      cand.assign(4 * nv, -1);
+      comp.assign(4 * nv, Vec2d(0, 0));
+      ok_ring.assign(nv, 0);
+      fan_mismatch.assign(nv, 0);
+      parallel_for(threads, nv, parameterize);
+    }
 
     // ---- §4.4: classification and chains.
     auto slot_of = [&](int vi, int heh) {
@@ -760,9 +969,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         }
         target = pv + a * (nb(j) - pv) + b * (nb(j2) - pv);
       }
-      ClosestPoint cp = kind == kOnFeatureCurve
-                            ? project_point(ref, target, kOnFeatureCurve)
-                            : ref.closest_on_surface(target, 2 * (target - pv).norm() + 1e-12);
+      ClosestPoint cp;
+      if (kind == kOnFeatureCurve) {
+        cp = project_point(ref, target, kOnFeatureCurve);
+      } else {
+        const double bound = 2 * (target - pv).norm() + 1e-12;
+        if (!local.closest(target, oldloc[i].face, &cp) || !(cp.distance <= bound))
+          cp = ref.closest_on_surface(target, bound);
+      }
       newpos[i] = cp.point;
       newloc[i] = cp.location;
       moved[i] = 1;
