@@ -35,8 +35,12 @@ inline double angle_between(const Vec3d& a, const Vec3d& b) {
 }
 }  // namespace
 
-// Core of §4.1 without allocation: ring[k] edge vectors (neighbour - center), out[k] 2D points.
-// Returns false for degenerate rings.
+// Core of §4.1 without allocation: edges[i] = neighbour i - center, out[i] its 2D point, polar[i]
+// its polar angle in the frame's axes (not wrapped). Returns false for degenerate rings.
+// The rotation (alignment.h: circular mean of ψ_i − φ_i weighted by w_i = |E_i projected|²) is
+// accumulated as Σ w_i (cos, sin)(ψ_i − φ_i) = Σ √w_i (ex c + ey s, ey c − ex s) with
+// (c, s) = (cos, sin)(φ_i), and the final points l_i (cos, sin)(φ_i + offset) reuse (c, s): one
+// sincos per edge and no atan2 besides the wedge angles.
 static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const Frame3& frame, Vec2d* out,
                                 double* polar) {
   if (k < 2) return false;
@@ -49,24 +53,26 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
   }
   if (!(total > 1e-12)) return false;
   const double scale = (boundary ? kPi : 2 * kPi) / total;
-  // cumulative scaled angles
+  // cumulative scaled angles φ_i
   double cum = 0;
   double sx = 0, sy = 0;
   for (int i = 0; i < k; ++i) {
     if (i > 0) cum += polar[i] * scale;
+    const double c = std::cos(cum), sn = std::sin(cum);
     const double ex = OpenMesh::dot(edges[i], frame.x), ey = OpenMesh::dot(edges[i], frame.y);
-    const double w = ex * ex + ey * ey;
-    const double psi = std::atan2(ey, ex);
-    sx += w * std::cos(psi - cum);
-    sy += w * std::sin(psi - cum);
-    out[i] = Vec2d(cum, 0);  // stash the cumulative angle
+    const double r = std::sqrt(ex * ex + ey * ey);
+    sx += r * (ex * c + ey * sn);
+    sy += r * (ey * c - ex * sn);
+    polar[i] = cum;
+    out[i] = Vec2d(c, sn);  // stash (cos, sin) φ_i
   }
   const double offset = (sx == 0 && sy == 0) ? 0.0 : std::atan2(sy, sx);
+  const double co = std::cos(offset), so = std::sin(offset);
   for (int i = 0; i < k; ++i) {
-    const double phi = out[i][0] + offset;
-    polar[i] = phi;
+    polar[i] += offset;
     const double l = edges[i].norm();
-    out[i] = Vec2d(l * std::cos(phi), l * std::sin(phi));
+    const double c = out[i][0], sn = out[i][1];
+    out[i] = Vec2d(l * (c * co - sn * so), l * (sn * co + c * so));
   }
   return true;
 }
@@ -82,9 +88,10 @@ std::vector<Vec2d> exponential_map(const Vec3d& center, const std::vector<Vec3d>
   return out;
 }
 
-static std::array<int, 4> select_candidates_raw(const Vec2d* p, int k, double max_angle) {
+// Greedy assignment of (edge, axis) pairs by increasing angle (alignment.h: candidate conflicts);
+// phi[i] = polar angle of edge i (any range).
+static std::array<int, 4> select_candidates_polar(const double* phi, int k, double max_angle) {
   std::array<int, 4> cand{-1, -1, -1, -1};
-  // Greedy assignment of (edge, axis) pairs by increasing angle (alignment.h: candidate conflicts).
   unsigned used_mask_small = 0;  // for k <= 32
   std::vector<char> used_big;
   if (k > 32) used_big.assign(k, 0);
@@ -99,8 +106,13 @@ static std::array<int, 4> select_candidates_raw(const Vec2d* p, int k, double ma
   if (!small) ang_big.resize(4 * k);
   double* A = small ? ang : ang_big.data();
   for (int i = 0; i < k; ++i) {
-    const double phi = std::atan2(p[i][1], p[i][0]);
-    for (int a = 0; a < 4; ++a) A[i * 4 + a] = std::abs(wrap_pi(phi - a * kPi / 2));
+    const double p0 = wrap_pi(phi[i]);  // [-π, π)
+    A[i * 4] = std::abs(p0);
+    for (int a = 1; a < 4; ++a) {
+      double x = p0 - a * (kPi / 2);  // [-5π/2, π)
+      if (x < -kPi) x += 2 * kPi;
+      A[i * 4 + a] = std::abs(x);
+    }
   }
   for (int round = 0; round < 4; ++round) {
     double best = max_angle;
@@ -124,7 +136,9 @@ static std::array<int, 4> select_candidates_raw(const Vec2d* p, int k, double ma
 }
 
 std::array<int, 4> select_candidates(const std::vector<Vec2d>& param, double max_angle_rad) {
-  return select_candidates_raw(param.data(), static_cast<int>(param.size()), max_angle_rad);
+  std::vector<double> phi(param.size());
+  for (size_t i = 0; i < param.size(); ++i) phi[i] = std::atan2(param[i][1], param[i][0]);
+  return select_candidates_polar(phi.data(), static_cast<int>(param.size()), max_angle_rad);
 }
 
 Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
@@ -696,7 +710,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       Vec2d* out = &ring_param[ring_off[i]];
       if (!exponential_map_raw(edges, k, boundary, vframe[i], out, &ring_polar[ring_off[i]])) return;
       ok_ring[i] = 1;
-      const std::array<int, 4> c = select_candidates_raw(out, k, max_angle);
+      const std::array<int, 4> c = select_candidates_polar(&ring_polar[ring_off[i]], k, max_angle);
       for (int a = 0; a < 4; ++a) {
         if (c[a] < 0) continue;
         cand[4 * i + a] = ring_off[i] + c[a];
