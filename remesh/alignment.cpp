@@ -362,12 +362,23 @@ class LocalProjector {
         const int v = corner_[f][c];
         for (int j = vf_off_[v]; j < vf_off_[v + 1]; ++j) consider(vf_[j]);
       }
-      if (best < 0 && !certified(f, bary, d2)) {
-        // A local minimum among the tried neighbours: try all triangles around f's corners
-        // (a concave neighbour can be nearer than an interior foot point on f).
+      if (best < 0) {
+        // A local minimum among the tried neighbours. Edges of f too near the foot point to
+        // exclude a concave neighbour (see near_edges): try the triangles around their ends.
+        const int near = near_edges(f, bary, d2);
+        const int corners = ((near & 1) ? 6 : 0) | ((near & 2) ? 5 : 0) | ((near & 4) ? 3 : 0);
+        int done[3], n_done = 0;
         for (int i = 0; i < 3; ++i) {
+          if (!((corners >> i) & 1)) continue;
           const int v = corner_[f][i];
-          for (int j = vf_off_[v]; j < vf_off_[v + 1]; ++j) consider(vf_[j]);
+          for (int j = vf_off_[v]; j < vf_off_[v + 1]; ++j) {
+            const int g = vf_[j];
+            bool seen = false;  // already tried around an earlier corner
+            for (int t = 0; t < n_done && !seen; ++t)
+              seen = corner_[g][0] == done[t] || corner_[g][1] == done[t] || corner_[g][2] == done[t];
+            if (!seen) consider(g);
+          }
+          done[n_done++] = v;
         }
       }
       if (best < 0) break;
@@ -394,13 +405,16 @@ class LocalProjector {
   // Foot points within rounding of an edge (p on an edge of M, e.g. the midpoint of two vertices
   // of M) are never certified: the neighbour across may win the (distance, face index) tie.
   static constexpr double kEdgeMargin = 1e-9;
-  bool certified(int f, const Vec3d& bary, double d2) const {
+  // Bit i: the edge opposite corner i is nearer to the foot point than kFoldRatio·d (or within
+  // kEdgeMargin in barycentrics); 0 = the foot point on f is certified.
+  int near_edges(int f, const Vec3d& bary, double d2) const {
     const double lim2 = kFoldRatio * kFoldRatio * d2;
+    int mask = 0;
     for (int i = 0; i < 3; ++i) {
       const double delta = bary[i] * altitude_[f][i];  // distance of q to the edge opposite corner i
-      if (!(delta * delta >= lim2) || !(bary[i] > kEdgeMargin)) return false;
+      if (!(delta * delta >= lim2) || !(bary[i] > kEdgeMargin)) mask |= 1 << i;
     }
-    return true;
+    return mask;
   }
   Vec3d eval(const Vec3d& p, int f, Vec3d* bary) const {
     const auto& t = index_.triangle(FaceHandle(f));

@@ -29,7 +29,11 @@
 //      continuing the chain) for collinearity and snapping, and the average of the chain vertices'
 //      relaxation targets, so that all vertices of a chain get the same update across it.
 //   6. The displacement is mapped back to 3D through the piecewise linear 1-ring parameterization,
-//      the vertex is projected back onto M (§3.3, SurfaceIndex) and its frame is re-evaluated.
+//      the vertex is projected back onto M (§3.3) and its frame is re-evaluated. The projections
+//      (vertices, and the edge midpoints whose frames §4.2/§4.4 use) walk over M's triangles from
+//      a nearby known location and fall back to the BVH (SurfaceIndex); the walk reproduces the
+//      BVH's (distance, face index) answer except next to inner fold angles below 30° (see
+//      LocalProjector in alignment.cpp).
 //   7. §3.3 connectivity updates: collapse edges shorter than Θmin, split edges longer than Θmax,
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
 //      feature edges, boundaries or corners (see the choices below).
