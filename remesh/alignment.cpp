@@ -433,6 +433,9 @@ struct Props {
   OpenMesh::VPropHandleT<int> kind;
   OpenMesh::EPropHandleT<bool> feat;
   OpenMesh::VPropHandleT<double> target;  // internal, removed at the end
+  // internal, removed at the end: 1 + face of M holding the edge's midpoint projection in the
+  // previous iteration (start of the next walk), 0 = unknown (new edges get OpenMesh's int()).
+  OpenMesh::EPropHandleT<int> mid_face;
 };
 
 // ----------------------------------------------------------------------------------- §3.3 updates
@@ -523,6 +526,16 @@ struct LocalUpdater {
 
 }  // namespace
 
+std::vector<ClosestPoint> align_detail::local_closest_points(const SurfaceIndex& index,
+                                                             const std::vector<Vec3d>& points,
+                                                             const std::vector<FaceHandle>& starts) {
+  const LocalProjector local(index);
+  std::vector<ClosestPoint> out(points.size());
+  for (size_t i = 0; i < points.size() && i < starts.size(); ++i)
+    if (!local.closest(points[i], starts[i], &out[i])) out[i] = ClosestPoint{};
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 std::vector<double> edge_deviations(const TriMesh& Mp, const CrossField& field, const SurfaceIndex& index,
                                     int threads) {
@@ -575,6 +588,8 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   }
   for (auto v : m.vertices()) m.set_normal(v, index.normal_at(m.property(P.loc, v)));
   m.add_property(P.target);
+  m.add_property(P.mid_face);
+  for (auto e : m.edges()) m.property(P.mid_face, e) = 0;
   for (auto v : m.vertices()) {
     double s = 0;
     int c = 0;
@@ -650,9 +665,13 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       const double len = (b - a).norm();
       const double radius = std::max(0.1 * len, 1e-12);
       const Vec3d mid = 0.5 * (a + b);
+      // Walk from last iteration's midpoint location (a split or flip leaves it nearby), else
+      // from an endpoint's location.
+      const int hint = m.property(P.mid_face, e) - 1;
+      const FaceHandle start = hint >= 0 ? FaceHandle(hint) : m.property(P.loc, m.from_vertex_handle(h)).face;
       ClosestPoint cp;
-      if (!local.closest(mid, m.property(P.loc, m.from_vertex_handle(h)).face, &cp) || !(cp.distance <= radius))
-        cp = project(index, mid, radius);
+      if (!local.closest(mid, start, &cp) || !(cp.distance <= radius)) cp = project(index, mid, radius);
+      m.property(P.mid_face, e) = cp.location.face.is_valid() ? cp.location.face.idx() + 1 : 0;
       eframe[i] = to_frame3(field.frame_at(cp.location));
       dev[i] = edge_deviation(b - a, eframe[i]);
     });
@@ -1076,6 +1095,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     evaluate(stats.iterations.back());
   }
   m.remove_property(P.target);
+  m.remove_property(P.mid_face);
   stats.vertices_after = static_cast<int>(m.n_vertices());
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   stats.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;

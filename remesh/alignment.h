@@ -184,6 +184,11 @@ Vec2d blend_update(const Targets& t, double lambda, double alpha, double beta, b
 /// (α, β) of iteration i of n under the schedule of §4.3.
 std::pair<double, double> schedule(const AlignmentOptions& o, int i);
 
+/// The local walk of step 6 (closest point on M = index.mesh() by descent from starts[i]), exposed
+/// for tests: result i has distance = inf where the walk gave up (the alignment then asks the BVH).
+std::vector<ClosestPoint> local_closest_points(const SurfaceIndex& index, const std::vector<Vec3d>& points,
+                                               const std::vector<FaceHandle>& starts);
+
 }  // namespace align_detail
 
 }  // namespace qc
