@@ -29,7 +29,11 @@
 //      continuing the chain) for collinearity and snapping, and the average of the chain vertices'
 //      relaxation targets, so that all vertices of a chain get the same update across it.
 //   6. The displacement is mapped back to 3D through the piecewise linear 1-ring parameterization,
-//      the vertex is projected back onto M (§3.3, SurfaceIndex) and its frame is re-evaluated.
+//      the vertex is projected back onto M (§3.3) and its frame is re-evaluated. The projections
+//      (vertices, and the edge midpoints whose frames §4.2/§4.4 use) walk over M's triangles from
+//      a nearby known location and fall back to the BVH (SurfaceIndex); the walk reproduces the
+//      BVH's (distance, face index) answer except next to inner fold angles below 30° (see
+//      LocalProjector in alignment.cpp).
 //   7. §3.3 connectivity updates: collapse edges shorter than Θmin, split edges longer than Θmax,
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
 //      feature edges, boundaries or corners (see the choices below).
@@ -121,7 +125,8 @@ struct AlignmentStats {
   std::vector<AlignmentIterationStats> iterations;
   int vertices_before = 0, vertices_after = 0;
   bool converged_by_tolerance = false;
-  double seconds = 0;
+  double seconds = 0;      // wall clock of align_to_field
+  double cpu_seconds = 0;  // CPU time of the calling process during align_to_field (all threads)
 };
 
 /// Runs the incremental alignment of §4 on the working mesh Mp (modified in place: positions,
@@ -178,6 +183,11 @@ Vec2d blend_update(const Targets& t, double lambda, double alpha, double beta, b
 
 /// (α, β) of iteration i of n under the schedule of §4.3.
 std::pair<double, double> schedule(const AlignmentOptions& o, int i);
+
+/// The local walk of step 6 (closest point on M = index.mesh() by descent from starts[i]), exposed
+/// for tests: result i has distance = inf where the walk gave up (the alignment then asks the BVH).
+std::vector<ClosestPoint> local_closest_points(const SurfaceIndex& index, const std::vector<Vec3d>& points,
+                                               const std::vector<FaceHandle>& starts);
 
 }  // namespace align_detail
 
