@@ -225,6 +225,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     PostprocessOptions fin = o.post;
     fin.merge = fin.split = fin.extend_t_vertices = fin.remove_sequences = false;
     fin.target_faces = 0;
+    // The orthogonalization keeps the cage's edges on the cross field (relaxation.h).
+    fin.orthogonalize_options.field = &field;
     const PostprocessStats S = qc::postprocess(R.cage, ref.surface(), fin, progress);
     R.post.relax = S.relax;
     R.post.relax_iterations = S.relax_iterations;
@@ -338,7 +340,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                         {"fidelity", {{"faces_over_before", p.fidelity.faces_over_before},
                                       {"faces_over_after", p.fidelity.faces_over_after},
                                       {"sequences", p.fidelity.sequences}, {"faces_added", p.fidelity.faces_added},
-                                      {"undone", p.fidelity.undone}, {"fans_rotated", p.fidelity.fans_rotated}}},
+                                      {"undone", p.fidelity.undone}, {"fans_rotated", p.fidelity.fans_rotated},
+                                      {"charged_from_reference", p.fidelity.faces_charged_from_reference}}},
                         {"slivers", {{"found", p.slivers.slivers}, {"dissolved", p.slivers.dissolved}}},
                         {"defect_pairing", {{"defects_before", p.pairing.defects_before},
                                             {"defects_after", p.pairing.defects_after},

@@ -910,11 +910,51 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     }
     return n;
   };
+  // From the reference side: a point of M (vertex or face centroid) farther than the limit from
+  // the cage's written fans lies where the cage cuts a part of M off; it charges the face closest
+  // to it. Measured once per pass (a changed face's charge is dropped with its old error).
+  auto charge_from_reference = [&] {
+    TriMesh soup;  // the fans as unconnected triangles, owner[t] = face
+    std::vector<int> owner;
+    for (auto f : cage.faces()) {
+      const std::vector<Vec3d> p = written_polygon(cage, f);
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        soup.add_face(soup.add_vertex(p[0]), soup.add_vertex(p[i]), soup.add_vertex(p[i + 1]));
+        owner.push_back(f.idx());
+      }
+    }
+    int charged = 0;
+    if (owner.empty()) return charged;
+    const SurfaceIndex fans(soup);
+    const TriMesh& m = M.mesh();
+    auto charge = [&](const Vec3d& q) {
+      const ClosestPoint cp = fans.closest(q);
+      if (!(cp.distance > limit) || !cp.location.face.is_valid()) return;
+      double& e = error[static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())])];
+      charged += e <= limit ? 1 : 0;
+      e = std::max(e, cp.distance);
+    };
+    for (auto v : m.vertices()) charge(m.point(v));
+    for (auto f : m.faces()) {
+      Vec3d c(0, 0, 0);
+      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
+      charge(c);
+    }
+    return charged;
+  };
   update_errors({});
+  st.faces_charged_from_reference = charge_from_reference();
   st.faces_over_before = count_over();
   // The face count is the user's: refinement adds at most max_added_fraction of it.
   int budget = static_cast<int>(o.max_added_fraction * static_cast<double>(cage.n_faces()));
-  for (int round = 0; round < o.max_sequences && budget >= 2; ++round) {
+  constexpr int kPasses = 2;  // the second pass re-measures from the reference side
+  int round = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
+  if (pass > 0) {
+    std::fill(tried.begin(), tried.end(), 0);
+    charge_from_reference();
+  }
+  for (; round < o.max_sequences && budget >= 2; ++round) {
     check_interrupt();
     FaceHandle worst;
     double worst_e = limit;
@@ -961,6 +1001,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     st.faces_added += added;
     budget -= added;
     update_errors(changed);
+  }
   }
   // The fan each face is written with: the start vertex whose fan triangles lie closest to M
   // (a quad has two, an n-gon n), for faces beyond a quarter of the limit. Subdivision ignores the

@@ -150,6 +150,7 @@ struct FidelityStats {
   int sequences = 0, faces_added = 0;
   int undone = 0;        // insertions undone because they flipped a face
   int fans_rotated = 0;  // faces whose written start vertex was changed
+  int faces_charged_from_reference = 0;  // faces closest to a point of M beyond the limit (first pass)
 };
 
 /// While a face is farther from M than max_distance (sampled as face_surface_error does: centroid,

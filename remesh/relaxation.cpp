@@ -110,6 +110,7 @@ double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char
 OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
   if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
   if (!(o.max_step > 0)) throw UsageError("orthogonalization max_step must be > 0");
+  if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
   OrthogonalizeStats st;
   CageGeometry geo(cage, &M);
   const double h = median_edge_length(cage);
@@ -142,10 +143,32 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   }
   st.free_vertices = static_cast<int>(free_vertices.size());
   st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
+  // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1).
+  std::vector<Frame> edge_frame(o.field ? cage.n_edges() : 0);
+  std::vector<int> frame_stamp(o.field ? cage.n_edges() : 0, 0);
+  int sweep_stamp = 1;
+  auto field_term = [&](VertexHandle v) {
+    double e = 0;
+    for (auto h : cage.voh_range(v)) {
+      const EdgeHandle ed = cage.edge_handle(h);
+      const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
+      if (frame_stamp[ed.idx()] != sweep_stamp) {
+        edge_frame[ed.idx()] = o.field->frame_at(M.closest(0.5 * (a + b)).location);
+        frame_stamp[ed.idx()] = sweep_stamp;
+      }
+      const Frame& fr = edge_frame[ed.idx()];
+      const Vec3d E = b - a;
+      const double ang = std::atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
+      const double phi = std::min(ang, 0.5 * kPi - ang);
+      e += phi * phi;
+    }
+    return o.field_weight * e;
+  };
   auto energy = [&](VertexHandle v) {
     double e = 0;
     for (auto f : cage.vf_range(v))
       if (counted[f.idx()]) e += face_energy(geo, f, flat);
+    if (o.field && o.field_weight > 0) e += field_term(v);
     return e;
   };
   // A step must not fold an incident face nor give it more non-convex corners (corner angles in
@@ -227,6 +250,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       }
     geo.invalidate();
     ++st.sweeps;
+    ++sweep_stamp;
     const double dev = mean_deviation();
     const double gain = st.mean_deviation_after_deg - dev;
     st.mean_deviation_after_deg = dev;

@@ -16,6 +16,7 @@
 // tolerance × the median edge length.
 #pragma once
 
+#include "remesh/cross_field.h"
 #include "remesh/mesh_types.h"
 #include "remesh/surface_index.h"
 #include "remesh/t_vertices.h"
@@ -57,6 +58,11 @@ struct OrthogonalizeOptions {
   double max_step = 0.1;    // largest move per sweep, fraction of the median edge length
   double tolerance = 1e-3;  // stop when the mean |θ − θ*| improves by less than this (degrees)
   bool back_project = true;
+  /// Optional cross field on M (§3.1): E(v) then also holds field_weight · Σ φ² over v's edges,
+  /// φ the angle between the edge and the nearest of the field's four directions at the edge's
+  /// midpoint (frames cached per sweep). Keeps the alignment of §3.3 while squaring corners.
+  const CrossField* field = nullptr;
+  double field_weight = 1.0;
 };
 
 struct OrthogonalizeStats {

@@ -83,11 +83,10 @@ TEST(Pipeline, TorusNoPost) {
 
 TEST(Pipeline, TorusWithPostProcessing) {
   // Issue 6 asks for a mean edge alignment error <= 3° after post-processing on the generated
-  // torus. Measured 2.90° and 3.28° for two isotropic meshes that differ only in the relaxation's
-  // vertex order: not met robustly yet, so this guards the current level (see the issue note).
-  // Defect pairing (defect_pairing.h) trades alignment for quads here: without it 3.57° and
-  // 97.3% quads incl. T-quads; with corners up to 40° off 3.41° / 98.4%; at the default 60°
-  // 3.84° / 99.55%. The face count must be within 5% of the target.
+  // torus. Measured 3.94° with the orthogonalization squaring corners only, 2.83° with its
+  // cross-field term (OrthogonalizeOptions::field, weight 1; 3.17° at 0.5, 2.44° at 2), 4.95°
+  // without any orthogonalization. Defect pairing (defect_pairing.h) costs ~0.01° here now.
+  // The face count must be within 5% of the target.
   ShapeOptions so;
   so.samples = 3000;
   so.seed = 2;
@@ -100,7 +99,7 @@ TEST(Pipeline, TorusWithPostProcessing) {
   EXPECT_NEAR(q.faces, 900, 0.05 * 900);
   EXPECT_GT(q.quad_share, 0.85);
   EXPECT_GT(compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t, 99.0);
-  EXPECT_LT(q.mean_error_deg, 4.0);
+  EXPECT_LT(q.mean_error_deg, 3.0);
 }
 
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {

@@ -395,18 +395,18 @@ namespace {
 /// or as a quad cage (nu × nv quads) with the same vertex rings.
 /// Vertex rings i = 0..nu-1 (around), j = 0..nv (up) of the cylinder, added to m.
 template <class Mesh>
-std::vector<qc::VertexHandle> cylinder_rings(Mesh& m, int nu, int nv) {
+std::vector<qc::VertexHandle> cylinder_rings(Mesh& m, int nu, int nv, double height = 2.0) {
   std::vector<qc::VertexHandle> v;
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const double a = 2 * M_PI * i / nu;
-      v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), 2.0 * j / nv)));
+      v.push_back(m.add_vertex(Vec3d(std::cos(a), std::sin(a), height * j / nv)));
     }
   return v;
 }
-qc::TriMesh cylinder_tris(int nu, int nv) {
+qc::TriMesh cylinder_tris(int nu, int nv, double height = 2.0) {
   qc::TriMesh m;
-  const auto v = cylinder_rings(m, nu, nv);
+  const auto v = cylinder_rings(m, nu, nv, height);
   auto id = [&](int i, int j) { return v[static_cast<size_t>(j * nu + (i % nu))]; };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
@@ -508,17 +508,20 @@ qc::TriMesh uv_sphere(int nu, int nv) {
 }  // namespace
 
 TEST(Fidelity, AMidlineEndsAtTheFlatVertexInTheMiddleOfASide) {
-  // The bottom T-faces span 45° (centre 0.076 from the surface, 2.5% of the diagonal 3): their
+  // The bottom T-faces span 45° (centre 0.076 from the surface, 3.7% of the diagonal 2.06): their
   // longer midline runs from the middle of the bottom arc to the T-vertex on the top side, which
   // then stops being a T-vertex. Every face ends a quad spanning 22.5° (0.019, 0.64% < 1%).
-  const qc::TriMesh M = cylinder_tris(128, 4);
+  const qc::TriMesh M = cylinder_tris(128, 4, 0.5);
   const qc::SurfaceIndex index(M);
   PolyMesh cage = cylinder_t_faces();
   qc::FidelityOptions o;
   o.max_distance = 0.01;
   o.max_added_fraction = 1.0;
   const qc::FidelityStats st = qc::refine_far_faces(cage, index, o);
-  EXPECT_EQ(st.faces_over_before, 8);
+  // The 8 T-faces, and top-row quads that are the closest fans to points of M under the T-faces'
+  // top sides (the reference side charges the nearest face); splitting the T-faces clears them.
+  EXPECT_GE(st.faces_over_before, 8);
+  EXPECT_LE(st.faces_over_before, 16);
   EXPECT_EQ(st.faces_over_after, 0);
   EXPECT_EQ(st.sequences, 8);
   EXPECT_EQ(st.undone, 0);
@@ -580,4 +583,37 @@ TEST(Fidelity, AFarQuadIsWrittenWithTheDiagonalCloserToTheSurface) {
   const auto h = cage.halfedge_handle(*cage.faces_begin());
   const auto first = cage.from_vertex_handle(h);
   EXPECT_TRUE(first == A || first == C);  // the fan now runs along the ridge A–C
+}
+
+TEST(Fidelity, APartOfTheSurfaceTheCageCutsOffChargesTheFaceNearest) {
+  // M: the square [0, 2]² (a 40 × 40 grid) with one vertex at (0.7, 0.7) lifted to z = 0.3, a thin
+  // spike. The cage: 2 × 2 flat quads. Every sample of the cage (centroids, edge midpoints, the
+  // 1/8 grid of its fans) lies on the flat part of M, so only the reference side sees the spike:
+  // its tip is 0.3 (10% of the diagonal) from the cage and charges the quad below it.
+  qc::TriMesh M;
+  const int n = 40;
+  std::vector<qc::VertexHandle> g;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = 2.0 * i / n, y = 2.0 * j / n;
+      g.push_back(M.add_vertex(Vec3d(x, y, i == 14 && j == 14 ? 0.3 : 0.0)));
+    }
+  auto id = [&](int i, int j) { return g[static_cast<size_t>(j * (n + 1) + i)]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      M.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      M.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) b.face({{i, j}, {i + 1, j}, {i + 1, j + 1}, {i, j + 1}});
+  qc::FidelityOptions o;
+  o.max_distance = 0.02;
+  o.max_added_fraction = 1.0;
+  const qc::FidelityStats st = qc::refine_far_faces(b.mesh, index, o);
+  EXPECT_EQ(st.faces_charged_from_reference, 1);
+  EXPECT_EQ(st.faces_over_before, 1);
+  EXPECT_GE(st.sequences, 1);
+  EXPECT_GT(b.mesh.n_faces(), 4u);
 }

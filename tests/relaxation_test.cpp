@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -150,6 +151,48 @@ TEST(Orthogonalize, RejectsBadOptions) {
   o = {};
   o.max_step = 0;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  o = {};
+  o.field_weight = -1;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+}
+
+TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
+  // A 6 × 6 grid with jittered interior vertices (up to 0.25 edge lengths) under a constant field
+  // along x and y: squaring the corners alone leaves the edges off the axes where the fixed
+  // boundary and the jitter disagree; with the field term they end closer to the axes.
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  std::vector<qc::Frame> frames(M.n_vertices());  // default Frame: x = (1,0,0), y = (0,1,0)
+  const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
+  auto sheared = [] {
+    PolyMesh c = grid(6, 1.0);
+    Lcg rng{7};
+    for (auto v : c.vertices())
+      if (!c.is_boundary(v)) c.point(v) += Vec3d(0.25 * rng.next(), 0.25 * rng.next(), 0);
+    return c;
+  };
+  auto mean_error_deg = [](const PolyMesh& c) {
+    double s = 0;
+    int n = 0;
+    for (auto e : c.edges()) {
+      const auto h = c.halfedge_handle(e, 0);
+      const Vec3d d = c.point(c.to_vertex_handle(h)) - c.point(c.from_vertex_handle(h));
+      const double a = std::atan2(std::abs(d[1]), std::abs(d[0]));
+      s += std::min(a, M_PI / 2 - a);
+      ++n;
+    }
+    return s / n * 180 / M_PI;
+  };
+  PolyMesh plain = sheared(), aligned = sheared();
+  const double before = mean_error_deg(plain);
+  qc::orthogonalize_cage(plain, index, {});
+  qc::OrthogonalizeOptions o;
+  o.field = &field;
+  qc::orthogonalize_cage(aligned, index, o);
+  const double without = mean_error_deg(plain), with = mean_error_deg(aligned);
+  std::printf("jittered grid: edge error %.2f deg, orthogonalized %.2f, with the field %.2f\n", before, without, with);
+  EXPECT_LT(without, before);
+  EXPECT_LT(with, 0.8 * without);
 }
 
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
