@@ -704,13 +704,17 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       }
       for (int i = 0; i < nv; ++i) ring_off[i + 1] += ring_off[i];
     }
-    ring_param.resize(ring_off[nv]);
-    ring_polar.resize(ring_off[nv]);
-    ring_heh.resize(ring_off[nv]);
-    cand.assign(4 * nv, -1);
-    comp.assign(4 * nv, Vec2d(0, 0));
-    ok_ring.assign(nv, 0);
-    fan_mismatch.assign(nv, 0);
+    // Per-ring arrays sized by ring_off (reset again if the valences must be recounted).
+    auto size_ring_arrays = [&] {
+      ring_param.resize(ring_off[nv]);
+      ring_polar.resize(ring_off[nv]);
+      ring_heh.resize(ring_off[nv]);
+      cand.assign(4 * nv, -1);
+      comp.assign(4 * nv, Vec2d(0, 0));
+      ok_ring.assign(nv, 0);
+      fan_mismatch.assign(nv, 0);
+    };
+    size_ring_arrays();
     auto parameterize = [&](int i) {
       VertexHandle v(i);
       const int k = ring_off[i + 1] - ring_off[i];
@@ -756,13 +760,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     parallel_for(threads, nv, parameterize);
     if (std::find(fan_mismatch.begin(), fan_mismatch.end(), 1) != fan_mismatch.end()) {
       for (int i = 0; i < nv; ++i) ring_off[i + 1] = ring_off[i] + static_cast<int>(m.valence(VertexHandle(i)));
-      ring_param.resize(ring_off[nv]);
-      ring_polar.resize(ring_off[nv]);
-      ring_heh.resize(ring_off[nv]);
-      cand.assign(4 * nv, -1);
-      comp.assign(4 * nv, Vec2d(0, 0));
-      ok_ring.assign(nv, 0);
-      fan_mismatch.assign(nv, 0);
+      size_ring_arrays();
       parallel_for(threads, nv, parameterize);
     }
 
