@@ -532,7 +532,7 @@ std::vector<ClosestPoint> align_detail::local_closest_points(const SurfaceIndex&
   const LocalProjector local(index);
   std::vector<ClosestPoint> out(points.size());
   for (size_t i = 0; i < points.size() && i < starts.size(); ++i)
-    if (!local.closest(points[i], starts[i], &out[i])) out[i] = ClosestPoint{};
+    if (!local.closest(points[i], starts[i], &out[i])) out[i] = ClosestPoint();
   return out;
 }
 

@@ -529,7 +529,9 @@ TEST(Fidelity, AMidlineEndsAtTheFlatVertexInTheMiddleOfASide) {
   EXPECT_EQ(count_faces_with(cage, 4), 32);
   EXPECT_EQ(cage.n_vertices(), 48u);  // 8 new vertices on the bottom boundary, none on the T side
   for (auto v : cage.vertices())
-    if (!cage.is_boundary(v)) EXPECT_EQ(cage.valence(v), 4u);
+    if (!cage.is_boundary(v)) {
+      EXPECT_EQ(cage.valence(v), 4u);
+    }
 }
 
 TEST(Fidelity, FarTrianglesAreSplitIntoQuads) {
