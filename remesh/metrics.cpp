@@ -465,26 +465,20 @@ void compare_to_reference(const RawMesh& m, const SurfaceIndex& ref, QualityRepo
   r.samples_reference = from.count;
 
   // Flipped faces: the face's (Newell) normal against the normal of the reference triangle
-  // closest to the face centroid.
+  // closest to the face centroid (flipped_against, surface_index.h).
   if (ref.num_triangles() > 0) {
     // per face: -1 not tested, 0 agrees, 1 flipped (parallel over contiguous face ranges)
     std::vector<signed char> state(m.faces.size(), -1);
     auto work = [&](size_t b, size_t e) {
       std::vector<int> g;
+      std::vector<Vec3d> p;
       for (size_t fi = b; fi < e; ++fi) {
         g.clear();
         for (int v : m.faces[fi])
           if (v >= 0 && v < nv && std::find(g.begin(), g.end(), v) == g.end()) g.push_back(v);
-        if (g.size() < 3) continue;
-        const Vec3d n = newell(m, g);
-        if (!(n.norm() > 0)) continue;
-        Vec3d c(0, 0, 0);
-        for (int v : g) c += m.points[v];
-        c /= static_cast<double>(g.size());
-        const ClosestPoint cp = ref.closest(c);
-        const Vec3d rn = ref.face_normal(cp.location.face);
-        if (rn.sqrnorm() == 0) continue;
-        state[fi] = OpenMesh::dot(n, rn) < 0 ? 1 : 0;
+        p.clear();
+        for (int v : g) p.push_back(m.points[v]);
+        state[fi] = static_cast<signed char>(flipped_against(ref, p));
       }
     };
     const int ft = thread_count(options, m.faces.size());

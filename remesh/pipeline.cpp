@@ -233,6 +233,10 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.post.orthogonalize = S.orthogonalize;
     R.post.pairing_after_relax = S.pairing_after_relax;
     R.post.fidelity = S.fidelity;
+    // Folds repaired in the structural run (before the smoothing) and here, after it.
+    R.post.folds.merged += S.folds.merged;
+    R.post.folds.moved += S.folds.moved;
+    R.post.folds.flipped_after = S.folds.flipped_after;
     R.post.seconds_fidelity = S.seconds_fidelity;
     R.post.seconds_pairing += S.seconds_pairing;
     R.post.seconds_relax = S.seconds_relax;
@@ -343,6 +347,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                                       {"undone", p.fidelity.undone}, {"fans_rotated", p.fidelity.fans_rotated},
                                       {"charged_from_reference", p.fidelity.faces_charged_from_reference}}},
                         {"slivers", {{"found", p.slivers.slivers}, {"dissolved", p.slivers.dissolved}}},
+                        {"folds", {{"flipped_before", p.folds.flipped_before}, {"merged", p.folds.merged},
+                                   {"moved", p.folds.moved}, {"flipped_after", p.folds.flipped_after}}},
                         {"defect_pairing", {{"defects_before", p.pairing.defects_before},
                                             {"defects_after", p.pairing.defects_after},
                                             {"regions", p.pairing.regions},

@@ -893,21 +893,10 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     return fs;
   };
   // Faces whose (Newell) normal disagrees with M's at the closest point to their centroid: the
-  // flipped faces `quadcage stats` counts (metrics.h).
+  // flipped faces `quadcage stats` counts (flipped_against, surface_index.h).
   auto flipped_faces = [&](const PolyMesh& mesh, const std::vector<int>& fs) {
     int n = 0;
-    for (int fi : fs) {
-      Vec3d nn(0, 0, 0), c(0, 0, 0);
-      int k = 0;
-      for (auto h : mesh.fh_range(FaceHandle(fi))) {
-        const Vec3d a = mesh.point(mesh.from_vertex_handle(h)), b = mesh.point(mesh.to_vertex_handle(h));
-        nn += OpenMesh::cross(a, b);
-        c += b;
-        ++k;
-      }
-      const ClosestPoint cp = M.closest(c / static_cast<double>(k));
-      n += OpenMesh::dot(nn, M.face_normal(cp.location.face)) < 0 ? 1 : 0;
-    }
+    for (int fi : fs) n += flipped_against(M, written_polygon(mesh, FaceHandle(fi))) == 1 ? 1 : 0;
     return n;
   };
   // From the reference side: a point of M (vertex or face centroid) farther than the limit from
@@ -1189,6 +1178,8 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.fidelity = refine_far_faces(cage, M, fo);
     st.seconds_fidelity = secs(t);
   }
+  // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
+  if (options.repair_folds) st.folds = repair_folds(cage, M, options.fold_options);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
   st.faces_after = static_cast<int>(cage.n_faces());

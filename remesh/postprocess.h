@@ -16,12 +16,14 @@
 //   6. relax_cage             (§3.4.2, relaxation.h) relaxation with back-projection
 //   6b. orthogonalize_cage    (ours, relaxation.h) corner angles toward π/2, back-projected
 //   6c. refine_far_faces      (ours) split faces far from M along their midlines
+//   6d. repair_folds          (ours, fold_repair.h) merge or move faces flipped against M
 //   7. tag_t_vertices         writes prop::kTVertex for subdiv/
 // Every phase is a public function; each keeps the mesh manifold, keeps faces simple, never removes
 // or crosses a feature edge, and garbage-collects before returning (handles are renumbered).
 #pragma once
 
 #include "remesh/defect_pairing.h"
+#include "remesh/fold_repair.h"
 #include "remesh/mesh_types.h"
 #include "remesh/relaxation.h"
 #include "remesh/sliver_removal.h"
@@ -180,7 +182,9 @@ struct PostprocessOptions {
   bool relax = true;            // §3.4.2 final relaxation
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
+  bool repair_folds = true;     // ours: repair_folds last (fold_repair.h)
   SliverOptions sliver_options;
+  FoldRepairOptions fold_options;
   MergeOptions merge_options;
   FaceSplitOptions split_options;
   TExtendOptions extend_options;
@@ -209,6 +213,7 @@ struct PostprocessStats {
   CageRelaxStats relax;
   OrthogonalizeStats orthogonalize;
   FidelityStats fidelity;
+  FoldRepairStats folds;
   double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0, seconds_pairing = 0,
          seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_fidelity = 0, seconds_total = 0;
 };

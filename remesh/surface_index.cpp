@@ -530,4 +530,19 @@ Vec3d SurfaceIndex::bbox_max() const {
   return bbox_hi_;
 }
 
+int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
+  if (polygon.size() < 3 || M.num_triangles() == 0) return -1;
+  Vec3d n(0, 0, 0), c(0, 0, 0);
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    n += OpenMesh::cross(polygon[i], polygon[(i + 1) % polygon.size()]);
+    c += polygon[i];
+  }
+  if (!(n.norm() > 0)) return -1;
+  const ClosestPoint cp = M.closest(c / static_cast<double>(polygon.size()));
+  if (!cp.location.face.is_valid()) return -1;
+  const Vec3d rn = M.face_normal(cp.location.face);
+  if (!(rn.sqrnorm() > 0)) return -1;
+  return OpenMesh::dot(n, rn) < 0 ? 1 : 0;
+}
+
 }  // namespace qc

@@ -129,4 +129,11 @@ class SurfaceIndex {
 /// union of their three edges. bary may be null.
 Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, Vec3d* bary);
 
+/// Orientation of a polygon (its corners in order, no repeats) against M: the flipped-face test of
+/// `quadcage stats` (metrics.h) and of the post-processing phases that must not add what it
+/// counts. The polygon's Newell normal is compared with the normal of M's triangle closest to its
+/// vertex centroid. Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test
+/// does not apply (fewer than 3 corners, a zero normal on either side, or M empty).
+int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon);
+
 }  // namespace qc

@@ -1,0 +1,109 @@
+// Tests for repair_folds (remesh/fold_repair.h) on small planar cages over the plane z = 0.
+#include "remesh/fold_repair.h"
+#include "support/planar_fixtures.h"
+
+#include "remesh/errors.h"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using qc::PolyMesh;
+using qc::SurfaceIndex;
+using qc::Vec3d;
+using qc::test::CageBuilder;
+
+int flipped(const PolyMesh& m, const SurfaceIndex& M) {
+  int n = 0;
+  for (auto f : m.faces()) {
+    std::vector<Vec3d> p;
+    for (auto v : m.fv_range(f)) p.push_back(m.point(v));
+    n += qc::flipped_against(M, p) == 1 ? 1 : 0;
+  }
+  return n;
+}
+
+/// A 2 × 2 grid of unit quads; the centre vertex (1, 1) is returned in `centre`.
+CageBuilder grid2(qc::VertexHandle* centre) {
+  CageBuilder b;
+  b.face({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  b.face({{1, 0}, {2, 0}, {2, 1}, {1, 1}});
+  b.face({{1, 1}, {2, 1}, {2, 2}, {1, 2}});
+  b.face({{0, 1}, {1, 1}, {1, 2}, {0, 2}});
+  *centre = b.v(1, 1);
+  return b;
+}
+
+TEST(FoldRepair, AFoldedTriangleMergesWithItsNeighbourIntoAQuad) {
+  // The non-convex quad A B C D (reflex at C) split along B D: triangle B C D winds clockwise, so
+  // it is flipped against the plane, while A B C D is not.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  CageBuilder b;
+  b.face({{0, 0}, {2, 0}, {0, 2}});  // A B D
+  const auto B = b.v(2, 0), D = b.v(0, 2);
+  const auto C = b.mesh.add_vertex(Vec3d(0.5, 0.5, 0));
+  b.mesh.add_face(B, C, D);
+  ASSERT_EQ(flipped(b.mesh, M), 1);
+  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M);
+  EXPECT_EQ(st.flipped_before, 1);
+  EXPECT_EQ(st.merged, 1);
+  EXPECT_EQ(st.moved, 0);
+  EXPECT_EQ(st.flipped_after, 0);
+  ASSERT_EQ(b.mesh.n_faces(), 1u);
+  EXPECT_EQ(b.mesh.valence(*b.mesh.faces().begin()), 4u);
+  EXPECT_EQ(flipped(b.mesh, M), 0);
+  EXPECT_EQ(b.mesh.n_vertices(), 4u);
+}
+
+TEST(FoldRepair, AVertexDraggedAcrossAnEdgeMovesBackToItsNeighbours) {
+  // The centre of a 2 × 2 grid pulled to x = 3.5, beyond the right side: both right quads wind
+  // clockwise (their signed area is 3 - x). With merges limited to quads none applies, so the
+  // centre goes back to the projected mean of its four neighbours, (1, 1).
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2(&c);
+  b.mesh.set_point(c, Vec3d(3.5, 1.0, 0));
+  ASSERT_EQ(flipped(b.mesh, M), 2);
+  qc::FoldRepairOptions o;
+  o.max_merged_vertices = 4;
+  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
+  EXPECT_EQ(st.flipped_before, 2);
+  EXPECT_EQ(st.merged, 0);
+  EXPECT_EQ(st.moved, 1);
+  EXPECT_EQ(st.flipped_after, 0);
+  EXPECT_EQ(b.mesh.n_faces(), 4u);
+  EXPECT_NEAR(b.mesh.point(c)[0], 1.0, 1e-12);
+  EXPECT_NEAR(b.mesh.point(c)[1], 1.0, 1e-12);
+}
+
+TEST(FoldRepair, ACageWithoutFoldsIsLeftAloneAndBadOptionsThrow) {
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2(&c);
+  b.mesh.set_point(c, Vec3d(1.3, 0.8, 0));  // off-centre but not folded
+  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M);
+  EXPECT_EQ(st.flipped_before, 0);
+  EXPECT_EQ(st.merged + st.moved, 0);
+  EXPECT_EQ(b.mesh.n_faces(), 4u);
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1.3, 0.8, 0));
+  qc::FoldRepairOptions bad;
+  bad.max_merged_vertices = 2;
+  EXPECT_THROW(qc::repair_folds(b.mesh, M, bad), qc::UsageError);
+  bad = {};
+  bad.max_passes = -1;
+  EXPECT_THROW(qc::repair_folds(b.mesh, M, bad), qc::UsageError);
+}
+
+TEST(FoldRepair, FlippedAgainstMatchesTheWindingOnAPlane) {
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  EXPECT_EQ(qc::flipped_against(M, {Vec3d(0, 0, 0), Vec3d(1, 0, 0), Vec3d(0, 1, 0)}), 0);
+  EXPECT_EQ(qc::flipped_against(M, {Vec3d(0, 0, 0), Vec3d(0, 1, 0), Vec3d(1, 0, 0)}), 1);
+  EXPECT_EQ(qc::flipped_against(M, {Vec3d(0, 0, 0), Vec3d(1, 0, 0), Vec3d(2, 0, 0)}), -1);  // no area
+  EXPECT_EQ(qc::flipped_against(M, {Vec3d(0, 0, 0), Vec3d(1, 0, 0)}), -1);
+}
+
+}  // namespace
