@@ -869,14 +869,19 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   // holds a vertex of the split face or one the insertion created, or a neighbour of a created
   // vertex (vertices never move).
   std::vector<double> error;
+  std::vector<char> flipped;  // flipped against M (flipped_against): split first, whatever its error
   auto update_errors = [&](const std::vector<int>& changed) {
     error.resize(cage.n_faces(), -1.0);
+    flipped.resize(cage.n_faces(), 0);
     for (int fi : changed) {
       error[fi] = -1.0;
       if (fi < static_cast<int>(tried.size())) tried[fi] = 0;  // a changed face may be split again
     }
     for (auto f : cage.faces())
-      if (error[f.idx()] < 0) error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
+      if (error[f.idx()] < 0) {
+        error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
+        flipped[f.idx()] = flipped_against(M, written_polygon(cage, f)) == 1 ? 1 : 0;
+      }
   };
   auto count_over = [&] {
     int n = 0;
@@ -945,16 +950,23 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   }
   for (; round < o.max_sequences && budget >= 2; ++round) {
     check_interrupt();
+    // The farthest face, flipped faces first (at coarse sizes the budget runs out before every
+    // far face is split: elephant at 1500 faces, 205 of 243 are left).
     FaceHandle worst;
     double worst_e = limit;
+    bool worst_flipped = false;
     for (auto f : cage.faces()) {
       const double e = error[f.idx()];
-      if (e <= worst_e || (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()])) continue;
+      const bool fl = flipped[f.idx()] != 0;
+      if (!fl && (worst_flipped || e <= worst_e)) continue;
+      if (fl && worst_flipped && e <= worst_e) continue;
+      if (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]) continue;
       // A triangle, or any convex face with four geometric corners (a quad or a T-face): far
       // faces sit at irregular vertices, and large T-faces are where sequences ended.
       if (!geometric_sides(cage, geo, f, o.corners, sides) || sides.size() > 4) continue;
       worst_e = e;
       worst = f;
+      worst_flipped = fl;
     }
     if (!worst.is_valid()) break;
     if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);

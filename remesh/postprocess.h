@@ -157,7 +157,8 @@ struct FidelityStats {
 
 /// While a face is farther from M than max_distance (sampled as face_surface_error does: centroid,
 /// edge midpoints, fan centroids, and a barycentric grid on faces above half the limit), splits the
-/// farthest one (§3.4.2 rules for the new T-vertices):
+/// farthest one, faces flipped against M (flipped_against) first whatever their distance (§3.4.2
+/// rules for the new T-vertices):
 ///   - a convex face with four geometric corners (a quad, or a T-face whose other corners are flat)
 ///     along its longer midline, between the middles of its two longer opposite sides; a flat
 ///     vertex within the middle 40% of a side ends the midline (it stops being a T-vertex), else a
