@@ -192,7 +192,13 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
       PostprocessOptions post = o.post;
       post.target_faces = cage_target;
       post.relax = post.orthogonalize = false;
+      // A first run whose count is off by more than rerun_adjusted_tolerance is re-run whatever
+      // the adjustment does (below): skip it; the output does not change. (With pure_quad the
+      // re-run test scales the count by the quad split, so the skip is left out there.)
+      if (run == 0 && o.target_faces > 0 && o.rerun_tolerance > 0 && !o.pure_quad)
+        post.adjust_options.skip_beyond = o.rerun_adjusted_tolerance;
       R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
+      R.post_runs.push_back(R.post);
       R.postprocessed = true;
       collect_tags(R);
       add_time(R, "postprocess", clock.lap());
@@ -238,6 +244,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.post.folds.moved += S.folds.moved;
     R.post.folds.flipped_after = S.folds.flipped_after;
     R.post.seconds_fidelity = S.seconds_fidelity;
+    R.post.seconds_folds += S.seconds_folds;
+    R.post.seconds_slivers += S.seconds_slivers;
     R.post.seconds_pairing += S.seconds_pairing;
     R.post.seconds_relax = S.seconds_relax;
     R.post.seconds_orthogonalize = S.seconds_orthogonalize;
@@ -276,6 +284,17 @@ std::string summary(const PolyMesh& cage) {
                 nf ? 100.0 * q / nf : 0.0, t, other);
   return buf;
 }
+
+namespace {
+nlohmann::json post_seconds(const PostprocessStats& p) {
+  return {{"merge", p.seconds_merge},   {"split", p.seconds_split},
+          {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
+          {"pairing", p.seconds_pairing}, {"adjust", p.seconds_adjust},
+          {"slivers", p.seconds_slivers}, {"relax", p.seconds_relax},
+          {"orthogonalize", p.seconds_orthogonalize}, {"fidelity", p.seconds_fidelity},
+          {"folds", p.seconds_folds},   {"total", p.seconds_total}};
+}
+}  // namespace
 
 nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   using nlohmann::json;
@@ -357,12 +376,12 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                                                                   {"regions", p.pairing_after_relax.regions}}}}},
                         {"mean_angle_deviation_deg", {{"before_orthogonalize", p.orthogonalize.mean_deviation_before_deg},
                                                       {"after", p.orthogonalize.mean_deviation_after_deg}}},
-                        {"seconds", {{"merge", p.seconds_merge}, {"split", p.seconds_split},
-                                     {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
-                                     {"pairing", p.seconds_pairing},
-                                     {"adjust", p.seconds_adjust}, {"relax", p.seconds_relax},
-                                     {"orthogonalize", p.seconds_orthogonalize},
-                                     {"fidelity", p.seconds_fidelity}, {"total", p.seconds_total}}}};
+                        {"seconds", post_seconds(p)}};
+    // The structural phases of every run (the re-run of the resolution control repeats them).
+    json runs = json::array();
+    for (const PostprocessStats& s : r.post_runs)
+      runs.push_back({{"faces_before", s.faces_before}, {"faces_after", s.faces_after}, {"seconds", post_seconds(s)}});
+    j["postprocess"]["structural_runs"] = runs;
   }
   if (r.pure_quad_split) {
     const auto& p = r.pure_quad;

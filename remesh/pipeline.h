@@ -100,7 +100,8 @@ struct RemeshResult {
   AlignmentStats alignment;
   QuadExtractionStats extraction;
   bool postprocessed = false;
-  PostprocessStats post;
+  PostprocessStats post;            // the last run's structural phases, then the final smoothing phases
+  std::vector<PostprocessStats> post_runs;  // the structural phases of each run, in order
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)

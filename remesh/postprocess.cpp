@@ -1040,6 +1040,12 @@ AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target,
   st.target = target;
   st.faces_before = st.faces_after = static_cast<int>(cage.n_faces());
   if (target <= 0) return st;
+  if (!(o.skip_beyond >= 0)) throw UsageError("adjust_face_count: skip_beyond must be >= 0");
+  if (o.skip_beyond > 0 && std::abs(st.faces_before - target) > o.skip_beyond * target) {
+    st.skipped = true;
+    st.within_tolerance = std::abs(st.faces_before - target) <= o.tolerance * target;
+    return st;
+  }
   CageGeometry geo(cage, &M);
   const int max_change = std::max(1, static_cast<int>(o.max_adjust_fraction * st.faces_before));
   const int aim = static_cast<int>(std::floor(o.aim * target));
@@ -1166,7 +1172,11 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
   progress_advance(progress);
   // Slivers left by extraction and the structural phases, merged before the smoothing phases
   // judge their corners (sliver_removal.h).
-  if (options.dissolve_slivers) st.slivers = dissolve_slivers(cage, options.sliver_options);
+  if (options.dissolve_slivers) {
+    const auto t = Clock::now();
+    st.slivers = dissolve_slivers(cage, options.sliver_options);
+    st.seconds_slivers = secs(t);
+  }
   if (options.relax) {
     const auto t = Clock::now();
     CageRelaxOptions ro = options.relax_options;
@@ -1191,7 +1201,11 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     st.seconds_fidelity = secs(t);
   }
   // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
-  if (options.repair_folds) st.folds = repair_folds(cage, M, options.fold_options);
+  if (options.repair_folds) {
+    const auto t = Clock::now();
+    st.folds = repair_folds(cage, M, options.fold_options);
+    st.seconds_folds = secs(t);
+  }
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
   st.faces_after = static_cast<int>(cage.n_faces());

@@ -119,6 +119,10 @@ struct AdjustOptions {
   double tolerance = 0.05;          // stop once | faces - target | <= tolerance × target... 
   double aim = 0.01;                // ...but aim at | faces - target | <= aim × target
   double max_adjust_fraction = 0.25;  // never change the face count by more than this fraction
+  /// 0 = off. Otherwise leave the cage unchanged when | faces - target | > skip_beyond × target:
+  /// the pipeline's first run, which its resolution control re-runs anyway at that distance
+  /// (RemeshOptions::rerun_adjusted_tolerance). Removing 2350 faces there took 48 s on igea.
+  double skip_beyond = 0;
   TExtendOptions extend;            // how inserted sequences are extended
 };
 
@@ -126,6 +130,7 @@ struct AdjustStats {
   int faces_before = 0, faces_after = 0, target = 0;
   int sequences_inserted = 0, sequences_removed = 0, pairs_merged = 0;
   bool within_tolerance = false;
+  bool skipped = false;  // AdjustOptions::skip_beyond applied
 };
 
 /// Moves the face count toward target (see above). No-op when target <= 0.
@@ -216,7 +221,8 @@ struct PostprocessStats {
   FidelityStats fidelity;
   FoldRepairStats folds;
   double seconds_merge = 0, seconds_split = 0, seconds_extend = 0, seconds_remove = 0, seconds_pairing = 0,
-         seconds_adjust = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_fidelity = 0, seconds_total = 0;
+         seconds_adjust = 0, seconds_slivers = 0, seconds_relax = 0, seconds_orthogonalize = 0, seconds_fidelity = 0,
+         seconds_folds = 0, seconds_total = 0;
 };
 
 /// Runs all phases (see the header comment) on `cage` in place and tags T-vertices (prop::kTVertex).

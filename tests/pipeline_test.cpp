@@ -222,6 +222,15 @@ TEST(RemeshCli, ByteIdenticalOutputAndReport) {
     EXPECT_TRUE(j["timings_seconds"].contains(stage)) << stage;
   EXPECT_EQ(j["alignment"]["iterations"].size(), 15u);
   EXPECT_GT(j["output"]["faces"].get<int>(), 100);
+  // One entry of structural post-processing per run, each with its phase seconds.
+  const auto& runs = j["postprocess"]["structural_runs"];
+  ASSERT_EQ(runs.size(), j["isotropic"]["runs"].get<size_t>());
+  for (const auto& run : runs) {
+    EXPECT_GT(run["faces_after"].get<int>(), 0);
+    for (const char* phase : {"merge", "split", "extend", "remove", "pairing", "adjust", "slivers", "folds", "total"})
+      EXPECT_GE(run["seconds"][phase].get<double>(), 0.0) << phase;
+  }
+  EXPECT_TRUE(j["postprocess"]["folds"].contains("flipped_after"));
 }
 
 TEST(RemeshCli, UsageAndInputErrors) {

@@ -238,6 +238,29 @@ TEST(AdjustFaceCount, RemovesChainsDownToTheTarget) {
   EXPECT_NEAR(area, 100.0, 1e-9);
 }
 
+TEST(AdjustFaceCount, SkipBeyondLeavesAFarCountAlone) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  qc::AdjustOptions o;
+  o.skip_beyond = 0.1;
+  // 100 faces for 80: 25% off, beyond 10% -> untouched.
+  PolyMesh cage = grid(10, 1.0);
+  const qc::AdjustStats far = qc::adjust_face_count(cage, index, 80, o);
+  EXPECT_TRUE(far.skipped);
+  EXPECT_FALSE(far.within_tolerance);
+  EXPECT_EQ(far.faces_after, 100);
+  EXPECT_EQ(cage.n_faces(), 100u);
+  // 100 faces for 92: 8.7% off, within 10% -> adjusted as without the option.
+  PolyMesh near_cage = grid(10, 1.0);
+  const qc::AdjustStats near = qc::adjust_face_count(near_cage, index, 92, o);
+  EXPECT_FALSE(near.skipped);
+  EXPECT_TRUE(near.within_tolerance);
+  EXPECT_NEAR(near.faces_after, 92, 5);
+  EXPECT_LT(near.faces_after, 100);
+  o.skip_beyond = -1;
+  EXPECT_THROW(qc::adjust_face_count(cage, index, 80, o), qc::UsageError);
+}
+
 TEST(AdjustFaceCount, IsotropicRatio) {
   EXPECT_EQ(qc::isotropic_vertices_for_target(10000, 8000, 6000), 7500);
   EXPECT_EQ(qc::isotropic_vertices_for_target(10000, 1000, 100000), 80000);  // clamped to 8x
