@@ -106,13 +106,16 @@ void ensure_manifold_output(RemeshResult& R) {
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
-  if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
+  if (!(o.faces_per_isotropic_vertex >= 0)) throw UsageError("faces_per_isotropic_vertex must be >= 0");
+  const double faces_per_vertex = o.faces_per_isotropic_vertex > 0 ? o.faces_per_isotropic_vertex
+                                  : o.postprocess                 ? kFacesPerIsotropicVertexPost
+                                                                  : kFacesPerIsotropicVertexNoPost;
   if (o.max_faces > 0) {
     // Estimated output faces: the target, or the isotropic stage's own resolution.
     const double faces = o.target_faces > 0 ? double(o.target_faces)
                          : o.isotropic.target_vertices > 0
-                             ? o.isotropic.target_vertices * o.faces_per_isotropic_vertex
-                             : double(M.n_vertices()) * o.faces_per_isotropic_vertex;
+                             ? o.isotropic.target_vertices * faces_per_vertex
+                             : double(M.n_vertices()) * faces_per_vertex;
     if (faces > o.max_faces) {
       char buf[256];
       std::snprintf(buf, sizeof buf,
@@ -134,7 +137,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   if (o.pure_quad && o.target_faces > 0)
     cage_target = std::max(1, static_cast<int>(std::lround(o.target_faces / kPureQuadFacesPerFace)));
   if (o.target_faces > 0)
-    iso.target_vertices = std::max(4, static_cast<int>(std::lround(cage_target / o.faces_per_isotropic_vertex)));
+    iso.target_vertices = std::max(4, static_cast<int>(std::lround(cage_target / faces_per_vertex)));
 
   // Reference surface: BVH, features (with sharp turns as corners), feature-segment BVH. Feature
   // chains shorter than isotropic.min_feature_curve_length target edges are dropped, as in the
@@ -300,7 +303,10 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   using nlohmann::json;
   json j;
   j["options"] = {{"target_faces", o.target_faces},
-                  {"faces_per_isotropic_vertex", o.faces_per_isotropic_vertex},
+                  {"faces_per_isotropic_vertex",
+                   o.faces_per_isotropic_vertex > 0 ? o.faces_per_isotropic_vertex
+                   : o.postprocess                 ? kFacesPerIsotropicVertexPost
+                                                   : kFacesPerIsotropicVertexNoPost},
                   {"feature_angle_deg", o.reference.features.angle_deg},
                   {"omega", o.isotropic.omega},
                   {"iterations", o.alignment.iterations},

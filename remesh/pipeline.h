@@ -12,7 +12,7 @@
 // Resolution (target_faces = N > 0): a quad-dominant mesh has about as many faces as vertices,
 // but the alignment stage merges vertices (collapses of §3.3) and extraction leaves some
 // triangles, so the isotropic stage is asked for N / faces_per_isotropic_vertex vertices
-// (the ratio is calibrated on the test meshes, see docs/alignment.md). Post-processing adjusts
+// (calibrated at Table-1 sizes, see docs/postprocess.md "Exact resolution"). Post-processing adjusts
 // the count toward N (adjust_face_count, issue 6). When the final count is still off by more
 // than rerun_tolerance, the isotropic → post-processing stages are re-run once with the vertex
 // count corrected by the count before that adjustment (isotropic_vertices_for_target,
@@ -49,13 +49,20 @@ namespace qc {
 /// shared test meshes' cages, used to aim the cage at target_faces / this.
 inline constexpr double kPureQuadFacesPerFace = 4.05;
 
+/// Measured final faces per isotropic vertex at Table-1 sizes (session 6, the second run's
+/// ratio): fertility 1.13, rockerarm 1.14, kitten 1.17, hand 1.20, igea 1.11. The T-vertex
+/// extension of §3.4.2 adds ~30% to the extracted count, which alone is ~0.8 per vertex.
+inline constexpr double kFacesPerIsotropicVertexPost = 1.15;
+inline constexpr double kFacesPerIsotropicVertexNoPost = 0.8;
+
 struct RemeshOptions {
   /// Requested number of output faces; 0 = keep the isotropic stage's own resolution
   /// (isotropic.target_vertices, or M's vertex count when that is 0 too).
   int target_faces = 0;
   /// Output faces per isotropic vertex, used to choose isotropic.target_vertices from
-  /// target_faces (calibrated, docs/alignment.md).
-  double faces_per_isotropic_vertex = 0.8;
+  /// target_faces. 0 = calibrated: kFacesPerIsotropicVertexPost with post-processing,
+  /// kFacesPerIsotropicVertexNoPost without (docs/postprocess.md, "Exact resolution").
+  double faces_per_isotropic_vertex = 0;
   /// Re-run isotropic → post-processing once when the final face count (after post-processing
   /// and its face-count adjustment, or after extraction with postprocess = false) is off by more
   /// than this fraction of target_faces (0 = never re-run). The re-run's vertex count is corrected

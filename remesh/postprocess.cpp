@@ -651,15 +651,17 @@ int insert_sequence_through(PolyMesh& cage, CageGeometry& geo, FaceHandle best, 
   return added;
 }
 
-/// Splits the triangle-shaped face `tri` (three geometric corners; its sides may hold flat
-/// T-vertices) into three quads around a new centre vertex, Catmull-Clark style: each side's
-/// middle (a flat vertex near it, else a new vertex, as for midlines) is joined to the centroid
-/// projected onto M. New side vertices are T-vertices of the neighbours, whose sequences are
-/// extended (§3.4.2) with at most `budget` faces in all. Returns the faces added (0: a side's
-/// middle lies on a tagged feature edge).
-int split_triangle_into_quads(PolyMesh& cage, CageGeometry& geo, FaceHandle tri, int budget, const AdjustOptions& o) {
+/// Splits the face `tri` with three or with five or more geometric corners (its sides may hold
+/// flat T-vertices) into one quad per corner around a new centre vertex, Catmull-Clark style:
+/// each side's middle (a flat vertex near it, else a new vertex, as for midlines) is joined to the
+/// centroid of the corners projected onto M, or to `centre` (a point of M) when given; then a face
+/// with four corners is split too. New side vertices are T-vertices of the neighbours,
+/// whose sequences are extended (§3.4.2) with at most `budget` faces in all. Returns the faces
+/// added (0: a side's middle lies on a tagged feature edge).
+int split_face_into_quads(PolyMesh& cage, CageGeometry& geo, FaceHandle tri, int budget, const AdjustOptions& o,
+                          const Vec3d* centre = nullptr) {
   std::vector<std::vector<HalfedgeHandle>> sides;
-  if (!geometric_sides(cage, geo, tri, o.corners, sides) || sides.size() != 3) return 0;
+  if (!geometric_sides(cage, geo, tri, o.corners, sides) || (sides.size() == 4 && !centre)) return 0;
   constexpr double kSnap = 0.4;  // as in insert_sequence_through
   std::vector<MidlineEnd> ends;
   for (const auto& side : sides) {
@@ -667,11 +669,12 @@ int split_triangle_into_quads(PolyMesh& cage, CageGeometry& geo, FaceHandle tri,
     if (!ends.back().existing.is_valid() && geo.is_tagged_feature(cage.edge_handle(ends.back().edge))) return 0;
   }
   Vec3d centroid(0, 0, 0);
-  for (const auto& side : sides) centroid += cage.point(cage.from_vertex_handle(side.front())) / 3.0;
+  for (const auto& side : sides)
+    centroid += cage.point(cage.from_vertex_handle(side.front())) / static_cast<double>(sides.size());
   std::vector<VertexHandle> mids;
   const int old_vertices = static_cast<int>(cage.n_vertices());
   for (const MidlineEnd& e : ends) mids.push_back(apply_midline_end(cage, geo, e));
-  const VertexHandle c = cage.add_vertex(geo.project(centroid));
+  const VertexHandle c = cage.add_vertex(centre ? *centre : geo.project(centroid));
   set_new_vertex_props(cage, c, 0);
   cage.split(tri, c);  // a fan of triangles around c
   std::vector<EdgeHandle> spokes;
@@ -681,7 +684,7 @@ int split_triangle_into_quads(PolyMesh& cage, CageGeometry& geo, FaceHandle tri,
     if (std::find(mids.begin(), mids.end(), u) == mids.end()) spokes.push_back(cage.edge_handle(h));
   }
   for (EdgeHandle e : spokes) cage.remove_edge(e);
-  int added = 2;
+  int added = static_cast<int>(sides.size()) - 1;
   geo.invalidate();
   for (VertexHandle u : mids) {
     if (added >= budget) break;
@@ -870,16 +873,24 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   // vertex (vertices never move).
   std::vector<double> error;
   std::vector<char> flipped;  // flipped against M (flipped_against): split first, whatever its error
+  // The point of M that set a face's error from the reference side: the part of M the face cuts
+  // off reaches out to it, so the face is split around it rather than around its centroid.
+  std::vector<std::pair<bool, Vec3d>> far_point;
+  std::vector<double> own_error;  // error by the face's own samples (before charges)
+  constexpr double kProtrusion = 1.1;
   auto update_errors = [&](const std::vector<int>& changed) {
     error.resize(cage.n_faces(), -1.0);
     flipped.resize(cage.n_faces(), 0);
+    far_point.resize(cage.n_faces(), {false, Vec3d(0, 0, 0)});
     for (int fi : changed) {
       error[fi] = -1.0;
+      far_point[fi].first = false;
       if (fi < static_cast<int>(tried.size())) tried[fi] = 0;  // a changed face may be split again
     }
+    own_error.resize(cage.n_faces(), 0.0);
     for (auto f : cage.faces())
       if (error[f.idx()] < 0) {
-        error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
+        error[f.idx()] = own_error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
         flipped[f.idx()] = flipped_against(M, written_polygon(cage, f)) == 1 ? 1 : 0;
       }
   };
@@ -924,9 +935,15 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     auto charge = [&](const Vec3d& q) {
       const ClosestPoint cp = fans.closest(q);
       if (!(cp.distance > limit) || !cp.location.face.is_valid()) return;
-      double& e = error[static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())])];
+      const std::size_t fi = static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())]);
+      double& e = error[fi];
       charged += e <= limit ? 1 : 0;
-      e = std::max(e, cp.distance);
+      if (cp.distance > e) {
+        e = cp.distance;
+        // A protrusion: M reaches clearly farther from the face than the face's own samples are
+        // from M (a tail tip; on a cylinder both sides are alike and the midline split is right).
+        far_point[fi] = {cp.distance > kProtrusion * own_error[fi], q};
+      }
     };
     for (auto v : m.vertices()) charge(m.point(v));
     for (auto f : m.faces()) {
@@ -961,9 +978,9 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
       if (!fl && (worst_flipped || e <= worst_e)) continue;
       if (fl && worst_flipped && e <= worst_e) continue;
       if (f.idx() < static_cast<int>(tried.size()) && tried[f.idx()]) continue;
-      // A triangle, or any convex face with four geometric corners (a quad or a T-face): far
-      // faces sit at irregular vertices, and large T-faces are where sequences ended.
-      if (!geometric_sides(cage, geo, f, o.corners, sides) || sides.size() > 4) continue;
+      // Any convex face (a triangle, a quad or T-face, an n-gon): far faces sit at irregular
+      // vertices, and large T-faces are where sequences ended.
+      if (!geometric_sides(cage, geo, f, o.corners, sides)) continue;
       worst_e = e;
       worst = f;
       worst_flipped = fl;
@@ -977,8 +994,10 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     const PolyMesh backup = cage;
     const int max_added = std::min(o.max_faces_per_sequence, budget);
     geometric_sides(cage, geo, worst, o.corners, sides);
-    const int added = sides.size() == 3 ? split_triangle_into_quads(cage, geo, worst, max_added, ao)
-                                        : insert_sequence_through(cage, geo, worst, max_added, ao);
+    const bool around_far = worst.idx() < static_cast<int>(far_point.size()) && far_point[worst.idx()].first;
+    const int added = around_far           ? split_face_into_quads(cage, geo, worst, max_added, ao, &far_point[worst.idx()].second)
+                      : sides.size() == 4 ? insert_sequence_through(cage, geo, worst, max_added, ao)
+                                          : split_face_into_quads(cage, geo, worst, max_added, ao);
     if (added <= 0) continue;
     for (int v = old_vertices; v < static_cast<int>(cage.n_vertices()); ++v) {
       around.push_back(v);

@@ -641,4 +641,10 @@ TEST(Fidelity, APartOfTheSurfaceTheCageCutsOffChargesTheFaceNearest) {
   EXPECT_EQ(st.faces_over_before, 1);
   EXPECT_GE(st.sequences, 1);
   EXPECT_GT(b.mesh.n_faces(), 4u);
+  // The charged quad is split into four around the spike's tip itself (session 6; a midline split
+  // would leave the tip as far as before). The needle is thinner than any face, so the faces to
+  // its tip stay far from M by their own samples.
+  double nearest = 1e9;
+  for (auto v : b.mesh.vertices()) nearest = std::min(nearest, (b.mesh.point(v) - Vec3d(0.7, 0.7, 0.3)).norm());
+  EXPECT_LT(nearest, 1e-12);
 }
