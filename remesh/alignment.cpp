@@ -12,6 +12,7 @@
 #include <chrono>
 #include <ctime>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -448,6 +449,8 @@ struct LocalUpdater {
   OpenMesh::VPropHandleT<double> target;
   const AlignmentOptions& o;
 
+  double fidelity = std::numeric_limits<double>::infinity();  // max_surface_distance of collapses/flips
+
   double h(VertexHandle a, VertexHandle b) const { return 0.5 * (m.property(target, a) + m.property(target, b)); }
 
   int split_long() {
@@ -473,6 +476,8 @@ struct LocalUpdater {
     int count = 0;
     const int ne = static_cast<int>(m.n_edges());
     CollapseOptions co;
+    co.max_surface_distance = fidelity;
+    co.surface = std::isfinite(fidelity) ? &ref : nullptr;
     for (int i = 0; i < ne; ++i) {
       EdgeHandle e(i);
       if (m.status(e).deleted()) continue;
@@ -503,6 +508,8 @@ struct LocalUpdater {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kMaxAngle;
     fo.max_angle_deg = 180.0 - o.flip_epsilon_deg;
+    fo.max_surface_distance = fidelity;
+    fo.surface = std::isfinite(fidelity) ? &ref : nullptr;
     // §3.3 flips only edges next to a triangle with an inner angle above Φmax; the cheap test below
     // skips the others before the legality checks of flip() (same flips as calling flip() on all).
     const double cos_limit = std::cos((fo.max_angle_deg - 0.5) * kPi / 180.0);
@@ -603,6 +610,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   const double max_angle = o.candidate_max_angle_deg * kPi / 180.0;
   const double well = o.well_aligned_deg * kPi / 180.0;
   LocalUpdater updater{m, ref, W, P.target, o};
+  if (o.max_surface_distance > 0) {
+    // §3.3 updates keep M' near M as in the isotropic stage (isotropic_remesh.h): a collapse or
+    // flip whose new triangles or edges leave M by more than max(d·diagonal, d_h·mean h) is skipped.
+    double hsum = 0;
+    for (auto v : m.vertices()) hsum += m.property(P.target, v);
+    const double hmean = m.n_vertices() ? hsum / m.n_vertices() : 0.0;
+    updater.fidelity = std::max(o.max_surface_distance * ref.diagonal(), o.max_surface_distance_per_length * hmean);
+  }
   const LocalProjector local(index);
 
   // Per-iteration buffers (resized, not reallocated, when sizes shrink).
@@ -771,7 +786,8 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       return -1;
     };
     link.assign(4 * nv, 0);
-    if (o.aggregation) {
+    const bool build_chains = o.aggregation || o.chain_relaxation;
+    if (build_chains) {
       for (int i = 0; i < nv; ++i)
         for (int a = 0; a < 4; ++a) {
           if (cand[4 * i + a] < 0) continue;
@@ -793,7 +809,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       *w = m.to_vertex_handle(h).idx();
       *waxis = slot_of(*w, m.opposite_halfedge_handle(h).idx());
     };
-    if (o.aggregation) {
+    if (build_chains) {
       for (int v = 0; v < nv; ++v)
         for (int p = 0; p < 2; ++p) {
           if (chain_of[2 * v + p] >= 0) continue;
@@ -911,6 +927,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         const Vec2d across = axis_unit(f + 1);
         const int coord = (f + 1) & 1;  // 0: x, 1: y
         const double rbar = info.relax_count ? info.relax_sum / info.relax_count : 0.0;
+        if (!o.aggregation) {
+          // Chain relaxation only (§4.4, last paragraph): the vertex keeps its own collinearity and
+          // snapping across the chain, its relaxation target is replaced by the chain average.
+          const Targets& t = targets[i];
+          if (!(t.n_x == 2 && t.n_y == 2)) continue;  // blend_update used no relaxation
+          d[coord] += o.lambda * beta * (rbar - dot2(t.relax, across)) * across[coord];
+          continue;
+        }
         double tgt;
         if (info.cycle) {
           tgt = info.relax_count ? beta * rbar : 0.0;
@@ -1043,7 +1067,17 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         const Vec3d n_new = tri_normal(m.point(vs[0]), m.point(vs[1]), m.point(vs[2]));
         const Vec3d n_old = tri_normal(oldpos[vs[0].idx()], oldpos[vs[1].idx()], oldpos[vs[2].idx()]);
         const double ln = n_new.norm(), lo = n_old.norm();
-        if (ln > 1e-3 * lo && OpenMesh::dot(n_new, n_old) > 0.2 * ln * lo) continue;
+        bool agrees = ln > 1e-3 * lo && OpenMesh::dot(n_new, n_old) > 0.2 * ln * lo;
+        // ... and against M: a triangle whose normal points away from M's normal at one of its
+        // corners (the previous-normal test alone lets a triangle turn over in several steps)
+        // would be a flipped face of the cage.
+        if (agrees && o.reference_fold_check)
+          for (auto w : vs) {
+            const SurfaceLocation& l = newloc[w.idx()];
+            if (l.face.is_valid() && OpenMesh::dot(n_new, index.normal_at(l)) <= o.reference_fold_min_cos * ln)
+              agrees = false;
+          }
+        if (agrees) continue;
         for (auto w : vs)
           if (moved[w.idx()]) {
             moved[w.idx()] = 0;

@@ -36,9 +36,21 @@
 //      LocalProjector in alignment.cpp).
 //   7. §3.3 connectivity updates: collapse edges shorter than Θmin, split edges longer than Θmax,
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
-//      feature edges, boundaries or corners (see the choices below).
+//      feature edges, boundaries or corners (see the choices below). Collapses and flips keep
+//      M' near M with the fidelity test of the isotropic stage (remesh/local_updates.h,
+//      max_surface_distance*).
 //
-// Aggregation (§4.4) is implemented as described and raises the share of well-aligned edges
+// Chain relaxation (default, AlignmentOptions::chain_relaxation): the chains of §4.4 are built
+// every iteration, but only the last paragraph of §4.4 is applied: a chain vertex's relaxation
+// target across the chain is replaced by the chain's average, while its collinearity and
+// snapping stay per vertex (no virtual edges, no rigid chain moves). Per-vertex relaxation
+// moves a vertex of an aligned X chain along Y by its own amount and tilts the chain's edges
+// again (torus, 900 faces, no post-processing: mean deviation of the non-diagonal edges 2.6° at
+// the end of the α phase, 3.6° after the β phase); averaged, the chain moves in parallel, as
+// §4.4 intends. Generated shapes without post-processing: alignment error to the analytic
+// directions 5.5° -> 4.5° (docs/alignment.md).
+//
+// Full aggregation (§4.4) is implemented as described and raises the share of well-aligned edges
 // (tests/alignment_test.cpp), but on our generated shapes the rigid chain moves churn the
 // connectivity (many §3.3 collapses/splits per iteration) and the extracted quad share drops
 // (torus: 0.70 with chains vs 0.81 without, docs/alignment.md). It is therefore off by default
@@ -61,13 +73,19 @@
 //     the initial M', carried through splits and collapses), so curvature adaptive density from the
 //     isotropic stage is kept: Θmin = collapse_ratio·h, Θmax = split_ratio·h (h averaged over the
 //     edge's end vertices). split_ratio must stay above √2·0.93 ≈ 1.32: quad diagonals of an
-//     aligned isotropic mesh are that long.
+//     aligned isotropic mesh are that long. 1.6 (was 1.8) splits the long diagonals of stretched
+//     quads, whose triangles otherwise have no diagonal at all or stay unpaired (generated
+//     shapes without post-processing: +1.5% quads; measured with 1.4, 1.5, 1.6, 1.8, 2.0).
+//   - Iterations: 50 (was 40; 60 measured similar, +10 s on hand at Table-1 size).
 //   - Features: corner vertices (kFeatureVertex = 2) never move. Feature-curve and boundary
 //     vertices move only along their feature/boundary edges (1D motion in the parameterization),
 //     and are projected back onto the input feature curves. The connectivity updates are the
 //     legality-checked ones of remesh/local_updates.h (features and boundaries are never broken).
 //     A move that folds a triangle (normal turned by more than ~78° against its previous normal,
-//     or near-zero area) is undone for the moved vertices of that triangle, in rounds.
+//     or near-zero area, or more than acos(reference_fold_min_cos) ≈ 75.5° away from M's normal
+//     at one of its moved corners) is undone for the moved vertices of that triangle, in rounds.
+//     The test against M catches triangles that turn over in several small steps, which became
+//     flipped faces of the cage (rockerarm, 6132 faces, no post-processing: 3 -> 0).
 //   - A displacement never leaves the 1-ring: it is clamped so that it stays within half of the
 //     parameter triangle it points into.
 //
@@ -89,7 +107,7 @@ class CrossField;
 class Progress;
 
 struct AlignmentOptions {
-  int iterations = 40;              // total iterations of the schedule (§4.3); CLI --iterations
+  int iterations = 50;              // total iterations of the schedule (§4.3); CLI --iterations
   double lambda = 0.5;              // damping λ (§4.3: ½)
   double alpha0 = 0.3;              // initial collinearity weight α (§4.3: 0.3), decreased to 0
   double beta_max = 0.2;            // final relaxation weight β (§4.3: 0.2)
@@ -98,12 +116,17 @@ struct AlignmentOptions {
   double candidate_max_angle_deg = 60.0;  // reject candidates more than π/3 off their axis (§4.1)
   bool curl_compensation = true;    // §4.2 (off only for tests/ablation)
   bool aggregation = false;         // §4.4 chains; off by default, see "Aggregation" above
+  bool chain_relaxation = true;     // §4.4 chain-averaged relaxation only (see above); off = per vertex
   double well_aligned_deg = 5.0;    // §4.4 threshold for "well aligned", degrees
   double chain_max_step = 0.1;      // |across motion of a chain| <= this × its mean link length (0 = off)
   double collapse_ratio = 0.5;      // Θmin = collapse_ratio × local target length (§3.3)
-  double split_ratio = 1.8;         // Θmax = split_ratio × local target length (§3.3)
+  double split_ratio = 1.6;         // Θmax = split_ratio × local target length (§3.3)
   double flip_epsilon_deg = 10.0;   // Φmax = π − ε (§3.3), ε in degrees
   bool connectivity_updates = true; // §3.3 collapse/split/flip after each iteration
+  bool reference_fold_check = true; // also undo moves turning a triangle away from M's normal
+  double reference_fold_min_cos = 0.25;  // ... i.e. by more than acos(this) from it
+  double max_surface_distance = 0.001;           // §3.3 collapse/flip fidelity: × diagonal of M (0 = off)
+  double max_surface_distance_per_length = 0.15; // ... or × mean target length h, the larger
   double motion_tolerance = 1e-4;   // stop when mean motion / mean edge length falls below
   int threads = 1;                  // worker threads for per-vertex work (0 = hardware)
 };

@@ -318,9 +318,31 @@ TEST(Alignment, AggregationRaisesAlignedShare) {
   TriMesh with = make_working_mesh(ref), without = make_working_mesh(ref);
   align_to_field(with, field, ref, o);
   o.aggregation = false;
+  o.chain_relaxation = false;  // no chains at all
   align_to_field(without, field, ref, o);
   const double sw = aligned_share(with, field, ref.surface()), so_ = aligned_share(without, field, ref.surface());
   EXPECT_GT(sw, so_ + 0.02) << "with " << sw << " without " << so_;
+}
+
+TEST(Alignment, ChainRelaxationKeepsChainsAlignedInTheRelaxationPhase) {
+  // §4.4, last paragraph: the relaxation across a chain is the chain's average, so that aligned
+  // chains move in parallel. Per-vertex relaxation tilts them again once β is faded in.
+  ShapeOptions so;
+  so.samples = 1500;
+  so.seed = 3;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  CrossField field = analytic_field(s);
+  ReferenceSurface ref(s.mesh);
+  AlignmentOptions o;
+  TriMesh with = make_working_mesh(ref), without = make_working_mesh(ref);
+  const AlignmentStats a = align_to_field(with, field, ref, o);
+  o.chain_relaxation = false;
+  const AlignmentStats b = align_to_field(without, field, ref, o);
+  const double ew = a.iterations.back().mean_error_deg, eo = b.iterations.back().mean_error_deg;
+  const double sw = a.iterations.back().aligned_share, so_ = b.iterations.back().aligned_share;
+  std::printf("chain relaxation: mean deviation %.2f vs %.2f deg, aligned share %.3f vs %.3f\n", ew, eo, sw, so_);
+  EXPECT_LT(ew, eo - 0.6);     // measured 2.70 vs 3.89
+  EXPECT_GT(sw, so_ + 0.04);   // measured 0.832 vs 0.755
 }
 
 TEST(Alignment, DeterministicForAnyThreadCount) {

@@ -66,7 +66,11 @@ RemeshOptions no_post(int target_faces) {
 
 // Thresholds: the issue asks for >= 97% quads and < 4° mean alignment error with --no-post; the
 // current implementation reaches the values below (measured, see docs/alignment.md); the
-// assertions guard them with a small margin.
+// assertions guard them with a small margin. Before the chain relaxation, the §3.3 split at
+// 1.6 h and 50 iterations (issue 5, session 5): torus 0.831 / 5.57°, revolution 0.862 / 5.11°,
+// ellipsoid 0.832 / 5.74°. The quad share is bounded by the T-vertices a uniform quad size
+// needs: on this torus 72 edges cross the outer equator and 33 the inner one, so >= 2·39 columns
+// end, each in a pentagon (>= 8.7% of ~890 faces; docs/alignment.md).
 TEST(Pipeline, TorusNoPost) {
   ShapeOptions so;
   so.samples = 3000;
@@ -75,10 +79,10 @@ TEST(Pipeline, TorusNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("torus: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.78);  // measured 0.830 on the quality branch, 0.7975 after the final isotropic changes
-  EXPECT_LT(q.mean_error_deg, 5.8);  // measured 5.17
+  EXPECT_GT(q.quad_share, 0.83);  // measured 0.856 (888 faces: 54 triangles, 74 pentagons)
+  EXPECT_LT(q.mean_error_deg, 4.2);  // measured 3.86
   EXPECT_NEAR(q.faces, 900, 0.35 * 900);
-  EXPECT_EQ(r.alignment.iterations.size(), 40u);
+  EXPECT_EQ(r.alignment.iterations.size(), 50u);
 }
 
 TEST(Pipeline, TorusWithPostProcessing) {
@@ -136,8 +140,8 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("revolution: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.82);  // measured 0.849
-  EXPECT_LT(q.mean_error_deg, 5.4);  // measured 4.78
+  EXPECT_GT(q.quad_share, 0.86);  // measured 0.889
+  EXPECT_LT(q.mean_error_deg, 3.9);  // measured 3.53
   int boundary = 0;
   for (auto e : r.cage.edges()) boundary += r.cage.is_boundary(e);
   EXPECT_GT(boundary, 20);  // both boundary loops survive
@@ -151,8 +155,8 @@ TEST(Pipeline, EllipsoidNoPost) {
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
   std::printf("ellipsoid: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
-  EXPECT_GT(q.quad_share, 0.80);  // measured 0.828
-  EXPECT_LT(q.mean_error_deg, 6.6);  // 4 umbilics: the field is singular there
+  EXPECT_GT(q.quad_share, 0.82);  // measured 0.851
+  EXPECT_LT(q.mean_error_deg, 5.1);  // measured 4.68; 4 umbilics: the field is singular there
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {

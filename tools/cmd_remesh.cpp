@@ -92,7 +92,7 @@ CommandRegistrar reg(
       {"target-faces", "N", "approximate number of output faces (0 = from the isotropic stage)", "0"},
       {"omega", "W", "feature sensitivity of Eq. 1, fraction of the bounding-box diagonal", "0"},
       {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
-      {"iterations", "K", "alignment iterations (§4.3 schedule)", "40"},
+      {"iterations", "K", "alignment iterations (§4.3 schedule)", "50"},
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
