@@ -49,10 +49,12 @@ namespace qc {
 /// shared test meshes' cages, used to aim the cage at target_faces / this.
 inline constexpr double kPureQuadFacesPerFace = 4.05;
 
-/// Measured final faces per isotropic vertex at Table-1 sizes (session 6, the second run's
-/// ratio): fertility 1.13, rockerarm 1.14, kitten 1.17, hand 1.20, igea 1.11. The T-vertex
-/// extension of §3.4.2 adds ~30% to the extracted count, which alone is ~0.8 per vertex.
-inline constexpr double kFacesPerIsotropicVertexPost = 1.15;
+/// Measured final faces per isotropic vertex at Table-1 sizes (session 6, with the alignment's
+/// split at 1.6 h): elephant 1.34, fertility 1.32, rockerarm 1.33, hand 1.35, kitten 1.33,
+/// bunny 1.29, camelhead 1.32; tweety 1.16 and fandisk 1.14 (their features keep vertices). The
+/// T-vertex extension of §3.4.2 adds ~30% to the extracted count, which alone is ~0.8 per vertex.
+/// A first run off by more than RemeshOptions::rerun_tolerance is re-run with the measured ratio.
+inline constexpr double kFacesPerIsotropicVertexPost = 1.3;
 inline constexpr double kFacesPerIsotropicVertexNoPost = 0.8;
 
 struct RemeshOptions {

@@ -147,7 +147,7 @@ struct FidelityOptions {
   /// 0 = off.
   double max_distance = 0.004;
   int max_sequences = 200;         // edge sequences inserted at most
-  double max_added_fraction = 0.02;  // faces added at most, as a fraction of the cage's faces
+  double max_added_fraction = 0.03;  // faces added at most, as a fraction of the cage's faces (2% until session 6: kitten ran out)
   int max_faces_per_sequence = 12; // faces one insertion may add (the split quad and its extension)
   TExtendOptions extend;           // how the two new T-vertices' sequences are extended
 };
