@@ -91,17 +91,18 @@ def write(path, rows):
          "Seconds: one thread (`--threads 1`), including the one re-run of isotropic → post-processing when "
          "the final face count misses the target by more than 5% or post-processing had to adjust it by "
          "more than 10%.", "",
-         "| model | target | faces | quads (%) | quads incl. T-quads (%) | angle dev (°) | planarity (°) | T-vertices | irregular | Hausdorff (% diag) | seconds | paper: faces / quads (%) / angle dev / planarity |",
-         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
+         "| model | target | faces | quads (%) | quads incl. T-quads (%) | angle dev (°) | planarity (°) | T-vertices | irregular | Hausdorff (% diag) | flipped (%) | seconds | paper: faces / quads (%) / angle dev / planarity |",
+         "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for name, target, st, rep, paper, secs, err in rows:
         pp = "%d / %d (%.2f%%) / %.2f / %.3f" % paper if paper else "—"
         if st is None or not st:
-            L.append("| %s | %d | failed: %s | | | | | | | | %.1f | %s |" % (name, target, err, secs, pp))
+            L.append("| %s | %d | failed: %s | | | | | | | | | %.1f | %s |" % (name, target, err, secs, pp))
             continue
-        L.append("| %s | %d | %d | %d (%.2f%%) | %d (%.2f%%) | %.2f | %.3f | %d | %d | %.3f | %.2f | %s |" % (
+        L.append("| %s | %d | %d | %d (%.2f%%) | %d (%.2f%%) | %.2f | %.3f | %d | %d | %.3f | %.3f | %.2f | %s |" % (
             name, target, st["faces"], st["quads"], st["quad_pct"], st["quads"] + st.get("t_quads", 0),
             st.get("quad_pct_with_t", float("nan")), st["angle_dev_deg"], st["planarity_deg"],
-            st["t_vertices"], st["irregular_vertices"], st.get("hausdorff_pct", float("nan")), secs, pp))
+            st["t_vertices"], st["irregular_vertices"], st.get("hausdorff_pct", float("nan")),
+            st.get("flipped_pct", float("nan")), secs, pp))
     L += ["", "## Seconds per stage", "", "| model | stages (s) |", "| --- | --- |"]
     for name, target, st, rep, paper, secs, err in rows:
         if rep:
