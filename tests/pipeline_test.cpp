@@ -78,7 +78,11 @@ TEST(Pipeline, TorusNoPost) {
   AnalyticShape s = make_torus(2.0, 0.7, so);
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
-  std::printf("torus: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
+  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
+  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
+  std::printf("torus: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
+              q.mean_error_deg, with_t);
+  EXPECT_GT(with_t, 92.5);  // measured 93.92% (session 6)
   EXPECT_GT(q.quad_share, 0.83);  // measured 0.856 (888 faces: 54 triangles, 74 pentagons)
   EXPECT_LT(q.mean_error_deg, 4.2);  // measured 3.86
   EXPECT_NEAR(q.faces, 900, 0.35 * 900);
@@ -139,7 +143,11 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   AnalyticShape s = make_revolution_surface(so);
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
-  std::printf("revolution: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
+  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
+  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
+  std::printf("revolution: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
+              q.mean_error_deg, with_t);
+  EXPECT_GT(with_t, 93.0);  // measured 94.51% (session 6)
   EXPECT_GT(q.quad_share, 0.86);  // measured 0.889
   EXPECT_LT(q.mean_error_deg, 3.9);  // measured 3.53
   int boundary = 0;
@@ -154,7 +162,11 @@ TEST(Pipeline, EllipsoidNoPost) {
   AnalyticShape s = make_ellipsoid(1.6, 1.0, 0.7, so);
   RemeshResult r = remesh(s.mesh, no_post(900));
   CageQuality q = evaluate(r.cage, s);
-  std::printf("ellipsoid: %s, alignment error %.2f deg\n", summary(r.cage).c_str(), q.mean_error_deg);
+  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
+  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
+  std::printf("ellipsoid: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
+              q.mean_error_deg, with_t);
+  EXPECT_GT(with_t, 90.8);  // measured 92.31% (session 6)
   EXPECT_GT(q.quad_share, 0.82);  // measured 0.851
   EXPECT_LT(q.mean_error_deg, 5.1);  // measured 4.68; 4 umbilics: the field is singular there
 }
