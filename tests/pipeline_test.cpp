@@ -249,6 +249,37 @@ TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   EXPECT_TRUE(j["postprocess"]["folds"].contains("flipped_after"));
 }
 
+TEST(RemeshCli, WarnsWhenTheTargetCannotBeReached) {
+  // 24 separate octahedra (spheres of 200 triangles each would do too): every piece keeps at least
+  // a few faces, so 30 faces for the whole is out of reach; the run succeeds and says so.
+  test::TempDir dir;
+  std::string obj;
+  int base = 1;
+  for (int k = 0; k < 24; ++k) {
+    const double x = 3.0 * (k % 6), y = 3.0 * (k / 6);
+    for (const char* v : {"1 0 0", "-1 0 0", "0 1 0", "0 -1 0", "0 0 1", "0 0 -1"}) {
+      double a, b, c;
+      std::sscanf(v, "%lf %lf %lf", &a, &b, &c);
+      obj += "v " + std::to_string(a + x) + " " + std::to_string(b + y) + " " + std::to_string(c) + "\n";
+    }
+    static const int kFaces[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                     {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    for (const auto& f : kFaces)
+      obj += "f " + std::to_string(base + f[0]) + " " + std::to_string(base + f[1]) + " " + std::to_string(base + f[2]) + "\n";
+    base += 6;
+  }
+  test::write_text(dir / "pieces.obj", obj);
+  auto r = test::run_cli({"remesh", (dir / "pieces.obj").string(), "-o", (dir / "out.obj").string(), "--target-faces", "30"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("for --target-faces 30 (+"), std::string::npos) << r.err;
+  // Within reach: no warning.
+  r = test::run_cli({"remesh", write_torus(dir, 1500, 3), "-o", (dir / "t.obj").string(), "--target-faces", "400",
+                     "--iterations", "15"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning: "), std::string::npos) << r.err;
+}
+
 TEST(RemeshCli, UsageAndInputErrors) {
   test::TempDir dir;
   auto r = test::run_cli({"remesh", "x.obj"});

@@ -8,6 +8,7 @@
 #include "tools/cli.h"
 #include "tools/progress_bar.h"
 
+#include <cmath>
 #include <iostream>
 
 namespace qc::cli {
@@ -76,6 +77,13 @@ int run(const Args& args) {
   if (!quiet) {
     std::cerr << "remesh: " << summary(r.cage) << "; wrote " << out << "\n";
     for (const auto& t : r.timings) std::cerr << "  " << t.stage << ": " << t.seconds << " s\n";
+    // The resolution control (issue 6) reaches ±5% wherever the target leaves room; say so when
+    // it does not, e.g. 300 faces for an input of 87 pieces.
+    const long faces = static_cast<long>(r.cage.n_faces());
+    if (o.target_faces > 0 && std::abs(faces - o.target_faces) > o.rerun_tolerance * o.target_faces)
+      std::cerr << "warning: " << faces << " faces for --target-faces " << o.target_faces << " ("
+                << std::showpos << std::lround(100.0 * (faces - o.target_faces) / o.target_faces) << std::noshowpos
+                << "%): the input's pieces, holes, handles or features need a different count at this size\n";
   }
   return 0;
 }
