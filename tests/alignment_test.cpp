@@ -285,11 +285,16 @@ TEST(Alignment, LocalWalkMatchesBvhClosestPoint) {
   EXPECT_GT(walked, static_cast<int>(0.99 * pts.size()));
 }
 
-TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
+/// The irregular torus (R 2, r 0.7) of 1500 random samples most alignment tests use.
+AnalyticShape torus_1500(std::uint64_t seed) {
   ShapeOptions so;
   so.samples = 1500;
-  so.seed = 7;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
+  so.seed = seed;
+  return make_torus(2.0, 0.7, so);
+}
+
+TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
+  const AnalyticShape s = torus_1500(7);
   CrossField field = analytic_field(s);
   ReferenceSurface ref(s.mesh);
   TriMesh mp = make_working_mesh(ref);
@@ -306,10 +311,7 @@ TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
 }
 
 TEST(Alignment, AggregationRaisesAlignedShare) {
-  ShapeOptions so;
-  so.samples = 1500;
-  so.seed = 3;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
+  const AnalyticShape s = torus_1500(3);
   CrossField field = analytic_field(s);
   ReferenceSurface ref(s.mesh);
   AlignmentOptions o;
@@ -327,10 +329,7 @@ TEST(Alignment, AggregationRaisesAlignedShare) {
 TEST(Alignment, ChainRelaxationKeepsChainsAlignedInTheRelaxationPhase) {
   // §4.4, last paragraph: the relaxation across a chain is the chain's average, so that aligned
   // chains move in parallel. Per-vertex relaxation tilts them again once β is faded in.
-  ShapeOptions so;
-  so.samples = 1500;
-  so.seed = 3;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
+  const AnalyticShape s = torus_1500(3);
   CrossField field = analytic_field(s);
   ReferenceSurface ref(s.mesh);
   AlignmentOptions o;
