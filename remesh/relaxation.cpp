@@ -153,7 +153,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       const EdgeHandle ed = cage.edge_handle(h);
       const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
       if (frame_stamp[ed.idx()] != sweep_stamp) {
-        edge_frame[ed.idx()] = o.field->frame_at(M.closest(0.5 * (a + b)).location);
+        edge_frame[ed.idx()] = o.field->frame_at(M.closest_from(0.5 * (a + b), geo.surface_face(v)).location);
         frame_stamp[ed.idx()] = sweep_stamp;
       }
       const Frame& fr = edge_frame[ed.idx()];
@@ -234,7 +234,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       bool done = false;
       for (int k = 0; k < 6 && !done; ++k, s *= 0.5) {
         Vec3d q = p + s * dir;
-        if (o.back_project) q = geo.project(q);
+        if (o.back_project) q = geo.project(q, v);
         cage.point(v) = q;
         if (energy(v) < e0 && !folds(v)) done = true;
       }
@@ -352,7 +352,7 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
         const Vec3d qb = closest_on_segment(q, p, old[nb1[i].idx()]);
         q = (qa - q).sqrnorm() <= (qb - q).sqrnorm() ? qa : qb;
       }
-      if (cls[i] != VClass::Fixed && o.back_project) q = geo.project(q);
+      if (cls[i] != VClass::Fixed && o.back_project) q = geo.project(q, v);
       next[i] = cls[i] == VClass::Fixed ? p : q;
     }
     for (auto v : cage.vertices()) {

@@ -88,7 +88,7 @@ Vec3d CageGeometry::normal(VertexHandle v) const {
   }
   Vec3d nrm = cn;
   if (surface_) {
-    const ClosestPoint cp = surface_->closest(m.point(v));
+    const ClosestPoint cp = closest_near(m.point(v), v);
     if (std::isfinite(cp.distance)) {
       Vec3d sn = surface_->normal_at(cp.location);
       if (sn.sqrnorm() > 0) {
@@ -133,6 +133,25 @@ Vec3d CageGeometry::project(const Vec3d& p) const {
   if (!surface_) return p;
   const ClosestPoint cp = surface_->closest(p);
   return std::isfinite(cp.distance) ? cp.point : p;
+}
+
+ClosestPoint CageGeometry::closest_near(const Vec3d& p, VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  if (i >= hint_.size()) hint_.resize(std::max<std::size_t>(i + 1, cage_->n_vertices()), 0);
+  const ClosestPoint cp = surface_->closest_from(p, FaceHandle(hint_[i] - 1));
+  if (cp.location.face.is_valid()) hint_[i] = cp.location.face.idx() + 1;
+  return cp;
+}
+
+Vec3d CageGeometry::project(const Vec3d& p, VertexHandle near) const {
+  if (!surface_) return p;
+  const ClosestPoint cp = closest_near(p, near);
+  return std::isfinite(cp.distance) ? cp.point : p;
+}
+
+FaceHandle CageGeometry::surface_face(VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  return i < hint_.size() ? FaceHandle(hint_[i] - 1) : FaceHandle();
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -65,6 +65,11 @@ class CageGeometry {
 
   /// Closest point on M (identity without M).
   Vec3d project(const Vec3d& p) const;
+  /// The same point, found from the face of M last seen near vertex `near` (its normal or an
+  /// earlier projection for it), which is then updated: for p a short move of `near`.
+  Vec3d project(const Vec3d& p, VertexHandle near) const;
+  /// That face of M for v (invalid when none is known yet): a hint for closest_from.
+  FaceHandle surface_face(VertexHandle v) const;
   const SurfaceIndex* surface() const { return surface_; }
   const PolyMesh& cage() const { return *cage_; }
 
@@ -79,6 +84,8 @@ class CageGeometry {
   bool has_feature_ = false, has_sharp_ = false, has_fvert_ = false;
   mutable std::vector<Vec3d> normals_;
   mutable std::vector<char> cached_;
+  mutable std::vector<int> hint_;  // per vertex: face of M last found near it, + 1 (0 = none)
+  ClosestPoint closest_near(const Vec3d& p, VertexHandle v) const;
 };
 
 /// One T-vertex: the vertex, the halfedge of its flat corner (to_vertex(flat) = vertex, face(flat) is
