@@ -648,6 +648,8 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<ChainInfo> chains;
   std::vector<double> ch_cum;   // cumulative link length from the chain start to each element
   std::vector<int> chain_pos;   // per vertex×parity: element index in ch_v
+  std::vector<Vec3d> loc_normal;  // per vertex: M's normal at its new location (fold check)
+  std::vector<char> have_normal;
 
   auto evaluate = [&](AlignmentIterationStats& s) {
     int nondiag = 0, aligned = 0, total = 0;
@@ -1052,7 +1054,17 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     });
     for (int i = 0; i < nv; ++i) m.point(VertexHandle(i)) = newpos[i];
 
-    // ---- undo moves that fold triangles (rounds until none).
+    // ---- undo moves that fold triangles (rounds until none). M's normal at each vertex's new
+    // location is evaluated once (a vertex has ~6 triangles) and kept for m.set_normal below.
+    loc_normal.assign(nv, Vec3d(0, 0, 0));
+    have_normal.assign(nv, 0);
+    auto normal_of = [&](int w) -> const Vec3d& {
+      if (!have_normal[w]) {
+        loc_normal[w] = index.normal_at(newloc[w]);
+        have_normal[w] = 1;
+      }
+      return loc_normal[w];
+    };
     for (int round = 0; round < 8; ++round) {
       int bad = 0;
       for (auto f : m.faces()) {
@@ -1074,7 +1086,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         if (agrees && o.reference_fold_check)
           for (auto w : vs) {
             const SurfaceLocation& l = newloc[w.idx()];
-            if (l.face.is_valid() && OpenMesh::dot(n_new, index.normal_at(l)) <= o.reference_fold_min_cos * ln)
+            if (l.face.is_valid() && OpenMesh::dot(n_new, normal_of(w.idx())) <= o.reference_fold_min_cos * ln)
               agrees = false;
           }
         if (agrees) continue;
@@ -1083,6 +1095,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
             moved[w.idx()] = 0;
             m.point(w) = oldpos[w.idx()];
             newloc[w.idx()] = oldloc[w.idx()];
+            have_normal[w.idx()] = 0;
             ++S.reverted;
           }
         ++bad;
@@ -1093,7 +1106,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     for (int i = 0; i < nv; ++i) {
       VertexHandle v(i);
       m.property(P.loc, v) = newloc[i];
-      if (newloc[i].face.is_valid()) m.set_normal(v, index.normal_at(newloc[i]));
+      if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));
       motion += (m.point(v) - oldpos[i]).norm();
     }
     int ecount = 0;
