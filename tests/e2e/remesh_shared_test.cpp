@@ -73,5 +73,38 @@ TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 94, 5.0, 1.
 TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 93, 7.0, 2.6, 0.0, true}); }
 TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 90, 7.0, 2.8, 0.1, false}); }
 
+// Issue 6 acceptance at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
+// quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
+// of the diagonal (200k samples, as `quadcage stats`), manifold, no flipped faces, faces ±5%.
+// Measured in session 6 (incl. T / angle / Hausdorff): elephant 99.70 / 2.86° / 0.420%, fertility
+// 99.71 / 2.32° / 0.342%, rockerarm 99.71 / 2.58° / 0.382%, kitten 99.47 / 3.49° / 0.377%, hand
+// 99.95 / 1.64° / 0.242%. 7-20 s each on one thread.
+void run_paper_size(const char* file, int target) {
+  QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
+  TriMesh M = load_trimesh(path.string());
+  RemeshOptions o;
+  o.target_faces = target;
+  o.threads = 0;  // the output does not depend on it
+  RemeshResult r = remesh(M, o);
+  const QualityReport q = compute_quality(to_raw_mesh(r.cage), SurfaceIndex(M));
+  std::printf("%s at %d: %ld faces, %.2f%% incl. T-quads, angle dev %.2f deg, planarity %.3f deg, Hausdorff %.3f%%, "
+              "flipped %.3f%%\n",
+              file, target, q.faces, q.quad_pct_with_t, q.angle_dev_deg, q.planarity_deg, q.hausdorff_pct, q.flipped_pct);
+  EXPECT_GE(q.quad_pct_with_t, 98.5);
+  EXPECT_LE(q.angle_dev_deg, 4.0);
+  EXPECT_LE(q.planarity_deg, 0.5);
+  EXPECT_LE(q.hausdorff_pct, 0.5);
+  EXPECT_EQ(q.flipped_pct, 0.0);
+  EXPECT_EQ(q.nonmanifold_edges, 0);
+  EXPECT_EQ(q.components, 1);
+  EXPECT_NEAR(q.faces, target, 0.05 * target);
+}
+
+TEST(RemeshPaperSize, Elephant) { run_paper_size("elephant.off", 10450); }
+TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
+TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132); }
+TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
+TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
+
 }  // namespace
 }  // namespace qc
