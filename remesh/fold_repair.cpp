@@ -2,6 +2,8 @@
 #include "remesh/fold_repair.h"
 
 #include "remesh/errors.h"
+#include "remesh/geometry.h"
+#include "remesh/t_vertices.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,33 +13,9 @@ namespace qc {
 
 namespace {
 
-std::vector<Vec3d> polygon_of(const PolyMesh& m, FaceHandle f) {
-  std::vector<Vec3d> p;
-  for (auto h : m.fh_range(f)) p.push_back(m.point(m.from_vertex_handle(h)));
-  return p;
-}
-
 bool is_flipped(const PolyMesh& m, const SurfaceIndex& M, FaceHandle f) {
-  return flipped_against(M, polygon_of(m, f)) == 1;
+  return flipped_against(M, face_polygon(m, f)) == 1;
 }
-
-Vec3d newell_normal(const std::vector<Vec3d>& p) {
-  Vec3d n(0, 0, 0);
-  for (std::size_t i = 0; i < p.size(); ++i) n += OpenMesh::cross(p[i], p[(i + 1) % p.size()]);
-  return n;
-}
-
-/// Cosine between the polygon's normal and M's at the closest point to its centroid.
-double agreement(const SurfaceIndex& M, const std::vector<Vec3d>& p) {
-  Vec3d c(0, 0, 0);
-  for (const Vec3d& q : p) c += q;
-  const ClosestPoint cp = M.closest(c / static_cast<double>(p.size()));
-  const Vec3d n = newell_normal(p), rn = M.face_normal(cp.location.face);
-  const double d = n.norm() * rn.norm();
-  return d > 0 ? OpenMesh::dot(n, rn) / d : -1.0;
-}
-
-int min_valence(const PolyMesh& m, VertexHandle v) { return m.is_boundary(v) ? 2 : 3; }
 
 /// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
 /// to(h) round to from(h), then the opposite face's corners after from(h) up to to(h). Empty when
@@ -65,19 +43,11 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
     throw UsageError("repair_folds: max_merged_vertices must be >= 3 and max_passes >= 0");
   FoldRepairStats st;
   if (M.num_triangles() == 0) return st;
-  OpenMesh::EPropHandleT<bool> feature;
-  const bool has_feature = cage.get_property_handle(feature, prop::kFeatureEdge);
-  OpenMesh::EPropHandleT<double> sharp;
-  const bool has_sharp = cage.get_property_handle(sharp, prop::kCreaseSharpness);
+  const CageGeometry geo(cage, &M);  // its feature tests only (no vertex normals are used)
   OpenMesh::VPropHandleT<int> fvert;
   const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
   auto movable = [&](VertexHandle v) {
     return !cage.is_boundary(v) && !(has_fvert && cage.property(fvert, v) != 0);
-  };
-  auto flipped_around = [&](VertexHandle v) {
-    int n = 0;
-    for (auto f : cage.vf_range(v)) n += is_flipped(cage, M, f) ? 1 : 0;
-    return n;
   };
   bool removed = false;
   for (int pass = 0; pass < o.max_passes; ++pass) {
@@ -94,9 +64,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
       double best_agree = 0;
       for (auto h : cage.fh_range(f)) {
         const EdgeHandle e = cage.edge_handle(h);
-        if (cage.is_boundary(e) || (has_feature && cage.property(feature, e)) ||
-            (has_sharp && cage.property(sharp, e) > 0))
-          continue;
+        if (geo.is_feature(e)) continue;  // boundary or tagged feature edge
         const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
         if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
             static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
@@ -105,9 +73,9 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
         std::vector<Vec3d> p;
         for (auto v : cyc) p.push_back(cage.point(v));
-        if (flipped_against(M, p) != 0) continue;
+        const double agree = orientation_against(M, p);
+        if (!(agree >= 0)) continue;  // flipped, or the test does not apply
         const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
-        const double agree = agreement(M, p);
         if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
           best = h;
           best_size_dev = size_dev;
@@ -133,18 +101,23 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         }
         if (k < 3) continue;
         const Vec3d old = cage.point(v);
-        const int before = flipped_around(v);
         std::vector<bool> was_flipped;
-        for (auto g : cage.vf_range(v)) was_flipped.push_back(is_flipped(cage, M, g));
+        int before = 0, after = 0;
+        for (auto g : cage.vf_range(v)) {
+          was_flipped.push_back(is_flipped(cage, M, g));
+          before += was_flipped.back() ? 1 : 0;
+        }
         cage.set_point(v, M.closest(mean / static_cast<double>(k)).point);
-        bool ok = flipped_around(v) < before;
+        bool ok = true;
         std::size_t i = 0;
         for (auto g : cage.vf_range(v)) {
-          const bool now = is_flipped(cage, M, g);
-          if ((now && !was_flipped[i]) || !(newell_normal(polygon_of(cage, g)).norm() > 0)) ok = false;
+          const std::vector<Vec3d> p = face_polygon(cage, g);
+          const bool now = flipped_against(M, p) == 1;
+          after += now ? 1 : 0;
+          if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
           ++i;
         }
-        if (ok) {
+        if (ok && after < before) {
           ++st.moved;
           changed = true;
           break;

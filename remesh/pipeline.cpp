@@ -103,13 +103,19 @@ void ensure_manifold_output(RemeshResult& R) {
 }
 }  // namespace
 
+namespace {
+/// RemeshOptions::faces_per_isotropic_vertex, with 0 resolved to the calibrated ratio.
+double faces_per_isotropic_vertex(const RemeshOptions& o) {
+  if (o.faces_per_isotropic_vertex > 0) return o.faces_per_isotropic_vertex;
+  return o.postprocess ? kFacesPerIsotropicVertexPost : kFacesPerIsotropicVertexNoPost;
+}
+}  // namespace
+
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex >= 0)) throw UsageError("faces_per_isotropic_vertex must be >= 0");
-  const double faces_per_vertex = o.faces_per_isotropic_vertex > 0 ? o.faces_per_isotropic_vertex
-                                  : o.postprocess                 ? kFacesPerIsotropicVertexPost
-                                                                  : kFacesPerIsotropicVertexNoPost;
+  const double faces_per_vertex = faces_per_isotropic_vertex(o);
   if (o.max_faces > 0) {
     // Estimated output faces: the target, or the isotropic stage's own resolution.
     const double faces = o.target_faces > 0 ? double(o.target_faces)
@@ -303,10 +309,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   using nlohmann::json;
   json j;
   j["options"] = {{"target_faces", o.target_faces},
-                  {"faces_per_isotropic_vertex",
-                   o.faces_per_isotropic_vertex > 0 ? o.faces_per_isotropic_vertex
-                   : o.postprocess                 ? kFacesPerIsotropicVertexPost
-                                                   : kFacesPerIsotropicVertexNoPost},
+                  {"faces_per_isotropic_vertex", faces_per_isotropic_vertex(o)},
                   {"feature_angle_deg", o.reference.features.angle_deg},
                   {"omega", o.isotropic.omega},
                   {"iterations", o.alignment.iterations},

@@ -3,6 +3,7 @@
 #include "remesh/postprocess.h"
 
 #include "remesh/errors.h"
+#include "remesh/geometry.h"
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -840,18 +841,9 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
   return e;
 }
 
-/// The face's vertices in the order the writers list them (to_raw_mesh): from the from-vertex of
-/// its halfedge handle. Fan-triangulating readers (`quadcage stats`, most importers) fan from the
-/// first of them.
-std::vector<Vec3d> written_polygon(const PolyMesh& cage, FaceHandle f) {
-  std::vector<Vec3d> p;
-  for (auto h : cage.fh_range(f)) p.push_back(cage.point(cage.from_vertex_handle(h)));
-  return p;
-}
-
 /// fan_error of the face as written.
 double face_surface_error(const PolyMesh& cage, const SurfaceIndex& M, FaceHandle f, double dense_above) {
-  return fan_error(written_polygon(cage, f), M, dense_above);
+  return fan_error(face_polygon(cage, f), M, dense_above);
 }
 }  // namespace
 
@@ -891,7 +883,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     for (auto f : cage.faces())
       if (error[f.idx()] < 0) {
         error[f.idx()] = own_error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
-        flipped[f.idx()] = flipped_against(M, written_polygon(cage, f)) == 1 ? 1 : 0;
+        flipped[f.idx()] = flipped_against(M, face_polygon(cage, f)) == 1 ? 1 : 0;
       }
   };
   auto count_over = [&] {
@@ -912,7 +904,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
   // flipped faces `quadcage stats` counts (flipped_against, surface_index.h).
   auto flipped_faces = [&](const PolyMesh& mesh, const std::vector<int>& fs) {
     int n = 0;
-    for (int fi : fs) n += flipped_against(M, written_polygon(mesh, FaceHandle(fi))) == 1 ? 1 : 0;
+    for (int fi : fs) n += flipped_against(M, face_polygon(mesh, FaceHandle(fi))) == 1 ? 1 : 0;
     return n;
   };
   // From the reference side: a point of M (vertex or face centroid) farther than the limit from
@@ -922,7 +914,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     TriMesh soup;  // the fans as unconnected triangles, owner[t] = face
     std::vector<int> owner;
     for (auto f : cage.faces()) {
-      const std::vector<Vec3d> p = written_polygon(cage, f);
+      const std::vector<Vec3d> p = face_polygon(cage, f);
       for (std::size_t i = 1; i + 1 < p.size(); ++i) {
         soup.add_face(soup.add_vertex(p[0]), soup.add_vertex(p[i]), soup.add_vertex(p[i + 1]));
         owner.push_back(f.idx());
@@ -972,6 +964,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     FaceHandle worst;
     double worst_e = limit;
     bool worst_flipped = false;
+    std::size_t worst_sides = 0;  // its geometric sides
     for (auto f : cage.faces()) {
       const double e = error[f.idx()];
       const bool fl = flipped[f.idx()] != 0;
@@ -984,6 +977,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
       worst_e = e;
       worst = f;
       worst_flipped = fl;
+      worst_sides = sides.size();
     }
     if (!worst.is_valid()) break;
     if (tried.size() < cage.n_faces()) tried.resize(cage.n_faces(), 0);
@@ -993,10 +987,9 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     const int old_vertices = static_cast<int>(cage.n_vertices());
     const PolyMesh backup = cage;
     const int max_added = std::min(o.max_faces_per_sequence, budget);
-    geometric_sides(cage, geo, worst, o.corners, sides);
     const bool around_far = worst.idx() < static_cast<int>(far_point.size()) && far_point[worst.idx()].first;
     const int added = around_far           ? split_face_into_quads(cage, geo, worst, max_added, ao, &far_point[worst.idx()].second)
-                      : sides.size() == 4 ? insert_sequence_through(cage, geo, worst, max_added, ao)
+                      : worst_sides == 4  ? insert_sequence_through(cage, geo, worst, max_added, ao)
                                           : split_face_into_quads(cage, geo, worst, max_added, ao);
     if (added <= 0) continue;
     for (int v = old_vertices; v < static_cast<int>(cage.n_vertices()); ++v) {
@@ -1030,7 +1023,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     if (cage.valence(f) < 4 || error[f.idx()] <= 0.25 * limit) continue;
     std::vector<HalfedgeHandle> hs;
     for (auto h : cage.fh_range(f)) hs.push_back(h);
-    const std::vector<Vec3d> p = written_polygon(cage, f);
+    const std::vector<Vec3d> p = face_polygon(cage, f);
     const std::size_t k = p.size();
     double best = fan_error(p, M, 0.0);
     std::size_t best_r = 0;

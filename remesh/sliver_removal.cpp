@@ -2,7 +2,9 @@
 #include "remesh/sliver_removal.h"
 
 #include "remesh/errors.h"
+#include "remesh/geometry.h"
 #include "remesh/mesh_types.h"
+#include "remesh/t_vertices.h"
 
 #include <algorithm>
 #include <cmath>
@@ -21,17 +23,13 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
   return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
 }
 
-int min_valence(const PolyMesh& m, VertexHandle v) { return m.is_boundary(v) ? 2 : 3; }
 }  // namespace
 
 SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
   if (!(o.min_corner_deg > 0 && o.min_corner_deg < 180) || o.max_merged_vertices < 4)
     throw UsageError("dissolve_slivers: min_corner_deg must be in (0, 180) and max_merged_vertices >= 4");
   SliverStats st;
-  OpenMesh::EPropHandleT<bool> feature;
-  const bool has_feature = cage.get_property_handle(feature, prop::kFeatureEdge);
-  OpenMesh::EPropHandleT<double> sharp;
-  const bool has_sharp = cage.get_property_handle(sharp, prop::kCreaseSharpness);
+  const CageGeometry geo(cage, nullptr);  // its feature tests only
   const double limit = o.min_corner_deg * kPi / 180.0;
   bool removed = false;
   // One sweep in face order (deterministic); a merge touches only the sliver and its neighbour,
@@ -52,9 +50,7 @@ SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
     // The long edge: the halfedge of f opposite the obtuse corner at to_vertex(obtuse).
     const HalfedgeHandle lh = cage.next_halfedge_handle(cage.next_halfedge_handle(obtuse));
     const EdgeHandle e = cage.edge_handle(lh);
-    if (cage.is_boundary(e) || (has_feature && cage.property(feature, e)) ||
-        (has_sharp && cage.property(sharp, e) > 0))
-      continue;
+    if (geo.is_feature(e)) continue;  // boundary or tagged feature edge
     const VertexHandle v = cage.to_vertex_handle(obtuse);
     const FaceHandle g = cage.face_handle(cage.opposite_halfedge_handle(lh));
     bool holds_v = false;

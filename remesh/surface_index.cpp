@@ -1,6 +1,9 @@
 #include "remesh/surface_index.h"
 
+#include "remesh/geometry.h"
+
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 namespace qc {
@@ -530,19 +533,23 @@ Vec3d SurfaceIndex::bbox_max() const {
   return bbox_hi_;
 }
 
-int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
-  if (polygon.size() < 3 || M.num_triangles() == 0) return -1;
-  Vec3d n(0, 0, 0), c(0, 0, 0);
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    n += OpenMesh::cross(polygon[i], polygon[(i + 1) % polygon.size()]);
-    c += polygon[i];
-  }
-  if (!(n.norm() > 0)) return -1;
+double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (polygon.size() < 3 || M.num_triangles() == 0) return kNaN;
+  Vec3d c(0, 0, 0);
+  for (const Vec3d& q : polygon) c += q;
+  const Vec3d n = newell_normal(polygon);
+  if (!(n.norm() > 0)) return kNaN;
   const ClosestPoint cp = M.closest(c / static_cast<double>(polygon.size()));
-  if (!cp.location.face.is_valid()) return -1;
+  if (!cp.location.face.is_valid()) return kNaN;
   const Vec3d rn = M.face_normal(cp.location.face);
-  if (!(rn.sqrnorm() > 0)) return -1;
-  return OpenMesh::dot(n, rn) < 0 ? 1 : 0;
+  if (!(rn.sqrnorm() > 0)) return kNaN;
+  return OpenMesh::dot(n, rn) / (n.norm() * rn.norm());
+}
+
+int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
+  const double c = orientation_against(M, polygon);
+  return std::isnan(c) ? -1 : c < 0 ? 1 : 0;
 }
 
 }  // namespace qc

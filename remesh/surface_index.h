@@ -135,5 +135,8 @@ Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, 
 /// vertex centroid. Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test
 /// does not apply (fewer than 3 corners, a zero normal on either side, or M empty).
 int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon);
+/// The cosine behind that test: between the polygon's Newell normal and M's normal there, NaN when
+/// the test does not apply. flipped_against is 1 exactly when it is < 0.
+double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon);
 
 }  // namespace qc

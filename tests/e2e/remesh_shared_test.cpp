@@ -67,7 +67,8 @@ void run_case(const Case& c) {
 // 2.10% / 0.30%, elephant 84.1 / 93.2 / 5.95° / 2.21% / 0.91%. At these sizes (a sixth of the
 // paper's) the cages are coarse; at the paper's sizes see docs/RESULTS.md.
 // Session 6 (fold repair, flipped faces split first by the fidelity refinement): flipped 0 / 0 / 0
-// / 0.07% (elephant: one folded hexagon on the trunk, where the coarse cage spans a sharp bend).
+// / 0.07% (elephant: one folded hexagon on the trunk, where the coarse cage spans a sharp bend);
+// after the alignment changes and the calibrated resolution, elephant 0.00% (1531 faces).
 TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 82, 93, 6.0, 1.4, 0.0, true}); }
 TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 94, 5.0, 1.5, 0.0, true}); }
 TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 93, 7.0, 2.6, 0.0, true}); }
