@@ -67,7 +67,18 @@ void BM_AlignTorus10k(benchmark::State& state) {
   state.counters["cpu_align"] = st.cpu_seconds;
   state.counters["vertices"] = st.vertices_after;
   state.counters["align_iters"] = static_cast<double>(st.iterations.size());
-  if (!st.iterations.empty()) state.counters["aligned_share"] = st.iterations.back().aligned_share;
+  if (!st.iterations.empty()) {
+    state.counters["aligned_share"] = st.iterations.back().aligned_share;
+    state.counters["error_deg"] = st.iterations.back().mean_error_deg;
+  }
+  // Wall seconds per phase (alignment.h: AlignmentPhaseSeconds).
+  const qc::AlignmentPhaseSeconds& ph = st.phase_seconds;
+  state.counters["s_frames"] = ph.frames;
+  state.counters["s_param"] = ph.parameterize;
+  state.counters["s_chains"] = ph.chains;
+  state.counters["s_moves"] = ph.moves;
+  state.counters["s_fold"] = ph.fold_check;
+  state.counters["s_updates"] = ph.updates;
 }
 
 BENCHMARK(BM_Rockerarm6000)->Unit(benchmark::kSecond)->Iterations(1);

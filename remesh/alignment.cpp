@@ -20,6 +20,8 @@ namespace qc {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// Deleted (collapsed) vertices are compacted away once they exceed this share of the vertices.
+constexpr double kCompactFraction = 0.05;
 }  // namespace
 
 namespace align_detail {
@@ -90,48 +92,55 @@ std::vector<Vec2d> exponential_map(const Vec3d& center, const std::vector<Vec3d>
 }
 
 // Greedy assignment of (edge, axis) pairs by increasing angle (alignment.h: candidate conflicts);
-// phi[i] = polar angle of edge i (any range).
+// phi[i] = polar angle of edge i (any range). The pairs within max_angle are taken in the order
+// (angle, edge, axis), each when its edge and its axis are both still free. With max_angle <= π/2
+// an edge has at most two such pairs, so a ring has about 2k of them; they are sorted in place
+// (insertion sort) instead of rescanning all 4k pairs for each of the four axes.
 static std::array<int, 4> select_candidates_polar(const double* phi, int k, double max_angle) {
   std::array<int, 4> cand{-1, -1, -1, -1};
-  unsigned used_mask_small = 0;  // for k <= 32
-  std::vector<char> used_big;
-  if (k > 32) used_big.assign(k, 0);
-  auto used = [&](int i) { return k > 32 ? used_big[i] != 0 : ((used_mask_small >> i) & 1u) != 0; };
-  auto set_used = [&](int i) {
-    if (k > 32) used_big[i] = 1;
-    else used_mask_small |= 1u << i;
+  struct Pair {
+    double angle;
+    int key;  // 4 * edge + axis: the tie order
   };
-  double ang[4 * 64];
-  const bool small = k <= 64;
-  std::vector<double> ang_big;
-  if (!small) ang_big.resize(4 * k);
-  double* A = small ? ang : ang_big.data();
+  Pair small[4 * 64];
+  std::vector<Pair> big;
+  if (k > 64) big.resize(4 * static_cast<size_t>(k));
+  Pair* pairs = k > 64 ? big.data() : small;
+  int n = 0;
   for (int i = 0; i < k; ++i) {
-    const double p0 = wrap_pi(phi[i]);  // [-π, π)
-    A[i * 4] = std::abs(p0);
-    for (int a = 1; a < 4; ++a) {
-      double x = p0 - a * (kPi / 2);  // [-5π/2, π)
-      if (x < -kPi) x += 2 * kPi;
-      A[i * 4 + a] = std::abs(x);
+    // wrap to [-π, π) as fmod(phi + π, 2π) - π would, without the division: the subtraction of
+    // 2π is exact there (Sterbenz), so the result is bit-identical.
+    double x = phi[i] + kPi;
+    if (x >= 2 * kPi) x = x < 4 * kPi ? x - 2 * kPi : std::fmod(x, 2 * kPi);
+    else if (x < 0) x = x >= -2 * kPi ? x + 2 * kPi : std::fmod(x, 2 * kPi) + 2 * kPi;
+    const double p0 = x - kPi;
+    for (int a = 0; a < 4; ++a) {
+      double d = p0 - a * (kPi / 2);  // [-5π/2, π)
+      if (d < -kPi) d += 2 * kPi;
+      d = std::abs(d);
+      if (!(d <= max_angle)) continue;
+      // insertion by (angle, key)
+      int j = n++;
+      const int key = 4 * i + a;
+      while (j > 0 && (pairs[j - 1].angle > d || (pairs[j - 1].angle == d && pairs[j - 1].key > key))) {
+        pairs[j] = pairs[j - 1];
+        --j;
+      }
+      pairs[j] = Pair{d, key};
     }
   }
-  for (int round = 0; round < 4; ++round) {
-    double best = max_angle;
-    int bi = -1, ba = -1;
-    for (int i = 0; i < k; ++i) {
-      if (used(i)) continue;
-      for (int a = 0; a < 4; ++a) {
-        if (cand[a] >= 0) continue;
-        if (A[i * 4 + a] < best || (bi < 0 && A[i * 4 + a] <= best)) {
-          best = A[i * 4 + a];
-          bi = i;
-          ba = a;
-        }
-      }
-    }
-    if (bi < 0) break;
-    cand[ba] = bi;
-    set_used(bi);
+  unsigned used_small = 0;  // edges taken, for k <= 32
+  std::vector<char> used_big;
+  if (k > 32) used_big.assign(k, 0);
+  int filled = 0;
+  for (int t = 0; t < n && filled < 4; ++t) {
+    const int i = pairs[t].key >> 2, a = pairs[t].key & 3;
+    if (cand[a] >= 0) continue;
+    if (k > 32 ? used_big[i] != 0 : ((used_small >> i) & 1u) != 0) continue;
+    cand[a] = i;
+    if (k > 32) used_big[i] = 1;
+    else used_small |= 1u << i;
+    ++filled;
   }
   return cand;
 }
@@ -164,8 +173,23 @@ Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
 }
 
 Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
-  const Frame3 c = consistent_frame(fe, fv);
-  return Vec2d(OpenMesh::dot(e, c.x), OpenMesh::dot(e, c.y));
+  // consistent_frame(fe, fv) without building it: the rotations only permute and negate the
+  // dot products with fe.x and fe.y (exactly).
+  const double cxx = OpenMesh::dot(fe.x, fv.x), cxy = OpenMesh::dot(fe.x, fv.y);
+  const double cyx = OpenMesh::dot(fe.y, fv.x), cyy = OpenMesh::dot(fe.y, fv.y);
+  const double s0 = cxx + cyy, s1 = cyx - cxy;
+  const double ex = OpenMesh::dot(e, fe.x), ey = OpenMesh::dot(e, fe.y);
+  int k = 0;
+  double best = s0;
+  if (s1 > best) { best = s1; k = 1; }
+  if (-s0 > best) { best = -s0; k = 2; }
+  if (-s1 > best) { best = -s1; k = 3; }
+  switch (k) {
+    case 1: return Vec2d(ey, -ex);   // X' = y, Y' = -x
+    case 2: return Vec2d(-ex, -ey);  // X' = -x, Y' = -y
+    case 3: return Vec2d(-ey, ex);   // X' = -y, Y' = x
+    default: return Vec2d(ex, ey);
+  }
 }
 
 Targets compute_targets(const std::array<Vec2d, 4>& c, const std::array<bool, 4>& present) {
@@ -254,6 +278,26 @@ inline double dot2(const Vec2d& a, const Vec2d& b) { return a[0] * b[0] + a[1] *
 
 inline Vec3d tri_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   return OpenMesh::cross(b - a, c - a);
+}
+
+// The frame "at the midpoint" of an edge from the frames of its end vertices a and b (§4.2 when
+// AlignmentOptions::project_edge_midpoints is off): b's frame is permuted to be consistent with
+// a's (align_detail::consistent_frame), and the two are averaged the way CrossField::frame_at
+// blends corner frames: normal n = normalized sum, x ∝ (x_a + x_b) − n × (y_a + y_b) projected
+// into the tangent plane, y = n × x. Symmetric up to the 90° rotation that consistency allows.
+Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb_raw) {
+  const Frame3 fb = align_detail::consistent_frame(fb_raw, fa);
+  Frame3 out;
+  out.n = fa.n + fb.n;
+  const double ln = out.n.norm();
+  out.n = ln > 1e-12 ? out.n / ln : fa.n;
+  out.x = (fa.x + fb.x) - OpenMesh::cross(out.n, fa.y + fb.y);
+  out.x -= OpenMesh::dot(out.x, out.n) * out.n;
+  const double lx = out.x.norm();
+  if (!(lx > 1e-9)) return fa;  // opposite frames (a singularity between a and b)
+  out.x /= lx;
+  out.y = OpenMesh::cross(out.n, out.x);
+  return out;
 }
 
 double edge_deviation(const Vec3d& E, const Frame3& f) {
@@ -650,6 +694,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<int> chain_pos;   // per vertex×parity: element index in ch_v
   std::vector<Vec3d> loc_normal;  // per vertex: M's normal at its new location (fold check)
   std::vector<char> have_normal;
+  std::vector<int> ftri;            // fold check: corners of each face (-1: deleted)
+  std::vector<signed char> fresult; // fold check: last test of each face
+  std::vector<int> revert_stamp, ftested;
 
   auto evaluate = [&](AlignmentIterationStats& s) {
     int nondiag = 0, aligned = 0, total = 0;
@@ -669,16 +716,28 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     s.mean_error_deg = nondiag ? err / nondiag * 180.0 / kPi : 0.0;
   };
 
-  auto compute_frames = [&]() {
+  // projected: the frame at each edge midpoint is evaluated on M (the chord midpoint projected
+  // onto M); otherwise it is interpolated from the end vertices' frames (midpoint_frame).
+  auto compute_frames = [&](bool projected) {
     const int nv = static_cast<int>(m.n_vertices()), ne = static_cast<int>(m.n_edges());
     vframe.resize(nv);
     eframe.resize(ne);
     dev.assign(ne, -1.0);
-    parallel_for(threads, nv, [&](int i) { vframe[i] = to_frame3(field.frame_at(m.property(P.loc, VertexHandle(i)))); });
+    parallel_for(threads, nv, [&](int i) {
+      const VertexHandle v(i);
+      if (!m.status(v).deleted()) vframe[i] = to_frame3(field.frame_at(m.property(P.loc, v)));
+    });
     parallel_for(threads, ne, [&](int i) {
       EdgeHandle e(i);
+      if (m.status(e).deleted()) return;
       HalfedgeHandle h = m.halfedge_handle(e, 0);
-      const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+      const VertexHandle va = m.from_vertex_handle(h), vb = m.to_vertex_handle(h);
+      const Vec3d a = m.point(va), b = m.point(vb);
+      if (!projected) {
+        eframe[i] = midpoint_frame(vframe[va.idx()], vframe[vb.idx()]);
+        dev[i] = edge_deviation(b - a, eframe[i]);
+        return;
+      }
       const double len = (b - a).norm();
       const double radius = std::max(0.1 * len, 1e-12);
       const Vec3d mid = 0.5 * (a + b);
@@ -694,17 +753,29 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     });
   };
 
+  // Phase timing: lap(&bucket) adds the time since the previous lap to bucket.
+  struct PhaseClock {
+    std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+    void lap(double* bucket) {
+      const auto now = std::chrono::steady_clock::now();
+      *bucket += std::chrono::duration<double>(now - last).count();
+      last = now;
+    }
+  } phase;
+  int deleted_since_compaction = 0;
   progress_stage(progress, "align", o.iterations);
   for (int it = 0; it < o.iterations; ++it) {
     check_interrupt();
     const auto [alpha, beta] = schedule(o, it);
-    compute_frames();
+    phase.lap(&stats.phase_seconds.frames);
+    compute_frames(o.project_edge_midpoints);
     if (it > 0) evaluate(stats.iterations.back());
     AlignmentIterationStats S;
     S.iteration = it;
     S.alpha = alpha;
     S.beta = beta;
 
+    phase.lap(&stats.phase_seconds.frames);
     const int nv = static_cast<int>(m.n_vertices());
     // ---- §4.1/§4.2: ring parameterization, candidates, curl compensation (parallel).
     // Valences from one scan of the halfedge array (cheaper than nv circulations); a vertex whose
@@ -781,6 +852,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       parallel_for(threads, nv, parameterize);
     }
 
+    phase.lap(&stats.phase_seconds.parameterize);
     // ---- §4.4: classification and chains.
     auto slot_of = [&](int vi, int heh) {
       for (int a = 0; a < 4; ++a)
@@ -880,6 +952,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     S.chains = static_cast<int>(chains.size());
     S.chain_vertices = static_cast<int>(ch_v.size());
 
+    phase.lap(&stats.phase_seconds.chains);
     // ---- §4.3 targets per vertex (parallel), chain relaxation averages (serial, index order).
     targets.assign(nv, Targets{});
     parallel_for(threads, nv, [&](int i) {
@@ -1054,57 +1127,98 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     });
     for (int i = 0; i < nv; ++i) m.point(VertexHandle(i)) = newpos[i];
 
-    // ---- undo moves that fold triangles (rounds until none). M's normal at each vertex's new
-    // location is evaluated once (a vertex has ~6 triangles) and kept for m.set_normal below.
+    phase.lap(&stats.phase_seconds.moves);
+    // ---- undo moves that fold triangles (rounds until none). Serial semantics: in each round the
+    // faces are tested in index order against the current state, and a failing face reverts its
+    // moved corners at once, which later faces of the round see. A face's test reads only its
+    // three corners (position, moved flag, new location and M's normal there), so every test is
+    // first evaluated in parallel on the state before round 0, and the serial rounds re-test only
+    // the faces with a corner reverted since their last test (per-vertex revert stamps): the
+    // same reverts as testing every face serially.
+    const int nf = static_cast<int>(m.n_faces());
+    ftri.resize(3 * static_cast<size_t>(nf));
+    fresult.assign(nf, -1);
+    parallel_for(threads, nf, [&](int f) {
+      const FaceHandle fh(f);
+      ftri[3 * f] = -1;
+      if (m.status(fh).deleted()) return;
+      int k = 0;
+      for (auto w : m.fv_range(fh))
+        if (k < 3) ftri[3 * f + k++] = w.idx();
+      if (k != 3) ftri[3 * f] = -1;
+    });
     loc_normal.assign(nv, Vec3d(0, 0, 0));
     have_normal.assign(nv, 0);
-    auto normal_of = [&](int w) -> const Vec3d& {
+    parallel_for(threads, nv, [&](int i) {
+      if (!newloc[i].face.is_valid()) return;
+      loc_normal[i] = index.normal_at(newloc[i]);
+      have_normal[i] = 1;
+    });
+    auto normal_of = [&](int w) -> const Vec3d& {  // writes only for reverted vertices (serial part)
       if (!have_normal[w]) {
         loc_normal[w] = index.normal_at(newloc[w]);
         have_normal[w] = 1;
       }
       return loc_normal[w];
     };
+    // -1: no moved corner (nothing to test), 1: agrees, 0: folds.
+    auto test_face = [&](int f) -> signed char {
+      const int* vs = &ftri[3 * f];
+      if (!moved[vs[0]] && !moved[vs[1]] && !moved[vs[2]]) return -1;
+      const Vec3d n_new = tri_normal(m.point(VertexHandle(vs[0])), m.point(VertexHandle(vs[1])),
+                                     m.point(VertexHandle(vs[2])));
+      const Vec3d n_old = tri_normal(oldpos[vs[0]], oldpos[vs[1]], oldpos[vs[2]]);
+      const double ln = n_new.norm(), lo = n_old.norm();
+      bool agrees = ln > 1e-3 * lo && OpenMesh::dot(n_new, n_old) > 0.2 * ln * lo;
+      // ... and against M: a triangle whose normal points away from M's normal at one of its
+      // corners (the previous-normal test alone lets a triangle turn over in several steps)
+      // would be a flipped face of the cage.
+      if (agrees && o.reference_fold_check)
+        for (int c = 0; c < 3; ++c) {
+          const SurfaceLocation& l = newloc[vs[c]];
+          if (l.face.is_valid() && OpenMesh::dot(n_new, normal_of(vs[c])) <= o.reference_fold_min_cos * ln)
+            agrees = false;
+        }
+      return agrees ? 1 : 0;
+    };
+    parallel_for(threads, nf, [&](int f) {
+      if (ftri[3 * f] >= 0) fresult[f] = test_face(f);
+    });
+    revert_stamp.assign(nv, 0);
+    ftested.assign(nf, 0);
+    int stamp = 0;
     for (int round = 0; round < 8; ++round) {
       int bad = 0;
-      for (auto f : m.faces()) {
-        std::array<VertexHandle, 3> vs;
-        int k = 0;
-        bool any = false;
-        for (auto w : m.fv_range(f)) {
-          vs[k++] = w;
-          any = any || moved[w.idx()];
+      for (int f = 0; f < nf; ++f) {
+        const int* vs = &ftri[3 * f];
+        if (vs[0] < 0) continue;
+        const int t = ftested[f];
+        if (revert_stamp[vs[0]] > t || revert_stamp[vs[1]] > t || revert_stamp[vs[2]] > t) {
+          fresult[f] = test_face(f);
+          ftested[f] = stamp;
         }
-        if (!any) continue;
-        const Vec3d n_new = tri_normal(m.point(vs[0]), m.point(vs[1]), m.point(vs[2]));
-        const Vec3d n_old = tri_normal(oldpos[vs[0].idx()], oldpos[vs[1].idx()], oldpos[vs[2].idx()]);
-        const double ln = n_new.norm(), lo = n_old.norm();
-        bool agrees = ln > 1e-3 * lo && OpenMesh::dot(n_new, n_old) > 0.2 * ln * lo;
-        // ... and against M: a triangle whose normal points away from M's normal at one of its
-        // corners (the previous-normal test alone lets a triangle turn over in several steps)
-        // would be a flipped face of the cage.
-        if (agrees && o.reference_fold_check)
-          for (auto w : vs) {
-            const SurfaceLocation& l = newloc[w.idx()];
-            if (l.face.is_valid() && OpenMesh::dot(n_new, normal_of(w.idx())) <= o.reference_fold_min_cos * ln)
-              agrees = false;
-          }
-        if (agrees) continue;
-        for (auto w : vs)
-          if (moved[w.idx()]) {
-            moved[w.idx()] = 0;
-            m.point(w) = oldpos[w.idx()];
-            newloc[w.idx()] = oldloc[w.idx()];
-            have_normal[w.idx()] = 0;
-            ++S.reverted;
-          }
+        if (fresult[f] != 0) continue;
+        for (int c = 0; c < 3; ++c) {
+          const int w = vs[c];
+          if (!moved[w]) continue;
+          moved[w] = 0;
+          m.point(VertexHandle(w)) = oldpos[w];
+          newloc[w] = oldloc[w];
+          have_normal[w] = 0;
+          revert_stamp[w] = ++stamp;
+          ++S.reverted;
+        }
         ++bad;
       }
       if (!bad) break;
     }
+    phase.lap(&stats.phase_seconds.fold_check);
     double motion = 0, elen = 0;
+    int live = 0;
     for (int i = 0; i < nv; ++i) {
       VertexHandle v(i);
+      if (m.status(v).deleted()) continue;
+      ++live;
       m.property(P.loc, v) = newloc[i];
       if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));
       motion += (m.point(v) - oldpos[i]).norm();
@@ -1114,15 +1228,24 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       elen += m.calc_edge_length(e);
       ++ecount;
     }
-    S.mean_motion = (nv && elen > 0) ? (motion / nv) / (elen / ecount) : 0.0;
+    S.mean_motion = (live && elen > 0) ? (motion / live) / (elen / ecount) : 0.0;
 
+    phase.lap(&stats.phase_seconds.moves);
     // ---- §3.3 connectivity updates.
     if (o.connectivity_updates) {
       S.splits = updater.split_long();
       S.collapses = updater.collapse_short();
       S.flips = updater.flip_obtuse();
-      if (S.collapses) m.garbage_collection();
+      // Collapsed elements stay in the arrays (marked deleted, skipped by every pass above) until
+      // they exceed kCompactFraction of the vertices: OpenMesh's garbage_collection costs about
+      // as much as a whole pass over the mesh, and late iterations collapse only ~0.1%.
+      deleted_since_compaction += S.collapses;
+      if (deleted_since_compaction > kCompactFraction * static_cast<double>(m.n_vertices())) {
+        m.garbage_collection();
+        deleted_since_compaction = 0;
+      }
     }
+    phase.lap(&stats.phase_seconds.updates);
     stats.iterations.push_back(S);
     progress_advance(progress);
     if (progress) {
@@ -1135,9 +1258,12 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       break;
     }
   }
+  if (deleted_since_compaction > 0) m.garbage_collection();
   if (!stats.iterations.empty()) {
-    compute_frames();
+    phase.lap(&stats.phase_seconds.frames);
+    compute_frames(true);  // the reported final figures always use frames evaluated on M
     evaluate(stats.iterations.back());
+    phase.lap(&stats.phase_seconds.frames);
   }
   m.remove_property(P.target);
   m.remove_property(P.mid_face);

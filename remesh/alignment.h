@@ -115,6 +115,8 @@ struct AlignmentOptions {
   double beta_fraction = 0.25;      // share of the iterations over which β rises to beta_max
   double candidate_max_angle_deg = 60.0;  // reject candidates more than π/3 off their axis (§4.1)
   bool curl_compensation = true;    // §4.2 (off only for tests/ablation)
+  bool project_edge_midpoints = false;  // §4.2 edge frames evaluated on M at the projected chord
+                                        // midpoint; off = interpolated from the end vertices' frames
   bool aggregation = false;         // §4.4 chains; off by default, see "Aggregation" above
   bool chain_relaxation = true;     // §4.4 chain-averaged relaxation only (see above); off = per vertex
   double well_aligned_deg = 5.0;    // §4.4 threshold for "well aligned", degrees
@@ -144,8 +146,20 @@ struct AlignmentIterationStats {
   int collapses = 0, splits = 0, flips = 0, reverted = 0;
 };
 
+/// Wall-clock seconds of align_to_field by phase, summed over the iterations (benchmarks and the
+/// --report JSON; they add up to AlignmentStats::seconds minus the set-up).
+struct AlignmentPhaseSeconds {
+  double frames = 0;         // frames at vertices and edge midpoints, per-iteration statistics
+  double parameterize = 0;   // §4.1 exponential maps, candidates, §4.2 curl compensation
+  double chains = 0;         // §4.4 classification and chains
+  double moves = 0;          // §4.3 targets and displacements, mapping to 3D, back-projection
+  double fold_check = 0;     // undoing folding moves
+  double updates = 0;        // §3.3 collapses, splits, flips and the compaction after them
+};
+
 struct AlignmentStats {
   std::vector<AlignmentIterationStats> iterations;
+  AlignmentPhaseSeconds phase_seconds;
   int vertices_before = 0, vertices_after = 0;
   bool converged_by_tolerance = false;
   double seconds = 0;      // wall clock of align_to_field

@@ -338,6 +338,10 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   al["vertices_after"] = r.alignment.vertices_after;
   al["converged_by_tolerance"] = r.alignment.converged_by_tolerance;
   al["seconds"] = r.alignment.seconds;
+  const AlignmentPhaseSeconds& ph = r.alignment.phase_seconds;
+  al["phase_seconds"] = {{"frames", ph.frames},         {"parameterize", ph.parameterize},
+                         {"chains", ph.chains},         {"moves", ph.moves},
+                         {"fold_check", ph.fold_check}, {"updates", ph.updates}};
   json its = json::array();
   for (const auto& s : r.alignment.iterations)
     its.push_back({{"iteration", s.iteration},
