@@ -6,6 +6,7 @@
 #include "remesh/pipeline.h"
 #include "remesh/repair.h"
 #include "remesh/shapes.h"
+#include "remesh/spatial_order.h"
 
 #include <benchmark/benchmark.h>
 
@@ -59,7 +60,7 @@ void BM_AlignTorus10k(benchmark::State& state) {
   qc::AlignmentStats st;
   for (auto _ : state) {
     state.PauseTiming();
-    qc::TriMesh mp = qc::make_working_mesh(ref);
+    qc::TriMesh mp = qc::spatially_ordered(qc::make_working_mesh(ref));  // as remesh() does
     state.ResumeTiming();
     st = qc::align_to_field(mp, field, ref, o);
     benchmark::DoNotOptimize(st.vertices_after);

@@ -3,6 +3,7 @@
 
 #include "remesh/cross_field.h"
 #include "remesh/errors.h"
+#include "remesh/fast_atan2.h"
 #include "remesh/features.h"
 #include "remesh/local_updates.h"
 #include "remesh/parallel.h"
@@ -34,7 +35,7 @@ inline double wrap_pi(double a) {  // to (-π, π]
   return a - kPi;
 }
 inline double angle_between(const Vec3d& a, const Vec3d& b) {
-  return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
+  return fast_atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
 }
 }  // namespace
 
@@ -69,7 +70,7 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
     polar[i] = cum;
     out[i] = Vec2d(c, sn);  // stash (cos, sin) φ_i
   }
-  const double offset = (sx == 0 && sy == 0) ? 0.0 : std::atan2(sy, sx);
+  const double offset = (sx == 0 && sy == 0) ? 0.0 : fast_atan2(sy, sx);
   const double co = std::cos(offset), so = std::sin(offset);
   for (int i = 0; i < k; ++i) {
     polar[i] += offset;
@@ -303,7 +304,7 @@ Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb_raw) {
 double edge_deviation(const Vec3d& E, const Frame3& f) {
   const double ex = std::abs(OpenMesh::dot(E, f.x)), ey = std::abs(OpenMesh::dot(E, f.y));
   if (ex == 0 && ey == 0) return kPi / 4;
-  const double a = std::atan2(ey, ex);  // [0, π/2]
+  const double a = fast_atan2(ey, ex);  // [0, π/2]
   return std::min(a, kPi / 2 - a);
 }
 
@@ -1084,7 +1085,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       } else {
         const bool boundary = m.is_boundary(v);
         const double span = boundary ? kPi : 2 * kPi;
-        const double theta = std::atan2(d[1], d[0]);
+        const double theta = fast_atan2(d[1], d[0]);
         double rel = std::fmod(theta - polar[0], 2 * kPi);
         if (rel < 0) rel += 2 * kPi;
         if (rel > span) return;  // into the hole of a boundary vertex

@@ -3,6 +3,7 @@
 
 #include "remesh/errors.h"
 #include "remesh/repair.h"
+#include "remesh/spatial_order.h"
 
 #include <algorithm>
 #include <chrono>
@@ -177,7 +178,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     // §3.2 isotropic, curvature adaptive M'.
     IsotropicResult I = isotropic_remesh(ref, iso, progress);
     R.isotropic = I.stats;
-    Mp = std::move(I.mesh);
+    // Morton order for the alignment's neighbourhood reads (spatial_order.h); timed with it.
+    Mp = spatially_ordered(I.mesh);
     add_time(R, "isotropic", clock.lap());
 
     // §3.3 + §4 incremental alignment.
