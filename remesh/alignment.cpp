@@ -498,17 +498,51 @@ struct LocalUpdater {
 
   double h(VertexHandle a, VertexHandle b) const { return 0.5 * (m.property(target, a) + m.property(target, b)); }
 
+  int threads = 1;
+  std::vector<char> flag;  // per edge: still to be visited by the current scan
+
+  // The three scans below visit the edges in index order, as a serial loop testing every edge
+  // would; the length / angle tests run first in parallel, and an operation flags the edges
+  // whose test it may change (edges are only re-tested when flagged), so the operations and
+  // their order are those of the serial loop.
+  template <class Test>
+  void flag_edges(int ne, const Test& test) {
+    flag.assign(ne, 0);
+    parallel_for(threads, ne, [&](int i) {
+      const EdgeHandle e(i);
+      flag[i] = !m.status(e).deleted() && test(e) ? 1 : 0;
+    });
+  }
+  void flag_around(VertexHandle v, int ne) {
+    for (auto h : m.voh_range(v)) {
+      const int j = m.edge_handle(h).idx();
+      if (j < ne) flag[j] = 1;
+    }
+  }
+
+  bool too_long(EdgeHandle e) const {
+    const HalfedgeHandle hh = m.halfedge_handle(e, 0);
+    const VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
+    return (m.point(a) - m.point(b)).norm() > o.split_ratio * h(a, b);
+  }
+  bool too_short(EdgeHandle e) const {
+    const HalfedgeHandle hh = m.halfedge_handle(e, 0);
+    const VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
+    return (m.point(a) - m.point(b)).norm() < o.collapse_ratio * h(a, b);
+  }
+
   int split_long() {
     int count = 0;
     const int ne = static_cast<int>(m.n_edges());
     SplitOptions so;
+    // A split changes no other old edge's end points: the parallel test is final.
+    flag_edges(ne, [&](EdgeHandle e) { return too_long(e); });
     for (int i = 0; i < ne; ++i) {
+      if (!flag[i]) continue;
       EdgeHandle e(i);
       if (m.status(e).deleted()) continue;
       HalfedgeHandle hh = m.halfedge_handle(e, 0);
-      VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
-      if ((m.point(a) - m.point(b)).norm() <= o.split_ratio * h(a, b)) continue;
-      const double ht = h(a, b);
+      const double ht = h(m.from_vertex_handle(hh), m.to_vertex_handle(hh));
       VertexHandle v = split(m, W, e, ref, so);
       if (!v.is_valid()) continue;
       m.property(target, v) = ht;
@@ -523,15 +557,18 @@ struct LocalUpdater {
     CollapseOptions co;
     co.max_surface_distance = fidelity;
     co.surface = std::isfinite(fidelity) ? &ref : nullptr;
+    // A collapse moves the removed vertex's edges onto the survivor: they are re-tested.
+    flag_edges(ne, [&](EdgeHandle e) { return too_short(e); });
     for (int i = 0; i < ne; ++i) {
+      if (!flag[i]) continue;
       EdgeHandle e(i);
-      if (m.status(e).deleted()) continue;
+      if (m.status(e).deleted() || !too_short(e)) continue;
       HalfedgeHandle hh = m.halfedge_handle(e, 0);
-      VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
-      const double ht = h(a, b);
-      if ((m.point(a) - m.point(b)).norm() >= o.collapse_ratio * ht) continue;
-      co.max_edge_length = o.split_ratio * ht;
-      if (collapse_edge(m, W, e, co).is_valid()) ++count;
+      co.max_edge_length = o.split_ratio * h(m.from_vertex_handle(hh), m.to_vertex_handle(hh));
+      const VertexHandle survivor = collapse_edge(m, W, e, co);
+      if (!survivor.is_valid()) continue;
+      ++count;
+      flag_around(survivor, ne);
     }
     return count;
   }
@@ -560,17 +597,31 @@ struct LocalUpdater {
     const double cos_limit = std::cos((fo.max_angle_deg - 0.5) * kPi / 180.0);
     const bool prefilter = cos_limit < 0;  // the test assumes an obtuse limit
     const int ne = static_cast<int>(m.n_edges());
-    for (int i = 0; i < ne; ++i) {
-      EdgeHandle e(i);
-      if (m.status(e).deleted() || m.is_boundary(e)) continue;
+    auto candidate = [&](EdgeHandle e) {
+      if (m.is_boundary(e)) return false;
+      if (!prefilter) return true;
       const HalfedgeHandle h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
       const Vec3d& pa = m.point(m.from_vertex_handle(h0));
       const Vec3d& pb = m.point(m.to_vertex_handle(h0));
       const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(h0)));
       const Vec3d& pd = m.point(m.to_vertex_handle(m.next_halfedge_handle(h1)));
-      if (prefilter && !may_have_angle_above(pa, pb, pc, cos_limit) && !may_have_angle_above(pb, pa, pd, cos_limit))
-        continue;
-      if (flip(m, W, e, fo)) ++count;
+      return may_have_angle_above(pa, pb, pc, cos_limit) || may_have_angle_above(pb, pa, pd, cos_limit);
+    };
+    // A flip changes the two triangles next to the four edges around it: they are re-tested.
+    flag_edges(ne, candidate);
+    for (int i = 0; i < ne; ++i) {
+      if (!flag[i]) continue;
+      EdgeHandle e(i);
+      if (m.status(e).deleted() || !candidate(e)) continue;
+      if (!flip(m, W, e, fo)) continue;
+      ++count;
+      for (int side = 0; side < 2; ++side) {
+        const HalfedgeHandle hs = m.halfedge_handle(e, side);
+        for (HalfedgeHandle g = m.next_halfedge_handle(hs); g != hs; g = m.next_halfedge_handle(g)) {
+          const int j = m.edge_handle(g).idx();
+          if (j < ne) flag[j] = 1;
+        }
+      }
     }
     return count;
   }
@@ -655,6 +706,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   const double max_angle = o.candidate_max_angle_deg * kPi / 180.0;
   const double well = o.well_aligned_deg * kPi / 180.0;
   LocalUpdater updater{m, ref, W, P.target, o};
+  updater.threads = threads;
   if (o.max_surface_distance > 0) {
     // §3.3 updates keep M' near M as in the isotropic stage (isotropic_remesh.h): a collapse or
     // flip whose new triangles or edges leave M by more than max(d·diagonal, d_h·mean h) is skipped.
@@ -699,22 +751,34 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<signed char> fresult; // fold check: last test of each face
   std::vector<int> revert_stamp, ftested;
 
-  auto evaluate = [&](AlignmentIterationStats& s) {
+  // Edge statistics as a chunked sum (parallel.h: the same bits for any thread count).
+  struct EdgeTally {
     int nondiag = 0, aligned = 0, total = 0;
     double err = 0;
-    for (auto e : m.edges()) {
-      const double d = dev[e.idx()];
-      if (d < 0) continue;
-      ++total;
-      if (d < kPi / 8) {
-        ++nondiag;
-        err += d;
-      }
-      if (d < well) ++aligned;
+    EdgeTally& operator+=(const EdgeTally& o) {
+      nondiag += o.nondiag;
+      aligned += o.aligned;
+      total += o.total;
+      err += o.err;
+      return *this;
     }
-    s.aligned_share = nondiag ? double(aligned) / nondiag : 0.0;
-    s.aligned_share_all = total ? double(aligned) / total : 0.0;
-    s.mean_error_deg = nondiag ? err / nondiag * 180.0 / kPi : 0.0;
+  };
+  auto evaluate = [&](AlignmentIterationStats& s) {
+    const EdgeTally t = parallel_sum<EdgeTally>(threads, static_cast<int>(dev.size()), [&](int i) {
+      EdgeTally r;
+      const double d = dev[i];  // -1: deleted edge
+      if (d < 0) return r;
+      r.total = 1;
+      if (d < kPi / 8) {
+        r.nondiag = 1;
+        r.err = d;
+      }
+      if (d < well) r.aligned = 1;
+      return r;
+    });
+    s.aligned_share = t.nondiag ? double(t.aligned) / t.nondiag : 0.0;
+    s.aligned_share_all = t.total ? double(t.aligned) / t.total : 0.0;
+    s.mean_error_deg = t.nondiag ? t.err / t.nondiag * 180.0 / kPi : 0.0;
   };
 
   // projected: the frame at each edge midpoint is evaluated on M (the chord midpoint projected
@@ -862,8 +926,8 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     };
     link.assign(4 * nv, 0);
     const bool build_chains = o.aggregation || o.chain_relaxation;
-    if (build_chains) {
-      for (int i = 0; i < nv; ++i)
+    if (build_chains)
+      parallel_for(threads, nv, [&](int i) {
         for (int a = 0; a < 4; ++a) {
           if (cand[4 * i + a] < 0) continue;
           HalfedgeHandle h(ring_heh[cand[4 * i + a]]);
@@ -871,7 +935,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
           const int w = m.to_vertex_handle(h).idx();
           if (slot_of(w, m.opposite_halfedge_handle(h).idx()) >= 0) link[4 * i + a] = 1;
         }
-    }
+      });
     chain_of.assign(2 * nv, -1);
     chain_fwd.assign(2 * nv, -1);
     ch_off.assign(1, 0);
@@ -1126,7 +1190,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       newloc[i] = cp.location;
       moved[i] = 1;
     });
-    for (int i = 0; i < nv; ++i) m.point(VertexHandle(i)) = newpos[i];
+    parallel_for(threads, nv, [&](int i) { m.point(VertexHandle(i)) = newpos[i]; });
 
     phase.lap(&stats.phase_seconds.moves);
     // ---- undo moves that fold triangles (rounds until none). Serial semantics: in each round the
@@ -1214,21 +1278,47 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       if (!bad) break;
     }
     phase.lap(&stats.phase_seconds.fold_check);
-    double motion = 0, elen = 0;
-    int live = 0;
-    for (int i = 0; i < nv; ++i) {
+    struct MotionTally {
+      double motion = 0;
+      int live = 0;
+      MotionTally& operator+=(const MotionTally& o) {
+        motion += o.motion;
+        live += o.live;
+        return *this;
+      }
+    };
+    const MotionTally mt = parallel_sum<MotionTally>(threads, nv, [&](int i) {
+      MotionTally r;
       VertexHandle v(i);
-      if (m.status(v).deleted()) continue;
-      ++live;
+      if (m.status(v).deleted()) return r;
+      r.live = 1;
       m.property(P.loc, v) = newloc[i];
-      if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));
-      motion += (m.point(v) - oldpos[i]).norm();
-    }
-    int ecount = 0;
-    for (auto e : m.edges()) {
-      elen += m.calc_edge_length(e);
-      ++ecount;
-    }
+      if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));  // computed above for all but reverted
+      r.motion = (m.point(v) - oldpos[i]).norm();
+      return r;
+    });
+    const double motion = mt.motion;
+    const int live = mt.live;
+    const int ecount_all = static_cast<int>(m.n_edges());
+    struct LengthTally {
+      double length = 0;
+      int count = 0;
+      LengthTally& operator+=(const LengthTally& o) {
+        length += o.length;
+        count += o.count;
+        return *this;
+      }
+    };
+    const LengthTally lt = parallel_sum<LengthTally>(threads, ecount_all, [&](int i) {
+      LengthTally r;
+      const EdgeHandle e(i);
+      if (m.status(e).deleted()) return r;
+      r.length = m.calc_edge_length(e);
+      r.count = 1;
+      return r;
+    });
+    const double elen = lt.length;
+    const int ecount = lt.count;
     S.mean_motion = (live && elen > 0) ? (motion / live) / (elen / ecount) : 0.0;
 
     phase.lap(&stats.phase_seconds.moves);

@@ -35,4 +35,35 @@ void parallel_for(int threads, int n, const F& f) {
   for (auto& th : pool) th.join();
 }
 
+/// Σ f(i) for i in [0, n), bit-identical for any thread count: the range is cut into fixed
+/// chunks of `chunk` indices (not one range per thread), each chunk is summed in index order and
+/// the chunk sums are added in chunk order. f returns a value of type T (double, or a small
+/// struct with operator+=).
+template <class T, class F>
+T parallel_sum(int threads, int n, const F& f, int chunk = 4096) {
+  const int chunks = n > 0 ? (n + chunk - 1) / chunk : 0;
+  std::vector<T> part(chunks, T{});
+  auto run = [&](int c) {
+    T s{};
+    const int hi = std::min(n, (c + 1) * chunk);
+    for (int i = c * chunk; i < hi; ++i) s += f(i);
+    part[c] = s;
+  };
+  const int t = std::min(threads, chunks);
+  if (t <= 1) {
+    for (int c = 0; c < chunks; ++c) run(c);
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(t);
+    for (int k = 0; k < t; ++k)
+      pool.emplace_back([k, t, chunks, &run] {
+        for (int c = chunks * k / t; c < chunks * (k + 1) / t; ++c) run(c);
+      });
+    for (auto& th : pool) th.join();
+  }
+  T total{};
+  for (const T& s : part) total += s;
+  return total;
+}
+
 }  // namespace qc
