@@ -500,6 +500,7 @@ struct LocalUpdater {
 
   int threads = 1;
   std::vector<char> flag;  // per edge: still to be visited by the current scan
+  std::vector<char> obtuse;  // per face: may have an angle above Φmax (flip scan)
 
   // The three scans below visit the edges in index order, as a serial loop testing every edge
   // would; the length / angle tests run first in parallel, and an operation flags the edges
@@ -596,16 +597,25 @@ struct LocalUpdater {
     // skips the others before the legality checks of flip() (same flips as calling flip() on all).
     const double cos_limit = std::cos((fo.max_angle_deg - 0.5) * kPi / 180.0);
     const bool prefilter = cos_limit < 0;  // the test assumes an obtuse limit
-    const int ne = static_cast<int>(m.n_edges());
+    const int ne = static_cast<int>(m.n_edges()), nf = static_cast<int>(m.n_faces());
+    // The test is one of the triangle (its three corners, each symmetric in its two sides), so it
+    // runs once per face; a flip re-tests its two faces.
+    auto test_face = [&](FaceHandle f) -> char {
+      const HalfedgeHandle h = m.halfedge_handle(f);
+      return may_have_angle_above(m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h)),
+                                  m.point(m.to_vertex_handle(m.next_halfedge_handle(h))), cos_limit);
+    };
+    if (prefilter) {
+      obtuse.assign(nf, 0);
+      parallel_for(threads, nf, [&](int f) {
+        const FaceHandle fh(f);
+        if (!m.status(fh).deleted()) obtuse[f] = test_face(fh);
+      });
+    }
     auto candidate = [&](EdgeHandle e) {
       if (m.is_boundary(e)) return false;
       if (!prefilter) return true;
-      const HalfedgeHandle h0 = m.halfedge_handle(e, 0), h1 = m.halfedge_handle(e, 1);
-      const Vec3d& pa = m.point(m.from_vertex_handle(h0));
-      const Vec3d& pb = m.point(m.to_vertex_handle(h0));
-      const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(h0)));
-      const Vec3d& pd = m.point(m.to_vertex_handle(m.next_halfedge_handle(h1)));
-      return may_have_angle_above(pa, pb, pc, cos_limit) || may_have_angle_above(pb, pa, pd, cos_limit);
+      return obtuse[m.face_handle(m.halfedge_handle(e, 0)).idx()] || obtuse[m.face_handle(m.halfedge_handle(e, 1)).idx()];
     };
     // A flip changes the two triangles next to the four edges around it: they are re-tested.
     flag_edges(ne, candidate);
@@ -615,6 +625,11 @@ struct LocalUpdater {
       if (m.status(e).deleted() || !candidate(e)) continue;
       if (!flip(m, W, e, fo)) continue;
       ++count;
+      if (prefilter)
+        for (int side = 0; side < 2; ++side) {
+          const FaceHandle f = m.face_handle(m.halfedge_handle(e, side));
+          obtuse[f.idx()] = test_face(f);
+        }
       for (int side = 0; side < 2; ++side) {
         const HalfedgeHandle hs = m.halfedge_handle(e, side);
         for (HalfedgeHandle g = m.next_halfedge_handle(hs); g != hs; g = m.next_halfedge_handle(g)) {
@@ -1150,12 +1165,15 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         const bool boundary = m.is_boundary(v);
         const double span = boundary ? kPi : 2 * kPi;
         const double theta = fast_atan2(d[1], d[0]);
-        double rel = std::fmod(theta - polar[0], 2 * kPi);
+        // fmod(x, 2π) is x itself for |x| < 2π: called only outside (same values, no division).
+        double rel = theta - polar[0];
+        if (!(std::abs(rel) < 2 * kPi)) rel = std::fmod(rel, 2 * kPi);
         if (rel < 0) rel += 2 * kPi;
         if (rel > span) return;  // into the hole of a boundary vertex
         int j = k - 1;
         for (int q = 0; q + 1 < k; ++q) {
-          double rq = std::fmod(polar[q + 1] - polar[0], 2 * kPi);
+          double rq = polar[q + 1] - polar[0];
+          if (!(std::abs(rq) < 2 * kPi)) rq = std::fmod(rq, 2 * kPi);
           if (rq < 0) rq += 2 * kPi;
           if (rel < rq) {
             j = q;
