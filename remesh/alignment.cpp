@@ -22,7 +22,7 @@ namespace qc {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 // Deleted (collapsed) vertices are compacted away once they exceed this share of the vertices.
-constexpr double kCompactFraction = 0.05;
+constexpr double kCompactFraction = 0.25;
 }  // namespace
 
 namespace align_detail {
@@ -34,35 +34,72 @@ inline double wrap_pi(double a) {  // to (-π, π]
   if (a < 0) a += 2 * kPi;
   return a - kPi;
 }
-inline double angle_between(const Vec3d& a, const Vec3d& b) {
-  return fast_atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
-}
 }  // namespace
+
+// (cos, sin) of σ = θ + δ from (cos, sin) θ without trigonometric calls when |δ| <= 0.5: Taylor
+// series of sin δ to δ^13 and cos δ to δ^14 (truncation below 1e-16 there), then the angle sum.
+inline void rotate_by(double ct, double st, double sigma, double delta, double* cs, double* sn) {
+  if (!(std::abs(delta) <= 0.5)) {
+    *cs = std::cos(sigma);
+    *sn = std::sin(sigma);
+    return;
+  }
+  const double d2 = delta * delta;
+  const double sd =
+      delta * (1 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880 + d2 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)))))));
+  const double cd =
+      1 + d2 * (-0.5 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 + d2 * (-1.0 / 3628800 + d2 * (1.0 / 479001600.0 + d2 * (-1.0 / 87178291200.0)))))));
+  *cs = ct * cd - st * sd;
+  *sn = st * cd + ct * sd;
+}
 
 // Core of §4.1 without allocation: edges[i] = neighbour i - center, out[i] its 2D point, polar[i]
 // its polar angle in the frame's axes (not wrapped). Returns false for degenerate rings.
 // The rotation (alignment.h: circular mean of ψ_i − φ_i weighted by w_i = |E_i projected|²) is
 // accumulated as Σ w_i (cos, sin)(ψ_i − φ_i) = Σ √w_i (ex c + ey s, ey c − ex s) with
-// (c, s) = (cos, sin)(φ_i), and the final points l_i (cos, sin)(φ_i + offset) reuse (c, s): one
-// sincos per edge and no atan2 besides the wedge angles.
+// (c, s) = (cos, sin)(φ_i), and the final points l_i (cos, sin)(φ_i + offset) reuse (c, s).
+// (cos, sin) φ_i are accumulated as products of the scaled wedge rotations, each obtained from
+// the wedge's (dot, |cross|) and rotate_by: one atan2 per wedge (for the angle sum) and no
+// sin/cos on rings whose angle sum is within a factor 1 ± 0.5/π of 2π (π on the boundary).
 static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const Frame3& frame, Vec2d* out,
                                 double* polar) {
   if (k < 2) return false;
   double total = 0;
   const int wedges = boundary ? k - 1 : k;
+  double wc_small[256], ws_small[256];
+  std::vector<double> wbig;
+  if (k > 256) wbig.resize(2 * static_cast<size_t>(k));
+  double* wc = k > 256 ? wbig.data() : wc_small;
+  double* ws = k > 256 ? wbig.data() + k : ws_small;
   for (int i = 0; i < wedges; ++i) {
-    double t = angle_between(edges[i], edges[(i + 1) % k]);
+    const Vec3d& a = edges[i];
+    const Vec3d& b = edges[i + 1 < k ? i + 1 : 0];
+    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+    const double sn = std::sqrt(cx * cx + cy * cy + cz * cz);
+    const double cs = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    const double t = fast_atan2(sn, cs);
     polar[i + 1 < k ? i + 1 : 0] = t;  // temporarily: angle of wedge i stored at i+1
+    const double len = std::sqrt(cs * cs + sn * sn);
+    wc[i] = len > 0 ? cs / len : 1.0;
+    ws[i] = len > 0 ? sn / len : 0.0;
     total += t;
   }
   if (!(total > 1e-12)) return false;
   const double scale = (boundary ? kPi : 2 * kPi) / total;
-  // cumulative scaled angles φ_i
-  double cum = 0;
+  // cumulative scaled angles φ_i and their (cos, sin)
+  double cum = 0, c = 1, sn = 0;
   double sx = 0, sy = 0;
   for (int i = 0; i < k; ++i) {
-    if (i > 0) cum += polar[i] * scale;
-    const double c = std::cos(cum), sn = std::sin(cum);
+    if (i > 0) {
+      const double theta = polar[i];
+      const double sigma = theta * scale;
+      cum += sigma;
+      double cr, sr;
+      rotate_by(wc[i - 1], ws[i - 1], sigma, sigma - theta, &cr, &sr);
+      const double c2 = c * cr - sn * sr, s2 = sn * cr + c * sr;
+      c = c2;
+      sn = s2;
+    }
     const double ex = OpenMesh::dot(edges[i], frame.x), ey = OpenMesh::dot(edges[i], frame.y);
     const double r = std::sqrt(ex * ex + ey * ey);
     sx += r * (ex * c + ey * sn);
@@ -71,12 +108,13 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
     out[i] = Vec2d(c, sn);  // stash (cos, sin) φ_i
   }
   const double offset = (sx == 0 && sy == 0) ? 0.0 : fast_atan2(sy, sx);
-  const double co = std::cos(offset), so = std::sin(offset);
+  const double so_len = std::sqrt(sx * sx + sy * sy);
+  const double co = so_len > 0 ? sx / so_len : 1.0, so = so_len > 0 ? sy / so_len : 0.0;
   for (int i = 0; i < k; ++i) {
     polar[i] += offset;
     const double l = edges[i].norm();
-    const double c = out[i][0], sn = out[i][1];
-    out[i] = Vec2d(l * (c * co - sn * so), l * (sn * co + c * so));
+    const double ci = out[i][0], si = out[i][1];
+    out[i] = Vec2d(l * (ci * co - si * so), l * (si * co + ci * so));
   }
   return true;
 }
@@ -499,8 +537,8 @@ struct LocalUpdater {
   double h(VertexHandle a, VertexHandle b) const { return 0.5 * (m.property(target, a) + m.property(target, b)); }
 
   int threads = 1;
-  std::vector<char> flag;  // per edge: still to be visited by the current scan
-  std::vector<char> obtuse;  // per face: may have an angle above Φmax (flip scan)
+  std::vector<char> flag{};  // per edge: still to be visited by the current scan
+  std::vector<char> obtuse{};  // per face: may have an angle above Φmax (flip scan)
 
   // The three scans below visit the edges in index order, as a serial loop testing every edge
   // would; the length / angle tests run first in parallel, and an operation flags the edges
