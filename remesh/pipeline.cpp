@@ -186,7 +186,12 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
     // §3.4 quad extraction.
     progress_stage(progress, "extract", 0);
-    Q = extract_quads(Mp, edge_deviations(Mp, field, ref.surface(), align.threads), o.extraction);
+    // Pass 3 (T-quad absorption of leftover triangles) only without post-processing: its merging
+    // and T-vertex extension (§3.4.1, §3.4.2) treat them better (torus with post-processing: 93.6%
+    // quads, 2.50° without pass 3, 91.4%, 2.67° with it; docs/alignment.md, session 7).
+    QuadExtractionOptions extraction = o.extraction;
+    if (o.postprocess) extraction.absorb_max_corner_dev_deg = 0;
+    Q = extract_quads(Mp, edge_deviations(Mp, field, ref.surface(), align.threads), extraction);
     R.extraction = Q.stats;
     add_time(R, "extraction", clock.lap());
 

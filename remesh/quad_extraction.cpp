@@ -72,6 +72,133 @@ Vec3d face_normal(const TriMesh& m, FaceHandle f) {
   const Vec3d c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
   return OpenMesh::cross(b - a, c - a);
 }
+
+// Pass 3 (our addition to §3.4): a triangle left single is merged with one or two of its
+// neighbouring faces when the merged face is a quad with T-vertices (§3.4.2, Fig. 1: a T-vertex
+// is a corner of ~π on a side of a quad), i.e. exactly four real corners within
+// absorb_max_corner_dev_deg of 90° and all others flat (absorb_flat_min_deg .. 180° +
+// t_vertex_slack_deg) at vertices left with three edges. The typical case is the wedge where a
+// column of quads ends: a triangle whose two sides run ~20-25° off the field from one vertex of
+// the narrower row to two of the wider row; it and the two quads beside it are a rectangle with
+// three T-vertices (the wedge's corners), it and one of them a quad with one T-vertex when the
+// wedge leans to that side. The neighbours may be any faces (quads, earlier T-quads, a triangle
+// the pairing left too). Candidates are merged best first (largest |corner - 90°|, then fewer
+// merged faces, then triangle index), each triangle and each neighbour at most once.
+template <class IsFeature>
+void absorb_triangles(const TriMesh& m, Extractor& X, const IsFeature& is_feature, const QuadExtractionOptions& o,
+                      QuadExtractionStats& S) {
+  const double lim = o.absorb_max_corner_dev_deg * kPi / 180.0;
+  const double flat_min = o.absorb_flat_min_deg * kPi / 180.0;
+  const double flat_max = (180.0 + o.t_vertex_slack_deg) * kPi / 180.0;
+  const int max_sides = std::max(5, o.absorb_max_sides);
+  struct Option {
+    double score;
+    int tri, n_edges;
+    std::array<int, 2> edges;
+  };
+  std::vector<HalfedgeHandle> L;
+  std::vector<double> ang;
+  // Merged face of root r with the faces across `edges` (removed tentatively): a T-quad?
+  auto evaluate = [&](int tri, const int* edges, int n, double& score) {
+    for (int k = 0; k < n; ++k) X.removed[edges[k]] = 1;
+    HalfedgeHandle start;
+    for (auto h : m.fh_range(FaceHandle(tri)))
+      if (!X.removed[m.edge_handle(h).idx()]) start = h;
+    bool ok = start.is_valid() && X.loop(start, L, max_sides) && static_cast<int>(L.size()) <= max_sides &&
+              L.size() >= 5 && X.distinct(L);
+    if (ok) {
+      // degree after the merge of each endpoint
+      auto degree_after = [&](VertexHandle v) {
+        int d = X.degree[v.idx()];
+        for (int k = 0; k < n; ++k) {
+          HalfedgeHandle h = m.halfedge_handle(EdgeHandle(edges[k]), 0);
+          if (m.from_vertex_handle(h) == v || m.to_vertex_handle(h) == v) --d;
+        }
+        return d;
+      };
+      X.corner_angles(L, ang);
+      int real = 0;
+      double worst = 0;
+      for (size_t i = 0; i < L.size() && ok; ++i) {
+        const VertexHandle v = m.from_vertex_handle(L[i]);
+        const double a = ang[i];
+        const int d = degree_after(v);
+        if (d < (m.is_boundary(v) ? 2 : 3)) ok = false;
+        else if (std::abs(a - kPi / 2) <= lim) {
+          ++real;
+          worst = std::max(worst, std::abs(a - kPi / 2));
+        } else if (a >= flat_min && a <= flat_max && d == 3 && !m.is_boundary(v)) {
+          // a T-vertex: flat corner, its third edge leaves the face
+        } else {
+          ok = false;
+        }
+      }
+      ok = ok && real == 4;
+      score = worst + 1e-3 * n;
+    }
+    for (int k = 0; k < n; ++k) X.removed[edges[k]] = 0;
+    return ok;
+  };
+  std::vector<Option> opts;
+  const int nf = static_cast<int>(m.n_faces());
+  for (int t = 0; t < nf; ++t) {
+    if (m.status(FaceHandle(t)).deleted()) continue;
+    const int r = X.find(t);
+    if (X.sides[r] != 3) continue;
+    std::array<int, 3> es;
+    int ne = 0;
+    std::array<int, 3> nb;
+    for (auto h : m.fh_range(FaceHandle(t))) {
+      const EdgeHandle e = m.edge_handle(h);
+      if (is_feature(e) || X.removed[e.idx()]) continue;
+      const int u = X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx());
+      if (u == r) continue;
+      es[ne] = e.idx();
+      nb[ne] = u;
+      ++ne;
+    }
+    double sc;
+    for (int i = 0; i < ne; ++i) {
+      if (evaluate(t, &es[i], 1, sc)) opts.push_back({sc, t, 1, {es[i], -1}});
+      for (int j = i + 1; j < ne; ++j) {
+        if (nb[i] == nb[j]) continue;
+        const int pair[2] = {es[i], es[j]};
+        if (evaluate(t, pair, 2, sc)) opts.push_back({sc, t, 2, {es[i], es[j]}});
+      }
+    }
+  }
+  std::stable_sort(opts.begin(), opts.end(), [](const Option& a, const Option& b) {
+    return a.score != b.score ? a.score < b.score : a.tri < b.tri;
+  });
+  std::vector<char> used(m.n_faces(), 0);  // per root: merged in this pass
+  for (const Option& op : opts) {
+    const int r = X.find(op.tri);
+    if (X.sides[r] != 3 || used[r]) continue;
+    bool free = true;
+    for (int k = 0; k < op.n_edges; ++k) {
+      HalfedgeHandle h = m.halfedge_handle(EdgeHandle(op.edges[k]), 0);
+      int u = X.find(m.face_handle(h).idx());
+      if (u == r) u = X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx());
+      if (used[u] || X.removed[op.edges[k]]) free = false;
+    }
+    double sc;
+    if (!free || !evaluate(op.tri, op.edges.data(), op.n_edges, sc)) continue;  // neighbourhood changed
+    int root = r;
+    for (int k = 0; k < op.n_edges; ++k) {
+      HalfedgeHandle h = m.halfedge_handle(EdgeHandle(op.edges[k]), 0);
+      int u = X.find(m.face_handle(h).idx());
+      if (u == r) u = X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx());
+      X.removed[op.edges[k]] = 1;
+      --X.degree[m.from_vertex_handle(h).idx()];
+      --X.degree[m.to_vertex_handle(h).idx()];
+      X.parent[u] = root;
+      ++S.removed;
+    }
+    used[root] = 1;
+    X.sides[root] = static_cast<int>(L.size());
+    ++S.absorbed;
+  }
+}
 }  // namespace
 
 QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& deviation,
@@ -349,6 +476,9 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
     }
   }
 
+  // Pass 3: T-quad absorption of the triangles left over.
+  if (o.absorb_max_corner_dev_deg > 0) absorb_triangles(m, X, is_feature, o, S);
+
   // Assemble the cage.
   PolyMesh& P = R.mesh;
   std::vector<int> vmap(m.n_vertices(), -1);
@@ -363,14 +493,15 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
     if (m.status(f).deleted()) continue;
     const int r = X.find(f.idx());
     if (emitted[r]) continue;
-    emitted[r] = 1;
     HalfedgeHandle start;
     for (auto h : m.fh_range(f))
       if (!X.removed[m.edge_handle(h).idx()]) {
         start = h;
         break;
       }
-    if (!start.is_valid() || !X.loop(start, L)) throw std::logic_error("extract_quads: broken face loop");
+    if (!start.is_valid()) continue;  // inside its merged face (pass 3): another triangle starts it
+    emitted[r] = 1;
+    if (!X.loop(start, L)) throw std::logic_error("extract_quads: broken face loop");
     fv.clear();
     for (auto h : L) fv.push_back(PolyMesh::VertexHandle(vmap[m.from_vertex_handle(h).idx()]));
     if (!P.add_face(fv).is_valid()) throw std::logic_error("extract_quads: non-manifold face");

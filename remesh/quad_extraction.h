@@ -54,6 +54,10 @@ struct QuadExtractionOptions {
   double t_vertex_min_deg = 150.0;    // pass 2: the T-corner is above this
   double t_vertex_slack_deg = 10.0;   // pass 2: corners may exceed 180° by this much
   double crease_sharpness = 10.0;     // sharpness written for interior feature edges
+  double absorb_max_corner_dev_deg = 35.0; // pass 3: T-quad absorption of single triangles,
+                                           // real corners within this of 90° (0 = off)
+  double absorb_flat_min_deg = 160.0;      // pass 3: a T-corner is at least this (metrics' T-vertex)
+  int absorb_max_sides = 8;                // pass 3: merged faces up to this many corners
 };
 
 struct QuadExtractionStats {
@@ -62,6 +66,7 @@ struct QuadExtractionStats {
   int removed = 0;            // diagonals removed
   int faces = 0, quads = 0, triangles = 0, pentagons = 0, other = 0;
   int creases = 0;
+  int absorbed = 0;           // pass 3: triangles merged into quads with T-vertices
   double quad_share = 0;      // quads / faces
   double seconds = 0;
 };
