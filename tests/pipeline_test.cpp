@@ -65,7 +65,8 @@ RemeshOptions no_post(int target_faces) {
 }
 
 // Thresholds: the issue asks for >= 97% quads and < 4° mean alignment error with --no-post; the
-// current implementation reaches the values below (measured, see docs/alignment.md); the
+// current implementation reaches the values below (>= 97% counting quads with T-vertices, as the
+// paper does, since session 7's extraction pass 3) (measured, see docs/alignment.md); the
 // assertions guard them with a small margin. Before the chain relaxation, the §3.3 split at
 // 1.6 h and 50 iterations (issue 5, session 5): torus 0.831 / 5.57°, revolution 0.862 / 5.11°,
 // ellipsoid 0.832 / 5.74°. The quad share is bounded by the T-vertices a uniform quad size
@@ -82,9 +83,12 @@ TEST(Pipeline, TorusNoPost) {
   const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
   std::printf("torus: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
               q.mean_error_deg, with_t);
-  EXPECT_GT(with_t, 92.5);  // measured 93.92% (session 6)
-  EXPECT_GT(q.quad_share, 0.83);  // measured 0.856 (888 faces: 54 triangles, 74 pentagons)
-  EXPECT_LT(q.mean_error_deg, 4.2);  // measured 3.86
+  // Session 7: extraction pass 3 (T-quad absorption of leftover triangles, quad_extraction.h);
+  // before it 93.92% incl. T-quads, 0.856 quads, 3.86° (888 faces: 54 triangles, 74 pentagons).
+  EXPECT_GT(with_t, 97.5);  // measured 98.31%
+  EXPECT_GT(q.quad_share, 0.83);  // measured 0.853 (889 faces: 15 triangles, 116 T-quads)
+  EXPECT_LT(q.mean_error_deg, 3.6);  // measured 3.36
+  EXPECT_GT(r.extraction.absorbed, 25);
   EXPECT_NEAR(q.faces, 900, 0.35 * 900);
   EXPECT_EQ(r.alignment.iterations.size(), 50u);
 }
@@ -147,9 +151,10 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
   std::printf("revolution: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
               q.mean_error_deg, with_t);
-  EXPECT_GT(with_t, 93.0);  // measured 94.51% (session 6)
-  EXPECT_GT(q.quad_share, 0.86);  // measured 0.889
-  EXPECT_LT(q.mean_error_deg, 3.9);  // measured 3.53
+  // Session 7 (pass 3); before: 94.51% incl. T-quads, 0.889 quads, 3.53°.
+  EXPECT_GT(with_t, 97.3);  // measured 98.10%
+  EXPECT_GT(q.quad_share, 0.84);  // measured 0.865
+  EXPECT_LT(q.mean_error_deg, 3.3);  // measured 3.04
   int boundary = 0;
   for (auto e : r.cage.edges()) boundary += r.cage.is_boundary(e);
   EXPECT_GT(boundary, 20);  // both boundary loops survive
@@ -166,9 +171,10 @@ TEST(Pipeline, EllipsoidNoPost) {
   const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
   std::printf("ellipsoid: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
               q.mean_error_deg, with_t);
-  EXPECT_GT(with_t, 90.8);  // measured 92.31% (session 6)
-  EXPECT_GT(q.quad_share, 0.82);  // measured 0.851
-  EXPECT_LT(q.mean_error_deg, 5.1);  // measured 4.68; 4 umbilics: the field is singular there
+  // Session 7 (pass 3); before: 92.31% incl. T-quads, 0.851 quads, 4.68°.
+  EXPECT_GT(with_t, 96.5);  // measured 97.34%
+  EXPECT_GT(q.quad_share, 0.81);  // measured 0.834
+  EXPECT_LT(q.mean_error_deg, 4.5);  // measured 4.20; 4 umbilics: the field is singular there
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {

@@ -1,6 +1,9 @@
 // Quad extraction (§3.4) on hand-built meshes with known answers.
 #include "remesh/quad_extraction.h"
 
+#include "remesh/metrics.h"
+#include "remesh/repair.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -167,6 +170,51 @@ TEST(QuadExtraction, FanPairsIntoQuadsAndDegenerateQuadsAreRejected) {
       EXPECT_EQ(res.stats.triangles, 4);
     }
   }
+}
+
+// Where a column of quads ends (pass 3): rows of 2 cells (y -1..0), then the wedge row (y 0..1.5)
+// with the cells (0..1.5 below, 0..1 above), the wedge triangle (1.5,0)-(2,1.5)-(1,1.5) and
+// (1.5..3 below, 2..3 above), then 3 cells (y 1.5..2.5). The wedge's sides are 18.4° off the
+// axes: no diagonals, so passes 1-2 leave it single (15 triangles: one must stay single). With
+// both wedge sides removed, it and the two cells beside it are the rectangle 0..3 x 0..1.5 with
+// three T-vertices (the wedge's corners): all faces are quads or T-quads.
+TEST(QuadExtraction, WedgeWhereAColumnEndsBecomesAQuadWithTVertices) {
+  TriMesh m;
+  auto V = [&](double x, double y) { return m.add_vertex(Vec3d(x, y, 0)); };
+  auto b0 = V(0, -1), b1 = V(1.5, -1), b2 = V(3, -1);
+  auto d = V(0, 0), e = V(1.5, 0), g = V(3, 0);
+  auto a = V(0, 1.5), b = V(1, 1.5), c = V(2, 1.5), f = V(3, 1.5);
+  auto t0 = V(0, 2.5), t1 = V(1, 2.5), t2 = V(2, 2.5), t3 = V(3, 2.5);
+  auto quad = [&](VertexHandle p, VertexHandle q, VertexHandle r, VertexHandle s) {  // ccw, split p-r
+    m.add_face(p, q, r);
+    m.add_face(p, r, s);
+  };
+  quad(b0, b1, e, d);
+  quad(b1, b2, g, e);
+  quad(d, e, b, a);
+  m.add_face(e, c, b);  // the wedge
+  quad(e, g, f, c);
+  quad(a, b, t1, t0);
+  quad(b, c, t2, t1);
+  quad(c, f, t3, t2);
+  QuadExtractionOptions off;
+  off.absorb_max_corner_dev_deg = 0;
+  const auto before = extract_quads(m, axis_deviation(m), off);
+  EXPECT_EQ(before.stats.triangles, 1);
+  EXPECT_EQ(before.stats.quads, 7);
+  EXPECT_EQ(before.stats.absorbed, 0);
+
+  const auto r = extract_quads(m, axis_deviation(m));  // default: pass 3 on, 35°
+  EXPECT_EQ(r.stats.absorbed, 1);
+  EXPECT_EQ(r.stats.triangles, 0);
+  EXPECT_EQ(r.stats.faces, 6);
+  EXPECT_EQ(r.stats.quads, 5);
+  EXPECT_EQ(r.stats.other, 1);  // the 7-gon 0..3 x 0..1.5 (the wedge leaning to neither side)
+  const QualityReport q = compute_quality(to_raw_mesh(r.mesh));
+  EXPECT_EQ(q.t_vertices, 3);
+  EXPECT_EQ(q.t_quads, 1);
+  EXPECT_DOUBLE_EQ(q.quad_pct_with_t, 100.0);
+
 }
 
 TEST(QuadExtraction, AlignedEdgesAreNotRemoved) {
