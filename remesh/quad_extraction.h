@@ -28,6 +28,17 @@
 //   - Pass 2 (T-vertices): a remaining triangle is merged across a diagonal with an adjacent quad
 //     when the result is a pentagon with exactly one corner near π (a T-vertex, corner above
 //     t_vertex_min_deg), all corners below 180° + t_vertex_slack_deg.
+//   - Pass 3 (T-quad absorption, absorb_max_corner_dev_deg > 0): a triangle still single is
+//     merged with one or two neighbouring faces when the result is a quad with T-vertices:
+//     exactly four corners within absorb_max_corner_dev_deg of 90°, every other corner flat
+//     (absorb_flat_min_deg = the metrics' T-vertex angle .. 180° + t_vertex_slack_deg) at an
+//     interior vertex left with three edges, at most absorb_max_sides corners. Its main case is the
+//     wedge where a column of quads ends (§3.4.2, Fig. 1): the triangle from one vertex of the
+//     narrower row to two of the wider one, both sides ~20° off the field, and the two cells beside
+//     it form a rectangle with three T-vertices. The pipeline uses it only without
+//     post-processing (remesh/pipeline.cpp). Generated torus / revolution / ellipsoid (~900
+//     faces, no post-processing): quads incl. T-quads 93.9/94.5/92.3% -> 98.3/98.1/97.3%, plain
+//     quads 85.6/88.9/85.1% -> 85.3/86.5/83.4%, alignment error 3.86/3.53/4.68° -> 3.36/3.04/4.20°.
 //   - Interior feature edges become creases (MeshTags::creases and prop::kCreaseSharpness on the
 //     cage) with sharpness crease_sharpness (10 = infinitely sharp in OpenSubdiv). Boundary
 //     edges are not tagged: boundary interpolation handles them.
