@@ -11,7 +11,8 @@
 //   2. §4.1 candidate selection: for each of +X, +Y, -X, -Y (axes 0..3) the adjacent edge with the
 //      least angle to the axis; candidates more than π/3 off their axis are rejected.
 //   3. §4.2 curl compensation: a candidate edge e (3D vector E from v to its neighbour) is replaced
-//      by (E·X_e, E·Y_e), where (X_e, Y_e) is the frame at the midpoint of e, permuted (one of the
+//      by (E·X_e, E·Y_e), where (X_e, Y_e) is the frame at the midpoint of e (by default the end
+//      vertices' frames averaged, see "Edge frames" below), permuted (one of the
 //      4 rotations of the cross) for maximum consistency X_e·X_v + Y_e·Y_v. Selection stays on the
 //      uncompensated parameterization.
 //   4. §4.3 re-location: with (x1,y1)..(x4,y4) the compensated candidates for +X,+Y,-X,-Y:
@@ -39,6 +40,16 @@
 //      feature edges, boundaries or corners (see the choices below). Collapses and flips keep
 //      M' near M with the fidelity test of the isotropic stage (remesh/local_updates.h,
 //      max_surface_distance*).
+//
+// Edge frames (AlignmentOptions::project_edge_midpoints, default off): §4.2 evaluates the field
+// at each edge's midpoint. Projecting every chord midpoint onto M and interpolating the field
+// there was a third of the iteration's time; the default takes the two end vertices' frames
+// (already evaluated on M), permutes one to be consistent with the other and blends them as
+// CrossField::frame_at blends corner frames. On a smooth field the two differ at second order in
+// the edge length. Measured (session 7): no-post torus / revolution / ellipsoid 3.86 / 3.53 /
+// 4.68° -> 3.82 / 3.53 / 4.62°; the issue-6 acceptance models unchanged within noise (elephant
+// 2.86 -> 2.91°, rockerarm 2.58 -> 2.50°, Hausdorff within 0.05 points). The figures reported
+// after the last iteration always use frames evaluated on M.
 //
 // Chain relaxation (default, AlignmentOptions::chain_relaxation): the chains of §4.4 are built
 // every iteration, but only the last paragraph of §4.4 is applied: a chain vertex's relaxation
@@ -90,7 +101,11 @@
 //     parameter triangle it points into.
 //
 // The per-vertex work is parallel over `threads` std::threads with static partitions; results
-// are identical for any thread count.
+// are identical for any thread count. Sums (motion, statistics) are chunked (parallel.h:
+// parallel_sum); the fold check and the §3.3 scans run their tests in parallel and apply the
+// undo / the operations serially in index order, re-testing only what an operation touched.
+// Collapsed elements stay marked deleted until they reach 25% of the vertices (compaction is as
+// costly as a whole pass). AlignmentStats::phase_seconds times the phases.
 #pragma once
 
 #include "remesh/mesh_types.h"
