@@ -1,6 +1,7 @@
 // Small geometric helpers shared by several stages (header-only).
 #pragma once
 
+#include "remesh/fast_atan2.h"
 #include "remesh/mesh_types.h"
 
 #include <cmath>
@@ -15,7 +16,7 @@ inline double corner_angle_in_plane(const Vec3d& prev, const Vec3d& at, const Ve
   Vec3d a = prev - at, b = next - at;
   a -= OpenMesh::dot(a, n) * n;
   b -= OpenMesh::dot(b, n) * n;
-  double ang = std::atan2(OpenMesh::dot(n, OpenMesh::cross(b, a)), OpenMesh::dot(b, a));
+  double ang = fast_atan2(OpenMesh::dot(n, OpenMesh::cross(b, a)), OpenMesh::dot(b, a));
   if (ang < 0) ang += 2 * 3.14159265358979323846;
   return ang;
 }

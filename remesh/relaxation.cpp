@@ -2,6 +2,7 @@
 #include "remesh/relaxation.h"
 
 #include "remesh/errors.h"
+#include "remesh/fast_atan2.h"
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -158,7 +159,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       }
       const Frame& fr = edge_frame[ed.idx()];
       const Vec3d E = b - a;
-      const double ang = std::atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
+      const double ang = fast_atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
       const double phi = std::min(ang, 0.5 * kPi - ang);
       e += phi * phi;
     }
