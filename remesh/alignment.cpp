@@ -1334,47 +1334,36 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       if (!bad) break;
     }
     phase.lap(&stats.phase_seconds.fold_check);
-    struct MotionTally {
-      double motion = 0;
-      int live = 0;
-      MotionTally& operator+=(const MotionTally& o) {
-        motion += o.motion;
-        live += o.live;
-        return *this;
-      }
-    };
-    const MotionTally mt = parallel_sum<MotionTally>(threads, nv, [&](int i) {
-      MotionTally r;
-      VertexHandle v(i);
-      if (m.status(v).deleted()) return r;
-      r.live = 1;
-      m.property(P.loc, v) = newloc[i];
-      if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));  // computed above for all but reverted
-      r.motion = (m.point(v) - oldpos[i]).norm();
-      return r;
-    });
-    const double motion = mt.motion;
-    const int live = mt.live;
-    const int ecount_all = static_cast<int>(m.n_edges());
-    struct LengthTally {
-      double length = 0;
+    // Motion of the live vertices, length of the live edges (chunked sums, parallel.h).
+    struct SumCount {
+      double sum = 0;
       int count = 0;
-      LengthTally& operator+=(const LengthTally& o) {
-        length += o.length;
+      SumCount& operator+=(const SumCount& o) {
+        sum += o.sum;
         count += o.count;
         return *this;
       }
     };
-    const LengthTally lt = parallel_sum<LengthTally>(threads, ecount_all, [&](int i) {
-      LengthTally r;
+    const SumCount mt = parallel_sum<SumCount>(threads, nv, [&](int i) {
+      SumCount r;
+      VertexHandle v(i);
+      if (m.status(v).deleted()) return r;
+      r.count = 1;
+      m.property(P.loc, v) = newloc[i];
+      if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));  // computed above for all but reverted
+      r.sum = (m.point(v) - oldpos[i]).norm();
+      return r;
+    });
+    const SumCount lt = parallel_sum<SumCount>(threads, static_cast<int>(m.n_edges()), [&](int i) {
+      SumCount r;
       const EdgeHandle e(i);
       if (m.status(e).deleted()) return r;
-      r.length = m.calc_edge_length(e);
+      r.sum = m.calc_edge_length(e);
       r.count = 1;
       return r;
     });
-    const double elen = lt.length;
-    const int ecount = lt.count;
+    const double motion = mt.sum, elen = lt.sum;
+    const int live = mt.count, ecount = lt.count;
     S.mean_motion = (live && elen > 0) ? (motion / live) / (elen / ecount) : 0.0;
 
     phase.lap(&stats.phase_seconds.moves);

@@ -1,5 +1,7 @@
 #include "remesh/curvature.h"
 
+#include "remesh/spatial_order.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -145,31 +147,7 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
 
   // Visit vertices in Morton (Z-curve) order: consecutive neighbourhoods overlap, so the random
   // accesses of the walks hit the cache (scanned meshes often have poorly ordered vertices).
-  std::vector<int> order(nv);
-  {
-    Vec3d lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
-    for (const auto& q : pts) lo.minimize(q), hi.maximize(q);
-    const Vec3d ext = hi - lo;
-    const double sc = 1048575.0 / std::max({ext[0], ext[1], ext[2], 1e-300});
-    auto spread = [](std::uint64_t x) {
-      x &= 0x1FFFFF;
-      x = (x | x << 32) & 0x1F00000000FFFFULL;
-      x = (x | x << 16) & 0x1F0000FF0000FFULL;
-      x = (x | x << 8) & 0x100F00F00F00F00FULL;
-      x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
-      x = (x | x << 2) & 0x1249249249249249ULL;
-      return x;
-    };
-    std::vector<std::pair<std::uint64_t, int>> keys(nv);
-    for (int i = 0; i < nv; ++i) {
-      Vec3d q = (pts[i] - lo) * sc;
-      keys[i] = {spread(static_cast<std::uint64_t>(q[0])) | spread(static_cast<std::uint64_t>(q[1])) << 1 |
-                     spread(static_cast<std::uint64_t>(q[2])) << 2,
-                 i};
-    }
-    std::sort(keys.begin(), keys.end());
-    for (int i = 0; i < nv; ++i) order[i] = keys[i].second;
-  }
+  const std::vector<int> order = morton_order(pts);
   // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan),
   // per vertex independently: split over threads by vertex ranges (deterministic).
   auto work = [&](int begin, int end, long* inside_count) {

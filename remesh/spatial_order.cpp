@@ -27,35 +27,45 @@ std::uint64_t spread_bits(std::uint64_t x) {
 
 }  // namespace
 
-TriMesh spatially_ordered(const TriMesh& m) {
-  std::vector<VertexHandle> live;
-  live.reserve(m.n_vertices());
+std::vector<int> morton_order(const std::vector<Vec3d>& points) {
   Vec3d lo(0, 0, 0), hi(0, 0, 0);
-  for (auto v : m.vertices()) {
-    const Vec3d& p = m.point(v);
-    if (live.empty()) lo = hi = p;
-    lo.minimize(p);
-    hi.maximize(p);
-    live.push_back(v);
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (i == 0) lo = hi = points[i];
+    lo.minimize(points[i]);
+    hi.maximize(points[i]);
   }
   const Vec3d ext = hi - lo;
-  std::vector<std::pair<std::uint64_t, int>> key(live.size());
-  for (size_t i = 0; i < live.size(); ++i) {
-    const Vec3d& p = m.point(live[i]);
+  std::vector<std::pair<std::uint64_t, int>> key(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
     std::uint64_t code = 0;
     for (int d = 0; d < 3; ++d) {
-      const double t = ext[d] > 0 ? (p[d] - lo[d]) / ext[d] : 0.0;
+      const double t = ext[d] > 0 ? (points[i][d] - lo[d]) / ext[d] : 0.0;
       const auto c = static_cast<std::uint64_t>(std::clamp(t, 0.0, 1.0) * 2097151.0);  // 21 bits
       code |= spread_bits(c) << d;
     }
-    key[i] = {code, live[i].idx()};  // ties: old index, so the order is deterministic
+    key[i] = {code, static_cast<int>(i)};  // ties: index, so the order is deterministic
   }
   std::sort(key.begin(), key.end());
+  std::vector<int> order(points.size());
+  for (size_t j = 0; j < key.size(); ++j) order[j] = key[j].second;
+  return order;
+}
+
+TriMesh spatially_ordered(const TriMesh& m) {
+  std::vector<VertexHandle> live;
+  std::vector<Vec3d> points;
+  live.reserve(m.n_vertices());
+  points.reserve(m.n_vertices());
+  for (auto v : m.vertices()) {
+    live.push_back(v);
+    points.push_back(m.point(v));
+  }
+  const std::vector<int> order = morton_order(points);
   std::vector<int> new_index(m.n_vertices(), -1);
   TriMesh out;
   out.reserve(live.size(), m.n_edges(), m.n_faces());
-  for (size_t j = 0; j < key.size(); ++j) {
-    const VertexHandle v(key[j].second);
+  for (size_t j = 0; j < order.size(); ++j) {
+    const VertexHandle v = live[order[j]];
     new_index[v.idx()] = static_cast<int>(j);
     const VertexHandle w = out.add_vertex(m.point(v));
     out.set_normal(w, m.normal(v));

@@ -17,9 +17,15 @@
 
 #include "remesh/mesh_types.h"
 
+#include <vector>
+
 namespace qc {
 
 TriMesh spatially_ordered(const TriMesh& mesh);
+
+/// Indices 0..n-1 of `points` in Morton order through their bounding box (21 bits per axis;
+/// ties by index). Also the vertex visiting order of remesh/curvature.cpp.
+std::vector<int> morton_order(const std::vector<Vec3d>& points);
 
 /// Mean |i - j| over the edges (i, j) of the mesh divided by its vertex count: about 1/3 for a
 /// random order, small for a coherent one (tests, diagnostics).
