@@ -243,13 +243,15 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       else moved[v.idx()] = 1;
     }
     // Next sweep: the moved vertices and their neighbours.
+    // Normals cached for vertices whose 1-ring did not move are still exact (and the hinted
+    // queries are exact whatever the hint): only the moved vertices' neighbourhoods are dropped.
     std::fill(active.begin(), active.end(), 0);
     for (auto v : cage.vertices())
       if (moved[v.idx()]) {
         active[v.idx()] = 1;
         for (auto u : cage.vv_range(v)) active[u.idx()] = 1;
+        geo.invalidate_around(v);
       }
-    geo.invalidate();
     ++st.sweeps;
     ++sweep_stamp;
     const double dev = mean_deviation();
@@ -397,9 +399,10 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
       }
       if (!any) break;
     }
-    for (auto v : cage.vertices())
+    for (auto v : cage.vertices()) {
       max_move = std::max(max_move, (cage.point(v) - old[v.idx()]).norm());
-    geo.invalidate();
+      if (cage.point(v) != old[v.idx()]) geo.invalidate_around(v);  // see orthogonalize_cage
+    }
     ++st.iterations;
     if (it == 0) st.first_max_move = max_move;
     st.last_max_move = max_move;

@@ -70,6 +70,15 @@ void CageGeometry::invalidate() {
   std::fill(cached_.begin(), cached_.end(), 0);
 }
 
+void CageGeometry::invalidate_around(VertexHandle v) {
+  auto forget = [&](VertexHandle u) {
+    const std::size_t i = static_cast<std::size_t>(u.idx());
+    if (i < cached_.size()) cached_[i] = 0;
+  };
+  forget(v);
+  for (auto u : cage_->vv_range(v)) forget(u);
+}
+
 Vec3d CageGeometry::normal(VertexHandle v) const {
   const std::size_t i = static_cast<std::size_t>(v.idx());
   if (i >= cached_.size()) {

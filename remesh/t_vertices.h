@@ -74,6 +74,9 @@ class CageGeometry {
   const PolyMesh& cage() const { return *cage_; }
 
   void invalidate();
+  /// Forgets the cached normals of v and of its neighbours (the cage normal at a vertex depends
+  /// on its incident faces): call it for every vertex that moved.
+  void invalidate_around(VertexHandle v);
 
  private:
   const PolyMesh* cage_;
