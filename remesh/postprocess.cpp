@@ -825,9 +825,17 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
   const size_t k = p.size();
   Vec3d c(0, 0, 0);
   for (const auto& q : p) c += q;
-  double e = M.closest(c / static_cast<double>(k)).distance;
-  for (size_t i = 0; i < k; ++i) e = std::max(e, M.closest(0.5 * (p[i] + p[(i + 1) % k])).distance);
-  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, M.closest((p[0] + p[i] + p[i + 1]) / 3.0).distance);
+  // Each sample starts its query at the previous sample's face (closest_from: the same answer as
+  // closest, found sooner for neighbouring points).
+  FaceHandle hint;
+  auto distance = [&](const Vec3d& q) {
+    const ClosestPoint cp = M.closest_from(q, hint);
+    if (cp.location.face.is_valid()) hint = cp.location.face;
+    return cp.distance;
+  };
+  double e = distance(c / static_cast<double>(k));
+  for (size_t i = 0; i < k; ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
+  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
   if (e <= dense_above) return e;
   constexpr int kSteps = 8;
   for (size_t i = 1; i + 1 < k; ++i)
@@ -836,7 +844,7 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
         const int r = kSteps - u - w;
         if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
         const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
-        e = std::max(e, M.closest(q).distance);
+        e = std::max(e, distance(q));
       }
   return e;
 }
