@@ -243,6 +243,15 @@ TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   for (const char* stage : {"features", "cross_field", "isotropic", "alignment", "extraction", "postprocess", "total"})
     EXPECT_TRUE(j["timings_seconds"].contains(stage)) << stage;
   EXPECT_EQ(j["alignment"]["iterations"].size(), 15u);
+  // The alignment's phases add up to (at most) its wall time.
+  double phases = 0;
+  for (const char* phase : {"frames", "parameterize", "chains", "moves", "fold_check", "updates"}) {
+    const double t = j["alignment"]["phase_seconds"][phase].get<double>();
+    EXPECT_GE(t, 0.0) << phase;
+    phases += t;
+  }
+  EXPECT_GT(phases, 0.0);
+  EXPECT_LE(phases, j["alignment"]["seconds"].get<double>() * 1.001 + 1e-6);
   EXPECT_GT(j["output"]["faces"].get<int>(), 100);
   // One entry of structural post-processing per run, each with its phase seconds.
   const auto& runs = j["postprocess"]["structural_runs"];
