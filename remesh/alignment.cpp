@@ -978,7 +978,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       return -1;
     };
     link.assign(4 * nv, 0);
-    const bool build_chains = o.aggregation || o.chain_relaxation;
+    // Chain relaxation only changes the relaxation term, whose weight β is 0 while α decreases
+    // (§4.3 schedule): its chains are built from the first iteration with β > 0.
+    const bool build_chains = o.aggregation || (o.chain_relaxation && beta > 0);
     if (build_chains)
       parallel_for(threads, nv, [&](int i) {
         for (int a = 0; a < 4; ++a) {

@@ -156,7 +156,7 @@ struct AlignmentIterationStats {
   double aligned_share_all = 0; // well-aligned edges / all edges
   double mean_error_deg = 0;    // mean deviation of non-diagonal edges from their nearest axis
   double mean_motion = 0;       // mean vertex displacement / mean edge length
-  int chains = 0;               // number of aggregated chains (§4.4)
+  int chains = 0;               // number of aggregated chains (§4.4; 0 while β = 0 unless aggregation is on)
   int chain_vertices = 0;
   int collapses = 0, splits = 0, flips = 0, reverted = 0;
 };
