@@ -52,7 +52,8 @@
 // after the last iteration always use frames evaluated on M.
 //
 // Chain relaxation (default, AlignmentOptions::chain_relaxation): the chains of §4.4 are built
-// every iteration, but only the last paragraph of §4.4 is applied: a chain vertex's relaxation
+// every iteration with β > 0 (they only weight the relaxation term), but only the last
+// paragraph of §4.4 is applied: a chain vertex's relaxation
 // target across the chain is replaced by the chain's average, while its collinearity and
 // snapping stay per vertex (no virtual edges, no rigid chain moves). Per-vertex relaxation
 // moves a vertex of an aligned X chain along Y by its own amount and tilts the chain's edges
