@@ -29,10 +29,19 @@ namespace align_detail {
 
 namespace {
 
-inline double wrap_pi(double a) {  // to (-π, π]
-  a = std::fmod(a + kPi, 2 * kPi);
-  if (a < 0) a += 2 * kPi;
-  return a - kPi;
+// The rotation k (the cross turned by k·90° about n: (x,y), (y,-x), (-x,-y), (-y,x)) of frame f
+// most consistent with r (§4.2: maximum X_f·X_r + Y_f·Y_r).
+int consistent_rotation(const Frame3& f, const Frame3& r) {
+  const double cxx = OpenMesh::dot(f.x, r.x), cxy = OpenMesh::dot(f.x, r.y);
+  const double cyx = OpenMesh::dot(f.y, r.x), cyy = OpenMesh::dot(f.y, r.y);
+  const double s0 = cxx + cyy;    // X'=x,  Y'=y
+  const double s1 = cyx - cxy;    // X'=y,  Y'=-x
+  int k = 0;
+  double best = s0;
+  if (s1 > best) { best = s1; k = 1; }
+  if (-s0 > best) { best = -s0; k = 2; }  // X'=-x, Y'=-y
+  if (-s1 > best) { best = -s1; k = 3; }  // X'=-y, Y'=x
+  return k;
 }
 }  // namespace
 
@@ -191,19 +200,7 @@ std::array<int, 4> select_candidates(const std::vector<Vec2d>& param, double max
 }
 
 Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
-  // The 4 rotations of the cross about n: (x,y), (y,-x), (-x,-y), (-y,x).
-  const double cxx = OpenMesh::dot(f.x, r.x), cxy = OpenMesh::dot(f.x, r.y);
-  const double cyx = OpenMesh::dot(f.y, r.x), cyy = OpenMesh::dot(f.y, r.y);
-  const double s0 = cxx + cyy;    // X'=x,  Y'=y
-  const double s1 = cyx - cxy;    // X'=y,  Y'=-x
-  const double s2 = -s0;          // X'=-x, Y'=-y
-  const double s3 = -s1;          // X'=-y, Y'=x
-  int k = 0;
-  double best = s0;
-  if (s1 > best) { best = s1; k = 1; }
-  if (s2 > best) { best = s2; k = 2; }
-  if (s3 > best) { best = s3; k = 3; }
-  switch (k) {
+  switch (consistent_rotation(f, r)) {
     case 1: return {f.y, -f.x, f.n};
     case 2: return {-f.x, -f.y, f.n};
     case 3: return {-f.y, f.x, f.n};
@@ -214,16 +211,8 @@ Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
 Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
   // consistent_frame(fe, fv) without building it: the rotations only permute and negate the
   // dot products with fe.x and fe.y (exactly).
-  const double cxx = OpenMesh::dot(fe.x, fv.x), cxy = OpenMesh::dot(fe.x, fv.y);
-  const double cyx = OpenMesh::dot(fe.y, fv.x), cyy = OpenMesh::dot(fe.y, fv.y);
-  const double s0 = cxx + cyy, s1 = cyx - cxy;
   const double ex = OpenMesh::dot(e, fe.x), ey = OpenMesh::dot(e, fe.y);
-  int k = 0;
-  double best = s0;
-  if (s1 > best) { best = s1; k = 1; }
-  if (-s0 > best) { best = -s0; k = 2; }
-  if (-s1 > best) { best = -s1; k = 3; }
-  switch (k) {
+  switch (consistent_rotation(fe, fv)) {
     case 1: return Vec2d(ey, -ex);   // X' = y, Y' = -x
     case 2: return Vec2d(-ex, -ey);  // X' = -x, Y' = -y
     case 3: return Vec2d(-ey, ex);   // X' = -y, Y' = x

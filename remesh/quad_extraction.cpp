@@ -171,23 +171,24 @@ void absorb_triangles(const TriMesh& m, Extractor& X, const IsFeature& is_featur
     return a.score != b.score ? a.score < b.score : a.tri < b.tri;
   });
   std::vector<char> used(m.n_faces(), 0);  // per root: merged in this pass
+  // The root of the face across edge e from root r.
+  auto root_across = [&](int e, int r) {
+    const HalfedgeHandle h = m.halfedge_handle(EdgeHandle(e), 0);
+    const int u = X.find(m.face_handle(h).idx());
+    return u == r ? X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx()) : u;
+  };
   for (const Option& op : opts) {
     const int r = X.find(op.tri);
     if (X.sides[r] != 3 || used[r]) continue;
     bool free = true;
-    for (int k = 0; k < op.n_edges; ++k) {
-      HalfedgeHandle h = m.halfedge_handle(EdgeHandle(op.edges[k]), 0);
-      int u = X.find(m.face_handle(h).idx());
-      if (u == r) u = X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx());
-      if (used[u] || X.removed[op.edges[k]]) free = false;
-    }
+    for (int k = 0; k < op.n_edges; ++k)
+      if (used[root_across(op.edges[k], r)] || X.removed[op.edges[k]]) free = false;
     double sc;
     if (!free || !evaluate(op.tri, op.edges.data(), op.n_edges, sc)) continue;  // neighbourhood changed
     int root = r;
     for (int k = 0; k < op.n_edges; ++k) {
-      HalfedgeHandle h = m.halfedge_handle(EdgeHandle(op.edges[k]), 0);
-      int u = X.find(m.face_handle(h).idx());
-      if (u == r) u = X.find(m.face_handle(m.opposite_halfedge_handle(h)).idx());
+      const HalfedgeHandle h = m.halfedge_handle(EdgeHandle(op.edges[k]), 0);
+      const int u = root_across(op.edges[k], r);
       X.removed[op.edges[k]] = 1;
       --X.degree[m.from_vertex_handle(h).idx()];
       --X.degree[m.to_vertex_handle(h).idx()];
