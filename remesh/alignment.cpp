@@ -220,6 +220,26 @@ Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
   }
 }
 
+// The frame "at the midpoint" of an edge from the frames of its end vertices a and b (§4.2 when
+// AlignmentOptions::project_edge_midpoints is off): b's frame is permuted to be consistent with
+// a's (align_detail::consistent_frame), and the two are averaged the way CrossField::frame_at
+// blends corner frames: normal n = normalized sum, x ∝ (x_a + x_b) − n × (y_a + y_b) projected
+// into the tangent plane, y = n × x. Symmetric up to the 90° rotation that consistency allows.
+Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb_raw) {
+  const Frame3 fb = consistent_frame(fb_raw, fa);
+  Frame3 out;
+  out.n = fa.n + fb.n;
+  const double ln = out.n.norm();
+  out.n = ln > 1e-12 ? out.n / ln : fa.n;
+  out.x = (fa.x + fb.x) - OpenMesh::cross(out.n, fa.y + fb.y);
+  out.x -= OpenMesh::dot(out.x, out.n) * out.n;
+  const double lx = out.x.norm();
+  if (!(lx > 1e-9)) return fa;  // opposite frames (a singularity between a and b)
+  out.x /= lx;
+  out.y = OpenMesh::cross(out.n, out.x);
+  return out;
+}
+
 Targets compute_targets(const std::array<Vec2d, 4>& c, const std::array<bool, 4>& present) {
   Targets t;
   t.n_x = int(present[0]) + int(present[2]);
@@ -306,26 +326,6 @@ inline double dot2(const Vec2d& a, const Vec2d& b) { return a[0] * b[0] + a[1] *
 
 inline Vec3d tri_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   return OpenMesh::cross(b - a, c - a);
-}
-
-// The frame "at the midpoint" of an edge from the frames of its end vertices a and b (§4.2 when
-// AlignmentOptions::project_edge_midpoints is off): b's frame is permuted to be consistent with
-// a's (align_detail::consistent_frame), and the two are averaged the way CrossField::frame_at
-// blends corner frames: normal n = normalized sum, x ∝ (x_a + x_b) − n × (y_a + y_b) projected
-// into the tangent plane, y = n × x. Symmetric up to the 90° rotation that consistency allows.
-Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb_raw) {
-  const Frame3 fb = align_detail::consistent_frame(fb_raw, fa);
-  Frame3 out;
-  out.n = fa.n + fb.n;
-  const double ln = out.n.norm();
-  out.n = ln > 1e-12 ? out.n / ln : fa.n;
-  out.x = (fa.x + fb.x) - OpenMesh::cross(out.n, fa.y + fb.y);
-  out.x -= OpenMesh::dot(out.x, out.n) * out.n;
-  const double lx = out.x.norm();
-  if (!(lx > 1e-9)) return fa;  // opposite frames (a singularity between a and b)
-  out.x /= lx;
-  out.y = OpenMesh::cross(out.n, out.x);
-  return out;
 }
 
 double edge_deviation(const Vec3d& E, const Frame3& f) {

@@ -221,6 +221,11 @@ Frame3 consistent_frame(const Frame3& f, const Frame3& reference);
 /// Curl-compensated coordinates (E·X_e, E·Y_e) of the edge vector E (§4.2).
 Vec2d curl_compensate(const Vec3d& edge_vector, const Frame3& edge_frame, const Frame3& vertex_frame);
 
+/// The frame at an edge's midpoint from its end vertices' frames (§4.2 with
+/// AlignmentOptions::project_edge_midpoints off): fb permuted to be consistent with fa, then
+/// blended as CrossField::frame_at blends corner frames; fa when the two cancel.
+Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb);
+
 /// The three targets of §4.3 for both coordinates, from the candidate endpoints c[a] (present[a]).
 struct Targets {
   Vec2d collinear{0, 0}, snap{0, 0}, relax{0, 0};

@@ -137,6 +137,29 @@ TEST(CurlCompensation, EdgeFramePermutedAndRotated) {
   EXPECT_NEAR(same[1], 0.4, 1e-15);
 }
 
+TEST(CurlCompensation, MidpointFrameHalvesTheRotationBetweenTheEnds) {
+  // b = a rotated by 90° + 20° about n: consistency undoes the 90°, the blend is halfway (10°).
+  const double t = 110 * kPi / 180;
+  const Frame3 fb{Vec3d(std::cos(t), std::sin(t), 0), Vec3d(-std::sin(t), std::cos(t), 0), Vec3d(0, 0, 1)};
+  const Frame3 m = align_detail::midpoint_frame(kWorld, fb);
+  EXPECT_NEAR(m.x[0], std::cos(10 * kPi / 180), 1e-12);
+  EXPECT_NEAR(m.x[1], std::sin(10 * kPi / 180), 1e-12);
+  EXPECT_NEAR((m.n - Vec3d(0, 0, 1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((m.y - OpenMesh::cross(m.n, m.x)).norm(), 0.0, 1e-12);
+  // Tilted normals: n is the normalized sum, and the frame stays orthonormal.
+  const double s = 30 * kPi / 180;
+  const Frame3 ft{Vec3d(1, 0, 0), Vec3d(0, std::cos(s), std::sin(s)), Vec3d(0, -std::sin(s), std::cos(s))};
+  const Frame3 q = align_detail::midpoint_frame(kWorld, ft);
+  EXPECT_NEAR(q.n[1], -std::sin(s / 2), 1e-12);
+  EXPECT_NEAR(q.n[2], std::cos(s / 2), 1e-12);
+  EXPECT_NEAR(OpenMesh::dot(q.x, q.n), 0.0, 1e-12);
+  EXPECT_NEAR(q.x.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(q.x[0], 1.0, 1e-12);
+  // Equal frames: unchanged.
+  const Frame3 e = align_detail::midpoint_frame(kWorld, kWorld);
+  EXPECT_NEAR((e.x - kWorld.x).norm(), 0.0, 1e-15);
+}
+
 // ---------------------------------------------------------------- §4.3 forces
 struct Ring4 {
   std::array<Vec2d, 4> c{Vec2d(1.0, 0.1), Vec2d(0.2, 1.0), Vec2d(-1.0, -0.1), Vec2d(-0.4, -3.0)};

@@ -1,0 +1,39 @@
+#include "remesh/parallel.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+// parallel_sum: the same bits for any thread count (fixed chunks, chunk sums in order), and
+// exactly the serial sum of the chunk sums; doubles of very different magnitudes make any other
+// summation order visible.
+TEST(Parallel, SumIsBitIdenticalForAnyThreadCount) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> x(50000);
+  for (size_t i = 0; i < x.size(); ++i) x[i] = std::ldexp(u(rng), static_cast<int>(i % 61) - 30);
+  const int n = static_cast<int>(x.size()), chunk = 4096;
+  double expected = 0;
+  for (int c = 0; c * chunk < n; ++c) {
+    double s = 0;
+    for (int i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) s += x[i];
+    expected += s;
+  }
+  for (int threads : {1, 2, 3, 8}) {
+    const double got = qc::parallel_sum<double>(threads, n, [&](int i) { return x[i]; }, chunk);
+    EXPECT_EQ(got, expected) << threads << " threads";
+  }
+  EXPECT_EQ(qc::parallel_sum<double>(4, 0, [&](int i) { return x[i]; }), 0.0);
+}
+
+TEST(Parallel, ForVisitsEveryIndexOnce) {
+  std::vector<int> hits(10000, 0);
+  qc::parallel_for(3, static_cast<int>(hits.size()), [&](int i) { ++hits[i]; });
+  for (int h : hits) ASSERT_EQ(h, 1);
+}
+
+}  // namespace
