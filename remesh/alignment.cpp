@@ -141,19 +141,25 @@ std::vector<Vec2d> exponential_map(const Vec3d& center, const std::vector<Vec3d>
 
 // Greedy assignment of (edge, axis) pairs by increasing angle (alignment.h: candidate conflicts);
 // phi[i] = polar angle of edge i (any range). The pairs within max_angle are taken in the order
-// (angle, edge, axis), each when its edge and its axis are both still free. With max_angle <= π/2
-// an edge has at most two such pairs, so a ring has about 2k of them; they are sorted in place
-// (insertion sort) instead of rescanning all 4k pairs for each of the four axes.
+// (angle, edge, axis), each when its edge and its axis are both still free. That is the same as
+// taking, up to four times, the least (angle, key) pair whose edge and axis are both free: every
+// pair the ordered scan skips before the next taken one has a taken edge or axis, and stays so.
+// With max_angle <= π/2 an edge has at most two pairs (its nearest axis and the next one), so a
+// ring has about 2k of them; four branch-free minimum scans over them replace a sort, whose
+// data-dependent compares were a third of the alignment's mispredicted branches; and mostly the
+// four axes' least pairs have distinct edges, which is then the answer (one scan).
 static std::array<int, 4> select_candidates_polar(const double* phi, int k, double max_angle) {
   std::array<int, 4> cand{-1, -1, -1, -1};
-  struct Pair {
-    double angle;
-    int key;  // 4 * edge + axis: the tie order
-  };
-  Pair small[4 * 64];
-  std::vector<Pair> big;
-  if (k > 64) big.resize(4 * static_cast<size_t>(k));
-  Pair* pairs = k > 64 ? big.data() : small;
+  double small_a[4 * 64];  // every (edge, axis) slot is written; the kept ones are packed
+  int small_k[4 * 64];
+  std::vector<double> big_a;
+  std::vector<int> big_k;
+  if (k > 64) {
+    big_a.resize(4 * static_cast<size_t>(k));
+    big_k.resize(4 * static_cast<size_t>(k));
+  }
+  double* ang = k > 64 ? big_a.data() : small_a;
+  int* key = k > 64 ? big_k.data() : small_k;  // 4 * edge + axis: the tie order
   int n = 0;
   for (int i = 0; i < k; ++i) {
     // wrap to [-π, π) as fmod(phi + π, 2π) - π would, without the division: the subtraction of
@@ -164,31 +170,61 @@ static std::array<int, 4> select_candidates_polar(const double* phi, int k, doub
     const double p0 = x - kPi;
     for (int a = 0; a < 4; ++a) {
       double d = p0 - a * (kPi / 2);  // [-5π/2, π)
-      if (d < -kPi) d += 2 * kPi;
+      d = d < -kPi ? d + 2 * kPi : d;
       d = std::abs(d);
-      if (!(d <= max_angle)) continue;
-      // insertion by (angle, key)
-      int j = n++;
-      const int key = 4 * i + a;
-      while (j > 0 && (pairs[j - 1].angle > d || (pairs[j - 1].angle == d && pairs[j - 1].key > key))) {
-        pairs[j] = pairs[j - 1];
-        --j;
-      }
-      pairs[j] = Pair{d, key};
+      ang[n] = d;
+      key[n] = 4 * i + a;
+      n += d <= max_angle ? 1 : 0;
     }
   }
-  unsigned used_small = 0;  // edges taken, for k <= 32
-  std::vector<char> used_big;
-  if (k > 32) used_big.assign(k, 0);
-  int filled = 0;
-  for (int t = 0; t < n && filled < 4; ++t) {
-    const int i = pairs[t].key >> 2, a = pairs[t].key & 3;
-    if (cand[a] >= 0) continue;
-    if (k > 32 ? used_big[i] != 0 : ((used_small >> i) & 1u) != 0) continue;
+  // Fast path: the least pair of each axis. When those are four (or fewer) distinct edges, the
+  // greedy order takes exactly them (no pick is ever blocked). Keys grow with t, so a strictly
+  // smaller angle decides (ties keep the smaller key).
+  {
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    double best_a[4] = {kNone, kNone, kNone, kNone};
+    int best_k[4] = {-1, -1, -1, -1};
+    for (int t = 0; t < n; ++t) {
+      const int a = key[t] & 3;
+      if (ang[t] < best_a[a]) {
+        best_a[a] = ang[t];
+        best_k[a] = key[t];
+      }
+    }
+    bool distinct = true;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        distinct = distinct && (best_k[a] < 0 || best_k[b] < 0 || (best_k[a] >> 2) != (best_k[b] >> 2));
+    if (distinct) {
+      for (int a = 0; a < 4; ++a) cand[a] = best_k[a] < 0 ? -1 : best_k[a] >> 2;
+      return cand;
+    }
+  }
+  unsigned edge_used_small = 0;  // edges taken, for k <= 32
+  std::vector<char> edge_used_big;
+  if (k > 32) edge_used_big.assign(k, 0);
+  unsigned axis_used = 0;
+  for (int round = 0; round < 4; ++round) {
+    int best = -1;
+    double best_a = 0;
+    int best_k = 0;
+    for (int t = 0; t < n; ++t) {
+      const int i = key[t] >> 2, a = key[t] & 3;
+      const bool edge_free = k > 32 ? edge_used_big[i] == 0 : ((edge_used_small >> i) & 1u) == 0;
+      const bool free = edge_free && ((axis_used >> a) & 1u) == 0;
+      const bool better = best < 0 || ang[t] < best_a || (ang[t] == best_a && key[t] < best_k);
+      if (free && better) {
+        best = t;
+        best_a = ang[t];
+        best_k = key[t];
+      }
+    }
+    if (best < 0) break;
+    const int i = best_k >> 2, a = best_k & 3;
     cand[a] = i;
-    if (k > 32) used_big[i] = 1;
-    else used_small |= 1u << i;
-    ++filled;
+    axis_used |= 1u << a;
+    if (k > 32) edge_used_big[i] = 1;
+    else edge_used_small |= 1u << i;
   }
   return cand;
 }
@@ -208,16 +244,20 @@ Frame3 consistent_frame(const Frame3& f, const Frame3& r) {
   }
 }
 
-Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
-  // consistent_frame(fe, fv) without building it: the rotations only permute and negate the
-  // dot products with fe.x and fe.y (exactly).
-  const double ex = OpenMesh::dot(e, fe.x), ey = OpenMesh::dot(e, fe.y);
-  switch (consistent_rotation(fe, fv)) {
+// (E·X', E·Y') for the frame rotated by k (consistent_rotation) from (ex, ey) = (E·X, E·Y): the
+// rotations only permute and negate the dot products (exactly).
+inline Vec2d rotate_compensated(double ex, double ey, int k) {
+  switch (k) {
     case 1: return Vec2d(ey, -ex);   // X' = y, Y' = -x
     case 2: return Vec2d(-ex, -ey);  // X' = -x, Y' = -y
     case 3: return Vec2d(-ey, ex);   // X' = -y, Y' = x
     default: return Vec2d(ex, ey);
   }
+}
+
+Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
+  // consistent_frame(fe, fv) without building it.
+  return rotate_compensated(OpenMesh::dot(e, fe.x), OpenMesh::dot(e, fe.y), consistent_rotation(fe, fv));
 }
 
 // The frame "at the midpoint" of an edge from the frames of its end vertices a and b (§4.2 when
@@ -328,12 +368,19 @@ inline Vec3d tri_normal(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   return OpenMesh::cross(b - a, c - a);
 }
 
-double edge_deviation(const Vec3d& E, const Frame3& f) {
-  const double ex = std::abs(OpenMesh::dot(E, f.x)), ey = std::abs(OpenMesh::dot(E, f.y));
+// Deviation in [0, π/4] from the nearest axis of an edge with (E·X, E·Y) = (ex, ey).
+double deviation_of(double ex, double ey) {
+  ex = std::abs(ex);
+  ey = std::abs(ey);
   if (ex == 0 && ey == 0) return kPi / 4;
   const double a = fast_atan2(ey, ex);  // [0, π/2]
   return std::min(a, kPi / 2 - a);
 }
+
+double edge_deviation(const Vec3d& E, const Frame3& f) {
+  return deviation_of(OpenMesh::dot(E, f.x), OpenMesh::dot(E, f.y));
+}
+
 
 ClosestPoint project(const SurfaceIndex& index, const Vec3d& p, double radius) {
   ClosestPoint c = index.closest_within(p, radius);
@@ -760,7 +807,16 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   const LocalProjector local(index);
 
   // Per-iteration buffers (resized, not reallocated, when sizes shrink).
-  std::vector<Frame3> vframe, eframe;
+  std::vector<Frame3> vframe;
+  // Per edge, from the frame at its midpoint (§4.2): (E·X_e, E·Y_e) for E = b - a (a, b = from
+  // and to vertex of its halfedge 0) and the rotation of that frame most consistent with the
+  // frame of a (rot[0]) and of b (rot[1]); curl compensation then needs no frame (E of the
+  // opposite halfedge is -E, whose dot products are the negated ones, exactly).
+  struct EdgeCurl {
+    double ex = 0, ey = 0;
+    signed char rot[2] = {0, 0};
+  };
+  std::vector<EdgeCurl> ecurl;
   std::vector<double> dev;
   std::vector<int> ring_off;
   std::vector<Vec2d> ring_param;
@@ -828,7 +884,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   auto compute_frames = [&](bool projected) {
     const int nv = static_cast<int>(m.n_vertices()), ne = static_cast<int>(m.n_edges());
     vframe.resize(nv);
-    eframe.resize(ne);
+    ecurl.resize(ne);
     dev.assign(ne, -1.0);
     parallel_for(threads, nv, [&](int i) {
       const VertexHandle v(i);
@@ -840,9 +896,17 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h = m.halfedge_handle(e, 0);
       const VertexHandle va = m.from_vertex_handle(h), vb = m.to_vertex_handle(h);
       const Vec3d a = m.point(va), b = m.point(vb);
+      auto store = [&](const Frame3& fe) {
+        const Vec3d E = b - a;
+        EdgeCurl& c = ecurl[i];
+        c.ex = OpenMesh::dot(E, fe.x);
+        c.ey = OpenMesh::dot(E, fe.y);
+        c.rot[0] = static_cast<signed char>(consistent_rotation(fe, vframe[va.idx()]));
+        c.rot[1] = static_cast<signed char>(consistent_rotation(fe, vframe[vb.idx()]));
+        dev[i] = deviation_of(c.ex, c.ey);
+      };
       if (!projected) {
-        eframe[i] = midpoint_frame(vframe[va.idx()], vframe[vb.idx()]);
-        dev[i] = edge_deviation(b - a, eframe[i]);
+        store(midpoint_frame(vframe[va.idx()], vframe[vb.idx()]));
         return;
       }
       const double len = (b - a).norm();
@@ -855,8 +919,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       ClosestPoint cp;
       if (!local.closest(mid, start, &cp) || !(cp.distance <= radius)) cp = project(index, mid, radius);
       m.property(P.mid_face, e) = cp.location.face.is_valid() ? cp.location.face.idx() + 1 : 0;
-      eframe[i] = to_frame3(field.frame_at(cp.location));
-      dev[i] = edge_deviation(b - a, eframe[i]);
+      store(to_frame3(field.frame_at(cp.location)));
     });
   };
 
@@ -946,10 +1009,16 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       for (int a = 0; a < 4; ++a) {
         if (c[a] < 0) continue;
         cand[4 * i + a] = ring_off[i] + c[a];
-        const HalfedgeHandle hc(ring_heh[ring_off[i] + c[a]]);
-        comp[4 * i + a] = o.curl_compensation
-                              ? curl_compensate(edges[c[a]], eframe[m.edge_handle(hc).idx()], vframe[i])
-                              : out[c[a]];
+        if (!o.curl_compensation) {
+          comp[4 * i + a] = out[c[a]];
+          continue;
+        }
+        // curl_compensate(edges[c[a]], frame at the edge's midpoint, vframe[i]) from ecurl.
+        const int hc = ring_heh[ring_off[i] + c[a]];
+        const EdgeCurl& ec = ecurl[hc >> 1];
+        const int side = hc & 1;  // 0: i is the edge's vertex a (E = b - a), 1: i is b (E = a - b)
+        comp[4 * i + a] = side == 0 ? rotate_compensated(ec.ex, ec.ey, ec.rot[0])
+                                    : rotate_compensated(-ec.ex, -ec.ey, ec.rot[1]);
       }
     };
     parallel_for(threads, nv, parameterize);

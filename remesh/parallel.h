@@ -1,10 +1,17 @@
 // Deterministic static-partition parallel loop shared by the stages that use threads (alignment,
 // isotropic relaxation). f(i) for i in [0, n) is called exactly once; each thread gets one
 // contiguous range, so a loop whose iterations write disjoint data gives the same result for any
-// thread count. threads <= 1 or small n: a plain loop on the calling thread.
+// thread count. threads <= 1 or small n: a plain loop on the calling thread. The threads are
+// persistent workers (detail::WorkerPool); the calling thread runs the first range.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -16,6 +23,129 @@ inline int resolve_threads(int threads) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+namespace detail {
+
+/// Persistent worker threads for parallel_for / parallel_sum. Starting std::threads for every
+/// loop cost 50–120 µs a loop on the development VM, and the alignment runs about 20 loops per
+/// iteration. run(t, job) calls job(k) for k in [0, t) — k = 0 on the calling thread, the others
+/// on workers — and returns when all are done; an exception of a job is rethrown to the caller.
+/// One caller at a time: a second concurrent caller (another thread of the application, or a
+/// loop nested in a job) gets false and runs the loop itself.
+class WorkerPool {
+ public:
+  static WorkerPool& instance() {
+    static WorkerPool pool;
+    return pool;
+  }
+
+  bool run(int t, const std::function<void(int)>& job) {
+    bool expected = false;  // an atomic flag, not a mutex: a nested call comes from the owner
+    if (!busy_.compare_exchange_strong(expected, true)) return false;
+    struct Release {
+      std::atomic<bool>& flag;
+      ~Release() { flag.store(false); }
+    } release{busy_};
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      while (static_cast<int>(workers_.size()) < t - 1) {
+        const int id = static_cast<int>(workers_.size()) + 1;
+        workers_.emplace_back([this, id] { loop(id); });
+      }
+      job_ = &job;
+      tasks_ = t;
+      pending_ = t - 1;
+      error_ = nullptr;
+      ++generation_;
+    }
+    wake_.notify_all();
+    std::exception_ptr mine;
+    try {
+      job(0);
+    } catch (...) {
+      mine = std::current_exception();
+    }
+    std::unique_lock<std::mutex> lk(m_);
+    done_.wait(lk, [this] { return pending_ == 0; });
+    job_ = nullptr;
+    if (mine) std::rethrow_exception(mine);
+    if (error_) std::rethrow_exception(error_);
+    return true;
+  }
+
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lk(m_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+
+ private:
+  void loop(int id) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      const std::function<void(int)>* job = nullptr;
+      {
+        std::unique_lock<std::mutex> lk(m_);
+        wake_.wait(lk, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        if (id >= tasks_) continue;  // not needed for this loop
+        job = job_;
+      }
+      std::exception_ptr err;
+      try {
+        (*job)(id);
+      } catch (...) {
+        err = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lk(m_);
+      if (err && !error_) error_ = err;
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+
+  std::atomic<bool> busy_{false};  // set by the caller of run()
+  std::mutex m_;
+  std::condition_variable wake_, done_;
+  std::vector<std::thread> workers_;
+  const std::function<void(int)>* job_ = nullptr;
+  std::exception_ptr error_;
+  std::uint64_t generation_ = 0;
+  int tasks_ = 0, pending_ = 0;
+  bool stop_ = false;
+};
+
+/// job(k) for k in [0, t) on t threads (the pool's, or fresh ones when it is busy).
+inline void run_partitions(int t, const std::function<void(int)>& job) {
+  if (WorkerPool::instance().run(t, job)) return;
+  std::vector<std::thread> pool;
+  pool.reserve(t - 1);
+  std::exception_ptr err;
+  std::mutex err_m;
+  for (int k = 1; k < t; ++k)
+    pool.emplace_back([k, &job, &err, &err_m] {
+      try {
+        job(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lk(err_m);
+        if (!err) err = std::current_exception();
+      }
+    });
+  std::exception_ptr mine;
+  try {
+    job(0);
+  } catch (...) {
+    mine = std::current_exception();
+  }
+  for (auto& th : pool) th.join();
+  if (mine) std::rethrow_exception(mine);
+  if (err) std::rethrow_exception(err);
+}
+
+}  // namespace detail
+
 template <class F>
 void parallel_for(int threads, int n, const F& f) {
   if (threads <= 1 || n < 256) {
@@ -23,16 +153,11 @@ void parallel_for(int threads, int n, const F& f) {
     return;
   }
   const int t = std::min(threads, n / 128 + 1);
-  std::vector<std::thread> pool;
-  pool.reserve(t);
-  for (int k = 0; k < t; ++k) {
+  detail::run_partitions(t, [n, t, &f](int k) {
     const int lo = static_cast<int>(static_cast<long long>(n) * k / t);
     const int hi = static_cast<int>(static_cast<long long>(n) * (k + 1) / t);
-    pool.emplace_back([lo, hi, &f] {
-      for (int i = lo; i < hi; ++i) f(i);
-    });
-  }
-  for (auto& th : pool) th.join();
+    for (int i = lo; i < hi; ++i) f(i);
+  });
 }
 
 /// Σ f(i) for i in [0, n), bit-identical for any thread count: the range is cut into fixed
@@ -53,13 +178,9 @@ T parallel_sum(int threads, int n, const F& f, int chunk = 4096) {
   if (t <= 1) {
     for (int c = 0; c < chunks; ++c) run(c);
   } else {
-    std::vector<std::thread> pool;
-    pool.reserve(t);
-    for (int k = 0; k < t; ++k)
-      pool.emplace_back([k, t, chunks, &run] {
-        for (int c = chunks * k / t; c < chunks * (k + 1) / t; ++c) run(c);
-      });
-    for (auto& th : pool) th.join();
+    detail::run_partitions(t, [t, chunks, &run](int k) {
+      for (int c = chunks * k / t; c < chunks * (k + 1) / t; ++c) run(c);
+    });
   }
   T total{};
   for (const T& s : part) total += s;

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <stdexcept>
+#include <thread>
 #include <random>
 #include <vector>
 
@@ -34,6 +37,39 @@ TEST(Parallel, ForVisitsEveryIndexOnce) {
   std::vector<int> hits(10000, 0);
   qc::parallel_for(3, static_cast<int>(hits.size()), [&](int i) { ++hits[i]; });
   for (int h : hits) ASSERT_EQ(h, 1);
+}
+
+// The persistent workers: an exception thrown in any range reaches the caller (and the pool
+// still works afterwards); a loop nested in a job and loops started by two application threads
+// at once run to completion (the second caller runs its loop on fresh threads).
+TEST(Parallel, ExceptionInAWorkerRangeReachesTheCaller) {
+  for (int bad : {0, 9999}) {  // first range (calling thread), last range (a worker)
+    EXPECT_THROW(qc::parallel_for(3, 10000, [&](int i) {
+                   if (i == bad) throw std::runtime_error("boom");
+                 }),
+                 std::runtime_error);
+  }
+  std::vector<int> hits(5000, 0);
+  qc::parallel_for(2, static_cast<int>(hits.size()), [&](int i) { ++hits[i]; });
+  for (int h : hits) ASSERT_EQ(h, 1);
+}
+
+TEST(Parallel, NestedAndConcurrentLoopsComplete) {
+  std::vector<std::atomic<int>> hits(300 * 400);
+  qc::parallel_for(2, 300, [&](int i) {
+    qc::parallel_for(2, 400, [&](int j) { ++hits[400 * i + j]; });
+  });
+  for (auto& h : hits) ASSERT_EQ(h.load(), 1);
+  std::vector<double> sums(4, 0.0);
+  std::vector<std::thread> callers;
+  for (int c = 0; c < 4; ++c)
+    callers.emplace_back([&, c] {
+      for (int r = 0; r < 20; ++r) sums[c] = qc::parallel_sum<double>(2, 20000, [&](int i) { return double(i % 7); });
+    });
+  for (auto& t : callers) t.join();
+  double expected = 0;
+  for (int i = 0; i < 20000; ++i) expected += i % 7;
+  for (double s : sums) EXPECT_EQ(s, expected);
 }
 
 }  // namespace
