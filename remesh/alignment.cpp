@@ -32,8 +32,10 @@ namespace {
 // The rotation k (the cross turned by k·90° about n: (x,y), (y,-x), (-x,-y), (-y,x)) of frame f
 // most consistent with r (§4.2: maximum X_f·X_r + Y_f·Y_r).
 int consistent_rotation(const Frame3& f, const Frame3& r) {
-  const double cxx = OpenMesh::dot(f.x, r.x), cxy = OpenMesh::dot(f.x, r.y);
-  const double cyx = OpenMesh::dot(f.y, r.x), cyy = OpenMesh::dot(f.y, r.y);
+  // (the dot products spelled out: OpenMesh::dot's inner_product was not unrolled; same sums)
+  auto dot3 = [](const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  const double cxx = dot3(f.x, r.x), cxy = dot3(f.x, r.y);
+  const double cyx = dot3(f.y, r.x), cyy = dot3(f.y, r.y);
   const double s0 = cxx + cyy;    // X'=x,  Y'=y
   const double s1 = cyx - cxy;    // X'=y,  Y'=-x
   int k = 0;
@@ -54,6 +56,12 @@ inline void rotate_by(double ct, double st, double sigma, double delta, double* 
     return;
   }
   const double d2 = delta * delta;
+  if (d2 < 1e-6) {  // |δ| < 1e-3 (smooth rings, angle sums near 2π): δ^5/120 and δ^6/720 < 1e-17
+    const double sd = delta * (1 - d2 * (1.0 / 6)), cd = 1 + d2 * (-0.5 + d2 * (1.0 / 24));
+    *cs = ct * cd - st * sd;
+    *sn = st * cd + ct * sd;
+    return;
+  }
   const double sd =
       delta * (1 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880 + d2 * (-1.0 / 39916800 + d2 * (1.0 / 6227020800.0)))))));
   const double cd =
@@ -80,17 +88,27 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
   if (k > 256) wbig.resize(2 * static_cast<size_t>(k));
   double* wc = k > 256 ? wbig.data() : wc_small;
   double* ws = k > 256 ? wbig.data() + k : ws_small;
-  for (int i = 0; i < wedges; ++i) {
+  double len_small[256];
+  std::vector<double> lbig;
+  if (k > 256) lbig.resize(k);
+  double* el = k > 256 ? lbig.data() : len_small;  // |edges[i]|
+  for (int i = 0; i < k; ++i) {
     const Vec3d& a = edges[i];
-    const Vec3d& b = edges[i + 1 < k ? i + 1 : 0];
+    el[i] = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  }
+  for (int i = 0; i < wedges; ++i) {
+    const int j = i + 1 < k ? i + 1 : 0;
+    const Vec3d& a = edges[i];
+    const Vec3d& b = edges[j];
     const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
     const double sn = std::sqrt(cx * cx + cy * cy + cz * cz);
     const double cs = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     const double t = fast_atan2(sn, cs);
-    polar[i + 1 < k ? i + 1 : 0] = t;  // temporarily: angle of wedge i stored at i+1
-    const double len = std::sqrt(cs * cs + sn * sn);
-    wc[i] = len > 0 ? cs / len : 1.0;
-    ws[i] = len > 0 ? sn / len : 0.0;
+    polar[j] = t;  // temporarily: angle of wedge i stored at i+1
+    const double len = el[i] * el[j];  // = |(cs, sn)|
+    const double inv = len > 0 ? 1.0 / len : 0.0;
+    wc[i] = len > 0 ? cs * inv : 1.0;
+    ws[i] = sn * inv;
     total += t;
   }
   if (!(total > 1e-12)) return false;
@@ -109,7 +127,9 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
       c = c2;
       sn = s2;
     }
-    const double ex = OpenMesh::dot(edges[i], frame.x), ey = OpenMesh::dot(edges[i], frame.y);
+    const Vec3d& e = edges[i];
+    const double ex = e[0] * frame.x[0] + e[1] * frame.x[1] + e[2] * frame.x[2];
+    const double ey = e[0] * frame.y[0] + e[1] * frame.y[1] + e[2] * frame.y[2];
     const double r = std::sqrt(ex * ex + ey * ey);
     sx += r * (ex * c + ey * sn);
     sy += r * (ey * c - ex * sn);
@@ -121,7 +141,7 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
   const double co = so_len > 0 ? sx / so_len : 1.0, so = so_len > 0 ? sy / so_len : 0.0;
   for (int i = 0; i < k; ++i) {
     polar[i] += offset;
-    const double l = edges[i].norm();
+    const double l = el[i];
     const double ci = out[i][0], si = out[i][1];
     out[i] = Vec2d(l * (ci * co - si * so), l * (si * co + ci * so));
   }
@@ -261,23 +281,39 @@ Vec2d curl_compensate(const Vec3d& e, const Frame3& fe, const Frame3& fv) {
 }
 
 // The frame "at the midpoint" of an edge from the frames of its end vertices a and b (§4.2 when
-// AlignmentOptions::project_edge_midpoints is off): b's frame is permuted to be consistent with
-// a's (align_detail::consistent_frame), and the two are averaged the way CrossField::frame_at
-// blends corner frames: normal n = normalized sum, x ∝ (x_a + x_b) − n × (y_a + y_b) projected
-// into the tangent plane, y = n × x. Symmetric up to the 90° rotation that consistency allows.
-Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb_raw) {
-  const Frame3 fb = consistent_frame(fb_raw, fa);
-  Frame3 out;
-  out.n = fa.n + fb.n;
-  const double ln = out.n.norm();
-  out.n = ln > 1e-12 ? out.n / ln : fa.n;
-  out.x = (fa.x + fb.x) - OpenMesh::cross(out.n, fa.y + fb.y);
-  out.x -= OpenMesh::dot(out.x, out.n) * out.n;
-  const double lx = out.x.norm();
-  if (!(lx > 1e-9)) return fa;  // opposite frames (a singularity between a and b)
-  out.x /= lx;
-  out.y = OpenMesh::cross(out.n, out.x);
-  return out;
+// AlignmentOptions::project_edge_midpoints is off), evaluated only as far as curl compensation
+// needs it: b's frame is rotated (consistent_rotation) to agree with a's, and the midpoint axes
+// are the normalized means X = (x_a + x_b') / |x_a + x_b'|, Y likewise. Against a's frame this
+// mean needs no rotation (the mean of a's score 2 and b''s best score beats every other
+// rotation's mean), against b's it needs the inverse of b's rotation. X and Y are orthogonal to
+// first order in the angle between the end frames; on a smooth field that angle is a few degrees
+// per edge, and the normalization by the mean normal and the tangent-plane projection that
+// CrossField::frame_at applies change E·X by second-order terms only.
+EdgeCurl edge_curl(const Frame3& fa, const Frame3& fb, const Vec3d& E) {
+  const int k = consistent_rotation(fb, fa);
+  // b's axes after the rotation k: (x, y), (y, -x), (-x, -y), (-y, x).
+  const double sx = k < 2 ? 1.0 : -1.0;              // sign of the x' source
+  const double sy = (k == 0 || k == 3) ? 1.0 : -1.0;  // sign of the y' source
+  const Vec3d& bx = (k & 1) ? fb.y : fb.x;
+  const Vec3d& by = (k & 1) ? fb.x : fb.y;
+  double X[3], Y[3];
+  for (int c = 0; c < 3; ++c) {
+    X[c] = fa.x[c] + sx * bx[c];
+    Y[c] = fa.y[c] + sy * by[c];
+  }
+  const double lx = std::sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
+  const double ly = std::sqrt(Y[0] * Y[0] + Y[1] * Y[1] + Y[2] * Y[2]);
+  EdgeCurl r;
+  if (!(lx > 1e-9) || !(ly > 1e-9)) {  // opposite axes (a singularity between a and b): a's frame
+    r.ex = E[0] * fa.x[0] + E[1] * fa.x[1] + E[2] * fa.x[2];
+    r.ey = E[0] * fa.y[0] + E[1] * fa.y[1] + E[2] * fa.y[2];
+  } else {
+    r.ex = (E[0] * X[0] + E[1] * X[1] + E[2] * X[2]) / lx;
+    r.ey = (E[0] * Y[0] + E[1] * Y[1] + E[2] * Y[2]) / ly;
+  }
+  r.rot[0] = 0;
+  r.rot[1] = static_cast<signed char>((4 - k) & 3);
+  return r;
 }
 
 Targets compute_targets(const std::array<Vec2d, 4>& c, const std::array<bool, 4>& present) {
@@ -808,14 +844,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
 
   // Per-iteration buffers (resized, not reallocated, when sizes shrink).
   std::vector<Frame3> vframe;
-  // Per edge, from the frame at its midpoint (§4.2): (E·X_e, E·Y_e) for E = b - a (a, b = from
-  // and to vertex of its halfedge 0) and the rotation of that frame most consistent with the
-  // frame of a (rot[0]) and of b (rot[1]); curl compensation then needs no frame (E of the
-  // opposite halfedge is -E, whose dot products are the negated ones, exactly).
-  struct EdgeCurl {
-    double ex = 0, ey = 0;
-    signed char rot[2] = {0, 0};
-  };
+  // Per edge (a, b = from and to vertex of its halfedge 0), E = b - a in the frame at its
+  // midpoint (§4.2) with the rotations towards both ends' frames: curl compensation then needs
+  // no frame (E of the opposite halfedge is -E, whose dot products are the negated ones).
   std::vector<EdgeCurl> ecurl;
   std::vector<double> dev;
   std::vector<int> ring_off;
@@ -880,7 +911,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   };
 
   // projected: the frame at each edge midpoint is evaluated on M (the chord midpoint projected
-  // onto M); otherwise it is interpolated from the end vertices' frames (midpoint_frame).
+  // onto M); otherwise it is interpolated from the end vertices' frames (edge_curl).
   auto compute_frames = [&](bool projected) {
     const int nv = static_cast<int>(m.n_vertices()), ne = static_cast<int>(m.n_edges());
     vframe.resize(nv);
@@ -896,17 +927,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h = m.halfedge_handle(e, 0);
       const VertexHandle va = m.from_vertex_handle(h), vb = m.to_vertex_handle(h);
       const Vec3d a = m.point(va), b = m.point(vb);
-      auto store = [&](const Frame3& fe) {
-        const Vec3d E = b - a;
-        EdgeCurl& c = ecurl[i];
-        c.ex = OpenMesh::dot(E, fe.x);
-        c.ey = OpenMesh::dot(E, fe.y);
-        c.rot[0] = static_cast<signed char>(consistent_rotation(fe, vframe[va.idx()]));
-        c.rot[1] = static_cast<signed char>(consistent_rotation(fe, vframe[vb.idx()]));
-        dev[i] = deviation_of(c.ex, c.ey);
-      };
       if (!projected) {
-        store(midpoint_frame(vframe[va.idx()], vframe[vb.idx()]));
+        ecurl[i] = edge_curl(vframe[va.idx()], vframe[vb.idx()], b - a);
+        dev[i] = deviation_of(ecurl[i].ex, ecurl[i].ey);
         return;
       }
       const double len = (b - a).norm();
@@ -919,7 +942,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       ClosestPoint cp;
       if (!local.closest(mid, start, &cp) || !(cp.distance <= radius)) cp = project(index, mid, radius);
       m.property(P.mid_face, e) = cp.location.face.is_valid() ? cp.location.face.idx() + 1 : 0;
-      store(to_frame3(field.frame_at(cp.location)));
+      const Frame3 fe = to_frame3(field.frame_at(cp.location));
+      const Vec3d E = b - a;
+      EdgeCurl& c = ecurl[i];
+      c.ex = OpenMesh::dot(E, fe.x);
+      c.ey = OpenMesh::dot(E, fe.y);
+      c.rot[0] = static_cast<signed char>(consistent_rotation(fe, vframe[va.idx()]));
+      c.rot[1] = static_cast<signed char>(consistent_rotation(fe, vframe[vb.idx()]));
+      dev[i] = deviation_of(c.ex, c.ey);
     });
   };
 

@@ -221,10 +221,18 @@ Frame3 consistent_frame(const Frame3& f, const Frame3& reference);
 /// Curl-compensated coordinates (E·X_e, E·Y_e) of the edge vector E (§4.2).
 Vec2d curl_compensate(const Vec3d& edge_vector, const Frame3& edge_frame, const Frame3& vertex_frame);
 
-/// The frame at an edge's midpoint from its end vertices' frames (§4.2 with
-/// AlignmentOptions::project_edge_midpoints off): fb permuted to be consistent with fa, then
-/// blended as CrossField::frame_at blends corner frames; fa when the two cancel.
-Frame3 midpoint_frame(const Frame3& fa, const Frame3& fb);
+/// An edge vector E = b - a in the frame at the edge's midpoint, (ex, ey) = (E·X_e, E·Y_e), and
+/// rot[s] = the rotation (as in consistent_frame) of that frame most consistent with the frame of
+/// end s (0 = a, 1 = b).
+struct EdgeCurl {
+  double ex = 0, ey = 0;
+  signed char rot[2] = {0, 0};
+};
+
+/// §4.2 with AlignmentOptions::project_edge_midpoints off: the midpoint frame of an edge from its
+/// end vertices' frames fa, fb: b's frame rotated to be consistent with a's, then the normalized
+/// means of the two X and of the two Y axes (a's frame when a mean vanishes).
+EdgeCurl edge_curl(const Frame3& fa, const Frame3& fb, const Vec3d& E);
 
 /// The three targets of §4.3 for both coordinates, from the candidate endpoints c[a] (present[a]).
 struct Targets {

@@ -137,27 +137,40 @@ TEST(CurlCompensation, EdgeFramePermutedAndRotated) {
   EXPECT_NEAR(same[1], 0.4, 1e-15);
 }
 
-TEST(CurlCompensation, MidpointFrameHalvesTheRotationBetweenTheEnds) {
-  // b = a rotated by 90° + 20° about n: consistency undoes the 90°, the blend is halfway (10°).
+TEST(CurlCompensation, EdgeCurlHalvesTheRotationBetweenTheEnds) {
+  // b = a rotated by 90° + 20° about n: consistency undoes the 90° (k = 3: b's axes (-y, x)),
+  // the midpoint frame is halfway (10°), and from b's side it is b's frame rotated back by 90°.
   const double t = 110 * kPi / 180;
   const Frame3 fb{Vec3d(std::cos(t), std::sin(t), 0), Vec3d(-std::sin(t), std::cos(t), 0), Vec3d(0, 0, 1)};
-  const Frame3 m = align_detail::midpoint_frame(kWorld, fb);
-  EXPECT_NEAR(m.x[0], std::cos(10 * kPi / 180), 1e-12);
-  EXPECT_NEAR(m.x[1], std::sin(10 * kPi / 180), 1e-12);
-  EXPECT_NEAR((m.n - Vec3d(0, 0, 1)).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((m.y - OpenMesh::cross(m.n, m.x)).norm(), 0.0, 1e-12);
-  // Tilted normals: n is the normalized sum, and the frame stays orthonormal.
-  const double s = 30 * kPi / 180;
-  const Frame3 ft{Vec3d(1, 0, 0), Vec3d(0, std::cos(s), std::sin(s)), Vec3d(0, -std::sin(s), std::cos(s))};
-  const Frame3 q = align_detail::midpoint_frame(kWorld, ft);
-  EXPECT_NEAR(q.n[1], -std::sin(s / 2), 1e-12);
-  EXPECT_NEAR(q.n[2], std::cos(s / 2), 1e-12);
-  EXPECT_NEAR(OpenMesh::dot(q.x, q.n), 0.0, 1e-12);
-  EXPECT_NEAR(q.x.norm(), 1.0, 1e-12);
-  EXPECT_NEAR(q.x[0], 1.0, 1e-12);
-  // Equal frames: unchanged.
-  const Frame3 e = align_detail::midpoint_frame(kWorld, kWorld);
-  EXPECT_NEAR((e.x - kWorld.x).norm(), 0.0, 1e-15);
+  const Vec3d E(0.3, 0.2, 0.0);
+  const double c = std::cos(10 * kPi / 180), s = std::sin(10 * kPi / 180);
+  const align_detail::EdgeCurl r = align_detail::edge_curl(kWorld, fb, E);
+  EXPECT_NEAR(r.ex, 0.3 * c + 0.2 * s, 1e-12);
+  EXPECT_NEAR(r.ey, -0.3 * s + 0.2 * c, 1e-12);
+  EXPECT_EQ(r.rot[0], 0);
+  EXPECT_EQ(r.rot[1], 1);
+  // The same frame seen from b (ends swapped, E negated): rotation 3 towards a, 0 towards b, and
+  // the coordinates of -E in the frame rotated by 90° from a's view.
+  const align_detail::EdgeCurl q = align_detail::edge_curl(fb, kWorld, -E);
+  EXPECT_EQ(q.rot[1], 3);
+  const Vec2d from_b = align_detail::curl_compensate(-E, align_detail::consistent_frame(Frame3{
+      Vec3d(c, s, 0), Vec3d(-s, c, 0), Vec3d(0, 0, 1)}, fb), fb);
+  EXPECT_NEAR(q.ex, from_b[0], 1e-12);
+  EXPECT_NEAR(q.ey, from_b[1], 1e-12);
+  // Tilted frames (b's y and n turned by 30° about x): the X axes agree, Y is the normalized mean.
+  const double w = 30 * kPi / 180;
+  const Frame3 ft{Vec3d(1, 0, 0), Vec3d(0, std::cos(w), std::sin(w)), Vec3d(0, -std::sin(w), std::cos(w))};
+  const align_detail::EdgeCurl u = align_detail::edge_curl(kWorld, ft, Vec3d(0.1, 0.4, 0.2));
+  EXPECT_NEAR(u.ex, 0.1, 1e-12);
+  EXPECT_NEAR(u.ey, 0.4 * std::cos(w / 2) + 0.2 * std::sin(w / 2), 1e-12);
+  // Equal frames: the plain dot products; opposite X axes (a singularity): a's frame.
+  const align_detail::EdgeCurl e = align_detail::edge_curl(kWorld, kWorld, E);
+  EXPECT_NEAR(e.ex, 0.3, 1e-15);
+  EXPECT_NEAR(e.ey, 0.2, 1e-15);
+  const Frame3 mirrored{Vec3d(-1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, 0, -1)};
+  const align_detail::EdgeCurl z = align_detail::edge_curl(kWorld, mirrored, E);
+  EXPECT_EQ(z.ex, 0.3);
+  EXPECT_EQ(z.ey, 0.2);
 }
 
 // ---------------------------------------------------------------- §4.3 forces
