@@ -474,7 +474,13 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     }
     if (!(med > 0)) med = 1;
     for (int v = 0; v < nv; ++v) {
-      double w = std::clamp(an[v] / med, options.min_anisotropy_weight, options.max_anisotropy_weight);
+      // Normalised anisotropy a; below the median it enters as a^p (weak_anisotropy_exponent):
+      // near umbilics a -> 0 linearly, and with a weight ∝ a the smoothness term pulls the field
+      // far from the (still well estimated) principal directions there (CrossFieldOptions).
+      const double a = an[v] / med;
+      const double p = options.weak_anisotropy_exponent;
+      const double aw = a < 1.0 && p != 1.0 ? std::pow(a, p) : a;
+      double w = std::clamp(aw, options.min_anisotropy_weight, options.max_anisotropy_weight);
       W[v] = options.alignment_weight * w * area[v] / h2;
       u0[v] = std::polar(1.0, 4.0 * phi0[v]);
     }

@@ -11,11 +11,13 @@
 // ρ_ij; we minimise
 //     E(u) = Σ_ij w_ij |u_j − e^{4iρ_ij} u_i|² + λ Σ_i W_i |u_i − u0_i|²
 // (w_ij cotangent weights, clamped positive; W_i = vertex area × normalised anisotropy
-// |k_max − k_min|, so umbilic/flat regions follow their neighbours and strongly curved ones keep
-// their principal directions; u0_i from the principal directions or --guide vectors) by one sparse
-// Hermitian solve (L + λW) u = λW u0 (Eigen SimplicialLDLT), then normalise u_i. Vertices on
-// feature or boundary curves (remesh/features.h) are hard constraints: their u is fixed to the
-// tangent of the feature curve and eliminated from the system. Feature corners stay free.
+// a = |k_max − k_min| / median, taken as a^p below the median (weak_anisotropy_exponent, 1 by
+// default; 0.3 in remesh() without post-processing), so umbilic/flat regions lean on their
+// neighbours and strongly curved ones keep their principal directions; u0_i from the principal
+// directions or --guide vectors) by one sparse Hermitian solve (L + λW) u = λW u0 (Eigen
+// SimplicialLDLT), then normalise u_i. Vertices on feature or boundary curves (remesh/features.h)
+// are hard constraints: their u is fixed to the tangent of the feature curve and eliminated from
+// the system. Feature corners stay free.
 //
 // Singularities: per face, index (quarter turns) = (Σ_edges wrap(4φ_j − 4φ_i − 4ρ_ij) +
 // 4·K_f) / 2π with K_f = Σ scaled corner angles − π, which sums exactly to 2πχ on a closed mesh,
@@ -74,6 +76,19 @@ struct CrossFieldOptions {
   /// Small alignment weight everywhere (relative to the mean), keeps the system definite on
   /// umbilic surfaces (sphere) where no direction is preferred.
   double min_anisotropy_weight = 1e-3;
+  /// Below the median, the normalised anisotropy a = |k_max − k_min| / median enters the weight as
+  /// a^p (above it as a, unchanged). With p = 1 the weight vanishes linearly towards an umbilic and
+  /// the smoothness term splits each umbilic's index +2 (quarter turns) into two +1 singularities
+  /// ~0.2 apart, turning the field up to 10° off the principal directions that the estimator still
+  /// gets within ~4° there (generated ellipsoid 1.6/1.0/0.7, 3000 vertices: field vs analytic
+  /// 10.6° within 0.2 of an umbilic, 2.4° within 0.5; the raw estimate 4.3° and 1.0°). 0.3: 7.2° and
+  /// 1.9°, and the cage's alignment error without post-processing 4.13° -> 3.85° (6 seeds; torus
+  /// and revolution surface unchanged within noise). On the shared (scanned) meshes with
+  /// post-processing 0.3 made the angle deviation worse on 7 of 10 models (mean 2.87° -> 2.94°) and
+  /// camelhead's Hausdorff 0.375% -> 0.573%: their weak-anisotropy directions are noise. So the
+  /// default stays 1; remesh() uses RemeshOptions::no_post_weak_anisotropy_exponent (0.3) without
+  /// post-processing. docs/field.md, docs/alignment.md (session 8).
+  double weak_anisotropy_exponent = 1.0;
   /// Fix vertices on feature/boundary curves to the curve tangent (hard constraints).
   bool feature_constraints = true;
   /// Feature chains (runs of feature edges between corners) with fewer edges are ignored unless

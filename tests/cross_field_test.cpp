@@ -134,6 +134,45 @@ TEST(CrossField, EllipsoidIndexSumIsFourChiAndFieldFollowsPrincipalDirections) {
   for (const auto& sg : cf.singularities()) EXPECT_NE(sg.index, 0);
 }
 
+TEST(CrossField, WeakAnisotropyExponentKeepsTheFieldOnThePrincipalDirectionsNearUmbilics) {
+  // §3.1: the smoothing must not pull the field off principal directions that the estimator
+  // still resolves. The pipeline's test ellipsoid (tests/pipeline_test.cpp) has 4 umbilics at
+  // (±a·sqrt((a²−b²)/(a²−c²)), 0, ±c·sqrt((b²−c²)/(a²−c²))); near them the anisotropy weight
+  // vanishes linearly (exponent 1, the default) or as a^0.3 (CrossFieldOptions::weak_anisotropy_exponent,
+  // as remesh() uses it without post-processing).
+  const double a = 1.6, b = 1.0, c = 0.7;
+  qc::ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 6;
+  auto s = qc::make_ellipsoid(a, b, c, so);
+  const double ux = a * std::sqrt((a * a - b * b) / (a * a - c * c)), uz = c * std::sqrt((b * b - c * c) / (a * a - c * c));
+  std::vector<char> near(s.mesh.n_vertices()), far(s.mesh.n_vertices());
+  for (auto v : s.mesh.vertices()) {
+    const Vec3d p = s.mesh.point(v);
+    double d = 1e9;
+    for (int sx : {-1, 1})
+      for (int sz : {-1, 1}) d = std::min(d, (p - Vec3d(sx * ux, 0, sz * uz)).norm());
+    near[v.idx()] = d < 0.5;
+    far[v.idx()] = d > 1.0;
+  }
+  const auto features = qc::detect_features(s.mesh);
+  qc::CrossFieldOptions weak;
+  weak.weak_anisotropy_exponent = 0.3;
+  qc::CrossFieldStats st_new, st_old;
+  const CrossField cf_new = qc::compute_cross_field(s.mesh, features, weak, &st_new);
+  const CrossField cf_old = qc::compute_cross_field(s.mesh, features, {}, &st_old);
+  const FieldError near_new = field_error(cf_new, s, &near), near_old = field_error(cf_old, s, &near);
+  const FieldError far_new = field_error(cf_new, s, &far), far_old = field_error(cf_old, s, &far);
+  std::printf("ellipsoid within 0.5 of an umbilic: %.2f deg (exponent 1: %.2f), beyond 1.0: %.3f (%.3f), "
+              "singularities %d (%d)\n", near_new.mean, near_old.mean, far_new.mean, far_old.mean,
+              st_new.singularities, st_old.singularities);
+  EXPECT_LT(near_new.mean, 3.2);                  // measured 2.88°
+  EXPECT_GT(near_old.mean, near_new.mean + 0.5);  // measured 3.74° with exponent 1
+  EXPECT_LT(far_new.mean, 0.15);                  // measured 0.080° (0.088° with exponent 1)
+  EXPECT_EQ(st_new.index_sum, 8);
+  EXPECT_LE(st_new.singularities, 8);             // measured 8 (exponent 1: 10)
+}
+
 TEST(CrossField, SharpBoxFollowsFeatureEdgesAndIndexSumIsEight) {
   auto m = qc::make_rounded_box(1.0, 0.7, 0.5, 0.0, {3000, 3, 0.0});
   auto features = qc::detect_features(m);
