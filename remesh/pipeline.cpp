@@ -164,7 +164,12 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   // §3.1 cross field on M.
   progress_stage(progress, "cross field", 0);
-  CrossField field = compute_cross_field(M, ref.features(), o.field, &R.field);
+  // Without post-processing, umbilic regions keep more of their principal directions
+  // (RemeshOptions::no_post_weak_anisotropy_exponent; docs/alignment.md, session 8).
+  CrossFieldOptions field_options = o.field;
+  if (!o.postprocess && o.no_post_weak_anisotropy_exponent > 0)
+    field_options.weak_anisotropy_exponent = o.no_post_weak_anisotropy_exponent;
+  CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;

@@ -79,6 +79,12 @@ struct RemeshOptions {
   AlignmentOptions alignment;       // §3.3, §4 (iterations for --iterations)
   QuadExtractionOptions extraction; // §3.4
   bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
+  /// With postprocess = false, the §3.1 field uses this CrossFieldOptions::weak_anisotropy_exponent
+  /// instead of field's (0 = keep field's). Generated shapes without post-processing (~900 faces,
+  /// six seeds each): ellipsoid 96.73% / 4.13° -> 96.88% / 3.85° (quads incl. T-quads / alignment
+  /// error), torus 97.49% / 3.33° -> 97.29% / 3.34°, revolution 98.27% / 2.95° -> 98.26% / 2.89°.
+  /// Not with post-processing: worse on the shared meshes (cross_field.h; docs/alignment.md, session 8).
+  double no_post_weak_anisotropy_exponent = 0.3;
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
   /// Quad-only output (--pure-quad, remesh/pure_quad.h): after post-processing every face with n
   /// corners becomes n quads. target_faces then counts the split faces (the cage is aimed at

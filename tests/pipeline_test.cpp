@@ -85,9 +85,12 @@ TEST(Pipeline, TorusNoPost) {
               q.mean_error_deg, with_t);
   // Session 7: extraction pass 3 (T-quad absorption of leftover triangles, quad_extraction.h);
   // before it 93.92% incl. T-quads, 0.856 quads, 3.86° (888 faces: 54 triangles, 74 pentagons).
-  EXPECT_GT(with_t, 97.5);  // measured 98.04% (seeds +10, +20: 96.41%, 98.55%)
-  EXPECT_GT(q.quad_share, 0.80);  // measured 0.827 (867 faces: 17 triangles, 133 T-quads and n-gons)
-  EXPECT_LT(q.mean_error_deg, 3.6);  // measured 3.29
+  // Session 8 (RemeshOptions::no_post_weak_anisotropy_exponent 0.3, pipeline.h): the torus field is unchanged (0.03°
+  // from the analytic one) but the cage moves with it; before: 98.04% (96.41%, 98.55%), 0.827, 3.29°.
+  // Six seeds (+0..+50): 97.49% / 3.33° before, 97.29% / 3.34° now (noise, docs/alignment.md).
+  EXPECT_GT(with_t, 97.3);  // measured 97.71% (seeds +10, +20: 95.59%, 98.55%)
+  EXPECT_GT(q.quad_share, 0.80);  // measured 0.835
+  EXPECT_LT(q.mean_error_deg, 3.5);  // measured 3.12 (seeds +10, +20: 3.66, 3.13)
   EXPECT_GT(r.extraction.absorbed, 25);
   EXPECT_NEAR(q.faces, 900, 0.35 * 900);
   EXPECT_EQ(r.alignment.iterations.size(), 50u);
@@ -152,9 +155,10 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   std::printf("revolution: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
               q.mean_error_deg, with_t);
   // Session 7 (pass 3); before: 94.51% incl. T-quads, 0.889 quads, 3.53°.
-  EXPECT_GT(with_t, 96.9);  // measured 97.45% (seeds +10, +20: 98.26%, 98.32%)
-  EXPECT_GT(q.quad_share, 0.85);  // measured 0.874
-  EXPECT_LT(q.mean_error_deg, 3.2);  // measured 2.96
+  // Session 8 (no_post_weak_anisotropy_exponent 0.3); before: 97.45% (98.26%, 98.32%), 0.874, 2.96°.
+  EXPECT_GT(with_t, 96.9);  // measured 97.33% (seeds +10, +20: 98.90%, 98.32%)
+  EXPECT_GT(q.quad_share, 0.85);  // measured 0.871
+  EXPECT_LT(q.mean_error_deg, 3.2);  // measured 2.95 (seeds +10, +20: 2.81, 2.93)
   int boundary = 0;
   for (auto e : r.cage.edges()) boundary += r.cage.is_boundary(e);
   EXPECT_GT(boundary, 20);  // both boundary loops survive
@@ -171,10 +175,16 @@ TEST(Pipeline, EllipsoidNoPost) {
   const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
   std::printf("ellipsoid: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
               q.mean_error_deg, with_t);
-  // Session 7 (pass 3); before: 92.31% incl. T-quads, 0.851 quads, 4.68°.
-  EXPECT_GT(with_t, 95.0);  // measured 95.58% (seeds +10, +20: 97.03%, 96.30%)
-  EXPECT_GT(q.quad_share, 0.80);  // measured 0.822
-  EXPECT_LT(q.mean_error_deg, 4.6);  // measured 4.37; 4 umbilics: the field is singular there
+  // Session 7 (pass 3); before: 92.31% incl. T-quads, 0.851 quads, 4.68°. Session 8: of the
+  // 4.37° then, the computed field was 1.06° off the analytic one at the edge midpoints (10.6°
+  // within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78° off the computed field;
+  // with the analytic field the cage would have 3.63°. §3.1's smoothing split each umbilic into two
+  // singularities; the weak-anisotropy exponent (pipeline.h, cross_field.h) narrows that: 95.58% / 4.37° ->
+  // 97.29% / 3.97° (six seeds +0..+50: 96.73% / 4.13° -> 96.88% / 3.85°). The targets,
+  // met on this seed with little margin on the angle (docs/alignment.md, session 8).
+  EXPECT_GT(with_t, 97.0);  // measured 97.29% (seeds +10, +20: 96.63%, 97.20%)
+  EXPECT_GT(q.quad_share, 0.80);  // measured 0.835
+  EXPECT_LT(q.mean_error_deg, 4.0);  // measured 3.97 (seeds +10, +20: 3.87, 4.02)
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {
