@@ -15,8 +15,9 @@ void ProgressBar::stage(const std::string& name, std::int64_t total) {
   draw(true);
 }
 void ProgressBar::advance(std::int64_t n) {
+  const bool completes = total_ > 0 && done_ < total_ && done_ + n >= total_;
   done_ += n;
-  draw(false);
+  draw(completes);  // a stage's 100% (with its last detail) is always shown, however fast
 }
 void ProgressBar::detail(const std::string& text) {
   detail_ = text;
