@@ -34,7 +34,7 @@
 //      (vertices, and the edge midpoints whose frames §4.2/§4.4 use) walk over M's triangles from
 //      a nearby known location and fall back to the BVH (SurfaceIndex); the walk reproduces the
 //      BVH's (distance, face index) answer except next to inner fold angles below 30° (see
-//      LocalProjector in alignment.cpp).
+//      remesh/local_projector.h).
 //   7. §3.3 connectivity updates: collapse edges shorter than Θmin, split edges longer than Θmax,
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
 //      feature edges, boundaries or corners (see the choices below). Collapses and flips keep
@@ -249,11 +249,6 @@ Vec2d blend_update(const Targets& t, double lambda, double alpha, double beta, b
 
 /// (α, β) of iteration i of n under the schedule of §4.3.
 std::pair<double, double> schedule(const AlignmentOptions& o, int i);
-
-/// The local walk of step 6 (closest point on M = index.mesh() by descent from starts[i]), exposed
-/// for tests: result i has distance = inf where the walk gave up (the alignment then asks the BVH).
-std::vector<ClosestPoint> local_closest_points(const SurfaceIndex& index, const std::vector<Vec3d>& points,
-                                               const std::vector<FaceHandle>& starts);
 
 }  // namespace align_detail
 

@@ -44,22 +44,34 @@ double face_defect(const CageGeometry& geo, FaceHandle f, const CornerOptions& o
   return s;
 }
 
-/// Number of non-convex corners of f, or -1 when its signed area (w.r.t. the local normals) is <= 0.
-int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
-  const PolyMesh& m = geo.cage();
+/// fold_state from the corner angles a[0..n) of a face (in fh_range order).
+int fold_state_of(const double* a, int n, const CornerOptions& o) {
   int nc = 0;
   double turn = 0;
-  int n = 0;
-  for (auto h : m.fh_range(f)) {
-    const double a = geo.corner_angle(h);
-    if (classify_corner(a, o) == CornerKind::NonConvex) ++nc;
-    turn += a;
-    ++n;
+  for (int i = 0; i < n; ++i) {
+    if (classify_corner(a[i], o) == CornerKind::NonConvex) ++nc;
+    turn += a[i];
   }
   // A simple polygon traversed counter-clockwise has inner angles summing to (n-2)π; a folded one
   // deviates by multiples of 2π.
   if (std::abs(turn - (n - 2) * kPi) > kPi) return -1;
   return nc;
+}
+
+/// Number of non-convex corners of f, or -1 when its signed area (w.r.t. the local normals) is <= 0.
+int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  double small[16];
+  std::vector<double> big;
+  int n = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    (void)h;
+    ++n;
+  }
+  if (n > 16) big.resize(n);
+  double* a = n > 16 ? big.data() : small;
+  int k = 0;
+  for (auto h : geo.cage().fh_range(f)) a[k++] = geo.corner_angle(h);
+  return fold_state_of(a, n, o);
 }
 }  // namespace
 
@@ -97,10 +109,13 @@ bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o)
 }
 
 /// Σ (θ − θ*)² over the corners of f; θ* from the corner's kind at the start (flat: π, else π/2).
-double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char>& flat_corner) {
+/// Σ (θ − θ*)² over the corners of f; their angles are appended to *angles (fh_range order).
+double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char>& flat_corner,
+                   std::vector<double>* angles) {
   double e = 0;
   for (auto h : geo.cage().fh_range(f)) {
     const double a = geo.corner_angle(h);
+    angles->push_back(a);
     const double t = flat_corner[h.idx()] ? kPi : 0.5 * kPi;
     e += (a - t) * (a - t);
   }
@@ -165,12 +180,33 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     }
     return o.field_weight * e;
   };
+  // The corner angles of v's counted faces from the last energy(v), for the fold test at the same
+  // position (the fold test of a face needs exactly these angles; only v moves, and the cached
+  // normals do not change within a sweep): face_angle_start[k] = first angle of the k-th face of
+  // vf_range(v), -1 when not counted.
+  std::vector<double> face_angles;
+  std::vector<int> face_angle_start;
+  VertexHandle angles_vertex;
+  Vec3d angles_position(0, 0, 0);
   auto energy = [&](VertexHandle v) {
     double e = 0;
-    for (auto f : cage.vf_range(v))
-      if (counted[f.idx()]) e += face_energy(geo, f, flat);
+    face_angles.clear();
+    face_angle_start.clear();
+    for (auto f : cage.vf_range(v)) {
+      face_angle_start.push_back(counted[f.idx()] ? static_cast<int>(face_angles.size()) : -1);
+      if (counted[f.idx()]) e += face_energy(geo, f, flat, &face_angles);
+    }
+    angles_vertex = v;
+    angles_position = cage.point(v);
     if (o.field && o.field_weight > 0) e += field_term(v);
     return e;
+  };
+  // fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
+  auto face_fold_state = [&](VertexHandle v, FaceHandle f, std::size_t k) {
+    if (v == angles_vertex && cage.point(v) == angles_position && k < face_angle_start.size() &&
+        face_angle_start[k] >= 0)
+      return fold_state_of(&face_angles[face_angle_start[k]], static_cast<int>(cage.valence(f)), o.corners);
+    return fold_state(geo, f, o.corners);
   };
   // A step must not fold an incident face nor give it more non-convex corners (corner angles in
   // the tangent planes of M), nor lower its smallest scaled Jacobian in its own plane (Newell
@@ -182,15 +218,16 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   auto record_states = [&](VertexHandle v) {
     state_before.clear();
     jacobian_before.clear();
+    std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
-      state_before.push_back(fold_state(geo, f, o.corners));
+      state_before.push_back(face_fold_state(v, f, k++));
       jacobian_before.push_back(min_scaled_jacobian(cage, f, flat));
     }
   };
   auto folds = [&](VertexHandle v) {
     std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
-      const int b = state_before[k], a = fold_state(geo, f, o.corners);
+      const int b = state_before[k], a = face_fold_state(v, f, k);
       const double jb = jacobian_before[k++];
       if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
       if (min_scaled_jacobian(cage, f, flat) < std::min(jb, kMinJacobian)) return true;

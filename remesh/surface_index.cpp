@@ -1,6 +1,7 @@
 #include "remesh/surface_index.h"
 
 #include "remesh/geometry.h"
+#include "remesh/local_projector.h"
 
 #include <algorithm>
 #include <limits>
@@ -486,6 +487,32 @@ ClosestPoint SurfaceIndex::closest(const Vec3d& p) const {
 
 ClosestPoint SurfaceIndex::closest_from(const Vec3d& p, FaceHandle hint) const {
   return query(p, std::numeric_limits<double>::infinity(), hint.is_valid() ? hint.idx() : -1);
+}
+
+SurfaceIndex::LocalCache& SurfaceIndex::LocalCache::operator=(const LocalCache&) {
+  delete walk.exchange(nullptr);
+  return *this;
+}
+
+SurfaceIndex::LocalCache::~LocalCache() { delete walk.load(); }
+
+const LocalProjector& SurfaceIndex::local_projector() const {
+  LocalProjector* w = local_.walk.load(std::memory_order_acquire);
+  if (w) return *w;
+  std::lock_guard<std::mutex> lock(local_.mutex);
+  w = local_.walk.load(std::memory_order_relaxed);
+  if (!w) {
+    w = new LocalProjector(*this);
+    local_.walk.store(w, std::memory_order_release);
+  }
+  return *w;
+}
+
+ClosestPoint SurfaceIndex::closest_local(const Vec3d& p, FaceHandle start) const {
+  ClosestPoint cp;
+  if (start.is_valid() && start.idx() < static_cast<int>(tris_.size()) && local_projector().closest(p, start, &cp))
+    return cp;
+  return closest_from(p, start);
 }
 
 ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) const {

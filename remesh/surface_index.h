@@ -1,6 +1,7 @@
 // qc::SurfaceIndex: a BVH over the triangles of the input mesh M with exact closest-point queries.
 // Used by metrics (Hausdorff), isotropic remeshing and alignment (back-projection, §3.3),
-// relaxation (§3.4.2). Queries are thread-safe (const) and allocation-free.
+// relaxation (§3.4.2). Queries are thread-safe (const) and allocation-free. closest_local adds a
+// walk over M's triangles (remesh/local_projector.h) for points a short move from a known one.
 //
 // Build: binned SAH (16 bins on triangle centroids, all three axes tried), leaves of <= 4
 // triangles, O(n log n); deep degenerate splits fall back to an object-median split so the tree
@@ -15,10 +16,14 @@
 #include "remesh/mesh_types.h"
 
 #include <array>
+#include <atomic>
 #include <limits>
+#include <mutex>
 #include <vector>
 
 namespace qc {
+
+class LocalProjector;
 
 /// A point on M: a triangle and barycentric coordinates (b0,b1,b2) w.r.t. the triangle's vertices
 /// in OpenMesh's face-vertex circulation order (fv_begin order), b0+b1+b2 = 1.
@@ -59,6 +64,14 @@ class SurfaceIndex {
   /// vertex that moved a short way): its distance prunes the descent from the start. An invalid
   /// or deleted hint is ignored.
   ClosestPoint closest_from(const Vec3d& p, FaceHandle hint) const;
+  /// Closest point by a walk over M from triangle `start` (remesh/local_projector.h), for p a
+  /// short move away from a known point of M in or near `start`; closest_from(p, start) when the
+  /// walk gives up or `start` is invalid. The answer is closest(p)'s unless another part of M,
+  /// not reachable by descent from `start`, is nearer (a sheet of M nearer to p than the walk's
+  /// surface): then it is the local closest point on the walk's side.
+  ClosestPoint closest_local(const Vec3d& p, FaceHandle start) const;
+  /// The walk behind closest_local, built on first use (thread-safe).
+  const LocalProjector& local_projector() const;
   /// True when some triangle of M lies within max_distance of p (inclusive). Stops at the first
   /// such triangle (nearer child first), so it is much cheaper than closest_within for the
   /// fidelity tests of remesh/local_updates.h, and stays cheap on inputs whose triangle boxes
@@ -116,6 +129,17 @@ class SurfaceIndex {
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
+  // The walk of closest_local, built on first use; a copy (or an assigned index) starts without
+  // one, since a walk refers to the index it was built from.
+  struct LocalCache {
+    LocalCache() = default;
+    LocalCache(const LocalCache&) {}
+    LocalCache& operator=(const LocalCache&);
+    ~LocalCache();
+    std::atomic<LocalProjector*> walk{nullptr};
+    std::mutex mutex;
+  };
+  mutable LocalCache local_;
   void build();
   ClosestPoint query(const Vec3d& p, double max_d2, int hint_face) const;
   bool any_within(const Vec3d& p, double max_d2) const;

@@ -147,7 +147,7 @@ Vec3d CageGeometry::project(const Vec3d& p) const {
 ClosestPoint CageGeometry::closest_near(const Vec3d& p, VertexHandle v) const {
   const std::size_t i = static_cast<std::size_t>(v.idx());
   if (i >= hint_.size()) hint_.resize(std::max<std::size_t>(i + 1, cage_->n_vertices()), 0);
-  const ClosestPoint cp = surface_->closest_from(p, FaceHandle(hint_[i] - 1));
+  const ClosestPoint cp = surface_->closest_local(p, FaceHandle(hint_[i] - 1));
   if (cp.location.face.is_valid()) hint_[i] = cp.location.face.idx() + 1;
   return cp;
 }

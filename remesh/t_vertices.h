@@ -65,8 +65,9 @@ class CageGeometry {
 
   /// Closest point on M (identity without M).
   Vec3d project(const Vec3d& p) const;
-  /// The same point, found from the face of M last seen near vertex `near` (its normal or an
-  /// earlier projection for it), which is then updated: for p a short move of `near`.
+  /// The closest point found by a walk over M (SurfaceIndex::closest_local) from the face of M
+  /// last seen near vertex `near` (its normal or an earlier projection for it), which is then
+  /// updated: for p a short move of `near`. The BVH answers when no face is known yet.
   Vec3d project(const Vec3d& p, VertexHandle near) const;
   /// That face of M for v (invalid when none is known yet): a hint for closest_from.
   FaceHandle surface_face(VertexHandle v) const;

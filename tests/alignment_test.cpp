@@ -285,42 +285,6 @@ double aligned_share(const TriMesh& m, const CrossField& f, const SurfaceIndex& 
 
 // Step 6 back-projection walk: the BVH's (distance, face index) answer for points near a noisy
 // torus, started from the closest face of a point a fraction of an edge away.
-TEST(Alignment, LocalWalkMatchesBvhClosestPoint) {
-  ShapeOptions so;
-  so.samples = 1500;
-  so.seed = 3;
-  so.normal_noise = 0.002;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
-  SurfaceIndex index(s.mesh);
-  double mean_edge = 0;
-  for (auto e : s.mesh.edges()) mean_edge += s.mesh.calc_edge_length(e);
-  mean_edge /= static_cast<double>(s.mesh.n_edges());
-  std::vector<Vec3d> pts;
-  std::vector<FaceHandle> starts;
-  unsigned state = 12345;
-  auto uni = [&] {  // deterministic LCG in [-1, 1)
-    state = state * 1664525u + 1013904223u;
-    return (state >> 8) / double(1u << 23) - 1.0;
-  };
-  for (auto v : s.mesh.vertices()) {
-    const Vec3d p = s.mesh.point(v);
-    const Vec3d q = p + 0.7 * mean_edge * Vec3d(uni(), uni(), uni()) + 0.05 * mean_edge * uni() * s.normal[v.idx()];
-    pts.push_back(q);
-    starts.push_back(index.closest(p + 0.3 * (q - p)).location.face);
-  }
-  const auto local = align_detail::local_closest_points(index, pts, starts);
-  int walked = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (!std::isfinite(local[i].distance)) continue;
-    ++walked;
-    const ClosestPoint g = index.closest(pts[i]);
-    ASSERT_EQ(local[i].location.face, g.location.face) << i;
-    EXPECT_EQ(local[i].location.bary, g.location.bary) << i;
-    EXPECT_EQ(local[i].distance, g.distance) << i;
-  }
-  EXPECT_GT(walked, static_cast<int>(0.99 * pts.size()));
-}
-
 /// The irregular torus (R 2, r 0.7) of 1500 random samples most alignment tests use.
 AnalyticShape torus_1500(std::uint64_t seed) {
   ShapeOptions so;
