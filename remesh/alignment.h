@@ -44,12 +44,16 @@
 // Edge frames (AlignmentOptions::project_edge_midpoints, default off): §4.2 evaluates the field
 // at each edge's midpoint. Projecting every chord midpoint onto M and interpolating the field
 // there was a third of the iteration's time; the default takes the two end vertices' frames
-// (already evaluated on M), permutes one to be consistent with the other and blends them as
-// CrossField::frame_at blends corner frames. On a smooth field the two differ at second order in
-// the edge length. Measured (session 7): no-post torus / revolution / ellipsoid 3.86 / 3.53 /
-// 4.68° -> 3.82 / 3.53 / 4.62°; the issue-6 acceptance models unchanged within noise (elephant
-// 2.86 -> 2.91°, rockerarm 2.58 -> 2.50°, Hausdorff within 0.05 points). The figures reported
-// after the last iteration always use frames evaluated on M.
+// (already evaluated on M), rotates one to be consistent with the other and uses the normalized
+// means of their X and of their Y axes (align_detail::edge_curl). On a smooth field this differs
+// from the frame at the projected midpoint at second order in the edge length. Measured (session
+// 7, then with CrossField::frame_at's blend of the two): no-post torus / revolution / ellipsoid
+// 3.86 / 3.53 / 4.68° -> 3.82 / 3.53 / 4.62°; the issue-6 acceptance models unchanged within
+// noise. Session 8 (normalized axis means instead of that blend, one consistent rotation per
+// edge): no-post three-seed means torus 97.67% / 3.28° -> 97.67% / 3.39°, revolution 98.01% /
+// 2.99° -> 98.39% / 2.86°, ellipsoid 96.30% / 4.29° -> 96.95% / 4.23° (incl. T-quads / error),
+// RemeshPaperSize within its margins (rockerarm Hausdorff 0.460% -> 0.358%). The figures
+// reported after the last iteration always use frames evaluated on M.
 //
 // Chain relaxation (default, AlignmentOptions::chain_relaxation): the chains of §4.4 are built
 // every iteration with β > 0 (they only weight the relaxation term), but only the last
