@@ -163,22 +163,71 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   std::vector<Frame> edge_frame(o.field ? cage.n_edges() : 0);
   std::vector<int> frame_stamp(o.field ? cage.n_edges() : 0, 0);
   int sweep_stamp = 1;
+  // The frame at the midpoint of the edge of outgoing halfedge h of v, evaluated at the first
+  // request in a sweep and then held (within a sweep only v's trial positions change).
+  auto frame_of = [&](VertexHandle v, HalfedgeHandle h) -> const Frame& {
+    const EdgeHandle ed = cage.edge_handle(h);
+    if (frame_stamp[ed.idx()] != sweep_stamp) {
+      const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
+      edge_frame[ed.idx()] = o.field->frame_at(M.closest_from(0.5 * (a + b), geo.surface_face(v)).location);
+      frame_stamp[ed.idx()] = sweep_stamp;
+    }
+    return edge_frame[ed.idx()];
+  };
   auto field_term = [&](VertexHandle v) {
     double e = 0;
     for (auto h : cage.voh_range(v)) {
-      const EdgeHandle ed = cage.edge_handle(h);
       const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
-      if (frame_stamp[ed.idx()] != sweep_stamp) {
-        edge_frame[ed.idx()] = o.field->frame_at(M.closest_from(0.5 * (a + b), geo.surface_face(v)).location);
-        frame_stamp[ed.idx()] = sweep_stamp;
-      }
-      const Frame& fr = edge_frame[ed.idx()];
+      const Frame& fr = frame_of(v, h);
       const Vec3d E = b - a;
       const double ang = fast_atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
       const double phi = std::min(ang, 0.5 * kPi - ang);
       e += phi * phi;
     }
     return o.field_weight * e;
+  };
+  // ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
+  // moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
+  // and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
+  // a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
+  // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
+  // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
+  // and ∂E/∂v = -I.
+  auto gradient = [&](VertexHandle v) {
+    Vec3d g(0, 0, 0);
+    for (auto f : cage.vf_range(v)) {
+      if (!counted[f.idx()]) continue;
+      for (auto hh : cage.fh_range(f)) {
+        const VertexHandle at = cage.to_vertex_handle(hh), prev = cage.from_vertex_handle(hh);
+        const VertexHandle next = cage.to_vertex_handle(cage.next_halfedge_handle(hh));
+        if (at != v && prev != v && next != v) continue;
+        const Vec3d n = geo.normal(at);
+        Vec3d a = cage.point(prev) - cage.point(at), b = cage.point(next) - cage.point(at);
+        a -= OpenMesh::dot(a, n) * n;
+        b -= OpenMesh::dot(b, n) * n;
+        const double la = a.sqrnorm(), lb = b.sqrnorm();
+        if (!(la > 0 && lb > 0)) continue;
+        const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
+        const double c = 2 * (geo.corner_angle(hh) - (flat[hh.idx()] ? kPi : 0.5 * kPi));
+        if (prev == v) g += c * d_prev;
+        if (next == v) g += c * d_next;
+        if (at == v) g -= c * (d_prev + d_next);
+      }
+    }
+    if (o.field && o.field_weight > 0)
+      for (auto h : cage.voh_range(v)) {
+        const Frame& fr = frame_of(v, h);
+        const Vec3d E = cage.point(cage.to_vertex_handle(h)) - cage.point(v);
+        const double ex = OpenMesh::dot(E, fr.x), ey = OpenMesh::dot(E, fr.y);
+        const double r2 = ex * ex + ey * ey;
+        if (!(r2 > 0)) continue;
+        const double psi = fast_atan2(std::abs(ey), std::abs(ex));
+        const double phi = std::min(psi, 0.5 * kPi - psi);
+        const Vec3d dpsi = (std::abs(ex) * (ey < 0 ? -1.0 : 1.0) * fr.y - std::abs(ey) * (ex < 0 ? -1.0 : 1.0) * fr.x) / r2;
+        const Vec3d dphi = psi < 0.25 * kPi ? dpsi : -dpsi;
+        g -= o.field_weight * 2 * phi * dphi;
+      }
+    return g;
   };
   // The corner angles of v's counted faces from the last energy(v), for the fold test at the same
   // position (the fold test of a face needs exactly these angles; only v moves, and the cached
@@ -261,9 +310,16 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         cage.point(v) = q;
         return energy(v);
       };
-      const double gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
-      const double gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
-      cage.point(v) = p;
+      double gx, gy;
+      if (o.gradient == OrthogonalizeGradient::Analytic) {
+        const Vec3d G = gradient(v);
+        gx = OpenMesh::dot(G, t1);
+        gy = OpenMesh::dot(G, t2);
+      } else {
+        gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
+        gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
+        cage.point(v) = p;
+      }
       const double g = std::sqrt(gx * gx + gy * gy);
       if (!(g > 0)) continue;
       // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.

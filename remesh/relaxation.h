@@ -45,6 +45,11 @@ struct CageRelaxStats {
   double first_max_move = 0, last_max_move = 0;  // in model units
 };
 
+/// How orthogonalize_cage gets ∇E(v): analytically (default), or by central differences with a
+/// step of 1e-3 median edge lengths (four more evaluations of E per vertex and sweep; sessions
+/// before 8, kept for tests and ablation).
+enum class OrthogonalizeGradient { Analytic, CentralDifference };
+
 /// Orthogonalization (ours, after the relaxation of §3.4.2): the paper's quality measure is the
 /// mean deviation of quad corners from π/2, which averaging neighbours does not minimise (and it
 /// keeps irregular vertices fixed). Each free vertex (interior, not on a feature) takes gradient
@@ -54,6 +59,7 @@ struct CageRelaxStats {
 /// corner, then back-projected onto M. Gauss-Seidel sweeps in vertex order (deterministic).
 struct OrthogonalizeOptions {
   CornerOptions corners;    // which corners are flat (target π) and which faces count
+  OrthogonalizeGradient gradient = OrthogonalizeGradient::Analytic;
   int iterations = 10;      // sweeps
   double max_step = 0.1;    // largest move per sweep, fraction of the median edge length
   double tolerance = 1e-3;  // stop when the mean |θ − θ*| improves by less than this (degrees)

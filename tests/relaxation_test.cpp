@@ -195,6 +195,47 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
   EXPECT_LT(with, 0.8 * without);
 }
 
+TEST(Orthogonalize, AnalyticGradientMovesAsCentralDifferencesDo) {
+  // The same jittered grid and constant field, one and then ten sweeps with each gradient: the
+  // steps start from ∇E·t (analytic, or central differences with a step of 1e-3 edge lengths,
+  // O(1e-6) off), so the vertices end where the other variant puts them; a wrong sign or factor
+  // in either term (corner angles, field) would send them elsewhere or leave them (E must drop).
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  std::vector<qc::Frame> frames(M.n_vertices());
+  const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
+  auto jittered = [] {
+    PolyMesh c = grid(6, 1.0);
+    Lcg rng{21};
+    for (auto v : c.vertices())
+      if (!c.is_boundary(v)) c.point(v) += Vec3d(0.25 * rng.next(), 0.25 * rng.next(), 0);
+    return c;
+  };
+  for (int sweeps : {1, 10}) {
+    for (double weight : {0.0, 1.0}) {
+      PolyMesh a = jittered(), b = jittered();
+      const PolyMesh start = a;
+      qc::OrthogonalizeOptions o;
+      o.iterations = sweeps;
+      o.field = weight > 0 ? &field : nullptr;
+      o.field_weight = weight > 0 ? weight : 1.0;
+      qc::orthogonalize_cage(a, index, o);
+      o.gradient = qc::OrthogonalizeGradient::CentralDifference;
+      qc::orthogonalize_cage(b, index, o);
+      double diff = 0, moved = 0;
+      for (auto v : a.vertices()) {
+        diff = std::max(diff, (a.point(v) - b.point(v)).norm());
+        moved = std::max(moved, (a.point(v) - start.point(v)).norm());
+      }
+      EXPECT_GT(moved, 0.02) << sweeps << " sweeps, field weight " << weight;
+      // One sweep: the same steps (measured < 1e-4 with and without the field). Ten: a halving or
+      // the stopping test may fall the other way once (measured 0.0047 of 0.33 moved with the field).
+      const double tol = sweeps == 1 ? 1e-4 : 0.05 * moved;
+      EXPECT_LT(diff, tol) << sweeps << " sweeps, field weight " << weight << " (moved " << moved << ")";
+    }
+  }
+}
+
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
