@@ -133,7 +133,9 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   if (!(h > 0)) return st;
   // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
   std::vector<char> counted(cage.n_faces(), 0), flat(cage.n_halfedges(), 0);
+  std::vector<int> face_valence(cage.n_faces(), 0);
   for (auto f : cage.faces()) {
+    face_valence[f.idx()] = static_cast<int>(cage.valence(f));
     counted[f.idx()] = counted_face(geo, f, o.corners);
     for (auto hh : cage.fh_range(f)) flat[hh.idx()] = classify_corner(geo.corner_angle(hh), o.corners) == CornerKind::Flat;
   }
@@ -254,7 +256,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   auto face_fold_state = [&](VertexHandle v, FaceHandle f, std::size_t k) {
     if (v == angles_vertex && cage.point(v) == angles_position && k < face_angle_start.size() &&
         face_angle_start[k] >= 0)
-      return fold_state_of(&face_angles[face_angle_start[k]], static_cast<int>(cage.valence(f)), o.corners);
+      return fold_state_of(&face_angles[face_angle_start[k]], face_valence[f.idx()], o.corners);
     return fold_state(geo, f, o.corners);
   };
   // A step must not fold an incident face nor give it more non-convex corners (corner angles in
@@ -264,13 +266,20 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   constexpr double kMinJacobian = 0.2;
   std::vector<int> state_before;
   std::vector<double> jacobian_before;
+  // Each face's smallest scaled Jacobian as it stands, kept until a corner of the face moves.
+  std::vector<double> jacobian_now(cage.n_faces(), 0.0);
+  std::vector<char> jacobian_known(cage.n_faces(), 0);
   auto record_states = [&](VertexHandle v) {
     state_before.clear();
     jacobian_before.clear();
     std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
       state_before.push_back(face_fold_state(v, f, k++));
-      jacobian_before.push_back(min_scaled_jacobian(cage, f, flat));
+      if (!jacobian_known[f.idx()]) {
+        jacobian_now[f.idx()] = min_scaled_jacobian(cage, f, flat);
+        jacobian_known[f.idx()] = 1;
+      }
+      jacobian_before.push_back(jacobian_now[f.idx()]);
     }
   };
   auto folds = [&](VertexHandle v) {
@@ -303,7 +312,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       const double e0 = energy(v);
       int corners = 0;
       for (auto f : cage.vf_range(v))
-        if (counted[f.idx()]) corners += static_cast<int>(cage.valence(f));
+        if (counted[f.idx()]) corners += face_valence[f.idx()];
       if (!(e0 > corners * kSettledRad * kSettledRad)) continue;
       record_states(v);
       auto at = [&](const Vec3d& q) {
@@ -332,8 +341,12 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         cage.point(v) = q;
         if (energy(v) < e0 && !folds(v)) done = true;
       }
-      if (!done) cage.point(v) = p;
-      else moved[v.idx()] = 1;
+      if (!done) {
+        cage.point(v) = p;
+      } else {
+        moved[v.idx()] = 1;
+        for (auto f : cage.vf_range(v)) jacobian_known[f.idx()] = 0;
+      }
     }
     // Next sweep: the moved vertices and their neighbours.
     // Normals cached for vertices whose 1-ring did not move are still exact (and the hinted
