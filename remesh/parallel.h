@@ -12,6 +12,8 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <sys/types.h>
+#include <unistd.h>
 #include <thread>
 #include <vector>
 
@@ -30,7 +32,8 @@ namespace detail {
 /// iteration. run(t, job) calls job(k) for k in [0, t) — k = 0 on the calling thread, the others
 /// on workers — and returns when all are done; an exception of a job is rethrown to the caller.
 /// One caller at a time: a second concurrent caller (another thread of the application, or a
-/// loop nested in a job) gets false and runs the loop itself.
+/// loop nested in a job) gets false and runs the loop itself. So does a child process forked
+/// after the workers started (Python multiprocessing, a DCC's job runner): it has none of them.
 class WorkerPool {
  public:
   static WorkerPool& instance() {
@@ -39,6 +42,7 @@ class WorkerPool {
   }
 
   bool run(int t, const std::function<void(int)>& job) {
+    if (::getpid() != owner_) return false;
     bool expected = false;  // an atomic flag, not a mutex: a nested call comes from the owner
     if (!busy_.compare_exchange_strong(expected, true)) return false;
     struct Release {
@@ -73,6 +77,10 @@ class WorkerPool {
   }
 
   ~WorkerPool() {
+    if (::getpid() != owner_) {  // a forked child: the workers are the parent's; never join them
+      new std::vector<std::thread>(std::move(workers_));  // (deliberately leaked)
+      return;
+    }
     {
       std::lock_guard<std::mutex> lk(m_);
       stop_ = true;
@@ -115,6 +123,7 @@ class WorkerPool {
   std::uint64_t generation_ = 0;
   int tasks_ = 0, pending_ = 0;
   bool stop_ = false;
+  const pid_t owner_ = ::getpid();
 };
 
 /// job(k) for k in [0, t) on t threads (the pool's, or fresh ones when it is busy).

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cmath>
 #include <stdexcept>
 #include <thread>
@@ -70,6 +72,28 @@ TEST(Parallel, NestedAndConcurrentLoopsComplete) {
   double expected = 0;
   for (int i = 0; i < 20000; ++i) expected += i % 7;
   for (double s : sums) EXPECT_EQ(s, expected);
+}
+
+// A child forked after the workers started has none of them: its loops must still run (on fresh
+// threads), not wait for workers that exist only in the parent.
+TEST(Parallel, LoopsRunInAChildForkedAfterTheWorkersStarted) {
+  std::vector<int> warm(5000, 0);
+  qc::parallel_for(2, static_cast<int>(warm.size()), [&](int i) { warm[i] = i; });  // workers exist now
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::alarm(20);  // a hang becomes SIGALRM, a failure below, not a stuck test
+    std::vector<int> hits(5000, 0);
+    qc::parallel_for(2, static_cast<int>(hits.size()), [&](int i) { ++hits[i]; });
+    const double s = qc::parallel_sum<double>(2, 20000, [](int i) { return double(i % 3); });
+    bool ok = s == 19999.0;
+    for (int h : hits) ok = ok && h == 1;
+    ::_exit(ok ? 0 : 1);
+  }
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "child killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 }  // namespace
