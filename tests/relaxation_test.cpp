@@ -98,6 +98,15 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
   EXPECT_EQ(cage.point(qc::VertexHandle(0)), Vec3d(0, 0, 0));
 }
 
+/// An n × n grid of unit cells whose interior vertices are moved by up to `amp` in x and y.
+PolyMesh jittered_grid(int n, double amp, unsigned seed) {
+  PolyMesh c = grid(n, 1.0);
+  Lcg rng{seed};
+  for (auto v : c.vertices())
+    if (!c.is_boundary(v)) c.point(v) += Vec3d(amp * rng.next(), amp * rng.next(), 0);
+  return c;
+}
+
 TEST(Orthogonalize, RegularGridIsAFixedPoint) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
@@ -164,13 +173,7 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
   const qc::SurfaceIndex index(M);
   std::vector<qc::Frame> frames(M.n_vertices());  // default Frame: x = (1,0,0), y = (0,1,0)
   const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
-  auto sheared = [] {
-    PolyMesh c = grid(6, 1.0);
-    Lcg rng{7};
-    for (auto v : c.vertices())
-      if (!c.is_boundary(v)) c.point(v) += Vec3d(0.25 * rng.next(), 0.25 * rng.next(), 0);
-    return c;
-  };
+  auto sheared = [] { return jittered_grid(6, 0.25, 7); };
   auto mean_error_deg = [](const PolyMesh& c) {
     double s = 0;
     int n = 0;
@@ -204,13 +207,7 @@ TEST(Orthogonalize, AnalyticGradientMovesAsCentralDifferencesDo) {
   const qc::SurfaceIndex index(M);
   std::vector<qc::Frame> frames(M.n_vertices());
   const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
-  auto jittered = [] {
-    PolyMesh c = grid(6, 1.0);
-    Lcg rng{21};
-    for (auto v : c.vertices())
-      if (!c.is_boundary(v)) c.point(v) += Vec3d(0.25 * rng.next(), 0.25 * rng.next(), 0);
-    return c;
-  };
+  auto jittered = [] { return jittered_grid(6, 0.25, 21); };
   for (int sweeps : {1, 10}) {
     for (double weight : {0.0, 1.0}) {
       PolyMesh a = jittered(), b = jittered();
