@@ -84,15 +84,13 @@ static bool exponential_map_raw(const Vec3d* edges, int k, bool boundary, const 
   if (k < 2) return false;
   double total = 0;
   const int wedges = boundary ? k - 1 : k;
-  double wc_small[256], ws_small[256];
-  std::vector<double> wbig;
-  if (k > 256) wbig.resize(2 * static_cast<size_t>(k));
-  double* wc = k > 256 ? wbig.data() : wc_small;
-  double* ws = k > 256 ? wbig.data() + k : ws_small;
-  double len_small[256];
-  std::vector<double> lbig;
-  if (k > 256) lbig.resize(k);
-  double* el = k > 256 ? lbig.data() : len_small;  // |edges[i]|
+  // Per edge: (cos, sin) of its wedge to the next edge, and |edges[i]|.
+  double small[3 * 256];
+  std::vector<double> big;
+  if (k > 256) big.resize(3 * static_cast<size_t>(k));
+  double* wc = k > 256 ? big.data() : small;
+  double* ws = wc + k;
+  double* el = ws + k;
   for (int i = 0; i < k; ++i) {
     const Vec3d& a = edges[i];
     el[i] = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
@@ -418,7 +416,6 @@ double edge_deviation(const Vec3d& E, const Frame3& f) {
   return deviation_of(OpenMesh::dot(E, f.x), OpenMesh::dot(E, f.y));
 }
 
-
 ClosestPoint project(const SurfaceIndex& index, const Vec3d& p, double radius) {
   ClosestPoint c = index.closest_within(p, radius);
   if (!std::isfinite(c.distance)) c = index.closest(p);
@@ -594,7 +591,6 @@ struct LocalUpdater {
 };
 
 }  // namespace
-
 
 // ---------------------------------------------------------------------------------------------
 std::vector<double> edge_deviations(const TriMesh& Mp, const CrossField& field, const SurfaceIndex& index,

@@ -108,8 +108,8 @@ bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o)
   return n == 4;
 }
 
-/// Σ (θ − θ*)² over the corners of f; θ* from the corner's kind at the start (flat: π, else π/2).
-/// Σ (θ − θ*)² over the corners of f; their angles are appended to *angles (fh_range order).
+/// Σ (θ − θ*)² over the corners of f, θ* from the corner's kind at the start (flat: π, else π/2);
+/// the corner angles are appended to *angles (fh_range order).
 double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char>& flat_corner,
                    std::vector<double>* angles) {
   double e = 0;
@@ -188,6 +188,18 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     }
     return o.field_weight * e;
   };
+  // The corner angles of v's counted faces from the last energy(v), for the gradient and the fold
+  // test at the same position (they need exactly these angles; only v moves, and the cached
+  // normals do not change within a sweep): face_angle_start[k] = first angle of the k-th face of
+  // vf_range(v), -1 when not counted.
+  std::vector<double> face_angles;
+  std::vector<int> face_angle_start;
+  VertexHandle angles_vertex;
+  Vec3d angles_position(0, 0, 0);
+  auto angles_current = [&](VertexHandle v, std::size_t k) {
+    return v == angles_vertex && cage.point(v) == angles_position && k < face_angle_start.size() &&
+           face_angle_start[k] >= 0;
+  };
   // ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
   // moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
   // and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
@@ -197,9 +209,14 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   // and ∂E/∂v = -I.
   auto gradient = [&](VertexHandle v) {
     Vec3d g(0, 0, 0);
+    std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
+      const std::size_t face = k++;
       if (!counted[f.idx()]) continue;
+      const bool cached = angles_current(v, face);
+      int j = 0;
       for (auto hh : cage.fh_range(f)) {
+        const int corner = j++;
         const VertexHandle at = cage.to_vertex_handle(hh), prev = cage.from_vertex_handle(hh);
         const VertexHandle next = cage.to_vertex_handle(cage.next_halfedge_handle(hh));
         if (at != v && prev != v && next != v) continue;
@@ -210,7 +227,8 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         const double la = a.sqrnorm(), lb = b.sqrnorm();
         if (!(la > 0 && lb > 0)) continue;
         const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
-        const double c = 2 * (geo.corner_angle(hh) - (flat[hh.idx()] ? kPi : 0.5 * kPi));
+        const double theta = cached ? face_angles[face_angle_start[face] + corner] : geo.corner_angle(hh);
+        const double c = 2 * (theta - (flat[hh.idx()] ? kPi : 0.5 * kPi));
         if (prev == v) g += c * d_prev;
         if (next == v) g += c * d_next;
         if (at == v) g -= c * (d_prev + d_next);
@@ -231,14 +249,6 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       }
     return g;
   };
-  // The corner angles of v's counted faces from the last energy(v), for the fold test at the same
-  // position (the fold test of a face needs exactly these angles; only v moves, and the cached
-  // normals do not change within a sweep): face_angle_start[k] = first angle of the k-th face of
-  // vf_range(v), -1 when not counted.
-  std::vector<double> face_angles;
-  std::vector<int> face_angle_start;
-  VertexHandle angles_vertex;
-  Vec3d angles_position(0, 0, 0);
   auto energy = [&](VertexHandle v) {
     double e = 0;
     face_angles.clear();
@@ -254,8 +264,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   };
   // fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
   auto face_fold_state = [&](VertexHandle v, FaceHandle f, std::size_t k) {
-    if (v == angles_vertex && cage.point(v) == angles_position && k < face_angle_start.size() &&
-        face_angle_start[k] >= 0)
+    if (angles_current(v, k))
       return fold_state_of(&face_angles[face_angle_start[k]], face_valence[f.idx()], o.corners);
     return fold_state(geo, f, o.corners);
   };
@@ -349,8 +358,8 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       }
     }
     // Next sweep: the moved vertices and their neighbours.
-    // Normals cached for vertices whose 1-ring did not move are still exact (and the hinted
-    // queries are exact whatever the hint): only the moved vertices' neighbourhoods are dropped.
+    // Normals cached for vertices whose 1-ring did not move are still those of their positions:
+    // only the moved vertices' neighbourhoods are dropped.
     std::fill(active.begin(), active.end(), 0);
     for (auto v : cage.vertices())
       if (moved[v.idx()]) {
