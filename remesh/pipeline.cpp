@@ -110,6 +110,11 @@ double faces_per_isotropic_vertex(const RemeshOptions& o) {
   if (o.faces_per_isotropic_vertex > 0) return o.faces_per_isotropic_vertex;
   return o.postprocess ? kFacesPerIsotropicVertexPost : kFacesPerIsotropicVertexNoPost;
 }
+/// AlignmentOptions::iterations as remesh() runs it (RemeshOptions::no_post_alignment_iterations).
+int effective_alignment_iterations(const RemeshOptions& o) {
+  return !o.postprocess && o.no_post_alignment_iterations > 0 ? o.no_post_alignment_iterations
+                                                              : o.alignment.iterations;
+}
 }  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
@@ -174,6 +179,9 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   AlignmentOptions align = o.alignment;
   align.threads = o.threads;
+  // Without post-processing the alignment's result is final: it runs longer
+  // (RemeshOptions::no_post_alignment_iterations; docs/alignment.md, session 9).
+  align.iterations = effective_alignment_iterations(o);
 
   TriMesh Mp;
   QuadExtractionResult Q;
@@ -324,7 +332,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                   {"faces_per_isotropic_vertex", faces_per_isotropic_vertex(o)},
                   {"feature_angle_deg", o.reference.features.angle_deg},
                   {"omega", o.isotropic.omega},
-                  {"iterations", o.alignment.iterations},
+                  {"iterations", effective_alignment_iterations(o)},
                   {"postprocess", o.postprocess},
                   {"pure_quad", o.pure_quad},
                   {"guides", o.field.guides.size()},

@@ -85,6 +85,15 @@ struct RemeshOptions {
   /// error), torus 97.49% / 3.33° -> 97.29% / 3.34°, revolution 98.27% / 2.95° -> 98.26% / 2.89°.
   /// Not with post-processing: worse on the shared meshes (cross_field.h; docs/alignment.md, session 8).
   double no_post_weak_anisotropy_exponent = 0.3;
+  /// With postprocess = false, the alignment runs this many iterations instead of
+  /// alignment.iterations (0 = keep alignment.iterations; the CLI's --iterations sets 0). Without
+  /// post-processing the alignment's result is final, and its error is still converging at 50
+  /// iterations: generated shapes (~900 faces, six seeds each, quads incl. T-quads / alignment
+  /// error) at 50 / 70 iterations: torus 97.14% / 3.41° -> 97.47% / 3.13°, revolution 98.00% / 2.92°
+  /// -> 98.43% / 2.67°, ellipsoid 96.94% / 3.92° -> 97.00% / 3.69°. With post-processing 70 do
+  /// not pay: fertility, rockerarm, kitten Hausdorff 0.304 / 0.358 / 0.360% -> 0.391 / 0.402 /
+  /// 0.375%, angle deviation mixed, alignment 1.3-2x slower (docs/alignment.md, session 9).
+  int no_post_alignment_iterations = 70;
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
   /// Quad-only output (--pure-quad, remesh/pure_quad.h): after post-processing every face with n
   /// corners becomes n quads. target_faces then counts the split faces (the cage is aimed at

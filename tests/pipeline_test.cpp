@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 
 namespace qc {
@@ -64,37 +65,77 @@ RemeshOptions no_post(int target_faces) {
   return o;
 }
 
-// Thresholds: the issue asks for >= 97% quads and < 4° mean alignment error with --no-post; the
-// current implementation reaches the values below (>= 97% counting quads with T-vertices, as the
-// paper does, since session 7's extraction pass 3) (measured, see docs/alignment.md); the
-// assertions guard them with a small margin. Before the chain relaxation, the §3.3 split at
-// 1.6 h and 50 iterations (issue 5, session 5): torus 0.831 / 5.57°, revolution 0.862 / 5.11°,
-// ellipsoid 0.832 / 5.74°. The quad share is bounded by the T-vertices a uniform quad size
-// needs: on this torus 72 edges cross the outer equator and 33 the inner one, so >= 2·39 columns
-// end, each in a pentagon (>= 8.7% of ~890 faces; docs/alignment.md).
+// Thresholds: the issue asks for >= 97% quads and < 4° mean alignment error with --no-post on an
+// irregular torus, a surface of revolution and an ellipsoid (random Delaunay triangulations).
+// One triangulation's figures move by ±0.3° and ±0.7 points with any change of the alignment
+// (docs/alignment.md, sessions 8 and 9), so each shape is remeshed from three triangulations
+// (seeds +0, +10, +20): the means must meet the issue's targets, every seed a looser floor.
+// Quads count the paper's way: a quad with T-vertices on its sides is a quad (docs/metrics.md).
+// History (seed +0): before the chain relaxation, the §3.3 split at 1.6 h and 50 iterations
+// (session 5): torus 0.831 / 5.57°, revolution 0.862 / 5.11°, ellipsoid 0.832 / 5.74° (plain
+// quad share / error); session 7's extraction pass 3 (T-quad absorption) raised the share incl.
+// T-quads from 93.9 / 94.5 / 92.3% to ~97–98%. The quad share is bounded by the T-vertices a
+// uniform quad size needs: on this torus 72 edges cross the outer equator and 33 the inner one,
+// so >= 2·39 columns end, each in a pentagon (>= 8.7% of ~890 faces; docs/alignment.md).
+struct NoPostRun {
+  double with_t = 0;  // quads incl. T-quads (%)
+  CageQuality q;
+  int absorbed = 0, boundary_edges = 0;
+  size_t iterations = 0;
+};
+
+std::vector<NoPostRun> remesh_no_post_seeds(const std::function<AnalyticShape(std::uint64_t)>& make,
+                                            std::uint64_t seed, const char* name) {
+  std::vector<NoPostRun> runs;
+  for (std::uint64_t offset : {0, 10, 20}) {
+    const AnalyticShape s = make(seed + offset);
+    const RemeshResult r = remesh(s.mesh, no_post(900));
+    NoPostRun run;
+    run.q = evaluate(r.cage, s);
+    run.with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
+    run.absorbed = r.extraction.absorbed;
+    for (auto e : r.cage.edges()) run.boundary_edges += r.cage.is_boundary(e);
+    run.iterations = r.alignment.iterations.size();
+    std::printf("%s seed %d: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", name,
+                static_cast<int>(seed + offset), summary(r.cage).c_str(), run.q.mean_error_deg, run.with_t);
+    runs.push_back(run);
+  }
+  return runs;
+}
+
+// Means over the seeds: quads incl. T-quads (%) and alignment error (degrees).
+std::pair<double, double> means(const std::vector<NoPostRun>& runs) {
+  double t = 0, e = 0;
+  for (const NoPostRun& r : runs) {
+    t += r.with_t;
+    e += r.q.mean_error_deg;
+  }
+  return {t / runs.size(), e / runs.size()};
+}
+
 TEST(Pipeline, TorusNoPost) {
-  ShapeOptions so;
-  so.samples = 3000;
-  so.seed = 2;
-  AnalyticShape s = make_torus(2.0, 0.7, so);
-  RemeshResult r = remesh(s.mesh, no_post(900));
-  CageQuality q = evaluate(r.cage, s);
-  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
-  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
-  std::printf("torus: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
-              q.mean_error_deg, with_t);
-  // Session 7: extraction pass 3 (T-quad absorption of leftover triangles, quad_extraction.h);
-  // before it 93.92% incl. T-quads, 0.856 quads, 3.86° (888 faces: 54 triangles, 74 pentagons).
-  // Session 8 (RemeshOptions::no_post_weak_anisotropy_exponent 0.3, pipeline.h): the torus field is unchanged (0.03°
-  // from the analytic one) but the cage moves with it; before: 98.04% (96.41%, 98.55%), 0.827, 3.29°.
-  // Six seeds (+0..+50): 97.49% / 3.33° before, 97.29% / 3.34° now (noise, docs/alignment.md).
-  // With session 8's edge_curl midpoint frames (alignment.cpp) on top: six seeds 97.14% / 3.41°.
-  EXPECT_GT(with_t, 97.1);  // measured 97.60% (seeds +10, +20: 96.72%, 98.23%)
-  EXPECT_GT(q.quad_share, 0.80);  // measured 0.824
-  EXPECT_LT(q.mean_error_deg, 3.5);  // measured 3.29 (seeds +10, +20: 3.70, 3.07)
-  EXPECT_GT(r.extraction.absorbed, 25);
-  EXPECT_NEAR(q.faces, 900, 0.35 * 900);
-  EXPECT_EQ(r.alignment.iterations.size(), 50u);
+  const auto runs = remesh_no_post_seeds(
+      [](std::uint64_t seed) {
+        ShapeOptions so;
+        so.samples = 3000;
+        so.seed = seed;
+        return make_torus(2.0, 0.7, so);
+      },
+      2, "torus");
+  const auto [with_t, error] = means(runs);
+  std::printf("torus: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  // Session 9 (70 iterations without post-processing, pipeline.h): measured 97.42% / 3.13°
+  // (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94); 50 iterations: 97.52% / 3.36°.
+  EXPECT_GE(with_t, 97.0);
+  EXPECT_LT(error, 3.4);
+  for (const NoPostRun& r : runs) {
+    EXPECT_GT(r.with_t, 96.0);
+    EXPECT_LT(r.q.mean_error_deg, 3.6);
+    EXPECT_GT(r.q.quad_share, 0.80);  // measured 0.848, 0.869, 0.855
+    EXPECT_GT(r.absorbed, 20);
+    EXPECT_NEAR(r.q.faces, 900, 0.35 * 900);
+    EXPECT_EQ(r.iterations, 70u);  // RemeshOptions::no_post_alignment_iterations
+  }
 }
 
 TEST(Pipeline, TorusWithPostProcessing) {
@@ -145,50 +186,55 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
 }
 
 TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
-  ShapeOptions so;
-  so.samples = 3000;
-  so.seed = 4;
-  AnalyticShape s = make_revolution_surface(so);
-  RemeshResult r = remesh(s.mesh, no_post(900));
-  CageQuality q = evaluate(r.cage, s);
-  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
-  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
-  std::printf("revolution: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
-              q.mean_error_deg, with_t);
-  // Session 7 (pass 3); before: 94.51% incl. T-quads, 0.889 quads, 3.53°.
-  // Session 8 (no_post_weak_anisotropy_exponent 0.3); before: 97.45% (98.26%, 98.32%), 0.874, 2.96°.
-  // With edge_curl (alignment.cpp, session 8): six seeds 98.00% / 2.92°.
-  EXPECT_GT(with_t, 96.9);  // measured 97.55% (seeds +10, +20: 97.92%, 97.44%)
-  EXPECT_GT(q.quad_share, 0.85);  // measured 0.873
-  EXPECT_LT(q.mean_error_deg, 3.2);  // measured 2.94 (seeds +10, +20: 2.93, 3.03)
-  int boundary = 0;
-  for (auto e : r.cage.edges()) boundary += r.cage.is_boundary(e);
-  EXPECT_GT(boundary, 20);  // both boundary loops survive
+  const auto runs = remesh_no_post_seeds(
+      [](std::uint64_t seed) {
+        ShapeOptions so;
+        so.samples = 3000;
+        so.seed = seed;
+        return make_revolution_surface(so);
+      },
+      4, "revolution");
+  const auto [with_t, error] = means(runs);
+  std::printf("revolution: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  // Session 9 (70 iterations): measured 98.38% / 2.76° (seeds: 97.36 / 3.13, 98.79 / 2.64,
+  // 98.99 / 2.51); 50 iterations: 97.64% / 2.97°.
+  EXPECT_GE(with_t, 97.0);
+  EXPECT_LT(error, 3.0);
+  for (const NoPostRun& r : runs) {
+    EXPECT_GT(r.with_t, 96.5);
+    EXPECT_LT(r.q.mean_error_deg, 3.4);
+    EXPECT_GT(r.q.quad_share, 0.85);  // measured 0.881, 0.899, 0.895
+    EXPECT_GT(r.boundary_edges, 20);  // both boundary loops survive
+  }
 }
 
 TEST(Pipeline, EllipsoidNoPost) {
-  ShapeOptions so;
-  so.samples = 3000;
-  so.seed = 6;
-  AnalyticShape s = make_ellipsoid(1.6, 1.0, 0.7, so);
-  RemeshResult r = remesh(s.mesh, no_post(900));
-  CageQuality q = evaluate(r.cage, s);
-  // The paper counts a face that is a quad with T-vertices on its sides as a quad (docs/metrics.md).
-  const double with_t = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
-  std::printf("ellipsoid: %s, alignment error %.2f deg, %.2f%% quads incl. T-quads\n", summary(r.cage).c_str(),
-              q.mean_error_deg, with_t);
-  // Session 7 (pass 3); before: 92.31% incl. T-quads, 0.851 quads, 4.68°. Session 8: of the
-  // 4.37° then, the computed field was 1.06° off the analytic one at the edge midpoints (10.6°
-  // within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78° off the computed field;
-  // with the analytic field the cage would have 3.63°. §3.1's smoothing split each umbilic into two
-  // singularities; the weak-anisotropy exponent (pipeline.h, cross_field.h) narrows that: 95.58% / 4.37° ->
-  // 97.29% / 3.97° (six seeds +0..+50: 96.73% / 4.13° -> 96.88% / 3.85°). With session 8's
-  // edge_curl midpoint frames (alignment.cpp) on top: 97.32% / 4.01° on this seed, six seeds
-  // 96.94% / 3.92°: the issue's < 4° holds on the six-seed mean, not on this seed, whose error
-  // moves by ±0.1° with any change of the alignment (docs/alignment.md, session 8).
-  EXPECT_GT(with_t, 97.0);  // measured 97.32% (seeds +10, +20: 97.15%, 97.04%)
-  EXPECT_GT(q.quad_share, 0.80);  // measured 0.846
-  EXPECT_LT(q.mean_error_deg, 4.15);  // measured 4.01 (seeds +10, +20: 3.85, 4.07)
+  const auto runs = remesh_no_post_seeds(
+      [](std::uint64_t seed) {
+        ShapeOptions so;
+        so.samples = 3000;
+        so.seed = seed;
+        return make_ellipsoid(1.6, 1.0, 0.7, so);
+      },
+      6, "ellipsoid");
+  const auto [with_t, error] = means(runs);
+  std::printf("ellipsoid: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  // Session 8: of the 4.37° on seed 6 then, the computed field was 1.06° off the analytic one at
+  // the edge midpoints (10.6° within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78°
+  // off the computed field; with the analytic field the cage would have 3.63°. §3.1's smoothing
+  // split each umbilic into two singularities; the weak-anisotropy exponent (pipeline.h,
+  // cross_field.h) narrows that (seed 6: 95.58% / 4.37° -> 97.29% / 3.97°). Session 9 (70
+  // iterations): measured 97.13% / 3.67° (seeds: 96.78 / 3.55, 96.38 / 3.84, 98.23 / 3.62); 50
+  // iterations: 97.17% / 3.97° (97.32 / 4.01, 97.15 / 3.85, 97.04 / 4.07). The leftover
+  // triangles (15-32 per cage, 2-3.5% of the faces), about half near the umbilics, are what keeps
+  // the share near 97%; the post-processing removes them.
+  EXPECT_GE(with_t, 97.0);
+  EXPECT_LT(error, 3.85);
+  for (const NoPostRun& r : runs) {
+    EXPECT_GT(r.with_t, 95.8);
+    EXPECT_LT(r.q.mean_error_deg, 4.1);
+    EXPECT_GT(r.q.quad_share, 0.80);  // measured 0.868, 0.847, 0.862
+  }
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {
@@ -198,6 +244,7 @@ TEST(Pipeline, DeterministicAcrossThreadCounts) {
   AnalyticShape s = make_torus(2.0, 0.6, so);
   RemeshOptions o = no_post(500);
   o.alignment.iterations = 15;
+  o.no_post_alignment_iterations = 0;  // keep the 15
   RemeshResult a = remesh(s.mesh, o);
   o.threads = 2;
   RemeshResult b = remesh(s.mesh, o);
@@ -239,6 +286,24 @@ std::string write_torus(const test::TempDir& dir, int samples, std::uint64_t see
   so.seed = seed;
   write_mesh(dir / "torus.obj", make_torus(2.0, 0.7, so).mesh);
   return (dir / "torus.obj").string();
+}
+
+// Without post-processing the alignment runs RemeshOptions::no_post_alignment_iterations (70)
+// unless --iterations is given; the report's options show the count that ran.
+TEST(RemeshCli, NoPostRunsLongerUnlessIterationsAreGiven) {
+  test::TempDir dir;
+  const std::string in = write_torus(dir, 1500, 3);
+  for (const bool given : {false, true}) {
+    std::vector<std::string> args{"remesh", in, "-o", (dir / "a.obj").string(), "--target-faces", "300", "--no-post",
+                                  "--report", (dir / "r.json").string(), "--quiet"};
+    if (given) args.insert(args.end(), {"--iterations", "12"});
+    auto r = test::run_cli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
+    const size_t expected = given ? 12u : 70u;
+    EXPECT_EQ(j["alignment"]["iterations"].size(), expected);
+    EXPECT_EQ(j["options"]["iterations"].get<int>(), static_cast<int>(expected));
+  }
 }
 
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {

@@ -36,7 +36,10 @@ int run(const Args& args) {
   RemeshOptions o;
   o.target_faces = static_cast<int>(args.get_int("target-faces", 0, 0, 100000000));
   o.isotropic.omega = args.get_double("omega", o.isotropic.omega, 0.0, 10.0);
-  o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
+  if (args.has("iterations")) {  // also with --no-post (RemeshOptions::no_post_alignment_iterations)
+    o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
+    o.no_post_alignment_iterations = 0;
+  }
   o.postprocess = !args.flag("no-post");
   o.pure_quad = args.flag("pure-quad");
   o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
@@ -100,7 +103,7 @@ CommandRegistrar reg(
       {"target-faces", "N", "approximate number of output faces (0 = from the isotropic stage)", "0"},
       {"omega", "W", "feature sensitivity of Eq. 1, fraction of the bounding-box diagonal", "0"},
       {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
-      {"iterations", "K", "alignment iterations (§4.3 schedule)", "50"},
+      {"iterations", "K", "alignment iterations (§4.3 schedule)", "50, 70 with --no-post"},
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
