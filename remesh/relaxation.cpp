@@ -171,7 +171,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     const EdgeHandle ed = cage.edge_handle(h);
     if (frame_stamp[ed.idx()] != sweep_stamp) {
       const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
-      edge_frame[ed.idx()] = o.field->frame_at(M.closest_from(0.5 * (a + b), geo.surface_face(v)).location);
+      edge_frame[ed.idx()] = o.field->frame_at(M.closest_local(0.5 * (a + b), geo.surface_face(v)).location);
       frame_stamp[ed.idx()] = sweep_stamp;
     }
     return edge_frame[ed.idx()];

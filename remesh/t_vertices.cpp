@@ -64,6 +64,19 @@ CageGeometry::CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface) : 
   has_sharp_ = cage.get_property_handle(sharp_, prop::kCreaseSharpness);
   has_fvert_ = cage.get_property_handle(fvert_, prop::kFeatureVertex);
   if (surface_ && surface_->mesh().n_faces() == 0) surface_ = nullptr;
+  // Walk starts from the vertices' locations on M when the cage carries them (quad extraction
+  // copies M''s prop::kSurfaceLocation; post-processing moves vertices by fractions of an edge):
+  // without them each new CageGeometry's first query per vertex was a BVH descent, 5% of a
+  // whole fertility run.
+  OpenMesh::VPropHandleT<SurfaceLocation> loc;
+  if (surface_ && cage.get_property_handle(loc, prop::kSurfaceLocation)) {
+    const int nf = static_cast<int>(surface_->mesh().n_faces());
+    hint_.assign(cage.n_vertices(), 0);
+    for (auto v : cage.vertices()) {
+      const FaceHandle f = cage.property(loc, v).face;
+      if (f.is_valid() && f.idx() < nf) hint_[static_cast<std::size_t>(v.idx())] = f.idx() + 1;
+    }
+  }
 }
 
 void CageGeometry::invalidate() {

@@ -69,7 +69,8 @@ class CageGeometry {
   /// last seen near vertex `near` (its normal or an earlier projection for it), which is then
   /// updated: for p a short move of `near`. The BVH answers when no face is known yet.
   Vec3d project(const Vec3d& p, VertexHandle near) const;
-  /// That face of M for v (invalid when none is known yet): a hint for closest_from.
+  /// That face of M for v (invalid when none is known yet): a hint for closest_from. A cage that
+  /// carries prop::kSurfaceLocation (faces of `surface`) starts with those faces.
   FaceHandle surface_face(VertexHandle v) const;
   const SurfaceIndex* surface() const { return surface_; }
   const PolyMesh& cage() const { return *cage_; }
