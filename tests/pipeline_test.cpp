@@ -84,6 +84,13 @@ struct NoPostRun {
   size_t iterations = 0;
 };
 
+ShapeOptions shape_options(std::uint64_t seed) {
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = seed;
+  return so;
+}
+
 std::vector<NoPostRun> remesh_no_post_seeds(const std::function<AnalyticShape(std::uint64_t)>& make,
                                             std::uint64_t seed, const char* name) {
   std::vector<NoPostRun> runs;
@@ -104,26 +111,23 @@ std::vector<NoPostRun> remesh_no_post_seeds(const std::function<AnalyticShape(st
 }
 
 // Means over the seeds: quads incl. T-quads (%) and alignment error (degrees).
-std::pair<double, double> means(const std::vector<NoPostRun>& runs) {
+std::pair<double, double> means(const std::vector<NoPostRun>& runs, const char* name) {
   double t = 0, e = 0;
   for (const NoPostRun& r : runs) {
     t += r.with_t;
     e += r.q.mean_error_deg;
   }
-  return {t / runs.size(), e / runs.size()};
+  t /= runs.size();
+  e /= runs.size();
+  std::printf("%s: mean %.2f%% quads incl. T-quads, %.2f deg\n", name, t, e);
+  return {t, e};
 }
 
 TEST(Pipeline, TorusNoPost) {
   const auto runs = remesh_no_post_seeds(
-      [](std::uint64_t seed) {
-        ShapeOptions so;
-        so.samples = 3000;
-        so.seed = seed;
-        return make_torus(2.0, 0.7, so);
-      },
+      [](std::uint64_t seed) { return make_torus(2.0, 0.7, shape_options(seed)); },
       2, "torus");
-  const auto [with_t, error] = means(runs);
-  std::printf("torus: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  const auto [with_t, error] = means(runs, "torus");
   // Session 9 (70 iterations without post-processing, pipeline.h): measured 97.42% / 3.13°
   // (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94); 50 iterations: 97.52% / 3.36°.
   EXPECT_GE(with_t, 97.0);
@@ -187,15 +191,9 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
 
 TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   const auto runs = remesh_no_post_seeds(
-      [](std::uint64_t seed) {
-        ShapeOptions so;
-        so.samples = 3000;
-        so.seed = seed;
-        return make_revolution_surface(so);
-      },
+      [](std::uint64_t seed) { return make_revolution_surface(shape_options(seed)); },
       4, "revolution");
-  const auto [with_t, error] = means(runs);
-  std::printf("revolution: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  const auto [with_t, error] = means(runs, "revolution");
   // Session 9 (70 iterations): measured 98.38% / 2.76° (seeds: 97.36 / 3.13, 98.79 / 2.64,
   // 98.99 / 2.51); 50 iterations: 97.64% / 2.97°.
   EXPECT_GE(with_t, 97.0);
@@ -210,15 +208,9 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
 
 TEST(Pipeline, EllipsoidNoPost) {
   const auto runs = remesh_no_post_seeds(
-      [](std::uint64_t seed) {
-        ShapeOptions so;
-        so.samples = 3000;
-        so.seed = seed;
-        return make_ellipsoid(1.6, 1.0, 0.7, so);
-      },
+      [](std::uint64_t seed) { return make_ellipsoid(1.6, 1.0, 0.7, shape_options(seed)); },
       6, "ellipsoid");
-  const auto [with_t, error] = means(runs);
-  std::printf("ellipsoid: mean %.2f%% quads incl. T-quads, %.2f deg\n", with_t, error);
+  const auto [with_t, error] = means(runs, "ellipsoid");
   // Session 8: of the 4.37° on seed 6 then, the computed field was 1.06° off the analytic one at
   // the edge midpoints (10.6° within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78°
   // off the computed field; with the analytic field the cage would have 3.63°. §3.1's smoothing
