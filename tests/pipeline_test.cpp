@@ -110,32 +110,38 @@ std::vector<NoPostRun> remesh_no_post_seeds(const std::function<AnalyticShape(st
   return runs;
 }
 
-// Means over the seeds: quads incl. T-quads (%) and alignment error (degrees).
-std::pair<double, double> means(const std::vector<NoPostRun>& runs, const char* name) {
+// The targets on the means over the seeds (>= 97% quads incl. T-quads, < 4°), a tighter
+// bound on the mean error that guards the measured value, and looser floors per seed.
+struct NoPostBounds {
+  double mean_error_deg;  // < 4
+  double seed_with_t, seed_error_deg, seed_quad_share;
+};
+
+void expect_no_post_targets(const std::vector<NoPostRun>& runs, const char* name, const NoPostBounds& b) {
   double t = 0, e = 0;
   for (const NoPostRun& r : runs) {
     t += r.with_t;
     e += r.q.mean_error_deg;
+    EXPECT_GT(r.with_t, b.seed_with_t) << name;
+    EXPECT_LT(r.q.mean_error_deg, b.seed_error_deg) << name;
+    EXPECT_GT(r.q.quad_share, b.seed_quad_share) << name;
   }
   t /= runs.size();
   e /= runs.size();
   std::printf("%s: mean %.2f%% quads incl. T-quads, %.2f deg\n", name, t, e);
-  return {t, e};
+  EXPECT_GE(t, 97.0) << name;
+  EXPECT_LT(e, std::min(4.0, b.mean_error_deg)) << name;
 }
 
 TEST(Pipeline, TorusNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_torus(2.0, 0.7, shape_options(seed)); },
       2, "torus");
-  const auto [with_t, error] = means(runs, "torus");
   // Session 9 (70 iterations without post-processing, pipeline.h): measured 97.42% / 3.13°
-  // (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94); 50 iterations: 97.52% / 3.36°.
-  EXPECT_GE(with_t, 97.0);
-  EXPECT_LT(error, 3.4);
+  // (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94; plain quad share 0.848, 0.869, 0.855);
+  // 50 iterations: 97.52% / 3.36°.
+  expect_no_post_targets(runs, "torus", {.mean_error_deg = 3.4, .seed_with_t = 96.0, .seed_error_deg = 3.6, .seed_quad_share = 0.80});
   for (const NoPostRun& r : runs) {
-    EXPECT_GT(r.with_t, 96.0);
-    EXPECT_LT(r.q.mean_error_deg, 3.6);
-    EXPECT_GT(r.q.quad_share, 0.80);  // measured 0.848, 0.869, 0.855
     EXPECT_GT(r.absorbed, 20);
     EXPECT_NEAR(r.q.faces, 900, 0.35 * 900);
     EXPECT_EQ(r.iterations, 70u);  // RemeshOptions::no_post_alignment_iterations
@@ -193,40 +199,26 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_revolution_surface(shape_options(seed)); },
       4, "revolution");
-  const auto [with_t, error] = means(runs, "revolution");
   // Session 9 (70 iterations): measured 98.38% / 2.76° (seeds: 97.36 / 3.13, 98.79 / 2.64,
-  // 98.99 / 2.51); 50 iterations: 97.64% / 2.97°.
-  EXPECT_GE(with_t, 97.0);
-  EXPECT_LT(error, 3.0);
-  for (const NoPostRun& r : runs) {
-    EXPECT_GT(r.with_t, 96.5);
-    EXPECT_LT(r.q.mean_error_deg, 3.4);
-    EXPECT_GT(r.q.quad_share, 0.85);  // measured 0.881, 0.899, 0.895
-    EXPECT_GT(r.boundary_edges, 20);  // both boundary loops survive
-  }
+  // 98.99 / 2.51; plain quad share 0.881, 0.899, 0.895); 50 iterations: 97.64% / 2.97°.
+  expect_no_post_targets(runs, "revolution", {.mean_error_deg = 3.0, .seed_with_t = 96.5, .seed_error_deg = 3.4, .seed_quad_share = 0.85});
+  for (const NoPostRun& r : runs) EXPECT_GT(r.boundary_edges, 20);  // both boundary loops survive
 }
 
 TEST(Pipeline, EllipsoidNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_ellipsoid(1.6, 1.0, 0.7, shape_options(seed)); },
       6, "ellipsoid");
-  const auto [with_t, error] = means(runs, "ellipsoid");
   // Session 8: of the 4.37° on seed 6 then, the computed field was 1.06° off the analytic one at
   // the edge midpoints (10.6° within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78°
   // off the computed field; with the analytic field the cage would have 3.63°. §3.1's smoothing
   // split each umbilic into two singularities; the weak-anisotropy exponent (pipeline.h,
   // cross_field.h) narrows that (seed 6: 95.58% / 4.37° -> 97.29% / 3.97°). Session 9 (70
-  // iterations): measured 97.13% / 3.67° (seeds: 96.78 / 3.55, 96.38 / 3.84, 98.23 / 3.62); 50
-  // iterations: 97.17% / 3.97° (97.32 / 4.01, 97.15 / 3.85, 97.04 / 4.07). The leftover
-  // triangles (15-32 per cage, 2-3.5% of the faces), about half near the umbilics, are what keeps
+  // iterations): measured 97.13% / 3.67° (seeds: 96.78 / 3.55, 96.38 / 3.84, 98.23 / 3.62; plain
+  // quad share 0.868, 0.847, 0.862); 50 iterations: 97.17% / 3.97° (97.32 / 4.01, 97.15 / 3.85,
+  // 97.04 / 4.07). The leftover triangles (15-32 per cage, 2-3.5% of the faces), about half near the umbilics, are what keeps
   // the share near 97%; the post-processing removes them.
-  EXPECT_GE(with_t, 97.0);
-  EXPECT_LT(error, 3.85);
-  for (const NoPostRun& r : runs) {
-    EXPECT_GT(r.with_t, 95.8);
-    EXPECT_LT(r.q.mean_error_deg, 4.1);
-    EXPECT_GT(r.q.quad_share, 0.80);  // measured 0.868, 0.847, 0.862
-  }
+  expect_no_post_targets(runs, "ellipsoid", {.mean_error_deg = 3.85, .seed_with_t = 95.8, .seed_error_deg = 4.1, .seed_quad_share = 0.80});
 }
 
 TEST(Pipeline, DeterministicAcrossThreadCounts) {
