@@ -560,22 +560,22 @@ Vec3d SurfaceIndex::bbox_max() const {
   return bbox_hi_;
 }
 
-double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
+double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (polygon.size() < 3 || M.num_triangles() == 0) return kNaN;
   Vec3d c(0, 0, 0);
   for (const Vec3d& q : polygon) c += q;
   const Vec3d n = newell_normal(polygon);
   if (!(n.norm() > 0)) return kNaN;
-  const ClosestPoint cp = M.closest(c / static_cast<double>(polygon.size()));
+  const ClosestPoint cp = M.closest_from(c / static_cast<double>(polygon.size()), hint);
   if (!cp.location.face.is_valid()) return kNaN;
   const Vec3d rn = M.face_normal(cp.location.face);
   if (!(rn.sqrnorm() > 0)) return kNaN;
   return OpenMesh::dot(n, rn) / (n.norm() * rn.norm());
 }
 
-int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon) {
-  const double c = orientation_against(M, polygon);
+int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint) {
+  const double c = orientation_against(M, polygon, hint);
   return std::isnan(c) ? -1 : c < 0 ? 1 : 0;
 }
 
