@@ -405,3 +405,33 @@ TEST(SurfaceIndex, SkipsDeletedFaces) {
 }
 
 }  // namespace
+
+// flipped_against / orientation_against with a hint face: the same answers as without, for
+// hints near and far (the hint only starts the exact query).
+TEST(SurfaceIndex, OrientationAgainstDoesNotDependOnTheHint) {
+  TriMesh m = make_icosphere(3);
+  SurfaceIndex idx(m);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> face(0, static_cast<int>(m.n_faces()) - 1);
+  int flipped = 0, agreeing = 0;
+  for (int i = 0; i < 500; ++i) {
+    // A small triangle near the sphere, either orientation.
+    Vec3d c(u(rng), u(rng), u(rng));
+    if (!(c.norm() > 0.1)) continue;
+    c = c / c.norm() * (1.0 + 0.05 * u(rng));
+    const Vec3d t1 = OpenMesh::cross(c, Vec3d(0.3, 0.7, 0.1)).normalized() * 0.05;
+    const Vec3d t2 = OpenMesh::cross(c.normalized(), t1);
+    std::vector<Vec3d> poly{c, c + t1, c + t2};
+    if (i % 2) std::swap(poly[1], poly[2]);
+    const int base = qc::flipped_against(idx, poly);
+    const double cb = qc::orientation_against(idx, poly);
+    for (qc::FaceHandle hint : {qc::FaceHandle(face(rng)), idx.closest(c).location.face, qc::FaceHandle()}) {
+      ASSERT_EQ(qc::flipped_against(idx, poly, hint), base) << i;
+      ASSERT_EQ(qc::orientation_against(idx, poly, hint), cb) << i;
+    }
+    (base == 1 ? flipped : agreeing) += base >= 0 ? 1 : 0;
+  }
+  EXPECT_GT(flipped, 150);
+  EXPECT_GT(agreeing, 150);
+}
