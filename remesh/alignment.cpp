@@ -451,9 +451,10 @@ struct LocalUpdater {
   std::vector<char> obtuse{};  // per face: may have an angle above Φmax (flip scan)
 
   // The three scans below visit the edges in index order, as a serial loop testing every edge
-  // would; the length / angle tests run first in parallel, and an operation flags the edges
-  // whose test it may change (edges are only re-tested when flagged), so the operations and
-  // their order are those of the serial loop.
+  // would; the length / angle tests run first in parallel (the lengths in the motion
+  // statistic's edge pass, see below), and an operation re-measures or flags the edges whose
+  // test it may change (edges are only re-tested when flagged), so the operations and their
+  // order are those of the serial loop.
   template <class Test>
   void flag_edges(int ne, const Test& test) {
     flag.assign(ne, 0);
@@ -462,32 +463,44 @@ struct LocalUpdater {
       flag[i] = !m.status(e).deleted() && test(e) ? 1 : 0;
     });
   }
-  void flag_around(VertexHandle v, int ne) {
-    for (auto h : m.voh_range(v)) {
-      const int j = m.edge_handle(h).idx();
-      if (j < ne) flag[j] = 1;
-    }
+
+  // Edge length tests, measured once per iteration (measure_edge, in the pass that also sums the
+  // lengths for the motion statistic) and re-measured for the edges an operation changes, so
+  // that the split and collapse scans need no pass of their own. Exact: a split changes only the edges at its
+  // new vertex, a collapse only those at its survivor (the removed vertex's edges now end there,
+  // the survivor does not move), and the targets of the old vertices never change; a length and
+  // h are symmetric in the end vertices (|a - b| = |b - a| bit for bit, the same squares in the
+  // same order), so the halfedge a re-measure starts from does not matter either.
+  enum : char { kLong = 1, kShort = 2 };
+  std::vector<char> elen_test{};  // per edge: kLong (|e| > Θmax) | kShort (|e| < Θmin)
+
+  // The tests of |e| into elen_test; returns |e|.
+  double measure_edge(EdgeHandle e) {
+    const HalfedgeHandle hh = m.halfedge_handle(e, 0);
+    const VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
+    const double len = (m.point(a) - m.point(b)).norm();
+    const double ht = h(a, b);
+    elen_test[e.idx()] = static_cast<char>((len > o.split_ratio * ht ? kLong : 0) | (len < o.collapse_ratio * ht ? kShort : 0));
+    return len;
+  }
+  // Sizes the arrays for the current edges; measure_edge must then be called for every live edge.
+  void begin_measure() {
+    elen_test.assign(m.n_edges(), 0);
+  }
+  void measure_around(VertexHandle v) {
+    elen_test.resize(m.n_edges(), 0);
+    for (auto hh : m.voh_range(v)) measure_edge(m.edge_handle(hh));
   }
 
-  bool too_long(EdgeHandle e) const {
-    const HalfedgeHandle hh = m.halfedge_handle(e, 0);
-    const VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
-    return (m.point(a) - m.point(b)).norm() > o.split_ratio * h(a, b);
-  }
-  bool too_short(EdgeHandle e) const {
-    const HalfedgeHandle hh = m.halfedge_handle(e, 0);
-    const VertexHandle a = m.from_vertex_handle(hh), b = m.to_vertex_handle(hh);
-    return (m.point(a) - m.point(b)).norm() < o.collapse_ratio * h(a, b);
-  }
+  bool too_short(EdgeHandle e) const { return (elen_test[e.idx()] & kShort) != 0; }
 
   int split_long() {
     int count = 0;
     const int ne = static_cast<int>(m.n_edges());
     SplitOptions so;
-    // A split changes no other old edge's end points: the parallel test is final.
-    flag_edges(ne, [&](EdgeHandle e) { return too_long(e); });
+    // A split changes no other old edge's end points: the tests of the measuring pass are final.
     for (int i = 0; i < ne; ++i) {
-      if (!flag[i]) continue;
+      if (!(elen_test[i] & kLong)) continue;
       EdgeHandle e(i);
       if (m.status(e).deleted()) continue;
       HalfedgeHandle hh = m.halfedge_handle(e, 0);
@@ -496,6 +509,7 @@ struct LocalUpdater {
       if (!v.is_valid()) continue;
       m.property(target, v) = ht;
       ++count;
+      measure_around(v);  // the split edge's halves and the new edges (the collapse scan tests them)
     }
     return count;
   }
@@ -506,18 +520,18 @@ struct LocalUpdater {
     CollapseOptions co;
     co.max_surface_distance = fidelity;
     co.surface = std::isfinite(fidelity) ? &ref : nullptr;
-    // A collapse moves the removed vertex's edges onto the survivor: they are re-tested.
-    flag_edges(ne, [&](EdgeHandle e) { return too_short(e); });
+    // A collapse moves the removed vertex's edges onto the survivor: they are re-measured (and
+    // re-tested when the scan reaches them).
     for (int i = 0; i < ne; ++i) {
-      if (!flag[i]) continue;
+      if (!too_short(EdgeHandle(i))) continue;
       EdgeHandle e(i);
-      if (m.status(e).deleted() || !too_short(e)) continue;
+      if (m.status(e).deleted()) continue;
       HalfedgeHandle hh = m.halfedge_handle(e, 0);
       co.max_edge_length = o.split_ratio * h(m.from_vertex_handle(hh), m.to_vertex_handle(hh));
       const VertexHandle survivor = collapse_edge(m, W, e, co);
       if (!survivor.is_valid()) continue;
       ++count;
-      flag_around(survivor, ne);
+      measure_around(survivor);
     }
     return count;
   }
@@ -1272,11 +1286,13 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       r.sum = (m.point(v) - oldpos[i]).norm();
       return r;
     });
+    // (measure_edge: |e| as calc_edge_length gives it, kept for the §3.3 scans.)
+    updater.begin_measure();
     const SumCount lt = parallel_sum<SumCount>(threads, static_cast<int>(m.n_edges()), [&](int i) {
       SumCount r;
       const EdgeHandle e(i);
       if (m.status(e).deleted()) return r;
-      r.sum = m.calc_edge_length(e);
+      r.sum = updater.measure_edge(e);
       r.count = 1;
       return r;
     });
