@@ -539,13 +539,19 @@ struct LocalUpdater {
   // A corner of triangle (a, b, c) may exceed the angle whose cosine is cos_limit (< 0). Dot
   // products only; the caller passes a limit a little below Φmax, so this never rejects a triangle
   // that flip_wanted's atan2 angles would find above Φmax.
+  // Corner p of (p, q, r) is tested as d = (q - p)·(r - p) < 0 and d² > cos_limit²·|q - p|²·|r - p|².
+  // The three corners share the side vectors u = b - a, v = c - b, w = a - c: each corner's two
+  // sides are one of them and the negation of another (exact: c - a = -(a - c) bit for bit), so d
+  // is the negated dot product of the two (negation commutes with rounding) and the squared
+  // lengths are theirs, multiplied in the same order as before.
   static bool may_have_angle_above(const Vec3d& a, const Vec3d& b, const Vec3d& c, double cos_limit) {
-    auto corner = [cos_limit](const Vec3d& p, const Vec3d& q, const Vec3d& r) {
-      const Vec3d u = q - p, v = r - p;
-      const double d = OpenMesh::dot(u, v);
-      return d < 0 && d * d > cos_limit * cos_limit * u.sqrnorm() * v.sqrnorm();
-    };
-    return corner(a, b, c) || corner(b, c, a) || corner(c, a, b);
+    const Vec3d u = b - a, v = c - b, w = a - c;
+    const double uu = u.sqrnorm(), vv = v.sqrnorm(), ww = w.sqrnorm();
+    const double cl2 = cos_limit * cos_limit;
+    auto corner = [cl2](double d, double s1, double s2) { return d < 0 && d * d > cl2 * s1 * s2; };
+    return corner(-OpenMesh::dot(u, w), uu, ww)     // a: (b - a)·(c - a), sides u, -w
+           || corner(-OpenMesh::dot(v, u), vv, uu)  // b: (c - b)·(a - b), sides v, -u
+           || corner(-OpenMesh::dot(w, v), ww, vv); // c: (a - c)·(b - c), sides w, -v
   }
 
   int flip_obtuse() {
@@ -580,7 +586,21 @@ struct LocalUpdater {
       return obtuse[m.face_handle(m.halfedge_handle(e, 0)).idx()] || obtuse[m.face_handle(m.halfedge_handle(e, 1)).idx()];
     };
     // A flip changes the two triangles next to the four edges around it: they are re-tested.
-    flag_edges(ne, candidate);
+    if (prefilter) {
+      // candidate(e) for every live edge, from the few obtuse faces instead of a pass over the
+      // edges: the edges of a live face are live, and an interior edge is a candidate exactly when
+      // one of its two faces is obtuse.
+      flag.assign(ne, 0);
+      for (int f = 0; f < nf; ++f) {
+        if (!obtuse[f]) continue;
+        for (auto g : m.fh_range(FaceHandle(f))) {
+          const EdgeHandle e = m.edge_handle(g);
+          if (!m.is_boundary(e)) flag[e.idx()] = 1;
+        }
+      }
+    } else {
+      flag_edges(ne, candidate);
+    }
     for (int i = 0; i < ne; ++i) {
       if (!flag[i]) continue;
       EdgeHandle e(i);
