@@ -1215,10 +1215,13 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       const FaceHandle fh(f);
       ftri[3 * f] = -1;
       if (m.status(fh).deleted()) return;
-      int k = 0;
-      for (auto w : m.fv_range(fh))
-        if (k < 3) ftri[3 * f + k++] = w.idx();
-      if (k != 3) ftri[3 * f] = -1;
+      // The corners in fv_range's order (to(h), to(next h), to(next next h) from the face's
+      // halfedge h), so that the normals below are the same products; M' is a triangle mesh.
+      const HalfedgeHandle h0 = m.halfedge_handle(fh), h1 = m.next_halfedge_handle(h0),
+                           h2 = m.next_halfedge_handle(h1);
+      ftri[3 * f] = m.to_vertex_handle(h0).idx();
+      ftri[3 * f + 1] = m.to_vertex_handle(h1).idx();
+      ftri[3 * f + 2] = m.to_vertex_handle(h2).idx();
     });
     loc_normal.assign(nv, Vec3d(0, 0, 0));
     have_normal.assign(nv, 0);
