@@ -1210,6 +1210,7 @@ PostprocessStats postprocess(PolyMesh& cage, const SurfaceIndex& M, const Postpr
     const auto t = Clock::now();
     OrthogonalizeOptions oo = options.orthogonalize_options;
     oo.corners = options.corners;
+    oo.threads = options.threads;
     st.orthogonalize = orthogonalize_cage(cage, M, oo);
     st.seconds_orthogonalize = secs(t);
   }

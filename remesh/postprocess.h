@@ -201,6 +201,9 @@ struct PostprocessOptions {
   OrthogonalizeOptions orthogonalize_options;
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it before relaxing
   AdjustOptions adjust_options;
+  /// Worker threads of the phases that use them (0 = hardware), copied into every phase like
+  /// `corners`: the orthogonalization. Results are the same for any count.
+  int threads = 1;
 };
 
 struct PostprocessStats {

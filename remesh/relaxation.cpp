@@ -3,6 +3,7 @@
 
 #include "remesh/errors.h"
 #include "remesh/fast_atan2.h"
+#include "remesh/parallel.h"
 #include "remesh/progress.h"
 
 #include <algorithm>
@@ -123,14 +124,80 @@ double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char
 }
 }  // namespace
 
+namespace {
+/// Per-thread scratch of one vertex update of orthogonalize_cage (thread_local: each worker of
+/// parallel_for keeps its own, so the buffers are not reallocated per vertex). The update resets
+/// it first (angles_vertex), so nothing carries over from one vertex, or one call, to the next.
+struct OrthogonalizeScratch {
+  // The corner angles of v's counted faces from the last energy(v), for the gradient and the
+  // fold test at the same position: face_angle_start[k] = first angle of the k-th face of
+  // vf_range(v), -1 when not counted.
+  std::vector<double> face_angles;
+  std::vector<int> face_angle_start;
+  VertexHandle angles_vertex;
+  Vec3d angles_position{0, 0, 0};
+  // Fold state and smallest scaled Jacobian of v's faces before the step (vf_range order).
+  std::vector<int> state_before;
+  std::vector<double> jacobian_before;
+};
+
+OrthogonalizeScratch& orthogonalize_scratch() {
+  static thread_local OrthogonalizeScratch s;
+  return s;
+}
+
+/// Greedy colouring of `vertices` (taken in the given order, vertex index order here) such that
+/// no two vertices of one colour lie on a common face: each takes the smallest colour not used by
+/// an already coloured vertex of its faces. Returns the vertices per colour, in the given order.
+std::vector<std::vector<VertexHandle>> colour_by_faces(const PolyMesh& m, const std::vector<VertexHandle>& vertices) {
+  std::vector<int> colour(m.n_vertices(), -1);
+  std::vector<std::vector<VertexHandle>> classes;
+  std::vector<char> used;
+  for (VertexHandle v : vertices) {
+    used.assign(classes.size() + 1, 0);
+    for (auto f : m.vf_range(v))
+      for (auto u : m.fv_range(f))
+        if (colour[u.idx()] >= 0) used[colour[u.idx()]] = 1;
+    const int c = static_cast<int>(std::find(used.begin(), used.end(), 0) - used.begin());
+    if (c == static_cast<int>(classes.size())) classes.emplace_back();
+    colour[v.idx()] = c;
+    classes[c].push_back(v);
+  }
+  return classes;
+}
+}  // namespace
+
+// Parallel schedule (deterministic for any thread count). A vertex update (the body of the
+// colour loop below) reads the positions and the cached normals of the vertices of v's faces,
+// the frames of v's edges and the Jacobians of v's faces, and writes only v's position, v's
+// walk hint in `geo`, the frames of v's edges, the Jacobians of v's faces and moved[v]. Two
+// vertices of one colour share no face (hence no edge), so within a colour no update reads what
+// another writes: the updates of a colour commute and parallel_for (static partitions) gives the
+// same positions as the serial loop, for any thread count. The normals are held fixed within a
+// sweep, as in the serial Gauss-Seidel sweep: they are all computed (in parallel, each from the
+// positions at the end of the previous sweep) before the sweep starts, so no update computes one
+// lazily from positions another thread is moving. The colours run in order, so a vertex sees
+// its neighbours' moves of earlier colours of the same sweep (Gauss-Seidel, not Jacobi).
 OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
   if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
   if (!(o.max_step > 0)) throw UsageError("orthogonalization max_step must be > 0");
   if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
+  if (o.threads < 0) throw UsageError("orthogonalization threads must be >= 0");
+  const int threads = resolve_threads(o.threads);
   OrthogonalizeStats st;
   CageGeometry geo(cage, &M);
   const double h = median_edge_length(cage);
   if (!(h > 0)) return st;
+  // The vertices whose normals a sweep or mean_deviation reads: those of every face (the free
+  // vertices' faces and the counted faces are among them). Computed in parallel up front and
+  // after each sweep's invalidation, so that all other reads of the normals are read-only.
+  std::vector<VertexHandle> on_faces;
+  for (auto v : cage.vertices())
+    if (!cage.is_isolated(v)) on_faces.push_back(v);
+  auto refresh_normals = [&] {
+    parallel_for(threads, static_cast<int>(on_faces.size()), [&](int i) { geo.normal(on_faces[i]); });
+  };
+  refresh_normals();
   // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
   std::vector<char> counted(cage.n_faces(), 0), flat(cage.n_halfedges(), 0);
   std::vector<int> face_valence(cage.n_faces(), 0);
@@ -160,13 +227,16 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     if (any) free_vertices.push_back(v);
   }
   st.free_vertices = static_cast<int>(free_vertices.size());
+  const std::vector<std::vector<VertexHandle>> colours = colour_by_faces(cage, free_vertices);
+  st.colours = static_cast<int>(colours.size());
   st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
   // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1).
   std::vector<Frame> edge_frame(o.field ? cage.n_edges() : 0);
   std::vector<int> frame_stamp(o.field ? cage.n_edges() : 0, 0);
   int sweep_stamp = 1;
   // The frame at the midpoint of the edge of outgoing halfedge h of v, evaluated at the first
-  // request in a sweep and then held (within a sweep only v's trial positions change).
+  // request in a sweep and then held (within a sweep only v's trial positions change). Only v
+  // touches its edges' entries within a colour.
   auto frame_of = [&](VertexHandle v, HalfedgeHandle h) -> const Frame& {
     const EdgeHandle ed = cage.edge_handle(h);
     if (frame_stamp[ed.idx()] != sweep_stamp) {
@@ -188,17 +258,11 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
     }
     return o.field_weight * e;
   };
-  // The corner angles of v's counted faces from the last energy(v), for the gradient and the fold
-  // test at the same position (they need exactly these angles; only v moves, and the cached
-  // normals do not change within a sweep): face_angle_start[k] = first angle of the k-th face of
-  // vf_range(v), -1 when not counted.
-  std::vector<double> face_angles;
-  std::vector<int> face_angle_start;
-  VertexHandle angles_vertex;
-  Vec3d angles_position(0, 0, 0);
-  auto angles_current = [&](VertexHandle v, std::size_t k) {
-    return v == angles_vertex && cage.point(v) == angles_position && k < face_angle_start.size() &&
-           face_angle_start[k] >= 0;
+  // Are the angles of the k-th face of v in s those of v's current position? (Only v moves, and
+  // the cached normals do not change within a sweep, so they are exactly what geo would compute.)
+  auto angles_current = [&](const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) {
+    return v == s.angles_vertex && cage.point(v) == s.angles_position && k < s.face_angle_start.size() &&
+           s.face_angle_start[k] >= 0;
   };
   // ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
   // moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
@@ -207,13 +271,13 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
   // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
   // and ∂E/∂v = -I.
-  auto gradient = [&](VertexHandle v) {
+  auto gradient = [&](const OrthogonalizeScratch& s, VertexHandle v) {
     Vec3d g(0, 0, 0);
     std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
       const std::size_t face = k++;
       if (!counted[f.idx()]) continue;
-      const bool cached = angles_current(v, face);
+      const bool cached = angles_current(s, v, face);
       int j = 0;
       for (auto hh : cage.fh_range(f)) {
         const int corner = j++;
@@ -227,7 +291,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         const double la = a.sqrnorm(), lb = b.sqrnorm();
         if (!(la > 0 && lb > 0)) continue;
         const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
-        const double theta = cached ? face_angles[face_angle_start[face] + corner] : geo.corner_angle(hh);
+        const double theta = cached ? s.face_angles[s.face_angle_start[face] + corner] : geo.corner_angle(hh);
         const double c = 2 * (theta - (flat[hh.idx()] ? kPi : 0.5 * kPi));
         if (prev == v) g += c * d_prev;
         if (next == v) g += c * d_next;
@@ -249,23 +313,23 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
       }
     return g;
   };
-  auto energy = [&](VertexHandle v) {
+  auto energy = [&](OrthogonalizeScratch& s, VertexHandle v) {
     double e = 0;
-    face_angles.clear();
-    face_angle_start.clear();
+    s.face_angles.clear();
+    s.face_angle_start.clear();
     for (auto f : cage.vf_range(v)) {
-      face_angle_start.push_back(counted[f.idx()] ? static_cast<int>(face_angles.size()) : -1);
-      if (counted[f.idx()]) e += face_energy(geo, f, flat, &face_angles);
+      s.face_angle_start.push_back(counted[f.idx()] ? static_cast<int>(s.face_angles.size()) : -1);
+      if (counted[f.idx()]) e += face_energy(geo, f, flat, &s.face_angles);
     }
-    angles_vertex = v;
-    angles_position = cage.point(v);
+    s.angles_vertex = v;
+    s.angles_position = cage.point(v);
     if (o.field && o.field_weight > 0) e += field_term(v);
     return e;
   };
   // fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
-  auto face_fold_state = [&](VertexHandle v, FaceHandle f, std::size_t k) {
-    if (angles_current(v, k))
-      return fold_state_of(&face_angles[face_angle_start[k]], face_valence[f.idx()], o.corners);
+  auto face_fold_state = [&](const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f, std::size_t k) {
+    if (angles_current(s, v, k))
+      return fold_state_of(&s.face_angles[s.face_angle_start[k]], face_valence[f.idx()], o.corners);
     return fold_state(geo, f, o.corners);
   };
   // A step must not fold an incident face nor give it more non-convex corners (corner angles in
@@ -273,29 +337,27 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   // normal) below min(before, kMinJacobian): across creases M's vertex normals and the face's
   // plane disagree.
   constexpr double kMinJacobian = 0.2;
-  std::vector<int> state_before;
-  std::vector<double> jacobian_before;
   // Each face's smallest scaled Jacobian as it stands, kept until a corner of the face moves.
   std::vector<double> jacobian_now(cage.n_faces(), 0.0);
   std::vector<char> jacobian_known(cage.n_faces(), 0);
-  auto record_states = [&](VertexHandle v) {
-    state_before.clear();
-    jacobian_before.clear();
+  auto record_states = [&](OrthogonalizeScratch& s, VertexHandle v) {
+    s.state_before.clear();
+    s.jacobian_before.clear();
     std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
-      state_before.push_back(face_fold_state(v, f, k++));
+      s.state_before.push_back(face_fold_state(s, v, f, k++));
       if (!jacobian_known[f.idx()]) {
         jacobian_now[f.idx()] = min_scaled_jacobian(cage, f, flat);
         jacobian_known[f.idx()] = 1;
       }
-      jacobian_before.push_back(jacobian_now[f.idx()]);
+      s.jacobian_before.push_back(jacobian_now[f.idx()]);
     }
   };
-  auto folds = [&](VertexHandle v) {
+  auto folds = [&](const OrthogonalizeScratch& s, VertexHandle v) {
     std::size_t k = 0;
     for (auto f : cage.vf_range(v)) {
-      const int b = state_before[k], a = face_fold_state(v, f, k);
-      const double jb = jacobian_before[k++];
+      const int b = s.state_before[k], a = face_fold_state(s, v, f, k);
+      const double jb = s.jacobian_before[k++];
       if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
       if (min_scaled_jacobian(cage, f, flat) < std::min(jb, kMinJacobian)) return true;
     }
@@ -306,60 +368,70 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   // are revisited; a vertex whose corners are all within kSettledDeg of their targets is skipped.
   constexpr double kSettledRad = 0.25 * kPi / 180.0;
   std::vector<char> active(cage.n_vertices(), 1), moved(cage.n_vertices(), 0);
+  // One vertex's step (see the schedule above for what it reads and writes).
+  auto update = [&](VertexHandle v) {
+    OrthogonalizeScratch& s = orthogonalize_scratch();
+    s.angles_vertex = VertexHandle();
+    const Vec3d p = cage.point(v);
+    const Vec3d n = geo.normal(v);
+    // Tangent basis.
+    Vec3d t1 = std::abs(n[0]) < 0.9 ? OpenMesh::cross(n, Vec3d(1, 0, 0)) : OpenMesh::cross(n, Vec3d(0, 1, 0));
+    if (!(t1.norm() > 0)) return;
+    t1.normalize();
+    const Vec3d t2 = OpenMesh::cross(n, t1);
+    const double e0 = energy(s, v);
+    int corners = 0;
+    for (auto f : cage.vf_range(v))
+      if (counted[f.idx()]) corners += face_valence[f.idx()];
+    if (!(e0 > corners * kSettledRad * kSettledRad)) return;
+    record_states(s, v);
+    auto at = [&](const Vec3d& q) {
+      cage.point(v) = q;
+      return energy(s, v);
+    };
+    double gx, gy;
+    if (o.gradient == OrthogonalizeGradient::Analytic) {
+      const Vec3d G = gradient(s, v);
+      gx = OpenMesh::dot(G, t1);
+      gy = OpenMesh::dot(G, t2);
+    } else {
+      gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
+      gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
+      cage.point(v) = p;
+    }
+    const double g = std::sqrt(gx * gx + gy * gy);
+    if (!(g > 0)) return;
+    // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
+    Vec3d dir = -(gx * t1 + gy * t2) / g;
+    double step = std::min(max_move, e0 / g);
+    bool done = false;
+    for (int k = 0; k < 6 && !done; ++k, step *= 0.5) {
+      Vec3d q = p + step * dir;
+      if (o.back_project) q = geo.project(q, v);
+      cage.point(v) = q;
+      if (energy(s, v) < e0 && !folds(s, v)) done = true;
+    }
+    if (!done) {
+      cage.point(v) = p;
+    } else {
+      moved[v.idx()] = 1;
+      for (auto f : cage.vf_range(v)) jacobian_known[f.idx()] = 0;
+    }
+  };
+  std::vector<VertexHandle> batch;
   for (int it = 0; it < o.iterations; ++it) {
     check_interrupt();
     std::fill(moved.begin(), moved.end(), 0);
-    for (VertexHandle v : free_vertices) {
-      if (!active[v.idx()]) continue;
-      const Vec3d p = cage.point(v);
-      const Vec3d n = geo.normal(v);
-      // Tangent basis.
-      Vec3d t1 = std::abs(n[0]) < 0.9 ? OpenMesh::cross(n, Vec3d(1, 0, 0)) : OpenMesh::cross(n, Vec3d(0, 1, 0));
-      if (!(t1.norm() > 0)) continue;
-      t1.normalize();
-      const Vec3d t2 = OpenMesh::cross(n, t1);
-      const double e0 = energy(v);
-      int corners = 0;
-      for (auto f : cage.vf_range(v))
-        if (counted[f.idx()]) corners += face_valence[f.idx()];
-      if (!(e0 > corners * kSettledRad * kSettledRad)) continue;
-      record_states(v);
-      auto at = [&](const Vec3d& q) {
-        cage.point(v) = q;
-        return energy(v);
-      };
-      double gx, gy;
-      if (o.gradient == OrthogonalizeGradient::Analytic) {
-        const Vec3d G = gradient(v);
-        gx = OpenMesh::dot(G, t1);
-        gy = OpenMesh::dot(G, t2);
-      } else {
-        gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
-        gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
-        cage.point(v) = p;
-      }
-      const double g = std::sqrt(gx * gx + gy * gy);
-      if (!(g > 0)) continue;
-      // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
-      Vec3d dir = -(gx * t1 + gy * t2) / g;
-      double s = std::min(max_move, e0 / g);
-      bool done = false;
-      for (int k = 0; k < 6 && !done; ++k, s *= 0.5) {
-        Vec3d q = p + s * dir;
-        if (o.back_project) q = geo.project(q, v);
-        cage.point(v) = q;
-        if (energy(v) < e0 && !folds(v)) done = true;
-      }
-      if (!done) {
-        cage.point(v) = p;
-      } else {
-        moved[v.idx()] = 1;
-        for (auto f : cage.vf_range(v)) jacobian_known[f.idx()] = 0;
-      }
+    for (const std::vector<VertexHandle>& colour : colours) {
+      batch.clear();
+      for (VertexHandle v : colour)
+        if (active[v.idx()]) batch.push_back(v);
+      parallel_for(threads, static_cast<int>(batch.size()), [&](int i) { update(batch[i]); });
     }
     // Next sweep: the moved vertices and their neighbours.
     // Normals cached for vertices whose 1-ring did not move are still those of their positions:
-    // only the moved vertices' neighbourhoods are dropped.
+    // only the moved vertices' neighbourhoods are dropped, then recomputed (the positions are
+    // now fixed until the next sweep starts).
     std::fill(active.begin(), active.end(), 0);
     for (auto v : cage.vertices())
       if (moved[v.idx()]) {
@@ -367,6 +439,7 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
         for (auto u : cage.vv_range(v)) active[u.idx()] = 1;
         geo.invalidate_around(v);
       }
+    refresh_normals();
     ++st.sweeps;
     ++sweep_stamp;
     const double dev = mean_deviation();

@@ -56,7 +56,9 @@ enum class OrthogonalizeGradient { Analytic, CentralDifference };
 /// steps in its tangent plane on E(v) = Σ (θ − θ*)² over all corners of its incident faces that
 /// have four geometric corners (quads and T-quads), θ* = π/2, or π for flat (T) corners;
 /// a step is kept only when E(v) decreases and no incident face folds or gains a non-convex
-/// corner, then back-projected onto M. Gauss-Seidel sweeps in vertex order (deterministic).
+/// corner, then back-projected onto M. Gauss-Seidel sweeps over a colouring of the free vertices
+/// (no two vertices of a colour share a face; greedy in vertex order): the colours run in order,
+/// the vertices of one colour in parallel, and the result is the same for any thread count.
 struct OrthogonalizeOptions {
   CornerOptions corners;    // which corners are flat (target π) and which faces count
   OrthogonalizeGradient gradient = OrthogonalizeGradient::Analytic;
@@ -69,11 +71,13 @@ struct OrthogonalizeOptions {
   /// midpoint (frames cached per sweep). Keeps the alignment of §3.3 while squaring corners.
   const CrossField* field = nullptr;
   double field_weight = 1.0;
+  int threads = 1;          // worker threads for the vertices of one colour (0 = hardware)
 };
 
 struct OrthogonalizeStats {
   int sweeps = 0;
   int free_vertices = 0;
+  int colours = 0;          // colour classes of the free vertices (sweep phases)
   double mean_deviation_before_deg = 0, mean_deviation_after_deg = 0;  // over the counted corners
 };
 

@@ -68,10 +68,14 @@ CageGeometry::CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface) : 
   // copies M''s prop::kSurfaceLocation; post-processing moves vertices by fractions of an edge):
   // without them each new CageGeometry's first query per vertex was a BVH descent, 5% of a
   // whole fertility run.
+  // The per-vertex caches are sized here, not on first use, so that normal(v) and project(p, v)
+  // may run concurrently for different v (header); they grow lazily only for vertices added later.
+  normals_.resize(cage.n_vertices());
+  cached_.assign(cage.n_vertices(), 0);
+  hint_.assign(cage.n_vertices(), 0);
   OpenMesh::VPropHandleT<SurfaceLocation> loc;
   if (surface_ && cage.get_property_handle(loc, prop::kSurfaceLocation)) {
     const int nf = static_cast<int>(surface_->mesh().n_faces());
-    hint_.assign(cage.n_vertices(), 0);
     for (auto v : cage.vertices()) {
       const FaceHandle f = cage.property(loc, v).face;
       if (f.is_valid() && f.idx() < nf) hint_[static_cast<std::size_t>(v.idx())] = f.idx() + 1;

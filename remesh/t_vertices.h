@@ -41,6 +41,11 @@ CornerKind classify_corner(double angle_rad, const CornerOptions& options);
 /// The normal of a vertex is M's interpolated normal at the closest point (oriented to agree with
 /// the cage's own area-weighted normal); without M (or when M is empty) the cage normal is used.
 /// Normals are cached per vertex; call invalidate() after moving vertices.
+/// Concurrency: the caches are sized for the cage's vertices at construction, so normal(v),
+/// project(p, v) and surface_face(v) may run on several threads at once for different v (each
+/// writes only v's entries; a cached normal is only read). Computing a normal reads the positions
+/// on v's faces, which must not move meanwhile. Vertices added later grow the caches lazily (not
+/// thread-safe).
 class CageGeometry {
  public:
   CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface);

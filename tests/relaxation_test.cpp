@@ -163,17 +163,32 @@ TEST(Orthogonalize, RejectsBadOptions) {
   o = {};
   o.field_weight = -1;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  o = {};
+  o.threads = -1;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
 }
 
 TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
-  // A 6 × 6 grid with jittered interior vertices (up to 0.25 edge lengths) under a constant field
-  // along x and y: squaring the corners alone leaves the edges off the axes where the fixed
-  // boundary and the jitter disagree; with the field term they end closer to the axes.
+  // 6 × 6 grids with jittered interior vertices (up to 0.25 edge lengths), the interior also
+  // turned by 0° or 10° about the centre, under a constant field along x and y: squaring the
+  // corners alone leaves the edges off the axes where the fixed boundary and the jitter disagree;
+  // with the field term they end closer to the axes. Four grids (two seeds), because on a single
+  // one the margin depends on the sweep order: with the coloured sweeps seed 7 unturned gives
+  // 0.144° alone and 0.136° with the field (0.17° and 0.13° in vertex order).
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   std::vector<qc::Frame> frames(M.n_vertices());  // default Frame: x = (1,0,0), y = (0,1,0)
   const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
-  auto sheared = [] { return jittered_grid(6, 0.25, 7); };
+  auto sheared = [](unsigned seed, double turn_deg) {
+    PolyMesh c = jittered_grid(6, 0.25, seed);
+    const double a = turn_deg * M_PI / 180, ca = std::cos(a), sa = std::sin(a);
+    for (auto v : c.vertices()) {
+      if (c.is_boundary(v)) continue;
+      const Vec3d p = c.point(v) - Vec3d(3, 3, 0);
+      c.point(v) = Vec3d(3 + ca * p[0] - sa * p[1], 3 + sa * p[0] + ca * p[1], 0);
+    }
+    return c;
+  };
   auto mean_error_deg = [](const PolyMesh& c) {
     double s = 0;
     int n = 0;
@@ -186,16 +201,24 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
     }
     return s / n * 180 / M_PI;
   };
-  PolyMesh plain = sheared(), aligned = sheared();
-  const double before = mean_error_deg(plain);
-  qc::orthogonalize_cage(plain, index, {});
-  qc::OrthogonalizeOptions o;
-  o.field = &field;
-  qc::orthogonalize_cage(aligned, index, o);
-  const double without = mean_error_deg(plain), with = mean_error_deg(aligned);
-  std::printf("jittered grid: edge error %.2f deg, orthogonalized %.2f, with the field %.2f\n", before, without, with);
-  EXPECT_LT(without, before);
-  EXPECT_LT(with, 0.8 * without);
+  double sum_without = 0, sum_with = 0;
+  for (unsigned seed : {7u, 8u})
+    for (double turn : {0.0, 10.0}) {
+      PolyMesh plain = sheared(seed, turn), aligned = sheared(seed, turn);
+      const double before = mean_error_deg(plain);
+      qc::orthogonalize_cage(plain, index, {});
+      qc::OrthogonalizeOptions o;
+      o.field = &field;
+      qc::orthogonalize_cage(aligned, index, o);
+      const double without = mean_error_deg(plain), with = mean_error_deg(aligned);
+      std::printf("jittered grid (seed %u, turned %.0f deg): edge error %.2f deg, orthogonalized %.3f, with the field %.3f\n",
+                  seed, turn, before, without, with);
+      EXPECT_LT(without, before) << seed << " " << turn;
+      EXPECT_LT(with, without) << seed << " " << turn;
+      sum_without += without;
+      sum_with += with;
+    }
+  EXPECT_LT(sum_with, 0.85 * sum_without);  // measured 0.74
 }
 
 TEST(Orthogonalize, AnalyticGradientMovesAsCentralDifferencesDo) {
@@ -330,6 +353,81 @@ TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
     const Vec3d p = cage.point(vh);
     EXPECT_GE(p[2], -1e-12);
     EXPECT_LE(p[2], H + 1e-12);
+  }
+}
+
+/// A cage of nu × nv quads around the cylinder M (radius r, height H), interior vertices jittered
+/// by up to `amp` cells in the tangent directions, then projected onto M.
+PolyMesh jittered_cylinder_cage(const qc::SurfaceIndex& M, double r, double H, int nu, int nv, double amp) {
+  PolyMesh cage;
+  std::vector<qc::VertexHandle> v;
+  Lcg rng{4242};
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      double a = 2 * M_PI * i / nu, z = H * j / nv;
+      if (j > 0 && j < nv) {
+        a += amp * (2 * M_PI / nu) * rng.next();
+        z += amp * (H / nv) * rng.next();
+      }
+      v.push_back(cage.add_vertex(M.closest(Vec3d(r * std::cos(a), r * std::sin(a), z)).point));
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const int i2 = (i + 1) % nu;
+      cage.add_face({v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]});
+    }
+  return cage;
+}
+
+TEST(Orthogonalize, SameResultForAnyThreadCount) {
+  // The colours of the sweep run in parallel (relaxation.cpp): one and two threads must give the
+  // same positions bit for bit. The cages are large enough (> 256 free vertices per colour) for
+  // parallel_for to split them: a curved one (normals and back-projection onto a cylinder), and
+  // a planar grid under a constant field (the per-edge frame cache).
+  const qc::TriMesh cyl = cylinder(1.0, 2.0, 256, 64);
+  const qc::SurfaceIndex cyl_index(cyl);
+  const qc::TriMesh plane = plane_square();
+  const qc::SurfaceIndex plane_index(plane);
+  std::vector<qc::Frame> frames(plane.n_vertices());
+  const qc::CrossField field = qc::CrossField::from_vertex_frames(plane, frames);
+  struct Case {
+    const char* name;
+    PolyMesh cage;
+    const qc::SurfaceIndex* M;
+    const qc::CrossField* field;
+    int colours;  // greedy colouring of the free vertices (-1: not checked)
+  };
+  std::vector<Case> cases;
+  cases.push_back({"cylinder", jittered_cylinder_cage(cyl_index, 1.0, 2.0, 96, 48, 0.3), &cyl_index, nullptr, -1});
+  // Row-major grid: greedy colouring in index order gives the 2 × 2 pattern.
+  cases.push_back({"grid with field", jittered_grid(64, 0.25, 5), &plane_index, &field, 4});
+  for (const Case& c : cases) {
+    PolyMesh one = c.cage, two = c.cage;
+    qc::OrthogonalizeOptions o;
+    o.field = c.field;
+    o.threads = 1;
+    const qc::OrthogonalizeStats s1 = qc::orthogonalize_cage(one, *c.M, o);
+    o.threads = 2;
+    const qc::OrthogonalizeStats s2 = qc::orthogonalize_cage(two, *c.M, o);
+    EXPECT_GT(s1.free_vertices, 4 * 256) << c.name;
+    if (c.colours > 0) {
+      EXPECT_EQ(s1.colours, c.colours) << c.name;
+    }
+    EXPECT_EQ(s1.colours, s2.colours) << c.name;
+    EXPECT_EQ(s1.sweeps, s2.sweeps) << c.name;
+    EXPECT_GT(s1.sweeps, 1) << c.name;
+    EXPECT_EQ(s1.mean_deviation_after_deg, s2.mean_deviation_after_deg) << c.name;
+    EXPECT_LT(s1.mean_deviation_after_deg, 0.7 * s1.mean_deviation_before_deg)
+        << c.name << ": " << s1.mean_deviation_before_deg << " -> " << s1.mean_deviation_after_deg;
+    int differ = 0, moved = 0;
+    for (auto v : one.vertices()) {
+      differ += one.point(v) != two.point(v);
+      moved += one.point(v) != c.cage.point(v);
+    }
+    EXPECT_EQ(differ, 0) << c.name;
+    EXPECT_GT(moved, s1.free_vertices / 2) << c.name;
+    std::printf("%s: %d free vertices, %d colours, %d sweeps, mean deviation %.2f -> %.2f deg\n", c.name,
+                s1.free_vertices, s1.colours, s1.sweeps, s1.mean_deviation_before_deg, s1.mean_deviation_after_deg);
   }
 }
 
