@@ -262,6 +262,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     fin.target_faces = 0;
     // The orthogonalization keeps the cage's edges on the cross field (relaxation.h).
     fin.orthogonalize_options.field = &field;
+    fin.threads = o.threads;  // the orthogonalization's colours (relaxation.h)
     const PostprocessStats S = qc::postprocess(R.cage, ref.surface(), fin, progress);
     R.post.relax = S.relax;
     R.post.relax_iterations = S.relax_iterations;

@@ -100,7 +100,7 @@ struct RemeshOptions {
   /// target_faces / kPureQuadFacesPerFace).
   bool pure_quad = false;
   PureQuadOptions pure;
-  int threads = 1;                  // worker threads of the alignment stage (0 = hardware)
+  int threads = 1;                  // worker threads of the alignment and orthogonalization (0 = hardware)
   /// Memory guard (issue 9): remesh() refuses, with a UsageError naming the estimate, a run whose
   /// output (target_faces, or the isotropic resolution when target_faces is 0) would exceed this
   /// many faces; peak memory is roughly 2 KB per output face. 0 = no limit.

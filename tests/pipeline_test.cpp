@@ -226,15 +226,22 @@ TEST(Pipeline, DeterministicAcrossThreadCounts) {
   so.samples = 1500;
   so.seed = 9;
   AnalyticShape s = make_torus(2.0, 0.6, so);
-  RemeshOptions o = no_post(500);
-  o.alignment.iterations = 15;
-  o.no_post_alignment_iterations = 0;  // keep the 15
-  RemeshResult a = remesh(s.mesh, o);
-  o.threads = 2;
-  RemeshResult b = remesh(s.mesh, o);
-  ASSERT_EQ(a.cage.n_vertices(), b.cage.n_vertices());
-  ASSERT_EQ(a.cage.n_faces(), b.cage.n_faces());
-  for (auto v : a.cage.vertices()) ASSERT_EQ(a.cage.point(v), b.cage.point(v));
+  // Without and with post-processing (whose orthogonalization runs over vertex colours in
+  // parallel, relaxation.h).
+  for (const bool post : {false, true}) {
+    RemeshOptions o = no_post(500);
+    o.postprocess = post;
+    o.alignment.iterations = 15;
+    o.no_post_alignment_iterations = 0;  // keep the 15
+    o.threads = 1;
+    RemeshResult a = remesh(s.mesh, o);
+    o.threads = 2;
+    RemeshResult b = remesh(s.mesh, o);
+    ASSERT_EQ(a.cage.n_vertices(), b.cage.n_vertices()) << post;
+    ASSERT_EQ(a.cage.n_faces(), b.cage.n_faces()) << post;
+    for (auto v : a.cage.vertices()) ASSERT_EQ(a.cage.point(v), b.cage.point(v)) << post;
+    if (post) EXPECT_GT(a.post.orthogonalize.colours, 2);
+  }
 }
 
 TEST(Pipeline, RejectsEmptyMeshAndBadOptions) {

@@ -109,7 +109,7 @@ CommandRegistrar reg(
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
       {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
-      {"threads", "T", "threads of the alignment stage (0 = all cores; output does not depend on it)", "0"},
+      {"threads", "T", "threads of the alignment and the orthogonalization (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
       {"progress", "", "progress bar on stderr (stage, iteration, percent); shown only on a terminal", ""},
