@@ -70,7 +70,10 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   if (threads < 0) throw UsageError("threads must be >= 0");
   o.target_faces = target_faces;
   o.isotropic.omega = omega;
-  if (iterations) o.alignment.iterations = *iterations;
+  if (iterations) {  // also with post = False (RemeshOptions::no_post_alignment_iterations)
+    o.alignment.iterations = *iterations;
+    o.no_post_alignment_iterations = 0;
+  }
   o.postprocess = post;
   o.reference.features.angle_deg = feature_angle;
   o.threads = threads;
@@ -200,9 +203,9 @@ PYBIND11_MODULE(quadcage, m) {
 V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
 repaired like files are (remesh/repair.h). target_faces: requested output face count (0 = the
 isotropic stage's own resolution); omega: weight of the isotropic stage's alignment term (§3.2,
-Eq. 1); iterations: alignment iterations (None = default); post: run §3.4.1/§3.4.2
-post-processing; feature_angle: dihedral angle (degrees) of feature edges; threads: alignment
-threads (0 = hardware).
+Eq. 1); iterations: alignment iterations (None = 50, 70 with post = False); post: run §3.4.1/§3.4.2
+post-processing; feature_angle: dihedral angle (degrees) of feature edges; threads: threads of
+the alignment and the orthogonalization (0 = hardware; the result does not depend on it).
 
 Returns (V_out (k,3) float64, faces list of lists of int), plus a stats dict (the --report JSON
 with an extra "creases": [[v0, v1, sharpness], ...]) when return_stats=True. Releases the GIL.)doc");
