@@ -317,51 +317,13 @@ qc::TriMesh cylinder(double r, double H, int nu, int nv) {
   return m;
 }
 
-TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
-  const double r = 1.0, H = 2.0;
-  const qc::TriMesh M = cylinder(r, H, 256, 32);
-  const qc::SurfaceIndex index(M);
-  // Quad cage: 24 around x 8 up, vertices on the fine cylinder's circles (projected), jittered in
-  // the tangent directions then projected back.
-  const int nu = 24, nv = 8;
-  PolyMesh cage;
-  std::vector<qc::VertexHandle> v;
-  Lcg rng{777};
-  for (int j = 0; j <= nv; ++j)
-    for (int i = 0; i < nu; ++i) {
-      double a = 2 * M_PI * i / nu, z = H * j / nv;
-      if (j > 0 && j < nv) {
-        a += 0.3 * (2 * M_PI / nu) * rng.next();
-        z += 0.3 * (H / nv) * rng.next();
-      }
-      const Vec3d p(r * std::cos(a), r * std::sin(a), z);
-      v.push_back(cage.add_vertex(index.closest(p).point));
-    }
-  for (int j = 0; j < nv; ++j)
-    for (int i = 0; i < nu; ++i) {
-      const int i2 = (i + 1) % nu;
-      cage.add_face({v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]});
-    }
-  const double before = mean_angle_deviation(cage);
-  qc::CageRelaxOptions o;
-  o.iterations = 30;
-  qc::relax_cage(cage, index, o);
-  const double after = mean_angle_deviation(cage);
-  EXPECT_LT(after, before / 3.0) << "before " << before << " after " << after;
-  for (auto vh : cage.vertices()) {
-    EXPECT_LE(index.closest(cage.point(vh)).distance, 1e-9);
-    const Vec3d p = cage.point(vh);
-    EXPECT_GE(p[2], -1e-12);
-    EXPECT_LE(p[2], H + 1e-12);
-  }
-}
-
 /// A cage of nu × nv quads around the cylinder M (radius r, height H), interior vertices jittered
-/// by up to `amp` cells in the tangent directions, then projected onto M.
-PolyMesh jittered_cylinder_cage(const qc::SurfaceIndex& M, double r, double H, int nu, int nv, double amp) {
+/// by up to `amp` cells in the tangent directions (Lcg seed), then projected onto M.
+PolyMesh jittered_cylinder_cage(const qc::SurfaceIndex& M, double r, double H, int nu, int nv, double amp,
+                                std::uint64_t seed) {
   PolyMesh cage;
   std::vector<qc::VertexHandle> v;
-  Lcg rng{4242};
+  Lcg rng{seed};
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i < nu; ++i) {
       double a = 2 * M_PI * i / nu, z = H * j / nv;
@@ -377,6 +339,27 @@ PolyMesh jittered_cylinder_cage(const qc::SurfaceIndex& M, double r, double H, i
       cage.add_face({v[j * nu + i], v[j * nu + i2], v[(j + 1) * nu + i2], v[(j + 1) * nu + i]});
     }
   return cage;
+}
+
+TEST(Relaxation, CurvedSurfaceStaysOnMAndImproves) {
+  const double r = 1.0, H = 2.0;
+  const qc::TriMesh M = cylinder(r, H, 256, 32);
+  const qc::SurfaceIndex index(M);
+  // Quad cage: 24 around x 8 up, vertices on the fine cylinder's circles (projected), jittered in
+  // the tangent directions then projected back.
+  PolyMesh cage = jittered_cylinder_cage(index, r, H, 24, 8, 0.3, 777);
+  const double before = mean_angle_deviation(cage);
+  qc::CageRelaxOptions o;
+  o.iterations = 30;
+  qc::relax_cage(cage, index, o);
+  const double after = mean_angle_deviation(cage);
+  EXPECT_LT(after, before / 3.0) << "before " << before << " after " << after;
+  for (auto vh : cage.vertices()) {
+    EXPECT_LE(index.closest(cage.point(vh)).distance, 1e-9);
+    const Vec3d p = cage.point(vh);
+    EXPECT_GE(p[2], -1e-12);
+    EXPECT_LE(p[2], H + 1e-12);
+  }
 }
 
 TEST(Orthogonalize, SameResultForAnyThreadCount) {
@@ -398,7 +381,7 @@ TEST(Orthogonalize, SameResultForAnyThreadCount) {
     int colours;  // greedy colouring of the free vertices (-1: not checked)
   };
   std::vector<Case> cases;
-  cases.push_back({"cylinder", jittered_cylinder_cage(cyl_index, 1.0, 2.0, 96, 48, 0.3), &cyl_index, nullptr, -1});
+  cases.push_back({"cylinder", jittered_cylinder_cage(cyl_index, 1.0, 2.0, 96, 48, 0.3, 4242), &cyl_index, nullptr, -1});
   // Row-major grid: greedy colouring in index order gives the 2 × 2 pattern.
   cases.push_back({"grid with field", jittered_grid(64, 0.25, 5), &plane_index, &field, 4});
   for (const Case& c : cases) {
