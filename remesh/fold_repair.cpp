@@ -13,26 +13,18 @@ namespace qc {
 
 namespace {
 
-/// A face of M near cage face f for the exact closest-point queries of flipped_against: the
-/// location on M of f's first corner when the cage carries prop::kSurfaceLocation (the quad
-/// extraction copies M''s; vertices moved since are a short way off). Only a start: the answers
-/// do not depend on it. Each repair pass tests every face, and without a start each test was a
-/// whole BVH descent.
-struct SurfaceHints {
-  OpenMesh::VPropHandleT<SurfaceLocation> loc;
-  bool has = false;
-  int faces_of_M = 0;
-  SurfaceHints(const PolyMesh& m, const SurfaceIndex& M)
-      : has(m.get_property_handle(loc, prop::kSurfaceLocation)), faces_of_M(static_cast<int>(M.mesh().n_faces())) {}
-  FaceHandle near(const PolyMesh& m, FaceHandle f) const {
-    if (!has) return FaceHandle();
-    const FaceHandle h = m.property(loc, m.from_vertex_handle(m.halfedge_handle(f))).face;
-    return h.is_valid() && h.idx() < faces_of_M ? h : FaceHandle();
-  }
-};
+/// A face of M near cage face f, to start the exact closest-point queries of flipped_against:
+/// what `geo` knows for f's first corner (the cage's prop::kSurfaceLocation, which the quad
+/// extraction copies from M'; vertices moved since are a short way off). Only a start: the
+/// answers do not depend on it. Each repair pass tests every face, and without a start each test
+/// was a whole BVH descent.
+FaceHandle near_face(const CageGeometry& geo, FaceHandle f) {
+  const PolyMesh& m = geo.cage();
+  return geo.surface_face(m.from_vertex_handle(m.halfedge_handle(f)));
+}
 
-bool is_flipped(const PolyMesh& m, const SurfaceIndex& M, FaceHandle f, const SurfaceHints& hints) {
-  return flipped_against(M, face_polygon(m, f), hints.near(m, f)) == 1;
+bool is_flipped(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
+  return flipped_against(M, face_polygon(geo.cage(), f), near_face(geo, f)) == 1;
 }
 
 /// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
@@ -61,8 +53,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
     throw UsageError("repair_folds: max_merged_vertices must be >= 3 and max_passes >= 0");
   FoldRepairStats st;
   if (M.num_triangles() == 0) return st;
-  const CageGeometry geo(cage, &M);  // its feature tests only (no vertex normals are used)
-  const SurfaceHints hints(cage, M);
+  const CageGeometry geo(cage, &M);  // feature tests and surface_face (no vertex normals are used)
   OpenMesh::VPropHandleT<int> fvert;
   const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
   auto movable = [&](VertexHandle v) {
@@ -72,11 +63,11 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
   for (int pass = 0; pass < o.max_passes; ++pass) {
     std::vector<FaceHandle> flipped;
     for (auto f : cage.faces())
-      if (!cage.status(f).deleted() && is_flipped(cage, M, f, hints)) flipped.push_back(f);
+      if (!cage.status(f).deleted() && is_flipped(geo, M, f)) flipped.push_back(f);
     if (pass == 0) st.flipped_before = static_cast<int>(flipped.size());
     bool changed = false;
     for (FaceHandle f : flipped) {
-      if (cage.status(f).deleted() || !is_flipped(cage, M, f, hints)) continue;
+      if (cage.status(f).deleted() || !is_flipped(geo, M, f)) continue;
       // 1. Merge with a neighbour across one of f's edges.
       HalfedgeHandle best;
       int best_size_dev = 0;
@@ -92,7 +83,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
         std::vector<Vec3d> p;
         for (auto v : cyc) p.push_back(cage.point(v));
-        const double agree = orientation_against(M, p, hints.near(cage, f));
+        const double agree = orientation_against(M, p, near_face(geo, f));
         if (!(agree >= 0)) continue;  // flipped, or the test does not apply
         const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
         if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
@@ -123,7 +114,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         std::vector<bool> was_flipped;
         int before = 0, after = 0;
         for (auto g : cage.vf_range(v)) {
-          was_flipped.push_back(is_flipped(cage, M, g, hints));
+          was_flipped.push_back(is_flipped(geo, M, g));
           before += was_flipped.back() ? 1 : 0;
         }
         cage.set_point(v, M.closest(mean / static_cast<double>(k)).point);
@@ -131,7 +122,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         std::size_t i = 0;
         for (auto g : cage.vf_range(v)) {
           const std::vector<Vec3d> p = face_polygon(cage, g);
-          const bool now = flipped_against(M, p, hints.near(cage, g)) == 1;
+          const bool now = flipped_against(M, p, near_face(geo, g)) == 1;
           after += now ? 1 : 0;
           if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
           ++i;
@@ -147,7 +138,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
     if (!changed) break;
   }
   if (removed) cage.garbage_collection();
-  for (auto f : cage.faces()) st.flipped_after += is_flipped(cage, M, f, hints) ? 1 : 0;
+  for (auto f : cage.faces()) st.flipped_after += is_flipped(geo, M, f) ? 1 : 0;
   return st;
 }
 

@@ -821,13 +821,14 @@ int remove_chain(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOpti
 /// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
 /// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
 /// per triangle): on a curved n-gon the largest distance is often off the centroids.
-double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above) {
+/// `start`: a face of M near the polygon (or invalid) for the first sample's query.
+double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start) {
   const size_t k = p.size();
   Vec3d c(0, 0, 0);
   for (const auto& q : p) c += q;
-  // Each sample starts its query at the previous sample's face (closest_from: the same answer as
-  // closest, found sooner for neighbouring points).
-  FaceHandle hint;
+  // Each sample starts its query at the previous sample's face, the first at `start`
+  // (closest_from: the same answer as closest, found sooner for neighbouring points).
+  FaceHandle hint = start;
   auto distance = [&](const Vec3d& q) {
     const ClosestPoint cp = M.closest_from(q, hint);
     if (cp.location.face.is_valid()) hint = cp.location.face;
@@ -849,9 +850,11 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
   return e;
 }
 
-/// fan_error of the face as written.
-double face_surface_error(const PolyMesh& cage, const SurfaceIndex& M, FaceHandle f, double dense_above) {
-  return fan_error(face_polygon(cage, f), M, dense_above);
+/// fan_error of the face as written, its queries started at the face of M that `geo` knows for
+/// the face's first corner (the cage's prop::kSurfaceLocation or a later walk).
+double face_surface_error(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f, double dense_above) {
+  const PolyMesh& cage = geo.cage();
+  return fan_error(face_polygon(cage, f), M, dense_above, geo.surface_face(cage.from_vertex_handle(cage.halfedge_handle(f))));
 }
 }  // namespace
 
@@ -890,8 +893,8 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     own_error.resize(cage.n_faces(), 0.0);
     for (auto f : cage.faces())
       if (error[f.idx()] < 0) {
-        error[f.idx()] = own_error[f.idx()] = face_surface_error(cage, M, f, 0.5 * limit);
-        flipped[f.idx()] = flipped_against(M, face_polygon(cage, f)) == 1 ? 1 : 0;
+        error[f.idx()] = own_error[f.idx()] = face_surface_error(geo, M, f, 0.5 * limit);
+        flipped[f.idx()] = flipped_against(M, face_polygon(cage, f), geo.surface_face(cage.from_vertex_handle(cage.halfedge_handle(f)))) == 1 ? 1 : 0;
       }
   };
   auto count_over = [&] {
@@ -1033,12 +1036,13 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     for (auto h : cage.fh_range(f)) hs.push_back(h);
     const std::vector<Vec3d> p = face_polygon(cage, f);
     const std::size_t k = p.size();
-    double best = fan_error(p, M, 0.0);
+    const FaceHandle start = geo.surface_face(cage.from_vertex_handle(hs[0]));
+    double best = fan_error(p, M, 0.0, start);
     std::size_t best_r = 0;
     for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
       std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
       q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
-      const double e = fan_error(q, M, 0.0);
+      const double e = fan_error(q, M, 0.0, start);
       if (e < best - 1e-15) {
         best = e;
         best_r = r;
