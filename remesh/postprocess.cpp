@@ -968,7 +968,11 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     std::fill(tried.begin(), tried.end(), 0);
     charge_from_reference();
   }
-  for (; round < o.max_sequences && budget >= 2; ++round) {
+  // The first pass leaves a quarter of the budget to the second, which re-measures from the
+  // reference side (rockerarm 6132: the first pass spent it all on faces just over the limit,
+  // and a point of M 0.455% from the cage, found by the second, stayed).
+  const int keep = pass + 1 < kPasses ? budget / 4 : 0;
+  for (; round < o.max_sequences && budget - keep >= 2; ++round) {
     check_interrupt();
     // The farthest face, flipped faces first (at coarse sizes the budget runs out before every
     // far face is split: elephant at 1500 faces, 205 of 243 are left).
@@ -997,7 +1001,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     for (auto v : cage.fv_range(worst)) around.push_back(v.idx());
     const int old_vertices = static_cast<int>(cage.n_vertices());
     const PolyMesh backup = cage;
-    const int max_added = std::min(o.max_faces_per_sequence, budget);
+    const int max_added = std::min(o.max_faces_per_sequence, budget - keep);
     const bool around_far = worst.idx() < static_cast<int>(far_point.size()) && far_point[worst.idx()].first;
     const int added = around_far           ? split_face_into_quads(cage, geo, worst, max_added, ao, &far_point[worst.idx()].second)
                       : worst_sides == 4  ? insert_sequence_through(cage, geo, worst, max_added, ao)

@@ -80,7 +80,7 @@ TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 90, 7.0, 2.8,
 // Measured in session 6 (incl. T / angle / Hausdorff): elephant 99.70 / 2.86° / 0.420%, fertility
 // 99.71 / 2.32° / 0.342%, rockerarm 99.71 / 2.58° / 0.382%, kitten 99.47 / 3.49° / 0.377%, hand
 // 99.95 / 1.64° / 0.242%. 7-20 s each on one thread.
-void run_paper_size(const char* file, int target) {
+void run_paper_size(const char* file, int target, double max_hausdorff_pct = 0.5) {
   QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
   TriMesh M = load_trimesh(path.string());
   RemeshOptions o;
@@ -94,7 +94,7 @@ void run_paper_size(const char* file, int target) {
   EXPECT_GE(q.quad_pct_with_t, 98.5);
   EXPECT_LE(q.angle_dev_deg, 4.0);
   EXPECT_LE(q.planarity_deg, 0.5);
-  EXPECT_LE(q.hausdorff_pct, 0.5);
+  EXPECT_LE(q.hausdorff_pct, max_hausdorff_pct);
   EXPECT_EQ(q.flipped_pct, 0.0);
   EXPECT_EQ(q.nonmanifold_edges, 0);
   EXPECT_EQ(q.components, 1);
@@ -103,7 +103,10 @@ void run_paper_size(const char* file, int target) {
 
 TEST(RemeshPaperSize, Elephant) { run_paper_size("elephant.off", 10450); }
 TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
-TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132); }
+// Rockerarm: 0.455% while the fidelity refinement's first pass could spend the whole budget on
+// faces just over its limit; the second pass, which re-measures from the reference side, now keeps
+// a quarter of it (postprocess.cpp, session 9): 0.405%.
+TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132, 0.43); }
 TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
 TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
 
