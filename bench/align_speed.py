@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Issue 5's speed figure: seconds of the alignment per 10k vertices of M', on 1 and 2 threads.
+
+Runs BM_AlignTorus10k (bench_remesh: a generated torus, ~8.8k isotropic vertices, 50 iterations)
+several times for each thread count, interleaved with an optional baseline binary, and prints the
+best run per binary and thread count with its per-phase seconds. On a shared VM timings can double
+within minutes: the script reads the steal time from /proc/stat around each run and takes the best
+over the runs with less than 5% stolen when there are any. Slow phases without steal happen too
+(session 9: the second vCPU busy elsewhere, two threads no faster than one), so compare against a
+baseline binary run interleaved, and trust callgrind instruction counts for small changes.
+
+  /usr/bin/python3 bench/align_speed.py [--bench build/bin/bench_remesh] [--baseline OTHER] [--runs 5]
+"""
+import argparse, re, subprocess, sys
+
+
+def cpu_times():
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    steal = v[7] if len(v) > 7 else 0
+    return sum(v), steal
+
+
+def run_once(exe, threads):
+    t0, s0 = cpu_times()
+    p = subprocess.run([exe, f"--benchmark_filter=BM_AlignTorus10k/{threads}/"], capture_output=True, text=True)
+    t1, s1 = cpu_times()
+    line = next((l for l in p.stdout.splitlines() if l.startswith("BM_AlignTorus10k")), None)
+    if p.returncode != 0 or line is None:
+        sys.exit(f"error: {exe}: benchmark failed: {p.stderr.strip()[:200]}")
+    seconds = float(line.split()[1])
+    counters = dict(re.findall(r"(\w+)=([0-9.]+k?)", line))
+    vertices = float(counters["vertices"].rstrip("k")) * (1000 if counters["vertices"].endswith("k") else 1)
+    steal = (s1 - s0) / max(1, t1 - t0)
+    return {"seconds": seconds, "vertices": vertices, "steal": steal,
+            "phases": {k[2:]: float(v) for k, v in counters.items() if k.startswith("s_")}}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bench", default="build/bin/bench_remesh")
+    ap.add_argument("--baseline", help="another bench_remesh binary, run interleaved")
+    ap.add_argument("--runs", type=int, default=5)
+    a = ap.parse_args()
+    exes = [a.bench] + ([a.baseline] if a.baseline else [])
+    results = {(e, t): [] for e in exes for t in (1, 2)}
+    for r in range(a.runs):
+        for e in exes:
+            for t in (1, 2):
+                results[(e, t)].append(run_once(e, t))
+    for (e, t), runs in results.items():
+        quiet = [x for x in runs if x["steal"] <= 0.05]
+        pool = quiet or runs
+        best = min(pool, key=lambda x: x["seconds"])
+        per10k = best["seconds"] * 10000 / best["vertices"]
+        phases = ", ".join(f"{k} {v:.3f}" for k, v in sorted(best["phases"].items()))
+        every = " ".join("%.2f" % x["seconds"] for x in runs)
+        print(f"{e} threads {t}: best {best['seconds']:.3f} s = {per10k:.2f} s per 10k vertices "
+              f"({len(quiet)}/{len(runs)} runs without steal; all: {every}) [{phases}]")
+
+
+if __name__ == "__main__":
+    main()
