@@ -13,18 +13,12 @@ namespace qc {
 
 namespace {
 
-/// A face of M near cage face f, to start the exact closest-point queries of flipped_against:
-/// what `geo` knows for f's first corner (the cage's prop::kSurfaceLocation, which the quad
-/// extraction copies from M'; vertices moved since are a short way off). Only a start: the
-/// answers do not depend on it. Each repair pass tests every face, and without a start each test
-/// was a whole BVH descent.
-FaceHandle near_face(const CageGeometry& geo, FaceHandle f) {
-  const PolyMesh& m = geo.cage();
-  return geo.surface_face(m.from_vertex_handle(m.halfedge_handle(f)));
-}
-
+/// flipped_against with the query started at a face of M near f (CageGeometry::surface_face: the
+/// cage's prop::kSurfaceLocation, which the quad extraction copies from M'; the answer does not
+/// depend on it). Each repair pass tests every face, and without a start each test was a whole
+/// BVH descent.
 bool is_flipped(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
-  return flipped_against(M, face_polygon(geo.cage(), f), near_face(geo, f)) == 1;
+  return flipped_against(M, face_polygon(geo.cage(), f), geo.surface_face(f)) == 1;
 }
 
 /// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
@@ -83,7 +77,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
         std::vector<Vec3d> p;
         for (auto v : cyc) p.push_back(cage.point(v));
-        const double agree = orientation_against(M, p, near_face(geo, f));
+        const double agree = orientation_against(M, p, geo.surface_face(f));
         if (!(agree >= 0)) continue;  // flipped, or the test does not apply
         const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
         if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
@@ -122,7 +116,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         std::size_t i = 0;
         for (auto g : cage.vf_range(v)) {
           const std::vector<Vec3d> p = face_polygon(cage, g);
-          const bool now = flipped_against(M, p, near_face(geo, g)) == 1;
+          const bool now = flipped_against(M, p, geo.surface_face(g)) == 1;
           after += now ? 1 : 0;
           if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
           ++i;

@@ -853,8 +853,7 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
 /// fan_error of the face as written, its queries started at the face of M that `geo` knows for
 /// the face's first corner (the cage's prop::kSurfaceLocation or a later walk).
 double face_surface_error(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f, double dense_above) {
-  const PolyMesh& cage = geo.cage();
-  return fan_error(face_polygon(cage, f), M, dense_above, geo.surface_face(cage.from_vertex_handle(cage.halfedge_handle(f))));
+  return fan_error(face_polygon(geo.cage(), f), M, dense_above, geo.surface_face(f));
 }
 }  // namespace
 
@@ -894,7 +893,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     for (auto f : cage.faces())
       if (error[f.idx()] < 0) {
         error[f.idx()] = own_error[f.idx()] = face_surface_error(geo, M, f, 0.5 * limit);
-        flipped[f.idx()] = flipped_against(M, face_polygon(cage, f), geo.surface_face(cage.from_vertex_handle(cage.halfedge_handle(f)))) == 1 ? 1 : 0;
+        flipped[f.idx()] = flipped_against(M, face_polygon(cage, f), geo.surface_face(f)) == 1 ? 1 : 0;
       }
   };
   auto count_over = [&] {
@@ -1040,7 +1039,7 @@ FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const Fide
     for (auto h : cage.fh_range(f)) hs.push_back(h);
     const std::vector<Vec3d> p = face_polygon(cage, f);
     const std::size_t k = p.size();
-    const FaceHandle start = geo.surface_face(cage.from_vertex_handle(hs[0]));
+    const FaceHandle start = geo.surface_face(f);
     double best = fan_error(p, M, 0.0, start);
     std::size_t best_r = 0;
     for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {

@@ -63,11 +63,7 @@ int fold_state_of(const double* a, int n, const CornerOptions& o) {
 int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   double small[16];
   std::vector<double> big;
-  int n = 0;
-  for (auto h : geo.cage().fh_range(f)) {
-    (void)h;
-    ++n;
-  }
+  const int n = static_cast<int>(geo.cage().valence(f));
   if (n > 16) big.resize(n);
   double* a = n > 16 ? big.data() : small;
   int k = 0;

@@ -180,6 +180,10 @@ FaceHandle CageGeometry::surface_face(VertexHandle v) const {
   return i < hint_.size() ? FaceHandle(hint_[i] - 1) : FaceHandle();
 }
 
+FaceHandle CageGeometry::surface_face(FaceHandle f) const {
+  return surface_face(cage_->from_vertex_handle(cage_->halfedge_handle(f)));
+}
+
 // ---------------------------------------------------------------------------------------------
 // T-vertices
 

@@ -77,6 +77,9 @@ class CageGeometry {
   /// That face of M for v (invalid when none is known yet): a hint for closest_from. A cage that
   /// carries prop::kSurfaceLocation (faces of `surface`) starts with those faces.
   FaceHandle surface_face(VertexHandle v) const;
+  /// A face of M near cage face f: surface_face of its first corner (from_vertex of its halfedge,
+  /// the writers' first corner). A start for the exact queries of the face's samples.
+  FaceHandle surface_face(FaceHandle f) const;
   const SurfaceIndex* surface() const { return surface_; }
   const PolyMesh& cage() const { return *cage_; }
 

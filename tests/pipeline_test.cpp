@@ -240,7 +240,9 @@ TEST(Pipeline, DeterministicAcrossThreadCounts) {
     ASSERT_EQ(a.cage.n_vertices(), b.cage.n_vertices()) << post;
     ASSERT_EQ(a.cage.n_faces(), b.cage.n_faces()) << post;
     for (auto v : a.cage.vertices()) ASSERT_EQ(a.cage.point(v), b.cage.point(v)) << post;
-    if (post) EXPECT_GT(a.post.orthogonalize.colours, 2);
+    if (post) {
+      EXPECT_GT(a.post.orthogonalize.colours, 2);
+    }
   }
 }
 

@@ -380,4 +380,10 @@ TEST(CageGeometry, StartsWalksFromTheCagesSurfaceLocations) {
     ++checked;
   }
   EXPECT_EQ(checked, static_cast<int>(s.mesh.n_vertices()));
+  // A face's start: its first corner's (the writers' first corner).
+  for (auto f : tagged.faces()) {
+    const auto first = tagged.from_vertex_handle(tagged.halfedge_handle(f));
+    ASSERT_EQ(b.surface_face(f), b.surface_face(first));
+    ASSERT_TRUE(b.surface_face(f).is_valid());
+  }
 }
