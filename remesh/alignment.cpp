@@ -717,13 +717,14 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<int> ring_heh;
   std::vector<int> cand;        // per vertex 4 slots: index into the ring (global ring index) or -1
   std::vector<Vec2d> comp;      // compensated candidate coordinates per slot
-  std::vector<char> link;       // per slot: the candidate edge is a chain link
+  std::vector<int> link;        // per slot: -1, or (the candidate edge is a chain link) 4 w + wa for
+                                // its other end w and w's slot of the edge (§4.4)
   std::vector<align_detail::Targets> targets;
   std::vector<int> chain_of, chain_fwd;  // per vertex×parity
   std::vector<Vec2d> disp;
   std::vector<Vec3d> newpos, oldpos;
   std::vector<SurfaceLocation> newloc, oldloc;
-  std::vector<char> ok_ring, moved, fan_mismatch;
+  std::vector<char> ok_ring, moved, fan_mismatch, alive;
   // Chains
   std::vector<int> ch_off, ch_v, ch_f;
   std::vector<double> ch_len;  // link lengths (per chain element, link to the next)
@@ -774,6 +775,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
 
   // projected: the frame at each edge midpoint is evaluated on M (the chord midpoint projected
   // onto M); otherwise it is interpolated from the end vertices' frames (edge_curl).
+  // frames_ahead: the vertices [0, frames_ahead) already have their frames at their current
+  // locations (evaluated during the previous iteration's §3.3 updates, see there).
+  int frames_ahead = 0;
   auto compute_frames = [&](bool projected) {
     const int nv = static_cast<int>(m.n_vertices()), ne = static_cast<int>(m.n_edges());
     vframe.resize(nv);
@@ -781,8 +785,9 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     dev.assign(ne, -1.0);
     parallel_for(threads, nv, [&](int i) {
       const VertexHandle v(i);
-      if (!m.status(v).deleted()) vframe[i] = to_frame3(field.frame_at(m.property(P.loc, v)));
+      if (i >= frames_ahead && !m.status(v).deleted()) vframe[i] = to_frame3(field.frame_at(m.property(P.loc, v)));
     });
+    frames_ahead = 0;
     parallel_for(threads, ne, [&](int i) {
       EdgeHandle e(i);
       if (m.status(e).deleted()) return;
@@ -927,7 +932,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         if (cand[4 * vi + a] >= 0 && ring_heh[cand[4 * vi + a]] == heh) return a;
       return -1;
     };
-    link.assign(4 * nv, 0);
+    link.assign(4 * nv, -1);
     // Chain relaxation only changes the relaxation term, whose weight β is 0 while α decreases
     // (§4.3 schedule): its chains are built from the first iteration with β > 0.
     const bool build_chains = o.aggregation || (o.chain_relaxation && beta > 0);
@@ -938,7 +943,8 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
           HalfedgeHandle h(ring_heh[cand[4 * i + a]]);
           if (dev[m.edge_handle(h).idx()] >= well) continue;
           const int w = m.to_vertex_handle(h).idx();
-          if (slot_of(w, m.opposite_halfedge_handle(h).idx()) >= 0) link[4 * i + a] = 1;
+          const int wa = slot_of(w, m.opposite_halfedge_handle(h).idx());
+          if (wa >= 0) link[4 * i + a] = 4 * w + wa;
         }
       });
     chain_of.assign(2 * nv, -1);
@@ -948,25 +954,26 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     ch_f.clear();
     ch_len.clear();
     chains.clear();
+    // The chain walks below follow the links found in the parallel pass above (no mesh access).
+    auto is_link = [&](int vi, int axis) { return link[4 * vi + axis] >= 0; };
     auto step = [&](int vi, int axis, int* w, int* waxis) {  // follow the link; waxis = axis at w towards vi
-      HalfedgeHandle h(ring_heh[cand[4 * vi + axis]]);
-      *w = m.to_vertex_handle(h).idx();
-      *waxis = slot_of(*w, m.opposite_halfedge_handle(h).idx());
+      const int to = link[4 * vi + axis];
+      *w = to >> 2;
+      *waxis = to & 3;
     };
     if (build_chains) {
       for (int v = 0; v < nv; ++v)
         for (int p = 0; p < 2; ++p) {
           if (chain_of[2 * v + p] >= 0) continue;
-          if (!link[4 * v + p] && !link[4 * v + p + 2]) continue;
+          if (!is_link(v, p) && !is_link(v, p + 2)) continue;
           // Walk backwards to the start (or detect a cycle).
           int s = v, f = p;
           bool cycle = false;
           for (int guard = 0; guard <= nv; ++guard) {
             const int back = (f + 2) & 3;
-            if (!link[4 * s + back]) break;
+            if (!is_link(s, back)) break;
             int w, wa;
             step(s, back, &w, &wa);
-            if (wa < 0) break;
             s = w;
             f = wa;  // at w, the axis towards the previous vertex is the forward axis
             if (s == v && (f & 1) == p) {
@@ -985,16 +992,12 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
             chain_fwd[2 * cur + (cf & 1)] = cf;
             ch_v.push_back(cur);
             ch_f.push_back(cf);
-            if (!link[4 * cur + cf]) {
+            if (!is_link(cur, cf)) {
               ch_len.push_back(0.0);
               break;
             }
             int w, wa;
             step(cur, cf, &w, &wa);
-            if (wa < 0) {
-              ch_len.push_back(0.0);
-              break;
-            }
             const double along_here = dot2(comp[4 * cur + cf], axis_unit(cf));
             const double along_there = dot2(comp[4 * w + wa], axis_unit(wa));
             ch_len.push_back(0.5 * (along_here + along_there));
@@ -1005,12 +1008,12 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
           if (!cycle) {
             // Forward end: the end vertex's candidate continuing the chain (not a link).
             const int u = ch_v[last], fu = ch_f[last];
-            if (cand[4 * u + fu] >= 0 && !link[4 * u + fu]) {
+            if (cand[4 * u + fu] >= 0 && !is_link(u, fu)) {
               info.af = dot2(comp[4 * u + fu], axis_unit(fu));
               info.pf = dot2(comp[4 * u + fu], axis_unit(fu + 1));
             }
             const int s0 = ch_v[first], bs = (ch_f[first] + 2) & 3;
-            if (cand[4 * s0 + bs] >= 0 && !link[4 * s0 + bs]) {
+            if (cand[4 * s0 + bs] >= 0 && !is_link(s0, bs)) {
               info.ab = dot2(comp[4 * s0 + bs], axis_unit(bs));
               info.pb = dot2(comp[4 * s0 + bs], axis_unit(bs + 1));
             }
@@ -1299,11 +1302,13 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
         return *this;
       }
     };
+    alive.assign(nv, 0);
     const SumCount mt = parallel_sum<SumCount>(threads, nv, [&](int i) {
       SumCount r;
       VertexHandle v(i);
       if (m.status(v).deleted()) return r;
       r.count = 1;
+      alive[i] = 1;
       m.property(P.loc, v) = newloc[i];
       if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));  // computed above for all but reverted
       r.sum = (m.point(v) - oldpos[i]).norm();
@@ -1326,8 +1331,29 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     phase.lap(&stats.phase_seconds.moves);
     // ---- §3.3 connectivity updates.
     if (o.connectivity_updates) {
-      S.splits = updater.split_long();
-      S.collapses = updater.collapse_short();
+      if (threads > 1) {
+        // Splits and collapses are serial, and neither moves an existing vertex (a split adds
+        // one, a collapse removes one and leaves the survivor where it is): while the calling
+        // thread runs them, the other threads evaluate the next iteration's vertex frames at the
+        // current locations (newloc, which the motion pass copied into P.loc), the same values
+        // compute_frames would get. They read only newloc, alive and the field.
+        const int nv_now = nv, workers = threads - 1;
+        detail::run_partitions(threads, [&](int k) {
+          if (k == 0) {
+            S.splits = updater.split_long();
+            S.collapses = updater.collapse_short();
+            return;
+          }
+          const int lo = static_cast<int>(static_cast<long long>(nv_now) * (k - 1) / workers);
+          const int hi = static_cast<int>(static_cast<long long>(nv_now) * k / workers);
+          for (int i = lo; i < hi; ++i)
+            if (alive[i]) vframe[i] = to_frame3(field.frame_at(newloc[i]));
+        });
+        frames_ahead = nv_now;
+      } else {
+        S.splits = updater.split_long();
+        S.collapses = updater.collapse_short();
+      }
       S.flips = updater.flip_obtuse();
       // Collapsed elements stay in the arrays (marked deleted, skipped by every pass above) until
       // they exceed kCompactFraction of the vertices: OpenMesh's garbage_collection costs about
@@ -1336,6 +1362,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       if (deleted_since_compaction > kCompactFraction * static_cast<double>(m.n_vertices())) {
         m.garbage_collection();
         deleted_since_compaction = 0;
+        frames_ahead = 0;  // renumbered
       }
     }
     phase.lap(&stats.phase_seconds.updates);
@@ -1351,7 +1378,10 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       break;
     }
   }
-  if (deleted_since_compaction > 0) m.garbage_collection();
+  if (deleted_since_compaction > 0) {
+    m.garbage_collection();
+    frames_ahead = 0;
+  }
   if (!stats.iterations.empty()) {
     phase.lap(&stats.phase_seconds.frames);
     compute_frames(true);  // the reported final figures always use frames evaluated on M
