@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -55,21 +56,28 @@ class WorkerPool {
         const int id = static_cast<int>(workers_.size()) + 1;
         workers_.emplace_back([this, id] { loop(id); });
       }
-      job_ = &job;
-      tasks_ = t;
-      pending_ = t - 1;
-      error_ = nullptr;
-      ++generation_;
     }
-    wake_.notify_all();
+    // Publish the job, then the new generation with the task count packed in (a worker that is
+    // needed reads job_ only after it sees that generation; the caller does not write job_ again
+    // before every needed worker is done).
+    job_ = &job;
+    error_ = nullptr;
+    pending_.store(t - 1);
+    ticket_.store(((ticket_.load() >> 16) + 1) << 16 | static_cast<std::uint64_t>(t));
+    if (sleepers_.load() > 0) {
+      std::lock_guard<std::mutex> lk(m_);
+      wake_.notify_all();
+    }
     std::exception_ptr mine;
     try {
       job(0);
     } catch (...) {
       mine = std::current_exception();
     }
-    std::unique_lock<std::mutex> lk(m_);
-    done_.wait(lk, [this] { return pending_ == 0; });
+    if (!spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) {
+      std::unique_lock<std::mutex> lk(m_);
+      done_.wait(lk, [this] { return pending_.load() == 0; });
+    }
     job_ = nullptr;
     if (mine) std::rethrow_exception(mine);
     if (error_) std::rethrow_exception(error_);
@@ -83,34 +91,56 @@ class WorkerPool {
     }
     {
       std::lock_guard<std::mutex> lk(m_);
-      stop_ = true;
+      stop_.store(true);
     }
     wake_.notify_all();
     for (auto& w : workers_) w.join();
   }
 
  private:
+  // A worker waiting for the next loop, and the caller waiting for the workers, first poll for up
+  // to kSpinMicros before they sleep on a condition variable. Waking a sleeping thread cost
+  // ~25 µs a loop on the development VM (the idle vCPU is halted), polling ~3 µs; the alignment
+  // runs ~16 loops an iteration, most of them back to back.
+  static constexpr int kSpinMicros = 100;
+  template <class Pred>
+  static bool spin_until(const Pred& done) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(kSpinMicros);
+    for (;;) {
+      for (int i = 0; i < 64; ++i) {
+        if (done()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+      }
+      if (std::chrono::steady_clock::now() > until) return done();
+    }
+  }
+
   void loop(int id) {
     std::uint64_t seen = 0;
     for (;;) {
-      const std::function<void(int)>* job = nullptr;
-      {
+      auto fresh = [&] { return stop_.load() || ticket_.load() != seen; };
+      if (!spin_until(fresh)) {
         std::unique_lock<std::mutex> lk(m_);
-        wake_.wait(lk, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
-        if (id >= tasks_) continue;  // not needed for this loop
-        job = job_;
+        sleepers_.fetch_add(1);
+        wake_.wait(lk, fresh);
+        sleepers_.fetch_sub(1);
       }
-      std::exception_ptr err;
+      if (stop_.load()) return;
+      seen = ticket_.load();
+      if (id >= static_cast<int>(seen & 0xffff)) continue;  // not needed for this loop
+      const std::function<void(int)>* job = job_;
       try {
         (*job)(id);
       } catch (...) {
-        err = std::current_exception();
+        std::lock_guard<std::mutex> lk(m_);
+        if (!error_) error_ = std::current_exception();
       }
-      std::lock_guard<std::mutex> lk(m_);
-      if (err && !error_) error_ = err;
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1) == 1) {
+        std::lock_guard<std::mutex> lk(m_);
+        done_.notify_one();
+      }
     }
   }
 
@@ -118,11 +148,13 @@ class WorkerPool {
   std::mutex m_;
   std::condition_variable wake_, done_;
   std::vector<std::thread> workers_;
+  // job_ is written by the caller before it publishes a ticket and read by the needed workers
+  // after they see it (sequentially consistent atomics order them).
   const std::function<void(int)>* job_ = nullptr;
-  std::exception_ptr error_;
-  std::uint64_t generation_ = 0;
-  int tasks_ = 0, pending_ = 0;
-  bool stop_ = false;
+  std::exception_ptr error_;  // written under m_ by the workers, read by the caller when all are done
+  std::atomic<std::uint64_t> ticket_{0};  // generation << 16 | number of tasks of the current loop
+  std::atomic<int> pending_{0}, sleepers_{0};
+  std::atomic<bool> stop_{false};
   const pid_t owner_ = ::getpid();
 };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <algorithm>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <cmath>
@@ -72,6 +74,23 @@ TEST(Parallel, NestedAndConcurrentLoopsComplete) {
   double expected = 0;
   for (int i = 0; i < 20000; ++i) expected += i % 7;
   for (double s : sums) EXPECT_EQ(s, expected);
+}
+
+// The workers poll for a short while before they sleep (WorkerPool::spin_until): loops back to
+// back (polling path), loops after pauses longer than the poll (sleep and wake-up path), and
+// loops of changing width, where some workers are not needed (the task count travels with the
+// loop's ticket), must each run every index exactly once.
+TEST(Parallel, LoopsOfChangingWidthWithAndWithoutPausesRunEveryIndexOnce) {
+  std::vector<int> hits(4000);
+  const int widths[] = {4, 2, 3, 4, 2, 2, 4, 3};
+  for (int r = 0; r < 400; ++r) {
+    const int t = widths[r % 8];
+    const int n = 128 * (t - 1) + 1 + (r % 3) * 700;  // n / 128 + 1 caps the tasks at t or fewer
+    std::fill(hits.begin(), hits.end(), 0);
+    qc::parallel_for(t, n, [&](int i) { ++hits[i]; });
+    for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i], 1) << "loop " << r << ", index " << i;
+    if (r % 50 == 49) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
 }
 
 // A child forked after the workers started has none of them: its loops must still run (on fresh
