@@ -11,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace qc {
 namespace {
@@ -116,6 +118,58 @@ TEST(Candidates, EdgeServesOneAxisGreedyByAngle) {
   auto c = align_detail::select_candidates(p, kPi / 3);
   EXPECT_EQ(c[0], 0);
   EXPECT_EQ(c[1], -1);
+}
+
+// The greedy assignment of alignment.h ("candidate conflicts") written out directly: all
+// (edge, axis) pairs within the limit, sorted by (angle, 4·edge + axis), each taken when its
+// edge and its axis are still free. select_candidates (a fast path and branch-free minimum
+// scans instead of a sort) must agree on random rings, with limits below and above π/2 (where an
+// edge has two or more pairs), small and large rings (its bit-set and vector paths), edges
+// exactly on and halfway between axes, and repeated angles.
+TEST(Candidates, AgreeWithTheSortedGreedyAssignment) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  auto reference = [](const std::vector<Vec2d>& p, double lim) {
+    std::vector<std::pair<double, int>> pairs;
+    for (size_t i = 0; i < p.size(); ++i) {
+      // The angles as alignment.cpp rounds them (wrapped to [-π, π), then off each axis).
+      double x = std::atan2(p[i][1], p[i][0]) + kPi;
+      if (x >= 2 * kPi) x -= 2 * kPi;
+      const double p0 = x - kPi;
+      for (int a = 0; a < 4; ++a) {
+        double d = p0 - a * (kPi / 2);
+        if (d < -kPi) d += 2 * kPi;
+        d = std::abs(d);
+        if (d <= lim) pairs.push_back({d, 4 * static_cast<int>(i) + a});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end());
+    std::array<int, 4> c{-1, -1, -1, -1};
+    std::vector<char> used(p.size(), 0);
+    for (const auto& [d, key] : pairs)
+      if (c[key & 3] < 0 && !used[key >> 2]) {
+        c[key & 3] = key >> 2;
+        used[key >> 2] = 1;
+      }
+    return c;
+  };
+  int checked = 0, differ = 0;
+  for (int r = 0; r < 3000; ++r) {
+    const int k = r % 50 == 0 ? 40 + r % 60 : 2 + r % 9;
+    std::vector<Vec2d> p;
+    for (int i = 0; i < k; ++i) {
+      double a = u(rng);
+      if (r % 7 == 0 && i % 2 == 0) a = (static_cast<int>(rng() % 8) - 4) * (kPi / 4);  // on / between axes
+      if (r % 11 == 0 && i > 0) a = std::atan2(p[0][1], p[0][0]);                        // repeated angle
+      p.push_back(Vec2d(std::cos(a), std::sin(a)));
+    }
+    for (double lim : {kPi / 3, kPi / 4, 0.6 * kPi}) {
+      const auto got = align_detail::select_candidates(p, lim), want = reference(p, lim);
+      ++checked;
+      if (got != want) ++differ;
+    }
+  }
+  EXPECT_EQ(differ, 0) << "of " << checked;
 }
 
 // ---------------------------------------------------------------- §4.2 curl compensation
