@@ -55,6 +55,7 @@ class WorkerPool {
       while (static_cast<int>(workers_.size()) < t - 1) {
         const int id = static_cast<int>(workers_.size()) + 1;
         workers_.emplace_back([this, id] { loop(id); });
+        spin_.store(static_cast<unsigned>(workers_.size()) + 1 <= std::max(1u, std::thread::hardware_concurrency()));
       }
     }
     // Publish the job, then the new generation with the task count packed in (a worker that is
@@ -100,19 +101,19 @@ class WorkerPool {
  private:
   // A worker waiting for the next loop, and the caller waiting for the workers, first poll for up
   // to kSpinMicros before they sleep on a condition variable. Waking a sleeping thread cost
-  // ~25 µs a loop on the development VM (the idle vCPU is halted), polling ~3 µs; the alignment
-  // runs ~16 loops an iteration, most of them back to back.
+  // ~25 µs a loop on the development VM (the idle vCPU is halted), polling ~3–5 µs; the alignment
+  // runs ~16 loops an iteration, most of them back to back. The poll yields the CPU between
+  // checks (other runnable threads, of this process or another, go first), and it is off when
+  // the pool has more threads than the hardware (polling threads then delay the working ones:
+  // 4 threads on 2 cores ran loops ~1.6× slower with it).
   static constexpr int kSpinMicros = 100;
   template <class Pred>
-  static bool spin_until(const Pred& done) {
+  bool spin_until(const Pred& done) const {
+    if (!spin_.load(std::memory_order_relaxed)) return done();
     const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(kSpinMicros);
     for (;;) {
-      for (int i = 0; i < 64; ++i) {
-        if (done()) return true;
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();
-#endif
-      }
+      if (done()) return true;
+      std::this_thread::yield();
       if (std::chrono::steady_clock::now() > until) return done();
     }
   }
@@ -155,6 +156,7 @@ class WorkerPool {
   std::atomic<std::uint64_t> ticket_{0};  // generation << 16 | number of tasks of the current loop
   std::atomic<int> pending_{0}, sleepers_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> spin_{true};  // poll before sleeping (no more threads than the hardware has)
   const pid_t owner_ = ::getpid();
 };
 
