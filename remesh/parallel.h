@@ -1,8 +1,9 @@
-// Deterministic static-partition parallel loop shared by the stages that use threads (alignment,
-// isotropic relaxation). f(i) for i in [0, n) is called exactly once; each thread gets one
-// contiguous range, so a loop whose iterations write disjoint data gives the same result for any
-// thread count. threads <= 1 or small n: a plain loop on the calling thread. The threads are
-// persistent workers (detail::WorkerPool); the calling thread runs the first range.
+// Deterministic parallel loops shared by the stages that use threads (alignment, isotropic
+// relaxation, orthogonalization). f(i) for i in [0, n) is called exactly once, on some thread
+// (contiguous chunks handed out to whichever thread is free), so a loop whose iterations write
+// disjoint data gives the same result for any thread count and any assignment. threads <= 1 or
+// small n: a plain loop on the calling thread. The threads are persistent workers
+// (detail::WorkerPool); the calling thread takes part.
 #pragma once
 
 #include <algorithm>
@@ -196,10 +197,18 @@ void parallel_for(int threads, int n, const F& f) {
     return;
   }
   const int t = std::min(threads, n / 128 + 1);
-  detail::run_partitions(t, [n, t, &f](int k) {
-    const int lo = static_cast<int>(static_cast<long long>(n) * k / t);
-    const int hi = static_cast<int>(static_cast<long long>(n) * (k + 1) / t);
-    for (int i = lo; i < hi; ++i) f(i);
+  // Chunks of about n / 8t indices, taken by whichever thread is free: a thread that the host
+  // deschedules (steal time on a VM) or that gets the costlier indices no longer holds up the
+  // loop for its whole share. Which thread runs an index does not change what f(i) writes.
+  const int chunk = std::max(64, n / (8 * t));
+  std::atomic<int> next{0};
+  detail::run_partitions(t, [n, chunk, &next, &f](int) {
+    for (;;) {
+      const int lo = next.fetch_add(chunk, std::memory_order_relaxed);
+      if (lo >= n) return;
+      const int hi = std::min(n, lo + chunk);
+      for (int i = lo; i < hi; ++i) f(i);
+    }
   });
 }
 
@@ -221,8 +230,9 @@ T parallel_sum(int threads, int n, const F& f, int chunk = 4096) {
   if (t <= 1) {
     for (int c = 0; c < chunks; ++c) run(c);
   } else {
-    detail::run_partitions(t, [t, chunks, &run](int k) {
-      for (int c = chunks * k / t; c < chunks * (k + 1) / t; ++c) run(c);
+    std::atomic<int> next{0};  // chunks taken by whichever thread is free (see parallel_for)
+    detail::run_partitions(t, [chunks, &next, &run](int) {
+      for (int c = next.fetch_add(1, std::memory_order_relaxed); c < chunks; c = next.fetch_add(1, std::memory_order_relaxed)) run(c);
     });
   }
   T total{};
