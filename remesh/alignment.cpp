@@ -724,7 +724,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   std::vector<Vec2d> disp;
   std::vector<Vec3d> newpos, oldpos;
   std::vector<SurfaceLocation> newloc, oldloc;
-  std::vector<char> ok_ring, moved, fan_mismatch, alive;
+  std::vector<char> ok_ring, moved, alive;
   // Chains
   std::vector<int> ch_off, ch_v, ch_f;
   std::vector<double> ch_len;  // link lengths (per chain element, link to the next)
@@ -845,31 +845,20 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     phase.lap(&stats.phase_seconds.frames);
     const int nv = static_cast<int>(m.n_vertices());
     // ---- §4.1/§4.2: ring parameterization, candidates, curl compensation (parallel).
-    // Valences from one scan of the halfedge array (cheaper than nv circulations); a vertex whose
-    // circulation does not match (a complex vertex with several fans) makes the pass below rerun
-    // with the circulation valences, so the rings are those of m.valence() in any case.
+    // The rings are those of m.valence() (the fan of the vertex's halfedge, for a complex vertex
+    // with several), counted in parallel; the offsets are their prefix sums.
     ring_off.assign(nv + 1, 0);
-    {
-      const int nh = static_cast<int>(m.n_halfedges());
-      const bool hstatus = m.has_halfedge_status();
-      for (int h = 0; h < nh; ++h) {
-        const HalfedgeHandle hh(h);
-        if (hstatus && m.status(hh).deleted()) continue;
-        ++ring_off[m.from_vertex_handle(hh).idx() + 1];
-      }
-      for (int i = 0; i < nv; ++i) ring_off[i + 1] += ring_off[i];
-    }
-    // Per-ring arrays sized by ring_off (reset again if the valences must be recounted).
-    auto size_ring_arrays = [&] {
-      ring_param.resize(ring_off[nv]);
-      ring_polar.resize(ring_off[nv]);
-      ring_heh.resize(ring_off[nv]);
-      cand.assign(4 * nv, -1);
-      comp.assign(4 * nv, Vec2d(0, 0));
-      ok_ring.assign(nv, 0);
-      fan_mismatch.assign(nv, 0);
-    };
-    size_ring_arrays();
+    parallel_for(threads, nv, [&](int i) {
+      const VertexHandle v(i);
+      ring_off[i + 1] = m.status(v).deleted() ? 0 : static_cast<int>(m.valence(v));
+    });
+    for (int i = 0; i < nv; ++i) ring_off[i + 1] += ring_off[i];
+    ring_param.resize(ring_off[nv]);
+    ring_polar.resize(ring_off[nv]);
+    ring_heh.resize(ring_off[nv]);
+    cand.assign(4 * nv, -1);
+    comp.assign(4 * nv, Vec2d(0, 0));
+    ok_ring.assign(nv, 0);
     auto parameterize = [&](int i) {
       VertexHandle v(i);
       const int k = ring_off[i + 1] - ring_off[i];
@@ -880,24 +869,13 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       HalfedgeHandle h0 = m.halfedge_handle(v);
       if (boundary) h0 = m.ccw_rotated_halfedge_handle(h0);
       Vec3d edges[256];
-      if (k > 256) {
-        if (static_cast<int>(m.valence(v)) != k) fan_mismatch[i] = 1;
-        return;
-      }
+      if (k > 256) return;  // left where it is
       HalfedgeHandle h = h0;
       const Vec3d pv = m.point(v);
-      for (int j = 0; j < k; ++j) {
-        if (j > 0 && h == h0) {
-          fan_mismatch[i] = 1;
-          return;
-        }
+      for (int j = 0; j < k; ++j) {  // k = valence: the circulation closes after k steps
         ring_heh[ring_off[i] + j] = h.idx();
         edges[j] = m.point(m.to_vertex_handle(h)) - pv;
         h = m.ccw_rotated_halfedge_handle(h);
-      }
-      if (h != h0) {
-        fan_mismatch[i] = 1;
-        return;
       }
       Vec2d* out = &ring_param[ring_off[i]];
       if (!exponential_map_raw(edges, k, boundary, vframe[i], out, &ring_polar[ring_off[i]])) return;
@@ -919,11 +897,6 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
       }
     };
     parallel_for(threads, nv, parameterize);
-    if (std::find(fan_mismatch.begin(), fan_mismatch.end(), 1) != fan_mismatch.end()) {
-      for (int i = 0; i < nv; ++i) ring_off[i + 1] = ring_off[i] + static_cast<int>(m.valence(VertexHandle(i)));
-      size_ring_arrays();
-      parallel_for(threads, nv, parameterize);
-    }
 
     phase.lap(&stats.phase_seconds.parameterize);
     // ---- §4.4: classification and chains.
