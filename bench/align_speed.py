@@ -10,8 +10,16 @@ over the runs with less than 5% stolen when there are any. Slow phases without s
 baseline binary run interleaved, and trust callgrind instruction counts for small changes.
 
   /usr/bin/python3 bench/align_speed.py [--bench build/bin/bench_remesh] [--baseline OTHER] [--runs 5]
+      [--mesh FILE:TARGET_FACES ...] [--quadcage build/bin/quadcage] [--torus] [--no-post]
+
+--mesh adds real meshes: `quadcage remesh FILE --target-faces N --threads T --report` (the default
+pipeline: 50 alignment iterations; --no-post runs 70, see RemeshOptions::no_post_alignment_iterations),
+timing the alignment stage of the report (its seconds, phases and M' vertex count); the torus
+benchmark is then skipped unless --torus is given. --target-faces 13000 gives an M' of about 10k
+vertices (9500 with --no-post), the paper's "most models are initially remeshed to 10,000
+vertices" (Sec. 6).
 """
-import argparse, re, subprocess, sys
+import argparse, json, os, re, subprocess, sys, tempfile
 
 
 def cpu_times():
@@ -36,18 +44,47 @@ def run_once(exe, threads):
             "phases": {k[2:]: float(v) for k, v in counters.items() if k.startswith("s_")}}
 
 
+def run_mesh(quadcage, mesh, threads, no_post):
+    path, target = mesh.rsplit(":", 1)
+    with tempfile.TemporaryDirectory() as d:
+        rep, out = os.path.join(d, "r.json"), os.path.join(d, "o.obj")
+        t0, s0 = cpu_times()
+        p = subprocess.run([quadcage, "remesh", path, "-o", out, "--target-faces", target,
+                            "--threads", str(threads), "--quiet", "--report", rep] + (["--no-post"] if no_post else []),
+                           capture_output=True, text=True)
+        t1, s1 = cpu_times()
+        if p.returncode != 0:
+            sys.exit(f"error: {quadcage} remesh {path}: {p.stderr.strip()[:200]}")
+        with open(rep) as f:
+            a = json.load(f)["alignment"]
+    return {"seconds": a["seconds"], "vertices": a["vertices_before"],
+            "steal": (s1 - s0) / max(1, t1 - t0), "phases": a["phase_seconds"]}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bench", default="build/bin/bench_remesh")
     ap.add_argument("--baseline", help="another bench_remesh binary, run interleaved")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--mesh", action="append", default=[], metavar="FILE:TARGET_FACES")
+    ap.add_argument("--quadcage", default="build/bin/quadcage")
+    ap.add_argument("--torus", action="store_true", help="also the torus benchmark with --mesh")
+    ap.add_argument("--no-post", action="store_true", help="run the --mesh remeshes with --no-post")
     a = ap.parse_args()
-    exes = [a.bench] + ([a.baseline] if a.baseline else [])
-    results = {(e, t): [] for e in exes for t in (1, 2)}
+    for m in a.mesh:
+        if ":" not in m or not m.rsplit(":", 1)[1].isdigit():
+            ap.error(f"--mesh {m}: expected FILE:TARGET_FACES")
+    jobs = []  # (label, function of thread count)
+    if not a.mesh or a.torus:
+        for e in [a.bench] + ([a.baseline] if a.baseline else []):
+            jobs.append((e, lambda t, e=e: run_once(e, t)))
+    for m in a.mesh:
+        jobs.append((m, lambda t, m=m: run_mesh(a.quadcage, m, t, a.no_post)))
+    results = {(label, t): [] for label, _ in jobs for t in (1, 2)}
     for r in range(a.runs):
-        for e in exes:
+        for label, job in jobs:
             for t in (1, 2):
-                results[(e, t)].append(run_once(e, t))
+                results[(label, t)].append(job(t))
     for (e, t), runs in results.items():
         quiet = [x for x in runs if x["steal"] <= 0.05]
         pool = quiet or runs

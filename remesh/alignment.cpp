@@ -850,7 +850,18 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     ring_off.assign(nv + 1, 0);
     parallel_for(threads, nv, [&](int i) {
       const VertexHandle v(i);
-      ring_off[i + 1] = m.status(v).deleted() ? 0 : static_cast<int>(m.valence(v));
+      if (m.status(v).deleted()) return;  // ring_off[i + 1] stays 0
+      // m.valence(v), counted with the kernel's inline handle accessors (the library's valence()
+      // is an out-of-line checked circulator: ~5x the instructions of this loop).
+      const HalfedgeHandle h0 = m.halfedge_handle(v);
+      if (!h0.is_valid()) return;
+      int k = 0;
+      HalfedgeHandle h = h0;
+      do {
+        ++k;
+        h = m.ccw_rotated_halfedge_handle(h);
+      } while (h != h0);
+      ring_off[i + 1] = k;
     });
     for (int i = 0; i < nv; ++i) ring_off[i + 1] += ring_off[i];
     ring_param.resize(ring_off[nv]);
