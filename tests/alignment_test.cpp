@@ -464,6 +464,60 @@ TEST(Alignment, BoundaryStaysOnBoundaryAndMeshStaysValid) {
   }
 }
 
+TEST(Alignment, BowTieVertexRunsWithBothFansInItsRing) {
+  // A bow-tie: two planar hexagonal fans touching at one boundary vertex v (OpenMesh's "complex
+  // vertex"). The pipeline's repair splits such vertices, but align_to_field accepts any triangle
+  // mesh. OpenMesh links the fans through their boundary halfedges, so circulating v visits both
+  // (valence 6); the alignment counts each ring by that same circulation and parameterizes it.
+  // The run must end with every vertex finite and in the plane, v where it was (on the boundary,
+  // between the two fans) and both fans present, on 1 and 2 threads alike.
+  TriMesh ref_mesh;
+  std::vector<VertexHandle> center, rim[2];
+  const VertexHandle v = ref_mesh.add_vertex(Vec3d(0, 0, 0));
+  for (int d = 0; d < 2; ++d) {
+    const double cx = d == 0 ? -1.0 : 1.0;
+    center.push_back(ref_mesh.add_vertex(Vec3d(cx, 0.05 * d, 0)));
+    for (int j = 0; j < 6; ++j) {
+      // Rim vertex j at about 60°·j from the side facing v (j = 0 is v itself), slightly jittered.
+      const double a = (d == 0 ? 0.0 : kPi) + kPi / 3 * j + (j ? 0.07 * ((j * 5 + d) % 3 - 1) : 0.0);
+      rim[d].push_back(j == 0 ? v : ref_mesh.add_vertex(Vec3d(cx + std::cos(a), 0.05 * d + std::sin(a), 0)));
+    }
+    for (int j = 0; j < 6; ++j) ref_mesh.add_face(center[d], rim[d][j], rim[d][(j + 1) % 6]);
+  }
+  ASSERT_EQ(ref_mesh.n_faces(), 12u);
+  ASSERT_EQ(ref_mesh.valence(v), 6u);  // both fans: three edges each
+  const VertexHandle lone = ref_mesh.add_vertex(Vec3d(0, 3, 0));  // no ring at all
+  std::vector<Frame> frames(ref_mesh.n_vertices(), Frame{Vec3d(1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, 0, 1)});
+  const CrossField field = CrossField::from_vertex_frames(ref_mesh, frames);
+  ReferenceSurface ref(ref_mesh);
+  const TriMesh mp = make_working_mesh(ref);
+  AlignmentOptions o;
+  o.iterations = 8;
+  for (int threads : {1, 2}) {
+    TriMesh run = mp;
+    o.threads = threads;
+    const AlignmentStats st = align_to_field(run, field, ref, o);
+    ASSERT_EQ(st.iterations.size(), 8u);
+    EXPECT_TRUE(std::isfinite(st.iterations.back().mean_error_deg));
+    for (auto w : run.vertices()) {
+      const Vec3d p = run.point(w);
+      ASSERT_TRUE(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]));
+      EXPECT_NEAR(p[2], 0.0, 1e-12);
+    }
+    EXPECT_EQ(run.point(VertexHandle(0)), Vec3d(0, 0, 0));
+    ASSERT_LT(lone.idx(), static_cast<int>(run.n_vertices()));
+    EXPECT_EQ(run.point(lone), Vec3d(0, 3, 0));
+    int left = 0, right = 0;  // faces on each side of the bow-tie
+    for (auto f : run.faces()) {
+      Vec3d c(0, 0, 0);
+      for (auto w : run.fv_range(f)) c += run.point(w);
+      (c[0] < 0 ? left : right) += 1;
+    }
+    EXPECT_GT(left, 0);
+    EXPECT_GT(right, 0);
+  }
+}
+
 TEST(Alignment, RejectsBadOptions) {
   ShapeOptions so;
   so.samples = 200;
