@@ -845,14 +845,16 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
     phase.lap(&stats.phase_seconds.frames);
     const int nv = static_cast<int>(m.n_vertices());
     // ---- §4.1/§4.2: ring parameterization, candidates, curl compensation (parallel).
-    // The rings are those of m.valence() (the fan of the vertex's halfedge, for a complex vertex
-    // with several), counted in parallel; the offsets are their prefix sums.
+    // The rings are those of m.valence(): the circulation from the vertex's halfedge, which on a
+    // complex vertex passes through all its fans (OpenMesh links them by their boundary
+    // halfedges; test Alignment.BowTieVertexRunsWithBothFansInItsRing). Counted in parallel; the
+    // offsets are their prefix sums.
     ring_off.assign(nv + 1, 0);
     parallel_for(threads, nv, [&](int i) {
       const VertexHandle v(i);
       if (m.status(v).deleted()) return;  // ring_off[i + 1] stays 0
       // m.valence(v), counted with the kernel's inline handle accessors (the library's valence()
-      // is an out-of-line checked circulator: ~5x the instructions of this loop).
+      // is an out-of-line checked circulator: ~290 instructions a vertex against ~90 here).
       const HalfedgeHandle h0 = m.halfedge_handle(v);
       if (!h0.is_valid()) return;
       int k = 0;
