@@ -18,6 +18,7 @@ endif()
 list(PREPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(QC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(QC_BUILD_BENCHMARKS "Build the Google Benchmark executables in bench/ (when the library is found)" ON)
 option(QC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(QC_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; implies sanitizers)" OFF)
 set(QC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
@@ -42,14 +43,18 @@ endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+add_subdirectory(core)
 add_subdirectory(remesh)
 add_subdirectory(subdiv)
 add_subdirectory(export)
 add_subdirectory(tools)
+if(QC_BUILD_TESTS OR QC_BUILD_BENCHMARKS)
+  add_subdirectory(testing)   # generated meshes for tests and benchmarks, not installed
+endif()
 if(QC_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
-# Python module (issue 10): on by default when pybind11 and the Python headers are found.
+# Python module: on by default when pybind11 and the Python headers are found.
 # Debian's interpreter has python3-numpy; a pyenv python3 earlier on PATH has not: prefer Debian's.
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
@@ -61,7 +66,7 @@ if(QC_PYTHON AND pybind11_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CM
   add_subdirectory(python)
 endif()
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+if(benchmark_FOUND AND QC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 if(QC_BUILD_TESTS)
@@ -72,11 +77,11 @@ endif()
 # ---- Installation: headers, libraries, quadcageConfig.cmake (find_package(quadcage)) ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS quadcage_remesh quadcage_subdiv quadcage_export EXPORT quadcageTargets
+install(TARGETS quadcage_core quadcage_remesh quadcage_subdiv quadcage_export EXPORT quadcageTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS quadcage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir remesh subdiv export)
+foreach(dir core remesh subdiv export)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage/${dir} FILES_MATCHING PATTERN "*.h")
 endforeach()
 install(DIRECTORY include/quadcage/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage FILES_MATCHING PATTERN "*.h")

@@ -3,8 +3,9 @@
 // threads), the full compute_cross_field (curvature + 4-RoSy smoothing + per-face permutations),
 // and 1M CrossField::frame_at evaluations. Skips when the shared meshes are absent.
 #include "remesh/cross_field.h"
-#include "remesh/repair.h"
-#include "remesh/shapes.h"
+#include "core/load.h"
+#include "core/repair.h"
+#include "testing/shapes.h"
 
 #include <benchmark/benchmark.h>
 

@@ -6,7 +6,8 @@
 // Counters: output vertices, fraction of triangles with min angle < 30 degrees, passes.
 // Skips when the shared meshes are absent (QC_TEST_DATA overrides the configured default).
 #include "remesh/isotropic_remesh.h"
-#include "remesh/repair.h"
+#include "core/load.h"
+#include "core/repair.h"
 
 #include <benchmark/benchmark.h>
 

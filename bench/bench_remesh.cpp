@@ -4,8 +4,9 @@
 // Stage times are reported as counters (seconds, wall clock of one run).
 //   ./build/bin/bench_remesh [--benchmark_filter=...]   (QC_TEST_DATA overrides the data root)
 #include "remesh/pipeline.h"
-#include "remesh/repair.h"
-#include "remesh/shapes.h"
+#include "core/load.h"
+#include "core/repair.h"
+#include "testing/shapes.h"
 #include "remesh/spatial_order.h"
 
 #include <benchmark/benchmark.h>

@@ -1,6 +1,6 @@
 // Benchmarks of subdiv/: uniform refinement (ours vs OpenSubdiv) and limit evaluation on a
 // generated T-vertex grid; no assertions (timings only).
-#include "subdiv/cage_builders.h"
+#include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
 #include "subdiv/osd_bridge.h"

@@ -1,7 +1,7 @@
 // Benchmark of qc::SurfaceIndex on bunny.off (../shared/meshes): BVH build, and batches of 1M
 // closest-point queries (points uniform in the bounding box enlarged by 10%, and points near the
 // surface: vertices displaced by N(0, 1% of the diagonal), random and in file order). Skips when the shared mesh is absent.
-#include "remesh/surface_index.h"
+#include "core/surface_index.h"
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 #include "export/export_limit_surface.h"
 
-#include "remesh/atomic_file.h"
-#include "remesh/errors.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
 
 #include <algorithm>
 #include <utility>

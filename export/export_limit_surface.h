@@ -10,8 +10,8 @@
 
 #include "export/gltf_writer.h"
 #include "export/tessellate.h"
-#include "remesh/progress.h"
-#include "remesh/raw_mesh.h"
+#include "core/progress.h"
+#include "core/raw_mesh.h"
 #include "subdiv/catmull_clark.h"
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 #include "export/gltf_reader.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <tiny_gltf.h>
 

@@ -14,7 +14,7 @@
 // triangles at all) raises qc::InputError "FILE: what".
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <cstdint>
 #include <filesystem>

@@ -1,7 +1,7 @@
 #include "export/gltf_writer.h"
 
-#include "remesh/atomic_file.h"
-#include "remesh/errors.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
 
 #include <tiny_gltf.h>
 

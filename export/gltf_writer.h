@@ -18,12 +18,12 @@
 //   "corner_sharpness": [...], "t_vertices": [...]} (cage vertex indices).
 // - bufferViews 4-byte aligned with targets; asset.generator "quadcage VERSION"; unit metres
 //   (glTF's unit): coordinates are multiplied by GltfOptions::scale (e.g. 0.001 for millimetres).
-// Output is atomic (remesh/atomic_file.h): temporaries beside the targets, renamed at the end; for
+// Output is atomic (core/atomic_file.h): temporaries beside the targets, renamed at the end; for
 // a side-car .bin both files are temporaries and the .gltf's buffer uri names the final .bin.
 #pragma once
 
 #include "export/tessellate.h"
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <array>
 #include <cstdint>

@@ -1,10 +1,10 @@
-# quadcage Python module (issue 10): `import quadcage` via pybind11. Added by the top-level
+# quadcage Python module: `import quadcage` via pybind11. Added by the top-level
 # CMakeLists.txt when pybind11 is found (option QC_PYTHON). The module lands in
 # ${CMAKE_BINARY_DIR}/python so `PYTHONPATH=build/python python3 -c "import quadcage"` works.
 
 # The libraries are static; a Python extension is a shared object, so they need -fPIC
 # (targets are global, so this works from here).
-set_target_properties(quadcage_remesh quadcage_subdiv quadcage_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(quadcage_core quadcage_remesh quadcage_subdiv quadcage_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB QC_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # The CLI executable is already the target `quadcage`: the module's target is quadcage_python,

@@ -1,6 +1,6 @@
 #include "python/py_convert.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <cmath>
 #include <limits>

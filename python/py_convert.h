@@ -2,7 +2,7 @@
 // the module (python/quadcage_module.cpp). Call with the GIL held.
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

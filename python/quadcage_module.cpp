@@ -4,7 +4,7 @@
 //   subdivide(V, faces, ...)     T-vertex-aware Catmull-Clark (subdiv/catmull_clark.h, paper §5)
 //   limit(V, faces, ...)         same, at the limit surface with unit normals
 //   export_gltf(V, faces, path)  limit surface (+ cage) as .glb/.gltf (export/gltf_writer.h)
-//   stats(V, faces, ...)         quality report (remesh/metrics.h), as a dict
+//   stats(V, faces, ...)         quality report (core/metrics.h), as a dict
 //
 // Shapes: V is (n, 3) float64 (any real dtype is converted); faces is an (m, k) integer array or
 // a sequence of sequences of integers (polygons of any size >= 3), 0-based indices into V.
@@ -17,11 +17,12 @@
 
 #include "export/gltf_writer.h"
 #include "export/tessellate.h"
-#include "remesh/errors.h"
-#include "remesh/metrics.h"
+#include "core/errors.h"
+#include "core/metrics.h"
+#include "remesh/quality_json.h"
 #include "remesh/pipeline.h"
-#include "remesh/repair.h"
-#include "remesh/surface_index.h"
+#include "core/repair.h"
+#include "core/surface_index.h"
 #include "subdiv/catmull_clark.h"
 
 #include <pybind11/pybind11.h>
@@ -201,7 +202,7 @@ PYBIND11_MODULE(quadcage, m) {
         R"doc(Remesh a triangle mesh into a feature-aligned quad-dominant cage (paper Fig. 4).
 
 V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
-repaired like files are (remesh/repair.h). target_faces: requested output face count (0 = the
+repaired like files are (core/repair.h). target_faces: requested output face count (0 = the
 isotropic stage's own resolution); omega: weight of the isotropic stage's alignment term (§3.2,
 Eq. 1); iterations: alignment iterations (None = 50, 70 with post = False); post: run §3.4.1/§3.4.2
 post-processing; feature_angle: dihedral angle (degrees) of feature edges; threads: threads of
@@ -230,7 +231,7 @@ Returns (V (k,3) float64, faces list of lists, normals (k,3) unit or None when l
 Returns a dict of write statistics (vertices, triangles, ...). Output is atomic.)doc");
   m.def("stats", &stats_py, "V"_a, "faces"_a, "ref_V"_a = py::none(), "ref_F"_a = py::none(), py::kw_only(),
         "samples"_a = 200000L, "seed"_a = 1, "threads"_a = 0,
-        R"doc(Quality report of a polygon mesh (remesh/metrics.h, docs/metrics.md) as a dict:
+        R"doc(Quality report of a polygon mesh (core/metrics.h, docs/metrics.md) as a dict:
 vertices, faces, quads, triangles, ngons, quad_pct, angle_dev_deg, t_vertices, irregular_pct, genus, ...
 With ref_V/ref_F (a triangle mesh) also hausdorff_pct, rms_pct, flipped_pct (samples per surface).
 NaN values are None.)doc");

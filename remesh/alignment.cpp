@@ -2,13 +2,14 @@
 #include "remesh/alignment.h"
 
 #include "remesh/cross_field.h"
-#include "remesh/errors.h"
-#include "remesh/fast_atan2.h"
+#include "core/errors.h"
+#include "core/fast_atan2.h"
 #include "remesh/features.h"
-#include "remesh/local_projector.h"
+#include "core/local_projector.h"
 #include "remesh/local_updates.h"
-#include "remesh/parallel.h"
-#include "remesh/progress.h"
+#include "core/parallel.h"
+#include "core/progress.h"
+#include "core/constants.h"
 
 #include <algorithm>
 #include <chrono>
@@ -21,7 +22,6 @@
 namespace qc {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 // Deleted (collapsed) vertices are compacted away once they exceed this share of the vertices.
 constexpr double kCompactFraction = 0.25;
 }  // namespace

@@ -34,7 +34,7 @@
 //      (vertices, and the edge midpoints whose frames §4.2/§4.4 use) walk over M's triangles from
 //      a nearby known location and fall back to the BVH (SurfaceIndex); the walk reproduces the
 //      BVH's (distance, face index) answer except next to inner fold angles below 30° (see
-//      remesh/local_projector.h).
+//      core/local_projector.h).
 //   7. §3.3 connectivity updates: collapse edges shorter than Θmin, split edges longer than Θmax,
 //      flip edges whose adjacent triangle has an inner angle above Φmax = π - ε, never touching
 //      feature edges, boundaries or corners (see the choices below). Collapses and flips keep
@@ -113,7 +113,7 @@
 // costly as a whole pass). AlignmentStats::phase_seconds times the phases.
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 #include "remesh/projection.h"
 
 #include <array>

@@ -1,6 +1,6 @@
 #include "remesh/cross_field.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>

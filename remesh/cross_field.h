@@ -25,9 +25,9 @@
 #pragma once
 
 #include "remesh/features.h"
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 #include "remesh/curvature.h"
-#include "remesh/surface_index.h"
+#include "core/surface_index.h"
 
 #include <array>
 #include <cstdint>

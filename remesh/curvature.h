@@ -22,7 +22,7 @@
 // has k = +1/R); k_min <= k_max.
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 
 #include <vector>
 

@@ -2,7 +2,7 @@
 // whose diagonal is removed) and defect pairing (a path of faces re-split as one polygon).
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 
 #include <vector>
 

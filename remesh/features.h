@@ -5,7 +5,7 @@
 // curve vertices slide along their curve.
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 
 #include <vector>
 

@@ -1,8 +1,8 @@
 #include "remesh/isotropic_remesh.h"
 
-#include "remesh/parallel.h"
+#include "core/parallel.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>

@@ -23,7 +23,7 @@
 #pragma once
 
 #include "remesh/local_updates.h"
-#include "remesh/progress.h"
+#include "core/progress.h"
 
 #include <nlohmann/json_fwd.hpp>
 

@@ -1,8 +1,8 @@
 // The remeshing pipeline: the only code that orders the stages (see pipeline.h).
 #include "remesh/pipeline.h"
 
-#include "remesh/errors.h"
-#include "remesh/repair.h"
+#include "core/errors.h"
+#include "core/repair.h"
 #include "remesh/spatial_order.h"
 
 #include <algorithm>
@@ -65,7 +65,7 @@ namespace {
 // Safety net for the two-outcome rule (issue 9): the local updates should keep the cage manifold,
 // but if an index-level non-manifold edge (two faces using the same vertex pair twice, e.g. after
 // a collapse created a multi-edge) reaches the output, the cage goes through input repair
-// (remesh/repair.h), which splits it into manifold pieces. Crease and T-vertex tags follow the
+// (core/repair.h), which splits it into manifold pieces. Crease and T-vertex tags follow the
 // vertices through prop::kInputIndex. Counted in RemeshResult::repaired_nonmanifold_edges.
 void ensure_manifold_output(RemeshResult& R) {
   std::map<std::pair<int, int>, int> uses;

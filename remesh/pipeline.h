@@ -28,15 +28,15 @@
 #include "remesh/alignment.h"
 #include "remesh/cross_field.h"
 #include "remesh/features.h"
-#include "remesh/mesh_types.h"
-#include "remesh/progress.h"
+#include "core/mesh_types.h"
+#include "core/progress.h"
 #include "remesh/projection.h"
 #include "remesh/quad_extraction.h"
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
-#include "remesh/postprocess.h"
+#include "remesh/post/postprocess.h"
 #include "remesh/isotropic_remesh.h"
-#include "remesh/pure_quad.h"
+#include "remesh/post/pure_quad.h"
 
 #include <nlohmann/json.hpp>
 

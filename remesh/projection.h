@@ -15,8 +15,8 @@
 #pragma once
 
 #include "remesh/features.h"
-#include "remesh/mesh_types.h"
-#include "remesh/surface_index.h"
+#include "core/mesh_types.h"
+#include "core/surface_index.h"
 
 #include <array>
 #include <limits>

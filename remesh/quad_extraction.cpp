@@ -3,8 +3,9 @@
 
 #include "remesh/face_loop.h"
 #include "remesh/features.h"
-#include "remesh/geometry.h"
-#include "remesh/surface_index.h"
+#include "core/geometry.h"
+#include "core/surface_index.h"
+#include "core/constants.h"
 
 #include <algorithm>
 #include <chrono>
@@ -15,7 +16,6 @@
 namespace qc {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 struct Extractor {
   const TriMesh& m;

@@ -45,8 +45,8 @@
 // Output vertex i is the i-th non-deleted vertex of Mp; faces are ordered by their first triangle.
 #pragma once
 
-#include "remesh/mesh_types.h"
-#include "remesh/raw_mesh.h"
+#include "core/mesh_types.h"
+#include "core/raw_mesh.h"
 
 #include <vector>
 

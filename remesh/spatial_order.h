@@ -15,7 +15,7 @@
 // add_face cannot rebuild in the new order (complex vertices) is returned unchanged.
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 
 #include <vector>
 

@@ -1,7 +1,7 @@
 // Uniform Catmull-Clark refinement (see catmull_clark.h; paper §5 for the T-vertex rule).
 #include "subdiv/catmull_clark.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "subdiv/cage.h"
 #include "subdiv/limit.h"
 #include "subdiv/t_split.h"

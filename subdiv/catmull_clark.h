@@ -19,7 +19,7 @@
 // (subdiv/t_split.h).
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 #include "subdiv/surface_mesh.h"
 
 #include <array>

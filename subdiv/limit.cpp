@@ -2,6 +2,7 @@
 #include "subdiv/limit.h"
 
 #include "subdiv/cage.h"
+#include "core/constants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,6 @@
 namespace qc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Hood {
   Vec3d v;

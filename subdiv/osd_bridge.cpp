@@ -1,7 +1,7 @@
 // OpenSubdiv bridge and cross-check (see osd_bridge.h).
 #include "subdiv/osd_bridge.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "subdiv/limit.h"
 
 #include <opensubdiv/far/error.h>

@@ -2,7 +2,7 @@
 // limit normals), the hand-over type from subdiv/ to export/ and io.
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <vector>
 

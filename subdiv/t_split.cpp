@@ -2,6 +2,7 @@
 #include "subdiv/t_split.h"
 
 #include "subdiv/cage.h"
+#include "core/constants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,6 @@
 namespace qc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 /// |π - inner angle| at corner k of face f, in degrees (180 for degenerate corners).
 double straightness_deg(const RawMesh& m, int f, int k) {

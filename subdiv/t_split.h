@@ -10,7 +10,7 @@
 // (MeshTags::t_vertices) are accepted with a relaxed angle (45°) in faces of 4 or more corners.
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <vector>
 

@@ -5,7 +5,7 @@ include(GoogleTest)
 
 add_library(qc_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(qc_test_support PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh GTest::gtest GTest::gmock ${QC_STB_LIBRARY})
+target_link_libraries(qc_test_support PUBLIC quadcage_export quadcage_subdiv quadcage_remesh quadcage_testing GTest::gtest GTest::gmock ${QC_STB_LIBRARY})
 target_compile_definitions(qc_test_support PUBLIC
   QC_TEST_DATA_DEFAULT="${QC_TEST_DATA}"
   QC_CLI_PATH="$<TARGET_FILE:quadcage>"
@@ -63,3 +63,16 @@ add_test(NAME downstream_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "downstream all ok")
+
+# Source checks (label "lint"): no function over 150 lines outside tests, no development history
+# in source comments or doc headings.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME lint_function_length
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/long_functions.py --max 150
+                   ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/remesh ${PROJECT_SOURCE_DIR}/subdiv
+                   ${PROJECT_SOURCE_DIR}/export ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/python
+                   ${PROJECT_SOURCE_DIR}/testing)
+  add_test(NAME lint_history COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/lint_history.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lint_function_length lint_history PROPERTIES LABELS lint TIMEOUT 60)
+endif()

@@ -4,10 +4,11 @@
 #include "remesh/alignment.h"
 
 #include "remesh/cross_field.h"
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "remesh/projection.h"
 #include "remesh/quad_extraction.h"
-#include "remesh/shapes.h"
+#include "testing/shapes.h"
+#include "core/constants.h"
 
 #include <gtest/gtest.h>
 
@@ -19,7 +20,7 @@ namespace qc {
 namespace {
 
 using align_detail::Frame3;
-constexpr double kPi = 3.14159265358979323846;
+using qc::kPi;
 const Frame3 kWorld{Vec3d(1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, 0, 1)};
 
 Vec3d polar3(double r, double deg, double z = 0) {

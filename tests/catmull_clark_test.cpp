@@ -1,9 +1,9 @@
 // Catmull-Clark refinement on generated cages: counts, exact rules (face/edge/vertex points,
 // crease and corner rules, semi-sharp decay, boundary modes), agreement with OpenSubdiv on every
 // tag combination, non-manifold input, bad input, and the `subdivide` command.
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "subdiv/cage_builders.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"

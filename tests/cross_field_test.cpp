@@ -1,8 +1,8 @@
 // Tests of the smoothed 4-symmetric cross field and its §3.1 evaluator (remesh/cross_field.h) on
 // generated irregular shapes with analytic principal directions (remesh/shapes.h).
 #include "remesh/cross_field.h"
-#include "remesh/errors.h"
-#include "remesh/shapes.h"
+#include "core/errors.h"
+#include "testing/shapes.h"
 
 #include "support/test_support.h"
 

@@ -1,7 +1,7 @@
 // Tests of the normal-cycle principal curvature estimator (remesh/curvature.h) against the analytic
 // curvatures of generated irregular shapes (remesh/shapes.h).
 #include "remesh/curvature.h"
-#include "remesh/shapes.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Tests for remesh/defect_pairing: re-quadrangulation of regions holding two non-quad faces, on
 // hand-built planar cages lying on a planar SurfaceIndex mesh.
-#include "remesh/defect_pairing.h"
+#include "remesh/post/defect_pairing.h"
 #include "support/planar_fixtures.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 #include "export/export_limit_surface.h"
 #include "export/gltf_reader.h"
 #include "gltf_test_meshes.h"
-#include "remesh/errors.h"
-#include "remesh/io.h"
+#include "core/errors.h"
+#include "core/io.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "remesh/fast_atan2.h"
+#include "core/fast_atan2.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // Tests for repair_folds (remesh/fold_repair.h) on small planar cages over the plane z = 0.
-#include "remesh/fold_repair.h"
+#include "remesh/post/fold_repair.h"
 #include "support/planar_fixtures.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <gtest/gtest.h>
 

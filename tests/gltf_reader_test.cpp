@@ -3,7 +3,7 @@
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
 #include "gltf_test_meshes.h"
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "support/test_support.h"
 
 #include <tiny_gltf.h>

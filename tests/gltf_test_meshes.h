@@ -2,7 +2,7 @@
 // e2e validator and Blender tests): no shared data needed.
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 #include "subdiv/surface_mesh.h"
 
 #include <cmath>

@@ -2,7 +2,7 @@
 // material/names/generator, the cage (LINES + FB_ngon_encoding + extras), scale, atomicity.
 #include "export/gltf_writer.h"
 #include "gltf_test_meshes.h"
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "support/test_support.h"
 
 #include <tiny_gltf.h>

@@ -1,9 +1,9 @@
-// Tests for remesh/io.h: every reader and variant on crafted files, writers and round trips, and bad
+// Tests for core/io.h: every reader and variant on crafted files, writers and round trips, and bad
 // inputs (each must raise qc::InputError whose message starts with the file name and, for text
 // formats, the right line number).
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/repair.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/repair.h"
 #include "support/test_support.h"
 
 #include <gmock/gmock.h>

@@ -1,9 +1,9 @@
 // Isotropic remeshing (paper §3.2) on generated meshes: vertex count within +-3%, triangle
 // quality, two-sided Hausdorff distance, feature and boundary preservation, curvature adaptivity
 // with omega > 0 (Eq. 1), M' contract (locations on M), determinism, option validation.
-#include "remesh/errors.h"
+#include "core/errors.h"
 #include "remesh/isotropic_remesh.h"
-#include "remesh/shapes.h"
+#include "testing/shapes.h"
 #include "support/test_support.h"
 
 #include <nlohmann/json.hpp>
@@ -206,7 +206,7 @@ TEST(IsotropicRemesh, DeterministicAndStatsConsistent) {
 
 TEST(IsotropicRemesh, SameResultForAnyThreadCount) {
   // The relaxation moves vertices colour by colour; a colour group of >= 256 vertices is split over
-  // the threads (remesh/parallel.h), so 3000 vertices (~7 colours) take the parallel path.
+  // the threads (core/parallel.h), so 3000 vertices (~7 colours) take the parallel path.
   remesh_twice_and_compare(4000, 6, 3000, 3);
 }
 

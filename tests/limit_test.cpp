@@ -1,7 +1,7 @@
 // Limit masks (subdiv/limit.h): refinement invariance of limit positions and normals, closed
 // forms on regular / symmetric cages, crease and corner limits, unit normals, and agreement with
 // Far::PrimvarRefiner::Limit on generated cages.
-#include "subdiv/cage_builders.h"
+#include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
 #include "subdiv/osd_bridge.h"

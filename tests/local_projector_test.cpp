@@ -1,10 +1,10 @@
-// remesh/local_projector.h: the walk over M reproduces the BVH's closest point (face, barycentrics,
+// core/local_projector.h: the walk over M reproduces the BVH's closest point (face, barycentrics,
 // distance) for points a fraction of an edge from a known location, and SurfaceIndex::closest_local
 // falls back to the BVH where the walk cannot start.
-#include "remesh/local_projector.h"
+#include "core/local_projector.h"
 
-#include "remesh/shapes.h"
-#include "remesh/surface_index.h"
+#include "testing/shapes.h"
+#include "core/surface_index.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,8 @@
-// Tests for the quality report (remesh/metrics.h) on hand-made meshes with hand-computed answers.
-#include "remesh/metrics.h"
+// Tests for the quality report (core/metrics.h) on hand-made meshes with hand-computed answers.
+#include "core/metrics.h"
+#include "remesh/quality_json.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <algorithm>
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // OpenSubdiv bridge: options reach OpenSubdiv (boundary, crease method), errors become InputError,
 // the hierarchy mapping compares the right vertices, and the `osd-check` command's exit codes.
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "subdiv/cage_builders.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "testing/cage_builders.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"
 

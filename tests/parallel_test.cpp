@@ -1,4 +1,4 @@
-#include "remesh/parallel.h"
+#include "core/parallel.h"
 
 #include <gtest/gtest.h>
 

@@ -3,12 +3,13 @@
 // post-processing, determinism (byte-identical CLI output, any thread count), CLI errors.
 #include "remesh/pipeline.h"
 
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/metrics.h"
-#include "remesh/repair.h"
-#include "remesh/shapes.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/metrics.h"
+#include "core/repair.h"
+#include "testing/shapes.h"
 #include "support/test_support.h"
+#include "core/constants.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -22,7 +23,7 @@
 namespace qc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using qc::kPi;
 
 struct CageQuality {
   double quad_share = 0;

@@ -1,10 +1,10 @@
 // Tests for remesh/postprocess: merging and splitting (§3.4.1), the whole post-processing chain and
 // face-count control, on hand-built planar cages lying on a planar SurfaceIndex mesh.
-#include "remesh/postprocess.h"
+#include "remesh/post/postprocess.h"
 #include "support/planar_fixtures.h"
 
-#include "remesh/errors.h"
-#include "remesh/shapes.h"
+#include "core/errors.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 

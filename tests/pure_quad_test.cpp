@@ -2,7 +2,7 @@
 // face becomes quads, counts follow V + E + F / Σ valence, T-faces get their face point from the
 // geometric corners, crease and feature tags survive on both halves, boundary edge points stay on
 // the boundary. The pipeline-level test is in pipeline_test.cpp (RemeshCli.PureQuad...).
-#include "remesh/pure_quad.h"
+#include "remesh/post/pure_quad.h"
 
 #include "remesh/projection.h"
 

@@ -1,8 +1,9 @@
 // Quad extraction (§3.4) on hand-built meshes with known answers.
 #include "remesh/quad_extraction.h"
 
-#include "remesh/metrics.h"
-#include "remesh/repair.h"
+#include "core/metrics.h"
+#include "core/repair.h"
+#include "core/constants.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +12,7 @@
 namespace qc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using qc::kPi;
 
 // n x n grid of unit squares in the plane, each split by its (i+j)-dependent diagonal.
 TriMesh grid(int n, bool alternate) {

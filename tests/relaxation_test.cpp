@@ -1,8 +1,8 @@
 // Tests for remesh/relaxation: final relaxation with back-projection (§3.4.2).
-#include "remesh/relaxation.h"
+#include "remesh/post/relaxation.h"
 #include "support/planar_fixtures.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,9 @@
-// Tests for remesh/repair.h on crafted cases with known answers (exact report counts, manifold
+// Tests for core/repair.h on crafted cases with known answers (exact report counts, manifold
 // results) and on seeded random polygon soups (never fails, always manifold).
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/repair.h"
+#include "core/load.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/repair.h"
 #include "support/test_support.h"
 
 #include <gmock/gmock.h>

@@ -1,6 +1,6 @@
 // Tests of the analytic test shapes (remesh/shapes.h): topology, irregularity, triangle quality,
 // analytic normals vs mesh geometry, determinism.
-#include "remesh/shapes.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 

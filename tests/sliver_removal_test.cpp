@@ -1,8 +1,8 @@
 // Tests for dissolve_slivers (remesh/sliver_removal.h) on small hand-built planar cages.
-#include "remesh/sliver_removal.h"
+#include "remesh/post/sliver_removal.h"
 #include "support/planar_fixtures.h"
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 #include "remesh/spatial_order.h"
 
 #include "remesh/projection.h"
-#include "remesh/shapes.h"
+#include "testing/shapes.h"
 
 #include <gtest/gtest.h>
 

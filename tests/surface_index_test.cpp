@@ -1,6 +1,6 @@
-// Tests for qc::SurfaceIndex (remesh/surface_index.h): BVH closest point vs brute force on generated
+// Tests for qc::SurfaceIndex (core/surface_index.h): BVH closest point vs brute force on generated
 // meshes, closest_point_on_triangle vs an independent reference, degenerate and empty inputs.
-#include "remesh/surface_index.h"
+#include "core/surface_index.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // edge, watertight (each T-vertex on its long edge, every edge with one or two faces), the T-free
 // region equals OpenSubdiv, and the surface near a T-vertex is smoother than OpenSubdiv's n-gon
 // interpretation of the same cage (max normal jump across refined edges).
-#include "subdiv/cage_builders.h"
+#include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
 #include "subdiv/osd_bridge.h"

@@ -1,8 +1,8 @@
 // Tests for remesh/t_vertices: T-vertex detection, edge-sequence extension and removal (§3.4.2),
 // on hand-built planar cages lying on a planar SurfaceIndex mesh.
-#include "remesh/t_vertices.h"
-#include "remesh/shapes.h"
-#include "remesh/surface_index.h"
+#include "remesh/post/t_vertices.h"
+#include "testing/shapes.h"
+#include "core/surface_index.h"
 #include "support/planar_fixtures.h"
 
 #include <gtest/gtest.h>

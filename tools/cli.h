@@ -3,7 +3,7 @@
 // Exit codes (DEVELOPERS.md): 0 ok, 1 internal failure, 2 bad usage, 3 bad input, 130 interrupted.
 #pragma once
 
-#include "remesh/errors.h"
+#include "core/errors.h"
 
 #include <functional>
 #include <map>

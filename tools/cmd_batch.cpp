@@ -4,10 +4,10 @@
 // One JSON line per input goes to the report (OUTDIR/batch_report.jsonl by default): input,
 // outcome (ok | failed | skipped), exit code, error, output, counts and metrics, seconds. Inputs whose
 // output exists and is newer than the input are skipped, so a re-run resumes where one stopped.
-#include "remesh/atomic_file.h"
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/progress.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/progress.h"
 #include "tools/cli.h"
 
 #include <fcntl.h>

@@ -1,8 +1,8 @@
 // quadcage export CAGE -o OUT.{glb,gltf} --levels K [--cage] [--scale S] [--embed]:
 // the Catmull-Clark limit surface of a cage (and optionally the cage) as glTF 2.0.
 #include "export/export_limit_surface.h"
-#include "remesh/atomic_file.h"
-#include "remesh/io.h"
+#include "core/atomic_file.h"
+#include "core/io.h"
 #include "tools/cli.h"
 #include "tools/progress_bar.h"
 

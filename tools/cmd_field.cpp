@@ -1,10 +1,10 @@
 // `quadcage field IN -o FIELD.csv|FIELD.obj [--guide FILE] [--feature-angle DEG] [--quiet]`:
 // principal directions and the smoothed 4-symmetric cross field of the input mesh (paper §3.1).
-#include "remesh/atomic_file.h"
+#include "core/atomic_file.h"
 #include "remesh/cross_field.h"
 #include "remesh/features.h"
-#include "remesh/io.h"
-#include "remesh/repair.h"
+#include "core/io.h"
+#include "core/repair.h"
 #include "tools/cli.h"
 
 #include <cmath>

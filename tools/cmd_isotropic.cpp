@@ -1,9 +1,10 @@
 // `quadcage isotropic`: curvature-adaptive isotropic remeshing with exact resolution control
 // (paper §3.2, Eq. 1; remesh/isotropic_remesh.h).
-#include "remesh/atomic_file.h"
-#include "remesh/io.h"
+#include "core/load.h"
+#include "core/atomic_file.h"
+#include "core/io.h"
 #include "remesh/isotropic_remesh.h"
-#include "remesh/repair.h"
+#include "core/repair.h"
 #include "tools/cli.h"
 #include "tools/progress_bar.h"
 

@@ -3,7 +3,7 @@
 // deviation of refined points, limit positions (relative to the bounding-box diagonal) and limit
 // normals (degrees). Exit 0 when all agree (points within 1e-6, normals within 1e-6 degrees),
 // 1 when they do not, 2 bad usage, 3 bad input.
-#include "remesh/io.h"
+#include "core/io.h"
 #include "subdiv/osd_bridge.h"
 #include "tools/cli.h"
 

@@ -1,10 +1,11 @@
 // `quadcage remesh IN -o OUT.{obj,off,ply} [...]`: triangle mesh -> feature-aligned quad-dominant
 // cage (remesh/pipeline.h). Output via qc::write_mesh (atomic), creases as `t crease` lines (OBJ).
 #include "export/export_limit_surface.h"
-#include "remesh/atomic_file.h"
-#include "remesh/io.h"
+#include "core/load.h"
+#include "core/atomic_file.h"
+#include "core/io.h"
 #include "remesh/pipeline.h"
-#include "remesh/repair.h"
+#include "core/repair.h"
 #include "tools/cli.h"
 #include "tools/progress_bar.h"
 

@@ -1,8 +1,8 @@
 // `quadcage render MESH -o OUT.png [--ref IN] [--view V] [--size WxH]`: a picture of a mesh,
 // quads / triangles / n-gons in distinct colours with their edges, T-vertices (red) and irregular
 // vertices (green) marked; with --ref the reference is drawn on the left for comparison.
-#include "remesh/atomic_file.h"
-#include "remesh/io.h"
+#include "core/atomic_file.h"
+#include "core/io.h"
 #include "tools/cli.h"
 #include "tools/render.h"
 

@@ -1,11 +1,12 @@
 // `quadcage stats MESH [--ref REFERENCE] [--json] [--samples N]`: the quality report of issue 2
-// (remesh/metrics.h, definitions in docs/metrics.md). The mesh is measured as the file lists it
-// (no repair); the reference is repaired into a triangle mesh (remesh/repair.h) and indexed with
-// a BVH (remesh/surface_index.h) for the two-sided distances.
+// (core/metrics.h, definitions in docs/metrics.md). The mesh is measured as the file lists it
+// (no repair); the reference is repaired into a triangle mesh (core/repair.h) and indexed with
+// a BVH (core/surface_index.h) for the two-sided distances.
 #include "export/gltf_reader.h"
-#include "remesh/io.h"
-#include "remesh/metrics.h"
-#include "remesh/repair.h"
+#include "core/io.h"
+#include "core/metrics.h"
+#include "remesh/quality_json.h"
+#include "core/repair.h"
 #include "tools/cli.h"
 
 #include <chrono>

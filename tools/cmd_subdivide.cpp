@@ -2,8 +2,8 @@
 // T-vertex-aware Catmull-Clark refinement (subdiv/catmull_clark.h, paper §5) of a polygon cage
 // with OpenSubdiv's tags; with --limit the points are moved to the limit surface and per-vertex
 // limit normals are written (OBJ `vn`, PLY nx/ny/nz, OFF as NOFF).
-#include "remesh/atomic_file.h"
-#include "remesh/io.h"
+#include "core/atomic_file.h"
+#include "core/io.h"
 #include "subdiv/catmull_clark.h"
 #include "tools/cli.h"
 

@@ -1,8 +1,8 @@
 // quadcage: entry point. Dispatches to the registered subcommands and is the only place that
 // turns exceptions into exit codes: InputError 3, UsageError 2, Interrupted 130, others 1.
-#include "remesh/atomic_file.h"
-#include "remesh/errors.h"
-#include "remesh/progress.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/progress.h"
 #include "tools/cli.h"
 
 #include <csignal>

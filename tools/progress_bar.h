@@ -2,7 +2,7 @@
 // at most 10 times a second. Silent when stderr is not a terminal or when quiet is set.
 #pragma once
 
-#include "remesh/progress.h"
+#include "core/progress.h"
 
 #include <chrono>
 #include <string>

@@ -1,8 +1,8 @@
 #include "tools/render.h"
 
-#include "remesh/atomic_file.h"
-#include "remesh/errors.h"
-#include "remesh/metrics.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/metrics.h"
 
 #include <stb/stb_image_write.h>
 

@@ -3,7 +3,7 @@
 // optional direction strokes. No GPU, no windowing: pixels into an RGB buffer, PNG via stb.
 #pragma once
 
-#include "remesh/raw_mesh.h"
+#include "core/raw_mesh.h"
 
 #include <array>
 #include <cstdint>

@@ -1,6 +1,6 @@
 // Precompiled header of the quadcage libraries and tools (build time only; never installed).
 // The heavy third-party headers almost every translation unit includes: OpenMesh (through
-// remesh/mesh_types.h), Eigen's core, nlohmann::json and the common standard headers. A cold
+// core/mesh_types.h), Eigen's core, nlohmann::json and the common standard headers. A cold
 // build on 2 cores spent most of its time re-parsing these (see README, "Build time").
 #pragma once
 
@@ -22,4 +22,4 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"

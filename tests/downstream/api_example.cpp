@@ -1,9 +1,9 @@
 // The example of docs/api.md (keep the two identical): triangle mesh -> cage -> glTF limit surface.
 #include <quadcage/pipeline.h>
 #include <quadcage/export/export_limit_surface.h>
-#include <quadcage/remesh/io.h>
-#include <quadcage/remesh/metrics.h>
-#include <quadcage/remesh/repair.h>
+#include <quadcage/core/io.h>
+#include <quadcage/core/metrics.h>
+#include <quadcage/core/load.h>
 
 #include <cstdio>
 

@@ -1,7 +1,8 @@
 // Cross field on the shared closed meshes: the singularity index sum equals 4χ exactly (paper
 // §3.1 field, index in quarter turns). Skips when ../shared is absent.
 #include "remesh/cross_field.h"
-#include "remesh/repair.h"
+#include "core/load.h"
+#include "core/repair.h"
 
 #include "support/test_support.h"
 

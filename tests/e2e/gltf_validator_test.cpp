@@ -3,7 +3,7 @@
 // Skipped with a message when node or the validator is absent.
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
-#include "remesh/io.h"
+#include "core/io.h"
 #include "gltf_test_meshes.h"
 #include "support/test_support.h"
 

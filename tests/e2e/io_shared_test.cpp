@@ -2,9 +2,10 @@
 // declares (igea.ply: the number of tristrip triangles), build_trimesh turns each into a manifold
 // mesh without OpenMesh refusing a face, and the known messy files report their repairs. Every
 // OpenSubdiv regression shape (../shared/osd-shapes) loads with its tags. Skips when data is absent.
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/repair.h"
+#include "core/load.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/repair.h"
 #include "support/test_support.h"
 
 #include <gmock/gmock.h>

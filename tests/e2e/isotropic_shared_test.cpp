@@ -3,9 +3,10 @@
 // angle above 30 degrees, two-sided Hausdorff distance below 0.2% of the bounding-box diagonal,
 // boundary loops preserved in number; fandisk: every input feature edge within 0.1% of the
 // diagonal of an output feature edge. Skipped when ../shared is absent.
-#include "remesh/io.h"
+#include "core/load.h"
+#include "core/io.h"
 #include "remesh/isotropic_remesh.h"
-#include "remesh/repair.h"
+#include "core/repair.h"
 #include "support/test_support.h"
 
 #include <algorithm>

@@ -6,7 +6,7 @@
 // agree to ~1e-16 relative, so normals agree to ~1e-10 deg (measured max 6e-11 deg, catmark_car
 // L3); 1e-6 deg leaves room for ill-conditioned tangent pairs. Normals are not compared at
 // valence-2, non-manifold and back-to-back-sheet vertices (undefined sign or direction, stack.md).
-#include "remesh/io.h"
+#include "core/io.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"
 

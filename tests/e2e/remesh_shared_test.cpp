@@ -1,15 +1,16 @@
 // End-to-end remeshing of the paper's models from ../shared/meshes (skipped when absent), small
 // targets to stay fast: quad share, quad angle deviation, Hausdorff distance to the input,
-// manifoldness and orientation of the cage (remesh/metrics.h).
+// manifoldness and orientation of the cage (core/metrics.h).
 //
 // Issue 5 targets: >= 95% quads, mean quad angle deviation <= 6°, Hausdorff <= 0.5% of the
 // diagonal, manifold, no flipped faces. NOT reached yet: each case asserts the level the
 // implementation currently reaches (docs/alignment.md) with a margin, as a regression guard, and
 // prints the measured values next to the issue target.
-#include "remesh/io.h"
-#include "remesh/metrics.h"
+#include "core/load.h"
+#include "core/io.h"
+#include "core/metrics.h"
 #include "remesh/pipeline.h"
-#include "remesh/repair.h"
+#include "core/repair.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>

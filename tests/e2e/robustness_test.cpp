@@ -2,8 +2,8 @@
 // `error:` and a non-zero exit with nothing at the output path. Runs `quadcage remesh` on every
 // shared mesh (small target), on tiny and oddly scaled generated meshes, and on a bad-input corpus
 // generated here; checks determinism and that SIGINT leaves no output.
-#include "remesh/io.h"
-#include "remesh/metrics.h"
+#include "core/io.h"
+#include "core/metrics.h"
 #include "support/test_support.h"
 
 #include <fcntl.h>

@@ -2,9 +2,9 @@
 // temporary file with the format's extension.
 #pragma once
 
-#include "remesh/errors.h"
-#include "remesh/io.h"
-#include "remesh/repair.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/repair.h"
 
 #include <unistd.h>
 

@@ -5,7 +5,7 @@
 
 #include "remesh/isotropic_remesh.h"
 #include "remesh/projection.h"
-#include "remesh/surface_index.h"
+#include "core/surface_index.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Planar fixtures shared by the post-processing tests (postprocess, relaxation, t_vertices).
 #pragma once
 
-#include "remesh/mesh_types.h"
+#include "core/mesh_types.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,62 @@
+// Small geometric helpers shared by several stages (header-only).
+#pragma once
+
+#include "core/constants.h"
+#include "core/fast_atan2.h"
+#include "core/mesh_types.h"
+
+#include <cmath>
+#include <vector>
+
+namespace qc {
+
+/// Corner angle (radians, in [0, 2π)) at `at` between the directions to `next` and `prev`,
+/// measured counter-clockwise around the unit normal n after projecting both onto its plane
+/// (the inner angle of a polygon corner in the tangent plane, paper §3.4.1).
+inline double corner_angle_in_plane(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n) {
+  Vec3d a = prev - at, b = next - at;
+  a -= OpenMesh::dot(a, n) * n;
+  b -= OpenMesh::dot(b, n) * n;
+  double ang = fast_atan2(OpenMesh::dot(n, OpenMesh::cross(b, a)), OpenMesh::dot(b, a));
+  if (ang < 0) ang += 2 * kPi;
+  return ang;
+}
+
+/// A cage face's corners in the order the writers list them (to_raw_mesh): from the from-vertex
+/// of its halfedge handle. Fan-triangulating readers (`quadcage stats`, most importers) fan from
+/// the first of them.
+inline std::vector<Vec3d> face_polygon(const PolyMesh& cage, FaceHandle f) {
+  std::vector<Vec3d> p;
+  for (auto h : cage.fh_range(f)) p.push_back(cage.point(cage.from_vertex_handle(h)));
+  return p;
+}
+
+/// Newell normal of a closed polygon (its vector area times 2; zero when degenerate).
+inline Vec3d newell_normal(const std::vector<Vec3d>& p) {
+  Vec3d n(0, 0, 0);
+  for (std::size_t i = 0; i < p.size(); ++i) n += OpenMesh::cross(p[i], p[(i + 1) % p.size()]);
+  return n;
+}
+
+/// Newell normal of the polygon poly (indices into pts): the vector area times 2, computed as
+/// Σ (a_y − b_y)(a_z + b_z), … over its edges (a, b) (the readers', the tessellator's and the
+/// renderer's form). Zero when degenerate. Index is any integer type.
+template <class Index>
+inline Vec3d newell_normal(const std::vector<Vec3d>& pts, const std::vector<Index>& poly) {
+  Vec3d n(0, 0, 0);
+  const std::size_t m = poly.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec3d& a = pts[static_cast<std::size_t>(poly[i])];
+    const Vec3d& b = pts[static_cast<std::size_t>(poly[(i + 1) % m])];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  return n;
+}
+
+/// The fewest edges a cage vertex may keep when an edge of it is removed: 3 inside, 2 on the
+/// boundary (sliver removal, fold repair).
+inline int min_valence(const PolyMesh& m, VertexHandle v) { return m.is_boundary(v) ? 2 : 3; }
+
+}  // namespace qc

@@ -1,0 +1,478 @@
+// Defect pairing (ours, see remesh/defect_pairing.h): re-quadrangulation of small face paths
+// starting at a non-quad face, by chords chosen with a dynamic programme over the path's polygon.
+#include "remesh/post/defect_pairing.h"
+
+#include "core/errors.h"
+#include "remesh/face_loop.h"
+#include "core/progress.h"
+#include "core/constants.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace qc {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence 3
+/// (`valence`: its valence in the mesh being judged) whose inner angle is within 180° − t_min of
+/// 180°.
+bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad, double t_min_deg) {
+  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - t_min_deg;
+}
+
+/// Geometric corners of f: all corners but the T-vertex corners.
+int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, double t_min_deg) {
+  int g = 0;
+  for (auto h : m.fh_range(f)) {
+    const VertexHandle v = m.to_vertex_handle(h);
+    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h), t_min_deg) ? 0 : 1;
+  }
+  return g;
+}
+
+bool contains(const std::vector<FaceHandle>& s, FaceHandle f) { return std::find(s.begin(), s.end(), f) != s.end(); }
+
+/// A re-quadrangulation of one region: the faces it replaces and the new faces' vertex loops.
+struct Plan {
+  std::vector<FaceHandle> region;
+  std::vector<std::vector<VertexHandle>> faces;
+  std::vector<std::pair<VertexHandle, VertexHandle>> chords;
+  double cost = kInf;  // mean squared corner deviation (degrees²) of the new faces
+  int defects = 0;     // faces of the region with g != 4 (all of them are removed)
+};
+
+/// Boundary loop of the union of `region` (halfedges of region faces, in face orientation).
+/// False unless it is one simple loop through every vertex of the region (a disk, no interior
+/// vertex).
+bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<HalfedgeHandle>& loop) {
+  loop.clear();
+  auto inside = [&](HalfedgeHandle n) {  // n's edge is interior to the region
+    const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(n));
+    return o.is_valid() && contains(region, o);
+  };
+  int boundary = 0;
+  HalfedgeHandle start;
+  std::vector<VertexHandle> verts;
+  for (auto f : region)
+    for (auto h : m.fh_range(f)) {
+      verts.push_back(m.to_vertex_handle(h));
+      if (!inside(h)) {
+        ++boundary;
+        if (!start.is_valid()) start = h;
+      }
+    }
+  if (!start.is_valid()) return false;
+  if (!merged_face_loop(m, start, inside, boundary, loop)) return false;
+  if (static_cast<int>(loop.size()) != boundary) return false;
+  std::vector<VertexHandle> lv;
+  for (auto x : loop) lv.push_back(m.from_vertex_handle(x));
+  std::sort(lv.begin(), lv.end());
+  if (std::adjacent_find(lv.begin(), lv.end()) != lv.end()) return false;
+  for (auto v : verts)
+    if (!std::binary_search(lv.begin(), lv.end(), v)) return false;
+  return true;
+}
+
+/// Edges with both faces in the region.
+std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region) {
+  std::vector<EdgeHandle> out;
+  for (auto f : region)
+    for (auto h : m.fh_range(f)) {
+      const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(h));
+      if (o.is_valid() && contains(region, o) && f.idx() < o.idx()) out.push_back(m.edge_handle(h));
+    }
+  return out;
+}
+
+/// Would an edge a-b duplicate an edge that stays (one not among the region's interior edges)?
+bool duplicates_kept_edge(const PolyMesh& m, VertexHandle a, VertexHandle b, const std::vector<EdgeHandle>& interior) {
+  const HalfedgeHandle h = m.find_halfedge(a, b);
+  return h.is_valid() && std::find(interior.begin(), interior.end(), m.edge_handle(h)) == interior.end();
+}
+
+/// Vertex index -> number of the given edges incident to it.
+std::map<int, int> edge_degree(const PolyMesh& m, const std::vector<EdgeHandle>& edges) {
+  std::map<int, int> d;
+  for (auto e : edges) {
+    ++d[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+    ++d[m.to_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+  }
+  return d;
+}
+
+class Planner {
+ public:
+  Planner(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const DefectPairingOptions& o)
+      : m_(m), geo_(geo), M_(M), o_(o) {
+    max_dist_ = o.max_surface_distance > 0 && M.num_triangles() > 0
+                    ? o.max_surface_distance * (M.bbox_max() - M.bbox_min()).norm()
+                    : 0.0;
+  }
+
+  /// The best re-quadrangulation of the region, or cost = inf.
+  Plan plan(const std::vector<FaceHandle>& region) {
+    Plan best;
+    best.region = region;
+    std::vector<HalfedgeHandle> loop;
+    if (!union_loop(m_, region, loop)) return best;
+    interior_ = interior_edges(m_, region);
+    for (auto e : interior_)
+      if (geo_.is_feature(e)) return best;
+    const int n = static_cast<int>(loop.size());
+    if (n < 4 || n > o_.max_loop_vertices) return best;
+    removed_ = edge_degree(m_, interior_);
+    std::vector<VertexHandle> vs(n);
+    std::vector<double> ang(n);
+    for (int t = 0; t < n; ++t) vs[t] = m_.from_vertex_handle(loop[t]);
+    for (int t = 0; t < n; ++t)
+      ang[t] = CageGeometry::angle_of(m_.point(vs[(t + n - 1) % n]), m_.point(vs[t]), m_.point(vs[(t + 1) % n]),
+                                      geo_.normal(vs[t]));
+    // Rotate so that vertex 0 is a geometric corner: it is then a corner of the face holding the
+    // loop edge (n-1, 0), and the top level of the programme closes with a side through n-1.
+    int r0 = -1;
+    for (int t = 0; t < n && r0 < 0; ++t)
+      if (!is_flat(vs[t], ang[t])) r0 = t;
+    if (r0 < 0) return best;
+    n_ = n;
+    V_.resize(n);
+    P_.resize(n);
+    flat_.resize(n);
+    flat_dev_.resize(n);
+    for (int t = 0; t < n; ++t) {
+      const int u = (t + r0) % n;
+      V_[t] = vs[u];
+      P_[t] = m_.point(vs[u]);
+      flat_[t] = is_flat(vs[u], ang[u]);
+      flat_dev_[t] = std::abs(180.0 - ang[u] / kDeg);
+    }
+    // run_[a][b]: every loop vertex strictly between a and b (a < b, b may be n for vertex 0) is flat.
+    run_.assign(static_cast<size_t>(n * (n + 1)), 0);
+    for (int a = 0; a < n; ++a) {
+      bool ok = true;
+      for (int b = a + 1; b <= n; ++b) {
+        run_[ridx(a, b)] = ok;
+        if (b < n) ok = ok && flat_[b];
+      }
+    }
+    cost_.assign(static_cast<size_t>(n * n), kInf);
+    choice_.assign(static_cast<size_t>(n * n), Choice{});
+    for (int i = 0; i + 1 < n; ++i) cost_[cidx(i, i + 1)] = 0;
+    for (int len = 3; len < n; ++len)
+      for (int i = 0; i + len < n; ++i) {
+        const int j = i + len;
+        if (chord_blocked(i, j)) continue;
+        solve(i, j, /*closing_run*/ false);
+      }
+    // Top level: the face holding the loop edge (n-1, 0) has corners 0 < k < l < j and closes with
+    // the run j .. n-1, 0.
+    double top = kInf;
+    Choice top_choice;
+    int top_j = -1;
+    for (int j = 3; j < n; ++j) {
+      if (!run_[ridx(j, n)]) continue;
+      const auto [c, ch] = best_face(0, j, /*closing_run*/ true);
+      if (c < top) {
+        top = c;
+        top_choice = ch;
+        top_j = j;
+      }
+    }
+    if (top == kInf) return best;
+    collect(0, top_j, top_choice, true, best);
+    best.cost = top / (4.0 * static_cast<double>(best.faces.size()));
+    return best;
+  }
+
+  /// Topological and surface checks on the current mesh (other regions may have changed it).
+  bool still_valid(const Plan& p) const {
+    const auto inner = interior_edges(m_, p.region);
+    for (const auto& [a, b] : p.chords)
+      if (duplicates_kept_edge(m_, a, b, inner)) return false;
+    std::map<int, int> delta = edge_degree(m_, inner);  // edges removed at each vertex...
+    for (auto& [vi, d] : delta) d = -d;
+    for (const auto& [a, b] : p.chords) {  // ... and chords added
+      ++delta[a.idx()];
+      ++delta[b.idx()];
+    }
+    for (const auto& [vi, d] : delta) {
+      const VertexHandle v(vi);
+      if (!m_.is_boundary(v) && static_cast<int>(m_.valence(v)) + d < 3) return false;
+    }
+    if (max_dist_ > 0)
+      for (const auto& f : p.faces) {
+        Vec3d c(0, 0, 0);
+        for (auto v : f) c += m_.point(v);
+        c /= static_cast<double>(f.size());
+        if (!M_.within(c, max_dist_)) return false;
+      }
+    return true;
+  }
+
+ private:
+  /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
+  /// there: interior, valence 3 once the region's interior edges are gone, and flat.
+  bool is_flat(VertexHandle v, double angle) const {
+    const auto it = removed_.find(v.idx());
+    const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
+    return is_t_vertex_corner(m_, v, keep, angle, o_.t_corner_min_deg);
+  }
+
+  struct Choice {
+    int k = -1, l = -1;
+    unsigned runs = 0;  // bit s: side s of (i,k), (k,l), (l,j) is a boundary run
+  };
+  size_t cidx(int i, int j) const { return static_cast<size_t>(i * n_ + j); }
+  size_t ridx(int a, int b) const { return static_cast<size_t>(a * (n_ + 1) + b); }
+
+  /// Cost of a side a -> b filled as a chord (sub-polygon a..b) or inf.
+  double chord_cost(int a, int b) const { return b == a + 1 ? kInf : cost_[cidx(a, b)]; }
+
+  void solve(int i, int j, bool closing_run) {
+    const auto [c, ch] = best_face(i, j, closing_run);
+    cost_[cidx(i, j)] = c;
+    choice_[cidx(i, j)] = ch;
+  }
+
+  std::pair<double, Choice> best_face(int i, int j, bool closing_run) const {
+    double bc = kInf;
+    Choice bch;
+    for (int k = i + 1; k < j; ++k) {
+      const bool r1 = run_[ridx(i, k)];
+      const double c1 = chord_cost(i, k);
+      if (!r1 && c1 == kInf) continue;
+      for (int l = k + 1; l < j; ++l) {
+        const bool r2 = run_[ridx(k, l)], r3 = run_[ridx(l, j)];
+        const double c2 = chord_cost(k, l), c3 = chord_cost(l, j);
+        if ((!r2 && c2 == kInf) || (!r3 && c3 == kInf)) continue;
+        for (unsigned runs = 0; runs < 8; ++runs) {
+          const bool s1 = runs & 1u, s2 = runs & 2u, s3 = runs & 4u;
+          if ((s1 && !r1) || (!s1 && c1 == kInf) || (s2 && !r2) || (!s2 && c2 == kInf) || (s3 && !r3) ||
+              (!s3 && c3 == kInf))
+            continue;
+          const double base = (s1 ? 0 : c1) + (s2 ? 0 : c2) + (s3 ? 0 : c3);
+          if (base >= bc) continue;
+          const double fc = face_cost(i, k, l, j, s1, s2, s3, closing_run);
+          if (base + fc < bc) {
+            bc = base + fc;
+            bch = {k, l, runs};
+          }
+        }
+      }
+    }
+    return {bc, bch};
+  }
+
+  /// Loop index after / before x (index n stands for vertex 0 at the end of the top-level run).
+  int wrap(int x) const { return ((x % n_) + n_) % n_; }
+
+  /// Σ(θ − 90°)² over the corners of face (a, b, c, d) with the given side kinds (side d -> a is a
+  /// run only at the top level), plus a penalty for the flat vertices left on its sides; inf when
+  /// the face is not allowed.
+  double face_cost(int a, int b, int c, int d, bool s1, bool s2, bool s3, bool s4) const {
+    const int q[4] = {a, b, c, d};
+    const bool run[4] = {s1, s2, s3, s4};
+    double s = 0, sum = 0, flat_slack = 0;
+    int flats = 0;
+    for (int t = 0; t < 4; ++t) {
+      const int x = q[t];
+      const int w = q[(t + 3) % 4], y = q[(t + 1) % 4];
+      const Vec3d& prev = run[(t + 3) % 4] ? P_[wrap(x - 1)] : P_[w];
+      const Vec3d& next = run[t] ? P_[wrap(x + 1)] : P_[y];
+      const double th = CageGeometry::angle_of(prev, P_[x], next, geo_.normal(V_[x])) / kDeg;
+      const double dev = th - 90.0;
+      if (std::abs(dev) > o_.max_corner_dev_deg) return kInf;
+      s += dev * dev;
+      sum += th;
+      if (run[t]) {
+        const int end = t == 3 ? n_ : y;
+        for (int u = x + 1; u < end; ++u) {
+          flat_slack += flat_dev_[u];
+          ++flats;
+        }
+      }
+    }
+    if (std::abs(sum - 360.0) > 30.0 + flat_slack) return kInf;
+    return s + kFlatPenalty * flats;
+  }
+
+  /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
+  bool chord_blocked(int s, int t) const { return duplicates_kept_edge(m_, V_[s], V_[t], interior_); }
+
+  void collect(int i, int j, const Choice& ch, bool closing_run, Plan& out) const {
+    const int q[4] = {i, ch.k, ch.l, j};
+    const bool run[4] = {bool(ch.runs & 1u), bool(ch.runs & 2u), bool(ch.runs & 4u), closing_run};
+    std::vector<VertexHandle> face;
+    for (int t = 0; t < 4; ++t) {
+      const int x = q[t], y = q[(t + 1) % 4];
+      face.push_back(V_[x]);
+      if (run[t]) {
+        const int end = t == 3 ? n_ : y;
+        for (int u = x + 1; u < end; ++u) face.push_back(V_[u]);
+      } else if (t < 3) {
+        out.chords.emplace_back(V_[x], V_[y]);
+      }
+    }
+    out.faces.push_back(std::move(face));
+    for (int t = 0; t < 3; ++t)
+      if (!run[t]) collect(q[t], q[t + 1], choice_[cidx(q[t], q[t + 1])], false, out);
+  }
+
+  static constexpr double kFlatPenalty = 100.0;  // (10°)² per flat vertex left on a side
+
+  const PolyMesh& m_;
+  const CageGeometry& geo_;
+  const SurfaceIndex& M_;
+  const DefectPairingOptions& o_;
+  double max_dist_ = 0;
+  int n_ = 0;
+  std::vector<Vec3d> P_;
+  std::vector<VertexHandle> V_;
+  std::vector<char> flat_, run_;
+  std::vector<double> flat_dev_;
+  std::vector<double> cost_;
+  std::vector<Choice> choice_;
+  std::vector<EdgeHandle> interior_;
+  std::map<int, int> removed_;  // vertex index -> interior edges of the region at it
+
+};
+
+struct EdgeTags {
+  bool feature = false;
+  double crease = 0;
+};
+
+/// Replaces the region's faces by the plan's faces; false (mesh unchanged) when OpenMesh refuses.
+bool apply(PolyMesh& m, const Plan& p) {
+  OpenMesh::EPropHandleT<bool> fe;
+  OpenMesh::EPropHandleT<double> cs;
+  const bool has_fe = m.get_property_handle(fe, prop::kFeatureEdge);
+  const bool has_cs = m.get_property_handle(cs, prop::kCreaseSharpness);
+  // Tags of the region's edges by vertex pair: boundary edges of M are deleted with their only face.
+  std::map<std::pair<int, int>, EdgeTags> tags;
+  std::vector<std::vector<VertexHandle>> old_faces;
+  for (auto f : p.region) {
+    std::vector<VertexHandle> vs;
+    for (auto h : m.fh_range(f)) {
+      vs.push_back(m.from_vertex_handle(h));
+      const EdgeHandle e = m.edge_handle(h);
+      int a = m.from_vertex_handle(h).idx(), b = m.to_vertex_handle(h).idx();
+      if (a > b) std::swap(a, b);
+      tags[{a, b}] = {has_fe && m.property(fe, e), has_cs ? m.property(cs, e) : 0.0};
+    }
+    old_faces.push_back(std::move(vs));
+  }
+  for (auto f : p.region) m.delete_face(f, false);
+  std::vector<FaceHandle> added;
+  for (const auto& f : p.faces) {
+    const FaceHandle nf = m.add_face(f);
+    if (!nf.is_valid()) break;
+    added.push_back(nf);
+  }
+  const bool ok = added.size() == p.faces.size();
+  if (!ok) {
+    for (auto f : added) m.delete_face(f, false);
+    for (const auto& f : old_faces)
+      if (!m.add_face(f).is_valid()) throw std::logic_error("pair_defects: could not restore a region");
+  }
+  const auto& faces = ok ? p.faces : old_faces;
+  for (const auto& f : faces)
+    for (size_t t = 0; t < f.size(); ++t) {
+      const HalfedgeHandle h = m.find_halfedge(f[t], f[(t + 1) % f.size()]);
+      if (!h.is_valid()) continue;
+      int a = f[t].idx(), b = f[(t + 1) % f.size()].idx();
+      if (a > b) std::swap(a, b);
+      const auto it = tags.find({a, b});
+      const EdgeTags tg = it == tags.end() ? EdgeTags{} : it->second;
+      const EdgeHandle e = m.edge_handle(h);
+      if (has_fe) m.property(fe, e) = tg.feature;
+      if (has_cs) m.property(cs, e) = tg.crease;
+    }
+  return ok;
+}
+}  // namespace
+
+int count_defects(const PolyMesh& cage, const SurfaceIndex& M, double t_corner_min_deg) {
+  const CageGeometry geo(cage, &M);
+  int n = 0;
+  for (auto f : cage.faces())
+    if (geometric_count(cage, geo, f, t_corner_min_deg) != 4) ++n;
+  return n;
+}
+
+DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
+  if (o.max_region_faces < 1 || !(o.t_corner_min_deg > 90 && o.t_corner_min_deg < 180) || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
+    throw UsageError("pair_defects: max_region_faces must be >= 1, t_corner_min_deg in (90, 180), max_corner_dev_deg > 0, max_loop_vertices >= 4");
+  DefectPairingStats st;
+  cage.garbage_collection();
+  st.faces_before = static_cast<int>(cage.n_faces());
+  st.defects_before = count_defects(cage, M, o.t_corner_min_deg);
+  for (int pass = 0; pass < o.max_passes; ++pass) {
+    check_interrupt();
+    CageGeometry geo(cage, &M);
+    std::vector<int> g(cage.n_faces(), 4);
+    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f, o.t_corner_min_deg);
+    Planner planner(cage, geo, M, o);
+    std::vector<Plan> plans;
+    // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
+    // non-feature edges (depth first); each is re-quadrangulated when the programme finds a plan.
+    std::vector<FaceHandle> path;
+    auto try_region = [&]() {
+      Plan p = planner.plan(path);
+      if (p.cost == kInf) return;
+      for (auto f : path) p.defects += g[static_cast<size_t>(f.idx())] != 4 ? 1 : 0;
+      plans.push_back(std::move(p));
+    };
+    auto dfs = [&](auto&& self) -> void {
+      try_region();
+      if (static_cast<int>(path.size()) >= o.max_region_faces) return;
+      const FaceHandle f = path.back();
+      for (auto h : cage.fh_range(f)) {
+        if (geo.is_feature(cage.edge_handle(h))) continue;
+        const FaceHandle n = cage.face_handle(cage.opposite_halfedge_handle(h));
+        if (!n.is_valid() || contains(path, n)) continue;
+        // A region holding two defects is found from the one with the smaller index.
+        if (g[static_cast<size_t>(n.idx())] != 4 && n.idx() < path.front().idx()) continue;
+        path.push_back(n);
+        self(self);
+        path.pop_back();
+      }
+    };
+    for (auto f : cage.faces()) {
+      if (g[static_cast<size_t>(f.idx())] == 4) continue;
+      path.assign(1, f);
+      dfs(dfs);
+    }
+    // Best first: most defects removed, then rectangularity, then fewest faces changed.
+    std::stable_sort(plans.begin(), plans.end(), [](const Plan& a, const Plan& b) {
+      if (a.defects != b.defects) return a.defects > b.defects;
+      if (a.cost != b.cost) return a.cost < b.cost;
+      return a.region.size() < b.region.size();
+    });
+    std::vector<char> used(cage.n_faces(), 0);
+    int applied = 0;
+    for (const Plan& p : plans) {
+      bool free = true;
+      for (auto f : p.region) free = free && !used[static_cast<size_t>(f.idx())];
+      if (!free || !planner.still_valid(p)) continue;
+      if (!apply(cage, p)) continue;
+      for (auto f : p.region) used[static_cast<size_t>(f.idx())] = 1;
+      ++applied;
+    }
+    st.passes = pass + 1;
+    st.regions += applied;
+    cage.garbage_collection();
+    if (applied == 0) break;
+  }
+  st.faces_after = static_cast<int>(cage.n_faces());
+  st.defects_after = count_defects(cage, M, o.t_corner_min_deg);
+  return st;
+}
+
+}  // namespace qc

@@ -1,0 +1,139 @@
+// Fold repair: merges or moves away the faces that are flipped against M (ours, see fold_repair.h).
+#include "remesh/post/fold_repair.h"
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "remesh/post/t_vertices.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace qc {
+
+namespace {
+
+/// flipped_against with the query started at a face of M near f (CageGeometry::surface_face: the
+/// cage's prop::kSurfaceLocation, which the quad extraction copies from M'; the answer does not
+/// depend on it). Each repair pass tests every face, and without a start each test was a whole
+/// BVH descent.
+bool is_flipped(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
+  return flipped_against(M, face_polygon(geo.cage(), f), geo.surface_face(f)) == 1;
+}
+
+/// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
+/// to(h) round to from(h), then the opposite face's corners after from(h) up to to(h). Empty when
+/// the two faces share more than the edge's two vertices (the merged face would not be simple).
+std::vector<VertexHandle> merged_cycle(const PolyMesh& m, HalfedgeHandle h) {
+  std::vector<VertexHandle> cyc;
+  const HalfedgeHandle o = m.opposite_halfedge_handle(h);
+  for (HalfedgeHandle k = m.next_halfedge_handle(h); k != h; k = m.next_halfedge_handle(k))
+    cyc.push_back(m.to_vertex_handle(k));  // ends with from(h)
+  for (HalfedgeHandle k = m.next_halfedge_handle(o); k != o; k = m.next_halfedge_handle(k))
+    if (k != m.prev_halfedge_handle(o)) cyc.push_back(m.to_vertex_handle(k));  // up to before to(h)
+  cyc.insert(cyc.begin(), m.to_vertex_handle(h));
+  // cyc: to(h), f's corners ..., from(h), g's corners ...; every vertex once, or not simple.
+  std::vector<int> ids;
+  for (auto v : cyc) ids.push_back(v.idx());
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
+  return cyc;
+}
+
+}  // namespace
+
+FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& o) {
+  if (o.max_merged_vertices < 3 || o.max_passes < 0)
+    throw UsageError("repair_folds: max_merged_vertices must be >= 3 and max_passes >= 0");
+  FoldRepairStats st;
+  if (M.num_triangles() == 0) return st;
+  const CageGeometry geo(cage, &M);  // feature tests and surface_face (no vertex normals are used)
+  OpenMesh::VPropHandleT<int> fvert;
+  const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
+  auto movable = [&](VertexHandle v) {
+    return !cage.is_boundary(v) && !(has_fvert && cage.property(fvert, v) != 0);
+  };
+  bool removed = false;
+  for (int pass = 0; pass < o.max_passes; ++pass) {
+    std::vector<FaceHandle> flipped;
+    for (auto f : cage.faces())
+      if (!cage.status(f).deleted() && is_flipped(geo, M, f)) flipped.push_back(f);
+    if (pass == 0) st.flipped_before = static_cast<int>(flipped.size());
+    bool changed = false;
+    for (FaceHandle f : flipped) {
+      if (cage.status(f).deleted() || !is_flipped(geo, M, f)) continue;
+      // 1. Merge with a neighbour across one of f's edges.
+      HalfedgeHandle best;
+      int best_size_dev = 0;
+      double best_agree = 0;
+      for (auto h : cage.fh_range(f)) {
+        const EdgeHandle e = cage.edge_handle(h);
+        if (geo.is_feature(e)) continue;  // boundary or tagged feature edge
+        const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+        if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
+            static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
+          continue;
+        const std::vector<VertexHandle> cyc = merged_cycle(cage, h);
+        if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
+        std::vector<Vec3d> p;
+        for (auto v : cyc) p.push_back(cage.point(v));
+        const double agree = orientation_against(M, p, geo.surface_face(f));
+        if (!(agree >= 0)) continue;  // flipped, or the test does not apply
+        const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
+        if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
+          best = h;
+          best_size_dev = size_dev;
+          best_agree = agree;
+        }
+      }
+      if (best.is_valid() && cage.is_simple_link(cage.edge_handle(best))) {
+        cage.remove_edge(cage.edge_handle(best));
+        removed = changed = true;
+        ++st.merged;
+        continue;
+      }
+      // 2. Move one of its vertices toward the projected mean of its neighbours.
+      std::vector<VertexHandle> corners;
+      for (auto v : cage.fv_range(f)) corners.push_back(v);
+      for (VertexHandle v : corners) {
+        if (!movable(v)) continue;
+        Vec3d mean(0, 0, 0);
+        int k = 0;
+        for (auto u : cage.vv_range(v)) {
+          mean += cage.point(u);
+          ++k;
+        }
+        if (k < 3) continue;
+        const Vec3d old = cage.point(v);
+        std::vector<bool> was_flipped;
+        int before = 0, after = 0;
+        for (auto g : cage.vf_range(v)) {
+          was_flipped.push_back(is_flipped(geo, M, g));
+          before += was_flipped.back() ? 1 : 0;
+        }
+        cage.set_point(v, M.closest(mean / static_cast<double>(k)).point);
+        bool ok = true;
+        std::size_t i = 0;
+        for (auto g : cage.vf_range(v)) {
+          const std::vector<Vec3d> p = face_polygon(cage, g);
+          const bool now = flipped_against(M, p, geo.surface_face(g)) == 1;
+          after += now ? 1 : 0;
+          if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
+          ++i;
+        }
+        if (ok && after < before) {
+          ++st.moved;
+          changed = true;
+          break;
+        }
+        cage.set_point(v, old);
+      }
+    }
+    if (!changed) break;
+  }
+  if (removed) cage.garbage_collection();
+  for (auto f : cage.faces()) st.flipped_after += is_flipped(geo, M, f) ? 1 : 0;
+  return st;
+}
+
+}  // namespace qc

@@ -1,0 +1,49 @@
+// Fold repair (ours; the last post-processing phase, after the fidelity refinement of phase 6c).
+//
+// Where M is thin or sharply bent (the elephant's trunk tip and ear rims), a cage face can end up
+// standing across the fold: its vertices lie on M, but its normal points along the surface or
+// against it. `quadcage stats` counts such a face as flipped (its Newell normal against the normal
+// of M's triangle closest to its centroid, flipped_against in surface_index.h), and issue 6 asks
+// for none. Measured at Table-1 sizes: 0–3 per model after the smoothing and refinement phases,
+// e.g. elephant at 10450 faces: one triangle whose normal is ~90° off M, folded by 115°–133°
+// against two of its edge neighbours.
+//
+// repair_folds(cage, M, options) -> FoldRepairStats
+//   cage   quad-dominant PolyMesh, vertices on M (post-processing input, postprocess.h)
+//   M      SurfaceIndex of the input surface (orientation reference and back-projection)
+//
+// For every flipped face, in face order, the first repair that leaves it unflipped wins:
+//   1. Merge: remove one of its edges, so that the face merges with the neighbour across it (no
+//      vertex moves). Only non-feature, non-boundary edges whose removal leaves a simple face of
+//      at most max_merged_vertices vertices and both end vertices at valence >= 3 (2 on the
+//      boundary). Of the merges whose face is not flipped, the one closest to a quad wins, then
+//      the one whose normal agrees best with M's.
+//   2. Move: a vertex of the face that is on no feature and no boundary goes to the projection
+//      onto M of the mean of its neighbours (the relaxation of §3.4.2 for that one vertex). Kept
+//      when it strictly lowers the number of flipped faces around the vertex and folds none of
+//      them (no face around it turns degenerate).
+// Passes repeat until nothing changes or max_passes. Garbage-collects the cage when an edge was
+// removed.
+#pragma once
+
+#include "core/mesh_types.h"
+#include "core/surface_index.h"
+
+namespace qc {
+
+struct FoldRepairOptions {
+  int max_merged_vertices = 6;  // a merge may create a face of at most this many vertices
+  int max_passes = 3;           // repeat the sweep over the flipped faces at most this often
+};
+
+struct FoldRepairStats {
+  int flipped_before = 0;  // flipped faces found in the first pass
+  int merged = 0;          // repaired by removing an edge
+  int moved = 0;           // repaired by moving a vertex
+  int flipped_after = 0;   // flipped faces left
+};
+
+/// Repairs faces that are flipped against M (see the header comment).
+FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& options = {});
+
+}  // namespace qc
