@@ -74,10 +74,16 @@ if(QC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# quadcage::quadcage: every library of the toolkit in one link item (downstream convenience).
+add_library(quadcage_all INTERFACE)
+target_link_libraries(quadcage_all INTERFACE quadcage_export quadcage_subdiv quadcage_remesh quadcage_core)
+set_target_properties(quadcage_all PROPERTIES EXPORT_NAME quadcage)
+add_library(quadcage::quadcage ALIAS quadcage_all)
+
 # ---- Installation: headers, libraries, quadcageConfig.cmake (find_package(quadcage)) ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS quadcage_core quadcage_remesh quadcage_subdiv quadcage_export EXPORT quadcageTargets
+install(TARGETS quadcage_core quadcage_remesh quadcage_subdiv quadcage_export quadcage_all EXPORT quadcageTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS quadcage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,4 +6,4 @@ find_package(quadcage CONFIG REQUIRED)
 add_executable(downstream main.cpp)
 target_link_libraries(downstream PRIVATE quadcage::export quadcage::subdiv quadcage::remesh)
 add_executable(api_example api_example.cpp)   # the example of docs/api.md
-target_link_libraries(api_example PRIVATE quadcage::export)
+target_link_libraries(api_example PRIVATE quadcage::quadcage)
