@@ -65,7 +65,7 @@ set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT
                      PASS_REGULAR_EXPRESSION "downstream all ok")
 
 # Source checks (label "lint"): no function over 150 lines outside tests, no development history
-# in source comments or doc headings.
+# in source comments or doc headings, libraries include only the layers below them.
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME lint_function_length
@@ -74,5 +74,6 @@ if(Python3_Interpreter_FOUND)
                    ${PROJECT_SOURCE_DIR}/export ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/python
                    ${PROJECT_SOURCE_DIR}/testing)
   add_test(NAME lint_history COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/lint_history.py ${PROJECT_SOURCE_DIR})
-  set_tests_properties(lint_function_length lint_history PROPERTIES LABELS lint TIMEOUT 60)
+  add_test(NAME lint_layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/lint_layers.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lint_function_length lint_history lint_layers PROPERTIES LABELS lint TIMEOUT 60)
 endif()
