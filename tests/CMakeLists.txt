@@ -48,7 +48,7 @@ file(GLOB QC_E2E_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.
 list(REMOVE_ITEM QC_E2E_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp)
 qc_test_executable(qc_e2e_tests SOURCES ${QC_E2E_TESTS} PREFIX "e2e." LABEL e2e TIMEOUT 900 PCH_FROM qc_unit_tests)
-# Blender import (issue 8): label "blender" (ctest -L blender), skipped with a message when
+# Blender import: label "blender" (ctest -L blender), skipped with a message when
 # blender is not on PATH.
 qc_test_executable(qc_blender_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blender_import_test.cpp PREFIX "e2e."
                    LABEL blender TIMEOUT 900 PCH_FROM qc_unit_tests)
@@ -58,7 +58,7 @@ qc_test_executable(qc_blender_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e/blen
 qc_test_executable(qc_robustness_tests SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robustness_test.cpp PREFIX "e2e."
                    LABEL e2e TIMEOUT 900 COST 10000 PCH_FROM qc_unit_tests)
 
-# find_package(quadcage) from an installed tree (issue 10).
+# find_package(quadcage) from an installed tree.
 add_test(NAME downstream_find_package
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/downstream/run.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(downstream_find_package PROPERTIES LABELS "package" TIMEOUT 300
