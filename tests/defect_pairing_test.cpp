@@ -1,4 +1,4 @@
-// Tests for remesh/defect_pairing: re-quadrangulation of regions holding two non-quad faces, on
+// Tests for remesh/post/defect_pairing: re-quadrangulation of regions holding two non-quad faces, on
 // hand-built planar cages lying on a planar SurfaceIndex mesh.
 #include "remesh/post/defect_pairing.h"
 #include "support/planar_fixtures.h"

@@ -1,4 +1,4 @@
-// Tests for repair_folds (remesh/fold_repair.h) on small planar cages over the plane z = 0.
+// Tests for repair_folds (remesh/post/fold_repair.h) on small planar cages over the plane z = 0.
 #include "remesh/post/fold_repair.h"
 #include "support/planar_fixtures.h"
 

@@ -1,4 +1,4 @@
-// The pure-quad split (remesh/pure_quad.h, issue 6 --pure-quad) on hand-built planar cages: every
+// The pure-quad split (remesh/post/pure_quad.h, remesh --pure-quad) on hand-built planar cages: every
 // face becomes quads, counts follow V + E + F / Σ valence, T-faces get their face point from the
 // geometric corners, crease and feature tags survive on both halves, boundary edge points stay on
 // the boundary. The pipeline-level test is in pipeline_test.cpp (RemeshCli.PureQuad...).

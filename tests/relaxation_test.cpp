@@ -1,4 +1,5 @@
-// Tests for remesh/relaxation: final relaxation with back-projection (§3.4.2).
+// Tests for remesh/post/relaxation: final relaxation with back-projection (§3.4.2) and the
+// orthogonalization.
 #include "remesh/post/relaxation.h"
 #include "support/planar_fixtures.h"
 
@@ -158,7 +159,7 @@ TEST(Orthogonalize, RejectsBadOptions) {
   o.iterations = -1;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
   o = {};
-  o.max_step = 0;
+  o.max_step_rel_edge = 0;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
   o = {};
   o.field_weight = -1;
@@ -173,8 +174,8 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
   // turned by 0° or 10° about the centre, under a constant field along x and y: squaring the
   // corners alone leaves the edges off the axes where the fixed boundary and the jitter disagree;
   // with the field term they end closer to the axes. Four grids (two seeds), because on a single
-  // one the margin depends on the sweep order: with the coloured sweeps seed 7 unturned gives
-  // 0.144° alone and 0.136° with the field (0.17° and 0.13° in vertex order).
+  // one the margin depends on the sweep order: seed 7 unturned gives 0.144° alone and 0.136° with
+  // the field.
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   std::vector<qc::Frame> frames(M.n_vertices());  // default Frame: x = (1,0,0), y = (0,1,0)
@@ -219,41 +220,6 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
       sum_with += with;
     }
   EXPECT_LT(sum_with, 0.85 * sum_without);  // measured 0.74
-}
-
-TEST(Orthogonalize, AnalyticGradientMovesAsCentralDifferencesDo) {
-  // The same jittered grid and constant field, one and then ten sweeps with each gradient: the
-  // steps start from ∇E·t (analytic, or central differences with a step of 1e-3 edge lengths,
-  // O(1e-6) off), so the vertices end where the other variant puts them; a wrong sign or factor
-  // in either term (corner angles, field) would send them elsewhere or leave them (E must drop).
-  const qc::TriMesh M = plane_square();
-  const qc::SurfaceIndex index(M);
-  std::vector<qc::Frame> frames(M.n_vertices());
-  const qc::CrossField field = qc::CrossField::from_vertex_frames(M, frames);
-  auto jittered = [] { return jittered_grid(6, 0.25, 21); };
-  for (int sweeps : {1, 10}) {
-    for (double weight : {0.0, 1.0}) {
-      PolyMesh a = jittered(), b = jittered();
-      const PolyMesh start = a;
-      qc::OrthogonalizeOptions o;
-      o.iterations = sweeps;
-      o.field = weight > 0 ? &field : nullptr;
-      o.field_weight = weight > 0 ? weight : 1.0;
-      qc::orthogonalize_cage(a, index, o);
-      o.gradient = qc::OrthogonalizeGradient::CentralDifference;
-      qc::orthogonalize_cage(b, index, o);
-      double diff = 0, moved = 0;
-      for (auto v : a.vertices()) {
-        diff = std::max(diff, (a.point(v) - b.point(v)).norm());
-        moved = std::max(moved, (a.point(v) - start.point(v)).norm());
-      }
-      EXPECT_GT(moved, 0.02) << sweeps << " sweeps, field weight " << weight;
-      // One sweep: the same steps (measured < 1e-4 with and without the field). Ten: a halving or
-      // the stopping test may fall the other way once (measured 0.0047 of 0.33 moved with the field).
-      const double tol = sweeps == 1 ? 1e-4 : 0.05 * moved;
-      EXPECT_LT(diff, tol) << sweeps << " sweeps, field weight " << weight << " (moved " << moved << ")";
-    }
-  }
 }
 
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {

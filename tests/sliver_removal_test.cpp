@@ -1,4 +1,4 @@
-// Tests for dissolve_slivers (remesh/sliver_removal.h) on small hand-built planar cages.
+// Tests for dissolve_slivers (remesh/post/sliver_removal.h) on small hand-built planar cages.
 #include "remesh/post/sliver_removal.h"
 #include "support/planar_fixtures.h"
 

@@ -1,4 +1,4 @@
-// Defect pairing (ours, see remesh/defect_pairing.h): re-quadrangulation of small face paths
+// Defect pairing (ours, see defect_pairing.h): re-quadrangulation of small face paths
 // starting at a non-quad face, by chords chosen with a dynamic programme over the path's polygon.
 #include "remesh/post/defect_pairing.h"
 
@@ -21,18 +21,18 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence 3
-/// (`valence`: its valence in the mesh being judged) whose inner angle is within 180° − t_min of
-/// 180°.
-bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad, double t_min_deg) {
-  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - t_min_deg;
+/// (`valence`: its valence in the mesh being judged) whose inner angle is within
+/// 180° − kStraightCornerDeg of 180°.
+bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad) {
+  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - kStraightCornerDeg;
 }
 
 /// Geometric corners of f: all corners but the T-vertex corners.
-int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, double t_min_deg) {
+int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f) {
   int g = 0;
   for (auto h : m.fh_range(f)) {
     const VertexHandle v = m.to_vertex_handle(h);
-    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h), t_min_deg) ? 0 : 1;
+    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h)) ? 0 : 1;
   }
   return g;
 }
@@ -111,8 +111,8 @@ class Planner {
  public:
   Planner(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const DefectPairingOptions& o)
       : m_(m), geo_(geo), M_(M), o_(o) {
-    max_dist_ = o.max_surface_distance > 0 && M.num_triangles() > 0
-                    ? o.max_surface_distance * (M.bbox_max() - M.bbox_min()).norm()
+    max_dist_ = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
+                    ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
                     : 0.0;
   }
 
@@ -221,7 +221,7 @@ class Planner {
   bool is_flat(VertexHandle v, double angle) const {
     const auto it = removed_.find(v.idx());
     const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
-    return is_t_vertex_corner(m_, v, keep, angle, o_.t_corner_min_deg);
+    return is_t_vertex_corner(m_, v, keep, angle);
   }
 
   struct Choice {
@@ -398,26 +398,26 @@ bool apply(PolyMesh& m, const Plan& p) {
 }
 }  // namespace
 
-int count_defects(const PolyMesh& cage, const SurfaceIndex& M, double t_corner_min_deg) {
+int count_defects(const PolyMesh& cage, const SurfaceIndex& M) {
   const CageGeometry geo(cage, &M);
   int n = 0;
   for (auto f : cage.faces())
-    if (geometric_count(cage, geo, f, t_corner_min_deg) != 4) ++n;
+    if (geometric_count(cage, geo, f) != 4) ++n;
   return n;
 }
 
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
-  if (o.max_region_faces < 1 || !(o.t_corner_min_deg > 90 && o.t_corner_min_deg < 180) || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
-    throw UsageError("pair_defects: max_region_faces must be >= 1, t_corner_min_deg in (90, 180), max_corner_dev_deg > 0, max_loop_vertices >= 4");
+  if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
+    throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4");
   DefectPairingStats st;
   cage.garbage_collection();
   st.faces_before = static_cast<int>(cage.n_faces());
-  st.defects_before = count_defects(cage, M, o.t_corner_min_deg);
+  st.defects_before = count_defects(cage, M);
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     CageGeometry geo(cage, &M);
     std::vector<int> g(cage.n_faces(), 4);
-    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f, o.t_corner_min_deg);
+    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
     Planner planner(cage, geo, M, o);
     std::vector<Plan> plans;
     // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
@@ -471,7 +471,7 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
     if (applied == 0) break;
   }
   st.faces_after = static_cast<int>(cage.n_faces());
-  st.defects_after = count_defects(cage, M, o.t_corner_min_deg);
+  st.defects_after = count_defects(cage, M);
   return st;
 }
 

@@ -15,7 +15,7 @@ namespace {
 
 /// flipped_against with the query started at a face of M near f (CageGeometry::surface_face: the
 /// cage's prop::kSurfaceLocation, which the quad extraction copies from M'; the answer does not
-/// depend on it). Each repair pass tests every face, and without a start each test was a whole
+/// depend on it). Each repair pass tests every face; without a start each test would be a whole
 /// BVH descent.
 bool is_flipped(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
   return flipped_against(M, face_polygon(geo.cage(), f), geo.surface_face(f)) == 1;

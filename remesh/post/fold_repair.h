@@ -1,16 +1,14 @@
-// Fold repair (ours; the last post-processing phase, after the fidelity refinement of phase 6c).
-//
-// Where M is thin or sharply bent (the elephant's trunk tip and ear rims), a cage face can end up
-// standing across the fold: its vertices lie on M, but its normal points along the surface or
-// against it. `quadcage stats` counts such a face as flipped (its Newell normal against the normal
-// of M's triangle closest to its centroid, flipped_against in surface_index.h), and issue 6 asks
-// for none. Measured at Table-1 sizes: 0–3 per model after the smoothing and refinement phases,
-// e.g. elephant at 10450 faces: one triangle whose normal is ~90° off M, folded by 115°–133°
-// against two of its edge neighbours.
+// Fold repair (ours; the last post-processing phase, after the fidelity refinement): where M is
+// thin or sharply bent (an elephant's trunk tip and ear rims), a cage face can stand across the
+// fold with all its vertices on M but its normal along or against M's. Such a face is *flipped*:
+// its Newell normal is against the normal of M's triangle closest to its centroid
+// (flipped_against in surface_index.h, the test `quadcage stats` counts by). Measurements:
+// docs/smoothing.md.
 //
 // repair_folds(cage, M, options) -> FoldRepairStats
-//   cage   quad-dominant PolyMesh, vertices on M (post-processing input, postprocess.h)
-//   M      SurfaceIndex of the input surface (orientation reference and back-projection)
+//   cage   quad-dominant PolyMesh, vertices on M (post-processing input, postprocess.h); changed
+//          in place, garbage-collected when an edge was removed.
+//   M      SurfaceIndex of the input surface (orientation reference and back-projection).
 //
 // For every flipped face, in face order, the first repair that leaves it unflipped wins:
 //   1. Merge: remove one of its edges, so that the face merges with the neighbour across it (no
@@ -22,8 +20,7 @@
 //      onto M of the mean of its neighbours (the relaxation of §3.4.2 for that one vertex). Kept
 //      when it strictly lowers the number of flipped faces around the vertex and folds none of
 //      them (no face around it turns degenerate).
-// Passes repeat until nothing changes or max_passes. Garbage-collects the cage when an edge was
-// removed.
+// Passes repeat until nothing changes or max_passes.
 #pragma once
 
 #include "core/mesh_types.h"

@@ -1,5 +1,5 @@
-// Quad-only cages (issue 6, `remesh --pure-quad`): one Catmull-Clark topology step, for users
-// whose tools reject triangles and n-gons.
+// Quad-only cages (`remesh --pure-quad`): one Catmull-Clark topology step, for users whose tools
+// reject triangles and n-gons. Choices and measurements: docs/pure_quad.md.
 //
 // split_to_quads(cage, ref, options) replaces every face with n corners (T-vertex corners
 // included) by n quads (corner, edge point, face point, edge point), the refinement topology of
@@ -7,8 +7,8 @@
 // mesh of a disk has an even number of boundary vertices, and a T-face (a quad with a T-vertex on
 // one side) has five.
 //
-// Positions are those of a cage, not of a smoothed surface: the Catmull-Clark masks would shrink
-// the cage and pull it off M, so
+// Positions are those of a cage, not of a smoothed surface (the paper leaves them open; the
+// Catmull-Clark masks would shrink the cage and pull it off M):
 //   - edge points are edge midpoints, projected onto M (onto the input feature curves when the
 //     edge is a feature or boundary edge, so creases and boundaries keep their shape);
 //   - face points are the centroid of the face's geometric corners (T corners skipped, as in the
@@ -21,8 +21,7 @@
 // T-vertex is a flat corner of one quad). The cage is rebuilt, so handles change.
 //
 // Input: a PolyMesh cage (manifold, faces simple; std::runtime_error otherwise, nothing is
-// dropped silently). Output: faces = Σ corners over the old faces;
-// vertices = V + E + F.
+// dropped silently). Output: faces = Σ corners over the old faces; vertices = V + E + F.
 #pragma once
 
 #include "core/mesh_types.h"

@@ -1,4 +1,5 @@
-// Final relaxation with back-projection (paper §3.4.2, last paragraph).
+// Final relaxation with back-projection (paper §3.4.2, last paragraph) and the orthogonalization
+// (ours), see relaxation.h.
 #include "remesh/post/relaxation.h"
 
 #include "core/errors.h"
@@ -70,9 +71,6 @@ int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   for (auto h : geo.cage().fh_range(f)) a[k++] = geo.corner_angle(h);
   return fold_state_of(a, n, o);
 }
-}  // namespace
-
-namespace {
 /// Smallest scaled Jacobian over the corners of f that are not flat (skip[h] = 0 for the halfedge
 /// h into the corner): (e_next × e_prev)·n / (|e_next| |e_prev|) with n the face's Newell normal
 /// (plain 3D, independent of M). T corners (flat) have a Jacobian near 0 by design.
@@ -118,9 +116,6 @@ double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char
   }
   return e;
 }
-}  // namespace
-
-namespace {
 /// Per-thread scratch of one vertex update of orthogonalize_cage (thread_local: each worker of
 /// parallel_for keeps its own, so the buffers are not reallocated per vertex). The update resets
 /// it first (angles_vertex), so nothing carries over from one vertex, or one call, to the next.
@@ -161,304 +156,388 @@ std::vector<std::vector<VertexHandle>> colour_by_faces(const PolyMesh& m, const 
   }
   return classes;
 }
-}  // namespace
 
-// Parallel schedule (deterministic for any thread count). A vertex update (the body of the
-// colour loop below) reads the positions and the cached normals of the vertices of v's faces,
-// the frames of v's edges and the Jacobians of v's faces, and writes only v's position, v's
-// walk hint in `geo`, the frames of v's edges, the Jacobians of v's faces and moved[v]. Two
-// vertices of one colour share no face (hence no edge), so within a colour no update reads what
-// another writes: the updates of a colour commute and parallel_for (static partitions) gives the
-// same positions as the serial loop, for any thread count. The normals are held fixed within a
-// sweep, as in the serial Gauss-Seidel sweep: they are all computed (in parallel, each from the
-// positions at the end of the previous sweep) before the sweep starts, so no update computes one
-// lazily from positions another thread is moving. The colours run in order, so a vertex sees
-// its neighbours' moves of earlier colours of the same sweep (Gauss-Seidel, not Jacobi).
-OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
-  if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
-  if (!(o.max_step > 0)) throw UsageError("orthogonalization max_step must be > 0");
-  if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
-  if (o.threads < 0) throw UsageError("orthogonalization threads must be >= 0");
-  const int threads = resolve_threads(o.threads);
-  OrthogonalizeStats st;
-  CageGeometry geo(cage, &M);
-  const double h = median_edge_length(cage);
-  if (!(h > 0)) return st;
-  // The vertices whose normals a sweep or mean_deviation reads: those of every face (the free
-  // vertices' faces and the counted faces are among them). Computed in parallel up front and
-  // after each sweep's invalidation, so that all other reads of the normals are read-only.
-  std::vector<VertexHandle> on_faces;
-  for (auto v : cage.vertices())
-    if (!cage.is_isolated(v)) on_faces.push_back(v);
-  auto refresh_normals = [&] {
-    parallel_for(threads, static_cast<int>(on_faces.size()), [&](int i) { geo.normal(on_faces[i]); });
-  };
-  refresh_normals();
-  // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
-  std::vector<char> counted(cage.n_faces(), 0), flat(cage.n_halfedges(), 0);
-  std::vector<int> face_valence(cage.n_faces(), 0);
-  for (auto f : cage.faces()) {
-    face_valence[f.idx()] = static_cast<int>(cage.valence(f));
-    counted[f.idx()] = counted_face(geo, f, o.corners);
-    for (auto hh : cage.fh_range(f)) flat[hh.idx()] = classify_corner(geo.corner_angle(hh), o.corners) == CornerKind::Flat;
-  }
-  auto mean_deviation = [&] {
-    double s = 0;
-    int n = 0;
-    for (auto f : cage.faces()) {
-      if (!counted[f.idx()]) continue;
-      for (auto hh : cage.fh_range(f)) {
-        if (flat[hh.idx()]) continue;
-        s += std::abs(geo.corner_angle(hh) - 0.5 * kPi);
-        ++n;
-      }
-    }
-    return n ? s / n * 180.0 / kPi : 0.0;
-  };
-  std::vector<VertexHandle> free_vertices;
-  for (auto v : cage.vertices()) {
-    if (cage.is_boundary(v) || geo.on_feature(v)) continue;
-    bool any = false;
-    for (auto f : cage.vf_range(v)) any = any || counted[f.idx()];
-    if (any) free_vertices.push_back(v);
-  }
-  st.free_vertices = static_cast<int>(free_vertices.size());
-  const std::vector<std::vector<VertexHandle>> colours = colour_by_faces(cage, free_vertices);
-  st.colours = static_cast<int>(colours.size());
-  st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
-  // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1).
-  std::vector<Frame> edge_frame(o.field ? cage.n_edges() : 0);
-  std::vector<int> frame_stamp(o.field ? cage.n_edges() : 0, 0);
-  int sweep_stamp = 1;
-  // The frame at the midpoint of the edge of outgoing halfedge h of v, evaluated at the first
-  // request in a sweep and then held (within a sweep only v's trial positions change). Only v
-  // touches its edges' entries within a colour.
-  auto frame_of = [&](VertexHandle v, HalfedgeHandle h) -> const Frame& {
-    const EdgeHandle ed = cage.edge_handle(h);
-    if (frame_stamp[ed.idx()] != sweep_stamp) {
-      const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
-      edge_frame[ed.idx()] = o.field->frame_at(M.closest_local(0.5 * (a + b), geo.surface_face(v)).location);
-      frame_stamp[ed.idx()] = sweep_stamp;
-    }
-    return edge_frame[ed.idx()];
-  };
-  auto field_term = [&](VertexHandle v) {
-    double e = 0;
-    for (auto h : cage.voh_range(v)) {
-      const Vec3d a = cage.point(v), b = cage.point(cage.to_vertex_handle(h));
-      const Frame& fr = frame_of(v, h);
-      const Vec3d E = b - a;
-      const double ang = fast_atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
-      const double phi = std::min(ang, 0.5 * kPi - ang);
-      e += phi * phi;
-    }
-    return o.field_weight * e;
-  };
-  // Are the angles of the k-th face of v in s those of v's current position? (Only v moves, and
-  // the cached normals do not change within a sweep, so they are exactly what geo would compute.)
-  auto angles_current = [&](const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) {
-    return v == s.angles_vertex && cage.point(v) == s.angles_position && k < s.face_angle_start.size() &&
-           s.face_angle_start[k] >= 0;
-  };
-  // ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
-  // moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
-  // and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
-  // a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
-  // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
-  // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
-  // and ∂E/∂v = -I.
-  auto gradient = [&](const OrthogonalizeScratch& s, VertexHandle v) {
-    Vec3d g(0, 0, 0);
-    std::size_t k = 0;
-    for (auto f : cage.vf_range(v)) {
-      const std::size_t face = k++;
-      if (!counted[f.idx()]) continue;
-      const bool cached = angles_current(s, v, face);
-      int j = 0;
-      for (auto hh : cage.fh_range(f)) {
-        const int corner = j++;
-        const VertexHandle at = cage.to_vertex_handle(hh), prev = cage.from_vertex_handle(hh);
-        const VertexHandle next = cage.to_vertex_handle(cage.next_halfedge_handle(hh));
-        if (at != v && prev != v && next != v) continue;
-        const Vec3d n = geo.normal(at);
-        Vec3d a = cage.point(prev) - cage.point(at), b = cage.point(next) - cage.point(at);
-        a -= OpenMesh::dot(a, n) * n;
-        b -= OpenMesh::dot(b, n) * n;
-        const double la = a.sqrnorm(), lb = b.sqrnorm();
-        if (!(la > 0 && lb > 0)) continue;
-        const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
-        const double theta = cached ? s.face_angles[s.face_angle_start[face] + corner] : geo.corner_angle(hh);
-        const double c = 2 * (theta - (flat[hh.idx()] ? kPi : 0.5 * kPi));
-        if (prev == v) g += c * d_prev;
-        if (next == v) g += c * d_next;
-        if (at == v) g -= c * (d_prev + d_next);
-      }
-    }
-    if (o.field && o.field_weight > 0)
-      for (auto h : cage.voh_range(v)) {
-        const Frame& fr = frame_of(v, h);
-        const Vec3d E = cage.point(cage.to_vertex_handle(h)) - cage.point(v);
-        const double ex = OpenMesh::dot(E, fr.x), ey = OpenMesh::dot(E, fr.y);
-        const double r2 = ex * ex + ey * ey;
-        if (!(r2 > 0)) continue;
-        const double psi = fast_atan2(std::abs(ey), std::abs(ex));
-        const double phi = std::min(psi, 0.5 * kPi - psi);
-        const Vec3d dpsi = (std::abs(ex) * (ey < 0 ? -1.0 : 1.0) * fr.y - std::abs(ey) * (ex < 0 ? -1.0 : 1.0) * fr.x) / r2;
-        const Vec3d dphi = psi < 0.25 * kPi ? dpsi : -dpsi;
-        g -= o.field_weight * 2 * phi * dphi;
-      }
-    return g;
-  };
-  auto energy = [&](OrthogonalizeScratch& s, VertexHandle v) {
-    double e = 0;
-    s.face_angles.clear();
-    s.face_angle_start.clear();
-    for (auto f : cage.vf_range(v)) {
-      s.face_angle_start.push_back(counted[f.idx()] ? static_cast<int>(s.face_angles.size()) : -1);
-      if (counted[f.idx()]) e += face_energy(geo, f, flat, &s.face_angles);
-    }
-    s.angles_vertex = v;
-    s.angles_position = cage.point(v);
-    if (o.field && o.field_weight > 0) e += field_term(v);
-    return e;
-  };
-  // fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
-  auto face_fold_state = [&](const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f, std::size_t k) {
-    if (angles_current(s, v, k))
-      return fold_state_of(&s.face_angles[s.face_angle_start[k]], face_valence[f.idx()], o.corners);
-    return fold_state(geo, f, o.corners);
-  };
+// One run of orthogonalize_cage: the state its steps share (pmp style, a private helper class).
+//
+// Parallel schedule (deterministic for any thread count). A vertex update (update_vertex) reads
+// the positions and the cached normals of the vertices of v's faces, the frames of v's edges and
+// the Jacobians of v's faces, and writes only v's position, v's walk hint in `geo_`, the frames of
+// v's edges, the Jacobians of v's faces and moved_[v]. Two vertices of one colour share no face
+// (hence no edge), so within a colour no update reads what another writes: the updates of a
+// colour commute and parallel_for (static partitions) gives the same positions as the serial
+// loop, for any thread count. The normals are held fixed within a sweep, as in the serial
+// Gauss-Seidel sweep: they are all computed (in parallel, each from the positions at the end of
+// the previous sweep) before the sweep starts, so no update computes one lazily from positions
+// another thread is moving. The colours run in order, so a vertex sees its neighbours' moves of
+// earlier colours of the same sweep (Gauss-Seidel, not Jacobi).
+class Orthogonalizer {
+ public:
+  Orthogonalizer(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o, double h)
+      : cage_(cage), M_(M), o_(o), threads_(resolve_threads(o.threads)), geo_(cage, &M), h_(h) {}
+
+  /// Requires h > 0 (the median edge length).
+  OrthogonalizeStats run();
+
+ private:
+  void collect_face_vertices();
+  void refresh_normals();
+  void classify_faces();
+  double mean_deviation() const;
+  std::vector<VertexHandle> free_vertices() const;
+  const Frame& frame_of(VertexHandle v, HalfedgeHandle h);
+  double field_term(VertexHandle v);
+  bool angles_current(const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) const;
+  Vec3d gradient(const OrthogonalizeScratch& s, VertexHandle v);
+  double energy(OrthogonalizeScratch& s, VertexHandle v);
+  int face_fold_state(const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f, std::size_t k) const;
+  void record_states(OrthogonalizeScratch& s, VertexHandle v);
+  bool folds(const OrthogonalizeScratch& s, VertexHandle v) const;
+  void update_vertex(VertexHandle v);
+  void sweep();
+  void next_active_set();
+
   // A step must not fold an incident face nor give it more non-convex corners (corner angles in
   // the tangent planes of M), nor lower its smallest scaled Jacobian in its own plane (Newell
   // normal) below min(before, kMinJacobian): across creases M's vertex normals and the face's
   // plane disagree.
-  constexpr double kMinJacobian = 0.2;
-  // Each face's smallest scaled Jacobian as it stands, kept until a corner of the face moves.
-  std::vector<double> jacobian_now(cage.n_faces(), 0.0);
-  std::vector<char> jacobian_known(cage.n_faces(), 0);
-  auto record_states = [&](OrthogonalizeScratch& s, VertexHandle v) {
-    s.state_before.clear();
-    s.jacobian_before.clear();
-    std::size_t k = 0;
-    for (auto f : cage.vf_range(v)) {
-      s.state_before.push_back(face_fold_state(s, v, f, k++));
-      if (!jacobian_known[f.idx()]) {
-        jacobian_now[f.idx()] = min_scaled_jacobian(cage, f, flat);
-        jacobian_known[f.idx()] = 1;
-      }
-      s.jacobian_before.push_back(jacobian_now[f.idx()]);
-    }
-  };
-  auto folds = [&](const OrthogonalizeScratch& s, VertexHandle v) {
-    std::size_t k = 0;
-    for (auto f : cage.vf_range(v)) {
-      const int b = s.state_before[k], a = face_fold_state(s, v, f, k);
-      const double jb = s.jacobian_before[k++];
-      if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
-      if (min_scaled_jacobian(cage, f, flat) < std::min(jb, kMinJacobian)) return true;
-    }
-    return false;
-  };
-  const double delta = 1e-3 * h, max_move = o.max_step * h;
+  static constexpr double kMinJacobian = 0.2;
   // Active set: after the first sweep only vertices with a moved neighbour (or themselves moved)
   // are revisited; a vertex whose corners are all within kSettledDeg of their targets is skipped.
-  constexpr double kSettledRad = 0.25 * kPi / 180.0;
-  std::vector<char> active(cage.n_vertices(), 1), moved(cage.n_vertices(), 0);
-  // One vertex's step (see the schedule above for what it reads and writes).
-  auto update = [&](VertexHandle v) {
-    OrthogonalizeScratch& s = orthogonalize_scratch();
-    s.angles_vertex = VertexHandle();
-    const Vec3d p = cage.point(v);
-    const Vec3d n = geo.normal(v);
-    // Tangent basis.
-    Vec3d t1 = std::abs(n[0]) < 0.9 ? OpenMesh::cross(n, Vec3d(1, 0, 0)) : OpenMesh::cross(n, Vec3d(0, 1, 0));
-    if (!(t1.norm() > 0)) return;
-    t1.normalize();
-    const Vec3d t2 = OpenMesh::cross(n, t1);
-    const double e0 = energy(s, v);
-    int corners = 0;
-    for (auto f : cage.vf_range(v))
-      if (counted[f.idx()]) corners += face_valence[f.idx()];
-    if (!(e0 > corners * kSettledRad * kSettledRad)) return;
-    record_states(s, v);
-    auto at = [&](const Vec3d& q) {
-      cage.point(v) = q;
-      return energy(s, v);
-    };
-    double gx, gy;
-    if (o.gradient == OrthogonalizeGradient::Analytic) {
-      const Vec3d G = gradient(s, v);
-      gx = OpenMesh::dot(G, t1);
-      gy = OpenMesh::dot(G, t2);
-    } else {
-      gx = (at(p + delta * t1) - at(p - delta * t1)) / (2 * delta);
-      gy = (at(p + delta * t2) - at(p - delta * t2)) / (2 * delta);
-      cage.point(v) = p;
-    }
-    const double g = std::sqrt(gx * gx + gy * gy);
-    if (!(g > 0)) return;
-    // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
-    Vec3d dir = -(gx * t1 + gy * t2) / g;
-    double step = std::min(max_move, e0 / g);
-    bool done = false;
-    for (int k = 0; k < 6 && !done; ++k, step *= 0.5) {
-      Vec3d q = p + step * dir;
-      if (o.back_project) q = geo.project(q, v);
-      cage.point(v) = q;
-      if (energy(s, v) < e0 && !folds(s, v)) done = true;
-    }
-    if (!done) {
-      cage.point(v) = p;
-    } else {
-      moved[v.idx()] = 1;
-      for (auto f : cage.vf_range(v)) jacobian_known[f.idx()] = 0;
-    }
-  };
-  std::vector<VertexHandle> batch;
-  for (int it = 0; it < o.iterations; ++it) {
+  static constexpr double kSettledRad = 0.25 * kPi / 180.0;
+
+  PolyMesh& cage_;
+  const SurfaceIndex& M_;
+  const OrthogonalizeOptions& o_;
+  const int threads_;
+  CageGeometry geo_;
+  const double h_;
+  // The vertices whose normals a sweep or mean_deviation reads: those of every face.
+  std::vector<VertexHandle> on_faces_;
+  // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
+  std::vector<char> counted_, flat_;
+  std::vector<int> face_valence_;
+  std::vector<std::vector<VertexHandle>> colours_;
+  // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1).
+  std::vector<Frame> edge_frame_;
+  std::vector<int> frame_stamp_;
+  int sweep_stamp_ = 1;
+  // Each face's smallest scaled Jacobian as it stands, kept until a corner of the face moves.
+  std::vector<double> jacobian_now_;
+  std::vector<char> jacobian_known_;
+  std::vector<char> active_, moved_;
+  std::vector<VertexHandle> batch_;
+};
+
+OrthogonalizeStats Orthogonalizer::run() {
+  OrthogonalizeStats st;
+  collect_face_vertices();
+  refresh_normals();
+  classify_faces();
+  const std::vector<VertexHandle> free = free_vertices();
+  st.free_vertices = static_cast<int>(free.size());
+  colours_ = colour_by_faces(cage_, free);
+  st.colours = static_cast<int>(colours_.size());
+  st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
+  edge_frame_.assign(o_.field ? cage_.n_edges() : 0, Frame());
+  frame_stamp_.assign(o_.field ? cage_.n_edges() : 0, 0);
+  jacobian_now_.assign(cage_.n_faces(), 0.0);
+  jacobian_known_.assign(cage_.n_faces(), 0);
+  active_.assign(cage_.n_vertices(), 1);
+  moved_.assign(cage_.n_vertices(), 0);
+  for (int it = 0; it < o_.iterations; ++it) {
     check_interrupt();
-    std::fill(moved.begin(), moved.end(), 0);
-    for (const std::vector<VertexHandle>& colour : colours) {
-      batch.clear();
-      for (VertexHandle v : colour)
-        if (active[v.idx()]) batch.push_back(v);
-      parallel_for(threads, static_cast<int>(batch.size()), [&](int i) { update(batch[i]); });
-    }
-    // Next sweep: the moved vertices and their neighbours.
-    // Normals cached for vertices whose 1-ring did not move are still those of their positions:
-    // only the moved vertices' neighbourhoods are dropped, then recomputed (the positions are
-    // now fixed until the next sweep starts).
-    std::fill(active.begin(), active.end(), 0);
-    for (auto v : cage.vertices())
-      if (moved[v.idx()]) {
-        active[v.idx()] = 1;
-        for (auto u : cage.vv_range(v)) active[u.idx()] = 1;
-        geo.invalidate_around(v);
-      }
-    refresh_normals();
+    sweep();
+    next_active_set();
     ++st.sweeps;
-    ++sweep_stamp;
+    ++sweep_stamp_;
     const double dev = mean_deviation();
     const double gain = st.mean_deviation_after_deg - dev;
     st.mean_deviation_after_deg = dev;
-    if (gain < o.tolerance) break;
+    if (gain < o_.tolerance_deg) break;
   }
   return st;
 }
 
-CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o, Progress* progress) {
-  if (!(o.step > 0.0 && o.step <= 1.0)) throw UsageError("relaxation step must be in (0, 1], got " + std::to_string(o.step));
-  if (o.iterations < 0) throw UsageError("relaxation iterations must be >= 0");
-  CageRelaxStats st;
-  CageGeometry geo(cage, &M);
-  const std::size_t nv = cage.n_vertices();
-  const double h = median_edge_length(cage);
-  progress_stage(progress, "relax", o.iterations);
+// The free vertices' faces and the counted faces are among the faces of these vertices. Their
+// normals are computed in parallel up front and after each sweep's invalidation, so that all
+// other reads of the normals are read-only.
+void Orthogonalizer::collect_face_vertices() {
+  for (auto v : cage_.vertices())
+    if (!cage_.is_isolated(v)) on_faces_.push_back(v);
+}
 
-  // Classes are topological + the flat-corner test, fixed for the whole relaxation (connectivity
-  // does not change); computing them once keeps T-vertices from flickering between classes.
-  std::vector<VClass> cls(nv, VClass::Fixed);
-  std::vector<VertexHandle> nb0(nv), nb1(nv);  // T-vertex / sliding: the two neighbours to average
+void Orthogonalizer::refresh_normals() {
+  parallel_for(threads_, static_cast<int>(on_faces_.size()), [&](int i) { geo_.normal(on_faces_[i]); });
+}
+
+// Counted faces (four geometric corners) and flat corners (target π), from the start positions.
+void Orthogonalizer::classify_faces() {
+  counted_.assign(cage_.n_faces(), 0);
+  flat_.assign(cage_.n_halfedges(), 0);
+  face_valence_.assign(cage_.n_faces(), 0);
+  for (auto f : cage_.faces()) {
+    face_valence_[f.idx()] = static_cast<int>(cage_.valence(f));
+    counted_[f.idx()] = counted_face(geo_, f, o_.corners);
+    for (auto hh : cage_.fh_range(f))
+      flat_[hh.idx()] = classify_corner(geo_.corner_angle(hh), o_.corners) == CornerKind::Flat;
+  }
+}
+
+// Mean |θ − 90°| (degrees) over the non-flat corners of the counted faces.
+double Orthogonalizer::mean_deviation() const {
+  double s = 0;
+  int n = 0;
+  for (auto f : cage_.faces()) {
+    if (!counted_[f.idx()]) continue;
+    for (auto hh : cage_.fh_range(f)) {
+      if (flat_[hh.idx()]) continue;
+      s += std::abs(geo_.corner_angle(hh) - 0.5 * kPi);
+      ++n;
+    }
+  }
+  return n ? s / n * 180.0 / kPi : 0.0;
+}
+
+// Interior vertices on no feature with at least one counted face, in vertex order.
+std::vector<VertexHandle> Orthogonalizer::free_vertices() const {
+  std::vector<VertexHandle> free;
+  for (auto v : cage_.vertices()) {
+    if (cage_.is_boundary(v) || geo_.on_feature(v)) continue;
+    bool any = false;
+    for (auto f : cage_.vf_range(v)) any = any || counted_[f.idx()];
+    if (any) free.push_back(v);
+  }
+  return free;
+}
+
+// The frame at the midpoint of the edge of outgoing halfedge h of v, evaluated at the first
+// request in a sweep and then held (within a sweep only v's trial positions change). Only v
+// touches its edges' entries within a colour.
+const Frame& Orthogonalizer::frame_of(VertexHandle v, HalfedgeHandle h) {
+  const EdgeHandle ed = cage_.edge_handle(h);
+  if (frame_stamp_[ed.idx()] != sweep_stamp_) {
+    const Vec3d a = cage_.point(v), b = cage_.point(cage_.to_vertex_handle(h));
+    edge_frame_[ed.idx()] = o_.field->frame_at(M_.closest_local(0.5 * (a + b), geo_.surface_face(v)).location);
+    frame_stamp_[ed.idx()] = sweep_stamp_;
+  }
+  return edge_frame_[ed.idx()];
+}
+
+// field_weight · Σ φ² over v's edges (§3.1 cross field).
+double Orthogonalizer::field_term(VertexHandle v) {
+  double e = 0;
+  for (auto h : cage_.voh_range(v)) {
+    const Vec3d a = cage_.point(v), b = cage_.point(cage_.to_vertex_handle(h));
+    const Frame& fr = frame_of(v, h);
+    const Vec3d E = b - a;
+    const double ang = fast_atan2(std::abs(OpenMesh::dot(E, fr.y)), std::abs(OpenMesh::dot(E, fr.x)));
+    const double phi = std::min(ang, 0.5 * kPi - ang);
+    e += phi * phi;
+  }
+  return o_.field_weight * e;
+}
+
+// Are the angles of the k-th face of v in s those of v's current position? (Only v moves, and
+// the cached normals do not change within a sweep, so they are exactly what geo would compute.)
+bool Orthogonalizer::angles_current(const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) const {
+  return v == s.angles_vertex && cage_.point(v) == s.angles_position && k < s.face_angle_start.size() &&
+         s.face_angle_start[k] >= 0;
+}
+
+// ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
+// moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
+// and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
+// a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
+// sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
+// E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
+// and ∂E/∂v = -I.
+Vec3d Orthogonalizer::gradient(const OrthogonalizeScratch& s, VertexHandle v) {
+  Vec3d g(0, 0, 0);
+  std::size_t k = 0;
+  for (auto f : cage_.vf_range(v)) {
+    const std::size_t face = k++;
+    if (!counted_[f.idx()]) continue;
+    const bool cached = angles_current(s, v, face);
+    int j = 0;
+    for (auto hh : cage_.fh_range(f)) {
+      const int corner = j++;
+      const VertexHandle at = cage_.to_vertex_handle(hh), prev = cage_.from_vertex_handle(hh);
+      const VertexHandle next = cage_.to_vertex_handle(cage_.next_halfedge_handle(hh));
+      if (at != v && prev != v && next != v) continue;
+      const Vec3d n = geo_.normal(at);
+      Vec3d a = cage_.point(prev) - cage_.point(at), b = cage_.point(next) - cage_.point(at);
+      a -= OpenMesh::dot(a, n) * n;
+      b -= OpenMesh::dot(b, n) * n;
+      const double la = a.sqrnorm(), lb = b.sqrnorm();
+      if (!(la > 0 && lb > 0)) continue;
+      const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
+      const double theta = cached ? s.face_angles[s.face_angle_start[face] + corner] : geo_.corner_angle(hh);
+      const double c = 2 * (theta - (flat_[hh.idx()] ? kPi : 0.5 * kPi));
+      if (prev == v) g += c * d_prev;
+      if (next == v) g += c * d_next;
+      if (at == v) g -= c * (d_prev + d_next);
+    }
+  }
+  if (o_.field && o_.field_weight > 0)
+    for (auto h : cage_.voh_range(v)) {
+      const Frame& fr = frame_of(v, h);
+      const Vec3d E = cage_.point(cage_.to_vertex_handle(h)) - cage_.point(v);
+      const double ex = OpenMesh::dot(E, fr.x), ey = OpenMesh::dot(E, fr.y);
+      const double r2 = ex * ex + ey * ey;
+      if (!(r2 > 0)) continue;
+      const double psi = fast_atan2(std::abs(ey), std::abs(ex));
+      const double phi = std::min(psi, 0.5 * kPi - psi);
+      const Vec3d dpsi = (std::abs(ex) * (ey < 0 ? -1.0 : 1.0) * fr.y - std::abs(ey) * (ex < 0 ? -1.0 : 1.0) * fr.x) / r2;
+      const Vec3d dphi = psi < 0.25 * kPi ? dpsi : -dpsi;
+      g -= o_.field_weight * 2 * phi * dphi;
+    }
+  return g;
+}
+
+// E(v) at v's current position; keeps the corner angles of v's counted faces in s.
+double Orthogonalizer::energy(OrthogonalizeScratch& s, VertexHandle v) {
+  double e = 0;
+  s.face_angles.clear();
+  s.face_angle_start.clear();
+  for (auto f : cage_.vf_range(v)) {
+    s.face_angle_start.push_back(counted_[f.idx()] ? static_cast<int>(s.face_angles.size()) : -1);
+    if (counted_[f.idx()]) e += face_energy(geo_, f, flat_, &s.face_angles);
+  }
+  s.angles_vertex = v;
+  s.angles_position = cage_.point(v);
+  if (o_.field && o_.field_weight > 0) e += field_term(v);
+  return e;
+}
+
+// fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
+int Orthogonalizer::face_fold_state(const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f,
+                                    std::size_t k) const {
+  if (angles_current(s, v, k))
+    return fold_state_of(&s.face_angles[s.face_angle_start[k]], face_valence_[f.idx()], o_.corners);
+  return fold_state(geo_, f, o_.corners);
+}
+
+// Fold states and smallest scaled Jacobians of v's faces before a step.
+void Orthogonalizer::record_states(OrthogonalizeScratch& s, VertexHandle v) {
+  s.state_before.clear();
+  s.jacobian_before.clear();
+  std::size_t k = 0;
+  for (auto f : cage_.vf_range(v)) {
+    s.state_before.push_back(face_fold_state(s, v, f, k++));
+    if (!jacobian_known_[f.idx()]) {
+      jacobian_now_[f.idx()] = min_scaled_jacobian(cage_, f, flat_);
+      jacobian_known_[f.idx()] = 1;
+    }
+    s.jacobian_before.push_back(jacobian_now_[f.idx()]);
+  }
+}
+
+// Does v's position fold one of its faces compared with record_states (see kMinJacobian)?
+bool Orthogonalizer::folds(const OrthogonalizeScratch& s, VertexHandle v) const {
+  std::size_t k = 0;
+  for (auto f : cage_.vf_range(v)) {
+    const int b = s.state_before[k], a = face_fold_state(s, v, f, k);
+    const double jb = s.jacobian_before[k++];
+    if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
+    if (min_scaled_jacobian(cage_, f, flat_) < std::min(jb, kMinJacobian)) return true;
+  }
+  return false;
+}
+
+// One vertex's step (see the schedule above for what it reads and writes): a gradient step in
+// the tangent plane, halved until E(v) decreases and no face folds, back-projected onto M.
+void Orthogonalizer::update_vertex(VertexHandle v) {
+  OrthogonalizeScratch& s = orthogonalize_scratch();
+  s.angles_vertex = VertexHandle();
+  const Vec3d p = cage_.point(v);
+  const Vec3d n = geo_.normal(v);
+  // Tangent basis.
+  Vec3d t1 = std::abs(n[0]) < 0.9 ? OpenMesh::cross(n, Vec3d(1, 0, 0)) : OpenMesh::cross(n, Vec3d(0, 1, 0));
+  if (!(t1.norm() > 0)) return;
+  t1.normalize();
+  const Vec3d t2 = OpenMesh::cross(n, t1);
+  const double e0 = energy(s, v);
+  int corners = 0;
+  for (auto f : cage_.vf_range(v))
+    if (counted_[f.idx()]) corners += face_valence_[f.idx()];
+  if (!(e0 > corners * kSettledRad * kSettledRad)) return;
+  record_states(s, v);
+  const Vec3d G = gradient(s, v);
+  const double gx = OpenMesh::dot(G, t1);
+  const double gy = OpenMesh::dot(G, t2);
+  const double g = std::sqrt(gx * gx + gy * gy);
+  if (!(g > 0)) return;
+  // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
+  const double max_move = o_.max_step_rel_edge * h_;
+  Vec3d dir = -(gx * t1 + gy * t2) / g;
+  double step = std::min(max_move, e0 / g);
+  bool done = false;
+  for (int k = 0; k < 6 && !done; ++k, step *= 0.5) {
+    cage_.point(v) = geo_.project(p + step * dir, v);
+    if (energy(s, v) < e0 && !folds(s, v)) done = true;
+  }
+  if (!done) {
+    cage_.point(v) = p;
+  } else {
+    moved_[v.idx()] = 1;
+    for (auto f : cage_.vf_range(v)) jacobian_known_[f.idx()] = 0;
+  }
+}
+
+// One Gauss-Seidel sweep: the colours in order, the active vertices of one colour in parallel.
+void Orthogonalizer::sweep() {
+  std::fill(moved_.begin(), moved_.end(), 0);
+  for (const std::vector<VertexHandle>& colour : colours_) {
+    batch_.clear();
+    for (VertexHandle v : colour)
+      if (active_[v.idx()]) batch_.push_back(v);
+    parallel_for(threads_, static_cast<int>(batch_.size()), [&](int i) { update_vertex(batch_[i]); });
+  }
+}
+
+// Next sweep: the moved vertices and their neighbours.
+// Normals cached for vertices whose 1-ring did not move are still those of their positions:
+// only the moved vertices' neighbourhoods are dropped, then recomputed (the positions are
+// now fixed until the next sweep starts).
+void Orthogonalizer::next_active_set() {
+  std::fill(active_.begin(), active_.end(), 0);
+  for (auto v : cage_.vertices())
+    if (moved_[v.idx()]) {
+      active_[v.idx()] = 1;
+      for (auto u : cage_.vv_range(v)) active_[u.idx()] = 1;
+      geo_.invalidate_around(v);
+    }
+  refresh_normals();
+}
+}  // namespace
+
+OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
+  if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
+  if (!(o.max_step_rel_edge > 0)) throw UsageError("orthogonalization max_step_rel_edge must be > 0");
+  if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
+  if (o.threads < 0) throw UsageError("orthogonalization threads must be >= 0");
+  const double h = median_edge_length(cage);
+  if (!(h > 0)) return OrthogonalizeStats();
+  return Orthogonalizer(cage, M, o, h).run();
+}
+
+namespace {
+/// The class of every vertex and, for T-vertices and sliding feature vertices, the two
+/// neighbours whose midpoint is its target.
+struct RelaxClasses {
+  std::vector<VClass> cls;
+  std::vector<VertexHandle> nb0, nb1;
+};
+
+// Classes are topological + the flat-corner test, fixed for the whole relaxation (connectivity
+// does not change); computing them once keeps T-vertices from flickering between classes.
+RelaxClasses classify_vertices(const PolyMesh& cage, const CageGeometry& geo, const CageRelaxOptions& o,
+                               CageRelaxStats& st) {
+  const std::size_t nv = cage.n_vertices();
+  RelaxClasses rc;
+  rc.cls.assign(nv, VClass::Fixed);
+  rc.nb0.resize(nv);
+  rc.nb1.resize(nv);
   for (auto v : cage.vertices()) {
     const std::size_t i = static_cast<std::size_t>(v.idx());
     const int fdeg = geo.feature_degree(v);
@@ -471,15 +550,15 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
       for (auto f : cage.vf_range(v))
         if (cage.valence(f) != 4) reg = false;
       if (reg) {
-        cls[i] = VClass::Regular;
+        rc.cls[i] = VClass::Regular;
         ++st.regular;
         continue;
       }
       TVertex t;
       if (is_t_vertex(geo, v, o.corners, &t)) {
-        cls[i] = VClass::T;
-        nb0[i] = cage.from_vertex_handle(t.flat);
-        nb1[i] = cage.to_vertex_handle(cage.next_halfedge_handle(t.flat));
+        rc.cls[i] = VClass::T;
+        rc.nb0[i] = cage.from_vertex_handle(t.flat);
+        rc.nb1[i] = cage.to_vertex_handle(cage.next_halfedge_handle(t.flat));
         ++st.t_vertices;
         continue;
       }
@@ -494,15 +573,100 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
       // Slide only where the feature polyline is nearly straight and the vertex is not a boundary
       // corner: otherwise the polyline has a kink that must stay.
       if (dev <= o.corners.flat_tolerance_deg && cage.valence(v) <= 4) {
-        cls[i] = VClass::Slide;
-        nb0[i] = a;
-        nb1[i] = b;
+        rc.cls[i] = VClass::Slide;
+        rc.nb0[i] = a;
+        rc.nb1[i] = b;
         ++st.feature_sliding;
         continue;
       }
     }
     ++st.fixed;
   }
+  return rc;
+}
+
+// The Jacobi step of vertex v from the positions `old`: toward its target, along its feature
+// polyline when it slides, back-projected onto M.
+Vec3d relaxed_position(const PolyMesh& cage, const CageGeometry& geo, const RelaxClasses& rc,
+                       const std::vector<Vec3d>& old, double step, VertexHandle v) {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  const Vec3d p = old[i];
+  Vec3d target = p;
+  switch (rc.cls[i]) {
+    case VClass::Fixed: break;
+    case VClass::Regular: {
+      Vec3d s(0, 0, 0);
+      for (auto u : cage.vv_range(v)) s += old[u.idx()];
+      target = s / 4.0;
+      break;
+    }
+    case VClass::T:
+    case VClass::Slide: target = 0.5 * (old[rc.nb0[i].idx()] + old[rc.nb1[i].idx()]); break;
+  }
+  Vec3d q = p + step * (target - p);
+  if (rc.cls[i] == VClass::Slide) {
+    // Stay on the feature polyline a - v - b.
+    const Vec3d qa = closest_on_segment(q, old[rc.nb0[i].idx()], p);
+    const Vec3d qb = closest_on_segment(q, p, old[rc.nb1[i].idx()]);
+    q = (qa - q).sqrnorm() <= (qb - q).sqrnorm() ? qa : qb;
+  }
+  if (rc.cls[i] != VClass::Fixed) q = geo.project(q, v);
+  return rc.cls[i] == VClass::Fixed ? p : q;
+}
+
+// Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
+// in sum, so that the relaxation never trades corner quality for uniformity.
+void undo_less_rectangular(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& corners,
+                           const std::vector<double>& defect_before, const std::vector<Vec3d>& old,
+                           std::vector<char>& moved, CageRelaxStats& st) {
+  std::vector<double> defect_after(cage.n_faces());
+  for (auto f : cage.faces()) defect_after[f.idx()] = face_defect(geo, f, corners);
+  std::vector<VertexHandle> undo;
+  for (auto v : cage.vertices()) {
+    if (!moved[v.idx()]) continue;
+    double d = 0;
+    for (auto f : cage.vf_range(v)) d += defect_after[f.idx()] - defect_before[f.idx()];
+    if (d > 1e-12) undo.push_back(v);
+  }
+  for (auto v : undo) {
+    cage.point(v) = old[v.idx()];
+    moved[v.idx()] = 0;
+    ++st.reverted;
+  }
+}
+
+// Undo moves that fold a face (angles measured with the normals cached at the old positions).
+void undo_folds(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& corners, const std::vector<int>& before,
+                const std::vector<Vec3d>& old, std::vector<char>& moved, CageRelaxStats& st) {
+  for (int round = 0; round < 8; ++round) {
+    bool any = false;
+    for (auto f : cage.faces()) {
+      const int b = before[f.idx()];
+      const int a = fold_state(geo, f, corners);
+      const bool worse = a < 0 ? b >= 0 : (b >= 0 && a > b);
+      if (!worse) continue;
+      for (auto u : cage.fv_range(f)) {
+        if (!moved[u.idx()]) continue;
+        cage.point(u) = old[u.idx()];
+        moved[u.idx()] = 0;
+        ++st.reverted;
+        any = true;
+      }
+    }
+    if (!any) break;
+  }
+}
+}  // namespace
+
+CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o, Progress* progress) {
+  if (!(o.step > 0.0 && o.step <= 1.0)) throw UsageError("relaxation step must be in (0, 1], got " + std::to_string(o.step));
+  if (o.iterations < 0) throw UsageError("relaxation iterations must be >= 0");
+  CageRelaxStats st;
+  CageGeometry geo(cage, &M);
+  const std::size_t nv = cage.n_vertices();
+  const double h = median_edge_length(cage);
+  progress_stage(progress, "relax", o.iterations);
+  const RelaxClasses rc = classify_vertices(cage, geo, o, st);
 
   std::vector<Vec3d> old(nv), next(nv);
   std::vector<char> moved(nv, 0);
@@ -517,72 +681,14 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
       defect_before[f.idx()] = face_defect(geo, f, o.corners);
     }
     double max_move = 0;
-    for (auto v : cage.vertices()) {
-      const std::size_t i = static_cast<std::size_t>(v.idx());
-      const Vec3d p = old[i];
-      Vec3d target = p;
-      switch (cls[i]) {
-        case VClass::Fixed: break;
-        case VClass::Regular: {
-          Vec3d s(0, 0, 0);
-          for (auto u : cage.vv_range(v)) s += old[u.idx()];
-          target = s / 4.0;
-          break;
-        }
-        case VClass::T:
-        case VClass::Slide: target = 0.5 * (old[nb0[i].idx()] + old[nb1[i].idx()]); break;
-      }
-      Vec3d q = p + o.step * (target - p);
-      if (cls[i] == VClass::Slide) {
-        // Stay on the feature polyline a - v - b.
-        const Vec3d qa = closest_on_segment(q, old[nb0[i].idx()], p);
-        const Vec3d qb = closest_on_segment(q, p, old[nb1[i].idx()]);
-        q = (qa - q).sqrnorm() <= (qb - q).sqrnorm() ? qa : qb;
-      }
-      if (cls[i] != VClass::Fixed && o.back_project) q = geo.project(q, v);
-      next[i] = cls[i] == VClass::Fixed ? p : q;
-    }
+    for (auto v : cage.vertices()) next[v.idx()] = relaxed_position(cage, geo, rc, old, o.step, v);
     for (auto v : cage.vertices()) {
       const std::size_t i = static_cast<std::size_t>(v.idx());
       moved[i] = (next[i] - old[i]).sqrnorm() > 0;
       cage.point(v) = next[i];
     }
-    // Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
-    // in sum, so that the relaxation never trades corner quality for uniformity.
-    if (o.keep_rectangularity) {
-      std::vector<double> defect_after(cage.n_faces());
-      for (auto f : cage.faces()) defect_after[f.idx()] = face_defect(geo, f, o.corners);
-      std::vector<VertexHandle> undo;
-      for (auto v : cage.vertices()) {
-        if (!moved[v.idx()]) continue;
-        double d = 0;
-        for (auto f : cage.vf_range(v)) d += defect_after[f.idx()] - defect_before[f.idx()];
-        if (d > 1e-12) undo.push_back(v);
-      }
-      for (auto v : undo) {
-        cage.point(v) = old[v.idx()];
-        moved[v.idx()] = 0;
-        ++st.reverted;
-      }
-    }
-    // Undo moves that fold a face (angles measured with the normals cached at the old positions).
-    for (int round = 0; round < 8; ++round) {
-      bool any = false;
-      for (auto f : cage.faces()) {
-        const int b = before[f.idx()];
-        const int a = fold_state(geo, f, o.corners);
-        const bool worse = a < 0 ? b >= 0 : (b >= 0 && a > b);
-        if (!worse) continue;
-        for (auto u : cage.fv_range(f)) {
-          if (!moved[u.idx()]) continue;
-          cage.point(u) = old[u.idx()];
-          moved[u.idx()] = 0;
-          ++st.reverted;
-          any = true;
-        }
-      }
-      if (!any) break;
-    }
+    undo_less_rectangular(cage, geo, o.corners, defect_before, old, moved, st);
+    undo_folds(cage, geo, o.corners, before, old, moved, st);
     for (auto v : cage.vertices()) {
       max_move = std::max(max_move, (cage.point(v) - old[v.idx()]).norm());
       if (cage.point(v) != old[v.idx()]) geo.invalidate_around(v);  // see orthogonalize_cage
@@ -591,7 +697,7 @@ CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelax
     if (it == 0) st.first_max_move = max_move;
     st.last_max_move = max_move;
     progress_advance(progress);
-    if (max_move <= o.tolerance * h) break;
+    if (max_move <= o.tolerance_rel_edge * h) break;
   }
   return st;
 }

@@ -1,4 +1,4 @@
-// Sliver removal before merging (ours, see sliver_removal.h).
+// Sliver removal before the smoothing phases (ours, see sliver_removal.h).
 #include "remesh/post/sliver_removal.h"
 
 #include "core/errors.h"
