@@ -202,7 +202,7 @@ class Orthogonalizer {
   // plane disagree.
   static constexpr double kMinJacobian = 0.2;
   // Active set: after the first sweep only vertices with a moved neighbour (or themselves moved)
-  // are revisited; a vertex whose corners are all within kSettledDeg of their targets is skipped.
+  // are revisited; a vertex whose corners are all within 0.25° of their targets is skipped.
   static constexpr double kSettledRad = 0.25 * kPi / 180.0;
 
   PolyMesh& cage_;
