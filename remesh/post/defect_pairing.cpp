@@ -168,7 +168,7 @@ class Planner {
       for (int i = 0; i + len < n; ++i) {
         const int j = i + len;
         if (chord_blocked(i, j)) continue;
-        solve(i, j, /*closing_run*/ false);
+        solve(i, j, Closing::Chord);
       }
     // Top level: the face holding the loop edge (n-1, 0) has corners 0 < k < l < j and closes with
     // the run j .. n-1, 0.
@@ -177,7 +177,7 @@ class Planner {
     int top_j = -1;
     for (int j = 3; j < n; ++j) {
       if (!run_[ridx(j, n)]) continue;
-      const auto [c, ch] = best_face(0, j, /*closing_run*/ true);
+      const auto [c, ch] = best_face(0, j, Closing::Run);
       if (c < top) {
         top = c;
         top_choice = ch;
@@ -185,7 +185,7 @@ class Planner {
       }
     }
     if (top == kInf) return best;
-    collect(0, top_j, top_choice, true, best);
+    collect(0, top_j, top_choice, Closing::Run, best);
     best.cost = top / (4.0 * static_cast<double>(best.faces.size()));
     return best;
   }
@@ -216,6 +216,10 @@ class Planner {
   }
 
  private:
+  /// The side j -> i that closes a face over the sub-polygon i..j: a chord, or (only at the top
+  /// level, the face holding the loop edge n-1 -> 0) the boundary run j .. n-1, 0.
+  enum class Closing { Chord, Run };
+
   /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
   /// there: interior, valence 3 once the region's interior edges are gone, and flat.
   bool is_flat(VertexHandle v, double angle) const {
@@ -234,13 +238,13 @@ class Planner {
   /// Cost of a side a -> b filled as a chord (sub-polygon a..b) or inf.
   double chord_cost(int a, int b) const { return b == a + 1 ? kInf : cost_[cidx(a, b)]; }
 
-  void solve(int i, int j, bool closing_run) {
-    const auto [c, ch] = best_face(i, j, closing_run);
+  void solve(int i, int j, Closing closing) {
+    const auto [c, ch] = best_face(i, j, closing);
     cost_[cidx(i, j)] = c;
     choice_[cidx(i, j)] = ch;
   }
 
-  std::pair<double, Choice> best_face(int i, int j, bool closing_run) const {
+  std::pair<double, Choice> best_face(int i, int j, Closing closing) const {
     double bc = kInf;
     Choice bch;
     for (int k = i + 1; k < j; ++k) {
@@ -258,7 +262,7 @@ class Planner {
             continue;
           const double base = (s1 ? 0 : c1) + (s2 ? 0 : c2) + (s3 ? 0 : c3);
           if (base >= bc) continue;
-          const double fc = face_cost(i, k, l, j, s1, s2, s3, closing_run);
+          const double fc = face_cost(i, k, l, j, runs | (closing == Closing::Run ? 8u : 0u));
           if (base + fc < bc) {
             bc = base + fc;
             bch = {k, l, runs};
@@ -272,12 +276,12 @@ class Planner {
   /// Loop index after / before x (index n stands for vertex 0 at the end of the top-level run).
   int wrap(int x) const { return ((x % n_) + n_) % n_; }
 
-  /// Σ(θ − 90°)² over the corners of face (a, b, c, d) with the given side kinds (side d -> a is a
-  /// run only at the top level), plus a penalty for the flat vertices left on its sides; inf when
-  /// the face is not allowed.
-  double face_cost(int a, int b, int c, int d, bool s1, bool s2, bool s3, bool s4) const {
+  /// Σ(θ − 90°)² over the corners of face (a, b, c, d) with the given side kinds (bit t of runs:
+  /// side t is a boundary run; side d -> a is a run only at the top level), plus a penalty for the
+  /// flat vertices left on its sides; inf when the face is not allowed.
+  double face_cost(int a, int b, int c, int d, unsigned runs) const {
     const int q[4] = {a, b, c, d};
-    const bool run[4] = {s1, s2, s3, s4};
+    const bool run[4] = {bool(runs & 1u), bool(runs & 2u), bool(runs & 4u), bool(runs & 8u)};
     double s = 0, sum = 0, flat_slack = 0;
     int flats = 0;
     for (int t = 0; t < 4; ++t) {
@@ -305,9 +309,9 @@ class Planner {
   /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
   bool chord_blocked(int s, int t) const { return duplicates_kept_edge(m_, V_[s], V_[t], interior_); }
 
-  void collect(int i, int j, const Choice& ch, bool closing_run, Plan& out) const {
+  void collect(int i, int j, const Choice& ch, Closing closing, Plan& out) const {
     const int q[4] = {i, ch.k, ch.l, j};
-    const bool run[4] = {bool(ch.runs & 1u), bool(ch.runs & 2u), bool(ch.runs & 4u), closing_run};
+    const bool run[4] = {bool(ch.runs & 1u), bool(ch.runs & 2u), bool(ch.runs & 4u), closing == Closing::Run};
     std::vector<VertexHandle> face;
     for (int t = 0; t < 4; ++t) {
       const int x = q[t], y = q[(t + 1) % 4];
@@ -321,7 +325,7 @@ class Planner {
     }
     out.faces.push_back(std::move(face));
     for (int t = 0; t < 3; ++t)
-      if (!run[t]) collect(q[t], q[t + 1], choice_[cidx(q[t], q[t + 1])], false, out);
+      if (!run[t]) collect(q[t], q[t + 1], choice_[cidx(q[t], q[t + 1])], Closing::Chord, out);
   }
 
   static constexpr double kFlatPenalty = 100.0;  // (10°)² per flat vertex left on a side
