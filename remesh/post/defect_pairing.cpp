@@ -1,4 +1,4 @@
-// Defect pairing (ours, see remesh/defect_pairing.h): re-quadrangulation of small face paths
+// Defect pairing (ours, see defect_pairing.h): re-quadrangulation of small face paths
 // starting at a non-quad face, by chords chosen with a dynamic programme over the path's polygon.
 #include "remesh/post/defect_pairing.h"
 
@@ -21,18 +21,18 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence 3
-/// (`valence`: its valence in the mesh being judged) whose inner angle is within 180° − t_min of
-/// 180°.
-bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad, double t_min_deg) {
-  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - t_min_deg;
+/// (`valence`: its valence in the mesh being judged) whose inner angle is within
+/// 180° − kStraightCornerDeg of 180°.
+bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad) {
+  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - kStraightCornerDeg;
 }
 
 /// Geometric corners of f: all corners but the T-vertex corners.
-int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, double t_min_deg) {
+int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f) {
   int g = 0;
   for (auto h : m.fh_range(f)) {
     const VertexHandle v = m.to_vertex_handle(h);
-    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h), t_min_deg) ? 0 : 1;
+    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h)) ? 0 : 1;
   }
   return g;
 }
@@ -111,8 +111,8 @@ class Planner {
  public:
   Planner(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const DefectPairingOptions& o)
       : m_(m), geo_(geo), M_(M), o_(o) {
-    max_dist_ = o.max_surface_distance > 0 && M.num_triangles() > 0
-                    ? o.max_surface_distance * (M.bbox_max() - M.bbox_min()).norm()
+    max_dist_ = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
+                    ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
                     : 0.0;
   }
 
@@ -168,7 +168,7 @@ class Planner {
       for (int i = 0; i + len < n; ++i) {
         const int j = i + len;
         if (chord_blocked(i, j)) continue;
-        solve(i, j, /*closing_run*/ false);
+        solve(i, j, Closing::Chord);
       }
     // Top level: the face holding the loop edge (n-1, 0) has corners 0 < k < l < j and closes with
     // the run j .. n-1, 0.
@@ -177,7 +177,7 @@ class Planner {
     int top_j = -1;
     for (int j = 3; j < n; ++j) {
       if (!run_[ridx(j, n)]) continue;
-      const auto [c, ch] = best_face(0, j, /*closing_run*/ true);
+      const auto [c, ch] = best_face(0, j, Closing::Run);
       if (c < top) {
         top = c;
         top_choice = ch;
@@ -185,7 +185,7 @@ class Planner {
       }
     }
     if (top == kInf) return best;
-    collect(0, top_j, top_choice, true, best);
+    collect(0, top_j, top_choice, Closing::Run, best);
     best.cost = top / (4.0 * static_cast<double>(best.faces.size()));
     return best;
   }
@@ -216,12 +216,16 @@ class Planner {
   }
 
  private:
+  /// The side j -> i that closes a face over the sub-polygon i..j: a chord, or (only at the top
+  /// level, the face holding the loop edge n-1 -> 0) the boundary run j .. n-1, 0.
+  enum class Closing { Chord, Run };
+
   /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
   /// there: interior, valence 3 once the region's interior edges are gone, and flat.
   bool is_flat(VertexHandle v, double angle) const {
     const auto it = removed_.find(v.idx());
     const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
-    return is_t_vertex_corner(m_, v, keep, angle, o_.t_corner_min_deg);
+    return is_t_vertex_corner(m_, v, keep, angle);
   }
 
   struct Choice {
@@ -234,13 +238,13 @@ class Planner {
   /// Cost of a side a -> b filled as a chord (sub-polygon a..b) or inf.
   double chord_cost(int a, int b) const { return b == a + 1 ? kInf : cost_[cidx(a, b)]; }
 
-  void solve(int i, int j, bool closing_run) {
-    const auto [c, ch] = best_face(i, j, closing_run);
+  void solve(int i, int j, Closing closing) {
+    const auto [c, ch] = best_face(i, j, closing);
     cost_[cidx(i, j)] = c;
     choice_[cidx(i, j)] = ch;
   }
 
-  std::pair<double, Choice> best_face(int i, int j, bool closing_run) const {
+  std::pair<double, Choice> best_face(int i, int j, Closing closing) const {
     double bc = kInf;
     Choice bch;
     for (int k = i + 1; k < j; ++k) {
@@ -258,7 +262,7 @@ class Planner {
             continue;
           const double base = (s1 ? 0 : c1) + (s2 ? 0 : c2) + (s3 ? 0 : c3);
           if (base >= bc) continue;
-          const double fc = face_cost(i, k, l, j, s1, s2, s3, closing_run);
+          const double fc = face_cost(i, k, l, j, runs | (closing == Closing::Run ? 8u : 0u));
           if (base + fc < bc) {
             bc = base + fc;
             bch = {k, l, runs};
@@ -272,12 +276,12 @@ class Planner {
   /// Loop index after / before x (index n stands for vertex 0 at the end of the top-level run).
   int wrap(int x) const { return ((x % n_) + n_) % n_; }
 
-  /// Σ(θ − 90°)² over the corners of face (a, b, c, d) with the given side kinds (side d -> a is a
-  /// run only at the top level), plus a penalty for the flat vertices left on its sides; inf when
-  /// the face is not allowed.
-  double face_cost(int a, int b, int c, int d, bool s1, bool s2, bool s3, bool s4) const {
+  /// Σ(θ − 90°)² over the corners of face (a, b, c, d) with the given side kinds (bit t of runs:
+  /// side t is a boundary run; side d -> a is a run only at the top level), plus a penalty for the
+  /// flat vertices left on its sides; inf when the face is not allowed.
+  double face_cost(int a, int b, int c, int d, unsigned runs) const {
     const int q[4] = {a, b, c, d};
-    const bool run[4] = {s1, s2, s3, s4};
+    const bool run[4] = {bool(runs & 1u), bool(runs & 2u), bool(runs & 4u), bool(runs & 8u)};
     double s = 0, sum = 0, flat_slack = 0;
     int flats = 0;
     for (int t = 0; t < 4; ++t) {
@@ -305,9 +309,9 @@ class Planner {
   /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
   bool chord_blocked(int s, int t) const { return duplicates_kept_edge(m_, V_[s], V_[t], interior_); }
 
-  void collect(int i, int j, const Choice& ch, bool closing_run, Plan& out) const {
+  void collect(int i, int j, const Choice& ch, Closing closing, Plan& out) const {
     const int q[4] = {i, ch.k, ch.l, j};
-    const bool run[4] = {bool(ch.runs & 1u), bool(ch.runs & 2u), bool(ch.runs & 4u), closing_run};
+    const bool run[4] = {bool(ch.runs & 1u), bool(ch.runs & 2u), bool(ch.runs & 4u), closing == Closing::Run};
     std::vector<VertexHandle> face;
     for (int t = 0; t < 4; ++t) {
       const int x = q[t], y = q[(t + 1) % 4];
@@ -321,7 +325,7 @@ class Planner {
     }
     out.faces.push_back(std::move(face));
     for (int t = 0; t < 3; ++t)
-      if (!run[t]) collect(q[t], q[t + 1], choice_[cidx(q[t], q[t + 1])], false, out);
+      if (!run[t]) collect(q[t], q[t + 1], choice_[cidx(q[t], q[t + 1])], Closing::Chord, out);
   }
 
   static constexpr double kFlatPenalty = 100.0;  // (10°)² per flat vertex left on a side
@@ -398,26 +402,26 @@ bool apply(PolyMesh& m, const Plan& p) {
 }
 }  // namespace
 
-int count_defects(const PolyMesh& cage, const SurfaceIndex& M, double t_corner_min_deg) {
+int count_defects(const PolyMesh& cage, const SurfaceIndex& M) {
   const CageGeometry geo(cage, &M);
   int n = 0;
   for (auto f : cage.faces())
-    if (geometric_count(cage, geo, f, t_corner_min_deg) != 4) ++n;
+    if (geometric_count(cage, geo, f) != 4) ++n;
   return n;
 }
 
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
-  if (o.max_region_faces < 1 || !(o.t_corner_min_deg > 90 && o.t_corner_min_deg < 180) || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
-    throw UsageError("pair_defects: max_region_faces must be >= 1, t_corner_min_deg in (90, 180), max_corner_dev_deg > 0, max_loop_vertices >= 4");
+  if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
+    throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4");
   DefectPairingStats st;
   cage.garbage_collection();
   st.faces_before = static_cast<int>(cage.n_faces());
-  st.defects_before = count_defects(cage, M, o.t_corner_min_deg);
+  st.defects_before = count_defects(cage, M);
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     CageGeometry geo(cage, &M);
     std::vector<int> g(cage.n_faces(), 4);
-    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f, o.t_corner_min_deg);
+    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
     Planner planner(cage, geo, M, o);
     std::vector<Plan> plans;
     // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
@@ -471,7 +475,7 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
     if (applied == 0) break;
   }
   st.faces_after = static_cast<int>(cage.n_faces());
-  st.defects_after = count_defects(cage, M, o.t_corner_min_deg);
+  st.defects_after = count_defects(cage, M);
   return st;
 }
 
