@@ -418,20 +418,64 @@ SubdivLevel build_cage_level(const RawMesh& cage, const SchemeOptions& scheme,
   return L;
 }
 
-SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
-  const int nv = P.num_vertices(), nf = P.num_faces(), ne = static_cast<int>(P.edges.size());
-  auto vchild = [&](int v) { return v; };
-  auto fchild = [&](int f) { return nv + f; };
-  auto echild = [&](int e) { return nv + nf + e; };
+namespace {
+
+/// refine_level's steps over one parent level P, writing the child level C: provenance, face
+/// points, child edge sharpness, vertex points, edge points, T-vertex points, child faces and
+/// edges, then the child's topology and tags. Members are named as the step code uses them.
+class LevelRefiner {
+ public:
+  LevelRefiner(const SubdivLevel& parent, const SchemeOptions& scheme_options)
+      : P(parent), scheme(scheme_options), nv(P.num_vertices()), nf(P.num_faces()),
+        ne(static_cast<int>(P.edges.size())) {}
+
+  SubdivLevel run() {
+    provenance();
+    face_points();
+    child_edge_sharpness();
+    vertex_points();
+    edge_points();
+    t_vertex_points();
+    child_faces();
+    child_topology_and_tags();
+    return std::move(C);
+  }
+
+ private:
+  // Child indices "vertex children first" (see SubdivLevel).
+  int vchild(int v) const { return v; }
+  int fchild(int f) const { return nv + f; }
+  int echild(int e) const { return nv + nf + e; }
+  float child_sharp_at(int e, int v) const { return P.edges[e][0] == v ? csharp[e][0] : csharp[e][1]; }
+
+  void provenance();
+  void face_points();
+  void child_edge_sharpness();
+  void vertex_points();
+  void edge_points();
+  void t_vertex_points();
+  void child_faces();
+  void child_topology_and_tags();
+
+  const SubdivLevel& P;
+  const SchemeOptions& scheme;
+  const int nv, nf, ne;
   SubdivLevel C;
+  std::vector<std::array<float, 2>> csharp;  // child edge sharpness at edges[e][0], edges[e][1]
+  int n_interior = 0;                        // child edges inside parent faces (listed first)
+};
+
+void LevelRefiner::provenance() {
   C.points.assign(static_cast<size_t>(nv + nf + ne), Vec3d(0, 0, 0));
   C.origin_kind.resize(C.points.size());
   C.origin_index.resize(C.points.size());
   for (int v = 0; v < nv; ++v) C.origin_kind[v] = 0, C.origin_index[v] = v;
   for (int f = 0; f < nf; ++f) C.origin_kind[fchild(f)] = 1, C.origin_index[fchild(f)] = f;
   for (int e = 0; e < ne; ++e) C.origin_kind[echild(e)] = 2, C.origin_index[echild(e)] = e;
+}
 
-  // Face points: centroid of the geometric corners.
+// Face points: centroid of the geometric corners.
+void LevelRefiner::face_points() {
   for (int f = 0; f < nf; ++f) {
     Vec3d s(0, 0, 0);
     int n = 0;
@@ -439,8 +483,11 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
       if (!P.face_t[f][i]) s += P.points[P.faces[f][i]], ++n;
     C.points[fchild(f)] = s / static_cast<double>(n);
   }
-  // Child edge sharpness at both ends.
-  std::vector<std::array<float, 2>> csharp(ne);
+}
+
+// Child edge sharpness at both ends.
+void LevelRefiner::child_edge_sharpness() {
+  csharp.resize(ne);
   std::vector<float> buf;
   for (int e = 0; e < ne; ++e) {
     float s = P.edge_sharpness[e];
@@ -456,9 +503,10 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
                                                              scheme.crease_method);
     }
   }
-  auto child_sharp_at = [&](int e, int v) { return P.edges[e][0] == v ? csharp[e][0] : csharp[e][1]; };
+}
 
-  // Vertex points (Sdc::Scheme::ComputeVertexVertexMask).
+// Vertex points (Sdc::Scheme::ComputeVertexVertexMask).
+void LevelRefiner::vertex_points() {
   std::vector<float> pes, ces;
   VMask pm, cm;
   for (int v = 0; v < nv; ++v) {
@@ -502,7 +550,10 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
     p += pm.v * P.points[v];
     C.points[vchild(v)] = p;
   }
-  // Edge points (Sdc::Scheme::ComputeEdgeVertexMask).
+}
+
+// Edge points (Sdc::Scheme::ComputeEdgeVertexMask).
+void LevelRefiner::edge_points() {
   for (int e = 0; e < ne; ++e) {
     const auto& ef = P.edge_faces[e];
     const int nfe = static_cast<int>(ef.size());
@@ -547,8 +598,11 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
       if (fw[i] != 0.0) p += fw[i] * C.points[fchild(ef[i])];
     C.points[echild(e)] = p;
   }
-  // T-vertices: the child is the edge point of the long edge (paper §5); the edge points of the
-  // two short edges become next level's T-vertices at the midpoints of their long edges.
+}
+
+// T-vertices: the child is the edge point of the long edge (paper §5); the edge points of the
+// two short edges become next level's T-vertices at the midpoints of their long edges.
+void LevelRefiner::t_vertex_points() {
   for (int t = 0; t < nv; ++t) {
     if (!P.t_vertex[t]) continue;
     int F = P.t_face[t];
@@ -577,11 +631,12 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
     C.points[echild(e1)] = 0.5 * (C.points[vchild(a)] + C.points[vchild(t)]);
     C.points[echild(e2)] = 0.5 * (C.points[vchild(t)] + C.points[vchild(b)]);
   }
+}
 
-  // Child faces (one per geometric corner) with their edges built structurally like Vtr: parent
-  // edge e has children 2e (at edges[e][0]) and 2e+1; then one interior edge per geometric span.
-  // Like Vtr: interior (face) edges first, then the two children of each parent edge.
-  int n_interior = 0;
+// Child faces (one per geometric corner) with their edges built structurally like Vtr: parent
+// edge e has children 2e (at edges[e][0]) and 2e+1; then one interior edge per geometric span.
+// Like Vtr: interior (face) edges first, then the two children of each parent edge.
+void LevelRefiner::child_faces() {
   for (int f = 0; f < nf; ++f) n_interior += face_size_geometric(P, f);
   C.edges.resize(static_cast<size_t>(n_interior + 2 * ne));
   for (int e = 0; e < ne; ++e) {
@@ -659,6 +714,10 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
       C.face_parent_corner.push_back(p);
     }
   }
+}
+
+// Non-manifold tags inherited from the parent, incidences, sharpness, rules, T-vertices.
+void LevelRefiner::child_topology_and_tags() {
   std::vector<char> enm(C.edges.size(), 0), vnm(C.points.size(), 0);
   for (int e = 0; e < ne; ++e) enm[n_interior + 2 * e] = enm[n_interior + 2 * e + 1] = P.edge_nonmanifold[e];
   for (int v = 0; v < nv; ++v) vnm[vchild(v)] = P.vert_nonmanifold[v];
@@ -673,7 +732,12 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
   for (int v = 0; v < nv; ++v) C.vert_sharpness[v] = sdc::decrement(P.vert_sharpness[v]);
   compute_rules(C);
   validate_t_vertices(C);
-  return C;
+}
+
+}  // namespace
+
+SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
+  return LevelRefiner(P, scheme).run();
 }
 
 SubdivLevel extract_faces(const SubdivLevel& L, const std::vector<char>& keep) {
