@@ -31,7 +31,7 @@ BENCHMARK(BM_RefineOurs)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 void BM_RefineOpenSubdiv(benchmark::State& st) {
   RawMesh m = bench_cage(false);
-  for (auto _ : st) benchmark::DoNotOptimize(osd_refine(m, SchemeOptions{}, static_cast<int>(st.range(0)), false).points.back().data());
+  for (auto _ : st) benchmark::DoNotOptimize(osd_refine(m, SchemeOptions{}, static_cast<int>(st.range(0)), OsdLimit::Skip).points.back().data());
 }
 BENCHMARK(BM_RefineOpenSubdiv)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 

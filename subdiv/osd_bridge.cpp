@@ -1,6 +1,7 @@
 // OpenSubdiv bridge and cross-check (see osd_bridge.h).
 #include "subdiv/osd_bridge.h"
 
+#include "core/constants.h"
 #include "core/errors.h"
 #include "subdiv/limit.h"
 
@@ -115,7 +116,7 @@ OsdHandle create_refiner(const RawMesh& cage, const SchemeOptions& scheme, int l
   return h;
 }
 
-OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limit) {
+OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, OsdLimit limit) {
   const Far::TopologyRefiner& R = *h.refiner;
   OsdRefinement out;
   std::vector<P3> cur(cage.points.size());
@@ -142,7 +143,7 @@ OsdRefinement run(const OsdHandle& h, const RawMesh& cage, int levels, bool limi
     cur.swap(next);
     push(cur);
   }
-  if (limit) {
+  if (limit == OsdLimit::Evaluate) {
     // PrimvarRefiner::Limit sizes its mask buffer by the last level's max valence, which Vtr
     // inherits from the base level; with tangents it writes one face weight per incident face and
     // overflows the heap where a refined vertex has more incident components than that (e.g. the
@@ -186,27 +187,9 @@ double bbox_diagonal(const std::vector<Vec3d>& pts) {
   return (hi - lo).norm();
 }
 
-}  // namespace
-
-OsdRefinement osd_refine(const RawMesh& cage, const SchemeOptions& scheme, int levels, bool limit) {
-  if (levels < 0 || levels > 10) throw UsageError("levels must be in [0,10]");
-  OsdHandle h = create_refiner(cage, scheme, levels);
-  return run(h, cage, levels, limit);
-}
-
-OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& options) {
-  SubdivResult ours = refine(cage, options);
-  const int levels = options.levels;
-  OsdHandle h = create_refiner(ours.cage, ours.scheme, levels);
-  OsdRefinement osd = run(h, ours.cage, levels, true);
-  const Far::TopologyRefiner& R = *h.refiner;
-
-  OsdComparison cmp;
-  cmp.levels = levels;
-  cmp.bbox_diagonal = bbox_diagonal(ours.cage.points);
-  const double diag = cmp.bbox_diagonal > 0 ? cmp.bbox_diagonal : 1.0;
-
-  // Influence of T-vertices: vertices whose stencil reaches a T-vertex / a face holding one.
+/// Per level, the vertices whose stencil reaches a T-vertex or a face holding one: their rule
+/// differs from OpenSubdiv's by design, so they are excluded from the comparison.
+std::vector<std::vector<char>> t_influence(const SubdivResult& ours) {
   const int L = static_cast<int>(ours.levels.size());
   std::vector<std::vector<char>> infl(L);
   auto face_differs = [&](const SubdivLevel& lev, const std::vector<char>& inf, int f) {
@@ -245,8 +228,17 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
       infl[l][v] = x ? 1 : 0;
     }
   }
+  return infl;
+}
 
-  // Map our vertices to OpenSubdiv's through the hierarchy.
+/// Maps our vertices to OpenSubdiv's through the hierarchy (child of vertex / face / edge, not by
+/// index) and compares the refined points of every level into cmp. Returns the map of the last
+/// level's vertices (-1 where there is no counterpart).
+std::vector<int> compare_refined_points(const SubdivResult& ours, const OsdRefinement& osd,
+                                        const Far::TopologyRefiner& R,
+                                        const std::vector<std::vector<char>>& infl, double diag,
+                                        OsdComparison& cmp) {
+  const int L = static_cast<int>(ours.levels.size());
   std::vector<int> vmap(ours.levels[0].num_vertices()), fmap(ours.levels[0].num_faces());
   for (size_t i = 0; i < vmap.size(); ++i) vmap[i] = static_cast<int>(i);
   for (size_t i = 0; i < fmap.size(); ++i) fmap[i] = static_cast<int>(i);
@@ -321,32 +313,39 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     fmap.swap(nfmap);
     compare_points(l, vmap);
   }
+  return vmap;
+}
 
-  // Back-to-back face pairs (same vertex set, opposite winding) bound a doubly covered sheet whose
-  // limit normal has no defined sign; faces descending from them are flagged.
+/// Back-to-back face pairs (same vertex set, opposite winding) bound a doubly covered sheet whose
+/// limit normal has no defined sign; returns a flag per last-level face descending from one.
+std::vector<char> back_to_back_faces(const SubdivResult& ours) {
+  const int L = static_cast<int>(ours.levels.size());
   std::vector<char> twin(ours.levels[0].num_faces(), 0);
-  {
-    const auto& L0 = ours.levels[0];
-    std::map<std::vector<int>, std::vector<int>> by_set;
-    for (int f = 0; f < L0.num_faces(); ++f) {
-      std::vector<int> key = L0.faces[f];
-      std::sort(key.begin(), key.end());
-      by_set[key].push_back(f);
-    }
-    for (const auto& kv : by_set)
-      if (kv.second.size() > 1)
-        for (int f : kv.second) twin[f] = 1;
-    for (int l = 1; l < L; ++l) {
-      std::vector<char> next(ours.levels[l].num_faces());
-      for (int f = 0; f < ours.levels[l].num_faces(); ++f) next[f] = twin[ours.levels[l].face_parent[f]];
-      twin.swap(next);
-    }
+  const auto& L0 = ours.levels[0];
+  std::map<std::vector<int>, std::vector<int>> by_set;
+  for (int f = 0; f < L0.num_faces(); ++f) {
+    std::vector<int> key = L0.faces[f];
+    std::sort(key.begin(), key.end());
+    by_set[key].push_back(f);
   }
-  cmp.osd_tangents_available = osd.tangents_available;
-  // Limit positions and normals on the last level.
+  for (const auto& kv : by_set)
+    if (kv.second.size() > 1)
+      for (int f : kv.second) twin[f] = 1;
+  for (int l = 1; l < L; ++l) {
+    std::vector<char> next(ours.levels[l].num_faces());
+    for (int f = 0; f < ours.levels[l].num_faces(); ++f) next[f] = twin[ours.levels[l].face_parent[f]];
+    twin.swap(next);
+  }
+  return twin;
+}
+
+/// Limit positions and normals on the last level, compared into cmp (vmap: compare_refined_points,
+/// il: t_influence of the last level, twin: back_to_back_faces).
+void compare_limit(const SubdivResult& ours, const OsdRefinement& osd, const std::vector<char>& il,
+                   const std::vector<int>& vmap, const std::vector<char>& twin, double diag,
+                   OsdComparison& cmp) {
   const SubdivLevel& last = ours.levels.back();
   LimitResult lim = evaluate_limit(last, ours.scheme);
-  const auto& il = infl.back();
   for (int v = 0; v < last.num_vertices(); ++v) {
     bool near_t = il[v] || last.t_vertex[v];
     for (int e : last.vert_edges[v]) near_t = near_t || il[last.edges[e][0]] || il[last.edges[e][1]];
@@ -361,7 +360,8 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     double d = (lim.positions[v] - osd.limit_positions[o]).norm() / diag;
     ++cmp.compared_limit;
     cmp.max_limit_deviation = std::max(cmp.max_limit_deviation, d);
-    // Normals: undefined at valence-2 smooth vertices (stack.md), non-manifold / isolated ones.
+    // Normals: undefined at valence-2 smooth vertices (docs/subdivision.md), non-manifold /
+    // isolated ones.
     bool on_twin = false;
     for (int f : last.vert_faces[v]) on_twin = on_twin || twin[f];
     bool skip = !osd.tangents_available || on_twin || !last.vert_ordered[v] || last.vert_nonmanifold[v] ||
@@ -379,12 +379,39 @@ OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& 
     on /= on.norm();
     double best = 1e9;
     for (const auto& c : cands) {
-      double ang = std::atan2(OpenMesh::cross(c, on).norm(), OpenMesh::dot(c, on)) * 180.0 / M_PI;
+      double ang = std::atan2(OpenMesh::cross(c, on).norm(), OpenMesh::dot(c, on)) * 180.0 / kPi;
       best = std::min(best, ang);
     }
     ++cmp.compared_normals;
     cmp.max_normal_angle_deg = std::max(cmp.max_normal_angle_deg, best);
   }
+}
+
+}  // namespace
+
+OsdRefinement osd_refine(const RawMesh& cage, const SchemeOptions& scheme, int levels, OsdLimit limit) {
+  if (levels < 0 || levels > 10) throw UsageError("levels must be in [0,10]");
+  OsdHandle h = create_refiner(cage, scheme, levels);
+  return run(h, cage, levels, limit);
+}
+
+OsdComparison compare_with_opensubdiv(const RawMesh& cage, const SubdivOptions& options) {
+  SubdivResult ours = refine(cage, options);
+  const int levels = options.levels;
+  OsdHandle h = create_refiner(ours.cage, ours.scheme, levels);
+  OsdRefinement osd = run(h, ours.cage, levels, OsdLimit::Evaluate);
+  const Far::TopologyRefiner& R = *h.refiner;
+
+  OsdComparison cmp;
+  cmp.levels = levels;
+  cmp.bbox_diagonal = bbox_diagonal(ours.cage.points);
+  const double diag = cmp.bbox_diagonal > 0 ? cmp.bbox_diagonal : 1.0;
+
+  const std::vector<std::vector<char>> infl = t_influence(ours);
+  const std::vector<int> vmap = compare_refined_points(ours, osd, R, infl, diag, cmp);
+  const std::vector<char> twin = back_to_back_faces(ours);
+  cmp.osd_tangents_available = osd.tangents_available;
+  compare_limit(ours, osd, infl.back(), vmap, twin, diag, cmp);
   return cmp;
 }
 

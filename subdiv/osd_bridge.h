@@ -21,9 +21,13 @@ struct OsdRefinement {
   bool tangents_available = true;  // false where OpenSubdiv's Limit() would overflow (see .cpp)
 };
 
-/// Refines `cage` (its tags, with `scheme` overriding boundary / crease method / triangles) with
-/// OpenSubdiv. Validates indices first (OpenSubdiv does not). Throws InputError.
-OsdRefinement osd_refine(const RawMesh& cage, const SchemeOptions& scheme, int levels, bool limit);
+/// Whether osd_refine also evaluates the limit (positions and tangents) on the last level.
+enum class OsdLimit { Skip, Evaluate };
+
+/// Refines `cage` `levels` times (0..10) with OpenSubdiv: its tags, with `scheme` overriding
+/// boundary / crease method / triangles. Validates indices first (OpenSubdiv does not). Throws
+/// InputError for a cage OpenSubdiv rejects, UsageError for levels out of range.
+OsdRefinement osd_refine(const RawMesh& cage, const SchemeOptions& scheme, int levels, OsdLimit limit);
 
 struct OsdComparison {
   int levels = 0;

@@ -24,7 +24,7 @@ RawMesh cube() {
 
 TEST(OsdBridge, RefinesWithVertexChildrenFirst) {
   SchemeOptions s;
-  OsdRefinement r = osd_refine(cube(), s, 2, true);
+  OsdRefinement r = osd_refine(cube(), s, 2, OsdLimit::Evaluate);
   ASSERT_EQ(r.points.size(), 3u);
   EXPECT_EQ(r.points[1].size(), 26u);
   EXPECT_EQ(r.points[2].size(), 98u);
@@ -42,8 +42,8 @@ TEST(OsdBridge, BoundaryOptionIsPassedExplicitly) {
   SchemeOptions corner, edge;
   corner.boundary = BoundaryInterpolation::EdgeAndCorner;
   edge.boundary = BoundaryInterpolation::EdgeOnly;
-  auto a = osd_refine(g, corner, 1, false);
-  auto b = osd_refine(g, edge, 1, false);
+  auto a = osd_refine(g, corner, 1, OsdLimit::Skip);
+  auto b = osd_refine(g, edge, 1, OsdLimit::Skip);
   EXPECT_LT((a.points[1][0] - g.points[0]).norm(), 1e-15);  // sharpened corner stays
   EXPECT_GT((b.points[1][0] - g.points[0]).norm(), 1e-3);   // edge-only rounds it
 }
@@ -53,7 +53,7 @@ TEST(OsdBridge, CreaseMethodIsPassed) {
   for (int i = 0; i < 6; ++i) g.tags.creases.push_back({7 * 2 + i, 7 * 2 + i + 1, 0.3 + 0.6 * i});
   SchemeOptions u, c;
   c.crease_method = CreaseMethod::Chaikin;
-  auto a = osd_refine(g, u, 3, false), b = osd_refine(g, c, 3, false);
+  auto a = osd_refine(g, u, 3, OsdLimit::Skip), b = osd_refine(g, c, 3, OsdLimit::Skip);
   double d = 0;
   for (size_t v = 0; v < a.points[3].size(); ++v) d = std::max(d, (a.points[3][v] - b.points[3][v]).norm());
   EXPECT_GT(d, 1e-4);
@@ -62,11 +62,11 @@ TEST(OsdBridge, CreaseMethodIsPassed) {
 TEST(OsdBridge, InvalidCageIsInputErrorNotACrash) {
   RawMesh m = cube();
   m.faces[2][1] = 99;
-  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, false), InputError);
+  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, OsdLimit::Skip), InputError);
   m = cube();
   m.faces[2] = {0, 1};
-  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, false), InputError);
-  EXPECT_THROW(osd_refine(cube(), SchemeOptions{}, 11, false), UsageError);
+  EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, OsdLimit::Skip), InputError);
+  EXPECT_THROW(osd_refine(cube(), SchemeOptions{}, 11, OsdLimit::Skip), UsageError);
 }
 
 TEST(OsdBridge, ComparisonCoversEveryVertexWithoutTVertices) {

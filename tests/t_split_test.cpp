@@ -88,7 +88,7 @@ std::pair<double, double> jumps(const RawMesh& cage, const Vec3d& center, double
   const auto& L = ours.levels.back();
   std::vector<std::vector<int>> faces = L.faces;
   double mine = max_normal_jump_deg(L.points, faces, center, radius);
-  OsdRefinement osd = osd_refine(ours.cage, ours.scheme, levels, false);
+  OsdRefinement osd = osd_refine(ours.cage, ours.scheme, levels, OsdLimit::Skip);
   double theirs = max_normal_jump_deg(osd.points.back(), osd.faces, center, radius);
   return {mine, theirs};
 }
