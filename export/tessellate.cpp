@@ -1,5 +1,7 @@
 #include "export/tessellate.h"
 
+#include "core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,19 +14,6 @@ namespace qc::gltf {
 namespace {
 
 bool finite(const Vec3d& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-
-Vec3d newell_normal(const std::vector<Vec3d>& pts, const std::vector<int>& poly) {
-  Vec3d n(0, 0, 0);
-  const size_t m = poly.size();
-  for (size_t i = 0; i < m; ++i) {
-    const Vec3d& a = pts[static_cast<size_t>(poly[i])];
-    const Vec3d& b = pts[static_cast<size_t>(poly[(i + 1) % m])];
-    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
-    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
-    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
-  }
-  return n;
-}
 
 /// Cost of a (partial) triangulation, compared lexicographically: chords that duplicate an
 /// existing edge (ChordSet), bad triangles, total perimeter.
@@ -332,11 +321,11 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
     if (!surface.t_vertex.empty() &&
         std::any_of(f.begin(), f.end(), [&](int v) { return surface.t_vertex[static_cast<size_t>(v)] != 0; }))
       ++st.t_vertex_faces;
-    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, options.min_quality, &edges);
+    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, kMinTriangleQuality, &edges);
   }
 
   // Normals: input (re-normalised) where valid, angle-weighted from the triangles otherwise.
-  const bool have_input = options.use_input_normals && surface.normals.size() == nv;
+  const bool have_input = surface.normals.size() == nv;
   std::vector<Vec3d> computed;
   mesh.normals.resize(nv);
   for (size_t i = 0; i < nv; ++i) {

@@ -1,8 +1,9 @@
 // Catmark limit masks (see limit.h).
 #include "subdiv/limit.h"
 
-#include "subdiv/cage.h"
 #include "core/constants.h"
+#include "core/geometry.h"
+#include "subdiv/cage.h"
 
 #include <algorithm>
 #include <cmath>
@@ -145,11 +146,14 @@ bool tangents(const Hood& h, VertexRule r, Vec3d& t1, Vec3d& t2) {
   return corner();
 }
 
+/// The unit Newell normal of v's whole fan. The terms of newell_normal (core/geometry.h) are
+/// accumulated edge by edge into one sum over all faces; a sum of per-face newell_normal calls
+/// would round differently.
 Vec3d face_normal_fallback(const SubdivLevel& L, int v) {
   Vec3d n(0, 0, 0);
   for (int f : L.vert_faces[v]) {
     const auto& fv = L.faces[f];
-    for (size_t i = 0; i < fv.size(); ++i) {  // Newell
+    for (size_t i = 0; i < fv.size(); ++i) {
       const Vec3d& a = L.points[fv[i]];
       const Vec3d& b = L.points[fv[(i + 1) % fv.size()]];
       n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
@@ -240,13 +244,7 @@ double max_normal_jump_deg(const std::vector<Vec3d>& pts, const std::vector<std:
                            const Vec3d& center, double radius) {
   std::vector<Vec3d> fn(faces.size());
   for (size_t f = 0; f < faces.size(); ++f) {
-    Vec3d n(0, 0, 0);
-    const auto& fv = faces[f];
-    for (size_t i = 0; i < fv.size(); ++i) {
-      const Vec3d& a = pts[fv[i]];
-      const Vec3d& b = pts[fv[(i + 1) % fv.size()]];
-      n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
-    }
+    const Vec3d n = newell_normal(pts, faces[f]);
     double len = n.norm();
     fn[f] = len > 0 ? n / len : n;
   }

@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/metrics.h"
 
 #include <stb/stb_image_write.h>
@@ -13,6 +14,9 @@
 
 namespace qc::cli {
 namespace {
+
+constexpr int kSupersample = 2;  // render at 2x and box-filter down (anti-aliasing)
+
 
 Vec3d view_direction(const std::string& view) {
   if (view == "front") return {0, 0, 1};
@@ -129,7 +133,7 @@ void draw_disc(Canvas& cv, const Vec3d& p, int r, const std::array<std::uint8_t,
 Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector<Vec3d>& strokes) {
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
     throw UsageError("--size: width and height must be within [16, 8192]");
-  const int ss = std::clamp(o.supersample, 1, 4);
+  const int ss = kSupersample;
   const int W = o.width * ss, H = o.height * ss;
   Canvas cv(W, H);
   if (mesh.points.empty()) throw InputError(mesh.source, 0, "nothing to render (no vertices)");
@@ -142,12 +146,7 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
 
   for (const auto& f : mesh.faces) {
     if (f.size() < 3) continue;
-    Vec3d n(0, 0, 0);  // Newell normal
-    for (size_t i = 0; i < f.size(); ++i) {
-      const Vec3d& a = mesh.points[f[i]];
-      const Vec3d& b = mesh.points[f[(i + 1) % f.size()]];
-      n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
-    }
+    const Vec3d n = newell_normal(mesh.points, f);
     double ln = n.norm();
     double shade = ln > 0 ? 0.45 + 0.55 * std::abs(OpenMesh::dot(n / ln, cam.dir)) : 0.45;
     const auto& col = f.size() == 4 ? kQuadColour : f.size() == 3 ? kTriangleColour : kNgonColour;
