@@ -31,7 +31,7 @@ int run_export(const qc::cli::Args& args) {
   qc::check_output_path(out);  // fail before the work
 
   const qc::RawMesh cage = qc::read_raw_mesh(in);
-  qc::cli::ProgressBar bar(qc::cli::stderr_is_tty() && !args.flag("quiet"));
+  qc::cli::ProgressBar bar(args.flag("quiet") ? qc::cli::ProgressDisplay::Off : qc::cli::ProgressDisplay::OnTerminal);
   opt.progress = &bar;
   const auto st = qc::gltf::export_limit_surface(cage, out, opt);
   bar.finish();

@@ -36,7 +36,7 @@ int run(const qc::cli::Args& args) {
 
   const bool quiet = args.flag("quiet");
   qc::TriMesh input = qc::load_trimesh(in);
-  qc::cli::ProgressBar bar(qc::cli::stderr_is_tty() && !quiet);
+  qc::cli::ProgressBar bar(quiet ? qc::cli::ProgressDisplay::Off : qc::cli::ProgressDisplay::OnTerminal);
   qc::IsotropicResult r = qc::isotropic_remesh(input, o, &bar);
   bar.finish();
   qc::write_mesh(*out, r.mesh);
@@ -80,7 +80,7 @@ qc::cli::CommandRegistrar reg({
     {{"output", "OUT", "output mesh (.obj, .off, .ply); -o is an alias", ""},
      {"target-vertices", "N", "requested vertex count (result within +-3%)", ""},
      {"omega", "W", "curvature sensitivity of Eq. 1, fraction of the bbox diagonal", "0"},
-     {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
+     {"feature-angle", "DEG", "dihedral angle in degrees above which an edge is a feature", "35"},
      {"iterations", "K", "remeshing iterations at the initial target length", "8"},
      {"threads", "T", "threads of the relaxation (0 = all cores; output does not depend on it)", "0"},
      {"report", "R.json", "write per-pass statistics as JSON", ""},

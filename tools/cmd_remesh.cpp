@@ -55,7 +55,7 @@ int run(const Args& args) {
   TriMesh M = load_trimesh(args.positional()[0]);
   if (auto g = args.value("guide")) o.field.guides = read_guide_file(*g);
 
-  ProgressBar bar(stderr_is_tty() && !quiet);
+  ProgressBar bar(quiet ? ProgressDisplay::Off : ProgressDisplay::OnTerminal);
   RemeshResult r = remesh(M, o, &bar);
   bar.finish();
   if (gltf_out) {

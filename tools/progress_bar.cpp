@@ -1,10 +1,13 @@
 #include "tools/progress_bar.h"
 
+#include "tools/cli.h"
+
 #include <cstdio>
 
 namespace qc::cli {
 
-ProgressBar::ProgressBar(bool enabled) : enabled_(enabled) {}
+ProgressBar::ProgressBar(ProgressDisplay display)
+    : enabled_(display == ProgressDisplay::OnTerminal && stderr_is_tty()) {}
 ProgressBar::~ProgressBar() { finish(); }
 
 void ProgressBar::stage(const std::string& name, std::int64_t total) {
@@ -12,22 +15,23 @@ void ProgressBar::stage(const std::string& name, std::int64_t total) {
   total_ = total;
   done_ = 0;
   detail_.clear();
-  draw(true);
+  draw(Redraw::Now);
 }
 void ProgressBar::advance(std::int64_t n) {
   const bool completes = total_ > 0 && done_ < total_ && done_ + n >= total_;
   done_ += n;
-  draw(completes);  // a stage's 100% (with its last detail) is always shown, however fast
+  // A stage's 100% (with its last detail) is always shown, however fast.
+  draw(completes ? Redraw::Now : Redraw::IfDue);
 }
 void ProgressBar::detail(const std::string& text) {
   detail_ = text;
-  draw(false);
+  draw(Redraw::IfDue);
 }
 
-void ProgressBar::draw(bool force) {
+void ProgressBar::draw(Redraw when) {
   if (!enabled_) return;
   auto now = std::chrono::steady_clock::now();
-  if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  if (when == Redraw::IfDue && now - last_draw_ < std::chrono::milliseconds(100)) return;
   last_draw_ = now;
   char line[256];
   if (total_ > 0) {
