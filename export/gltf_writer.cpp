@@ -26,6 +26,7 @@ namespace {
 
 constexpr int kArrayBuffer = 34962;         // GL_ARRAY_BUFFER
 constexpr int kElementArrayBuffer = 34963;  // GL_ELEMENT_ARRAY_BUFFER
+constexpr bool kPrettyPrint = true;         // .gltf JSON indented by 2 spaces
 
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -323,7 +324,7 @@ GltfWriteStats write_gltf(const std::filesystem::path& path, const TriSurface& s
   mat.pbrMetallicRoughness.baseColorFactor.assign(options.base_color.begin(), options.base_color.end());
   mat.pbrMetallicRoughness.metallicFactor = options.metallic;
   mat.pbrMetallicRoughness.roughnessFactor = options.roughness;
-  mat.doubleSided = options.double_sided;
+  mat.doubleSided = false;  // closed surfaces with consistent orientation
   model.materials.push_back(mat);
 
   tinygltf::Primitive prim;
@@ -358,7 +359,7 @@ GltfWriteStats write_gltf(const std::filesystem::path& path, const TriSurface& s
     {
       std::ofstream os(out.temp_path(), std::ios::binary);
       if (!os) throw UsageError("cannot write " + path.string() + ": " + std::strerror(errno));
-      if (!gltf.WriteGltfSceneToStream(&model, os, options.pretty_print, ext == ".glb"))
+      if (!gltf.WriteGltfSceneToStream(&model, os, kPrettyPrint, ext == ".glb"))
         throw std::runtime_error("tinygltf failed to serialise " + path.string());
       check_stream(os, path);
     }
@@ -391,7 +392,7 @@ GltfWriteStats write_gltf(const std::filesystem::path& path, const TriSurface& s
   {
     std::ofstream os(json_out.temp_path(), std::ios::binary);
     if (!os) throw UsageError("cannot write " + path.string() + ": " + std::strerror(errno));
-    os << doc.dump(options.pretty_print ? 2 : -1) << '\n';
+    os << doc.dump(2) << '\n';
     check_stream(os, path);
   }
   bin_out.commit();

@@ -47,10 +47,6 @@ struct GltfOptions {
   std::array<double, 4> base_color{0.8, 0.8, 0.8, 1.0};
   double metallic = 0.0;
   double roughness = 0.5;
-  /// Material doubleSided flag. Default false (closed surfaces with consistent orientation).
-  bool double_sided = false;
-  /// ".gltf" only: indent the JSON. Default true.
-  bool pretty_print = true;
 };
 
 struct GltfWriteStats {

@@ -37,18 +37,15 @@ struct TriSurface {
   std::vector<std::array<int, 3>> triangles; // #T, counter-clockwise, indices into points
 };
 
+/// Triangles whose quality 4*sqrt(3)*area / (sum of squared edge lengths) (1 = equilateral) is
+/// below this count as "bad" (slivers) when choosing a triangulation.
+inline constexpr double kMinTriangleQuality = 0.02;
+
 struct TessellateOptions {
-  /// Triangles whose quality 4*sqrt(3)*area / (sum of squared edge lengths) (1 = equilateral)
-  /// is below this count as "bad" (slivers) when choosing a triangulation. Default 0.02.
-  double min_quality = 0.02;
   /// Find T-junctions the faces do not list (an edge a-b of one face matched by a chain
   /// a-t1-...-b of boundary half-edges on the other side) and add those vertices as corners.
   /// Default true; it only changes faces whose edge has no twin, so it is a no-op on conforming input.
   bool insert_missing_t_vertices = true;
-  /// Normals from the SurfaceMesh when present (re-normalised); otherwise, or for vertices with a
-  /// zero/non-finite normal, angle-weighted normals of the output triangles. Default true; false
-  /// always recomputes them from the triangles.
-  bool use_input_normals = true;
 };
 
 struct TessellateStats {
@@ -72,11 +69,10 @@ struct TessellateResult {
 /// of range, normals/t_vertex arrays of the wrong size): that is a bug upstream, not bad input.
 TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions& options = {});
 
-/// Edges (vertex pairs, key edge_key(a, b) with a < b) a triangulation must not add as a chord:
+/// Edges (vertex pairs, key chord_key(a, b) with a < b) a triangulation must not add as a chord:
 /// tessellate passes every edge of the surface, so that a diagonal never duplicates an existing
-/// edge (that made the welded triangle mesh non-manifold: a level-1 limit surface of a cage with
-/// T-vertices had 5 such edges). Triangulations are ranked by such chords first, so one is used
-/// only when every triangulation needs one.
+/// edge (a duplicate makes the welded triangle mesh non-manifold; docs/gltf.md). Triangulations
+/// are ranked by such chords first, so one is used only when every triangulation needs one.
 using ChordSet = std::unordered_set<std::uint64_t>;
 inline std::uint64_t chord_key(int a, int b) {
   if (a > b) std::swap(a, b);
@@ -87,7 +83,7 @@ inline std::uint64_t chord_key(int a, int b) {
 /// Returns the number of bad triangles of the chosen triangulation. forbidden: see ChordSet
 /// (nullptr = none); the chords used are added to it.
 int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
-                        std::vector<std::array<int, 3>>& out, double min_quality = 0.02,
+                        std::vector<std::array<int, 3>>& out, double min_quality = kMinTriangleQuality,
                         ChordSet* forbidden = nullptr);
 
 /// FB_ngon_encoding triangulation of polygons: each polygon with n corners becomes n-2 fan

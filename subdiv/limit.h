@@ -31,11 +31,7 @@ LimitResult evaluate_limit(const SubdivLevel& level, const SchemeOptions& scheme
 /// tangents are undefined (non-manifold / isolated vertex).
 std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& level, int v);
 
-}  // namespace qc
-
-namespace qc {
-
-/// Smoothness measure for T-vertex tests (issue 7): the largest angle, in degrees, between the
+/// Smoothness measure used by the T-vertex tests: the largest angle, in degrees, between the
 /// (Newell) normals of two faces sharing an edge whose both endpoints lie within `radius` of
 /// `center`. On a refined mesh this "normal jump" shrinks with the level where the limit surface is
 /// smooth (G1) and stays large at a kink.

@@ -57,7 +57,7 @@ std::vector<TVertex> find_t_vertices(const RawMesh& m, const TSplitOptions& o) {
       if (!tagged[v] && n < 5) continue;
       if (std::count(fv.begin(), fv.end(), v) != 1) continue;
       double dev = straightness_deg(m, f, k);
-      double tol = tagged[v] ? std::max(o.tagged_tolerance_deg, o.angle_tolerance_deg) : o.angle_tolerance_deg;
+      double tol = tagged[v] ? std::max(kTaggedToleranceDeg, o.angle_tolerance_deg) : o.angle_tolerance_deg;
       if (dev > tol) continue;
       int a = fv[(k + n - 1) % n], b = fv[(k + 1) % n];
       const auto& f1 = ef[sdc::edge_key(a, v)];

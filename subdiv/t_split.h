@@ -23,9 +23,12 @@ struct TVertex {
   bool tagged = false;
 };
 
+/// |π - corner angle| (degrees) below which a corner of a vertex tagged `t tvertex` is a T (at
+/// least TSplitOptions::angle_tolerance_deg).
+inline constexpr double kTaggedToleranceDeg = 45.0;
+
 struct TSplitOptions {
   double angle_tolerance_deg = 10.0;  // |π - corner angle| below which an untagged corner is a T
-  double tagged_tolerance_deg = 45.0; // same for vertices tagged `t tvertex`
   bool detect = true;                 // false: only tagged vertices
 };
 

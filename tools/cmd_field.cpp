@@ -143,8 +143,8 @@ CommandRegistrar reg({"field", "principal directions and smooth 4-symmetric cros
                       "principal directions (paper Fig. 9).",
                       {{"output", "FILE", "output .csv or .obj", ""},
                        {"guide", "FILE", "key vectors 'x y z dx dy dz', one per line", ""},
-                       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
-                       {"radius", "F", "curvature neighbourhood radius in mean edge lengths", "3"},
+                       {"feature-angle", "DEG", "dihedral angle in degrees above which an edge is a feature", "35"},
+                       {"radius", "F", "curvature neighbourhood radius, in mean edge lengths", "3"},
                        {"alignment", "W", "alignment weight (larger keeps principal directions, smaller smooths more)", "0.1"},
                        {"quiet", "", "no messages on stderr", ""}},
                       1, 1, run});

@@ -1,4 +1,4 @@
-// `quadcage stats MESH [--ref REFERENCE] [--json] [--samples N]`: the quality report of issue 2
+// `quadcage stats MESH [--ref REFERENCE] [--json] [--samples N]`: the quality report of a mesh
 // (core/metrics.h, definitions in docs/metrics.md). The mesh is measured as the file lists it
 // (no repair); the reference is repaired into a triangle mesh (core/repair.h) and indexed with
 // a BVH (core/surface_index.h) for the two-sided distances.
@@ -83,7 +83,7 @@ CommandRegistrar reg({"stats", "quality report of a mesh (counts, topology, quad
                        {"samples", "N", "area-proportional samples per surface (plus the vertices)", "200000"},
                        {"seed", "S", "seed of the sampling", "1"},
                        {"threads", "T", "threads for the distance queries (0 = all cores)", "0"},
-                       {"t-angle", "DEG", "corner angle above which a valence-3 vertex is a T-vertex", "160"},
+                       {"t-angle", "DEG", "corner angle in degrees above which a valence-3 vertex is a T-vertex", "160"},
                        {"quiet", "", "no timing message on stderr", ""}},
                       1, 1, run});
 

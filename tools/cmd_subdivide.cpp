@@ -95,7 +95,7 @@ CommandRegistrar reg(
       {"boundary", "edge|corner|none", "boundary interpolation (overrides `t interpolateboundary`)", "tag or edge"},
       {"crease-method", "uniform|chaikin", "crease sharpness subdivision (overrides `t creasemethod`)", "tag or uniform"},
       {"no-t-vertices", "", "treat T-vertex corners as ordinary polygon corners (plain OpenSubdiv)", ""},
-      {"t-angle", "DEG", "corner angle tolerance around 180 degrees for T-vertex detection", "10"},
+      {"t-angle", "DEG", "tolerance in degrees around a 180-degree corner for T-vertex detection", "10"},
       {"quiet", "", "no messages", ""}},
      1, 1, run});
 

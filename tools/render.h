@@ -17,7 +17,6 @@ struct RenderOptions {
   std::string view = "iso";           // front|back|left|right|top|bottom|iso
   bool edges = true;                  // draw polygon edges
   bool mark_vertices = true;          // T-vertices red, irregular vertices green
-  int supersample = 2;                // render at k× and box-filter down (anti-aliasing)
 };
 
 /// Colours (RGB) used, exposed for tests and the legend.
