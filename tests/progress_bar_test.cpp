@@ -1,6 +1,6 @@
 // tools/progress_bar: `quadcage remesh --progress` draws a bar (stage, iteration, percent) on a
-// terminal and prints nothing when stderr is piped (issue 10). The terminal is a pseudo-terminal
-// made with forkpty(3).
+// terminal and prints nothing when stderr is piped. The terminal is a pseudo-terminal made with
+// forkpty(3).
 #include "support/test_support.h"
 
 #include <pty.h>

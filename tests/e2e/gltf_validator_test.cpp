@@ -155,8 +155,8 @@ TEST(GltfValidator, DetectsABrokenFile) {
   EXPECT_GT(v.errors + v.warnings, 0) << v.details;
 }
 
-// ---- `quadcage export` on the shared cages (issue 8 acceptance): levels 1-3, validator-clean,
-// watertight (no boundary edge after welding by index: both cages are closed).
+// ---- `quadcage export` on the shared cages: levels 1-3, validator-clean, watertight (no
+// boundary edge after welding by index: both cages are closed).
 namespace {
 
 struct SharedCase {
@@ -235,7 +235,7 @@ TEST(GltfValidator, CliGltfContainersOnSharedCage) {
   expect_all_clean({dir / "spot.gltf", dir / "spot_embedded.gltf"});
 }
 
-// Issue 8 acceptance on a cage of our own: rockerarm.off remeshed (a closed genus-1 part with
+// The same on a cage of our own: rockerarm.off remeshed (a closed genus-1 part with
 // creases and T-vertices), its limit surface exported at levels 1-3. Validator-clean, watertight,
 // same Euler characteristic as the cage, and `stats OUT.glb --ref IN` reports the Hausdorff
 // distance of the limit surface to the input triangle mesh.

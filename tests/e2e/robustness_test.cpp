@@ -1,4 +1,4 @@
-// Issue 9: every run ends in one of two ways — exit 0 with a valid manifold output, or a one-line
+// The CLI contract: every run ends in one of two ways — exit 0 with a valid manifold output, or a one-line
 // `error:` and a non-zero exit with nothing at the output path. Runs `quadcage remesh` on every
 // shared mesh (small target), on tiny and oddly scaled generated meshes, and on a bad-input corpus
 // generated here; checks determinism and that SIGINT leaves no output.
