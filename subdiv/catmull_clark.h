@@ -1,22 +1,23 @@
 // Uniform Catmull-Clark refinement of polygon cages with OpenSubdiv's tags and T-vertices.
 //
-// On T-free cages the rules are those of OpenSubdiv 3.5's Sdc::Scheme<SCHEME_CATMARK> with
-// Vtr's tagging (boundary / non-manifold sharpening, semi-sharp creases with the uniform or
-// Chaikin method, fractional-sharpness blending of crease and smooth masks, `t corner` vertex
-// sharpness, holes, smooth triangles); refined positions agree with Far::PrimvarRefiner to
-// round-off (tests/e2e/osd_shapes_test.cpp checks all catmark_* regression shapes).
+// Input: a RawMesh cage (polygons; creases, corners, holes, boundary rule, crease method, smooth
+// triangles and `t tvertex` from its tags) and SubdivOptions. Output: the levels 0..K as
+// index-based SubdivLevels (non-manifold allowed), or the last level as a SurfaceMesh, at the limit
+// with unit normals when options.limit. Positions keep the cage's units. Throws InputError for an
+// invalid cage, UsageError for levels outside 0..10.
 //
-// T-vertices (paper §5, "Catmull-Clark subdivision can be generalized to meshes with T-vertices"):
-// a face F whose geometric edge (a,b) holds the T-vertex t (F lists t as a corner, the faces on
-// the other side have edges (a,t) and (t,b)) is refined as the face it geometrically is: its face
-// point averages its geometric corners only, and t's child is the edge point of the long edge
-// (a,b), (a + b + fF + (fG1 + fG2)/2)/4 with G1, G2 the faces across (a,t), (t,b) (crease rule
-// when the long edge is sharp). F gets one child per geometric corner, so no extraordinary point
-// appears at t. The edge points of the short edges (a,t), (t,b) become the T-vertices of the
-// next level, placed at the midpoints of their long edges (a',t'), (t',b') (the paper's §3.4.2
-// relaxation position), so the refined mesh stays watertight and every edge keeps at most one
-// T-vertex at every level. Cages with more than one T-vertex per edge are split first
-// (subdiv/t_split.h).
+// T-free cages follow OpenSubdiv 3.5's Sdc::Scheme<SCHEME_CATMARK> with Vtr's tagging; refined
+// positions agree with Far::PrimvarRefiner to round-off (docs/subdivision.md).
+//
+// T-vertices (paper §5): a face F whose geometric edge (a,b) holds the T-vertex t (F lists t as a
+// corner, the faces on the other side have edges (a,t) and (t,b)) is refined as the face it
+// geometrically is: its face point averages its geometric corners only, F gets one child per
+// geometric corner, and t's child is the edge point of the long edge (a,b),
+// (a + b + fF + (fG1 + fG2)/2)/4 with G1, G2 the faces across (a,t), (t,b) (crease rule when the
+// long edge is sharp). Where the paper is vague: the edge points of the short edges (a,t), (t,b)
+// become the next level's T-vertices at the midpoints of their long edges (the paper's §3.4.2
+// relaxation position), so every level stays watertight with at most one T-vertex per edge; cages
+// with more than one T-vertex per edge are split first (subdiv/t_split.h).
 #pragma once
 
 #include "core/raw_mesh.h"

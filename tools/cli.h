@@ -1,6 +1,6 @@
 // Command-line framework: a registry of subcommands (each tools/cmd_*.cpp registers one with a
 // static CommandRegistrar), a strict option parser, and helpers shared by subcommands.
-// Exit codes (DEVELOPERS.md): 0 ok, 1 internal failure, 2 bad usage, 3 bad input, 130 interrupted.
+// Exit codes (README.md): 0 ok, 1 internal failure, 2 bad usage, 3 bad input, 130 interrupted.
 #pragma once
 
 #include "core/errors.h"

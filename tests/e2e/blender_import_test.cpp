@@ -1,7 +1,7 @@
 // Blender (headless) imports the exporter's .glb/.gltf files: vertex and triangle counts match,
 // the cage's subdivision tags arrive as custom properties. Runs only when `blender` is on PATH
 // (Debian's package is large; .ci/run does not install it), GTEST_SKIP otherwise.
-// Recipe and pitfalls (NumPy 1.24 `np.bool`, exit code): ../shared/docs/stack.md.
+// Recipe and pitfalls (NumPy 1.24 `np.bool`, exit code): docs/gltf.md, Validation.
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
 #include "gltf_test_meshes.h"

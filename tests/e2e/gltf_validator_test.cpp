@@ -206,7 +206,7 @@ TEST_P(SharedCageExport, ValidatorCleanAndWatertight) {
   for (const auto& n : back.normals) ASSERT_NEAR(n.norm(), 1.0, 1e-5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Acceptance, SharedCageExport,
+INSTANTIATE_TEST_SUITE_P(SharedCages, SharedCageExport,
                          ::testing::Values(SharedCase{"fandisk_quads.off", 1}, SharedCase{"fandisk_quads.off", 2},
                                            SharedCase{"fandisk_quads.off", 3},
                                            SharedCase{"spot_control_mesh.obj", 1},

@@ -3,9 +3,9 @@
 // the bounding-box diagonal at every refined vertex, our limit masks with PrimvarRefiner::Limit
 // likewise, and limit normals within kNormalTolDeg. T-vertex handling is off (plain OpenSubdiv
 // semantics). Normal tolerance: both sides evaluate the same tangent masks on refined points that
-// agree to ~1e-16 relative, so normals agree to ~1e-10 deg (measured max 6e-11 deg, catmark_car
-// L3); 1e-6 deg leaves room for ill-conditioned tangent pairs. Normals are not compared at
-// valence-2, non-manifold and back-to-back-sheet vertices (undefined sign or direction, stack.md).
+// agree to ~1e-16 relative, so normals agree to ~1e-10 deg; 1e-6 deg leaves room for
+// ill-conditioned tangent pairs. Normals are not compared at valence-2, non-manifold and
+// back-to-back-sheet vertices (undefined sign or direction; docs/subdivision.md).
 #include "core/io.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"
