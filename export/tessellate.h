@@ -55,7 +55,7 @@ struct TessellateStats {
   std::int64_t ngons = 0;           // faces with >= 5 corners (T-vertex faces)
   std::int64_t t_vertex_faces = 0;  // faces listing at least one flagged T-vertex
   std::int64_t inserted_t_vertices = 0;   // corners added by insert_missing_t_vertices
-  std::int64_t bad_triangles = 0;   // folded or below min_quality after the best choice
+  std::int64_t bad_triangles = 0;   // folded or below kMinTriangleQuality after the best choice
   std::int64_t normals_computed = 0;  // vertices whose normal was computed, not taken from input
   std::int64_t skipped_faces = 0;   // faces with < 3 distinct corners (dropped)
 };
