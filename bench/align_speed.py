@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
-"""Issue 5's speed figure: seconds of the alignment per 10k vertices of M', on 1 and 2 threads.
+"""The alignment's speed figure: seconds of the alignment per 10k vertices of M', on 1 and 2 threads.
 
 Runs BM_AlignTorus10k (bench_remesh: a generated torus, ~8.8k isotropic vertices, 50 iterations)
 several times for each thread count, interleaved with an optional baseline binary, and prints the
 best run per binary and thread count with its per-phase seconds. On a shared VM timings can double
 within minutes: the script reads the steal time from /proc/stat around each run and takes the best
 over the runs with less than 5% stolen when there are any. Slow phases without steal happen too
-(session 9: the second vCPU busy elsewhere, two threads no faster than one), so compare against a
-baseline binary run interleaved, and trust callgrind instruction counts for small changes.
+(the second vCPU busy elsewhere: two threads no faster than one), so compare against a baseline
+binary run interleaved, and trust callgrind instruction counts for small changes
+(docs/alignment.md, "How to measure").
 
   /usr/bin/python3 bench/align_speed.py [--bench build/bin/bench_remesh] [--baseline OTHER] [--runs 5]
       [--mesh FILE:TARGET_FACES ...] [--quadcage build/bin/quadcage] [--torus] [--no-post]

@@ -1,4 +1,4 @@
-// Per-stage times of the remeshing pipeline (issue 5 benchmark): rockerarm.off at ~6,000 faces and
+// Per-stage times of the remeshing pipeline: rockerarm.off at ~6,000 faces and
 // fertility.off at ~9,500 faces (the paper's output sizes, Table 1), plus the alignment stage
 // alone on a generated 10k-vertex torus (the paper: 15-20 s for 10k vertices on 2008 hardware).
 // Stage times are reported as counters (seconds, wall clock of one run).

@@ -34,7 +34,7 @@ TEST(ExponentialMap, PlanarRingIsReproducedExactly) {
   const double angles[] = {10, 75, 130, 200, 250, 320};
   const double radii[] = {1.0, 0.8, 1.2, 0.9, 1.1, 1.0};
   for (int i = 0; i < 6; ++i) ring.push_back(polar3(radii[i], angles[i]));
-  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, kWorld);
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, align_detail::RingKind::kClosed, kWorld);
   ASSERT_EQ(p.size(), 6u);
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(p[i][0], ring[i][0], 1e-12);
@@ -46,7 +46,7 @@ TEST(ExponentialMap, ConeKeepsLengthsAndScalesAnglesTo2Pi) {
   // A cone: neighbours lifted to z = 0.8, so the 3D angles sum to less than 2π.
   std::vector<Vec3d> ring;
   for (int i = 0; i < 5; ++i) ring.push_back(polar3(1.0, 72.0 * i, 0.8));
-  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, kWorld);
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, align_detail::RingKind::kClosed, kWorld);
   ASSERT_EQ(p.size(), 5u);
   double sum = 0;
   for (int i = 0; i < 5; ++i) {
@@ -65,7 +65,7 @@ TEST(ExponentialMap, BoundaryVertexSpansPi) {
   // Half ring at 0°, 45°, 90° (3D span 90°): boundary scaling to π puts them at 0°, 90°, 180°
   // up to the rotation; the rotation is the least-squares fit to the tangent-plane angles.
   std::vector<Vec3d> ring = {polar3(1, 0), polar3(1, 45), polar3(1, 90)};
-  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, true, kWorld);
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, align_detail::RingKind::kBoundary, kWorld);
   ASSERT_EQ(p.size(), 3u);
   double d01 = angle_deg(p[1]) - angle_deg(p[0]);
   double d12 = angle_deg(p[2]) - angle_deg(p[1]);
@@ -79,7 +79,7 @@ TEST(ExponentialMap, RotatedFrameRotatesParameterization) {
   for (int i = 0; i < 6; ++i) ring.push_back(polar3(1.0, 60.0 * i + 5));
   const double t = 30 * kPi / 180;
   Frame3 f{Vec3d(std::cos(t), std::sin(t), 0), Vec3d(-std::sin(t), std::cos(t), 0), Vec3d(0, 0, 1)};
-  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, false, f);
+  auto p = align_detail::exponential_map(Vec3d(0, 0, 0), ring, align_detail::RingKind::kClosed, f);
   EXPECT_NEAR(angle_deg(p[0]), 5.0 - 30.0, 1e-9);
   EXPECT_NEAR(angle_deg(p[2]), 125.0 - 30.0, 1e-9);
 }
@@ -338,8 +338,6 @@ double aligned_share(const TriMesh& m, const CrossField& f, const SurfaceIndex& 
   return n ? double(a) / n : 0;
 }
 
-// Step 6 back-projection walk: the BVH's (distance, face index) answer for points near a noisy
-// torus, started from the closest face of a point a fraction of an edge away.
 /// The irregular torus (R 2, r 0.7) of 1500 random samples most alignment tests use.
 AnalyticShape torus_1500(std::uint64_t seed) {
   ShapeOptions so;
@@ -365,20 +363,39 @@ TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
   EXPECT_GT(q.stats.quad_share, 0.72) << q.stats.faces << " faces, " << q.stats.triangles << " triangles";
 }
 
-TEST(Alignment, AggregationRaisesAlignedShare) {
+// What AlignmentOptions::aggregation is for (§4.4): the rigid chain moves with virtual edges
+// raise the share of well-aligned edges over the per-vertex forces (no chains): 0.769 vs 0.727
+// after 12 iterations on this torus. And why it is off by default: the chain moves keep the
+// connectivity churning (212 splits and collapses per iteration against 43 with the default chain
+// relaxation, whose aligned share is 0.789) and the mean motion does not decay (0.092 vs 0.011
+// edge lengths in the last iteration); docs/alignment.md, "Full aggregation".
+TEST(Alignment, AggregationRaisesAlignedShareButChurnsTheConnectivity) {
   const AnalyticShape s = torus_1500(3);
   CrossField field = analytic_field(s);
   ReferenceSurface ref(s.mesh);
   AlignmentOptions o;
   o.iterations = 12;  // a fixed, small number of iterations
+  TriMesh with = make_working_mesh(ref), dflt = make_working_mesh(ref), without = make_working_mesh(ref);
+  auto churn = [](const AlignmentStats& st) {  // splits and collapses per iteration, mean
+    int n = 0;
+    for (const auto& it : st.iterations) n += it.splits + it.collapses;
+    return double(n) / st.iterations.size();
+  };
   o.aggregation = true;
-  TriMesh with = make_working_mesh(ref), without = make_working_mesh(ref);
-  align_to_field(with, field, ref, o);
+  const AlignmentStats a = align_to_field(with, field, ref, o);
   o.aggregation = false;
+  const AlignmentStats d = align_to_field(dflt, field, ref, o);
   o.chain_relaxation = false;  // no chains at all
   align_to_field(without, field, ref, o);
-  const double sw = aligned_share(with, field, ref.surface()), so_ = aligned_share(without, field, ref.surface());
-  EXPECT_GT(sw, so_ + 0.02) << "with " << sw << " without " << so_;
+  const double sw = aligned_share(with, field, ref.surface()), sd = aligned_share(dflt, field, ref.surface()),
+               so_ = aligned_share(without, field, ref.surface());
+  std::printf("aggregation: aligned share %.3f, chain relaxation %.3f, no chains %.3f; churn %.1f vs %.1f, "
+              "motion %.4f vs %.4f\n", sw, sd, so_, churn(a), churn(d), a.iterations.back().mean_motion,
+              d.iterations.back().mean_motion);
+  EXPECT_GT(sw, 0.75);
+  EXPECT_GT(sw, so_ + 0.025);
+  EXPECT_GT(churn(a), 3 * churn(d));
+  EXPECT_GT(a.iterations.back().mean_motion, 4 * d.iterations.back().mean_motion);
 }
 
 TEST(Alignment, ChainRelaxationKeepsChainsAlignedInTheRelaxationPhase) {
@@ -395,8 +412,8 @@ TEST(Alignment, ChainRelaxationKeepsChainsAlignedInTheRelaxationPhase) {
   const double ew = a.iterations.back().mean_error_deg, eo = b.iterations.back().mean_error_deg;
   const double sw = a.iterations.back().aligned_share, so_ = b.iterations.back().aligned_share;
   std::printf("chain relaxation: mean deviation %.2f vs %.2f deg, aligned share %.3f vs %.3f\n", ew, eo, sw, so_);
-  EXPECT_LT(ew, eo - 0.6);     // measured 2.70 vs 3.89
-  EXPECT_GT(sw, so_ + 0.04);   // measured 0.832 vs 0.755
+  EXPECT_LT(ew, eo - 0.6);     // 2.70 vs 3.89 on this torus
+  EXPECT_GT(sw, so_ + 0.04);   // 0.832 vs 0.755
 }
 
 TEST(Alignment, DeterministicForAnyThreadCount) {
