@@ -280,6 +280,7 @@ class Aligner {
   const LocalProjector& local;
   const double max_angle;
   const double well;
+  const double diagonal;  // kDiagonalDeviationDeg in radians
   Props P;
   WorkingMeshProps W;
   AlignmentStats stats;
@@ -335,6 +336,7 @@ Aligner::Aligner(TriMesh& mesh, const CrossField& f, const ReferenceSurface& r, 
       local(r.surface().local_projector()),
       max_angle(options.candidate_max_angle_deg * kPi / 180.0),
       well(options.well_aligned_deg * kPi / 180.0),
+      diagonal(kDiagonalDeviationDeg * kPi / 180.0),
       updater(mesh, r, W, P.target, options) {
   stats.vertices_before = static_cast<int>(m.n_vertices());
   init_properties();
@@ -398,7 +400,7 @@ void Aligner::evaluate(AlignmentIterationStats& s) const {
     const double d = dev[i];  // -1: deleted edge
     if (d < 0) return r;
     r.total = 1;
-    if (d < kPi / 8) {
+    if (d <= diagonal) {  // not a diagonal for the quad extraction
       r.nondiag = 1;
       r.err = d;
     }

@@ -80,9 +80,11 @@ struct AlignmentOptions {
 struct AlignmentIterationStats {
   int iteration = 0;
   double alpha = 0, beta = 0;
-  double aligned_share = 0;     // well-aligned edges / non-diagonal edges (deviation < 22.5°)
+  // Non-diagonal: deviation from the nearest axis at most kDiagonalDeviationDeg (core/constants.h),
+  // the edges the quad extraction keeps; well aligned: below well_aligned_deg.
+  double aligned_share = 0;     // well-aligned edges / non-diagonal edges
   double aligned_share_all = 0; // well-aligned edges / all edges
-  double mean_error_deg = 0;    // mean deviation of non-diagonal edges from their nearest axis
+  double mean_error_deg = 0;    // mean deviation of the non-diagonal edges, degrees
   double mean_motion = 0;       // mean vertex displacement / mean edge length
   int chains = 0;               // number of aggregated chains (§4.4; 0 while β = 0 unless aggregation is on)
   int chain_vertices = 0;

@@ -330,7 +330,7 @@ double aligned_share(const TriMesh& m, const CrossField& f, const SurfaceIndex& 
   int n = 0, a = 0;
   for (double d : dev) {
     if (d < 0) continue;
-    if (d < kPi / 8) {
+    if (d <= kDiagonalDeviationDeg * kPi / 180) {  // not a diagonal
       ++n;
       if (d < 5 * kPi / 180) ++a;
     }
@@ -356,18 +356,20 @@ TEST(Alignment, TorusBecomesAlignedAndQuadDominant) {
   AlignmentStats st = align_to_field(mp, field, ref, o);
   ASSERT_FALSE(st.iterations.empty());
   const double after = aligned_share(mp, field, ref.surface());
+  auto q = extract_quads(mp, edge_deviations(mp, field, ref.surface()));
+  std::printf("torus: aligned share %.3f -> %.3f, mean deviation %.2f deg, quads %.3f\n", before, after,
+              st.iterations.back().mean_error_deg, q.stats.quad_share);
   EXPECT_LT(before, 0.5);
   EXPECT_GT(after, 0.70) << "before " << before;
   EXPECT_LT(st.iterations.back().mean_error_deg, 4.0);
-  auto q = extract_quads(mp, edge_deviations(mp, field, ref.surface()));
   EXPECT_GT(q.stats.quad_share, 0.72) << q.stats.faces << " faces, " << q.stats.triangles << " triangles";
 }
 
 // What AlignmentOptions::aggregation is for (§4.4): the rigid chain moves with virtual edges
-// raise the share of well-aligned edges over the per-vertex forces (no chains): 0.769 vs 0.727
+// raise the share of well-aligned edges over the per-vertex forces (no chains): 0.751 vs 0.702
 // after 12 iterations on this torus. And why it is off by default: the chain moves keep the
 // connectivity churning (212 splits and collapses per iteration against 43 with the default chain
-// relaxation, whose aligned share is 0.789) and the mean motion does not decay (0.092 vs 0.011
+// relaxation, whose aligned share is 0.765) and the mean motion does not decay (0.092 vs 0.011
 // edge lengths in the last iteration); docs/alignment.md, "Full aggregation".
 TEST(Alignment, AggregationRaisesAlignedShareButChurnsTheConnectivity) {
   const AnalyticShape s = torus_1500(3);
@@ -392,8 +394,8 @@ TEST(Alignment, AggregationRaisesAlignedShareButChurnsTheConnectivity) {
   std::printf("aggregation: aligned share %.3f, chain relaxation %.3f, no chains %.3f; churn %.1f vs %.1f, "
               "motion %.4f vs %.4f\n", sw, sd, so_, churn(a), churn(d), a.iterations.back().mean_motion,
               d.iterations.back().mean_motion);
-  EXPECT_GT(sw, 0.75);
-  EXPECT_GT(sw, so_ + 0.025);
+  EXPECT_GT(sw, 0.73);
+  EXPECT_GT(sw, so_ + 0.03);
   EXPECT_GT(churn(a), 3 * churn(d));
   EXPECT_GT(a.iterations.back().mean_motion, 4 * d.iterations.back().mean_motion);
 }
@@ -412,8 +414,8 @@ TEST(Alignment, ChainRelaxationKeepsChainsAlignedInTheRelaxationPhase) {
   const double ew = a.iterations.back().mean_error_deg, eo = b.iterations.back().mean_error_deg;
   const double sw = a.iterations.back().aligned_share, so_ = b.iterations.back().aligned_share;
   std::printf("chain relaxation: mean deviation %.2f vs %.2f deg, aligned share %.3f vs %.3f\n", ew, eo, sw, so_);
-  EXPECT_LT(ew, eo - 0.6);     // 2.70 vs 3.89 on this torus
-  EXPECT_GT(sw, so_ + 0.04);   // 0.832 vs 0.755
+  EXPECT_LT(ew, eo - 0.6);     // 3.10 vs 4.46 on this torus
+  EXPECT_GT(sw, so_ + 0.04);   // 0.822 vs 0.727
 }
 
 TEST(Alignment, DeterministicForAnyThreadCount) {
