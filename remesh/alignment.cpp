@@ -287,7 +287,7 @@ class Aligner {
   LocalUpdater updater;
   PhaseClock phase;
   // frames_ahead: the vertices [0, frames_ahead) already have their frames at their current
-  // locations (evaluated during the previous iteration's §3.3 updates, see there).
+  // locations (evaluated during the previous iteration's §3.3 updates, update_connectivity).
   int frames_ahead = 0;
   int deleted_since_compaction = 0;
 
@@ -951,7 +951,8 @@ void Aligner::measure_motion(int nv, AlignmentIterationStats& S) {
     r.count = 1;
     alive[i] = 1;
     m.property(P.loc, v) = newloc[i];
-    if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));  // computed above for all but reverted
+    // (the normals of prepare_fold_tests; reverted vertices get theirs here)
+    if (newloc[i].face.is_valid()) m.set_normal(v, normal_of(i));
     r.sum = (m.point(v) - oldpos[i]).norm();
     return r;
   });
@@ -995,7 +996,7 @@ void Aligner::update_connectivity(int nv, AlignmentIterationStats& S) {
     S.collapses = updater.collapse_short();
   }
   S.flips = updater.flip_obtuse();
-  // Collapsed elements stay in the arrays (marked deleted, skipped by every pass above) until
+  // Collapsed elements stay in the arrays (marked deleted, skipped by every pass) until
   // they exceed kCompactFraction of the vertices: OpenMesh's garbage_collection costs about as
   // much as a whole pass over the mesh, and late iterations collapse only ~0.1%.
   deleted_since_compaction += S.collapses;

@@ -33,8 +33,8 @@
 //   - Folds: a move turning a triangle by more than ~78° against its previous normal, to near-zero
 //     area, or more than acos(reference_fold_min_cos) from M's normal at a moved corner is undone.
 // Units: lengths and positions in M's units, option angles in degrees. Parallel over `threads`
-// (static partitions, chunked sums); the serial steps (chains, undo rounds, §3.3 operations) run
-// in index order, so any thread count gives the same bits.
+// (per-element writes, sums in fixed chunks); the serial steps (chain walks, fold undo rounds,
+// §3.3 operations) run in index order, so any thread count gives the same bits.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -97,7 +97,8 @@ struct AlignmentPhaseSeconds {
   double frames = 0;         // frames at vertices and edge midpoints, per-iteration statistics
   double parameterize = 0;   // §4.1 exponential maps, candidates, §4.2 curl compensation
   double chains = 0;         // §4.4 classification and chains
-  double moves = 0;          // §4.3 targets and displacements, mapping to 3D, back-projection
+  double moves = 0;          // §4.3 targets and displacements, mapping to 3D, back-projection,
+                             // the motion statistic
   double fold_check = 0;     // undoing folding moves
   double updates = 0;        // §3.3 collapses, splits, flips and the compaction after them
 };
@@ -116,7 +117,8 @@ struct AlignmentStats {
 /// properties (prop::kSurfaceLocation, prop::kFeatureVertex, prop::kFeatureEdge); missing ones
 /// are added (locations by closest point, boundaries as the only features). Boundary edges are
 /// always treated as features. `field` and `ref` refer to the input mesh M. Projection of curve
-/// vertices follows the input feature curves (ReferenceSurface::closest_on_features).
+/// vertices follows the input feature curves (ReferenceSurface::closest_on_features). Throws
+/// UsageError for iterations < 0, λ outside (0, 1] or not 0 <= collapse_ratio < split_ratio / 2.
 AlignmentStats align_to_field(TriMesh& Mp, const CrossField& field, const ReferenceSurface& ref,
                               const AlignmentOptions& options = {}, Progress* progress = nullptr);
 

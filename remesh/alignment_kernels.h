@@ -144,9 +144,9 @@ inline bool exponential_map_raw(const Vec3d* edges, int k, RingKind kind, const 
 // taking, up to four times, the least (angle, key) pair whose edge and axis are both free: every
 // pair the ordered scan skips before the next taken one has a taken edge or axis, and stays so.
 // With max_angle <= π/2 an edge has at most two pairs (its nearest axis and the next one), so a
-// ring has about 2k of them; four branch-free minimum scans over them instead of a sort, whose
-// data-dependent compares would be a third of the alignment's mispredicted branches; and mostly the
-// four axes' least pairs have distinct edges, which is then the answer (one scan).
+// ring has about 2k of them; they are searched by four branch-free minimum scans, not sorted (a
+// sort's data-dependent compares would be a third of the alignment's mispredicted branches);
+// mostly the four axes' least pairs have distinct edges, which is then the answer (one scan).
 inline std::array<int, 4> select_candidates_polar(const double* phi, int k, double max_angle) {
   std::array<int, 4> cand{-1, -1, -1, -1};
   double small_a[4 * 64];  // every (edge, axis) slot is written; the kept ones are packed
