@@ -518,7 +518,7 @@ struct LocalUpdater {
     int count = 0;
     const int ne = static_cast<int>(m.n_edges());
     CollapseOptions co;
-    co.max_surface_distance = fidelity;
+    co.max_surface_distance_length = fidelity;
     co.surface = std::isfinite(fidelity) ? &ref : nullptr;
     // A collapse moves the removed vertex's edges onto the survivor: they are re-measured (and
     // re-tested when the scan reaches them).
@@ -559,7 +559,7 @@ struct LocalUpdater {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kMaxAngle;
     fo.max_angle_deg = 180.0 - o.flip_epsilon_deg;
-    fo.max_surface_distance = fidelity;
+    fo.max_surface_distance_length = fidelity;
     fo.surface = std::isfinite(fidelity) ? &ref : nullptr;
     // §3.3 flips only edges next to a triangle with an inner angle above Φmax; the cheap test below
     // skips the others before the legality checks of flip() (same flips as calling flip() on all).

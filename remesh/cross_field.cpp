@@ -409,155 +409,173 @@ std::array<std::uint8_t, 3> CrossField::face_permutation(FaceHandle f) const {
           static_cast<std::uint8_t>((c >> 4) & 3)};
 }
 
-CrossField compute_cross_field(const TriMesh& M, const Features& features, const CrossFieldOptions& options,
-                               CrossFieldStats* stats) {
-  using cd = std::complex<double>;
-  const double t0 = now_seconds();
-  const int nv = static_cast<int>(M.n_vertices());
-  const bool use_features = options.feature_constraints && features.vertex.size() == static_cast<size_t>(nv) &&
-                            features.edge.size() == M.n_edges() && features.boundary.size() == M.n_edges();
-  AcceptedFeatures acc = use_features ? accept_features(M, features, options)
-                                      : AcceptedFeatures{std::vector<char>(M.n_edges(), 0), std::vector<char>(nv, 0)};
-  // Constrained creases are left out of the curvature tensor: their direction enters as a hard
-  // constraint, and their (huge) dihedral angle would dominate the principal directions of every
-  // vertex within the curvature radius (garbage near corners where creases meet).
-  CurvatureOptions copt = options.curvature;
-  if (use_features) copt.ignore_edges = acc.edge;
-  PrincipalFrames pf = estimate_curvature(M, copt);
-  const double t1 = now_seconds();
-  Connection C(M, pf.normal);
+namespace {
 
-  // Data term u0 and weights W (§3.1 smoothing, Knöppel et al. 2013 with alignment weights).
-  std::vector<double> area(nv, 0.0);
+using cd = std::complex<double>;
+
+// The field is represented in each vertex tangent plane's basis (e1, e2) (angle ψ) and moved
+// between vertices by the minimal rotation of their normals (extrinsic discrete Levi-Civita
+// transport). Unlike the intrinsic corner-angle connection (used for the exact index count), it
+// does not see the Gaussian-curvature noise of scanned meshes, so smoothing does not twist the
+// field away from the (extrinsic) principal directions.
+double psi_of(const Connection& C, int v, const Vec3d& d) {
+  return std::atan2(OpenMesh::dot(d, C.e2[v]), OpenMesh::dot(d, C.e1[v]));
+}
+Vec3d dir_of(const Connection& C, int v, double psi) { return std::cos(psi) * C.e1[v] + std::sin(psi) * C.e2[v]; }
+// A direction at angle ψ at i arrives at angle ψ + transport(i, j) at j.
+double transport(const Connection& C, int i, int j) {
+  const Vec3d& a = C.n[i];
+  const Vec3d& b = C.n[j];
+  const Vec3d& e = C.e1[i];
+  Vec3d axis = OpenMesh::cross(a, b);
+  double c = OpenMesh::dot(a, b);
+  Vec3d r = c > -0.999 ? e * c + OpenMesh::cross(axis, e) + axis * (OpenMesh::dot(axis, e) / (1.0 + c)) : e;
+  return psi_of(C, j, r);
+}
+
+// Data term u0 and weights W of the §3.1 smoothing (Knöppel et al. 2013 with alignment weights),
+// per vertex; phi0 = ψ of the principal minimum direction.
+struct DataTerm {
+  std::vector<double> area, phi0, W;
+  std::vector<cd> u0;
+  double h2 = 0;
+  int guide_vertices = 0;
+};
+
+DataTerm vertex_areas(const TriMesh& M, const PrincipalFrames& pf) {
+  const int nv = static_cast<int>(M.n_vertices());
+  DataTerm D;
+  D.area.assign(nv, 0.0);
   for (auto f : M.faces()) {
     auto h = M.halfedge_handle(f);
     const Vec3d& a = M.point(M.from_vertex_handle(h));
     const Vec3d& b = M.point(M.to_vertex_handle(h));
     const Vec3d& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
     double A = 0.5 * OpenMesh::cross(b - a, c - a).norm();
-    for (auto v : M.fv_range(f)) area[v.idx()] += A / 3.0;
+    for (auto v : M.fv_range(f)) D.area[v.idx()] += A / 3.0;
   }
-  const double h2 = std::max(1e-300, pf.mean_edge_length * pf.mean_edge_length);
-  std::vector<double> phi0(nv), W(nv, 0.0);
-  std::vector<cd> u0(nv, cd(0, 0));
-  // The field is represented in each vertex tangent plane's basis (e1, e2) (angle ψ) and moved
-  // between vertices by the minimal rotation of their normals (extrinsic discrete Levi-Civita
-  // transport). Unlike the intrinsic corner-angle connection (used for the exact index count), it
-  // does not see the Gaussian-curvature noise of scanned meshes, so smoothing does not twist the
-  // field away from the (extrinsic) principal directions.
-  auto psi_of = [&](int v, const Vec3d& d) { return std::atan2(OpenMesh::dot(d, C.e2[v]), OpenMesh::dot(d, C.e1[v])); };
-  auto dir_of = [&](int v, double psi) { return std::cos(psi) * C.e1[v] + std::sin(psi) * C.e2[v]; };
-  auto transport = [&](int i, int j) {
-    const Vec3d& a = C.n[i];
-    const Vec3d& b = C.n[j];
-    const Vec3d& e = C.e1[i];
-    Vec3d axis = OpenMesh::cross(a, b);
-    double c = OpenMesh::dot(a, b);
-    Vec3d r = c > -0.999 ? e * c + OpenMesh::cross(axis, e) + axis * (OpenMesh::dot(axis, e) / (1.0 + c)) : e;
-    return psi_of(j, r);  // a direction at angle ψ at i arrives at angle ψ + transport at j
-  };
-  for (int v = 0; v < nv; ++v) phi0[v] = psi_of(v, pf.dir_min[v]);
-  int guide_vertices = 0;
-  if (options.guides.empty()) {
-    std::vector<double> an(nv);
-    for (int v = 0; v < nv; ++v) an[v] = std::abs(pf.k_max[v] - pf.k_min[v]);
-    std::vector<double> tmp = an;
-    double med = 0;
-    if (!tmp.empty()) {
-      std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
-      med = tmp[tmp.size() / 2];
-    }
-    if (!(med > 0)) {
-      double s = 0;
-      for (double a : an) s += a;
-      med = nv ? s / nv : 0;
-    }
-    if (!(med > 0)) med = 1;
+  D.h2 = std::max(1e-300, pf.mean_edge_length * pf.mean_edge_length);
+  D.phi0.resize(nv);
+  D.W.assign(nv, 0.0);
+  D.u0.assign(nv, cd(0, 0));
+  return D;
+}
+
+// Principal directions as the data term, weighted by the normalised anisotropy.
+void anisotropy_data_term(int nv, const PrincipalFrames& pf, const CrossFieldOptions& options, DataTerm& D) {
+  std::vector<double> an(nv);
+  for (int v = 0; v < nv; ++v) an[v] = std::abs(pf.k_max[v] - pf.k_min[v]);
+  std::vector<double> tmp = an;
+  double med = 0;
+  if (!tmp.empty()) {
+    std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+    med = tmp[tmp.size() / 2];
+  }
+  if (!(med > 0)) {
+    double s = 0;
+    for (double a : an) s += a;
+    med = nv ? s / nv : 0;
+  }
+  if (!(med > 0)) med = 1;
+  for (int v = 0; v < nv; ++v) {
+    // Normalised anisotropy a; below the median it enters as a^p (weak_anisotropy_exponent):
+    // near umbilics a -> 0 linearly, and with a weight ∝ a the smoothness term pulls the field
+    // far from the (still well estimated) principal directions there (CrossFieldOptions).
+    const double a = an[v] / med;
+    const double p = options.weak_anisotropy_exponent;
+    const double aw = a < 1.0 && p != 1.0 ? std::pow(a, p) : a;
+    double w = std::clamp(aw, options.min_anisotropy_weight, options.max_anisotropy_weight);
+    D.W[v] = options.alignment_weight * w * D.area[v] / D.h2;
+    D.u0[v] = std::polar(1.0, 4.0 * D.phi0[v]);
+  }
+}
+
+// Key vectors replace the principal directions (paper Fig. 9): closest vertex (brute force),
+// direction projected to its tangent plane; elsewhere only a tiny magnitude regulariser.
+void guide_data_term(const TriMesh& M, const Connection& C, const PrincipalFrames& pf,
+                     const CrossFieldOptions& options, DataTerm& D) {
+  const int nv = static_cast<int>(M.n_vertices());
+  for (int v = 0; v < nv; ++v) D.W[v] = options.min_anisotropy_weight * D.area[v] / D.h2;
+  std::vector<char> has_guide(nv, 0);
+  for (const auto& g : options.guides) {
+    int best = -1;
+    double bd = 1e300;
     for (int v = 0; v < nv; ++v) {
-      // Normalised anisotropy a; below the median it enters as a^p (weak_anisotropy_exponent):
-      // near umbilics a -> 0 linearly, and with a weight ∝ a the smoothness term pulls the field
-      // far from the (still well estimated) principal directions there (CrossFieldOptions).
-      const double a = an[v] / med;
-      const double p = options.weak_anisotropy_exponent;
-      const double aw = a < 1.0 && p != 1.0 ? std::pow(a, p) : a;
-      double w = std::clamp(aw, options.min_anisotropy_weight, options.max_anisotropy_weight);
-      W[v] = options.alignment_weight * w * area[v] / h2;
-      u0[v] = std::polar(1.0, 4.0 * phi0[v]);
+      if (M.is_isolated(VertexHandle(v))) continue;
+      double d = (M.point(VertexHandle(v)) - g.point).sqrnorm();
+      if (d < bd) bd = d, best = v;
     }
-  } else {
-    // Key vectors replace the principal directions (paper Fig. 9): closest vertex (brute force),
-    // direction projected to its tangent plane; elsewhere only a tiny magnitude regulariser.
-    for (int v = 0; v < nv; ++v) W[v] = options.min_anisotropy_weight * area[v] / h2;
-    std::vector<char> has_guide(nv, 0);
-    for (const auto& g : options.guides) {
-      int best = -1;
-      double bd = 1e300;
-      for (int v = 0; v < nv; ++v) {
-        if (M.is_isolated(VertexHandle(v))) continue;
-        double d = (M.point(VertexHandle(v)) - g.point).sqrnorm();
-        if (d < bd) bd = d, best = v;
-      }
-      if (best < 0) continue;
-      Vec3d d = g.direction - OpenMesh::dot(g.direction, pf.normal[best]) * pf.normal[best];
-      if (d.norm() < 1e-9) continue;  // key vector along the normal: no tangent information
-      double wg = options.guide_weight * std::max(area[best], 1e-300) / h2;
-      // Several keys on one vertex: weighted sum of their 4-fold representatives.
-      u0[best] = (W[best] * u0[best] + wg * std::polar(1.0, 4.0 * psi_of(best, d))) / (W[best] + wg);
-      W[best] += wg;
-      has_guide[best] = 1;
-    }
-    for (char c : has_guide) guide_vertices += c;
+    if (best < 0) continue;
+    Vec3d d = g.direction - OpenMesh::dot(g.direction, pf.normal[best]) * pf.normal[best];
+    if (d.norm() < 1e-9) continue;  // key vector along the normal: no tangent information
+    double wg = options.guide_weight * std::max(D.area[best], 1e-300) / D.h2;
+    // Several keys on one vertex: weighted sum of their 4-fold representatives.
+    D.u0[best] = (D.W[best] * D.u0[best] + wg * std::polar(1.0, 4.0 * psi_of(C, best, d))) / (D.W[best] + wg);
+    D.W[best] += wg;
+    has_guide[best] = 1;
   }
+  for (char c : has_guide) D.guide_vertices += c;
+}
 
-  // Hard constraints: vertices on feature/boundary curves follow the curve tangent.
-  std::vector<int> unknown(nv, -1);
-  std::vector<cd> fixed(nv, cd(0, 0));
-  std::vector<char> is_fixed(nv, 0);
-  const std::vector<char>& is_corner = acc.corner;
+// Hard constraints: vertices on accepted feature/boundary curves follow the curve tangent.
+struct CurveConstraints {
+  std::vector<cd> fixed;
+  std::vector<char> is_fixed;
   int constrained = 0;
-  if (use_features) {
-    for (int vi = 0; vi < nv; ++vi) {
-      if (features.vertex[vi] != kOnFeatureCurve) continue;
-      {
-        bool ok = false;
-        for (auto e : M.ve_range(VertexHandle(vi))) ok = ok || acc.edge[e.idx()];
-        if (!ok) continue;
-      }
-      VertexHandle v(vi);
-      Vec3d dirs[2];
-      int k = 0;
-      for (auto h : M.voh_range(v)) {
-        if (!features.is_feature(M.edge_handle(h)) || k >= 2) continue;
-        Vec3d d = M.point(M.to_vertex_handle(h)) - M.point(v);
-        double l = d.norm();
-        if (l > 0) dirs[k++] = d / l;
-      }
-      if (k != 2) continue;
-      Vec3d t = dirs[0] - dirs[1];
-      t -= OpenMesh::dot(t, pf.normal[vi]) * pf.normal[vi];
-      if (t.norm() < 1e-9) continue;
-      fixed[vi] = std::polar(1.0, 4.0 * psi_of(vi, t));
-      is_fixed[vi] = 1;
-      ++constrained;
-    }
-  }
-  int nu = 0;
-  for (int v = 0; v < nv; ++v)
-    if (!is_fixed[v] && !M.is_isolated(VertexHandle(v))) unknown[v] = nu++;
+};
 
-  // Cotangent weights per edge, clamped positive (obtuse/Delaunay-violating edges would make the
-  // connection Laplacian indefinite).
-  auto cot_at = [&](HalfedgeHandle h) {
-    if (M.is_boundary(h)) return 0.0;
-    // angle opposite to h, at the vertex to(next(h))
-    const Vec3d& a = M.point(M.from_vertex_handle(h));
-    const Vec3d& b = M.point(M.to_vertex_handle(h));
-    const Vec3d& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
-    Vec3d u = a - c, w = b - c;
-    double cr = OpenMesh::cross(u, w).norm();
-    return cr > 1e-300 ? OpenMesh::dot(u, w) / cr : 0.0;
-  };
-  std::vector<cd> u(nv, cd(0, 0));
+CurveConstraints curve_constraints(const TriMesh& M, const Features& features, const AcceptedFeatures& acc,
+                                   const Connection& C, const PrincipalFrames& pf, bool use_features) {
+  const int nv = static_cast<int>(M.n_vertices());
+  CurveConstraints K;
+  K.fixed.assign(nv, cd(0, 0));
+  K.is_fixed.assign(nv, 0);
+  if (!use_features) return K;
+  for (int vi = 0; vi < nv; ++vi) {
+    if (features.vertex[vi] != kOnFeatureCurve) continue;
+    {
+      bool ok = false;
+      for (auto e : M.ve_range(VertexHandle(vi))) ok = ok || acc.edge[e.idx()];
+      if (!ok) continue;
+    }
+    VertexHandle v(vi);
+    Vec3d dirs[2];
+    int k = 0;
+    for (auto h : M.voh_range(v)) {
+      if (!features.is_feature(M.edge_handle(h)) || k >= 2) continue;
+      Vec3d d = M.point(M.to_vertex_handle(h)) - M.point(v);
+      double l = d.norm();
+      if (l > 0) dirs[k++] = d / l;
+    }
+    if (k != 2) continue;
+    Vec3d t = dirs[0] - dirs[1];
+    t -= OpenMesh::dot(t, pf.normal[vi]) * pf.normal[vi];
+    if (t.norm() < 1e-9) continue;
+    K.fixed[vi] = std::polar(1.0, 4.0 * psi_of(C, vi, t));
+    K.is_fixed[vi] = 1;
+    ++K.constrained;
+  }
+  return K;
+}
+
+// Cotangent of the angle opposite to h (at to(next(h))); 0 at a boundary halfedge.
+double cot_at(const TriMesh& M, HalfedgeHandle h) {
+  if (M.is_boundary(h)) return 0.0;
+  const Vec3d& a = M.point(M.from_vertex_handle(h));
+  const Vec3d& b = M.point(M.to_vertex_handle(h));
+  const Vec3d& c = M.point(M.to_vertex_handle(M.next_halfedge_handle(h)));
+  Vec3d u = a - c, w = b - c;
+  double cr = OpenMesh::cross(u, w).norm();
+  return cr > 1e-300 ? OpenMesh::dot(u, w) / cr : 0.0;
+}
+
+// Assembles and solves (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them);
+// u gets the solution there and the fixed values at constrained vertices. Returns the CG
+// iterations (0 = direct solve).
+int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& options, const DataTerm& D,
+                const CurveConstraints& K, const std::vector<char>& is_corner, const std::vector<int>& unknown,
+                int nu, std::vector<cd>& u) {
+  const int nv = static_cast<int>(M.n_vertices());
   int iterations = 0;
   if (nu > 0) {
     std::vector<Eigen::Triplet<cd>> trip;
@@ -566,16 +584,18 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     std::vector<double> diag(nu, 0.0);
     for (int v = 0; v < nv; ++v)
       if (unknown[v] >= 0) {
-        diag[unknown[v]] += W[v];
-        rhs[unknown[v]] += W[v] * u0[v];
+        diag[unknown[v]] += D.W[v];
+        rhs[unknown[v]] += D.W[v] * D.u0[v];
       }
+    // Cotangent weights per edge, clamped positive (obtuse/Delaunay-violating edges would make the
+    // connection Laplacian indefinite).
     for (auto e : M.edges()) {
       auto h = M.halfedge_handle(e, 0);
-      double w = 0.5 * (cot_at(h) + cot_at(M.opposite_halfedge_handle(h)));
+      double w = 0.5 * (cot_at(M, h) + cot_at(M, M.opposite_halfedge_handle(h)));
       w = std::max(w, 1e-3);
       const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
       if (is_corner[i] || is_corner[j]) continue;
-      const cd r = std::polar(1.0, 4.0 * transport(M.from_vertex_handle(h).idx(), M.to_vertex_handle(h).idx()));  // i -> j
+      const cd r = std::polar(1.0, 4.0 * transport(C, M.from_vertex_handle(h).idx(), M.to_vertex_handle(h).idx()));  // i -> j
       const int ui = unknown[i], uj = unknown[j];
       // E += w |u_j − r u_i|²: row i: w u_i − w conj(r) u_j; row j: w u_j − w r u_i.
       if (ui >= 0) diag[ui] += w;
@@ -583,10 +603,10 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       if (ui >= 0 && uj >= 0) {
         trip.emplace_back(ui, uj, -w * std::conj(r));
         trip.emplace_back(uj, ui, -w * r);
-      } else if (ui >= 0 && is_fixed[j]) {
-        rhs[ui] += w * std::conj(r) * fixed[j];
-      } else if (uj >= 0 && is_fixed[i]) {
-        rhs[uj] += w * r * fixed[i];
+      } else if (ui >= 0 && K.is_fixed[j]) {
+        rhs[ui] += w * std::conj(r) * K.fixed[j];
+      } else if (uj >= 0 && K.is_fixed[i]) {
+        rhs[uj] += w * r * K.fixed[i];
       }
     }
     for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
@@ -605,7 +625,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       cg.compute(A);
       Eigen::VectorXcd guess(nu);
       for (int v = 0; v < nv; ++v)
-        if (unknown[v] >= 0) guess[unknown[v]] = u0[v];
+        if (unknown[v] >= 0) guess[unknown[v]] = D.u0[v];
       x = cg.solveWithGuess(rhs, guess);
       iterations = static_cast<int>(cg.iterations());
       if (cg.info() != Eigen::Success) direct = true;  // not converged: fall back to the exact solve
@@ -621,15 +641,20 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
       if (unknown[v] >= 0) u[v] = x[unknown[v]];
   }
   for (int v = 0; v < nv; ++v)
-    if (is_fixed[v]) u[v] = fixed[v];
+    if (K.is_fixed[v]) u[v] = K.fixed[v];
+  return iterations;
+}
 
-  // Normalise: φ = arg(u)/4, representative closest to the principal minimum direction.
+// Normalise: φ = arg(u)/4, representative closest to the principal minimum direction.
+// *change = Σ over vertices of the angle (mod 90°) between input and smoothed direction.
+std::vector<Frame> normalised_frames(const Connection& C, const PrincipalFrames& pf, const std::vector<cd>& u,
+                                     const std::vector<double>& phi0, double* change) {
+  const int nv = static_cast<int>(u.size());
   std::vector<Frame> frames(nv);
-  double change = 0;
   for (int v = 0; v < nv; ++v) {
     double phi = std::abs(u[v]) > 0 ? std::arg(u[v]) / 4.0 : phi0[v];
-    change += std::abs(wrap_pi(4.0 * (phi - phi0[v]))) / 4.0;
-    Vec3d d = dir_of(v, phi);
+    *change += std::abs(wrap_pi(4.0 * (phi - phi0[v]))) / 4.0;
+    Vec3d d = dir_of(C, v, phi);
     const Vec3d& n = pf.normal[v];
     Frame F;
     F.n = n;
@@ -643,6 +668,43 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     F.y = OpenMesh::cross(n, F.x);
     frames[v] = F;
   }
+  return frames;
+}
+
+}  // namespace
+
+CrossField compute_cross_field(const TriMesh& M, const Features& features, const CrossFieldOptions& options,
+                               CrossFieldStats* stats) {
+  const double t0 = now_seconds();
+  const int nv = static_cast<int>(M.n_vertices());
+  const bool use_features = features.vertex.size() == static_cast<size_t>(nv) &&
+                            features.edge.size() == M.n_edges() && features.boundary.size() == M.n_edges();
+  AcceptedFeatures acc = use_features ? accept_features(M, features, options)
+                                      : AcceptedFeatures{std::vector<char>(M.n_edges(), 0), std::vector<char>(nv, 0)};
+  // Constrained creases are left out of the curvature tensor: their direction enters as a hard
+  // constraint, and their (huge) dihedral angle would dominate the principal directions of every
+  // vertex within the curvature radius (garbage near corners where creases meet).
+  CurvatureOptions copt = options.curvature;
+  if (use_features) copt.ignore_edges = acc.edge;
+  PrincipalFrames pf = estimate_curvature(M, copt);
+  const double t1 = now_seconds();
+  Connection C(M, pf.normal);
+
+  DataTerm D = vertex_areas(M, pf);
+  for (int v = 0; v < nv; ++v) D.phi0[v] = psi_of(C, v, pf.dir_min[v]);
+  if (options.guides.empty()) anisotropy_data_term(nv, pf, options, D);
+  else guide_data_term(M, C, pf, options, D);
+
+  const CurveConstraints K = curve_constraints(M, features, acc, C, pf, use_features);
+  std::vector<int> unknown(nv, -1);
+  int nu = 0;
+  for (int v = 0; v < nv; ++v)
+    if (!K.is_fixed[v] && !M.is_isolated(VertexHandle(v))) unknown[v] = nu++;
+  std::vector<cd> u(nv, cd(0, 0));
+  const int iterations = solve_field(M, C, options, D, K, acc.corner, unknown, nu, u);
+
+  double change = 0;
+  std::vector<Frame> frames = normalised_frames(C, pf, u, D.phi0, &change);
   CrossField cf;
   cf.mesh_ = &M;
   finish_field(M, C, cf, frames, cf.face_vertices_, cf.face_codes_, cf.singularities_);
@@ -653,8 +715,8 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   if (stats) {
     stats->singularities = static_cast<int>(cf.singularities_.size());
     stats->index_sum = cf.index_sum();
-    stats->constrained_vertices = constrained;
-    stats->guide_vertices = guide_vertices;
+    stats->constrained_vertices = K.constrained;
+    stats->guide_vertices = D.guide_vertices;
     stats->seconds_curvature = t1 - t0;
     stats->seconds_smoothing = t2 - t1;
     stats->mean_change_deg = nv ? change / nv * 180.0 / M_PI : 0.0;

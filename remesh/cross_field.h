@@ -1,27 +1,22 @@
 // A smooth 4-symmetric cross field on the input mesh M and its evaluator (paper §3.1).
 //
-// Pipeline: principal directions per vertex (remesh/curvature.h) -> 4-RoSy smoothing -> one
-// orthonormal frame F_i = (X_i, Y_i, Z_i) per vertex -> per-face most consistent permutation of the
-// three corner frames (the 4^3 = 64 combinations of §3.1) -> barycentric interpolation.
-//
-// Smoothing (replaces the Hertzmann-Zorin nonlinear smoothing [16] of the paper by the globally
-// optimal linear formulation of Knöppel, Crane, Pinkall & Schröder 2013): each vertex tangent
-// plane gets polar coordinates from the mesh corner angles scaled to 2π (π at boundary vertices);
-// the field is u_i = e^{4iφ_i} (φ_i = angle of X_i); parallel transport across edge ij rotates by
-// ρ_ij; we minimise
-//     E(u) = Σ_ij w_ij |u_j − e^{4iρ_ij} u_i|² + λ Σ_i W_i |u_i − u0_i|²
-// (w_ij cotangent weights, clamped positive; W_i = vertex area × normalised anisotropy
-// a = |k_max − k_min| / median, taken as a^p below the median (weak_anisotropy_exponent, 1 by
-// default; 0.3 in remesh() without post-processing), so umbilic/flat regions lean on their
-// neighbours and strongly curved ones keep their principal directions; u0_i from the principal
-// directions or --guide vectors) by one sparse Hermitian solve (L + λW) u = λW u0 (Eigen
-// SimplicialLDLT), then normalise u_i. Vertices on feature or boundary curves (remesh/features.h)
-// are hard constraints: their u is fixed to the tangent of the feature curve and eliminated from
-// the system. Feature corners stay free.
-//
-// Singularities: per face, index (quarter turns) = (Σ_edges wrap(4φ_j − 4φ_i − 4ρ_ij) +
-// 4·K_f) / 2π with K_f = Σ scaled corner angles − π, which sums exactly to 2πχ on a closed mesh,
-// so the index sum is exactly 4χ.
+// compute_cross_field(M, features, options) -> CrossField: one orthonormal frame (X, Y = N × X, N)
+// per vertex of M, the most consistent of the 4³ = 64 corner permutations per face (§3.1), the
+// singular faces; frame_at(SurfaceLocation) interpolates barycentrically. Angles in radians
+// unless an option says _deg.
+// Steps: principal directions (remesh/curvature.h, accepted creases left out) -> data term u0
+// (principal minimum directions, or --guide keys) -> smoothing -> per-vertex frames.
+// Choices where the paper is vague or replaced (docs/field.md has the evidence):
+//   - Smoothing: instead of the non-linear Hertzmann-Zorin optimisation [16], the globally optimal
+//     linear one of Knöppel et al. 2013: u_i = e^{4iψ_i}, minimise
+//       E(u) = Σ_ij w_ij |u_j − e^{4iρ_ij} u_i|² + λ Σ_i W_i |u_i − u0_i|²
+//     (w_ij cotangent weights clamped positive, ρ_ij the minimal rotation between vertex normals,
+//     W_i = vertex area × the normalised anisotropy |k_max − k_min| / median, a^p below the median)
+//     by one sparse Hermitian solve, then normalise.
+//   - Vertices on accepted feature or boundary curves are hard constraints (the curve tangent);
+//     feature corners are cut out of the smoothness term.
+//   - Singularity index per face (quarter turns) with the intrinsic corner-angle connection, so
+//     that the index sum is exactly 4χ on a closed mesh.
 #pragma once
 
 #include "remesh/features.h"
@@ -66,9 +61,7 @@ struct CrossFieldOptions {
   CurvatureOptions curvature;          // principal direction estimation (remesh/curvature.h)
   /// λ: weight of the alignment term relative to the smoothness term, dimensionless (the vertex
   /// area is divided by the squared mean edge length, so the smoothing length is ~sqrt(4/λ) edges).
-  /// Larger keeps the raw principal directions, smaller smooths more. 0.1: 0.03° mean error on the
-  /// clean test torus, 0.3° with 0.2% noise, 8 singularities (the minimum) on the test ellipsoid,
-  /// 174 on bunny.off (612 at 1.0) (tests/cross_field_test.cpp, docs/field.md).
+  /// Larger keeps the raw principal directions, smaller smooths more.
   double alignment_weight = 0.1;
   /// Normalised anisotropy |k_max − k_min| / median is clamped to this (one outlier vertex must
   /// not pin its neighbourhood).
@@ -77,26 +70,16 @@ struct CrossFieldOptions {
   /// umbilic surfaces (sphere) where no direction is preferred.
   double min_anisotropy_weight = 1e-3;
   /// Below the median, the normalised anisotropy a = |k_max − k_min| / median enters the weight as
-  /// a^p (above it as a, unchanged). With p = 1 the weight vanishes linearly towards an umbilic and
-  /// the smoothness term splits each umbilic's index +2 (quarter turns) into two +1 singularities
-  /// ~0.2 apart, turning the field up to 10° off the principal directions that the estimator still
-  /// gets within ~4° there (generated ellipsoid 1.6/1.0/0.7, 3000 vertices: field vs analytic
-  /// 10.6° within 0.2 of an umbilic, 2.4° within 0.5; the raw estimate 4.3° and 1.0°). 0.3: 7.2° and
-  /// 1.9°, and the cage's alignment error without post-processing 4.13° -> 3.85° (6 seeds; torus
-  /// and revolution surface unchanged within noise). On the shared (scanned) meshes with
-  /// post-processing 0.3 made the angle deviation worse on 7 of 10 models (mean 2.87° -> 2.94°) and
-  /// camelhead's Hausdorff 0.375% -> 0.573%: their weak-anisotropy directions are noise. So the
-  /// default stays 1; remesh() uses RemeshOptions::no_post_weak_anisotropy_exponent (0.3) without
-  /// post-processing. docs/field.md, docs/alignment.md (session 8).
+  /// a^p (above it as a). p < 1 keeps weight near umbilics, where p = 1 lets the smoothing split
+  /// each umbilic into two singularities; on scanned meshes those weak directions are noise, so
+  /// the default is 1 and remesh() uses 0.3 only without post-processing (docs/field.md).
   double weak_anisotropy_exponent = 1.0;
-  /// Fix vertices on feature/boundary curves to the curve tangent (hard constraints).
-  bool feature_constraints = true;
   /// Feature chains (runs of feature edges between corners) with fewer edges are ignored unless
   /// they lie on a boundary: on scans, the dihedral-angle test fires on noise as isolated edges and
-  /// short chains (814 spurious feature edges on the 0.2%-noise test torus, chains of 1-3 edges).
+  /// short chains (docs/field.md).
   int min_feature_chain_edges = 5;
   /// ... and so are non-boundary chains whose mean turning angle between consecutive edges exceeds
-  /// this (degrees): creases are smooth curves, noise chains zigzag (~60° per vertex).
+  /// this (degrees): creases are smooth curves, noise chains zigzag.
   double max_feature_chain_turn_deg = 25.0;
   /// Key vectors (--guide). When non-empty they replace the principal directions as the data
   /// term: only the closest vertex of each key gets alignment weight `guide_weight` (features stay
@@ -105,7 +88,7 @@ struct CrossFieldOptions {
   double guide_weight = 100.0;
   /// Linear solver for (L + λW) u = λW u0.
   CrossFieldSolver solver = CrossFieldSolver::kAuto;
-  int direct_solver_max_unknowns = 20000;  // CG is faster above (bunny: 0.44 s vs 0.75 s)
+  int direct_solver_max_unknowns = 20000;  // CG is faster above (docs/field.md)
   double iterative_tolerance = 1e-7;     // relative residual
   int iterative_max_iterations = 2000;
 };
@@ -163,7 +146,8 @@ class CrossField {
 };
 
 /// §3.1: principal directions (remesh/curvature.h) + 4-symmetric smoothing with feature/boundary
-/// constraints (Knöppel et al. 2013, see top of file). Normals are area-weighted vertex normals.
+/// constraints (Knöppel et al. 2013, see top of file). Normals are the curvature estimator's
+/// smoothed vertex normals. `features` of another size than M: no constraints.
 CrossField compute_cross_field(const TriMesh& M, const Features& features,
                                const CrossFieldOptions& options = {}, CrossFieldStats* stats = nullptr);
 

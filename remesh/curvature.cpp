@@ -22,26 +22,60 @@ Vec3d perpendicular(const Vec3d& n) {
   return l > 0 ? t / l : Vec3d(1, 0, 0);
 }
 
-}  // namespace
+// Packed per-edge / per-face records: one cache line per access in the inner loops.
+struct EdgeRec {
+  Vec3d mid, dir, normal;
+  double bl;  // beta × length
+};
+struct FaceRec {
+  Vec3d centroid, an;  // an: area-weighted normal
+};
 
-PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& options, CurvatureStats* stats) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const int nv = static_cast<int>(M.n_vertices());
-  const int ne = static_cast<int>(M.n_edges());
-  if (!options.ignore_edges.empty() && options.ignore_edges.size() != static_cast<size_t>(ne))
-    throw std::invalid_argument("estimate_curvature: ignore_edges has " + std::to_string(options.ignore_edges.size()) +
-                                " entries for " + std::to_string(ne) + " edges");
-  PrincipalFrames out;
-  out.dir_min.assign(nv, Vec3d(1, 0, 0));
-  out.dir_max.assign(nv, Vec3d(0, 1, 0));
-  out.normal.assign(nv, Vec3d(0, 0, 1));
-  out.k_min.assign(nv, 0.0);
-  out.k_max.assign(nv, 0.0);
+// One estimate_curvature call: the per-element inputs of the normal-cycle tensor, then the
+// per-vertex estimates. The steps run in the order of the members below.
+class CurvatureEstimator {
+ public:
+  CurvatureEstimator(const TriMesh& M, const CurvatureOptions& options, PrincipalFrames& out)
+      : M(M), options(options), out(out), nv(static_cast<int>(M.n_vertices())), ne(static_cast<int>(M.n_edges())),
+        nf(static_cast<int>(M.n_faces())) {}
 
-  // Face normals (area-weighted, i.e. twice the area times the unit normal) and vertex areas.
-  std::vector<Vec3d> fn(M.n_faces(), Vec3d(0, 0, 0));
-  std::vector<double> varea(nv, 0.0);
-  std::vector<Vec3d> vn(nv, Vec3d(0, 0, 0));
+  void face_normals_and_areas();
+  void edge_dihedrals();
+  void flat_adjacency();
+  /// Estimates the vertices order[begin..end); *inside_count = their summed neighbourhood sizes.
+  void estimate_range(int begin, int end, long* inside_count);
+  double radius() const { return radius_; }
+
+ private:
+  const TriMesh& M;
+  const CurvatureOptions& options;
+  PrincipalFrames& out;
+  const int nv, ne, nf;
+  std::vector<Vec3d> fn, vn, normal1, centroid;
+  std::vector<double> varea;
+  double cos_sharp = 0;
+  std::vector<double> beta, len;
+  std::vector<Vec3d> dir, enormal;
+  double radius_ = 0, r2 = 0;
+  std::vector<int> off, nb_v, nb_e, nb_f;
+  std::vector<Vec3d> pts, emid;
+  std::vector<EdgeRec> erec;
+  std::vector<FaceRec> frec;
+  std::vector<int> order;
+
+  // Smooth kernel (1 − d²/ρ²)² instead of a hard ball clip: the hard cut makes the estimate
+  // jump as edges enter or leave the ball (noise ~1% of k at 25 vertices per ball).
+  double kernel(double d2) const {
+    double t = 1.0 - d2 / r2;
+    return t > 0 ? t * t : 0.0;
+  }
+};
+
+// Face normals (area-weighted, i.e. twice the area times the unit normal) and vertex areas.
+void CurvatureEstimator::face_normals_and_areas() {
+  fn.assign(M.n_faces(), Vec3d(0, 0, 0));
+  varea.assign(nv, 0.0);
+  vn.assign(nv, Vec3d(0, 0, 0));
   for (auto f : M.faces()) {
     auto h = M.halfedge_handle(f);
     VertexHandle a = M.from_vertex_handle(h), b = M.to_vertex_handle(h),
@@ -54,7 +88,8 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
       vn[v.idx()] += n;
     }
   }
-  std::vector<Vec3d> normal1(nv), centroid(M.n_faces());
+  normal1.resize(nv);
+  centroid.resize(M.n_faces());
   for (int v = 0; v < nv; ++v) {
     double l = vn[v].norm();
     normal1[v] = out.normal[v] = l > 0 ? vn[v] / l : Vec3d(0, 0, 1);
@@ -64,11 +99,16 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     for (auto v : M.fv_range(f)) c += M.point(v);
     centroid[f.idx()] = c / 3.0;
   }
-  const double cos_sharp = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  cos_sharp = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+}
 
-  // Per edge: signed dihedral angle beta (positive convex), unit direction, length.
-  std::vector<double> beta(ne, 0.0), len(ne, 0.0);
-  std::vector<Vec3d> dir(ne, Vec3d(0, 0, 0)), enormal(ne, Vec3d(0, 0, 1));
+// Per edge: signed dihedral angle beta (positive convex), unit direction, length; then the
+// neighbourhood radius from the mean edge length.
+void CurvatureEstimator::edge_dihedrals() {
+  beta.assign(ne, 0.0);
+  len.assign(ne, 0.0);
+  dir.assign(ne, Vec3d(0, 0, 0));
+  enormal.assign(ne, Vec3d(0, 0, 1));
   double total_len = 0;
   int counted = 0;
   for (auto e : M.edges()) {
@@ -93,27 +133,21 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     beta[e.idx()] = s * std::atan2(cr.norm(), OpenMesh::dot(n1, n2));
   }
   const double mean_edge = counted ? total_len / counted : 0.0;
-  const double radius = options.radius_edge_factor > 0 ? options.radius_edge_factor * mean_edge : options.radius;
-  out.radius = radius;
+  radius_ = options.radius_edge_factor > 0 ? options.radius_edge_factor * mean_edge : options.radius;
+  out.radius = radius_;
   out.mean_edge_length = mean_edge;
-  const double r2 = radius * radius;
+  r2 = radius_ * radius_;
+}
 
-  // Smooth kernel (1 − d²/ρ²)² instead of a hard ball clip: the hard cut makes the estimate
-  // jump as edges enter or leave the ball (noise ~1% of k at 25 vertices per ball).
-  const bool smooth = options.smooth_kernel;
-  auto kernel = [&](double d2) {
-    if (!smooth) return d2 <= r2 ? 1.0 : 0.5;
-    double t = 1.0 - d2 / r2;
-    return t > 0 ? t * t : 0.0;
-  };
-  // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan).
-  // Flat adjacency (CSR) for the neighbourhood walks: per vertex its outgoing halfedges' target
-  // vertex, edge and face (-1 at a boundary).
-  std::vector<int> off(nv + 1, 0), nb_v, nb_e, nb_f;
+// Flat adjacency (CSR) for the neighbourhood walks: per vertex its outgoing halfedges' target
+// vertex, edge and face (-1 at a boundary); the packed edge and face records; the visiting order.
+void CurvatureEstimator::flat_adjacency() {
+  off.assign(nv + 1, 0);
   nb_v.reserve(M.n_halfedges());
   nb_e.reserve(M.n_halfedges());
   nb_f.reserve(M.n_halfedges());
-  std::vector<Vec3d> pts(nv), emid(ne);
+  pts.resize(nv);
+  emid.resize(ne);
   for (int vi = 0; vi < nv; ++vi) {
     pts[vi] = M.point(VertexHandle(vi));
     off[vi] = static_cast<int>(nb_v.size());
@@ -130,115 +164,127 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
     emid[e.idx()] = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
     beta[e.idx()] *= len[e.idx()];  // from here on: beta × length
   }
-  const int nf = static_cast<int>(M.n_faces());
-  const bool smooth_normals = options.smooth_normals;
-  // Packed per-edge / per-face records: one cache line per access in the inner loops.
-  struct EdgeRec {
-    Vec3d mid, dir, normal;
-    double bl;  // beta × length
-  };
-  struct FaceRec {
-    Vec3d centroid, an;  // an: area-weighted normal
-  };
-  std::vector<EdgeRec> erec(ne);
+  erec.resize(ne);
   for (int e = 0; e < ne; ++e) erec[e] = {emid[e], dir[e], enormal[e], beta[e]};
-  std::vector<FaceRec> frec(nf);
+  frec.resize(nf);
   for (int f = 0; f < nf; ++f) frec[f] = {centroid[f], fn[f]};
 
   // Visit vertices in Morton (Z-curve) order: consecutive neighbourhoods overlap, so the random
   // accesses of the walks hit the cache (scanned meshes often have poorly ordered vertices).
-  const std::vector<int> order = morton_order(pts);
-  // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan),
-  // per vertex independently: split over threads by vertex ranges (deterministic).
-  auto work = [&](int begin, int end, long* inside_count) {
-    std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1), stamp_f(nf, -1);
-    std::vector<int> inside, stack;
-    long total = 0;
-    for (int oi = begin; oi < end; ++oi) {
-      const int vi = order[oi];
-      if (off[vi] == off[vi + 1]) continue;  // isolated
-      const Vec3d p = pts[vi];
-      inside.clear();
-      stack.assign(1, vi);
-      stamp_v[vi] = vi;
-      while (!stack.empty()) {
-        int u = stack.back();
-        stack.pop_back();
-        inside.push_back(u);
-        for (int k = off[u]; k < off[u + 1]; ++k) {
-          int w = nb_v[k];
-          if (stamp_v[w] == vi) continue;
-          // Always include the 1-ring (the radius may be smaller than the local edges).
-          if (u != vi && (pts[w] - p).sqrnorm() > r2) continue;
-          stamp_v[w] = vi;
-          stack.push_back(w);
-        }
+  order = morton_order(pts);
+}
+
+// Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan),
+// per vertex independently (the caller splits the order over threads by ranges: deterministic).
+void CurvatureEstimator::estimate_range(int begin, int end, long* inside_count) {
+  std::vector<int> stamp_v(nv, -1), stamp_e(ne, -1), stamp_f(nf, -1);
+  std::vector<int> inside, stack;
+  long total = 0;
+  for (int oi = begin; oi < end; ++oi) {
+    const int vi = order[oi];
+    if (off[vi] == off[vi + 1]) continue;  // isolated
+    const Vec3d p = pts[vi];
+    inside.clear();
+    stack.assign(1, vi);
+    stamp_v[vi] = vi;
+    while (!stack.empty()) {
+      int u = stack.back();
+      stack.pop_back();
+      inside.push_back(u);
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        int w = nb_v[k];
+        if (stamp_v[w] == vi) continue;
+        // Always include the 1-ring (the radius may be smaller than the local edges).
+        if (u != vi && (pts[w] - p).sqrnorm() > r2) continue;
+        stamp_v[w] = vi;
+        stack.push_back(w);
       }
-      total += static_cast<long>(inside.size());
-      // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across
-      // a sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals
-      // stay those of their side of a crease.
-      Vec3d n = normal1[vi];
-      if (smooth_normals) {
-        Vec3d acc(0, 0, 0);
-        for (int u : inside)
-          for (int k = off[u]; k < off[u + 1]; ++k) {
-            int f = nb_f[k];
-            if (f < 0 || stamp_f[f] == vi) continue;
-            stamp_f[f] = vi;
-            const FaceRec& fr = frec[f];
-            double kw = kernel((fr.centroid - p).sqrnorm());
-            if (kw == 0) continue;
-            double l = fr.an.norm();
-            if (l <= 0 || OpenMesh::dot(fr.an, normal1[vi]) < cos_sharp * l) continue;
-            acc += kw * fr.an;
-          }
-        if (acc.norm() > 0) n = acc / acc.norm();
-      }
-      out.normal[vi] = n;
-      const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
-      double area = 0, a00 = 0, a01 = 0, a11 = 0;
-      for (int u : inside) {
-        area += varea[u] * kernel((pts[u] - p).sqrnorm());
-        for (int k = off[u]; k < off[u + 1]; ++k) {
-          const int ei = nb_e[k];
-          if (stamp_e[ei] == vi) continue;
-          stamp_e[ei] = vi;
-          const EdgeRec& er = erec[ei];
-          if (er.bl == 0) continue;
-          double w = er.bl * kernel((er.mid - p).sqrnorm());
-          if (w == 0) continue;
-          // Transport the edge direction from the edge's tangent plane to the one at v (minimal
-          // rotation n_e -> n) instead of projecting: projection would shorten edges tilted by
-          // the curvature inside the ball and bias the estimate by ~(radius·k)²/4.
-          const Vec3d& ne_ = er.normal;
-          const Vec3d& ed = er.dir;
-          Vec3d axis = OpenMesh::cross(ne_, n);
-          double c = OpenMesh::dot(ne_, n);
-          Vec3d rd = ed;
-          if (c > -0.9) rd = ed * c + OpenMesh::cross(axis, ed) + axis * (OpenMesh::dot(axis, ed) / (1.0 + c));
-          double x = OpenMesh::dot(rd, t1), y = OpenMesh::dot(rd, t2);
-          a00 += w * x * x;
-          a01 += w * x * y;
-          a11 += w * y * y;
-        }
-      }
-      if (area <= 0) continue;
-      a00 /= area, a01 /= area, a11 /= area;
-      // Eigen-decomposition of the symmetric 2x2 tensor.
-      double tr = 0.5 * (a00 + a11), df = 0.5 * (a00 - a11);
-      double disc = std::sqrt(df * df + a01 * a01);
-      double l1 = tr + disc, l2 = tr - disc;               // l1 >= l2
-      double ang = 0.5 * std::atan2(2 * a01, a00 - a11);  // direction of the l1 eigenvector
-      Vec3d e1 = std::cos(ang) * t1 + std::sin(ang) * t2;
-      // Eigenvalues are swapped w.r.t. their directions: curvature along e1 is l2 (the minimum).
-      out.dir_min[vi] = e1;
-      out.dir_max[vi] = OpenMesh::cross(n, e1);
-      out.k_min[vi] = l2;
-      out.k_max[vi] = l1;
     }
-    *inside_count = total;
-  };
+    total += static_cast<long>(inside.size());
+    // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across
+    // a sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals
+    // stay those of their side of a crease.
+    Vec3d n = normal1[vi];
+    Vec3d acc(0, 0, 0);
+    for (int u : inside)
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        int f = nb_f[k];
+        if (f < 0 || stamp_f[f] == vi) continue;
+        stamp_f[f] = vi;
+        const FaceRec& fr = frec[f];
+        double kw = kernel((fr.centroid - p).sqrnorm());
+        if (kw == 0) continue;
+        double l = fr.an.norm();
+        if (l <= 0 || OpenMesh::dot(fr.an, normal1[vi]) < cos_sharp * l) continue;
+        acc += kw * fr.an;
+      }
+    if (acc.norm() > 0) n = acc / acc.norm();
+    out.normal[vi] = n;
+    const Vec3d t1 = perpendicular(n), t2 = OpenMesh::cross(n, t1);
+    double area = 0, a00 = 0, a01 = 0, a11 = 0;
+    for (int u : inside) {
+      area += varea[u] * kernel((pts[u] - p).sqrnorm());
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        const int ei = nb_e[k];
+        if (stamp_e[ei] == vi) continue;
+        stamp_e[ei] = vi;
+        const EdgeRec& er = erec[ei];
+        if (er.bl == 0) continue;
+        double w = er.bl * kernel((er.mid - p).sqrnorm());
+        if (w == 0) continue;
+        // Transport the edge direction from the edge's tangent plane to the one at v (minimal
+        // rotation n_e -> n) instead of projecting: projection would shorten edges tilted by
+        // the curvature inside the ball and bias the estimate by ~(radius·k)²/4.
+        const Vec3d& ne_ = er.normal;
+        const Vec3d& ed = er.dir;
+        Vec3d axis = OpenMesh::cross(ne_, n);
+        double c = OpenMesh::dot(ne_, n);
+        Vec3d rd = ed;
+        if (c > -0.9) rd = ed * c + OpenMesh::cross(axis, ed) + axis * (OpenMesh::dot(axis, ed) / (1.0 + c));
+        double x = OpenMesh::dot(rd, t1), y = OpenMesh::dot(rd, t2);
+        a00 += w * x * x;
+        a01 += w * x * y;
+        a11 += w * y * y;
+      }
+    }
+    if (area <= 0) continue;
+    a00 /= area, a01 /= area, a11 /= area;
+    // Eigen-decomposition of the symmetric 2x2 tensor.
+    double tr = 0.5 * (a00 + a11), df = 0.5 * (a00 - a11);
+    double disc = std::sqrt(df * df + a01 * a01);
+    double l1 = tr + disc, l2 = tr - disc;               // l1 >= l2
+    double ang = 0.5 * std::atan2(2 * a01, a00 - a11);  // direction of the l1 eigenvector
+    Vec3d e1 = std::cos(ang) * t1 + std::sin(ang) * t2;
+    // Eigenvalues are swapped w.r.t. their directions: curvature along e1 is l2 (the minimum).
+    out.dir_min[vi] = e1;
+    out.dir_max[vi] = OpenMesh::cross(n, e1);
+    out.k_min[vi] = l2;
+    out.k_max[vi] = l1;
+  }
+  *inside_count = total;
+}
+
+}  // namespace
+
+PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& options, CurvatureStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nv = static_cast<int>(M.n_vertices());
+  const int ne = static_cast<int>(M.n_edges());
+  if (!options.ignore_edges.empty() && options.ignore_edges.size() != static_cast<size_t>(ne))
+    throw std::invalid_argument("estimate_curvature: ignore_edges has " + std::to_string(options.ignore_edges.size()) +
+                                " entries for " + std::to_string(ne) + " edges");
+  PrincipalFrames out;
+  out.dir_min.assign(nv, Vec3d(1, 0, 0));
+  out.dir_max.assign(nv, Vec3d(0, 1, 0));
+  out.normal.assign(nv, Vec3d(0, 0, 1));
+  out.k_min.assign(nv, 0.0);
+  out.k_max.assign(nv, 0.0);
+
+  CurvatureEstimator E(M, options, out);
+  E.face_normals_and_areas();
+  E.edge_dihedrals();
+  E.flat_adjacency();
+  auto work = [&E](int begin, int end, long* inside_count) { E.estimate_range(begin, end, inside_count); };
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, std::max(1, nv / 2000));
   std::vector<long> counts(threads, 0);
@@ -255,7 +301,7 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
   for (long c : counts) total_inside += c;
   if (stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    stats->radius = radius;
+    stats->radius = E.radius();
     stats->mean_neighbourhood_vertices = nv ? double(total_inside) / nv : 0.0;
   }
   return out;

@@ -12,7 +12,7 @@
 namespace qc {
 
 struct FeatureOptions {
-  double angle_deg = 35.0;      // dihedral angle threshold in degrees (issue 3 default)
+  double angle_deg = 35.0;      // dihedral angle threshold (degrees)
   bool boundaries_are_features = true;
 };
 

@@ -95,10 +95,11 @@ class Remesher {
   TriMesh& mesh() { return mesh_; }
   const EdgeMetric& metric() const { return metric_; }
 
-  /// Fidelity limit for target length L: max(max_surface_distance * diag, factor * L).
+  /// Fidelity limit for target length L: max(max_surface_distance_rel_diag * diag,
+  /// max_surface_distance_rel_edge * L).
   void set_length(double L) {
-    max_dist_ = o_.max_surface_distance > 0
-                    ? std::max(o_.max_surface_distance * ref_.diagonal(), o_.max_surface_distance_per_length * L)
+    max_dist_ = o_.max_surface_distance_rel_diag > 0
+                    ? std::max(o_.max_surface_distance_rel_diag * ref_.diagonal(), o_.max_surface_distance_rel_edge * L)
                     : std::numeric_limits<double>::infinity();
   }
 
@@ -148,7 +149,7 @@ class Remesher {
           co.metric = metric_;
           co.max_edge_length = 1.6 * L;
           co.max_normal_angle_deg = o_.max_normal_angle_deg;
-          co.max_surface_distance = max_dist_;
+          co.max_surface_distance_length = max_dist_;
           co.surface = &ref_;
           if (collapse_edge(mesh_, P_, e, co).is_valid()) {
             ++s.collapses;
@@ -218,7 +219,7 @@ class Remesher {
     co.metric = metric_;
     co.max_edge_length = Lmax;
     co.max_normal_angle_deg = o_.max_normal_angle_deg;
-    co.max_surface_distance = max_dist_;
+    co.max_surface_distance_length = max_dist_;
     co.surface = &ref_;
     for (int sweep = 0; sweep < 4; ++sweep) {
       int here = 0;
@@ -240,7 +241,7 @@ class Remesher {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kValence;
     fo.max_normal_angle_deg = o_.max_normal_angle_deg;
-    fo.max_surface_distance = max_dist_;
+    fo.max_surface_distance_length = max_dist_;
     fo.surface = &ref_;
     val_.resize(mesh_.n_vertices());
     tgt_.resize(mesh_.n_vertices());
@@ -274,7 +275,7 @@ class Remesher {
     FlipOptions fo;
     fo.criterion = FlipCriterion::kDelaunay;
     fo.max_normal_angle_deg = o_.max_normal_angle_deg;
-    fo.max_surface_distance = max_dist_;
+    fo.max_surface_distance_length = max_dist_;
     fo.surface = &ref_;
     for (auto e : mesh_.edges())
       if (flip(mesh_, P_, e, fo)) ++count;
@@ -286,7 +287,7 @@ class Remesher {
     ro.metric = metric_;
     ro.damping = o_.relax_damping;
     ro.max_normal_angle_deg = o_.max_normal_angle_deg;
-    ro.max_surface_distance = max_dist_;
+    ro.max_surface_distance_length = max_dist_;
     ro.fidelity_slack = kFidelitySlack * max_dist_;
     // Jacobi: all targets from the current positions, then move (each move is checked). Moves
     // go colour by colour (greedy colouring in index order, no two neighbours alike): a move
@@ -373,9 +374,9 @@ void validate(const IsotropicOptions& o) {
   if (!(o.relax_damping > 0 && o.relax_damping <= 1)) bad("relax_damping must be in (0, 1]");
   if (!(o.feature_angle_deg >= 0 && o.feature_angle_deg <= 180)) bad("feature angle must be in [0, 180] degrees");
   if (!(o.max_normal_angle_deg > 0 && o.max_normal_angle_deg <= 180)) bad("max_normal_angle_deg must be in (0, 180]");
-  if (!(o.max_surface_distance >= 0) || !std::isfinite(o.max_surface_distance)) bad("max_surface_distance must be >= 0");
-  if (!(o.max_surface_distance_per_length >= 0) || !std::isfinite(o.max_surface_distance_per_length))
-    bad("max_surface_distance_per_length must be >= 0");
+  if (!(o.max_surface_distance_rel_diag >= 0) || !std::isfinite(o.max_surface_distance_rel_diag)) bad("max_surface_distance_rel_diag must be >= 0");
+  if (!(o.max_surface_distance_rel_edge >= 0) || !std::isfinite(o.max_surface_distance_rel_edge))
+    bad("max_surface_distance_rel_edge must be >= 0");
 }
 
 }  // namespace

@@ -71,11 +71,11 @@ struct IsotropicOptions {
   /// diagonal: changed triangles' centroids and new edges' midpoints stay this close to M, and the
   /// removed/moved vertex's old position stays this close to the new triangles (two-sided, half
   /// of the 0.2% Hausdorff bound). 0 = no limit. The limit used is
-  /// max(max_surface_distance * diag, max_surface_distance_per_length * L): at coarse resolutions
+  /// max(max_surface_distance_rel_diag * diag, max_surface_distance_rel_edge * L): at coarse resolutions
   /// the chord error of any mesh with edge length L exceeds the first term everywhere, so only
   /// regions with a curvature radius below ~L (thin tips, tight fillets) are protected.
-  double max_surface_distance = 0.001;
-  double max_surface_distance_per_length = 0.05;
+  double max_surface_distance_rel_diag = 0.001;
+  double max_surface_distance_rel_edge = 0.05;
 };
 
 /// Statistics of one pass (one iteration of split/collapse/flip/relax/project).

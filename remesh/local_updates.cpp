@@ -213,19 +213,19 @@ bool is_collapse_legal(const TriMesh& m, const WorkingMeshProps& P, HalfedgeHand
   // (is_collapse_ok is non-const in OpenMesh 9: it uses and resets temporary status tags.)
   if (link_condition_ok(m, h) != const_cast<TriMesh&>(m).is_collapse_ok(h)) std::abort();
 #endif
-  if (o.surface && std::isfinite(o.max_surface_distance)) {
+  if (o.surface && std::isfinite(o.max_surface_distance_length)) {
     const Vec3d& p1 = m.point(v1);
     const FaceHandle hint = P.loc(m, v1).face;
-    if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
-    if (fe && !curve_covered_after_move(m, P, v0, p1, m.point(v0), o.max_surface_distance, v1)) return false;
+    if (!covered_after_move(m, v0, p1, m.point(v0), o.max_surface_distance_length, v1)) return false;
+    if (fe && !curve_covered_after_move(m, P, v0, p1, m.point(v0), o.max_surface_distance_length, v1)) return false;
     for (auto hh : m.voh_range(v0)) {
       const VertexHandle b = m.to_vertex_handle(hh);
       if (b == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b)) * 0.5, hint)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance_length, (p1 + m.point(b)) * 0.5, hint)) return false;
       if (m.is_boundary(hh)) continue;
       const VertexHandle c = m.to_vertex_handle(m.next_halfedge_handle(hh));
       if (c == v1) continue;
-      if (!near_surface(o.surface, o.max_surface_distance, (p1 + m.point(b) + m.point(c)) / 3.0, hint)) return false;
+      if (!near_surface(o.surface, o.max_surface_distance_length, (p1 + m.point(b) + m.point(c)) / 3.0, hint)) return false;
     }
   }
   return true;
@@ -344,8 +344,8 @@ bool is_flip_legal(const TriMesh& m, const WorkingMeshProps& P, EdgeHandle e, co
   };
   const double new_dihedral = angle_between(m1, m2);
   if (new_dihedral > deg2rad(o.max_dihedral_deg) && new_dihedral > angle_between(n1, n2)) return false;
-  if (o.surface && std::isfinite(o.max_surface_distance)) {
-    const double d = o.max_surface_distance;
+  if (o.surface && std::isfinite(o.max_surface_distance_length)) {
+    const double d = o.max_surface_distance_length;
     const FaceHandle hc = P.loc(m, c).face, hd = P.loc(m, m.to_vertex_handle(m.next_halfedge_handle(h1))).face;
     if (!near_surface(o.surface, d, (pc + pd) * 0.5, hc) || !near_surface(o.surface, d, (pd + pb + pc) / 3.0, hc) ||
         !near_surface(o.surface, d, (pc + pa + pd) / 3.0, hd))
@@ -467,19 +467,19 @@ bool move_vertex(TriMesh& m, const WorkingMeshProps& P, VertexHandle v, const Ve
   const double cos_max = std::cos(deg2rad(o.max_normal_angle_deg));
   if (!faces_ok_after_move(m, v, c.point, cos_max)) return false;
   const double step = (c.point - p).norm();
-  const bool test = std::isfinite(o.max_surface_distance) &&
+  const bool test = std::isfinite(o.max_surface_distance_length) &&
                     !(unchecked && o.fidelity_slack > 0 && *unchecked + step <= o.fidelity_slack);
   if (unchecked) *unchecked = test ? 0.0 : *unchecked + step;
   if (test) {
     const Vec3d& q = c.point;
-    if (!covered_after_move(m, v, q, p, o.max_surface_distance)) return false;
-    if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance)) return false;
+    if (!covered_after_move(m, v, q, p, o.max_surface_distance_length)) return false;
+    if (kind == kOnFeatureCurve && !curve_covered_after_move(m, P, v, q, p, o.max_surface_distance_length)) return false;
     for (auto hh : m.voh_range(v)) {
       const Vec3d& pb = m.point(m.to_vertex_handle(hh));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb) * 0.5, c.location.face)) return false;
+      if (!near_surface(&ref, o.max_surface_distance_length, (q + pb) * 0.5, c.location.face)) return false;
       if (m.is_boundary(hh)) continue;
       const Vec3d& pc = m.point(m.to_vertex_handle(m.next_halfedge_handle(hh)));
-      if (!near_surface(&ref, o.max_surface_distance, (q + pb + pc) / 3.0, c.location.face)) return false;
+      if (!near_surface(&ref, o.max_surface_distance_length, (q + pb + pc) / 3.0, c.location.face)) return false;
     }
   }
   m.set_point(v, c.point);

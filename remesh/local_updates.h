@@ -54,7 +54,7 @@ struct CollapseOptions {
   /// Fidelity test (needs `surface`): the centroid of every changed triangle and the midpoint of
   /// every new edge must lie within this distance of M (length units), so that collapses cannot
   /// cut off thin tips or flatten creases. inf = no test.
-  double max_surface_distance = std::numeric_limits<double>::infinity();
+  double max_surface_distance_length = std::numeric_limits<double>::infinity();
   const ReferenceSurface* surface = nullptr;
 };
 
@@ -94,7 +94,7 @@ struct FlipOptions {
   double max_dihedral_deg = 60.0;      // reject if the new pair is creased more than this and more than the old pair
   /// Fidelity test as in CollapseOptions: the new edge's midpoint and the new triangles' centroids
   /// within this distance of M (needs `surface`). inf = no test.
-  double max_surface_distance = std::numeric_limits<double>::infinity();
+  double max_surface_distance_length = std::numeric_limits<double>::infinity();
   const ReferenceSurface* surface = nullptr;
 };
 
@@ -112,7 +112,7 @@ struct RelaxOptions {
   /// Fidelity test: the centroids of the moved vertex's triangles and its edges' midpoints stay
   /// within this distance of M (length units); stops the slow shrinking of thin tips by repeated
   /// smoothing. inf = no test.
-  double max_surface_distance = std::numeric_limits<double>::infinity();
+  double max_surface_distance_length = std::numeric_limits<double>::infinity();
   /// With a drift account (move_vertex's `unchecked`): moves whose accumulated length since the
   /// vertex's last fidelity test stays below this skip the test (length units; 0 = test every
   /// move). The late relaxation passes move vertices by small fractions of the limit, and the test
