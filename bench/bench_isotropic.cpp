@@ -1,5 +1,5 @@
 // Benchmark of isotropic remeshing (paper §3.2, remesh/isotropic_remesh.h) on the shared meshes:
-// bunny.off (70k faces) to 10k vertices (issue target: < 1.5 s) and igea.ply (269k faces, PLY
+// bunny.off (70k faces) to 10k vertices (target: < 1.5 s) and igea.ply (269k faces, PLY
 // tristrips) to 20k vertices, omega = 0 and omega = 0.1, one thread (and bunny on all cores).
 // Loading/repair is outside the timed loop;
 // the ReferenceSurface (BVH, features) is built inside it (part of the stage's cost).
@@ -39,7 +39,7 @@ void run(benchmark::State& state, const std::string& name, int target, double om
   }
   qc::IsotropicOptions o;
   o.target_vertices = target;
-  o.omega = omega;
+  o.omega_rel_diag = omega;
   o.threads = threads;
   qc::IsotropicStats last;
   for (auto _ : state) {

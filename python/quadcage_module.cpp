@@ -70,7 +70,7 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
     throw UsageError("feature_angle must be in [0,180] degrees");
   if (threads < 0) throw UsageError("threads must be >= 0");
   o.target_faces = target_faces;
-  o.isotropic.omega = omega;
+  o.isotropic.omega_rel_diag = omega;
   if (iterations) {  // also with post = False (RemeshOptions::no_post_alignment_iterations)
     o.alignment.iterations = *iterations;
     o.no_post_alignment_iterations = 0;

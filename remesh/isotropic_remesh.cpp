@@ -21,16 +21,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// Measured V / N after the main iterations at L = sqrt(2A / (sqrt(3) N)): 1.09 (bunny 10k),
-/// so L is scaled by sqrt(1.09).
+/// Calibration of the area estimate L = sqrt(2A / (sqrt(3) N)): the main iterations leave
+/// V / N ≈ 1.09 at it (docs/isotropic.md), so L is scaled by sqrt(1.09).
 constexpr double kLengthCalibration = 1.045;
 /// Correction rounds scale L by (V/N)^gain. V ~ 1/L^2 suggests 1/2, but within a round of 3
-/// iterations the hysteresis of the band realises only ~20-40% of the change (bunny: 10917 ->
-/// 10735 for a 9% excess), so the gain is doubled.
+/// iterations the hysteresis of the band realises only part of the change (docs/isotropic.md),
+/// so the gain is doubled.
 constexpr double kCorrectionGain = 1.0;
 /// Relaxation moves skip the fidelity test while a vertex's moves since its last test sum to less
 /// than this fraction of the limit (RelaxOptions::fidelity_slack): M' then stays within ~1.25× the
-/// limit of M instead of 1×, well inside the bound (the limit is half of it).
+/// limit of M instead of 1×, well inside the 0.2% Hausdorff target (the limit is half of it).
 constexpr double kFidelitySlack = 0.25;
 /// With omega > 0, no split of an edge whose Euclidean length is below this fraction of L: the
 /// density may grow 1/kMinSplitLength-fold (linear) in curved regions, not without bound.
@@ -85,7 +85,7 @@ class Remesher {
   Remesher(const ReferenceSurface& ref, const IsotropicOptions& o) : ref_(ref), o_(o) {
     mesh_ = make_working_mesh(ref);
     P_ = WorkingMeshProps::get(mesh_);
-    metric_.omega = o.omega * ref.diagonal();
+    metric_.omega = o.omega_rel_diag * ref.diagonal();
     threads_ = resolve_threads(o.threads);
     mesh_.add_property(drift_);
     for (auto v : mesh_.vertices()) mesh_.property(drift_, v) = 0.0;
@@ -365,8 +365,7 @@ void validate(const IsotropicOptions& o) {
   auto bad = [](const std::string& what) { throw UsageError("isotropic remeshing: " + what); };
   if (o.target_vertices < 0) bad("target_vertices must be >= 0");
   if (o.target_vertices != 0 && o.target_vertices < 4) bad("target_vertices must be at least 4");
-  if (!(o.target_edge_length >= 0) || !std::isfinite(o.target_edge_length)) bad("target_edge_length must be >= 0");
-  if (!(o.omega >= 0) || !std::isfinite(o.omega)) bad("omega must be a finite number >= 0");
+  if (!(o.omega_rel_diag >= 0) || !std::isfinite(o.omega_rel_diag)) bad("omega must be a finite number >= 0");
   if (o.iterations < 0 || o.iterations > 1000) bad("iterations must be in [0, 1000]");
   if (o.correction_rounds < 0 || o.correction_iterations < 0 || o.final_iterations < 0)
     bad("round/iteration counts must be >= 0");
@@ -437,16 +436,6 @@ double metric_area(const ReferenceSurface& ref, double omega_abs) {
 
 double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options) {
   // Euclidean estimate (the metric one needs the surface index): A = (sqrt(3)/2) N L^2.
-  if (options.target_vertices == 0 && options.target_edge_length > 0) {
-    const double inf = std::numeric_limits<double>::infinity();
-    Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
-    for (auto v : input.vertices()) {
-      if (input.status(v).deleted()) continue;
-      lo.minimize(input.point(v));
-      hi.maximize(input.point(v));
-    }
-    return options.target_edge_length * (hi - lo).norm();
-  }
   double area = 0;
   for (auto f : input.faces())
     if (!input.status(f).deleted()) area += input.calc_face_area(f);
@@ -460,8 +449,8 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   ro.features.boundaries_are_features = options.boundaries_are_features;
   ro.curve_corner_angle_deg = options.curve_corner_angle_deg;
   const double L = estimate_edge_length(input, options);
-  if (options.min_feature_curve_length > 0) ro.min_curve_length = options.min_feature_curve_length * L;
-  ro.corner_scale = options.corner_scale * L;
+  if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
+  ro.corner_scale_length = options.corner_scale_rel_edge * L;
   return ro;
 }
 
@@ -482,7 +471,7 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
   st.input_vertices = static_cast<int>(M.n_vertices());
   st.input_faces = static_cast<int>(M.n_faces());
   st.diagonal = ref.diagonal();
-  st.omega_abs = o.omega * ref.diagonal();
+  st.omega_abs = o.omega_rel_diag * ref.diagonal();
   st.metric_area = metric_area(ref, st.omega_abs);
 
   // Target count and initial length: A = (sqrt(3)/2) N L^2 for equilateral triangles (F = 2N).
@@ -493,13 +482,11 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
     // (kLengthCalibration), the main iterations land within ~2% of N instead of ~9% above it,
     // which saves most correction rounds.
     L = kLengthCalibration * std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
-  } else if (o.target_edge_length > 0) {
-    L = o.target_edge_length * ref.diagonal();
   } else {
     N = st.input_vertices;
     L = std::sqrt(2.0 * st.metric_area / (std::sqrt(3.0) * N));
   }
-  st.target_vertices = N;  // 0 when only a length was given
+  st.target_vertices = N;
   st.initial_length = L;
   if (!(L > 0) || !std::isfinite(L)) throw InputError("isotropic remeshing: the input mesh has zero area");
 

@@ -1,25 +1,19 @@
 // Curvature-adaptive isotropic remeshing with exact resolution control (paper §3.2): builds the
 // starting mesh M' of the incremental optimisation.
 //
-// The paper distributes particles with uniform density w.r.t. the augmented metric of Eq. 1,
+// isotropic_remesh(M, options) -> M' (a working mesh, remesh/projection.h: its SurfaceLocations
+// refer to the faces of the M passed in, or of ref.mesh(), which must be kept to use them) with
+// target_vertices ± tolerance vertices. Lengths are Eq. 1 lengths,
 //   dist(Vi,Ni,Vj,Nj) = sqrt(|Vi - Vj|^2 + omega^2 |Ni - Nj|^2),
-// and triangulates them (Lai et al. 2007). We use the accepted alternative named in the issue: the
-// incremental scheme of Botsch & Kobbelt 2004 (split edges longer than 4/3 L, collapse edges
-// shorter than 4/5 L, flip towards valence 6 (4 on the boundary), tangential relaxation, projection
-// onto M), with every edge length measured in the Eq. 1 metric so that the vertex density grows
-// with the normal variation (curvature). Normals N are those of M (interpolated vertex normals at
-// each vertex's SurfaceLocation). Features (remesh/features.h) and boundaries are preserved:
-// corners stay fixed, curve vertices slide along the input feature polylines.
-//
-// Resolution control: target_vertices = N gives N +- 3% vertices. The target length L is first
-// estimated from the (metric) surface area, A = (sqrt(3)/2) N L^2 for an equilateral mesh, then
-// corrected by L *= sqrt(V/N) in a few short rounds; a last count-fixing pass collapses the
-// shortest / splits the longest edges until |V - N| <= 1% N, followed by flip/relax iterations
-// that keep the count.
-//
-// Input: M (TriMesh, manifold, e.g. from load_trimesh). Output: M' as a working mesh (see
-// remesh/projection.h for its properties): SurfaceLocations refer to the faces of the M passed
-// in (or of ref.mesh()), which must be kept to use them.
+// N the normals of M at each vertex's SurfaceLocation, so the density grows with curvature.
+// Choices (the paper places particles and triangulates them, Lai et al. 2007; docs/isotropic.md):
+//   - Instead, the incremental scheme of Botsch & Kobbelt 2004 in the Eq. 1 metric: split above
+//     4/3 L, collapse below 4/5 L, flip towards valence 6 (4 on the boundary), tangential
+//     relaxation, projection onto M. Features and boundaries are kept (corners fixed, curve
+//     vertices slide along the input feature polylines).
+//   - Resolution control: L from the metric area (A = (sqrt(3)/2) N L^2), corrected by
+//     L *= sqrt(V/N) in short rounds; a count-fixing pass collapses the shortest / splits the
+//     longest edges until |V - N| <= 1% N; then flip/relax iterations that keep the count.
 #pragma once
 
 #include "remesh/local_updates.h"
@@ -32,34 +26,32 @@
 namespace qc {
 
 struct IsotropicOptions {
-  /// Requested vertex count N (result within +-tolerance). 0: use target_edge_length.
+  /// Requested vertex count N (result within +-tolerance). 0: keep M's vertex count.
   int target_vertices = 0;
-  /// Target Eq. 1 edge length as a fraction of the bounding-box diagonal, used when
-  /// target_vertices == 0. 0 with target_vertices == 0: keep M's vertex count.
-  double target_edge_length = 0.0;
-  /// omega of Eq. 1 as a fraction of the bounding-box diagonal (omega_abs = omega * diag).
+  /// omega of Eq. 1 as a fraction of the bounding-box diagonal (omega_abs = omega_rel_diag * diag).
   /// 0 = uniform density; the paper's feature-sensitive examples use 0.1.
-  double omega = 0.0;
+  double omega_rel_diag = 0.0;
   /// Botsch-Kobbelt iterations at the initial target length.
   int iterations = 8;
   /// Correction rounds of L *= sqrt(V/N) (stop early once within tolerance), and iterations per round.
   int correction_rounds = 4;
   int correction_iterations = 3;
-  /// Relative vertex-count tolerance the result must meet (the issue asks for 3%).
+  /// Relative vertex-count tolerance the result must meet.
   double tolerance = 0.03;
   /// Flip/relax iterations after the count-fixing pass (the vertex count no longer changes).
   int final_iterations = 3;
-  /// Feature detection on M (dihedral angle in degrees; the features issue default) and the turn
-  /// angle above which a curve vertex is a corner (see ReferenceOptions).
+  /// Feature detection on M (dihedral angle in degrees, as FeatureOptions) and the turn angle
+  /// above which a curve vertex is a corner (see ReferenceOptions).
   double feature_angle_deg = 35.0;
   double curve_corner_angle_deg = 20.0;
   bool boundaries_are_features = true;
   /// Non-boundary feature curves shorter than this many target edge lengths are ignored (noise on
   /// scanned meshes; see ReferenceOptions::min_curve_length). 0 = keep all.
-  double min_feature_curve_length = 1.5;
-  /// Scale of the corner test of curve turns, in target edge lengths (ReferenceOptions::corner_scale).
+  double min_feature_curve_rel_edge = 1.5;
+  /// Scale of the corner test of curve turns, in target edge lengths
+  /// (ReferenceOptions::corner_scale_length).
   /// 0 = adjacent input edges only.
-  double corner_scale = 0.5;
+  double corner_scale_rel_edge = 0.5;
   /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
   /// depend on it (moves go by vertex colour).
   int threads = 1;
@@ -67,10 +59,10 @@ struct IsotropicOptions {
   double relax_damping = 1.0;
   /// Fold-over limit of every local update (degrees of normal rotation).
   double max_normal_angle_deg = 60.0;
-  /// Fidelity limit of collapses, flips and relaxation moves, fraction of the bounding-box
-  /// diagonal: changed triangles' centroids and new edges' midpoints stay this close to M, and the
-  /// removed/moved vertex's old position stays this close to the new triangles (two-sided, half
-  /// of the issue's 0.2% Hausdorff bound). 0 = no limit. The limit used is
+  /// Fidelity limit of collapses, flips and relaxation moves: changed triangles' centroids and new
+  /// edges' midpoints stay this close to M, and the removed/moved vertex's old position stays this
+  /// close to the new triangles (two-sided, half of a 0.2% Hausdorff target). _rel_diag: fraction
+  /// of the bounding-box diagonal (0 = no limit); _rel_edge: multiple of L. The limit used is
   /// max(max_surface_distance_rel_diag * diag, max_surface_distance_rel_edge * L): at coarse resolutions
   /// the chord error of any mesh with edge length L exceeds the first term everywhere, so only
   /// regions with a curvature radius below ~L (thin tips, tight fillets) are protected.
@@ -96,7 +88,7 @@ struct IsotropicStats {
   int target_vertices = 0;             // N actually aimed at
   int vertices = 0, faces = 0;         // result
   double diagonal = 0;                 // of M
-  double omega_abs = 0;                // omega * diagonal
+  double omega_abs = 0;                // omega_rel_diag * diagonal
   double metric_area = 0;              // Eq. 1 area of M (= area for omega = 0)
   double initial_length = 0, final_length = 0;
   int feature_edges = 0, corners = 0;  // of the result
@@ -119,11 +111,11 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
                                  Progress* progress = nullptr);
 
 /// Euclidean estimate of the target edge length L for `options` on `input` (from the area and
-/// target_vertices, or target_edge_length, or M's vertex count), A = (sqrt(3)/2) N L^2.
+/// target_vertices or M's vertex count), A = (sqrt(3)/2) N L^2.
 double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options);
 
 /// The reference-surface options the isotropic stage uses on `input`: its feature angle, corner
-/// turn angle and boundaries, and min_curve_length = min_feature_curve_length * estimated L (noisy
+/// turn angle and boundaries, and min_curve_length = min_feature_curve_rel_edge * estimated L (noisy
 /// short feature chains are dropped at the scale of the output).
 ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options);
 

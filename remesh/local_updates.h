@@ -52,8 +52,8 @@ struct CollapseOptions {
   /// Fold-over test: largest allowed rotation of a surviving triangle's normal (degrees).
   double max_normal_angle_deg = 60.0;
   /// Fidelity test (needs `surface`): the centroid of every changed triangle and the midpoint of
-  /// every new edge must lie within this distance of M (length units), so that collapses cannot
-  /// cut off thin tips or flatten creases. inf = no test.
+  /// every new edge must lie within this absolute distance of M (length units), so that collapses
+  /// cannot cut off thin tips or flatten creases. inf = no test.
   double max_surface_distance_length = std::numeric_limits<double>::infinity();
   const ReferenceSurface* surface = nullptr;
 };
@@ -93,7 +93,7 @@ struct FlipOptions {
   double max_normal_angle_deg = 60.0;  // fold-over: new triangles vs the old mean normal
   double max_dihedral_deg = 60.0;      // reject if the new pair is creased more than this and more than the old pair
   /// Fidelity test as in CollapseOptions: the new edge's midpoint and the new triangles' centroids
-  /// within this distance of M (needs `surface`). inf = no test.
+  /// within this absolute distance of M (length units; needs `surface`). inf = no test.
   double max_surface_distance_length = std::numeric_limits<double>::infinity();
   const ReferenceSurface* surface = nullptr;
 };
@@ -110,13 +110,13 @@ struct RelaxOptions {
   double damping = 1.0;                // lambda in p += lambda (I - n n^T)(c - p), in (0, 1]
   double max_normal_angle_deg = 60.0;  // fold-over test for the moved vertex's triangles
   /// Fidelity test: the centroids of the moved vertex's triangles and its edges' midpoints stay
-  /// within this distance of M (length units); stops the slow shrinking of thin tips by repeated
+  /// within this absolute distance of M (length units); stops the slow shrinking of thin tips by repeated
   /// smoothing. inf = no test.
   double max_surface_distance_length = std::numeric_limits<double>::infinity();
   /// With a drift account (move_vertex's `unchecked`): moves whose accumulated length since the
   /// vertex's last fidelity test stays below this skip the test (length units; 0 = test every
   /// move). The late relaxation passes move vertices by small fractions of the limit, and the test
-  /// (a dozen BVH queries per move) was half of the isotropic stage's time.
+  /// costs a dozen BVH queries per move (docs/isotropic.md).
   double fidelity_slack = 0.0;
   ProjectionOptions projection;
 };

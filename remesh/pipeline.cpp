@@ -152,15 +152,15 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     iso.target_vertices = std::max(4, static_cast<int>(std::lround(cage_target / faces_per_vertex)));
 
   // Reference surface: BVH, features (with sharp turns as corners), feature-segment BVH. Feature
-  // chains shorter than isotropic.min_feature_curve_length target edges are dropped, as in the
+  // chains shorter than isotropic.min_feature_curve_rel_edge target edges are dropped, as in the
   // isotropic stage alone: the dihedral test marks many short noisy chains on scans and fine
   // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
   ReferenceOptions refo = o.reference;
   const double target_length = estimate_edge_length(M, iso);
-  if (refo.min_curve_length <= 0 && iso.min_feature_curve_length > 0)
-    refo.min_curve_length = iso.min_feature_curve_length * target_length;
-  if (refo.corner_scale <= 0) refo.corner_scale = iso.corner_scale * target_length;
+  if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
+    refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
+  if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
   ReferenceSurface ref(M, refo);
   R.features = ref.features().num_feature_edges;
   R.corners = 0;
@@ -332,7 +332,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   j["options"] = {{"target_faces", o.target_faces},
                   {"faces_per_isotropic_vertex", faces_per_isotropic_vertex(o)},
                   {"feature_angle_deg", o.reference.features.angle_deg},
-                  {"omega", o.isotropic.omega},
+                  {"omega", o.isotropic.omega_rel_diag},
                   {"iterations", effective_alignment_iterations(o)},
                   {"postprocess", o.postprocess},
                   {"pure_quad", o.pure_quad},

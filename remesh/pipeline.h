@@ -19,9 +19,9 @@
 // postprocess.h): the T-vertex extension of §3.4.2 adds a share of faces that the extracted
 // count cannot predict.
 //
-// Features: the reference drops feature chains shorter than isotropic.min_feature_curve_length
+// Features: the reference drops feature chains shorter than isotropic.min_feature_curve_rel_edge
 // target edge lengths and makes a curve turn a corner only when it shows at half a target edge
-// length (ReferenceOptions::corner_scale), as the isotropic stage alone does.
+// length (ReferenceOptions::corner_scale_length), as the isotropic stage alone does.
 // Deterministic: the same M and options give the same result for any thread count.
 #pragma once
 

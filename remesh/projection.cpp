@@ -255,8 +255,8 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0) drop_short_curves(options.min_curve_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
-  // corner_scale > 0 the turn must also show at that scale (the directions to the curve points
-  // corner_scale away on both sides): zigzags of a noisy curve turn sharply at every vertex but
+  // corner_scale_length > 0 the turn must also show at that scale (the directions to the curve
+  // points corner_scale_length away on both sides): zigzags of a noisy curve turn sharply at every vertex but
   // not at the scale of the output mesh.
   const double cos_turn = std::cos(options.curve_corner_angle_deg * M_PI / 180.0);
   auto curve_neighbours = [&](VertexHandle v, VertexHandle out[2]) {
@@ -296,8 +296,9 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
     if (curve_neighbours(v, nb) != 2) continue;
     const Vec3d p = m.point(v);
     if (!turns_more(p - m.point(nb[0]), m.point(nb[1]) - p)) continue;
-    if (options.corner_scale > 0) {
-      const auto a = point_along(v, nb[0], options.corner_scale), b = point_along(v, nb[1], options.corner_scale);
+    if (options.corner_scale_length > 0) {
+      const auto a = point_along(v, nb[0], options.corner_scale_length),
+                 b = point_along(v, nb[1], options.corner_scale_length);
       if (!a || !b || !turns_more(p - *a, *b - p)) continue;
     }
     new_corners.push_back(v.idx());
@@ -377,7 +378,7 @@ TriMesh make_working_mesh(const ReferenceSurface& ref) {
   for (auto f : m.all_faces()) deleted = deleted || m.status(f).deleted();
   if (!deleted) {
     // M' takes M's connectivity arrays as they are (handles of M' = handles of M; OpenMesh's
-    // add_face, which the general path below calls per face, was most of the copy's cost).
+    // add_face, which the general path below calls per face, is most of the copy's cost).
     TriMesh out;
     out.assign_connectivity(m);
     const WorkingMeshProps P = WorkingMeshProps::get_or_add(out);

@@ -84,7 +84,7 @@ struct ReferenceOptions {
   /// curve_corner_angle_deg between the points this far along it on both sides, so that the
   /// zigzags of noisy curves do not pin vertices; nor does a turn closer than this to a curve end
   /// or junction. The remesher uses half its target edge length.
-  double corner_scale = 0.0;
+  double corner_scale_length = 0.0;
   /// Feature curves (chains of feature edges between corners, or closed loops) that contain no
   /// boundary edge and are shorter than this (length units) are ignored: on scanned meshes the
   /// dihedral-angle test marks short noisy chains that would pin M' vertices. 0 = keep all.

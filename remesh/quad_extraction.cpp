@@ -171,8 +171,8 @@ bool Extractor::quad_score(int ei, double& score) {
 }
 
 // Pass 1: triangle pairs -> quads, as a greedy maximum-weight matching of the triangle pairs
-// across the diagonals. Best-scored pairs are merged first, so good quads are never blocked by a
-// poor neighbour taken earlier (most-diagonal-first did exactly that).
+// across the diagonals. Best-scored pairs are merged first, so a good quad is never blocked by a
+// poor neighbour that a most-diagonal-first order would take before it.
 void Extractor::pair_triangles() {
   std::vector<Cand> cands;
   for (int ei : order) {

@@ -5,8 +5,8 @@
 // their bounding box and whose faces follow their smallest vertex index. Every alignment pass
 // reads a vertex's 1-ring, its neighbours' frames and the halfedges between them; in the order
 // the isotropic stage leaves (that of M plus splits appended at the end, or random for a generated
-// Delaunay mesh) those are scattered over a working set larger than L2. Measured on the generated
-// 10k torus (bench_remesh BM_AlignTorus10k, 1 thread): 2.2–2.5 s -> 1.9 s.
+// Delaunay mesh) those are scattered over a working set larger than L2 (the alignment's speed-up:
+// docs/isotropic.md).
 //
 // Carried over: positions, vertex normals, and the M' properties of remesh/projection.h
 // (prop::kSurfaceLocation, prop::kFeatureVertex, prop::kFeatureEdge) when present. Other

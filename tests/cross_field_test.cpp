@@ -166,11 +166,11 @@ TEST(CrossField, WeakAnisotropyExponentKeepsTheFieldOnThePrincipalDirectionsNear
   std::printf("ellipsoid within 0.5 of an umbilic: %.2f deg (exponent 1: %.2f), beyond 1.0: %.3f (%.3f), "
               "singularities %d (%d)\n", near_new.mean, near_old.mean, far_new.mean, far_old.mean,
               st_new.singularities, st_old.singularities);
-  EXPECT_LT(near_new.mean, 3.2);                  // measured 2.88°
-  EXPECT_GT(near_old.mean, near_new.mean + 0.5);  // measured 3.74° with exponent 1
-  EXPECT_LT(far_new.mean, 0.15);                  // measured 0.080° (0.088° with exponent 1)
+  EXPECT_LT(near_new.mean, 3.2);                  // 2.88° on this mesh
+  EXPECT_GT(near_old.mean, near_new.mean + 0.5);  // 3.74° with exponent 1
+  EXPECT_LT(far_new.mean, 0.15);                  // 0.080° (0.088° with exponent 1)
   EXPECT_EQ(st_new.index_sum, 8);
-  EXPECT_LE(st_new.singularities, 8);             // measured 8 (exponent 1: 10)
+  EXPECT_LE(st_new.singularities, 8);             // 8 (exponent 1: 10)
 }
 
 TEST(CrossField, SharpBoxFollowsFeatureEdgesAndIndexSumIsEight) {

@@ -126,7 +126,7 @@ TEST(IsotropicRemesh, OmegaConcentratesVerticesWhereCurved) {
   auto ratio = [&](double omega, double* uniformity) {
     IsotropicOptions o;
     o.target_vertices = 2500;
-    o.omega = omega;
+    o.omega_rel_diag = omega;
     const IsotropicResult r = isotropic_remesh(shape.mesh, o);
     EXPECT_NEAR(r.mesh.n_vertices(), 2500, 0.03 * 2500);
     std::vector<std::pair<double, double>> eh;  // (curvature, length)
@@ -164,7 +164,7 @@ TEST(IsotropicRemesh, OmegaOnNoisyNormalsStillHitsTheCount) {
   AnalyticShape s = make_ellipsoid(1.0, 0.8, 0.6, so);
   IsotropicOptions o;
   o.target_vertices = 1500;
-  o.omega = 0.1;
+  o.omega_rel_diag = 0.1;
   const IsotropicResult r = isotropic_remesh(s.mesh, o);
   EXPECT_NEAR(r.stats.vertices, 1500, 0.03 * 1500);
   EXPECT_LE(r.stats.passes.size(), 24u);
@@ -220,9 +220,9 @@ TEST(IsotropicRemesh, RejectsBadOptionsAndEmptyInput) {
   o.target_vertices = 2;
   EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
   o.target_vertices = 100;
-  o.omega = -1;
+  o.omega_rel_diag = -1;
   EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
-  o.omega = 0;
+  o.omega_rel_diag = 0;
   o.tolerance = 0;
   EXPECT_THROW(isotropic_remesh(torus, o), UsageError);
 }

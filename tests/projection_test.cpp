@@ -196,14 +196,14 @@ TEST(ReferenceSurface, CornerScaleIgnoresZigzagsButKeepsRealCorners) {
   o.features.boundaries_are_features = false;
   {
     // Adjacent edges only: every inner vertex of the staircase turns by 45° and is a corner.
-    o.corner_scale = 0;
+    o.corner_scale_length = 0;
     ReferenceSurface ref(a.mesh, a.features, o);
     EXPECT_EQ(ref.features().num_corners, 4 + 11 + 1);
     EXPECT_EQ(ref.features().vertex[a.knee.idx()], kFeatureCorner);
   }
   {
     // At the scale of three edges the staircase is straight (slope 1/2); the knee of the L stays.
-    o.corner_scale = 3.0;
+    o.corner_scale_length = 3.0;
     ReferenceSurface ref(a.mesh, a.features, o);
     EXPECT_EQ(ref.features().num_corners, 4 + 1);
     EXPECT_EQ(ref.features().vertex[a.knee.idx()], kFeatureCorner);

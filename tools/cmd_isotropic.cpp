@@ -22,7 +22,7 @@ int run(const qc::cli::Args& args) {
   qc::IsotropicOptions o;
   o.target_vertices = static_cast<int>(args.get_int("target-vertices", 0, 4, 50'000'000));
   if (!args.has("target-vertices")) throw qc::UsageError("missing --target-vertices N");
-  o.omega = args.get_double("omega", o.omega, 0.0, 10.0);
+  o.omega_rel_diag = args.get_double("omega", o.omega_rel_diag, 0.0, 10.0);
   o.feature_angle_deg = args.get_double("feature-angle", o.feature_angle_deg, 0.0, 180.0);
   o.iterations = static_cast<int>(args.get_int("iterations", o.iterations, 0, 1000));
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
@@ -46,7 +46,7 @@ int run(const qc::cli::Args& args) {
     j["input"] = in;
     j["output"] = *out;
     j["options"] = {{"target_vertices", o.target_vertices},
-                    {"omega", o.omega},
+                    {"omega", o.omega_rel_diag},
                     {"feature_angle_deg", o.feature_angle_deg},
                     {"iterations", o.iterations}};
     j["stats"] = r.stats;

@@ -36,7 +36,7 @@ int run(const Args& args) {
 
   RemeshOptions o;
   o.target_faces = static_cast<int>(args.get_int("target-faces", 0, 0, 100000000));
-  o.isotropic.omega = args.get_double("omega", o.isotropic.omega, 0.0, 10.0);
+  o.isotropic.omega_rel_diag = args.get_double("omega", o.isotropic.omega_rel_diag, 0.0, 10.0);
   if (args.has("iterations")) {  // also with --no-post (RemeshOptions::no_post_alignment_iterations)
     o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
     o.no_post_alignment_iterations = 0;

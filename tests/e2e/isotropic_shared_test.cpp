@@ -54,23 +54,23 @@ void run_case(const Case& c, bool check_features) {
 }  // namespace
 
 // Targets: at 6000 vertices the tight fillets of rockerarm/camelhead cannot satisfy both the 0.2%
-// Hausdorff bound and the 30-degree quality bound with a uniform density (measured: 1.9% of the
-// triangles below 30 degrees at 0.17% Hausdorff); at 10000 both hold.
+// Hausdorff bound and the 30-degree quality bound with a uniform density (1.9% of the triangles
+// below 30 degrees at 0.17% Hausdorff); at 10000 both hold.
 TEST(IsotropicShared, Rockerarm) { run_case({"rockerarm.off", 10000}, false); }
 TEST(IsotropicShared, Fertility) { run_case({"fertility.off", 10000}, false); }
 TEST(IsotropicShared, FandiskFeatures) { run_case({"fandisk.off", 8000}, true); }
 TEST(IsotropicShared, CamelheadOpenBoundary) { run_case({"camelhead.off", 10000}, false); }
 
 // Eq. 1 with omega = 0.1 on a scan: halving an edge does not halve the normal term of noisy
-// normals, so without the split floor (kMinSplitLength in isotropic_remesh.cpp) splitting ran
-// away (bunny at 10000 vertices: over 5 minutes), and a fixed correction gain oscillated between
-// 0.6x and 1.7x the count. Measured now: 21 passes, ~8 s.
+// normals, so without the split floor (kMinSplitLength in isotropic_remesh.cpp) splitting runs
+// away (bunny at 10000 vertices: over 5 minutes), and a fixed correction gain oscillates between
+// 0.6x and 1.7x the count. With both: 21 passes, ~8 s.
 TEST(IsotropicShared, BunnyOmegaCountControl) {
   QC_REQUIRE_SHARED(path, "meshes/bunny.off");
   const TriMesh input = load_trimesh(path.string());
   IsotropicOptions o;
   o.target_vertices = 10000;
-  o.omega = 0.1;
+  o.omega_rel_diag = 0.1;
   const IsotropicResult r = isotropic_remesh(input, o);
   int max_vertices = 0;
   for (const auto& p : r.stats.passes) max_vertices = std::max(max_vertices, p.vertices);
