@@ -13,7 +13,7 @@ baseline binary run interleaved, and trust callgrind instruction counts for smal
       [--mesh FILE:TARGET_FACES ...] [--quadcage build/bin/quadcage] [--torus] [--no-post]
 
 --mesh adds real meshes: `quadcage remesh FILE --target-faces N --threads T --report` (the default
-pipeline: 50 alignment iterations; --no-post runs 70, see RemeshOptions::no_post_alignment_iterations),
+pipeline: 50 alignment iterations; --no-post runs 70, see remesh_preset in remesh/pipeline.h),
 timing the alignment stage of the report (its seconds, phases and M' vertex count); the torus
 benchmark is then skipped unless --torus is given. --target-faces 13000 gives an M' of about 10k
 vertices (9500 with --no-post), the paper's "most models are initially remeshed to 10,000

@@ -19,7 +19,7 @@ MODELS = [
     ("fandisk", "fandisk.off", 6000, None),
     ("bunny", "bunny.off", 10000, None),
     ("camelhead", "camelhead.off", 8000, None),
-    ("igea", "igea.ply", 20000, None),  # issue 6's large benchmark (134k input vertices)
+    ("igea", "igea.ply", 20000, None),  # the large benchmark (134k input vertices)
 ]
 
 def run(cmd):

@@ -1,4 +1,4 @@
-// quadcage Python module (issue 10): NumPy in, NumPy/lists out, around the C++ pipeline.
+// quadcage Python module: NumPy in, NumPy/lists out, around the C++ pipeline.
 //
 //   remesh(V, F, ...)            triangle mesh -> quad-dominant cage (remesh/pipeline.h, paper Fig. 4)
 //   subdivide(V, faces, ...)     T-vertex-aware Catmull-Clark (subdiv/catmull_clark.h, paper §5)
@@ -62,7 +62,7 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
                      std::optional<int> iterations, bool post, double feature_angle, int threads,
                      bool return_stats) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
-  RemeshOptions o;
+  RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
   if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
   if (!std::isfinite(omega) || omega < 0) throw UsageError("omega must be finite and >= 0");
   if (iterations && *iterations < 0) throw UsageError("iterations must be >= 0");
@@ -71,11 +71,7 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   if (threads < 0) throw UsageError("threads must be >= 0");
   o.target_faces = target_faces;
   o.isotropic.omega = omega;
-  if (iterations) {  // also with post = False (RemeshOptions::no_post_alignment_iterations)
-    o.alignment.iterations = *iterations;
-    o.no_post_alignment_iterations = 0;
-  }
-  o.postprocess = post;
+  if (iterations) o.alignment.iterations = *iterations;
   o.reference.features.angle_deg = feature_angle;
   o.threads = threads;
 

@@ -86,7 +86,7 @@ struct CrossFieldOptions {
   /// and revolution surface unchanged within noise). On the shared (scanned) meshes with
   /// post-processing 0.3 made the angle deviation worse on 7 of 10 models (mean 2.87° -> 2.94°) and
   /// camelhead's Hausdorff 0.375% -> 0.573%: their weak-anisotropy directions are noise. So the
-  /// default stays 1; remesh() uses RemeshOptions::no_post_weak_anisotropy_exponent (0.3) without
+  /// default stays 1; remesh_preset(PostMode::None) (pipeline.h) sets 0.3, without
   /// post-processing. docs/field.md, docs/alignment.md (session 8).
   double weak_anisotropy_exponent = 1.0;
   /// Fix vertices on feature/boundary curves to the curve tangent (hard constraints).

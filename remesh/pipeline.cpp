@@ -62,8 +62,8 @@ void collect_tags(RemeshResult& R) {
 }  // namespace
 
 namespace {
-// Safety net for the two-outcome rule (issue 9): the local updates should keep the cage manifold,
-// but if an index-level non-manifold edge (two faces using the same vertex pair twice, e.g. after
+// Safety net (the output is a manifold cage or an error): the local updates should keep the cage
+// manifold, but if an index-level non-manifold edge (two faces using the same vertex pair twice, e.g. after
 // a collapse created a multi-edge) reaches the output, the cage goes through input repair
 // (core/repair.h), which splits it into manifold pieces. Crease and T-vertex tags follow the
 // vertices through prop::kInputIndex. Counted in RemeshResult::repaired_nonmanifold_edges.
@@ -104,24 +104,23 @@ void ensure_manifold_output(RemeshResult& R) {
 }
 }  // namespace
 
-namespace {
-/// RemeshOptions::faces_per_isotropic_vertex, with 0 resolved to the calibrated ratio.
-double faces_per_isotropic_vertex(const RemeshOptions& o) {
-  if (o.faces_per_isotropic_vertex > 0) return o.faces_per_isotropic_vertex;
-  return o.postprocess ? kFacesPerIsotropicVertexPost : kFacesPerIsotropicVertexNoPost;
+RemeshOptions remesh_preset(PostMode mode) {
+  RemeshOptions o;
+  if (mode == PostMode::None) {
+    o.postprocess = false;
+    o.faces_per_isotropic_vertex = kFacesPerIsotropicVertexNoPost;
+    o.field.weak_anisotropy_exponent = 0.3;
+    o.alignment.iterations = 70;
+    o.extraction.absorb_max_corner_dev_deg = QuadExtractionOptions{}.absorb_max_corner_dev_deg;
+  }
+  return o;
 }
-/// AlignmentOptions::iterations as remesh() runs it (RemeshOptions::no_post_alignment_iterations).
-int effective_alignment_iterations(const RemeshOptions& o) {
-  return !o.postprocess && o.no_post_alignment_iterations > 0 ? o.no_post_alignment_iterations
-                                                              : o.alignment.iterations;
-}
-}  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
-  if (!(o.faces_per_isotropic_vertex >= 0)) throw UsageError("faces_per_isotropic_vertex must be >= 0");
-  const double faces_per_vertex = faces_per_isotropic_vertex(o);
+  if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
+  const double faces_per_vertex = o.faces_per_isotropic_vertex;
   if (o.max_faces > 0) {
     // Estimated output faces: the target, or the isotropic stage's own resolution.
     const double faces = o.target_faces > 0 ? double(o.target_faces)
@@ -169,19 +168,11 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   // §3.1 cross field on M.
   progress_stage(progress, "cross field", 0);
-  // Without post-processing, umbilic regions keep more of their principal directions
-  // (RemeshOptions::no_post_weak_anisotropy_exponent; docs/alignment.md, session 8).
-  CrossFieldOptions field_options = o.field;
-  if (!o.postprocess && o.no_post_weak_anisotropy_exponent > 0)
-    field_options.weak_anisotropy_exponent = o.no_post_weak_anisotropy_exponent;
-  CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
+  CrossField field = compute_cross_field(M, ref.features(), o.field, &R.field);
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
   align.threads = o.threads;
-  // Without post-processing the alignment's result is final: it runs longer
-  // (RemeshOptions::no_post_alignment_iterations; docs/alignment.md, session 9).
-  align.iterations = effective_alignment_iterations(o);
 
   TriMesh Mp;
   QuadExtractionResult Q;
@@ -201,12 +192,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
     // §3.4 quad extraction.
     progress_stage(progress, "extract", 0);
-    // Pass 3 (T-quad absorption of leftover triangles) only without post-processing: its merging
-    // and T-vertex extension (§3.4.1, §3.4.2) treat them better (torus with post-processing: 93.6%
-    // quads, 2.50° without pass 3, 91.4%, 2.67° with it; docs/alignment.md, session 7).
-    QuadExtractionOptions extraction = o.extraction;
-    if (o.postprocess) extraction.absorb_max_corner_dev_deg = 0;
-    Q = extract_quads(Mp, edge_deviations(Mp, field, ref.surface(), align.threads), extraction);
+    Q = extract_quads(Mp, edge_deviations(Mp, field, ref.surface(), align.threads), o.extraction);
     R.extraction = Q.stats;
     add_time(R, "extraction", clock.lap());
 
@@ -214,27 +200,26 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.tags = std::move(Q.tags);
     int faces = Q.stats.faces, natural_faces = Q.stats.faces;
 
-    // §3.4.1, §3.4.2 post-processing.
+    // §3.4.1, §3.4.2 post-processing: the structural phases, on every run (the re-run repeats
+    // them on its own cage). The smoothing phases change no count: they run once on the final
+    // cage below.
     if (o.postprocess) {
-      // The smoothing phases (relaxation, orthogonalization) change no count: they run once on
-      // the final cage below instead of in every run.
-      PostprocessOptions post = o.post;
-      post.target_faces = cage_target;
-      post.relax = post.orthogonalize = false;
+      PostprocessOptions structure = o.post;
+      structure.target_faces = cage_target;
       // A first run whose count is off by more than rerun_adjusted_tolerance is re-run whatever
       // the adjustment does (below): skip it; the output does not change. (With pure_quad the
       // re-run test scales the count by the quad split, so the skip is left out there.)
       if (run == 0 && o.target_faces > 0 && o.rerun_tolerance > 0 && !o.pure_quad)
-        post.adjust_options.skip_beyond = o.rerun_adjusted_tolerance;
-      R.post = qc::postprocess(R.cage, ref.surface(), post, progress);
-      R.post_runs.push_back(R.post);
+        structure.adjust_options.skip_beyond = o.rerun_adjusted_tolerance;
+      const StructureStats& S = R.structure_runs.emplace_back(
+          postprocess_structure(R.cage, ref.surface(), structure, progress));
       R.postprocessed = true;
       collect_tags(R);
       add_time(R, "postprocess", clock.lap());
-      faces = R.post.faces_after;
+      faces = S.faces_after;
       // The count before adjust_face_count: what this resolution gives by itself (the T-vertex
       // extension of §3.4.2 adds up to ~30% to the extracted count).
-      natural_faces = R.post.adjust.faces_before > 0 ? R.post.adjust.faces_before : faces;
+      natural_faces = S.adjust.faces_before > 0 ? S.adjust.faces_before : faces;
     }
 
     // Resolution control: re-run once with the vertex count corrected by the final face count
@@ -255,34 +240,16 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
         std::max(1, R.isotropic.vertices), std::max(1, natural_faces), cage_target));
   }
 
-  // §3.4.2 final relaxation and our orthogonalization, on the final cage only.
+  // §3.4.2 final relaxation, our orthogonalization and fidelity refinement, on the final cage
+  // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing
+  // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
-    PostprocessOptions fin = o.post;
-    fin.merge = fin.split = fin.extend_t_vertices = fin.remove_sequences = false;
-    fin.target_faces = 0;
+    PostprocessOptions smoothing = o.post;
     // The orthogonalization keeps the cage's edges on the cross field (relaxation.h).
-    fin.orthogonalize_options.field = &field;
-    fin.threads = o.threads;  // the orthogonalization's colours (relaxation.h)
-    const PostprocessStats S = qc::postprocess(R.cage, ref.surface(), fin, progress);
-    R.post.relax = S.relax;
-    R.post.relax_iterations = S.relax_iterations;
-    R.post.orthogonalize = S.orthogonalize;
-    R.post.pairing_after_relax = S.pairing_after_relax;
-    R.post.fidelity = S.fidelity;
-    // Folds repaired in the structural run (before the smoothing) and here, after it.
-    R.post.folds.merged += S.folds.merged;
-    R.post.folds.moved += S.folds.moved;
-    R.post.folds.flipped_after = S.folds.flipped_after;
-    R.post.seconds_fidelity = S.seconds_fidelity;
-    R.post.seconds_folds += S.seconds_folds;
-    R.post.seconds_slivers += S.seconds_slivers;
-    R.post.seconds_pairing += S.seconds_pairing;
-    R.post.seconds_relax = S.seconds_relax;
-    R.post.seconds_orthogonalize = S.seconds_orthogonalize;
-    R.post.seconds_total += S.seconds_total;
-    R.post.t_vertices_after = S.t_vertices_after;
-    R.post.quads_after = S.quads_after;
-    R.post.faces_after = S.faces_after;
+    smoothing.orthogonalize_options.field = &field;
+    smoothing.threads = o.threads;  // the orthogonalization's colours (relaxation.h)
+    R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
+    R.smoothed = true;
     collect_tags(R);
     add_time(R, "postprocess", clock.lap());
   }
@@ -316,13 +283,127 @@ std::string summary(const PolyMesh& cage) {
 }
 
 namespace {
-nlohmann::json post_seconds(const PostprocessStats& p) {
-  return {{"merge", p.seconds_merge},   {"split", p.seconds_split},
-          {"extend", p.seconds_extend}, {"remove", p.seconds_remove},
-          {"pairing", p.seconds_pairing}, {"adjust", p.seconds_adjust},
-          {"slivers", p.seconds_slivers}, {"relax", p.seconds_relax},
-          {"orthogonalize", p.seconds_orthogonalize}, {"fidelity", p.seconds_fidelity},
-          {"folds", p.seconds_folds},   {"total", p.seconds_total}};
+nlohmann::json structure_seconds(const StructureStats& p) {
+  return {{"merge", p.seconds_merge},     {"split", p.seconds_split},   {"extend", p.seconds_extend},
+          {"remove", p.seconds_remove},   {"pairing", p.seconds_pairing}, {"adjust", p.seconds_adjust},
+          {"slivers", p.seconds_slivers}, {"folds", p.seconds_folds},   {"total", p.seconds_total}};
+}
+
+nlohmann::json smoothing_seconds(const SmoothingStats& p) {
+  return {{"pairing", p.seconds_pairing}, {"slivers", p.seconds_slivers},
+          {"relax", p.seconds_relax},     {"orthogonalize", p.seconds_orthogonalize},
+          {"fidelity", p.seconds_fidelity}, {"folds", p.seconds_folds},
+          {"total", p.seconds_total}};
+}
+
+nlohmann::json pairing_json(const DefectPairingStats& p) {
+  return {{"defects_before", p.defects_before}, {"defects_after", p.defects_after}, {"regions", p.regions}};
+}
+
+nlohmann::json slivers_json(const SliverStats& p) { return {{"found", p.slivers}, {"dissolved", p.dissolved}}; }
+
+nlohmann::json folds_json(const FoldRepairStats& p) {
+  return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved},
+          {"flipped_after", p.flipped_after}};
+}
+
+nlohmann::json fidelity_json(const FidelityStats& p) {
+  return {{"faces_over_before", p.faces_over_before}, {"faces_over_after", p.faces_over_after},
+          {"sequences", p.sequences},                 {"faces_added", p.faces_added},
+          {"undone", p.undone},                       {"fans_rotated", p.fans_rotated},
+          {"charged_from_reference", p.faces_charged_from_reference}};
+}
+
+/// One run of the structural phases, every phase's figures.
+nlohmann::json structure_json(const StructureStats& s) {
+  return {{"faces_before", s.faces_before},
+          {"faces_after", s.faces_after},
+          {"quads_before", s.quads_before},
+          {"quads_after", s.quads_after},
+          {"t_vertices_before", s.t_vertices_before},
+          {"t_vertices_after", s.t_vertices_after},
+          {"merges", s.merge.merges + s.merge.pair_merges},
+          {"splits", s.split.splits},
+          {"t_extended", s.extend.sequences_extended},
+          {"t_extensions_undone", s.extend.sequences_undone},
+          {"t_removed", s.remove.removed_short + s.remove.removed_close},
+          {"defect_pairing", pairing_json(s.pairing)},
+          {"adjust", {{"faces_before", s.adjust.faces_before}, {"faces_after", s.adjust.faces_after},
+                      {"target", s.adjust.target}, {"within_tolerance", s.adjust.within_tolerance},
+                      {"skipped", s.adjust.skipped}}},
+          {"slivers", slivers_json(s.slivers)},
+          {"folds", folds_json(s.folds)},
+          {"seconds", structure_seconds(s)}};
+}
+
+/// The smoothing phases' figures.
+nlohmann::json smoothing_json(const SmoothingStats& s) {
+  return {{"faces_before", s.faces_before},
+          {"faces_after", s.faces_after},
+          {"relax_iterations", s.relax.iterations},
+          {"defect_pairing", pairing_json(s.pairing)},
+          {"slivers", slivers_json(s.slivers)},
+          {"fidelity", fidelity_json(s.fidelity)},
+          {"folds", folds_json(s.folds)},
+          {"mean_angle_deviation_deg", {{"before_orthogonalize", s.orthogonalize.mean_deviation_before_deg},
+                                        {"after", s.orthogonalize.mean_deviation_after_deg}}},
+          {"seconds", smoothing_seconds(s)}};
+}
+
+/// The "postprocess" summary: the last structural run followed by the smoothing; counts of the
+/// phases that ran in both are summed, before/after figures span both.
+nlohmann::json postprocess_json(const RemeshResult& r) {
+  const StructureStats& p = r.structure_runs.back();
+  const SmoothingStats none;
+  const SmoothingStats& m = r.smoothed ? r.smoothing : none;
+  const bool sm = r.smoothed;
+  FoldRepairStats folds = p.folds;
+  folds.merged += m.folds.merged;
+  folds.moved += m.folds.moved;
+  if (sm) folds.flipped_after = m.folds.flipped_after;
+  SliverStats slivers = p.slivers;
+  slivers.slivers += m.slivers.slivers;
+  slivers.dissolved += m.slivers.dissolved;
+  nlohmann::json pairing = pairing_json(p.pairing);
+  pairing["after_relaxation"] = pairing_json(m.pairing);
+  nlohmann::json j = {
+      {"faces_before", p.faces_before},
+      {"faces_after", sm ? m.faces_after : p.faces_after},
+      {"quads_before", p.quads_before},
+      {"quads_after", sm ? m.quads_after : p.quads_after},
+      {"t_vertices_before", p.t_vertices_before},
+      {"t_vertices_after", sm ? m.t_vertices_after : p.t_vertices_after},
+      {"merges", p.merge.merges + p.merge.pair_merges},
+      {"splits", p.split.splits},
+      {"t_extended", p.extend.sequences_extended},
+      {"t_removed", p.remove.removed_short + p.remove.removed_close},
+      {"relax_iterations", m.relax.iterations},
+      {"target_within_tolerance", p.adjust.within_tolerance},
+      {"t_extensions_undone", p.extend.sequences_undone},
+      {"runs", r.runs},
+      {"fidelity", fidelity_json(m.fidelity)},
+      {"slivers", slivers_json(slivers)},
+      {"folds", folds_json(folds)},
+      {"defect_pairing", pairing},
+      {"mean_angle_deviation_deg", {{"before_orthogonalize", m.orthogonalize.mean_deviation_before_deg},
+                                    {"after", m.orthogonalize.mean_deviation_after_deg}}},
+      {"seconds", {{"merge", p.seconds_merge},
+                   {"split", p.seconds_split},
+                   {"extend", p.seconds_extend},
+                   {"remove", p.seconds_remove},
+                   {"pairing", p.seconds_pairing + m.seconds_pairing},
+                   {"adjust", p.seconds_adjust},
+                   {"slivers", p.seconds_slivers + m.seconds_slivers},
+                   {"relax", m.seconds_relax},
+                   {"orthogonalize", m.seconds_orthogonalize},
+                   {"fidelity", m.seconds_fidelity},
+                   {"folds", p.seconds_folds + m.seconds_folds},
+                   {"total", p.seconds_total + m.seconds_total}}}};
+  nlohmann::json runs = nlohmann::json::array();
+  for (const StructureStats& s : r.structure_runs) runs.push_back(structure_json(s));
+  j["structural_runs"] = runs;
+  if (sm) j["smoothing"] = smoothing_json(r.smoothing);
+  return j;
 }
 }  // namespace
 
@@ -330,14 +411,13 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   using nlohmann::json;
   json j;
   j["options"] = {{"target_faces", o.target_faces},
-                  {"faces_per_isotropic_vertex", faces_per_isotropic_vertex(o)},
+                  {"faces_per_isotropic_vertex", o.faces_per_isotropic_vertex},
                   {"feature_angle_deg", o.reference.features.angle_deg},
                   {"omega", o.isotropic.omega},
-                  {"iterations", effective_alignment_iterations(o)},
+                  {"iterations", o.alignment.iterations},
                   {"postprocess", o.postprocess},
                   {"pure_quad", o.pure_quad},
                   {"guides", o.field.guides.size()},
-                  {"seed", o.seed},
                   {"threads", o.threads}};
   json timings = json::object();
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
@@ -385,38 +465,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                      {"faces", e.faces},               {"quads", e.quads},         {"triangles", e.triangles},
                      {"pentagons", e.pentagons},       {"other", e.other},         {"quad_share", e.quad_share},
                      {"creases", e.creases}};
-  if (r.postprocessed) {
-    const auto& p = r.post;
-    j["postprocess"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
-                        {"quads_before", p.quads_before}, {"quads_after", p.quads_after},
-                        {"t_vertices_before", p.t_vertices_before}, {"t_vertices_after", p.t_vertices_after},
-                        {"merges", p.merges}, {"splits", p.splits}, {"t_extended", p.t_extended},
-                        {"t_removed", p.t_removed}, {"relax_iterations", p.relax_iterations},
-                        {"target_within_tolerance", p.adjust.within_tolerance},
-                        {"t_extensions_undone", p.extend.sequences_undone}, {"runs", r.runs},
-                        {"fidelity", {{"faces_over_before", p.fidelity.faces_over_before},
-                                      {"faces_over_after", p.fidelity.faces_over_after},
-                                      {"sequences", p.fidelity.sequences}, {"faces_added", p.fidelity.faces_added},
-                                      {"undone", p.fidelity.undone}, {"fans_rotated", p.fidelity.fans_rotated},
-                                      {"charged_from_reference", p.fidelity.faces_charged_from_reference}}},
-                        {"slivers", {{"found", p.slivers.slivers}, {"dissolved", p.slivers.dissolved}}},
-                        {"folds", {{"flipped_before", p.folds.flipped_before}, {"merged", p.folds.merged},
-                                   {"moved", p.folds.moved}, {"flipped_after", p.folds.flipped_after}}},
-                        {"defect_pairing", {{"defects_before", p.pairing.defects_before},
-                                            {"defects_after", p.pairing.defects_after},
-                                            {"regions", p.pairing.regions},
-                                            {"after_relaxation", {{"defects_before", p.pairing_after_relax.defects_before},
-                                                                  {"defects_after", p.pairing_after_relax.defects_after},
-                                                                  {"regions", p.pairing_after_relax.regions}}}}},
-                        {"mean_angle_deviation_deg", {{"before_orthogonalize", p.orthogonalize.mean_deviation_before_deg},
-                                                      {"after", p.orthogonalize.mean_deviation_after_deg}}},
-                        {"seconds", post_seconds(p)}};
-    // The structural phases of every run (the re-run of the resolution control repeats them).
-    json runs = json::array();
-    for (const PostprocessStats& s : r.post_runs)
-      runs.push_back({{"faces_before", s.faces_before}, {"faces_after", s.faces_after}, {"seconds", post_seconds(s)}});
-    j["postprocess"]["structural_runs"] = runs;
-  }
+  if (r.postprocessed && !r.structure_runs.empty()) j["postprocess"] = postprocess_json(r);
   if (r.pure_quad_split) {
     const auto& p = r.pure_quad;
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},

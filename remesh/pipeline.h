@@ -1,23 +1,24 @@
 // The remeshing pipeline (Lai, Kobbelt & Hu 2010, Fig. 4): the ONLY place that orders the stages.
 //
 //   M ──features/ReferenceSurface──▶ cross field (§3.1) ──▶ isotropic M' (§3.2, Eq. 1)
-//     ──▶ incremental alignment (§3.3, §4) ──▶ quad extraction (§3.4) ──▶ post-processing (§3.4.1,
-//     §3.4.2; skipped with postprocess = false) ──▶ cage PolyMesh + MeshTags (creases)
+//     ──▶ incremental alignment (§3.3, §4) ──▶ quad extraction (§3.4) ──▶ structural
+//     post-processing (§3.4.1, §3.4.2) ──▶ smoothing post-processing (§3.4.2 relaxation, ours)
+//     ──▶ cage PolyMesh + MeshTags (creases, T-vertices)
 //
 // remesh(M, options, progress) -> RemeshResult {cage, tags, per-stage stats, timings}
-//   M        manifold triangle mesh (e.g. qc::load_trimesh); it must outlive nothing: the result
-//            owns all its data.
-//   options  per-stage option structs with documented defaults (see each stage's header).
+//   M        manifold triangle mesh (e.g. qc::load_trimesh); the result owns all its data.
+//   options  per-stage option structs with documented defaults (see each stage's header);
+//            remesh_preset() gives the two tuned configurations, with and without post-processing.
 //
 // Resolution (target_faces = N > 0): a quad-dominant mesh has about as many faces as vertices,
 // but the alignment stage merges vertices (collapses of §3.3) and extraction leaves some
 // triangles, so the isotropic stage is asked for N / faces_per_isotropic_vertex vertices
-// (calibrated at Table-1 sizes, see docs/postprocess.md "Exact resolution"). Post-processing adjusts
-// the count toward N (adjust_face_count, issue 6). When the final count is still off by more
-// than rerun_tolerance, the isotropic → post-processing stages are re-run once with the vertex
-// count corrected by the count before that adjustment (isotropic_vertices_for_target,
-// postprocess.h): the T-vertex extension of §3.4.2 adds a share of faces that the extracted
-// count cannot predict.
+// (docs/postprocess.md, "Face-count control"). The structural post-processing adjusts the count
+// toward N (adjust_face_count). When the count is still off by more than rerun_tolerance, the
+// isotropic → structural post-processing stages are re-run once with the vertex count corrected
+// by the count before that adjustment (isotropic_vertices_for_target, face_count.h): the T-vertex
+// extension of §3.4.2 adds a share of faces that the extracted count cannot predict. The
+// smoothing phases run once, on the final cage.
 //
 // Features: the reference drops feature chains shorter than isotropic.min_feature_curve_length
 // target edge lengths and makes a curve turn a corner only when it shows at half a target edge
@@ -49,22 +50,21 @@ namespace qc {
 /// shared test meshes' cages, used to aim the cage at target_faces / this.
 inline constexpr double kPureQuadFacesPerFace = 4.05;
 
-/// Measured final faces per isotropic vertex at Table-1 sizes (session 6, with the alignment's
-/// split at 1.6 h): elephant 1.34, fertility 1.32, rockerarm 1.33, hand 1.35, kitten 1.33,
-/// bunny 1.29, camelhead 1.32; tweety 1.16 and fandisk 1.14 (their features keep vertices). The
-/// T-vertex extension of §3.4.2 adds ~30% to the extracted count, which alone is ~0.8 per vertex.
-/// A first run off by more than RemeshOptions::rerun_tolerance is re-run with the measured ratio.
+/// Final faces per isotropic vertex at Table-1 sizes, with and without post-processing (the
+/// T-vertex extension of §3.4.2 adds ~30% to the extracted count); docs/postprocess.md,
+/// "Face-count control", has the figures per mesh.
 inline constexpr double kFacesPerIsotropicVertexPost = 1.3;
 inline constexpr double kFacesPerIsotropicVertexNoPost = 0.8;
 
+/// Options of remesh(). A default-constructed RemeshOptions is remesh_preset(PostMode::Full).
 struct RemeshOptions {
   /// Requested number of output faces; 0 = keep the isotropic stage's own resolution
   /// (isotropic.target_vertices, or M's vertex count when that is 0 too).
   int target_faces = 0;
-  /// Output faces per isotropic vertex, used to choose isotropic.target_vertices from
-  /// target_faces. 0 = calibrated: kFacesPerIsotropicVertexPost with post-processing,
-  /// kFacesPerIsotropicVertexNoPost without (docs/postprocess.md, "Exact resolution").
-  double faces_per_isotropic_vertex = 0;
+  /// Output faces per isotropic vertex (> 0), used to choose isotropic.target_vertices from
+  /// target_faces: kFacesPerIsotropicVertexPost, or kFacesPerIsotropicVertexNoPost in the
+  /// preset without post-processing.
+  double faces_per_isotropic_vertex = kFacesPerIsotropicVertexPost;
   /// Re-run isotropic → post-processing once when the final face count (after post-processing
   /// and its face-count adjustment, or after extraction with postprocess = false) is off by more
   /// than this fraction of target_faces (0 = never re-run). The re-run's vertex count is corrected
@@ -77,23 +77,10 @@ struct RemeshOptions {
   CrossFieldOptions field;          // §3.1 (guides for --guide)
   IsotropicOptions isotropic;       // §3.2 (omega for --omega)
   AlignmentOptions alignment;       // §3.3, §4 (iterations for --iterations)
-  QuadExtractionOptions extraction; // §3.4
+  /// §3.4. Pass 3 (T-quad absorption of leftover triangles) is off with post-processing: its
+  /// merging and T-vertex extension (§3.4.1, §3.4.2) treat those triangles better.
+  QuadExtractionOptions extraction{.absorb_max_corner_dev_deg = 0};
   bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
-  /// With postprocess = false, the §3.1 field uses this CrossFieldOptions::weak_anisotropy_exponent
-  /// instead of field's (0 = keep field's). Generated shapes without post-processing (~900 faces,
-  /// six seeds each): ellipsoid 96.73% / 4.13° -> 96.88% / 3.85° (quads incl. T-quads / alignment
-  /// error), torus 97.49% / 3.33° -> 97.29% / 3.34°, revolution 98.27% / 2.95° -> 98.26% / 2.89°.
-  /// Not with post-processing: worse on the shared meshes (cross_field.h; docs/alignment.md, session 8).
-  double no_post_weak_anisotropy_exponent = 0.3;
-  /// With postprocess = false, the alignment runs this many iterations instead of
-  /// alignment.iterations (0 = keep alignment.iterations; the CLI's --iterations sets 0). Without
-  /// post-processing the alignment's result is final, and its error is still converging at 50
-  /// iterations: generated shapes (~900 faces, six seeds each, quads incl. T-quads / alignment
-  /// error) at 50 / 70 iterations: torus 97.14% / 3.41° -> 97.47% / 3.13°, revolution 98.00% / 2.92°
-  /// -> 98.43% / 2.67°, ellipsoid 96.94% / 3.92° -> 97.00% / 3.69°. With post-processing 70 do
-  /// not pay: fertility, rockerarm, kitten Hausdorff 0.304 / 0.358 / 0.360% -> 0.391 / 0.402 /
-  /// 0.375%, angle deviation mixed, alignment 1.3-2x slower (docs/alignment.md, session 9).
-  int no_post_alignment_iterations = 70;
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
   /// Quad-only output (--pure-quad, remesh/pure_quad.h): after post-processing every face with n
   /// corners becomes n quads. target_faces then counts the split faces (the cage is aimed at
@@ -101,12 +88,25 @@ struct RemeshOptions {
   bool pure_quad = false;
   PureQuadOptions pure;
   int threads = 1;                  // worker threads of the alignment and orthogonalization (0 = hardware)
-  /// Memory guard (issue 9): remesh() refuses, with a UsageError naming the estimate, a run whose
-  /// output (target_faces, or the isotropic resolution when target_faces is 0) would exceed this
-  /// many faces; peak memory is roughly 2 KB per output face. 0 = no limit.
+  /// Memory guard: remesh() refuses, with a UsageError naming the estimate, a run whose output
+  /// (target_faces, or the isotropic resolution when target_faces is 0) would exceed this many
+  /// faces; peak memory is roughly 2 KB per output face. 0 = no limit.
   int max_faces = 5'000'000;
-  std::uint64_t seed = 1;           // reported; no stage draws random numbers at present
 };
+
+/// The two tuned configurations of the pipeline.
+enum class PostMode {
+  Full,  ///< with post-processing (§3.4.1, §3.4.2): RemeshOptions{}
+  None,  ///< without (--no-post): the cage is the quad extraction's result
+};
+
+/// The options of a preset. PostMode::None differs from RemeshOptions{} in what makes the
+/// extraction's cage final (docs/postprocess.md, "Presets"): postprocess = false;
+/// faces_per_isotropic_vertex = kFacesPerIsotropicVertexNoPost; the §3.1 field's
+/// weak_anisotropy_exponent 0.3 (umbilic regions keep more of their principal directions);
+/// 70 alignment iterations (its error is still converging at 50); extraction pass 3 (T-quad
+/// absorption) on at QuadExtractionOptions' default. Set other options on the returned value.
+RemeshOptions remesh_preset(PostMode mode);
 
 struct StageTiming {
   std::string stage;
@@ -123,9 +123,10 @@ struct RemeshResult {
   IsotropicStats isotropic;
   AlignmentStats alignment;
   QuadExtractionStats extraction;
-  bool postprocessed = false;
-  PostprocessStats post;            // the last run's structural phases, then the final smoothing phases
-  std::vector<PostprocessStats> post_runs;  // the structural phases of each run, in order
+  bool postprocessed = false;       // the structural phases ran (postprocess_structure)
+  std::vector<StructureStats> structure_runs;  // the structural phases of each run, in order
+  bool smoothed = false;            // the smoothing phases ran (postprocess_smoothing)
+  SmoothingStats smoothing;         // the smoothing phases, once on the final cage
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)

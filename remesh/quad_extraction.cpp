@@ -240,9 +240,8 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
   const double cos_fold = std::cos(o.max_fold_deg * kPi / 180.0);
 
   // Pass 1: triangle pairs -> quads, as a greedy maximum-weight matching of the triangle pairs.
-  // Each candidate (a diagonal, or in the fill round any interior non-feature edge) is scored by
-  // the merged quad's shape: the largest |corner - 90°| plus how far the removed edge is from a
-  // perfect diagonal (45°). Best-scored pairs are merged first, so good quads are never blocked by
+  // Each candidate diagonal is scored by the merged quad's shape: the largest |corner - 90°| plus
+  // how far the removed edge is from a perfect diagonal (45°). Best-scored pairs are merged first, so good quads are never blocked by
   // a poor neighbour taken earlier (most-diagonal-first did exactly that).
   struct Cand {
     double score;
@@ -303,18 +302,6 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
     }
   };
   run_matching(order, 1e9);
-  if (o.fill_max_corner_dev_deg > 0) {
-    // Fill round: leftover triangle pairs across any interior non-feature edge, when the quad is
-    // close to a rectangle (they would otherwise stay triangles; cf. §3.4.1 merging).
-    std::vector<int> rest;
-    for (auto e : m.edges()) {
-      if (m.status(e).deleted() || is_feature(e) || X.removed[e.idx()]) continue;
-      HalfedgeHandle h = m.halfedge_handle(e, 0), g = m.halfedge_handle(e, 1);
-      if (X.sides[X.find(m.face_handle(h).idx())] != 3 || X.sides[X.find(m.face_handle(g).idx())] != 3) continue;
-      rest.push_back(e.idx());
-    }
-    run_matching(rest, o.fill_max_corner_dev_deg * kPi / 180.0 + 0.5 * kPi / 4);
-  }
 
   // Augmenting paths (our addition to §3.4): the dual graph of a closed triangle mesh is cubic and
   // bridgeless, so a perfect matching of its triangles exists (Petersen); the greedy pass leaves

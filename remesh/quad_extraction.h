@@ -17,8 +17,6 @@
 //     the summed triangle normals) below max_corner_deg, the two triangles folded by less than
 //     max_fold_deg, and no interior vertex left with valence below 3 (valence-2 vertices have no
 //     proper limit in Catmull-Clark, see docs/stack.md).
-//   - Fill round (fill_max_corner_dev_deg > 0): triangles left unpaired are matched the same way
-//     across any interior non-feature edge whose quad has all corners within that of 90°.
 //   - Augmenting paths (augment_max_corner_dev_deg > 0): the triangles pass 1 left single are
 //     re-paired along the shortest alternating path to another single triangle, using only quads
 //     whose corners are all within that of 90° and removing only edges that deviate at least
@@ -56,8 +54,6 @@ struct QuadExtractionOptions {
   double diagonal_min_deg = 25.0;     // deviation above which an edge is a diagonal (degrees)
   double max_corner_deg = 170.0;      // quads: every corner below this (degrees)
   double max_fold_deg = 60.0;         // quads: dihedral between the two triangles below this
-  double fill_max_corner_dev_deg = 0.0;   // fill round: leftover pairs across any interior edge
-                                          // when every corner is within this of 90° (0 = off)
   double augment_max_corner_dev_deg = 45.0;  // augmenting paths: quads with corners within this
                                              // of 90° (0 = off), see the choices above
   double augment_min_deviation_deg = 15.0;   // augmenting paths never remove edges aligned better

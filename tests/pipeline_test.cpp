@@ -60,23 +60,19 @@ CageQuality evaluate(const PolyMesh& cage, const AnalyticShape& s) {
 }
 
 RemeshOptions no_post(int target_faces) {
-  RemeshOptions o;
+  RemeshOptions o = remesh_preset(PostMode::None);
   o.target_faces = target_faces;
-  o.postprocess = false;
   return o;
 }
 
-// Thresholds: the issue asks for >= 97% quads and < 4° mean alignment error with --no-post on an
-// irregular torus, a surface of revolution and an ellipsoid (random Delaunay triangulations).
-// One triangulation's figures move by ±0.3° and ±0.7 points with any change of the alignment
-// (docs/alignment.md, sessions 8 and 9), so each shape is remeshed from three triangulations
-// (seeds +0, +10, +20): the means must meet the issue's targets, every seed a looser floor.
-// Quads count the paper's way: a quad with T-vertices on its sides is a quad (docs/metrics.md).
-// History (seed +0): before the chain relaxation, the §3.3 split at 1.6 h and 50 iterations
-// (session 5): torus 0.831 / 5.57°, revolution 0.862 / 5.11°, ellipsoid 0.832 / 5.74° (plain
-// quad share / error); session 7's extraction pass 3 (T-quad absorption) raised the share incl.
-// T-quads from 93.9 / 94.5 / 92.3% to ~97–98%. The quad share is bounded by the T-vertices a
-// uniform quad size needs: on this torus 72 edges cross the outer equator and 33 the inner one,
+// Targets without post-processing: >= 97% quads and < 4° mean alignment error on an irregular
+// torus, a surface of revolution and an ellipsoid (random Delaunay triangulations). One
+// triangulation's figures move by ±0.3° and ±0.7 points with any change of the alignment
+// (docs/alignment.md), so each shape is remeshed from three triangulations (seeds +0, +10, +20):
+// the means must meet the targets, every seed a looser floor. Quads count the paper's way: a
+// quad with T-vertices on its sides is a quad (docs/metrics.md). Extraction pass 3 (T-quad
+// absorption) carries the share incl. T-quads to ~97–98%. The quad share is bounded by the
+// T-vertices a uniform quad size needs: on this torus 72 edges cross the outer equator and 33 the inner one,
 // so >= 2·39 columns end, each in a pentagon (>= 8.7% of ~890 faces; docs/alignment.md).
 struct NoPostRun {
   double with_t = 0;  // quads incl. T-quads (%)
@@ -138,22 +134,21 @@ TEST(Pipeline, TorusNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_torus(2.0, 0.7, shape_options(seed)); },
       2, "torus");
-  // Session 9 (70 iterations without post-processing, pipeline.h): measured 97.42% / 3.13°
-  // (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94; plain quad share 0.848, 0.869, 0.855);
-  // 50 iterations: 97.52% / 3.36°.
+  // At 70 iterations: 97.42% / 3.13° (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94; plain
+  // quad share 0.848, 0.869, 0.855); 50 iterations: 97.52% / 3.36°.
   expect_no_post_targets(runs, "torus", {.mean_error_deg = 3.4, .seed_with_t = 96.0, .seed_error_deg = 3.6, .seed_quad_share = 0.80});
   for (const NoPostRun& r : runs) {
     EXPECT_GT(r.absorbed, 20);
     EXPECT_NEAR(r.q.faces, 900, 0.35 * 900);
-    EXPECT_EQ(r.iterations, 70u);  // RemeshOptions::no_post_alignment_iterations
+    EXPECT_EQ(r.iterations, 70u);  // remesh_preset(PostMode::None)
   }
 }
 
 TEST(Pipeline, TorusWithPostProcessing) {
-  // Issue 6 asks for a mean edge alignment error <= 3° after post-processing on the generated
-  // torus. Measured 3.94° with the orthogonalization squaring corners only, 2.83° with its
-  // cross-field term (OrthogonalizeOptions::field, weight 1; 3.17° at 0.5, 2.44° at 2), 4.95°
-  // without any orthogonalization. Defect pairing (defect_pairing.h) costs ~0.01° here now.
+  // Target: a mean edge alignment error <= 3° after post-processing on the generated torus:
+  // 3.94° with the orthogonalization squaring corners only, 2.83° with its cross-field term
+  // (OrthogonalizeOptions::field, weight 1; 3.17° at 0.5, 2.44° at 2), 4.95° without any
+  // orthogonalization. Defect pairing (defect_pairing.h) costs ~0.01° here.
   // The face count must be within 5% of the target.
   ShapeOptions so;
   so.samples = 3000;
@@ -173,7 +168,7 @@ TEST(Pipeline, TorusWithPostProcessing) {
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // Merged faces across the fillets of a rounded box made most of the cage's Hausdorff distance
   // (bundled example at 1200 faces: 1.55% with unchecked merges, 0.97% with the check of
-  // MergeOptions::max_surface_distance).
+  // MergeOptions::max_surface_distance_rel_diag).
   ShapeOptions so;
   so.samples = 6000;
   so.seed = 3;
@@ -189,7 +184,7 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // checked, 0.57% unchecked; without it 0.89% and 3.77%).
   o.post.refine = false;
   const double checked = hausdorff(o);
-  o.post.merge_options.max_surface_distance = 0;
+  o.post.merge_options.max_surface_distance_rel_diag = 0;
   const double unchecked = hausdorff(o);
   std::printf("rounded box: Hausdorff %.3f%% with the merge check, %.3f%% without\n", checked, unchecked);
   EXPECT_LT(checked, 1.2);
@@ -200,8 +195,8 @@ TEST(Pipeline, RevolutionSurfaceWithBoundariesNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_revolution_surface(shape_options(seed)); },
       4, "revolution");
-  // Session 9 (70 iterations): measured 98.38% / 2.76° (seeds: 97.36 / 3.13, 98.79 / 2.64,
-  // 98.99 / 2.51; plain quad share 0.881, 0.899, 0.895); 50 iterations: 97.64% / 2.97°.
+  // At 70 iterations: 98.38% / 2.76° (seeds: 97.36 / 3.13, 98.79 / 2.64, 98.99 / 2.51; plain
+  // quad share 0.881, 0.899, 0.895); 50 iterations: 97.64% / 2.97°.
   expect_no_post_targets(runs, "revolution", {.mean_error_deg = 3.0, .seed_with_t = 96.5, .seed_error_deg = 3.4, .seed_quad_share = 0.85});
   for (const NoPostRun& r : runs) EXPECT_GT(r.boundary_edges, 20);  // both boundary loops survive
 }
@@ -210,12 +205,12 @@ TEST(Pipeline, EllipsoidNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_ellipsoid(1.6, 1.0, 0.7, shape_options(seed)); },
       6, "ellipsoid");
-  // Session 8: of the 4.37° on seed 6 then, the computed field was 1.06° off the analytic one at
-  // the edge midpoints (10.6° within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and the edges 3.78°
-  // off the computed field; with the analytic field the cage would have 3.63°. §3.1's smoothing
-  // split each umbilic into two singularities; the weak-anisotropy exponent (pipeline.h,
-  // cross_field.h) narrows that (seed 6: 95.58% / 4.37° -> 97.29% / 3.97°). Session 9 (70
-  // iterations): measured 97.13% / 3.67° (seeds: 96.78 / 3.55, 96.38 / 3.84, 98.23 / 3.62; plain
+  // With the field's default exponent, of 4.37° on seed 6 the computed field was 1.06° off the
+  // analytic one at the edge midpoints (10.6° within 0.2 of the 4 umbilics, 0.08° beyond 1.0) and
+  // the edges 3.78° off the computed field; with the analytic field the cage would have 3.63°.
+  // §3.1's smoothing splits each umbilic into two singularities; the preset's weak-anisotropy
+  // exponent (remesh_preset, cross_field.h) narrows that (seed 6: 95.58% / 4.37° -> 97.29% /
+  // 3.97°). At 70 iterations: 97.13% / 3.67° (seeds: 96.78 / 3.55, 96.38 / 3.84, 98.23 / 3.62; plain
   // quad share 0.868, 0.847, 0.862); 50 iterations: 97.17% / 3.97° (97.32 / 4.01, 97.15 / 3.85,
   // 97.04 / 4.07). The leftover triangles (15-32 per cage, 2-3.5% of the faces), about half near the umbilics, are what keeps
   // the share near 97%; the post-processing removes them.
@@ -230,10 +225,9 @@ TEST(Pipeline, DeterministicAcrossThreadCounts) {
   // Without and with post-processing (whose orthogonalization runs over vertex colours in
   // parallel, relaxation.h).
   for (const bool post : {false, true}) {
-    RemeshOptions o = no_post(500);
-    o.postprocess = post;
+    RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
+    o.target_faces = 500;
     o.alignment.iterations = 15;
-    o.no_post_alignment_iterations = 0;  // keep the 15
     o.threads = 1;
     RemeshResult a = remesh(s.mesh, o);
     o.threads = 2;
@@ -242,7 +236,7 @@ TEST(Pipeline, DeterministicAcrossThreadCounts) {
     ASSERT_EQ(a.cage.n_faces(), b.cage.n_faces()) << post;
     for (auto v : a.cage.vertices()) ASSERT_EQ(a.cage.point(v), b.cage.point(v)) << post;
     if (post) {
-      EXPECT_GT(a.post.orthogonalize.colours, 2);
+      EXPECT_GT(a.smoothing.orthogonalize.colours, 2);
     }
   }
 }
@@ -256,7 +250,7 @@ TEST(Pipeline, RejectsEmptyMeshAndBadOptions) {
   RemeshOptions o;
   o.target_faces = -5;
   EXPECT_THROW(remesh(s.mesh, o), UsageError);
-  // Memory guard (issue 9): an absurd target is refused before any work, with the estimate.
+  // Memory guard: an absurd target is refused before any work, with the estimate.
   o.target_faces = 50'000'000;
   try {
     remesh(s.mesh, o);
@@ -282,7 +276,7 @@ std::string write_torus(const test::TempDir& dir, int samples, std::uint64_t see
   return (dir / "torus.obj").string();
 }
 
-// Without post-processing the alignment runs RemeshOptions::no_post_alignment_iterations (70)
+// Without post-processing the alignment runs remesh_preset(PostMode::None)'s 70 iterations
 // unless --iterations is given; the report's options show the count that ran.
 TEST(RemeshCli, NoPostRunsLongerUnlessIterationsAreGiven) {
   test::TempDir dir;
@@ -391,7 +385,7 @@ TEST(RemeshCli, UsageAndInputErrors) {
 }
 
 TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
-  // Issue 6 --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
+  // --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
   // manifold and closed like the input torus (χ = 0), and a report with the split's counts.
   test::TempDir dir;
   const std::string in = write_torus(dir, 3000, 5);

@@ -1,7 +1,6 @@
-// Tests for remesh/t_vertices: T-vertex detection, edge-sequence extension and removal (§3.4.2),
+// Tests for remesh/post/t_vertices: T-vertex detection, edge-sequence extension and removal (§3.4.2),
 // on hand-built planar cages lying on a planar SurfaceIndex mesh.
 #include "remesh/post/t_vertices.h"
-#include "testing/shapes.h"
 #include "core/surface_index.h"
 #include "support/planar_fixtures.h"
 
@@ -334,56 +333,3 @@ TEST(TVertices, KeepsLongSequencesAndRemovesCrowdedOnes) {
 }
 
 }  // namespace
-
-// CageGeometry starts its walks over M from the cage's prop::kSurfaceLocation when the cage
-// carries it (quad extraction copies M''s): the first query per vertex needs no BVH descent, and
-// the answers are those of a CageGeometry without the property, also from stale locations.
-TEST(CageGeometry, StartsWalksFromTheCagesSurfaceLocations) {
-  qc::ShapeOptions so;
-  so.samples = 1200;
-  so.seed = 3;
-  const qc::AnalyticShape s = qc::make_torus(2.0, 0.7, so);
-  const qc::SurfaceIndex index(s.mesh);
-  PolyMesh plain, tagged;
-  for (PolyMesh* c : {&plain, &tagged}) {
-    PolyMesh& cage = *c;
-    for (auto v : s.mesh.vertices()) cage.add_vertex(s.mesh.point(v));
-    for (auto f : s.mesh.faces()) {
-      std::vector<qc::VertexHandle> vs;
-      for (auto w : s.mesh.fv_range(f)) vs.push_back(qc::VertexHandle(w.idx()));
-      cage.add_face(vs);
-    }
-  }
-  OpenMesh::VPropHandleT<qc::SurfaceLocation> loc;
-  tagged.add_property(loc, qc::prop::kSurfaceLocation);
-  int stale = 0;
-  for (auto v : s.mesh.vertices()) {
-    // A face of v's 1-ring on M, or (every third vertex) a face two rings away: a stale location.
-    auto f = *s.mesh.vf_range(v).begin();
-    if (v.idx() % 3 == 0) {
-      const auto w = s.mesh.to_vertex_handle(s.mesh.halfedge_handle(f));
-      const auto far = s.mesh.to_vertex_handle(s.mesh.halfedge_handle(*s.mesh.vf_range(w).begin()));
-      f = *s.mesh.vf_range(far).begin();
-      ++stale;
-    }
-    tagged.property(loc, qc::VertexHandle(v.idx())).face = qc::FaceHandle(f.idx());
-  }
-  ASSERT_GT(stale, 100);
-  const qc::CageGeometry a(plain, &index), b(tagged, &index);
-  int checked = 0;
-  for (auto v : tagged.vertices()) {
-    ASSERT_FALSE(a.surface_face(v).is_valid());
-    ASSERT_EQ(b.surface_face(v), tagged.property(loc, v).face);
-    const Vec3d na = a.normal(v), nb = b.normal(v);
-    ASSERT_LT((na - nb).norm(), 1e-12) << v.idx();
-    EXPECT_EQ(a.surface_face(v), b.surface_face(v)) << v.idx();
-    ++checked;
-  }
-  EXPECT_EQ(checked, static_cast<int>(s.mesh.n_vertices()));
-  // A face's start: its first corner's (the writers' first corner).
-  for (auto f : tagged.faces()) {
-    const auto first = tagged.from_vertex_handle(tagged.halfedge_handle(f));
-    ASSERT_EQ(b.surface_face(f), b.surface_face(first));
-    ASSERT_TRUE(b.surface_face(f).is_valid());
-  }
-}

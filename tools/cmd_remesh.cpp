@@ -34,16 +34,11 @@ int run(const Args& args) {
   std::string report_path;
   if (auto r = args.value("report")) report_path = *r;
 
-  RemeshOptions o;
+  RemeshOptions o = remesh_preset(args.flag("no-post") ? PostMode::None : PostMode::Full);
   o.target_faces = static_cast<int>(args.get_int("target-faces", 0, 0, 100000000));
   o.isotropic.omega = args.get_double("omega", o.isotropic.omega, 0.0, 10.0);
-  if (args.has("iterations")) {  // also with --no-post (RemeshOptions::no_post_alignment_iterations)
-    o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
-    o.no_post_alignment_iterations = 0;
-  }
-  o.postprocess = !args.flag("no-post");
+  o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
   o.pure_quad = args.flag("pure-quad");
-  o.seed = static_cast<std::uint64_t>(args.get_int("seed", 1, 0, 2147483647L));
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   if (args.flag("aggregation")) o.alignment.aggregation = true;
@@ -81,7 +76,7 @@ int run(const Args& args) {
   if (!quiet) {
     std::cerr << "remesh: " << summary(r.cage) << "; wrote " << out << "\n";
     for (const auto& t : r.timings) std::cerr << "  " << t.stage << ": " << t.seconds << " s\n";
-    // The resolution control (issue 6) reaches ±5% wherever the target leaves room; say so when
+    // The resolution control reaches ±5% wherever the target leaves room; say so when
     // it does not, e.g. 300 faces for an input of 87 pieces.
     const long faces = static_cast<long>(r.cage.n_faces());
     if (o.target_faces > 0 && std::abs(faces - o.target_faces) > o.rerun_tolerance * o.target_faces)
@@ -95,7 +90,7 @@ int run(const Args& args) {
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
      "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] [--pure-quad] "
-     "[--report R.json] [--seed S] [--feature-angle DEG] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
+     "[--report R.json] [--feature-angle DEG] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
      "feature edges are written as `t crease` lines (OBJ). The output is the same, byte for byte, for the\n"
@@ -108,7 +103,6 @@ CommandRegistrar reg(
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
-      {"seed", "S", "seed (no stage is randomized at present; recorded in the report)", "1"},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"threads", "T", "threads of the alignment and the orthogonalization (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},

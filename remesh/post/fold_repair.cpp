@@ -3,7 +3,7 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
-#include "remesh/post/t_vertices.h"
+#include "remesh/post/cage_geometry.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,7 +4,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/mesh_types.h"
-#include "remesh/post/t_vertices.h"
+#include "remesh/post/cage_geometry.h"
 #include "core/constants.h"
 
 #include <algorithm>

@@ -1,105 +1,17 @@
-// T-vertices of a quad-dominant cage (paper §3.4.2) and the corner geometry every post-processing
-// operator shares (§3.4.1: inner angles measured in the tangent plane defined by the local normal).
+// T-vertices of a quad-dominant cage (paper §3.4.2): detection, edge-sequence extension and
+// removal. Corners, their kinds and features as defined in cage_geometry.h.
 //
-// Terms used throughout remesh/postprocess, remesh/t_vertices and remesh/relaxation:
-// - corner: a (face, vertex) pair, addressed by the halfedge h of the face with to_vertex(h) = vertex.
-//   Its inner angle lies in [0, 2π): the counter-clockwise angle, seen from the local normal, from
-//   the next edge to the previous edge of the face.
-// - kinds (CornerOptions): quasi-perpendicular |θ-90°| <= perpendicular_tolerance_deg; flat
-//   |θ-180°| <= flat_tolerance_deg (a T-vertex corner, never penalised, §3.4.1); non-convex
-//   θ > 180° + flat_tolerance_deg; other: everything else.
-// - geometric corners of a face: its non-flat corners. A "regular quad" face has exactly four
-//   geometric corners, all quasi-perpendicular; its flat vertices lie on its four sides.
 // - T-vertex: an interior vertex of valence 3 with exactly one flat corner (the "larger quad" of
 //   §3.4.2); its stem is the one incident edge that does not bound the face with the flat corner.
 // - edge sequence: the chain of edges that starts at a T-vertex with its stem and continues
 //   straight (through the opposite edge) across interior regular vertices (valence 4, four quads).
-//
-// Features: an edge is a feature when the cage carries the named property prop::kFeatureEdge
-// (EPropHandleT<bool>) set to true, or prop::kCreaseSharpness (EPropHandleT<double>) > 0, or when
-// it is a boundary edge. No operator removes a feature edge or moves a vertex off its feature.
 #pragma once
 
-#include "core/mesh_types.h"
-#include "core/surface_index.h"
+#include "remesh/post/cage_geometry.h"
 
 #include <vector>
 
 namespace qc {
-
-/// Corner classification thresholds (§3.4.1). Angles in degrees.
-struct CornerOptions {
-  double perpendicular_tolerance_deg = 25.0;  // quasi-perpendicular: |θ - 90°| <= this
-  double flat_tolerance_deg = 25.0;           // flat (T-vertex corner): |θ - 180°| <= this
-};
-
-enum class CornerKind { Perpendicular, Flat, NonConvex, Other };
-
-CornerKind classify_corner(double angle_rad, const CornerOptions& options);
-
-/// Per-vertex local normals, feature flags and back-projection for a cage whose vertices lie on M.
-/// The normal of a vertex is M's interpolated normal at the closest point (oriented to agree with
-/// the cage's own area-weighted normal); without M (or when M is empty) the cage normal is used.
-/// Normals are cached per vertex; call invalidate() after moving vertices.
-/// Concurrency: the caches are sized for the cage's vertices at construction, so normal(v),
-/// project(p, v) and surface_face(v) may run on several threads at once for different v (each
-/// writes only v's entries; a cached normal is only read). Computing a normal reads the positions
-/// on v's faces, which must not move meanwhile. Vertices added later grow the caches lazily (not
-/// thread-safe).
-class CageGeometry {
- public:
-  CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface);
-
-  Vec3d normal(VertexHandle v) const;
-  /// Inner angle in [0, 2π) of the corner at to_vertex(h) in face(h) (h must not be a boundary halfedge).
-  double corner_angle(HalfedgeHandle h) const;
-  /// Inner angle of the corner at to_vertex(h) if the face had its vertices at the given positions
-  /// (prev, at, next) measured with normal n.
-  static double angle_of(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n);
-
-  /// Tagged feature (prop::kFeatureEdge / prop::kCreaseSharpness) or boundary edge.
-  bool is_feature(EdgeHandle e) const;
-  /// Tagged feature only (boundary edges without a tag are not).
-  bool is_tagged_feature(EdgeHandle e) const;
-  /// Number of incident feature edges (boundary edges count as features).
-  int feature_degree(VertexHandle v) const;
-  /// On a feature: incident feature edge, or prop::kFeatureVertex > 0 when the cage carries it.
-  bool on_feature(VertexHandle v) const { return feature_degree(v) > 0 || feature_kind_prop(v) > 0; }
-  /// prop::kFeatureVertex of v (0 when the property is absent): 1 on a curve, 2 corner.
-  int feature_kind_prop(VertexHandle v) const { return has_fvert_ ? cage_->property(fvert_, v) : 0; }
-
-  /// Closest point on M (identity without M).
-  Vec3d project(const Vec3d& p) const;
-  /// The closest point found by a walk over M (SurfaceIndex::closest_local) from the face of M
-  /// last seen near vertex `near` (its normal or an earlier projection for it), which is then
-  /// updated: for p a short move of `near`. The BVH answers when no face is known yet.
-  Vec3d project(const Vec3d& p, VertexHandle near) const;
-  /// That face of M for v (invalid when none is known yet): a hint for closest_from. A cage that
-  /// carries prop::kSurfaceLocation (faces of `surface`) starts with those faces.
-  FaceHandle surface_face(VertexHandle v) const;
-  /// A face of M near cage face f: surface_face of its first corner (from_vertex of its halfedge,
-  /// the writers' first corner). A start for the exact queries of the face's samples.
-  FaceHandle surface_face(FaceHandle f) const;
-  const SurfaceIndex* surface() const { return surface_; }
-  const PolyMesh& cage() const { return *cage_; }
-
-  void invalidate();
-  /// Forgets the cached normals of v and of its neighbours (the cage normal at a vertex depends
-  /// on its incident faces): call it for every vertex that moved.
-  void invalidate_around(VertexHandle v);
-
- private:
-  const PolyMesh* cage_;
-  const SurfaceIndex* surface_;
-  OpenMesh::EPropHandleT<bool> feature_;
-  OpenMesh::EPropHandleT<double> sharp_;
-  OpenMesh::VPropHandleT<int> fvert_;
-  bool has_feature_ = false, has_sharp_ = false, has_fvert_ = false;
-  mutable std::vector<Vec3d> normals_;
-  mutable std::vector<char> cached_;
-  mutable std::vector<int> hint_;  // per vertex: face of M last found near it, + 1 (0 = none)
-  ClosestPoint closest_near(const Vec3d& p, VertexHandle v) const;
-};
 
 /// One T-vertex: the vertex, the halfedge of its flat corner (to_vertex(flat) = vertex, face(flat) is
 /// the larger face), and its stem (outgoing halfedge of the edge that does not bound that face).
@@ -116,11 +28,6 @@ std::vector<TVertex> find_t_vertices(const CageGeometry& geo, const CornerOption
 /// Writes prop::kTVertex (VPropHandleT<bool>, created when absent) and returns the count.
 int tag_t_vertices(PolyMesh& cage, const SurfaceIndex* surface, const CornerOptions& options);
 
-/// The geometric corners (halfedges with non-flat corners, in face order) of face f.
-std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
-/// True when f has exactly four geometric corners, all quasi-perpendicular.
-bool is_regular_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
-
 // ---------------------------------------------------------------------------------------------
 // Edge-sequence extension (§3.4.2, first half)
 
@@ -132,8 +39,6 @@ struct TExtendOptions {
   double close_fraction = 0.25;
   /// Maximum number of quads split per sequence (0 = no limit other than the face count).
   int max_faces_per_sequence = 0;
-  /// Maximum total number of faces added (0 = no limit). Used by adjust_face_count.
-  int max_total_faces = 0;
   /// An extension that ends neither at another T-vertex (both resolved) nor at the boundary, but
   /// close to a parallel sequence, at an irregular face or a feature, only moves its T-vertex; when
   /// it split more than this many quads it is undone (a runaway row of thinner quads). Ours: without
@@ -167,7 +72,8 @@ struct SequenceStep {
 
 /// Extends one sequence: v must be a T-vertex (flat corner in face(flat)). Returns faces added and
 /// sets *met / *boundary; appends the steps to *steps when given (no garbage collection, so the
-/// handles stay valid). Exposed for adjust_face_count; max_faces 0 = unlimited.
+/// handles stay valid). Exposed for the sequence insertions of face-count control and fidelity
+/// refinement; max_faces 0 = unlimited.
 int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, const TExtendOptions& options,
                         int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps = nullptr);
 
@@ -176,13 +82,12 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
 
 struct TRemoveOptions {
   CornerOptions corners;
-  /// Sequences with fewer edges than this are removed.
+  /// Only sequences whose both ends are T-vertices (or one end on a flat boundary vertex) are
+  /// removable. Sequences with fewer edges than this are removed.
   int min_sequence_edges = 2;
   /// A sequence is removed when its mean distance to the nearest parallel sequence (measured along
   /// the crossing edges) is below close_fraction × the median edge length of the cage.
   double close_fraction = 0.35;
-  /// Only sequences whose both ends are T-vertices (or one end on a flat boundary vertex) are removable.
-  bool allow_boundary_end = true;
 };
 
 struct TRemoveStats {
@@ -219,7 +124,7 @@ bool crossing_is_straight(const PolyMesh& cage, HalfedgeHandle h, const CornerOp
 
 /// Dissolves interior, non-feature vertices of valence 2 with a flat corner whose two faces keep >= 3
 /// vertices (the vertex is collapsed into one neighbour). Returns the number dissolved. No garbage
-/// collection. Valence-2 vertices have no defined limit normal in Catmull-Clark (docs/stack.md).
+/// collection. Valence-2 vertices have no defined limit normal in Catmull-Clark subdivision.
 int dissolve_valence2_vertices(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& options);
 
 }  // namespace qc

@@ -43,10 +43,10 @@ void run_case(const Case& c) {
   QualityOptions qo;
   qo.samples = 20000;
   QualityReport q = compute_quality(raw, index, qo);
-  std::printf("%s: %ld faces, %.1f%% quads (issue: >= 95), %.2f%% incl. T-quads, angle dev %.2f deg, Hausdorff "
-              "%.3f%%, flipped %.2f%%, alignment %.2f s\n",
-              c.file, q.faces, q.quad_pct, q.quad_pct_with_t, q.angle_dev_deg, q.hausdorff_pct, q.flipped_pct,
-              r.alignment.seconds);
+  std::printf("%s: %ld faces, %.1f%% quads, %.2f%% incl. T-quads, angle dev %.2f deg, planarity %.3f deg, "
+              "Hausdorff %.3f%%, flipped %.2f%%, alignment %.2f s\n",
+              c.file, q.faces, q.quad_pct, q.quad_pct_with_t, q.angle_dev_deg, q.planarity_deg, q.hausdorff_pct,
+              q.flipped_pct, r.alignment.seconds);
   EXPECT_GE(q.quad_pct, c.min_quad_pct);
   EXPECT_GE(q.quad_pct_with_t, c.min_quad_with_t_pct);
   EXPECT_LE(q.angle_dev_deg, c.max_angle_dev_deg);

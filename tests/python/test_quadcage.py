@@ -1,4 +1,4 @@
-"""Tests of the quadcage Python module (issue 10), run by ctest (label "python").
+"""Tests of the quadcage Python module, run by ctest (label "python").
 
 Meshes are generated here with NumPy (seeded, deterministic); nothing needs the shared data.
 """
@@ -62,11 +62,11 @@ class RemeshTest(unittest.TestCase):
         V, faces, report = self.out
         check_mesh(self, V, faces)
         quads = sum(1 for f in faces if len(f) == 4)
-        # measured: 236 quads of 299 faces (78.9 %) for this torus (seed 7). Issue 10 asked for 80 %;
-        # the pipeline gives 67-79 % on such coarse generated tori (seeds 1-3: 66.7, 77.2, 68.3 %),
-        # so the bar is 75 %: a regression of the pipeline's quad extraction still fails here.
+        # 236 quads of 299 faces (78.9 %) for this torus (seed 7); the pipeline gives 67-79 % on
+        # such coarse generated tori (seeds 1-3: 66.7, 77.2, 68.3 %, docs/python.md), so the bar
+        # is 75 %: a regression of the pipeline's quad extraction still fails here.
         self.assertGreaterEqual(quads / len(faces), 0.75, f"{quads} quads of {len(faces)} faces")
-        # post-processing adjusts the face count to the target (issue 6: +-5%; allow 15% here)
+        # post-processing adjusts the face count to the target (+-5%; allow 15% here)
         self.assertLess(abs(len(faces) - self.target), 0.15 * self.target, len(faces))
         # the vertices lie near the torus (tube radius 0.4 around the circle of radius 1)
         rho = np.hypot(V[:, 0], V[:, 1])

@@ -1,0 +1,193 @@
+// Corner geometry shared by the post-processing phases (paper §3.4.1) and their common cage edits.
+#include "remesh/post/cage_geometry.h"
+
+#include "core/geometry.h"
+#include "core/constants.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace qc {
+
+CornerKind classify_corner(double angle_rad, const CornerOptions& o) {
+  const double deg = angle_rad / kDeg;
+  if (std::abs(deg - 90.0) <= o.perpendicular_tolerance_deg) return CornerKind::Perpendicular;
+  if (std::abs(deg - 180.0) <= o.flat_tolerance_deg) return CornerKind::Flat;
+  if (deg > 180.0 + o.flat_tolerance_deg) return CornerKind::NonConvex;
+  return CornerKind::Other;
+}
+
+// ---------------------------------------------------------------------------------------------
+// CageGeometry
+
+CageGeometry::CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface) : cage_(&cage), surface_(surface) {
+  has_feature_ = cage.get_property_handle(feature_, prop::kFeatureEdge);
+  has_sharp_ = cage.get_property_handle(sharp_, prop::kCreaseSharpness);
+  has_fvert_ = cage.get_property_handle(fvert_, prop::kFeatureVertex);
+  if (surface_ && surface_->mesh().n_faces() == 0) surface_ = nullptr;
+  // Walk starts from the vertices' locations on M when the cage carries them (quad extraction
+  // copies M''s prop::kSurfaceLocation; post-processing moves vertices by fractions of an edge):
+  // without them each new CageGeometry's first query per vertex was a BVH descent, 5% of a
+  // whole fertility run.
+  // The per-vertex caches are sized here, not on first use, so that normal(v) and project(p, v)
+  // may run concurrently for different v (header); they grow lazily only for vertices added later.
+  normals_.resize(cage.n_vertices());
+  cached_.assign(cage.n_vertices(), 0);
+  hint_.assign(cage.n_vertices(), 0);
+  OpenMesh::VPropHandleT<SurfaceLocation> loc;
+  if (surface_ && cage.get_property_handle(loc, prop::kSurfaceLocation)) {
+    const int nf = static_cast<int>(surface_->mesh().n_faces());
+    for (auto v : cage.vertices()) {
+      const FaceHandle f = cage.property(loc, v).face;
+      if (f.is_valid() && f.idx() < nf) hint_[static_cast<std::size_t>(v.idx())] = f.idx() + 1;
+    }
+  }
+}
+
+void CageGeometry::invalidate() {
+  std::fill(cached_.begin(), cached_.end(), 0);
+}
+
+void CageGeometry::invalidate_around(VertexHandle v) {
+  auto forget = [&](VertexHandle u) {
+    const std::size_t i = static_cast<std::size_t>(u.idx());
+    if (i < cached_.size()) cached_[i] = 0;
+  };
+  forget(v);
+  for (auto u : cage_->vv_range(v)) forget(u);
+}
+
+Vec3d CageGeometry::normal(VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  if (i >= cached_.size()) {
+    cached_.resize(std::max<std::size_t>(i + 1, cage_->n_vertices()), 0);
+    normals_.resize(cached_.size());
+  }
+  if (cached_[i]) return normals_[i];
+  // Area-weighted cage normal: sum of the Newell normals (area vectors) of the incident faces,
+  // which stays correct at reflex corners, unlike corner cross products.
+  Vec3d cn(0, 0, 0);
+  const PolyMesh& m = *cage_;
+  for (auto f : m.vf_range(v)) {
+    const Vec3d o = m.point(v);
+    for (auto h : m.fh_range(f))
+      cn += OpenMesh::cross(m.point(m.from_vertex_handle(h)) - o, m.point(m.to_vertex_handle(h)) - o);
+  }
+  Vec3d nrm = cn;
+  if (surface_) {
+    const ClosestPoint cp = closest_near(m.point(v), v);
+    if (std::isfinite(cp.distance)) {
+      Vec3d sn = surface_->normal_at(cp.location);
+      if (sn.sqrnorm() > 0) {
+        if (OpenMesh::dot(sn, cn) < 0) sn = -sn;
+        nrm = sn;
+      }
+    }
+  }
+  const double len = nrm.norm();
+  normals_[i] = len > 0 ? nrm / len : Vec3d(0, 0, 1);
+  cached_[i] = 1;
+  return normals_[i];
+}
+
+double CageGeometry::angle_of(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n) {
+  return corner_angle_in_plane(prev, at, next, n);
+}
+
+double CageGeometry::corner_angle(HalfedgeHandle h) const {
+  const PolyMesh& m = *cage_;
+  const VertexHandle v = m.to_vertex_handle(h);
+  return angle_of(m.point(m.from_vertex_handle(h)), m.point(v),
+                  m.point(m.to_vertex_handle(m.next_halfedge_handle(h))), normal(v));
+}
+
+bool CageGeometry::is_tagged_feature(EdgeHandle e) const {
+  if (has_feature_ && cage_->property(feature_, e)) return true;
+  if (has_sharp_ && cage_->property(sharp_, e) > 0.0) return true;
+  return false;
+}
+
+bool CageGeometry::is_feature(EdgeHandle e) const { return cage_->is_boundary(e) || is_tagged_feature(e); }
+
+int CageGeometry::feature_degree(VertexHandle v) const {
+  int n = 0;
+  for (auto e : cage_->ve_range(v))
+    if (is_feature(e)) ++n;
+  return n;
+}
+
+Vec3d CageGeometry::project(const Vec3d& p) const {
+  if (!surface_) return p;
+  const ClosestPoint cp = surface_->closest(p);
+  return std::isfinite(cp.distance) ? cp.point : p;
+}
+
+ClosestPoint CageGeometry::closest_near(const Vec3d& p, VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  if (i >= hint_.size()) hint_.resize(std::max<std::size_t>(i + 1, cage_->n_vertices()), 0);
+  const ClosestPoint cp = surface_->closest_local(p, FaceHandle(hint_[i] - 1));
+  if (cp.location.face.is_valid()) hint_[i] = cp.location.face.idx() + 1;
+  return cp;
+}
+
+Vec3d CageGeometry::project(const Vec3d& p, VertexHandle near) const {
+  if (!surface_) return p;
+  const ClosestPoint cp = closest_near(p, near);
+  return std::isfinite(cp.distance) ? cp.point : p;
+}
+
+FaceHandle CageGeometry::surface_face(VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  return i < hint_.size() ? FaceHandle(hint_[i] - 1) : FaceHandle();
+}
+
+FaceHandle CageGeometry::surface_face(FaceHandle f) const {
+  return surface_face(cage_->from_vertex_handle(cage_->halfedge_handle(f)));
+}
+
+std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  std::vector<HalfedgeHandle> c;
+  for (auto h : geo.cage().fh_range(f))
+    if (classify_corner(geo.corner_angle(h), o) != CornerKind::Flat) c.push_back(h);
+  return c;
+}
+
+bool is_regular_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  int n = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    const CornerKind k = classify_corner(geo.corner_angle(h), o);
+    if (k == CornerKind::Flat) continue;
+    if (k != CornerKind::Perpendicular) return false;
+    if (++n > 4) return false;
+  }
+  return n == 4;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cage edits shared by the phases
+
+void set_new_vertex_props(PolyMesh& m, VertexHandle v, int feature_kind) {
+  OpenMesh::VPropHandleT<int> fv;
+  if (m.get_property_handle(fv, prop::kFeatureVertex)) m.property(fv, v) = feature_kind;
+  OpenMesh::VPropHandleT<int> ii;
+  if (m.get_property_handle(ii, prop::kInputIndex)) m.property(ii, v) = -1;
+  OpenMesh::VPropHandleT<double> cs;
+  if (m.get_property_handle(cs, prop::kCornerSharpness)) m.property(cs, v) = 0.0;
+  OpenMesh::VPropHandleT<bool> tv;
+  if (m.get_property_handle(tv, prop::kTVertex)) m.property(tv, v) = false;
+}
+
+void set_new_edge_props(PolyMesh& m, EdgeHandle e) {
+  OpenMesh::EPropHandleT<bool> fe;
+  if (m.get_property_handle(fe, prop::kFeatureEdge)) m.property(fe, e) = false;
+  OpenMesh::EPropHandleT<double> cs;
+  if (m.get_property_handle(cs, prop::kCreaseSharpness)) m.property(cs, e) = 0.0;
+}
+
+HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v) {
+  for (auto h : m.fh_range(f))
+    if (m.from_vertex_handle(h) == v) return h;
+  return HalfedgeHandle();
+}
+
+}  // namespace qc

@@ -1,0 +1,117 @@
+// The corner geometry every post-processing phase shares (paper §3.4.1: inner angles measured in
+// the tangent plane defined by the local normal) and the cage edits they have in common.
+//
+// Terms used throughout remesh/post/:
+// - corner: a (face, vertex) pair, addressed by the halfedge h of the face with to_vertex(h) = vertex.
+//   Its inner angle lies in [0, 2π): the counter-clockwise angle, seen from the local normal, from
+//   the next edge to the previous edge of the face.
+// - kinds (CornerOptions): quasi-perpendicular |θ-90°| <= perpendicular_tolerance_deg; flat
+//   |θ-180°| <= flat_tolerance_deg (a T-vertex corner, never penalised, §3.4.1); non-convex
+//   θ > 180° + flat_tolerance_deg; other: everything else.
+// - geometric corners of a face: its non-flat corners. A "regular quad" face has exactly four
+//   geometric corners, all quasi-perpendicular; its flat vertices lie on its four sides.
+//
+// Features: an edge is a feature when the cage carries the named property prop::kFeatureEdge
+// (EPropHandleT<bool>) set to true, or prop::kCreaseSharpness (EPropHandleT<double>) > 0, or when
+// it is a boundary edge. No operator removes a feature edge or moves a vertex off its feature.
+#pragma once
+
+#include "core/mesh_types.h"
+#include "core/surface_index.h"
+
+#include <vector>
+
+namespace qc {
+
+/// Corner classification thresholds (§3.4.1). Angles in degrees.
+struct CornerOptions {
+  double perpendicular_tolerance_deg = 25.0;  // quasi-perpendicular: |θ - 90°| <= this
+  double flat_tolerance_deg = 25.0;           // flat (T-vertex corner): |θ - 180°| <= this
+};
+
+enum class CornerKind { Perpendicular, Flat, NonConvex, Other };
+
+CornerKind classify_corner(double angle_rad, const CornerOptions& options);
+
+/// Per-vertex local normals, feature flags and back-projection for a cage whose vertices lie on M.
+/// The normal of a vertex is M's interpolated normal at the closest point (oriented to agree with
+/// the cage's own area-weighted normal); without M (or when M is empty) the cage normal is used.
+/// Normals are cached per vertex; call invalidate() after moving vertices.
+/// Concurrency: the caches are sized for the cage's vertices at construction, so normal(v),
+/// project(p, v) and surface_face(v) may run on several threads at once for different v (each
+/// writes only v's entries; a cached normal is only read). Computing a normal reads the positions
+/// on v's faces, which must not move meanwhile. Vertices added later grow the caches lazily (not
+/// thread-safe).
+class CageGeometry {
+ public:
+  CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface);
+
+  Vec3d normal(VertexHandle v) const;
+  /// Inner angle in [0, 2π) of the corner at to_vertex(h) in face(h) (h must not be a boundary halfedge).
+  double corner_angle(HalfedgeHandle h) const;
+  /// Inner angle of the corner at to_vertex(h) if the face had its vertices at the given positions
+  /// (prev, at, next) measured with normal n.
+  static double angle_of(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n);
+
+  /// Tagged feature (prop::kFeatureEdge / prop::kCreaseSharpness) or boundary edge.
+  bool is_feature(EdgeHandle e) const;
+  /// Tagged feature only (boundary edges without a tag are not).
+  bool is_tagged_feature(EdgeHandle e) const;
+  /// Number of incident feature edges (boundary edges count as features).
+  int feature_degree(VertexHandle v) const;
+  /// On a feature: incident feature edge, or prop::kFeatureVertex > 0 when the cage carries it.
+  bool on_feature(VertexHandle v) const { return feature_degree(v) > 0 || feature_kind_prop(v) > 0; }
+  /// prop::kFeatureVertex of v (0 when the property is absent): 1 on a curve, 2 corner.
+  int feature_kind_prop(VertexHandle v) const { return has_fvert_ ? cage_->property(fvert_, v) : 0; }
+
+  /// Closest point on M (identity without M).
+  Vec3d project(const Vec3d& p) const;
+  /// The closest point found by a walk over M (SurfaceIndex::closest_local) from the face of M
+  /// last seen near vertex `near` (its normal or an earlier projection for it), which is then
+  /// updated: for p a short move of `near`. The BVH answers when no face is known yet.
+  Vec3d project(const Vec3d& p, VertexHandle near) const;
+  /// That face of M for v (invalid when none is known yet): a hint for closest_from. A cage that
+  /// carries prop::kSurfaceLocation (faces of `surface`) starts with those faces.
+  FaceHandle surface_face(VertexHandle v) const;
+  /// A face of M near cage face f: surface_face of its first corner (from_vertex of its halfedge,
+  /// the writers' first corner). A start for the exact queries of the face's samples.
+  FaceHandle surface_face(FaceHandle f) const;
+  const SurfaceIndex* surface() const { return surface_; }
+  const PolyMesh& cage() const { return *cage_; }
+
+  void invalidate();
+  /// Forgets the cached normals of v and of its neighbours (the cage normal at a vertex depends
+  /// on its incident faces): call it for every vertex that moved.
+  void invalidate_around(VertexHandle v);
+
+ private:
+  const PolyMesh* cage_;
+  const SurfaceIndex* surface_;
+  OpenMesh::EPropHandleT<bool> feature_;
+  OpenMesh::EPropHandleT<double> sharp_;
+  OpenMesh::VPropHandleT<int> fvert_;
+  bool has_feature_ = false, has_sharp_ = false, has_fvert_ = false;
+  mutable std::vector<Vec3d> normals_;
+  mutable std::vector<char> cached_;
+  mutable std::vector<int> hint_;  // per vertex: face of M last found near it, + 1 (0 = none)
+  ClosestPoint closest_near(const Vec3d& p, VertexHandle v) const;
+};
+
+/// The geometric corners (halfedges with non-flat corners, in face order) of face f.
+std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
+/// True when f has exactly four geometric corners, all quasi-perpendicular.
+bool is_regular_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// Cage edits shared by the phases
+
+/// A vertex created by a phase: prop::kFeatureVertex = feature_kind (0 interior, 1 on a feature
+/// curve), no input index (prop::kInputIndex = -1), no corner sharpness, not a T-vertex (each
+/// property only when the cage carries it).
+void set_new_vertex_props(PolyMesh& m, VertexHandle v, int feature_kind);
+/// An edge created by a phase: not a feature, no crease sharpness (when the cage carries them).
+void set_new_edge_props(PolyMesh& m, EdgeHandle e);
+/// Halfedge of face f starting at vertex v (invalid if v is not on f).
+HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v);
+
+}  // namespace qc

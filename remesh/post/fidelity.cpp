@@ -1,0 +1,303 @@
+// Fidelity refinement (ours): faces far from M split along their midlines or into quads.
+#include "remesh/post/fidelity.h"
+
+#include "core/errors.h"
+#include "core/progress.h"
+#include "core/geometry.h"
+#include "remesh/post/sequence_insertion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace qc {
+
+namespace {
+/// Largest distance to M over the sample points of the polygon p (in order): its vertex centroid,
+/// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
+/// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
+/// per triangle): on a curved n-gon the largest distance is often off the centroids.
+/// `start`: a face of M near the polygon (or invalid) for the first sample's query.
+double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start) {
+  const size_t k = p.size();
+  Vec3d c(0, 0, 0);
+  for (const auto& q : p) c += q;
+  // Each sample starts its query at the previous sample's face, the first at `start`
+  // (closest_from: the same answer as closest, found sooner for neighbouring points).
+  FaceHandle hint = start;
+  auto distance = [&](const Vec3d& q) {
+    const ClosestPoint cp = M.closest_from(q, hint);
+    if (cp.location.face.is_valid()) hint = cp.location.face;
+    return cp.distance;
+  };
+  double e = distance(c / static_cast<double>(k));
+  for (size_t i = 0; i < k; ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
+  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
+  if (e <= dense_above) return e;
+  constexpr int kSteps = 8;
+  for (size_t i = 1; i + 1 < k; ++i)
+    for (int u = 0; u <= kSteps; ++u)
+      for (int w = 0; u + w <= kSteps; ++w) {
+        const int r = kSteps - u - w;
+        if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
+        const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
+        e = std::max(e, distance(q));
+      }
+  return e;
+}
+
+/// fan_error of the face as written, its queries started at the face of M that `geo` knows for
+/// the face's first corner (the cage's prop::kSurfaceLocation or a later walk).
+double face_surface_error(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f, double dense_above) {
+  return fan_error(face_polygon(geo.cage(), f), M, dense_above, geo.surface_face(f));
+}
+}  // namespace
+
+namespace {
+/// A face charged from the reference side is split around the charging point when M reaches
+/// this much farther from the face than the face's own samples are from M.
+constexpr double kProtrusion = 1.1;
+
+/// One refine_far_faces call: the cage, its per-face errors and the split loop.
+class FarFaceRefiner {
+ public:
+  FarFaceRefiner(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o, double limit)
+      : cage_(cage), M_(M), o_(o), limit_(limit), geo_(cage, &M) {
+    ao_.corners = o.corners;
+    ao_.extend = o.extend;
+    ao_.extend.corners = o.corners;
+  }
+
+  // Per-face errors, computed once and then only for faces an insertion changed: every such face
+  // holds a vertex of the split face or one the insertion created, or a neighbour of a created
+  // vertex (vertices never move).
+  void update_errors(const std::vector<int>& changed) {
+    error_.resize(cage_.n_faces(), -1.0);
+    flipped_.resize(cage_.n_faces(), 0);
+    far_point_.resize(cage_.n_faces(), {false, Vec3d(0, 0, 0)});
+    for (int fi : changed) {
+      error_[fi] = -1.0;
+      far_point_[fi].first = false;
+      if (fi < static_cast<int>(tried_.size())) tried_[fi] = 0;  // a changed face may be split again
+    }
+    own_error_.resize(cage_.n_faces(), 0.0);
+    for (auto f : cage_.faces())
+      if (error_[f.idx()] < 0) {
+        error_[f.idx()] = own_error_[f.idx()] = face_surface_error(geo_, M_, f, 0.5 * limit_);
+        flipped_[f.idx()] = flipped_against(M_, face_polygon(cage_, f), geo_.surface_face(f)) == 1 ? 1 : 0;
+      }
+  }
+
+  int count_over() const {
+    int n = 0;
+    for (auto f : cage_.faces()) n += error_[f.idx()] > limit_ ? 1 : 0;
+    return n;
+  }
+
+  void reset_tried() { std::fill(tried_.begin(), tried_.end(), 0); }
+
+  // From the reference side: a point of M (vertex or face centroid) farther than the limit from
+  // the cage's written fans lies where the cage cuts a part of M off; it charges the face closest
+  // to it. Run once per pass (a changed face's charge is dropped with its old error).
+  int charge_from_reference() {
+    TriMesh soup;  // the fans as unconnected triangles, owner[t] = face
+    std::vector<int> owner;
+    for (auto f : cage_.faces()) {
+      const std::vector<Vec3d> p = face_polygon(cage_, f);
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        soup.add_face(soup.add_vertex(p[0]), soup.add_vertex(p[i]), soup.add_vertex(p[i + 1]));
+        owner.push_back(f.idx());
+      }
+    }
+    int charged = 0;
+    if (owner.empty()) return charged;
+    const SurfaceIndex fans(soup);
+    const TriMesh& m = M_.mesh();
+    auto charge = [&](const Vec3d& q) {
+      const ClosestPoint cp = fans.closest(q);
+      if (!(cp.distance > limit_) || !cp.location.face.is_valid()) return;
+      const std::size_t fi = static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())]);
+      double& e = error_[fi];
+      charged += e <= limit_ ? 1 : 0;
+      if (cp.distance > e) {
+        e = cp.distance;
+        // A protrusion: M reaches clearly farther from the face than the face's own samples are
+        // from M (a tail tip; on a cylinder both sides are alike and the midline split is right).
+        far_point_[fi] = {cp.distance > kProtrusion * own_error_[fi], q};
+      }
+    };
+    for (auto v : m.vertices()) charge(m.point(v));
+    for (auto f : m.faces()) {
+      Vec3d c(0, 0, 0);
+      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
+      charge(c);
+    }
+    return charged;
+  }
+
+  /// Splits the farthest faces while `budget` exceeds `keep` by two faces and fewer than
+  /// max_sequences insertions were made (`round` counts them over the passes).
+  void refine_pass(int keep, int& budget, int& round, FidelityStats& st) {
+    for (; round < o_.max_sequences && budget - keep >= 2; ++round) {
+      check_interrupt();
+      std::size_t worst_sides = 0;
+      const FaceHandle worst = farthest_face(&worst_sides);
+      if (!worst.is_valid()) break;
+      if (tried_.size() < cage_.n_faces()) tried_.resize(cage_.n_faces(), 0);
+      tried_[worst.idx()] = 1;
+      std::vector<int> around;  // the split face's vertices, then the created ones and their neighbours
+      for (auto v : cage_.fv_range(worst)) around.push_back(v.idx());
+      const int old_vertices = static_cast<int>(cage_.n_vertices());
+      const PolyMesh backup = cage_;
+      const int max_added = std::min(o_.max_faces_per_sequence, budget - keep);
+      const bool around_far = worst.idx() < static_cast<int>(far_point_.size()) && far_point_[worst.idx()].first;
+      const int added = around_far
+                            ? split_face_into_quads(cage_, geo_, worst, max_added, ao_, &far_point_[worst.idx()].second)
+                        : worst_sides == 4 ? insert_sequence_through(cage_, geo_, worst, max_added, ao_)
+                                           : split_face_into_quads(cage_, geo_, worst, max_added, ao_);
+      if (added <= 0) continue;
+      for (int v = old_vertices; v < static_cast<int>(cage_.n_vertices()); ++v) {
+        around.push_back(v);
+        for (auto u : cage_.vv_range(VertexHandle(v))) around.push_back(u.idx());
+      }
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      const std::vector<int> changed = faces_around(cage_, around);
+      // Undo an insertion that flips a face: projecting a midpoint onto a thin or sharply bent part
+      // of M can put it on the far side (counted over the same old vertices before and after).
+      std::vector<int> old_around;
+      for (int v : around)
+        if (v < old_vertices) old_around.push_back(v);
+      if (flipped_faces(cage_, changed) > flipped_faces(backup, faces_around(backup, old_around))) {
+        cage_ = backup;
+        geo_.invalidate();
+        ++st.undone;
+        continue;
+      }
+      ++st.sequences;
+      st.faces_added += added;
+      budget -= added;
+      update_errors(changed);
+    }
+  }
+
+  // The fan each face is written with: the start vertex whose fan triangles lie closest to M
+  // (a quad has two, an n-gon n), for faces beyond a quarter of the limit. Subdivision ignores the
+  // start vertex; triangulating readers see the closer surface.
+  void rotate_fans(FidelityStats& st) {
+    for (auto f : cage_.faces()) {
+      if (cage_.valence(f) < 4 || error_[f.idx()] <= 0.25 * limit_) continue;
+      std::vector<HalfedgeHandle> hs;
+      for (auto h : cage_.fh_range(f)) hs.push_back(h);
+      const std::vector<Vec3d> p = face_polygon(cage_, f);
+      const std::size_t k = p.size();
+      const FaceHandle start = geo_.surface_face(f);
+      double best = fan_error(p, M_, 0.0, start);
+      std::size_t best_r = 0;
+      for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
+        std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
+        q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
+        const double e = fan_error(q, M_, 0.0, start);
+        if (e < best - 1e-15) {
+          best = e;
+          best_r = r;
+        }
+      }
+      if (best_r > 0) {
+        cage_.set_halfedge_handle(f, hs[best_r]);
+        ++st.fans_rotated;
+      }
+      error_[f.idx()] = best;
+    }
+  }
+
+ private:
+  // The farthest face, flipped faces first (at coarse sizes the budget runs out before every
+  // far face is split); *sides_out: its geometric sides.
+  FaceHandle farthest_face(std::size_t* sides_out) {
+    FaceHandle worst;
+    double worst_e = limit_;
+    bool worst_flipped = false;
+    for (auto f : cage_.faces()) {
+      const double e = error_[f.idx()];
+      const bool fl = flipped_[f.idx()] != 0;
+      if (!fl && (worst_flipped || e <= worst_e)) continue;
+      if (fl && worst_flipped && e <= worst_e) continue;
+      if (f.idx() < static_cast<int>(tried_.size()) && tried_[f.idx()]) continue;
+      // Any convex face (a triangle, a quad or T-face, an n-gon): far faces sit at irregular
+      // vertices, and large T-faces are where sequences ended.
+      if (!geometric_sides(cage_, geo_, f, o_.corners, sides_)) continue;
+      worst_e = e;
+      worst = f;
+      worst_flipped = fl;
+      *sides_out = sides_.size();
+    }
+    return worst;
+  }
+
+  // Faces around `verts` in `mesh` (sorted face indices).
+  static std::vector<int> faces_around(const PolyMesh& mesh, const std::vector<int>& verts) {
+    std::vector<int> fs;
+    for (int v : verts)
+      for (auto f : mesh.vf_range(VertexHandle(v))) fs.push_back(f.idx());
+    std::sort(fs.begin(), fs.end());
+    fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
+    return fs;
+  }
+
+  // Faces whose (Newell) normal disagrees with M's at the closest point to their centroid: the
+  // flipped faces `quadcage stats` counts (flipped_against, surface_index.h).
+  int flipped_faces(const PolyMesh& mesh, const std::vector<int>& fs) const {
+    int n = 0;
+    for (int fi : fs) n += flipped_against(M_, face_polygon(mesh, FaceHandle(fi))) == 1 ? 1 : 0;
+    return n;
+  }
+
+  PolyMesh& cage_;
+  const SurfaceIndex& M_;
+  const FidelityOptions& o_;
+  const double limit_;
+  CageGeometry geo_;
+  AdjustOptions ao_;
+  std::vector<char> tried_;
+  std::vector<std::vector<HalfedgeHandle>> sides_;
+  std::vector<double> error_;
+  std::vector<char> flipped_;  // flipped against M (flipped_against): split first, whatever its error
+  // The point of M that set a face's error from the reference side: the part of M the face cuts
+  // off reaches out to it, so the face is split around it rather than around its centroid.
+  std::vector<std::pair<bool, Vec3d>> far_point_;
+  std::vector<double> own_error_;  // error by the face's own samples (before charges)
+};
+}  // namespace
+
+FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o) {
+  if (!(o.max_distance_rel_diag >= 0) || o.max_sequences < 0 || !(o.max_added_fraction >= 0))
+    throw UsageError("refine_far_faces: max_distance_rel_diag, max_sequences and max_added_fraction must be >= 0");
+  FidelityStats st;
+  if (o.max_distance_rel_diag <= 0 || M.num_triangles() == 0) return st;
+  const double limit = o.max_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm();
+  FarFaceRefiner refiner(cage, M, o, limit);
+  refiner.update_errors({});
+  st.faces_charged_from_reference = refiner.charge_from_reference();
+  st.faces_over_before = refiner.count_over();
+  // The face count is the user's: refinement adds at most max_added_fraction of it.
+  int budget = static_cast<int>(o.max_added_fraction * static_cast<double>(cage.n_faces()));
+  constexpr int kPasses = 2;  // the second pass re-measures from the reference side
+  int round = 0;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    if (pass > 0) {
+      refiner.reset_tried();
+      refiner.charge_from_reference();
+    }
+    // The first pass leaves a quarter of the budget to the second, which re-measures from the
+    // reference side (docs/postprocess.md, "Fidelity refinement").
+    const int keep = pass + 1 < kPasses ? budget / 4 : 0;
+    refiner.refine_pass(keep, budget, round, st);
+  }
+  refiner.rotate_fans(st);
+  st.faces_over_after = refiner.count_over();
+  cage.garbage_collection();
+  return st;
+}
+}  // namespace qc
