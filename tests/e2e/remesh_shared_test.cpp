@@ -1,11 +1,12 @@
-// End-to-end remeshing of the paper's models from ../shared/meshes (skipped when absent), small
-// targets to stay fast: quad share, quad angle deviation, Hausdorff distance to the input,
-// manifoldness and orientation of the cage (core/metrics.h).
+// End-to-end remeshing of the paper's models from ../shared/meshes (skipped when absent).
 //
-// Issue 5 targets: >= 95% quads, mean quad angle deviation <= 6°, Hausdorff <= 0.5% of the
-// diagonal, manifold, no flipped faces. NOT reached yet: each case asserts the level the
-// implementation currently reaches (docs/alignment.md) with a margin, as a regression guard, and
-// prints the measured values next to the issue target.
+// RemeshShared: small targets (about a sixth of the paper's sizes) to stay fast. Each case
+// asserts the quantities the paper-size tests below assert (quads incl. T-quads, mean quad angle
+// deviation, planarity, Hausdorff distance to the input, flipped faces, manifoldness, one
+// component, faces ±5%) plus the plain quad share; the coarse cages cannot reach the paper-size
+// targets, so the bounds are the current results with a small margin (docs/RESULTS.md has the
+// paper sizes). A change that costs a point of quads, half a degree or a tenth of the
+// Hausdorff distance fails here.
 #include "core/load.h"
 #include "core/io.h"
 #include "core/metrics.h"
@@ -20,16 +21,14 @@
 namespace qc {
 namespace {
 
-// Current levels (measured, docs/alignment.md) with a margin; issue targets in the comments.
 struct Case {
   const char* file;
   int target_faces;
-  double min_quad_pct;       // issue: 95
-  double min_quad_with_t_pct;  // quads incl. T-quads (as the paper counts; issue 6: 98.5)
-  double max_angle_dev_deg;  // issue: 6
-  double max_hausdorff_pct;  // issue: 0.5
-  double max_flipped_pct;    // issue: 0
-  bool manifold;             // issue: true
+  double min_quad_pct;         // plain quads
+  double min_quad_with_t_pct;  // quads incl. T-quads (as the paper counts)
+  double max_angle_dev_deg;    // mean |corner - 90°| of the quads
+  double max_planarity_deg;
+  double max_hausdorff_pct;    // of the bounding-box diagonal
 };
 
 void run_case(const Case& c) {
@@ -50,35 +49,27 @@ void run_case(const Case& c) {
   EXPECT_GE(q.quad_pct, c.min_quad_pct);
   EXPECT_GE(q.quad_pct_with_t, c.min_quad_with_t_pct);
   EXPECT_LE(q.angle_dev_deg, c.max_angle_dev_deg);
+  EXPECT_LE(q.planarity_deg, c.max_planarity_deg);
   EXPECT_LE(q.hausdorff_pct, c.max_hausdorff_pct);
-  EXPECT_LE(q.flipped_pct, c.max_flipped_pct);
-  if (c.manifold) {
-    EXPECT_EQ(q.nonmanifold_edges, 0);
-  }
+  EXPECT_EQ(q.flipped_pct, 0.0);
+  EXPECT_EQ(q.nonmanifold_edges, 0);
   EXPECT_EQ(q.components, 1);
-  EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);  // issue 6: ± 5%
+  EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);
 }
 
-// Session 3 levels (feature pruning, final-count re-runs, orthogonalization, merge fidelity),
-// measured: fertility 87.1% / 4.86° / 1.05% / 0.27%, rockerarm 87.5% / 3.83° / 1.65% / 0.53%,
-// kitten 83.6% / 5.84° / 1.78% / 0.10%, elephant 80.6% / 5.82° / 2.29% / 1.39% (quads / angle
-// deviation / Hausdorff / flipped). Session 2: 55-74% quads, 9.5-15.5°.
-// Session 4 (defect pairing, fidelity refinement): fertility 86.5% / 95.8% incl. T-quads / 4.88° /
-// 1.12% / 0.13%, rockerarm 88.6 / 96.9 / 3.55° / 1.16% / 0.13%, kitten 83.7 / 95.9 / 6.40° /
-// 2.10% / 0.30%, elephant 84.1 / 93.2 / 5.95° / 2.21% / 0.91%. At these sizes (a sixth of the
-// paper's) the cages are coarse; at the paper's sizes see docs/RESULTS.md.
-// Session 6 (fold repair, flipped faces split first by the fidelity refinement): flipped 0 / 0 / 0
-// / 0.07% (elephant: one folded hexagon on the trunk, where the coarse cage spans a sharp bend);
-// after the alignment changes and the calibrated resolution, elephant 0.00% (1531 faces).
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 82, 93, 6.0, 1.4, 0.0, true}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 82, 94, 5.0, 1.5, 0.0, true}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 78, 93, 7.0, 2.6, 0.0, true}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 75, 90, 7.0, 2.8, 0.1, false}); }
+// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1549 faces
+// 88.2% / 96.97% / 4.57° / 0.98° / 0.754%, rockerarm 1538 faces 88.8% / 96.94% / 4.00° / 0.69° /
+// 0.860%, kitten 1024 faces 85.6% / 96.48% / 6.12° / 0.99° / 0.973%, elephant 1544 faces
+// 83.5% / 95.34% / 6.60° / 1.75° / 0.947%; no flipped faces.
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 87.0, 96.0, 5.0, 1.1, 0.83}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 87.5, 96.0, 4.4, 0.8, 0.95}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 84.5, 95.5, 6.6, 1.1, 1.07}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 82.5, 94.3, 7.1, 1.95, 1.05}); }
 
-// Issue 6 acceptance at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
+// RemeshPaperSize: the targets at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
 // quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
 // of the diagonal (200k samples, as `quadcage stats`), manifold, no flipped faces, faces ±5%.
-// Measured in session 6 (incl. T / angle / Hausdorff): elephant 99.70 / 2.86° / 0.420%, fertility
+// Results (incl. T / angle / Hausdorff): elephant 99.70 / 2.86° / 0.420%, fertility
 // 99.71 / 2.32° / 0.342%, rockerarm 99.71 / 2.58° / 0.382%, kitten 99.47 / 3.49° / 0.377%, hand
 // 99.95 / 1.64° / 0.242%. 7-20 s each on one thread.
 void run_paper_size(const char* file, int target, double max_hausdorff_pct = 0.5) {
@@ -104,9 +95,8 @@ void run_paper_size(const char* file, int target, double max_hausdorff_pct = 0.5
 
 TEST(RemeshPaperSize, Elephant) { run_paper_size("elephant.off", 10450); }
 TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
-// Rockerarm: 0.455% while the fidelity refinement's first pass could spend the whole budget on
-// faces just over its limit; the second pass, which re-measures from the reference side, now keeps
-// a quarter of it (postprocess.cpp, session 9): 0.405%.
+// Rockerarm: 0.405%, with the fidelity refinement's second pass, which re-measures from the
+// reference side, keeping a quarter of the face budget (fidelity.cpp; 0.455% without it).
 TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132, 0.43); }
 TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
 TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
