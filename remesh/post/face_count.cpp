@@ -129,7 +129,8 @@ int remove_chain_once(PolyMesh& cage, CageGeometry& geo, int budget, const Adjus
   EdgeSequence seq;
   seq.halfedges = chain;
   seq.end_is_boundary = dissolve_end;  // "dissolve the end": remove_sequence checks flatness again
-  return remove_sequence(cage, geo, seq, dissolve_start, o.corners);
+  const SequenceStart first = dissolve_start ? SequenceStart::Dissolve : SequenceStart::Keep;
+  return remove_sequence(cage, geo, seq, first, o.corners);
 }
 int insert_sequence(PolyMesh& cage, CageGeometry& geo, int budget, const AdjustOptions& o, std::vector<char>& tried) {
   for (;;) {
@@ -188,7 +189,7 @@ AdjustStats adjust_face_count(PolyMesh& cage, const SurfaceIndex& M, int target,
         if (!is_t_vertex(geo, VertexHandle(vi), o.corners, &t)) continue;
         const EdgeSequence s = trace_sequence(geo, t, o.corners);
         if (!s.end_is_t) continue;
-        delta = remove_sequence(cage, geo, s, true, o.corners);
+        delta = remove_sequence(cage, geo, s, SequenceStart::Dissolve, o.corners);
         if (delta > 0) {
           ++st.sequences_removed;
           break;

@@ -344,8 +344,9 @@ int dissolve_valence2_vertices(PolyMesh& cage, const CageGeometry& geo, const Co
   return n;
 }
 
-int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start,
+int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, SequenceStart start,
                     const CornerOptions& o) {
+  const bool dissolve_start = start == SequenceStart::Dissolve;
   const auto& hs = seq.halfedges;
   if (hs.empty()) return 0;
   std::set<int> faces;
@@ -434,7 +435,7 @@ TRemoveStats remove_short_sequences(PolyMesh& cage, const SurfaceIndex& M, const
     crossing_widths(cage, seq, &wl, &wr);
     const bool is_close = std::min(wl, wr) < o.close_fraction * h;
     if (!is_short && !is_close) continue;
-    const int removed = remove_sequence(cage, geo, seq, true, o.corners);
+    const int removed = remove_sequence(cage, geo, seq, SequenceStart::Dissolve, o.corners);
     if (removed > 0) {
       st.faces_removed += removed;
       if (is_short)

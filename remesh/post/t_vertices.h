@@ -112,10 +112,13 @@ EdgeSequence trace_sequence(const CageGeometry& geo, const TVertex& t, const Cor
 /// left with valence 2 are dissolved. Feature edges and feature vertices are never touched.
 TRemoveStats remove_short_sequences(PolyMesh& cage, const SurfaceIndex& M, const TRemoveOptions& options = {});
 
+/// What remove_sequence does with the sequence's start vertex.
+enum class SequenceStart { Keep, Dissolve };
+
 /// Removes the edges of `seq` and dissolves the vertices left with valence 2 (interior vertices; the
-/// start when dissolve_start; the end when seq.end_is_t or seq.end_is_boundary). Returns the number of
-/// faces removed (0 when the removal is not valid). Does not garbage-collect.
-int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, bool dissolve_start,
+/// start with SequenceStart::Dissolve; the end when seq.end_is_t or seq.end_is_boundary). Returns the
+/// number of faces removed (0 when the removal is not valid). Does not garbage-collect.
+int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, SequenceStart start,
                     const CornerOptions& options = {});
 
 /// At w = to_vertex(h), an interior valence-4 vertex, are the two edges crossing the line
