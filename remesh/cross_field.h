@@ -72,7 +72,8 @@ struct CrossFieldOptions {
   /// Below the median, the normalised anisotropy a = |k_max − k_min| / median enters the weight as
   /// a^p (above it as a). p < 1 keeps weight near umbilics, where p = 1 lets the smoothing split
   /// each umbilic into two singularities; on scanned meshes those weak directions are noise, so
-  /// the default is 1 and remesh() uses 0.3 only without post-processing (docs/field.md).
+  /// the default is 1 and remesh_preset(PostMode::None) (pipeline.h) uses 0.3, without
+  /// post-processing (docs/field.md).
   double weak_anisotropy_exponent = 1.0;
   /// Feature chains (runs of feature edges between corners) with fewer edges are ignored unless
   /// they lie on a boundary: on scans, the dihedral-angle test fires on noise as isolated edges and
