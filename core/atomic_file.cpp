@@ -67,10 +67,10 @@ void AtomicOutput::commit() {
 }
 
 void write_file_atomic(const std::filesystem::path& path,
-                       const std::function<void(std::ostream&)>& write, bool binary_mode) {
+                       const std::function<void(std::ostream&)>& write, FileMode mode) {
   AtomicOutput out(path);
   {
-    std::ofstream os(out.temp_path(), binary_mode ? std::ios::binary | std::ios::out : std::ios::out);
+    std::ofstream os(out.temp_path(), mode == FileMode::Binary ? std::ios::binary | std::ios::out : std::ios::out);
     if (!os) throw UsageError("cannot write " + path.string() + ": " + std::strerror(errno));
     write(os);
     os.flush();

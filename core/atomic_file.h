@@ -31,10 +31,14 @@ class AtomicOutput {
   int slot_ = -1;
 };
 
+/// How write_file_atomic opens its stream: Binary writes the bytes as given; Text lets the
+/// platform translate line ends (the same on POSIX).
+enum class FileMode { Binary, Text };
+
 /// Opens a temporary file, calls write(stream), checks the stream, renames onto path.
 /// Throws qc::UsageError when the output directory does not exist or is not writable.
 void write_file_atomic(const std::filesystem::path& path,
-                       const std::function<void(std::ostream&)>& write, bool binary_mode = true);
+                       const std::function<void(std::ostream&)>& write, FileMode mode = FileMode::Binary);
 
 /// Checks that `path` can be written (its directory exists and is writable) before long work
 /// starts; throws qc::UsageError with a one-line message otherwise.

@@ -590,14 +590,23 @@ class AsciiTokens {
   const std::string& name_;
 };
 
-RawMesh read_ply(const std::string& data, const std::string& name) {
-  RawMesh m;
-  m.source = name;
-  // --- header ---
+enum class PlyFormat { Ascii, LE, BE, None };
+
+/// The parsed PLY header.
+struct PlyHeader {
+  PlyFormat format = PlyFormat::None;
+  std::vector<PlyElement> elements;
+  size_t body = 0;  // byte offset of the body
+  long line = 0;    // number of header lines (the ascii body starts on line + 1)
+};
+
+/// The header up to end_header: format, elements and their properties.
+PlyHeader read_ply_header(const std::string& data, const std::string& name) {
+  PlyHeader h;
   size_t pos = 0;
   long line = 0;
-  enum class Format { Ascii, LE, BE, None } format = Format::None;
-  std::vector<PlyElement> elements;
+  PlyFormat& format = h.format;
+  std::vector<PlyElement>& elements = h.elements;
   std::vector<std::string_view> tok;
   bool end_header = false;
   while (pos < data.size()) {
@@ -617,9 +626,9 @@ RawMesh read_ply(const std::string& data, const std::string& name) {
     if (tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "format") {
       if (tok.size() != 3) fail(name, line, "bad format line");
-      if (tok[1] == "ascii") format = Format::Ascii;
-      else if (tok[1] == "binary_little_endian") format = Format::LE;
-      else if (tok[1] == "binary_big_endian") format = Format::BE;
+      if (tok[1] == "ascii") format = PlyFormat::Ascii;
+      else if (tok[1] == "binary_little_endian") format = PlyFormat::LE;
+      else if (tok[1] == "binary_big_endian") format = PlyFormat::BE;
       else fail(name, line, "unknown PLY format " + quote(tok[1]));
       if (tok[2] != "1.0") fail(name, line, "unsupported PLY version " + quote(tok[2]));
     } else if (tok[0] == "element") {
@@ -655,26 +664,34 @@ RawMesh read_ply(const std::string& data, const std::string& name) {
     }
   }
   if (!end_header) fail(name, line, "PLY header without end_header");
-  if (format == Format::None) fail(name, line, "PLY header without a format line");
-  const size_t body = pos;
-  const size_t body_bytes = data.size() - body;
-  // Fail fast on counts the data cannot hold (before any allocation).
-  {
-    long double need = 0;
-    for (auto& e : elements) {
-      long double per = format == Format::Ascii ? 2.0L * std::max<size_t>(1, e.props.size())
-                                                : static_cast<long double>(e.min_bytes());
-      need += per * static_cast<long double>(e.count);
-      if (need > static_cast<long double>(body_bytes) || e.count > kMaxCount)
-        fail(name, e.line, "element '" + e.name + "' declares " + std::to_string(e.count) + " entries but only " +
-                               std::to_string(body_bytes) + " bytes follow the header");
-    }
+  if (format == PlyFormat::None) fail(name, line, "PLY header without a format line");
+  h.body = pos;
+  h.line = line;
+  return h;
+}
+
+/// Fails fast on counts the data cannot hold (before any allocation).
+void check_ply_counts(const PlyHeader& h, size_t body_bytes, const std::string& name) {
+  const PlyFormat format = h.format;
+  const std::vector<PlyElement>& elements = h.elements;
+  long double need = 0;
+  for (auto& e : elements) {
+    long double per = format == PlyFormat::Ascii ? 2.0L * std::max<size_t>(1, e.props.size())
+                                              : static_cast<long double>(e.min_bytes());
+    need += per * static_cast<long double>(e.count);
+    if (need > static_cast<long double>(body_bytes) || e.count > kMaxCount)
+      fail(name, e.line, "element '" + e.name + "' declares " + std::to_string(e.count) + " entries but only " +
+                             std::to_string(body_bytes) + " bytes follow the header");
   }
+}
+
+/// The vertex element and the indices of its x, y, z properties.
+const PlyElement& ply_vertex_element(const PlyHeader& h, int xyz[3], const std::string& name) {
+  const std::vector<PlyElement>& elements = h.elements;
   const PlyElement* vertex_el = nullptr;
   for (auto& e : elements)
     if (e.name == "vertex") vertex_el = &e;
   if (!vertex_el) fail(name, 0, "PLY without a vertex element");
-  int xyz[3] = {-1, -1, -1};
   for (size_t i = 0; i < vertex_el->props.size(); ++i) {
     const auto& p = vertex_el->props[i];
     for (int k = 0; k < 3; ++k)
@@ -684,14 +701,29 @@ RawMesh read_ply(const std::string& data, const std::string& name) {
       }
   }
   if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) fail(name, vertex_el->line, "vertex element without x, y, z");
-  const long long nv = vertex_el->count;
-  bool have_faces = false;
+  return *vertex_el;
+}
 
-  auto emit_face = [&](std::vector<int>&& f, long ln) {
+/// The index of the vertex_indices list of a face or tristrips element.
+int ply_index_property(const PlyElement& e, const std::string& name) {
+  int idx_prop = -1;
+  for (size_t i = 0; i < e.props.size(); ++i)
+    if (e.props[i].is_list() && (e.props[i].name == "vertex_indices" || e.props[i].name == "vertex_index"))
+      idx_prop = static_cast<int>(i);
+  if (idx_prop < 0) fail(name, e.line, "element '" + e.name + "' without a vertex_indices list");
+  if (!ply_is_int(e.props[static_cast<size_t>(idx_prop)].type))
+    fail(name, e.line, "vertex_indices of a non-integer type");
+  return idx_prop;
+}
+
+/// Faces and strips as they are read, with their line (0 in a binary body).
+struct PlyFaceSink {
+  RawMesh& m;
+  void emit_face(std::vector<int>&& f, long ln) {
     m.faces.push_back(std::move(f));
     m.face_lines.push_back(ln);
-  };
-  auto emit_strip = [&](const std::vector<int>& strip, long ln) {
+  }
+  void emit_strip(const std::vector<int>& strip, long ln) {
     // Triangle k of a strip is (s[k], s[k+1], s[k+2]), with the first two swapped for odd k so that
     // every triangle has the strip's orientation. -1 restarts (parity restarts too); triangles with
     // a repeated vertex (used to join strips) are dropped.
@@ -706,146 +738,162 @@ RawMesh read_ply(const std::string& data, const std::string& name) {
       }
       start = i + 1;
     }
-  };
+  }
+};
 
-  if (format == Format::Ascii) {
-    // Header lines counted; the body starts on line `line + 1`.
-    AsciiTokens ts(data, body, line + 1, name);
-    std::vector<int> list;
-    for (auto& e : elements) {
-      const bool is_vertex = &e == vertex_el;
-      const bool is_face = e.name == "face";
-      const bool is_strip = e.name == "tristrips";
-      int idx_prop = -1;
-      if (is_face || is_strip) {
-        for (size_t i = 0; i < e.props.size(); ++i)
-          if (e.props[i].is_list() && (e.props[i].name == "vertex_indices" || e.props[i].name == "vertex_index"))
-            idx_prop = static_cast<int>(i);
-        if (idx_prop < 0) fail(name, e.line, "element '" + e.name + "' without a vertex_indices list");
-        if (!ply_is_int(e.props[static_cast<size_t>(idx_prop)].type))
-          fail(name, e.line, "vertex_indices of a non-integer type");
-        have_faces = true;
-      }
-      if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
-      for (long long r = 0; r < e.count; ++r) {
-        Vec3d p(0, 0, 0);
-        long entry_line = 0;
-        for (size_t i = 0; i < e.props.size(); ++i) {
-          const auto& pr = e.props[i];
-          if (pr.is_list()) {
-            long long n = ts.read_int("list count");
-            if (i == 0) entry_line = ts.line();
-            if (n < 0 || n > kMaxCount) fail(name, ts.line(), "bad list count " + std::to_string(n));
-            const bool want = static_cast<int>(i) == idx_prop;
-            if (want) list.clear();
-            for (long long j = 0; j < n; ++j) {
-              if (want) {
-                long long v = ts.read_int("vertex index");
-                if ((v < 0 && !(is_strip && v == -1)) || v >= nv)
-                  fail(name, ts.line(), "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) +
-                                            " vertices)");
-                list.push_back(static_cast<int>(v));
-              } else {
-                ts.read_double("list value");
-              }
-            }
-            if (want && is_face && n < 3)
-              fail(name, ts.line(), "face with " + std::to_string(n) + " vertices (need at least 3)");
-          } else {
-            double v = ts.read_double("property value");
-            if (i == 0) entry_line = ts.line();
-            if (is_vertex)
-              for (int k = 0; k < 3; ++k)
-                if (xyz[k] == static_cast<int>(i)) p[k] = v;
-          }
-        }
-        if (is_vertex) {
-          check_finite(name, entry_line, p);
-          m.points[static_cast<size_t>(r)] = p;
-        } else if (is_face) {
-          emit_face(std::vector<int>(list), entry_line);
-        } else if (is_strip) {
-          emit_strip(list, entry_line);
-        }
-      }
+/// The ascii body: every element's entries, tokens separated by white space and line ends.
+void read_ply_ascii_body(const std::string& data, const PlyHeader& h, const PlyElement* vertex_el, const int xyz[3],
+                         RawMesh& m, bool& have_faces, const std::string& name) {
+  const long long nv = vertex_el->count;
+  PlyFaceSink sink{m};
+  const size_t body = h.body;
+  const long line = h.line;
+  // Header lines counted; the body starts on line `line + 1`.
+  AsciiTokens ts(data, body, line + 1, name);
+  std::vector<int> list;
+  for (auto& e : h.elements) {
+    const bool is_vertex = &e == vertex_el;
+    const bool is_face = e.name == "face";
+    const bool is_strip = e.name == "tristrips";
+    int idx_prop = -1;
+    if (is_face || is_strip) {
+      idx_prop = ply_index_property(e, name);
+      have_faces = true;
     }
-  } else {
-    BinaryCursor cur(data, body, format == Format::BE, name);
-    std::vector<int> list;
-    for (auto& e : elements) {
-      const bool is_vertex = &e == vertex_el;
-      const bool is_face = e.name == "face";
-      const bool is_strip = e.name == "tristrips";
-      int idx_prop = -1;
-      if (is_face || is_strip) {
-        for (size_t i = 0; i < e.props.size(); ++i)
-          if (e.props[i].is_list() && (e.props[i].name == "vertex_indices" || e.props[i].name == "vertex_index"))
-            idx_prop = static_cast<int>(i);
-        if (idx_prop < 0) fail(name, e.line, "element '" + e.name + "' without a vertex_indices list");
-        if (!ply_is_int(e.props[static_cast<size_t>(idx_prop)].type))
-          fail(name, e.line, "vertex_indices of a non-integer type");
-        have_faces = true;
-      }
-      const bool fixed = std::none_of(e.props.begin(), e.props.end(), [](auto& p) { return p.is_list(); });
-      const size_t stride = e.min_bytes();
-      if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
-      if (!is_vertex && !is_face && !is_strip && fixed) {  // unknown element of fixed size: skip at once
-        cur.need(stride * static_cast<size_t>(e.count), ("element " + e.name).c_str());
-        cur.skip(stride * static_cast<size_t>(e.count));
-        continue;
-      }
-      for (long long r = 0; r < e.count; ++r) {
-        const size_t entry_start = cur.pos();
-        if (is_vertex && fixed) cur.need(stride, "vertex");
-        Vec3d p(0, 0, 0);
-        for (size_t i = 0; i < e.props.size(); ++i) {
-          const auto& pr = e.props[i];
-          if (pr.is_list()) {
-            cur.need(ply_size(pr.count_type), "list count");
-            long long n = cur.read_int(pr.count_type);
-            if (n < 0 || n > kMaxCount) fail_at_byte(name, "bad list count " + std::to_string(n), cur.pos());
-            const size_t isz = ply_size(pr.type);
-            cur.need(isz * static_cast<size_t>(n), "list");
-            if (static_cast<int>(i) == idx_prop) {
-              list.resize(static_cast<size_t>(n));
-              for (long long j = 0; j < n; ++j) {
-                const size_t at = cur.pos();
-                long long v = cur.read_int(pr.type);
-                if ((v < 0 && !(is_strip && v == -1)) || v >= nv)
-                  fail_at_byte(name, "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) +
-                                         " vertices)", at);
-                list[static_cast<size_t>(j)] = static_cast<int>(v);
-              }
-              if (is_face && n < 3)
-                fail_at_byte(name, "face with " + std::to_string(n) + " vertices (need at least 3)", entry_start);
+    if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
+    for (long long r = 0; r < e.count; ++r) {
+      Vec3d p(0, 0, 0);
+      long entry_line = 0;
+      for (size_t i = 0; i < e.props.size(); ++i) {
+        const auto& pr = e.props[i];
+        if (pr.is_list()) {
+          long long n = ts.read_int("list count");
+          if (i == 0) entry_line = ts.line();
+          if (n < 0 || n > kMaxCount) fail(name, ts.line(), "bad list count " + std::to_string(n));
+          const bool want = static_cast<int>(i) == idx_prop;
+          if (want) list.clear();
+          for (long long j = 0; j < n; ++j) {
+            if (want) {
+              long long v = ts.read_int("vertex index");
+              if ((v < 0 && !(is_strip && v == -1)) || v >= nv)
+                fail(name, ts.line(), "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) +
+                                          " vertices)");
+              list.push_back(static_cast<int>(v));
             } else {
-              cur.skip(isz * static_cast<size_t>(n));
-            }
-          } else {
-            const size_t sz = ply_size(pr.type);
-            if (!is_vertex || !fixed) cur.need(sz, "property");
-            if (is_vertex && (static_cast<int>(i) == xyz[0] || static_cast<int>(i) == xyz[1] ||
-                              static_cast<int>(i) == xyz[2])) {
-              double v = cur.read_double(pr.type);
-              for (int k = 0; k < 3; ++k)
-                if (xyz[k] == static_cast<int>(i)) p[k] = v;
-            } else {
-              cur.skip(sz);
+              ts.read_double("list value");
             }
           }
+          if (want && is_face && n < 3)
+            fail(name, ts.line(), "face with " + std::to_string(n) + " vertices (need at least 3)");
+        } else {
+          double v = ts.read_double("property value");
+          if (i == 0) entry_line = ts.line();
+          if (is_vertex)
+            for (int k = 0; k < 3; ++k)
+              if (xyz[k] == static_cast<int>(i)) p[k] = v;
         }
-        if (is_vertex) {
-          if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-            fail_at_byte(name, "non-finite coordinate (NaN or Inf) in vertex " + std::to_string(r), entry_start);
-          m.points[static_cast<size_t>(r)] = p;
-        } else if (is_face) {
-          emit_face(std::vector<int>(list), 0);
-        } else if (is_strip) {
-          emit_strip(list, 0);
-        }
+      }
+      if (is_vertex) {
+        check_finite(name, entry_line, p);
+        m.points[static_cast<size_t>(r)] = p;
+      } else if (is_face) {
+        sink.emit_face(std::vector<int>(list), entry_line);
+      } else if (is_strip) {
+        sink.emit_strip(list, entry_line);
       }
     }
   }
+}
+
+/// The binary body (either byte order); unknown fixed-size elements are skipped in one step.
+void read_ply_binary_body(const std::string& data, const PlyHeader& h, const PlyElement* vertex_el, const int xyz[3],
+                          RawMesh& m, bool& have_faces, const std::string& name) {
+  const long long nv = vertex_el->count;
+  PlyFaceSink sink{m};
+  const size_t body = h.body;
+  const PlyFormat format = h.format;
+  BinaryCursor cur(data, body, format == PlyFormat::BE, name);
+  std::vector<int> list;
+  for (auto& e : h.elements) {
+    const bool is_vertex = &e == vertex_el;
+    const bool is_face = e.name == "face";
+    const bool is_strip = e.name == "tristrips";
+    int idx_prop = -1;
+    if (is_face || is_strip) {
+      idx_prop = ply_index_property(e, name);
+      have_faces = true;
+    }
+    const bool fixed = std::none_of(e.props.begin(), e.props.end(), [](auto& p) { return p.is_list(); });
+    const size_t stride = e.min_bytes();
+    if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
+    if (!is_vertex && !is_face && !is_strip && fixed) {  // unknown element of fixed size: skip at once
+      cur.need(stride * static_cast<size_t>(e.count), ("element " + e.name).c_str());
+      cur.skip(stride * static_cast<size_t>(e.count));
+      continue;
+    }
+    for (long long r = 0; r < e.count; ++r) {
+      const size_t entry_start = cur.pos();
+      if (is_vertex && fixed) cur.need(stride, "vertex");
+      Vec3d p(0, 0, 0);
+      for (size_t i = 0; i < e.props.size(); ++i) {
+        const auto& pr = e.props[i];
+        if (pr.is_list()) {
+          cur.need(ply_size(pr.count_type), "list count");
+          long long n = cur.read_int(pr.count_type);
+          if (n < 0 || n > kMaxCount) fail_at_byte(name, "bad list count " + std::to_string(n), cur.pos());
+          const size_t isz = ply_size(pr.type);
+          cur.need(isz * static_cast<size_t>(n), "list");
+          if (static_cast<int>(i) == idx_prop) {
+            list.resize(static_cast<size_t>(n));
+            for (long long j = 0; j < n; ++j) {
+              const size_t at = cur.pos();
+              long long v = cur.read_int(pr.type);
+              if ((v < 0 && !(is_strip && v == -1)) || v >= nv)
+                fail_at_byte(name, "vertex index " + std::to_string(v) + " out of range (" + std::to_string(nv) +
+                                       " vertices)", at);
+              list[static_cast<size_t>(j)] = static_cast<int>(v);
+            }
+            if (is_face && n < 3)
+              fail_at_byte(name, "face with " + std::to_string(n) + " vertices (need at least 3)", entry_start);
+          } else {
+            cur.skip(isz * static_cast<size_t>(n));
+          }
+        } else {
+          const size_t sz = ply_size(pr.type);
+          if (!is_vertex || !fixed) cur.need(sz, "property");
+          if (is_vertex && (static_cast<int>(i) == xyz[0] || static_cast<int>(i) == xyz[1] ||
+                            static_cast<int>(i) == xyz[2])) {
+            double v = cur.read_double(pr.type);
+            for (int k = 0; k < 3; ++k)
+              if (xyz[k] == static_cast<int>(i)) p[k] = v;
+          } else {
+            cur.skip(sz);
+          }
+        }
+      }
+      if (is_vertex) {
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+          fail_at_byte(name, "non-finite coordinate (NaN or Inf) in vertex " + std::to_string(r), entry_start);
+        m.points[static_cast<size_t>(r)] = p;
+      } else if (is_face) {
+        sink.emit_face(std::vector<int>(list), 0);
+      } else if (is_strip) {
+        sink.emit_strip(list, 0);
+      }
+    }
+  }
+}
+
+RawMesh read_ply(const std::string& data, const std::string& name) {
+  RawMesh m;
+  m.source = name;
+  const PlyHeader header = read_ply_header(data, name);
+  check_ply_counts(header, data.size() - header.body, name);
+  int xyz[3] = {-1, -1, -1};
+  const PlyElement* vertex_el = &ply_vertex_element(header, xyz, name);
+  bool have_faces = false;
+  if (header.format == PlyFormat::Ascii) read_ply_ascii_body(data, header, vertex_el, xyz, m, have_faces, name);
+  else read_ply_binary_body(data, header, vertex_el, xyz, m, have_faces, name);
   if (!have_faces) fail(name, 0, "PLY without a face or tristrips element");
   require_faces(m);
   return m;

@@ -126,51 +126,89 @@ std::vector<Vec3d> sample_triangles(const std::vector<std::array<Vec3d, 3>>& tri
   return out;
 }
 
-QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
-  QualityReport r;
-  const long nv = static_cast<long>(m.points.size());
-  r.vertices = nv;
-  r.faces = static_cast<long>(m.faces.size());
-  for (size_t fi = 0; fi < m.faces.size(); ++fi)
-    for (int v : m.faces[fi])
-      if (v < 0 || v >= nv)
-        throw InputError(m.source, fi < m.face_lines.size() ? m.face_lines[fi] : 0,
-                         "vertex index " + std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
+namespace {
 
-  // Bounding box of all declared vertices (mesh_stats.py's "scale" and "diag").
-  Vec3d lo(0, 0, 0), hi(0, 0, 0);
-  if (nv > 0) {
-    lo = hi = m.points[0];
-    for (const auto& p : m.points) {
-      lo.minimize(p);
-      hi.maximize(p);
-    }
-  }
-  r.bbox_diagonal = (hi - lo).norm();
-  const double area_eps = 1e-14 * r.bbox_diagonal * r.bbox_diagonal;
+/// The steps of compute_quality, one method each, run in order by run(); each reads what the
+/// earlier ones left in the members.
+struct QualityPass {
+  struct Edge { int a, b, count; };
+  const RawMesh& m;
+  const QualityOptions& options;
+  QualityReport& r;
+  long nv = 0;
+  double area_eps = 0;
+  std::vector<std::vector<int>> good;  // faces with repeated indices removed, >= 3 left
+  std::vector<Edge> edges;             // undirected edges of the good faces, with face counts
+  std::vector<char> used, on_bad_edge, on_boundary;
+  std::vector<int> valence;
+  Dsu bdsu{0};                         // boundary edges' components (boundary loops)
+  std::vector<Vec3d> vnormal;          // per vertex: sum of the incident good faces' Newell vectors
+  std::vector<double> max_corner;      // per vertex: its widest tangent-plane corner (degrees)
+  std::vector<char> is_t;
 
-  // Face sizes, degenerate faces, good faces (repeated indices removed, >= 3 left).
-  std::vector<std::vector<int>> good;
-  good.reserve(m.faces.size());
-  for (const auto& f : m.faces) {
-    const size_t k = f.size();
-    if (k == 3) ++r.triangles;
-    else if (k == 4) ++r.quads;
-    else if (k >= 5) ++r.ngons;
-    std::vector<int> g;
-    g.reserve(k);
-    for (int v : f)
-      if (std::find(g.begin(), g.end(), v) == g.end()) g.push_back(v);
-    if (g.size() < k || k < 3) {
-      ++r.degenerate_faces;  // repeated index (or fewer than 3 indices)
-      if (g.size() < 3) continue;
-    } else if (newell(m, g).norm() <= area_eps) {
-      ++r.degenerate_faces;  // zero area (kept for topology, as mesh_stats.py)
-    }
-    good.push_back(std::move(g));
+  QualityPass(const RawMesh& mesh, const QualityOptions& o, QualityReport& report) : m(mesh), options(o), r(report) {}
+
+  void run() {
+    check_indices_and_bbox();
+    count_faces();
+    count_duplicate_faces();
+    build_edges();
+    edge_statistics();
+    components_and_genus();
+    corner_angles();
+    classify_vertices();
+    count_t_quads();
   }
-  r.quad_pct = r.faces ? 100.0 * static_cast<double>(r.quads) / static_cast<double>(r.faces) : 0.0;
-  {
+
+  /// Indices in range (else InputError); bounding box of all declared vertices.
+  void check_indices_and_bbox() {
+    nv = static_cast<long>(m.points.size());
+    r.vertices = nv;
+    r.faces = static_cast<long>(m.faces.size());
+    for (size_t fi = 0; fi < m.faces.size(); ++fi)
+      for (int v : m.faces[fi])
+        if (v < 0 || v >= nv)
+          throw InputError(m.source, fi < m.face_lines.size() ? m.face_lines[fi] : 0,
+                           "vertex index " + std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
+
+    // Bounding box of all declared vertices (mesh_stats.py's "scale" and "diag").
+    Vec3d lo(0, 0, 0), hi(0, 0, 0);
+    if (nv > 0) {
+      lo = hi = m.points[0];
+      for (const auto& p : m.points) {
+        lo.minimize(p);
+        hi.maximize(p);
+      }
+    }
+    r.bbox_diagonal = (hi - lo).norm();
+    area_eps = 1e-14 * r.bbox_diagonal * r.bbox_diagonal;
+  }
+
+  /// Face sizes, degenerate faces, good faces (repeated indices removed, >= 3 left).
+  void count_faces() {
+    good.reserve(m.faces.size());
+    for (const auto& f : m.faces) {
+      const size_t k = f.size();
+      if (k == 3) ++r.triangles;
+      else if (k == 4) ++r.quads;
+      else if (k >= 5) ++r.ngons;
+      std::vector<int> g;
+      g.reserve(k);
+      for (int v : f)
+        if (std::find(g.begin(), g.end(), v) == g.end()) g.push_back(v);
+      if (g.size() < k || k < 3) {
+        ++r.degenerate_faces;  // repeated index (or fewer than 3 indices)
+        if (g.size() < 3) continue;
+      } else if (newell(m, g).norm() <= area_eps) {
+        ++r.degenerate_faces;  // zero area (kept for topology, as mesh_stats.py)
+      }
+      good.push_back(std::move(g));
+    }
+    r.quad_pct = r.faces ? 100.0 * static_cast<double>(r.quads) / static_cast<double>(r.faces) : 0.0;
+  }
+
+  /// Faces with the same index set as another one.
+  void count_duplicate_faces() {
     std::vector<std::vector<int>> keys;
     keys.reserve(m.faces.size());
     for (const auto& f : m.faces) {
@@ -182,190 +220,211 @@ QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
     r.duplicate_faces = static_cast<long>(keys.size() - (std::unique(keys.begin(), keys.end()) - keys.begin()));
   }
 
-  // Edge map: sorted (lo, hi) keys of all half-edges of the good faces.
-  const std::uint64_t base = static_cast<std::uint64_t>(nv) + 1;
-  std::vector<std::uint64_t> he;
-  for (const auto& f : good)
-    for (size_t j = 0; j < f.size(); ++j) {
-      const std::uint64_t a = static_cast<std::uint64_t>(f[j]), b = static_cast<std::uint64_t>(f[(j + 1) % f.size()]);
-      he.push_back(std::min(a, b) * base + std::max(a, b));
+  /// Edge map: sorted (lo, hi) keys of all half-edges of the good faces.
+  void build_edges() {
+    const std::uint64_t base = static_cast<std::uint64_t>(nv) + 1;
+    std::vector<std::uint64_t> he;
+    for (const auto& f : good)
+      for (size_t j = 0; j < f.size(); ++j) {
+        const std::uint64_t a = static_cast<std::uint64_t>(f[j]), b = static_cast<std::uint64_t>(f[(j + 1) % f.size()]);
+        he.push_back(std::min(a, b) * base + std::max(a, b));
+      }
+    std::sort(he.begin(), he.end());
+    for (size_t i = 0; i < he.size();) {
+      size_t j = i;
+      while (j < he.size() && he[j] == he[i]) ++j;
+      edges.push_back({static_cast<int>(he[i] / base), static_cast<int>(he[i] % base), static_cast<int>(j - i)});
+      i = j;
     }
-  std::sort(he.begin(), he.end());
-  struct Edge { int a, b, count; };
-  std::vector<Edge> edges;
-  for (size_t i = 0; i < he.size();) {
-    size_t j = i;
-    while (j < he.size() && he[j] == he[i]) ++j;
-    edges.push_back({static_cast<int>(he[i] / base), static_cast<int>(he[i] % base), static_cast<int>(j - i)});
-    i = j;
+    r.edges = static_cast<long>(edges.size());
   }
-  r.edges = static_cast<long>(edges.size());
 
-  std::vector<char> used(static_cast<size_t>(nv), 0), on_bad_edge(static_cast<size_t>(nv), 0);
-  std::vector<int> valence(static_cast<size_t>(nv), 0);
-  for (const auto& f : good)
-    for (int v : f) used[v] = 1;
-  Dsu bdsu(static_cast<size_t>(nv));
-  std::vector<char> on_boundary(static_cast<size_t>(nv), 0);
-  double len_sum = 0, len_sq = 0;
-  for (const Edge& e : edges) {
-    ++valence[e.a];
-    ++valence[e.b];
-    if (e.count != 2) on_bad_edge[e.a] = on_bad_edge[e.b] = 1;
-    if (e.count == 1) {
-      ++r.boundary_edges;
-      bdsu.unite(e.a, e.b);
-      on_boundary[e.a] = on_boundary[e.b] = 1;
+  /// Valences, boundary and non-manifold edges, edge-length variation, unreferenced vertices.
+  void edge_statistics() {
+    used.assign(static_cast<size_t>(nv), 0);
+    on_bad_edge.assign(static_cast<size_t>(nv), 0);
+    valence.assign(static_cast<size_t>(nv), 0);
+    for (const auto& f : good)
+      for (int v : f) used[v] = 1;
+    bdsu = Dsu(static_cast<size_t>(nv));
+    on_boundary.assign(static_cast<size_t>(nv), 0);
+    double len_sum = 0, len_sq = 0;
+    for (const Edge& e : edges) {
+      ++valence[e.a];
+      ++valence[e.b];
+      if (e.count != 2) on_bad_edge[e.a] = on_bad_edge[e.b] = 1;
+      if (e.count == 1) {
+        ++r.boundary_edges;
+        bdsu.unite(e.a, e.b);
+        on_boundary[e.a] = on_boundary[e.b] = 1;
+      }
+      if (e.count > 2) ++r.nonmanifold_edges;
+      const double l = (m.points[e.a] - m.points[e.b]).norm();
+      len_sum += l;
+      len_sq += l * l;
     }
-    if (e.count > 2) ++r.nonmanifold_edges;
-    const double l = (m.points[e.a] - m.points[e.b]).norm();
-    len_sum += l;
-    len_sq += l * l;
-  }
-  if (!edges.empty()) {
-    const double ne = static_cast<double>(edges.size());
-    const double mean = len_sum / ne;
-    const double var = std::max(0.0, len_sq / ne - mean * mean);
-    r.edge_length_cv = mean > 0 ? std::sqrt(var) / mean : QualityReport::kNaN;
-  }
-  r.unreferenced_vertices = nv - std::count(used.begin(), used.end(), 1);
-
-  // Components (vertices connected through faces) and per-component Euler characteristic.
-  Dsu dsu(static_cast<size_t>(nv));
-  for (const auto& f : good)
-    for (size_t j = 1; j < f.size(); ++j) dsu.unite(f[0], f[j]);
-  std::vector<int> comp(static_cast<size_t>(nv), -1);
-  std::vector<int> root_comp(static_cast<size_t>(nv), -1);
-  int nc = 0;
-  for (int v = 0; v < nv; ++v) {
-    if (!used[v]) continue;
-    const int root = dsu.find(v);
-    if (root_comp[root] < 0) root_comp[root] = nc++;
-    comp[v] = root_comp[root];
-  }
-  r.components = nc;
-  std::vector<long> cV(nc, 0), cE(nc, 0), cF(nc, 0), cB(nc, 0);
-  for (int v = 0; v < nv; ++v)
-    if (used[v]) ++cV[comp[v]];
-  for (const Edge& e : edges) ++cE[comp[e.a]];
-  for (const auto& f : good) ++cF[comp[f[0]]];
-  std::vector<char> loop_seen(static_cast<size_t>(nv), 0);
-  for (int v = 0; v < nv; ++v) {
-    if (!on_boundary[v]) continue;
-    const int root = bdsu.find(v);
-    if (!loop_seen[root]) {
-      loop_seen[root] = 1;
-      ++r.boundary_loops;
-      ++cB[comp[v]];
+    if (!edges.empty()) {
+      const double ne = static_cast<double>(edges.size());
+      const double mean = len_sum / ne;
+      const double var = std::max(0.0, len_sq / ne - mean * mean);
+      r.edge_length_cv = mean > 0 ? std::sqrt(var) / mean : QualityReport::kNaN;
     }
+    r.unreferenced_vertices = nv - std::count(used.begin(), used.end(), 1);
   }
-  r.genus = 0;
-  for (int c = 0; c < nc; ++c) {
-    const long chi = cV[c] - cE[c] + cF[c];
-    const double g = static_cast<double>(2 - chi - cB[c]) / 2.0;
-    r.genus_per_component.push_back(g);
-    r.genus += g;
-  }
-  std::sort(r.genus_per_component.begin(), r.genus_per_component.end(), std::greater<double>());
 
-  // Corner angles: per-vertex maximum (T-vertex test) and quad metrics. The T-vertex test measures
-  // corners in the vertex's tangent plane (normal: sum of the incident faces' Newell vectors), as
-  // post-processing does (§3.4.1): a straight edge chain on a curved surface bends in 3D by about
-  // edge length × curvature (a T-vertex on a 12-segment cylinder has a 3D corner of 150°).
-  std::vector<Vec3d> vnormal(static_cast<size_t>(nv), Vec3d(0, 0, 0));
-  for (const auto& f : good) {
-    const Vec3d n = newell(m, f);
-    for (int v : f) vnormal[static_cast<size_t>(v)] += n;
+  /// Components (vertices connected through faces) and per-component Euler characteristic.
+  void components_and_genus() {
+    Dsu dsu(static_cast<size_t>(nv));
+    for (const auto& f : good)
+      for (size_t j = 1; j < f.size(); ++j) dsu.unite(f[0], f[j]);
+    std::vector<int> comp(static_cast<size_t>(nv), -1);
+    std::vector<int> root_comp(static_cast<size_t>(nv), -1);
+    int nc = 0;
+    for (int v = 0; v < nv; ++v) {
+      if (!used[v]) continue;
+      const int root = dsu.find(v);
+      if (root_comp[root] < 0) root_comp[root] = nc++;
+      comp[v] = root_comp[root];
+    }
+    r.components = nc;
+    std::vector<long> cV(nc, 0), cE(nc, 0), cF(nc, 0), cB(nc, 0);
+    for (int v = 0; v < nv; ++v)
+      if (used[v]) ++cV[comp[v]];
+    for (const Edge& e : edges) ++cE[comp[e.a]];
+    for (const auto& f : good) ++cF[comp[f[0]]];
+    std::vector<char> loop_seen(static_cast<size_t>(nv), 0);
+    for (int v = 0; v < nv; ++v) {
+      if (!on_boundary[v]) continue;
+      const int root = bdsu.find(v);
+      if (!loop_seen[root]) {
+        loop_seen[root] = 1;
+        ++r.boundary_loops;
+        ++cB[comp[v]];
+      }
+    }
+    r.genus = 0;
+    for (int c = 0; c < nc; ++c) {
+      const long chi = cV[c] - cE[c] + cF[c];
+      const double g = static_cast<double>(2 - chi - cB[c]) / 2.0;
+      r.genus_per_component.push_back(g);
+      r.genus += g;
+    }
+    std::sort(r.genus_per_component.begin(), r.genus_per_component.end(), std::greater<double>());
   }
-  auto tangent_corner_deg = [&](int prev, int at, int next) {
+
+  /// A corner's angle (degrees, unsigned) for the T-vertex test, measured in the vertex's tangent
+  /// plane (normal: sum of the incident faces' Newell vectors), as post-processing does (§3.4.1): a
+  /// straight edge chain on a curved surface bends in 3D by about edge length × curvature (a
+  /// T-vertex on a 12-segment cylinder has a 3D corner of 150°). No normal: the 3D angle.
+  double tangent_corner_deg(int prev, int at, int next) const {
     Vec3d n = vnormal[static_cast<size_t>(at)];
     const double nl = n.norm();
     if (!(nl > 0)) return corner_angle(m.points[prev], m.points[at], m.points[next]) * kRadToDeg;
     const double a = corner_angle_in_plane(m.points[prev], m.points[at], m.points[next], n / nl) * kRadToDeg;
     return std::min(a, 360.0 - a);  // unsigned, as the 3D angle was
-  };
-  std::vector<double> max_corner(static_cast<size_t>(nv), 0.0);
-  double dev_sum = 0, planar_sum = 0, sj_sum = 0, sj_min = std::numeric_limits<double>::infinity();
-  long quad_corners = 0;
-  for (const auto& f : good) {
-    const size_t k = f.size();
-    for (size_t j = 0; j < k; ++j)
-      max_corner[f[j]] = std::max(max_corner[f[j]], tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]));
-  }
-  for (const auto& f : m.faces) {
-    if (f.size() != 4) continue;
-    bool valid = f[0] != f[1] && f[0] != f[2] && f[0] != f[3] && f[1] != f[2] && f[1] != f[3] && f[2] != f[3];
-    std::array<Vec3d, 4> p;
-    for (int j = 0; j < 4 && valid; ++j) p[j] = m.points[f[j]];
-    for (int j = 0; j < 4 && valid; ++j) valid = (p[(j + 1) % 4] - p[j]).sqrnorm() > 0.0;
-    if (!valid) continue;
-    // average normal: sum of the four corner cross products (the quad's plane normal when planar)
-    Vec3d n(0, 0, 0);
-    std::array<Vec3d, 4> cr;
-    for (int j = 0; j < 4; ++j) {
-      cr[j] = OpenMesh::cross(p[(j + 1) % 4] - p[j], p[(j + 3) % 4] - p[j]);
-      n += cr[j];
-    }
-    const double nl = n.norm();
-    double angle_sum = 0, sj = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < 4; ++j) {
-      const double ang = corner_angle(p[(j + 3) % 4], p[j], p[(j + 1) % 4]) * kRadToDeg;
-      angle_sum += ang;
-      dev_sum += std::abs(ang - 90.0);
-      ++quad_corners;
-      const double l1 = (p[(j + 1) % 4] - p[j]).norm(), l2 = (p[(j + 3) % 4] - p[j]).norm();
-      const double jac = nl > 0 ? OpenMesh::dot(cr[j], n) / (nl * l1 * l2) : 0.0;
-      sj = std::min(sj, jac);
-    }
-    planar_sum += 360.0 - angle_sum;
-    sj_sum += sj;
-    sj_min = std::min(sj_min, sj);
-    ++r.valid_quads;
-  }
-  if (r.valid_quads > 0) {
-    const double q = static_cast<double>(r.valid_quads);
-    r.angle_dev_deg = dev_sum / static_cast<double>(quad_corners);
-    r.planarity_deg = planar_sum / q;
-    r.scaled_jacobian_min = sj_min;
-    r.scaled_jacobian_mean = sj_sum / q;
   }
 
-  // Interior vertices, T-vertices, irregular vertices.
-  long regular_or_irregular = 0;
-  if (options.vertex_classes) r.vertex_class.assign(static_cast<size_t>(nv), kVertexOther);
-  std::vector<char> is_t(static_cast<size_t>(nv), 0);
-  for (int v = 0; v < nv; ++v) {
-    if (!used[v] || on_bad_edge[v]) continue;
-    ++r.interior_vertices;
-    if (valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg) {
-      ++r.t_vertices;
-      is_t[v] = 1;
-      if (options.vertex_classes) r.vertex_class[v] = kVertexT;
-      continue;
+  /// Corner angles: per-vertex maximum (T-vertex test) and quad metrics.
+  void corner_angles() {
+    vnormal.assign(static_cast<size_t>(nv), Vec3d(0, 0, 0));
+    for (const auto& f : good) {
+      const Vec3d n = newell(m, f);
+      for (int v : f) vnormal[static_cast<size_t>(v)] += n;
     }
-    ++regular_or_irregular;
-    if (valence[v] != 4) {
-      ++r.irregular_vertices;
-      if (options.vertex_classes) r.vertex_class[v] = kVertexIrregular;
+    max_corner.assign(static_cast<size_t>(nv), 0.0);
+    double dev_sum = 0, planar_sum = 0, sj_sum = 0, sj_min = std::numeric_limits<double>::infinity();
+    long quad_corners = 0;
+    for (const auto& f : good) {
+      const size_t k = f.size();
+      for (size_t j = 0; j < k; ++j)
+        max_corner[f[j]] = std::max(max_corner[f[j]], tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]));
+    }
+    for (const auto& f : m.faces) {
+      if (f.size() != 4) continue;
+      bool valid = f[0] != f[1] && f[0] != f[2] && f[0] != f[3] && f[1] != f[2] && f[1] != f[3] && f[2] != f[3];
+      std::array<Vec3d, 4> p;
+      for (int j = 0; j < 4 && valid; ++j) p[j] = m.points[f[j]];
+      for (int j = 0; j < 4 && valid; ++j) valid = (p[(j + 1) % 4] - p[j]).sqrnorm() > 0.0;
+      if (!valid) continue;
+      // average normal: sum of the four corner cross products (the quad's plane normal when planar)
+      Vec3d n(0, 0, 0);
+      std::array<Vec3d, 4> cr;
+      for (int j = 0; j < 4; ++j) {
+        cr[j] = OpenMesh::cross(p[(j + 1) % 4] - p[j], p[(j + 3) % 4] - p[j]);
+        n += cr[j];
+      }
+      const double nl = n.norm();
+      double angle_sum = 0, sj = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < 4; ++j) {
+        const double ang = corner_angle(p[(j + 3) % 4], p[j], p[(j + 1) % 4]) * kRadToDeg;
+        angle_sum += ang;
+        dev_sum += std::abs(ang - 90.0);
+        ++quad_corners;
+        const double l1 = (p[(j + 1) % 4] - p[j]).norm(), l2 = (p[(j + 3) % 4] - p[j]).norm();
+        const double jac = nl > 0 ? OpenMesh::dot(cr[j], n) / (nl * l1 * l2) : 0.0;
+        sj = std::min(sj, jac);
+      }
+      planar_sum += 360.0 - angle_sum;
+      sj_sum += sj;
+      sj_min = std::min(sj_min, sj);
+      ++r.valid_quads;
+    }
+    if (r.valid_quads > 0) {
+      const double q = static_cast<double>(r.valid_quads);
+      r.angle_dev_deg = dev_sum / static_cast<double>(quad_corners);
+      r.planarity_deg = planar_sum / q;
+      r.scaled_jacobian_min = sj_min;
+      r.scaled_jacobian_mean = sj_sum / q;
     }
   }
-  r.irregular_pct = regular_or_irregular
-                        ? 100.0 * static_cast<double>(r.irregular_vertices) / static_cast<double>(regular_or_irregular)
-                        : 0.0;
 
-  // T-quads: faces of k >= 5 indices whose k - 4 extra corners are T-vertex corners (the vertex is
-  // a T-vertex and this corner is its flat one). Geometrically quads, as the paper counts them.
-  for (const auto& f : good) {
-    const size_t k = f.size();
-    if (k < 5) continue;
-    size_t flat = 0;
-    for (size_t j = 0; j < k; ++j)
-      if (is_t[f[j]] && tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]) > options.t_vertex_angle_deg)
-        ++flat;
-    if (k - flat == 4) ++r.t_quads;
+  /// Interior vertices, T-vertices, irregular vertices.
+  void classify_vertices() {
+    long regular_or_irregular = 0;
+    if (options.vertex_classes) r.vertex_class.assign(static_cast<size_t>(nv), kVertexOther);
+    is_t.assign(static_cast<size_t>(nv), 0);
+    for (int v = 0; v < nv; ++v) {
+      if (!used[v] || on_bad_edge[v]) continue;
+      ++r.interior_vertices;
+      if (valence[v] == 3 && max_corner[v] > options.t_vertex_angle_deg) {
+        ++r.t_vertices;
+        is_t[v] = 1;
+        if (options.vertex_classes) r.vertex_class[v] = kVertexT;
+        continue;
+      }
+      ++regular_or_irregular;
+      if (valence[v] != 4) {
+        ++r.irregular_vertices;
+        if (options.vertex_classes) r.vertex_class[v] = kVertexIrregular;
+      }
+    }
+    r.irregular_pct = regular_or_irregular
+                          ? 100.0 * static_cast<double>(r.irregular_vertices) / static_cast<double>(regular_or_irregular)
+                          : 0.0;
   }
-  r.quad_pct_with_t =
-      r.faces ? 100.0 * static_cast<double>(r.quads + r.t_quads) / static_cast<double>(r.faces) : 0.0;
+
+  /// T-quads: faces of k >= 5 indices whose k - 4 extra corners are T-vertex corners (the vertex is
+  /// a T-vertex and this corner is its flat one). Geometrically quads, as the paper counts them.
+  void count_t_quads() {
+    for (const auto& f : good) {
+      const size_t k = f.size();
+      if (k < 5) continue;
+      size_t flat = 0;
+      for (size_t j = 0; j < k; ++j)
+        if (is_t[f[j]] && tangent_corner_deg(f[(j + k - 1) % k], f[j], f[(j + 1) % k]) > options.t_vertex_angle_deg)
+          ++flat;
+      if (k - flat == 4) ++r.t_quads;
+    }
+    r.quad_pct_with_t =
+        r.faces ? 100.0 * static_cast<double>(r.quads + r.t_quads) / static_cast<double>(r.faces) : 0.0;
+  }
+};
+
+}  // namespace
+
+QualityReport compute_quality(const RawMesh& m, const QualityOptions& options) {
+  QualityReport r;
+  QualityPass(m, options, r).run();
   return r;
 }
 

@@ -94,7 +94,7 @@ int run(const Args& args) {
         }
         os << '\n';
       }
-    }, false);
+    }, FileMode::Text);
   } else {
     // A cross of two line segments per vertex (length 0.8 × mean edge length), for viewing.
     double mean_edge = 0;
@@ -121,7 +121,7 @@ int run(const Args& args) {
         os << "l " << 4 * i + 1 << ' ' << 4 * i + 2 << '\n';
         os << "l " << 4 * i + 3 << ' ' << 4 * i + 4 << '\n';
       }
-    }, false);
+    }, FileMode::Text);
   }
   std::cout << "singularities " << st.singularities << " (index sum " << st.index_sum << " quarter turns)\n";
   if (!quiet) {

@@ -51,7 +51,7 @@ int run(const qc::cli::Args& args) {
                     {"iterations", o.iterations}};
     j["stats"] = r.stats;
     const std::string text = j.dump(2) + "\n";
-    qc::write_file_atomic(*report, [&](std::ostream& os) { os << text; }, false);
+    qc::write_file_atomic(*report, [&](std::ostream& os) { os << text; }, qc::FileMode::Text);
   }
   if (!quiet) {
     const auto& s = r.stats;
