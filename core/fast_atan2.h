@@ -1,7 +1,9 @@
 // atan2 without libm (header-only): the alignment evaluates about ten per vertex and iteration
-// (exponential-map wedge angles, frame rotation, edge deviations, displacement directions), and
-// glibc's correctly rounded atan2 was ~8% of the alignment profile.
+// (exponential-map wedge angles, frame rotation, edge deviations, displacement directions), where
+// glibc's correctly rounded atan2 is a visible share of the profile.
 #pragma once
+
+#include "core/constants.h"
 
 #include <cmath>
 
@@ -17,7 +19,7 @@ inline double fast_atan2(double y, double x) {
   const bool swap = ay > ax;
   const double num = swap ? ax : ay, den = swap ? ay : ax;
   if (!(den > 0) || !(den <= 1.7976931348623157e308)) return std::atan2(y, x);
-  constexpr double kPi = 3.14159265358979323846, kPi2 = 1.57079632679489661923, kPi4 = 0.78539816339744830962;
+  constexpr double kPi2 = 1.57079632679489661923, kPi4 = 0.78539816339744830962;
   constexpr double kMoreBits = 6.123233995736765886130e-17;  // π/2 - kPi2
   double t = num / den, base = 0, extra = 0;
   if (t > 0.66) {

@@ -35,7 +35,7 @@ struct WriteOptions {
 /// (shortest round-trip form). OBJ output also writes `tags` as OpenSubdiv `t` lines (one
 /// `t crease 2/1/0 v0 v1 s` per crease edge, `t corner 1/1/0 v s`, `t hole`, `t tvertex`,
 /// interpolateboundary / creasemethod / smoothtriangles when not default); OFF and PLY drop tags.
-/// PolyMesh / TriMesh: vertex order preserved (see to_raw_mesh in core/repair.h).
+/// PolyMesh / TriMesh: vertex order preserved (see to_raw_mesh in core/raw_mesh.h).
 void write_mesh(const std::filesystem::path& path, const RawMesh& mesh, const WriteOptions& options = {});
 void write_mesh(const std::filesystem::path& path, const PolyMesh& mesh, const MeshTags& tags = {},
                 const WriteOptions& options = {});

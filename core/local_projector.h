@@ -1,6 +1,6 @@
 // qc::LocalProjector: closest point on M by local descent from a nearby known location (Lai,
 // Kobbelt & Hu 2010, §3.3 back-projection; also the frames at edge midpoints of §4.2 and the
-// cage's back-projection in post-processing, remesh/t_vertices.h CageGeometry).
+// cage's back-projection in post-processing).
 //
 // The alignment projects every vertex (and edge midpoint) of M' onto M each iteration, each a
 // fraction of an edge away from a known location, and the post-processing does the same for cage

@@ -1,13 +1,18 @@
-// Quality report of a polygon mesh (issue 2, paper §5 / Table 1): counts, topology, quad quality
-// and, against a reference surface, two-sided Hausdorff / RMS distance and flipped faces.
-// Exact definitions of every field: docs/metrics.md. Topology counts follow
-// ../shared/meshes/mesh_stats.py (the script behind MANIFEST.md) exactly.
+// Quality report of a polygon mesh, the numbers of `quadcage stats` (the columns of the paper's
+// Table 1, §5): counts, topology, quad quality and, against a reference surface, two-sided
+// Hausdorff / RMS distance and flipped faces. Exact definitions of every field: docs/metrics.md.
+// Topology counts follow ../shared/meshes/mesh_stats.py (the script behind MANIFEST.md) exactly.
 //
-// Input is a qc::RawMesh (indexed polygons as the file lists them, n x 3 points, faces of any
-// size); nothing is repaired: topology comes from an edge map, so non-manifold edges and vertices
-// are counted rather than rejected. The reference is any triangle mesh wrapped in a SurfaceIndex.
+// Input: a qc::RawMesh (indexed polygons as the file lists them, faces of any size); nothing is
+// repaired: topology comes from an edge map, so non-manifold edges and vertices are counted rather
+// than rejected. The reference is any triangle mesh wrapped in a SurfaceIndex. Units: angles in
+// degrees, distances in % of the reference's bounding-box diagonal, shares in %.
+// Where the paper is vague: a T-vertex is a valence-3 interior vertex with a corner wider than
+// kStraightCornerDeg measured in its tangent plane, and an n-gon counts as a quad (a T-quad) when
+// all its corners but four are such T-vertex corners (docs/metrics.md).
 #pragma once
 
+#include "core/constants.h"
 #include "core/raw_mesh.h"
 #include "core/surface_index.h"
 
@@ -19,8 +24,8 @@
 namespace qc {
 
 struct QualityOptions {
-  double t_vertex_angle_deg = 160.0;  // a valence-3 interior vertex is a T-vertex when one of its
-                                      // corner angles exceeds this (degrees)
+  double t_vertex_angle_deg = kStraightCornerDeg;  // a valence-3 interior vertex is a T-vertex when
+                                                  // one of its corner angles exceeds this (degrees)
   long samples = 200000;      // area-proportional samples per surface for the distance metrics
                               // (the vertices are added to these); >= 0
   std::uint64_t seed = 1;     // seed of the stratified sampling (results are a function of it)

@@ -30,8 +30,7 @@ inline int resolve_threads(int threads) {
 namespace detail {
 
 /// Persistent worker threads for parallel_for / parallel_sum. Starting std::threads for every
-/// loop cost 50–120 µs a loop on the development VM, and the alignment runs about 20 loops per
-/// iteration. run(t, job) calls job(k) for k in [0, t) — k = 0 on the calling thread, the others
+/// loop costs tens of microseconds a loop, and the alignment runs about 20 loops per iteration. run(t, job) calls job(k) for k in [0, t) — k = 0 on the calling thread, the others
 /// on workers — and returns when all are done; an exception of a job is rethrown to the caller.
 /// One caller at a time: a second concurrent caller (another thread of the application, or a
 /// loop nested in a job) gets false and runs the loop itself. So does a child process forked
@@ -101,12 +100,11 @@ class WorkerPool {
 
  private:
   // A worker waiting for the next loop, and the caller waiting for the workers, first poll for up
-  // to kSpinMicros before they sleep on a condition variable. Waking a sleeping thread cost
-  // ~25 µs a loop on the development VM (the idle vCPU is halted), polling ~3–5 µs; the alignment
-  // runs ~16 loops an iteration, most of them back to back. The poll yields the CPU between
-  // checks (other runnable threads, of this process or another, go first), and it is off when
-  // the pool has more threads than the hardware (polling threads then delay the working ones:
-  // 4 threads on 2 cores ran loops ~1.6× slower with it).
+  // to kSpinMicros before they sleep on a condition variable: waking a sleeping thread costs
+  // several times a poll (an idle vCPU is halted), and the alignment runs ~16 loops an iteration,
+  // most of them back to back. The poll yields the CPU between checks (other runnable threads, of
+  // this process or another, go first), and it is off when the pool has more threads than the
+  // hardware (polling threads then delay the working ones).
   static constexpr int kSpinMicros = 100;
   template <class Pred>
   bool spin_until(const Pred& done) const {

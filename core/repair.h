@@ -1,4 +1,5 @@
-// Input repair (issue 2): turns a RawMesh into manifold OpenMesh meshes and reports what it did.
+// Input repair: turns a RawMesh into manifold OpenMesh meshes and reports what it did (no paper
+// section: the paper assumes a clean manifold input; these are quadcage's rules for real files).
 // Welds exact duplicate vertices, drops unused vertices, degenerate and duplicate faces, splits
 // non-manifold vertices and edges into manifold pieces, makes orientation consistent per component,
 // keeps every component. NaN/Inf and bad indices are errors (already raised by the readers).

@@ -74,6 +74,118 @@ inline double corner_angle(const Vec3d& a, const Vec3d& b, const Vec3d& c) {
   return std::atan2(s, co);
 }
 
+constexpr int kBins = 16;     // SAH bins per axis
+constexpr int kLeafSize = 4;  // a node with at most this many triangles is a leaf
+
+/// Vertex normals: sum of unit face normals weighted by corner angle or triangle area, normalised.
+void accumulate_vertex_normals(const std::vector<int>& prims, const std::vector<std::array<Vec3d, 3>>& tris,
+                               const std::vector<std::array<int, 3>>& fverts, VertexNormalWeighting weighting,
+                               std::vector<Vec3d>& vnormals) {
+  for (int fi : prims) {
+    const auto& t = tris[fi];
+    const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
+    const double len = cr.norm();
+    if (!(len > 0.0)) continue;
+    const Vec3d n = cr / len;
+    for (int k = 0; k < 3; ++k) {
+      double wgt = weighting == VertexNormalWeighting::Area
+                       ? 0.5 * len
+                       : corner_angle(t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+      vnormals[fverts[fi][k]] += n * wgt;
+    }
+  }
+  for (auto& n : vnormals) {
+    const double l = n.norm();
+    n = l > 0.0 ? n / l : Vec3d(0, 0, 0);
+  }
+}
+
+/// Binned SAH split of prims[first, first + count) (all three axes binned in one pass; the split
+/// of least cost wins, ties to the first axis and bin). Partitions the range and returns the first
+/// index of the right half, or -1 when no split separates it.
+int sah_split(std::vector<int>& prims, int first, int count, const Box& cbounds, const std::vector<Box>& pbox,
+              const std::vector<Vec3d>& cent) {
+  int mid = -1;
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_axis = -1, best_split = -1;
+  // One pass over the primitives bins all three axes (the same bins as one pass per axis).
+  Box bins3[3][kBins];
+  int cnt3[3][kBins] = {};
+  double lo3[3], scale3[3];
+  bool live[3];
+  for (int axis = 0; axis < 3; ++axis) {
+    lo3[axis] = cbounds.lo[axis];
+    const double ext = cbounds.hi[axis] - lo3[axis];
+    live[axis] = ext > 0.0;
+    scale3[axis] = live[axis] ? kBins / ext : 0.0;
+  }
+  for (int i = first; i < first + count; ++i) {
+    const int fi = prims[i];
+    const Box& pb = pbox[fi];
+    const Vec3d& c = cent[fi];
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!live[axis]) continue;
+      const int b = std::min(kBins - 1, static_cast<int>((c[axis] - lo3[axis]) * scale3[axis]));
+      bins3[axis][b].grow(pb);
+      ++cnt3[axis][b];
+    }
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!live[axis]) continue;
+    const Box* bins = bins3[axis];
+    const int* cnt = cnt3[axis];
+    double right_area[kBins];
+    int right_cnt[kBins];
+    Box acc;
+    int c = 0;
+    for (int b = kBins - 1; b > 0; --b) {
+      acc.grow(bins[b]);
+      c += cnt[b];
+      right_area[b] = half_area(acc.lo, acc.hi);
+      right_cnt[b] = c;
+    }
+    Box lacc;
+    int lc = 0;
+    for (int b = 0; b < kBins - 1; ++b) {  // split between bin b and b+1
+      lacc.grow(bins[b]);
+      lc += cnt[b];
+      if (lc == 0 || right_cnt[b + 1] == 0) continue;
+      const double cost = lc * half_area(lacc.lo, lacc.hi) + right_cnt[b + 1] * right_area[b + 1];
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_axis = axis;
+        best_split = b;
+      }
+    }
+  }
+  if (best_axis >= 0) {
+    const double lo = cbounds.lo[best_axis];
+    const double scale = kBins / (cbounds.hi[best_axis] - lo);
+    auto it = std::partition(prims.begin() + first, prims.begin() + first + count, [&](int fi) {
+      const int b = std::min(kBins - 1, static_cast<int>((cent[fi][best_axis] - lo) * scale));
+      return b <= best_split;
+    });
+    mid = static_cast<int>(it - prims.begin());
+    if (mid == first || mid == first + count) mid = -1;
+  }
+  return mid;
+}
+
+/// Object median along the widest centroid axis (coincident centroids: split by order); returns
+/// the first index of the right half.
+int median_split(std::vector<int>& prims, int first, int count, const Box& cbounds, const std::vector<Vec3d>& cent) {
+  int mid;
+  const Vec3d ext = cbounds.hi - cbounds.lo;
+  const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
+  mid = first + count / 2;
+  std::nth_element(prims.begin() + first, prims.begin() + mid, prims.begin() + first + count,
+                   [&](int x, int y) {
+                     if (cent[x][axis] != cent[y][axis]) return cent[x][axis] < cent[y][axis];
+                     return x < y;
+                   });
+  return mid;
+}
+
 }  // namespace
 
 Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c, Vec3d* bary) {
@@ -169,25 +281,8 @@ void SurfaceIndex::build() {
     if (k == 3) prims_.push_back(f.idx());
   }
 
-  // Vertex normals: sum of unit face normals weighted by corner angle or triangle area.
   vnormals_.assign(m.n_vertices(), Vec3d(0, 0, 0));
-  for (int fi : prims_) {
-    const auto& t = tris_[fi];
-    const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
-    const double len = cr.norm();
-    if (!(len > 0.0)) continue;
-    const Vec3d n = cr / len;
-    for (int k = 0; k < 3; ++k) {
-      double wgt = options_.normal_weighting == VertexNormalWeighting::Area
-                       ? 0.5 * len
-                       : corner_angle(t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-      vnormals_[fverts_[fi][k]] += n * wgt;
-    }
-  }
-  for (auto& n : vnormals_) {
-    const double l = n.norm();
-    n = l > 0.0 ? n / l : Vec3d(0, 0, 0);
-  }
+  accumulate_vertex_normals(prims_, tris_, fverts_, options_.normal_weighting, vnormals_);
 
   // BVH: binned SAH over centroids.
   nodes_.clear();
@@ -209,8 +304,6 @@ void SurfaceIndex::build() {
 
   struct Task { int node, depth; };
   std::vector<Task> tasks{{0, 0}};
-  constexpr int kBins = 16;
-  constexpr int kLeafSize = 4;
   while (!tasks.empty()) {
     const Task task = tasks.back();
     tasks.pop_back();
@@ -233,81 +326,8 @@ void SurfaceIndex::build() {
 
     int mid = -1;
     const bool force_median = task.depth >= kMaxDepth - 32;  // median: <= 32 more levels
-    if (!force_median) {
-      double best_cost = std::numeric_limits<double>::infinity();
-      int best_axis = -1, best_split = -1;
-      // One pass over the primitives bins all three axes (the same bins as one pass per axis).
-      Box bins3[3][kBins];
-      int cnt3[3][kBins] = {};
-      double lo3[3], scale3[3];
-      bool live[3];
-      for (int axis = 0; axis < 3; ++axis) {
-        lo3[axis] = cbounds.lo[axis];
-        const double ext = cbounds.hi[axis] - lo3[axis];
-        live[axis] = ext > 0.0;
-        scale3[axis] = live[axis] ? kBins / ext : 0.0;
-      }
-      for (int i = first; i < first + count; ++i) {
-        const int fi = prims_[i];
-        const Box& pb = pbox[fi];
-        const Vec3d& c = cent[fi];
-        for (int axis = 0; axis < 3; ++axis) {
-          if (!live[axis]) continue;
-          const int b = std::min(kBins - 1, static_cast<int>((c[axis] - lo3[axis]) * scale3[axis]));
-          bins3[axis][b].grow(pb);
-          ++cnt3[axis][b];
-        }
-      }
-      for (int axis = 0; axis < 3; ++axis) {
-        if (!live[axis]) continue;
-        const Box* bins = bins3[axis];
-        const int* cnt = cnt3[axis];
-        double right_area[kBins];
-        int right_cnt[kBins];
-        Box acc;
-        int c = 0;
-        for (int b = kBins - 1; b > 0; --b) {
-          acc.grow(bins[b]);
-          c += cnt[b];
-          right_area[b] = half_area(acc.lo, acc.hi);
-          right_cnt[b] = c;
-        }
-        Box lacc;
-        int lc = 0;
-        for (int b = 0; b < kBins - 1; ++b) {  // split between bin b and b+1
-          lacc.grow(bins[b]);
-          lc += cnt[b];
-          if (lc == 0 || right_cnt[b + 1] == 0) continue;
-          const double cost = lc * half_area(lacc.lo, lacc.hi) + right_cnt[b + 1] * right_area[b + 1];
-          if (cost < best_cost) {
-            best_cost = cost;
-            best_axis = axis;
-            best_split = b;
-          }
-        }
-      }
-      if (best_axis >= 0) {
-        const double lo = cbounds.lo[best_axis];
-        const double scale = kBins / (cbounds.hi[best_axis] - lo);
-        auto it = std::partition(prims_.begin() + first, prims_.begin() + first + count, [&](int fi) {
-          const int b = std::min(kBins - 1, static_cast<int>((cent[fi][best_axis] - lo) * scale));
-          return b <= best_split;
-        });
-        mid = static_cast<int>(it - prims_.begin());
-        if (mid == first || mid == first + count) mid = -1;
-      }
-    }
-    if (mid < 0) {
-      // Object median along the widest centroid axis (coincident centroids: split by order).
-      const Vec3d ext = cbounds.hi - cbounds.lo;
-      const int axis = ext[0] >= ext[1] && ext[0] >= ext[2] ? 0 : (ext[1] >= ext[2] ? 1 : 2);
-      mid = first + count / 2;
-      std::nth_element(prims_.begin() + first, prims_.begin() + mid, prims_.begin() + first + count,
-                       [&](int x, int y) {
-                         if (cent[x][axis] != cent[y][axis]) return cent[x][axis] < cent[y][axis];
-                         return x < y;
-                       });
-    }
+    if (!force_median) mid = sah_split(prims_, first, count, cbounds, pbox, cent);
+    if (mid < 0) mid = median_split(prims_, first, count, cbounds, cent);
     const int left = static_cast<int>(nodes_.size());
     nodes_.push_back(Node{});
     nodes_.push_back(Node{});

@@ -3,6 +3,7 @@
 #include "remesh/quality_json.h"
 
 #include "core/errors.h"
+#include "support/fixtures.h"
 
 #include <algorithm>
 #include <gtest/gtest.h>
@@ -16,52 +17,12 @@ using qc::QualityOptions;
 using qc::QualityReport;
 using qc::RawMesh;
 using qc::Vec3d;
-
-RawMesh make_raw(std::vector<Vec3d> pts, std::vector<std::vector<int>> faces) {
-  RawMesh m;
-  m.points = std::move(pts);
-  m.faces = std::move(faces);
-  m.face_lines.assign(m.faces.size(), 0);
-  m.source = "test";
-  return m;
-}
-
-/// Unit cube of 6 outward-oriented quads.
-RawMesh unit_cube(Vec3d offset = Vec3d(0, 0, 0)) {
-  std::vector<Vec3d> p;
-  for (int i = 0; i < 8; ++i) p.push_back(Vec3d(i & 1, (i >> 1) & 1, (i >> 2) & 1) + offset);
-  return make_raw(p, {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}});
-}
-
-/// (n+1) x (n+1) grid of unit quads in the xy plane; `skip` cells (i, j) are left out.
-RawMesh grid(int n, const std::vector<std::pair<int, int>>& skip = {}) {
-  std::vector<Vec3d> p;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) p.push_back(Vec3d(i, j, 0));
-  std::vector<std::vector<int>> f;
-  auto id = [&](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      if (std::find(skip.begin(), skip.end(), std::make_pair(i, j)) != skip.end()) continue;
-      f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return make_raw(p, f);
-}
-
-/// Torus of n x m quads (radii R, r): genus 1, every vertex of valence 4.
-RawMesh torus(int n, int m, double R = 2.0, double r = 0.5) {
-  std::vector<Vec3d> p;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      double u = 2 * M_PI * i / n, v = 2 * M_PI * j / m;
-      p.push_back(Vec3d((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)));
-    }
-  std::vector<std::vector<int>> f;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j)
-      f.push_back({i * m + j, ((i + 1) % n) * m + j, ((i + 1) % n) * m + (j + 1) % m, i * m + (j + 1) % m});
-  return make_raw(p, f);
-}
+using qc::test::icosphere;
+using qc::test::quad_cube;
+using qc::test::quad_grid;
+using qc::test::quad_torus;
+using qc::test::raw_mesh;
+using qc::test::to_trimesh;
 
 RawMesh append(RawMesh a, const RawMesh& b) {
   const int off = static_cast<int>(a.points.size());
@@ -74,50 +35,8 @@ RawMesh append(RawMesh a, const RawMesh& b) {
   return a;
 }
 
-/// Icosphere (subdivided icosahedron) of radius r as a RawMesh.
-RawMesh icosphere(int levels, double r = 1.0) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3d> P = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::vector<int>> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                     {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                     {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                     {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : P) p.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      P.push_back(((P[a] + P[b]) * 0.5).normalized());
-      return mid[key] = static_cast<int>(P.size()) - 1;
-    };
-    std::vector<std::vector<int>> G;
-    for (auto f : F) {
-      int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      G.push_back({f[0], a, c});
-      G.push_back({f[1], b, a});
-      G.push_back({f[2], c, b});
-      G.push_back({a, b, c});
-    }
-    F = G;
-  }
-  for (auto& p : P) p *= r;
-  return make_raw(P, F);
-}
-
-qc::TriMesh to_trimesh(const RawMesh& m) {
-  qc::TriMesh t;
-  std::vector<qc::VertexHandle> vh;
-  for (const auto& p : m.points) vh.push_back(t.add_vertex(p));
-  for (const auto& f : m.faces)
-    for (size_t j = 1; j + 1 < f.size(); ++j) t.add_face(vh[f[0]], vh[f[j]], vh[f[j + 1]]);
-  return t;
-}
-
 TEST(Metrics, UnitCubeOfQuads) {
-  QualityReport r = qc::compute_quality(unit_cube());
+  QualityReport r = qc::compute_quality(quad_cube(Vec3d(0, 0, 0), 1.0));
   EXPECT_EQ(r.vertices, 8);
   EXPECT_EQ(r.faces, 6);
   EXPECT_EQ(r.quads, 6);
@@ -147,7 +66,7 @@ TEST(Metrics, ParallelogramSixtyDegrees) {
   // corners 60, 120, 60, 120 degrees: |angle - 90| = 30 at every corner; planar; scaled Jacobian
   // = sin(60) at the 60 and 120 degree corners alike
   const double h = std::sqrt(3.0) / 2.0;
-  QualityReport r = qc::compute_quality(make_raw({{0, 0, 0}, {1, 0, 0}, {1.5, h, 0}, {0.5, h, 0}}, {{0, 1, 2, 3}}));
+  QualityReport r = qc::compute_quality(raw_mesh({{0, 0, 0}, {1, 0, 0}, {1.5, h, 0}, {0.5, h, 0}}, {{0, 1, 2, 3}}));
   EXPECT_NEAR(r.angle_dev_deg, 30.0, 1e-9);
   EXPECT_NEAR(r.planarity_deg, 0.0, 1e-9);
   EXPECT_NEAR(r.scaled_jacobian_min, h, 1e-12);
@@ -160,7 +79,7 @@ TEST(Metrics, ParallelogramSixtyDegrees) {
 
 TEST(Metrics, RectangleEdgeLengthCv) {
   // edges 2, 1, 2, 1: mean 1.5, population standard deviation 0.5
-  QualityReport r = qc::compute_quality(make_raw({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}}, {{0, 1, 2, 3}}));
+  QualityReport r = qc::compute_quality(raw_mesh({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}}, {{0, 1, 2, 3}}));
   EXPECT_NEAR(r.edge_length_cv, 1.0 / 3.0, 1e-12);
   EXPECT_NEAR(r.angle_dev_deg, 0.0, 1e-12);
   EXPECT_NEAR(r.scaled_jacobian_min, 1.0, 1e-12);
@@ -170,11 +89,11 @@ TEST(Metrics, NonPlanarQuad) {
   // (0,0,0) (1,0,0) (1,1,h) (0,1,0): corners 90, 90, acos(h^2/(1+h^2)), 90 (hand computation:
   // at (1,1,h) the edges are (0,-1,-h) and (-1,0,-h)). h = 1: 60 degrees, so planarity
   // 360 - 330 = 30 and angle deviation (0 + 0 + 30 + 0) / 4 = 7.5.
-  QualityReport r = qc::compute_quality(make_raw({{0, 0, 0}, {1, 0, 0}, {1, 1, 1}, {0, 1, 0}}, {{0, 1, 2, 3}}));
+  QualityReport r = qc::compute_quality(raw_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 1}, {0, 1, 0}}, {{0, 1, 2, 3}}));
   EXPECT_NEAR(r.planarity_deg, 30.0, 1e-9);
   EXPECT_NEAR(r.angle_dev_deg, 7.5, 1e-9);
   // h = 0.5: acos(0.25 / 1.25) = acos(0.2) = 78.463 degrees
-  QualityReport r2 = qc::compute_quality(make_raw({{0, 0, 0}, {1, 0, 0}, {1, 1, 0.5}, {0, 1, 0}}, {{0, 1, 2, 3}}));
+  QualityReport r2 = qc::compute_quality(raw_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0.5}, {0, 1, 0}}, {{0, 1, 2, 3}}));
   const double a = std::acos(0.2) * 180.0 / M_PI;
   EXPECT_NEAR(r2.planarity_deg, 90.0 - a, 1e-9);
   EXPECT_NEAR(r2.angle_dev_deg, (90.0 - a) / 4.0, 1e-9);
@@ -186,7 +105,7 @@ TEST(Metrics, MeanOverSeveralQuads) {
   // a unit square and the 60-degree rhombus side by side (disjoint): angle deviation averaged over
   // the 8 corners = (0 * 4 + 30 * 4) / 8 = 15; scaled Jacobian mean = (1 + sin 60) / 2
   const double h = std::sqrt(3.0) / 2.0;
-  RawMesh m = make_raw({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 0, 0}, {6, 0, 0}, {6.5, h, 0}, {5.5, h, 0}},
+  RawMesh m = raw_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 0, 0}, {6, 0, 0}, {6.5, h, 0}, {5.5, h, 0}},
                        {{0, 1, 2, 3}, {4, 5, 6, 7}});
   QualityReport r = qc::compute_quality(m);
   EXPECT_NEAR(r.angle_dev_deg, 15.0, 1e-9);
@@ -198,7 +117,7 @@ TEST(Metrics, MeanOverSeveralQuads) {
 
 TEST(Metrics, NonConvexQuadHasNegativeJacobian) {
   // dart (0,0) (2,0) (0.5,0.5) (0,2): the reflex corner at (0.5,0.5) gives a negative Jacobian
-  QualityReport r = qc::compute_quality(make_raw({{0, 0, 0}, {2, 0, 0}, {0.5, 0.5, 0}, {0, 2, 0}}, {{0, 1, 2, 3}}));
+  QualityReport r = qc::compute_quality(raw_mesh({{0, 0, 0}, {2, 0, 0}, {0.5, 0.5, 0}, {0, 2, 0}}, {{0, 1, 2, 3}}));
   EXPECT_LT(r.scaled_jacobian_min, 0.0);
   EXPECT_GE(r.scaled_jacobian_min, -1.0);
 }
@@ -206,7 +125,7 @@ TEST(Metrics, NonConvexQuadHasNegativeJacobian) {
 /// 4 x 4 grid where cells (1,1) and (1,2) are merged into one hexagon: the vertices (1,2) and (2,2)
 /// (midpoints of its long sides) are interior, of valence 3, with a 180-degree corner.
 RawMesh t_vertex_grid(double x_of_22) {
-  RawMesh g = grid(4, {{1, 1}, {1, 2}});
+  RawMesh g = quad_grid(4, 1.0, {{1, 1}, {1, 2}});
   auto id = [](int i, int j) { return j * 5 + i; };
   g.faces.push_back({id(1, 1), id(2, 1), id(2, 2), id(2, 3), id(1, 3), id(1, 2)});
   g.face_lines.assign(g.faces.size(), 0);
@@ -277,7 +196,7 @@ TEST(Metrics, TVertexOnACurvedSurfaceIsMeasuredInTheTangentPlane) {
 }
 
 TEST(Metrics, TorusGenusOne) {
-  QualityReport r = qc::compute_quality(torus(12, 8));
+  QualityReport r = qc::compute_quality(quad_torus(12, 8));
   EXPECT_EQ(r.genus, 1.0);
   EXPECT_EQ(r.boundary_loops, 0);
   EXPECT_EQ(r.components, 1);
@@ -288,7 +207,7 @@ TEST(Metrics, TorusGenusOne) {
 
 TEST(Metrics, HolesAndLoops) {
   // closed cube without one face: a single boundary loop, genus 0
-  RawMesh open_cube = unit_cube();
+  RawMesh open_cube = quad_cube(Vec3d(0, 0, 0), 1.0);
   open_cube.faces.pop_back();
   open_cube.face_lines.pop_back();
   QualityReport r = qc::compute_quality(open_cube);
@@ -297,25 +216,25 @@ TEST(Metrics, HolesAndLoops) {
   EXPECT_EQ(r.boundary_edges, 4);
   EXPECT_EQ(r.interior_vertices, 4);
   // 3 x 3 grid with the centre cell removed: an annulus, outer loop + hole = 2 loops, genus 0
-  QualityReport a = qc::compute_quality(grid(3, {{1, 1}}));
+  QualityReport a = qc::compute_quality(quad_grid(3, 1.0, {{1, 1}}));
   EXPECT_EQ(a.boundary_loops, 2);
   EXPECT_EQ(a.genus, 0.0);
   EXPECT_EQ(a.components, 1);
   EXPECT_EQ(a.interior_vertices, 0);
   // a plain grid: one loop, and its interior vertices are regular
-  QualityReport g = qc::compute_quality(grid(4));
+  QualityReport g = qc::compute_quality(quad_grid(4));
   EXPECT_EQ(g.boundary_loops, 1);
   EXPECT_EQ(g.interior_vertices, 9);
   EXPECT_EQ(g.irregular_vertices, 0);
 }
 
 TEST(Metrics, TwoComponents) {
-  QualityReport r = qc::compute_quality(append(unit_cube(), unit_cube(Vec3d(3, 0, 0))));
+  QualityReport r = qc::compute_quality(append(quad_cube(Vec3d(0, 0, 0), 1.0), quad_cube(Vec3d(3, 0, 0), 1.0)));
   EXPECT_EQ(r.components, 2);
   EXPECT_EQ(r.genus, 0.0);
   EXPECT_EQ(r.genus_per_component, (std::vector<double>{0.0, 0.0}));
   // cube + torus: genus list sorted decreasing, sum 1
-  QualityReport t = qc::compute_quality(append(unit_cube(), torus(8, 6)));
+  QualityReport t = qc::compute_quality(append(quad_cube(Vec3d(0, 0, 0), 1.0), quad_torus(8, 6)));
   EXPECT_EQ(t.components, 2);
   EXPECT_EQ(t.genus, 1.0);
   EXPECT_EQ(t.genus_per_component, (std::vector<double>{1.0, 0.0}));
@@ -327,7 +246,7 @@ TEST(Metrics, TwoComponents) {
 TEST(Metrics, NonManifoldAndDegenerate) {
   // three quads sharing the edge (0,1) (a "book"): one non-manifold edge; the boundary edges
   // form one connected graph through vertices 0 and 1, hence one loop.
-  RawMesh book = make_raw({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {1, 0, 1}, {0, 0, 1}, {1, -1, 0}, {0, -1, 0}},
+  RawMesh book = raw_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {1, 0, 1}, {0, 0, 1}, {1, -1, 0}, {0, -1, 0}},
                           {{0, 1, 2, 3}, {1, 0, 5, 4}, {0, 1, 6, 7}});
   QualityReport r = qc::compute_quality(book);
   EXPECT_EQ(r.nonmanifold_edges, 1);
@@ -338,13 +257,13 @@ TEST(Metrics, NonManifoldAndDegenerate) {
   EXPECT_EQ(r.genus, 0.0);
   // repeated index (counted, kept as triangle 0,1,2) and a zero-area triangle (counted, kept)
   // plus a duplicate of face {0,1,2} in another rotation (duplicates are not degenerate)
-  RawMesh d = make_raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}}, {{0, 1, 1, 2}, {0, 1, 3}, {0, 1, 2}, {2, 0, 1}});
+  RawMesh d = raw_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}}, {{0, 1, 1, 2}, {0, 1, 3}, {0, 1, 2}, {2, 0, 1}});
   QualityReport rd = qc::compute_quality(d);
   EXPECT_EQ(rd.degenerate_faces, 2);
   EXPECT_EQ(rd.duplicate_faces, 1);  // sorted index lists: {0,1,2} twice; {0,1,1,2} differs
   EXPECT_EQ(rd.quads, 1);
   // a face with fewer than 3 distinct indices is degenerate and contributes no edges
-  QualityReport rl = qc::compute_quality(make_raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 0, 1}}));
+  QualityReport rl = qc::compute_quality(raw_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 0, 1}}));
   EXPECT_EQ(rl.degenerate_faces, 1);
   EXPECT_EQ(rl.edges, 3);
   EXPECT_EQ(rl.faces, 2);
@@ -353,7 +272,7 @@ TEST(Metrics, NonManifoldAndDegenerate) {
 TEST(Metrics, FractionalGenusForPinchedVertex) {
   // two closed tetrahedra sharing one vertex: V = 7, E = 12, F = 8, chi = 3, one component:
   // genus (2 - 3) / 2 = -0.5 (mesh_stats.py's definition; meaningless for non-manifold input)
-  RawMesh m = make_raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}},
+  RawMesh m = raw_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}},
                        {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {0, 4, 5}, {0, 6, 4}, {0, 5, 6}, {4, 6, 5}});
   QualityReport r = qc::compute_quality(m);
   EXPECT_EQ(r.components, 1);
@@ -362,7 +281,7 @@ TEST(Metrics, FractionalGenusForPinchedVertex) {
 }
 
 TEST(Metrics, UnreferencedVerticesAndEmpty) {
-  RawMesh m = unit_cube();
+  RawMesh m = quad_cube(Vec3d(0, 0, 0), 1.0);
   m.points.push_back(Vec3d(10, 10, 10));
   QualityReport r = qc::compute_quality(m);
   EXPECT_EQ(r.vertices, 9);  // declared count, as MANIFEST
@@ -376,7 +295,7 @@ TEST(Metrics, UnreferencedVerticesAndEmpty) {
 }
 
 TEST(Metrics, OutOfRangeIndexIsInputError) {
-  RawMesh m = make_raw({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}});
+  RawMesh m = raw_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}});
   m.face_lines = {7};
   m.source = "bad.obj";
   try {
@@ -433,7 +352,7 @@ TEST(Reference, MeshVersusItselfIsZero) {
   EXPECT_EQ(r.samples_mesh, 20000 + 162);
   EXPECT_EQ(r.samples_reference, 20000 + 162);
   // a quad grid against its own triangulation: the same surface
-  RawMesh g = grid(5);
+  RawMesh g = quad_grid(5);
   qc::TriMesh gt = to_trimesh(g);
   qc::SurfaceIndex gi(gt);
   QualityReport rg = qc::compute_quality(g, gi, o);
@@ -526,12 +445,12 @@ TEST(Report, JsonHasExactlyTheIssueKeys) {
       "vertices", "faces", "quads", "quad_pct", "triangles", "ngons", "angle_dev_deg", "planarity_deg",
       "t_vertices", "irregular_vertices", "irregular_pct", "boundary_loops", "components", "genus",
       "nonmanifold_edges", "degenerate_faces", "edge_length_cv", "scaled_jacobian_min", "scaled_jacobian_mean"};
-  auto j = qc::to_json(qc::compute_quality(unit_cube()));
+  auto j = qc::to_json(qc::compute_quality(quad_cube(Vec3d(0, 0, 0), 1.0)));
   for (const auto& k : keys) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_FALSE(j.contains("hausdorff_pct"));
   EXPECT_EQ(j["quads"], 6);
   EXPECT_EQ(j["angle_dev_deg"].get<double>(), 0.0);
-  std::string table = qc::format_table(qc::compute_quality(unit_cube()));
+  std::string table = qc::format_table(qc::compute_quality(quad_cube(Vec3d(0, 0, 0), 1.0)));
   // aligned: every value starts in the same column
   size_t col = std::string::npos;
   std::istringstream in(table);

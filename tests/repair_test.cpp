@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/io.h"
 #include "core/repair.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 
 #include <gmock/gmock.h>
@@ -18,12 +19,7 @@ namespace {
 using ::testing::HasSubstr;
 
 RawMesh make(std::vector<Vec3d> pts, std::vector<std::vector<int>> faces) {
-  RawMesh m;
-  m.points = std::move(pts);
-  m.faces = std::move(faces);
-  m.face_lines.assign(m.faces.size(), 0);
-  m.source = "crafted.obj";
-  return m;
+  return qc::test::raw_mesh(std::move(pts), std::move(faces), "crafted.obj");
 }
 
 int input_index(const PolyMesh& m, VertexHandle v) {

@@ -2,6 +2,8 @@
 // meshes, closest_point_on_triangle vs an independent reference, degenerate and empty inputs.
 #include "core/surface_index.h"
 
+#include "support/fixtures.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,42 +18,7 @@ using qc::SurfaceIndex;
 using qc::TriMesh;
 using qc::Vec3d;
 using qc::VertexHandle;
-
-/// Icosphere of radius r: the icosahedron subdivided `levels` times, vertices projected to the sphere.
-TriMesh make_icosphere(int levels, double r = 1.0) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3d> P = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  std::vector<std::array<int, 3>> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (auto& p : P) p.normalize();
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      P.push_back(((P[a] + P[b]) * 0.5).normalized());
-      return mid[key] = static_cast<int>(P.size()) - 1;
-    };
-    std::vector<std::array<int, 3>> G;
-    for (auto f : F) {
-      int a = midpoint(f[0], f[1]), b = midpoint(f[1], f[2]), c = midpoint(f[2], f[0]);
-      G.push_back({f[0], a, c});
-      G.push_back({f[1], b, a});
-      G.push_back({f[2], c, b});
-      G.push_back({a, b, c});
-    }
-    F = G;
-  }
-  TriMesh m;
-  std::vector<VertexHandle> vh;
-  for (auto& p : P) vh.push_back(m.add_vertex(p * r));
-  for (auto f : F) m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
-  return m;
-}
+using qc::test::icosphere_trimesh;
 
 /// Random triangle soup: n independent triangles (3 own vertices each) in the unit cube, of
 /// random size; a fraction are made degenerate (collinear or coincident corners).
@@ -188,7 +155,7 @@ TEST(ClosestPointOnTriangle, DegenerateTriangles) {
 }
 
 TEST(SurfaceIndex, SphereMatchesBruteForce) {
-  TriMesh m = make_icosphere(3);  // 1280 triangles
+  TriMesh m = icosphere_trimesh(3);  // 1280 triangles
   SurfaceIndex idx(m);
   EXPECT_EQ(idx.num_triangles(), 1280);
   EXPECT_LE(idx.depth(), 20);
@@ -274,7 +241,7 @@ TEST(SurfaceIndex, WithinAgreesWithBruteForce) {
 }
 
 TEST(SurfaceIndex, ExactBarycentricOnVerticesAndFaces) {
-  TriMesh m = make_icosphere(2);
+  TriMesh m = icosphere_trimesh(2);
   SurfaceIndex idx(m);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.05, 1.0);
@@ -313,7 +280,7 @@ TEST(SurfaceIndex, ExactBarycentricOnVerticesAndFaces) {
 
 TEST(SurfaceIndex, NormalsOnSphere) {
   for (auto w : {qc::VertexNormalWeighting::Angle, qc::VertexNormalWeighting::Area}) {
-    TriMesh m = make_icosphere(3);
+    TriMesh m = icosphere_trimesh(3);
     SurfaceIndex idx(m, qc::SurfaceIndexOptions{w});
     double max_vertex_err = 0;
     for (auto v : m.vertices()) {
@@ -390,7 +357,7 @@ TEST(SurfaceIndex, EmptyMesh) {
 }
 
 TEST(SurfaceIndex, SkipsDeletedFaces) {
-  TriMesh m = make_icosphere(1);
+  TriMesh m = icosphere_trimesh(1);
   m.request_face_status();
   m.request_edge_status();
   m.request_vertex_status();
@@ -409,7 +376,7 @@ TEST(SurfaceIndex, SkipsDeletedFaces) {
 // flipped_against / orientation_against with a hint face: the same answers as without, for
 // hints near and far (the hint only starts the exact query).
 TEST(SurfaceIndex, OrientationAgainstDoesNotDependOnTheHint) {
-  TriMesh m = make_icosphere(3);
+  TriMesh m = icosphere_trimesh(3);
   SurfaceIndex idx(m);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
