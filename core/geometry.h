@@ -1,4 +1,8 @@
-// Small geometric helpers shared by several stages (header-only).
+// Small geometric helpers shared by several stages (header-only): the corner angle of a polygon in
+// a tangent plane (paper §3.4.1), a cage face's corner polygon in writer order, Newell normals and
+// the fewest edges a cage vertex may keep. Angles in radians, lengths in the mesh's units. The two
+// Newell forms (Σ p_i × p_{i+1}, and the per-axis (a_y − b_y)(a_z + b_z) sums of the indexed form)
+// agree up to rounding only; callers whose results are compared bit for bit keep their form.
 #pragma once
 
 #include "core/constants.h"

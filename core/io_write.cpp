@@ -5,6 +5,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/geometry.h"
 
 #include <algorithm>
 #include <bit>
@@ -54,14 +55,7 @@ std::vector<Vec3d> vertex_normals(const RawMesh& m) {
   if (!m.normals.empty()) return m.normals;
   std::vector<Vec3d> n(m.points.size(), Vec3d(0, 0, 0));
   for (const auto& f : m.faces) {
-    Vec3d fn(0, 0, 0);
-    for (size_t i = 0; i < f.size(); ++i) {
-      const Vec3d& a = m.points[static_cast<size_t>(f[i])];
-      const Vec3d& b = m.points[static_cast<size_t>(f[(i + 1) % f.size()])];
-      fn[0] += (a[1] - b[1]) * (a[2] + b[2]);
-      fn[1] += (a[2] - b[2]) * (a[0] + b[0]);
-      fn[2] += (a[0] - b[0]) * (a[1] + b[1]);
-    }
+    const Vec3d fn = newell_normal(m.points, f);
     for (int v : f) n[static_cast<size_t>(v)] += fn;
   }
   for (auto& v : n) {

@@ -14,7 +14,7 @@ namespace qc {
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kRadToDeg = 180.0 / kPi;  // degrees per radian
 
 struct Dsu {
   std::vector<int> p;

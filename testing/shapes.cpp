@@ -1,5 +1,7 @@
 #include "testing/shapes.h"
 
+#include "core/constants.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -24,9 +26,9 @@ double ShapeRng::normal() {
   while (u1 <= 1e-300);
   double u2 = uniform();
   double rad = std::sqrt(-2.0 * std::log(u1));
-  spare_ = rad * std::sin(2.0 * M_PI * u2);
+  spare_ = rad * std::sin(2.0 * kPi * u2);
   has_spare_ = true;
-  return rad * std::cos(2.0 * M_PI * u2);
+  return rad * std::cos(2.0 * kPi * u2);
 }
 
 namespace {
@@ -404,8 +406,8 @@ AnalyticShape make_torus(double R, double r, const ShapeOptions& options) {
     return 2.0 * std::atan2(kk * std::sin(ph), std::cos(ph));
   };
   ParamSurface S;
-  S.W = 2 * M_PI;
-  S.H = 2 * M_PI * r / q;
+  S.W = 2 * kPi;
+  S.H = 2 * kPi * r / q;
   S.periodic_t = true;
   S.min_scale = R - r;
   S.X = [=](double u, double w) {
@@ -416,7 +418,7 @@ AnalyticShape make_torus(double R, double r, const ShapeOptions& options) {
     double l = (R + r * std::cos(v_of_w(w))) / (R + r);
     return l * l;
   };
-  S.area = 4 * M_PI * M_PI * R * r;
+  S.area = 4 * kPi * kPi * R * r;
   S.analytic = [=](double u, double w, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
     double v = v_of_w(w);
     n = Vec3d(std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v));
@@ -430,13 +432,13 @@ AnalyticShape make_torus(double R, double r, const ShapeOptions& options) {
 AnalyticShape make_cylinder(double radius, double height, const ShapeOptions& options) {
   if (!(radius > 0 && height > 0)) throw std::invalid_argument("make_cylinder: need radius, height > 0");
   ParamSurface S;
-  S.W = 2 * M_PI * radius;
+  S.W = 2 * kPi * radius;
   S.H = height;
   S.X = [=](double s, double t) {
     double u = s / radius;
     return Vec3d(radius * std::cos(u), radius * std::sin(u), t);
   };
-  S.area = 2 * M_PI * radius * height;
+  S.area = 2 * kPi * radius * height;
   S.analytic = [=](double s, double, Vec3d& n, Vec3d& dmin, double& kmin, double& kmax) {
     double u = s / radius;
     n = Vec3d(std::cos(u), std::sin(u), 0);
@@ -453,13 +455,13 @@ AnalyticShape make_revolution_surface(const ShapeOptions& options) {
   auto ddrad = [](double z) { return -0.3 * std::sin(z); };
   // Conformal coordinates (θ, w), dw = sqrt(1 + r'²) / r dz, tabulated; z(w) by interpolation.
   const int m = 4096;
-  const double zmax = 2 * M_PI;
+  const double zmax = 2 * kPi;
   auto wtab = std::make_shared<std::vector<double>>(m + 1, 0.0);
   double area = 0;
   for (int i = 0; i < m; ++i) {
     double z = (i + 0.5) * zmax / m, g = std::sqrt(1 + drad(z) * drad(z));
     (*wtab)[i + 1] = (*wtab)[i] + g / rad(z) * zmax / m;
-    area += 2 * M_PI * rad(z) * g * zmax / m;
+    area += 2 * kPi * rad(z) * g * zmax / m;
   }
   auto z_of_w = [=](double w) {
     const auto& T = *wtab;
@@ -470,7 +472,7 @@ AnalyticShape make_revolution_surface(const ShapeOptions& options) {
   };
   const double H = (*wtab)[m];
   ParamSurface S;
-  S.W = 2 * M_PI;
+  S.W = 2 * kPi;
   S.H = H;
   S.min_scale = 0.7;
   S.X = [=](double th, double w) {
@@ -504,13 +506,13 @@ AnalyticShape make_ellipsoid(double a, double b, double c, const ShapeOptions& o
   const int target = std::max(16, options.samples);
   // Knud Thomsen's approximation of the ellipsoid area (error < 1.1%).
   const double pe = 1.6075;
-  double area = 4 * M_PI * std::pow((std::pow(a * b, pe) + std::pow(a * c, pe) + std::pow(b * c, pe)) / 3.0, 1.0 / pe);
+  double area = 4 * kPi * std::pow((std::pow(a * b, pe) + std::pow(a * c, pe) + std::pow(b * c, pe)) / 3.0, 1.0 / pe);
   const double d = dart_spacing(area, target);
   DartGrid grid(d);
   std::vector<Vec3d> sphere, pts;
   long fails = 0;
   for (long attempt = 0; attempt < 200L * target && static_cast<int>(pts.size()) < target; ++attempt) {
-    double z = rng.uniform(-1, 1), phi = rng.uniform(0, 2 * M_PI), s = std::sqrt(std::max(0.0, 1 - z * z));
+    double z = rng.uniform(-1, 1), phi = rng.uniform(0, 2 * kPi), s = std::sqrt(std::max(0.0, 1 - z * z));
     Vec3d u(s * std::cos(phi), s * std::sin(phi), z);
     Vec3d p(a * u[0], b * u[1], c * u[2]);
     if (!grid.far_enough(p)) {
