@@ -7,6 +7,7 @@
 #include "subdiv/catmull_clark.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"
+#include "support/fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -16,13 +17,7 @@ using namespace qc;
 
 namespace {
 
-RawMesh cube() {
-  RawMesh m;
-  m.source = "cube";
-  for (int i = 0; i < 8; ++i) m.points.push_back(Vec3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
-  m.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  return m;
-}
+using qc::test::quad_cube;
 
 RawMesh grid(int n, double bump = 0.2) {  // n x n quads over [0,n]^2, z = bump * x * y / n^2
   TGridSpec s;
@@ -53,7 +48,7 @@ TEST(CatmullClark, CubeCountsAndSymmetry) {
   SubdivOptions o;
   o.levels = 3;
   SubdivStats st;
-  SubdivResult r = refine(cube(), o, &st);
+  SubdivResult r = refine(quad_cube(), o, &st);
   EXPECT_EQ(st.level_vertices, (std::vector<int>{8, 26, 98, 386}));
   EXPECT_EQ(st.level_faces, (std::vector<int>{6, 24, 96, 384}));
   // Level 1 corner: (Q + 2R + (n-3)S)/n with n=3: Q = mean of face points, R = mean of edge midpoints.
@@ -202,7 +197,7 @@ TEST(CatmullClark, NonManifoldInputLikeOpenSubdiv) {
 }
 
 TEST(CatmullClark, AffineInvariance) {
-  RawMesh m = cube();
+  RawMesh m = quad_cube();
   m.tags.creases.push_back({0, 1, 1.7});
   RawMesh t = m;
   for (auto& p : t.points) p = Vec3d(2 * p[0] - p[1] + 3, 0.5 * p[1] + 1, p[2] - 0.25 * p[0]);
@@ -218,18 +213,18 @@ TEST(CatmullClark, AffineInvariance) {
 }
 
 TEST(CatmullClark, BadInputIsAnInputErrorAndLevelsAreChecked) {
-  RawMesh m = cube();
+  RawMesh m = quad_cube();
   m.faces.push_back({0, 1});
   SubdivOptions o;
   EXPECT_THROW(refine(m, o), InputError);
-  m = cube();
+  m = quad_cube();
   m.faces[0][0] = 42;
   EXPECT_THROW(refine(m, o), InputError);
-  m = cube();
+  m = quad_cube();
   m.points[3][1] = std::nan("");
   EXPECT_THROW(refine(m, o), InputError);
   o.levels = 11;
-  EXPECT_THROW(refine(cube(), o), UsageError);
+  EXPECT_THROW(refine(quad_cube(), o), UsageError);
 }
 
 TEST(CatmullClark, SubdivideCommandWritesObjWithNormals) {

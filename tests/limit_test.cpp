@@ -5,6 +5,7 @@
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
 #include "subdiv/osd_bridge.h"
+#include "support/fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -14,12 +15,7 @@ using namespace qc;
 
 namespace {
 
-RawMesh cube() {
-  RawMesh m;
-  for (int i = 0; i < 8; ++i) m.points.push_back(Vec3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
-  m.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  return m;
-}
+using qc::test::quad_cube;
 
 RawMesh pole(int n) {  // an n-valent interior vertex in a ring of quads, curved
   RawMesh m;
@@ -62,7 +58,7 @@ void check_invariance(const RawMesh& m, int levels, double tol_pos, double tol_d
 TEST(Limit, CubeLimitIsSymmetricWithRadialCornerNormals) {
   SubdivOptions o;
   o.levels = 1;
-  SubdivResult r = refine(cube(), o);
+  SubdivResult r = refine(quad_cube(), o);
   LimitResult l = evaluate_limit(r.levels[1], r.scheme);
   for (int v = 0; v < 8; ++v) {
     Vec3d p = l.positions[v];
@@ -89,7 +85,7 @@ TEST(Limit, PlanarGridLimitIsPlanarWithUpNormals) {
 
 TEST(Limit, RefinementInvariantAtRegularExtraordinaryCreaseAndCornerVertices) {
   for (int n : {3, 5, 6, 9}) check_invariance(pole(n), 1, 1e-13, 1e-9);
-  RawMesh c = cube();
+  RawMesh c = quad_cube();
   c.tags.creases = {{0, 1, 10.0}, {1, 3, 10.0}, {3, 2, 10.0}, {2, 0, 10.0}};  // a sharp loop
   c.tags.corners = {{7, 10.0}};
   check_invariance(c, 2, 1e-13, 1e-9);
@@ -112,7 +108,7 @@ TEST(Limit, RefinementInvariantAtRegularExtraordinaryCreaseAndCornerVertices) {
 }
 
 TEST(Limit, SharpCreaseLimitLiesOnTheCreaseCurve) {
-  RawMesh c = cube();
+  RawMesh c = quad_cube();
   c.tags.creases = {{0, 1, 10.0}, {1, 3, 10.0}, {3, 2, 10.0}, {2, 0, 10.0}};  // the z = -1 face loop
   SubdivOptions o;
   o.levels = 2;
@@ -125,7 +121,7 @@ TEST(Limit, SharpCreaseLimitLiesOnTheCreaseCurve) {
 }
 
 TEST(Limit, MasksAgreeWithOpenSubdivOnGeneratedCages) {
-  for (const RawMesh& m : {cube(), pole(5), pole(7), make_t_grid(TGridSpec{})}) {
+  for (const RawMesh& m : {quad_cube(), pole(5), pole(7), make_t_grid(TGridSpec{})}) {
     SubdivOptions o;
     o.levels = 2;
     o.t_vertices = false;

@@ -5,6 +5,7 @@
 #include "testing/cage_builders.h"
 #include "subdiv/osd_bridge.h"
 #include "support/test_support.h"
+#include "support/fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -12,19 +13,13 @@ using namespace qc;
 
 namespace {
 
-RawMesh cube() {
-  RawMesh m;
-  m.source = "cube";
-  for (int i = 0; i < 8; ++i) m.points.push_back(Vec3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
-  m.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  return m;
-}
+using qc::test::quad_cube;
 
 }  // namespace
 
 TEST(OsdBridge, RefinesWithVertexChildrenFirst) {
   SchemeOptions s;
-  OsdRefinement r = osd_refine(cube(), s, 2, OsdLimit::Evaluate);
+  OsdRefinement r = osd_refine(quad_cube(), s, 2, OsdLimit::Evaluate);
   ASSERT_EQ(r.points.size(), 3u);
   EXPECT_EQ(r.points[1].size(), 26u);
   EXPECT_EQ(r.points[2].size(), 98u);
@@ -33,7 +28,7 @@ TEST(OsdBridge, RefinesWithVertexChildrenFirst) {
   // Our refinement uses the same vertex order on a manifold quad mesh.
   SubdivOptions o;
   o.levels = 2;
-  SubdivResult ours = refine(cube(), o);
+  SubdivResult ours = refine(quad_cube(), o);
   for (size_t v = 0; v < 98; ++v) EXPECT_LT((ours.levels[2].points[v] - r.points[2][v]).norm(), 1e-14);
 }
 
@@ -60,17 +55,17 @@ TEST(OsdBridge, CreaseMethodIsPassed) {
 }
 
 TEST(OsdBridge, InvalidCageIsInputErrorNotACrash) {
-  RawMesh m = cube();
+  RawMesh m = quad_cube();
   m.faces[2][1] = 99;
   EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, OsdLimit::Skip), InputError);
-  m = cube();
+  m = quad_cube();
   m.faces[2] = {0, 1};
   EXPECT_THROW(osd_refine(m, SchemeOptions{}, 1, OsdLimit::Skip), InputError);
-  EXPECT_THROW(osd_refine(cube(), SchemeOptions{}, 11, OsdLimit::Skip), UsageError);
+  EXPECT_THROW(osd_refine(quad_cube(), SchemeOptions{}, 11, OsdLimit::Skip), UsageError);
 }
 
 TEST(OsdBridge, ComparisonCoversEveryVertexWithoutTVertices) {
-  RawMesh m = cube();
+  RawMesh m = quad_cube();
   m.tags.creases = {{0, 1, 2.2}, {1, 3, 0.7}};
   m.tags.corners = {{6, 1.5}};
   SubdivOptions o;
@@ -85,7 +80,7 @@ TEST(OsdBridge, ComparisonCoversEveryVertexWithoutTVertices) {
 
 TEST(OsdBridge, OsdCheckCommandExitCodes) {
   test::TempDir dir;
-  write_mesh(dir / "cube.obj", cube());
+  write_mesh(dir / "cube.obj", quad_cube());
   auto r = test::run_cli({"osd-check", (dir / "cube.obj").string(), "--levels", "2", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"pass\": true"), std::string::npos);

@@ -2,6 +2,7 @@
 // orthogonalization.
 #include "remesh/post/relaxation.h"
 #include "support/planar_fixtures.h"
+#include "support/fixtures.h"
 
 #include "core/errors.h"
 
@@ -20,16 +21,7 @@ using qc::PolyMesh;
 using qc::Vec3d;
 
 /// n x n cells of size h on the plane z = 0; vertex (i,j) has index i*(n+1)+j... (row-major in i).
-PolyMesh grid(int n, double h) {
-  PolyMesh m;
-  std::vector<qc::VertexHandle> v;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.push_back(m.add_vertex(Vec3d(i * h, j * h, 0)));
-  auto id = [n](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) m.add_face({v[id(i, j)], v[id(i + 1, j)], v[id(i + 1, j + 1)], v[id(i, j + 1)]});
-  return m;
-}
+using qc::test::quad_grid_polymesh;
 
 /// Deterministic LCG in [-1, 1] (not std distributions: their output differs between libraries).
 struct Lcg {
@@ -60,7 +52,7 @@ double mean_angle_deviation(const PolyMesh& m) {
 TEST(Relaxation, RegularGridIsAFixedPoint) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = grid(6, 0.5);
+  PolyMesh cage = quad_grid_polymesh(6, 0.5);
   const PolyMesh ref = cage;
   const qc::CageRelaxStats st = qc::relax_cage(cage, index, {});
   EXPECT_EQ(st.regular, 25);          // the 5 x 5 interior vertices
@@ -79,7 +71,7 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
   const qc::SurfaceIndex index(M);
   const int n = 8;
   const double h = 1.0;
-  PolyMesh cage = grid(n, h);
+  PolyMesh cage = quad_grid_polymesh(n, h);
   Lcg rng{12345};
   for (auto v : cage.vertices()) {
     if (cage.is_boundary(v)) continue;
@@ -101,7 +93,7 @@ TEST(Relaxation, JitteredGridBecomesRectangular) {
 
 /// An n × n grid of unit cells whose interior vertices are moved by up to `amp` in x and y.
 PolyMesh jittered_grid(int n, double amp, unsigned seed) {
-  PolyMesh c = grid(n, 1.0);
+  PolyMesh c = quad_grid_polymesh(n, 1.0);
   Lcg rng{seed};
   for (auto v : c.vertices())
     if (!c.is_boundary(v)) c.point(v) += Vec3d(amp * rng.next(), amp * rng.next(), 0);
@@ -111,7 +103,7 @@ PolyMesh jittered_grid(int n, double amp, unsigned seed) {
 TEST(Orthogonalize, RegularGridIsAFixedPoint) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = grid(6, 0.5);
+  PolyMesh cage = quad_grid_polymesh(6, 0.5);
   const PolyMesh ref = cage;
   const qc::OrthogonalizeStats st = qc::orthogonalize_cage(cage, index, {});
   EXPECT_EQ(st.free_vertices, 25);
@@ -125,7 +117,7 @@ TEST(Orthogonalize, LowersTheAngleDeviationLeftByTheRelaxation) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   const int n = 8;
-  PolyMesh cage = grid(n, 1.0);
+  PolyMesh cage = quad_grid_polymesh(n, 1.0);
   Lcg rng{777};
   for (auto v : cage.vertices()) {
     if (cage.is_boundary(v)) continue;
@@ -154,7 +146,7 @@ TEST(Orthogonalize, LowersTheAngleDeviationLeftByTheRelaxation) {
 TEST(Orthogonalize, RejectsBadOptions) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = grid(2, 1.0);
+  PolyMesh cage = quad_grid_polymesh(2, 1.0);
   qc::OrthogonalizeOptions o;
   o.iterations = -1;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
@@ -225,7 +217,7 @@ TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {
 TEST(Relaxation, BoundaryVerticesStayOnTheBoundaryOrFixed) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = grid(4, 1.0);
+  PolyMesh cage = quad_grid_polymesh(4, 1.0);
   // Move one boundary vertex along the boundary: it slides back toward the midpoint.
   const qc::VertexHandle b(2);  // (2, 0)
   cage.point(b) = Vec3d(2.3, 0, 0);
@@ -383,7 +375,7 @@ TEST(Orthogonalize, SameResultForAnyThreadCount) {
 TEST(Relaxation, RejectsBadOptions) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = grid(2, 1.0);
+  PolyMesh cage = quad_grid_polymesh(2, 1.0);
   qc::CageRelaxOptions o;
   o.step = 0.0;
   EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
