@@ -82,7 +82,7 @@ struct RemeshOptions {
   QuadExtractionOptions extraction{.absorb_max_corner_dev_deg = 0};
   bool postprocess = true;          // §3.4.1/§3.4.2 (--no-post turns it off)
   PostprocessOptions post;          // target_faces is set from RemeshOptions::target_faces
-  /// Quad-only output (--pure-quad, remesh/pure_quad.h): after post-processing every face with n
+  /// Quad-only output (--pure-quad, remesh/post/pure_quad.h): after post-processing every face with n
   /// corners becomes n quads. target_faces then counts the split faces (the cage is aimed at
   /// target_faces / kPureQuadFacesPerFace).
   bool pure_quad = false;

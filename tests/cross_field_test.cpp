@@ -1,5 +1,5 @@
 // Tests of the smoothed 4-symmetric cross field and its §3.1 evaluator (remesh/cross_field.h) on
-// generated irregular shapes with analytic principal directions (remesh/shapes.h).
+// generated irregular shapes with analytic principal directions (testing/shapes.h).
 #include "remesh/cross_field.h"
 #include "core/errors.h"
 #include "testing/shapes.h"

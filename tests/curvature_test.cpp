@@ -1,5 +1,5 @@
 // Tests of the normal-cycle principal curvature estimator (remesh/curvature.h) against the analytic
-// curvatures of generated irregular shapes (remesh/shapes.h).
+// curvatures of generated irregular shapes (testing/shapes.h).
 #include "remesh/curvature.h"
 #include "testing/shapes.h"
 

@@ -76,7 +76,7 @@ TEST(Postprocess, RepairsADamagedGridIntoTheRegularGrid) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Generated curved surfaces (remesh/shapes.h): a torus cage damaged like a raw extraction result.
+// Generated curved surfaces (testing/shapes.h): a torus cage damaged like a raw extraction result.
 
 namespace curved {
 

@@ -1,4 +1,4 @@
-// Tests of the analytic test shapes (remesh/shapes.h): topology, irregularity, triangle quality,
+// Tests of the analytic test shapes (testing/shapes.h): topology, irregularity, triangle quality,
 // analytic normals vs mesh geometry, determinism.
 #include "testing/shapes.h"
 
