@@ -1,6 +1,8 @@
 #include "remesh/features.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace qc {
 
@@ -14,6 +16,78 @@ Vec3d face_normal(const TriMesh& m, FaceHandle f) {
   double l = n.norm();
   return l > 0 ? n / l : Vec3d(0, 0, 0);
 }
+
+double distance_to_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.sqrnorm();
+  const double t = l2 > 0 ? std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// The dihedral test at a given scale. Per face: area vector (cross product, |.| = 2 area) and
+// centroid, computed once. For one edge: the faces within `radius` of the edge segment reachable
+// from its two faces over face adjacency (through faces within the radius only), each assigned to
+// the side of the plane spanned by the edge and the bisector of the two face normals on which its
+// centroid lies. A face only counts for its side when it faces the same way as that side's edge
+// face (positive dot product): a thin plate's back face, reached around its rim, would otherwise
+// cancel its front.
+class ScaleTest {
+ public:
+  ScaleTest(const TriMesh& m, double radius) : m_(m), radius_(radius) {
+    area_.resize(m.n_faces());
+    centroid_.resize(m.n_faces());
+    stamp_.assign(m.n_faces(), -1);
+    for (auto f : m.faces()) {
+      if (m.status(f).deleted()) continue;
+      auto h = m.halfedge_handle(f);
+      const Vec3d& a = m.point(m.from_vertex_handle(h));
+      const Vec3d& b = m.point(m.to_vertex_handle(h));
+      const Vec3d& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+      area_[f.idx()] = OpenMesh::cross(b - a, c - a);
+      centroid_[f.idx()] = (a + b + c) / 3.0;
+    }
+  }
+
+  // True when the mean normals of the two sides differ by more than acos(cos_thresh).
+  bool turns(EdgeHandle e, const Vec3d& n0, const Vec3d& n1, double cos_thresh) {
+    const auto h0 = m_.halfedge_handle(e, 0);
+    const FaceHandle f0 = m_.face_handle(h0), f1 = m_.face_handle(m_.halfedge_handle(e, 1));
+    const Vec3d a = m_.point(m_.from_vertex_handle(h0)), b = m_.point(m_.to_vertex_handle(h0));
+    Vec3d bis = n0 + n1;
+    const Vec3d side = OpenMesh::cross(b - a, bis);
+    const double s0 = OpenMesh::dot(centroid_[f0.idx()] - a, side);
+    // A fold (normals nearly opposite) or a degenerate edge: no plane to split by; keep the edge.
+    if (bis.sqrnorm() < 1e-12 || side.sqrnorm() == 0 || s0 == 0) return true;
+    Vec3d sum[2] = {Vec3d(0, 0, 0), Vec3d(0, 0, 0)};
+    const Vec3d seed[2] = {n0, n1};
+    queue_.clear();
+    for (FaceHandle f : {f0, f1}) {
+      stamp_[f.idx()] = e.idx();
+      queue_.push_back(f);
+    }
+    for (size_t q = 0; q < queue_.size(); ++q) {
+      const FaceHandle f = queue_[q];
+      const Vec3d& c = centroid_[f.idx()];
+      const int k = (OpenMesh::dot(c - a, side) > 0) == (s0 > 0) ? 0 : 1;
+      if (OpenMesh::dot(area_[f.idx()], seed[k]) > 0) sum[k] += area_[f.idx()];
+      for (auto g : m_.ff_range(f)) {
+        if (stamp_[g.idx()] == e.idx()) continue;
+        stamp_[g.idx()] = e.idx();
+        if (distance_to_segment(centroid_[g.idx()], a, b) <= radius_) queue_.push_back(g);
+      }
+    }
+    const double l0 = sum[0].norm(), l1 = sum[1].norm();
+    if (l0 == 0 || l1 == 0) return true;
+    return OpenMesh::dot(sum[0], sum[1]) / (l0 * l1) < cos_thresh;
+  }
+
+ private:
+  const TriMesh& m_;
+  double radius_;
+  std::vector<Vec3d> area_, centroid_;
+  std::vector<int> stamp_;  // per face: last edge whose neighbourhood visited it
+  std::vector<FaceHandle> queue_;
+};
 }  // namespace
 
 Features detect_features(const TriMesh& mesh, const FeatureOptions& options) {
@@ -22,6 +96,8 @@ Features detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   F.boundary.assign(mesh.n_edges(), 0);
   F.vertex.assign(mesh.n_vertices(), kNotFeature);
   const double cos_thresh = std::cos(options.angle_deg * M_PI / 180.0);
+  std::unique_ptr<ScaleTest> at_scale;
+  if (options.scale_length > 0) at_scale = std::make_unique<ScaleTest>(mesh, options.scale_length);
   for (auto e : mesh.edges()) {
     if (mesh.status(e).deleted()) continue;
     if (mesh.is_boundary(e)) {
@@ -35,7 +111,13 @@ Features detect_features(const TriMesh& mesh, const FeatureOptions& options) {
     Vec3d n1 = face_normal(mesh, mesh.face_handle(h1));
     // Degenerate faces (zero normal) give no evidence of a feature.
     if (n0.sqrnorm() == 0 || n1.sqrnorm() == 0) continue;
-    if (OpenMesh::dot(n0, n1) < cos_thresh) F.edge[e.idx()] = 1;
+    if (OpenMesh::dot(n0, n1) >= cos_thresh) continue;
+    // The triangle-scale test is the cheap prefilter of the test at scale.
+    if (at_scale && !at_scale->turns(e, n0, n1, cos_thresh)) {
+      ++F.num_rejected_at_scale;
+      continue;
+    }
+    F.edge[e.idx()] = 1;
   }
   for (auto e : mesh.edges())
     if (F.edge[e.idx()]) ++F.num_feature_edges;

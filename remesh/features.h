@@ -1,8 +1,13 @@
 // Feature detection on the input mesh M (paper §3.2, §3.3: features and boundaries are preserved).
 // A feature edge is a boundary edge or an interior edge whose dihedral angle (angle between the two
-// face normals) exceeds angle_deg. Feature vertices: 1 = on a feature curve (exactly two incident
-// feature edges), 2 = corner (one or three and more incident feature edges): corners stay fixed,
-// curve vertices slide along their curve.
+// face normals) exceeds angle_deg. With scale_length > 0 the turn must also show at that scale
+// (the paper classifies features robustly, its ref. [19]; the simple form here): the area-weighted
+// mean normals of the faces within scale_length of the edge, split by the plane through the edge
+// and the bisector of its two face normals, must differ by more than angle_deg too. Noise at the
+// triangle scale turns many single dihedrals past the angle but averages out over the
+// neighbourhood; a crease keeps two distinct mean normals. Feature vertices: 1 = on a feature
+// curve (exactly two incident feature edges), 2 = corner (one or three and more incident feature
+// edges): corners stay fixed, curve vertices slide along their curve.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -14,6 +19,10 @@ namespace qc {
 struct FeatureOptions {
   double angle_deg = 35.0;      // dihedral angle threshold (degrees)
   bool boundaries_are_features = true;
+  /// Radius (length units) of the neighbourhood over which an interior edge's dihedral is also
+  /// measured; 0 = the two incident triangles only. The remesher sets it to
+  /// IsotropicOptions::feature_scale_rel_edge target edge lengths.
+  double scale_length = 0.0;
 };
 
 enum FeatureVertexKind : int { kNotFeature = 0, kOnFeatureCurve = 1, kFeatureCorner = 2 };
@@ -25,6 +34,8 @@ struct Features {
   int num_feature_edges = 0;    // incl. boundary edges
   int num_boundary_edges = 0;
   int num_corners = 0;
+  /// Interior edges that passed the triangle-scale test but not the test at scale_length.
+  int num_rejected_at_scale = 0;
   bool is_feature(EdgeHandle e) const { return edge[e.idx()] != 0; }
 };
 

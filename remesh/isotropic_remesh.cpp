@@ -451,6 +451,7 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   const double L = estimate_edge_length(input, options);
   if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
   ro.corner_scale_length = options.corner_scale_rel_edge * L;
+  ro.features.scale_length = options.feature_scale_rel_edge * L;
   return ro;
 }
 

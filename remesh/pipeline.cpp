@@ -161,6 +161,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
     refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
   if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
+  if (refo.features.scale_length <= 0) refo.features.scale_length = iso.feature_scale_rel_edge * target_length;
   ReferenceSurface ref(M, refo);
   R.features = ref.features().num_feature_edges;
   R.corners = 0;
