@@ -61,6 +61,11 @@ CASES = [
     ("fertility-noisy@8000", "fertility.off", 8000, True),
     ("elephant@8000", "elephant.off", 8000, False),
     ("elephant-noisy@8000", "elephant.off", 8000, True),
+    # CAD: the feature curves must survive the noise.
+    ("fandisk@3000", "fandisk.off", 3000, False),
+    ("fandisk-noisy@3000", "fandisk.off", 3000, True),
+    ("casting@3000", "casting.off", 3000, False),
+    ("casting-noisy@3000", "casting.off", 3000, True),
 ]
 METHODS = [("quadcage", "quadcage"), ("im", "Instant Meshes pure"), ("imd", "Instant Meshes -D"),
            ("qf", "QuadriFlow")]
