@@ -1,6 +1,7 @@
 #include "remesh/features.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -33,10 +34,17 @@ double distance_to_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
 // cancel its front.
 class ScaleTest {
  public:
+  // Cost bound per candidate edge: the flood (breadth first, so a growing disc) stops after this
+  // many faces, a radius of about 5 input edges. Coarse targets on fine noisy inputs (h of 10 and
+  // more input edges) would otherwise visit thousands of faces for each of tens of thousands of
+  // candidates; noise at the triangle scale is averaged out well before.
+  static constexpr size_t kMaxNeighbourhoodFaces = 400;
+
   ScaleTest(const TriMesh& m, double radius) : m_(m), radius_(radius) {
     area_.resize(m.n_faces());
     centroid_.resize(m.n_faces());
     stamp_.assign(m.n_faces(), -1);
+    adjacent_.assign(m.n_faces(), {-1, -1, -1});
     for (auto f : m.faces()) {
       if (m.status(f).deleted()) continue;
       auto h = m.halfedge_handle(f);
@@ -45,6 +53,9 @@ class ScaleTest {
       const Vec3d& c = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
       area_[f.idx()] = OpenMesh::cross(b - a, c - a);
       centroid_[f.idx()] = (a + b + c) / 3.0;
+      int k = 0;
+      for (auto g : m.ff_range(f))
+        if (k < 3) adjacent_[f.idx()][k++] = g.idx();
     }
   }
 
@@ -70,10 +81,11 @@ class ScaleTest {
       const Vec3d& c = centroid_[f.idx()];
       const int k = (OpenMesh::dot(c - a, side) > 0) == (s0 > 0) ? 0 : 1;
       if (OpenMesh::dot(area_[f.idx()], seed[k]) > 0) sum[k] += area_[f.idx()];
-      for (auto g : m_.ff_range(f)) {
-        if (stamp_[g.idx()] == e.idx()) continue;
-        stamp_[g.idx()] = e.idx();
-        if (distance_to_segment(centroid_[g.idx()], a, b) <= radius_) queue_.push_back(g);
+      for (const int g : adjacent_[f.idx()]) {
+        if (g < 0 || stamp_[g] == e.idx()) continue;
+        stamp_[g] = e.idx();
+        if (queue_.size() < kMaxNeighbourhoodFaces && distance_to_segment(centroid_[g], a, b) <= radius_)
+          queue_.push_back(FaceHandle(g));
       }
     }
     const double l0 = sum[0].norm(), l1 = sum[1].norm();
@@ -86,6 +98,7 @@ class ScaleTest {
   double radius_;
   std::vector<Vec3d> area_, centroid_;
   std::vector<int> stamp_;  // per face: last edge whose neighbourhood visited it
+  std::vector<std::array<int, 3>> adjacent_;  // per face: the faces across its edges (-1: none)
   std::vector<FaceHandle> queue_;
 };
 }  // namespace
