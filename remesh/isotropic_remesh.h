@@ -54,8 +54,9 @@ struct IsotropicOptions {
   double corner_scale_rel_edge = 0.5;
   /// Scale of the dihedral test, in target edge lengths (FeatureOptions::scale_length): an edge is
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
-  /// it (noise at the triangle scale does not). 0 = the two incident triangles only.
-  double feature_scale_rel_edge = 1.0;
+  /// it (noise at the triangle scale does not). 0 = the two incident triangles only (the default;
+  /// `--feature-scale 1` suits noisy scans, docs/field.md "The dihedral at the output's scale").
+  double feature_scale_rel_edge = 0.0;
   /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
   /// depend on it (moves go by vertex colour).
   int threads = 1;

@@ -116,26 +116,48 @@ RemeshOptions remesh_preset(PostMode mode) {
   return o;
 }
 
+namespace {
+
+/// Memory guard: a UsageError naming the estimate when the output (target_faces, or the isotropic
+/// stage's own resolution) would exceed RemeshOptions::max_faces (roughly 2 KB per output face).
+void refuse_beyond_max_faces(const TriMesh& M, const RemeshOptions& o) {
+  if (o.max_faces <= 0) return;
+  const double faces_per_vertex = o.faces_per_isotropic_vertex;
+  // Estimated output faces: the target, or the isotropic stage's own resolution.
+  const double faces = o.target_faces > 0 ? double(o.target_faces)
+                       : o.isotropic.target_vertices > 0
+                           ? o.isotropic.target_vertices * faces_per_vertex
+                           : double(M.n_vertices()) * faces_per_vertex;
+  if (faces > o.max_faces) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "about %.0f output faces requested (roughly %.1f GB of memory), above the limit of %d; "
+                  "raise --max-faces to allow it",
+                  faces, faces * 2048.0 / 1e9, o.max_faces);
+    throw UsageError(buf);
+  }
+}
+
+/// The reference options with the lengths that scale with the target edge length h filled in
+/// where they are 0: the shortest kept feature chain, the corner scale and the scale of the
+/// dihedral test (isotropic.min_feature_curve_rel_edge, corner_scale_rel_edge,
+/// feature_scale_rel_edge, as the isotropic stage alone uses them).
+ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOptions& iso, double target_length) {
+  if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
+    refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
+  if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
+  if (refo.features.scale_length <= 0) refo.features.scale_length = iso.feature_scale_rel_edge * target_length;
+  return refo;
+}
+
+}  // namespace
+
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
   const double faces_per_vertex = o.faces_per_isotropic_vertex;
-  if (o.max_faces > 0) {
-    // Estimated output faces: the target, or the isotropic stage's own resolution.
-    const double faces = o.target_faces > 0 ? double(o.target_faces)
-                         : o.isotropic.target_vertices > 0
-                             ? o.isotropic.target_vertices * faces_per_vertex
-                             : double(M.n_vertices()) * faces_per_vertex;
-    if (faces > o.max_faces) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "about %.0f output faces requested (roughly %.1f GB of memory), above the limit of %d; "
-                    "raise --max-faces to allow it",
-                    faces, faces * 2048.0 / 1e9, o.max_faces);
-      throw UsageError(buf);
-    }
-  }
+  refuse_beyond_max_faces(M, o);
   RemeshResult R;
   Clock clock, total;
 
@@ -155,13 +177,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // isotropic stage alone: the dihedral test marks many short noisy chains on scans and fine
   // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
-  ReferenceOptions refo = o.reference;
-  const double target_length = estimate_edge_length(M, iso);
-  if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
-    refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
-  if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
-  if (refo.features.scale_length <= 0) refo.features.scale_length = iso.feature_scale_rel_edge * target_length;
-  ReferenceSurface ref(M, refo);
+  ReferenceSurface ref(M, reference_at_scale(o.reference, iso, estimate_edge_length(M, iso)));
   R.features = ref.features().num_feature_edges;
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;

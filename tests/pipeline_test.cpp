@@ -165,6 +165,33 @@ TEST(Pipeline, TorusWithPostProcessing) {
   EXPECT_LT(q.mean_error_deg, 3.0);
 }
 
+// Normal noise of 0.2% of the diagonal at the triangle scale: the dihedral test between two
+// triangles marks hundreds of feature edges that pin the cage; at the scale of the target edge
+// (isotropic.feature_scale_rel_edge = 1, `--feature-scale 1`) none is left and the cage follows
+// the principal directions again.
+TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
+  ShapeOptions so;
+  so.samples = 6000;
+  so.seed = 7;
+  so.normal_noise = 0.002;
+  AnalyticShape s = make_torus(1.0, 0.4, so);
+  RemeshOptions o;
+  o.target_faces = 900;
+  const RemeshResult bare = remesh(s.mesh, o);
+  o.isotropic.feature_scale_rel_edge = 1.0;
+  const RemeshResult scaled = remesh(s.mesh, o);
+  const CageQuality qb = evaluate(bare.cage, s), qs = evaluate(scaled.cage, s);
+  const double geo_b = compute_quality(to_raw_mesh(bare.cage)).quad_pct_with_t;
+  const double geo_s = compute_quality(to_raw_mesh(scaled.cage)).quad_pct_with_t;
+  std::printf("noisy torus: features %d -> %d, geometric quads %.1f%% -> %.1f%%, alignment %.2f -> %.2f deg\n",
+              bare.features, scaled.features, geo_b, geo_s, qb.mean_error_deg, qs.mean_error_deg);
+  EXPECT_GT(bare.features, 100);
+  EXPECT_LE(scaled.features, 2);
+  EXPECT_NEAR(qs.faces, 900, 0.05 * 900);
+  EXPECT_GT(geo_s, 97.5);  // 98.8% (without the scale: 91.0%)
+  EXPECT_LT(qs.mean_error_deg, 4.5);  // 3.84° (without: 8.85°)
+}
+
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // Merged faces across the fillets of a rounded box made most of the cage's Hausdorff distance
   // (bundled example at 1200 faces: 1.55% with unchecked merges, 0.97% with the check of
