@@ -284,3 +284,32 @@ TEST(IsotropicCli, WritesMeshAndReportAndRejectsBadUsage) {
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_FALSE(std::filesystem::exists(dir / "b.obj"));
 }
+
+// Coarse targets on a generated torus (tube radius r, target edge length L): with r >= ~2.5 L the
+// default fidelity limit max(0.1% diag, 0.05 L) leaves the triangles well shaped; with r ~ L the
+// chord error of any isotropic triangle (~L^2 / (6 r) at the centroid) exceeds that limit and only
+// a mesh without the limit reaches the same quality (docs/isotropic.md, "Coarse targets").
+TEST(IsotropicRemesh, CoarseTargetTriangleQualityOnTori) {
+  ShapeOptions so;
+  so.samples = 6000;
+  {
+    const TriMesh torus = make_torus(1.0, 0.35, so).mesh;
+    IsotropicOptions o;
+    o.target_vertices = 600;
+    const IsotropicResult r = isotropic_remesh(torus, o);
+    EXPECT_NEAR(r.stats.vertices, 600, 0.03 * 600);
+    EXPECT_GT(0.35 / r.stats.final_length, 1.5);
+    EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
+  }
+  {
+    const TriMesh thin = make_torus(1.0, 0.12, so).mesh;
+    IsotropicOptions o;
+    o.target_vertices = 600;
+    o.max_surface_distance_rel_diag = 0;  // no fidelity limit
+    const IsotropicResult r = isotropic_remesh(thin, o);
+    EXPECT_NEAR(r.stats.vertices, 600, 0.03 * 600);
+    EXPECT_LT(0.12 / r.stats.final_length, 1.5);
+    EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
+    EXPECT_LT(hausdorff(thin, r.mesh), 0.01 * ReferenceSurface(thin).diagonal());
+  }
+}
