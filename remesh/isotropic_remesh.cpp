@@ -5,6 +5,7 @@
 #include "core/errors.h"
 
 #include <Eigen/Core>
+#include <Eigen/QR>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -35,6 +36,13 @@ constexpr double kFidelitySlack = 0.25;
 /// With omega > 0, no split of an edge whose Euclidean length is below this fraction of L: the
 /// density may grow 1/kMinSplitLength-fold (linear) in curved regions, not without bound.
 constexpr double kMinSplitLength = 0.4;
+
+/// The fidelity limit is at least this many standard deviations of the input's noise
+/// (surface_noise): a smooth M' lies up to ~3 sigma off a surface with Gaussian normal noise, so a
+/// lower limit rejects every update there.
+constexpr double kNoiseSigmas = 3.0;
+/// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
+constexpr int kNoiseSamples = 2000;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -82,7 +90,7 @@ Quality quality(const TriMesh& m) {
 /// The remeshing state shared by the passes.
 class Remesher {
  public:
-  Remesher(const ReferenceSurface& ref, const IsotropicOptions& o) : ref_(ref), o_(o) {
+  Remesher(const ReferenceSurface& ref, const IsotropicOptions& o, double noise) : ref_(ref), o_(o), noise_(noise) {
     mesh_ = make_working_mesh(ref);
     P_ = WorkingMeshProps::get(mesh_);
     metric_.omega = o.omega_rel_diag * ref.diagonal();
@@ -96,10 +104,11 @@ class Remesher {
   const EdgeMetric& metric() const { return metric_; }
 
   /// Fidelity limit for target length L: max(max_surface_distance_rel_diag * diag,
-  /// max_surface_distance_rel_edge * L).
+  /// max_surface_distance_rel_edge * L, kNoiseSigmas * surface noise).
   void set_length(double L) {
     max_dist_ = o_.max_surface_distance_rel_diag > 0
-                    ? std::max(o_.max_surface_distance_rel_diag * ref_.diagonal(), o_.max_surface_distance_rel_edge * L)
+                    ? std::max({o_.max_surface_distance_rel_diag * ref_.diagonal(),
+                                o_.max_surface_distance_rel_edge * L, kNoiseSigmas * noise_})
                     : std::numeric_limits<double>::infinity();
   }
 
@@ -358,6 +367,7 @@ class Remesher {
   std::vector<std::vector<int>> colors_;
   std::vector<std::pair<int, int>> keyed_;  // (spatial key, vertex) of one colour, reused
   int threads_ = 1;
+  double noise_ = 0;
   double max_dist_ = 0;
 };
 
@@ -411,6 +421,7 @@ void to_json(nlohmann::json& j, const IsotropicStats& s) {
                      {"min_angle_deg", s.min_angle_deg},
                      {"mean_min_angle_deg", s.mean_min_angle_deg},
                      {"fraction_below_30deg", s.fraction_below_30deg},
+                     {"surface_noise", s.surface_noise},
                      {"seconds", s.seconds},
                      {"passes", s.passes}};
 }
@@ -432,6 +443,66 @@ double metric_area(const ReferenceSurface& ref, double omega_abs) {
     area += 0.5 * std::sqrt(std::max(0.0, g));  // Gram determinant: area of a triangle in R^6
   }
   return area;
+}
+
+double surface_noise(const ReferenceSurface& ref) {
+  const TriMesh& m = ref.mesh();
+  const SurfaceIndex& S = ref.surface();
+  const int nv = static_cast<int>(m.n_vertices());
+  const int stride = std::max(1, nv / kNoiseSamples);
+  std::vector<double> sigmas;
+  std::vector<int> mark(nv, -1);
+  std::vector<VertexHandle> ring;
+  for (int i = 0; i < nv; i += stride) {
+    const VertexHandle v(i);
+    if (m.status(v).deleted() || m.is_boundary(v)) continue;
+    // The 2-ring of v (v excluded).
+    ring.clear();
+    mark[i] = i;
+    for (auto a : m.vv_range(v))
+      if (mark[a.idx()] != i) mark[a.idx()] = i, ring.push_back(a);
+    const size_t first = ring.size();
+    for (size_t k = 0; k < first; ++k)
+      for (auto b : m.vv_range(ring[k]))
+        if (mark[b.idx()] != i) mark[b.idx()] = i, ring.push_back(b);
+    constexpr int kTerms = 6;  // z = a x^2 + b xy + c y^2 + d x + e y + f
+    if (static_cast<int>(ring.size()) < 2 * kTerms) continue;
+    Vec3d n = S.vertex_normal(v);
+    if (!(n.norm() > 0)) continue;
+    n /= n.norm();
+    Vec3d t = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+    t -= n * OpenMesh::dot(n, t);
+    t /= t.norm();
+    const Vec3d u = OpenMesh::cross(n, t);
+    Eigen::MatrixXd A(ring.size() + 1, kTerms);
+    Eigen::VectorXd z(ring.size() + 1);
+    const Vec3d& p0 = m.point(v);
+    for (size_t k = 0; k <= ring.size(); ++k) {
+      const Vec3d d = (k < ring.size() ? m.point(ring[k]) : p0) - p0;
+      const double x = OpenMesh::dot(d, t), y = OpenMesh::dot(d, u);
+      A.row(static_cast<int>(k)) << x * x, x * y, y * y, x, y, 1.0;
+      z[static_cast<int>(k)] = OpenMesh::dot(d, n);
+    }
+    const Eigen::VectorXd c = A.colPivHouseholderQr().solve(z);
+    const double sigma2 = (A * c - z).squaredNorm() / static_cast<double>(A.rows() - kTerms);
+    // A clean polygonal surface deviates from any smooth fit by its facets' chord error
+    // e^2 kappa / 8 (e: v's mean edge length, kappa: the fit's largest normal curvature, from
+    // II = 2 [[a, b/2], [b/2, c]]): that much of the residual is the input's resolution, not noise.
+    const double mean = c[0] + c[2], diff = c[0] - c[2];
+    const double kappa = std::abs(mean) + std::sqrt(diff * diff + c[1] * c[1]);
+    double e = 0;
+    int ne = 0;
+    for (auto w : m.vv_range(v)) e += (m.point(w) - p0).norm(), ++ne;
+    e /= std::max(1, ne);
+    const double facet = e * e * kappa / 8.0;
+    sigmas.push_back(std::sqrt(std::max(0.0, sigma2 - facet * facet)));
+  }
+  if (sigmas.empty()) return 0.0;
+  // Lower quartile: noise is everywhere, while what a quadric misses on a clean surface (creases,
+  // corners, fillets narrower than the 2-ring) is confined to parts of it.
+  const size_t q = sigmas.size() / 4;
+  std::nth_element(sigmas.begin(), sigmas.begin() + q, sigmas.end());
+  return sigmas[q];
 }
 
 double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options) {
@@ -495,7 +566,8 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
                     o.final_iterations;
   progress_stage(progress, "isotropic remeshing", total);
 
-  Remesher R(ref, o);
+  st.surface_noise = surface_noise(ref);
+  Remesher R(ref, o, st.surface_noise);
   auto record = [&](IsotropicPassStats s, int round, int it) {
     s.round = round;
     s.iteration = it;

@@ -63,7 +63,9 @@ struct IsotropicOptions {
   /// edges' midpoints stay this close to M, and the removed/moved vertex's old position stays this
   /// close to the new triangles (two-sided, half of a 0.2% Hausdorff target). _rel_diag: fraction
   /// of the bounding-box diagonal (0 = no limit); _rel_edge: multiple of L. The limit used is
-  /// max(max_surface_distance_rel_diag * diag, max_surface_distance_rel_edge * L): at coarse resolutions
+  /// max(max_surface_distance_rel_diag * diag, max_surface_distance_rel_edge * L,
+  /// 3 * surface_noise(M)) (a smooth M' cannot come closer than ~3 sigma to a surface with
+  /// Gaussian noise sigma; surface_noise is ~0 on clean meshes): at coarse resolutions
   /// the chord error of any mesh with edge length L exceeds the first term everywhere, so only
   /// regions with a curvature radius below ~L (thin tips, tight fillets) are protected.
   double max_surface_distance_rel_diag = 0.001;
@@ -94,6 +96,7 @@ struct IsotropicStats {
   int feature_edges = 0, corners = 0;  // of the result
   double min_angle_deg = 0, mean_min_angle_deg = 0;
   double fraction_below_30deg = 0;     // triangles whose min angle is below 30 degrees
+  double surface_noise = 0;            // surface_noise(M), length units
   double seconds = 0;
 };
 
@@ -118,6 +121,14 @@ double estimate_edge_length(const TriMesh& input, const IsotropicOptions& option
 /// turn angle and boundaries, and min_curve_length = min_feature_curve_rel_edge * estimated L (noisy
 /// short feature chains are dropped at the scale of the output).
 ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options);
+
+/// Noise level of M (length units): the lower quartile over sampled interior vertices of the
+/// residual standard deviation of a quadratic height fit z(x, y) over the vertex's 2-ring in its
+/// tangent frame, less the facets' own chord error e^2 kappa / 8. ~0 on clean meshes (the fit
+/// explains curvature; creases and narrow fillets miss it only in parts of the surface),
+/// ~0.85 sigma for Gaussian normal noise of standard deviation sigma. The fidelity limit of the
+/// remesher is at least 3 times this (a smooth M' cannot come closer to a noisy M).
+double surface_noise(const ReferenceSurface& ref);
 
 /// JSON of the statistics (for --report): every field, passes as an array of objects.
 void to_json(nlohmann::json& j, const IsotropicPassStats& s);

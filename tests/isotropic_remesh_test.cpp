@@ -313,3 +313,28 @@ TEST(IsotropicRemesh, CoarseTargetTriangleQualityOnTori) {
     EXPECT_LT(hausdorff(thin, r.mesh), 0.01 * ReferenceSurface(thin).diagonal());
   }
 }
+
+// Normal noise of sigma = 0.2% of the diagonal: surface_noise finds it (lower quartile of the
+// 2-ring fit residuals, ~0.85 sigma) and the fidelity limit rises to 3 times that, so a smooth M'
+// forms; on the clean torus it finds none and the limit is unchanged.
+TEST(IsotropicRemesh, NoisyTorusRaisesTheFidelityLimitAndStaysWellShaped) {
+  ShapeOptions so;
+  so.samples = 8000;
+  const TriMesh clean = make_torus(1.0, 0.35, so).mesh;
+  so.normal_noise = 0.002;
+  const TriMesh noisy = make_torus(1.0, 0.35, so).mesh;
+  const ReferenceSurface ref_clean(clean), ref_noisy(noisy);
+  const double sigma = 0.002 * ref_noisy.diagonal();
+  EXPECT_LT(surface_noise(ref_clean), 0.05 * sigma);
+  const double found = surface_noise(ref_noisy);
+  EXPECT_GT(found, 0.6 * sigma);
+  EXPECT_LT(found, 1.1 * sigma);
+  IsotropicOptions o;
+  o.target_vertices = 2000;
+  o.feature_angle_deg = 180;
+  const IsotropicResult r = isotropic_remesh(noisy, o);
+  EXPECT_NEAR(r.stats.vertices, 2000, 0.03 * 2000);
+  EXPECT_NEAR(r.stats.surface_noise, found, 1e-12 * sigma);
+  EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
+  EXPECT_LT(hausdorff(clean, r.mesh), 0.01 * ref_clean.diagonal());
+}
