@@ -25,13 +25,24 @@ double distance_to_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
   return (p - (a + t * ab)).norm();
 }
 
+// The component of v perpendicular to the unit direction dir (what one sees looking along an edge).
+Vec3d across_edge(const Vec3d& v, const Vec3d& dir) { return v - OpenMesh::dot(v, dir) * dir; }
+
 // The dihedral test at a given scale. Per face: area vector (cross product, |.| = 2 area) and
 // centroid, computed once. For one edge: the faces within `radius` of the edge segment reachable
 // from its two faces over face adjacency (through faces within the radius only), each assigned to
 // the side of the plane spanned by the edge and the bisector of the two face normals on which its
 // centroid lies. A face only counts for its side when it faces the same way as that side's edge
 // face (positive dot product): a thin plate's back face, reached around its rim, would otherwise
-// cancel its front.
+// cancel its front. And it counts only when it belongs to that side's surface by its position or
+// by its orientation: seen along the edge, its centroid lies within the feature angle of the plane
+// of that side's edge face, or its normal is within the feature angle of that face's normal. A
+// third surface beyond a crease narrower than the radius (a chamfer tapering to a corner, where the
+// two flanks meet smoothly past the corner) lies on the chamfer's side of the split but is off the
+// chamfer's plane and turned away from it by more than the angle; counted, it would pull that
+// side's mean normal onto the other flank. Noise rarely moves a face both off the plane and past
+// the angle, so nearly all faces count (with the plane alone, a seed face tilted far by noise
+// would admit only the faces near its own tilted plane, and the noise edge would survive).
 class ScaleTest {
  public:
   // Cost bound per candidate edge: the flood (breadth first, so a growing disc) stops after this
@@ -71,6 +82,9 @@ class ScaleTest {
     if (bis.sqrnorm() < 1e-12 || side.sqrnorm() == 0 || s0 == 0) return true;
     Vec3d sum[2] = {Vec3d(0, 0, 0), Vec3d(0, 0, 0)};
     const Vec3d seed[2] = {n0, n1};
+    const Vec3d dir = (b - a).normalized();
+    const Vec3d toward[2] = {across_edge(centroid_[f0.idx()] - a, dir).normalized(),
+                             across_edge(centroid_[f1.idx()] - a, dir).normalized()};
     queue_.clear();
     for (FaceHandle f : {f0, f1}) {
       stamp_[f.idx()] = e.idx();
@@ -80,7 +94,13 @@ class ScaleTest {
       const FaceHandle f = queue_[q];
       const Vec3d& c = centroid_[f.idx()];
       const int k = (OpenMesh::dot(c - a, side) > 0) == (s0 > 0) ? 0 : 1;
-      if (OpenMesh::dot(area_[f.idx()], seed[k]) > 0) sum[k] += area_[f.idx()];
+      const Vec3d& av = area_[f.idx()];
+      const double facing = OpenMesh::dot(av, seed[k]);
+      const Vec3d v = across_edge(c - a, dir);
+      const double lv = v.norm();
+      const bool near_plane = lv > 0 && OpenMesh::dot(v, toward[k]) >= cos_thresh * lv;
+      const bool same_orientation = facing >= cos_thresh * av.norm();
+      if (facing > 0 && (near_plane || same_orientation)) sum[k] += av;
       for (const int g : adjacent_[f.idx()]) {
         if (g < 0 || stamp_[g] == e.idx()) continue;
         stamp_[g] = e.idx();

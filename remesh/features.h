@@ -3,7 +3,8 @@
 // face normals) exceeds angle_deg. With scale_length > 0 the turn must also show at that scale
 // (the paper classifies features robustly, its ref. [19]; the simple form here): the area-weighted
 // mean normals of the faces within scale_length of the edge, split by the plane through the edge
-// and the bisector of its two face normals, must differ by more than angle_deg too. Noise at the
+// and the bisector of its two face normals (a face counting for a side only near the plane or the
+// orientation of that side's edge face), must differ by more than angle_deg too. Noise at the
 // triangle scale turns many single dihedrals past the angle but averages out over the
 // neighbourhood; a crease keeps two distinct mean normals. Feature vertices: 1 = on a feature
 // curve (exactly two incident feature edges), 2 = corner (one or three and more incident feature
