@@ -522,15 +522,32 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   const double L = estimate_edge_length(input, options);
   if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
   ro.corner_scale_length = options.corner_scale_rel_edge * L;
-  ro.features.scale_length = options.feature_scale_rel_edge * L;
   return ro;
+}
+
+std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
+                                                  const IsotropicOptions& options, double L, bool* noisy) {
+  if (noisy) *noisy = false;
+  if (ro.features.scale_length <= 0 && options.feature_scale_rel_edge >= 0)
+    ro.features.scale_length = options.feature_scale_rel_edge * L;
+  if (ro.features.scale_length > 0 || options.feature_scale_rel_edge >= 0)
+    return std::make_unique<ReferenceSurface>(input, ro);
+  auto ref = std::make_unique<ReferenceSurface>(input, ro);
+  if (!(options.max_surface_distance_rel_diag > 0)) return ref;  // no fidelity limit
+  const double limit = std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
+                                options.max_surface_distance_rel_edge * L);
+  if (!(kNoiseSigmas * surface_noise(*ref) > limit)) return ref;
+  if (noisy) *noisy = true;
+  ro.features.scale_length = L;
+  return std::make_unique<ReferenceSurface>(input, ro);
 }
 
 IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
   validate(options);
   if (input.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");
-  ReferenceSurface ref(input, reference_options(input, options));
-  return isotropic_remesh(ref, options, progress);
+  const auto ref = build_reference(input, reference_options(input, options), options,
+                                   estimate_edge_length(input, options));
+  return isotropic_remesh(*ref, options, progress);
 }
 
 IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOptions& o, Progress* progress) {

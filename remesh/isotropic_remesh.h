@@ -21,6 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <memory>
 #include <vector>
 
 namespace qc {
@@ -54,9 +55,10 @@ struct IsotropicOptions {
   double corner_scale_rel_edge = 0.5;
   /// Scale of the dihedral test, in target edge lengths (FeatureOptions::scale_length): an edge is
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
-  /// it (noise at the triangle scale does not). 0 = the two incident triangles only (the default;
-  /// `--feature-scale 1` suits noisy scans, docs/field.md "The dihedral at the output's scale").
-  double feature_scale_rel_edge = 0.0;
+  /// it (noise at the triangle scale does not). 0 = the two incident triangles only. Negative
+  /// (the default) = decided from the input (build_reference): one target edge when the input's
+  /// noise sets the fidelity limit, else the two triangles (docs/field.md).
+  double feature_scale_rel_edge = -1.0;
   /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
   /// depend on it (moves go by vertex colour).
   int threads = 1;
@@ -126,6 +128,16 @@ double estimate_edge_length(const TriMesh& input, const IsotropicOptions& option
 /// turn angle and boundaries, and min_curve_length = min_feature_curve_rel_edge * estimated L (noisy
 /// short feature chains are dropped at the scale of the output).
 ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options);
+
+/// The reference surface of `input` for target edge length L with the dihedral test's scale
+/// decided: ro.features.scale_length when it is > 0; else options.feature_scale_rel_edge * L when
+/// that is >= 0; else (auto) the test between two triangles, unless the input is noisy: when
+/// 3 * surface_noise exceeds the diagonal and edge terms of the fidelity limit (the noise sets
+/// the limit), the triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
+/// test at one target edge. *noisy (optional) says which.
+std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
+                                                  const IsotropicOptions& options, double L,
+                                                  bool* noisy = nullptr);
 
 /// Noise level of M (length units): the lower quartile over sampled interior vertices of the
 /// residual standard deviation of a quadratic height fit z(x, y) over the vertex's 2-ring in its

@@ -139,14 +139,13 @@ void refuse_beyond_max_faces(const TriMesh& M, const RemeshOptions& o) {
 }
 
 /// The reference options with the lengths that scale with the target edge length h filled in
-/// where they are 0: the shortest kept feature chain, the corner scale and the scale of the
-/// dihedral test (isotropic.min_feature_curve_rel_edge, corner_scale_rel_edge,
-/// feature_scale_rel_edge, as the isotropic stage alone uses them).
+/// where they are 0: the shortest kept feature chain and the corner scale
+/// (isotropic.min_feature_curve_rel_edge, corner_scale_rel_edge, as the isotropic stage alone
+/// uses them). The dihedral test's scale is decided by build_reference.
 ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOptions& iso, double target_length) {
   if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
     refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
   if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
-  if (refo.features.scale_length <= 0) refo.features.scale_length = iso.feature_scale_rel_edge * target_length;
   return refo;
 }
 
@@ -177,7 +176,10 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // isotropic stage alone: the dihedral test marks many short noisy chains on scans and fine
   // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
-  ReferenceSurface ref(M, reference_at_scale(o.reference, iso, estimate_edge_length(M, iso)));
+  const double target_length = estimate_edge_length(M, iso);
+  const auto reference = build_reference(M, reference_at_scale(o.reference, iso, target_length), iso,
+                                         target_length, &R.noisy_input);
+  const ReferenceSurface& ref = *reference;
   R.features = ref.features().num_feature_edges;
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
@@ -439,7 +441,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   json timings = json::object();
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
-  j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}};
+  j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
   j["repaired_nonmanifold_edges"] = r.repaired_nonmanifold_edges;
   j["cross_field"] = {{"singularities", r.field.singularities},
                       {"index_sum", r.field.index_sum},

@@ -119,6 +119,7 @@ struct RemeshResult {
   int isotropic_target = 0;         // vertices asked from the isotropic stage (last run)
   int runs = 1;                     // isotropic → extraction runs (2 after a re-run)
   int features = 0, corners = 0;    // of the reference
+  bool noisy_input = false;         // the input's noise set the dihedral test's scale (build_reference)
   CrossFieldStats field;
   IsotropicStats isotropic;
   AlignmentStats alignment;

@@ -166,9 +166,10 @@ TEST(Pipeline, TorusWithPostProcessing) {
 }
 
 // Normal noise of 0.2% of the diagonal at the triangle scale: the dihedral test between two
-// triangles marks hundreds of feature edges that pin the cage; at the scale of the target edge
-// (isotropic.feature_scale_rel_edge = 1, `--feature-scale 1`) none is left and the cage follows
-// the principal directions again.
+// triangles marks hundreds of feature edges that pin the cage. The input's noise sets the
+// isotropic fidelity limit, so by default (isotropic.feature_scale_rel_edge < 0) the test runs at
+// one target edge, where none is left and the cage follows the principal directions again; on
+// the clean torus the default keeps the two-triangle test.
 TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   ShapeOptions so;
   so.samples = 6000;
@@ -177,19 +178,27 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   AnalyticShape s = make_torus(1.0, 0.4, so);
   RemeshOptions o;
   o.target_faces = 900;
+  const RemeshResult automatic = remesh(s.mesh, o);
+  o.isotropic.feature_scale_rel_edge = 0.0;
   const RemeshResult bare = remesh(s.mesh, o);
-  o.isotropic.feature_scale_rel_edge = 1.0;
-  const RemeshResult scaled = remesh(s.mesh, o);
-  const CageQuality qb = evaluate(bare.cage, s), qs = evaluate(scaled.cage, s);
+  const CageQuality qb = evaluate(bare.cage, s), qa = evaluate(automatic.cage, s);
   const double geo_b = compute_quality(to_raw_mesh(bare.cage)).quad_pct_with_t;
-  const double geo_s = compute_quality(to_raw_mesh(scaled.cage)).quad_pct_with_t;
+  const double geo_a = compute_quality(to_raw_mesh(automatic.cage)).quad_pct_with_t;
   std::printf("noisy torus: features %d -> %d, geometric quads %.1f%% -> %.1f%%, alignment %.2f -> %.2f deg\n",
-              bare.features, scaled.features, geo_b, geo_s, qb.mean_error_deg, qs.mean_error_deg);
+              bare.features, automatic.features, geo_b, geo_a, qb.mean_error_deg, qa.mean_error_deg);
+  EXPECT_TRUE(automatic.noisy_input);
+  EXPECT_FALSE(bare.noisy_input);
   EXPECT_GT(bare.features, 100);
-  EXPECT_LE(scaled.features, 2);
-  EXPECT_NEAR(qs.faces, 900, 0.05 * 900);
-  EXPECT_GT(geo_s, 97.5);  // 98.8% (without the scale: 91.0%)
-  EXPECT_LT(qs.mean_error_deg, 4.5);  // 3.84° (without: 8.85°)
+  EXPECT_LE(automatic.features, 2);
+  EXPECT_NEAR(qa.faces, 900, 0.05 * 900);
+  EXPECT_GT(geo_a, 97.5);  // 98.6% (two-triangle test: 92.1%)
+  EXPECT_LT(qa.mean_error_deg, 3.5);  // 2.83° (two-triangle test: 7.82°)
+
+  so.normal_noise = 0.0;
+  RemeshOptions co;
+  co.target_faces = 900;
+  const RemeshResult clean = remesh(make_torus(1.0, 0.4, so).mesh, co);
+  EXPECT_FALSE(clean.noisy_input);
 }
 
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {

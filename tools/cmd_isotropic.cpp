@@ -24,7 +24,7 @@ int run(const qc::cli::Args& args) {
   if (!args.has("target-vertices")) throw qc::UsageError("missing --target-vertices N");
   o.omega_rel_diag = args.get_double("omega", o.omega_rel_diag, 0.0, 10.0);
   o.feature_angle_deg = args.get_double("feature-angle", o.feature_angle_deg, 0.0, 180.0);
-  o.feature_scale_rel_edge = args.get_double("feature-scale", o.feature_scale_rel_edge, 0.0, 100.0);
+  if (args.has("feature-scale")) o.feature_scale_rel_edge = args.get_double("feature-scale", 1.0, 0.0, 100.0);
   o.iterations = static_cast<int>(args.get_int("iterations", o.iterations, 0, 1000));
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   const auto report = args.value("report");
@@ -82,7 +82,7 @@ qc::cli::CommandRegistrar reg({
      {"target-vertices", "N", "requested vertex count (result within +-3%)", ""},
      {"omega", "W", "curvature sensitivity of Eq. 1, fraction of the bbox diagonal", "0"},
      {"feature-angle", "DEG", "dihedral angle in degrees above which an edge is a feature", "35"},
-     {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles)", "0"},
+     {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
      {"iterations", "K", "remeshing iterations at the initial target length", "8"},
      {"threads", "T", "threads of the relaxation (0 = all cores; output does not depend on it)", "0"},
      {"report", "R.json", "write per-pass statistics as JSON", ""},

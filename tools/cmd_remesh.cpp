@@ -40,8 +40,7 @@ int run(const Args& args) {
   o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
   o.pure_quad = args.flag("pure-quad");
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
-  o.isotropic.feature_scale_rel_edge =
-      args.get_double("feature-scale", o.isotropic.feature_scale_rel_edge, 0.0, 100.0);
+  if (args.has("feature-scale")) o.isotropic.feature_scale_rel_edge = args.get_double("feature-scale", 1.0, 0.0, 100.0);
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   if (args.flag("aggregation")) o.alignment.aggregation = true;
   o.max_faces = static_cast<int>(args.get_int("max-faces", o.max_faces, 0, 2000000000L));
@@ -106,7 +105,7 @@ CommandRegistrar reg(
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
-      {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (1 for noisy scans; 0: its two triangles)", "0"},
+      {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
       {"threads", "T", "threads of the alignment and the orthogonalization (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
