@@ -59,8 +59,8 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 }
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
-                     std::optional<int> iterations, bool post, double feature_angle, int threads,
-                     bool return_stats) {
+                     std::optional<int> iterations, bool post, double feature_angle,
+                     std::optional<double> feature_scale, int threads, bool return_stats) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
   if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
@@ -68,8 +68,11 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   if (iterations && *iterations < 0) throw UsageError("iterations must be >= 0");
   if (!std::isfinite(feature_angle) || feature_angle < 0 || feature_angle > 180)
     throw UsageError("feature_angle must be in [0,180] degrees");
+  if (feature_scale && !(std::isfinite(*feature_scale) && *feature_scale >= 0))
+    throw UsageError("feature_scale must be finite and >= 0");
   if (threads < 0) throw UsageError("threads must be >= 0");
   o.target_faces = target_faces;
+  if (feature_scale) o.isotropic.feature_scale_rel_edge = *feature_scale;
   o.isotropic.omega_rel_diag = omega;
   if (iterations) o.alignment.iterations = *iterations;
   o.reference.features.angle_deg = feature_angle;
@@ -193,15 +196,17 @@ PYBIND11_MODULE(quadcage, m) {
 
   using namespace pybind11::literals;
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
-        "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0, "threads"_a = 1,
-        "return_stats"_a = false,
+        "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
+        "feature_scale"_a = py::none(), "threads"_a = 1, "return_stats"_a = false,
         R"doc(Remesh a triangle mesh into a feature-aligned quad-dominant cage (paper Fig. 4).
 
 V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
 repaired like files are (core/repair.h). target_faces: requested output face count (0 = the
 isotropic stage's own resolution); omega: weight of the isotropic stage's alignment term (§3.2,
 Eq. 1); iterations: alignment iterations (None = 50, 70 with post = False); post: run §3.4.1/§3.4.2
-post-processing; feature_angle: dihedral angle (degrees) of feature edges; threads: threads of
+post-processing; feature_angle: dihedral angle (degrees) of feature edges; feature_scale: the
+dihedral test looks this many target edge lengths around an edge (None = 1 on noisy inputs, else
+0, the two incident triangles; docs/field.md); threads: threads of
 the alignment and the orthogonalization (0 = hardware; the result does not depend on it).
 
 Returns (V_out (k,3) float64, faces list of lists of int), plus a stats dict (the --report JSON

@@ -108,6 +108,12 @@ class RemeshTest(unittest.TestCase):
         np.testing.assert_array_equal(V2, self.out[0])
         self.assertEqual(faces2, self.out[1])
 
+    def test_feature_scale_zero_is_the_default_on_a_clean_mesh(self):
+        # a clean input is not noisy: the automatic choice is the two-triangle test (0)
+        V2, faces2 = quadcage.remesh(self.V, self.F, target_faces=self.target, feature_scale=0.0)
+        np.testing.assert_array_equal(V2, self.out[0])
+        self.assertEqual(faces2, self.out[1])
+
     def test_faces_as_lists_and_int32(self):
         # same input as lists / int32: identical result to the int64 array
         V2, faces2 = quadcage.remesh(self.V.tolist(), self.F.astype(np.int32), target_faces=self.target)
@@ -307,6 +313,8 @@ class BadInputTest(unittest.TestCase):
             quadcage.subdivide(self.V, self.F, levels=11)
         with self.assertRaises(quadcage.UsageError):
             quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], target_faces=-1)
+        with self.assertRaises(quadcage.UsageError):
+            quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], feature_scale=-1.0)
         with self.assertRaises(quadcage.InputError):
             quadcage.limit(self.V, self.F, creases=[(0, 99, 1.0)])
 
