@@ -13,15 +13,10 @@
 namespace {
 
 using qc::test::CageBuilder;
+using qc::test::count_faces_with;
 using qc::test::plane_square;
 using qc::PolyMesh;
 using qc::Vec3d;
-
-int count_faces_with(const PolyMesh& m, int n) {
-  int c = 0;
-  for (auto f : m.faces()) c += static_cast<int>(m.valence(f)) == n ? 1 : 0;
-  return c;
-}
 
 }  // namespace
 

@@ -190,4 +190,13 @@ HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v)
   return HalfedgeHandle();
 }
 
+double median_edge_length(const PolyMesh& m) {
+  std::vector<double> l;
+  l.reserve(m.n_edges());
+  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
+  if (l.empty()) return 0;
+  std::nth_element(l.begin(), l.begin() + static_cast<long>(l.size() / 2), l.end());
+  return l[l.size() / 2];
+}
+
 }  // namespace qc

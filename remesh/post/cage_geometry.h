@@ -114,4 +114,8 @@ void set_new_edge_props(PolyMesh& m, EdgeHandle e);
 /// Halfedge of face f starting at vertex v (invalid if v is not on f).
 HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v);
 
+/// Median edge length of the cage (0 without edges): the unit of the `*_rel_edge` options of the
+/// post-processing phases.
+double median_edge_length(const PolyMesh& m);
+
 }  // namespace qc

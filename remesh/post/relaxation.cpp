@@ -27,15 +27,6 @@ Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
   return a + t * d;
 }
 
-double median_edge_length(const PolyMesh& m) {
-  std::vector<double> l;
-  l.reserve(m.n_edges());
-  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
-  if (l.empty()) return 0;
-  std::nth_element(l.begin(), l.begin() + static_cast<long>(l.size() / 2), l.end());
-  return l[l.size() / 2];
-}
-
 /// Sum over the non-flat corners of f of |θ - 90°| (radians): the face's rectangularity defect.
 double face_defect(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   double s = 0;

@@ -385,15 +385,6 @@ int remove_sequence(PolyMesh& cage, CageGeometry& geo, const EdgeSequence& seq, 
 }
 
 namespace {
-double median_edge_length(const PolyMesh& m) {
-  std::vector<double> l;
-  l.reserve(m.n_edges());
-  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
-  if (l.empty()) return 0;
-  std::nth_element(l.begin(), l.begin() + static_cast<long>(l.size() / 2), l.end());
-  return l[l.size() / 2];
-}
-
 /// Mean lengths of the crossing edges on the left and right of the sequence.
 void crossing_widths(const PolyMesh& m, const EdgeSequence& seq, double* left, double* right) {
   double sl = 0, sr = 0;

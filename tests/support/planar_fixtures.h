@@ -48,4 +48,11 @@ class CageBuilder {
   std::map<std::pair<long long, long long>, int> ids_;
 };
 
+/// Number of faces of m with exactly n corners.
+inline int count_faces_with(const PolyMesh& m, int n) {
+  int c = 0;
+  for (auto f : m.faces()) c += static_cast<int>(m.valence(f)) == n ? 1 : 0;
+  return c;
+}
+
 }  // namespace qc::test
