@@ -22,6 +22,17 @@ double seconds_since(PhaseClock::time_point a) {
   return std::chrono::duration<double>(PhaseClock::now() - a).count();
 }
 
+/// Runs phase(o) with o = `phase_options` given the shared corner thresholds, timing it into
+/// *seconds; returns its statistics.
+template <class Options, class Phase>
+auto timed_phase(Options o, const CornerOptions& corners, double* seconds, Phase&& phase) {
+  const auto t = PhaseClock::now();
+  o.corners = corners;
+  auto stats = phase(o);
+  *seconds = seconds_since(t);
+  return stats;
+}
+
 DefectPairingStats run_pairing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                double* seconds) {
   const auto t = PhaseClock::now();
@@ -61,37 +72,21 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
     st.t_vertices_before = static_cast<int>(find_t_vertices(geo, options.corners).size());
   }
   progress_stage(progress, "postprocess", 6);
-  if (options.merge) {
-    const auto t = PhaseClock::now();
-    MergeOptions mo = options.merge_options;
-    mo.corners = options.corners;
-    st.merge = merge_faces(cage, M, mo);
-    st.seconds_merge = seconds_since(t);
-  }
+  if (options.merge)
+    st.merge = timed_phase(options.merge_options, options.corners, &st.seconds_merge,
+                        [&](const MergeOptions& o) { return merge_faces(cage, M, o); });
   progress_advance(progress);
-  if (options.split) {
-    const auto t = PhaseClock::now();
-    FaceSplitOptions so = options.split_options;
-    so.corners = options.corners;
-    st.split = split_nonconvex_faces(cage, M, so);
-    st.seconds_split = seconds_since(t);
-  }
+  if (options.split)
+    st.split = timed_phase(options.split_options, options.corners, &st.seconds_split,
+                        [&](const FaceSplitOptions& o) { return split_nonconvex_faces(cage, M, o); });
   progress_advance(progress);
-  if (options.extend_t_vertices) {
-    const auto t = PhaseClock::now();
-    TExtendOptions eo = options.extend_options;
-    eo.corners = options.corners;
-    st.extend = extend_t_vertex_sequences(cage, M, eo);
-    st.seconds_extend = seconds_since(t);
-  }
+  if (options.extend_t_vertices)
+    st.extend = timed_phase(options.extend_options, options.corners, &st.seconds_extend,
+                        [&](const TExtendOptions& o) { return extend_t_vertex_sequences(cage, M, o); });
   progress_advance(progress);
-  if (options.remove_sequences) {
-    const auto t = PhaseClock::now();
-    TRemoveOptions ro = options.remove_options;
-    ro.corners = options.corners;
-    st.remove = remove_short_sequences(cage, M, ro);
-    st.seconds_remove = seconds_since(t);
-  }
+  if (options.remove_sequences)
+    st.remove = timed_phase(options.remove_options, options.corners, &st.seconds_remove,
+                        [&](const TRemoveOptions& o) { return remove_short_sequences(cage, M, o); });
   if (options.pair_defects) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   progress_advance(progress);
   if (options.target_faces > 0) {
@@ -125,13 +120,9 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   const bool pair_after_relax = options.relax;
   if (options.pair_defects && !pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.dissolve_slivers) st.slivers = run_slivers(cage, options, &st.seconds_slivers);
-  if (options.relax) {
-    const auto t = PhaseClock::now();
-    CageRelaxOptions ro = options.relax_options;
-    ro.corners = options.corners;
-    st.relax = relax_cage(cage, M, ro);
-    st.seconds_relax = seconds_since(t);
-  }
+  if (options.relax)
+    st.relax = timed_phase(options.relax_options, options.corners, &st.seconds_relax,
+                        [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.orthogonalize) {
     const auto t = PhaseClock::now();
