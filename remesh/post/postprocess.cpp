@@ -22,41 +22,37 @@ double seconds_since(PhaseClock::time_point a) {
   return std::chrono::duration<double>(PhaseClock::now() - a).count();
 }
 
-/// Runs phase(o) with o = `phase_options` given the shared corner thresholds, timing it into
-/// *seconds; returns its statistics.
-template <class Options, class Phase>
-auto timed_phase(Options o, const CornerOptions& corners, double* seconds, Phase&& phase) {
+/// Runs phase(), timing it into *seconds; returns its statistics.
+template <class Phase>
+auto timed(double* seconds, Phase&& phase) {
   const auto t = PhaseClock::now();
-  o.corners = corners;
-  auto stats = phase(o);
+  auto stats = phase();
   *seconds = seconds_since(t);
   return stats;
 }
 
+/// Runs phase(o) with o = `phase_options` given the shared corner thresholds, timed into *seconds.
+template <class Options, class Phase>
+auto timed_phase(Options o, const CornerOptions& corners, double* seconds, Phase&& phase) {
+  o.corners = corners;
+  return timed(seconds, [&] { return phase(o); });
+}
+
 DefectPairingStats run_pairing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                double* seconds) {
-  const auto t = PhaseClock::now();
-  DefectPairingStats st = pair_defects(cage, M, options.pairing_options);
-  *seconds = seconds_since(t);
-  return st;
+  return timed(seconds, [&] { return pair_defects(cage, M, options.pairing_options); });
 }
 
 // Slivers left by extraction and the structural phases, merged before the smoothing phases
 // judge their corners (sliver_removal.h).
 SliverStats run_slivers(PolyMesh& cage, const PostprocessOptions& options, double* seconds) {
-  const auto t = PhaseClock::now();
-  SliverStats st = dissolve_slivers(cage, options.sliver_options);
-  *seconds = seconds_since(t);
-  return st;
+  return timed(seconds, [&] { return dissolve_slivers(cage, options.sliver_options); });
 }
 
 // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
 FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                           double* seconds) {
-  const auto t = PhaseClock::now();
-  FoldRepairStats st = repair_folds(cage, M, options.fold_options);
-  *seconds = seconds_since(t);
-  return st;
+  return timed(seconds, [&] { return repair_folds(cage, M, options.fold_options); });
 }
 }  // namespace
 
@@ -74,28 +70,27 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
   progress_stage(progress, "postprocess", 6);
   if (options.merge)
     st.merge = timed_phase(options.merge_options, options.corners, &st.seconds_merge,
-                        [&](const MergeOptions& o) { return merge_faces(cage, M, o); });
+                           [&](const MergeOptions& o) { return merge_faces(cage, M, o); });
   progress_advance(progress);
   if (options.split)
     st.split = timed_phase(options.split_options, options.corners, &st.seconds_split,
-                        [&](const FaceSplitOptions& o) { return split_nonconvex_faces(cage, M, o); });
+                           [&](const FaceSplitOptions& o) { return split_nonconvex_faces(cage, M, o); });
   progress_advance(progress);
   if (options.extend_t_vertices)
     st.extend = timed_phase(options.extend_options, options.corners, &st.seconds_extend,
-                        [&](const TExtendOptions& o) { return extend_t_vertex_sequences(cage, M, o); });
+                            [&](const TExtendOptions& o) { return extend_t_vertex_sequences(cage, M, o); });
   progress_advance(progress);
   if (options.remove_sequences)
     st.remove = timed_phase(options.remove_options, options.corners, &st.seconds_remove,
-                        [&](const TRemoveOptions& o) { return remove_short_sequences(cage, M, o); });
+                            [&](const TRemoveOptions& o) { return remove_short_sequences(cage, M, o); });
   if (options.pair_defects) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   progress_advance(progress);
   if (options.target_faces > 0) {
-    const auto t = PhaseClock::now();
     AdjustOptions ao = options.adjust_options;
-    ao.corners = options.corners;
     ao.extend.corners = options.corners;
-    st.adjust = adjust_face_count(cage, M, options.target_faces, ao);
-    st.seconds_adjust = seconds_since(t);
+    st.adjust = timed_phase(ao, options.corners, &st.seconds_adjust, [&](const AdjustOptions& o) {
+      return adjust_face_count(cage, M, options.target_faces, o);
+    });
   }
   progress_advance(progress);
   if (options.dissolve_slivers) st.slivers = run_slivers(cage, options, &st.seconds_slivers);
@@ -122,24 +117,18 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   if (options.dissolve_slivers) st.slivers = run_slivers(cage, options, &st.seconds_slivers);
   if (options.relax)
     st.relax = timed_phase(options.relax_options, options.corners, &st.seconds_relax,
-                        [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
+                           [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.orthogonalize) {
-    const auto t = PhaseClock::now();
     OrthogonalizeOptions oo = options.orthogonalize_options;
-    oo.corners = options.corners;
     oo.threads = options.threads;
-    st.orthogonalize = orthogonalize_cage(cage, M, oo);
-    st.seconds_orthogonalize = seconds_since(t);
+    st.orthogonalize = timed_phase(oo, options.corners, &st.seconds_orthogonalize,
+                                   [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
   }
   progress_advance(progress);
-  if (options.refine && (options.relax || options.orthogonalize)) {
-    const auto t = PhaseClock::now();
-    FidelityOptions fo = options.fidelity_options;
-    fo.corners = options.corners;
-    st.fidelity = refine_far_faces(cage, M, fo);
-    st.seconds_fidelity = seconds_since(t);
-  }
+  if (options.refine && (options.relax || options.orthogonalize))
+    st.fidelity = timed_phase(options.fidelity_options, options.corners, &st.seconds_fidelity,
+                              [&](const FidelityOptions& o) { return refine_far_faces(cage, M, o); });
   if (options.repair_folds) st.folds = run_folds(cage, M, options, &st.seconds_folds);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
