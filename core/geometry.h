@@ -9,6 +9,7 @@
 #include "core/fast_atan2.h"
 #include "core/mesh_types.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -57,6 +58,17 @@ inline Vec3d newell_normal(const std::vector<Vec3d>& pts, const std::vector<Inde
     n[2] += (a[0] - b[0]) * (a[1] + b[1]);
   }
   return n;
+}
+
+/// Closest point on segment [a,b] to p; *t_out in [0,1] is its parameter (a + t (b-a)); a
+/// degenerate segment gives a (t = 0).
+inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, double* t_out) {
+  const Vec3d ab = b - a;
+  const double l2 = ab.sqrnorm();
+  double t = 0.0;
+  if (l2 > 0.0) t = std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0);
+  *t_out = t;
+  return a + ab * t;
 }
 
 /// The fewest edges a cage vertex may keep when an edge of it is removed: 3 inside, 2 on the

@@ -13,16 +13,6 @@ namespace {
 
 inline double sq(double x) { return x * x; }
 
-/// Closest point on segment [a,b] to p; t in [0,1] is the parameter (a + t (b-a)).
-inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, double* t_out) {
-  const Vec3d ab = b - a;
-  const double l2 = ab.sqrnorm();
-  double t = 0.0;
-  if (l2 > 0.0) t = std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0);
-  *t_out = t;
-  return a + ab * t;
-}
-
 inline double box_dist2(const Vec3d& p, const float* lo, const float* hi) {
   double d = 0.0;
   for (int k = 0; k < 3; ++k) {

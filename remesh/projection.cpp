@@ -1,5 +1,7 @@
 #include "remesh/projection.h"
 
+#include "core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -16,15 +18,6 @@ inline double box_dist2(const Vec3d& p, const Vec3d& lo, const Vec3d& hi) {
     else if (p[k] > hi[k]) d += (p[k] - hi[k]) * (p[k] - hi[k]);
   }
   return d;
-}
-
-inline Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b, double* t_out) {
-  const Vec3d ab = b - a;
-  const double l2 = ab.sqrnorm();
-  double t = 0.0;
-  if (l2 > 0.0) t = std::clamp(OpenMesh::dot(p - a, ab) / l2, 0.0, 1.0);
-  *t_out = t;
-  return a + ab * t;
 }
 
 /// Location on face f with weights w0 at vertex a and w1 at vertex b (both vertices of f).

@@ -4,6 +4,7 @@
 
 #include "core/errors.h"
 #include "core/fast_atan2.h"
+#include "core/geometry.h"
 #include "core/parallel.h"
 #include "core/progress.h"
 #include "core/constants.h"
@@ -18,14 +19,6 @@ namespace qc {
 namespace {
 
 enum class VClass : char { Fixed, Regular, T, Slide };
-
-Vec3d closest_on_segment(const Vec3d& p, const Vec3d& a, const Vec3d& b) {
-  const Vec3d d = b - a;
-  const double l2 = d.sqrnorm();
-  if (l2 <= 0) return a;
-  const double t = std::clamp(OpenMesh::dot(p - a, d) / l2, 0.0, 1.0);
-  return a + t * d;
-}
 
 /// Sum over the non-flat corners of f of |θ - 90°| (radians): the face's rectangularity defect.
 double face_defect(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
@@ -597,8 +590,9 @@ Vec3d relaxed_position(const PolyMesh& cage, const CageGeometry& geo, const Rela
   Vec3d q = p + step * (target - p);
   if (rc.cls[i] == VClass::Slide) {
     // Stay on the feature polyline a - v - b.
-    const Vec3d qa = closest_on_segment(q, old[rc.nb0[i].idx()], p);
-    const Vec3d qb = closest_on_segment(q, p, old[rc.nb1[i].idx()]);
+    double ta = 0, tb = 0;
+    const Vec3d qa = closest_on_segment(q, old[rc.nb0[i].idx()], p, &ta);
+    const Vec3d qb = closest_on_segment(q, p, old[rc.nb1[i].idx()], &tb);
     q = (qa - q).sqrnorm() <= (qb - q).sqrnorm() ? qa : qb;
   }
   if (rc.cls[i] != VClass::Fixed) q = geo.project(q, v);
