@@ -145,27 +145,19 @@ std::string obj_text(const RawMesh& m, const WriteOptions& o) {
   return s;
 }
 
-std::string off_text(const RawMesh& m, const WriteOptions& o) {
-  std::string s;
-  s.reserve(m.points.size() * 60 + m.faces.size() * 24);
-  const bool normals = o.write_normals;
-  s += normals ? "NOFF\n" : "OFF\n";
-  put_int(s, static_cast<long long>(m.points.size()));
-  s += ' ';
-  put_int(s, static_cast<long long>(m.faces.size()));
-  s += " 0\n";
-  std::vector<Vec3d> n;
-  if (normals) n = vertex_normals(m);
+/// The OFF / ASCII PLY body: one line per vertex (x y z, then nx ny nz when normals is given),
+/// then one per face (its corner count, then its indices).
+void append_ascii_body(std::string& s, const RawMesh& m, const std::vector<Vec3d>* normals, int precision) {
   for (size_t i = 0; i < m.points.size(); ++i) {
     const auto& p = m.points[i];
     for (int k = 0; k < 3; ++k) {
       if (k) s += ' ';
-      put_double(s, p[k], o.precision);
+      put_double(s, p[k], precision);
     }
     if (normals)
       for (int k = 0; k < 3; ++k) {
         s += ' ';
-        put_double(s, n[i][k], o.precision);
+        put_double(s, (*normals)[i][k], precision);
       }
     s += '\n';
   }
@@ -177,6 +169,20 @@ std::string off_text(const RawMesh& m, const WriteOptions& o) {
     }
     s += '\n';
   }
+}
+
+std::string off_text(const RawMesh& m, const WriteOptions& o) {
+  std::string s;
+  s.reserve(m.points.size() * 60 + m.faces.size() * 24);
+  const bool normals = o.write_normals;
+  s += normals ? "NOFF\n" : "OFF\n";
+  put_int(s, static_cast<long long>(m.points.size()));
+  s += ' ';
+  put_int(s, static_cast<long long>(m.faces.size()));
+  s += " 0\n";
+  std::vector<Vec3d> n;
+  if (normals) n = vertex_normals(m);
+  append_ascii_body(s, m, normals ? &n : nullptr, o.precision);
   return s;
 }
 
@@ -219,26 +225,7 @@ std::string ply_text(const RawMesh& m, const WriteOptions& o) {
     }
   } else {
     s.reserve(s.size() + m.points.size() * 60 + m.faces.size() * 24);
-    for (size_t i = 0; i < m.points.size(); ++i) {
-      for (int k = 0; k < 3; ++k) {
-        if (k) s += ' ';
-        put_double(s, m.points[i][k], o.precision);
-      }
-      if (normals)
-        for (int k = 0; k < 3; ++k) {
-          s += ' ';
-          put_double(s, n[i][k], o.precision);
-        }
-      s += '\n';
-    }
-    for (const auto& f : m.faces) {
-      put_int(s, static_cast<long long>(f.size()));
-      for (int v : f) {
-        s += ' ';
-        put_int(s, v);
-      }
-      s += '\n';
-    }
+    append_ascii_body(s, m, normals ? &n : nullptr, o.precision);
   }
   return s;
 }
