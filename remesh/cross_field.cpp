@@ -687,6 +687,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   CurvatureOptions copt = options.curvature;
   if (use_features) copt.ignore_edges = acc.edge;
   PrincipalFrames pf = estimate_curvature(M, copt);
+  const double curvature_radius = pf.radius;
   const double t1 = now_seconds();
   Connection C(M, pf.normal);
 
@@ -718,6 +719,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     stats->constrained_vertices = K.constrained;
     stats->guide_vertices = D.guide_vertices;
     stats->seconds_curvature = t1 - t0;
+    stats->curvature_radius = curvature_radius;
     stats->seconds_smoothing = t2 - t1;
     stats->mean_change_deg = nv ? change / nv * 180.0 / M_PI : 0.0;
     stats->solver_iterations = iterations;

@@ -99,6 +99,7 @@ struct CrossFieldStats {
   int index_sum = 0;                // quarter turns; == 4χ on closed meshes
   int constrained_vertices = 0;     // fixed by features/boundaries
   int guide_vertices = 0;           // vertices carrying a guide key
+  double curvature_radius = 0.0;     // neighbourhood radius of the principal directions (model units)
   double seconds_curvature = 0.0;
   double seconds_smoothing = 0.0;   // connection, assembly, factorisation, solve, normalisation
   double mean_change_deg = 0.0;     // mean angle (mod 90°) between input and smoothed directions

@@ -128,6 +128,7 @@ Features detect_features(const TriMesh& mesh, const FeatureOptions& options) {
   F.edge.assign(mesh.n_edges(), 0);
   F.boundary.assign(mesh.n_edges(), 0);
   F.vertex.assign(mesh.n_vertices(), kNotFeature);
+  F.scale_length = options.scale_length > 0 ? options.scale_length : 0.0;
   const double cos_thresh = std::cos(options.angle_deg * M_PI / 180.0);
   std::unique_ptr<ScaleTest> at_scale;
   if (options.scale_length > 0) at_scale = std::make_unique<ScaleTest>(mesh, options.scale_length);

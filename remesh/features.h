@@ -37,6 +37,8 @@ struct Features {
   int num_corners = 0;
   /// Interior edges that passed the triangle-scale test but not the test at scale_length.
   int num_rejected_at_scale = 0;
+  /// FeatureOptions::scale_length the test ran at (length units; 0 = between two triangles).
+  double scale_length = 0.0;
   bool is_feature(EdgeHandle e) const { return edge[e.idx()] != 0; }
 };
 

@@ -181,6 +181,9 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
                                          target_length, &R.noisy_input);
   const ReferenceSurface& ref = *reference;
   R.features = ref.features().num_feature_edges;
+  R.target_edge_length = target_length;
+  R.feature_scale_length = ref.features().scale_length;
+  R.features_rejected_at_scale = ref.features().num_rejected_at_scale;
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
   add_time(R, "features", clock.lap());
@@ -442,6 +445,19 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
   j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
+  // The scale each stage worked at, in one place (docs/field.md): why a cage looks as it does.
+  const double diag = r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0;
+  j["scale"] = {{"target_edge_length", r.target_edge_length},
+                {"target_edge_rel_diag", r.target_edge_length / diag},
+                {"final_edge_length", r.isotropic.final_length},
+                {"curvature_radius", r.field.curvature_radius},
+                {"feature_scale_length", r.feature_scale_length},
+                {"features_rejected_at_scale", r.features_rejected_at_scale},
+                {"feature_edges", r.features},
+                {"feature_corners", r.corners},
+                {"noisy_input", r.noisy_input},
+                {"surface_noise", r.isotropic.surface_noise},
+                {"field_singularities", r.field.singularities}};
   j["repaired_nonmanifold_edges"] = r.repaired_nonmanifold_edges;
   j["cross_field"] = {{"singularities", r.field.singularities},
                       {"index_sum", r.field.index_sum},

@@ -120,6 +120,12 @@ struct RemeshResult {
   int runs = 1;                     // isotropic → extraction runs (2 after a re-run)
   int features = 0, corners = 0;    // of the reference
   bool noisy_input = false;         // the input's noise set the dihedral test's scale (build_reference)
+  /// The scale the stages worked at (model units): the target edge length h estimated from the
+  /// target count (the feature scale, curve and corner lengths derive from it) and the dihedral
+  /// test's radius (0 = between two triangles) with the edges it rejected there.
+  double target_edge_length = 0.0;
+  double feature_scale_length = 0.0;
+  int features_rejected_at_scale = 0;
   CrossFieldStats field;
   IsotropicStats isotropic;
   AlignmentStats alignment;

@@ -188,6 +188,20 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
               bare.features, automatic.features, geo_b, geo_a, qb.mean_error_deg, qa.mean_error_deg);
   EXPECT_TRUE(automatic.noisy_input);
   EXPECT_FALSE(bare.noisy_input);
+  // The report's scale: the test ran at one target edge h (about sqrt(2 A / (sqrt(3) V)) for the
+  // 900 / 1.3 vertices of the torus' area 4 pi^2 R r), the curvature radius is 3 input edges.
+  const double area = 4 * kPi * kPi * 1.0 * 0.4;
+  const double h = std::sqrt(2 * area / (std::sqrt(3.0) * std::lround(900 / 1.3)));
+  EXPECT_NEAR(automatic.target_edge_length, h, 0.03 * h);
+  EXPECT_DOUBLE_EQ(automatic.feature_scale_length, automatic.target_edge_length);
+  EXPECT_GT(automatic.features_rejected_at_scale, 100);
+  EXPECT_EQ(bare.feature_scale_length, 0.0);
+  EXPECT_EQ(bare.features_rejected_at_scale, 0);
+  EXPECT_GT(automatic.field.curvature_radius, 0.5 * h);
+  EXPECT_LT(automatic.field.curvature_radius, 2.0 * h);
+  const auto scale = to_json(automatic, o)["scale"];
+  EXPECT_EQ(scale["field_singularities"].get<int>(), automatic.field.singularities);
+  EXPECT_TRUE(scale["noisy_input"].get<bool>());
   EXPECT_GT(bare.features, 100);
   EXPECT_LE(automatic.features, 2);
   EXPECT_NEAR(qa.faces, 900, 0.05 * 900);
