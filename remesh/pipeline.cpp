@@ -281,6 +281,23 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     progress_stage(progress, "pure quad", 0);
     R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
     R.pure_quad_split = true;
+    if (o.postprocess && o.smooth_pure_quad && o.post.orthogonalize) {
+      // The smoothing phases that keep the connectivity: pairing, slivers, refinement and fold
+      // repair would bring back non-quad faces or T-vertices.
+      PostprocessOptions smoothing = o.post;
+      smoothing.orthogonalize_options.field = &field;
+      smoothing.threads = o.threads;
+      smoothing.pair_defects = smoothing.dissolve_slivers = smoothing.refine = smoothing.repair_folds = false;
+      // The orthogonalization alone: the relaxation before it changes nothing measurable here.
+      smoothing.relax = false;
+      R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
+      R.pure_quad_smoothed = true;
+      // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
+      // tool, OpenSubdiv included, subdivides it with the plain rules).
+      OpenMesh::VPropHandleT<bool> tv;
+      if (R.cage.get_property_handle(tv, prop::kTVertex))
+        for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
+    }
     collect_tags(R);
     add_time(R, "pure_quad", clock.lap());
   }
@@ -506,6 +523,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
                       {"non_quads_before", p.non_quads_before}};
+    if (r.pure_quad_smoothed) j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
   }
   int q = 0, t = 0, other = 0;
   for (auto f : r.cage.faces()) {

@@ -87,6 +87,11 @@ struct RemeshOptions {
   /// target_faces / kPureQuadFacesPerFace).
   bool pure_quad = false;
   PureQuadOptions pure;
+  /// With pure_quad and post-processing: the orthogonalization runs again on the split mesh (no
+  /// phase that changes the connectivity: the mesh stays all-quad). The split
+  /// leaves quads with a 120° corner (triangles) and a flat one (former T-vertices) that nothing
+  /// else squares (docs/pure_quad.md).
+  bool smooth_pure_quad = true;
   int threads = 1;                  // worker threads of the alignment and orthogonalization (0 = hardware)
   /// Memory guard: remesh() refuses, with a UsageError naming the estimate, a run whose output
   /// (target_faces, or the isotropic resolution when target_faces is 0) would exceed this many
@@ -136,6 +141,8 @@ struct RemeshResult {
   SmoothingStats smoothing;         // the smoothing phases, once on the final cage
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
+  bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
+  SmoothingStats pure_quad_smoothing;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last
 };

@@ -434,6 +434,33 @@ TEST(RemeshCli, UsageAndInputErrors) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.obj"));
 }
 
+// The split leaves quads with a 120° corner (from triangles) and a flat one (former T-vertices);
+// the orthogonalization run again on the split mesh squares them without changing a count, and
+// the all-quad result carries no T-vertex (OpenSubdiv and every DCC read it the same way).
+TEST(Pipeline, PureQuadSmoothingSquaresTheSplitQuads) {
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 5;
+  const TriMesh torus = make_torus(1.0, 0.4, so).mesh;
+  RemeshOptions o;
+  o.target_faces = 2400;
+  o.pure_quad = true;
+  const RemeshResult smoothed = remesh(torus, o);
+  o.smooth_pure_quad = false;
+  const RemeshResult split = remesh(torus, o);
+  ASSERT_TRUE(smoothed.pure_quad_smoothed);
+  EXPECT_FALSE(split.pure_quad_smoothed);
+  const QualityReport qs = compute_quality(to_raw_mesh(smoothed.cage));
+  const QualityReport qp = compute_quality(to_raw_mesh(split.cage));
+  std::printf("pure quad torus: angle deviation %.2f -> %.2f deg, planarity %.2f -> %.2f deg\n",
+              qp.angle_dev_deg, qs.angle_dev_deg, qp.planarity_deg, qs.planarity_deg);
+  EXPECT_EQ(smoothed.cage.n_faces(), split.cage.n_faces());
+  EXPECT_EQ(qs.quads, static_cast<int>(smoothed.cage.n_faces()));
+  EXPECT_TRUE(smoothed.tags.t_vertices.empty());
+  EXPECT_LT(qs.angle_dev_deg, qp.angle_dev_deg - 0.5);
+  EXPECT_LE(qs.planarity_deg, qp.planarity_deg + 0.05);
+}
+
 TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
   // --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
   // manifold and closed like the input torus (χ = 0), and a report with the split's counts.
