@@ -1,11 +1,18 @@
 // Benchmarks of subdiv/: uniform refinement (ours vs OpenSubdiv) and limit evaluation on a
-// generated T-vertex grid; no assertions (timings only).
+// generated T-vertex grid, and OpenSubdiv Far's refinement + limit of a cage file
+// ($QC_BENCH_CAGE, levels $QC_BENCH_LEVELS, default 3: the reference bench/speed.py times
+// `quadcage subdivide --limit` against); no assertions (timings only).
 #include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
 #include "subdiv/osd_bridge.h"
 
+#include "core/io.h"
+
 #include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <string>
 
 using namespace qc;
 
@@ -51,6 +58,25 @@ void BM_Limit(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(evaluate_limit(r.levels.back(), r.scheme).normals.data());
 }
 BENCHMARK(BM_Limit)->Unit(benchmark::kMillisecond);
+
+void BM_OpenSubdivFarCageFile(benchmark::State& st) {
+  const char* path = std::getenv("QC_BENCH_CAGE");
+  if (!path) {
+    st.SkipWithError("set QC_BENCH_CAGE to a cage file");
+    return;
+  }
+  const char* lv = std::getenv("QC_BENCH_LEVELS");
+  const int levels = lv ? std::atoi(lv) : 3;
+  const RawMesh m = read_raw_mesh(path);
+  size_t points = 0;
+  for (auto _ : st) {
+    OsdRefinement r = osd_refine(m, SchemeOptions{}, levels, OsdLimit::Evaluate);
+    points = r.limit_positions.size();
+    benchmark::DoNotOptimize(r.limit_positions.data());
+  }
+  st.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_OpenSubdivFarCageFile)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(1);
 
 }  // namespace
 BENCHMARK_MAIN();

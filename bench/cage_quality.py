@@ -39,18 +39,27 @@ OBJ copies of OFF inputs the peers need, every output and every quadcage report.
     python3 bench/cage_quality.py [--quadcage build/bin/quadcage] [--data ../shared] [--work DIR]
         [--cases fertility@1000,...] [--methods quadcage,im,imd,qf] [--noise 0.2] [--seed 1]
         [--feature-angle DEG] [--timeout 600] [--out FILE.md] [--json FILE.json]
+        [--results docs/RESULTS.md [--pictures docs/results]]
+
+`--results FILE` writes the tables as a section of FILE (between `<!-- cage_quality:begin -->` and
+`<!-- cage_quality:end -->`, replaced when present, else appended; bench/table1.py keeps it when it
+regenerates the file), with a picture of each quadcage cage rendered by `quadcage render` into
+`--pictures` (default: results/ next to FILE).
 
 Meshes come from $QC_TEST_DATA/meshes (default ../shared relative to the checkout), peers from
 $QC_TEST_DATA/peers; a missing mesh or peer is skipped with a message. Cases run smallest first as
 listed in CASES; `--cases` takes names as printed (e.g. `fertility@1000,torus-noisy@3000`).
 Quality only: each run once, no timing repeats (the seconds in --json are single runs on a shared VM).
 """
-import argparse, json, math, os, random, subprocess, sys, time, zlib
+import argparse, json, math, os, random, re, subprocess, sys, time, zlib
 
 # (case name, mesh file in meshes/ or "torus", target faces, noisy?)
 CASES = [
     ("fertility@1000", "fertility.off", 1000, False),
     ("kitten@1000", "kitten.obj", 1000, False),
+    ("rockerarm@1000", "rockerarm.off", 1000, False),
+    ("fandisk@1000", "fandisk.off", 1000, False),
+    ("bunny@1000", "bunny.off", 1000, False),
     ("rockerarm@1500", "rockerarm.off", 1500, False),
     ("camelhead@2000", "camelhead.off", 2000, False),
     ("bunny@2000", "bunny.off", 2000, False),
@@ -422,6 +431,8 @@ def main():
     ap.add_argument("--timeout", type=int, default=600, help="seconds per run")
     ap.add_argument("--out", help="write the markdown table here")
     ap.add_argument("--json", help="write the raw numbers here")
+    ap.add_argument("--results", help="write the tables as a section of this markdown file (docs/RESULTS.md)")
+    ap.add_argument("--pictures", help="with --results: folder for the pictures (default: results/ beside it)")
     a = ap.parse_args()
     methods = [m for m in a.methods.split(",") if m]
     for m in methods:
@@ -511,6 +522,40 @@ def main():
     if a.out:
         with open(a.out, "w") as f:
             f.write(md)
+    if a.results:
+        write_results_section(a, results, md)
+
+
+def write_results_section(a, results, md):
+    """The tables and a picture per quadcage cage as the cage_quality section of a.results."""
+    pictures = a.pictures or os.path.join(os.path.dirname(os.path.abspath(a.results)), "results")
+    os.makedirs(pictures, exist_ok=True)
+    L = ["<!-- cage_quality:begin -->", "## Coarse cages and noisy inputs", "",
+         "Quality at the cage's own scale: shared meshes at 1000–2500 faces and inputs with generated "
+         "normal noise, quadcage beside Instant Meshes (pure quads, and -D quad-dominant) and QuadriFlow "
+         "at the same target, measured in the same run. " + md.strip(), "", "### Pictures (quadcage)", ""]
+    for c in results:
+        r = c["runs"].get("quadcage")
+        if not r or "error" in r:
+            continue
+        stem = "cage_" + c["case"].replace("@", "_")
+        png = os.path.join(pictures, stem + ".png")
+        rc, _, se, _ = run([a.quadcage, "render", r["output"], "-o", png, "--size", "640x480", "--quiet"], a.timeout)
+        if rc != 0:
+            print("cage_quality: render %s: %s" % (c["case"], se.strip()[-200:]), file=sys.stderr)
+            continue
+        rel = os.path.relpath(png, os.path.dirname(os.path.abspath(a.results)))
+        L.append("#### %s\n\n![%s](%s)\n" % (c["label"], c["case"], rel))
+    L.append("<!-- cage_quality:end -->")
+    block = "\n".join(L)
+    old = open(a.results).read() if os.path.exists(a.results) else ""
+    pat = re.compile(r"<!-- cage_quality:begin -->.*?<!-- cage_quality:end -->", re.S)
+    new = pat.sub(lambda _: block, old) if pat.search(old) else old.rstrip("\n") + "\n\n" + block + "\n"
+    tmp = a.results + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(new)
+    os.replace(tmp, a.results)
+    print("cage_quality: wrote the section into " + a.results, file=sys.stderr)
 
 
 if __name__ == "__main__":
