@@ -14,6 +14,10 @@ target_link_libraries(quadcage_python PRIVATE quadcage_export quadcage_subdiv qu
 target_include_directories(quadcage_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(quadcage_python PRIVATE ${QC_WARNINGS})
 set_target_properties(quadcage_python PROPERTIES OUTPUT_NAME quadcage LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+# The type stub goes next to the module (IDEs and type checkers read it from the same folder).
+add_custom_command(TARGET quadcage_python POST_BUILD
+                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/quadcage.pyi
+                           ${CMAKE_BINARY_DIR}/python/quadcage.pyi)
 
 # Shared meshes: $QC_TEST_DATA when set, else the configured QC_TEST_DATA (as the C++ tests).
 if(QC_BUILD_TESTS)

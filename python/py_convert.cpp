@@ -46,10 +46,8 @@ void check_index(long long v, std::size_t n, const std::string& what, std::size_
 
 }  // namespace
 
-RawMesh raw_mesh_from_py(const py::object& V, const py::object& faces, const std::string& what) {
-  RawMesh mesh;
-  mesh.source = "";
-  // --- vertices
+std::vector<Vec3d> points_from_py(const py::object& V, const std::string& what) {
+  std::vector<Vec3d> points;
   py::array va = py::array::ensure(V);
   if (!va) {
     PyErr_Clear();
@@ -67,14 +65,22 @@ RawMesh raw_mesh_from_py(const py::object& V, const py::object& faces, const std
   }
   const std::size_t n = static_cast<std::size_t>(vd.shape(0));
   const double* p = vd.data();
-  mesh.points.resize(n);
+  points.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     for (int k = 0; k < 3; ++k) {
       if (!std::isfinite(p[3 * i + k]))
         fail(what, "vertex " + std::to_string(i) + " has a non-finite coordinate (NaN or Inf)");
     }
-    mesh.points[i] = Vec3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+    points[i] = Vec3d(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
   }
+  return points;
+}
+
+RawMesh raw_mesh_from_py(const py::object& V, const py::object& faces, const std::string& what) {
+  RawMesh mesh;
+  mesh.source = "";
+  mesh.points = points_from_py(V, what);
+  const std::size_t n = mesh.points.size();
   // --- faces
   if (py::isinstance<py::array>(faces)) {
     py::array fa = py::reinterpret_borrow<py::array>(faces);

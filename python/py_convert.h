@@ -12,6 +12,10 @@
 
 namespace qc::python {
 
+/// V: (n,3) array-like of reals (converted to float64), all finite, at least one row. Throws
+/// qc::InputError "<what>: ..." otherwise.
+std::vector<Vec3d> points_from_py(const pybind11::object& V, const std::string& what);
+
 /// V: (n,3) array-like of reals (converted to float64), all finite; faces: (m,k) integer array or
 /// a sequence of sequences of integers, each face >= 3 corners, indices in [0, n). At least one
 /// vertex and one face. Throws qc::InputError "<what>: ..." otherwise.

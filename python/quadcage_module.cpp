@@ -5,6 +5,7 @@
 //   limit(V, faces, ...)         same, at the limit surface with unit normals
 //   export_gltf(V, faces, path)  limit surface (+ cage) as .glb/.gltf (export/gltf_writer.h)
 //   stats(V, faces, ...)         quality report (core/metrics.h), as a dict
+//   read(path) / write(path, ...) mesh files of every CLI format, Cage (python/py_io.h)
 //
 // Shapes: V is (n, 3) float64 (any real dtype is converted); faces is an (m, k) integer array or
 // a sequence of sequences of integers (polygons of any size >= 3), 0-based indices into V.
@@ -14,6 +15,8 @@
 // qc::Interrupted -> KeyboardInterrupt, everything else RuntimeError/ValueError (pybind11 rules).
 // The GIL is released while the C++ code runs (conversion in and out holds it).
 #include "python/py_convert.h"
+#include "python/py_io.h"
+#include "python/py_progress.h"
 
 #include "export/gltf_writer.h"
 #include "export/tessellate.h"
@@ -60,7 +63,8 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
                      std::optional<int> iterations, bool post, double feature_angle,
-                     std::optional<double> feature_scale, int threads, bool return_stats) {
+                     std::optional<double> feature_scale, bool pure_quad, int threads, bool return_stats,
+                     bool return_cage, const py::object& progress, double progress_interval) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
   if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
@@ -77,17 +81,26 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   if (iterations) o.alignment.iterations = *iterations;
   o.reference.features.angle_deg = feature_angle;
   o.threads = threads;
+  o.pure_quad = pure_quad;
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr())) throw UsageError("progress must be callable or None");
+  if (!std::isfinite(progress_interval) || progress_interval < 0) throw UsageError("progress_interval must be >= 0");
+  std::optional<PyProgress> hook;
+  if (!progress.is_none()) hook.emplace(progress, progress_interval);
 
   RawMesh cage;
   nlohmann::json report;
-  {
+  try {
     py::gil_scoped_release release;
     const TriMesh M = build_trimesh(raw);
-    RemeshResult r = remesh(M, o, nullptr);
+    RemeshResult r = remesh(M, o, hook ? &*hook : nullptr);
     cage = to_raw_mesh(r.cage);
     cage.tags = r.tags;
-    if (return_stats) report = to_json(r, o);
+    if (return_stats || return_cage) report = to_json(r, o);
+  } catch (const Interrupted&) {
+    if (hook) hook->rethrow_callback_error();
+    throw;
   }
+  if (return_cage) return make_cage(cage, json_to_py(report));
   py::array_t<double> Vout = points_to_array(cage.points);
   py::list faces = faces_to_list(cage.faces);
   if (!return_stats) return py::make_tuple(Vout, faces);
@@ -167,6 +180,30 @@ py::dict stats_py(const py::object& V, const py::object& faces, const py::object
   return json_to_py(j);
 }
 
+constexpr const char* kRemeshDoc = R"doc(Remesh a triangle mesh into a feature-aligned quad-dominant cage (paper Fig. 4).
+
+V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
+repaired like files are (core/repair.h).
+- target_faces: requested output face count (0 = the isotropic stage's own resolution);
+- omega: weight of the isotropic stage's alignment term (§3.2, Eq. 1);
+- iterations: alignment iterations (None = 50, 70 with post=False);
+- post: run the §3.4.1/§3.4.2 post-processing;
+- feature_angle: dihedral angle (degrees) of feature edges;
+- feature_scale: the dihedral test looks this many target edge lengths around an edge (None = 1
+  on noisy inputs, else 0, the two incident triangles; docs/field.md);
+- pure_quad: split every face into quads at the end (--pure-quad; target_faces counts the quads);
+- threads: threads of the alignment and the orthogonalization (0 = hardware; the result does not
+  depend on it);
+- progress: callable(stage: str, done: int, total: int) called at every stage and at most every
+  progress_interval seconds (total 0 = unknown); returning False cancels the run, which raises
+  KeyboardInterrupt (an exception raised by the callback is re-raised instead).
+
+Returns (V_out (k,3) float64, faces list of lists of int), plus a stats dict (the --report JSON
+with an extra "creases": [(v0, v1, sharpness), ...]) when return_stats=True. With
+return_cage=True returns a quadcage.Cage instead: .V, .faces (an (m,4)/(m,3) int64 array when
+uniform, else a list of lists), .creases, .t_vertices, .report (the --report JSON as a dict).
+Releases the GIL while the pipeline runs.)doc";
+
 }  // namespace
 }  // namespace qc::python
 
@@ -195,22 +232,11 @@ PYBIND11_MODULE(quadcage, m) {
   });
 
   using namespace pybind11::literals;
+  register_io(m);
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
         "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
-        "feature_scale"_a = py::none(), "threads"_a = 1, "return_stats"_a = false,
-        R"doc(Remesh a triangle mesh into a feature-aligned quad-dominant cage (paper Fig. 4).
-
-V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). The input is
-repaired like files are (core/repair.h). target_faces: requested output face count (0 = the
-isotropic stage's own resolution); omega: weight of the isotropic stage's alignment term (§3.2,
-Eq. 1); iterations: alignment iterations (None = 50, 70 with post = False); post: run §3.4.1/§3.4.2
-post-processing; feature_angle: dihedral angle (degrees) of feature edges; feature_scale: the
-dihedral test looks this many target edge lengths around an edge (None = 1 on noisy inputs, else
-0, the two incident triangles; docs/field.md); threads: threads of
-the alignment and the orthogonalization (0 = hardware; the result does not depend on it).
-
-Returns (V_out (k,3) float64, faces list of lists of int), plus a stats dict (the --report JSON
-with an extra "creases": [[v0, v1, sharpness], ...]) when return_stats=True. Releases the GIL.)doc");
+        "feature_scale"_a = py::none(), "pure_quad"_a = false, "threads"_a = 1, "return_stats"_a = false,
+        "return_cage"_a = false, "progress"_a = py::none(), "progress_interval"_a = 0.1, kRemeshDoc);
   m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,
         "creases"_a = py::none(),
         R"doc(Uniform T-vertex-aware Catmull-Clark subdivision (OpenSubdiv Catmark rules, paper §5).
