@@ -27,4 +27,10 @@ if(QC_BUILD_TESTS)
   set_tests_properties(python_module PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;QC_TEST_DATA_DEFAULT=${QC_TEST_DATA}"
                        LABELS python TIMEOUT 300)
+  # pip install --no-build-isolation --prefix TMP . (setup.py), built in this tree (only the module
+  # target, already up to date after the build), then imported from TMP by a fresh interpreter.
+  add_test(NAME python_pip_install
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/pip_install.py ${PROJECT_SOURCE_DIR}
+                   --build-dir ${CMAKE_BINARY_DIR})
+  set_tests_properties(python_pip_install PROPERTIES LABELS python TIMEOUT 600)
 endif()

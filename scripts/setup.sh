@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PKGS="cmake ninja-build g++ libopenmesh-dev libeigen3-dev libosd-dev libtinygltf-dev libgtest-dev \
-nlohmann-json3-dev libstb-dev libbenchmark-dev ccache pybind11-dev python3-dev python3-numpy"
+nlohmann-json3-dev libstb-dev libbenchmark-dev ccache pybind11-dev python3-dev python3-numpy \
+python3-pip python3-setuptools python3-wheel"
 missing=""
 for p in $PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
 updated=0
@@ -24,6 +25,15 @@ if ! command -v npm >/dev/null 2>&1; then
   [ "$updated" = 1 ] || $SUDO apt-get update -qq || true
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq nodejs npm >/dev/null ||
     echo "setup: warning: could not install nodejs/npm; glTF validator tests will be skipped"
+fi
+
+# Blender (Debian's 3.4) runs the add-on tests (tests/blender, label blender) and the glTF import
+# test; about 140 packages, 1.5 min. QC_NO_BLENDER=1 skips it; never fail the build over it.
+if [ "${QC_NO_BLENDER:-0}" != 1 ] && ! command -v blender >/dev/null 2>&1; then
+  echo "setup: installing blender (for the Blender add-on tests)"
+  [ "$updated" = 1 ] || { $SUDO apt-get update -qq || true; updated=1; }
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq blender >/dev/null ||
+    echo "setup: warning: could not install blender; Blender tests will be skipped"
 fi
 
 # Khronos glTF-Validator (offline use by the tests, see docs/stack notes in README).
