@@ -65,6 +65,7 @@ option(QC_PYTHON "Build the quadcage Python module (pybind11)" ${pybind11_FOUND}
 if(QC_PYTHON AND pybind11_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
   add_subdirectory(python)
 endif()
+add_subdirectory(blender)   # the Blender add-on's zip (with the module when built) and its test
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND QC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
