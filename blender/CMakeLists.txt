@@ -31,4 +31,10 @@ if(QC_BUILD_TESTS AND TARGET quadcage_python)
   set_tests_properties(blender_addon PROPERTIES
                        ENVIRONMENT "QC_TEST_DATA_DEFAULT=${QC_TEST_DATA}"
                        LABELS blender SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # The interactive path (modal operator, worker thread, status bar, Esc, undo) in a windowed
+  # Blender on a virtual X server; skipped without blender or xvfb-run.
+  add_test(NAME blender_addon_modal
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/blender/run_blender.py --gui
+                   ${PROJECT_SOURCE_DIR}/tests/blender/test_modal.py -- --zip ${QC_BLENDER_ZIP})
+  set_tests_properties(blender_addon_modal PROPERTIES LABELS blender SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

@@ -28,12 +28,13 @@ if ! command -v npm >/dev/null 2>&1; then
 fi
 
 # Blender (Debian's 3.4) runs the add-on tests (tests/blender, label blender) and the glTF import
-# test; about 140 packages, 1.5 min. QC_NO_BLENDER=1 skips it; never fail the build over it.
-if [ "${QC_NO_BLENDER:-0}" != 1 ] && ! command -v blender >/dev/null 2>&1; then
-  echo "setup: installing blender (for the Blender add-on tests)"
+# test, xvfb the windowed one; about 150 packages, 1.5 min. QC_NO_BLENDER=1 skips them; never fail
+# the build over them.
+if [ "${QC_NO_BLENDER:-0}" != 1 ] && { ! command -v blender >/dev/null 2>&1 || ! command -v xvfb-run >/dev/null 2>&1; }; then
+  echo "setup: installing blender xvfb (for the Blender add-on tests)"
   [ "$updated" = 1 ] || { $SUDO apt-get update -qq || true; updated=1; }
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq blender >/dev/null ||
-    echo "setup: warning: could not install blender; Blender tests will be skipped"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq blender xvfb >/dev/null ||
+    echo "setup: warning: could not install blender/xvfb; Blender tests will be skipped"
 fi
 
 # Khronos glTF-Validator (offline use by the tests, see docs/stack notes in README).

@@ -131,8 +131,9 @@ class QuadCageTest(unittest.TestCase):
         path = os.path.join(data_dir(), "meshes", "fandisk.off")
         if not os.path.exists(path):
             self.skipTest("fandisk.off not found under %s (set QC_TEST_DATA)" % data_dir())
-        import quadcage  # the add-on's own copy (installed with the zip)
-        V, F, _ = quadcage.read(path)
+        from quadcage_blender import operators
+        qc = operators.load_quadcage(operators.preferences_path(bpy.context))  # the zip's own copy
+        V, F, _ = qc.read(path)
         src = mesh_object("fandisk", V, F)
         cage = self.run_cage(src, target_faces=1000, levels=3, pure_quad=False)
         self.check_common(src, cage, 1000, 3)
@@ -166,13 +167,14 @@ class QuadCageTest(unittest.TestCase):
         op = bpy.types.OBJECT_OT_quadcage_cage
         self.assertEqual(op.bl_options, {"REGISTER", "UNDO"})
         self.assertEqual(op.bl_label, "Quad Cage")
-        import quadcage
+        from quadcage_blender import operators
+        quadcage = operators.load_quadcage("")
         self.assertTrue(os.path.realpath(quadcage.__file__).startswith(os.path.realpath(TMP.name)),
                         "module loaded from " + quadcage.__file__)
 
     def test_cancel_through_the_progress_callback(self):
         from quadcage_blender import operators
-        import quadcage
+        quadcage = operators.load_quadcage("")
         bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16)
         V, F = operators.meshes.triangles_of(bpy.context, bpy.context.active_object)
         job = operators.CageJob(quadcage, V, F, {"target_faces": 300, "pure_quad": False, "feature_angle": 35.0,
