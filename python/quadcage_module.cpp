@@ -63,8 +63,8 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
                      std::optional<int> iterations, bool post, double feature_angle,
-                     std::optional<double> feature_scale, bool pure_quad, int threads, bool return_stats,
-                     bool return_cage, const py::object& progress, double progress_interval) {
+                     std::optional<double> feature_scale, bool pure_quad, bool fit_limit, int threads,
+                     bool return_stats, bool return_cage, const py::object& progress, double progress_interval) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
   if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
@@ -82,6 +82,11 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   o.reference.features.angle_deg = feature_angle;
   o.threads = threads;
   o.pure_quad = pure_quad;
+#if __has_include("fit/limit_fit.h")
+  o.fit_limit = fit_limit;  // the pipeline's last stage (fit/limit_fit.h)
+#else
+  if (fit_limit) throw UsageError("fit_limit: this build has no limit fitting");
+#endif
   if (!progress.is_none() && !PyCallable_Check(progress.ptr())) throw UsageError("progress must be callable or None");
   if (!std::isfinite(progress_interval) || progress_interval < 0) throw UsageError("progress_interval must be >= 0");
   std::optional<PyProgress> hook;
@@ -192,6 +197,8 @@ repaired like files are (core/repair.h).
 - feature_scale: the dihedral test looks this many target edge lengths around an edge (None = 1
   on noisy inputs, else 0, the two incident triangles; docs/field.md);
 - pure_quad: split every face into quads at the end (--pure-quad; target_faces counts the quads);
+- fit_limit: fit the cage so that its Catmull-Clark limit surface approximates the input
+  (--fit-limit; UsageError in a build without limit fitting);
 - threads: threads of the alignment and the orthogonalization (0 = hardware; the result does not
   depend on it);
 - progress: callable(stage: str, done: int, total: int) called at every stage and at most every
@@ -235,7 +242,7 @@ PYBIND11_MODULE(quadcage, m) {
   register_io(m);
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
         "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
-        "feature_scale"_a = py::none(), "pure_quad"_a = false, "threads"_a = 1, "return_stats"_a = false,
+        "feature_scale"_a = py::none(), "pure_quad"_a = false, "fit_limit"_a = false, "threads"_a = 1, "return_stats"_a = false,
         "return_cage"_a = false, "progress"_a = py::none(), "progress_interval"_a = 0.1, kRemeshDoc);
   m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,
         "creases"_a = py::none(),

@@ -66,14 +66,6 @@ def module_status(prefs_path):
     return "quadcage %s (%s)%s" % (qc.__version__, qc.__file__, ", limit fitting" if hasattr(qc, "fit") else "")
 
 
-def _fitted_points(qc, cage, V, F):
-    """Cage vertices fitted so that the limit surface approximates (V, F), by quadcage.fit."""
-    result = qc.fit(cage.V, cage.faces, V, F, creases=cage.creases)
-    if isinstance(result, tuple):
-        result = result[0]
-    return getattr(result, "V", result)
-
-
 class CageJob:
     """One remesh of arrays (no bpy access in run(), so it may run in a worker thread)."""
 
@@ -84,7 +76,7 @@ class CageJob:
         self.cancelled = False
         self.error = None
         self.cage = None
-        self.points = None
+        self.fitted = False
         self.finished = threading.Event()
 
     def _progress(self, stage, done, total):
@@ -94,13 +86,11 @@ class CageJob:
     def run(self):
         o = self.options
         try:
+            extra = {"fit_limit": True} if o["fit_limit"] and hasattr(self.qc, "fit") else {}
             self.cage = self.qc.remesh(self.V, self.F, target_faces=o["target_faces"], pure_quad=o["pure_quad"],
                                        feature_angle=o["feature_angle"], threads=o["threads"], return_cage=True,
-                                       progress=self._progress)
-            self.points = self.cage.V
-            if o["fit_limit"] and hasattr(self.qc, "fit"):
-                self.stage = "fit limit surface"
-                self.points = _fitted_points(self.qc, self.cage, self.V, self.F)
+                                       progress=self._progress, **extra)
+            self.fitted = bool(extra)
         except KeyboardInterrupt:
             self.cancelled = True
         except Exception as e:  # InputError/UsageError and anything else: reported, never raised
@@ -118,13 +108,13 @@ def make_cage_object(context, src, job, levels):
     """The job's cage as a new object beside src; src hidden. Returns the object."""
     cage = job.cage
     name = (src.name if src else "quadcage") + "_cage"
-    me = meshes.new_cage_mesh(name, job.points, cage.faces, cage.creases, cage.t_vertices)
+    me = meshes.new_cage_mesh(name, cage.V, cage.faces, cage.creases, cage.t_vertices)
     obj = meshes.add_object_like(context, src, name, me)
     meshes.add_subsurf(obj, levels)
     out = cage.report.get("output", {}) if cage.report else {}
     obj["quadcage"] = {"source": src.name if src else "", "faces": len(me.polygons), "creases": len(cage.creases),
                        "t_vertices": len(cage.t_vertices), "quads": int(out.get("quads", 0)),
-                       "fitted": bool(job.points is not cage.V)}
+                       "fitted": job.fitted}
     if src is not None:
         src.hide_set(True)
     return obj

@@ -279,6 +279,15 @@ class CageResultTest(unittest.TestCase):
         with self.assertRaises(quadcage.UsageError):
             quadcage.remesh(self.V, self.F, progress=3)
 
+    def test_fit_limit_needs_limit_fitting(self):
+        if not hasattr(quadcage, "fit"):
+            with self.assertRaisesRegex(quadcage.UsageError, "no limit fitting"):
+                quadcage.remesh(self.V, self.F, target_faces=120, fit_limit=True)
+            return
+        c = quadcage.remesh(self.V, self.F, target_faces=120, fit_limit=True, return_cage=True)
+        self.assertEqual(len(c.faces), len(self.cage.faces))  # same topology, moved vertices
+        self.assertFalse(np.array_equal(c.V, self.cage.V))
+
     def test_pure_quad(self):
         c = quadcage.remesh(self.V, self.F, target_faces=200, pure_quad=True, return_cage=True)
         self.assertIsInstance(c.faces, np.ndarray)  # only quads -> (m, 4) array
