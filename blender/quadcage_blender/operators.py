@@ -116,7 +116,10 @@ def make_cage_object(context, src, job, levels):
                        "t_vertices": len(cage.t_vertices), "quads": int(out.get("quads", 0)),
                        "fitted": job.fitted}
     if src is not None:
-        src.hide_set(True)
+        try:
+            src.hide_set(True)
+        except RuntimeError:  # not in the current view layer: nothing to hide there
+            pass
     return obj
 
 
@@ -128,7 +131,7 @@ class OBJECT_OT_quadcage_cage(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     target_faces: bpy.props.IntProperty(name="Target faces", description="Faces of the cage", default=1000,
-                                        min=8, soft_max=50000)
+                                        min=8, soft_max=50000, max=2000000)
     pure_quad: bpy.props.BoolProperty(name="All quads", description="Split every face into quads at the end "
                                       "(target faces then counts the quads)", default=False)
     feature_angle: bpy.props.FloatProperty(name="Feature angle", description="Dihedral angle (degrees) above "

@@ -163,6 +163,13 @@ class QuadCageTest(unittest.TestCase):
         self.assertEqual(set(bpy.data.objects), before)
         self.assertFalse(src.hide_get())
 
+    def test_input_the_pipeline_rejects_reports_an_error(self):
+        mesh_object("degenerate", [(0, 0, 0), (0, 0, 0), (0, 0, 0), (1, 1, 1)], [(0, 1, 2), (1, 2, 3)])
+        before = set(bpy.data.objects)
+        with self.assertRaisesRegex(RuntimeError, "Quad Cage: "):
+            bpy.ops.object.quadcage_cage(target_faces=100)
+        self.assertEqual(set(bpy.data.objects), before)
+
     def test_operator_is_undoable_and_registered(self):
         op = bpy.types.OBJECT_OT_quadcage_cage
         self.assertEqual(op.bl_options, {"REGISTER", "UNDO"})
