@@ -3,8 +3,12 @@
 # ${CMAKE_BINARY_DIR}/python so `PYTHONPATH=build/python python3 -c "import quadcage"` works.
 
 # The libraries are static; a Python extension is a shared object, so they need -fPIC
-# (targets are global, so this works from here).
-set_target_properties(quadcage_core quadcage_remesh quadcage_subdiv quadcage_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# (targets are global, so this works from here; quadcage_fit when the tree has fit/).
+foreach(lib quadcage_core quadcage_remesh quadcage_subdiv quadcage_export quadcage_fit)
+  if(TARGET ${lib})
+    set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
+endforeach()
 
 file(GLOB QC_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 # The CLI executable is already the target `quadcage`: the module's target is quadcage_python,

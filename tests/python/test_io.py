@@ -279,12 +279,14 @@ class CageResultTest(unittest.TestCase):
         with self.assertRaises(quadcage.UsageError):
             quadcage.remesh(self.V, self.F, progress=3)
 
-    def test_fit_limit_needs_limit_fitting(self):
-        if not hasattr(quadcage, "fit"):
-            with self.assertRaisesRegex(quadcage.UsageError, "no limit fitting"):
-                quadcage.remesh(self.V, self.F, target_faces=120, fit_limit=True)
+    def test_fit_limit_moves_the_cage_or_says_it_cannot(self):
+        try:
+            c = quadcage.remesh(self.V, self.F, target_faces=120, fit_limit=True, return_cage=True)
+        except quadcage.UsageError as e:  # a tree without fit/
+            self.assertIn("no limit fitting", str(e))
+            self.assertFalse(hasattr(quadcage, "fit"))
             return
-        c = quadcage.remesh(self.V, self.F, target_faces=120, fit_limit=True, return_cage=True)
+        self.assertIn("limit_fit", c.report)
         self.assertEqual(len(c.faces), len(self.cage.faces))  # same topology, moved vertices
         self.assertFalse(np.array_equal(c.V, self.cage.V))
 
