@@ -19,9 +19,12 @@ target_include_directories(quadcage_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(quadcage_python PRIVATE ${QC_WARNINGS})
 set_target_properties(quadcage_python PROPERTIES OUTPUT_NAME quadcage LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 # The type stub goes next to the module (IDEs and type checkers read it from the same folder).
-add_custom_command(TARGET quadcage_python POST_BUILD
-                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/quadcage.pyi
-                           ${CMAKE_BINARY_DIR}/python/quadcage.pyi)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/quadcage.pyi
+                   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/quadcage.pyi
+                           ${CMAKE_BINARY_DIR}/python/quadcage.pyi
+                   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/quadcage.pyi)
+add_custom_target(quadcage_python_stub DEPENDS ${CMAKE_BINARY_DIR}/python/quadcage.pyi)
+add_dependencies(quadcage_python quadcage_python_stub)
 
 # Shared meshes: $QC_TEST_DATA when set, else the configured QC_TEST_DATA (as the C++ tests).
 if(QC_BUILD_TESTS)

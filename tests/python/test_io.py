@@ -3,6 +3,7 @@
 Meshes are generated here (seeded); STL files are written by the test itself (quadcage writes no
 STL, as the command line). Run by ctest (python_module, label "python").
 """
+import ast
 import os
 import struct
 import tempfile
@@ -374,6 +375,14 @@ class ErrorTest(unittest.TestCase):
         self.assertEqual(os.listdir(self.tmp.name), ["keep.obj"])
 
 
+def defaults_by_name(args):
+    """{parameter: default expression} of an ast.arguments."""
+    positional = args.args[len(args.args) - len(args.defaults):]
+    out = {a.arg: d for a, d in zip(positional, args.defaults)}
+    out.update({a.arg: d for a, d in zip(args.kwonlyargs, args.kw_defaults) if d is not None})
+    return out
+
+
 class DocumentationTest(unittest.TestCase):
     def test_docstrings_name_the_arguments(self):
         for fn, words in ((quadcage.remesh, ("target_faces", "pure_quad", "progress", "return_cage")),
@@ -390,6 +399,35 @@ class DocumentationTest(unittest.TestCase):
         for name in ("def read(", "def write(", "def remesh(", "class Cage", "return_cage"):
             self.assertIn(name, text)
 
+    def test_stub_signatures_are_the_modules(self):
+        """Every function of the stub has the module's parameters: names, order, keyword-only
+        split and defaults (pybind11 writes the real signature as the docstring's first line)."""
+        stub_path = os.path.join(os.path.dirname(quadcage.__file__), "quadcage.pyi")
+        with open(stub_path) as f:
+            stub = ast.parse(f.read())
+        checked = set()
+        for node in stub.body:
+            if not isinstance(node, ast.FunctionDef) or node.name.startswith("_"):
+                continue
+            doc_line = getattr(quadcage, node.name).__doc__.splitlines()[0]
+            args = doc_line[doc_line.index("(") + 1:doc_line.rindex(") ->")]
+            runtime = ast.parse("def f(%s): pass" % args).body[0].args
+            for kind in ("args", "kwonlyargs"):
+                self.assertEqual([a.arg for a in getattr(node.args, kind)], [a.arg for a in getattr(runtime, kind)],
+                                 "%s %s" % (node.name, kind))
+            stub_defaults, run_defaults = defaults_by_name(node.args), defaults_by_name(runtime)
+            overload = any(isinstance(d, ast.Name) and d.id == "overload" for d in node.decorator_list)
+            if not overload:  # an overload may make a defaulted argument required (Literal[True])
+                self.assertEqual(set(stub_defaults), set(run_defaults), node.name)
+            for name, sd in stub_defaults.items():
+                if not (isinstance(sd, ast.Constant) and sd.value is Ellipsis):  # `= ...` of overloads
+                    self.assertEqual(ast.literal_eval(sd), ast.literal_eval(run_defaults[name]),
+                                     "%s(%s=)" % (node.name, name))
+            checked.add(node.name)
+        public = {n for n in dir(quadcage) if callable(getattr(quadcage, n)) and not n.startswith("_")
+                  and not isinstance(getattr(quadcage, n), type)}
+        self.assertTrue({"read", "write", "remesh", "subdivide", "limit", "export_gltf", "stats"} <= checked)
+        self.assertTrue(checked <= public, checked - public)
 
 if __name__ == "__main__":
     unittest.main()
