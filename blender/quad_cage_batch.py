@@ -26,7 +26,8 @@ def main():
     ap.add_argument("--levels", type=int, default=2)
     ap.add_argument("--pure-quad", action="store_true")
     a = ap.parse_args(argv)
-    tmp = tempfile.mkdtemp()
+    keep = tempfile.TemporaryDirectory()  # removed when Blender's Python exits
+    tmp = keep.name
     os.makedirs(os.path.join(tmp, "addons"))
     bpy.context.preferences.filepaths.script_directory = tmp
     bpy.utils.refresh_script_paths()
@@ -48,6 +49,7 @@ def main():
     quadcage.write(a.output, Vc, faces, creases, t_vertices=tv)
     print("quad_cage_batch: %s -> %s: %d faces, %d creases, %d T-vertices" %
           (a.input, a.output, len(faces), len(creases), len(tv)))
+    return keep
 
 
-main()
+_keep = main()

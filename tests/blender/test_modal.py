@@ -8,6 +8,7 @@ script before its event loop; Esc is sent with window.event_simulate (--enable-e
 Exits (os._exit) 0 when every check passed, 1 otherwise; prints one line per check.
 """
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -27,7 +28,7 @@ def check(name, ok, detail=""):
 
 
 def install_addon():
-    scripts = tempfile.mkdtemp()
+    scripts = state["scripts"] = tempfile.mkdtemp()
     os.makedirs(os.path.join(scripts, "addons"))
     bpy.context.preferences.filepaths.script_directory = scripts
     bpy.utils.refresh_script_paths()
@@ -129,6 +130,7 @@ def tick():
         return 0.2
     passed = sum(checks)
     print("%d passed, %d failed" % (passed, len(checks) - passed), flush=True)
+    shutil.rmtree(state["scripts"], ignore_errors=True)
     os._exit(0 if checks and all(checks) else 1)
 
 
