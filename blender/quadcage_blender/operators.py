@@ -86,7 +86,7 @@ class CageJob:
     def run(self):
         o = self.options
         try:
-            extra = {"fit_limit": True} if o["fit_limit"] and hasattr(self.qc, "fit") else {}
+            extra = {"fit_limit": True} if o["fit_limit"] else {}  # UsageError without limit fitting
             self.cage = self.qc.remesh(self.V, self.F, target_faces=o["target_faces"], pure_quad=o["pure_quad"],
                                        feature_angle=o["feature_angle"], threads=o["threads"], return_cage=True,
                                        progress=self._progress, **extra)
