@@ -1,6 +1,6 @@
 // Blender (headless) imports the exporter's .glb/.gltf files: vertex and triangle counts match,
-// the cage's subdivision tags arrive as custom properties. Runs only when `blender` is on PATH
-// (Debian's package is large; .ci/run does not install it), GTEST_SKIP otherwise.
+// the cage's subdivision tags arrive as custom properties. Runs when `blender` is on PATH
+// (scripts/setup.sh installs Debian's package; QC_NO_BLENDER=1 skips it), GTEST_SKIP otherwise.
 // Recipe and pitfalls (NumPy 1.24 `np.bool`, exit code): docs/gltf.md, Validation.
 #include "export/gltf_reader.h"
 #include "export/gltf_writer.h"
