@@ -149,6 +149,30 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   return refo;
 }
 
+/// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
+/// more on the split mesh (RemeshOptions::smooth_pure_quad).
+void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
+                        Progress* progress) {
+  R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
+  R.pure_quad_split = true;
+  if (!(o.postprocess && o.smooth_pure_quad && o.post.orthogonalize)) return;
+  // The smoothing phases that keep the connectivity: pairing, slivers, refinement and fold
+  // repair would bring back non-quad faces or T-vertices.
+  PostprocessOptions smoothing = o.post;
+  smoothing.orthogonalize_options.field = &field;
+  smoothing.threads = o.threads;
+  smoothing.pair_defects = smoothing.dissolve_slivers = smoothing.refine = smoothing.repair_folds = false;
+  // The orthogonalization alone: the relaxation before it changes nothing measurable here.
+  smoothing.relax = false;
+  R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
+  R.pure_quad_smoothed = true;
+  // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
+  // tool, OpenSubdiv included, subdivides it with the plain rules).
+  OpenMesh::VPropHandleT<bool> tv;
+  if (R.cage.get_property_handle(tv, prop::kTVertex))
+    for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
+}
+
 }  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
@@ -279,25 +303,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // Quad-only output (--pure-quad): one Catmull-Clark topology step with cage positions.
   if (o.pure_quad) {
     progress_stage(progress, "pure quad", 0);
-    R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
-    R.pure_quad_split = true;
-    if (o.postprocess && o.smooth_pure_quad && o.post.orthogonalize) {
-      // The smoothing phases that keep the connectivity: pairing, slivers, refinement and fold
-      // repair would bring back non-quad faces or T-vertices.
-      PostprocessOptions smoothing = o.post;
-      smoothing.orthogonalize_options.field = &field;
-      smoothing.threads = o.threads;
-      smoothing.pair_defects = smoothing.dissolve_slivers = smoothing.refine = smoothing.repair_folds = false;
-      // The orthogonalization alone: the relaxation before it changes nothing measurable here.
-      smoothing.relax = false;
-      R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
-      R.pure_quad_smoothed = true;
-      // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
-      // tool, OpenSubdiv included, subdivides it with the plain rules).
-      OpenMesh::VPropHandleT<bool> tv;
-      if (R.cage.get_property_handle(tv, prop::kTVertex))
-        for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
-    }
+    split_to_all_quads(R, ref, field, o, progress);
     collect_tags(R);
     add_time(R, "pure_quad", clock.lap());
   }
