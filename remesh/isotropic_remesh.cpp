@@ -41,6 +41,9 @@ constexpr double kMinSplitLength = 0.4;
 /// (surface_noise): a smooth M' lies up to ~3 sigma off a surface with Gaussian normal noise, so a
 /// lower limit rejects every update there.
 constexpr double kNoiseSigmas = 3.0;
+/// On noisy inputs, feature curves whose mean turn between consecutive edges exceeds this
+/// (degrees) are noise (ReferenceOptions::max_curve_turn_deg): the cross field's own rule.
+constexpr double kNoisyCurveTurnDeg = 25.0;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -539,6 +542,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   if (!(kNoiseSigmas * surface_noise(*ref) > limit)) return ref;
   if (noisy) *noisy = true;
   ro.features.scale_length = L;
+  ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   return std::make_unique<ReferenceSurface>(input, ro);
 }
 

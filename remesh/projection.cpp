@@ -184,7 +184,38 @@ ReferenceSurface::ReferenceSurface(const TriMesh& input, Features features, cons
   init(options);
 }
 
-void ReferenceSurface::drop_short_curves(double min_length) {
+namespace {
+/// Mean turning angle (degrees) between consecutive edges of a chain (edges in walk order from
+/// both ends of its first edge; consecutive means sharing a vertex). 0 for a single edge.
+double mean_turn_deg(const TriMesh& m, const std::vector<EdgeHandle>& chain) {
+  double sum = 0;
+  int n = 0;
+  // Pair every two chain edges that share a vertex (a curve vertex has exactly two).
+  std::vector<std::pair<int, EdgeHandle>> ends;
+  for (auto e : chain) {
+    const HalfedgeHandle h = m.halfedge_handle(e, 0);
+    ends.push_back({m.from_vertex_handle(h).idx(), e});
+    ends.push_back({m.to_vertex_handle(h).idx(), e});
+  }
+  std::sort(ends.begin(), ends.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (size_t k = 0; k + 1 < ends.size(); ++k) {
+    if (ends[k].first != ends[k + 1].first) continue;
+    const VertexHandle v(ends[k].first);
+    auto away = [&](EdgeHandle e) {
+      const HalfedgeHandle h = m.halfedge_handle(e, 0);
+      const VertexHandle o = m.from_vertex_handle(h) == v ? m.to_vertex_handle(h) : m.from_vertex_handle(h);
+      return (m.point(o) - m.point(v)).normalized();
+    };
+    const double c = std::clamp(-OpenMesh::dot(away(ends[k].second), away(ends[k + 1].second)), -1.0, 1.0);
+    sum += std::acos(c) * 180.0 / M_PI;
+    ++n;
+    ++k;
+  }
+  return n ? sum / n : 0.0;
+}
+}  // namespace
+
+void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg) {
   const TriMesh& m = *mesh_;
   std::vector<int> count(m.n_vertices(), 0);
   for (auto e : m.edges())
@@ -223,7 +254,8 @@ void ReferenceSurface::drop_short_curves(double min_length) {
       length += m.calc_edge_length(e);
       boundary = boundary || m.is_boundary(e);
     }
-    if (boundary || length >= min_length) continue;
+    if (boundary) continue;
+    if (length >= min_length && !(max_turn_deg > 0 && mean_turn_deg(m, chain) > max_turn_deg)) continue;
     for (auto e : chain) features_.edge[e.idx()] = 0;
   }
   // Recount and reclassify the vertices (features.h rule: 2 feature edges = curve, else corner).
@@ -246,7 +278,8 @@ void ReferenceSurface::drop_short_curves(double min_length) {
 
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
-  if (options.min_curve_length > 0) drop_short_curves(options.min_curve_length);
+  if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
+    drop_short_curves(options.min_curve_length, options.max_curve_turn_deg);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
   // corner_scale_length > 0 the turn must also show at that scale (the directions to the curve
   // points corner_scale_length away on both sides): zigzags of a noisy curve turn sharply at every vertex but

@@ -210,6 +210,22 @@ TEST(ReferenceSurface, CornerScaleIgnoresZigzagsButKeepsRealCorners) {
   }
 }
 
+// Noisy inputs (build_reference): chains whose mean turn between consecutive edges exceeds
+// max_curve_turn_deg are noise. The staircase turns 45° at each of its 11 inner vertices; the L
+// turns 90° once over 8 inner vertices (11.25° on average) and stays.
+TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
+  FlatFeaturePaths a = flat_feature_paths();
+  ReferenceOptions o;
+  o.features.boundaries_are_features = false;
+  o.max_curve_turn_deg = 25.0;
+  ReferenceSurface ref(a.mesh, a.features, o);
+  EXPECT_EQ(ref.features().num_feature_edges, 9);  // the L's 5 + 4 edges
+  EXPECT_EQ(ref.features().vertex[a.knee.idx()], kFeatureCorner);  // a sharp turn: a corner (init)
+  o.max_curve_turn_deg = 50.0;
+  ReferenceSurface both(a.mesh, a.features, o);
+  EXPECT_EQ(both.features().num_feature_edges, 12 + 9);
+}
+
 TEST(Projection, FreeCurveAndCornerVertices) {
   TriMesh in = box(6);
   ReferenceSurface ref(in);
