@@ -543,6 +543,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   if (noisy) *noisy = true;
   ro.features.scale_length = L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
+  ro.curve_turn_spacing_length = L;
   return std::make_unique<ReferenceSurface>(input, ro);
 }
 

@@ -134,9 +134,9 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// that is >= 0; else (auto) the test between two triangles, unless the input is noisy: when
 /// 3 * surface_noise exceeds the diagonal and edge terms of the fidelity limit (the noise sets
 /// the limit), the triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
-/// test at one target edge and without the feature curves that zigzag (mean turn between
-/// consecutive edges above 25°, ReferenceOptions::max_curve_turn_deg: the cross field's own rule
-/// for accepting a chain). *noisy (optional) says which.
+/// test at one target edge and without the feature curves that zigzag at that scale (mean turn
+/// between points one target edge apart above 25°, ReferenceOptions::max_curve_turn_deg: the
+/// cross field's own rule for accepting a chain). *noisy (optional) says which.
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
                                                   const IsotropicOptions& options, double L,
                                                   bool* noisy = nullptr);

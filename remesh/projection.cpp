@@ -185,37 +185,42 @@ ReferenceSurface::ReferenceSurface(const TriMesh& input, Features features, cons
 }
 
 namespace {
-/// Mean turning angle (degrees) between consecutive edges of a chain (edges in walk order from
-/// both ends of its first edge; consecutive means sharing a vertex). 0 for a single edge.
-double mean_turn_deg(const TriMesh& m, const std::vector<EdgeHandle>& chain) {
+/// Mean turning angle (degrees) of the polyline `pts` sampled every `spacing` of arc length (its
+/// ends included; spacing <= 0: at its own vertices): the zigzag of a noisy chain persists at the
+/// output's scale, the turns of a coarse model's crease (few, far apart) average out. 0 when
+/// fewer than three samples.
+double mean_turn_deg(const std::vector<Vec3d>& pts, double spacing) {
+  std::vector<Vec3d> q;
+  if (spacing <= 0) {
+    q = pts;
+  } else {
+    q.push_back(pts.front());
+    double carry = 0;  // arc length since the last sample
+    for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      const Vec3d d = pts[i + 1] - pts[i];
+      const double l = d.norm();
+      double t = spacing - carry;
+      while (t <= l) {
+        q.push_back(pts[i] + d * (t / l));
+        t += spacing;
+      }
+      carry = l - (t - spacing);
+    }
+    if ((q.back() - pts.back()).norm() > 0.25 * spacing) q.push_back(pts.back());
+  }
   double sum = 0;
   int n = 0;
-  // Pair every two chain edges that share a vertex (a curve vertex has exactly two).
-  std::vector<std::pair<int, EdgeHandle>> ends;
-  for (auto e : chain) {
-    const HalfedgeHandle h = m.halfedge_handle(e, 0);
-    ends.push_back({m.from_vertex_handle(h).idx(), e});
-    ends.push_back({m.to_vertex_handle(h).idx(), e});
-  }
-  std::sort(ends.begin(), ends.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (size_t k = 0; k + 1 < ends.size(); ++k) {
-    if (ends[k].first != ends[k + 1].first) continue;
-    const VertexHandle v(ends[k].first);
-    auto away = [&](EdgeHandle e) {
-      const HalfedgeHandle h = m.halfedge_handle(e, 0);
-      const VertexHandle o = m.from_vertex_handle(h) == v ? m.to_vertex_handle(h) : m.from_vertex_handle(h);
-      return (m.point(o) - m.point(v)).normalized();
-    };
-    const double c = std::clamp(-OpenMesh::dot(away(ends[k].second), away(ends[k + 1].second)), -1.0, 1.0);
-    sum += std::acos(c) * 180.0 / M_PI;
+  for (size_t k = 1; k + 1 < q.size(); ++k) {
+    const Vec3d u = q[k] - q[k - 1], w = q[k + 1] - q[k];
+    if (!(u.norm() > 0 && w.norm() > 0)) continue;
+    sum += std::acos(std::clamp(OpenMesh::dot(u, w) / (u.norm() * w.norm()), -1.0, 1.0)) * 180.0 / M_PI;
     ++n;
-    ++k;
   }
   return n ? sum / n : 0.0;
 }
 }  // namespace
 
-void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg) {
+void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg, double turn_spacing) {
   const TriMesh& m = *mesh_;
   std::vector<int> count(m.n_vertices(), 0);
   for (auto e : m.edges())
@@ -231,9 +236,12 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg)
     chain.clear();
     chain.push_back(e0);
     visited[e0.idx()] = 1;
-    // Walk from both ends through curve vertices (exactly two feature edges).
+    // Walk from both ends through curve vertices (exactly two feature edges); the vertices of
+    // each walk in walk order, for the chain's polyline.
+    std::vector<VertexHandle> walk[2];
     for (int dir = 0; dir < 2; ++dir) {
       HalfedgeHandle h = m.halfedge_handle(e0, dir);
+      walk[dir].push_back(m.to_vertex_handle(h));
       while (true) {
         const VertexHandle v = m.to_vertex_handle(h);
         if (count[v.idx()] != 2) break;
@@ -245,6 +253,7 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg)
         if (!next.is_valid() || visited[m.edge_handle(next).idx()]) break;  // closed loop done
         visited[m.edge_handle(next).idx()] = 1;
         chain.push_back(m.edge_handle(next));
+        walk[dir].push_back(m.to_vertex_handle(next));
         h = next;
       }
     }
@@ -255,7 +264,14 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg)
       boundary = boundary || m.is_boundary(e);
     }
     if (boundary) continue;
-    if (length >= min_length && !(max_turn_deg > 0 && mean_turn_deg(m, chain) > max_turn_deg)) continue;
+    bool zigzag = false;
+    if (max_turn_deg > 0 && length >= min_length) {
+      std::vector<Vec3d> pts;  // walk 1 reversed (it starts at e0's other end), then walk 0
+      for (auto it = walk[1].rbegin(); it != walk[1].rend(); ++it) pts.push_back(m.point(*it));
+      for (auto v : walk[0]) pts.push_back(m.point(v));
+      zigzag = mean_turn_deg(pts, turn_spacing) > max_turn_deg;
+    }
+    if (length >= min_length && !zigzag) continue;
     for (auto e : chain) features_.edge[e.idx()] = 0;
   }
   // Recount and reclassify the vertices (features.h rule: 2 feature edges = curve, else corner).
@@ -279,7 +295,7 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg)
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
-    drop_short_curves(options.min_curve_length, options.max_curve_turn_deg);
+    drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
   // corner_scale_length > 0 the turn must also show at that scale (the directions to the curve
   // points corner_scale_length away on both sides): zigzags of a noisy curve turn sharply at every vertex but

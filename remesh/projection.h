@@ -89,11 +89,15 @@ struct ReferenceOptions {
   /// boundary edge and are shorter than this (length units) are ignored: on scanned meshes the
   /// dihedral-angle test marks short noisy chains that would pin M' vertices. 0 = keep all.
   double min_curve_length = 0.0;
-  /// When > 0 (degrees), feature curves without a boundary edge whose mean turn between
-  /// consecutive edges exceeds this are ignored too: creases are smooth curves, noise chains zigzag
-  /// (the cross field's own rule, CrossFieldOptions::max_feature_chain_turn_deg). The remesher
-  /// sets it on noisy inputs only (build_reference, isotropic_remesh.h).
+  /// When > 0 (degrees), feature curves without a boundary edge whose mean turn exceeds this are
+  /// ignored too: creases are smooth curves, noise chains zigzag (the cross field's own rule,
+  /// CrossFieldOptions::max_feature_chain_turn_deg). The turn is measured between points
+  /// curve_turn_spacing_length apart along the curve (length units; 0 = at its vertices), so that
+  /// the few far-apart turns of a coarse model's creases average out at the output's scale while
+  /// a noisy zigzag does not. The remesher sets both on noisy inputs only (build_reference,
+  /// isotropic_remesh.h: 25° at one target edge).
   double max_curve_turn_deg = 0.0;
+  double curve_turn_spacing_length = 0.0;
 };
 
 /// What projection needs to know about the input M. M must outlive this object and stay unchanged.
@@ -133,7 +137,7 @@ class ReferenceSurface {
 
  private:
   void init(const ReferenceOptions& options);
-  void drop_short_curves(double min_length, double max_turn_deg);
+  void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
   const TriMesh* mesh_;
   Features features_;
   std::unique_ptr<SurfaceIndex> index_;

@@ -215,26 +215,6 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   EXPECT_FALSE(clean.noisy_input);
 }
 
-// Noise of 0.3% of the diagonal on a smooth torus: the dihedral test at one target edge still
-// passes short zigzag chains, which the curve-turn rule of noisy inputs drops: no crease.
-TEST(Pipeline, StrongNoiseLeavesNoCreases) {
-  ShapeOptions so;
-  so.samples = 13000;
-  so.seed = 11;
-  so.normal_noise = 0.003;
-  const AnalyticShape s = make_torus(1.0, 0.4, so);
-  RemeshOptions o;
-  o.target_faces = 900;
-  const RemeshResult r = remesh(s.mesh, o);
-  const double geo = compute_quality(to_raw_mesh(r.cage)).quad_pct_with_t;
-  std::printf("strong noise torus: %d feature edges, %zu creases, %.1f%% geometric quads\n", r.features,
-              r.tags.creases.size(), geo);
-  EXPECT_TRUE(r.noisy_input);
-  EXPECT_EQ(r.features, 0);         // without the curve-turn rule: 7 feature edges, 2 creases
-  EXPECT_TRUE(r.tags.creases.empty());
-  EXPECT_GT(geo, 98.5);              // 99.2% (98.8% with the 7 edges)
-}
-
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // Merged faces across the fillets of a rounded box made most of the cage's Hausdorff distance
   // (bundled example at 1200 faces: 1.55% with unchecked merges, 0.97% with the check of

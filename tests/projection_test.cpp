@@ -210,9 +210,9 @@ TEST(ReferenceSurface, CornerScaleIgnoresZigzagsButKeepsRealCorners) {
   }
 }
 
-// Noisy inputs (build_reference): chains whose mean turn between consecutive edges exceeds
-// max_curve_turn_deg are noise. The staircase turns 45° at each of its 11 inner vertices; the L
-// turns 90° once over 8 inner vertices (11.25° on average) and stays.
+// Noisy inputs (build_reference): chains whose mean turn exceeds max_curve_turn_deg are noise.
+// At its vertices the staircase turns 45° at each of its 11 inner vertices; the L turns 90° once
+// over 8 inner vertices (11.25° on average) and stays.
 TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
   FlatFeaturePaths a = flat_feature_paths();
   ReferenceOptions o;
@@ -224,6 +224,11 @@ TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
   o.max_curve_turn_deg = 50.0;
   ReferenceSurface both(a.mesh, a.features, o);
   EXPECT_EQ(both.features().num_feature_edges, 12 + 9);
+  // Measured between points 3 units apart the staircase (slope 1/2) is nearly straight.
+  o.max_curve_turn_deg = 25.0;
+  o.curve_turn_spacing_length = 3.0;
+  ReferenceSurface at_scale(a.mesh, a.features, o);
+  EXPECT_EQ(at_scale.features().num_feature_edges, 12 + 9);
 }
 
 TEST(Projection, FreeCurveAndCornerVertices) {

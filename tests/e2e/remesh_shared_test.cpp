@@ -16,7 +16,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdint>
 
 namespace qc {
 namespace {
@@ -100,6 +102,64 @@ TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
 TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132, 0.43); }
 TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
 TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
+
+}  // namespace
+}  // namespace qc
+
+namespace qc {
+namespace {
+
+// The elephant with Gaussian normal noise of σ = 0.2% of the diagonal (about a third of an input
+// edge; seeded, SplitMix64 + Box-Muller so the input is the same everywhere) at 8000 faces: the
+// dihedral test at one target edge still passes zigzag chains of noise, which the reference drops
+// on noisy inputs (their mean turn at one target edge exceeds 25°): 330 feature edges, 240
+// creases, 97.5% geometric quads, 5.6°, 11.3% irregular, 0.95% Hausdorff, 0.09% flipped against
+// the clean surface. Without that rule: 1,577 feature edges, 1,214 creases, 94.7%, 7.8°, 18.0%,
+// 1.04%, 0.15% flipped.
+TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
+  QC_REQUIRE_SHARED(path, "meshes/elephant.off");
+  const TriMesh clean = load_trimesh(path.string());
+  TriMesh M = clean;
+  M.request_face_normals();
+  M.request_vertex_normals();
+  M.update_normals();
+  Vec3d lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  for (auto v : M.vertices()) lo.minimize(M.point(v)), hi.maximize(M.point(v));
+  const double sigma = 0.002 * (hi - lo).norm();
+  uint64_t state = 12345;
+  auto uniform = [&state] {
+    uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return ((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+  };
+  std::vector<Vec3d> moved;
+  for (auto v : M.vertices()) {
+    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+    const double g = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+    moved.push_back(M.point(v) + sigma * g * M.normal(v));
+  }
+  for (auto v : M.vertices()) M.set_point(v, moved[v.idx()]);
+  RemeshOptions o;
+  o.target_faces = 8000;
+  const RemeshResult r = remesh(M, o);
+  SurfaceIndex index(clean);
+  QualityOptions qo;
+  qo.samples = 20000;
+  const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, qo);
+  std::printf("noisy elephant: %d feature edges, %zu creases, %.1f%% geometric quads, %.2f deg, %.1f%% irregular, "
+              "Hausdorff to the clean surface %.2f%%\n",
+              r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
+  EXPECT_TRUE(r.noisy_input);
+  EXPECT_LE(r.features, 500);
+  EXPECT_LE(r.tags.creases.size(), 400u);
+  EXPECT_GE(q.quad_pct_with_t, 96.8);
+  EXPECT_LE(q.angle_dev_deg, 6.3);
+  EXPECT_LE(q.irregular_pct, 13.0);
+  EXPECT_LE(q.hausdorff_pct, 1.2);
+  EXPECT_LE(q.flipped_pct, 0.12);
+  EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
+}
 
 }  // namespace
 }  // namespace qc
