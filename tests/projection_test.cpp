@@ -224,7 +224,7 @@ TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
   o.max_curve_turn_deg = 50.0;
   ReferenceSurface both(a.mesh, a.features, o);
   EXPECT_EQ(both.features().num_feature_edges, 12 + 9);
-  // Measured between points 3 units apart the staircase (slope 1/2) is nearly straight.
+  // Between points 3 units apart the staircase (slope 1/2) is nearly straight.
   o.max_curve_turn_deg = 25.0;
   o.curve_turn_spacing_length = 3.0;
   ReferenceSurface at_scale(a.mesh, a.features, o);
