@@ -46,6 +46,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_subdirectory(core)
 add_subdirectory(remesh)
 add_subdirectory(subdiv)
+add_subdirectory(fit)
 add_subdirectory(export)
 add_subdirectory(tools)
 if(QC_BUILD_TESTS OR QC_BUILD_BENCHMARKS)
@@ -76,18 +77,18 @@ endif()
 
 # quadcage::quadcage: every library of the toolkit in one link item (downstream convenience).
 add_library(quadcage_all INTERFACE)
-target_link_libraries(quadcage_all INTERFACE quadcage_export quadcage_subdiv quadcage_remesh quadcage_core)
+target_link_libraries(quadcage_all INTERFACE quadcage_export quadcage_fit quadcage_subdiv quadcage_remesh quadcage_core)
 set_target_properties(quadcage_all PROPERTIES EXPORT_NAME quadcage)
 add_library(quadcage::quadcage ALIAS quadcage_all)
 
 # ---- Installation: headers, libraries, quadcageConfig.cmake (find_package(quadcage)) ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS quadcage_core quadcage_remesh quadcage_subdiv quadcage_export quadcage_all EXPORT quadcageTargets
+install(TARGETS quadcage_core quadcage_remesh quadcage_subdiv quadcage_fit quadcage_export quadcage_all EXPORT quadcageTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS quadcage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir core remesh subdiv export)
+foreach(dir core remesh subdiv fit export)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage/${dir} FILES_MATCHING PATTERN "*.h")
 endforeach()
 install(DIRECTORY include/quadcage/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/quadcage FILES_MATCHING PATTERN "*.h")

@@ -4,6 +4,8 @@
     core/    may include core/ only
     remesh/  may include core/ and remesh/
     subdiv/  may include core/ and subdiv/
+    fit/     may include core/, subdiv/ and fit/
+    remesh/  may also include fit/ (the pipeline's last stage, remesh/pipeline.cpp)
     export/  may include core/, subdiv/ and export/
     testing/ may include core/ and testing/
 
@@ -17,8 +19,9 @@ import sys
 
 ALLOWED = {
     "core": {"core"},
-    "remesh": {"core", "remesh"},
+    "remesh": {"core", "remesh", "fit"},
     "subdiv": {"core", "subdiv"},
+    "fit": {"core", "subdiv", "fit"},
     "export": {"core", "subdiv", "export"},
     "testing": {"core", "testing"},
 }

@@ -71,7 +71,7 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME lint_function_length
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/long_functions.py --max 150
                    ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/remesh ${PROJECT_SOURCE_DIR}/subdiv
-                   ${PROJECT_SOURCE_DIR}/export ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/python
+                   ${PROJECT_SOURCE_DIR}/export ${PROJECT_SOURCE_DIR}/fit ${PROJECT_SOURCE_DIR}/tools ${PROJECT_SOURCE_DIR}/python
                    ${PROJECT_SOURCE_DIR}/testing)
   add_test(NAME lint_history COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/lint_history.py ${PROJECT_SOURCE_DIR})
   add_test(NAME lint_layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/lint_layers.py ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,384 @@
+#include "fit/limit_fit.h"
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "fit/limit_matrix.h"
+
+#include <Eigen/Sparse>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+namespace qc {
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+using Trip = Eigen::Triplet<double>;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// The displacement of every cage vertex as a linear function of the free variables:
+/// d_v = sum_k dir_k * y_k (3n x m matrix P), by the constraint classes of the header.
+SpMat parametrization(const SubdivLevel& L, LimitFitStats& st) {
+  const int n = L.num_vertices();
+  std::vector<std::vector<std::pair<int, Vec3d>>> terms(n);
+  int vars = 0;
+  for (int v = 0; v < n; ++v) {
+    if (L.t_vertex[v] || L.vert_faces[v].empty() || L.vert_nonmanifold[v]) continue;
+    if (L.rule[v] == VertexRule::Smooth || L.rule[v] == VertexRule::Dart) {
+      for (int c = 0; c < 3; ++c) {
+        Vec3d e(0, 0, 0);
+        e[c] = 1;
+        terms[v].push_back({vars++, e});
+      }
+      ++st.free_vertices;
+      continue;
+    }
+    std::vector<int> ends;
+    for (int e : L.vert_edges[v])
+      if (L.edge_sharpness[e] > 0.0f) ends.push_back(L.edges[e][0] == v ? L.edges[e][1] : L.edges[e][0]);
+    const Vec3d dir = ends.size() == 2 ? L.points[ends[1]] - L.points[ends[0]] : Vec3d(0, 0, 0);
+    if (L.rule[v] == VertexRule::Crease && dir.norm() > 0) {
+      terms[v].push_back({vars++, dir / dir.norm()});
+      ++st.sliding_vertices;
+    }
+  }
+  for (int t = 0; t < n; ++t) {
+    if (!L.t_vertex[t]) continue;
+    const auto& fv = L.faces[L.t_face[t]];
+    const int k = static_cast<int>(std::find(fv.begin(), fv.end(), t) - fv.begin()), m = static_cast<int>(fv.size());
+    const int a = fv[(k + m - 1) % m], b = fv[(k + 1) % m];
+    if (L.t_vertex[a] || L.t_vertex[b]) continue;
+    const Vec3d ab = L.points[b] - L.points[a];
+    const double s = ab.sqrnorm() > 0 ? std::clamp(dot(L.points[t] - L.points[a], ab) / ab.sqrnorm(), 0.0, 1.0) : 0.5;
+    for (const auto& [k2, d] : terms[a]) terms[t].push_back({k2, (1 - s) * d});
+    for (const auto& [k2, d] : terms[b]) terms[t].push_back({k2, s * d});
+    ++st.t_vertices;
+  }
+  st.cage_vertices = n;
+  st.fixed_vertices = n - st.free_vertices - st.sliding_vertices - st.t_vertices;
+  std::vector<Trip> trip;
+  for (int v = 0; v < n; ++v)
+    for (const auto& [k, d] : terms[v])
+      for (int c = 0; c < 3; ++c)
+        if (d[c] != 0) trip.emplace_back(3 * v + c, k, d[c]);
+  SpMat P(3 * n, vars);
+  P.setFromTriplets(trip.begin(), trip.end());
+  return P;
+}
+
+/// n x n -> 3n x 3n, M (x) I3 with unknowns interleaved (3v + c).
+SpMat kron3(const SpMat& M) {
+  std::vector<Trip> trip;
+  trip.reserve(static_cast<size_t>(M.nonZeros()) * 3);
+  for (int j = 0; j < M.outerSize(); ++j)
+    for (SpMat::InnerIterator it(M, j); it; ++it)
+      for (int c = 0; c < 3; ++c) trip.emplace_back(3 * it.row() + c, 3 * it.col() + c, it.value());
+  SpMat K(3 * M.rows(), 3 * M.cols());
+  K.setFromTriplets(trip.begin(), trip.end());
+  return K;
+}
+
+/// Umbrella operator of the cage (edges of the level), rows of isolated vertices empty.
+SpMat umbrella(const SubdivLevel& L) {
+  const int n = L.num_vertices();
+  std::vector<Trip> trip;
+  for (int v = 0; v < n; ++v) {
+    const auto& ve = L.vert_edges[v];
+    if (ve.empty()) continue;
+    trip.emplace_back(v, v, 1.0);
+    for (int e : ve) trip.emplace_back(v, L.edges[e][0] == v ? L.edges[e][1] : L.edges[e][0], -1.0 / ve.size());
+  }
+  SpMat U(n, n);
+  U.setFromTriplets(trip.begin(), trip.end());
+  return U;
+}
+
+/// Block diagonal of the tangent projectors I - n n^T at the cage vertices (area-weighted
+/// Newell normals of the incident faces).
+SpMat tangent_projectors(const SubdivLevel& L) {
+  const int n = L.num_vertices();
+  std::vector<Trip> trip;
+  for (int v = 0; v < n; ++v) {
+    Vec3d nv(0, 0, 0);
+    for (int f : L.vert_faces[v]) nv += newell_normal(L.points, L.faces[f]);
+    if (nv.norm() == 0) continue;
+    nv /= nv.norm();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) trip.emplace_back(3 * v + r, 3 * v + c, (r == c ? 1.0 : 0.0) - nv[r] * nv[c]);
+  }
+  SpMat T(3 * n, 3 * n);
+  T.setFromTriplets(trip.begin(), trip.end());
+  return T;
+}
+
+/// Closest points on M of the sampled limit points, M's normals there, distance statistics.
+struct Correspondence {
+  std::vector<Vec3d> q, n;
+  std::vector<FaceHandle> hint;
+  double rms = 0, max = 0;
+};
+
+void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::vector<int>& rows, Correspondence& c) {
+  c.q.resize(p.size());
+  c.n.resize(p.size());
+  c.hint.resize(p.size());
+  double sum = 0;
+  c.max = 0;
+  for (int i : rows) {
+    const ClosestPoint cp = M.closest_from(p[i], c.hint[i]);
+    c.hint[i] = cp.location.face;
+    c.q[i] = cp.point;
+    c.n[i] = M.normal_at(cp.location);
+    sum += cp.distance * cp.distance;
+    c.max = std::max(c.max, cp.distance);
+  }
+  c.rms = rows.empty() ? 0 : std::sqrt(sum / rows.size());
+}
+
+/// Reference side: each vertex m of M, its closest point on the current limit mesh (fan
+/// triangles of the sampled faces) as barycentric weights of three limit rows, M's normal at m.
+struct ReverseCorrespondence {
+  std::vector<std::array<int, 3>> rows;
+  std::vector<Vec3d> bary, m, n;
+};
+
+ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vector<std::vector<int>>& faces,
+                                         const std::vector<Vec3d>& p) {
+  TriMesh soup;
+  std::vector<std::array<int, 3>> tri;
+  for (const auto& f : faces)
+    for (size_t j = 1; j + 1 < f.size(); ++j) {
+      soup.add_face(soup.add_vertex(p[f[0]]), soup.add_vertex(p[f[j]]), soup.add_vertex(p[f[j + 1]]));
+      tri.push_back({f[0], f[j], f[j + 1]});
+    }
+  ReverseCorrespondence rc;
+  if (tri.empty()) return rc;
+  const SurfaceIndex limit(soup);
+  const TriMesh& mesh = M.mesh();
+  FaceHandle hint;
+  for (VertexHandle v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    const Vec3d m = mesh.point(v);
+    const ClosestPoint cp = limit.closest_from(m, hint);
+    hint = cp.location.face;
+    if (!cp.location.face.is_valid()) continue;
+    rc.rows.push_back(tri[cp.location.face.idx()]);
+    rc.bary.push_back(cp.location.bary);
+    rc.m.push_back(m);
+    rc.n.push_back(M.vertex_normal(v));
+  }
+  return rc;
+}
+
+/// Limit faces whose Newell normal points against M's normals at their corners.
+std::vector<char> flipped_faces(const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p,
+                                const Correspondence& c) {
+  std::vector<char> out(faces.size(), 0);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    Vec3d m(0, 0, 0);
+    for (int v : faces[f]) m += c.n[v];
+    out[f] = dot(newell_normal(p, faces[f]), m) < 0 ? 1 : 0;
+  }
+  return out;
+}
+
+/// The fit's fixed data: the limit matrix, the sampled rows, the parametrization and the
+/// constant normal-equation terms in the free variables.
+struct Problem {
+  LimitMatrix lm;
+  std::vector<int> rows;                    // sampled rows (defined, on non-hole last-level faces)
+  std::vector<std::vector<int>> faces;      // non-hole last-level faces without T-vertex corners
+  SpMat P;                                  // displacement = P * variables (3n x m)
+  SpMat fixed_y;                            // P^T (point + fairness + tangent terms) P
+  SpMat fair_tangent;                       // fairness + tangent terms (3n x 3n), for the right side
+};
+
+Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st) {
+  Problem pr;
+  const auto t0 = std::chrono::steady_clock::now();
+  pr.lm = build_limit_matrix(cage, {o.levels, o.t_angle_tolerance_deg});
+  st.seconds_matrix = seconds_since(t0);
+  st.colours = pr.lm.colours;
+  st.probes = pr.lm.probes;
+  const SubdivLevel& L0 = pr.lm.refined.levels[0];
+  const SubdivLevel& LK = pr.lm.last_level();
+  std::vector<char> used(LK.num_vertices(), 0);
+  for (int f = 0; f < LK.num_faces(); ++f) {
+    if (LK.face_hole[f]) continue;
+    bool defined = true;
+    for (int v : LK.faces[f]) used[v] = 1, defined = defined && pr.lm.row_defined[v];
+    if (defined) pr.faces.push_back(LK.faces[f]);
+  }
+  for (int i = 0; i < LK.num_vertices(); ++i)
+    if (used[i] && pr.lm.row_defined[i]) pr.rows.push_back(i);
+  st.samples = static_cast<long>(pr.rows.size());
+  pr.P = parametrization(L0, st);
+  const double n = std::max(1, L0.num_vertices()), s = std::max<double>(1, pr.rows.size());
+  std::vector<Trip> trip;
+  for (size_t k = 0; k < pr.rows.size(); ++k)
+    for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, pr.rows[k]); it; ++it) trip.emplace_back(k, it.col(), it.value());
+  SpMat As(pr.rows.size(), pr.lm.A.cols());
+  As.setFromTriplets(trip.begin(), trip.end());
+  const SpMat U = umbrella(L0);
+  pr.fair_tangent = kron3(SpMat(U.transpose() * U)) * (o.fairness / n) + tangent_projectors(L0) * (o.tangent_weight / n);
+  const SpMat fixed = kron3(SpMat(As.transpose() * As)) * (o.point_weight / s) + pr.fair_tangent;
+  pr.fixed_y = pr.P.transpose() * fixed * pr.P;
+  return pr;
+}
+
+/// Jacobi-preconditioned conjugate gradients on (J^T J / s + F) y = rhs, J never multiplied out.
+Eigen::VectorXd pcg(const SpMat& J, double s, const SpMat& F, const Eigen::VectorXd& rhs, const LimitFitOptions& o,
+                    int* iterations) {
+  Eigen::VectorXd diag = F.diagonal();
+  for (int k = 0; k < J.outerSize(); ++k)
+    for (SpMat::InnerIterator it(J, k); it; ++it) diag[it.col()] += it.value() * it.value() / s;
+  const double eps = 1e-9 * std::max(1e-300, diag.cwiseAbs().mean());
+  auto apply = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
+    return J.transpose() * (J * v) / s + F * v + eps * v;
+  };
+  const Eigen::VectorXd inv = (diag.array() + eps).inverse().matrix();
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(rhs.size()), r = rhs, z = inv.cwiseProduct(r), d = z;
+  double rz = r.dot(z);
+  const double stop = o.solver_tolerance * o.solver_tolerance * rhs.squaredNorm();
+  int it = 0;
+  for (; it < o.solver_max_iterations && r.squaredNorm() > stop; ++it) {
+    const Eigen::VectorXd q = apply(d);
+    const double alpha = rz / d.dot(q);
+    y += alpha * d;
+    r -= alpha * q;
+    z = inv.cwiseProduct(r);
+    const double rz1 = r.dot(z);
+    d = z + (rz1 / rz) * d;
+    rz = rz1;
+  }
+  *iterations += it;
+  return y;
+}
+
+/// One least-squares step: the increment of the cage positions (3n, interleaved).
+Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
+                           const ReverseCorrespondence& rc, const Eigen::VectorXd& D, const LimitFitOptions& o,
+                           LimitFitStats& st) {
+  const auto& A = pr.lm.A;
+  const long n3 = 3 * A.cols();
+  const double s = std::max<double>(1, pr.rows.size());
+  // Reference-side rows, scaled so that their mean enters with reference_weight.
+  const double wr = rc.m.empty() ? 0.0 : std::sqrt(o.reference_weight * s / rc.m.size());
+  std::vector<Trip> trip;
+  trip.reserve(static_cast<size_t>(pr.rows.size()) * 48);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n3);
+  for (size_t k = 0; k < pr.rows.size(); ++k) {
+    const int i = pr.rows[k];
+    const Vec3d r = p[i] - c.q[i];
+    const double e = dot(c.n[i], r);
+    for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it)
+      for (int d = 0; d < 3; ++d) {
+        const double j = c.n[i][d] * it.value();
+        if (j != 0) trip.emplace_back(k, 3 * it.col() + d, j);
+        b[3 * it.col() + d] += (j * e + o.point_weight * it.value() * r[d]) / s;
+      }
+  }
+  for (size_t k = 0; k < rc.m.size() && wr > 0; ++k) {
+    Vec3d q(0, 0, 0);
+    for (int j = 0; j < 3; ++j) q += rc.bary[k][j] * p[rc.rows[k][j]];
+    const double e = wr * dot(rc.n[k], q - rc.m[k]);
+    const long row = static_cast<long>(pr.rows.size() + k);
+    for (int j = 0; j < 3; ++j)
+      for (LimitMatrix::Sparse::InnerIterator it(A, rc.rows[k][j]); it; ++it)
+        for (int d = 0; d < 3; ++d) {
+          const double jv = wr * rc.n[k][d] * rc.bary[k][j] * it.value();
+          if (jv == 0) continue;
+          trip.emplace_back(row, 3 * it.col() + d, jv);
+          b[3 * it.col() + d] += jv * e / s;
+        }
+  }
+  SpMat J(static_cast<long>(pr.rows.size() + rc.m.size()), n3);
+  J.setFromTriplets(trip.begin(), trip.end());
+  b += pr.fair_tangent * D;
+  const SpMat Jy = J * pr.P;
+  const Eigen::VectorXd y = pcg(Jy, s, pr.fixed_y, -(pr.P.transpose() * b), o, &st.solver_iterations);
+  return pr.P * y;
+}
+
+std::vector<Vec3d> moved(const std::vector<Vec3d>& x, const Eigen::VectorXd& delta, double alpha) {
+  std::vector<Vec3d> out = x;
+  for (size_t v = 0; v < x.size(); ++v)
+    for (int c = 0; c < 3; ++c) out[v][c] += alpha * delta[3 * v + c];
+  return out;
+}
+
+void check_options(const LimitFitOptions& o) {
+  auto bad = [](const std::string& what) { throw UsageError("limit fit: " + what); };
+  if (o.levels < 1 || o.levels > 4) bad("levels must be in [1,4], got " + std::to_string(o.levels));
+  if (o.iterations < 0 || o.iterations > 100) bad("iterations must be in [0,100]");
+  if (!(o.fairness >= 0) || !(o.point_weight >= 0) || !(o.tangent_weight >= 0) || !(o.reference_weight >= 0) ||
+      !std::isfinite(o.fairness) || !std::isfinite(o.point_weight) || !std::isfinite(o.tangent_weight) ||
+      !std::isfinite(o.reference_weight))
+    bad("weights must be finite and >= 0");
+  if (o.max_backoffs < 0 || o.solver_max_iterations < 1 || !(o.solver_tolerance > 0)) bad("solver settings out of range");
+}
+
+}  // namespace
+
+LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const LimitFitOptions& o) {
+  check_options(o);
+  const auto t0 = std::chrono::steady_clock::now();
+  LimitFitResult res;
+  LimitFitStats& st = res.stats;
+  res.points = cage.points;
+  if (cage.faces.empty() || M.num_triangles() == 0) return res;
+  const Problem pr = set_up(cage, o, st);
+  const double diag = (M.bbox_max() - M.bbox_min()).norm();
+  const double pct = diag > 0 ? 100.0 / diag : 0.0;
+  std::vector<Vec3d> x = pr.lm.refined.levels[0].points;
+  Eigen::VectorXd D = Eigen::VectorXd::Zero(3 * static_cast<long>(x.size()));
+  Correspondence c;
+  std::vector<Vec3d> p = apply_limit_matrix(pr.lm.A, x);
+  correspond(M, p, pr.rows, c);
+  st.sample_rms_before_pct = c.rms * pct;
+  st.sample_max_before_pct = c.max * pct;
+  auto count = [](const std::vector<char>& v) { return static_cast<long>(std::count(v.begin(), v.end(), 1)); };
+  st.flipped_before = count(flipped_faces(pr.faces, p, c));
+  for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
+    const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
+    const ReverseCorrespondence rc =
+        o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
+    const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, st);
+    double alpha = 1;
+    bool accepted = false;
+    for (int k = 0; k <= o.max_backoffs && !accepted; ++k, alpha *= 0.5) {
+      const std::vector<Vec3d> pn = apply_limit_matrix(pr.lm.A, moved(x, delta, alpha));
+      const std::vector<char> f1 = flipped_faces(pr.faces, pn, c);
+      bool ok = true;
+      for (size_t f = 0; f < f1.size() && ok; ++f) ok = !(f1[f] && !flipped0[f]);
+      if (ok) accepted = true;
+      else ++st.backoffs;
+      if (ok) break;
+    }
+    if (!accepted) {
+      ++st.rejected_steps;
+      break;
+    }
+    x = moved(x, delta, alpha);
+    D += alpha * delta;
+    ++st.iterations;
+    const double before = c.rms;
+    p = apply_limit_matrix(pr.lm.A, x);
+    correspond(M, p, pr.rows, c);
+    if (before - c.rms < o.min_rms_gain * before) break;
+  }
+  st.sample_rms_after_pct = c.rms * pct;
+  st.sample_max_after_pct = c.max * pct;
+  st.flipped_after = count(flipped_faces(pr.faces, p, c));
+  res.points = x;
+  st.seconds_total = seconds_since(t0);
+  return res;
+}
+
+}  // namespace qc

@@ -1,0 +1,71 @@
+// Fits the vertex positions of a cage so that its level-K limit surface (our T-vertex-aware
+// Catmull-Clark, subdiv/catmull_clark.h and subdiv/limit.h) approximates a reference triangle
+// mesh M: Hoppe et al. 1994 / Marinov & Kobbelt 2005 style, the limit points of the level-K
+// vertices as a sparse linear map of the cage (fit/limit_matrix.h).
+//
+// Each outer iteration: limit samples p = A x, their closest points q on M with M's normals n
+// (core/surface_index.h), and one sparse linear least-squares step on the cage displacement D:
+//   mean_i (n_i . (p_i - q_i))^2 + point_weight mean_i |p_i - q_i|^2
+//   + reference_weight mean_m (n_m . (l(m) - m))^2
+//   + fairness mean_v |umbrella(D)_v|^2 + tangent_weight mean_v |(I - n_v n_v^T) D_v|^2,
+// where l(m) is the closest point to the vertex m of M on the current limit mesh (a barycentric
+// combination of three limit points, so the term is linear too): the two-sided terms pull the
+// limit out to thin tips of M that no limit point is near,
+// normal equations solved by conjugate gradients (Eigen). Every term is a mean of squared lengths,
+// so the weights are dimensionless and the fit is scale-free. The step is halved while it flips a
+// limit face against M (the face's Newell normal against M's normals at its corners' closest
+// points) and given up after max_backoffs halvings.
+// Constraints (the choice where the papers differ): vertices with the crease rule (crease and
+// boundary curves of the cage) slide along the line through their two crease neighbours, corner
+// vertices (corner rule, crease ends, non-manifold) stay put, a T-vertex keeps its place between
+// the two ends of its long edge (d_t = (1-s) d_a + s d_b), so crease curves, boundaries and T
+// structure keep their topology and the T detection of subdiv/t_split.h its angle.
+#pragma once
+
+#include "core/raw_mesh.h"
+#include "core/surface_index.h"
+
+#include <vector>
+
+namespace qc {
+
+struct LimitFitOptions {
+  int levels = 1;                     // samples: the limit points of the level-K vertices (1..4; the
+                                      // limit surface is the same, level 1 gives 4 per quad)
+  int iterations = 4;                 // outer iterations (correspondences, solve, guarded step)
+  double fairness = 1.0;              // umbrella term of the displacement (dimensionless weight)
+  double point_weight = 0.1;          // point-to-point term (dimensionless weight)
+  double tangent_weight = 0.5;        // tangential displacement of cage vertices (dimensionless)
+  double reference_weight = 1.0;      // reference side: M's vertices to the limit (dimensionless)
+  double t_angle_tolerance_deg = 10;  // T-vertex detection (SubdivOptions::t_angle_tolerance_deg)
+  int max_backoffs = 5;               // step halvings before a flipping step is given up
+  int solver_max_iterations = 400;    // conjugate-gradient iterations per step
+  double solver_tolerance = 1e-7;     // relative residual of the conjugate gradients
+  double min_rms_gain = 0.01;         // stop when an iteration lowers the sample RMS by less (relative)
+};
+
+struct LimitFitStats {
+  int cage_vertices = 0, free_vertices = 0, sliding_vertices = 0, fixed_vertices = 0, t_vertices = 0;
+  long samples = 0;                     // limit points fitted
+  int iterations = 0;                   // accepted steps
+  int backoffs = 0;                     // step halvings
+  int rejected_steps = 0;               // steps given up (still flipping after max_backoffs)
+  int solver_iterations = 0;            // conjugate-gradient iterations, all steps
+  // One-sided distances of the limit samples to M (% of M's bounding-box diagonal).
+  double sample_rms_before_pct = 0, sample_rms_after_pct = 0;
+  double sample_max_before_pct = 0, sample_max_after_pct = 0;
+  long flipped_before = 0, flipped_after = 0;  // limit faces oriented against M
+  int colours = 0, probes = 0;          // of the limit matrix (fit/limit_matrix.h)
+  double seconds_matrix = 0, seconds_total = 0;
+};
+
+struct LimitFitResult {
+  std::vector<Vec3d> points;  // fitted cage positions (same order as the cage)
+  LimitFitStats stats;
+};
+
+/// Fits `cage` (faces and tags unchanged) to `reference`. Throws InputError for an invalid cage,
+/// UsageError for options out of range.
+LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& reference, const LimitFitOptions& options = {});
+
+}  // namespace qc
