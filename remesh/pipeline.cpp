@@ -282,6 +282,17 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     add_time(R, "pure_quad", clock.lap());
   }
   ensure_manifold_output(R);
+  if (o.fit_limit) {
+    progress_stage(progress, "limit fit", 0);
+    RawMesh cage = to_raw_mesh(R.cage);
+    cage.tags = R.tags;
+    const LimitFitResult fitted = fit_limit(cage, ref.surface(), o.fit);
+    size_t i = 0;
+    for (VertexHandle v : R.cage.vertices()) R.cage.set_point(v, fitted.points[i++]);
+    R.fit = fitted.stats;
+    R.limit_fitted = true;
+    add_time(R, "limit_fit", clock.lap());
+  }
   R.timings.push_back({"total", total.lap()});
   return R;
 }
@@ -441,6 +452,17 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   json timings = json::object();
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
+  if (r.limit_fitted) {
+    const LimitFitStats& f = r.fit;
+    j["limit_fit"] = {{"levels", o.fit.levels}, {"iterations", f.iterations}, {"samples", f.samples},
+                      {"sample_rms_before_pct", f.sample_rms_before_pct}, {"sample_rms_after_pct", f.sample_rms_after_pct},
+                      {"sample_max_before_pct", f.sample_max_before_pct}, {"sample_max_after_pct", f.sample_max_after_pct},
+                      {"flipped_before", f.flipped_before}, {"flipped_after", f.flipped_after},
+                      {"backoffs", f.backoffs}, {"rejected_steps", f.rejected_steps},
+                      {"free_vertices", f.free_vertices}, {"sliding_vertices", f.sliding_vertices},
+                      {"fixed_vertices", f.fixed_vertices}, {"t_vertices", f.t_vertices},
+                      {"seconds_matrix", f.seconds_matrix}, {"seconds", f.seconds_total}};
+  }
   j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
   j["repaired_nonmanifold_edges"] = r.repaired_nonmanifold_edges;
   j["cross_field"] = {{"singularities", r.field.singularities},

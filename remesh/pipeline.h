@@ -38,6 +38,7 @@
 #include "remesh/post/postprocess.h"
 #include "remesh/isotropic_remesh.h"
 #include "remesh/post/pure_quad.h"
+#include "fit/limit_fit.h"
 
 #include <nlohmann/json.hpp>
 
@@ -87,6 +88,10 @@ struct RemeshOptions {
   /// target_faces / kPureQuadFacesPerFace).
   bool pure_quad = false;
   PureQuadOptions pure;
+  /// Last stage (--fit-limit, on by default for glTF output): the cage's vertices are fitted so
+  /// that its Catmull-Clark limit surface approximates M (fit/limit_fit.h, docs/fitting.md).
+  bool fit_limit = false;
+  LimitFitOptions fit;
   int threads = 1;                  // worker threads of the alignment and orthogonalization (0 = hardware)
   /// Memory guard: remesh() refuses, with a UsageError naming the estimate, a run whose output
   /// (target_faces, or the isotropic resolution when target_faces is 0) would exceed this many
@@ -130,6 +135,8 @@ struct RemeshResult {
   SmoothingStats smoothing;         // the smoothing phases, once on the final cage
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
+  bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
+  LimitFitStats fit;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last
 };
