@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "fit/limit_matrix.h"
+#include "subdiv/t_split.h"
 
 #include <Eigen/Sparse>
 
@@ -117,16 +118,39 @@ SpMat tangent_projectors(const SubdivLevel& L) {
   return T;
 }
 
-/// Closest points on M of the sampled limit points, M's normals there, distance statistics.
+/// Pairs whose normals are farther apart than this (cos 60 degrees) get no weight: a limit point
+/// near a thin part of M may be closest to the wrong side of it.
+constexpr double kCompatibleNormalCos = 0.5;
+/// Cap of the extra weight of far pairs (LimitFitOptions::far_emphasis).
+constexpr double kMaxEmphasis = 100.0;
+
+/// Unit normals of the limit points (sum of the Newell normals of the sampled faces around them).
+std::vector<Vec3d> limit_normals(const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p) {
+  std::vector<Vec3d> n(p.size(), Vec3d(0, 0, 0));
+  for (const auto& f : faces) {
+    const Vec3d fn = newell_normal(p, f);
+    for (int v : f) n[v] += fn;
+  }
+  for (auto& x : n)
+    if (x.norm() > 0) x /= x.norm();
+  return n;
+}
+
+/// Closest points on M of the sampled limit points, M's normals there, the pair weights
+/// (normal compatibility), distance statistics.
 struct Correspondence {
   std::vector<Vec3d> q, n;
+  std::vector<double> w;
   std::vector<FaceHandle> hint;
   double rms = 0, max = 0;
 };
 
-void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::vector<int>& rows, Correspondence& c) {
+void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::vector<int>& rows,
+                const std::vector<std::vector<int>>& faces, Correspondence& c) {
+  const std::vector<Vec3d> nl = limit_normals(faces, p);
   c.q.resize(p.size());
   c.n.resize(p.size());
+  c.w.assign(p.size(), 0.0);
   c.hint.resize(p.size());
   double sum = 0;
   c.max = 0;
@@ -135,6 +159,7 @@ void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::v
     c.hint[i] = cp.location.face;
     c.q[i] = cp.point;
     c.n[i] = M.normal_at(cp.location);
+    c.w[i] = nl[i].norm() == 0 || dot(nl[i], c.n[i]) >= kCompatibleNormalCos ? 1.0 : 0.0;
     sum += cp.distance * cp.distance;
     c.max = std::max(c.max, cp.distance);
   }
@@ -142,10 +167,10 @@ void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::v
 }
 
 /// Reference side: each vertex m of M, its closest point on the current limit mesh (fan
-/// triangles of the sampled faces) as barycentric weights of three limit rows, M's normal at m.
+/// triangles of the sampled faces) as barycentric weights of three limit rows.
 struct ReverseCorrespondence {
   std::vector<std::array<int, 3>> rows;
-  std::vector<Vec3d> bary, m, n;
+  std::vector<Vec3d> bary, m;
 };
 
 ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vector<std::vector<int>>& faces,
@@ -171,7 +196,6 @@ ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vecto
     rc.rows.push_back(tri[cp.location.face.idx()]);
     rc.bary.push_back(cp.location.bary);
     rc.m.push_back(m);
-    rc.n.push_back(M.vertex_normal(v));
   }
   return rc;
 }
@@ -197,6 +221,7 @@ struct Problem {
   SpMat P;                                  // displacement = P * variables (3n x m)
   SpMat fixed_y;                            // P^T (point + fairness + tangent terms) P
   SpMat fair_tangent;                       // fairness + tangent terms (3n x 3n), for the right side
+  std::vector<int> t_face;                  // per cage vertex: face of the T-vertex refine() finds, -1
 };
 
 Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st) {
@@ -219,6 +244,10 @@ Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st)
     if (used[i] && pr.lm.row_defined[i]) pr.rows.push_back(i);
   st.samples = static_cast<long>(pr.rows.size());
   pr.P = parametrization(L0, st);
+  pr.t_face.assign(L0.num_vertices(), -1);
+  TSplitOptions to;
+  to.angle_tolerance_deg = o.t_angle_tolerance_deg;
+  for (const TVertex& t : find_t_vertices(pr.lm.refined.cage, to)) pr.t_face[t.vertex] = t.face;
   const double n = std::max(1, L0.num_vertices()), s = std::max<double>(1, pr.rows.size());
   std::vector<Trip> trip;
   for (size_t k = 0; k < pr.rows.size(); ++k)
@@ -276,34 +305,104 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
   for (size_t k = 0; k < pr.rows.size(); ++k) {
     const int i = pr.rows[k];
     const Vec3d r = p[i] - c.q[i];
-    const double e = dot(c.n[i], r);
+    const double e0 = dot(c.n[i], r);
+    const double w = c.w[i] * std::sqrt(1 + std::min(kMaxEmphasis, c.rms > 0 ? o.far_emphasis * r.sqrnorm() / (c.rms * c.rms) : 0.0));
+    const double e = w * e0;
+    if (w == 0) continue;
     for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it)
       for (int d = 0; d < 3; ++d) {
-        const double j = c.n[i][d] * it.value();
+        const double j = w * c.n[i][d] * it.value();
         if (j != 0) trip.emplace_back(k, 3 * it.col() + d, j);
-        b[3 * it.col() + d] += (j * e + o.point_weight * it.value() * r[d]) / s;
+        b[3 * it.col() + d] += (j * e + c.w[i] * o.point_weight * it.value() * r[d]) / s;
       }
   }
+  // Reference side, point to point (three rows per vertex of M); pairs farther than the RMS get
+  // more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis), as the Hausdorff distance
+  // is a maximum.
+  std::vector<Vec3d> q(rc.m.size(), Vec3d(0, 0, 0));
+  double ms = 0;
+  for (size_t k = 0; k < rc.m.size(); ++k) {
+    for (int j = 0; j < 3; ++j) q[k] += rc.bary[k][j] * p[rc.rows[k][j]];
+    ms += (q[k] - rc.m[k]).sqrnorm();
+  }
+  ms = rc.m.empty() ? 0 : ms / rc.m.size();
   for (size_t k = 0; k < rc.m.size() && wr > 0; ++k) {
-    Vec3d q(0, 0, 0);
-    for (int j = 0; j < 3; ++j) q += rc.bary[k][j] * p[rc.rows[k][j]];
-    const double e = wr * dot(rc.n[k], q - rc.m[k]);
-    const long row = static_cast<long>(pr.rows.size() + k);
-    for (int j = 0; j < 3; ++j)
-      for (LimitMatrix::Sparse::InnerIterator it(A, rc.rows[k][j]); it; ++it)
-        for (int d = 0; d < 3; ++d) {
-          const double jv = wr * rc.n[k][d] * rc.bary[k][j] * it.value();
-          if (jv == 0) continue;
+    const double far = ms > 0 ? (q[k] - rc.m[k]).sqrnorm() / ms : 0;
+    const double wk = wr * std::sqrt(1 + std::min(kMaxEmphasis, o.far_emphasis * far));
+    for (int d = 0; d < 3; ++d) {
+      const double e = wk * (q[k][d] - rc.m[k][d]);
+      const long row = static_cast<long>(pr.rows.size() + 3 * k + d);
+      for (int j = 0; j < 3; ++j)
+        for (LimitMatrix::Sparse::InnerIterator it(A, rc.rows[k][j]); it; ++it) {
+          const double jv = wk * rc.bary[k][j] * it.value();
           trip.emplace_back(row, 3 * it.col() + d, jv);
           b[3 * it.col() + d] += jv * e / s;
         }
+    }
   }
-  SpMat J(static_cast<long>(pr.rows.size() + rc.m.size()), n3);
+  SpMat J(static_cast<long>(pr.rows.size() + 3 * rc.m.size()), n3);
   J.setFromTriplets(trip.begin(), trip.end());
   b += pr.fair_tangent * D;
   const SpMat Jy = J * pr.P;
   const Eigen::VectorXd y = pcg(Jy, s, pr.fixed_y, -(pr.P.transpose() * b), o, &st.solver_iterations);
   return pr.P * y;
+}
+
+/// Keeps the T-vertices refine() finds (on the split cage of the matrix) those of the cage: where a
+/// step turns an n-gon corner straight (or a T corner bent), the corners of the faces around that
+/// vertex go back to their previous positions, until the T-vertices agree (false if they do
+/// not after a few rounds). The matrix describes the scheme of the original T-vertices only.
+bool keep_t_structure(const Problem& pr, const std::vector<Vec3d>& previous, std::vector<Vec3d>& x, double angle_deg,
+                      long* reverted) {
+  RawMesh cage = pr.lm.refined.cage;
+  TSplitOptions o;
+  o.angle_tolerance_deg = angle_deg;
+  const SubdivLevel& L0 = pr.lm.refined.levels[0];
+  for (int round = 0; round < 4; ++round) {
+    cage.points = x;
+    std::vector<char> is_t(x.size(), 0);
+    bool same = true;
+    auto revert = [&](int, int v) {  // the T test reads the corners of every face around v
+      for (int g : L0.vert_faces[v])
+        for (int u : L0.faces[g]) {
+          if (x[u] != previous[u]) ++*reverted;
+          x[u] = previous[u];
+        }
+      same = false;
+    };
+    for (const TVertex& t : find_t_vertices(cage, o)) {
+      is_t[t.vertex] = 1;
+      if (pr.t_face[t.vertex] != t.face) revert(t.face, t.vertex);
+    }
+    for (size_t v = 0; v < x.size(); ++v)
+      if (pr.t_face[v] >= 0 && !is_t[v]) revert(pr.t_face[v], static_cast<int>(v));
+    if (same) return true;
+  }
+  return false;
+}
+
+/// The step guard: cage vertices under limit faces that the step flips against M go back to their
+/// previous positions (a few rounds), the T-vertices are kept (keep_t_structure). False when
+/// flips or T changes remain.
+bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<char>& flipped0,
+                const std::vector<Vec3d>& x, std::vector<Vec3d>& xn, const LimitFitOptions& o, LimitFitStats& st) {
+  for (int round = 0; round < 4; ++round) {
+    if (o.t_vertices == TVertexGuard::Keep && !keep_t_structure(pr, x, xn, o.t_angle_tolerance_deg, &st.t_reverted_vertices))
+      return false;
+    const std::vector<char> f1 = flipped_faces(pr.faces, apply_limit_matrix(pr.lm.A, xn), c);
+    bool clean = true;
+    for (size_t f = 0; f < f1.size(); ++f) {
+      if (!f1[f] || flipped0[f]) continue;
+      clean = false;
+      for (int i : pr.faces[f])
+        for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, i); it; ++it) {
+          if (xn[it.col()] != x[it.col()]) ++st.reverted_vertices;
+          xn[it.col()] = x[it.col()];
+        }
+    }
+    if (clean) return true;
+  }
+  return false;
 }
 
 std::vector<Vec3d> moved(const std::vector<Vec3d>& x, const Eigen::VectorXd& delta, double alpha) {
@@ -318,6 +417,7 @@ void check_options(const LimitFitOptions& o) {
   if (o.levels < 1 || o.levels > 4) bad("levels must be in [1,4], got " + std::to_string(o.levels));
   if (o.iterations < 0 || o.iterations > 100) bad("iterations must be in [0,100]");
   if (!(o.fairness >= 0) || !(o.point_weight >= 0) || !(o.tangent_weight >= 0) || !(o.reference_weight >= 0) ||
+      !(o.far_emphasis >= 0) || !std::isfinite(o.far_emphasis) ||
       !std::isfinite(o.fairness) || !std::isfinite(o.point_weight) || !std::isfinite(o.tangent_weight) ||
       !std::isfinite(o.reference_weight))
     bad("weights must be finite and >= 0");
@@ -340,7 +440,7 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   Eigen::VectorXd D = Eigen::VectorXd::Zero(3 * static_cast<long>(x.size()));
   Correspondence c;
   std::vector<Vec3d> p = apply_limit_matrix(pr.lm.A, x);
-  correspond(M, p, pr.rows, c);
+  correspond(M, p, pr.rows, pr.faces, c);
   st.sample_rms_before_pct = c.rms * pct;
   st.sample_max_before_pct = c.max * pct;
   auto count = [](const std::vector<char>& v) { return static_cast<long>(std::count(v.begin(), v.end(), 1)); };
@@ -352,25 +452,23 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, st);
     double alpha = 1;
     bool accepted = false;
+    std::vector<Vec3d> xn;
     for (int k = 0; k <= o.max_backoffs && !accepted; ++k, alpha *= 0.5) {
-      const std::vector<Vec3d> pn = apply_limit_matrix(pr.lm.A, moved(x, delta, alpha));
-      const std::vector<char> f1 = flipped_faces(pr.faces, pn, c);
-      bool ok = true;
-      for (size_t f = 0; f < f1.size() && ok; ++f) ok = !(f1[f] && !flipped0[f]);
-      if (ok) accepted = true;
-      else ++st.backoffs;
-      if (ok) break;
+      xn = moved(x, delta, alpha);
+      accepted = guard_step(pr, c, flipped0, x, xn, o, st);
+      if (!accepted) ++st.backoffs;
     }
     if (!accepted) {
       ++st.rejected_steps;
       break;
     }
-    x = moved(x, delta, alpha);
-    D += alpha * delta;
+    for (size_t v = 0; v < x.size(); ++v)
+      for (int k = 0; k < 3; ++k) D[3 * v + k] += xn[v][k] - x[v][k];
+    x = xn;
     ++st.iterations;
     const double before = c.rms;
     p = apply_limit_matrix(pr.lm.A, x);
-    correspond(M, p, pr.rows, c);
+    correspond(M, p, pr.rows, pr.faces, c);
     if (before - c.rms < o.min_rms_gain * before) break;
   }
   st.sample_rms_after_pct = c.rms * pct;

@@ -6,15 +6,19 @@
 // Each outer iteration: limit samples p = A x, their closest points q on M with M's normals n
 // (core/surface_index.h), and one sparse linear least-squares step on the cage displacement D:
 //   mean_i (n_i . (p_i - q_i))^2 + point_weight mean_i |p_i - q_i|^2
-//   + reference_weight mean_m (n_m . (l(m) - m))^2
+//   + reference_weight mean_m |l(m) - m|^2
 //   + fairness mean_v |umbrella(D)_v|^2 + tangent_weight mean_v |(I - n_v n_v^T) D_v|^2,
 // where l(m) is the closest point to the vertex m of M on the current limit mesh (a barycentric
 // combination of three limit points, so the term is linear too): the two-sided terms pull the
 // limit out to thin tips of M that no limit point is near,
 // normal equations solved by conjugate gradients (Eigen). Every term is a mean of squared lengths,
-// so the weights are dimensionless and the fit is scale-free. The step is halved while it flips a
-// limit face against M (the face's Newell normal against M's normals at its corners' closest
-// points) and given up after max_backoffs halvings.
+// so the weights are dimensionless and the fit is scale-free. Step guard: the cage vertices under
+// a limit face the step flips against M (the face's Newell normal against M's normals at its
+// corners' closest points), and those of an n-gon corner whose T status (subdiv/t_split.h) the
+// step changes, go back to their previous positions; if that does not settle in a few rounds the
+// step is halved, and given up after max_backoffs halvings. Pairs whose normals differ by more than
+// 60 degrees (a limit point closest to the far side of a thin part of M) get no weight in the
+// first term; the reference side is point to point, so that tips of M pull the limit outwards.
 // Constraints (the choice where the papers differ): vertices with the crease rule (crease and
 // boundary curves of the cage) slide along the line through their two crease neighbours, corner
 // vertices (corner rule, crease ends, non-manifold) stay put, a T-vertex keeps its place between
@@ -29,6 +33,9 @@
 
 namespace qc {
 
+/// Whether the step guard keeps the T-vertices subdiv/t_split.h finds (see the header comment).
+enum class TVertexGuard { Keep, Ignore };
+
 struct LimitFitOptions {
   int levels = 1;                     // samples: the limit points of the level-K vertices (1..4; the
                                       // limit surface is the same, level 1 gives 4 per quad)
@@ -37,11 +44,13 @@ struct LimitFitOptions {
   double point_weight = 0.1;          // point-to-point term (dimensionless weight)
   double tangent_weight = 0.5;        // tangential displacement of cage vertices (dimensionless)
   double reference_weight = 1.0;      // reference side: M's vertices to the limit (dimensionless)
+  double far_emphasis = 1.0;          // extra weight of far pairs, 1 + far_emphasis (d / rms)^2 (<= 101)
   double t_angle_tolerance_deg = 10;  // T-vertex detection (SubdivOptions::t_angle_tolerance_deg)
+  TVertexGuard t_vertices = TVertexGuard::Ignore;  // Keep: revert steps that change T-vertices
   int max_backoffs = 5;               // step halvings before a flipping step is given up
   int solver_max_iterations = 400;    // conjugate-gradient iterations per step
   double solver_tolerance = 1e-7;     // relative residual of the conjugate gradients
-  double min_rms_gain = 0.01;         // stop when an iteration lowers the sample RMS by less (relative)
+  double min_rms_gain = 0.002;        // stop when an iteration lowers the sample RMS by less (relative)
 };
 
 struct LimitFitStats {
@@ -49,6 +58,8 @@ struct LimitFitStats {
   long samples = 0;                     // limit points fitted
   int iterations = 0;                   // accepted steps
   int backoffs = 0;                     // step halvings
+  long reverted_vertices = 0;           // cage vertices sent back by the step guard (flips)
+  long t_reverted_vertices = 0;         // the same for T-vertex changes
   int rejected_steps = 0;               // steps given up (still flipping after max_backoffs)
   int solver_iterations = 0;            // conjugate-gradient iterations, all steps
   // One-sided distances of the limit samples to M (% of M's bounding-box diagonal).

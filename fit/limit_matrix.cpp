@@ -130,19 +130,31 @@ void add_ring(const SubdivLevel& L, int v, std::vector<int>& stamp, int mark, st
 }
 
 /// Candidates of one refinement step P -> C: a vertex child depends on the faces around its
-/// vertex, a face child on the face's corners, an edge child on the faces around its ends (the
-/// short edges beside a T-vertex average two vertex children).
+/// vertex, a face child on the face's corners, an edge child on its ends and the corners of its
+/// faces; near T-vertices (an end is one, or a face holds one: the short edges beside a T-vertex
+/// average two vertex children) on the faces around its ends.
 Lists refinement_candidates(const SubdivLevel& P, const SubdivLevel& C) {
   Lists out;
   std::vector<int> stamp(P.num_vertices(), -1), set;
+  std::vector<char> near_t(P.edges.size(), 0);
+  for (int f = 0; f < P.num_faces(); ++f)
+    if (std::find(P.face_t[f].begin(), P.face_t[f].end(), 1) != P.face_t[f].end())
+      for (int e : P.face_edges[f]) near_t[e] = 1;
   for (int i = 0; i < C.num_vertices(); ++i) {
     set.clear();
     const int k = C.origin_index[i];
     if (C.origin_kind[i] == 0) add_ring(P, k, stamp, i, set);
     else if (C.origin_kind[i] == 1)
       for (int u : P.faces[k]) { if (stamp[u] != i) stamp[u] = i, set.push_back(u); }
-    else
+    else if (P.t_vertex[P.edges[k][0]] || P.t_vertex[P.edges[k][1]] || near_t[k])
       for (int e : {0, 1}) add_ring(P, P.edges[k][e], stamp, i, set);
+    else
+      for (int f : P.edge_faces[k])
+        for (int u : P.faces[f])
+          if (stamp[u] != i) stamp[u] = i, set.push_back(u);
+    if (C.origin_kind[i] == 2)
+      for (int u : P.edges[k])
+        if (stamp[u] != i) stamp[u] = i, set.push_back(u);
     out.data.insert(out.data.end(), set.begin(), set.end());
     out.close();
   }

@@ -29,7 +29,7 @@ nlohmann::json stats_json(const LimitFitStats& s) {
   return {{"cage_vertices", s.cage_vertices}, {"free_vertices", s.free_vertices},
           {"sliding_vertices", s.sliding_vertices}, {"fixed_vertices", s.fixed_vertices},
           {"t_vertices", s.t_vertices}, {"samples", s.samples}, {"iterations", s.iterations},
-          {"backoffs", s.backoffs}, {"rejected_steps", s.rejected_steps}, {"solver_iterations", s.solver_iterations},
+          {"backoffs", s.backoffs}, {"reverted_vertices", s.reverted_vertices}, {"t_reverted_vertices", s.t_reverted_vertices}, {"rejected_steps", s.rejected_steps}, {"solver_iterations", s.solver_iterations},
           {"sample_rms_before_pct", s.sample_rms_before_pct}, {"sample_rms_after_pct", s.sample_rms_after_pct},
           {"sample_max_before_pct", s.sample_max_before_pct}, {"sample_max_after_pct", s.sample_max_after_pct},
           {"flipped_before", s.flipped_before}, {"flipped_after", s.flipped_after}, {"colours", s.colours},
@@ -44,6 +44,7 @@ LimitFitOptions fit_options(const Args& args) {
   o.point_weight = args.get_double("point-weight", o.point_weight, 0.0, 1e6);
   o.tangent_weight = args.get_double("tangent-weight", o.tangent_weight, 0.0, 1e6);
   o.reference_weight = args.get_double("reference-weight", o.reference_weight, 0.0, 1e6);
+  o.far_emphasis = args.get_double("far-emphasis", o.far_emphasis, 0.0, 1e6);
   return o;
 }
 
@@ -110,6 +111,7 @@ CommandRegistrar reg(
       {"point-weight", "W", "weight of the point-to-point term (dimensionless)", "0.1"},
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "0.5"},
       {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "1"},
+      {"far-emphasis", "E", "extra weight of pairs farther than the RMS, 1 + E (d/rms)^2 (Hausdorff)", "1"},
       {"report", "R.json", "fit statistics and limit deviation before/after as JSON", ""},
       {"quiet", "", "no messages (and no deviation measurement unless --report)", ""}},
      1, 1, run});
