@@ -1,6 +1,9 @@
 // `quadcage stats` through the CLI: table and JSON output on generated files, --ref, and the
-// error contract (bad input: exit 3 with one "error: FILE..." line; bad usage: exit 2).
+// error contract (bad input: exit 3 with one "error: FILE..." line; bad usage: exit 2); --limit
+// and the --max-hausdorff / --max-rms checks on either side of the measured value.
+#include "core/io.h"
 #include "export/gltf_writer.h"
+#include "support/fixtures.h"
 #include "support/test_support.h"
 
 #include <nlohmann/json.hpp>
@@ -250,6 +253,62 @@ TEST(StatsCli, HelpListsStats) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--ref"), std::string::npos);
   EXPECT_NE(r.out.find("--samples"), std::string::npos);
+}
+
+/// The cube cage and a sphere reference around it; the limit's Hausdorff / RMS from --json.
+struct LimitCase {
+  TempDir dir;
+  std::string cage, ref;
+  double hausdorff = 0, rms = 0;
+  LimitCase() {
+    cage = (dir / "cube.obj").string();
+    ref = (dir / "sphere.obj").string();
+    write_text(cage, kCubeObj);
+    qc::write_mesh(ref, qc::test::icosphere(3, 0.75));
+    auto r = run_cli({"stats", cage, "--ref", ref, "--limit", "--json", "--samples", "20000"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    hausdorff = j["limit"]["hausdorff_pct"].get<double>();
+    rms = j["limit"]["rms_pct"].get<double>();
+    EXPECT_EQ(j["limit"]["levels"].get<int>(), 2);
+    EXPECT_EQ(j["limit"]["max_at"].size(), 3u);
+  }
+  qc::test::CliResult check(const std::string& bound, double value) {
+    return run_cli({"stats", cage, "--ref", ref, "--limit", "--samples", "20000", bound, std::to_string(value), "--quiet"});
+  }
+};
+
+TEST(StatsCli, LimitMaxHausdorffExitsOneAboveAndZeroBelow) {
+  LimitCase c;
+  ASSERT_GT(c.hausdorff, 1.0);  // the cube's limit lies well inside / outside the sphere
+  auto r = c.check("--max-hausdorff", c.hausdorff * 1.01);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("limit_hausdorff_pct"), std::string::npos);
+  r = c.check("--max-hausdorff", c.hausdorff * 0.99);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.find("check failed: limit Hausdorff"), 0u) << r.err;
+  EXPECT_NE(r.err.find("--max-hausdorff"), std::string::npos);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+}
+
+TEST(StatsCli, LimitMaxRmsExitsOneAboveAndZeroBelow) {
+  LimitCase c;
+  auto r = c.check("--max-rms", c.rms * 1.01);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = c.check("--max-rms", c.rms * 0.99);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.find("check failed: limit RMS"), 0u) << r.err;
+}
+
+TEST(StatsCli, LimitOptionsNeedAReference) {
+  TempDir dir;
+  write_text(dir / "cube.obj", kCubeObj);
+  auto r = run_cli({"stats", (dir / "cube.obj").string(), "--limit"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run_cli({"stats", (dir / "cube.obj").string(), "--max-hausdorff", "1"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run_cli({"stats", (dir / "cube.obj").string(), "--ref", (dir / "cube.obj").string(), "--max-rms", "x"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
 }  // namespace
