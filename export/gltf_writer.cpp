@@ -289,6 +289,12 @@ GltfWriteStats write_gltf(const std::filesystem::path& path, const TriSurface& s
   if (surface.normals.size() != nv)
     throw std::invalid_argument("write_gltf: " + std::to_string(surface.normals.size()) + " normals for " +
                                 std::to_string(nv) + " points");
+  if (!options.vertex_colors.empty() && options.vertex_colors.size() != nv)
+    throw std::invalid_argument("write_gltf: " + std::to_string(options.vertex_colors.size()) + " colours for " +
+                                std::to_string(nv) + " points");
+  for (const auto& c : options.vertex_colors)
+    for (float x : c)
+      if (!(x >= 0.0f && x <= 1.0f)) throw UsageError("glTF vertex colour components must lie in [0, 1]");
   if (nv > std::numeric_limits<std::uint32_t>::max() - 1u)
     throw std::invalid_argument("write_gltf: too many vertices for 32-bit indices");
   std::vector<std::uint32_t> idx;
@@ -332,6 +338,12 @@ GltfWriteStats write_gltf(const std::filesystem::path& path, const TriSurface& s
   prim.attributes["POSITION"] = builder.add_vec3(to_floats(surface.points, options.scale, "point"), true,
                                                  name + "_positions");
   prim.attributes["NORMAL"] = builder.add_vec3(unit_floats(surface.normals), false, name + "_normals");
+  if (!options.vertex_colors.empty()) {
+    std::vector<float> rgb;
+    rgb.reserve(nv * 3);
+    for (const auto& c : options.vertex_colors) rgb.insert(rgb.end(), c.begin(), c.end());
+    prim.attributes["COLOR_0"] = builder.add_vec3(rgb, false, name + "_colors");
+  }
   prim.indices = builder.add_indices(idx, static_cast<std::uint32_t>(nv), name + "_indices", &st.index_bits);
   prim.material = 0;
   tinygltf::Mesh mesh;

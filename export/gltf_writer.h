@@ -5,8 +5,9 @@
 // Content (glTF 2.0 core only, validated with the Khronos glTF-Validator in the tests):
 // - scene 0 = node "<name>" -> mesh "<name>": one TRIANGLES primitive, POSITION (float, accessor
 //   min/max computed from the stored floats), NORMAL (float, unit length), indices uint16 when
-//   every index fits below the primitive-restart value 65535, uint32 otherwise; one PBR
-//   metallic-roughness material "<name>_material".
+//   every index fits below the primitive-restart value 65535, uint32 otherwise; COLOR_0 (float
+//   VEC3) when GltfOptions::vertex_colors is given; one PBR metallic-roughness material
+//   "<name>_material".
 // - with a cage: node "<name>_cage" -> mesh "<name>_cage" with two primitives sharing one POSITION
 //   accessor (the cage's points in cage order, so vertex i of the glTF is vertex i of the cage):
 //   LINES (each undirected polygon edge once, sorted) and TRIANGLES encoding the polygons with the
@@ -29,6 +30,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace qc::gltf {
 
@@ -47,6 +49,9 @@ struct GltfOptions {
   std::array<double, 4> base_color{0.8, 0.8, 0.8, 1.0};
   double metallic = 0.0;
   double roughness = 0.5;
+  /// Per surface vertex linear RGB in [0, 1], written as COLOR_0 (float VEC3; glTF multiplies it
+  /// with the base colour, so keep that white for exact colours). Empty (default): no COLOR_0.
+  std::vector<std::array<float, 3>> vertex_colors;
 };
 
 struct GltfWriteStats {

@@ -305,9 +305,8 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
   for (size_t k = 0; k < pr.rows.size(); ++k) {
     const int i = pr.rows[k];
     const Vec3d r = p[i] - c.q[i];
-    const double e0 = dot(c.n[i], r);
-    const double w = c.w[i] * std::sqrt(1 + std::min(kMaxEmphasis, c.rms > 0 ? o.far_emphasis * r.sqrnorm() / (c.rms * c.rms) : 0.0));
-    const double e = w * e0;
+    const double w = c.w[i];
+    const double e = w * dot(c.n[i], r);
     if (w == 0) continue;
     for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it)
       for (int d = 0; d < 3; ++d) {
@@ -317,8 +316,8 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
       }
   }
   // Reference side, point to point (three rows per vertex of M); pairs farther than the RMS get
-  // more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis), as the Hausdorff distance
-  // is a maximum.
+  // more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis): parts of M the limit does
+  // not reach (tips, thin features) set the Hausdorff distance.
   std::vector<Vec3d> q(rc.m.size(), Vec3d(0, 0, 0));
   double ms = 0;
   for (size_t k = 0; k < rc.m.size(); ++k) {

@@ -82,7 +82,10 @@ TEST(LimitFit, CreasedCubeKeepsCornersAndCreaseLines) {
   const TriMesh box = make_rounded_box(1, 1, 1, 0, so);
   const SurfaceIndex index(box);
   const LimitDeviation before = deviation(cage, index);
-  const LimitFitResult fit = fit_limit(cage, index);
+  LimitFitOptions o;
+  o.fairness = 0.03;  // the displacement to find is the noise itself (as for spot below)
+  o.tangent_weight = 0.03;
+  const LimitFitResult fit = fit_limit(cage, index, o);
   RawMesh fitted = cage;
   fitted.points = fit.points;
   const LimitDeviation after = deviation(fitted, index);

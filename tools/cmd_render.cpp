@@ -3,9 +3,12 @@
 // vertices (green) marked; with --ref the reference is drawn on the left for comparison.
 #include "core/atomic_file.h"
 #include "core/io.h"
+#include "core/load.h"
+#include "fit/limit_deviation.h"
 #include "tools/cli.h"
 #include "tools/render.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -32,6 +35,27 @@ int run(const Args& args) {
   o.mark_vertices = !args.flag("no-markers");
   check_output_path(out);
   RawMesh mesh = read_raw_mesh(args.positional()[0]);
+  if (args.flag("deviation")) {
+    // The limit surface coloured by its distance to the reference, with a legend.
+    if (!args.value("ref")) throw UsageError("--deviation needs --ref M");
+    const TriMesh M = load_trimesh(*args.value("ref"));
+    const SurfaceIndex index(M);
+    const SurfaceMesh limit = limit_surface(mesh, static_cast<int>(args.get_int("levels", 3, 0, 6)));
+    o.vertex_values = point_distances_pct(limit.points, index);
+    o.value_max = args.has("max")
+                      ? args.get_double("max", 1, 1e-12, 1e9)
+                      : std::max(1e-12, *std::max_element(o.vertex_values.begin(), o.vertex_values.end()));
+    o.value_label = "% diag";
+    o.edges = args.flag("edges");
+    o.mark_vertices = false;
+    RawMesh lm;
+    lm.points = limit.points;
+    lm.faces = limit.faces;
+    lm.source = mesh.source;
+    write_png(out, render_mesh(lm, o));
+    if (!args.flag("quiet")) std::cerr << "render: limit deviation up to " << o.value_max << "% of the diagonal; wrote " << out << "\n";
+    return 0;
+  }
   std::vector<Image> panels;
   if (auto ref = args.value("ref")) {
     RenderOptions ro = o;
@@ -47,15 +71,22 @@ int run(const Args& args) {
 }
 
 CommandRegistrar reg({"render", "draw a mesh to PNG (quads, triangles, n-gons, T-vertices, irregular vertices)",
-                      "render MESH -o OUT.png [--ref IN] [--view front|back|left|right|top|bottom|iso] [--size WxH]",
+                      "render MESH -o OUT.png [--ref IN [--deviation [--levels K] [--max P]]] [--view front|back|left|right|top|bottom|iso] [--size WxH]",
                       "Software rasterizer, no GPU. Colours: quads blue, triangles yellow, n-gons magenta, edges dark;\n"
-                      "T-vertices red and irregular vertices green dots. With --ref the reference mesh is drawn on the left.",
+                      "T-vertices red and irregular vertices green dots. With --ref the reference mesh is drawn on the left.\n"
+                      "--deviation: MESH is a cage; its level-K Catmull-Clark limit surface is coloured by the distance of\n"
+                      "its vertices to --ref (blue 0, white half, red --max or the largest distance; % of the reference's\n"
+                      "diagonal) with a legend.",
                       {{"output", "OUT.png", "output PNG file", ""},
                        {"ref", "IN", "reference mesh drawn beside the mesh", ""},
                        {"view", "V", "view direction", "iso"},
                        {"size", "WxH", "image size in pixels", "1200x900"},
                        {"no-edges", "", "do not draw edges", ""},
                        {"no-markers", "", "do not mark T-vertices and irregular vertices", ""},
+                       {"deviation", "", "colour MESH's limit surface by its distance to --ref", ""},
+                       {"levels", "K", "with --deviation: refinement levels of the limit surface, 0..6", "3"},
+                       {"max", "P", "with --deviation: top of the colour scale, % of the diagonal", "largest distance"},
+                       {"edges", "", "with --deviation: draw the limit mesh's edges", ""},
                        {"quiet", "", "no messages", ""}},
                       1, 1, run});
 

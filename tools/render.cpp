@@ -6,9 +6,11 @@
 #include "core/metrics.h"
 
 #include <stb/stb_image_write.h>
+#include <stb/stb_easy_font.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -128,7 +130,44 @@ void draw_disc(Canvas& cv, const Vec3d& p, int r, const std::array<std::uint8_t,
     }
 }
 
+/// Text with stb_easy_font at (x, y) (top left), each font pixel `scale` canvas pixels.
+void draw_text(Canvas& cv, int x, int y, const std::string& text, int scale) {
+  static char buf[60000];
+  std::string t = text;
+  const int quads = stb_easy_font_print(0, 0, t.data(), nullptr, buf, sizeof buf);
+  const float* v = reinterpret_cast<const float*>(buf);
+  for (int q = 0; q < quads; ++q, v += 16) {  // 4 vertices of x, y, z, colour (4 floats each)
+    const int x0 = x + int(v[0] * scale), y0 = y + int(v[1] * scale), x1 = x + int(v[8] * scale), y1 = y + int(v[9] * scale);
+    for (int yy = std::max(0, y0); yy < std::min(cv.h, y1); ++yy)
+      for (int xx = std::max(0, x0); xx < std::min(cv.w, x1); ++xx) cv.put(xx, yy, kEdgeColour);
+  }
+}
+
+/// The deviation legend: a vertical ramp on the right, 0 at the bottom, value_max at the top.
+void draw_legend(Canvas& cv, const RenderOptions& o, int ss) {
+  const int bw = 18 * ss, x0 = cv.w - 90 * ss, y0 = cv.h / 5, y1 = cv.h - cv.h / 5;
+  for (int y = y0; y < y1; ++y) {
+    const auto c = deviation_colour(double(y1 - 1 - y) / std::max(1, y1 - y0 - 1));
+    const std::array<std::uint8_t, 3> col{std::uint8_t(std::lround(255 * c[0])), std::uint8_t(std::lround(255 * c[1])),
+                                          std::uint8_t(std::lround(255 * c[2]))};
+    for (int x = x0; x < x0 + bw; ++x) cv.put(x, y, col);
+  }
+  char top[64];
+  std::snprintf(top, sizeof top, "%.3g %s", o.value_max, o.value_label.c_str());
+  draw_text(cv, x0 - 10 * ss, y0 - 14 * ss, top, 2 * ss);
+  draw_text(cv, x0, y1 + 4 * ss, "0", 2 * ss);
+}
+
 }  // namespace
+
+std::array<float, 3> deviation_colour(double t) {
+  t = std::clamp(std::isfinite(t) ? t : 1.0, 0.0, 1.0);
+  const std::array<float, 3> lo{0.23f, 0.30f, 0.75f}, mid{0.92f, 0.92f, 0.92f}, hi{0.71f, 0.02f, 0.15f};
+  std::array<float, 3> c{};
+  for (int k = 0; k < 3; ++k)
+    c[k] = t < 0.5 ? float(lo[k] + (mid[k] - lo[k]) * 2 * t) : float(mid[k] + (hi[k] - mid[k]) * (2 * t - 1));
+  return c;
+}
 
 Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector<Vec3d>& strokes) {
   if (o.width < 16 || o.height < 16 || o.width > 8192 || o.height > 8192)
@@ -137,6 +176,8 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
   const int W = o.width * ss, H = o.height * ss;
   Canvas cv(W, H);
   if (mesh.points.empty()) throw InputError(mesh.source, 0, "nothing to render (no vertices)");
+  if (!o.vertex_values.empty() && (o.vertex_values.size() != mesh.points.size() || !(o.value_max > 0)))
+    throw std::invalid_argument("render_mesh: one value per vertex and value_max > 0 needed");
   Camera cam = make_camera(mesh, o.view, W, H);
   std::vector<Vec3d> sp(mesh.points.size());
   for (size_t i = 0; i < sp.size(); ++i) sp[i] = cam.project(mesh.points[i]);
@@ -149,7 +190,13 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
     const Vec3d n = newell_normal(mesh.points, f);
     double ln = n.norm();
     double shade = ln > 0 ? 0.45 + 0.55 * std::abs(OpenMesh::dot(n / ln, cam.dir)) : 0.45;
-    const auto& col = f.size() == 4 ? kQuadColour : f.size() == 3 ? kTriangleColour : kNgonColour;
+    std::array<std::uint8_t, 3> col = f.size() == 4 ? kQuadColour : f.size() == 3 ? kTriangleColour : kNgonColour;
+    if (!o.vertex_values.empty()) {
+      double m = 0;
+      for (int v : f) m += o.vertex_values[v];
+      const auto c = deviation_colour(m / f.size() / o.value_max);
+      for (int k = 0; k < 3; ++k) col[k] = std::uint8_t(std::lround(255 * c[k]));
+    }
     for (size_t i = 1; i + 1 < f.size(); ++i) fill_triangle(cv, sp[f[0]], sp[f[i]], sp[f[i + 1]], col, shade);
   }
   if (o.edges) {
@@ -167,6 +214,7 @@ Image render_mesh(const RawMesh& mesh, const RenderOptions& o, const std::vector
     for (size_t v = 0; v < cls.size(); ++v)
       if (cls[v] != kVertexOther) draw_disc(cv, sp[v], r, cls[v] == kVertexT ? kTVertexColour : kIrregularColour, eps);
   }
+  if (!o.vertex_values.empty()) draw_legend(cv, o, ss);
   Image img;
   img.width = o.width;
   img.height = o.height;

@@ -17,7 +17,16 @@ struct RenderOptions {
   std::string view = "iso";           // front|back|left|right|top|bottom|iso
   bool edges = true;                  // draw polygon edges
   bool mark_vertices = true;          // T-vertices red, irregular vertices green
+  /// Deviation colouring: per vertex a value (e.g. distance in % of the diagonal); faces take the
+  /// colour of their corners' mean on deviation_colour(value / value_max), and a legend bar with
+  /// 0 and value_max is drawn on the right. Empty: the face-size colours.
+  std::vector<double> vertex_values;
+  double value_max = 0;               // top of the scale (> 0 when vertex_values is given)
+  std::string value_label = "%";      // unit written after value_max in the legend
 };
+
+/// The deviation ramp: t in [0, 1] (clamped) from blue through white to red, linear RGB in [0, 1].
+std::array<float, 3> deviation_colour(double t);
 
 /// Colours (RGB) used, exposed for tests and the legend.
 inline constexpr std::array<std::uint8_t, 3> kQuadColour{150, 190, 235};
