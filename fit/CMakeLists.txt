@@ -7,3 +7,4 @@ target_compile_options(quadcage_fit PRIVATE ${QC_WARNINGS})
 target_precompile_headers(quadcage_fit PRIVATE ${PROJECT_SOURCE_DIR}/cmake/pch/qc_pch.h)
 set_target_properties(quadcage_fit PROPERTIES EXPORT_NAME fit)
 add_library(quadcage::fit ALIAS quadcage_fit)
+set_target_properties(quadcage_fit PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too

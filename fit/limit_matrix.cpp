@@ -161,24 +161,6 @@ Lists refinement_candidates(const SubdivLevel& P, const SubdivLevel& C) {
   return out;
 }
 
-/// Candidates of the limit evaluation of a level: the faces around each vertex; two face rings
-/// around a T-vertex (its limit is taken one refinement step later).
-Lists limit_candidates(const SubdivLevel& L) {
-  Lists out;
-  std::vector<int> stamp(L.num_vertices(), -1), set, ring;
-  for (int v = 0; v < L.num_vertices(); ++v) {
-    set.clear();
-    add_ring(L, v, stamp, v, set);
-    if (L.t_vertex[v]) {
-      ring = set;
-      for (int u : ring) add_ring(L, u, stamp, v, set);
-    }
-    out.data.insert(out.data.end(), set.begin(), set.end());
-    out.close();
-  }
-  return out;
-}
-
 /// Vertex opposite v in face f (geometric corners), v itself when there is none (subdiv/limit.cpp).
 int opposite_in_face(const SubdivLevel& L, int f, int v) {
   const std::vector<int> g = L.geometric_corners(f);

@@ -236,4 +236,5 @@ Returns a dict of write statistics (vertices, triangles, ...). Output is atomic.
 vertices, faces, quads, triangles, ngons, quad_pct, angle_dev_deg, t_vertices, irregular_pct, genus, ...
 With ref_V/ref_F (a triangle mesh) also hausdorff_pct, rms_pct, flipped_pct (samples per surface).
 NaN values are None.)doc");
+  void register_fit(pybind11::module_&); register_fit(m);  // python/py_fit.cpp
 }
