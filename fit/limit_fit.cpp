@@ -148,8 +148,8 @@ struct Correspondence {
 void correspond(const SurfaceIndex& M, const std::vector<Vec3d>& p, const std::vector<int>& rows,
                 const std::vector<std::vector<int>>& faces, Correspondence& c) {
   const std::vector<Vec3d> nl = limit_normals(faces, p);
-  c.q.resize(p.size());
-  c.n.resize(p.size());
+  c.q.assign(p.size(), Vec3d(0, 0, 0));
+  c.n.assign(p.size(), Vec3d(0, 0, 0));
   c.w.assign(p.size(), 0.0);
   c.hint.resize(p.size());
   double sum = 0;
@@ -224,6 +224,31 @@ struct Problem {
   std::vector<int> t_face;                  // per cage vertex: face of the T-vertex refine() finds, -1
 };
 
+/// Fills the empty rows of the level-K T-vertices with the mean of the rows of the two ends of
+/// their long edge (the T-vertex sits at its midpoint; its limit is taken a step later and differs
+/// by O(h^2)), so that the limit mesh used for the reference side and the step guard has no
+/// holes. The fitted samples stay the exact rows. Returns which rows are filled now.
+std::vector<char> approximate_t_rows(LimitMatrix& lm) {
+  const SubdivLevel& L = lm.last_level();
+  std::vector<char> has(lm.row_defined.begin(), lm.row_defined.end());
+  std::vector<Trip> trip;
+  for (int i = 0; i < lm.A.outerSize(); ++i)
+    for (LimitMatrix::Sparse::InnerIterator it(lm.A, i); it; ++it) trip.emplace_back(i, it.col(), it.value());
+  for (int t = 0; t < L.num_vertices(); ++t) {
+    if (has[t] || !L.t_vertex[t]) continue;
+    const auto& fv = L.faces[L.t_face[t]];
+    const int n = static_cast<int>(fv.size());
+    const int k = static_cast<int>(std::find(fv.begin(), fv.end(), t) - fv.begin());
+    const int a = fv[(k + n - 1) % n], b = fv[(k + 1) % n];
+    if (!lm.row_defined[a] || !lm.row_defined[b]) continue;
+    for (int e : {a, b})
+      for (LimitMatrix::Sparse::InnerIterator it(lm.A, e); it; ++it) trip.emplace_back(t, it.col(), 0.5 * it.value());
+    has[t] = 1;
+  }
+  lm.A.setFromTriplets(trip.begin(), trip.end());
+  return has;
+}
+
 Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st) {
   Problem pr;
   const auto t0 = std::chrono::steady_clock::now();
@@ -233,11 +258,12 @@ Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st)
   st.probes = pr.lm.probes;
   const SubdivLevel& L0 = pr.lm.refined.levels[0];
   const SubdivLevel& LK = pr.lm.last_level();
+  const std::vector<char> has_row = approximate_t_rows(pr.lm);
   std::vector<char> used(LK.num_vertices(), 0);
   for (int f = 0; f < LK.num_faces(); ++f) {
     if (LK.face_hole[f]) continue;
     bool defined = true;
-    for (int v : LK.faces[f]) used[v] = 1, defined = defined && pr.lm.row_defined[v];
+    for (int v : LK.faces[f]) used[v] = 1, defined = defined && has_row[v];
     if (defined) pr.faces.push_back(LK.faces[f]);
   }
   for (int i = 0; i < LK.num_vertices(); ++i)

@@ -43,7 +43,7 @@ struct LimitFitOptions {
   double fairness = 1.0;              // umbrella term of the displacement (dimensionless weight)
   double point_weight = 0.1;          // point-to-point term (dimensionless weight)
   double tangent_weight = 5.0;        // tangential displacement of cage vertices (dimensionless)
-  double reference_weight = 1.0;      // reference side: M's vertices to the limit (dimensionless)
+  double reference_weight = 6.0;      // reference side: M's vertices to the limit (dimensionless)
   double far_emphasis = 0.0;          // reference side: extra weight of far pairs, 1 + far_emphasis (d / rms)^2 (<= 101)
   double t_angle_tolerance_deg = 10;  // T-vertex detection (SubdivOptions::t_angle_tolerance_deg)
   TVertexGuard t_vertices = TVertexGuard::Ignore;  // Keep: revert steps that change T-vertices

@@ -164,11 +164,11 @@ TEST(LimitFit, RecoversSpotFromNoisyControlMesh) {
   ShapeRng rng(7);
   for (auto& p : noisy.points) p += sigma * Vec3d(rng.normal(), rng.normal(), rng.normal());
   const LimitDeviation own = deviation(control, index), start = deviation(noisy, index);
-  LimitFitOptions o;  // the displacement to find is the noise itself: little fairness, no
-  o.iterations = 10;  // emphasis of far pairs (the noise makes every pair far)
+  LimitFitOptions o;  // the displacement to find is the noise itself: little fairness, and a
+  o.iterations = 10;  // plain two-sided fit (the noise makes every pair on either side far)
   o.fairness = 0.03;
   o.tangent_weight = 0.03;
-  o.far_emphasis = 0;
+  o.reference_weight = 1;
   const LimitFitResult fit = fit_limit(noisy, index, o);
   RawMesh fitted = noisy;
   fitted.points = fit.points;

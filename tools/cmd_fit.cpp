@@ -110,7 +110,7 @@ CommandRegistrar reg(
       {"fairness", "W", "weight of the umbrella term on the displacement (dimensionless)", "1"},
       {"point-weight", "W", "weight of the point-to-point term (dimensionless)", "0.1"},
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "5"},
-      {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "1"},
+      {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "6"},
       {"far-emphasis", "E", "reference side: extra weight of pairs farther than the RMS, 1 + E (d/rms)^2", "0"},
       {"report", "R.json", "fit statistics and limit deviation before/after as JSON", ""},
       {"quiet", "", "no messages (and no deviation measurement unless --report)", ""}},

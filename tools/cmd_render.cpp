@@ -45,7 +45,7 @@ int run(const Args& args) {
     o.value_max = args.has("max")
                       ? args.get_double("max", 1, 1e-12, 1e9)
                       : std::max(1e-12, *std::max_element(o.vertex_values.begin(), o.vertex_values.end()));
-    o.value_label = "% diag";
+    o.value_label = "%";
     o.edges = args.flag("edges");
     o.mark_vertices = false;
     RawMesh lm;

@@ -145,7 +145,7 @@ void draw_text(Canvas& cv, int x, int y, const std::string& text, int scale) {
 
 /// The deviation legend: a vertical ramp on the right, 0 at the bottom, value_max at the top.
 void draw_legend(Canvas& cv, const RenderOptions& o, int ss) {
-  const int bw = 18 * ss, x0 = cv.w - 90 * ss, y0 = cv.h / 5, y1 = cv.h - cv.h / 5;
+  const int bw = 18 * ss, x0 = cv.w - 70 * ss, y0 = cv.h / 5, y1 = cv.h - cv.h / 5;
   for (int y = y0; y < y1; ++y) {
     const auto c = deviation_colour(double(y1 - 1 - y) / std::max(1, y1 - y0 - 1));
     const std::array<std::uint8_t, 3> col{std::uint8_t(std::lround(255 * c[0])), std::uint8_t(std::lround(255 * c[1])),
@@ -154,7 +154,7 @@ void draw_legend(Canvas& cv, const RenderOptions& o, int ss) {
   }
   char top[64];
   std::snprintf(top, sizeof top, "%.3g %s", o.value_max, o.value_label.c_str());
-  draw_text(cv, x0 - 10 * ss, y0 - 14 * ss, top, 2 * ss);
+  draw_text(cv, x0 - 25 * ss, y0 - 14 * ss, top, 2 * ss);
   draw_text(cv, x0, y1 + 4 * ss, "0", 2 * ss);
 }
 
