@@ -406,12 +406,14 @@ bool keep_t_structure(const Problem& pr, const std::vector<Vec3d>& previous, std
   return false;
 }
 
-/// The step guard: cage vertices under limit faces that the step flips against M go back to their
-/// previous positions (a few rounds), the T-vertices are kept (keep_t_structure). False when
-/// flips or T changes remain.
+/// The step guard: cage vertices under limit faces that the step flips against M take half of
+/// their step back, round after round (the last round sends them back entirely), the T-vertices
+/// are kept with TVertexGuard::Keep (keep_t_structure). False when flips or T changes remain.
 bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<char>& flipped0,
                 const std::vector<Vec3d>& x, std::vector<Vec3d>& xn, const LimitFitOptions& o, LimitFitStats& st) {
-  for (int round = 0; round < 4; ++round) {
+  constexpr int kRounds = 6;
+  std::vector<int> stamp(x.size(), -1);
+  for (int round = 0; round <= kRounds; ++round) {
     if (o.t_vertices == TVertexGuard::Keep && !keep_t_structure(pr, x, xn, o.t_angle_tolerance_deg, &st.t_reverted_vertices))
       return false;
     const std::vector<char> f1 = flipped_faces(pr.faces, apply_limit_matrix(pr.lm.A, xn), c);
@@ -419,10 +421,14 @@ bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<ch
     for (size_t f = 0; f < f1.size(); ++f) {
       if (!f1[f] || flipped0[f]) continue;
       clean = false;
+      if (round == kRounds) return false;
       for (int i : pr.faces[f])
         for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, i); it; ++it) {
-          if (xn[it.col()] != x[it.col()]) ++st.reverted_vertices;
-          xn[it.col()] = x[it.col()];
+          const int v = static_cast<int>(it.col());
+          if (stamp[v] == round) continue;
+          stamp[v] = round;
+          if (xn[v] != x[v]) ++st.reverted_vertices;
+          xn[v] = round + 1 == kRounds ? x[v] : 0.5 * (x[v] + xn[v]);
         }
     }
     if (clean) return true;

@@ -5,25 +5,29 @@
 //
 // Each outer iteration: limit samples p = A x, their closest points q on M with M's normals n
 // (core/surface_index.h), and one sparse linear least-squares step on the cage displacement D:
-//   mean_i (n_i . (p_i - q_i))^2 + point_weight mean_i |p_i - q_i|^2
-//   + reference_weight mean_m |l(m) - m|^2
+//   mean_i w_i (n_i . (p_i - q_i))^2 + point_weight mean_i |p_i - q_i|^2
+//   + reference_weight mean_m e_m |l(m) - m|^2
 //   + fairness mean_v |umbrella(D)_v|^2 + tangent_weight mean_v |(I - n_v n_v^T) D_v|^2,
 // where l(m) is the closest point to the vertex m of M on the current limit mesh (a barycentric
-// combination of three limit points, so the term is linear too): the two-sided terms pull the
-// limit out to thin tips of M that no limit point is near,
-// normal equations solved by conjugate gradients (Eigen). Every term is a mean of squared lengths,
-// so the weights are dimensionless and the fit is scale-free. Step guard: the cage vertices under
-// a limit face the step flips against M (the face's Newell normal against M's normals at its
-// corners' closest points), and those of an n-gon corner whose T status (subdiv/t_split.h) the
-// step changes, go back to their previous positions; if that does not settle in a few rounds the
-// step is halved, and given up after max_backoffs halvings. Pairs whose normals differ by more than
-// 60 degrees (a limit point closest to the far side of a thin part of M) get no weight in the
-// first term; the reference side is point to point, so that tips of M pull the limit outwards.
+// combination of three limit points, so the term is linear too; point to point, so that tips and
+// thin parts of M that no limit sample is near pull the limit out: the Hausdorff distance),
+// w_i = 0 for pairs whose normals differ by more than 60 degrees (a limit point closest to the far
+// side of a thin part of M), e_m = 1 + far_emphasis (d_m / rms)^2 (off by default: it costs
+// quad angles). Normal equations by Jacobi-preconditioned conjugate gradients (Eigen sparse
+// products, J never multiplied out). Every term is a mean of squared lengths, so the weights are
+// dimensionless and the fit is scale-free. The samples are the exact (defined) rows of A; the
+// limit mesh of the reference side and the step guard gives level-K T-vertices the mean of the
+// two ends of their long edge.
+// Step guard: the cage vertices under a limit face the step flips against M (the face's Newell
+// normal against M's normals at its corners' closest points) take half their step back, for up
+// to six rounds (the last sends them back to their previous positions); with TVertexGuard::Keep also those around an n-gon corner whose T
+// status (subdiv/t_split.h) the step changes; if that does not settle the step is halved, and
+// given up after max_backoffs halvings.
 // Constraints (the choice where the papers differ): vertices with the crease rule (crease and
 // boundary curves of the cage) slide along the line through their two crease neighbours, corner
 // vertices (corner rule, crease ends, non-manifold) stay put, a T-vertex keeps its place between
 // the two ends of its long edge (d_t = (1-s) d_a + s d_b), so crease curves, boundaries and T
-// structure keep their topology and the T detection of subdiv/t_split.h its angle.
+// structure keep their topology.
 #pragma once
 
 #include "core/raw_mesh.h"
@@ -50,7 +54,9 @@ struct LimitFitOptions {
   int max_backoffs = 5;               // step halvings before a flipping step is given up
   int solver_max_iterations = 400;    // conjugate-gradient iterations per step
   double solver_tolerance = 1e-7;     // relative residual of the conjugate gradients
-  double min_rms_gain = 0.002;        // stop when an iteration lowers the sample RMS by less (relative)
+  double min_rms_gain = -1;           // stop when an iteration lowers the sample RMS by less (relative;
+                                      // the default stops only when it doubles: the two-sided
+                                      // objective can gain while the samples' RMS rises a little)
 };
 
 struct LimitFitStats {
@@ -58,7 +64,7 @@ struct LimitFitStats {
   long samples = 0;                     // limit points fitted
   int iterations = 0;                   // accepted steps
   int backoffs = 0;                     // step halvings
-  long reverted_vertices = 0;           // cage vertices sent back by the step guard (flips)
+  long reverted_vertices = 0;           // cage vertex moves halved or undone by the step guard (flips)
   long t_reverted_vertices = 0;         // the same for T-vertex changes
   int rejected_steps = 0;               // steps given up (still flipping after max_backoffs)
   int solver_iterations = 0;            // conjugate-gradient iterations, all steps
