@@ -1,9 +1,12 @@
 // Limit-surface deviation (fit/limit_deviation.h) on analytic cases: a flat cage with corner
 // boundary interpolation has the flat square as its limit, so a reference plane at height h is
 // h / diagonal away everywhere; a raised reference vertex is where the maximum lies; a surface
-// against itself deviates by nothing.
+// against itself deviates by nothing. The pictures of it: `render --deviation` (PNG with a
+// legend) and `export --deviation` (glTF COLOR_0).
+#include "core/io.h"
 #include "fit/limit_deviation.h"
 #include "support/fixtures.h"
+#include "support/test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -79,6 +82,27 @@ TEST(LimitDeviation, LimitAgainstItselfIsZero) {
   const std::vector<double> dist = point_distances_pct(s.points, index);
   ASSERT_EQ(dist.size(), s.points.size());
   for (double x : dist) EXPECT_LT(x, 1e-9);
+}
+
+TEST(LimitDeviationCli, RenderAndExportColourTheLimit) {
+  test::TempDir dir;
+  const std::string cage = (dir / "cube.obj").string(), ref = (dir / "sphere.obj").string();
+  write_mesh(cage, test::quad_cube());
+  write_mesh(ref, test::icosphere(3, 0.8));
+  auto r = test::run_cli({"render", cage, "--ref", ref, "--deviation", "-o", (dir / "d.png").string(), "--size", "200x150", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string png = test::read_text(dir / "d.png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  r = test::run_cli({"export", cage, "-o", (dir / "d.glb").string(), "--deviation", ref, "--levels", "2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(test::read_text(dir / "d.glb").find("COLOR_0"), std::string::npos);
+  r = test::run_cli({"export", cage, "-o", (dir / "p.glb").string(), "--levels", "2", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::read_text(dir / "p.glb").find("COLOR_0"), std::string::npos);
+  r = test::run_cli({"render", cage, "--deviation", "-o", (dir / "e.png").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // --deviation needs --ref
+  EXPECT_FALSE(std::filesystem::exists(dir / "e.png"));
 }
 
 }  // namespace
