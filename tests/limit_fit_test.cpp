@@ -8,6 +8,7 @@
 #include "core/load.h"
 #include "fit/limit_deviation.h"
 #include "fit/limit_fit.h"
+#include "remesh/pipeline.h"
 #include "subdiv/catmull_clark.h"
 #include "testing/cage_builders.h"
 #include "testing/shapes.h"
@@ -213,6 +214,31 @@ TEST(LimitFitCli, ErrorContract) {
   r = test::run_cli({"fit", "--help"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--fairness"), std::string::npos);
+}
+
+/// The pipeline's last stage (RemeshOptions::fit_limit): a remeshed torus, fitted, has a limit
+/// surface nearer the input than the unfitted one, with the same faces.
+TEST(LimitFit, PipelineStage) {
+  ShapeOptions so;
+  so.samples = 1500;
+  const AnalyticShape torus = make_torus(1.0, 0.35, so);
+  RemeshOptions o;
+  o.target_faces = 300;
+  const RemeshResult plain = remesh(torus.mesh, o);
+  o.fit_limit = true;
+  const RemeshResult fitted = remesh(torus.mesh, o);
+  EXPECT_FALSE(plain.limit_fitted);
+  ASSERT_TRUE(fitted.limit_fitted);
+  EXPECT_GE(fitted.fit.iterations, 1);
+  ASSERT_EQ(fitted.cage.n_faces(), plain.cage.n_faces());
+  const SurfaceIndex index(torus.mesh);
+  RawMesh a = to_raw_mesh(plain.cage), b = to_raw_mesh(fitted.cage);
+  a.tags = plain.tags;
+  b.tags = fitted.tags;
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_LT(deviation(b, index).rms_pct, 0.6 * deviation(a, index).rms_pct);
+  EXPECT_TRUE(to_json(fitted, o).contains("limit_fit"));
+  EXPECT_FALSE(to_json(plain, o).contains("limit_fit"));
 }
 
 }  // namespace
