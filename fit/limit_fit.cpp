@@ -443,6 +443,22 @@ std::vector<Vec3d> moved(const std::vector<Vec3d>& x, const Eigen::VectorXd& del
   return out;
 }
 
+/// The two-sided data energy the fit lowers: mean squared sample distance plus reference_weight
+/// times the mean squared distance of M's vertices to the limit mesh.
+double data_energy(const SurfaceIndex& M, const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
+                   const LimitFitOptions& o) {
+  double e = c.rms * c.rms;
+  if (o.reference_weight <= 0) return e;
+  const ReverseCorrespondence rc = correspond_reverse(M, pr.faces, p);
+  double sum = 0;
+  for (size_t k = 0; k < rc.m.size(); ++k) {
+    Vec3d q(0, 0, 0);
+    for (int j = 0; j < 3; ++j) q += rc.bary[k][j] * p[rc.rows[k][j]];
+    sum += (q - rc.m[k]).sqrnorm();
+  }
+  return e + (rc.m.empty() ? 0.0 : o.reference_weight * sum / rc.m.size());
+}
+
 void check_options(const LimitFitOptions& o) {
   auto bad = [](const std::string& what) { throw UsageError("limit fit: " + what); };
   if (o.levels < 1 || o.levels > 4) bad("levels must be in [1,4], got " + std::to_string(o.levels));
@@ -476,6 +492,8 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   st.sample_max_before_pct = c.max * pct;
   auto count = [](const std::vector<char>& v) { return static_cast<long>(std::count(v.begin(), v.end(), 1)); };
   st.flipped_before = count(flipped_faces(pr.faces, p, c));
+  const Correspondence c0 = c;
+  const std::vector<Vec3d> p0 = p;
   for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
     const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
     const ReverseCorrespondence rc =
@@ -501,6 +519,15 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     p = apply_limit_matrix(pr.lm.A, x);
     correspond(M, p, pr.rows, pr.faces, c);
     if (before - c.rms < o.min_rms_gain * before) break;
+  }
+  // Safety net for inputs where the steps did not pay off (e.g. a coarse reference whose few
+  // vertices dominate the reference side): the fit never returns a higher data energy.
+  if (st.iterations > 0 && data_energy(M, pr, p, c, o) > data_energy(M, pr, p0, c0, o)) {
+    x = pr.lm.refined.levels[0].points;
+    p = p0;
+    c = c0;
+    st.iterations = 0;
+    ++st.rejected_steps;
   }
   st.sample_rms_after_pct = c.rms * pct;
   st.sample_max_after_pct = c.max * pct;

@@ -22,7 +22,8 @@
 // normal against M's normals at its corners' closest points) take half their step back, for up
 // to six rounds (the last sends them back to their previous positions); with TVertexGuard::Keep also those around an n-gon corner whose T
 // status (subdiv/t_split.h) the step changes; if that does not settle the step is halved, and
-// given up after max_backoffs halvings.
+// given up after max_backoffs halvings. If the fitted cage ends with a higher two-sided data
+// energy (sample term plus reference term, point to point) than the input, the input is returned.
 // Constraints (the choice where the papers differ): vertices with the crease rule (crease and
 // boundary curves of the cage) slide along the line through their two crease neighbours, corner
 // vertices (corner rule, crease ends, non-manifold) stay put, a T-vertex keeps its place between
