@@ -445,11 +445,10 @@ std::vector<Vec3d> moved(const std::vector<Vec3d>& x, const Eigen::VectorXd& del
 
 /// The two-sided data energy the fit lowers: mean squared sample distance plus reference_weight
 /// times the mean squared distance of M's vertices to the limit mesh.
-double data_energy(const SurfaceIndex& M, const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
+double data_energy(const ReverseCorrespondence& rc, const std::vector<Vec3d>& p, const Correspondence& c,
                    const LimitFitOptions& o) {
   double e = c.rms * c.rms;
   if (o.reference_weight <= 0) return e;
-  const ReverseCorrespondence rc = correspond_reverse(M, pr.faces, p);
   double sum = 0;
   for (size_t k = 0; k < rc.m.size(); ++k) {
     Vec3d q(0, 0, 0);
@@ -494,10 +493,12 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   st.flipped_before = count(flipped_faces(pr.faces, p, c));
   const Correspondence c0 = c;
   const std::vector<Vec3d> p0 = p;
+  double e0 = 0;
   for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
     const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
     const ReverseCorrespondence rc =
         o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
+    if (it == 0) e0 = data_energy(rc, p, c, o);
     const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, st);
     double alpha = 1;
     bool accepted = false;
@@ -522,7 +523,8 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   }
   // Safety net for inputs where the steps did not pay off (e.g. a coarse reference whose few
   // vertices dominate the reference side): the fit never returns a higher data energy.
-  if (st.iterations > 0 && data_energy(M, pr, p, c, o) > data_energy(M, pr, p0, c0, o)) {
+  if (st.iterations > 0 &&
+      data_energy(o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence(), p, c, o) > e0) {
     x = pr.lm.refined.levels[0].points;
     p = p0;
     c = c0;
