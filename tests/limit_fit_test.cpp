@@ -100,7 +100,9 @@ TEST(LimitFit, CreasedCubeKeepsCornersAndCreaseLines) {
     for (const auto& c : cage.tags.creases)
       if (c.v0 == static_cast<int>(v) || c.v1 == static_cast<int>(v)) ends.push_back(c.v0 == static_cast<int>(v) ? c.v1 : c.v0);
     const Vec3d d = fit.points[v] - cage.points[v];
-    if (ends.size() > 2) EXPECT_EQ(d.norm(), 0.0) << v;
+    if (ends.size() > 2) {
+      EXPECT_EQ(d.norm(), 0.0) << v;
+    }
     if (ends.size() == 2) {
       const Vec3d line = (cage.points[ends[1]] - cage.points[ends[0]]).normalized();
       EXPECT_LT((d - dot(d, line) * line).norm(), 1e-12) << v;

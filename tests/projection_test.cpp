@@ -224,11 +224,13 @@ TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
   o.max_curve_turn_deg = 50.0;
   ReferenceSurface both(a.mesh, a.features, o);
   EXPECT_EQ(both.features().num_feature_edges, 12 + 9);
-  // Between points 3 units apart the staircase (slope 1/2) is nearly straight.
+  // Between points 3 units apart the staircase (slope 1/2) is nearly straight and stays; the L,
+  // only three such steps long, turns 27° and 63° at its two inner samples and goes: a short
+  // chain with one sharp knee reads as a zigzag at that scale (on noisy inputs only).
   o.max_curve_turn_deg = 25.0;
   o.curve_turn_spacing_length = 3.0;
   ReferenceSurface at_scale(a.mesh, a.features, o);
-  EXPECT_EQ(at_scale.features().num_feature_edges, 12 + 9);
+  EXPECT_EQ(at_scale.features().num_feature_edges, 12);
 }
 
 TEST(Projection, FreeCurveAndCornerVertices) {
