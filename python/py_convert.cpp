@@ -188,4 +188,8 @@ py::list creases_to_list(const MeshTags& tags) {
   return out;
 }
 
+py::object json_to_py(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
 }  // namespace qc::python

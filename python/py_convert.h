@@ -4,6 +4,7 @@
 
 #include "core/raw_mesh.h"
 
+#include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -28,5 +29,9 @@ void add_creases_from_py(const pybind11::object& creases, RawMesh* mesh);
 pybind11::array_t<double> points_to_array(const std::vector<Vec3d>& points);  // (n,3) float64
 pybind11::list faces_to_list(const std::vector<std::vector<int>>& faces);     // list of lists of int
 pybind11::list creases_to_list(const MeshTags& tags);                         // [[v0, v1, s], ...]
+
+/// nlohmann::json -> Python object through json text (NaN was already turned into null by the
+/// producers; json.loads gives None for it).
+pybind11::object json_to_py(const nlohmann::json& j);
 
 }  // namespace qc::python

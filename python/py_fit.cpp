@@ -7,6 +7,7 @@
 
 #include "core/errors.h"
 #include "core/repair.h"
+#include "fit/fit_json.h"
 #include "fit/limit_deviation.h"
 #include "fit/limit_fit.h"
 
@@ -20,43 +21,6 @@ namespace py = pybind11;
 
 namespace qc::python {
 namespace {
-
-py::dict deviation_to_py(const LimitDeviation& d) {
-  py::dict out;
-  out["levels"] = d.levels;
-  out["hausdorff_pct"] = d.hausdorff_pct;
-  out["rms_pct"] = d.rms_pct;
-  out["hausdorff_to_ref_pct"] = d.hausdorff_to_ref_pct;
-  out["hausdorff_from_ref_pct"] = d.hausdorff_from_ref_pct;
-  out["rms_to_ref_pct"] = d.rms_to_ref_pct;
-  out["rms_from_ref_pct"] = d.rms_from_ref_pct;
-  out["max_at"] = py::make_tuple(d.max_at[0], d.max_at[1], d.max_at[2]);
-  out["max_on"] = d.max_side == DeviationSide::Limit ? "limit" : "reference";
-  out["flipped_pct"] = d.flipped_pct;
-  out["limit_vertices"] = d.limit_vertices;
-  out["limit_faces"] = d.limit_faces;
-  return out;
-}
-
-py::dict fit_stats_to_py(const LimitFitStats& s) {
-  py::dict out;
-  out["iterations"] = s.iterations;
-  out["samples"] = s.samples;
-  out["free_vertices"] = s.free_vertices;
-  out["sliding_vertices"] = s.sliding_vertices;
-  out["fixed_vertices"] = s.fixed_vertices;
-  out["t_vertices"] = s.t_vertices;
-  out["backoffs"] = s.backoffs;
-  out["rejected_steps"] = s.rejected_steps;
-  out["sample_rms_before_pct"] = s.sample_rms_before_pct;
-  out["sample_rms_after_pct"] = s.sample_rms_after_pct;
-  out["sample_max_before_pct"] = s.sample_max_before_pct;
-  out["sample_max_after_pct"] = s.sample_max_after_pct;
-  out["flipped_before"] = s.flipped_before;
-  out["flipped_after"] = s.flipped_after;
-  out["seconds"] = s.seconds_total;
-  return out;
-}
 
 TriMesh reference_from_py(const py::object& V, const py::object& F) {
   RawMesh raw = raw_mesh_from_py(V, F, "reference");
@@ -95,10 +59,10 @@ py::object fit_py(const py::object& V, const py::object& faces, const py::object
   }
   py::array_t<double> out = points_to_array(r.points);
   if (!return_stats) return out;
-  return py::make_tuple(out, fit_stats_to_py(r.stats));
+  return py::make_tuple(out, json_to_py(to_json(r.stats)));
 }
 
-py::dict limit_deviation_py(const py::object& V, const py::object& faces, const py::object& ref_V,
+py::object limit_deviation_py(const py::object& V, const py::object& faces, const py::object& ref_V,
                             const py::object& ref_F, const py::object& creases, int levels, long samples,
                             unsigned long long seed) {
   RawMesh cage = raw_mesh_from_py(V, faces, "cage");
@@ -116,7 +80,9 @@ py::dict limit_deviation_py(const py::object& V, const py::object& faces, const 
     const SurfaceIndex index(M);
     d = limit_deviation(cage, index, o);
   }
-  return deviation_to_py(d);
+  py::dict out = json_to_py(to_json(d));
+  out["max_at"] = py::tuple(out["max_at"]);  // a point: (x, y, z)
+  return out;
 }
 
 }  // namespace

@@ -41,12 +41,6 @@ namespace py = pybind11;
 namespace qc::python {
 namespace {
 
-/// nlohmann::json -> Python object through json text (NaN was already turned into null by the
-/// producers; json.loads gives None for it).
-py::object json_to_py(const nlohmann::json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
-
 SubdivOptions subdiv_options(int levels, bool limit) {
   if (levels < 0 || levels > 10) throw UsageError("levels must be in [0,10], got " + std::to_string(levels));
   SubdivOptions o;

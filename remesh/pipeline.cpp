@@ -1,6 +1,8 @@
 // The remeshing pipeline: the only code that orders the stages (see pipeline.h).
 #include "remesh/pipeline.h"
 
+#include "fit/fit_json.h"
+
 #include "core/errors.h"
 #include "core/repair.h"
 #include "remesh/spatial_order.h"
@@ -480,14 +482,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   j["timings_seconds"] = timings;
   if (r.limit_fitted) {
     const LimitFitStats& f = r.fit;
-    j["limit_fit"] = {{"levels", o.fit.levels}, {"iterations", f.iterations}, {"samples", f.samples},
-                      {"sample_rms_before_pct", f.sample_rms_before_pct}, {"sample_rms_after_pct", f.sample_rms_after_pct},
-                      {"sample_max_before_pct", f.sample_max_before_pct}, {"sample_max_after_pct", f.sample_max_after_pct},
-                      {"flipped_before", f.flipped_before}, {"flipped_after", f.flipped_after},
-                      {"backoffs", f.backoffs}, {"rejected_steps", f.rejected_steps},
-                      {"free_vertices", f.free_vertices}, {"sliding_vertices", f.sliding_vertices},
-                      {"fixed_vertices", f.fixed_vertices}, {"t_vertices", f.t_vertices},
-                      {"seconds_matrix", f.seconds_matrix}, {"seconds", f.seconds_total}};
+    j["limit_fit"] = to_json(f);
+    j["limit_fit"]["levels"] = o.fit.levels;
   }
   j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
   // The scale each stage worked at, in one place (docs/field.md): why a cage looks as it does.

@@ -6,6 +6,7 @@
 #include "core/atomic_file.h"
 #include "core/io.h"
 #include "core/load.h"
+#include "fit/fit_json.h"
 #include "fit/limit_deviation.h"
 #include "fit/limit_fit.h"
 #include "tools/cli.h"
@@ -16,25 +17,6 @@
 
 namespace qc::cli {
 namespace {
-
-nlohmann::json deviation_json(const LimitDeviation& d) {
-  return {{"hausdorff_pct", d.hausdorff_pct}, {"rms_pct", d.rms_pct},
-          {"hausdorff_to_ref_pct", d.hausdorff_to_ref_pct}, {"hausdorff_from_ref_pct", d.hausdorff_from_ref_pct},
-          {"max_at", {d.max_at[0], d.max_at[1], d.max_at[2]}},
-          {"max_on", d.max_side == DeviationSide::Limit ? "limit" : "reference"},
-          {"flipped_pct", d.flipped_pct}, {"levels", d.levels}};
-}
-
-nlohmann::json stats_json(const LimitFitStats& s) {
-  return {{"cage_vertices", s.cage_vertices}, {"free_vertices", s.free_vertices},
-          {"sliding_vertices", s.sliding_vertices}, {"fixed_vertices", s.fixed_vertices},
-          {"t_vertices", s.t_vertices}, {"samples", s.samples}, {"iterations", s.iterations},
-          {"backoffs", s.backoffs}, {"reverted_vertices", s.reverted_vertices}, {"t_reverted_vertices", s.t_reverted_vertices}, {"rejected_steps", s.rejected_steps}, {"solver_iterations", s.solver_iterations},
-          {"sample_rms_before_pct", s.sample_rms_before_pct}, {"sample_rms_after_pct", s.sample_rms_after_pct},
-          {"sample_max_before_pct", s.sample_max_before_pct}, {"sample_max_after_pct", s.sample_max_after_pct},
-          {"flipped_before", s.flipped_before}, {"flipped_after", s.flipped_after}, {"colours", s.colours},
-          {"probes", s.probes}, {"seconds_matrix", s.seconds_matrix}, {"seconds", s.seconds_total}};
-}
 
 LimitFitOptions fit_options(const Args& args) {
   LimitFitOptions o;
@@ -81,8 +63,8 @@ int run(const Args& args) {
   if (measure) after = limit_deviation(fitted, index, dopt);
   if (!report_path.empty()) {
     nlohmann::json j = {{"input", args.positional()[0]}, {"reference", *args.value("ref")}, {"output_file", out},
-                        {"fit", stats_json(fit.stats)}, {"limit_before", deviation_json(before)},
-                        {"limit_after", deviation_json(after)}};
+                        {"fit", to_json(fit.stats)}, {"limit_before", to_json(before)},
+                        {"limit_after", to_json(after)}};
     const std::string text = j.dump(2) + "\n";
     write_file_atomic(report_path, [&](std::ostream& os) { os << text; });
   }

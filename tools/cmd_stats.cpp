@@ -5,6 +5,7 @@
 // surface of the mesh (as a Catmull-Clark cage, fit/limit_deviation.h) instead; --max-hausdorff /
 // --max-rms turn the measured distances into a check (exit 1 and one line naming the bound).
 #include "export/gltf_reader.h"
+#include "fit/fit_json.h"
 #include "fit/limit_deviation.h"
 #include "core/io.h"
 #include "core/metrics.h"
@@ -25,15 +26,6 @@ namespace {
 RawMesh read_input_mesh(const std::filesystem::path& path) {
   if (format_from_extension(path) == MeshFormat::Gltf) return gltf::read_gltf_mesh(path);
   return read_raw_mesh(path);
-}
-
-nlohmann::json limit_json(const LimitDeviation& d) {
-  return {{"levels", d.levels}, {"hausdorff_pct", d.hausdorff_pct}, {"rms_pct", d.rms_pct},
-          {"hausdorff_to_ref_pct", d.hausdorff_to_ref_pct}, {"hausdorff_from_ref_pct", d.hausdorff_from_ref_pct},
-          {"rms_to_ref_pct", d.rms_to_ref_pct}, {"rms_from_ref_pct", d.rms_from_ref_pct},
-          {"max_at", {d.max_at[0], d.max_at[1], d.max_at[2]}},
-          {"max_on", d.max_side == DeviationSide::Limit ? "limit" : "reference"}, {"flipped_pct", d.flipped_pct},
-          {"limit_vertices", d.limit_vertices}, {"limit_faces", d.limit_faces}};
 }
 
 std::string limit_table(const LimitDeviation& d) {
@@ -114,7 +106,7 @@ int run(const Args& args) {
       j["reference"] = ref_name;
       j["reference_repair"] = repair_info;
     }
-    if (limit) j["limit"] = limit_json(deviation);
+    if (limit) j["limit"] = to_json(deviation);
     std::cout << j.dump(1) << "\n";
   } else {
     std::cout << "mesh: " << file << "\n";
