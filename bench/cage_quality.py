@@ -51,7 +51,9 @@ $QC_TEST_DATA/peers; a missing mesh or peer is skipped with a message. Cases run
 listed in CASES; `--cases` takes names as printed (e.g. `fertility@1000,torus-noisy@3000`).
 Quality only: each run once, no timing repeats (the seconds in --json are single runs on a shared VM).
 """
-import argparse, json, math, os, random, re, subprocess, sys, time, zlib
+import argparse, json, math, os, random, subprocess, sys, time, zlib
+
+from bench_common import read_mesh, replace_section, write_obj
 
 # (case name, mesh file in meshes/ or "torus", target faces, noisy?)
 CASES = [
@@ -79,49 +81,6 @@ CASES = [
 METHODS = [("quadcage", "quadcage"), ("im", "Instant Meshes pure"), ("imd", "Instant Meshes -D"),
            ("qf", "QuadriFlow")]
 TORUS_R, TORUS_r, TORUS_NU, TORUS_NV = 1.0, 0.4, 180, 72  # 25,920 triangles
-
-
-# ---------------------------------------------------------------- mesh I/O (triangles / polygons)
-def read_mesh(path):
-    """(vertices, faces) of an OBJ or OFF file; faces as 0-based index lists."""
-    V, F = [], []
-    if path.lower().endswith(".off"):
-        toks = []
-        with open(path) as f:
-            for line in f:
-                line = line.split("#", 1)[0].split()
-                toks.extend(line)
-        i = 0
-        if toks[0].upper().endswith("OFF"):
-            i = 1
-        nv, nf = int(toks[i]), int(toks[i + 1])
-        i += 3
-        for _ in range(nv):
-            V.append((float(toks[i]), float(toks[i + 1]), float(toks[i + 2])))
-            i += 3
-        for _ in range(nf):
-            k = int(toks[i])
-            F.append([int(t) for t in toks[i + 1:i + 1 + k]])
-            i += 1 + k  # no per-face colours (none of the shared OFF files used here has them)
-        return V, F
-    with open(path) as f:
-        for line in f:
-            if line.startswith("v "):
-                p = line.split()
-                V.append((float(p[1]), float(p[2]), float(p[3])))
-            elif line.startswith("f "):
-                idx = []
-                for t in line.split()[1:]:
-                    j = int(t.split("/")[0])
-                    idx.append(j - 1 if j > 0 else len(V) + j)
-                F.append(idx)
-    return V, F
-
-
-def write_obj(path, V, F):
-    with open(path, "w") as f:
-        f.write("".join("v %.9g %.9g %.9g\n" % v for v in V))
-        f.write("".join("f " + " ".join(str(i + 1) for i in face) + "\n" for face in F))
 
 
 def sub(a, b): return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
@@ -530,7 +489,7 @@ def write_results_section(a, results, md):
     """The tables and a picture per quadcage cage as the cage_quality section of a.results."""
     pictures = a.pictures or os.path.join(os.path.dirname(os.path.abspath(a.results)), "results")
     os.makedirs(pictures, exist_ok=True)
-    L = ["<!-- cage_quality:begin -->", "## Coarse cages and noisy inputs", "",
+    L = ["## Coarse cages and noisy inputs", "",
          "Quality at the cage's own scale: shared meshes at 1000–2500 faces and inputs with generated "
          "normal noise, quadcage beside Instant Meshes (pure quads, and -D quad-dominant) and QuadriFlow "
          "at the same target, measured in the same run. " + md.strip(), "", "### Pictures (quadcage)", ""]
@@ -546,15 +505,7 @@ def write_results_section(a, results, md):
             continue
         rel = os.path.relpath(png, os.path.dirname(os.path.abspath(a.results)))
         L.append("#### %s\n\n![%s](%s)\n" % (c["label"], c["case"], rel))
-    L.append("<!-- cage_quality:end -->")
-    block = "\n".join(L)
-    old = open(a.results).read() if os.path.exists(a.results) else ""
-    pat = re.compile(r"<!-- cage_quality:begin -->.*?<!-- cage_quality:end -->", re.S)
-    new = pat.sub(lambda _: block, old) if pat.search(old) else old.rstrip("\n") + "\n\n" + block + "\n"
-    tmp = a.results + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(new)
-    os.replace(tmp, a.results)
+    replace_section(a.results, "cage_quality", "\n".join(L))
     print("cage_quality: wrote the section into " + a.results, file=sys.stderr)
 
 

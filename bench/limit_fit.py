@@ -17,7 +17,9 @@ bench/table1.py keeps it) with the deviation pictures in `--pictures` (default r
     python3 bench/limit_fit.py [--build build] [--data ../shared] [--work /tmp/quadcage-limit-fit]
         [--cases fertility@9486,...] [--results docs/RESULTS.md [--pictures DIR]]
 """
-import argparse, json, os, re, subprocess, sys, time
+import argparse, json, os, subprocess, sys, time
+
+from bench_common import replace_section
 
 CASES = [("fertility", "fertility.off", 9486, False), ("rockerarm", "rockerarm.off", 6132, False),
          ("kitten", "kitten.obj", 3916, False), ("elephant", "elephant.off", 10450, False),
@@ -105,7 +107,7 @@ def main():
 def write_section(a, rows, md, qc):
     pictures = a.pictures or os.path.join(os.path.dirname(os.path.abspath(a.results)), "results")
     os.makedirs(pictures, exist_ok=True)
-    L = ["<!-- limit_fit:begin -->", "## Limit surface: unfitted and fitted", "", md.strip(), "",
+    L = ["## Limit surface: unfitted and fitted", "", md.strip(), "",
          "Pictures: the level-2 limit surface coloured by its distance to the input (blue 0, white half, red "
          "5 × the unfitted limit RMS), unfitted left, fitted right.", ""]
     for r in rows:
@@ -123,15 +125,7 @@ def write_section(a, rows, md, qc):
                 continue
             cells.append("![%s %s](%s)" % (r["label"], tag, os.path.relpath(png, os.path.dirname(os.path.abspath(a.results)))))
         L.append("### %s\n\n%s\n" % (r["label"], " ".join(cells)))
-    L.append("<!-- limit_fit:end -->")
-    block = "\n".join(L)
-    old = open(a.results).read() if os.path.exists(a.results) else ""
-    pat = re.compile(r"<!-- limit_fit:begin -->.*?<!-- limit_fit:end -->", re.S)
-    new = pat.sub(lambda _: block, old) if pat.search(old) else old.rstrip("\n") + "\n\n" + block + "\n"
-    tmp = a.results + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(new)
-    os.replace(tmp, a.results)
+    replace_section(a.results, "limit_fit", "\n".join(L))
     print("limit_fit: wrote the section into " + a.results, file=sys.stderr)
 
 

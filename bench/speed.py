@@ -29,6 +29,8 @@ and `<!-- speed:end -->`; bench/table1.py keeps it when it regenerates the file)
 """
 import argparse, json, os, re, subprocess, sys, tempfile, time
 
+from bench_common import read_mesh, replace_section, write_obj
+
 MODELS = [("fertility", "fertility.off", 9486), ("rockerarm", "rockerarm.off", 6132),
           ("kitten", "kitten.obj", 3916), ("elephant", "elephant.off", 10450), ("hand", "hand.obj", 8000)]
 # The acceptance ratio is taken over these three together.
@@ -64,26 +66,18 @@ def best(samples):
 
 
 def obj_of(src, work):
-    """The peers read OBJ only: an OBJ copy of an OFF input (via quadcage's own reader/writer)."""
+    """The peers read OBJ only: src itself, or an OBJ copy of it in work (written once)."""
     if src.lower().endswith(".obj"):
         return src
     out = os.path.join(work, os.path.splitext(os.path.basename(src))[0] + ".obj")
+    if not os.path.exists(out):
+        write_obj(out, *read_mesh(src))
     return out
 
 
 def split_1_to_4_twice(src, dst):
     """crank.off split 1:4 twice (edge midpoints), written as OBJ: the 1.6M-triangle input."""
-    with open(src) as f:
-        toks = f.read().split()
-    assert toks[0] == "OFF"
-    nv, nf = int(toks[1]), int(toks[2])
-    V = [tuple(map(float, toks[4 + 3 * i:7 + 3 * i])) for i in range(nv)]
-    k = 4 + 3 * nv
-    F = []
-    for _ in range(nf):
-        n = int(toks[k])
-        F.append(tuple(int(x) for x in toks[k + 1:k + 1 + n]))
-        k += 1 + n
+    V, F = read_mesh(src)
     for _ in range(2):
         mid = {}
         def m(a, b):
@@ -97,11 +91,7 @@ def split_1_to_4_twice(src, dst):
             ab, bc, ca = m(a, b), m(b, c), m(c, a)
             G += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
         F = G
-    tmp = dst + ".tmp"
-    with open(tmp, "w") as f:
-        f.write("".join("v %.9g %.9g %.9g\n" % v for v in V))
-        f.write("".join("f %d %d %d\n" % (a + 1, b + 1, c + 1) for a, b, c in F))
-    os.replace(tmp, dst)
+    write_obj(dst, V, F)
     return len(F)
 
 
@@ -144,8 +134,6 @@ def main():
             continue
         models.append((name, n))
         src_obj = obj_of(src, a.work)
-        if src_obj != src and not os.path.exists(src_obj):
-            subprocess.run([sys.executable, "-c", OFF_TO_OBJ, src, src_obj], check=True)
         out = lambda tag: os.path.join(a.work, "%s.%s.obj" % (name, tag))
         if rows & {"remesh", "threads"}:
             jobs[(name, "qc1")] = [qc, "remesh", src, "-o", out("qc1"), "--target-faces", str(n), "--threads", "1", "--quiet"]
@@ -214,19 +202,8 @@ def main():
         with open(a.json, "w") as f:
             json.dump({"runs": a.runs, "best": res, "samples": {"%s/%s" % k: v for k, v in samples.items()}}, f, indent=1)
     if a.results:
-        write_section(a.results, md)
-
-
-OFF_TO_OBJ = r"""
-import sys
-t = open(sys.argv[1]).read().split()
-nv, nf = int(t[1]), int(t[2])
-out = ["v %s %s %s" % tuple(t[4 + 3 * i:7 + 3 * i]) for i in range(nv)]
-k = 4 + 3 * nv
-for _ in range(nf):
-    n = int(t[k]); out.append("f " + " ".join(str(int(x) + 1) for x in t[k + 1:k + 1 + n])); k += 1 + n
-open(sys.argv[2], "w").write("\n".join(out) + "\n")
-"""
+        replace_section(a.results, "speed", "## Speed beside the peers\n\n" + md.strip())
+        print("speed: wrote the section into " + a.results, file=sys.stderr)
 
 
 def write_md(res, models, runs):
@@ -274,18 +251,6 @@ def write_md(res, models, runs):
         if sq and sf:
             L += ["", "subdivide / Far: %.1f×." % (sq["seconds"] / sf["seconds"])]
     return "\n".join(L) + "\n"
-
-
-def write_section(path, md):
-    block = "<!-- speed:begin -->\n## Speed beside the peers\n\n" + md.strip() + "\n<!-- speed:end -->"
-    old = open(path).read() if os.path.exists(path) else ""
-    pat = re.compile(r"<!-- speed:begin -->.*?<!-- speed:end -->", re.S)
-    new = pat.sub(lambda _: block, old) if pat.search(old) else old.rstrip("\n") + "\n\n" + block + "\n"
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(new)
-    os.replace(tmp, path)
-    print("speed: wrote the section into " + path, file=sys.stderr)
 
 
 if __name__ == "__main__":

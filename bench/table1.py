@@ -6,7 +6,9 @@ docs/RESULTS.md with our figures beside the paper's, per-stage seconds and a pic
     python3 bench/table1.py [--build build] [--data ../shared] [--out docs/RESULTS.md] [--models a,b] [--reuse]
 
 Uses only the quadcage executable (remesh --report, stats --json --ref, render)."""
-import argparse, json, os, re, subprocess, sys, time
+import argparse, json, os, subprocess, sys, time
+
+from bench_common import marked_sections
 
 # model: (file, target faces (paper's count where the paper lists one), paper row or None)
 MODELS = [
@@ -114,11 +116,7 @@ def write(path, rows):
             L.append("### %s\n\n![%s](results/%s.png)\n" % (name, name, name))
     # Sections other benches write into the same file (between <!-- NAME:begin --> and
     # <!-- NAME:end -->, e.g. bench/cage_quality.py --results) are kept, in their order.
-    kept = []
-    if os.path.exists(path):
-        old = open(path).read()
-        for m in re.finditer(r"<!-- ([a-z_]+):begin -->.*?<!-- \1:end -->", old, re.S):
-            kept.append(m.group(0))
+    kept = marked_sections(open(path).read()) if os.path.exists(path) else []
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
         f.write("\n".join(L) + "\n" + "".join("\n" + k + "\n" for k in kept))
