@@ -741,6 +741,21 @@ struct PlyFaceSink {
   }
 };
 
+/// What the readers do with element e: the vertices, faces or triangle strips (with the index of
+/// their vertex_indices list; have_faces set), or none of them (-1).
+struct PlyRole {
+  bool is_vertex, is_face, is_strip;
+  int idx_prop;
+};
+PlyRole ply_role(const PlyElement& e, const PlyElement* vertex_el, const std::string& name, bool& have_faces) {
+  PlyRole r{&e == vertex_el, e.name == "face", e.name == "tristrips", -1};
+  if (r.is_face || r.is_strip) {
+    r.idx_prop = ply_index_property(e, name);
+    have_faces = true;
+  }
+  return r;
+}
+
 /// The ascii body: every element's entries, tokens separated by white space and line ends.
 void read_ply_ascii_body(const std::string& data, const PlyHeader& h, const PlyElement* vertex_el, const int xyz[3],
                          RawMesh& m, bool& have_faces, const std::string& name) {
@@ -752,14 +767,7 @@ void read_ply_ascii_body(const std::string& data, const PlyHeader& h, const PlyE
   AsciiTokens ts(data, body, line + 1, name);
   std::vector<int> list;
   for (auto& e : h.elements) {
-    const bool is_vertex = &e == vertex_el;
-    const bool is_face = e.name == "face";
-    const bool is_strip = e.name == "tristrips";
-    int idx_prop = -1;
-    if (is_face || is_strip) {
-      idx_prop = ply_index_property(e, name);
-      have_faces = true;
-    }
+    const auto [is_vertex, is_face, is_strip, idx_prop] = ply_role(e, vertex_el, name, have_faces);
     if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
     for (long long r = 0; r < e.count; ++r) {
       Vec3d p(0, 0, 0);
@@ -815,14 +823,7 @@ void read_ply_binary_body(const std::string& data, const PlyHeader& h, const Ply
   BinaryCursor cur(data, body, format == PlyFormat::BE, name);
   std::vector<int> list;
   for (auto& e : h.elements) {
-    const bool is_vertex = &e == vertex_el;
-    const bool is_face = e.name == "face";
-    const bool is_strip = e.name == "tristrips";
-    int idx_prop = -1;
-    if (is_face || is_strip) {
-      idx_prop = ply_index_property(e, name);
-      have_faces = true;
-    }
+    const auto [is_vertex, is_face, is_strip, idx_prop] = ply_role(e, vertex_el, name, have_faces);
     const bool fixed = std::none_of(e.props.begin(), e.props.end(), [](auto& p) { return p.is_list(); });
     const size_t stride = e.min_bytes();
     if (is_vertex) m.points.resize(static_cast<size_t>(e.count));
