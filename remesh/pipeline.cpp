@@ -151,6 +151,15 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   return refo;
 }
 
+/// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
+/// the cage's edges on the cross field and running on the pipeline's threads (relaxation.h).
+PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& field) {
+  PostprocessOptions smoothing = o.post;
+  smoothing.orthogonalize_options.field = &field;
+  smoothing.threads = o.threads;
+  return smoothing;
+}
+
 /// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
 /// more on the split mesh (RemeshOptions::smooth_pure_quad).
 void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
@@ -160,9 +169,7 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   if (!(o.postprocess && o.smooth_pure_quad && o.post.orthogonalize)) return;
   // The smoothing phases that keep the connectivity: pairing, slivers, refinement and fold
   // repair would bring back non-quad faces or T-vertices.
-  PostprocessOptions smoothing = o.post;
-  smoothing.orthogonalize_options.field = &field;
-  smoothing.threads = o.threads;
+  PostprocessOptions smoothing = smoothing_options(o, field);
   smoothing.pair_defects = smoothing.dissolve_slivers = smoothing.refine = smoothing.repair_folds = false;
   // The orthogonalization alone: the relaxation before it changes nothing measurable here.
   smoothing.relax = false;
@@ -292,10 +299,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing
   // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
-    PostprocessOptions smoothing = o.post;
-    // The orthogonalization keeps the cage's edges on the cross field (relaxation.h).
-    smoothing.orthogonalize_options.field = &field;
-    smoothing.threads = o.threads;  // the orthogonalization's colours (relaxation.h)
+    const PostprocessOptions smoothing = smoothing_options(o, field);
     R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
     R.smoothed = true;
     collect_tags(R);
