@@ -151,6 +151,13 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   return refo;
 }
 
+/// Vertices of the isotropic M' under lattice snapping: edges `factor` times shorter than the
+/// lattice spacing h, where h gives one lattice point per isotropic vertex of the plain run
+/// (A = (sqrt(3)/2) N L^2 for the triangles, A = V h^2 for the lattice).
+int lattice_fine_vertices(int lattice_vertices, double factor) {
+  return std::max(4, static_cast<int>(std::lround(lattice_vertices * factor * factor * 2.0 / std::sqrt(3.0))));
+}
+
 /// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
 /// the cage's edges on the cross field and running on the pipeline's threads (relaxation.h).
 PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& field) {
@@ -235,8 +242,25 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.runs = run + 1;
     R.isotropic_target = iso.target_vertices;
     // §3.2 isotropic, curvature adaptive M'.
-    IsotropicResult I = isotropic_remesh(ref, iso, progress);
+    IsotropicOptions iso_run = iso;
+    if (o.lattice) iso_run.target_vertices = lattice_fine_vertices(iso.target_vertices, std::getenv("QC_LAT_FINE") ? std::atof(std::getenv("QC_LAT_FINE")) : o.lattice_fine_factor);
+    if (o.lattice && std::getenv("QC_LAT_ISOIT")) iso_run.iterations = std::atoi(std::getenv("QC_LAT_ISOIT"));
+    IsotropicResult I = isotropic_remesh(ref, iso_run, progress);
     R.isotropic = I.stats;
+    if (o.lattice) {
+      LatticeOptions lo = o.lattice_options;
+      lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
+      // The isotropic stage's own fidelity limit at the lattice spacing (isotropic_remesh.h).
+      if (std::getenv("QC_LAT_FID"))
+      lo.max_surface_distance_length = std::atof(std::getenv("QC_LAT_FID")) * 
+          std::max({iso.max_surface_distance_rel_diag * ref.diagonal(), iso.max_surface_distance_rel_edge * lo.spacing_length,
+                    3.0 * I.stats.surface_noise});
+      if (std::getenv("QC_LAT_IT")) lo.iterations_per_level = std::atoi(std::getenv("QC_LAT_IT"));
+      if (std::getenv("QC_LAT_COS")) lo.min_normal_cos = std::atof(std::getenv("QC_LAT_COS"));
+      R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
+      R.lattice_snapped = true;
+      R.isotropic.vertices = R.lattice.vertices_after;
+    }
     // Morton order for the alignment's neighbourhood reads (spatial_order.h); timed with it.
     Mp = spatially_ordered(I.mesh);
     add_time(R, "isotropic", clock.lap());
@@ -540,6 +564,14 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                    {"reverted", s.reverted}});
   al["iterations"] = its;
   j["alignment"] = al;
+  if (r.lattice_snapped) {
+    const LatticeStats& l = r.lattice;
+    j["lattice"] = {{"levels", l.levels},           {"vertices_before", l.vertices_before},
+                    {"vertices_after", l.vertices_after}, {"collapses", l.collapses},
+                    {"shared_left", l.shared_left}, {"moved", l.moved},
+                    {"spacing_length", l.spacing_length},
+                    {"seconds", {{"field", l.seconds_field}, {"collapse", l.seconds_collapse}}}};
+  }
   const auto& e = r.extraction;
   j["extraction"] = {{"triangles_in", e.triangles_in}, {"diagonals", e.diagonals}, {"removed", e.removed},
                      {"faces", e.faces},               {"quads", e.quads},         {"triangles", e.triangles},

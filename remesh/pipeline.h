@@ -37,6 +37,7 @@
 
 #include "remesh/post/postprocess.h"
 #include "remesh/isotropic_remesh.h"
+#include "remesh/lattice_snap.h"
 #include "remesh/post/pure_quad.h"
 #include "fit/limit_fit.h"
 
@@ -78,6 +79,13 @@ struct RemeshOptions {
   CrossFieldOptions field;          // §3.1 (guides for --guide)
   IsotropicOptions isotropic;       // §3.2 (omega for --omega)
   AlignmentOptions alignment;       // §3.3, §4 (iterations for --iterations)
+  /// Lattice snapping (remesh/lattice_snap.h) between the isotropic stage and the alignment: M'
+  /// is made lattice_fine_factor times finer than the lattice spacing h and collapsed onto the
+  /// lattice of a position field (h from the isotropic vertex count: one lattice point per
+  /// isotropic vertex).
+  bool lattice = false;
+  double lattice_fine_factor = 2.0;
+  LatticeOptions lattice_options;
   /// §3.4. Pass 3 (T-quad absorption of leftover triangles) is off with post-processing: its
   /// merging and T-vertex extension (§3.4.1, §3.4.2) treat those triangles better.
   QuadExtractionOptions extraction{.absorb_max_corner_dev_deg = 0};
@@ -138,6 +146,8 @@ struct RemeshResult {
   int features_rejected_at_scale = 0;
   CrossFieldStats field;
   IsotropicStats isotropic;
+  bool lattice_snapped = false;
+  LatticeStats lattice;
   AlignmentStats alignment;
   QuadExtractionStats extraction;
   bool postprocessed = false;       // the structural phases ran (postprocess_structure)

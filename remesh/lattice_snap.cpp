@@ -1,0 +1,314 @@
+#include "remesh/lattice_snap.h"
+
+#include "core/errors.h"
+#include "remesh/local_updates.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <utility>
+
+namespace qc {
+namespace {
+
+using OpenMesh::cross;
+using OpenMesh::dot;
+
+/// One level of the hierarchy: a graph of surface samples (Jakob et al. 2015, §5).
+struct Level {
+  std::vector<Vec3d> p, n, q;  // position, unit normal, unit lattice axis (tangent)
+  std::vector<double> area;
+  std::vector<int> begin, adj;  // CSR adjacency
+  std::vector<double> weight;
+  /// Constraints: kind 0 none, 1 a lattice line through co along cq, 2 a lattice point at co.
+  std::vector<int> ckind;
+  std::vector<Vec3d> co, cq;
+  std::vector<Vec3d> o;       // the position field
+  std::vector<int> parent;    // index in the next coarser level
+  int size() const { return static_cast<int>(p.size()); }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Vec3d tangent_unit(const Vec3d& v, const Vec3d& n) {
+  Vec3d t = v - dot(v, n) * n;
+  const double l = t.norm();
+  if (l > 1e-300) return t / l;
+  const Vec3d a = std::abs(n[0]) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+  t = cross(n, a);
+  return t / t.norm();
+}
+
+/// The point between p0 and p1 closest to both tangent planes (Jakob et al. 2015, Eq. 13).
+Vec3d middle_point(const Vec3d& p0, const Vec3d& n0, const Vec3d& p1, const Vec3d& n1) {
+  const double n0p0 = dot(n0, p0), n0p1 = dot(n0, p1), n1p1 = dot(n1, p1), n1p0 = dot(n1, p0);
+  const double n0n1 = dot(n0, n1), denom = 1.0 / (1.0 - n0n1 * n0n1 + 1e-4);
+  const double l0 = 2.0 * (n0p1 - n0p0 - n0n1 * (n1p0 - n1p1)) * denom;
+  const double l1 = 2.0 * (n1p0 - n1p1 - n0n1 * (n0p1 - n0p0)) * denom;
+  return 0.5 * (p0 + p1) - 0.25 * (n0 * l0 + n1 * l1);
+}
+
+/// The lattice point of (o, q, n) spacing h at or below (floor) / nearest to (round) p.
+Vec3d lattice_floor(const Vec3d& o, const Vec3d& q, const Vec3d& n, const Vec3d& p, double h) {
+  const Vec3d t = cross(n, q), d = p - o;
+  return o + q * (std::floor(dot(q, d) / h) * h) + t * (std::floor(dot(t, d) / h) * h);
+}
+Vec3d lattice_round(const Vec3d& o, const Vec3d& q, const Vec3d& n, const Vec3d& p, double h) {
+  const Vec3d t = cross(n, q), d = p - o;
+  return o + q * (std::round(dot(q, d) / h) * h) + t * (std::round(dot(t, d) / h) * h);
+}
+
+/// The pair of lattice points of sample 0 and sample 1 near their middle point that lie closest
+/// together (the extrinsic 4-PoSy compatibility; a square lattice is invariant under quarter turns,
+/// so the axes need no matching).
+std::pair<Vec3d, Vec3d> compat_position(const Vec3d& p0, const Vec3d& n0, const Vec3d& q0, const Vec3d& o0,
+                                        const Vec3d& p1, const Vec3d& n1, const Vec3d& q1, const Vec3d& o1,
+                                        double h) {
+  const Vec3d t0 = cross(n0, q0), t1 = cross(n1, q1);
+  const Vec3d middle = middle_point(p0, n0, p1, n1);
+  const Vec3d a = lattice_floor(o0, q0, n0, middle, h), b = lattice_floor(o1, q1, n1, middle, h);
+  double best = std::numeric_limits<double>::infinity();
+  Vec3d ba = a, bb = b;
+  for (int i = 0; i < 4; ++i) {
+    const Vec3d ai = a + (q0 * double(i & 1) + t0 * double(i >> 1)) * h;
+    for (int j = 0; j < 4; ++j) {
+      const Vec3d bj = b + (q1 * double(j & 1) + t1 * double(j >> 1)) * h;
+      const double c = (ai - bj).sqrnorm();
+      if (c < best) best = c, ba = ai, bb = bj;
+    }
+  }
+  return {ba, bb};
+}
+
+/// The finest level: the vertices of M', the cross field's x direction as lattice axis, feature
+/// curves and corners of M' as constraints.
+Level finest_level(const TriMesh& Mp, const CrossField& field) {
+  const WorkingMeshProps P = WorkingMeshProps::get(Mp);
+  Level L;
+  const int nv = static_cast<int>(Mp.n_vertices());
+  L.p.resize(nv), L.n.resize(nv), L.q.resize(nv), L.area.assign(nv, 0.0);
+  L.ckind.assign(nv, 0), L.co.resize(nv), L.cq.assign(nv, Vec3d(0, 0, 0));
+  for (VertexHandle v : Mp.vertices()) {
+    const int i = v.idx();
+    L.p[i] = Mp.point(v);
+    Vec3d n = Mp.normal(v);
+    const Frame f = field.frame_at(P.loc(Mp, v));
+    if (!(n.norm() > 0.5)) n = f.n;
+    L.n[i] = n / n.norm();
+    L.q[i] = tangent_unit(f.x, L.n[i]);
+    L.co[i] = L.p[i];
+    const FeatureVertexKind kind = P.kind(Mp, v);
+    if (kind == kFeatureCorner) L.ckind[i] = 2;
+    if (kind != kOnFeatureCurve) continue;
+    std::vector<Vec3d> ends;
+    for (auto h : Mp.voh_range(v))
+      if (P.is_feature(Mp, Mp.edge_handle(h))) ends.push_back(Mp.point(Mp.to_vertex_handle(h)));
+    if (ends.size() == 2 && (ends[1] - ends[0]).norm() > 0) {
+      L.ckind[i] = 1;
+      L.cq[i] = (ends[1] - ends[0]).normalized();
+    } else {
+      L.ckind[i] = 2;
+    }
+  }
+  for (FaceHandle f : Mp.faces()) {
+    auto it = Mp.cfv_begin(f);
+    const VertexHandle a = *it, b = *++it, c = *++it;
+    const double A = 0.5 * cross(Mp.point(b) - Mp.point(a), Mp.point(c) - Mp.point(a)).norm() / 3.0;
+    L.area[a.idx()] += A, L.area[b.idx()] += A, L.area[c.idx()] += A;
+  }
+  L.begin.assign(nv + 1, 0);
+  for (VertexHandle v : Mp.vertices()) {
+    for (VertexHandle u : Mp.vv_range(v)) L.adj.push_back(u.idx()), L.weight.push_back(1.0);
+    L.begin[v.idx() + 1] = static_cast<int>(L.adj.size());
+  }
+  return L;
+}
+
+/// The 4-RoSy average of two lattice axes (b turned to the quarter turn closest to a).
+Vec3d average_axis(const Vec3d& a, double wa, const Vec3d& b, const Vec3d& nb, double wb, const Vec3d& n) {
+  const Vec3d tb = cross(nb, b);
+  const Vec3d cand[4] = {b, tb, -b, -tb};
+  int best = 0;
+  for (int k = 1; k < 4; ++k)
+    if (dot(a, cand[k]) > dot(a, cand[best])) best = k;
+  return tangent_unit(a * wa + cand[best] * wb, n);
+}
+
+/// Pairs neighbouring samples (greedy matching by normal agreement times area ratio, as Jakob et
+/// al.'s downsampling) into the next coarser level; fine.parent is set.
+Level coarsen(Level& fine) {
+  struct Entry {
+    int i, j;
+    double order;
+  };
+  std::vector<Entry> entries;
+  for (int i = 0; i < fine.size(); ++i)
+    for (int k = fine.begin[i]; k < fine.begin[i + 1]; ++k) {
+      const int j = fine.adj[k];
+      if (j <= i) continue;
+      const double ratio = fine.area[i] > fine.area[j] ? fine.area[i] / std::max(fine.area[j], 1e-300)
+                                                       : fine.area[j] / std::max(fine.area[i], 1e-300);
+      entries.push_back({i, j, dot(fine.n[i], fine.n[j]) * ratio});
+    }
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.order > b.order; });
+  fine.parent.assign(fine.size(), -1);
+  Level C;
+  auto add = [&](int i, int j) {
+    const int c = C.size();
+    const double wi = fine.area[i], wj = j >= 0 ? fine.area[j] : 0.0, w = std::max(wi + wj, 1e-300);
+    Vec3d p = fine.p[i] * wi, n = fine.n[i] * wi;
+    if (j >= 0) p += fine.p[j] * wj, n += fine.n[j] * wj;
+    p /= w;
+    n = n.norm() > 1e-300 ? Vec3d(n / n.norm()) : fine.n[i];
+    C.p.push_back(p), C.n.push_back(n), C.area.push_back(wi + wj);
+    C.q.push_back(j >= 0 ? average_axis(fine.q[i], wi, fine.q[j], fine.n[j], wj, n) : tangent_unit(fine.q[i], n));
+    int s = i;
+    if (j >= 0 && fine.ckind[j] > fine.ckind[i]) s = j;
+    C.ckind.push_back(fine.ckind[s]), C.co.push_back(fine.co[s]), C.cq.push_back(fine.cq[s]);
+    fine.parent[i] = c;
+    if (j >= 0) fine.parent[j] = c;
+  };
+  for (const Entry& e : entries)
+    if (fine.parent[e.i] < 0 && fine.parent[e.j] < 0) add(e.i, e.j);
+  for (int i = 0; i < fine.size(); ++i)
+    if (fine.parent[i] < 0) add(i, -1);
+  std::vector<std::map<int, double>> links(C.size());
+  for (int i = 0; i < fine.size(); ++i)
+    for (int k = fine.begin[i]; k < fine.begin[i + 1]; ++k) {
+      const int a = fine.parent[i], b = fine.parent[fine.adj[k]];
+      if (a != b) links[a][b] += fine.weight[k];
+    }
+  C.begin.assign(C.size() + 1, 0);
+  for (int c = 0; c < C.size(); ++c) {
+    for (const auto& [b, w] : links[c]) C.adj.push_back(b), C.weight.push_back(w);
+    C.begin[c + 1] = static_cast<int>(C.adj.size());
+  }
+  return C;
+}
+
+/// Gauss-Seidel sweeps of the position field on one level.
+void smooth_positions(Level& L, double h, int sweeps) {
+  for (int s = 0; s < sweeps; ++s)
+    for (int i = 0; i < L.size(); ++i) {
+      const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i];
+      Vec3d sum = L.o[i];
+      double wsum = 0.0;
+      for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) {
+        const int j = L.adj[k];
+        const double w = L.weight[k];
+        const auto [a, b] = compat_position(pi, ni, qi, sum, L.p[j], L.n[j], L.q[j], L.o[j], h);
+        sum = (a * wsum + b * w) / (wsum + w);
+        wsum += w;
+        sum -= dot(ni, sum - pi) * ni;
+      }
+      if (L.ckind[i] == 1) {
+        Vec3d d = L.co[i] - sum;
+        d -= dot(L.cq[i], d) * L.cq[i];
+        sum += d;
+        sum -= dot(ni, sum - pi) * ni;
+      } else if (L.ckind[i] == 2) {
+        sum = L.co[i];
+      }
+      if (wsum > 0) L.o[i] = lattice_round(sum, qi, ni, pi, h);
+    }
+}
+
+}  // namespace
+
+std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, const LatticeOptions& options,
+                                  int* levels) {
+  const double h = options.spacing_length;
+  if (!(h > 0)) throw UsageError("lattice spacing must be > 0");
+  std::vector<Level> H;
+  H.push_back(finest_level(Mp, field));
+  while (H.back().size() > options.coarsest_vertices) {
+    Level c = coarsen(H.back());
+    if (c.size() > 0.9 * H.back().size()) break;
+    H.push_back(std::move(c));
+  }
+  if (levels) *levels = static_cast<int>(H.size());
+  // Coarsest level: start at the samples themselves; then smooth and prolong level by level.
+  H.back().o = H.back().p;
+  for (int l = static_cast<int>(H.size()) - 1; l >= 0; --l) {
+    Level& L = H[l];
+    if (l + 1 < static_cast<int>(H.size())) {
+      const Level& C = H[l + 1];
+      L.o.resize(L.size());
+      for (int i = 0; i < L.size(); ++i) {
+        Vec3d o = C.o[L.parent[i]];
+        o -= dot(L.n[i], o - L.p[i]) * L.n[i];
+        L.o[i] = lattice_round(o, L.q[i], L.n[i], L.p[i], h);
+      }
+    }
+    smooth_positions(L, h, options.iterations_per_level);
+  }
+  return std::move(H.front().o);
+}
+
+namespace {
+
+/// Collapses the edges of M' whose two ends have the same lattice point (closer than half a
+/// spacing), closest pairs first, until no such edge can be collapsed.
+void collapse_shared_points(TriMesh& Mp, const WorkingMeshProps& P, const ReferenceSurface& ref, const std::vector<Vec3d>& o,
+                            const LatticeOptions& options, LatticeStats& S) {
+  const double h = options.spacing_length;
+  CollapseOptions co;
+  co.max_normal_angle_deg = options.max_normal_angle_deg;
+  co.max_surface_distance_length = options.max_surface_distance_length;
+  co.surface = &ref;
+  for (int pass = 0; pass < options.collapse_passes; ++pass) {
+    std::vector<std::pair<double, int>> cand;
+    for (EdgeHandle e : Mp.edges()) {
+      if (Mp.status(e).deleted()) continue;
+      const HalfedgeHandle hh = Mp.halfedge_handle(e, 0);
+      const int a = Mp.from_vertex_handle(hh).idx(), b = Mp.to_vertex_handle(hh).idx();
+      const double d = (o[a] - o[b]).norm();
+      // Two sides of a part thinner than h share lattice points too: not across a fold.
+      const double cosn = dot(Mp.normal(VertexHandle(a)), Mp.normal(VertexHandle(b)));
+      if (d < 0.5 * h && cosn > options.min_normal_cos) cand.push_back({d + 1e-9 * (Mp.point(VertexHandle(a)) - Mp.point(VertexHandle(b))).norm(), e.idx()});
+    }
+    std::stable_sort(cand.begin(), cand.end());
+    int done = 0;
+    for (const auto& [d, ei] : cand) {
+      const EdgeHandle e(ei);
+      if (Mp.status(e).deleted()) continue;
+      if (collapse_edge(Mp, P, e, co).is_valid()) ++done;
+    }
+    S.collapses += done;
+    S.shared_left = static_cast<int>(cand.size()) - done;
+    if (done == 0) break;
+  }
+}
+
+}  // namespace
+
+LatticeStats snap_to_lattice(TriMesh& Mp, const CrossField& field, const ReferenceSurface& ref,
+                             const LatticeOptions& options) {
+  LatticeStats S;
+  S.spacing_length = options.spacing_length;
+  auto t0 = std::chrono::steady_clock::now();
+  const WorkingMeshProps P = WorkingMeshProps::get(Mp);
+  S.vertices_before = static_cast<int>(Mp.n_vertices());
+  const std::vector<Vec3d> o = position_field(Mp, field, options, &S.levels);
+  S.seconds_field = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  collapse_shared_points(Mp, P, ref, o, options, S);
+  RelaxOptions ro;
+  ro.max_normal_angle_deg = options.max_normal_angle_deg;
+  ro.max_surface_distance_length = options.max_surface_distance_length;
+  for (int pass = 0; pass < 2; ++pass)
+    for (VertexHandle v : Mp.vertices()) {
+      if (Mp.status(v).deleted() || (Mp.point(v) - o[v.idx()]).norm() < 1e-12 * options.spacing_length) continue;
+      if (move_vertex(Mp, P, v, o[v.idx()], ref, ro) && pass == 0) ++S.moved;
+    }
+  Mp.garbage_collection();
+  S.vertices_after = static_cast<int>(Mp.n_vertices());
+  S.seconds_collapse = seconds_since(t0);
+  return S;
+}
+
+}  // namespace qc
