@@ -244,7 +244,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
         L.o[i] = lattice_round(o, L.q[i], L.n[i], L.p[i], h);
       }
     }
-    smooth_positions(L, h, options.iterations_per_level);
+    smooth_positions(L, h, l < 2 ? options.fine_iterations : options.iterations_per_level);
   }
   return std::move(H.front().o);
 }
@@ -252,34 +252,51 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
 namespace {
 
 /// Collapses the edges of M' whose two ends have the same lattice point (closer than half a
-/// spacing), closest pairs first, until no such edge can be collapsed.
-void collapse_shared_points(TriMesh& Mp, const WorkingMeshProps& P, const ReferenceSurface& ref, const std::vector<Vec3d>& o,
-                            const LatticeOptions& options, LatticeStats& S) {
+/// spacing), closest pairs first, until no such edge can be collapsed. Two sides of a part
+/// thinner than h share lattice points too: a collapse must keep every normal of the merged
+/// vertices (those of M' before snapping) within acos(min_normal_cos) of every other.
+void collapse_shared_points(TriMesh& Mp, const WorkingMeshProps& P, const ReferenceSurface& ref,
+                            const std::vector<Vec3d>& o, const LatticeOptions& options, LatticeStats& S) {
   const double h = options.spacing_length;
   CollapseOptions co;
   co.max_normal_angle_deg = options.max_normal_angle_deg;
   co.max_surface_distance_length = options.max_surface_distance_length;
   co.surface = &ref;
+  std::vector<Vec3d> n0(Mp.n_vertices());
+  std::vector<std::vector<int>> members(Mp.n_vertices());
+  for (VertexHandle v : Mp.vertices()) n0[v.idx()] = Mp.normal(v), members[v.idx()] = {v.idx()};
+  auto cone_ok = [&](int a, int b) {
+    for (int m : members[a])
+      for (int k : members[b])
+        if (dot(n0[m], n0[k]) <= options.min_normal_cos) return false;
+    return true;
+  };
   for (int pass = 0; pass < options.collapse_passes; ++pass) {
     std::vector<std::pair<double, int>> cand;
     for (EdgeHandle e : Mp.edges()) {
       if (Mp.status(e).deleted()) continue;
       const HalfedgeHandle hh = Mp.halfedge_handle(e, 0);
-      const int a = Mp.from_vertex_handle(hh).idx(), b = Mp.to_vertex_handle(hh).idx();
-      const double d = (o[a] - o[b]).norm();
-      // Two sides of a part thinner than h share lattice points too: not across a fold.
-      const double cosn = dot(Mp.normal(VertexHandle(a)), Mp.normal(VertexHandle(b)));
-      if (d < 0.5 * h && cosn > options.min_normal_cos) cand.push_back({d + 1e-9 * (Mp.point(VertexHandle(a)) - Mp.point(VertexHandle(b))).norm(), e.idx()});
+      const VertexHandle a = Mp.from_vertex_handle(hh), b = Mp.to_vertex_handle(hh);
+      const double d = (o[a.idx()] - o[b.idx()]).norm();
+      if (d < 0.5 * h) cand.push_back({d + 1e-9 * (Mp.point(a) - Mp.point(b)).norm(), e.idx()});
     }
     std::stable_sort(cand.begin(), cand.end());
-    int done = 0;
+    int done = 0, left = 0;
     for (const auto& [d, ei] : cand) {
       const EdgeHandle e(ei);
       if (Mp.status(e).deleted()) continue;
-      if (collapse_edge(Mp, P, e, co).is_valid()) ++done;
+      const HalfedgeHandle hh = Mp.halfedge_handle(e, 0);
+      const int a = Mp.from_vertex_handle(hh).idx(), b = Mp.to_vertex_handle(hh).idx();
+      if (!cone_ok(a, b)) { ++left; continue; }
+      const VertexHandle s = collapse_edge(Mp, P, e, co);
+      if (!s.is_valid()) { ++left; continue; }
+      const int gone = s.idx() == a ? b : a;
+      members[s.idx()].insert(members[s.idx()].end(), members[gone].begin(), members[gone].end());
+      members[gone].clear();
+      ++done;
     }
     S.collapses += done;
-    S.shared_left = static_cast<int>(cand.size()) - done;
+    S.shared_left = left;
     if (done == 0) break;
   }
 }

@@ -28,8 +28,10 @@ namespace qc {
 struct LatticeOptions {
   /// Lattice spacing h (model units, > 0): the target edge length of the cage.
   double spacing_length = 0.0;
-  /// Gauss-Seidel sweeps per hierarchy level.
+  /// Gauss-Seidel sweeps per hierarchy level, and on the two finest levels (the coarse levels
+  /// settle the lattice's translations; the fine ones only refine it locally).
   int iterations_per_level = 20;
+  int fine_iterations = 20;
   /// The hierarchy stops when a level has fewer vertices than this.
   int coarsest_vertices = 64;
   /// Collapse passes over the edges whose ends share a lattice point.

@@ -124,7 +124,7 @@ namespace {
 /// stage's own resolution) would exceed RemeshOptions::max_faces (roughly 2 KB per output face).
 void refuse_beyond_max_faces(const TriMesh& M, const RemeshOptions& o) {
   if (o.max_faces <= 0) return;
-  const double faces_per_vertex = o.faces_per_isotropic_vertex;
+  const double faces_per_vertex = o.lattice ? o.faces_per_lattice_vertex : o.faces_per_isotropic_vertex;
   // Estimated output faces: the target, or the isotropic stage's own resolution.
   const double faces = o.target_faces > 0 ? double(o.target_faces)
                        : o.isotropic.target_vertices > 0
@@ -195,7 +195,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
-  const double faces_per_vertex = o.faces_per_isotropic_vertex;
+  const double faces_per_vertex = o.lattice ? o.faces_per_lattice_vertex : o.faces_per_isotropic_vertex;
   refuse_beyond_max_faces(M, o);
   RemeshResult R;
   Clock clock, total;
@@ -256,6 +256,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
           std::max({iso.max_surface_distance_rel_diag * ref.diagonal(), iso.max_surface_distance_rel_edge * lo.spacing_length,
                     3.0 * I.stats.surface_noise});
       if (std::getenv("QC_LAT_IT")) lo.iterations_per_level = std::atoi(std::getenv("QC_LAT_IT"));
+      if (std::getenv("QC_LAT_FIT")) lo.fine_iterations = std::atoi(std::getenv("QC_LAT_FIT"));
       if (std::getenv("QC_LAT_COS")) lo.min_normal_cos = std::atof(std::getenv("QC_LAT_COS"));
       R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
       R.lattice_snapped = true;

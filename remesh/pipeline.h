@@ -57,6 +57,9 @@ inline constexpr double kPureQuadFacesPerFace = 4.05;
 /// "Face-count control", has the figures per mesh.
 inline constexpr double kFacesPerIsotropicVertexPost = 1.3;
 inline constexpr double kFacesPerIsotropicVertexNoPost = 0.8;
+/// ... and per lattice vertex under lattice snapping (fewer T-vertices to extend: 1.04-1.15 at
+/// 1000-2500 faces, 1.12-1.28 at Table-1 sizes on the shared meshes).
+inline constexpr double kFacesPerLatticeVertex = 1.15;
 
 /// Options of remesh(). A default-constructed RemeshOptions is remesh_preset(PostMode::Full).
 struct RemeshOptions {
@@ -84,6 +87,8 @@ struct RemeshOptions {
   /// lattice of a position field (h from the isotropic vertex count: one lattice point per
   /// isotropic vertex).
   bool lattice = false;
+  /// Output faces per lattice vertex (> 0): faces_per_isotropic_vertex under lattice snapping.
+  double faces_per_lattice_vertex = kFacesPerLatticeVertex;
   double lattice_fine_factor = 2.0;
   LatticeOptions lattice_options;
   /// §3.4. Pass 3 (T-quad absorption of leftover triangles) is off with post-processing: its
