@@ -18,7 +18,7 @@ using OpenMesh::dot;
 
 /// One level of the hierarchy: a graph of surface samples (Jakob et al. 2015, §5).
 struct Level {
-  std::vector<Vec3d> p, n, q;  // position, unit normal, unit lattice axis (tangent)
+  std::vector<Vec3d> p, n, q, t;  // position, unit normal, unit lattice axes q and t = n x q
   std::vector<double> area;
   std::vector<int> begin, adj;  // CSR adjacency
   std::vector<double> weight;
@@ -52,36 +52,34 @@ Vec3d middle_point(const Vec3d& p0, const Vec3d& n0, const Vec3d& p1, const Vec3
   return 0.5 * (p0 + p1) - 0.25 * (n0 * l0 + n1 * l1);
 }
 
-/// The lattice point of (o, q, n) spacing h at or below (floor) / nearest to (round) p.
-Vec3d lattice_floor(const Vec3d& o, const Vec3d& q, const Vec3d& n, const Vec3d& p, double h) {
-  const Vec3d t = cross(n, q), d = p - o;
-  return o + q * (std::floor(dot(q, d) / h) * h) + t * (std::floor(dot(t, d) / h) * h);
-}
-Vec3d lattice_round(const Vec3d& o, const Vec3d& q, const Vec3d& n, const Vec3d& p, double h) {
-  const Vec3d t = cross(n, q), d = p - o;
-  return o + q * (std::round(dot(q, d) / h) * h) + t * (std::round(dot(t, d) / h) * h);
+/// The lattice point of (o, q, t) spacing h nearest to p (t = n x q).
+Vec3d lattice_round(const Vec3d& o, const Vec3d& q, const Vec3d& t, const Vec3d& p, double h, double inv_h) {
+  const Vec3d d = p - o;
+  return o + q * (std::round(dot(q, d) * inv_h) * h) + t * (std::round(dot(t, d) * inv_h) * h);
 }
 
 /// The pair of lattice points of sample 0 and sample 1 near their middle point that lie closest
-/// together (the extrinsic 4-PoSy compatibility; a square lattice is invariant under quarter turns,
+/// together (the extrinsic 4-PoSy compatibility: the lattice cells of both containing the middle
+/// point, the best of their 4 x 4 corners; a square lattice is invariant under quarter turns,
 /// so the axes need no matching).
-std::pair<Vec3d, Vec3d> compat_position(const Vec3d& p0, const Vec3d& n0, const Vec3d& q0, const Vec3d& o0,
-                                        const Vec3d& p1, const Vec3d& n1, const Vec3d& q1, const Vec3d& o1,
-                                        double h) {
-  const Vec3d t0 = cross(n0, q0), t1 = cross(n1, q1);
+std::pair<Vec3d, Vec3d> compat_position(const Vec3d& p0, const Vec3d& n0, const Vec3d& q0, const Vec3d& t0,
+                                        const Vec3d& o0, const Vec3d& p1, const Vec3d& n1, const Vec3d& q1,
+                                        const Vec3d& t1, const Vec3d& o1, double h, double inv_h) {
   const Vec3d middle = middle_point(p0, n0, p1, n1);
-  const Vec3d a = lattice_floor(o0, q0, n0, middle, h), b = lattice_floor(o1, q1, n1, middle, h);
+  const Vec3d d0 = middle - o0, d1 = middle - o1;
+  const Vec3d a = o0 + q0 * (std::floor(dot(q0, d0) * inv_h) * h) + t0 * (std::floor(dot(t0, d0) * inv_h) * h);
+  const Vec3d b = o1 + q1 * (std::floor(dot(q1, d1) * inv_h) * h) + t1 * (std::floor(dot(t1, d1) * inv_h) * h);
+  const Vec3d qa = q0 * h, ta = t0 * h, qb = q1 * h, tb = t1 * h;
+  const Vec3d A[4] = {a, a + qa, a + ta, a + qa + ta};
+  const Vec3d B[4] = {b, b + qb, b + tb, b + qb + tb};
   double best = std::numeric_limits<double>::infinity();
-  Vec3d ba = a, bb = b;
-  for (int i = 0; i < 4; ++i) {
-    const Vec3d ai = a + (q0 * double(i & 1) + t0 * double(i >> 1)) * h;
+  int bi = 0, bj = 0;
+  for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
-      const Vec3d bj = b + (q1 * double(j & 1) + t1 * double(j >> 1)) * h;
-      const double c = (ai - bj).sqrnorm();
-      if (c < best) best = c, ba = ai, bb = bj;
+      const double c = (A[i] - B[j]).sqrnorm();
+      if (c < best) best = c, bi = i, bj = j;
     }
-  }
-  return {ba, bb};
+  return {A[bi], B[bj]};
 }
 
 /// The finest level: the vertices of M', the cross field's x direction as lattice axis, feature
@@ -192,15 +190,18 @@ Level coarsen(Level& fine) {
 
 /// Gauss-Seidel sweeps of the position field on one level.
 void smooth_positions(Level& L, double h, int sweeps) {
+  const double inv_h = 1.0 / h;
+  L.t.resize(L.size());
+  for (int i = 0; i < L.size(); ++i) L.t[i] = cross(L.n[i], L.q[i]);
   for (int s = 0; s < sweeps; ++s)
     for (int i = 0; i < L.size(); ++i) {
-      const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i];
+      const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i], &ti = L.t[i];
       Vec3d sum = L.o[i];
       double wsum = 0.0;
       for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) {
         const int j = L.adj[k];
         const double w = L.weight[k];
-        const auto [a, b] = compat_position(pi, ni, qi, sum, L.p[j], L.n[j], L.q[j], L.o[j], h);
+        const auto [a, b] = compat_position(pi, ni, qi, ti, sum, L.p[j], L.n[j], L.q[j], L.t[j], L.o[j], h, inv_h);
         sum = (a * wsum + b * w) / (wsum + w);
         wsum += w;
         sum -= dot(ni, sum - pi) * ni;
@@ -213,7 +214,7 @@ void smooth_positions(Level& L, double h, int sweeps) {
       } else if (L.ckind[i] == 2) {
         sum = L.co[i];
       }
-      if (wsum > 0) L.o[i] = lattice_round(sum, qi, ni, pi, h);
+      if (wsum > 0) L.o[i] = lattice_round(sum, qi, ti, pi, h, inv_h);
     }
 }
 
@@ -241,7 +242,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
       for (int i = 0; i < L.size(); ++i) {
         Vec3d o = C.o[L.parent[i]];
         o -= dot(L.n[i], o - L.p[i]) * L.n[i];
-        L.o[i] = lattice_round(o, L.q[i], L.n[i], L.p[i], h);
+        L.o[i] = lattice_round(o, L.q[i], cross(L.n[i], L.q[i]), L.p[i], h, 1.0 / h);
       }
     }
     smooth_positions(L, h, l < 2 ? options.fine_iterations : options.iterations_per_level);

@@ -31,7 +31,7 @@ struct LatticeOptions {
   /// Gauss-Seidel sweeps per hierarchy level, and on the two finest levels (the coarse levels
   /// settle the lattice's translations; the fine ones only refine it locally).
   int iterations_per_level = 20;
-  int fine_iterations = 20;
+  int fine_iterations = 10;
   /// The hierarchy stops when a level has fewer vertices than this.
   int coarsest_vertices = 64;
   /// Collapse passes over the edges whose ends share a lattice point.
@@ -41,8 +41,10 @@ struct LatticeOptions {
   /// Fidelity limit of the collapses and moves (CollapseOptions::max_surface_distance_length,
   /// model units; inf = none).
   double max_surface_distance_length = std::numeric_limits<double>::infinity();
-  /// Ends of a collapsed edge have normals closer than this (cosine).
-  double min_normal_cos = 0.5;
+  /// Every two vertices merged onto one lattice point have normals closer than this (cosine of
+  /// the angle, ~100°): the two sides of a part thinner than h share lattice points too, and a
+  /// cell on a crease or a tight fold legitimately spans normals 90° apart.
+  double min_normal_cos = -0.2;
 };
 
 struct LatticeStats {

@@ -158,6 +158,20 @@ int lattice_fine_vertices(int lattice_vertices, double factor) {
   return std::max(4, static_cast<int>(std::lround(lattice_vertices * factor * factor * 2.0 / std::sqrt(3.0))));
 }
 
+/// The isotropic stage's options for the fine M' of lattice snapping: lattice_fine_factor times
+/// shorter edges than the lattice spacing, and a short schedule (lattice_isotropic_iterations, no
+/// correction rounds, one final iteration, 10% count tolerance): the fine mesh only samples the
+/// surface evenly for the position field; the lattice sets the cage's vertices.
+IsotropicOptions lattice_isotropic_options(const IsotropicOptions& iso, const RemeshOptions& o) {
+  IsotropicOptions fine = iso;
+  fine.target_vertices = lattice_fine_vertices(iso.target_vertices, o.lattice_fine_factor);
+  fine.iterations = o.lattice_isotropic_iterations;
+  fine.correction_rounds = 0;
+  fine.final_iterations = 1;
+  fine.tolerance = std::max(fine.tolerance, 0.1);
+  return fine;
+}
+
 /// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
 /// the cage's edges on the cross field and running on the pipeline's threads (relaxation.h).
 PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& field) {
@@ -235,6 +249,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   AlignmentOptions align = o.alignment;
   align.threads = o.threads;
+  if (o.lattice) align.iterations = o.lattice_alignment_iterations;
 
   TriMesh Mp;
   QuadExtractionResult Q;
@@ -243,21 +258,12 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.isotropic_target = iso.target_vertices;
     // §3.2 isotropic, curvature adaptive M'.
     IsotropicOptions iso_run = iso;
-    if (o.lattice) iso_run.target_vertices = lattice_fine_vertices(iso.target_vertices, std::getenv("QC_LAT_FINE") ? std::atof(std::getenv("QC_LAT_FINE")) : o.lattice_fine_factor);
-    if (o.lattice && std::getenv("QC_LAT_ISOIT")) iso_run.iterations = std::atoi(std::getenv("QC_LAT_ISOIT"));
+    if (o.lattice) iso_run = lattice_isotropic_options(iso, o);
     IsotropicResult I = isotropic_remesh(ref, iso_run, progress);
     R.isotropic = I.stats;
     if (o.lattice) {
       LatticeOptions lo = o.lattice_options;
       lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
-      // The isotropic stage's own fidelity limit at the lattice spacing (isotropic_remesh.h).
-      if (std::getenv("QC_LAT_FID"))
-      lo.max_surface_distance_length = std::atof(std::getenv("QC_LAT_FID")) * 
-          std::max({iso.max_surface_distance_rel_diag * ref.diagonal(), iso.max_surface_distance_rel_edge * lo.spacing_length,
-                    3.0 * I.stats.surface_noise});
-      if (std::getenv("QC_LAT_IT")) lo.iterations_per_level = std::atoi(std::getenv("QC_LAT_IT"));
-      if (std::getenv("QC_LAT_FIT")) lo.fine_iterations = std::atoi(std::getenv("QC_LAT_FIT"));
-      if (std::getenv("QC_LAT_COS")) lo.min_normal_cos = std::atof(std::getenv("QC_LAT_COS"));
       R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
       R.lattice_snapped = true;
       R.isotropic.vertices = R.lattice.vertices_after;

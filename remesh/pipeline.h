@@ -82,14 +82,18 @@ struct RemeshOptions {
   CrossFieldOptions field;          // §3.1 (guides for --guide)
   IsotropicOptions isotropic;       // §3.2 (omega for --omega)
   AlignmentOptions alignment;       // §3.3, §4 (iterations for --iterations)
-  /// Lattice snapping (remesh/lattice_snap.h) between the isotropic stage and the alignment: M'
-  /// is made lattice_fine_factor times finer than the lattice spacing h and collapsed onto the
-  /// lattice of a position field (h from the isotropic vertex count: one lattice point per
-  /// isotropic vertex).
-  bool lattice = false;
+  /// Lattice snapping (remesh/lattice_snap.h, docs/lattice.md; --no-lattice turns it off):
+  /// between the isotropic stage and the alignment, M' is made lattice_fine_factor times finer
+  /// than the lattice spacing h and collapsed onto the lattice of a position field (h from the
+  /// isotropic vertex count: one lattice point per isotropic vertex, A = V h^2). The isotropic
+  /// stage then runs a short schedule (lattice_isotropic_iterations) and the alignment
+  /// lattice_alignment_iterations: the lattice already follows the field.
+  bool lattice = true;
+  double lattice_fine_factor = 2.0;
+  int lattice_isotropic_iterations = 4;
+  int lattice_alignment_iterations = 10;
   /// Output faces per lattice vertex (> 0): faces_per_isotropic_vertex under lattice snapping.
   double faces_per_lattice_vertex = kFacesPerLatticeVertex;
-  double lattice_fine_factor = 2.0;
   LatticeOptions lattice_options;
   /// §3.4. Pass 3 (T-quad absorption of leftover triangles) is off with post-processing: its
   /// merging and T-vertex extension (§3.4.1, §3.4.2) treat those triangles better.

@@ -38,8 +38,9 @@ int run(const Args& args) {
   o.target_faces = static_cast<int>(args.get_int("target-faces", 0, 0, 100000000));
   o.isotropic.omega_rel_diag = args.get_double("omega", o.isotropic.omega_rel_diag, 0.0, 10.0);
   o.alignment.iterations = static_cast<int>(args.get_int("iterations", o.alignment.iterations, 0, 100000));
+  if (args.has("iterations")) o.lattice_alignment_iterations = o.alignment.iterations;
   o.pure_quad = args.flag("pure-quad");
-  o.lattice = args.flag("lattice");
+  o.lattice = !args.flag("no-lattice");
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   if (args.has("feature-scale")) o.isotropic.feature_scale_rel_edge = args.get_double("feature-scale", 1.0, 0.0, 100.0);
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
@@ -103,9 +104,9 @@ CommandRegistrar reg(
       {"target-faces", "N", "approximate number of output faces (0 = from the isotropic stage)", "0"},
       {"omega", "W", "feature sensitivity of Eq. 1, fraction of the bounding-box diagonal", "0"},
       {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
-      {"iterations", "K", "alignment iterations (§4.3 schedule)", "50, 70 with --no-post"},
+      {"iterations", "K", "alignment iterations (§4.3 schedule)", "10 after lattice snapping, else 50 (70 with --no-post)"},
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
-      {"lattice", "", "snap the isotropic mesh onto the lattice of a position field before the alignment (remesh/lattice_snap.h)", ""},
+      {"no-lattice", "", "no lattice snapping: the isotropic mesh at the cage's resolution goes to the alignment as in the paper (docs/lattice.md)", ""},
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},
       {"report", "R.json", "write per-stage statistics and timings as JSON", ""},
       {"fit-limit", "", "last stage: fit the cage so that its Catmull-Clark limit surface approximates IN (docs/fitting.md)", "on for .glb/.gltf"},
