@@ -113,6 +113,7 @@ RemeshOptions remesh_preset(PostMode mode) {
     o.faces_per_isotropic_vertex = kFacesPerIsotropicVertexNoPost;
     o.field.weak_anisotropy_exponent = 0.3;
     o.alignment.iterations = 70;
+    o.lattice_alignment_iterations = 70;
     o.extraction.absorb_max_corner_dev_deg = QuadExtractionOptions{}.absorb_max_corner_dev_deg;
   }
   return o;
@@ -170,6 +171,24 @@ IsotropicOptions lattice_isotropic_options(const IsotropicOptions& iso, const Re
   fine.final_iterations = 1;
   fine.tolerance = std::max(fine.tolerance, 0.1);
   return fine;
+}
+
+/// M' for the alignment: §3.2 isotropic, and with RemeshOptions::lattice a fine M' snapped onto
+/// the lattice of a position field (lattice_snap.h), in Morton order for the alignment's
+/// neighbourhood reads (spatial_order.h). R.isotropic (its vertex count the lattice's) and
+/// R.lattice are set.
+TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const IsotropicOptions& iso,
+                      const RemeshOptions& o, Progress* progress) {
+  IsotropicResult I = isotropic_remesh(ref, o.lattice ? lattice_isotropic_options(iso, o) : iso, progress);
+  R.isotropic = I.stats;
+  if (o.lattice) {
+    LatticeOptions lo = o.lattice_options;
+    lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
+    R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
+    R.lattice_snapped = true;
+    R.isotropic.vertices = R.lattice.vertices_after;
+  }
+  return spatially_ordered(I.mesh);
 }
 
 /// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
@@ -257,19 +276,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     R.runs = run + 1;
     R.isotropic_target = iso.target_vertices;
     // §3.2 isotropic, curvature adaptive M'.
-    IsotropicOptions iso_run = iso;
-    if (o.lattice) iso_run = lattice_isotropic_options(iso, o);
-    IsotropicResult I = isotropic_remesh(ref, iso_run, progress);
-    R.isotropic = I.stats;
-    if (o.lattice) {
-      LatticeOptions lo = o.lattice_options;
-      lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
-      R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
-      R.lattice_snapped = true;
-      R.isotropic.vertices = R.lattice.vertices_after;
-    }
-    // Morton order for the alignment's neighbourhood reads (spatial_order.h); timed with it.
-    Mp = spatially_ordered(I.mesh);
+    Mp = starting_mesh(R, ref, field, iso, o, progress);
     add_time(R, "isotropic", clock.lap());
 
     // §3.3 + §4 incremental alignment.

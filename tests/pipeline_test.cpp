@@ -134,11 +134,12 @@ TEST(Pipeline, TorusNoPost) {
   const auto runs = remesh_no_post_seeds(
       [](std::uint64_t seed) { return make_torus(2.0, 0.7, shape_options(seed)); },
       2, "torus");
-  // At 70 iterations: 97.42% / 3.13° (seeds: 97.42 / 3.13, 96.77 / 3.32, 98.07 / 2.94; plain
-  // quad share 0.848, 0.869, 0.855); 50 iterations: 97.52% / 3.36°.
-  expect_no_post_targets(runs, "torus", {.mean_error_deg = 3.4, .seed_with_t = 96.0, .seed_error_deg = 3.6, .seed_quad_share = 0.80});
+  // After lattice snapping, 70 iterations: mean 99.71% / 1.39° (plain quad share above 0.9, 18-22
+  // leftover triangles absorbed into T-quads by extraction pass 3). With --no-lattice: 97.42% /
+  // 3.13°.
+  expect_no_post_targets(runs, "torus", {.mean_error_deg = 2.0, .seed_with_t = 99.0, .seed_error_deg = 2.0, .seed_quad_share = 0.88});
   for (const NoPostRun& r : runs) {
-    EXPECT_GT(r.absorbed, 20);
+    EXPECT_GT(r.absorbed, 10);
     EXPECT_NEAR(r.q.faces, 900, 0.35 * 900);
     EXPECT_EQ(r.iterations, 70u);  // remesh_preset(PostMode::None)
   }
@@ -189,9 +190,10 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   EXPECT_TRUE(automatic.noisy_input);
   EXPECT_FALSE(bare.noisy_input);
   // The report's scale: the test ran at one target edge h (about sqrt(2 A / (sqrt(3) V)) for the
-  // 900 / 1.3 vertices of the torus' area 4 pi^2 R r), the curvature radius is 3 input edges.
+  // 900 / 1.15 lattice vertices of the torus' area 4 pi^2 R r), the curvature radius is 3 input
+  // edges.
   const double area = 4 * kPi * kPi * 1.0 * 0.4;
-  const double h = std::sqrt(2 * area / (std::sqrt(3.0) * std::lround(900 / 1.3)));
+  const double h = std::sqrt(2 * area / (std::sqrt(3.0) * std::lround(900 / kFacesPerLatticeVertex)));
   EXPECT_NEAR(automatic.target_edge_length, h, 0.03 * h);
   EXPECT_DOUBLE_EQ(automatic.feature_scale_length, automatic.target_edge_length);
   EXPECT_GT(automatic.features_rejected_at_scale, 100);
@@ -205,8 +207,8 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   EXPECT_GT(bare.features, 100);
   EXPECT_LE(automatic.features, 2);
   EXPECT_NEAR(qa.faces, 900, 0.05 * 900);
-  EXPECT_GT(geo_a, 97.5);  // 98.6% (two-triangle test: 92.1%)
-  EXPECT_LT(qa.mean_error_deg, 3.5);  // 2.83° (two-triangle test: 7.82°)
+  EXPECT_GT(geo_a, 99.0);  // 100% (two-triangle test: 89.1%)
+  EXPECT_LT(qa.mean_error_deg, 2.5);  // 1.52° (two-triangle test: 7.43°)
 
   so.normal_noise = 0.0;
   RemeshOptions co;

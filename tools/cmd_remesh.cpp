@@ -104,7 +104,7 @@ CommandRegistrar reg(
       {"target-faces", "N", "approximate number of output faces (0 = from the isotropic stage)", "0"},
       {"omega", "W", "feature sensitivity of Eq. 1, fraction of the bounding-box diagonal", "0"},
       {"guide", "FILE", "key vectors 'x y z dx dy dz' replacing the principal directions", ""},
-      {"iterations", "K", "alignment iterations (§4.3 schedule)", "10 after lattice snapping, else 50 (70 with --no-post)"},
+      {"iterations", "K", "alignment iterations (§4.3 schedule)", "10 after lattice snapping, 50 with --no-lattice; 70 with --no-post"},
       {"no-post", "", "skip post-processing (§3.4.1, §3.4.2)", ""},
       {"no-lattice", "", "no lattice snapping: the isotropic mesh at the cage's resolution goes to the alignment as in the paper (docs/lattice.md)", ""},
       {"pure-quad", "", "split every face into quads at the end (one Catmull-Clark topology step; --target-faces counts the quads)", ""},

@@ -59,21 +59,21 @@ void run_case(const Case& c) {
   EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);
 }
 
-// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1549 faces
-// 88.2% / 96.97% / 4.57° / 0.98° / 0.754%, rockerarm 1538 faces 88.8% / 96.94% / 4.00° / 0.69° /
-// 0.860%, kitten 1024 faces 85.6% / 96.48% / 6.12° / 0.99° / 0.973%, elephant 1544 faces
-// 83.5% / 95.34% / 6.60° / 1.75° / 0.947%; no flipped faces.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 87.0, 96.0, 5.0, 1.1, 0.83}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 87.5, 96.0, 4.4, 0.8, 0.95}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 84.5, 95.5, 6.6, 1.1, 1.07}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 82.5, 94.3, 7.1, 1.95, 1.05}); }
+// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1533 faces
+// 92.3% / 98.37% / 3.44° / 0.74° / 0.984%, rockerarm 1535 faces 92.6% / 98.96% / 3.23° / 0.52° /
+// 0.959%, kitten 1018 faces 87.4% / 97.64% / 4.98° / 0.56° / 1.055%, elephant 1531 faces
+// 87.5% / 95.56% / 5.40° / 1.18° / 1.314% (its tail, thinner than a lattice cell, is cut off);
+// no flipped faces.
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 91.0, 97.5, 3.9, 0.85, 1.05}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 91.5, 98.0, 3.7, 0.62, 1.02}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 86.0, 96.8, 5.4, 0.66, 1.12}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 94.8, 5.9, 1.3, 1.40}); }
 
 // RemeshPaperSize: the targets at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
 // quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
 // of the diagonal (200k samples, as `quadcage stats`), manifold, no flipped faces, faces ±5%.
-// Results (incl. T / angle / Hausdorff): elephant 99.70 / 2.86° / 0.420%, fertility
-// 99.71 / 2.32° / 0.342%, rockerarm 99.71 / 2.58° / 0.382%, kitten 99.47 / 3.49° / 0.377%, hand
-// 99.95 / 1.64° / 0.242%. 7-20 s each on one thread.
+// Results (incl. T / angle / Hausdorff): elephant 99.84 / 2.32° / 0.386%, fertility
+// 99.82 / 1.76° / 0.334%, rockerarm 99.66 / 1.78° / 0.397%, kitten 99.93 / 2.95° / 0.404%. 7-20 s each on one thread.
 void run_paper_size(const char* file, int target, double max_hausdorff_pct = 0.5) {
   QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
   TriMesh M = load_trimesh(path.string());
