@@ -108,10 +108,13 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
   int added = 0;
   HalfedgeHandle hin = t.flat;  // halfedge of the face to split, ending at the sequence's end vertex
   const int hard_limit = static_cast<int>(cage.n_faces()) + 1;
+  // Faces this sequence split (both parts): a sequence that comes back into one of them closes a
+  // loop through itself; it stops there (its steps must stay undoable in reverse order).
+  std::set<int> split_faces;
   while ((max_faces <= 0 || added < max_faces) && added < hard_limit) {
     const FaceHandle F = cage.face_handle(hin);
     const VertexHandle v = cage.to_vertex_handle(hin);
-    if (!F.is_valid() || geo.on_feature(v)) break;
+    if (!F.is_valid() || geo.on_feature(v) || split_faces.count(F.idx())) break;
     FaceSides s;
     if (!face_sides(geo, F, o.corners, &s)) break;
     int k = -1;
@@ -184,6 +187,8 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
     const HalfedgeHandle uo = outgoing_in_face(cage, F, u);
     const HalfedgeHandle nh = cage.insert_edge(hin, uo);
     set_new_edge_props(cage, cage.edge_handle(nh));
+    split_faces.insert(cage.face_handle(nh).idx());
+    split_faces.insert(cage.opposite_face_handle(nh).idx());
     if (steps) steps->push_back({cage.edge_handle(nh), u});
     ++added;
     if (was_boundary) {
