@@ -57,7 +57,7 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
                      std::optional<int> iterations, bool post, double feature_angle,
-                     std::optional<double> feature_scale, bool pure_quad, bool fit_limit, int threads,
+                     std::optional<double> feature_scale, bool pure_quad, bool lattice, bool fit_limit, int threads,
                      bool return_stats, bool return_cage, const py::object& progress, double progress_interval) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
@@ -72,10 +72,11 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   o.target_faces = target_faces;
   if (feature_scale) o.isotropic.feature_scale_rel_edge = *feature_scale;
   o.isotropic.omega_rel_diag = omega;
-  if (iterations) o.alignment.iterations = *iterations;
+  if (iterations) o.alignment.iterations = o.lattice_alignment_iterations = *iterations;
   o.reference.features.angle_deg = feature_angle;
   o.threads = threads;
   o.pure_quad = pure_quad;
+  o.lattice = lattice;
 #if __has_include("fit/limit_fit.h")
   o.fit_limit = fit_limit;  // the pipeline's last stage (fit/limit_fit.h)
 #else
@@ -185,12 +186,15 @@ V: (n,3) float64 vertices; F: (m,3) int triangles (polygons are triangulated). T
 repaired like files are (core/repair.h).
 - target_faces: requested output face count (0 = the isotropic stage's own resolution);
 - omega: weight of the isotropic stage's alignment term (§3.2, Eq. 1);
-- iterations: alignment iterations (None = 50, 70 with post=False);
+- iterations: alignment iterations (None = 10 after lattice snapping, 50 without; 70 with
+  post=False);
 - post: run the §3.4.1/§3.4.2 post-processing;
 - feature_angle: dihedral angle (degrees) of feature edges;
 - feature_scale: the dihedral test looks this many target edge lengths around an edge (None = 1
   on noisy inputs, else 0, the two incident triangles; docs/field.md);
 - pure_quad: split every face into quads at the end (--pure-quad; target_faces counts the quads);
+- lattice: snap the isotropic mesh onto the lattice of a position field before the alignment
+  (False = --no-lattice, the paper's route; docs/lattice.md);
 - fit_limit: fit the cage so that its Catmull-Clark limit surface approximates the input
   (--fit-limit; UsageError in a build without limit fitting);
 - threads: threads of the alignment and the orthogonalization (0 = hardware; the result does not
@@ -236,7 +240,7 @@ PYBIND11_MODULE(quadcage, m) {
   register_io(m);
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
         "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
-        "feature_scale"_a = py::none(), "pure_quad"_a = false, "fit_limit"_a = false, "threads"_a = 1, "return_stats"_a = false,
+        "feature_scale"_a = py::none(), "pure_quad"_a = false, "lattice"_a = true, "fit_limit"_a = false, "threads"_a = 1, "return_stats"_a = false,
         "return_cage"_a = false, "progress"_a = py::none(), "progress_interval"_a = 0.1, kRemeshDoc);
   m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,
         "creases"_a = py::none(),
