@@ -477,6 +477,11 @@ void anisotropy_data_term(int nv, const PrincipalFrames& pf, const CrossFieldOpt
     med = nv ? s / nv : 0;
   }
   if (!(med > 0)) med = 1;
+  // λ, lowered where the smoothing length sqrt(4/λ) mean edges would be shorter than
+  // min_smoothing_length.
+  double lambda = options.alignment_weight;
+  if (options.min_smoothing_length > 0)
+    lambda = std::min(lambda, 4.0 * D.h2 / (options.min_smoothing_length * options.min_smoothing_length));
   for (int v = 0; v < nv; ++v) {
     // Normalised anisotropy a; below the median it enters as a^p (weak_anisotropy_exponent):
     // near umbilics a -> 0 linearly, and with a weight ∝ a the smoothness term pulls the field
@@ -485,7 +490,7 @@ void anisotropy_data_term(int nv, const PrincipalFrames& pf, const CrossFieldOpt
     const double p = options.weak_anisotropy_exponent;
     const double aw = a < 1.0 && p != 1.0 ? std::pow(a, p) : a;
     double w = std::clamp(aw, options.min_anisotropy_weight, options.max_anisotropy_weight);
-    D.W[v] = options.alignment_weight * w * D.area[v] / D.h2;
+    D.W[v] = lambda * w * D.area[v] / D.h2;
     D.u0[v] = std::polar(1.0, 4.0 * D.phi0[v]);
   }
 }

@@ -63,6 +63,10 @@ struct CrossFieldOptions {
   /// area is divided by the squared mean edge length, so the smoothing length is ~sqrt(4/λ) edges).
   /// Larger keeps the raw principal directions, smaller smooths more.
   double alignment_weight = 0.1;
+  /// When > 0 (model units), λ is lowered so that the smoothing length is at least this long:
+  /// the field is smooth at the output's scale on inputs much finer than the output
+  /// (RemeshOptions::field_smoothing_rel_edge sets it from the target edge length).
+  double min_smoothing_length = 0.0;
   /// Normalised anisotropy |k_max − k_min| / median is clamped to this (one outlier vertex must
   /// not pin its neighbourhood).
   double max_anisotropy_weight = 4.0;

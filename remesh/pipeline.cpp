@@ -263,7 +263,10 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   // §3.1 cross field on M.
   progress_stage(progress, "cross field", 0);
-  CrossField field = compute_cross_field(M, ref.features(), o.field, &R.field);
+  CrossFieldOptions field_options = o.field;
+  if (o.lattice && field_options.min_smoothing_length <= 0)
+    field_options.min_smoothing_length = o.field_smoothing_rel_edge * target_length;
+  CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
