@@ -29,6 +29,8 @@
 
 namespace qc {
 
+struct LevelTables;  // subdiv/level_tables.h
+
 /// OpenSubdiv's Sdc::Crease::Rule, same bit values.
 enum class VertexRule : unsigned char { Unknown = 0, Smooth = 1, Dart = 2, Crease = 4, Corner = 8 };
 
@@ -110,11 +112,14 @@ SubdivLevel build_cage_level(const RawMesh& cage, const SchemeOptions& scheme,
 
 /// Refines one level.
 SubdivLevel refine_level(const SubdivLevel& parent, const SchemeOptions& scheme);
+/// The same on flat tables (subdiv/level_tables.h), the form subdivide() works in.
+LevelTables refine_level(const LevelTables& parent, const SchemeOptions& scheme);
 
 /// The faces of `level` flagged in `keep_face` with the level's vertex indices, sharpness, rules
 /// and T-vertices (topology rebuilt on the subset). Refining it gives the same points as refining
 /// `level` wherever the refinement stencil lies inside the subset (used to evaluate T-vertices).
 SubdivLevel extract_faces(const SubdivLevel& level, const std::vector<char>& keep_face);
+LevelTables extract_faces(const LevelTables& level, const std::vector<char>& keep_face);
 
 /// Full uniform refinement (T-vertex detection and splitting included when options.t_vertices).
 SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats = nullptr);

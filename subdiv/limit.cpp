@@ -4,9 +4,11 @@
 #include "core/constants.h"
 #include "core/geometry.h"
 #include "subdiv/cage.h"
+#include "subdiv/level_tables.h"
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <unordered_map>
 
 namespace qc {
@@ -20,25 +22,43 @@ struct Hood {
   std::vector<float> s;   // sharpness of each incident edge
 };
 
-Vec3d opposite_in_face(const SubdivLevel& L, int f, int v) {
-  const auto& fv = L.faces[f];
-  if (std::find(L.face_t[f].begin(), L.face_t[f].end(), 1) == L.face_t[f].end()) {  // common case
+// The same incidences from either level form (per-face vectors or flat tables).
+std::span<const int> vert_edges(const SubdivLevel& L, int v) { return L.vert_edges[v]; }
+std::span<const int> vert_edges(const LevelTables& L, int v) { return L.ve(v); }
+std::span<const int> vert_faces(const SubdivLevel& L, int v) { return L.vert_faces[v]; }
+std::span<const int> vert_faces(const LevelTables& L, int v) { return L.vf(v); }
+std::span<const int> face_verts(const SubdivLevel& L, int f) { return L.faces[f]; }
+std::span<const int> face_verts(const LevelTables& L, int f) { return L.fv(f); }
+std::span<const char> face_t(const SubdivLevel& L, int f) { return L.face_t[f]; }
+std::span<const char> face_t(const LevelTables& L, int f) { return L.ft(f); }
+
+template <class Level>
+Vec3d opposite_in_face(const Level& L, int f, int v) {
+  const auto fv = face_verts(L, f);
+  const auto ft = face_t(L, f);
+  if (std::find(ft.begin(), ft.end(), 1) == ft.end()) {  // common case
     int n = static_cast<int>(fv.size());
     int j = static_cast<int>(std::find(fv.begin(), fv.end(), v) - fv.begin());
     return j < n ? L.points[fv[(j + 2) % n]] : L.points[v];
   }
-  std::vector<int> g = L.geometric_corners(f);
+  std::vector<int> g;
+  for (size_t i = 0; i < fv.size(); ++i)
+    if (!ft[i]) g.push_back(fv[i]);
   int n = static_cast<int>(g.size());
   int j = static_cast<int>(std::find(g.begin(), g.end(), v) - g.begin());
   if (j >= n) return L.points[v];
   return L.points[g[(j + 2) % n]];
 }
 
-Hood gather(const SubdivLevel& L, int v, int rotation) {
-  Hood h;
+/// Fills h (its vectors reused) with v's neighbourhood, starting at incident edge/face `rotation`.
+template <class Level>
+void gather(const Level& L, int v, int rotation, Hood& h) {
   h.v = L.points[v];
-  const auto& ve = L.vert_edges[v];
-  const auto& vf = L.vert_faces[v];
+  h.e.clear();
+  h.f.clear();
+  h.s.clear();
+  const auto ve = vert_edges(L, v);
+  const auto vf = vert_faces(L, v);
   const int ne = static_cast<int>(ve.size()), nf = static_cast<int>(vf.size());
   for (int i = 0; i < ne; ++i) {
     int e = ve[(i + rotation) % ne];
@@ -47,7 +67,6 @@ Hood gather(const SubdivLevel& L, int v, int rotation) {
     h.s.push_back(L.edge_sharpness[e]);
   }
   for (int i = 0; i < nf; ++i) h.f.push_back(opposite_in_face(L, vf[(i + rotation) % nf], v));
-  return h;
 }
 
 Vec3d position(const Hood& h, VertexRule r) {
@@ -149,10 +168,11 @@ bool tangents(const Hood& h, VertexRule r, Vec3d& t1, Vec3d& t2) {
 /// The unit Newell normal of v's whole fan. The terms of newell_normal (core/geometry.h) are
 /// accumulated edge by edge into one sum over all faces; a sum of per-face newell_normal calls
 /// would round differently.
-Vec3d face_normal_fallback(const SubdivLevel& L, int v) {
+template <class Level>
+Vec3d face_normal_fallback(const Level& L, int v) {
   Vec3d n(0, 0, 0);
-  for (int f : L.vert_faces[v]) {
-    const auto& fv = L.faces[f];
+  for (int f : vert_faces(L, v)) {
+    const auto fv = face_verts(L, f);
     for (size_t i = 0; i < fv.size(); ++i) {
       const Vec3d& a = L.points[fv[i]];
       const Vec3d& b = L.points[fv[(i + 1) % fv.size()]];
@@ -163,26 +183,83 @@ Vec3d face_normal_fallback(const SubdivLevel& L, int v) {
   return len > 0 ? n / len : Vec3d(0, 0, 1);
 }
 
-void eval_vertex(const SubdivLevel& L, int v, LimitResult& R, int dst) {
-  if (L.vert_edges[v].empty()) {
-    R.positions[dst] = L.points[v];
-    R.normals[dst] = face_normal_fallback(L, v);
-    return;
+struct VertexLimit {
+  Vec3d position, normal, t1{0, 0, 0}, t2{0, 0, 0};
+  bool defined = false;  // normal from the limit tangents
+};
+
+template <class Level>
+VertexLimit eval_vertex(const Level& L, int v, Hood& h) {
+  VertexLimit out;
+  if (vert_edges(L, v).empty()) {
+    out.position = L.points[v];
+    out.normal = face_normal_fallback(L, v);
+    return out;
   }
-  Hood h = gather(L, v, 0);
-  R.positions[dst] = position(h, L.rule[v]);
+  gather(L, v, 0, h);
+  out.position = position(h, L.rule[v]);
   Vec3d t1, t2;
   bool ok = L.vert_ordered[v] && tangents(h, L.rule[v], t1, t2);
   Vec3d n = ok ? OpenMesh::cross(t1, t2) : Vec3d(0, 0, 0);
   double len = n.norm();
   if (ok && len > 1e-300) {
-    R.normals[dst] = n / len;
-    R.tangent1[dst] = t1;
-    R.tangent2[dst] = t2;
-    R.tangent_defined[dst] = 1;
+    out.normal = n / len;
+    out.t1 = t1;
+    out.t2 = t2;
+    out.defined = true;
   } else {
-    R.normals[dst] = face_normal_fallback(L, v);
+    out.normal = face_normal_fallback(L, v);
   }
+  return out;
+}
+
+/// Where the limit goes: positions and normals always, tangents when `full` is set.
+struct LimitSink {
+  std::vector<Vec3d>& positions;
+  std::vector<Vec3d>& normals;
+  LimitResult* full = nullptr;
+  void put(int v, const VertexLimit& x) const {
+    positions[v] = x.position;
+    normals[v] = x.normal;
+    if (full && x.defined) {
+      full->tangent1[v] = x.t1;
+      full->tangent2[v] = x.t2;
+      full->tangent_defined[v] = 1;
+    }
+  }
+};
+
+const LevelTables& as_tables(const LevelTables& L, LevelTables&) { return L; }
+const LevelTables& as_tables(const SubdivLevel& L, LevelTables& storage) {
+  storage = to_tables(L);
+  return storage;
+}
+
+template <class Level>
+void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink& sink) {
+  const int nv = static_cast<int>(L.points.size());
+  sink.positions.resize(nv);
+  sink.normals.resize(nv);
+  Hood h;
+  for (int v = 0; v < nv; ++v) sink.put(v, eval_vertex(L, v, h));
+  if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) == L.t_vertex.end()) return;
+  // Refine only the faces within two edge rings of the T-vertices: the child of a T-vertex and
+  // its 1-ring depend on nothing farther (vertex children first: the child of v is v).
+  std::vector<char> near(nv, 0), keep(L.face_hole.size(), 0);
+  for (int v = 0; v < nv; ++v) near[v] = L.t_vertex[v] ? 1 : 0;
+  for (int ring = 0; ring < 2; ++ring) {
+    std::vector<char> next = near;
+    for (const auto& ev : L.edges)
+      if (near[ev[0]] || near[ev[1]]) next[ev[0]] = next[ev[1]] = 1;
+    near.swap(next);
+  }
+  for (int v = 0; v < nv; ++v)
+    if (near[v])
+      for (int f : vert_faces(L, v)) keep[f] = 1;
+  LevelTables storage;
+  const LevelTables X = refine_level(extract_faces(as_tables(L, storage), keep), scheme);
+  for (int v = 0; v < nv; ++v)
+    if (L.t_vertex[v]) sink.put(v, eval_vertex(X, v, h));
 }
 
 }  // namespace
@@ -190,33 +267,16 @@ void eval_vertex(const SubdivLevel& L, int v, LimitResult& R, int dst) {
 LimitResult evaluate_limit(const SubdivLevel& L, const SchemeOptions& scheme) {
   const int nv = L.num_vertices();
   LimitResult R;
-  R.positions.resize(nv);
-  R.normals.resize(nv);
   R.tangent1.assign(nv, Vec3d(0, 0, 0));
   R.tangent2.assign(nv, Vec3d(0, 0, 0));
   R.tangent_defined.assign(nv, 0);
-  for (int v = 0; v < nv; ++v) eval_vertex(L, v, R, v);
-  if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) != L.t_vertex.end()) {
-    // Refine only the faces within two edge rings of the T-vertices: the child of a T-vertex and
-    // its 1-ring depend on nothing farther (vertex children first: the child of v is v).
-    std::vector<char> near(nv, 0), keep(L.num_faces(), 0);
-    for (int v = 0; v < nv; ++v) near[v] = L.t_vertex[v] ? 1 : 0;
-    for (int ring = 0; ring < 2; ++ring) {
-      std::vector<char> next = near;
-      for (size_t e = 0; e < L.edges.size(); ++e) {
-        int a = L.edges[e][0], b = L.edges[e][1];
-        if (near[a] || near[b]) next[a] = next[b] = 1;
-      }
-      near.swap(next);
-    }
-    for (int v = 0; v < nv; ++v)
-      if (near[v])
-        for (int f : L.vert_faces[v]) keep[f] = 1;
-    SubdivLevel X = refine_level(extract_faces(L, keep), scheme);
-    for (int v = 0; v < nv; ++v)
-      if (L.t_vertex[v]) eval_vertex(X, v, R, v);
-  }
+  evaluate_into(L, scheme, LimitSink{R.positions, R.normals, &R});
   return R;
+}
+
+void evaluate_limit(const LevelTables& L, const SchemeOptions& scheme, std::vector<Vec3d>& positions,
+                    std::vector<Vec3d>& normals) {
+  evaluate_into(L, scheme, LimitSink{positions, normals, nullptr});
 }
 
 std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& L, int v) {
@@ -225,8 +285,9 @@ std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& L, int v) {
   VertexRule r = L.rule[v];
   bool rotate = !L.vert_boundary[v] && (r == VertexRule::Crease || r == VertexRule::Corner);
   int nrot = rotate ? static_cast<int>(L.vert_edges[v].size()) : 1;
+  Hood h;
   for (int k = 0; k < nrot; ++k) {
-    Hood h = gather(L, v, k);
+    gather(L, v, k, h);
     Vec3d t1, t2;
     if (!tangents(h, r, t1, t2)) continue;
     Vec3d n = OpenMesh::cross(t1, t2);

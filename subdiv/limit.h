@@ -25,6 +25,11 @@ struct LimitResult {
 /// Limit positions/normals at all vertices of `level`.
 LimitResult evaluate_limit(const SubdivLevel& level, const SchemeOptions& scheme);
 
+/// The same positions and normals on flat tables (subdiv/level_tables.h), without tangents: the
+/// form subdivide() evaluates in. Resizes both vectors to the level's vertex count.
+void evaluate_limit(const LevelTables& level, const SchemeOptions& scheme, std::vector<Vec3d>& positions,
+                    std::vector<Vec3d>& normals);
+
 /// All one-sided limit normals of vertex v for every choice of the leading edge: at an interior
 /// crease or corner vertex the limit normal is discontinuous and OpenSubdiv reports the one of the
 /// sector its first incident edge opens; elsewhere this is the single normal. Empty when the
