@@ -1,7 +1,8 @@
 // Benchmarks of subdiv/: uniform refinement (ours vs OpenSubdiv) and limit evaluation on a
 // generated T-vertex grid, and OpenSubdiv Far's refinement + limit of a cage file
 // ($QC_BENCH_CAGE, levels $QC_BENCH_LEVELS, default 3: the reference bench/speed.py times
-// `quadcage subdivide --limit` against); no assertions (timings only).
+// `quadcage subdivide --limit` against) and ours on that cage without the output file
+// (BM_SubdivideLimitCageFile); no assertions (timings only).
 #include "testing/cage_builders.h"
 #include "subdiv/catmull_clark.h"
 #include "subdiv/limit.h"
@@ -77,6 +78,28 @@ void BM_OpenSubdivFarCageFile(benchmark::State& st) {
   st.counters["points"] = static_cast<double>(points);
 }
 BENCHMARK(BM_OpenSubdivFarCageFile)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(1);
+
+// Ours on the same cage and scope (refinement + limit, no output file): subdivide(limit = true).
+void BM_SubdivideLimitCageFile(benchmark::State& st) {
+  const char* path = std::getenv("QC_BENCH_CAGE");
+  if (!path) {
+    st.SkipWithError("set QC_BENCH_CAGE to a cage file");
+    return;
+  }
+  const char* lv = std::getenv("QC_BENCH_LEVELS");
+  SubdivOptions o;
+  o.levels = lv ? std::atoi(lv) : 3;
+  o.limit = true;
+  const RawMesh m = read_raw_mesh(path);
+  size_t points = 0;
+  for (auto _ : st) {
+    SurfaceMesh s = subdivide(m, o);
+    points = s.points.size();
+    benchmark::DoNotOptimize(s.points.data());
+  }
+  st.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_SubdivideLimitCageFile)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(1);
 
 }  // namespace
 BENCHMARK_MAIN();

@@ -65,9 +65,18 @@ std::vector<Vec3d> vertex_normals(const RawMesh& m) {
   return n;
 }
 
+/// Text size bound of the vertex and face lines (a double takes at most 24 characters, an index
+/// 10), so that the 100 MB strings of refined meshes are not copied while they grow.
+size_t text_capacity(const RawMesh& m, const WriteOptions& o) {
+  size_t corners = 0;
+  for (const auto& f : m.faces) corners += f.size();
+  return m.points.size() * (o.write_normals ? 160 : 80) + corners * (o.write_normals ? 25 : 12) +
+         m.faces.size() * 4 + 4096;
+}
+
 std::string obj_text(const RawMesh& m, const WriteOptions& o) {
   std::string s;
-  s.reserve(m.points.size() * 60 + m.faces.size() * 24);
+  s.reserve(text_capacity(m, o));
   s += "# written by quadcage\n";
   for (const auto& p : m.points) {
     s += "v ";
@@ -173,7 +182,7 @@ void append_ascii_body(std::string& s, const RawMesh& m, const std::vector<Vec3d
 
 std::string off_text(const RawMesh& m, const WriteOptions& o) {
   std::string s;
-  s.reserve(m.points.size() * 60 + m.faces.size() * 24);
+  s.reserve(text_capacity(m, o));
   const bool normals = o.write_normals;
   s += normals ? "NOFF\n" : "OFF\n";
   put_int(s, static_cast<long long>(m.points.size()));

@@ -61,14 +61,14 @@ int run(const Args& args) {
   SubdivStats stats;
   SurfaceMesh s = subdivide(cage, o, &stats);
   RawMesh r;
-  r.points = s.points;
-  r.faces = s.faces;
-  r.tags = s.tags;
+  r.points = std::move(s.points);
+  r.faces = std::move(s.faces);
+  r.tags = std::move(s.tags);
   r.tags.boundary_tagged = cage.tags.boundary_tagged || o.boundary.has_value();
   r.source = out;
   WriteOptions w;
   if (o.limit) {
-    r.normals = s.normals;
+    r.normals = std::move(s.normals);
     w.write_normals = true;
   }
   write_mesh(out, r, w);
