@@ -555,29 +555,52 @@ SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
   return to_level(refine_level(to_tables(P), scheme));
 }
 
-LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep) {
+LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep, std::vector<int>* used_vertices) {
   LevelTables S;
-  S.points = L.points;
+  const int nv = L.num_vertices();
+  std::vector<int> local;  // level vertex -> vertex of S
+  std::vector<int> global;  // vertex of S -> level vertex
+  if (used_vertices) {
+    local.assign(nv, -1);
+    for (int f = 0; f < L.num_faces(); ++f)
+      if (keep[f])
+        for (int v : L.fv(f)) local[v] = 0;
+    for (int v = 0; v < nv; ++v)
+      if (local[v] == 0) local[v] = static_cast<int>(global.size()), global.push_back(v);
+    S.points.reserve(global.size());
+    for (int v : global) S.points.push_back(L.points[v]);
+  } else {
+    S.points = L.points;
+  }
+  auto orig = [&](int v) { return used_vertices ? global[v] : v; };
+  std::vector<int> corners;
   for (int f = 0; f < L.num_faces(); ++f) {
     if (!keep[f]) continue;
-    S.add_face(L.fv(f), L.ft(f), {});
+    corners.assign(L.fv(f).begin(), L.fv(f).end());
+    if (used_vertices)
+      for (int& v : corners) v = local[v];
+    S.add_face(corners, L.ft(f), {});
     S.face_hole.push_back(L.face_hole[f]);
   }
   build_face_edges(S);
-  for (int v = 0; v < S.num_vertices(); ++v) S.vert_nonmanifold[v] = S.vert_nonmanifold[v] || L.vert_nonmanifold[v];
+  const int ns = S.num_vertices();
+  for (int v = 0; v < ns; ++v) S.vert_nonmanifold[v] = S.vert_nonmanifold[v] || L.vert_nonmanifold[orig(v)];
   S.edge_sharpness.assign(S.edges.size(), 0.0f);
   for (int e = 0; e < S.num_edges(); ++e) {
-    int full = L.find_edge(S.edges[e][0], S.edges[e][1]);
+    int full = L.find_edge(orig(S.edges[e][0]), orig(S.edges[e][1]));
     if (full >= 0) {
       S.edge_sharpness[e] = L.edge_sharpness[full];
       S.edge_nonmanifold[e] = S.edge_nonmanifold[e] || L.edge_nonmanifold[full];
     }
   }
-  S.vert_sharpness = L.vert_sharpness;
-  S.rule = L.rule;
-  for (int v = 0; v < S.num_vertices(); ++v)
-    if (S.vf(v).empty()) S.rule[v] = VertexRule::Smooth;  // unused vertex: kept in place
+  S.vert_sharpness.resize(ns);
+  S.rule.resize(ns);
+  for (int v = 0; v < ns; ++v) {
+    S.vert_sharpness[v] = L.vert_sharpness[orig(v)];
+    S.rule[v] = S.vf(v).empty() ? VertexRule::Smooth : L.rule[orig(v)];  // unused vertex: kept in place
+  }
   validate_t_vertices(S);
+  if (used_vertices) *used_vertices = std::move(global);
   return S;
 }
 
@@ -599,6 +622,7 @@ struct PreparedCage {
 PreparedCage prepare_cage(const RawMesh& cage, const SubdivOptions& options) {
   if (options.levels < 0 || options.levels > 10)
     throw UsageError("subdivision levels must be in [0,10], got " + std::to_string(options.levels));
+  check_cage(cage);  // before T-vertex detection indexes by its corners
   PreparedCage p;
   if (options.t_vertices) {
     TSplitOptions to;

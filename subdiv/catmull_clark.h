@@ -119,7 +119,11 @@ LevelTables refine_level(const LevelTables& parent, const SchemeOptions& scheme)
 /// and T-vertices (topology rebuilt on the subset). Refining it gives the same points as refining
 /// `level` wherever the refinement stencil lies inside the subset (used to evaluate T-vertices).
 SubdivLevel extract_faces(const SubdivLevel& level, const std::vector<char>& keep_face);
-LevelTables extract_faces(const LevelTables& level, const std::vector<char>& keep_face);
+/// On flat tables; with `used_vertices` only the vertices of the kept faces, renumbered in
+/// increasing order (used_vertices[i] = the level's index of vertex i), which refines to the
+/// same points (the order of every incidence is unchanged).
+LevelTables extract_faces(const LevelTables& level, const std::vector<char>& keep_face,
+                          std::vector<int>* used_vertices = nullptr);
 
 /// Full uniform refinement (T-vertex detection and splitting included when options.t_vertices).
 SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats = nullptr);

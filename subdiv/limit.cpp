@@ -257,9 +257,10 @@ void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink&
     if (near[v])
       for (int f : vert_faces(L, v)) keep[f] = 1;
   LevelTables storage;
-  const LevelTables X = refine_level(extract_faces(as_tables(L, storage), keep), scheme);
-  for (int v = 0; v < nv; ++v)
-    if (L.t_vertex[v]) sink.put(v, eval_vertex(X, v, h));
+  std::vector<int> used;  // the subset's vertices, increasing: a T-vertex's child is its index there
+  const LevelTables X = refine_level(extract_faces(as_tables(L, storage), keep, &used), scheme);
+  for (int i = 0; i < static_cast<int>(used.size()); ++i)
+    if (L.t_vertex[used[i]]) sink.put(used[i], eval_vertex(X, i, h));
 }
 
 }  // namespace
