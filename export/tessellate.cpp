@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -45,16 +46,72 @@ Cost triangle_cost(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec3d& 
 // Polygons larger than this are fanned from their best corner instead of the O(n^3) programme.
 constexpr size_t kMaxDpCorners = 48;
 
-}  // namespace
+/// An open-addressing set of 64-bit keys (edge keys; all ones is never a key): the edge sets of
+/// refined meshes hold millions of keys, which std::unordered_set allocates one node each for.
+class KeySet {
+ public:
+  explicit KeySet(size_t expected) {
+    size_t cap = 64;
+    while (cap < 2 * expected) cap <<= 1;
+    slots_.assign(cap, kEmpty);
+  }
+  bool contains(std::uint64_t k) const {
+    for (size_t i = slot(k);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i] == k) return true;
+      if (slots_[i] == kEmpty) return false;
+    }
+  }
+  void insert(std::uint64_t k) {
+    size_t i = slot(k);
+    for (; slots_[i] != kEmpty; i = (i + 1) & (slots_.size() - 1))
+      if (slots_[i] == k) return;
+    slots_[i] = k;
+    if (2 * ++size_ > slots_.size()) grow();
+  }
 
-int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
-                        std::vector<std::array<int, 3>>& out, double min_quality, ChordSet* forbidden) {
+ private:
+  static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
+  size_t slot(std::uint64_t k) const {
+    return static_cast<size_t>((k * 0x9E3779B97F4A7C15ull) >> 17) & (slots_.size() - 1);
+  }
+  void grow() {
+    std::vector<std::uint64_t> old(2 * slots_.size(), kEmpty);
+    old.swap(slots_);
+    size_ = 0;
+    for (std::uint64_t k : old)
+      if (k != kEmpty) insert(k);
+  }
+  std::vector<std::uint64_t> slots_;
+  size_t size_ = 0;
+};
+
+bool contains(const ChordSet& s, std::uint64_t k) { return s.count(k) != 0; }
+bool contains(const KeySet& s, std::uint64_t k) { return s.contains(k); }
+
+/// newell_normal (core/geometry.h) of a polygon given as a span, the same sums.
+Vec3d newell(const std::vector<Vec3d>& pts, std::span<const int> poly) {
+  Vec3d n(0, 0, 0);
+  const size_t m = poly.size();
+  for (size_t i = 0; i < m; ++i) {
+    const Vec3d& a = pts[static_cast<size_t>(poly[i])];
+    const Vec3d& b = pts[static_cast<size_t>(poly[(i + 1) % m])];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  return n;
+}
+
+/// triangulate_polygon with any chord set (ChordSet or KeySet).
+template <class Set>
+int triangulate(const std::vector<Vec3d>& points, std::span<const int> polygon,
+                std::vector<std::array<int, 3>>& out, double min_quality, Set* forbidden) {
   const size_t n = polygon.size();
   if (n < 3) return 0;
   auto P = [&](size_t i) -> const Vec3d& { return points[static_cast<size_t>(polygon[i])]; };
-  const Vec3d N = newell_normal(points, polygon);
+  const Vec3d N = newell(points, polygon);
   auto chord = [&](size_t i, size_t j) {  // cost of the chord between corners i and j
-    return forbidden && forbidden->count(chord_key(polygon[i], polygon[j])) ? Cost{0, 0.0, 1} : Cost{};
+    return forbidden && contains(*forbidden, chord_key(polygon[i], polygon[j])) ? Cost{0, 0.0, 1} : Cost{};
   };
   const size_t first_out = out.size();
   auto finish = [&](int bad) {  // record the chords used
@@ -129,6 +186,13 @@ int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>
   return finish(cost[n - 1].bad);
 }
 
+}  // namespace
+
+int triangulate_polygon(const std::vector<Vec3d>& points, const std::vector<int>& polygon,
+                        std::vector<std::array<int, 3>>& out, double min_quality, ChordSet* forbidden) {
+  return triangulate(points, std::span<const int>(polygon), out, min_quality, forbidden);
+}
+
 std::vector<Vec3d> vertex_normals(const std::vector<Vec3d>& points,
                                   const std::vector<std::array<int, 3>>& triangles) {
   std::vector<Vec3d> acc(points.size(), Vec3d(0, 0, 0));
@@ -157,114 +221,164 @@ std::vector<Vec3d> vertex_normals(const std::vector<Vec3d>& points,
 }
 
 EdgeCheck check_edges(const std::vector<std::array<int, 3>>& triangles) {
-  // (min, max, +1 if traversed min->max else -1)
-  std::vector<std::array<int, 3>> edges;
-  edges.reserve(triangles.size() * 3);
+  // Undirected edges bucketed by their smaller vertex (a counting sort), each bucket sorted by
+  // (larger vertex, direction): 1 if traversed min -> max.
+  EdgeCheck check;
+  if (triangles.empty()) return check;
+  int lo = triangles[0][0], hi = lo;
+  for (const auto& t : triangles)
+    for (int v : t) lo = std::min(lo, v), hi = std::max(hi, v);
+  const size_t nb = static_cast<size_t>(static_cast<std::int64_t>(hi) - lo) + 1;
+  std::vector<std::int64_t> offset(nb + 1, 0);
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) ++offset[static_cast<size_t>(std::min(t[k], t[(k + 1) % 3]) - lo) + 1];
+  for (size_t i = 1; i <= nb; ++i) offset[i] += offset[i - 1];
+  std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
+  std::vector<std::int64_t> entry(static_cast<size_t>(offset[nb]));  // (max - lo) * 2 + direction
   for (const auto& t : triangles)
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      edges.push_back(a < b ? std::array<int, 3>{a, b, 1} : std::array<int, 3>{b, a, -1});
+      const std::int64_t mx = std::max(a, b) - static_cast<std::int64_t>(lo);
+      entry[static_cast<size_t>(cursor[static_cast<size_t>(std::min(a, b) - lo)]++)] = mx * 2 + (a < b ? 1 : 0);
     }
-  std::sort(edges.begin(), edges.end());
-  EdgeCheck check;
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    int fwd = 0, bwd = 0;
-    while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]) {
-      (edges[j][2] > 0 ? fwd : bwd)++;
-      ++j;
+  for (size_t b = 0; b < nb; ++b) {
+    const auto first = entry.begin() + offset[b], last = entry.begin() + offset[b + 1];
+    std::sort(first, last);
+    for (auto i = first; i != last;) {
+      auto j = i;
+      int fwd = 0;
+      while (j != last && (*j >> 1) == (*i >> 1)) fwd += static_cast<int>(*j++ & 1);
+      const auto count = j - i;
+      if (count == 1) ++check.boundary_edges;
+      else if (count > 2) ++check.nonmanifold_edges;
+      else if (fwd != 1) ++check.inconsistent_edges;
+      i = j;
     }
-    const size_t count = j - i;
-    if (count == 1) ++check.boundary_edges;
-    else if (count > 2) ++check.nonmanifold_edges;
-    else if (fwd != 1) ++check.inconsistent_edges;
-    i = j;
   }
   return check;
 }
 
 namespace {
 
+/// Polygons as offset + index rows.
+struct Polygons {
+  std::vector<size_t> offset{0};
+  std::vector<int> corners;
+  size_t size() const { return offset.size() - 1; }
+  std::span<const int> operator[](size_t f) const { return {corners.data() + offset[f], offset[f + 1] - offset[f]}; }
+  void close() { offset.push_back(corners.size()); }
+};
+
+std::uint64_t directed_key(int a, int b) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+/// The chain b -> t1 -> ... -> a of twinless half-edges (`open`, from their start vertex) whose
+/// inner vertices lie along the segment a-b (projection strictly inside, distance below a quarter
+/// of |ab|, half of it when flagged as T-vertex): b, t1, ..., tm; empty if none.
+std::vector<int> t_chain(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag,
+                         const std::map<int, std::vector<int>>& open, int a, int b) {
+  const Vec3d pa = pts[static_cast<size_t>(a)], pb = pts[static_cast<size_t>(b)];
+  const Vec3d ab = pb - pa;
+  const double len2 = ab.sqrnorm();
+  if (!(len2 > 0)) return {};
+  auto on_segment = [&](int v) {
+    const Vec3d pv = pts[static_cast<size_t>(v)] - pa;
+    const double s = OpenMesh::dot(pv, ab) / len2;
+    if (!(s > 0.0 && s < 1.0)) return false;
+    const double d2 = (pv - s * ab).sqrnorm();
+    const bool flagged = !t_flag.empty() && t_flag[static_cast<size_t>(v)];
+    return d2 <= (flagged ? 0.25 : 0.0625) * len2;
+  };
+  constexpr int kMaxChain = 8;
+  std::vector<int> path{b};
+  std::vector<size_t> next_child{0};
+  while (!path.empty()) {  // depth-first
+    const int x = path.back();
+    auto it = open.find(x);
+    size_t& c = next_child.back();
+    if (it == open.end() || c >= it->second.size() || static_cast<int>(path.size()) > kMaxChain) {
+      path.pop_back();
+      next_child.pop_back();
+      continue;
+    }
+    const int y = it->second[c++];
+    if (y == a && path.size() >= 2) return path;
+    if (y == a || y == b || std::find(path.begin(), path.end(), y) != path.end() || !on_segment(y)) continue;
+    path.push_back(y);
+    next_child.push_back(0);
+  }
+  return {};
+}
+
 /// Inserts, into faces whose directed edge a->b has no twin b->a, the vertices of a chain
 /// b->t1->...->a of twinless half-edges of other faces lying along the segment a-b.
-std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag,
-                                std::vector<std::vector<int>>& faces) {
-  // Directed half-edges as sorted 64-bit keys (cheap even for millions of faces).
-  auto key = [](int a, int b) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  };
-  std::vector<std::uint64_t> keys;
-  for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) keys.push_back(key(f[i], f[(i + 1) % f.size()]));
-  std::sort(keys.begin(), keys.end());
-  auto exists = [&](int a, int b) { return std::binary_search(keys.begin(), keys.end(), key(a, b)); };
-  // Twinless half-edges, as adjacency from their start vertex.
-  std::map<int, std::vector<int>> open;
-  for (std::uint64_t k : keys) {
-    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
-    if (!exists(b, a)) open[a].push_back(b);
+std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag, Polygons& faces) {
+  KeySet directed(faces.corners.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) directed.insert(directed_key(fv[i], fv[(i + 1) % fv.size()]));
   }
-  if (open.empty()) return 0;
-  struct Directed {
-    const std::vector<std::uint64_t>* keys;
-    size_t count(std::pair<int, int> e) const {
-      const std::uint64_t k = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(e.first)) << 32) |
-                              static_cast<std::uint32_t>(e.second);
-      return std::binary_search(keys->begin(), keys->end(), k) ? 1 : 0;
+  // Twinless half-edges, as adjacency from their start vertex (increasing end vertex).
+  std::vector<std::uint64_t> twinless;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) {
+      const int a = fv[i], b = fv[(i + 1) % fv.size()];
+      if (!directed.contains(directed_key(b, a))) twinless.push_back(directed_key(a, b));
     }
-  } directed{&keys};
+  }
+  if (twinless.empty()) return 0;
+  std::sort(twinless.begin(), twinless.end());
+  std::map<int, std::vector<int>> open;
+  for (std::uint64_t k : twinless) open[static_cast<int>(k >> 32)].push_back(static_cast<int>(k & 0xffffffffu));
 
   std::int64_t inserted = 0;
-  constexpr int kMaxChain = 8;
-  for (auto& f : faces) {
-    std::vector<int> result;
-    bool changed = false;
-    for (size_t i = 0; i < f.size(); ++i) {
-      const int a = f[i], b = f[(i + 1) % f.size()];
-      result.push_back(a);
-      if (directed.count({b, a})) continue;
-      const Vec3d pa = pts[static_cast<size_t>(a)], pb = pts[static_cast<size_t>(b)];
-      const Vec3d ab = pb - pa;
-      const double len2 = ab.sqrnorm();
-      if (!(len2 > 0)) continue;
-      // Depth-first search b -> ... -> a along open half-edges whose inner vertices lie along a-b
-      // (projection strictly inside, distance below a quarter of |ab|, or flagged as T-vertex).
-      auto on_segment = [&](int v) {
-        const Vec3d pv = pts[static_cast<size_t>(v)] - pa;
-        const double s = OpenMesh::dot(pv, ab) / len2;
-        if (!(s > 0.0 && s < 1.0)) return false;
-        const double d2 = (pv - s * ab).sqrnorm();
-        const bool flagged = !t_flag.empty() && t_flag[static_cast<size_t>(v)];
-        return d2 <= (flagged ? 0.25 : 0.0625) * len2;
-      };
-      std::vector<int> path{b};
-      std::vector<size_t> next_child{0};
-      std::vector<int> found;
-      while (!path.empty() && found.empty()) {
-        const int x = path.back();
-        auto it = open.find(x);
-        size_t& c = next_child.back();
-        if (it == open.end() || c >= it->second.size() || static_cast<int>(path.size()) > kMaxChain) {
-          path.pop_back();
-          next_child.pop_back();
-          continue;
-        }
-        const int y = it->second[c++];
-        if (y == a && path.size() >= 2) { found = path; break; }
-        if (y == a || y == b || std::find(path.begin(), path.end(), y) != path.end() || !on_segment(y))
-          continue;
-        path.push_back(y);
-        next_child.push_back(0);
-      }
+  Polygons out;
+  out.corners.reserve(faces.corners.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) {
+      const int a = fv[i], b = fv[(i + 1) % fv.size()];
+      out.corners.push_back(a);
+      if (directed.contains(directed_key(b, a))) continue;
+      const std::vector<int> found = t_chain(pts, t_flag, open, a, b);
       if (found.empty()) continue;
       // found = b, t1, ..., tm; the face runs a -> tm -> ... -> t1 -> b.
-      for (size_t k = found.size() - 1; k >= 1; --k) result.push_back(found[k]);
+      for (size_t k = found.size() - 1; k >= 1; --k) out.corners.push_back(found[k]);
       inserted += static_cast<std::int64_t>(found.size() - 1);
-      changed = true;
     }
-    if (changed) f = std::move(result);
+    out.close();
   }
+  faces = std::move(out);
   return inserted;
+}
+
+/// The faces with consecutive duplicate corners removed; faces left with < 3 corners dropped.
+Polygons clean_faces(const SurfaceMesh& surface, TessellateStats& st) {
+  const size_t nv = surface.points.size();
+  Polygons faces;
+  size_t corners = 0;
+  for (const auto& f : surface.faces) corners += f.size();
+  faces.corners.reserve(corners);
+  faces.offset.reserve(surface.faces.size() + 1);
+  for (size_t fi = 0; fi < surface.faces.size(); ++fi) {
+    const size_t start = faces.corners.size();
+    for (int v : surface.faces[fi]) {
+      if (v < 0 || static_cast<size_t>(v) >= nv)
+        throw std::invalid_argument("tessellate: face " + std::to_string(fi) + " has vertex index " +
+                                    std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
+      if (faces.corners.size() == start || faces.corners.back() != v) faces.corners.push_back(v);
+    }
+    while (faces.corners.size() > start + 1 && faces.corners[start] == faces.corners.back()) faces.corners.pop_back();
+    if (faces.corners.size() < start + 3) {
+      faces.corners.resize(start);
+      ++st.skipped_faces;
+      continue;
+    }
+    faces.close();
+  }
+  return faces;
 }
 
 }  // namespace
@@ -283,29 +397,11 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
   TessellateResult result;
   TessellateStats& st = result.stats;
   st.input_faces = static_cast<std::int64_t>(surface.faces.size());
-
-  // Clean faces: indices in range, consecutive duplicates removed.
-  std::vector<std::vector<int>> faces;
-  faces.reserve(surface.faces.size());
-  for (size_t fi = 0; fi < surface.faces.size(); ++fi) {
-    std::vector<int> f;
-    f.reserve(surface.faces[fi].size());
-    for (int v : surface.faces[fi]) {
-      if (v < 0 || static_cast<size_t>(v) >= nv)
-        throw std::invalid_argument("tessellate: face " + std::to_string(fi) + " has vertex index " +
-                                    std::to_string(v) + " out of range [0, " + std::to_string(nv) + ")");
-      if (f.empty() || f.back() != v) f.push_back(v);
-    }
-    while (f.size() > 1 && f.front() == f.back()) f.pop_back();
-    if (f.size() < 3) {
-      ++st.skipped_faces;
-      continue;
-    }
-    faces.push_back(std::move(f));
-  }
-  for (const auto& f : faces) {
-    if (f.size() == 3) ++st.triangles_in;
-    else if (f.size() == 4) ++st.quads;
+  Polygons faces = clean_faces(surface, st);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const size_t n = faces[f].size();
+    if (n == 3) ++st.triangles_in;
+    else if (n == 4) ++st.quads;
     else ++st.ngons;
   }
   if (options.insert_missing_t_vertices)
@@ -313,15 +409,18 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
 
   TriSurface& mesh = result.mesh;
   mesh.points = surface.points;
-  mesh.triangles.reserve(faces.size() * 2);
-  ChordSet edges;  // every polygon edge: triangulations must not duplicate one as a chord
-  for (const auto& f : faces)
-    for (size_t i = 0; i < f.size(); ++i) edges.insert(chord_key(f[i], f[(i + 1) % f.size()]));
-  for (const auto& f : faces) {
+  mesh.triangles.reserve(faces.corners.size() - 2 * faces.size());
+  KeySet edges(faces.corners.size() + faces.size());  // every polygon edge: no chord may duplicate one
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto fv = faces[f];
+    for (size_t i = 0; i < fv.size(); ++i) edges.insert(chord_key(fv[i], fv[(i + 1) % fv.size()]));
+  }
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const auto fv = faces[f];
     if (!surface.t_vertex.empty() &&
-        std::any_of(f.begin(), f.end(), [&](int v) { return surface.t_vertex[static_cast<size_t>(v)] != 0; }))
+        std::any_of(fv.begin(), fv.end(), [&](int v) { return surface.t_vertex[static_cast<size_t>(v)] != 0; }))
       ++st.t_vertex_faces;
-    st.bad_triangles += triangulate_polygon(mesh.points, f, mesh.triangles, kMinTriangleQuality, &edges);
+    st.bad_triangles += triangulate(mesh.points, fv, mesh.triangles, kMinTriangleQuality, &edges);
   }
 
   // Normals: input (re-normalised) where valid, angle-weighted from the triangles otherwise.
