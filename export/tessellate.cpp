@@ -86,7 +86,6 @@ class KeySet {
 };
 
 bool contains(const ChordSet& s, std::uint64_t k) { return s.count(k) != 0; }
-bool contains(const KeySet& s, std::uint64_t k) { return s.contains(k); }
 
 /// newell_normal (core/geometry.h) of a polygon given as a span, the same sums.
 Vec3d newell(const std::vector<Vec3d>& pts, std::span<const int> poly) {
@@ -102,7 +101,7 @@ Vec3d newell(const std::vector<Vec3d>& pts, std::span<const int> poly) {
   return n;
 }
 
-/// triangulate_polygon with any chord set (ChordSet or KeySet).
+/// triangulate_polygon with any chord set (ChordSet or ChordIndex).
 template <class Set>
 int triangulate(const std::vector<Vec3d>& points, std::span<const int> polygon,
                 std::vector<std::array<int, 3>>& out, double min_quality, Set* forbidden) {
@@ -220,29 +219,28 @@ std::vector<Vec3d> vertex_normals(const std::vector<Vec3d>& points,
   return acc;
 }
 
-EdgeCheck check_edges(const std::vector<std::array<int, 3>>& triangles) {
-  // Undirected edges bucketed by their smaller vertex (a counting sort), each bucket sorted by
-  // (larger vertex, direction): 1 if traversed min -> max.
-  EdgeCheck check;
-  if (triangles.empty()) return check;
-  int lo = triangles[0][0], hi = lo;
+namespace {
+
+/// check_edges over vertex indices in [lo, lo + nb), with bucket entries of type Entry (room for
+/// 2 * nb values).
+template <class Entry>
+EdgeCheck count_edges(const std::vector<std::array<int, 3>>& triangles, int lo, size_t nb) {
+  std::vector<size_t> offset(nb + 1, 0);
   for (const auto& t : triangles)
-    for (int v : t) lo = std::min(lo, v), hi = std::max(hi, v);
-  const size_t nb = static_cast<size_t>(static_cast<std::int64_t>(hi) - lo) + 1;
-  std::vector<std::int64_t> offset(nb + 1, 0);
-  for (const auto& t : triangles)
-    for (int k = 0; k < 3; ++k) ++offset[static_cast<size_t>(std::min(t[k], t[(k + 1) % 3]) - lo) + 1];
+    for (int k = 0; k < 3; ++k) ++offset[static_cast<size_t>(std::int64_t{std::min(t[k], t[(k + 1) % 3])} - lo) + 1];
   for (size_t i = 1; i <= nb; ++i) offset[i] += offset[i - 1];
-  std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
-  std::vector<std::int64_t> entry(static_cast<size_t>(offset[nb]));  // (max - lo) * 2 + direction
+  std::vector<size_t> cursor(offset.begin(), offset.end() - 1);
+  std::vector<Entry> entry(offset[nb]);  // (larger vertex - lo) * 2 + direction
   for (const auto& t : triangles)
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
-      const std::int64_t mx = std::max(a, b) - static_cast<std::int64_t>(lo);
-      entry[static_cast<size_t>(cursor[static_cast<size_t>(std::min(a, b) - lo)]++)] = mx * 2 + (a < b ? 1 : 0);
+      const Entry mx = static_cast<Entry>(std::int64_t{std::max(a, b)} - lo);
+      entry[cursor[static_cast<size_t>(std::int64_t{std::min(a, b)} - lo)]++] = static_cast<Entry>(mx * 2 + (a < b ? 1 : 0));
     }
+  EdgeCheck check;
   for (size_t b = 0; b < nb; ++b) {
-    const auto first = entry.begin() + offset[b], last = entry.begin() + offset[b + 1];
+    const auto first = entry.begin() + static_cast<std::ptrdiff_t>(offset[b]);
+    const auto last = entry.begin() + static_cast<std::ptrdiff_t>(offset[b + 1]);
     std::sort(first, last);
     for (auto i = first; i != last;) {
       auto j = i;
@@ -256,6 +254,20 @@ EdgeCheck check_edges(const std::vector<std::array<int, 3>>& triangles) {
     }
   }
   return check;
+}
+
+}  // namespace
+
+EdgeCheck check_edges(const std::vector<std::array<int, 3>>& triangles) {
+  // Undirected edges bucketed by their smaller vertex (a counting sort), each bucket sorted by
+  // (larger vertex, direction: 1 if traversed smaller -> larger).
+  if (triangles.empty()) return {};
+  int lo = triangles[0][0], hi = lo;
+  for (const auto& t : triangles)
+    for (int v : t) lo = std::min(lo, v), hi = std::max(hi, v);
+  const size_t nb = static_cast<size_t>(static_cast<std::int64_t>(hi) - lo) + 1;
+  return nb < (size_t{1} << 31) ? count_edges<std::uint32_t>(triangles, lo, nb)
+                                : count_edges<std::uint64_t>(triangles, lo, nb);
 }
 
 namespace {
@@ -272,6 +284,48 @@ struct Polygons {
 std::uint64_t directed_key(int a, int b) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
 }
+
+/// The half-edges of polygons as rows of end vertices by start vertex (a counting sort).
+class HalfEdges {
+ public:
+  HalfEdges(const Polygons& faces, size_t num_vertices) : offset_(num_vertices + 1, 0), to_(faces.corners.size()) {
+    for (int v : faces.corners) ++offset_[static_cast<size_t>(v) + 1];
+    for (size_t i = 1; i < offset_.size(); ++i) offset_[i] += offset_[i - 1];
+    std::vector<size_t> cursor(offset_.begin(), offset_.end() - 1);
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const auto fv = faces[f];
+      for (size_t i = 0; i < fv.size(); ++i) to_[cursor[static_cast<size_t>(fv[i])]++] = fv[(i + 1) % fv.size()];
+    }
+  }
+  bool has(int a, int b) const {
+    const auto first = to_.begin() + static_cast<std::ptrdiff_t>(offset_[static_cast<size_t>(a)]);
+    const auto last = to_.begin() + static_cast<std::ptrdiff_t>(offset_[static_cast<size_t>(a) + 1]);
+    return std::find(first, last, b) != last;
+  }
+
+ private:
+  std::vector<size_t> offset_;
+  std::vector<int> to_;
+};
+
+/// The chord set of tessellate: the polygon edges (HalfEdges, either direction) plus the chords
+/// the triangulations added (KeySet).
+class ChordIndex {
+ public:
+  ChordIndex(const Polygons& faces, size_t num_vertices) : edges_(faces, num_vertices), added_(faces.size()) {}
+  bool contains(std::uint64_t k) const {
+    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+    return edges_.has(a, b) || edges_.has(b, a) || added_.contains(k);
+  }
+  void insert(std::uint64_t k) {
+    if (!contains(k)) added_.insert(k);
+  }
+
+ private:
+  HalfEdges edges_;
+  KeySet added_;
+};
+bool contains(const ChordIndex& s, std::uint64_t k) { return s.contains(k); }
 
 /// The chain b -> t1 -> ... -> a of twinless half-edges (`open`, from their start vertex) whose
 /// inner vertices lie along the segment a-b (projection strictly inside, distance below a quarter
@@ -314,18 +368,14 @@ std::vector<int> t_chain(const std::vector<Vec3d>& pts, const std::vector<char>&
 /// Inserts, into faces whose directed edge a->b has no twin b->a, the vertices of a chain
 /// b->t1->...->a of twinless half-edges of other faces lying along the segment a-b.
 std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag, Polygons& faces) {
-  KeySet directed(faces.corners.size());
-  for (size_t f = 0; f < faces.size(); ++f) {
-    const auto fv = faces[f];
-    for (size_t i = 0; i < fv.size(); ++i) directed.insert(directed_key(fv[i], fv[(i + 1) % fv.size()]));
-  }
+  const HalfEdges directed(faces, pts.size());
   // Twinless half-edges, as adjacency from their start vertex (increasing end vertex).
   std::vector<std::uint64_t> twinless;
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto fv = faces[f];
     for (size_t i = 0; i < fv.size(); ++i) {
       const int a = fv[i], b = fv[(i + 1) % fv.size()];
-      if (!directed.contains(directed_key(b, a))) twinless.push_back(directed_key(a, b));
+      if (!directed.has(b, a)) twinless.push_back(directed_key(a, b));
     }
   }
   if (twinless.empty()) return 0;
@@ -341,7 +391,7 @@ std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector
     for (size_t i = 0; i < fv.size(); ++i) {
       const int a = fv[i], b = fv[(i + 1) % fv.size()];
       out.corners.push_back(a);
-      if (directed.contains(directed_key(b, a))) continue;
+      if (directed.has(b, a)) continue;
       const std::vector<int> found = t_chain(pts, t_flag, open, a, b);
       if (found.empty()) continue;
       // found = b, t1, ..., tm; the face runs a -> tm -> ... -> t1 -> b.
@@ -410,11 +460,7 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
   TriSurface& mesh = result.mesh;
   mesh.points = surface.points;
   mesh.triangles.reserve(faces.corners.size() - 2 * faces.size());
-  KeySet edges(faces.corners.size() + faces.size());  // every polygon edge: no chord may duplicate one
-  for (size_t f = 0; f < faces.size(); ++f) {
-    const auto fv = faces[f];
-    for (size_t i = 0; i < fv.size(); ++i) edges.insert(chord_key(fv[i], fv[(i + 1) % fv.size()]));
-  }
+  ChordIndex edges(faces, nv);  // every polygon edge: no chord may duplicate one
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto fv = faces[f];
     if (!surface.t_vertex.empty() &&
