@@ -181,6 +181,11 @@ LevelTables cage_tables(const RawMesh& cage, const SchemeOptions& scheme,
   LevelTables L;
   const int nv = static_cast<int>(cage.points.size());
   L.points = cage.points;
+  size_t total = 0;
+  for (const auto& f : cage.faces) total += f.size();
+  L.face_verts.reserve(total);
+  L.face_t.reserve(total);
+  L.face_edges.reserve(total);
   std::vector<char> t;
   for (const auto& f : cage.faces) {
     t.assign(f.size(), 0);
@@ -458,7 +463,12 @@ void LevelRefiner::t_vertex_points() {
 // edge e has children 2e (at edges[e][0]) and 2e+1; then one interior edge per geometric span.
 // Like Vtr: interior (face) edges first, then the two children of each parent edge.
 void LevelRefiner::child_faces() {
-  for (int f = 0; f < nf; ++f) n_interior += P.geometric_size(f);
+  size_t corners = 0;  // each child face: 4 corners, plus 1 per T-vertex on its two spans
+  for (int f = 0; f < nf; ++f) {
+    const int g = P.geometric_size(f);
+    n_interior += g;
+    corners += 4 * static_cast<size_t>(g) + 2 * static_cast<size_t>(P.face_size(f) - g);
+  }
   C.edges.resize(static_cast<size_t>(n_interior + 2 * ne));
   for (int e = 0; e < ne; ++e) {
     C.edges[n_interior + 2 * e] = {vchild(P.edges[e][0]), echild(e)};
@@ -473,9 +483,9 @@ void LevelRefiner::child_faces() {
   auto child_to = [&](int c) { return child_half(c, true); };     // touching the next corner
   int next_interior = 0;
   C.face_offset.reserve(static_cast<size_t>(n_interior) + 1);
-  C.face_verts.reserve(static_cast<size_t>(n_interior) * 4);
-  C.face_t.reserve(static_cast<size_t>(n_interior) * 4);
-  C.face_edges.reserve(static_cast<size_t>(n_interior) * 4);
+  C.face_verts.reserve(corners);
+  C.face_t.reserve(corners);
+  C.face_edges.reserve(corners);
   C.face_hole.reserve(n_interior);
   C.face_parent.reserve(n_interior);
   C.face_parent_corner.reserve(n_interior);
@@ -573,6 +583,11 @@ LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep, s
     S.points = L.points;
   }
   auto orig = [&](int v) { return used_vertices ? global[v] : v; };
+  size_t total = 0;
+  for (int f = 0; f < L.num_faces(); ++f) total += keep[f] ? static_cast<size_t>(L.face_size(f)) : 0;
+  S.face_verts.reserve(total);
+  S.face_t.reserve(total);
+  S.face_edges.reserve(total);
   std::vector<int> corners;
   for (int f = 0; f < L.num_faces(); ++f) {
     if (!keep[f]) continue;
