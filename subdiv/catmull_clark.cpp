@@ -2,6 +2,7 @@
 #include "subdiv/catmull_clark.h"
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "subdiv/cage.h"
 #include "subdiv/level_tables.h"
 #include "subdiv/limit.h"
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 #include <unordered_map>
 
@@ -237,8 +239,9 @@ namespace {
 /// child's topology and tags. Members are named as the step code uses them.
 class LevelRefiner {
  public:
-  LevelRefiner(const LevelTables& parent, const SchemeOptions& scheme_options)
-      : P(parent), scheme(scheme_options), nv(P.num_vertices()), nf(P.num_faces()), ne(P.num_edges()) {}
+  LevelRefiner(const LevelTables& parent, const SchemeOptions& scheme_options, int thread_count)
+      : P(parent), scheme(scheme_options), nv(P.num_vertices()), nf(P.num_faces()), ne(P.num_edges()),
+        threads(resolve_threads(thread_count)) {}
 
   LevelTables run() {
     C.parent_counts = {nv, nf, ne};
@@ -267,7 +270,8 @@ class LevelRefiner {
   void face_points();
   void child_edge_sharpness();
   void vertex_points();
-  void mask_vertex_point(int v, VMask& pm, VMask& cm);
+  void mask_vertex_point(int v);
+  void edge_point(int e);
   void edge_points();
   void t_vertex_points();
   void child_faces();
@@ -276,55 +280,52 @@ class LevelRefiner {
   const LevelTables& P;
   const SchemeOptions& scheme;
   const int nv, nf, ne;
+  const int threads;
   LevelTables C;
   std::vector<std::array<float, 2>> csharp;  // child edge sharpness at edges[e][0], edges[e][1]
   int n_interior = 0;                        // child edges inside parent faces (listed first)
-  std::vector<float> pes, ces;               // scratch of mask_vertex_point
 };
 
 // Face points: centroid of the geometric corners.
 void LevelRefiner::face_points() {
-  for (int f = 0; f < nf; ++f) {
+  parallel_for(threads, nf, [&](int f) {
     Vec3d s(0, 0, 0);
     int n = 0;
     for (int c = P.face_offset[f]; c < P.face_offset[f + 1]; ++c)
       if (!P.face_t[c]) s += P.points[P.face_verts[c]], ++n;
     C.points[fchild(f)] = s / static_cast<double>(n);
-  }
+  });
 }
 
 // Child edge sharpness at both ends.
 void LevelRefiner::child_edge_sharpness() {
   csharp.resize(ne);
-  std::vector<float> buf;
-  for (int e = 0; e < ne; ++e) {
+  parallel_for(threads, ne, [&](int e) {
     float s = P.edge_sharpness[e];
     for (int i = 0; i < 2; ++i) {
       if (!sdc::is_semi_sharp(s)) {
         csharp[e][i] = s;
         continue;
       }
-      int v = P.edges[e][i];
-      buf.clear();
-      for (int ve : P.ve(v)) buf.push_back(P.edge_sharpness[ve]);
+      std::vector<float> buf;
+      for (int ve : P.ve(P.edges[e][i])) buf.push_back(P.edge_sharpness[ve]);
       csharp[e][i] = sdc::subdivide_edge_sharpness_at_vertex(s, static_cast<int>(buf.size()), buf.data(),
                                                              scheme.crease_method);
     }
-  }
+  });
 }
 
 // Vertex points (Sdc::Scheme::ComputeVertexVertexMask). The smooth rule without sharp child
 // edges (almost every vertex) sums the same terms in the same order as the general mask.
 void LevelRefiner::vertex_points() {
-  VMask pm, cm;
-  for (int v = 0; v < nv; ++v) {
-    if (P.t_vertex[v]) continue;
+  parallel_for(threads, nv, [&](int v) {
+    if (P.t_vertex[v]) return;
     const auto ve = P.ve(v);
     const auto vf = P.vf(v);
     bool smooth = (P.rule[v] == VertexRule::Smooth || P.rule[v] == VertexRule::Dart) && !vf.empty();
     if (!smooth) {
-      mask_vertex_point(v, pm, cm);
-      continue;
+      mask_vertex_point(v);
+      return;
     }
     const int n = static_cast<int>(vf.size());
     const double mv = static_cast<double>(n - 2) / static_cast<double>(n);
@@ -334,15 +335,15 @@ void LevelRefiner::vertex_points() {
     for (int e : ve) p += w * P.points[P.edges[e][0] == v ? P.edges[e][1] : P.edges[e][0]];
     p += mv * P.points[v];
     C.points[vchild(v)] = p;
-  }
+  });
 }
 
-void LevelRefiner::mask_vertex_point(int v, VMask& pm, VMask& cm) {
+void LevelRefiner::mask_vertex_point(int v) {
   const auto ve = P.ve(v);
   const auto vf = P.vf(v);
   const int n = static_cast<int>(ve.size()), nfv = static_cast<int>(vf.size());
-  pes.resize(n);
-  ces.resize(n);
+  VMask pm, cm;
+  std::vector<float> pes(n), ces(n);
   int csharp_count = 0;
   for (int i = 0; i < n; ++i) {
     pes[i] = P.edge_sharpness[ve[i]];
@@ -379,51 +380,55 @@ void LevelRefiner::mask_vertex_point(int v, VMask& pm, VMask& cm) {
 
 // Edge points (Sdc::Scheme::ComputeEdgeVertexMask).
 void LevelRefiner::edge_points() {
-  std::vector<double> fw;
-  for (int e = 0; e < ne; ++e) {
-    const auto ef = P.ef(e);
-    const int nfe = static_cast<int>(ef.size());
-    float s = P.edge_sharpness[e];
-    int csc = (sdc::is_sharp(csharp[e][0]) ? 1 : 0) + (sdc::is_sharp(csharp[e][1]) ? 1 : 0);
-    VertexRule cr = sdc::vertex_rule(0.0f, csc);
-    double vw0, vw1;
-    fw.assign(nfe, 0.0);
-    auto smooth = [&]() {
-      bool tri0 = false, tri1 = false, use_tri = scheme.smooth_triangles && nfe == 2;
-      if (use_tri) {
-        tri0 = P.geometric_size(ef[0]) == 3;
-        tri1 = P.geometric_size(ef[1]) == 3;
-        use_tri = tri0 || tri1;
-      }
-      if (!use_tri) {
-        vw0 = vw1 = 0.25;
-        double w = nfe == 2 ? 0.25 : 0.5 / static_cast<double>(nfe);
-        for (auto& x : fw) x = w;
-      } else {
-        const double kTri = 0.470;  // CATMARK_SMOOTH_TRI_EDGE_WEIGHT
-        double f0 = tri0 ? kTri : 0.25, f1 = tri1 ? kTri : 0.25;
-        double fwt = 0.5 * (f0 + f1);
-        vw0 = vw1 = 0.5 * (1.0 - 2.0 * fwt);
-        fw[0] = fw[1] = fwt;
-      }
-    };
-    if (!(s > 0.0f)) {
-      smooth();
-    } else if (cr == VertexRule::Crease) {
-      vw0 = vw1 = 0.5;
-      std::fill(fw.begin(), fw.end(), 0.0);
-    } else {
-      smooth();
-      double pw = s, cw = 1.0 - pw;
-      vw0 = pw * 0.5 + cw * vw0;
-      vw1 = pw * 0.5 + cw * vw1;
-      for (auto& x : fw) x *= cw;
+  parallel_for(threads, ne, [&](int e) { edge_point(e); });
+}
+
+void LevelRefiner::edge_point(int e) {
+  const auto ef = P.ef(e);
+  const int nfe = static_cast<int>(ef.size());
+  double fw_small[4];
+  std::vector<double> fw_large(nfe > 4 ? nfe : 0);
+  const std::span<double> fw(nfe > 4 ? fw_large.data() : fw_small, static_cast<size_t>(nfe));
+  std::fill(fw.begin(), fw.end(), 0.0);
+  float s = P.edge_sharpness[e];
+  int csc = (sdc::is_sharp(csharp[e][0]) ? 1 : 0) + (sdc::is_sharp(csharp[e][1]) ? 1 : 0);
+  VertexRule cr = sdc::vertex_rule(0.0f, csc);
+  double vw0, vw1;
+  auto smooth = [&]() {
+    bool tri0 = false, tri1 = false, use_tri = scheme.smooth_triangles && nfe == 2;
+    if (use_tri) {
+      tri0 = P.geometric_size(ef[0]) == 3;
+      tri1 = P.geometric_size(ef[1]) == 3;
+      use_tri = tri0 || tri1;
     }
-    Vec3d p = vw0 * P.points[P.edges[e][0]] + vw1 * P.points[P.edges[e][1]];
-    for (int i = 0; i < nfe; ++i)
-      if (fw[i] != 0.0) p += fw[i] * C.points[fchild(ef[i])];
-    C.points[echild(e)] = p;
+    if (!use_tri) {
+      vw0 = vw1 = 0.25;
+      double w = nfe == 2 ? 0.25 : 0.5 / static_cast<double>(nfe);
+      for (auto& x : fw) x = w;
+    } else {
+      const double kTri = 0.470;  // CATMARK_SMOOTH_TRI_EDGE_WEIGHT
+      double f0 = tri0 ? kTri : 0.25, f1 = tri1 ? kTri : 0.25;
+      double fwt = 0.5 * (f0 + f1);
+      vw0 = vw1 = 0.5 * (1.0 - 2.0 * fwt);
+      fw[0] = fw[1] = fwt;
+    }
+  };
+  if (!(s > 0.0f)) {
+    smooth();
+  } else if (cr == VertexRule::Crease) {
+    vw0 = vw1 = 0.5;
+    std::fill(fw.begin(), fw.end(), 0.0);
+  } else {
+    smooth();
+    double pw = s, cw = 1.0 - pw;
+    vw0 = pw * 0.5 + cw * vw0;
+    vw1 = pw * 0.5 + cw * vw1;
+    for (auto& x : fw) x *= cw;
   }
+  Vec3d p = vw0 * P.points[P.edges[e][0]] + vw1 * P.points[P.edges[e][1]];
+  for (int i = 0; i < nfe; ++i)
+    if (fw[i] != 0.0) p += fw[i] * C.points[fchild(ef[i])];
+  C.points[echild(e)] = p;
 }
 
 // T-vertices: the child is the edge point of the long edge (paper §5); the edge points of the
@@ -543,7 +548,7 @@ void LevelRefiner::child_topology_and_tags() {
   for (int e = 0; e < ne; ++e) enm[n_interior + 2 * e] = enm[n_interior + 2 * e + 1] = P.edge_nonmanifold[e];
   for (int v = 0; v < nv; ++v) vnm[vchild(v)] = P.vert_nonmanifold[v];
   for (int e = 0; e < ne; ++e) vnm[echild(e)] = P.edge_nonmanifold[e];
-  complete_tables(C, enm, vnm);
+  complete_tables(C, enm, vnm, threads);
   C.edge_sharpness.assign(C.edges.size(), 0.0f);
   for (int e = 0; e < ne; ++e) {
     C.edge_sharpness[n_interior + 2 * e] = csharp[e][0];
@@ -551,14 +556,14 @@ void LevelRefiner::child_topology_and_tags() {
   }
   C.vert_sharpness.assign(C.points.size(), 0.0f);
   for (int v = 0; v < nv; ++v) C.vert_sharpness[v] = sdc::decrement(P.vert_sharpness[v]);
-  compute_rules(C);
+  compute_rules(C, threads);
   validate_t_vertices(C);
 }
 
 }  // namespace
 
-LevelTables refine_level(const LevelTables& P, const SchemeOptions& scheme) {
-  return LevelRefiner(P, scheme).run();
+LevelTables refine_level(const LevelTables& P, const SchemeOptions& scheme, int threads) {
+  return LevelRefiner(P, scheme, threads).run();
 }
 
 SubdivLevel refine_level(const SubdivLevel& P, const SchemeOptions& scheme) {
@@ -666,10 +671,13 @@ void level_stats(const LevelTables& L, SubdivStats& st) {
   st.final_t_vertices = static_cast<int>(std::count(L.t_vertex.begin(), L.t_vertex.end(), 1));
 }
 
-/// The level as a SurfaceMesh (hole faces dropped, creases as tags); points as refined.
-SurfaceMesh surface_of(const LevelTables& L, const SchemeOptions& scheme) {
+enum class SurfacePoints { Refined, LeftEmpty };
+
+/// The level as a SurfaceMesh (hole faces dropped, creases as tags); points as refined, or left
+/// empty for the caller to fill (the limit).
+SurfaceMesh surface_of(const LevelTables& L, const SchemeOptions& scheme, SurfacePoints points) {
   SurfaceMesh S;
-  S.points = L.points;
+  if (points == SurfacePoints::Refined) S.points = L.points;
   S.t_vertex = L.t_vertex;
   S.faces.reserve(L.num_faces());
   for (int f = 0; f < L.num_faces(); ++f)
@@ -700,13 +708,13 @@ SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivSta
     if (stats) level_stats(L, *stats);
     R.levels.push_back(to_level(L));
     if (l == options.levels) break;
-    L = refine_level(L, R.scheme);
+    L = refine_level(L, R.scheme, options.threads);
   }
   return R;
 }
 
 SurfaceMesh to_surface_mesh(const SubdivResult& result) {
-  return surface_of(to_tables(result.levels.back()), result.scheme);
+  return surface_of(to_tables(result.levels.back()), result.scheme, SurfacePoints::Refined);
 }
 
 SurfaceMesh subdivide(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats) {
@@ -717,11 +725,11 @@ SurfaceMesh subdivide(const RawMesh& cage, const SubdivOptions& options, SubdivS
   for (int l = 0;; ++l) {
     if (stats) level_stats(L, *stats);
     if (l == options.levels) break;
-    L = refine_level(L, scheme);
+    L = refine_level(L, scheme, options.threads);
   }
-  SurfaceMesh S = surface_of(L, scheme);
+  SurfaceMesh S = surface_of(L, scheme, options.limit ? SurfacePoints::LeftEmpty : SurfacePoints::Refined);
   if (options.limit) {
-    evaluate_limit(L, scheme, S.points, S.normals);
+    evaluate_limit(L, scheme, S.points, S.normals, options.threads);
     S.at_limit = true;
   }
   return S;

@@ -49,6 +49,7 @@ struct SubdivOptions {
   bool limit = false;                 // subdivide(): move points to the limit surface, add normals
   bool t_vertices = true;             // detect/accept T-vertices (false: plain OpenSubdiv semantics)
   double t_angle_tolerance_deg = 10;  // a corner within this of 180° can be a T-vertex
+  int threads = 0;                    // refinement and limit loops; 0 = all cores (output does not depend on it)
 };
 
 struct SubdivStats {
@@ -112,8 +113,10 @@ SubdivLevel build_cage_level(const RawMesh& cage, const SchemeOptions& scheme,
 
 /// Refines one level.
 SubdivLevel refine_level(const SubdivLevel& parent, const SchemeOptions& scheme);
-/// The same on flat tables (subdiv/level_tables.h), the form subdivide() works in.
-LevelTables refine_level(const LevelTables& parent, const SchemeOptions& scheme);
+/// The same on flat tables (subdiv/level_tables.h), the form subdivide() works in; `threads`
+/// compute the points and order the fans in parallel (0 = all cores; the result does not depend
+/// on it).
+LevelTables refine_level(const LevelTables& parent, const SchemeOptions& scheme, int threads = 1);
 
 /// The faces of `level` flagged in `keep_face` with the level's vertex indices, sharpness, rules
 /// and T-vertices (topology rebuilt on the subset). Refining it gives the same points as refining

@@ -1,6 +1,7 @@
 // Flat topology tables of a refinement level (see level_tables.h).
 #include "subdiv/level_tables.h"
 
+#include "core/parallel.h"
 #include "subdiv/cage.h"
 
 #include <algorithm>
@@ -200,25 +201,25 @@ void vertex_rows(LevelTables& L, const std::vector<char>& inherited_vert_nm) {
 }  // namespace
 
 void complete_tables(LevelTables& L, const std::vector<char>& inherited_edge_nm,
-                     const std::vector<char>& inherited_vert_nm) {
+                     const std::vector<char>& inherited_vert_nm, int threads) {
   edge_face_rows(L, inherited_edge_nm);
   vertex_rows(L, inherited_vert_nm);
-  FanScratch scratch;
-  for (int v = 0; v < L.num_vertices(); ++v) {
-    if (L.vert_face_offset[v + 1] == L.vert_face_offset[v] || L.vert_nonmanifold[v]) continue;
+  // Each vertex rewrites only its own rows and flags.
+  parallel_for(resolve_threads(threads), L.num_vertices(), [&](int v) {
+    if (L.vert_face_offset[v + 1] == L.vert_face_offset[v] || L.vert_nonmanifold[v]) return;
+    thread_local FanScratch scratch;
     if (order_fan(L, v, scratch)) L.vert_ordered[v] = 1;
     else L.vert_nonmanifold[v] = 1;
-  }
+  });
 }
 
-void compute_rules(LevelTables& L) {
-  const int nv = L.num_vertices();
-  L.rule.assign(nv, VertexRule::Smooth);
-  for (int v = 0; v < nv; ++v) {
+void compute_rules(LevelTables& L, int threads) {
+  L.rule.assign(L.num_vertices(), VertexRule::Smooth);
+  parallel_for(resolve_threads(threads), L.num_vertices(), [&](int v) {
     int sharp = 0;
     for (int e : L.ve(v)) sharp += sdc::is_sharp(L.edge_sharpness[e]) ? 1 : 0;
     L.rule[v] = sdc::vertex_rule(L.vert_sharpness[v], sharp);
-  }
+  });
 }
 
 void validate_t_vertices(LevelTables& L) {

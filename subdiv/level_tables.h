@@ -73,11 +73,12 @@ void build_face_edges(LevelTables& L);
 
 /// Edge-face and vertex-face/edge rows, non-manifold and boundary tags, ordered fans (see
 /// SubdivLevel). inherited_edge_nm / inherited_vert_nm (may be empty) are OR-ed into the tags.
+/// `threads` order the fans in parallel (0 = all cores); the tables do not depend on it.
 void complete_tables(LevelTables& L, const std::vector<char>& inherited_edge_nm,
-                     const std::vector<char>& inherited_vert_nm);
+                     const std::vector<char>& inherited_vert_nm, int threads = 1);
 
 /// Vertex rules from vertex sharpness and the number of sharp incident edges (Sdc::Crease).
-void compute_rules(LevelTables& L);
+void compute_rules(LevelTables& L, int threads = 1);
 
 /// Keeps a face's T flag only where the T-vertex structure is valid (catmull_clark.h) and fills
 /// t_vertex / t_face.

@@ -3,6 +3,7 @@
 
 #include "core/constants.h"
 #include "core/geometry.h"
+#include "core/parallel.h"
 #include "subdiv/cage.h"
 #include "subdiv/level_tables.h"
 
@@ -236,12 +237,14 @@ const LevelTables& as_tables(const SubdivLevel& L, LevelTables& storage) {
 }
 
 template <class Level>
-void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink& sink) {
+void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink& sink, int threads) {
   const int nv = static_cast<int>(L.points.size());
   sink.positions.resize(nv);
   sink.normals.resize(nv);
-  Hood h;
-  for (int v = 0; v < nv; ++v) sink.put(v, eval_vertex(L, v, h));
+  parallel_for(resolve_threads(threads), nv, [&](int v) {  // each vertex writes its own entries
+    thread_local Hood h;
+    sink.put(v, eval_vertex(L, v, h));
+  });
   if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) == L.t_vertex.end()) return;
   // Refine only the faces within two edge rings of the T-vertices: the child of a T-vertex and
   // its 1-ring depend on nothing farther (vertex children first: the child of v is v).
@@ -258,7 +261,8 @@ void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink&
       for (int f : vert_faces(L, v)) keep[f] = 1;
   LevelTables storage;
   std::vector<int> used;  // the subset's vertices, increasing: a T-vertex's child is its index there
-  const LevelTables X = refine_level(extract_faces(as_tables(L, storage), keep, &used), scheme);
+  const LevelTables X = refine_level(extract_faces(as_tables(L, storage), keep, &used), scheme, threads);
+  Hood h;
   for (int i = 0; i < static_cast<int>(used.size()); ++i)
     if (L.t_vertex[used[i]]) sink.put(used[i], eval_vertex(X, i, h));
 }
@@ -271,13 +275,13 @@ LimitResult evaluate_limit(const SubdivLevel& L, const SchemeOptions& scheme) {
   R.tangent1.assign(nv, Vec3d(0, 0, 0));
   R.tangent2.assign(nv, Vec3d(0, 0, 0));
   R.tangent_defined.assign(nv, 0);
-  evaluate_into(L, scheme, LimitSink{R.positions, R.normals, &R});
+  evaluate_into(L, scheme, LimitSink{R.positions, R.normals, &R}, 1);
   return R;
 }
 
 void evaluate_limit(const LevelTables& L, const SchemeOptions& scheme, std::vector<Vec3d>& positions,
-                    std::vector<Vec3d>& normals) {
-  evaluate_into(L, scheme, LimitSink{positions, normals, nullptr});
+                    std::vector<Vec3d>& normals, int threads) {
+  evaluate_into(L, scheme, LimitSink{positions, normals, nullptr}, threads);
 }
 
 std::vector<Vec3d> limit_normal_candidates(const SubdivLevel& L, int v) {

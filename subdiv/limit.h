@@ -26,9 +26,10 @@ struct LimitResult {
 LimitResult evaluate_limit(const SubdivLevel& level, const SchemeOptions& scheme);
 
 /// The same positions and normals on flat tables (subdiv/level_tables.h), without tangents: the
-/// form subdivide() evaluates in. Resizes both vectors to the level's vertex count.
+/// form subdivide() evaluates in. Resizes both vectors to the level's vertex count. `threads`
+/// evaluate vertices in parallel (0 = all cores; the result does not depend on it).
 void evaluate_limit(const LevelTables& level, const SchemeOptions& scheme, std::vector<Vec3d>& positions,
-                    std::vector<Vec3d>& normals);
+                    std::vector<Vec3d>& normals, int threads = 1);
 
 /// All one-sided limit normals of vertex v for every choice of the leading edge: at an interior
 /// crease or corner vertex the limit normal is discontinuous and OpenSubdiv reports the one of the
