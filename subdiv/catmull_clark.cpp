@@ -602,12 +602,36 @@ LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep, s
     S.add_face(corners, L.ft(f), {});
     S.face_hole.push_back(L.face_hole[f]);
   }
-  build_face_edges(S);
+  // Without non-manifold edges every vertex pair is one edge of the level: the subset's edges are
+  // the level's, numbered by first use in face order as build_face_edges numbers them.
+  const bool manifold =
+      std::find(L.edge_nonmanifold.begin(), L.edge_nonmanifold.end(), 1) == L.edge_nonmanifold.end();
+  std::vector<int> level_edge;  // edge of S -> edge of the level (manifold case)
+  if (manifold) {
+    std::vector<int> subset_edge(L.num_edges(), -1);
+    for (int f = 0, c = 0; f < L.num_faces(); ++f) {
+      if (!keep[f]) continue;
+      const int o = L.face_offset[f], n = L.face_size(f);
+      for (int i = 0; i < n; ++i) {
+        int& se = subset_edge[L.face_edges[o + i]];
+        if (se < 0) {
+          se = S.num_edges();
+          S.edges.push_back({S.face_verts[c + i], S.face_verts[c + (i + 1) % n]});
+          level_edge.push_back(L.face_edges[o + i]);
+        }
+        S.face_edges[c + i] = se;
+      }
+      c += n;
+    }
+    complete_tables(S, {}, {});
+  } else {
+    build_face_edges(S);
+  }
   const int ns = S.num_vertices();
   for (int v = 0; v < ns; ++v) S.vert_nonmanifold[v] = S.vert_nonmanifold[v] || L.vert_nonmanifold[orig(v)];
   S.edge_sharpness.assign(S.edges.size(), 0.0f);
   for (int e = 0; e < S.num_edges(); ++e) {
-    int full = L.find_edge(orig(S.edges[e][0]), orig(S.edges[e][1]));
+    int full = manifold ? level_edge[e] : L.find_edge(orig(S.edges[e][0]), orig(S.edges[e][1]));
     if (full >= 0) {
       S.edge_sharpness[e] = L.edge_sharpness[full];
       S.edge_nonmanifold[e] = S.edge_nonmanifold[e] || L.edge_nonmanifold[full];
@@ -649,6 +673,7 @@ PreparedCage prepare_cage(const RawMesh& cage, const SubdivOptions& options) {
     to.angle_tolerance_deg = options.t_angle_tolerance_deg;
     p.split = split_t_edges(cage, to, &p.t_stats);
     p.is_split = true;
+    // Again on the split cage: its T-vertices are tagged there (relaxed tolerance, quads).
     for (const auto& t : find_t_vertices(p.split, to)) p.t_vertex_faces.push_back({t.vertex, t.face});
   }
   return p;

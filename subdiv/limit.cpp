@@ -246,16 +246,13 @@ void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink&
     sink.put(v, eval_vertex(L, v, h));
   });
   if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) == L.t_vertex.end()) return;
-  // Refine only the faces within two edge rings of the T-vertices: the child of a T-vertex and
-  // its 1-ring depend on nothing farther (vertex children first: the child of v is v).
+  // Refine only the faces at the corners of the faces at the T-vertices: the child of a T-vertex
+  // and its 1-ring depend on nothing farther (vertex children first: the child of v is v).
   std::vector<char> near(nv, 0), keep(L.face_hole.size(), 0);
-  for (int v = 0; v < nv; ++v) near[v] = L.t_vertex[v] ? 1 : 0;
-  for (int ring = 0; ring < 2; ++ring) {
-    std::vector<char> next = near;
-    for (const auto& ev : L.edges)
-      if (near[ev[0]] || near[ev[1]]) next[ev[0]] = next[ev[1]] = 1;
-    near.swap(next);
-  }
+  for (int v = 0; v < nv; ++v)
+    if (L.t_vertex[v])
+      for (int f : vert_faces(L, v))
+        for (int u : face_verts(L, f)) near[u] = 1;
   for (int v = 0; v < nv; ++v)
     if (near[v])
       for (int f : vert_faces(L, v)) keep[f] = 1;
