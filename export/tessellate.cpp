@@ -289,9 +289,11 @@ std::uint64_t directed_key(int a, int b) {
 class HalfEdges {
  public:
   HalfEdges(const Polygons& faces, size_t num_vertices) : offset_(num_vertices + 1, 0), to_(faces.corners.size()) {
+    if (faces.corners.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+      throw std::invalid_argument("tessellate: more than 2^31 corners");
     for (int v : faces.corners) ++offset_[static_cast<size_t>(v) + 1];
     for (size_t i = 1; i < offset_.size(); ++i) offset_[i] += offset_[i - 1];
-    std::vector<size_t> cursor(offset_.begin(), offset_.end() - 1);
+    std::vector<int> cursor(offset_.begin(), offset_.end() - 1);
     for (size_t f = 0; f < faces.size(); ++f) {
       const auto fv = faces[f];
       for (size_t i = 0; i < fv.size(); ++i) to_[cursor[static_cast<size_t>(fv[i])]++] = fv[(i + 1) % fv.size()];
@@ -304,7 +306,7 @@ class HalfEdges {
   }
 
  private:
-  std::vector<size_t> offset_;
+  std::vector<int> offset_;
   std::vector<int> to_;
 };
 
@@ -312,7 +314,7 @@ class HalfEdges {
 /// the triangulations added (KeySet).
 class ChordIndex {
  public:
-  ChordIndex(const Polygons& faces, size_t num_vertices) : edges_(faces, num_vertices), added_(faces.size()) {}
+  ChordIndex(HalfEdges edges, size_t num_faces) : edges_(std::move(edges)), added_(num_faces) {}
   bool contains(std::uint64_t k) const {
     const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
     return edges_.has(a, b) || edges_.has(b, a) || added_.contains(k);
@@ -367,8 +369,9 @@ std::vector<int> t_chain(const std::vector<Vec3d>& pts, const std::vector<char>&
 
 /// Inserts, into faces whose directed edge a->b has no twin b->a, the vertices of a chain
 /// b->t1->...->a of twinless half-edges of other faces lying along the segment a-b.
-std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag, Polygons& faces) {
-  const HalfEdges directed(faces, pts.size());
+/// `directed`: the half-edges of `faces`.
+std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector<char>& t_flag, Polygons& faces,
+                                const HalfEdges& directed) {
   // Twinless half-edges, as adjacency from their start vertex (increasing end vertex).
   std::vector<std::uint64_t> twinless;
   for (size_t f = 0; f < faces.size(); ++f) {
@@ -454,13 +457,16 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
     else if (n == 4) ++st.quads;
     else ++st.ngons;
   }
-  if (options.insert_missing_t_vertices)
-    st.inserted_t_vertices = insert_t_junctions(surface.points, surface.t_vertex, faces);
+  HalfEdges half_edges(faces, nv);
+  if (options.insert_missing_t_vertices) {
+    st.inserted_t_vertices = insert_t_junctions(surface.points, surface.t_vertex, faces, half_edges);
+    if (st.inserted_t_vertices > 0) half_edges = HalfEdges(faces, nv);
+  }
 
   TriSurface& mesh = result.mesh;
   mesh.points = surface.points;
   mesh.triangles.reserve(faces.corners.size() - 2 * faces.size());
-  ChordIndex edges(faces, nv);  // every polygon edge: no chord may duplicate one
+  ChordIndex edges(std::move(half_edges), faces.size());  // every polygon edge: no chord may duplicate one
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto fv = faces[f];
     if (!surface.t_vertex.empty() &&
