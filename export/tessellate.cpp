@@ -1,6 +1,7 @@
 #include "export/tessellate.h"
 
 #include "core/geometry.h"
+#include "subdiv/level_tables.h"  // reserve_large
 
 #include <algorithm>
 #include <cmath>
@@ -53,7 +54,7 @@ class KeySet {
   explicit KeySet(size_t expected) {
     size_t cap = 64;
     while (cap < 2 * expected) cap <<= 1;
-    slots_.assign(cap, kEmpty);
+    assign_large(slots_, cap, kEmpty);
   }
   bool contains(std::uint64_t k) const {
     for (size_t i = slot(k);; i = (i + 1) & (slots_.size() - 1)) {
@@ -225,12 +226,16 @@ namespace {
 /// 2 * nb values).
 template <class Entry>
 EdgeCheck count_edges(const std::vector<std::array<int, 3>>& triangles, int lo, size_t nb) {
-  std::vector<size_t> offset(nb + 1, 0);
+  std::vector<size_t> offset;
+  assign_large(offset, nb + 1, size_t{0});
   for (const auto& t : triangles)
     for (int k = 0; k < 3; ++k) ++offset[static_cast<size_t>(std::int64_t{std::min(t[k], t[(k + 1) % 3])} - lo) + 1];
   for (size_t i = 1; i <= nb; ++i) offset[i] += offset[i - 1];
-  std::vector<size_t> cursor(offset.begin(), offset.end() - 1);
-  std::vector<Entry> entry(offset[nb]);  // (larger vertex - lo) * 2 + direction
+  std::vector<size_t> cursor;
+  reserve_large(cursor, nb);
+  cursor.assign(offset.begin(), offset.end() - 1);
+  std::vector<Entry> entry;  // (larger vertex - lo) * 2 + direction
+  assign_large(entry, offset[nb], Entry{0});
   for (const auto& t : triangles)
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3];
@@ -288,7 +293,9 @@ std::uint64_t directed_key(int a, int b) {
 /// The half-edges of polygons as rows of end vertices by start vertex (a counting sort).
 class HalfEdges {
  public:
-  HalfEdges(const Polygons& faces, size_t num_vertices) : offset_(num_vertices + 1, 0), to_(faces.corners.size()) {
+  HalfEdges(const Polygons& faces, size_t num_vertices) {
+    assign_large(offset_, num_vertices + 1, 0);
+    assign_large(to_, faces.corners.size(), 0);
     if (faces.corners.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
       throw std::invalid_argument("tessellate: more than 2^31 corners");
     for (int v : faces.corners) ++offset_[static_cast<size_t>(v) + 1];
@@ -388,7 +395,7 @@ std::int64_t insert_t_junctions(const std::vector<Vec3d>& pts, const std::vector
 
   std::int64_t inserted = 0;
   Polygons out;
-  out.corners.reserve(faces.corners.size());
+  reserve_large(out.corners, faces.corners.size());
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto fv = faces[f];
     for (size_t i = 0; i < fv.size(); ++i) {
@@ -413,8 +420,8 @@ Polygons clean_faces(const SurfaceMesh& surface, TessellateStats& st) {
   Polygons faces;
   size_t corners = 0;
   for (const auto& f : surface.faces) corners += f.size();
-  faces.corners.reserve(corners);
-  faces.offset.reserve(surface.faces.size() + 1);
+  reserve_large(faces.corners, corners);
+  reserve_large(faces.offset, surface.faces.size() + 1);
   for (size_t fi = 0; fi < surface.faces.size(); ++fi) {
     const size_t start = faces.corners.size();
     for (int v : surface.faces[fi]) {
@@ -464,8 +471,9 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
   }
 
   TriSurface& mesh = result.mesh;
-  mesh.points = surface.points;
-  mesh.triangles.reserve(faces.corners.size() - 2 * faces.size());
+  reserve_large(mesh.points, nv);
+  mesh.points.assign(surface.points.begin(), surface.points.end());
+  reserve_large(mesh.triangles, faces.corners.size() - 2 * faces.size());
   ChordIndex edges(std::move(half_edges), faces.size());  // every polygon edge: no chord may duplicate one
   for (size_t f = 0; f < faces.size(); ++f) {
     const auto fv = faces[f];
@@ -478,6 +486,7 @@ TessellateResult tessellate(const SurfaceMesh& surface, const TessellateOptions&
   // Normals: input (re-normalised) where valid, angle-weighted from the triangles otherwise.
   const bool have_input = surface.normals.size() == nv;
   std::vector<Vec3d> computed;
+  reserve_large(mesh.normals, nv);
   mesh.normals.resize(nv);
   for (size_t i = 0; i < nv; ++i) {
     if (have_input) {

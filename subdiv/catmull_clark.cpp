@@ -245,7 +245,7 @@ class LevelRefiner {
 
   LevelTables run() {
     C.parent_counts = {nv, nf, ne};
-    C.points.assign(static_cast<size_t>(nv + nf + ne), Vec3d(0, 0, 0));
+    assign_large(C.points, static_cast<size_t>(nv + nf + ne), Vec3d(0, 0, 0));
     face_points();
     child_edge_sharpness();
     vertex_points();
@@ -299,6 +299,7 @@ void LevelRefiner::face_points() {
 
 // Child edge sharpness at both ends.
 void LevelRefiner::child_edge_sharpness() {
+  reserve_large(csharp, static_cast<size_t>(ne));
   csharp.resize(ne);
   parallel_for(threads, ne, [&](int e) {
     float s = P.edge_sharpness[e];
@@ -474,6 +475,7 @@ void LevelRefiner::child_faces() {
     n_interior += g;
     corners += 4 * static_cast<size_t>(g) + 2 * static_cast<size_t>(P.face_size(f) - g);
   }
+  reserve_large(C.edges, static_cast<size_t>(n_interior + 2 * ne));
   C.edges.resize(static_cast<size_t>(n_interior + 2 * ne));
   for (int e = 0; e < ne; ++e) {
     C.edges[n_interior + 2 * e] = {vchild(P.edges[e][0]), echild(e)};
@@ -487,13 +489,13 @@ void LevelRefiner::child_faces() {
   auto child_from = [&](int c) { return child_half(c, false); };  // touching the corner
   auto child_to = [&](int c) { return child_half(c, true); };     // touching the next corner
   int next_interior = 0;
-  C.face_offset.reserve(static_cast<size_t>(n_interior) + 1);
-  C.face_verts.reserve(corners);
-  C.face_t.reserve(corners);
-  C.face_edges.reserve(corners);
-  C.face_hole.reserve(n_interior);
-  C.face_parent.reserve(n_interior);
-  C.face_parent_corner.reserve(n_interior);
+  reserve_large(C.face_offset, static_cast<size_t>(n_interior) + 1);
+  reserve_large(C.face_verts, corners);
+  reserve_large(C.face_t, corners);
+  reserve_large(C.face_edges, corners);
+  reserve_large(C.face_hole, static_cast<size_t>(n_interior));
+  reserve_large(C.face_parent, static_cast<size_t>(n_interior));
+  reserve_large(C.face_parent_corner, static_cast<size_t>(n_interior));
   std::vector<int> span_edge;
   int cf[6], ce[6];
   char ct[6];
@@ -544,17 +546,19 @@ void LevelRefiner::child_faces() {
 
 // Non-manifold tags inherited from the parent, incidences, sharpness, rules, T-vertices.
 void LevelRefiner::child_topology_and_tags() {
-  std::vector<char> enm(C.edges.size(), 0), vnm(C.points.size(), 0);
+  std::vector<char> enm, vnm;
+  assign_large(enm, C.edges.size(), char{0});
+  assign_large(vnm, C.points.size(), char{0});
   for (int e = 0; e < ne; ++e) enm[n_interior + 2 * e] = enm[n_interior + 2 * e + 1] = P.edge_nonmanifold[e];
   for (int v = 0; v < nv; ++v) vnm[vchild(v)] = P.vert_nonmanifold[v];
   for (int e = 0; e < ne; ++e) vnm[echild(e)] = P.edge_nonmanifold[e];
   complete_tables(C, enm, vnm, threads);
-  C.edge_sharpness.assign(C.edges.size(), 0.0f);
+  assign_large(C.edge_sharpness, C.edges.size(), 0.0f);
   for (int e = 0; e < ne; ++e) {
     C.edge_sharpness[n_interior + 2 * e] = csharp[e][0];
     C.edge_sharpness[n_interior + 2 * e + 1] = csharp[e][1];
   }
-  C.vert_sharpness.assign(C.points.size(), 0.0f);
+  assign_large(C.vert_sharpness, C.points.size(), 0.0f);
   for (int v = 0; v < nv; ++v) C.vert_sharpness[v] = sdc::decrement(P.vert_sharpness[v]);
   compute_rules(C, threads);
   validate_t_vertices(C);
@@ -576,7 +580,7 @@ LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep, s
   std::vector<int> local;  // level vertex -> vertex of S
   std::vector<int> global;  // vertex of S -> level vertex
   if (used_vertices) {
-    local.assign(nv, -1);
+    assign_large(local, static_cast<size_t>(nv), -1);
     for (int f = 0; f < L.num_faces(); ++f)
       if (keep[f])
         for (int v : L.fv(f)) local[v] = 0;
@@ -608,7 +612,8 @@ LevelTables extract_faces(const LevelTables& L, const std::vector<char>& keep, s
       std::find(L.edge_nonmanifold.begin(), L.edge_nonmanifold.end(), 1) == L.edge_nonmanifold.end();
   std::vector<int> level_edge;  // edge of S -> edge of the level (manifold case)
   if (manifold) {
-    std::vector<int> subset_edge(L.num_edges(), -1);
+    std::vector<int> subset_edge;
+    assign_large(subset_edge, static_cast<size_t>(L.num_edges()), -1);
     for (int f = 0, c = 0; f < L.num_faces(); ++f) {
       if (!keep[f]) continue;
       const int o = L.face_offset[f], n = L.face_size(f);

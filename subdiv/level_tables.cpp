@@ -5,9 +5,26 @@
 #include "subdiv/cage.h"
 
 #include <algorithm>
+#include <cstdint>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 #include <unordered_map>
 
 namespace qc {
+
+void reserve_large(void* data, size_t bytes) {
+#ifdef __linux__
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  if (data == nullptr || bytes < kHuge) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t lo = (begin + kHuge - 1) & ~(kHuge - 1), hi = (begin + bytes) & ~(kHuge - 1);
+  if (hi > lo) ::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // advice only: errors ignored
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 int LevelTables::geometric_size(int f) const {
   int n = 0;
@@ -138,19 +155,22 @@ bool order_fan(LevelTables& L, int v, FanScratch& s) {
 
 void edge_face_rows(LevelTables& L, const std::vector<char>& inherited_edge_nm) {
   const int nf = L.num_faces(), ne = L.num_edges();
-  L.edge_face_offset.assign(static_cast<size_t>(ne) + 1, 0);
+  assign_large(L.edge_face_offset, static_cast<size_t>(ne) + 1, 0);
   for (int e : L.face_edges) ++L.edge_face_offset[e + 1];
   prefix(L.edge_face_offset);
-  L.edge_faces.resize(L.face_edges.size());
-  std::vector<char> dir(L.face_edges.size());
-  std::vector<int> cursor(L.edge_face_offset.begin(), L.edge_face_offset.end() - 1);
+  assign_large(L.edge_faces, L.face_edges.size(), 0);
+  std::vector<char> dir;
+  assign_large(dir, L.face_edges.size(), char{0});
+  std::vector<int> cursor;
+  reserve_large(cursor, static_cast<size_t>(ne));
+  cursor.assign(L.edge_face_offset.begin(), L.edge_face_offset.end() - 1);
   for (int f = 0; f < nf; ++f)
     for (int c = L.face_offset[f]; c < L.face_offset[f + 1]; ++c) {
       const int e = L.face_edges[c], pos = cursor[e]++;
       L.edge_faces[pos] = f;
       dir[pos] = L.edges[e][0] == L.face_verts[c] ? 1 : 0;
     }
-  L.edge_nonmanifold.assign(ne, 0);
+  assign_large(L.edge_nonmanifold, static_cast<size_t>(ne), char{0});
   for (int e = 0; e < ne; ++e) {
     const int o = L.edge_face_offset[e], cnt = L.edge_face_offset[e + 1] - o;
     bool nm = cnt > 2 || L.edges[e][0] == L.edges[e][1];
@@ -162,16 +182,18 @@ void edge_face_rows(LevelTables& L, const std::vector<char>& inherited_edge_nm) 
 
 void vertex_rows(LevelTables& L, const std::vector<char>& inherited_vert_nm) {
   const int nv = L.num_vertices(), nf = L.num_faces(), ne = L.num_edges();
-  L.vert_nonmanifold.assign(nv, 0);
-  L.vert_boundary.assign(nv, 0);
-  L.vert_ordered.assign(nv, 0);
+  assign_large(L.vert_nonmanifold, static_cast<size_t>(nv), char{0});
+  assign_large(L.vert_boundary, static_cast<size_t>(nv), char{0});
+  assign_large(L.vert_ordered, static_cast<size_t>(nv), char{0});
   for (int v = 0; v < nv && !inherited_vert_nm.empty(); ++v) L.vert_nonmanifold[v] = inherited_vert_nm[v];
-  L.vert_face_offset.assign(static_cast<size_t>(nv) + 1, 0);
+  assign_large(L.vert_face_offset, static_cast<size_t>(nv) + 1, 0);
   for (int v : L.face_verts) ++L.vert_face_offset[v + 1];
   prefix(L.vert_face_offset);
-  L.vert_faces.resize(L.face_verts.size());
-  L.vert_face_corner.resize(L.face_verts.size());
-  std::vector<int> cursor(L.vert_face_offset.begin(), L.vert_face_offset.end() - 1);
+  assign_large(L.vert_faces, L.face_verts.size(), 0);
+  assign_large(L.vert_face_corner, L.face_verts.size(), 0);
+  std::vector<int> cursor;
+  reserve_large(cursor, static_cast<size_t>(nv));
+  cursor.assign(L.vert_face_offset.begin(), L.vert_face_offset.end() - 1);
   for (int f = 0; f < nf; ++f) {
     const int o = L.face_offset[f];
     for (int c = o; c < L.face_offset[f + 1]; ++c) {
@@ -181,13 +203,13 @@ void vertex_rows(LevelTables& L, const std::vector<char>& inherited_vert_nm) {
       L.vert_face_corner[pos] = c - o;
     }
   }
-  L.vert_edge_offset.assign(static_cast<size_t>(nv) + 1, 0);
+  assign_large(L.vert_edge_offset, static_cast<size_t>(nv) + 1, 0);
   for (const auto& ev : L.edges) {
     ++L.vert_edge_offset[ev[0] + 1];
     if (ev[1] != ev[0]) ++L.vert_edge_offset[ev[1] + 1];
   }
   prefix(L.vert_edge_offset);
-  L.vert_edges.resize(L.vert_edge_offset.back());
+  assign_large(L.vert_edges, static_cast<size_t>(L.vert_edge_offset.back()), 0);
   cursor.assign(L.vert_edge_offset.begin(), L.vert_edge_offset.end() - 1);
   for (int e = 0; e < ne; ++e) {
     const int a = L.edges[e][0], b = L.edges[e][1];
@@ -214,7 +236,7 @@ void complete_tables(LevelTables& L, const std::vector<char>& inherited_edge_nm,
 }
 
 void compute_rules(LevelTables& L, int threads) {
-  L.rule.assign(L.num_vertices(), VertexRule::Smooth);
+  assign_large(L.rule, static_cast<size_t>(L.num_vertices()), VertexRule::Smooth);
   parallel_for(resolve_threads(threads), L.num_vertices(), [&](int v) {
     int sharp = 0;
     for (int e : L.ve(v)) sharp += sdc::is_sharp(L.edge_sharpness[e]) ? 1 : 0;
@@ -224,8 +246,8 @@ void compute_rules(LevelTables& L, int threads) {
 
 void validate_t_vertices(LevelTables& L) {
   const int nv = L.num_vertices();
-  L.t_vertex.assign(nv, 0);
-  L.t_face.assign(nv, -1);
+  assign_large(L.t_vertex, static_cast<size_t>(nv), char{0});
+  assign_large(L.t_face, static_cast<size_t>(nv), -1);
   auto other = [&](int e, int f) {
     const int o = L.edge_face_offset[e];
     return L.edge_faces[o] == f ? L.edge_faces[o + 1] : L.edge_faces[o];

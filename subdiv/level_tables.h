@@ -17,6 +17,23 @@
 
 namespace qc {
 
+/// v.reserve(n); on Linux a large new buffer is also advised to use transparent huge pages
+/// (madvise MADV_HUGEPAGE), so that the first touch of a refined level's arrays costs one page
+/// fault per 2 MB instead of one per 4 KB (those faults took about a quarter of a level-3 run).
+/// Call it on an empty vector, before the assign / resize / push_back that fills it.
+void reserve_large(void* data, size_t bytes);
+template <class T>
+void reserve_large(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+  reserve_large(static_cast<void*>(v.data()), v.capacity() * sizeof(T));
+}
+/// reserve_large(v, n) then v.assign(n, value).
+template <class T>
+void assign_large(std::vector<T>& v, size_t n, const T& value) {
+  reserve_large(v, n);
+  v.assign(n, value);
+}
+
 struct LevelTables {
   std::vector<Vec3d> points;
   // Faces: corners of face f are [face_offset[f], face_offset[f + 1]) of face_verts / face_edges

@@ -239,6 +239,8 @@ const LevelTables& as_tables(const SubdivLevel& L, LevelTables& storage) {
 template <class Level>
 void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink& sink, int threads) {
   const int nv = static_cast<int>(L.points.size());
+  reserve_large(sink.positions, static_cast<size_t>(nv));
+  reserve_large(sink.normals, static_cast<size_t>(nv));
   sink.positions.resize(nv);
   sink.normals.resize(nv);
   parallel_for(resolve_threads(threads), nv, [&](int v) {  // each vertex writes its own entries
@@ -248,7 +250,9 @@ void evaluate_into(const Level& L, const SchemeOptions& scheme, const LimitSink&
   if (std::find(L.t_vertex.begin(), L.t_vertex.end(), 1) == L.t_vertex.end()) return;
   // Refine only the faces at the corners of the faces at the T-vertices: the child of a T-vertex
   // and its 1-ring depend on nothing farther (vertex children first: the child of v is v).
-  std::vector<char> near(nv, 0), keep(L.face_hole.size(), 0);
+  std::vector<char> near, keep;
+  assign_large(near, static_cast<size_t>(nv), char{0});
+  assign_large(keep, L.face_hole.size(), char{0});
   for (int v = 0; v < nv; ++v)
     if (L.t_vertex[v])
       for (int f : vert_faces(L, v))
