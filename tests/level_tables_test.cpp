@@ -115,3 +115,26 @@ TEST(LevelTables, RefineAndLimitOnTablesAreBitIdentical) {
   EXPECT_EQ(s.points, full.positions);
   EXPECT_EQ(s.normals, full.normals);
 }
+
+TEST(LevelTables, OutputDoesNotDependOnTheThreadCount) {
+  // A cage large enough for the parallel loops (>= 256 indices per loop at every level).
+  TGridSpec s;
+  s.nx = 24;
+  s.ny = 20;
+  s.splits = {{3, 2, 2}, {10, 7, 3}, {17, 12, 2}};
+  const RawMesh cage = make_t_grid(s);
+  SubdivOptions o;
+  o.levels = 3;
+  o.limit = true;
+  o.threads = 1;
+  const SurfaceMesh one = subdivide(cage, o);
+  ASSERT_GT(one.points.size(), 30000u);
+  EXPECT_FALSE(one.tags.t_vertices.empty());
+  for (int threads : {2, 3, 0}) {
+    o.threads = threads;
+    const SurfaceMesh many = subdivide(cage, o);
+    EXPECT_EQ(many.points, one.points) << threads;
+    EXPECT_EQ(many.normals, one.normals) << threads;
+    EXPECT_EQ(many.faces, one.faces) << threads;
+  }
+}
