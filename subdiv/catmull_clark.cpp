@@ -275,6 +275,7 @@ class LevelRefiner {
   void edge_points();
   void t_vertex_points();
   void child_faces();
+  void children_of(int f, int first_child, size_t first_corner);
   void child_topology_and_tags();
 
   const LevelTables& P;
@@ -469,18 +470,36 @@ void LevelRefiner::t_vertex_points() {
 // edge e has children 2e (at edges[e][0]) and 2e+1; then one interior edge per geometric span.
 // Like Vtr: interior (face) edges first, then the two children of each parent edge.
 void LevelRefiner::child_faces() {
-  size_t corners = 0;  // each child face: 4 corners, plus 1 per T-vertex on its two spans
+  // Parent face f's children are child faces [face_base[f], face_base[f + 1]) (one per geometric
+  // corner, in corner order) with their interior edges at the same indices, and corners from
+  // corner_base[f]: 4 per child plus 1 per T-vertex on its two spans. So every parent face is
+  // written independently, in the order a sequential pass would append them.
+  std::vector<int> face_base(static_cast<size_t>(nf) + 1, 0);
+  std::vector<size_t> corner_base(static_cast<size_t>(nf) + 1, 0);
   for (int f = 0; f < nf; ++f) {
     const int g = P.geometric_size(f);
-    n_interior += g;
-    corners += 4 * static_cast<size_t>(g) + 2 * static_cast<size_t>(P.face_size(f) - g);
+    face_base[f + 1] = face_base[f] + g;
+    corner_base[f + 1] = corner_base[f] + 4 * static_cast<size_t>(g) + 2 * static_cast<size_t>(P.face_size(f) - g);
   }
+  n_interior = face_base[nf];
+  const size_t corners = corner_base[nf];
   reserve_large(C.edges, static_cast<size_t>(n_interior + 2 * ne));
   C.edges.resize(static_cast<size_t>(n_interior + 2 * ne));
-  for (int e = 0; e < ne; ++e) {
+  parallel_for(threads, ne, [&](int e) {
     C.edges[n_interior + 2 * e] = {vchild(P.edges[e][0]), echild(e)};
     C.edges[n_interior + 2 * e + 1] = {echild(e), vchild(P.edges[e][1])};
-  }
+  });
+  assign_large(C.face_offset, static_cast<size_t>(n_interior) + 1, 0);
+  assign_large(C.face_verts, corners, 0);
+  assign_large(C.face_t, corners, char{0});
+  assign_large(C.face_edges, corners, 0);
+  assign_large(C.face_hole, static_cast<size_t>(n_interior), char{0});
+  assign_large(C.face_parent, static_cast<size_t>(n_interior), 0);
+  assign_large(C.face_parent_corner, static_cast<size_t>(n_interior), 0);
+  parallel_for(threads, nf, [&](int f) { children_of(f, face_base[f], corner_base[f]); });
+}
+
+void LevelRefiner::children_of(int f, int first_child, size_t first_corner) {
   auto child_half = [&](int c, bool towards_next) {  // child of the edge at corner slot c
     const int e = P.face_edges[c];
     const bool dir = P.edges[e][0] == P.face_verts[c];
@@ -488,59 +507,59 @@ void LevelRefiner::child_faces() {
   };
   auto child_from = [&](int c) { return child_half(c, false); };  // touching the corner
   auto child_to = [&](int c) { return child_half(c, true); };     // touching the next corner
-  int next_interior = 0;
-  reserve_large(C.face_offset, static_cast<size_t>(n_interior) + 1);
-  reserve_large(C.face_verts, corners);
-  reserve_large(C.face_t, corners);
-  reserve_large(C.face_edges, corners);
-  reserve_large(C.face_hole, static_cast<size_t>(n_interior));
-  reserve_large(C.face_parent, static_cast<size_t>(n_interior));
-  reserve_large(C.face_parent_corner, static_cast<size_t>(n_interior));
-  std::vector<int> span_edge;
-  int cf[6], ce[6];
-  char ct[6];
-  for (int f = 0; f < nf; ++f) {
-    const int o = P.face_offset[f], n = P.face_size(f);
-    const int* fv = P.face_verts.data() + o;
-    const char* ft = P.face_t.data() + o;
-    span_edge.assign(n, -1);
-    for (int p = 0; p < n; ++p) {  // interior edge from the face point to each span's midpoint
-      if (ft[p]) continue;
-      int q = (p + 1) % n;
-      int mid = ft[q] ? vchild(fv[q]) : echild(P.face_edges[o + p]);
-      span_edge[p] = next_interior;
-      C.edges[next_interior++] = {fchild(f), mid};
+  const int o = P.face_offset[f], n = P.face_size(f);
+  const int* fv = P.face_verts.data() + o;
+  const char* ft = P.face_t.data() + o;
+  thread_local std::vector<int> span_edge;
+  span_edge.assign(n, -1);
+  int next_interior = first_child;
+  for (int p = 0; p < n; ++p) {  // interior edge from the face point to each span's midpoint
+    if (ft[p]) continue;
+    int q = (p + 1) % n;
+    int mid = ft[q] ? vchild(fv[q]) : echild(P.face_edges[o + p]);
+    span_edge[p] = next_interior;
+    C.edges[next_interior++] = {fchild(f), mid};
+  }
+  int child = first_child;
+  size_t at = first_corner;
+  for (int p = 0; p < n; ++p) {
+    if (ft[p]) continue;
+    int k = 0, m = 0;
+    int cf[6], ce[6];
+    char ct[6];
+    const int q = (p + 1) % n, r = (p + n - 1) % n;
+    const int rg = ft[r] ? (r + n - 1) % n : r;  // previous geometric corner
+    cf[k] = vchild(fv[p]), ct[k++] = 0;
+    cf[k] = echild(P.face_edges[o + p]), ct[k++] = ft[q] ? 1 : 0;
+    ce[m++] = child_from(o + p);
+    if (ft[q]) {  // forward span holds the T-vertex fv[q]
+      cf[k] = vchild(fv[q]), ct[k++] = 0;
+      ce[m++] = child_to(o + p);
     }
-    for (int p = 0; p < n; ++p) {
-      if (ft[p]) continue;
-      int k = 0, m = 0;
-      const int q = (p + 1) % n, r = (p + n - 1) % n;
-      const int rg = ft[r] ? (r + n - 1) % n : r;  // previous geometric corner
-      cf[k] = vchild(fv[p]), ct[k++] = 0;
-      cf[k] = echild(P.face_edges[o + p]), ct[k++] = ft[q] ? 1 : 0;
-      ce[m++] = child_from(o + p);
-      if (ft[q]) {  // forward span holds the T-vertex fv[q]
-        cf[k] = vchild(fv[q]), ct[k++] = 0;
-        ce[m++] = child_to(o + p);
-      }
-      cf[k] = fchild(f), ct[k++] = 0;
-      ce[m++] = span_edge[p];
-      if (ft[r]) {  // backward span holds the T-vertex fv[r]
-        cf[k] = vchild(fv[r]), ct[k++] = 0;
-        ce[m++] = span_edge[rg];
-        cf[k] = echild(P.face_edges[o + r]), ct[k++] = 1;
-        ce[m++] = child_from(o + r);
-        ce[m++] = child_to(o + r);
-      } else {
-        cf[k] = echild(P.face_edges[o + r]), ct[k++] = 0;
-        ce[m++] = span_edge[rg];
-        ce[m++] = child_to(o + r);
-      }
-      C.add_face({cf, static_cast<size_t>(k)}, {ct, static_cast<size_t>(k)}, {ce, static_cast<size_t>(m)});
-      C.face_hole.push_back(P.face_hole[f]);
-      C.face_parent.push_back(f);
-      C.face_parent_corner.push_back(p);
+    cf[k] = fchild(f), ct[k++] = 0;
+    ce[m++] = span_edge[p];
+    if (ft[r]) {  // backward span holds the T-vertex fv[r]
+      cf[k] = vchild(fv[r]), ct[k++] = 0;
+      ce[m++] = span_edge[rg];
+      cf[k] = echild(P.face_edges[o + r]), ct[k++] = 1;
+      ce[m++] = child_from(o + r);
+      ce[m++] = child_to(o + r);
+    } else {
+      cf[k] = echild(P.face_edges[o + r]), ct[k++] = 0;
+      ce[m++] = span_edge[rg];
+      ce[m++] = child_to(o + r);
     }
+    for (int i = 0; i < k; ++i) {  // k == m: a face has as many edges as corners
+      C.face_verts[at + i] = cf[i];
+      C.face_t[at + i] = ct[i];
+      C.face_edges[at + i] = ce[i];
+    }
+    at += static_cast<size_t>(k);
+    C.face_offset[child + 1] = static_cast<int>(at);
+    C.face_hole[child] = P.face_hole[f];
+    C.face_parent[child] = f;
+    C.face_parent_corner[child] = p;
+    ++child;
   }
 }
 
