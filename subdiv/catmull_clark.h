@@ -29,6 +29,8 @@
 
 namespace qc {
 
+struct LevelTables;  // subdiv/level_tables.h
+
 /// OpenSubdiv's Sdc::Crease::Rule, same bit values.
 enum class VertexRule : unsigned char { Unknown = 0, Smooth = 1, Dart = 2, Crease = 4, Corner = 8 };
 
@@ -47,6 +49,7 @@ struct SubdivOptions {
   bool limit = false;                 // subdivide(): move points to the limit surface, add normals
   bool t_vertices = true;             // detect/accept T-vertices (false: plain OpenSubdiv semantics)
   double t_angle_tolerance_deg = 10;  // a corner within this of 180° can be a T-vertex
+  int threads = 0;                    // refinement and limit loops; 0 = all cores (output does not depend on it)
 };
 
 struct SubdivStats {
@@ -110,11 +113,20 @@ SubdivLevel build_cage_level(const RawMesh& cage, const SchemeOptions& scheme,
 
 /// Refines one level.
 SubdivLevel refine_level(const SubdivLevel& parent, const SchemeOptions& scheme);
+/// The same on flat tables (subdiv/level_tables.h), the form subdivide() works in; `threads`
+/// compute the points and order the fans in parallel (0 = all cores; the result does not depend
+/// on it).
+LevelTables refine_level(const LevelTables& parent, const SchemeOptions& scheme, int threads = 1);
 
 /// The faces of `level` flagged in `keep_face` with the level's vertex indices, sharpness, rules
 /// and T-vertices (topology rebuilt on the subset). Refining it gives the same points as refining
 /// `level` wherever the refinement stencil lies inside the subset (used to evaluate T-vertices).
 SubdivLevel extract_faces(const SubdivLevel& level, const std::vector<char>& keep_face);
+/// On flat tables; with `used_vertices` only the vertices of the kept faces, renumbered in
+/// increasing order (used_vertices[i] = the level's index of vertex i), which refines to the
+/// same points (the order of every incidence is unchanged).
+LevelTables extract_faces(const LevelTables& level, const std::vector<char>& keep_face,
+                          std::vector<int>* used_vertices = nullptr);
 
 /// Full uniform refinement (T-vertex detection and splitting included when options.t_vertices).
 SubdivResult refine(const RawMesh& cage, const SubdivOptions& options, SubdivStats* stats = nullptr);
