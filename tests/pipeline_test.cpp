@@ -233,8 +233,10 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   RemeshOptions o;
   o.target_faces = 1200;
   // Without the fidelity refinement, which splits far faces whatever made them (with it: 0.60%
-  // checked, 0.57% unchecked; without it 0.89% and 3.77%).
+  // checked, 0.57% unchecked; without it 0.89% and 3.77%), and on the paper's route: after lattice
+  // snapping the extraction leaves no triangle pairs across the fillets to merge (0.77% either way).
   o.post.refine = false;
+  o.lattice = false;
   const double checked = hausdorff(o);
   o.post.merge_options.max_surface_distance_rel_diag = 0;
   const double unchecked = hausdorff(o);

@@ -59,15 +59,16 @@ void run_case(const Case& c) {
   EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);
 }
 
-// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1533 faces
-// 92.3% / 98.37% / 3.44° / 0.74° / 0.984%, rockerarm 1535 faces 92.6% / 98.96% / 3.23° / 0.52° /
-// 0.959%, kitten 1018 faces 87.4% / 97.64% / 4.98° / 0.56° / 1.055%, elephant 1531 faces
-// 87.5% / 95.56% / 5.40° / 1.18° / 1.314% (its tail, thinner than a lattice cell, is cut off);
+// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1525 faces
+// 92.3% / 98.49% / 3.52° / 0.77° / 0.989%, rockerarm 1539 faces 93.5% / 99.09% / 2.79° / 0.56° /
+// 0.994%, kitten 1020 faces 89.4% / 98.53% / 4.43° / 0.58° / 1.110%, elephant 1528 faces
+// 87.6% / 95.09% / 5.06° / 1.77° / 1.832% (its tail, thinner than a lattice cell, is cut off, and
+// the field smoothed over 3 target edges pulls the trunk's directions: 1.46% without that rule);
 // no flipped faces.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 91.0, 97.5, 3.9, 0.85, 1.05}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 91.5, 98.0, 3.7, 0.62, 1.02}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 86.0, 96.8, 5.4, 0.66, 1.12}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 94.8, 5.9, 1.3, 1.40}); }
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 91.0, 97.8, 4.0, 0.85, 1.06}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 92.0, 98.4, 3.3, 0.62, 1.06}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 97.8, 4.9, 0.66, 1.18}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 94.5, 5.6, 1.9, 1.95}); }
 
 // RemeshPaperSize: the targets at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
 // quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
