@@ -35,6 +35,14 @@ FineMesh make_setup(const TriMesh& input, int vertices) {
   return s;
 }
 
+/// The torus of radii 2 and 0.7 sampled with 4000 vertices.
+TriMesh torus_input(std::uint64_t seed) {
+  ShapeOptions so;
+  so.samples = 4000;
+  so.seed = seed;
+  return make_torus(2.0, 0.7, so).mesh;
+}
+
 /// Distance of `d` from the nearest multiple of h.
 double off_lattice(double d, double h) { return std::abs(d - h * std::round(d / h)); }
 
@@ -43,11 +51,8 @@ TEST(PositionField, TorusGetsOneConsistentLatticeNearEveryVertex) {
   // field must be one lattice, every edge of M' a whole number of cells along the field's axes
   // (within a small fraction of h where the tube bends the tangent planes) and every lattice
   // point within half a cell diagonal of its vertex.
-  ShapeOptions so;
-  so.samples = 4000;
-  so.seed = 5;
-  const AnalyticShape t = make_torus(2.0, 0.7, so);
-  FineMesh s = make_setup(t.mesh, 6000);
+  const TriMesh torus = torus_input(5);
+  FineMesh s = make_setup(torus, 6000);
   LatticeOptions lo;
   lo.spacing_length = 0.25;
   int levels = 0;
@@ -79,11 +84,8 @@ TEST(PositionField, TorusGetsOneConsistentLatticeNearEveryVertex) {
 TEST(SnapToLattice, TorusBecomesCellsOfTheSpacing) {
   // After snapping, the edges are lattice steps (length h) and cell diagonals (h sqrt 2), and the
   // vertex count is the lattice's: area / h^2.
-  ShapeOptions so;
-  so.samples = 4000;
-  so.seed = 6;
-  const AnalyticShape t = make_torus(2.0, 0.7, so);
-  FineMesh s = make_setup(t.mesh, 6000);
+  const TriMesh torus = torus_input(6);
+  FineMesh s = make_setup(torus, 6000);
   LatticeOptions lo;
   lo.spacing_length = 0.25;
   const LatticeStats st = snap_to_lattice(s.fine, s.field, *s.ref, lo);
