@@ -303,6 +303,14 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     if (o.postprocess) {
       PostprocessOptions structure = o.post;
       structure.target_faces = cage_target;
+      if (o.pure_quad && o.target_faces > 0) {
+        // The fidelity refinement of the smoothing adds faces after this count (up to
+        // fidelity_options.max_added_fraction), and the split multiplies every one: aim below the
+        // target by the slack the refinement may then use (smoothing_options), counted tightly.
+        structure.target_faces = std::max(1, static_cast<int>(std::lround(cage_target * (1.0 - kPureQuadCountSlack))));
+        structure.adjust_options.tolerance = std::min(structure.adjust_options.tolerance, kPureQuadCountSlack);
+        structure.adjust_options.aim = std::min(structure.adjust_options.aim, 0.5 * kPureQuadCountSlack);
+      }
       // A first run whose count is off by more than rerun_adjusted_tolerance is re-run whatever
       // the adjustment does (below): skip it; the output does not change. (With pure_quad the
       // re-run test scales the count by the quad split, so the skip is left out there.)
@@ -341,7 +349,16 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing
   // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
-    const PostprocessOptions smoothing = smoothing_options(o, field);
+    PostprocessOptions smoothing = smoothing_options(o, field);
+    if (o.pure_quad && o.target_faces > 0) {
+      // The refinement's faces up to the slack above the target (see the structural run), in
+      // cage faces at this cage's own split ratio (T-faces split into five quads, triangles three).
+      const double faces = std::max<double>(1, R.cage.n_faces());
+      const double split = std::max(1L, pure_quad_face_count(R.cage)) / faces;
+      const double room = (o.target_faces * (1.0 + kPureQuadCountSlack) / split - faces) / faces;
+      smoothing.fidelity_options.max_added_fraction =
+          std::clamp(room, 0.0, smoothing.fidelity_options.max_added_fraction);
+    }
     R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
     R.smoothed = true;
     collect_tags(R);

@@ -51,6 +51,10 @@ namespace qc {
 /// Faces per cage face after the pure-quad split (4 for quads, 5 for T-faces): the mean over the
 /// shared test meshes' cages, used to aim the cage at target_faces / this.
 inline constexpr double kPureQuadFacesPerFace = 4.05;
+/// With pure_quad, the structural phases aim this fraction below the cage's target and the
+/// smoothing's fidelity refinement may add faces up to this fraction above it, so that the split
+/// count stays within about ±2% of target_faces.
+inline constexpr double kPureQuadCountSlack = 0.015;
 
 /// Final faces per isotropic vertex at Table-1 sizes, with and without post-processing (the
 /// T-vertex extension of §3.4.2 adds ~30% to the extracted count); docs/postprocess.md,

@@ -466,8 +466,10 @@ TEST(Pipeline, PureQuadSmoothingSquaresTheSplitQuads) {
 }
 
 TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
-  // --pure-quad: every face a quad, the face count (of the quads) within 5% of the target,
-  // manifold and closed like the input torus (χ = 0), and a report with the split's counts.
+  // --pure-quad: every face a quad, the face count (of the quads) within 2% of the target (the
+  // structural phases aim 1.5% below, the fidelity refinement stops 1.5% above at the cage's own
+  // split ratio), manifold and closed like the input torus (χ = 0), and a report with the split's
+  // counts.
   test::TempDir dir;
   const std::string in = write_torus(dir, 3000, 5);
   const int target = 2400;
@@ -482,7 +484,7 @@ TEST(RemeshCli, PureQuadGivesOnlyQuadsAtTheTargetCount) {
     EXPECT_EQ(f.size(), 4u);
     for (std::size_t i = 0; i < f.size(); ++i) ++uses[std::minmax(f[i], f[(i + 1) % f.size()])];
   }
-  EXPECT_NEAR(faces, target, 0.05 * target);
+  EXPECT_NEAR(faces, target, 0.02 * target);
   for (const auto& [e, n] : uses) EXPECT_EQ(n, 2) << e.first << "-" << e.second;  // closed, manifold
   EXPECT_EQ(static_cast<int>(q.points.size()) - static_cast<int>(uses.size()) + faces, 0);
   auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
