@@ -191,6 +191,31 @@ TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossF
   return spatially_ordered(I.mesh);
 }
 
+/// The structural phases' options for a cage aimed at cage_target faces. With pure_quad the
+/// smoothing's fidelity refinement adds faces after this count (up to its max_added_fraction) and
+/// the split multiplies every one: the count is aimed kPureQuadCountSlack below the target, with
+/// that tolerance (limit_refinement_to_slack gives the refinement the room above).
+PostprocessOptions structure_options(const RemeshOptions& o, int cage_target) {
+  PostprocessOptions structure = o.post;
+  structure.target_faces = cage_target;
+  if (o.pure_quad && o.target_faces > 0) {
+    structure.target_faces = std::max(1, static_cast<int>(std::lround(cage_target * (1.0 - kPureQuadCountSlack))));
+    structure.adjust_options.tolerance = std::min(structure.adjust_options.tolerance, kPureQuadCountSlack);
+    structure.adjust_options.aim = std::min(structure.adjust_options.aim, 0.5 * kPureQuadCountSlack);
+  }
+  return structure;
+}
+
+/// With pure_quad: the fidelity refinement may add faces until the split count, at this cage's own
+/// split ratio (T-faces split into five quads, triangles three), is kPureQuadCountSlack above
+/// target_faces.
+void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& cage, int target_faces) {
+  const double faces = std::max<double>(1, cage.n_faces());
+  const double split = std::max(1L, pure_quad_face_count(cage)) / faces;
+  const double room = (target_faces * (1.0 + kPureQuadCountSlack) / split - faces) / faces;
+  smoothing.fidelity_options.max_added_fraction = std::clamp(room, 0.0, smoothing.fidelity_options.max_added_fraction);
+}
+
 /// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
 /// the cage's edges on the cross field and running on the pipeline's threads (relaxation.h).
 PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& field) {
@@ -301,16 +326,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     // them on its own cage). The smoothing phases change no count: they run once on the final
     // cage below.
     if (o.postprocess) {
-      PostprocessOptions structure = o.post;
-      structure.target_faces = cage_target;
-      if (o.pure_quad && o.target_faces > 0) {
-        // The fidelity refinement of the smoothing adds faces after this count (up to
-        // fidelity_options.max_added_fraction), and the split multiplies every one: aim below the
-        // target by the slack the refinement may then use (smoothing_options), counted tightly.
-        structure.target_faces = std::max(1, static_cast<int>(std::lround(cage_target * (1.0 - kPureQuadCountSlack))));
-        structure.adjust_options.tolerance = std::min(structure.adjust_options.tolerance, kPureQuadCountSlack);
-        structure.adjust_options.aim = std::min(structure.adjust_options.aim, 0.5 * kPureQuadCountSlack);
-      }
+      PostprocessOptions structure = structure_options(o, cage_target);
       // A first run whose count is off by more than rerun_adjusted_tolerance is re-run whatever
       // the adjustment does (below): skip it; the output does not change. (With pure_quad the
       // re-run test scales the count by the quad split, so the skip is left out there.)
@@ -350,15 +366,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
     PostprocessOptions smoothing = smoothing_options(o, field);
-    if (o.pure_quad && o.target_faces > 0) {
-      // The refinement's faces up to the slack above the target (see the structural run), in
-      // cage faces at this cage's own split ratio (T-faces split into five quads, triangles three).
-      const double faces = std::max<double>(1, R.cage.n_faces());
-      const double split = std::max(1L, pure_quad_face_count(R.cage)) / faces;
-      const double room = (o.target_faces * (1.0 + kPureQuadCountSlack) / split - faces) / faces;
-      smoothing.fidelity_options.max_added_fraction =
-          std::clamp(room, 0.0, smoothing.fidelity_options.max_added_fraction);
-    }
+    if (o.pure_quad && o.target_faces > 0) limit_refinement_to_slack(smoothing, R.cage, o.target_faces);
     R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
     R.smoothed = true;
     collect_tags(R);
