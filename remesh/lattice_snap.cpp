@@ -62,10 +62,8 @@ Vec3d lattice_round(const Vec3d& o, const Vec3d& q, const Vec3d& t, const Vec3d&
 /// together (the extrinsic 4-PoSy compatibility: the lattice cells of both containing the middle
 /// point, the best of their 4 x 4 corners; a square lattice is invariant under quarter turns,
 /// so the axes need no matching).
-std::pair<Vec3d, Vec3d> compat_position(const Vec3d& p0, const Vec3d& n0, const Vec3d& q0, const Vec3d& t0,
-                                        const Vec3d& o0, const Vec3d& p1, const Vec3d& n1, const Vec3d& q1,
-                                        const Vec3d& t1, const Vec3d& o1, double h, double inv_h) {
-  const Vec3d middle = middle_point(p0, n0, p1, n1);
+std::pair<Vec3d, Vec3d> compat_position(const Vec3d& middle, const Vec3d& q0, const Vec3d& t0, const Vec3d& o0,
+                                        const Vec3d& q1, const Vec3d& t1, const Vec3d& o1, double h, double inv_h) {
   const Vec3d d0 = middle - o0, d1 = middle - o1;
   const Vec3d a = o0 + q0 * (std::floor(dot(q0, d0) * inv_h) * h) + t0 * (std::floor(dot(t0, d0) * inv_h) * h);
   const Vec3d b = o1 + q1 * (std::floor(dot(q1, d1) * inv_h) * h) + t1 * (std::floor(dot(t1, d1) * inv_h) * h);
@@ -193,6 +191,10 @@ void smooth_positions(Level& L, double h, int sweeps) {
   const double inv_h = 1.0 / h;
   L.t.resize(L.size());
   for (int i = 0; i < L.size(); ++i) L.t[i] = cross(L.n[i], L.q[i]);
+  // The middle point of every link, fixed during the sweeps.
+  std::vector<Vec3d> middle(L.adj.size());
+  for (int i = 0; i < L.size(); ++i)
+    for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) middle[k] = middle_point(L.p[i], L.n[i], L.p[L.adj[k]], L.n[L.adj[k]]);
   for (int s = 0; s < sweeps; ++s)
     for (int i = 0; i < L.size(); ++i) {
       const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i], &ti = L.t[i];
@@ -201,7 +203,7 @@ void smooth_positions(Level& L, double h, int sweeps) {
       for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) {
         const int j = L.adj[k];
         const double w = L.weight[k];
-        const auto [a, b] = compat_position(pi, ni, qi, ti, sum, L.p[j], L.n[j], L.q[j], L.t[j], L.o[j], h, inv_h);
+        const auto [a, b] = compat_position(middle[k], qi, ti, sum, L.q[j], L.t[j], L.o[j], h, inv_h);
         sum = (a * wsum + b * w) / (wsum + w);
         wsum += w;
         sum -= dot(ni, sum - pi) * ni;
