@@ -21,7 +21,9 @@ nlohmann::json to_json(const LimitFitStats& s) {
           {"sample_rms_before_pct", s.sample_rms_before_pct}, {"sample_rms_after_pct", s.sample_rms_after_pct},
           {"sample_max_before_pct", s.sample_max_before_pct}, {"sample_max_after_pct", s.sample_max_after_pct},
           {"flipped_before", s.flipped_before}, {"flipped_after", s.flipped_after}, {"colours", s.colours},
-          {"probes", s.probes}, {"seconds_matrix", s.seconds_matrix}, {"seconds", s.seconds_total}};
+          {"probes", s.probes}, {"seconds_matrix", s.seconds_matrix}, {"seconds", s.seconds_total},
+          {"seconds_correspond", s.seconds_correspond}, {"seconds_solve", s.seconds_solve},
+          {"seconds_guard", s.seconds_guard}};
 }
 
 }  // namespace qc

@@ -219,7 +219,7 @@ struct Problem {
   std::vector<int> rows;                    // sampled rows (defined, on non-hole last-level faces)
   std::vector<std::vector<int>> faces;      // non-hole last-level faces without T-vertex corners
   SpMat P;                                  // displacement = P * variables (3n x m)
-  SpMat fixed_y;                            // P^T (point + fairness + tangent terms) P
+  SpMat fixed_y;                            // P^T (fairness + tangent terms) P
   SpMat fair_tangent;                       // fairness + tangent terms (3n x 3n), for the right side
   std::vector<int> t_face;                  // per cage vertex: face of the T-vertex refine() finds, -1
 };
@@ -274,28 +274,93 @@ Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st)
   TSplitOptions to;
   to.angle_tolerance_deg = o.t_angle_tolerance_deg;
   for (const TVertex& t : find_t_vertices(pr.lm.refined.cage, to)) pr.t_face[t.vertex] = t.face;
-  const double n = std::max(1, L0.num_vertices()), s = std::max<double>(1, pr.rows.size());
-  std::vector<Trip> trip;
-  for (size_t k = 0; k < pr.rows.size(); ++k)
-    for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, pr.rows[k]); it; ++it) trip.emplace_back(k, it.col(), it.value());
-  SpMat As(pr.rows.size(), pr.lm.A.cols());
-  As.setFromTriplets(trip.begin(), trip.end());
+  const double n = std::max(1, L0.num_vertices());
   const SpMat U = umbrella(L0);
   pr.fair_tangent = kron3(SpMat(U.transpose() * U)) * (o.fairness / n) + tangent_projectors(L0) * (o.tangent_weight / n);
-  const SpMat fixed = kron3(SpMat(As.transpose() * As)) * (o.point_weight / s) + pr.fair_tangent;
+  const SpMat& fixed = pr.fair_tangent;
   pr.fixed_y = pr.P.transpose() * fixed * pr.P;
   return pr;
 }
 
-/// Jacobi-preconditioned conjugate gradients on (J^T J / s + F) y = rhs, J never multiplied out.
-Eigen::VectorXd pcg(const SpMat& J, double s, const SpMat& F, const Eigen::VectorXd& rhs, const LimitFitOptions& o,
-                    int* iterations) {
+/// The data terms of one step as an operator on cage displacements (n x 3, one row per cage
+/// vertex): per sampled row i (limit point p_i = A_i x) the point-to-plane weight w_i n_i n_i^T plus
+/// point_weight I, per vertex m of M the squared weight of its barycentric limit point; all over s.
+/// H(V) = A^T G(A V), never multiplied out: no assembly per step, one sparse product each way.
+struct DataOperator {
+  using Rows3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+  const Problem& pr;
+  const Correspondence& c;
+  const ReverseCorrespondence& rc;
+  std::vector<double> wref;  // squared weight of each reference pair
+  double s = 1, point_weight = 0;
+
+  Rows3 gradient_rows(const Rows3& S) const {  // G(S): rows of A x 3
+    Rows3 G = Rows3::Zero(S.rows(), 3);
+    for (int i : pr.rows) {
+      const Eigen::Vector3d n(c.n[i][0], c.n[i][1], c.n[i][2]);
+      const Eigen::Vector3d si = S.row(i).transpose();
+      G.row(i) += ((c.w[i] * n.dot(si)) * n + point_weight * si).transpose() / s;
+    }
+    for (size_t k = 0; k < rc.m.size(); ++k) {
+      Eigen::RowVector3d q = Eigen::RowVector3d::Zero();
+      for (int j = 0; j < 3; ++j) q += rc.bary[k][j] * S.row(rc.rows[k][j]);
+      for (int j = 0; j < 3; ++j) G.row(rc.rows[k][j]) += (wref[k] * rc.bary[k][j] / s) * q;
+    }
+    return G;
+  }
+  Rows3 apply(const Rows3& V) const {
+    const Rows3 S = pr.lm.A * V;
+    return pr.lm.A.transpose() * gradient_rows(S);
+  }
+  /// Per cage vertex the diagonal 3x3 block of H (Jacobi preconditioner).
+  std::vector<Eigen::Matrix3d> blocks() const {
+    const auto& A = pr.lm.A;
+    std::vector<Eigen::Matrix3d> B(A.cols(), Eigen::Matrix3d::Zero());
+    for (int i : pr.rows) {
+      const Eigen::Vector3d n(c.n[i][0], c.n[i][1], c.n[i][2]);
+      const Eigen::Matrix3d h = (c.w[i] * n * n.transpose() + point_weight * Eigen::Matrix3d::Identity()) / s;
+      for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it) B[it.col()] += (it.value() * it.value()) * h;
+    }
+    std::vector<double> acc(A.cols(), 0.0);
+    std::vector<int> touched;
+    for (size_t k = 0; k < rc.m.size(); ++k) {
+      touched.clear();
+      for (int j = 0; j < 3; ++j)
+        for (LimitMatrix::Sparse::InnerIterator it(A, rc.rows[k][j]); it; ++it) {
+          if (acc[it.col()] == 0.0) touched.push_back(static_cast<int>(it.col()));
+          acc[it.col()] += rc.bary[k][j] * it.value();
+        }
+      for (int v : touched) B[v] += Eigen::Matrix3d::Identity() * (wref[k] * acc[v] * acc[v] / s), acc[v] = 0.0;
+    }
+    return B;
+  }
+};
+
+using Rows3 = DataOperator::Rows3;
+
+Rows3 as_rows(const Eigen::VectorXd& v) { return Eigen::Map<const Rows3>(v.data(), v.size() / 3, 3); }
+Eigen::VectorXd as_vector(const Rows3& r) { return Eigen::Map<const Eigen::VectorXd>(r.data(), r.size()); }
+
+/// Jacobi-preconditioned conjugate gradients on (P^T H P + F) y = rhs.
+Eigen::VectorXd pcg(const DataOperator& H, const SpMat& P, const SpMat& F, const Eigen::VectorXd& rhs,
+                    const LimitFitOptions& o, int* iterations) {
   Eigen::VectorXd diag = F.diagonal();
-  for (int k = 0; k < J.outerSize(); ++k)
-    for (SpMat::InnerIterator it(J, k); it; ++it) diag[it.col()] += it.value() * it.value() / s;
+  const std::vector<Eigen::Matrix3d> B = H.blocks();
+  for (int k = 0; k < P.outerSize(); ++k) {
+    // The column's entries per cage vertex (3v + c): the direction of variable k at v.
+    int v = -1;
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    auto flush = [&] { if (v >= 0) diag[k] += d.dot(B[v] * d); };
+    for (SpMat::InnerIterator it(P, k); it; ++it) {
+      const int u = static_cast<int>(it.row() / 3);
+      if (u != v) flush(), v = u, d.setZero();
+      d[it.row() % 3] = it.value();
+    }
+    flush();
+  }
   const double eps = 1e-9 * std::max(1e-300, diag.cwiseAbs().mean());
-  auto apply = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd {
-    return J.transpose() * (J * v) / s + F * v + eps * v;
+  auto apply = [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
+    return P.transpose() * as_vector(H.apply(as_rows(P * y))) + F * y + eps * y;
   };
   const Eigen::VectorXd inv = (diag.array() + eps).inverse().matrix();
   Eigen::VectorXd y = Eigen::VectorXd::Zero(rhs.size()), r = rhs, z = inv.cwiseProduct(r), d = z;
@@ -320,30 +385,12 @@ Eigen::VectorXd pcg(const SpMat& J, double s, const SpMat& F, const Eigen::Vecto
 Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
                            const ReverseCorrespondence& rc, const Eigen::VectorXd& D, const LimitFitOptions& o,
                            LimitFitStats& st) {
-  const auto& A = pr.lm.A;
-  const long n3 = 3 * A.cols();
-  const double s = std::max<double>(1, pr.rows.size());
-  // Reference-side rows, scaled so that their mean enters with reference_weight.
-  const double wr = rc.m.empty() ? 0.0 : std::sqrt(o.reference_weight * s / rc.m.size());
-  std::vector<Trip> trip;
-  trip.reserve(static_cast<size_t>(pr.rows.size()) * 48);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n3);
-  for (size_t k = 0; k < pr.rows.size(); ++k) {
-    const int i = pr.rows[k];
-    const Vec3d r = p[i] - c.q[i];
-    const double w = c.w[i];
-    const double e = w * dot(c.n[i], r);
-    if (w == 0) continue;
-    for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it)
-      for (int d = 0; d < 3; ++d) {
-        const double j = w * c.n[i][d] * it.value();
-        if (j != 0) trip.emplace_back(k, 3 * it.col() + d, j);
-        b[3 * it.col() + d] += (j * e + c.w[i] * o.point_weight * it.value() * r[d]) / s;
-      }
-  }
-  // Reference side, point to point (three rows per vertex of M); pairs farther than the RMS get
-  // more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis): parts of M the limit does
-  // not reach (tips, thin features) set the Hausdorff distance.
+  DataOperator H{pr, c, rc, {}, std::max<double>(1, pr.rows.size()), o.point_weight};
+  const double s = H.s;
+  // Reference-side pairs, scaled so that their mean enters with reference_weight; pairs farther
+  // than the RMS get more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis): parts of M
+  // the limit does not reach (tips, thin features) set the Hausdorff distance.
+  const double wr2 = rc.m.empty() ? 0.0 : o.reference_weight * s / rc.m.size();
   std::vector<Vec3d> q(rc.m.size(), Vec3d(0, 0, 0));
   double ms = 0;
   for (size_t k = 0; k < rc.m.size(); ++k) {
@@ -351,25 +398,28 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
     ms += (q[k] - rc.m[k]).sqrnorm();
   }
   ms = rc.m.empty() ? 0 : ms / rc.m.size();
-  for (size_t k = 0; k < rc.m.size() && wr > 0; ++k) {
+  H.wref.resize(rc.m.size());
+  for (size_t k = 0; k < rc.m.size(); ++k) {
     const double far = ms > 0 ? (q[k] - rc.m[k]).sqrnorm() / ms : 0;
-    const double wk = wr * std::sqrt(1 + std::min(kMaxEmphasis, o.far_emphasis * far));
-    for (int d = 0; d < 3; ++d) {
-      const double e = wk * (q[k][d] - rc.m[k][d]);
-      const long row = static_cast<long>(pr.rows.size() + 3 * k + d);
-      for (int j = 0; j < 3; ++j)
-        for (LimitMatrix::Sparse::InnerIterator it(A, rc.rows[k][j]); it; ++it) {
-          const double jv = wk * rc.bary[k][j] * it.value();
-          trip.emplace_back(row, 3 * it.col() + d, jv);
-          b[3 * it.col() + d] += jv * e / s;
-        }
-    }
+    H.wref[k] = wr2 * (1 + std::min(kMaxEmphasis, o.far_emphasis * far));
   }
-  SpMat J(static_cast<long>(pr.rows.size() + 3 * rc.m.size()), n3);
-  J.setFromTriplets(trip.begin(), trip.end());
+  // Gradient rows of the data terms at the current limit points (the point-to-point share of a
+  // sample only where its pair counts, w_i = 1).
+  Rows3 G = Rows3::Zero(pr.lm.A.rows(), 3);
+  for (int i : pr.rows) {
+    if (c.w[i] == 0) continue;
+    const Vec3d r = p[i] - c.q[i];
+    const Vec3d g = (dot(c.n[i], r) * c.n[i] + o.point_weight * r) / s;
+    G.row(i) += Eigen::RowVector3d(g[0], g[1], g[2]);
+  }
+  for (size_t k = 0; k < rc.m.size(); ++k) {
+    const Vec3d e = q[k] - rc.m[k];
+    for (int j = 0; j < 3; ++j)
+      G.row(rc.rows[k][j]) += (H.wref[k] * rc.bary[k][j] / s) * Eigen::RowVector3d(e[0], e[1], e[2]);
+  }
+  Eigen::VectorXd b = as_vector(Rows3(pr.lm.A.transpose() * G));
   b += pr.fair_tangent * D;
-  const SpMat Jy = J * pr.P;
-  const Eigen::VectorXd y = pcg(Jy, s, pr.fixed_y, -(pr.P.transpose() * b), o, &st.solver_iterations);
+  const Eigen::VectorXd y = pcg(H, pr.P, pr.fixed_y, -(pr.P.transpose() * b), o, &st.solver_iterations);
   return pr.P * y;
 }
 
@@ -494,12 +544,17 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   const Correspondence c0 = c;
   const std::vector<Vec3d> p0 = p;
   double e0 = 0;
+  ReverseCorrespondence rc;  // of the last iteration
   for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
     const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
-    const ReverseCorrespondence rc =
-        o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
+    auto tc = std::chrono::steady_clock::now();
+    rc = o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
+    st.seconds_correspond += seconds_since(tc);
     if (it == 0) e0 = data_energy(rc, p, c, o);
+    tc = std::chrono::steady_clock::now();
     const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, st);
+    st.seconds_solve += seconds_since(tc);
+    tc = std::chrono::steady_clock::now();
     double alpha = 1;
     bool accepted = false;
     std::vector<Vec3d> xn;
@@ -508,6 +563,7 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
       accepted = guard_step(pr, c, flipped0, x, xn, o, st);
       if (!accepted) ++st.backoffs;
     }
+    st.seconds_guard += seconds_since(tc);
     if (!accepted) {
       ++st.rejected_steps;
       break;
@@ -518,12 +574,16 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     ++st.iterations;
     const double before = c.rms;
     p = apply_limit_matrix(pr.lm.A, x);
+    tc = std::chrono::steady_clock::now();
     correspond(M, p, pr.rows, pr.faces, c);
+    st.seconds_correspond += seconds_since(tc);
     if (before - c.rms < o.min_rms_gain * before) break;
   }
   // Safety net for inputs where the steps did not pay off (e.g. a coarse reference whose few
-  // vertices dominate the reference side): the fit never returns a higher data energy.
-  if (st.iterations > 0 &&
+  // vertices dominate the reference side): the fit never returns a higher data energy. The last
+  // iteration's reference pairs, moved with the limit, bound the energy from above (a closest
+  // point is no farther than any point of the limit mesh); new pairs only when that bound fails.
+  if (st.iterations > 0 && data_energy(rc, p, c, o) > e0 &&
       data_energy(o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence(), p, c, o) > e0) {
     x = pr.lm.refined.levels[0].points;
     p = p0;

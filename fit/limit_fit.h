@@ -75,6 +75,7 @@ struct LimitFitStats {
   long flipped_before = 0, flipped_after = 0;  // limit faces oriented against M
   int colours = 0, probes = 0;          // of the limit matrix (fit/limit_matrix.h)
   double seconds_matrix = 0, seconds_total = 0;
+  double seconds_correspond = 0, seconds_solve = 0, seconds_guard = 0;  // parts of the outer iterations
 };
 
 struct LimitFitResult {

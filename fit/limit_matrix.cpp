@@ -79,9 +79,9 @@ using Operator = std::function<std::vector<Vec3d>(std::vector<Vec3d>)>;
 
 /// Compresses the linear operator `op` (n_in points -> one point per candidate list) whose output
 /// i depends only on the inputs listed in cand(i). False when an output has weight outside its
-/// candidates or op(reference_in) and the matrix disagree.
+/// candidates or op(reference_in) (`reference_out` when known) and the matrix disagree.
 bool compress_operator(int n_in, const Lists& cand, const Operator& op, const std::vector<Vec3d>& reference_in,
-                       LimitMatrix::Sparse& out, LimitMatrix& M, const std::vector<char>* active = nullptr) {
+                       LimitMatrix::Sparse& out, LimitMatrix& M, const std::vector<Vec3d>* reference_out = nullptr) {
   int colours = 0;
   const std::vector<int> colour = colour_vertices(cand, n_in, &colours);
   M.colours = std::max(M.colours, colours);
@@ -98,7 +98,6 @@ bool compress_operator(int n_in, const Lists& cand, const Operator& op, const st
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(static_cast<size_t>(cand.data.size()));
   for (int i = 0; i < rows; ++i) {
-    if (active && !(*active)[i]) continue;
     double total = 0, used = 0;
     for (int p = 0; p < nprobes; ++p) total += std::abs(Y[p][i][0]) + std::abs(Y[p][i][1]) + std::abs(Y[p][i][2]);
     for (const int* u = cand.begin(i); u != cand.end(i); ++u) {
@@ -112,8 +111,8 @@ bool compress_operator(int n_in, const Lists& cand, const Operator& op, const st
   out.resize(rows, n_in);
   out.setFromTriplets(trip.begin(), trip.end());
   out.makeCompressed();
-  if (active) return true;  // the caller checks the completed matrix
-  const std::vector<Vec3d> check = apply_limit_matrix(out, reference_in), ref = op(reference_in);
+  const std::vector<Vec3d> check = apply_limit_matrix(out, reference_in);
+  const std::vector<Vec3d> ref = reference_out ? *reference_out : op(reference_in);
   double err = 0, scale = 1e-300;
   for (const auto& p : reference_in) scale = std::max(scale, p.norm());
   for (int i = 0; i < rows; ++i) err = std::max(err, (check[i] - ref[i]).norm());
@@ -242,7 +241,9 @@ bool factorized(LimitMatrix& M) {
       cur.points = std::move(x);
       return refine_level(cur, R.scheme).points;
     };
-    if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M)) return false;
+    if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M,
+                           &R.levels[l].points))
+      return false;
     acc = l == 1 ? step : LimitMatrix::Sparse(step * acc);
   }
   const SubdivLevel& LK = R.levels[K];
