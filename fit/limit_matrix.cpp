@@ -209,7 +209,7 @@ void limit_mask(const SubdivLevel& L, int v, std::vector<Eigen::Triplet<double>>
 
 /// The limit evaluation of level L as a matrix: the masks of the ordinary vertices; the rows of
 /// T-vertices stay empty (their limit is the limit of their child one step later).
-bool limit_operator(const SubdivLevel& L, const SchemeOptions& scheme, LimitMatrix::Sparse& out, LimitMatrix& M) {
+bool limit_operator(SubdivLevel& L, const SchemeOptions& scheme, LimitMatrix::Sparse& out, LimitMatrix& M) {
   const int nv = L.num_vertices();
   std::vector<Eigen::Triplet<double>> trip;
   M.row_defined.assign(nv, 1);
@@ -220,7 +220,19 @@ bool limit_operator(const SubdivLevel& L, const SchemeOptions& scheme, LimitMatr
   out.resize(nv, nv);
   out.setFromTriplets(trip.begin(), trip.end());
   out.makeCompressed();
-  const std::vector<Vec3d> check = apply_limit_matrix(out, L.points), ref = evaluate_limit(L, scheme).positions;
+  // The reference: subdiv/limit.cpp's own masks at every vertex. Its T-vertex rows (refined once
+  // more) are not compared, so the level is evaluated with the T flags cleared for the call.
+  std::vector<char> t_flags(L.t_vertex.size(), 0);
+  L.t_vertex.swap(t_flags);
+  std::vector<Vec3d> ref;
+  try {
+    ref = evaluate_limit(L, scheme).positions;
+  } catch (...) {
+    L.t_vertex.swap(t_flags);
+    throw;
+  }
+  L.t_vertex.swap(t_flags);
+  const std::vector<Vec3d> check = apply_limit_matrix(out, L.points);
   double err = 0, scale = 1e-300;
   for (const auto& p : L.points) scale = std::max(scale, p.norm());
   for (int i = 0; i < nv; ++i)
@@ -236,17 +248,19 @@ bool factorized(LimitMatrix& M) {
   LimitMatrix::Sparse acc, step;
   for (size_t l = 1; l <= K; ++l) {
     const SubdivLevel& P = R.levels[l - 1];
-    Operator op = [&](std::vector<Vec3d> x) {
-      SubdivLevel cur = P;
-      cur.points = std::move(x);
-      return refine_level(cur, R.scheme).points;
+    Operator op = [&](std::vector<Vec3d> x) {  // refines the level's topology with the probe's points
+      SubdivLevel& cur = M.refined.levels[l - 1];
+      cur.points.swap(x);
+      std::vector<Vec3d> out = refine_level(cur, R.scheme).points;
+      cur.points.swap(x);
+      return out;
     };
     if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M,
                            &R.levels[l].points))
       return false;
     acc = l == 1 ? step : LimitMatrix::Sparse(step * acc);
   }
-  const SubdivLevel& LK = R.levels[K];
+  SubdivLevel& LK = M.refined.levels[K];
   if (!limit_operator(LK, R.scheme, step, M)) return false;
   M.A = K == 0 ? step : LimitMatrix::Sparse(step * acc);
   M.A.prune(0.0);
