@@ -16,7 +16,7 @@ nlohmann::json to_json(const LimitFitStats& s) {
           {"sliding_vertices", s.sliding_vertices}, {"fixed_vertices", s.fixed_vertices},
           {"t_vertices", s.t_vertices}, {"samples", s.samples}, {"iterations", s.iterations},
           {"backoffs", s.backoffs}, {"reverted_vertices", s.reverted_vertices},
-          {"t_reverted_vertices", s.t_reverted_vertices}, {"rejected_steps", s.rejected_steps},
+          {"t_reverted_vertices", s.t_reverted_vertices}, {"fine_checked", s.fine_checked}, {"fine_repairs_undone", s.fine_repairs_undone}, {"rejected_steps", s.rejected_steps},
           {"solver_iterations", s.solver_iterations},
           {"sample_rms_before_pct", s.sample_rms_before_pct}, {"sample_rms_after_pct", s.sample_rms_after_pct},
           {"sample_max_before_pct", s.sample_max_before_pct}, {"sample_max_after_pct", s.sample_max_after_pct},

@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "fit/limit_matrix.h"
+#include "subdiv/limit.h"
 #include "subdiv/t_split.h"
 
 #include <Eigen/Sparse>
@@ -200,6 +201,18 @@ ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vecto
   return rc;
 }
 
+/// The largest distance of a vertex of M to the limit mesh.
+double reverse_max(const SurfaceIndex& M, const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p) {
+  const ReverseCorrespondence rc = correspond_reverse(M, faces, p);
+  double out = 0;
+  for (size_t k = 0; k < rc.m.size(); ++k) {
+    Vec3d q(0, 0, 0);
+    for (int j = 0; j < 3; ++j) q += rc.bary[k][j] * p[rc.rows[k][j]];
+    out = std::max(out, (q - rc.m[k]).norm());
+  }
+  return out;
+}
+
 /// Limit faces whose Newell normal points against M's normals at their corners.
 std::vector<char> flipped_faces(const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p,
                                 const Correspondence& c) {
@@ -217,7 +230,8 @@ std::vector<char> flipped_faces(const std::vector<std::vector<int>>& faces, cons
 struct Problem {
   LimitMatrix lm;
   std::vector<int> rows;                    // sampled rows (defined, on non-hole last-level faces)
-  std::vector<std::vector<int>> faces;      // non-hole last-level faces without T-vertex corners
+  std::vector<std::vector<int>> faces;      // non-hole last-level faces with defined rows
+  std::vector<int> face_ids;                // their indices in the last level
   SpMat P;                                  // displacement = P * variables (3n x m)
   SpMat fixed_y;                            // P^T (fairness + tangent terms) P
   SpMat fair_tangent;                       // fairness + tangent terms (3n x 3n), for the right side
@@ -264,7 +278,7 @@ Problem set_up(const RawMesh& cage, const LimitFitOptions& o, LimitFitStats& st)
     if (LK.face_hole[f]) continue;
     bool defined = true;
     for (int v : LK.faces[f]) used[v] = 1, defined = defined && has_row[v];
-    if (defined) pr.faces.push_back(LK.faces[f]);
+    if (defined) pr.faces.push_back(LK.faces[f]), pr.face_ids.push_back(f);
   }
   for (int i = 0; i < LK.num_vertices(); ++i)
     if (used[i] && pr.lm.row_defined[i]) pr.rows.push_back(i);
@@ -456,6 +470,66 @@ bool keep_t_structure(const Problem& pr, const std::vector<Vec3d>& previous, std
   return false;
 }
 
+/// Faces the corner test (flipped_faces) may misjudge one level finer: the Newell normal more than
+/// 60 degrees from the sum of M's normals at the sampled corners' closest points, or those normals
+/// disagreeing (|sum| < 0.8 per corner: sharp features, thin parts of M).
+void mark_ambiguous(const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p, const Correspondence& c,
+                    std::vector<char>& mark) {
+  for (size_t f = 0; f < faces.size(); ++f) {
+    Vec3d m(0, 0, 0);
+    int k = 0;
+    for (int v : faces[f])
+      if (c.n[v].sqrnorm() > 0) m += c.n[v], ++k;
+    const Vec3d n = newell_normal(p, faces[f]);
+    const double nm = n.norm() * m.norm();
+    if (!(nm > 0) || dot(n, m) < 0.5 * nm || m.norm() < 0.8 * k) mark[f] = 1;
+  }
+}
+
+/// The level-(K+1) limit faces below the sampled faces flagged in `cand` (indices of pr.faces),
+/// tested as core/metrics.h counts flipped faces (orientation_against: the Newell normal against
+/// M's triangle closest to the centroid). Evaluated on the level-K faces two rings around the
+/// candidates (extract_faces), refined once and moved to the limit: exact for the candidates'
+/// children. Per checked child face: its parent (index of pr.faces) and whether it flips.
+std::vector<std::pair<int, char>> fine_flips(const SurfaceIndex& M, const Problem& pr, const std::vector<Vec3d>& x,
+                                             const std::vector<char>& cand) {
+  std::vector<std::pair<int, char>> out;
+  const SubdivLevel& L = pr.lm.last_level();
+  std::vector<char> keep(L.num_faces(), 0), vmark(L.num_vertices(), 0);
+  std::vector<int> parent_of(L.num_faces(), -1);
+  for (size_t f = 0; f < cand.size(); ++f)
+    if (cand[f]) keep[pr.face_ids[f]] = 1, parent_of[pr.face_ids[f]] = static_cast<int>(f);
+  if (std::find(keep.begin(), keep.end(), 1) == keep.end()) return out;
+  for (int ring = 0; ring < 2; ++ring) {
+    for (int f = 0; f < L.num_faces(); ++f)
+      if (keep[f])
+        for (int v : L.faces[f]) vmark[v] = 1;
+    for (int v = 0; v < L.num_vertices(); ++v)
+      if (vmark[v])
+        for (int g : L.vert_faces[v]) keep[g] = 1;
+  }
+  SubdivLevel S = extract_faces(L, keep);
+  S.points = apply_limit_matrix(pr.lm.first_step, x);
+  std::vector<int> level_face;  // extract_faces keeps the kept faces in order
+  for (int f = 0; f < L.num_faces(); ++f)
+    if (keep[f]) level_face.push_back(f);
+  const SubdivLevel C = refine_level(S, pr.lm.refined.scheme);
+  const std::vector<Vec3d> lp = evaluate_limit(C, pr.lm.refined.scheme).positions;
+  std::vector<Vec3d> poly;
+  std::vector<int> corners;
+  for (int g = 0; g < C.num_faces(); ++g) {
+    const int parent = parent_of[level_face[C.face_parent[g]]];
+    if (parent < 0 || C.face_hole[g]) continue;
+    corners.clear();
+    for (int v : C.faces[g])
+      if (std::find(corners.begin(), corners.end(), v) == corners.end()) corners.push_back(v);
+    poly.clear();
+    for (int v : corners) poly.push_back(lp[v]);
+    out.push_back({parent, static_cast<char>(flipped_against(M, poly) == 1)});
+  }
+  return out;
+}
+
 /// The step guard: cage vertices under limit faces that the step flips against M take half of
 /// their step back, round after round (the last round sends them back entirely), the T-vertices
 /// are kept with TVertexGuard::Keep (keep_t_structure). False when flips or T changes remain.
@@ -466,11 +540,12 @@ bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<ch
   for (int round = 0; round <= kRounds; ++round) {
     if (o.t_vertices == TVertexGuard::Keep && !keep_t_structure(pr, x, xn, o.t_angle_tolerance_deg, &st.t_reverted_vertices))
       return false;
-    const std::vector<char> f1 = flipped_faces(pr.faces, apply_limit_matrix(pr.lm.A, xn), c);
+    const std::vector<Vec3d> pn = apply_limit_matrix(pr.lm.A, xn);
+    std::vector<char> bad = flipped_faces(pr.faces, pn, c);
     bool clean = true;
-    for (size_t f = 0; f < f1.size(); ++f) {
-      if (!f1[f] || flipped0[f]) continue;
-      clean = false;
+    for (size_t f = 0; f < bad.size(); ++f) bad[f] = bad[f] && !flipped0[f], clean = clean && !bad[f];
+    for (size_t f = 0; f < bad.size(); ++f) {
+      if (!bad[f]) continue;
       if (round == kRounds) return false;
       for (int i : pr.faces[f])
         for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, i); it; ++it) {
@@ -484,6 +559,45 @@ bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<ch
     if (clean) return true;
   }
   return false;
+}
+
+/// The fitted cage against the input one level finer than the samples (level K+1, where the
+/// corner test of the step guard may misjudge, core/metrics.h's test on the candidates of
+/// mark_ambiguous): the cage vertices under a limit face that flips there and did not on the input
+/// take half their displacement back, round after round (the last sends them back to the input).
+/// Updates x, p and c; returns the vertices moved back.
+long repair_fine_flips(const SurfaceIndex& M, const Problem& pr, const std::vector<Vec3d>& x0,
+                       const std::vector<Vec3d>& p0, const Correspondence& c0, std::vector<Vec3d>& x,
+                       std::vector<Vec3d>& p, Correspondence& c, LimitFitStats& st) {
+  constexpr int kRounds = 6;
+  long moved_back = 0;
+  std::vector<char> cand(pr.faces.size(), 0);
+  mark_ambiguous(pr.faces, p0, c0, cand);
+  const std::vector<char> cand0 = cand;
+  std::vector<int> stamp(x.size(), -1);
+  for (int round = 0; round < kRounds; ++round) {
+    cand = cand0;
+    mark_ambiguous(pr.faces, p, c, cand);
+    const auto before = fine_flips(M, pr, x0, cand), now = fine_flips(M, pr, x, cand);
+    st.fine_checked += static_cast<long>(now.size());
+    bool clean = true;
+    for (size_t k = 0; k < now.size(); ++k) {
+      if (!now[k].second || before[k].second) continue;
+      clean = false;
+      for (int i : pr.faces[now[k].first])
+        for (LimitMatrix::Sparse::InnerIterator it(pr.lm.A, i); it; ++it) {
+          const int v = static_cast<int>(it.col());
+          if (stamp[v] == round || x[v] == x0[v]) continue;
+          stamp[v] = round;
+          ++moved_back;
+          x[v] = round + 1 == kRounds ? x0[v] : 0.5 * (x0[v] + x[v]);
+        }
+    }
+    if (clean) break;
+    p = apply_limit_matrix(pr.lm.A, x);
+    correspond(M, p, pr.rows, pr.faces, c);
+  }
+  return moved_back;
 }
 
 std::vector<Vec3d> moved(const std::vector<Vec3d>& x, const Eigen::VectorXd& delta, double alpha) {
@@ -578,6 +692,19 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     correspond(M, p, pr.rows, pr.faces, c);
     st.seconds_correspond += seconds_since(tc);
     if (before - c.rms < o.min_rms_gain * before) break;
+  }
+  // One level finer than the samples: kept only when it does not raise the two-sided maximum
+  // distance (the Hausdorff distance goes first).
+  if (st.iterations > 0 && pr.lm.refined.levels.size() == 2 && pr.lm.first_step.rows() > 0) {
+    const std::vector<Vec3d> xs = x, ps = p;
+    const Correspondence cs = c;
+    const long back = repair_fine_flips(M, pr, pr.lm.refined.levels[0].points, p0, c0, x, p, c, st);
+    if (back > 0 && std::max(c.max, reverse_max(M, pr.faces, p)) > std::max(cs.max, reverse_max(M, pr.faces, ps))) {
+      x = xs, p = ps, c = cs;
+      ++st.fine_repairs_undone;
+    } else {
+      st.reverted_vertices += back;
+    }
   }
   // Safety net for inputs where the steps did not pay off (e.g. a coarse reference whose few
   // vertices dominate the reference side): the fit never returns a higher data energy. The last

@@ -67,6 +67,8 @@ struct LimitFitStats {
   int backoffs = 0;                     // step halvings
   long reverted_vertices = 0;           // cage vertex moves halved or undone by the step guard (flips)
   long t_reverted_vertices = 0;         // the same for T-vertex changes
+  long fine_checked = 0;                // level-(K+1) limit faces tested exactly after the fit
+  int fine_repairs_undone = 0;          // 1 when moving back under level-(K+1) flips raised the max distance
   int rejected_steps = 0;               // steps given up (still flipping after max_backoffs)
   int solver_iterations = 0;            // conjugate-gradient iterations, all steps
   // One-sided distances of the limit samples to M (% of M's bounding-box diagonal).

@@ -258,6 +258,7 @@ bool factorized(LimitMatrix& M) {
     if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M,
                            &R.levels[l].points))
       return false;
+    if (l == 1) M.first_step = step;
     acc = l == 1 ? step : LimitMatrix::Sparse(step * acc);
   }
   SubdivLevel& LK = M.refined.levels[K];
@@ -311,6 +312,7 @@ bool whole_chain(LimitMatrix& M, int rings) {
     return evaluate_limit(cur, R.scheme).positions;
   };
   M.rings = rings;
+  M.first_step = LimitMatrix::Sparse();
   M.row_defined.assign(anc.size(), 1);
   return compress_operator(R.levels[0].num_vertices(), cand, op, R.levels[0].points, M.A, M);
 }

@@ -39,6 +39,8 @@ struct LimitMatrix {
   SubdivResult refined;   // levels 0..K of the cage (tags, T-vertices, split faces)
   Sparse A;               // rows: level-K vertices; columns: cage vertices; rows sum to 1
   std::vector<char> row_defined;  // per row: 0 for the empty rows of level-K T-vertices
+  Sparse first_step;      // R_1, the level-1 points (not at the limit) of the cage; empty when K = 0
+                          // or when the whole chain was compressed at once
   int colours = 0;        // colours of the compression
   int probes = 0;         // refinements run (colours / 3 rounded up, per attempt)
   int rings = 0;          // face rings of the candidate sets that passed the checks
