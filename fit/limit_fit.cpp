@@ -395,10 +395,11 @@ Eigen::VectorXd pcg(const DataOperator& H, const SpMat& P, const SpMat& F, const
   return y;
 }
 
-/// One least-squares step: the increment of the cage positions (3n, interleaved).
+/// One least-squares step: the increment of the cage positions (3n, interleaved); `reg` scales the
+/// fairness and tangent terms (LimitFitOptions::regularization_decay).
 Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
                            const ReverseCorrespondence& rc, const Eigen::VectorXd& D, const LimitFitOptions& o,
-                           LimitFitStats& st) {
+                           double reg, LimitFitStats& st) {
   DataOperator H{pr, c, rc, {}, std::max<double>(1, pr.rows.size()), o.point_weight};
   const double s = H.s;
   // Reference-side pairs, scaled so that their mean enters with reference_weight; pairs farther
@@ -432,8 +433,8 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
       G.row(rc.rows[k][j]) += (H.wref[k] * rc.bary[k][j] / s) * Eigen::RowVector3d(e[0], e[1], e[2]);
   }
   Eigen::VectorXd b = as_vector(Rows3(pr.lm.A.transpose() * G));
-  b += pr.fair_tangent * D;
-  const Eigen::VectorXd y = pcg(H, pr.P, pr.fixed_y, -(pr.P.transpose() * b), o, &st.solver_iterations);
+  b += reg * (pr.fair_tangent * D);
+  const Eigen::VectorXd y = pcg(H, pr.P, SpMat(reg * pr.fixed_y), -(pr.P.transpose() * b), o, &st.solver_iterations);
   return pr.P * y;
 }
 
@@ -631,6 +632,7 @@ void check_options(const LimitFitOptions& o) {
       !std::isfinite(o.fairness) || !std::isfinite(o.point_weight) || !std::isfinite(o.tangent_weight) ||
       !std::isfinite(o.reference_weight))
     bad("weights must be finite and >= 0");
+  if (!(o.regularization_decay > 0) || !(o.regularization_decay <= 1)) bad("regularization decay must be in (0,1]");
   if (o.max_backoffs < 0 || o.solver_max_iterations < 1 || !(o.solver_tolerance > 0)) bad("solver settings out of range");
 }
 
@@ -666,7 +668,8 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     st.seconds_correspond += seconds_since(tc);
     if (it == 0) e0 = data_energy(rc, p, c, o);
     tc = std::chrono::steady_clock::now();
-    const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, st);
+    const double reg = std::pow(o.regularization_decay, it);
+    const Eigen::VectorXd delta = solve_step(pr, p, c, rc, D, o, reg, st);
     st.seconds_solve += seconds_since(tc);
     tc = std::chrono::steady_clock::now();
     double alpha = 1;

@@ -44,11 +44,14 @@ enum class TVertexGuard { Keep, Ignore };
 struct LimitFitOptions {
   int levels = 1;                     // samples: the limit points of the level-K vertices (1..4; the
                                       // limit surface is the same, level 1 gives 4 per quad)
-  int iterations = 4;                 // outer iterations (correspondences, solve, guarded step)
+  int iterations = 3;                 // outer iterations (correspondences, solve, guarded step)
   double fairness = 1.0;              // umbrella term of the displacement (dimensionless weight)
   double point_weight = 0.1;          // point-to-point term (dimensionless weight)
   double tangent_weight = 5.0;        // tangential displacement of cage vertices (dimensionless)
   double reference_weight = 6.0;      // reference side: M's vertices to the limit (dimensionless)
+  double regularization_decay = 1.0;  // fairness and tangent terms times this per outer iteration (0..1];
+                                      // 0.1 with 10 iterations and reference_weight 1 removes noise
+                                      // from a perturbed control mesh (docs/fitting.md), 1 for cages
   double far_emphasis = 0.0;          // reference side: extra weight of far pairs, 1 + far_emphasis (d / rms)^2 (<= 101)
   double t_angle_tolerance_deg = 10;  // T-vertex detection (SubdivOptions::t_angle_tolerance_deg)
   TVertexGuard t_vertices = TVertexGuard::Ignore;  // Keep: revert steps that change T-vertices

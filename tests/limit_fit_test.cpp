@@ -2,7 +2,7 @@
 // to a rounded box (limit RMS and Hausdorff down, no flipped limit faces), crease and corner
 // constraints (corners fixed, crease vertices on their crease line, tags untouched), T-vertices on
 // their long edge, determinism, option checks; and the public spot control mesh, perturbed, fitted
-// back to spot.obj (RMS within the control mesh's own, Hausdorff within 1.5 times its own).
+// back to spot.obj (RMS and Hausdorff within the control mesh's own).
 #include "core/errors.h"
 #include "core/io.h"
 #include "core/load.h"
@@ -147,6 +147,9 @@ TEST(LimitFit, RejectsBadOptions) {
   o.fairness = -1;
   EXPECT_THROW(fit_limit(cage, index, o), UsageError);
   o = {};
+  o.regularization_decay = 0;
+  EXPECT_THROW(fit_limit(cage, index, o), UsageError);
+  o = {};
   o.iterations = 0;
   const LimitFitResult none = fit_limit(cage, index, o);
   EXPECT_EQ(none.points, cage.points);
@@ -167,20 +170,49 @@ TEST(LimitFit, RecoversSpotFromNoisyControlMesh) {
   ShapeRng rng(7);
   for (auto& p : noisy.points) p += sigma * Vec3d(rng.normal(), rng.normal(), rng.normal());
   const LimitDeviation own = deviation(control, index), start = deviation(noisy, index);
-  LimitFitOptions o;  // the displacement to find is the noise itself: little fairness, and a
-  o.iterations = 10;  // plain two-sided fit (the noise makes every pair on either side far)
-  o.fairness = 0.03;
-  o.tangent_weight = 0.03;
+  LimitFitOptions o;  // the default fairness and tangent weights, decaying tenfold per iteration
+  o.iterations = 10;  // (the displacement to find is the noise itself), and a plain two-sided fit
+  o.regularization_decay = 0.1;  // (the noise makes every pair on either side far)
   o.reference_weight = 1;
   const LimitFitResult fit = fit_limit(noisy, index, o);
   RawMesh fitted = noisy;
   fitted.points = fit.points;
   const LimitDeviation after = deviation(fitted, index);
   EXPECT_GT(start.rms_pct, 2 * own.rms_pct);
-  EXPECT_LE(after.rms_pct, own.rms_pct) << "own " << own.rms_pct << " noisy " << start.rms_pct;
-  EXPECT_LE(after.hausdorff_pct, 1.5 * own.hausdorff_pct) << "own " << own.hausdorff_pct << " noisy " << start.hausdorff_pct;
+  EXPECT_LE(after.rms_pct, 0.8 * own.rms_pct) << "own " << own.rms_pct << " noisy " << start.rms_pct;
+  EXPECT_LE(after.hausdorff_pct, own.hausdorff_pct) << "own " << own.hausdorff_pct << " noisy " << start.hausdorff_pct;
   EXPECT_LT(after.hausdorff_pct, 0.5 * start.hausdorff_pct);
   EXPECT_EQ(fit.stats.flipped_after, 0);
+}
+
+/// kitten remeshed to 1000 faces and fitted with the defaults: the level-2 limit gains no face
+/// flipped against the input (the level-1 step guard misses one there; the level-2 test after
+/// the fit moves its cage vertices back), limit RMS under 0.4x, Hausdorff under the cage's own.
+TEST(LimitFit, KittenAt1000GainsNoFlippedLevel2Face) {
+  QC_REQUIRE_SHARED(kitten_path, "meshes/kitten.obj");
+  const TriMesh kitten = load_trimesh(kitten_path.string());
+  RemeshOptions ro;
+  ro.target_faces = 1000;
+  ro.threads = 1;
+  const RemeshResult r = remesh(kitten, ro);
+  RawMesh cage = to_raw_mesh(r.cage);
+  cage.tags = r.tags;
+  const SurfaceIndex index(kitten);
+  const LimitFitResult fit = fit_limit(cage, index);
+  RawMesh fitted = cage;
+  fitted.points = fit.points;
+  const LimitDeviation before = deviation(cage, index), after = deviation(fitted, index);
+  QualityReport q;
+  QualityOptions qo;
+  qo.samples = 20000;
+  compare_to_reference(cage, index, &q, qo);
+  EXPECT_GT(fit.stats.fine_checked, 0);
+  EXPECT_GT(fit.stats.reverted_vertices, 0);
+  EXPECT_EQ(fit.stats.fine_repairs_undone, 0);
+  EXPECT_LE(std::lround(after.flipped_pct * after.limit_faces / 100), std::lround(before.flipped_pct * before.limit_faces / 100))
+      << before.flipped_pct << " -> " << after.flipped_pct;
+  EXPECT_LT(after.rms_pct, 0.4 * before.rms_pct) << before.rms_pct << " -> " << after.rms_pct;
+  EXPECT_LT(after.hausdorff_pct, q.hausdorff_pct) << "cage " << q.hausdorff_pct;
 }
 
 /// `quadcage fit` through the CLI: the fitted cage keeps faces and `t crease` tags, the report

@@ -68,6 +68,12 @@ TEST(LimitMatrix, TVerticesRowsEmptyOthersExact) {
     }
   }
   EXPECT_GT(empty, 0);
+  // R_1: the level-1 points (not at the limit) of any positions with this topology.
+  ASSERT_EQ(M.first_step.rows(), M.refined.levels[1].num_vertices());
+  SubdivLevel warped = M.refined.levels[0];
+  for (size_t i = 0; i < warped.points.size(); ++i) warped.points[i] += Vec3d(0.02 * std::sin(3.0 * i), 0.01 * std::cos(2.0 * i), 0.03);
+  const std::vector<Vec3d> l1 = refine_level(warped, M.refined.scheme).points, got = apply_limit_matrix(M.first_step, warped.points);
+  for (size_t i = 0; i < l1.size(); ++i) EXPECT_LT((l1[i] - got[i]).norm(), 1e-12) << i;
   // Column compression: a handful of refinements per level, not one per cage vertex.
   EXPECT_LE(M.probes, 2 * ((M.colours + 2) / 3));
   EXPECT_LT(M.probes, static_cast<int>(cage.points.size()));

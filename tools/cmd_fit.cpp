@@ -27,6 +27,7 @@ LimitFitOptions fit_options(const Args& args) {
   o.tangent_weight = args.get_double("tangent-weight", o.tangent_weight, 0.0, 1e6);
   o.reference_weight = args.get_double("reference-weight", o.reference_weight, 0.0, 1e6);
   o.far_emphasis = args.get_double("far-emphasis", o.far_emphasis, 0.0, 1e6);
+  o.regularization_decay = args.get_double("regularization-decay", o.regularization_decay, 1e-6, 1.0);
   return o;
 }
 
@@ -88,11 +89,12 @@ CommandRegistrar reg(
       {"output", "OUT", "fitted cage (.obj keeps the tags; .off/.ply drop them)", ""},
       {"levels", "K", "refinement level whose limit points are fitted, 1..4", "1"},
       {"measure-levels", "K", "level of the limit surface measured for the report and the message", "2"},
-      {"iterations", "K", "outer iterations (closest points, solve, guarded step), 0..100", "4"},
+      {"iterations", "K", "outer iterations (closest points, solve, guarded step), 0..100", "3"},
       {"fairness", "W", "weight of the umbrella term on the displacement (dimensionless)", "1"},
       {"point-weight", "W", "weight of the point-to-point term (dimensionless)", "0.1"},
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "5"},
       {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "6"},
+      {"regularization-decay", "F", "fairness and tangent weights times F per outer iteration, (0,1]", "1"},
       {"far-emphasis", "E", "reference side: extra weight of pairs farther than the RMS, 1 + E (d/rms)^2", "0"},
       {"report", "R.json", "fit statistics and limit deviation before/after as JSON", ""},
       {"quiet", "", "no messages (and no deviation measurement unless --report)", ""}},
