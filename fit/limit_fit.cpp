@@ -305,7 +305,8 @@ struct DataOperator {
   const Problem& pr;
   const Correspondence& c;
   const ReverseCorrespondence& rc;
-  std::vector<double> wref;  // squared weight of each reference pair
+  std::vector<double> wref;     // squared weight of each reference pair
+  std::vector<double> wsample;  // weight of each sampled row (per row of A; tail_emphasis)
   double s = 1, point_weight = 0;
 
   Rows3 gradient_rows(const Rows3& S) const {  // G(S): rows of A x 3
@@ -313,7 +314,7 @@ struct DataOperator {
     for (int i : pr.rows) {
       const Eigen::Vector3d n(c.n[i][0], c.n[i][1], c.n[i][2]);
       const Eigen::Vector3d si = S.row(i).transpose();
-      G.row(i) += ((c.w[i] * n.dot(si)) * n + point_weight * si).transpose() / s;
+      G.row(i) += (wsample[i] / s) * ((c.w[i] * n.dot(si)) * n + point_weight * si).transpose();
     }
     for (size_t k = 0; k < rc.m.size(); ++k) {
       Eigen::RowVector3d q = Eigen::RowVector3d::Zero();
@@ -332,7 +333,7 @@ struct DataOperator {
     std::vector<Eigen::Matrix3d> B(A.cols(), Eigen::Matrix3d::Zero());
     for (int i : pr.rows) {
       const Eigen::Vector3d n(c.n[i][0], c.n[i][1], c.n[i][2]);
-      const Eigen::Matrix3d h = (c.w[i] * n * n.transpose() + point_weight * Eigen::Matrix3d::Identity()) / s;
+      const Eigen::Matrix3d h = (wsample[i] / s) * (c.w[i] * n * n.transpose() + point_weight * Eigen::Matrix3d::Identity());
       for (LimitMatrix::Sparse::InnerIterator it(A, i); it; ++it) B[it.col()] += (it.value() * it.value()) * h;
     }
     std::vector<double> acc(A.cols(), 0.0);
@@ -400,7 +401,13 @@ Eigen::VectorXd pcg(const DataOperator& H, const SpMat& P, const SpMat& F, const
 Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const Correspondence& c,
                            const ReverseCorrespondence& rc, const Eigen::VectorXd& D, const LimitFitOptions& o,
                            double reg, LimitFitStats& st) {
-  DataOperator H{pr, c, rc, {}, std::max<double>(1, pr.rows.size()), o.point_weight};
+  DataOperator H{pr, c, rc, {}, std::vector<double>(pr.lm.A.rows(), 1.0), std::max<double>(1, pr.rows.size()), o.point_weight};
+  // The pairs of either side farther than half that side's maximum: 1 + tail_emphasis t^2, t the
+  // excess over the half maximum in units of the half maximum (the Hausdorff distance's tips).
+  auto tail = [&](double d, double dmax) {
+    return d > 0.5 * dmax && dmax > 0 ? 1 + o.tail_emphasis * std::pow((d - 0.5 * dmax) / (0.5 * dmax), 2) : 1.0;
+  };
+  for (int i : pr.rows) H.wsample[i] = tail((p[i] - c.q[i]).norm(), c.max);
   const double s = H.s;
   // Reference-side pairs, scaled so that their mean enters with reference_weight; pairs farther
   // than the RMS get more weight (1 + far_emphasis (d / rms)^2, at most kMaxEmphasis): parts of M
@@ -414,9 +421,11 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
   }
   ms = rc.m.empty() ? 0 : ms / rc.m.size();
   H.wref.resize(rc.m.size());
+  double rmax = 0;
+  for (size_t k = 0; k < rc.m.size(); ++k) rmax = std::max(rmax, (q[k] - rc.m[k]).norm());
   for (size_t k = 0; k < rc.m.size(); ++k) {
     const double far = ms > 0 ? (q[k] - rc.m[k]).sqrnorm() / ms : 0;
-    H.wref[k] = wr2 * (1 + std::min(kMaxEmphasis, o.far_emphasis * far));
+    H.wref[k] = wr2 * (1 + std::min(kMaxEmphasis, o.far_emphasis * far)) * tail((q[k] - rc.m[k]).norm(), rmax);
   }
   // Gradient rows of the data terms at the current limit points (the point-to-point share of a
   // sample only where its pair counts, w_i = 1).
@@ -424,7 +433,7 @@ Eigen::VectorXd solve_step(const Problem& pr, const std::vector<Vec3d>& p, const
   for (int i : pr.rows) {
     if (c.w[i] == 0) continue;
     const Vec3d r = p[i] - c.q[i];
-    const Vec3d g = (dot(c.n[i], r) * c.n[i] + o.point_weight * r) / s;
+    const Vec3d g = (H.wsample[i] / s) * (dot(c.n[i], r) * c.n[i] + o.point_weight * r);
     G.row(i) += Eigen::RowVector3d(g[0], g[1], g[2]);
   }
   for (size_t k = 0; k < rc.m.size(); ++k) {
@@ -628,7 +637,8 @@ void check_options(const LimitFitOptions& o) {
   if (o.levels < 1 || o.levels > 4) bad("levels must be in [1,4], got " + std::to_string(o.levels));
   if (o.iterations < 0 || o.iterations > 100) bad("iterations must be in [0,100]");
   if (!(o.fairness >= 0) || !(o.point_weight >= 0) || !(o.tangent_weight >= 0) || !(o.reference_weight >= 0) ||
-      !(o.far_emphasis >= 0) || !std::isfinite(o.far_emphasis) ||
+      !(o.far_emphasis >= 0) || !std::isfinite(o.far_emphasis) || !(o.tail_emphasis >= 0) ||
+      !std::isfinite(o.tail_emphasis) ||
       !std::isfinite(o.fairness) || !std::isfinite(o.point_weight) || !std::isfinite(o.tangent_weight) ||
       !std::isfinite(o.reference_weight))
     bad("weights must be finite and >= 0");

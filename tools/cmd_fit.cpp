@@ -27,6 +27,7 @@ LimitFitOptions fit_options(const Args& args) {
   o.tangent_weight = args.get_double("tangent-weight", o.tangent_weight, 0.0, 1e6);
   o.reference_weight = args.get_double("reference-weight", o.reference_weight, 0.0, 1e6);
   o.far_emphasis = args.get_double("far-emphasis", o.far_emphasis, 0.0, 1e6);
+  o.tail_emphasis = args.get_double("tail-emphasis", o.tail_emphasis, 0.0, 1e6);
   o.regularization_decay = args.get_double("regularization-decay", o.regularization_decay, 1e-6, 1.0);
   return o;
 }
@@ -95,6 +96,7 @@ CommandRegistrar reg(
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "5"},
       {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "6"},
       {"regularization-decay", "F", "fairness and tangent weights times F per outer iteration, (0,1]", "1"},
+      {"tail-emphasis", "E", "both sides: extra weight of pairs beyond half the maximum distance, 1 + E t^2", "1"},
       {"far-emphasis", "E", "reference side: extra weight of pairs farther than the RMS, 1 + E (d/rms)^2", "0"},
       {"report", "R.json", "fit statistics and limit deviation before/after as JSON", ""},
       {"quiet", "", "no messages (and no deviation measurement unless --report)", ""}},
