@@ -23,7 +23,8 @@ nlohmann::json to_json(const LimitFitStats& s) {
           {"flipped_before", s.flipped_before}, {"flipped_after", s.flipped_after}, {"colours", s.colours},
           {"probes", s.probes}, {"seconds_matrix", s.seconds_matrix}, {"seconds", s.seconds_total},
           {"seconds_correspond", s.seconds_correspond}, {"seconds_solve", s.seconds_solve},
-          {"seconds_guard", s.seconds_guard}};
+          {"seconds_guard", s.seconds_guard}, {"seconds_setup", s.seconds_setup},
+          {"seconds_repair", s.seconds_repair}};
 }
 
 }  // namespace qc

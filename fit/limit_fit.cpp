@@ -201,9 +201,9 @@ ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vecto
   return rc;
 }
 
-/// The largest distance of a vertex of M to the limit mesh.
-double reverse_max(const SurfaceIndex& M, const std::vector<std::vector<int>>& faces, const std::vector<Vec3d>& p) {
-  const ReverseCorrespondence rc = correspond_reverse(M, faces, p);
+/// The largest distance of a vertex of M to its point of the limit mesh in `rc` (the pairs of an
+/// earlier limit, moved with it: an upper bound of its distance to the limit mesh).
+double reverse_max(const ReverseCorrespondence& rc, const std::vector<Vec3d>& p) {
   double out = 0;
   for (size_t k = 0; k < rc.m.size(); ++k) {
     Vec3d q(0, 0, 0);
@@ -583,12 +583,11 @@ long repair_fine_flips(const SurfaceIndex& M, const Problem& pr, const std::vect
   long moved_back = 0;
   std::vector<char> cand(pr.faces.size(), 0);
   mark_ambiguous(pr.faces, p0, c0, cand);
-  const std::vector<char> cand0 = cand;
+  mark_ambiguous(pr.faces, p, c, cand);
+  const auto before = fine_flips(M, pr, x0, cand);
   std::vector<int> stamp(x.size(), -1);
   for (int round = 0; round < kRounds; ++round) {
-    cand = cand0;
-    mark_ambiguous(pr.faces, p, c, cand);
-    const auto before = fine_flips(M, pr, x0, cand), now = fine_flips(M, pr, x, cand);
+    const auto now = fine_flips(M, pr, x, cand);
     st.fine_checked += static_cast<long>(now.size());
     bool clean = true;
     for (size_t k = 0; k < now.size(); ++k) {
@@ -604,6 +603,8 @@ long repair_fine_flips(const SurfaceIndex& M, const Problem& pr, const std::vect
         }
     }
     if (clean) break;
+  }
+  if (moved_back > 0) {
     p = apply_limit_matrix(pr.lm.A, x);
     correspond(M, p, pr.rows, pr.faces, c);
   }
@@ -656,6 +657,7 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   res.points = cage.points;
   if (cage.faces.empty() || M.num_triangles() == 0) return res;
   const Problem pr = set_up(cage, o, st);
+  st.seconds_setup = seconds_since(t0) - st.seconds_matrix;
   const double diag = (M.bbox_max() - M.bbox_min()).norm();
   const double pct = diag > 0 ? 100.0 / diag : 0.0;
   std::vector<Vec3d> x = pr.lm.refined.levels[0].points;
@@ -707,17 +709,19 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     if (before - c.rms < o.min_rms_gain * before) break;
   }
   // One level finer than the samples: kept only when it does not raise the two-sided maximum
-  // distance (the Hausdorff distance goes first).
+  // distance (the Hausdorff distance goes first; the reference side through the last pairs).
   if (st.iterations > 0 && pr.lm.refined.levels.size() == 2 && pr.lm.first_step.rows() > 0) {
+    const auto tr = std::chrono::steady_clock::now();
     const std::vector<Vec3d> xs = x, ps = p;
     const Correspondence cs = c;
     const long back = repair_fine_flips(M, pr, pr.lm.refined.levels[0].points, p0, c0, x, p, c, st);
-    if (back > 0 && std::max(c.max, reverse_max(M, pr.faces, p)) > std::max(cs.max, reverse_max(M, pr.faces, ps))) {
+    if (back > 0 && std::max(c.max, reverse_max(rc, p)) > std::max(cs.max, reverse_max(rc, ps))) {
       x = xs, p = ps, c = cs;
       ++st.fine_repairs_undone;
     } else {
       st.reverted_vertices += back;
     }
+    st.seconds_repair = seconds_since(tr);
   }
   // Safety net for inputs where the steps did not pay off (e.g. a coarse reference whose few
   // vertices dominate the reference side): the fit never returns a higher data energy. The last

@@ -83,6 +83,7 @@ struct LimitFitStats {
   int colours = 0, probes = 0;          // of the limit matrix (fit/limit_matrix.h)
   double seconds_matrix = 0, seconds_total = 0;
   double seconds_correspond = 0, seconds_solve = 0, seconds_guard = 0;  // parts of the outer iterations
+  double seconds_setup = 0, seconds_repair = 0;  // set-up beside the matrix, level-(K+1) repair
 };
 
 struct LimitFitResult {
