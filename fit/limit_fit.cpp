@@ -540,11 +540,13 @@ std::vector<std::pair<int, char>> fine_flips(const SurfaceIndex& M, const Proble
   return out;
 }
 
-/// The step guard: cage vertices under limit faces that the step flips against M take half of
-/// their step back, round after round (the last round sends them back entirely), the T-vertices
-/// are kept with TVertexGuard::Keep (keep_t_structure). False when flips or T changes remain.
+/// The step guard: cage vertices under limit faces that the step flips against M (flipped_faces;
+/// not the `ambiguous` faces, where that test misjudges and the test one level finer after the fit
+/// decides) take half of their step back, round after round (the last round sends them back
+/// entirely), the T-vertices are kept with TVertexGuard::Keep (keep_t_structure). False when flips
+/// or T changes remain.
 bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<char>& flipped0,
-                const std::vector<Vec3d>& x, std::vector<Vec3d>& xn, const LimitFitOptions& o, LimitFitStats& st) {
+                const std::vector<char>& ambiguous, const std::vector<Vec3d>& x, std::vector<Vec3d>& xn, const LimitFitOptions& o, LimitFitStats& st) {
   constexpr int kRounds = 6;
   std::vector<int> stamp(x.size(), -1);
   for (int round = 0; round <= kRounds; ++round) {
@@ -553,7 +555,7 @@ bool guard_step(const Problem& pr, const Correspondence& c, const std::vector<ch
     const std::vector<Vec3d> pn = apply_limit_matrix(pr.lm.A, xn);
     std::vector<char> bad = flipped_faces(pr.faces, pn, c);
     bool clean = true;
-    for (size_t f = 0; f < bad.size(); ++f) bad[f] = bad[f] && !flipped0[f], clean = clean && !bad[f];
+    for (size_t f = 0; f < bad.size(); ++f) bad[f] = bad[f] && !flipped0[f] && !ambiguous[f], clean = clean && !bad[f];
     for (size_t f = 0; f < bad.size(); ++f) {
       if (!bad[f]) continue;
       if (round == kRounds) return false;
@@ -675,6 +677,8 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   ReverseCorrespondence rc;  // of the last iteration
   for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
     const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
+    std::vector<char> ambiguous(pr.faces.size(), 0);  // left to the level-(K+1) test after the fit
+    mark_ambiguous(pr.faces, p, c, ambiguous);
     auto tc = std::chrono::steady_clock::now();
     rc = o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
     st.seconds_correspond += seconds_since(tc);
@@ -689,7 +693,7 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     std::vector<Vec3d> xn;
     for (int k = 0; k <= o.max_backoffs && !accepted; ++k, alpha *= 0.5) {
       xn = moved(x, delta, alpha);
-      accepted = guard_step(pr, c, flipped0, x, xn, o, st);
+      accepted = guard_step(pr, c, flipped0, ambiguous, x, xn, o, st);
       if (!accepted) ++st.backoffs;
     }
     st.seconds_guard += seconds_since(tc);

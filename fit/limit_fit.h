@@ -52,7 +52,7 @@ struct LimitFitOptions {
   double regularization_decay = 1.0;  // fairness and tangent terms times this per outer iteration (0..1];
                                       // 0.1 with 10 iterations and reference_weight 1 removes noise
                                       // from a perturbed control mesh (docs/fitting.md), 1 for cages
-  double tail_emphasis = 1.0;         // both sides: pairs beyond half the side's maximum distance weigh
+  double tail_emphasis = 1.5;         // both sides: pairs beyond half the side's maximum distance weigh
                                       // 1 + tail_emphasis ((d - max/2) / (max/2))^2 (dimensionless)
   double far_emphasis = 0.0;          // reference side: extra weight of far pairs, 1 + far_emphasis (d / rms)^2 (<= 101)
   double t_angle_tolerance_deg = 10;  // T-vertex detection (SubdivOptions::t_angle_tolerance_deg)

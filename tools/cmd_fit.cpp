@@ -96,7 +96,7 @@ CommandRegistrar reg(
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "5"},
       {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "6"},
       {"regularization-decay", "F", "fairness and tangent weights times F per outer iteration, (0,1]", "1"},
-      {"tail-emphasis", "E", "both sides: extra weight of pairs beyond half the maximum distance, 1 + E t^2", "1"},
+      {"tail-emphasis", "E", "both sides: extra weight of pairs beyond half the maximum distance, 1 + E t^2", "1.5"},
       {"far-emphasis", "E", "reference side: extra weight of pairs farther than the RMS, 1 + E (d/rms)^2", "0"},
       {"report", "R.json", "fit statistics and limit deviation before/after as JSON", ""},
       {"quiet", "", "no messages (and no deviation measurement unless --report)", ""}},
