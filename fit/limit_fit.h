@@ -1,29 +1,37 @@
 // Fits the vertex positions of a cage so that its level-K limit surface (our T-vertex-aware
 // Catmull-Clark, subdiv/catmull_clark.h and subdiv/limit.h) approximates a reference triangle
 // mesh M: Hoppe et al. 1994 / Marinov & Kobbelt 2005 style, the limit points of the level-K
-// vertices as a sparse linear map of the cage (fit/limit_matrix.h).
+// vertices as a sparse linear map of the cage (fit/limit_matrix.h). Method and evidence:
+// docs/fitting.md.
 //
 // Each outer iteration: limit samples p = A x, their closest points q on M with M's normals n
 // (core/surface_index.h), and one sparse linear least-squares step on the cage displacement D:
-//   mean_i w_i (n_i . (p_i - q_i))^2 + point_weight mean_i |p_i - q_i|^2
-//   + reference_weight mean_m e_m |l(m) - m|^2
-//   + fairness mean_v |umbrella(D)_v|^2 + tangent_weight mean_v |(I - n_v n_v^T) D_v|^2,
+//   mean_i t_i w_i (n_i . (p_i - q_i))^2 + point_weight mean_i t_i |p_i - q_i|^2
+//   + reference_weight mean_m t_m e_m |l(m) - m|^2
+//   + r (fairness mean_v |umbrella(D)_v|^2 + tangent_weight mean_v |(I - n_v n_v^T) D_v|^2),
 // where l(m) is the closest point to the vertex m of M on the current limit mesh (a barycentric
 // combination of three limit points, so the term is linear too; point to point, so that tips and
 // thin parts of M that no limit sample is near pull the limit out: the Hausdorff distance),
 // w_i = 0 for pairs whose normals differ by more than 60 degrees (a limit point closest to the far
-// side of a thin part of M), e_m = 1 + far_emphasis (d_m / rms)^2 (off by default: it costs
-// quad angles). Normal equations by Jacobi-preconditioned conjugate gradients (Eigen sparse
-// products, J never multiplied out). Every term is a mean of squared lengths, so the weights are
-// dimensionless and the fit is scale-free. The samples are the exact (defined) rows of A; the
-// limit mesh of the reference side and the step guard gives level-K T-vertices the mean of the
-// two ends of their long edge.
+// side of a thin part of M), t = 1 + tail_emphasis ((d - d_max/2) / (d_max/2))^2 for the pairs of
+// a side beyond half its maximum distance (1 otherwise), e_m = 1 + far_emphasis (d_m / rms)^2
+// (off by default: it costs quad angles), r = regularization_decay^k in iteration k. The data
+// terms are an operator A^T G (A V) on the displacement rows V (nothing assembled per step),
+// solved with the constant terms by Jacobi-preconditioned conjugate gradients. Every term is a
+// mean of squared lengths, so the weights are dimensionless and the fit is scale-free. The samples
+// are the exact (defined) rows of A; the limit mesh of the reference side and the step guard
+// gives level-K T-vertices the mean of the two ends of their long edge.
 // Step guard: the cage vertices under a limit face the step flips against M (the face's Newell
 // normal against M's normals at its corners' closest points) take half their step back, for up
-// to six rounds (the last sends them back to their previous positions); with TVertexGuard::Keep also those around an n-gon corner whose T
-// status (subdiv/t_split.h) the step changes; if that does not settle the step is halved, and
-// given up after max_backoffs halvings. If the fitted cage ends with a higher two-sided data
-// energy (sample term plus reference term, point to point) than the input, the input is returned.
+// to six rounds (the last sends them back to their previous positions); with TVertexGuard::Keep
+// also those around an n-gon corner whose T status (subdiv/t_split.h) the step changes; if that
+// does not settle the step is halved, and given up after max_backoffs halvings. Faces where M's
+// normals at the corners disagree (sharp features, thin parts, spike tips: the corner test
+// misjudges) are left to the test after the fit: for K = 1 the level-2 limit faces below them are
+// tested as core/metrics.h counts flips, and the cage vertices under a new flip move back by
+// halves, kept only if the two-sided maximum distance does not rise. If the fitted cage ends with
+// a higher two-sided data energy (sample term plus reference term, point to point) than the
+// input, the input is returned.
 // Constraints (the choice where the papers differ): vertices with the crease rule (crease and
 // boundary curves of the cage) slide along the line through their two crease neighbours, corner
 // vertices (corner rule, crease ends, non-manifold) stay put, a T-vertex keeps its place between

@@ -12,10 +12,11 @@
 // of its colour. Cost: about colours / 3 refinements per step, each linear in the output size.
 // Lim holds the limit masks of subdiv/limit.cpp (Halstead's smooth mask, crease 2/3, 1/6, 1/6,
 // corners fixed); the rows of level-K T-vertices, whose limit subdiv/limit.h takes one step later,
-// stay empty (row_defined = 0). Checks: a nonzero output without a candidate of its colour, and
-// A * cage against the limit of the cage (defined rows). On a failure the whole chain is
-// compressed at once with candidates two or three face rings around each output's cage face
-// (all rows defined) before the function gives up with std::runtime_error.
+// stay empty (row_defined = 0). Checks: a nonzero output without a candidate of its colour, each
+// step against the points refine() computed, and Lim against subdiv/limit.cpp's masks (defined
+// rows; evaluated with the T flags cleared, those rows are not compared). On a failure the whole
+// chain is compressed at once with candidates two or three face rings around each output's cage
+// face (all rows defined) before the function gives up with std::runtime_error.
 //
 // The T-vertices (and the face splits of subdiv/t_split.h) are the ones refine() finds on this
 // cage's positions; the matrix is valid for any positions with that topology.
