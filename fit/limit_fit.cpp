@@ -122,6 +122,9 @@ SpMat tangent_projectors(const SubdivLevel& L) {
 /// Pairs whose normals are farther apart than this (cos 60 degrees) get no weight: a limit point
 /// near a thin part of M may be closest to the wrong side of it.
 constexpr double kCompatibleNormalCos = 0.5;
+/// The level-(K+1) repair after the fit is kept when it raises the two-sided maximum distance by
+/// at most this factor (kitten@1000: 1.01; where it would cost the Hausdorff distance, 1.4-1.5).
+constexpr double kRepairMaxRise = 1.02;
 /// Cap of the extra weight of far pairs (LimitFitOptions::far_emphasis).
 constexpr double kMaxEmphasis = 100.0;
 
@@ -713,13 +716,14 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
     if (before - c.rms < o.min_rms_gain * before) break;
   }
   // One level finer than the samples: kept only when it does not raise the two-sided maximum
-  // distance (the Hausdorff distance goes first; the reference side through the last pairs).
+  // distance by more than 2% (the Hausdorff distance goes first; the reference side through the
+  // last pairs).
   if (st.iterations > 0 && pr.lm.refined.levels.size() == 2 && pr.lm.first_step.rows() > 0) {
     const auto tr = std::chrono::steady_clock::now();
     const std::vector<Vec3d> xs = x, ps = p;
     const Correspondence cs = c;
     const long back = repair_fine_flips(M, pr, pr.lm.refined.levels[0].points, p0, c0, x, p, c, st);
-    if (back > 0 && std::max(c.max, reverse_max(rc, p)) > std::max(cs.max, reverse_max(rc, ps))) {
+    if (back > 0 && std::max(c.max, reverse_max(rc, p)) > kRepairMaxRise * std::max(cs.max, reverse_max(rc, ps))) {
       x = xs, p = ps, c = cs;
       ++st.fine_repairs_undone;
     } else {

@@ -185,10 +185,10 @@ TEST(LimitFit, RecoversSpotFromNoisyControlMesh) {
   EXPECT_EQ(fit.stats.flipped_after, 0);
 }
 
-/// kitten remeshed to 1000 faces and fitted with tail_emphasis 1: the level-2 limit gains no face
+/// kitten remeshed to 1000 faces and fitted with the defaults: the level-2 limit gains no face
 /// flipped against the input (the level-1 step guard leaves one there; the level-2 test after the
-/// fit moves its cage vertices back), limit RMS under 0.4x, Hausdorff under the cage's own. (With
-/// the default 1.5 the repair would raise the maximum distance there and is undone.)
+/// fit moves its cage vertices back, raising the maximum distance by 1%), limit RMS under 0.4x,
+/// Hausdorff under the cage's own.
 TEST(LimitFit, KittenAt1000GainsNoFlippedLevel2Face) {
   QC_REQUIRE_SHARED(kitten_path, "meshes/kitten.obj");
   const TriMesh kitten = load_trimesh(kitten_path.string());
@@ -199,9 +199,7 @@ TEST(LimitFit, KittenAt1000GainsNoFlippedLevel2Face) {
   RawMesh cage = to_raw_mesh(r.cage);
   cage.tags = r.tags;
   const SurfaceIndex index(kitten);
-  LimitFitOptions o;
-  o.tail_emphasis = 1;
-  const LimitFitResult fit = fit_limit(cage, index, o);
+  const LimitFitResult fit = fit_limit(cage, index);
   RawMesh fitted = cage;
   fitted.points = fit.points;
   const LimitDeviation before = deviation(cage, index), after = deviation(fitted, index);
