@@ -242,6 +242,8 @@ TEST(LimitFitCli, ErrorContract) {
   EXPECT_EQ(test::run_cli({"fit", in, "-o", (dir / "o.obj").string()}).exit_code, 2);  // no --ref
   EXPECT_EQ(test::run_cli({"fit", in, "--ref", in, "-o", (dir / "o.glb").string()}).exit_code, 2);
   EXPECT_EQ(test::run_cli({"fit", in, "--ref", in, "-o", (dir / "o.obj").string(), "--levels", "9"}).exit_code, 2);
+  EXPECT_EQ(test::run_cli({"fit", in, "--ref", in, "-o", (dir / "o.obj").string(), "--regularization-decay", "0"}).exit_code, 2);
+  EXPECT_EQ(test::run_cli({"fit", in, "--ref", in, "-o", (dir / "o.obj").string(), "--tail-emphasis", "-1"}).exit_code, 2);
   test::write_text(dir / "bad.obj", "v 0 0 0\nf 1 2 3\n");
   auto r = test::run_cli({"fit", (dir / "bad.obj").string(), "--ref", in, "-o", (dir / "o.obj").string()});
   EXPECT_EQ(r.exit_code, 3) << r.err;
@@ -249,6 +251,8 @@ TEST(LimitFitCli, ErrorContract) {
   r = test::run_cli({"fit", "--help"});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--fairness"), std::string::npos);
+  EXPECT_NE(r.out.find("--tail-emphasis"), std::string::npos);
+  EXPECT_NE(r.out.find("--regularization-decay"), std::string::npos);
 }
 
 /// The pipeline's last stage (RemeshOptions::fit_limit): a remeshed torus, fitted, has a limit
