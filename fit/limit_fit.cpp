@@ -177,18 +177,33 @@ struct ReverseCorrespondence {
   std::vector<Vec3d> bary, m;
 };
 
-ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, const std::vector<std::vector<int>>& faces,
-                                         const std::vector<Vec3d>& p) {
-  TriMesh soup;
-  std::vector<std::array<int, 3>> tri;
+/// The fan triangles of the sampled faces as a triangle soup (three vertices of its own each),
+/// built once: each reverse correspondence only moves its points.
+struct LimitSoup {
+  TriMesh mesh;
+  std::vector<std::array<int, 3>> tri;  // limit rows of each triangle's corners
+};
+
+LimitSoup make_soup(const std::vector<std::vector<int>>& faces) {
+  LimitSoup s;
   for (const auto& f : faces)
     for (size_t j = 1; j + 1 < f.size(); ++j) {
-      soup.add_face(soup.add_vertex(p[f[0]]), soup.add_vertex(p[f[j]]), soup.add_vertex(p[f[j + 1]]));
-      tri.push_back({f[0], f[j], f[j + 1]});
+      const VertexHandle a = s.mesh.add_vertex(Vec3d(0, 0, 0));  // handles 3k, 3k+1, 3k+2 in order
+      const VertexHandle b = s.mesh.add_vertex(Vec3d(0, 0, 0));
+      const VertexHandle c = s.mesh.add_vertex(Vec3d(0, 0, 0));
+      s.mesh.add_face(a, b, c);
+      s.tri.push_back({f[0], f[j], f[j + 1]});
     }
+  return s;
+}
+
+ReverseCorrespondence correspond_reverse(const SurfaceIndex& M, LimitSoup& soup, const std::vector<Vec3d>& p) {
+  const auto& tri = soup.tri;
+  for (size_t k = 0; k < tri.size(); ++k)
+    for (int j = 0; j < 3; ++j) soup.mesh.set_point(VertexHandle(static_cast<int>(3 * k + j)), p[tri[k][j]]);
   ReverseCorrespondence rc;
   if (tri.empty()) return rc;
-  const SurfaceIndex limit(soup);
+  const SurfaceIndex limit(soup.mesh);
   const TriMesh& mesh = M.mesh();
   FaceHandle hint;
   for (VertexHandle v : mesh.vertices()) {
@@ -677,13 +692,14 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   const Correspondence c0 = c;
   const std::vector<Vec3d> p0 = p;
   double e0 = 0;
+  LimitSoup soup = make_soup(pr.faces);
   ReverseCorrespondence rc;  // of the last iteration
   for (int it = 0; it < o.iterations && pr.P.cols() > 0; ++it) {
     const std::vector<char> flipped0 = flipped_faces(pr.faces, p, c);
     std::vector<char> ambiguous(pr.faces.size(), 0);  // left to the level-(K+1) test after the fit
     mark_ambiguous(pr.faces, p, c, ambiguous);
     auto tc = std::chrono::steady_clock::now();
-    rc = o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence();
+    rc = o.reference_weight > 0 ? correspond_reverse(M, soup, p) : ReverseCorrespondence();
     st.seconds_correspond += seconds_since(tc);
     if (it == 0) e0 = data_energy(rc, p, c, o);
     tc = std::chrono::steady_clock::now();
@@ -736,7 +752,7 @@ LimitFitResult fit_limit(const RawMesh& cage, const SurfaceIndex& M, const Limit
   // iteration's reference pairs, moved with the limit, bound the energy from above (a closest
   // point is no farther than any point of the limit mesh); new pairs only when that bound fails.
   if (st.iterations > 0 && data_energy(rc, p, c, o) > e0 &&
-      data_energy(o.reference_weight > 0 ? correspond_reverse(M, pr.faces, p) : ReverseCorrespondence(), p, c, o) > e0) {
+      data_energy(o.reference_weight > 0 ? correspond_reverse(M, soup, p) : ReverseCorrespondence(), p, c, o) > e0) {
     x = pr.lm.refined.levels[0].points;
     p = p0;
     c = c0;
