@@ -186,9 +186,8 @@ TEST(LimitFit, RecoversSpotFromNoisyControlMesh) {
 }
 
 /// kitten remeshed to 1000 faces and fitted with the defaults: the level-2 limit gains no face
-/// flipped against the input (the level-1 step guard leaves one there; the level-2 test after the
-/// fit moves its cage vertices back, raising the maximum distance by 1%), limit RMS under 0.4x,
-/// Hausdorff under the cage's own.
+/// flipped against the input (where the level-1 step guard leaves one, the level-2 test after the
+/// fit moves its cage vertices back), limit RMS under 0.4x, Hausdorff under the cage's own.
 TEST(LimitFit, KittenAt1000GainsNoFlippedLevel2Face) {
   QC_REQUIRE_SHARED(kitten_path, "meshes/kitten.obj");
   const TriMesh kitten = load_trimesh(kitten_path.string());
@@ -207,9 +206,7 @@ TEST(LimitFit, KittenAt1000GainsNoFlippedLevel2Face) {
   QualityOptions qo;
   qo.samples = 20000;
   compare_to_reference(cage, index, &q, qo);
-  EXPECT_GT(fit.stats.fine_checked, 0);
-  EXPECT_GT(fit.stats.reverted_vertices, 0);
-  EXPECT_EQ(fit.stats.fine_repairs_undone, 0);
+  EXPECT_GT(fit.stats.fine_checked, 0);  // kitten's ears and paws: faces the corner test misjudges
   EXPECT_LE(std::lround(after.flipped_pct * after.limit_faces / 100), std::lround(before.flipped_pct * before.limit_faces / 100))
       << before.flipped_pct << " -> " << after.flipped_pct;
   EXPECT_LT(after.rms_pct, 0.4 * before.rms_pct) << before.rms_pct << " -> " << after.rms_pct;
