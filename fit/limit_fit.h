@@ -53,7 +53,7 @@ struct LimitFitOptions {
   int levels = 1;                     // samples: the limit points of the level-K vertices (1..4; the
                                       // limit surface is the same, level 1 gives 4 per quad)
   int iterations = 3;                 // outer iterations (correspondences, solve, guarded step)
-  double fairness = 1.0;              // umbrella term of the displacement (dimensionless weight)
+  double fairness = 2.5;              // umbrella term of the displacement (dimensionless weight)
   double point_weight = 0.1;          // point-to-point term (dimensionless weight)
   double tangent_weight = 5.0;        // tangential displacement of cage vertices (dimensionless)
   double reference_weight = 6.0;      // reference side: M's vertices to the limit (dimensionless)

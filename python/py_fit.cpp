@@ -93,7 +93,7 @@ void register_fit(py::module_& m) {
   using namespace qc::python;
   using namespace pybind11::literals;
   m.def("fit", &fit_py, "V"_a, "faces"_a, "ref_V"_a, "ref_F"_a, "creases"_a = py::none(), py::kw_only(),
-        "levels"_a = 1, "iterations"_a = 3, "fairness"_a = 1.0, "point_weight"_a = 0.1, "tangent_weight"_a = 5.0,
+        "levels"_a = 1, "iterations"_a = 3, "fairness"_a = 2.5, "point_weight"_a = 0.1, "tangent_weight"_a = 5.0,
         "reference_weight"_a = 6.0, "return_stats"_a = false,
         R"doc(Fit a cage so that its Catmull-Clark limit surface approximates a reference mesh.
 

@@ -91,7 +91,7 @@ CommandRegistrar reg(
       {"levels", "K", "refinement level whose limit points are fitted, 1..4", "1"},
       {"measure-levels", "K", "level of the limit surface measured for the report and the message", "2"},
       {"iterations", "K", "outer iterations (closest points, solve, guarded step), 0..100", "3"},
-      {"fairness", "W", "weight of the umbrella term on the displacement (dimensionless)", "1"},
+      {"fairness", "W", "weight of the umbrella term on the displacement (dimensionless)", "2.5"},
       {"point-weight", "W", "weight of the point-to-point term (dimensionless)", "0.1"},
       {"tangent-weight", "W", "weight of tangential cage vertex motion (dimensionless)", "5"},
       {"reference-weight", "W", "weight of the reference side, M's vertices to the limit (dimensionless)", "6"},
