@@ -79,9 +79,9 @@ using Operator = std::function<std::vector<Vec3d>(std::vector<Vec3d>)>;
 
 /// Compresses the linear operator `op` (n_in points -> one point per candidate list) whose output
 /// i depends only on the inputs listed in cand(i). False when an output has weight outside its
-/// candidates or op(reference_in) and the matrix disagree.
+/// candidates or op(reference_in) (`reference_out` when known) and the matrix disagree.
 bool compress_operator(int n_in, const Lists& cand, const Operator& op, const std::vector<Vec3d>& reference_in,
-                       LimitMatrix::Sparse& out, LimitMatrix& M, const std::vector<char>* active = nullptr) {
+                       LimitMatrix::Sparse& out, LimitMatrix& M, const std::vector<Vec3d>* reference_out = nullptr) {
   int colours = 0;
   const std::vector<int> colour = colour_vertices(cand, n_in, &colours);
   M.colours = std::max(M.colours, colours);
@@ -98,7 +98,6 @@ bool compress_operator(int n_in, const Lists& cand, const Operator& op, const st
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(static_cast<size_t>(cand.data.size()));
   for (int i = 0; i < rows; ++i) {
-    if (active && !(*active)[i]) continue;
     double total = 0, used = 0;
     for (int p = 0; p < nprobes; ++p) total += std::abs(Y[p][i][0]) + std::abs(Y[p][i][1]) + std::abs(Y[p][i][2]);
     for (const int* u = cand.begin(i); u != cand.end(i); ++u) {
@@ -112,8 +111,8 @@ bool compress_operator(int n_in, const Lists& cand, const Operator& op, const st
   out.resize(rows, n_in);
   out.setFromTriplets(trip.begin(), trip.end());
   out.makeCompressed();
-  if (active) return true;  // the caller checks the completed matrix
-  const std::vector<Vec3d> check = apply_limit_matrix(out, reference_in), ref = op(reference_in);
+  const std::vector<Vec3d> check = apply_limit_matrix(out, reference_in);
+  const std::vector<Vec3d> ref = reference_out ? *reference_out : op(reference_in);
   double err = 0, scale = 1e-300;
   for (const auto& p : reference_in) scale = std::max(scale, p.norm());
   for (int i = 0; i < rows; ++i) err = std::max(err, (check[i] - ref[i]).norm());
@@ -210,7 +209,7 @@ void limit_mask(const SubdivLevel& L, int v, std::vector<Eigen::Triplet<double>>
 
 /// The limit evaluation of level L as a matrix: the masks of the ordinary vertices; the rows of
 /// T-vertices stay empty (their limit is the limit of their child one step later).
-bool limit_operator(const SubdivLevel& L, const SchemeOptions& scheme, LimitMatrix::Sparse& out, LimitMatrix& M) {
+bool limit_operator(SubdivLevel& L, const SchemeOptions& scheme, LimitMatrix::Sparse& out, LimitMatrix& M) {
   const int nv = L.num_vertices();
   std::vector<Eigen::Triplet<double>> trip;
   M.row_defined.assign(nv, 1);
@@ -221,7 +220,19 @@ bool limit_operator(const SubdivLevel& L, const SchemeOptions& scheme, LimitMatr
   out.resize(nv, nv);
   out.setFromTriplets(trip.begin(), trip.end());
   out.makeCompressed();
-  const std::vector<Vec3d> check = apply_limit_matrix(out, L.points), ref = evaluate_limit(L, scheme).positions;
+  // The reference: subdiv/limit.cpp's own masks at every vertex. Its T-vertex rows (refined once
+  // more) are not compared, so the level is evaluated with the T flags cleared for the call.
+  std::vector<char> t_flags(L.t_vertex.size(), 0);
+  L.t_vertex.swap(t_flags);
+  std::vector<Vec3d> ref;
+  try {
+    ref = evaluate_limit(L, scheme).positions;
+  } catch (...) {
+    L.t_vertex.swap(t_flags);
+    throw;
+  }
+  L.t_vertex.swap(t_flags);
+  const std::vector<Vec3d> check = apply_limit_matrix(out, L.points);
   double err = 0, scale = 1e-300;
   for (const auto& p : L.points) scale = std::max(scale, p.norm());
   for (int i = 0; i < nv; ++i)
@@ -237,15 +248,20 @@ bool factorized(LimitMatrix& M) {
   LimitMatrix::Sparse acc, step;
   for (size_t l = 1; l <= K; ++l) {
     const SubdivLevel& P = R.levels[l - 1];
-    Operator op = [&](std::vector<Vec3d> x) {
-      SubdivLevel cur = P;
-      cur.points = std::move(x);
-      return refine_level(cur, R.scheme).points;
+    Operator op = [&](std::vector<Vec3d> x) {  // refines the level's topology with the probe's points
+      SubdivLevel& cur = M.refined.levels[l - 1];
+      cur.points.swap(x);
+      std::vector<Vec3d> out = refine_level(cur, R.scheme).points;
+      cur.points.swap(x);
+      return out;
     };
-    if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M)) return false;
+    if (!compress_operator(P.num_vertices(), refinement_candidates(P, R.levels[l]), op, P.points, step, M,
+                           &R.levels[l].points))
+      return false;
+    if (l == 1) M.first_step = step;
     acc = l == 1 ? step : LimitMatrix::Sparse(step * acc);
   }
-  const SubdivLevel& LK = R.levels[K];
+  SubdivLevel& LK = M.refined.levels[K];
   if (!limit_operator(LK, R.scheme, step, M)) return false;
   M.A = K == 0 ? step : LimitMatrix::Sparse(step * acc);
   M.A.prune(0.0);
@@ -296,6 +312,7 @@ bool whole_chain(LimitMatrix& M, int rings) {
     return evaluate_limit(cur, R.scheme).positions;
   };
   M.rings = rings;
+  M.first_step = LimitMatrix::Sparse();
   M.row_defined.assign(anc.size(), 1);
   return compress_operator(R.levels[0].num_vertices(), cand, op, R.levels[0].points, M.A, M);
 }

@@ -12,10 +12,11 @@
 // of its colour. Cost: about colours / 3 refinements per step, each linear in the output size.
 // Lim holds the limit masks of subdiv/limit.cpp (Halstead's smooth mask, crease 2/3, 1/6, 1/6,
 // corners fixed); the rows of level-K T-vertices, whose limit subdiv/limit.h takes one step later,
-// stay empty (row_defined = 0). Checks: a nonzero output without a candidate of its colour, and
-// A * cage against the limit of the cage (defined rows). On a failure the whole chain is
-// compressed at once with candidates two or three face rings around each output's cage face
-// (all rows defined) before the function gives up with std::runtime_error.
+// stay empty (row_defined = 0). Checks: a nonzero output without a candidate of its colour, each
+// step against the points refine() computed, and Lim against subdiv/limit.cpp's masks (defined
+// rows; evaluated with the T flags cleared, those rows are not compared). On a failure the whole
+// chain is compressed at once with candidates two or three face rings around each output's cage
+// face (all rows defined) before the function gives up with std::runtime_error.
 //
 // The T-vertices (and the face splits of subdiv/t_split.h) are the ones refine() finds on this
 // cage's positions; the matrix is valid for any positions with that topology.
@@ -39,6 +40,8 @@ struct LimitMatrix {
   SubdivResult refined;   // levels 0..K of the cage (tags, T-vertices, split faces)
   Sparse A;               // rows: level-K vertices; columns: cage vertices; rows sum to 1
   std::vector<char> row_defined;  // per row: 0 for the empty rows of level-K T-vertices
+  Sparse first_step;      // R_1, the level-1 points (not at the limit) of the cage; empty when K = 0
+                          // or when the whole chain was compressed at once
   int colours = 0;        // colours of the compression
   int probes = 0;         // refinements run (colours / 3 rounded up, per attempt)
   int rings = 0;          // face rings of the candidate sets that passed the checks
