@@ -217,6 +217,34 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   EXPECT_FALSE(clean.noisy_input);
 }
 
+TEST(Pipeline, LatticeSnappingLeavesIrregularVerticesToTheField) {
+  // The torus's field has no singularity: on the lattice-snapped cage almost every interior
+  // vertex is regular (or a T-vertex), while the paper's route leaves valence-3/5 pairs from its
+  // local updates. The report names the lattice stage.
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 4;
+  const AnalyticShape s = make_torus(2.0, 0.7, so);
+  RemeshOptions o;
+  o.target_faces = 900;
+  const RemeshResult lattice = remesh(s.mesh, o);
+  o.lattice = false;
+  const RemeshResult paper = remesh(s.mesh, o);
+  const QualityReport ql = compute_quality(to_raw_mesh(lattice.cage));
+  const QualityReport qp = compute_quality(to_raw_mesh(paper.cage));
+  std::printf("torus @ 900: irregular %.2f%% with lattice snapping, %.2f%% without; %d field singularities\n",
+              ql.irregular_pct, qp.irregular_pct, lattice.field.singularities);
+  EXPECT_TRUE(lattice.lattice_snapped);
+  EXPECT_FALSE(paper.lattice_snapped);
+  EXPECT_EQ(lattice.field.singularities, 0);
+  EXPECT_LT(ql.irregular_pct, 1.0);
+  EXPECT_LT(ql.irregular_pct, 0.5 * qp.irregular_pct);
+  EXPECT_NEAR(ql.faces, 900, 0.05 * 900);
+  const auto j = to_json(lattice, o)["lattice"];
+  EXPECT_GT(j["collapses"].get<int>(), 0);
+  EXPECT_EQ(j["vertices_after"].get<int>(), lattice.isotropic.vertices);
+}
+
 TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // Merged faces across the fillets of a rounded box made most of the cage's Hausdorff distance
   // (bundled example at 1200 faces: 1.55% with unchecked merges, 0.97% with the check of
