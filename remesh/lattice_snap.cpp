@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <utility>
 
 namespace qc {
@@ -186,11 +185,15 @@ Level coarsen(Level& fine) {
   return C;
 }
 
-/// Gauss-Seidel sweeps of the position field on one level.
-void smooth_positions(Level& L, double h, int sweeps) {
-  const double inv_h = 1.0 / h;
+/// The second lattice axis t = n x q of every sample of a level.
+void set_second_axes(Level& L) {
   L.t.resize(L.size());
   for (int i = 0; i < L.size(); ++i) L.t[i] = cross(L.n[i], L.q[i]);
+}
+
+/// Gauss-Seidel sweeps of the position field on one level (its second axes set).
+void smooth_positions(Level& L, double h, int sweeps) {
+  const double inv_h = 1.0 / h;
   // The middle point of every link, fixed during the sweeps.
   std::vector<Vec3d> middle(L.adj.size());
   for (int i = 0; i < L.size(); ++i)
@@ -233,6 +236,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
     if (c.size() > 0.9 * H.back().size()) break;
     H.push_back(std::move(c));
   }
+  for (Level& L : H) set_second_axes(L);
   if (levels) *levels = static_cast<int>(H.size());
   // Coarsest level: start at the samples themselves; then smooth and prolong level by level.
   H.back().o = H.back().p;
@@ -244,7 +248,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
       for (int i = 0; i < L.size(); ++i) {
         Vec3d o = C.o[L.parent[i]];
         o -= dot(L.n[i], o - L.p[i]) * L.n[i];
-        L.o[i] = lattice_round(o, L.q[i], cross(L.n[i], L.q[i]), L.p[i], h, 1.0 / h);
+        L.o[i] = lattice_round(o, L.q[i], L.t[i], L.p[i], h, 1.0 / h);
       }
     }
     smooth_positions(L, h, l < 2 ? options.fine_iterations : options.iterations_per_level);
