@@ -1,6 +1,7 @@
 #include "remesh/lattice_snap.h"
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "remesh/local_updates.h"
 
 #include <algorithm>
@@ -191,36 +192,59 @@ void set_second_axes(Level& L) {
   for (int i = 0; i < L.size(); ++i) L.t[i] = cross(L.n[i], L.q[i]);
 }
 
-/// Gauss-Seidel sweeps of the position field on one level (its second axes set).
-void smooth_positions(Level& L, double h, int sweeps) {
+/// Greedy colouring of a level's graph in index order: lists of samples no two of which are linked.
+std::vector<std::vector<int>> color_samples(const Level& L) {
+  std::vector<int> color(L.size(), -1);
+  std::vector<std::vector<int>> groups;
+  std::vector<char> used;
+  for (int i = 0; i < L.size(); ++i) {
+    used.assign(groups.size() + 1, 0);
+    for (int k = L.begin[i]; k < L.begin[i + 1]; ++k)
+      if (color[L.adj[k]] >= 0) used[color[L.adj[k]]] = 1;
+    int c = 0;
+    while (used[c]) ++c;
+    color[i] = c;
+    if (c == static_cast<int>(groups.size())) groups.emplace_back();
+    groups[c].push_back(i);
+  }
+  return groups;
+}
+
+/// Gauss-Seidel sweeps of the position field on one level (its second axes set), colour by
+/// colour: an update reads only its neighbours, so the samples of one colour are independent,
+/// run in parallel, and the result is the same for any thread count.
+void smooth_positions(Level& L, double h, int sweeps, int threads) {
   const double inv_h = 1.0 / h;
   // The middle point of every link, fixed during the sweeps.
   std::vector<Vec3d> middle(L.adj.size());
   for (int i = 0; i < L.size(); ++i)
     for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) middle[k] = middle_point(L.p[i], L.n[i], L.p[L.adj[k]], L.n[L.adj[k]]);
-  for (int s = 0; s < sweeps; ++s)
-    for (int i = 0; i < L.size(); ++i) {
-      const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i], &ti = L.t[i];
-      Vec3d sum = L.o[i];
-      double wsum = 0.0;
-      for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) {
-        const int j = L.adj[k];
-        const double w = L.weight[k];
-        const auto [a, b] = compat_position(middle[k], qi, ti, sum, L.q[j], L.t[j], L.o[j], h, inv_h);
-        sum = (a * wsum + b * w) / (wsum + w);
-        wsum += w;
-        sum -= dot(ni, sum - pi) * ni;
-      }
-      if (L.ckind[i] == 1) {
-        Vec3d d = L.co[i] - sum;
-        d -= dot(L.cq[i], d) * L.cq[i];
-        sum += d;
-        sum -= dot(ni, sum - pi) * ni;
-      } else if (L.ckind[i] == 2) {
-        sum = L.co[i];
-      }
-      if (wsum > 0) L.o[i] = lattice_round(sum, qi, ti, pi, h, inv_h);
+  const std::vector<std::vector<int>> groups = color_samples(L);
+  auto update = [&](int i) {
+    const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i], &ti = L.t[i];
+    Vec3d sum = L.o[i];
+    double wsum = 0.0;
+    for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) {
+      const int j = L.adj[k];
+      const double w = L.weight[k];
+      const auto [a, b] = compat_position(middle[k], qi, ti, sum, L.q[j], L.t[j], L.o[j], h, inv_h);
+      sum = (a * wsum + b * w) / (wsum + w);
+      wsum += w;
+      sum -= dot(ni, sum - pi) * ni;
     }
+    if (L.ckind[i] == 1) {
+      Vec3d d = L.co[i] - sum;
+      d -= dot(L.cq[i], d) * L.cq[i];
+      sum += d;
+      sum -= dot(ni, sum - pi) * ni;
+    } else if (L.ckind[i] == 2) {
+      sum = L.co[i];
+    }
+    if (wsum > 0) L.o[i] = lattice_round(sum, qi, ti, pi, h, inv_h);
+  };
+  for (int s = 0; s < sweeps; ++s)
+    for (const std::vector<int>& g : groups)
+      parallel_for(threads, static_cast<int>(g.size()), [&](int k) { update(g[k]); });
 }
 
 }  // namespace
@@ -237,6 +261,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
     H.push_back(std::move(c));
   }
   for (Level& L : H) set_second_axes(L);
+  const int threads = resolve_threads(options.threads);
   if (levels) *levels = static_cast<int>(H.size());
   // Coarsest level: start at the samples themselves; then smooth and prolong level by level.
   H.back().o = H.back().p;
@@ -251,7 +276,7 @@ std::vector<Vec3d> position_field(const TriMesh& Mp, const CrossField& field, co
         L.o[i] = lattice_round(o, L.q[i], L.t[i], L.p[i], h, 1.0 / h);
       }
     }
-    smooth_positions(L, h, l < 2 ? options.fine_iterations : options.iterations_per_level);
+    smooth_positions(L, h, l < 2 ? options.fine_iterations : options.iterations_per_level, threads);
   }
   return std::move(H.front().o);
 }

@@ -45,6 +45,8 @@ struct LatticeOptions {
   /// the angle, ~100°): the two sides of a part thinner than h share lattice points too, and a
   /// cell on a crease or a tight fold legitimately spans normals 90° apart.
   double min_normal_cos = -0.2;
+  /// Threads of the sweeps (0 = all cores); the result is the same for any count.
+  int threads = 0;
 };
 
 struct LatticeStats {

@@ -184,6 +184,7 @@ TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossF
   if (o.lattice) {
     LatticeOptions lo = o.lattice_options;
     lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
+    lo.threads = o.threads;
     R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
     R.lattice_snapped = true;
     R.isotropic.vertices = R.lattice.vertices_after;

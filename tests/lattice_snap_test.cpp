@@ -81,6 +81,22 @@ TEST(PositionField, TorusGetsOneConsistentLatticeNearEveryVertex) {
   EXPECT_LT(worst_near, 0.75 * lo.spacing_length);
 }
 
+TEST(PositionField, SameForAnyThreadCount) {
+  // The sweeps run colour by colour in parallel: one thread and three give the same lattice points.
+  const TriMesh torus = torus_input(5);
+  FineMesh s = make_setup(torus, 6000);
+  LatticeOptions lo;
+  lo.spacing_length = 0.25;
+  lo.threads = 1;
+  const std::vector<Vec3d> one = position_field(s.fine, s.field, lo);
+  lo.threads = 3;
+  const std::vector<Vec3d> three = position_field(s.fine, s.field, lo);
+  ASSERT_EQ(one.size(), three.size());
+  int differ = 0;
+  for (size_t i = 0; i < one.size(); ++i) differ += one[i] != three[i] ? 1 : 0;
+  EXPECT_EQ(differ, 0);
+}
+
 TEST(SnapToLattice, TorusBecomesCellsOfTheSpacing) {
   // After snapping, the edges are lattice steps (length h) and cell diagonals (h sqrt 2), and the
   // vertex count is the lattice's: area / h^2.
