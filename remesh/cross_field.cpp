@@ -574,14 +574,70 @@ double cot_at(const TriMesh& M, HalfedgeHandle h) {
   return cr > 1e-300 ? OpenMesh::dot(u, w) / cr : 0.0;
 }
 
+// One aggregation level of the Hermitian connection Laplacian A (n x n): unknowns paired greedily
+// in index order, each with its unpaired neighbour of the strongest coupling. Returns the
+// prolongation P (n x m, one unit entry per row): a pair's second member takes the first's value
+// turned by the connection between them (A_ji = -w r where u_j ~ r u_i), so that P maps smooth
+// coarse fields to smooth fine ones.
+Eigen::SparseMatrix<cd> pair_prolongation(const Eigen::SparseMatrix<cd>& A) {
+  const int n = static_cast<int>(A.rows());
+  std::vector<int> coarse(n, -1);
+  std::vector<cd> phase(n, cd(1, 0));
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (coarse[i] >= 0) continue;
+    int best = -1;
+    cd coupling(0, 0);
+    for (Eigen::SparseMatrix<cd>::InnerIterator it(A, i); it; ++it) {  // column i: the entries A_ji
+      const int j = static_cast<int>(it.row());
+      if (j == i || coarse[j] >= 0 || std::abs(it.value()) <= std::abs(coupling)) continue;
+      best = j, coupling = it.value();
+    }
+    coarse[i] = m;
+    if (best >= 0) coarse[best] = m, phase[best] = -coupling / std::abs(coupling);
+    ++m;
+  }
+  std::vector<Eigen::Triplet<cd>> trip;
+  trip.reserve(n);
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, coarse[i], phase[i]);
+  Eigen::SparseMatrix<cd> P(n, m);
+  P.setFromTriplets(trip.begin(), trip.end());
+  return P;
+}
+
+// The start of the conjugate gradients: the exact solution among the fields that are constant
+// (up to the connection) on aggregates of 2^levels unknowns (Galerkin: the energy's minimum over
+// u = P U solves P^H A P U = P^H b), prolonged. It carries the field's large-scale part, which
+// Jacobi-preconditioned CG spreads across the mesh about one edge per iteration (a field smoothed
+// over many edges, at a coarse target or on a fine input, takes thousands of iterations from u0);
+// CG then only has to smooth the aggregates' seams. Empty when there is nothing to aggregate.
+Eigen::VectorXcd aggregated_start(const Eigen::SparseMatrix<cd>& A, const Eigen::VectorXcd& rhs, int levels) {
+  constexpr int kCoarsestUnknowns = 2000;
+  Eigen::SparseMatrix<cd> P, Ac;
+  for (int level = 0; level < levels && (level == 0 ? A.rows() : Ac.rows()) > kCoarsestUnknowns; ++level) {
+    const Eigen::SparseMatrix<cd>& fine = level == 0 ? A : Ac;
+    const Eigen::SparseMatrix<cd> Pl = pair_prolongation(fine);
+    Eigen::SparseMatrix<cd> next = Pl.adjoint() * fine * Pl;
+    Ac = std::move(next);
+    P = level == 0 ? Pl : Eigen::SparseMatrix<cd>(P * Pl);
+  }
+  if (P.cols() == 0) return Eigen::VectorXcd();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> coarse;
+  coarse.compute(Ac);
+  if (coarse.info() != Eigen::Success) return Eigen::VectorXcd();
+  const Eigen::VectorXcd bc = P.adjoint() * rhs;
+  return P * coarse.solve(bc);
+}
+
 // Assembles and solves (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them);
 // u gets the solution there and the fixed values at constrained vertices. Returns the CG
-// iterations (0 = direct solve).
+// iterations (0 = direct solve); *residual = CG's relative residual (0 after the direct solve).
 int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& options, const DataTerm& D,
                 const CurveConstraints& K, const std::vector<char>& is_corner, const std::vector<int>& unknown,
-                int nu, std::vector<cd>& u) {
+                int nu, std::vector<cd>& u, double* residual) {
   const int nv = static_cast<int>(M.n_vertices());
   int iterations = 0;
+  *residual = 0.0;
   if (nu > 0) {
     std::vector<Eigen::Triplet<cd>> trip;
     trip.reserve(static_cast<size_t>(nu) + 2 * M.n_edges());
@@ -617,23 +673,30 @@ int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& 
     for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
     Eigen::SparseMatrix<cd> A(nu, nu);
     A.setFromTriplets(trip.begin(), trip.end());
+    std::vector<Eigen::Triplet<cd>>().swap(trip);
     bool direct = options.solver == CrossFieldSolver::kDirect ||
                   (options.solver == CrossFieldSolver::kAuto &&
                    (nu <= options.direct_solver_max_unknowns || !options.guides.empty()));
     Eigen::VectorXcd x;
     if (!direct) {
       // Conjugate gradients (the matrix is Hermitian positive definite), Jacobi preconditioner,
-      // warm start from the data term u0 (exact where the alignment weight dominates).
+      // started from the aggregated solve (or the data term u0, exact where the alignment weight
+      // dominates). Not converged within the budget: kept when the residual is below
+      // iterative_accept_residual, else the exact solve.
       Eigen::ConjugateGradient<Eigen::SparseMatrix<cd>, Eigen::Lower | Eigen::Upper> cg;
       cg.setTolerance(options.iterative_tolerance);
       cg.setMaxIterations(options.iterative_max_iterations);
       cg.compute(A);
-      Eigen::VectorXcd guess(nu);
-      for (int v = 0; v < nv; ++v)
-        if (unknown[v] >= 0) guess[unknown[v]] = D.u0[v];
+      Eigen::VectorXcd guess = aggregated_start(A, rhs, options.aggregation_levels);
+      if (guess.size() != nu) {
+        guess.resize(nu);
+        for (int v = 0; v < nv; ++v)
+          if (unknown[v] >= 0) guess[unknown[v]] = D.u0[v];
+      }
       x = cg.solveWithGuess(rhs, guess);
       iterations = static_cast<int>(cg.iterations());
-      if (cg.info() != Eigen::Success) direct = true;  // not converged: fall back to the exact solve
+      *residual = cg.error();
+      if (cg.info() != Eigen::Success && !(cg.error() <= options.iterative_accept_residual)) direct = true;
     }
     if (direct) {
       Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> solver;
@@ -641,6 +704,7 @@ int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& 
       if (solver.info() != Eigen::Success) throw std::runtime_error("cross field: factorisation failed");
       x = solver.solve(rhs);
       iterations = 0;
+      *residual = 0.0;
     }
     for (int v = 0; v < nv; ++v)
       if (unknown[v] >= 0) u[v] = x[unknown[v]];
@@ -707,7 +771,8 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   for (int v = 0; v < nv; ++v)
     if (!K.is_fixed[v] && !M.is_isolated(VertexHandle(v))) unknown[v] = nu++;
   std::vector<cd> u(nv, cd(0, 0));
-  const int iterations = solve_field(M, C, options, D, K, acc.corner, unknown, nu, u);
+  double residual = 0.0;
+  const int iterations = solve_field(M, C, options, D, K, acc.corner, unknown, nu, u, &residual);
 
   double change = 0;
   std::vector<Frame> frames = normalised_frames(C, pf, u, D.phi0, &change);
@@ -728,6 +793,7 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
     stats->seconds_smoothing = t2 - t1;
     stats->mean_change_deg = nv ? change / nv * 180.0 / M_PI : 0.0;
     stats->solver_iterations = iterations;
+    stats->solver_residual = residual;
     stats->unknowns = nu;
   }
   return cf;

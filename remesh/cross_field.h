@@ -54,7 +54,7 @@ enum class CrossFieldSolver {
   kAuto,       // direct up to direct_solver_max_unknowns unknowns or with guides (ill-conditioned:
                // tiny weights away from the keys), else iterative (falls back to direct if CG fails)
   kDirect,     // sparse LDLT (Eigen SimplicialLDLT, AMD ordering): exact, fill grows ~n^1.5
-  kIterative,  // conjugate gradients, Jacobi preconditioner, warm start from the data term
+  kIterative,  // conjugate gradients, Jacobi preconditioner, started from an aggregated solve
 };
 
 struct CrossFieldOptions {
@@ -94,8 +94,15 @@ struct CrossFieldOptions {
   /// Linear solver for (L + λW) u = λW u0.
   CrossFieldSolver solver = CrossFieldSolver::kAuto;
   int direct_solver_max_unknowns = 20000;  // CG is faster above (docs/field.md)
-  double iterative_tolerance = 1e-7;     // relative residual
-  int iterative_max_iterations = 2000;
+  double iterative_tolerance = 1e-7;     // relative residual at which CG stops
+  /// CG's budget; a result still above iterative_tolerance then is kept when its relative residual
+  /// is below iterative_accept_residual (the directions are then within ~0.3° of the exact
+  /// solution's on average, docs/field.md), else the direct solve runs.
+  int iterative_max_iterations = 150;
+  double iterative_accept_residual = 1e-2;
+  /// CG starts from the exact solution on aggregates of 2^aggregation_levels unknowns (greedy
+  /// pairings along the strongest couplings, the connection carried over); 0 = from u0.
+  int aggregation_levels = 6;
 };
 
 struct CrossFieldStats {
@@ -109,6 +116,7 @@ struct CrossFieldStats {
   double mean_change_deg = 0.0;     // mean angle (mod 90°) between input and smoothed directions
   int unknowns = 0;                 // free vertices in the solve
   int solver_iterations = 0;        // conjugate-gradient iterations (0 = direct solve)
+  double solver_residual = 0.0;     // CG's relative residual |b - Au| / |b| at the end (0 = direct)
 };
 
 class CrossField {

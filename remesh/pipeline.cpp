@@ -576,7 +576,12 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                       {"index_sum", r.field.index_sum},
                       {"constrained_vertices", r.field.constrained_vertices},
                       {"guide_vertices", r.field.guide_vertices},
-                      {"mean_change_deg", r.field.mean_change_deg}};
+                      {"mean_change_deg", r.field.mean_change_deg},
+                      {"unknowns", r.field.unknowns},
+                      {"solver_iterations", r.field.solver_iterations},
+                      {"solver_residual", r.field.solver_residual},
+                      {"seconds_curvature", r.field.seconds_curvature},
+                      {"seconds_smoothing", r.field.seconds_smoothing}};
   json iso;
   to_json(iso, r.isotropic);
   iso["target_vertices_requested"] = r.isotropic_target;

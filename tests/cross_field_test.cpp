@@ -338,6 +338,39 @@ TEST(CrossField, IterativeAndDirectSolversAgree) {
   EXPECT_EQ(sd.singularities, si.singularities);
 }
 
+TEST(CrossField, AggregatedStartKeepsAWidelySmoothedFieldIterativeAndExact) {
+  // A field smoothed over ~40 edges on a near-umbilic ellipsoid (a coarse target on a fine
+  // input): from the data term, CG's budget ends far from the solution (the direct solve takes
+  // over); from the aggregated solve it ends within a small fraction of a degree of it.
+  auto s = qc::make_ellipsoid(1.2, 1.0, 0.9, {12000, 3, 0.0});
+  const auto features = qc::detect_features(s.mesh);
+  qc::CrossFieldOptions d, it, from_u0;
+  d.min_smoothing_length = it.min_smoothing_length = 1.6;
+  d.solver = qc::CrossFieldSolver::kDirect;
+  it.solver = qc::CrossFieldSolver::kIterative;
+  from_u0 = it;
+  from_u0.aggregation_levels = 0;
+  qc::CrossFieldStats sd, si, su;
+  CrossField a = qc::compute_cross_field(s.mesh, features, d, &sd);
+  CrossField b = qc::compute_cross_field(s.mesh, features, it, &si);
+  qc::compute_cross_field(s.mesh, features, from_u0, &su);
+  double mean = 0, mx = 0;
+  for (auto v : s.mesh.vertices()) {
+    const double e = cross_angle_deg(a.vertex_frame(v).x, b.vertex_frame(v).x, a.vertex_frame(v).n);
+    mean += e / s.mesh.n_vertices();
+    mx = std::max(mx, e);
+  }
+  std::printf("aggregated start: %d CG iterations, residual %.2e, mean %.3f deg, max %.3f deg from the exact "
+              "field; from u0: %d iterations (0 = direct), residual %.2e\n",
+              si.solver_iterations, si.solver_residual, mean, mx, su.solver_iterations, su.solver_residual);
+  EXPECT_GT(si.solver_iterations, 0);
+  EXPECT_LE(si.solver_iterations, it.iterative_max_iterations);
+  EXPECT_LE(si.solver_residual, it.iterative_accept_residual);
+  EXPECT_LT(mean, 0.1);
+  EXPECT_LT(mx, 5.0);
+  EXPECT_EQ(su.solver_iterations, 0);  // from u0 the budget did not reach the accepted residual
+}
+
 TEST(CrossField, DeterministicAndEmptyInputs) {
   auto s = qc::make_ellipsoid(1.5, 1.0, 0.8, {1200, 2, 0.0});
   const auto features = qc::detect_features(s.mesh);
