@@ -42,8 +42,12 @@ class CurvatureEstimator {
   void face_normals_and_areas();
   void edge_dihedrals();
   void flat_adjacency();
-  /// Estimates the vertices order[begin..end); *inside_count = their summed neighbourhood sizes.
+  void choose_samples();
+  /// Estimates the vertices order[begin..end) that are their own sample; *inside_count = their
+  /// summed neighbourhood sizes.
   void estimate_range(int begin, int end, long* inside_count);
+  void copy_from_samples();
+  int copied() const { return copied_; }
   double radius() const { return radius_; }
 
  private:
@@ -62,6 +66,8 @@ class CurvatureEstimator {
   std::vector<EdgeRec> erec;
   std::vector<FaceRec> frec;
   std::vector<int> order;
+  std::vector<int> sample;  // per vertex: -1 = estimated itself, else the vertex it copies
+  int copied_ = 0;
 
   // Smooth kernel (1 − d²/ρ²)² instead of a hard ball clip: the hard cut makes the estimate
   // jump as edges enter or leave the ball (noise ~1% of k at 25 vertices per ball).
@@ -174,6 +180,63 @@ void CurvatureEstimator::flat_adjacency() {
   order = morton_order(pts);
 }
 
+// Where the mesh is much finer than the radius (its 1-ring edges shorter than radius /
+// kDenseEdgeFactor on average: the ball would hold more than ~130 vertices, e.g. the fillets of a
+// CAD tessellation whose mean edge is set by large flat triangles), only one vertex per disk of
+// radius / kSampleSpacingFactor is estimated (the first in Morton order); the others of its disk
+// copy its tensor into their own tangent plane (copy_from_samples). Elsewhere every vertex is
+// estimated, so meshes of even density are unaffected.
+void CurvatureEstimator::choose_samples() {
+  constexpr double kDenseEdgeFactor = 10.0, kSampleSpacingFactor = 3.0;
+  sample.assign(nv, -1);
+  std::vector<char> dense(nv, 0);
+  for (int v = 0; v < nv; ++v) {
+    const int k = off[v + 1] - off[v];
+    if (k == 0) continue;
+    double sum = 0;
+    for (int j = off[v]; j < off[v + 1]; ++j) sum += len[nb_e[j]];
+    dense[v] = sum / k < radius_ / kDenseEdgeFactor ? 1 : 0;
+  }
+  const double s2 = (radius_ / kSampleSpacingFactor) * (radius_ / kSampleSpacingFactor);
+  std::vector<char> assigned(nv, 0);
+  std::vector<int> stack;
+  for (int vi : order) {
+    if (!dense[vi] || assigned[vi]) continue;
+    assigned[vi] = 1;  // a sample: estimated itself
+    stack.assign(1, vi);
+    while (!stack.empty()) {
+      const int u = stack.back();
+      stack.pop_back();
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        const int w = nb_v[k];
+        if (assigned[w] || !dense[w] || (pts[w] - pts[vi]).sqrnorm() > s2) continue;
+        assigned[w] = 1;
+        sample[w] = vi;
+        ++copied_;
+        stack.push_back(w);
+      }
+    }
+  }
+}
+
+// The vertices that copy a sample: their 1-ring normal, the sample's minimum direction turned
+// into their tangent plane, its curvatures.
+void CurvatureEstimator::copy_from_samples() {
+  for (int v = 0; v < nv; ++v) {
+    const int s = sample[v];
+    if (s < 0) continue;
+    const Vec3d n = normal1[v];
+    Vec3d d = out.dir_min[s] - OpenMesh::dot(out.dir_min[s], n) * n;
+    const double l = d.norm();
+    d = l > 1e-12 ? Vec3d(d / l) : perpendicular(n);
+    out.normal[v] = n;
+    out.dir_min[v] = d;
+    out.dir_max[v] = OpenMesh::cross(n, d);
+    out.k_min[v] = out.k_min[s];
+    out.k_max[v] = out.k_max[s];
+  }
+}
+
 // Normal-cycle tensor over the connected part of the ball B(v, radius) (Cohen-Steiner & Morvan),
 // per vertex independently (the caller splits the order over threads by ranges: deterministic).
 void CurvatureEstimator::estimate_range(int begin, int end, long* inside_count) {
@@ -182,7 +245,7 @@ void CurvatureEstimator::estimate_range(int begin, int end, long* inside_count) 
   long total = 0;
   for (int oi = begin; oi < end; ++oi) {
     const int vi = order[oi];
-    if (off[vi] == off[vi + 1]) continue;  // isolated
+    if (off[vi] == off[vi + 1] || sample[vi] >= 0) continue;  // isolated, or copies a sample
     const Vec3d p = pts[vi];
     inside.clear();
     stack.assign(1, vi);
@@ -284,6 +347,7 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
   E.face_normals_and_areas();
   E.edge_dihedrals();
   E.flat_adjacency();
+  E.choose_samples();
   auto work = [&E](int begin, int end, long* inside_count) { E.estimate_range(begin, end, inside_count); };
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, std::max(1, nv / 2000));
@@ -297,12 +361,15 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
                         static_cast<int>(static_cast<long>(nv) * (t + 1) / threads), &counts[t]);
     for (auto& th : pool) th.join();
   }
+  E.copy_from_samples();
   long total_inside = 0;
   for (long c : counts) total_inside += c;
+
   if (stats) {
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stats->radius = E.radius();
     stats->mean_neighbourhood_vertices = nv ? double(total_inside) / nv : 0.0;
+    stats->copied_vertices = E.copied();
   }
   return out;
 }

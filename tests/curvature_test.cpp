@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -51,6 +54,65 @@ TEST(Curvature, TorusValuesWithinFivePercentAwayFromInnerEquator) {
   EXPECT_LT(e.kmax_rel, 0.05);
   EXPECT_LT(e.kmin_rel, 0.05);
   EXPECT_LT(e.dir_deg, 3.0);
+}
+
+/// Splits the edges of `torus` (R, r) within 0.6 of its top point (R, 0, r) until they are shorter
+/// than `max_len`, longest first, the new points projected onto the torus.
+void refine_torus_patch(qc::TriMesh& torus, double R, double r, double max_len) {
+  const Vec3d top(R, 0.0, r);
+  auto inside = [&](const Vec3d& p) { return (p - top).norm() < 0.6; };
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    std::vector<std::pair<double, int>> edges;
+    for (auto e : torus.edges()) {
+      auto h = torus.halfedge_handle(e, 0);
+      const Vec3d a = torus.point(torus.from_vertex_handle(h)), b = torus.point(torus.to_vertex_handle(h));
+      if (inside(a) && inside(b) && (a - b).norm() > max_len) edges.push_back({-(a - b).norm(), e.idx()});
+    }
+    if (edges.empty()) break;
+    std::sort(edges.begin(), edges.end());
+    for (const auto& [neg, ei] : edges) {
+      const qc::EdgeHandle e(ei);
+      auto h = torus.halfedge_handle(e, 0);
+      const Vec3d m = 0.5 * (torus.point(torus.from_vertex_handle(h)) + torus.point(torus.to_vertex_handle(h)));
+      const double u = std::atan2(m[1], m[0]);
+      const Vec3d c(R * std::cos(u), R * std::sin(u), 0.0);
+      torus.split(e, c + r * (m - c).normalized());
+    }
+  }
+}
+
+TEST(Curvature, DensePatchCopiesSamplesAndKeepsTheTorusCurvatures) {
+  // A patch 12x finer than the rest: its vertices would hold hundreds of vertices per ball; one
+  // per disk of radius / 3 is estimated, the others copy it, and the curvatures there stay those
+  // of the torus (k_max = 1/r along the tube, dir_min along the big circle).
+  const double R = 3, r = 1;
+  auto s = qc::make_torus(R, r, {4000, 1, 0.0});
+  const double coarse_edge = std::sqrt(4 * M_PI * M_PI * R * r / 4000 * 2 / std::sqrt(3.0));
+  refine_torus_patch(s.mesh, R, r, coarse_edge / 12);
+  qc::CurvatureStats st;
+  auto pf = qc::estimate_curvature(s.mesh, {}, &st);
+  int n = 0;
+  double kmax_rel = 0, dir = 0;
+  for (auto v : s.mesh.vertices()) {
+    const Vec3d p = s.mesh.point(v);
+    if ((p - Vec3d(R, 0.0, r)).norm() > 0.4) continue;  // well inside the patch
+    const double u = std::atan2(p[1], p[0]);
+    const Vec3d big_circle(-std::sin(u), std::cos(u), 0.0);
+    ++n;
+    kmax_rel += std::abs(pf.k_max[v.idx()] - 1.0 / r) * r;
+    dir += line_angle_deg(pf.dir_min[v.idx()], big_circle);
+  }
+  ASSERT_GT(n, 500);
+  kmax_rel /= n, dir /= n;
+  std::printf("dense patch: %d of %zu vertices copy a sample; in the patch: k_max rel err %.4f, dir err %.3f deg\n",
+              st.copied_vertices, s.mesh.n_vertices(), kmax_rel, dir);
+  EXPECT_GT(st.copied_vertices, 1000);
+  EXPECT_LT(kmax_rel, 0.05);
+  EXPECT_LT(dir, 3.0);
+  // A mesh of even density: every vertex is estimated.
+  qc::CurvatureStats even;
+  qc::estimate_curvature(qc::make_torus(R, r, {4000, 1, 0.0}).mesh, {}, &even);
+  EXPECT_EQ(even.copied_vertices, 0);
 }
 
 TEST(Curvature, CylinderAndSphereLikeEllipsoid) {
