@@ -174,6 +174,9 @@ void CurvatureEstimator::flat_adjacency() {
   for (int e = 0; e < ne; ++e) erec[e] = {emid[e], dir[e], enormal[e], beta[e]};
   frec.resize(nf);
   for (int f = 0; f < nf; ++f) frec[f] = {centroid[f], fn[f]};
+  // The records hold them from here on (~40% of the estimator's memory on large inputs).
+  for (std::vector<Vec3d>* v : {&fn, &vn, &centroid, &dir, &enormal, &emid}) std::vector<Vec3d>().swap(*v);
+  std::vector<double>().swap(beta);
 
   // Visit vertices in Morton (Z-curve) order: consecutive neighbourhoods overlap, so the random
   // accesses of the walks hit the cache (scanned meshes often have poorly ordered vertices).
