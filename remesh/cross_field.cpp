@@ -1,10 +1,10 @@
 #include "remesh/cross_field.h"
 
 #include "core/errors.h"
+#include "core/parallel.h"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
-#include <Eigen/IterativeLinearSolvers>
 
 #include <algorithm>
 #include <chrono>
@@ -629,6 +629,63 @@ Eigen::VectorXcd aggregated_start(const Eigen::SparseMatrix<cd>& A, const Eigen:
   return P * coarse.solve(bc);
 }
 
+// Jacobi-preconditioned conjugate gradients on the Hermitian positive definite A from x (in
+// place), stopping at |b - Ax| <= tolerance |b| or after max_iterations. The products run on
+// `threads` (A's columns are its conjugated rows), the sums in fixed chunks (parallel_sum): the
+// result is the same for any thread count.
+struct CgResult {
+  int iterations = 0;
+  double residual = 0.0;  // |b - Ax| / |b|
+  bool converged = false;
+};
+CgResult jacobi_cg(const Eigen::SparseMatrix<cd>& A, const Eigen::VectorXcd& b, Eigen::VectorXcd& x,
+                   double tolerance, int max_iterations, int threads) {
+  const int n = static_cast<int>(A.rows());
+  Eigen::VectorXd inv_diag = Eigen::VectorXd::Ones(n);
+  for (int i = 0; i < n; ++i)
+    for (Eigen::SparseMatrix<cd>::InnerIterator it(A, i); it; ++it)
+      if (it.row() == i && it.value().real() > 0) inv_diag[i] = 1.0 / it.value().real();
+  auto multiply = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& out) {
+    parallel_for(threads, n, [&](int i) {
+      cd s(0, 0);
+      for (Eigen::SparseMatrix<cd>::InnerIterator it(A, i); it; ++it) s += std::conj(it.value()) * v[it.row()];
+      out[i] = s;
+    });
+  };
+  auto norm2 = [&](const Eigen::VectorXcd& v) {
+    return parallel_sum<double>(threads, n, [&](int i) { return std::norm(v[i]); });
+  };
+  CgResult res;
+  const double bnorm2 = norm2(b);
+  if (!(bnorm2 > 0)) {
+    x.setZero();
+    res.converged = true;
+    return res;
+  }
+  Eigen::VectorXcd r(n), z(n), p(n), Ap(n);
+  multiply(x, Ap);
+  parallel_for(threads, n, [&](int i) { r[i] = b[i] - Ap[i], z[i] = inv_diag[i] * r[i], p[i] = z[i]; });
+  double rz = parallel_sum<double>(threads, n, [&](int i) { return (std::conj(r[i]) * z[i]).real(); });
+  double rnorm2 = norm2(r);
+  const double threshold = tolerance * tolerance * bnorm2;
+  while (rnorm2 > threshold && res.iterations < max_iterations) {
+    multiply(p, Ap);
+    const double pAp = parallel_sum<double>(threads, n, [&](int i) { return (std::conj(p[i]) * Ap[i]).real(); });
+    if (!(pAp > 0)) break;
+    const double alpha = rz / pAp;
+    parallel_for(threads, n, [&](int i) { x[i] += alpha * p[i], r[i] -= alpha * Ap[i], z[i] = inv_diag[i] * r[i]; });
+    rnorm2 = norm2(r);
+    const double rz_next = parallel_sum<double>(threads, n, [&](int i) { return (std::conj(r[i]) * z[i]).real(); });
+    const double beta = rz_next / rz;
+    rz = rz_next;
+    parallel_for(threads, n, [&](int i) { p[i] = z[i] + beta * p[i]; });
+    ++res.iterations;
+  }
+  res.residual = std::sqrt(rnorm2 / bnorm2);
+  res.converged = rnorm2 <= threshold;
+  return res;
+}
+
 // Assembles and solves (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them);
 // u gets the solution there and the fixed values at constrained vertices. Returns the CG
 // iterations (0 = direct solve); *residual = CG's relative residual (0 after the direct solve).
@@ -683,20 +740,17 @@ int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& 
       // started from the aggregated solve (or the data term u0, exact where the alignment weight
       // dominates). Not converged within the budget: kept when the residual is below
       // iterative_accept_residual, else the exact solve.
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<cd>, Eigen::Lower | Eigen::Upper> cg;
-      cg.setTolerance(options.iterative_tolerance);
-      cg.setMaxIterations(options.iterative_max_iterations);
-      cg.compute(A);
-      Eigen::VectorXcd guess = aggregated_start(A, rhs, options.aggregation_levels);
-      if (guess.size() != nu) {
-        guess.resize(nu);
+      x = aggregated_start(A, rhs, options.aggregation_levels);
+      if (x.size() != nu) {
+        x.resize(nu);
         for (int v = 0; v < nv; ++v)
-          if (unknown[v] >= 0) guess[unknown[v]] = D.u0[v];
+          if (unknown[v] >= 0) x[unknown[v]] = D.u0[v];
       }
-      x = cg.solveWithGuess(rhs, guess);
-      iterations = static_cast<int>(cg.iterations());
-      *residual = cg.error();
-      if (cg.info() != Eigen::Success && !(cg.error() <= options.iterative_accept_residual)) direct = true;
+      const CgResult cg = jacobi_cg(A, rhs, x, options.iterative_tolerance, options.iterative_max_iterations,
+                                    resolve_threads(options.threads));
+      iterations = cg.iterations;
+      *residual = cg.residual;
+      if (!cg.converged && !(cg.residual <= options.iterative_accept_residual)) direct = true;
     }
     if (direct) {
       Eigen::SimplicialLDLT<Eigen::SparseMatrix<cd>, Eigen::Lower> solver;

@@ -103,6 +103,8 @@ struct CrossFieldOptions {
   /// CG starts from the exact solution on aggregates of 2^aggregation_levels unknowns (greedy
   /// pairings along the strongest couplings, the connection carried over); 0 = from u0.
   int aggregation_levels = 6;
+  /// Threads of the iterative solve (0 = all cores); the result is the same for any count.
+  int threads = 0;
 };
 
 struct CrossFieldStats {

@@ -369,6 +369,13 @@ TEST(CrossField, AggregatedStartKeepsAWidelySmoothedFieldIterativeAndExact) {
   EXPECT_LT(mean, 0.1);
   EXPECT_LT(mx, 5.0);
   EXPECT_EQ(su.solver_iterations, 0);  // from u0 the budget did not reach the accepted residual
+  // The solve runs on threads: one and three give the same field.
+  qc::CrossFieldOptions one = it, three = it;
+  one.threads = 1, three.threads = 3;
+  CrossField f1 = qc::compute_cross_field(s.mesh, features, one), f3 = qc::compute_cross_field(s.mesh, features, three);
+  int differ = 0;
+  for (auto v : s.mesh.vertices()) differ += f1.vertex_frame(v).x != f3.vertex_frame(v).x ? 1 : 0;
+  EXPECT_EQ(differ, 0);
 }
 
 TEST(CrossField, DeterministicAndEmptyInputs) {

@@ -113,7 +113,7 @@ CommandRegistrar reg(
       {"no-fit-limit", "", "with -o .glb/.gltf: export the limit surface of the unfitted cage", ""},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
-      {"threads", "T", "threads of the alignment and the orthogonalization (0 = all cores; output does not depend on it)", "0"},
+      {"threads", "T", "threads of the cross field, the lattice, the alignment and the post-processing (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
       {"progress", "", "progress bar on stderr (stage, iteration, percent); shown only on a terminal", ""},
