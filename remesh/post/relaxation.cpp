@@ -55,31 +55,6 @@ int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   for (auto h : geo.cage().fh_range(f)) a[k++] = geo.corner_angle(h);
   return fold_state_of(a, n, o);
 }
-/// Smallest scaled Jacobian over the corners of f that are not flat (skip[h] = 0 for the halfedge
-/// h into the corner): (e_next × e_prev)·n / (|e_next| |e_prev|) with n the face's Newell normal
-/// (plain 3D, independent of M). T corners (flat) have a Jacobian near 0 by design.
-double min_scaled_jacobian(const PolyMesh& m, FaceHandle f, const std::vector<char>& skip) {
-  Vec3d n(0, 0, 0);
-  for (auto h : m.fh_range(f)) {
-    const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
-    n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
-  }
-  const double ln = n.norm();
-  if (!(ln > 0)) return -1;
-  n /= ln;
-  double mn = 1;
-  for (auto h : m.fh_range(f)) {
-    if (skip[h.idx()]) continue;
-    const Vec3d c = m.point(m.to_vertex_handle(h));
-    const Vec3d u = m.point(m.to_vertex_handle(m.next_halfedge_handle(h))) - c;
-    const Vec3d w = m.point(m.from_vertex_handle(h)) - c;
-    const double lu = u.norm(), lw = w.norm();
-    if (!(lu > 0 && lw > 0)) return -1;
-    mn = std::min(mn, OpenMesh::dot(OpenMesh::cross(u, w), n) / (lu * lw));
-  }
-  return mn;
-}
-
 /// Faces with exactly four geometric (non-flat) corners: the faces whose corners count.
 bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   int n = 0;
@@ -87,33 +62,20 @@ bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o)
   return n == 4;
 }
 
-/// Σ (θ − θ*)² over the corners of f, θ* from the corner's kind at the start (flat: π, else π/2);
-/// the corner angles are appended to *angles (fh_range order).
-double face_energy(const CageGeometry& geo, FaceHandle f, const std::vector<char>& flat_corner,
-                   std::vector<double>* angles) {
-  double e = 0;
-  for (auto h : geo.cage().fh_range(f)) {
-    const double a = geo.corner_angle(h);
-    angles->push_back(a);
-    const double t = flat_corner[h.idx()] ? kPi : 0.5 * kPi;
-    e += (a - t) * (a - t);
-  }
-  return e;
-}
 /// Per-thread scratch of one vertex update of orthogonalize_cage (thread_local: each worker of
 /// parallel_for keeps its own, so the buffers are not reallocated per vertex). The update resets
-/// it first (angles_vertex), so nothing carries over from one vertex, or one call, to the next.
+/// it first, so nothing carries over from one vertex, or one call, to the next.
 struct OrthogonalizeScratch {
-  // The corner angles of v's counted faces from the last energy(v), for the gradient and the
-  // fold test at the same position: face_angle_start[k] = first angle of the k-th face of
-  // vf_range(v), -1 when not counted.
-  std::vector<double> face_angles;
-  std::vector<int> face_angle_start;
-  VertexHandle angles_vertex;
-  Vec3d angles_position{0, 0, 0};
-  // Fold state and smallest scaled Jacobian of v's faces before the step (vf_range order).
+  // Angles at the trial position of the corners of v's faces that v is part of (the others keep
+  // their cached angles): trial[base[k] + j] for corner j of the k-th face of v; trial_known[k]
+  // when the k-th face's are computed for the current trial.
+  std::vector<double> trial;
+  std::vector<int> base;
+  std::vector<char> trial_known;
+  // Fold state and smallest scaled Jacobian of v's faces before the step (k-th face of v).
   std::vector<int> state_before;
   std::vector<double> jacobian_before;
+  std::vector<double> angles;  // one face's angles for fold_state_of
 };
 
 OrthogonalizeScratch& orthogonalize_scratch() {
@@ -143,17 +105,27 @@ std::vector<std::vector<VertexHandle>> colour_by_faces(const PolyMesh& m, const 
 
 // One run of orthogonalize_cage: the state its steps share (pmp style, a private helper class).
 //
+// Corner tables: the connectivity does not change during the run, so the corners of every face
+// (fh_range order, corner = halfedge into its vertex) and the faces of every vertex (vf_range
+// order) are laid out flat once. Each corner's angle is cached (angle_, angle_known_) and is
+// exactly what CageGeometry::corner_angle would return: it depends on the positions of the
+// corner's three vertices and on its vertex's normal, so it is recomputed only after one of those
+// vertices moved (an accepted step stores the angles of the trial that was kept) or that normal
+// was refreshed (next_active_set forgets the corners at every vertex whose normal it drops).
+// A trial position of v recomputes only the corners v is part of.
+//
 // Parallel schedule (deterministic for any thread count). A vertex update (update_vertex) reads
-// the positions and the cached normals of the vertices of v's faces, the frames of v's edges and
-// the Jacobians of v's faces, and writes only v's position, v's walk hint in `geo_`, the frames of
-// v's edges, the Jacobians of v's faces and moved_[v]. Two vertices of one colour share no face
-// (hence no edge), so within a colour no update reads what another writes: the updates of a
-// colour commute and parallel_for (static partitions) gives the same positions as the serial
-// loop, for any thread count. The normals are held fixed within a sweep, as in the serial
-// Gauss-Seidel sweep: they are all computed (in parallel, each from the positions at the end of
-// the previous sweep) before the sweep starts, so no update computes one lazily from positions
-// another thread is moving. The colours run in order, so a vertex sees its neighbours' moves of
-// earlier colours of the same sweep (Gauss-Seidel, not Jacobi).
+// the positions and the cached normals of the vertices of v's faces, the frames of v's edges, the
+// cached angles of the corners and the Jacobians of v's faces, and writes only v's position, v's
+// walk hint in `geo_`, the frames of v's edges, the angles of the corners and the Jacobians of
+// v's faces and moved_[v]. Two vertices of one colour share no face (hence no edge), so within a
+// colour no update reads what another writes: the updates of a colour commute and parallel_for
+// gives the same positions as the serial loop, for any thread count. The normals are held fixed
+// within a sweep, as in the serial Gauss-Seidel sweep: they are all computed (in parallel, each
+// from the positions at the end of the previous sweep) before the sweep starts, so no update
+// computes one lazily from positions another thread is moving. The colours run in order, so a
+// vertex sees its neighbours' moves of earlier colours of the same sweep (Gauss-Seidel, not
+// Jacobi).
 class Orthogonalizer {
  public:
   Orthogonalizer(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o, double h)
@@ -163,19 +135,34 @@ class Orthogonalizer {
   OrthogonalizeStats run();
 
  private:
-  void collect_face_vertices();
+  void build_tables();
   void refresh_normals();
   void classify_faces();
-  double mean_deviation() const;
+  double mean_deviation();
   std::vector<VertexHandle> free_vertices() const;
   const Frame& frame_of(VertexHandle v, HalfedgeHandle h);
   double field_term(VertexHandle v);
-  bool angles_current(const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) const;
-  Vec3d gradient(const OrthogonalizeScratch& s, VertexHandle v);
-  double energy(OrthogonalizeScratch& s, VertexHandle v);
-  int face_fold_state(const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f, std::size_t k) const;
+  const Vec3d& pos(int v) const { return cage_.point(VertexHandle(v)); }
+  bool has(int c, int v) const { return c_at_[c] == v || c_prev_[c] == v || c_next_[c] == v; }
+  double target(int c) const { return flat_[c_he_[c]] ? kPi : 0.5 * kPi; }
+  double compute_angle(int c) const {
+    return CageGeometry::angle_of(pos(c_prev_[c]), pos(c_at_[c]), pos(c_next_[c]), geo_.normal(VertexHandle(c_at_[c])));
+  }
+  double angle(int c) {
+    if (!angle_known_[c]) {
+      angle_[c] = compute_angle(c);
+      angle_known_[c] = 1;
+    }
+    return angle_[c];
+  }
+  double jacobian(int f) const;
+  Vec3d gradient(VertexHandle v);
+  double energy_at_start(OrthogonalizeScratch& s, VertexHandle v);
+  double energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, double bound);
+  double trial_angle(OrthogonalizeScratch& s, int v, int k, int c);
   void record_states(OrthogonalizeScratch& s, VertexHandle v);
-  bool folds(const OrthogonalizeScratch& s, VertexHandle v) const;
+  bool folds(OrthogonalizeScratch& s, VertexHandle v);
+  void keep_trial(const OrthogonalizeScratch& s, VertexHandle v);
   void update_vertex(VertexHandle v);
   void sweep();
   void next_active_set();
@@ -197,13 +184,21 @@ class Orthogonalizer {
   const double h_;
   // The vertices whose normals a sweep or mean_deviation reads: those of every face.
   std::vector<VertexHandle> on_faces_;
+  // Corner tables (see above): corners of face f are [face_off_[f], face_off_[f + 1]); per
+  // corner its halfedge and its vertices; faces of vertex v are vf_[vf_off_[v] ...].
+  std::vector<int> face_off_, c_he_, c_at_, c_prev_, c_next_, vf_off_, vf_;
+  std::vector<int> counted_corners_;  // per vertex: corners of its counted faces
+  std::vector<double> angle_;
+  std::vector<char> angle_known_;
   // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
   std::vector<char> counted_, flat_;
-  std::vector<int> face_valence_;
   std::vector<std::vector<VertexHandle>> colours_;
-  // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1).
+  // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1). A frame is a
+  // function of the midpoint and of the face of M its query starts from, both kept with it: when
+  // neither changed since the frame was computed it is reused rather than queried again.
   std::vector<Frame> edge_frame_;
-  std::vector<int> frame_stamp_;
+  std::vector<int> frame_stamp_, frame_start_;
+  std::vector<Vec3d> frame_mid_;
   int sweep_stamp_ = 1;
   // Each face's smallest scaled Jacobian as it stands, kept until a corner of the face moves.
   std::vector<double> jacobian_now_;
@@ -214,7 +209,7 @@ class Orthogonalizer {
 
 OrthogonalizeStats Orthogonalizer::run() {
   OrthogonalizeStats st;
-  collect_face_vertices();
+  build_tables();
   refresh_normals();
   classify_faces();
   const std::vector<VertexHandle> free = free_vertices();
@@ -224,6 +219,8 @@ OrthogonalizeStats Orthogonalizer::run() {
   st.mean_deviation_before_deg = st.mean_deviation_after_deg = mean_deviation();
   edge_frame_.assign(o_.field ? cage_.n_edges() : 0, Frame());
   frame_stamp_.assign(o_.field ? cage_.n_edges() : 0, 0);
+  frame_start_.assign(o_.field ? cage_.n_edges() : 0, -2);
+  frame_mid_.assign(o_.field ? cage_.n_edges() : 0, Vec3d(0, 0, 0));
   jacobian_now_.assign(cage_.n_faces(), 0.0);
   jacobian_known_.assign(cage_.n_faces(), 0);
   active_.assign(cage_.n_vertices(), 1);
@@ -242,12 +239,36 @@ OrthogonalizeStats Orthogonalizer::run() {
   return st;
 }
 
-// The free vertices' faces and the counted faces are among the faces of these vertices. Their
-// normals are computed in parallel up front and after each sweep's invalidation, so that all
-// other reads of the normals are read-only.
-void Orthogonalizer::collect_face_vertices() {
-  for (auto v : cage_.vertices())
-    if (!cage_.is_isolated(v)) on_faces_.push_back(v);
+// The corner tables, and the vertices on faces: the free vertices' faces and the counted faces
+// are among the faces of these vertices. Their normals are computed in parallel up front and
+// after each sweep's invalidation, so that all other reads of the normals are read-only.
+void Orthogonalizer::build_tables() {
+  const std::size_t nf = cage_.n_faces(), nv = cage_.n_vertices();
+  face_off_.assign(nf + 1, 0);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const FaceHandle fh(static_cast<int>(f));
+    face_off_[f + 1] = face_off_[f];
+    if (cage_.status(fh).deleted()) continue;
+    for (auto h : cage_.fh_range(fh)) {
+      ++face_off_[f + 1];
+      c_he_.push_back(h.idx());
+      c_at_.push_back(cage_.to_vertex_handle(h).idx());
+      c_prev_.push_back(cage_.from_vertex_handle(h).idx());
+      c_next_.push_back(cage_.to_vertex_handle(cage_.next_halfedge_handle(h)).idx());
+    }
+  }
+  angle_.assign(c_he_.size(), 0.0);
+  angle_known_.assign(c_he_.size(), 0);
+  vf_off_.assign(nv + 1, 0);
+  for (std::size_t v = 0; v < nv; ++v) {
+    const VertexHandle vh(static_cast<int>(v));
+    vf_off_[v + 1] = vf_off_[v];
+    for (auto f : cage_.vf_range(vh)) {
+      vf_.push_back(f.idx());
+      ++vf_off_[v + 1];
+    }
+    if (!cage_.is_isolated(vh)) on_faces_.push_back(vh);
+  }
 }
 
 void Orthogonalizer::refresh_normals() {
@@ -258,24 +279,26 @@ void Orthogonalizer::refresh_normals() {
 void Orthogonalizer::classify_faces() {
   counted_.assign(cage_.n_faces(), 0);
   flat_.assign(cage_.n_halfedges(), 0);
-  face_valence_.assign(cage_.n_faces(), 0);
   for (auto f : cage_.faces()) {
-    face_valence_[f.idx()] = static_cast<int>(cage_.valence(f));
     counted_[f.idx()] = counted_face(geo_, f, o_.corners);
     for (auto hh : cage_.fh_range(f))
       flat_[hh.idx()] = classify_corner(geo_.corner_angle(hh), o_.corners) == CornerKind::Flat;
   }
+  counted_corners_.assign(cage_.n_vertices(), 0);
+  for (std::size_t v = 0; v + 1 < vf_off_.size(); ++v)
+    for (int k = vf_off_[v]; k < vf_off_[v + 1]; ++k)
+      if (counted_[vf_[k]]) counted_corners_[v] += face_off_[vf_[k] + 1] - face_off_[vf_[k]];
 }
 
 // Mean |θ − 90°| (degrees) over the non-flat corners of the counted faces.
-double Orthogonalizer::mean_deviation() const {
+double Orthogonalizer::mean_deviation() {
   double s = 0;
   int n = 0;
-  for (auto f : cage_.faces()) {
-    if (!counted_[f.idx()]) continue;
-    for (auto hh : cage_.fh_range(f)) {
-      if (flat_[hh.idx()]) continue;
-      s += std::abs(geo_.corner_angle(hh) - 0.5 * kPi);
+  for (std::size_t f = 0; f + 1 < face_off_.size(); ++f) {
+    if (!counted_[f]) continue;
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+      if (flat_[c_he_[c]]) continue;
+      s += std::abs(angle(c) - 0.5 * kPi);
       ++n;
     }
   }
@@ -298,13 +321,19 @@ std::vector<VertexHandle> Orthogonalizer::free_vertices() const {
 // request in a sweep and then held (within a sweep only v's trial positions change). Only v
 // touches its edges' entries within a colour.
 const Frame& Orthogonalizer::frame_of(VertexHandle v, HalfedgeHandle h) {
-  const EdgeHandle ed = cage_.edge_handle(h);
-  if (frame_stamp_[ed.idx()] != sweep_stamp_) {
+  const std::size_t ed = static_cast<std::size_t>(cage_.edge_handle(h).idx());
+  if (frame_stamp_[ed] != sweep_stamp_) {
     const Vec3d a = cage_.point(v), b = cage_.point(cage_.to_vertex_handle(h));
-    edge_frame_[ed.idx()] = o_.field->frame_at(M_.closest_local(0.5 * (a + b), geo_.surface_face(v)).location);
-    frame_stamp_[ed.idx()] = sweep_stamp_;
+    const Vec3d mid = 0.5 * (a + b);
+    const FaceHandle start = geo_.surface_face(v);
+    if (!(frame_start_[ed] == start.idx() && frame_mid_[ed] == mid)) {
+      edge_frame_[ed] = o_.field->frame_at(M_.closest_local(mid, start).location);
+      frame_start_[ed] = start.idx();
+      frame_mid_[ed] = mid;
+    }
+    frame_stamp_[ed] = sweep_stamp_;
   }
-  return edge_frame_[ed.idx()];
+  return edge_frame_[ed];
 }
 
 // field_weight · Σ φ² over v's edges (§3.1 cross field).
@@ -321,45 +350,59 @@ double Orthogonalizer::field_term(VertexHandle v) {
   return o_.field_weight * e;
 }
 
-// Are the angles of the k-th face of v in s those of v's current position? (Only v moves, and
-// the cached normals do not change within a sweep, so they are exactly what geo would compute.)
-bool Orthogonalizer::angles_current(const OrthogonalizeScratch& s, VertexHandle v, std::size_t k) const {
-  return v == s.angles_vertex && cage_.point(v) == s.angles_position && k < s.face_angle_start.size() &&
-         s.face_angle_start[k] >= 0;
+// Smallest scaled Jacobian over the corners of face f that are not flat: (e_next × e_prev)·n /
+// (|e_next| |e_prev|) with n the face's Newell normal (plain 3D, independent of M), -1 for a
+// degenerate face or corner. T corners (flat) have a Jacobian near 0 by design.
+double Orthogonalizer::jacobian(int f) const {
+  Vec3d n(0, 0, 0);
+  for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+    const Vec3d& a = pos(c_prev_[c]);
+    const Vec3d& b = pos(c_at_[c]);
+    n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
+  }
+  const double ln = n.norm();
+  if (!(ln > 0)) return -1;
+  n /= ln;
+  double mn = 1;
+  for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+    if (flat_[c_he_[c]]) continue;
+    const Vec3d& p = pos(c_at_[c]);
+    const Vec3d u = pos(c_next_[c]) - p;
+    const Vec3d w = pos(c_prev_[c]) - p;
+    const double lu = u.norm(), lw = w.norm();
+    if (!(lu > 0 && lw > 0)) return -1;
+    mn = std::min(mn, OpenMesh::dot(OpenMesh::cross(u, w), n) / (lu * lw));
+  }
+  return mn;
 }
 
-// ∂E(v)/∂v with the corner normals and edge frames held fixed, as energy(v) holds them while v
+// ∂E(v)/∂v with the corner normals and edge frames held fixed, as the energy holds them while v
 // moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
 // and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
 // a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
 // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
 // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
-// and ∂E/∂v = -I.
-Vec3d Orthogonalizer::gradient(const OrthogonalizeScratch& s, VertexHandle v) {
+// and ∂E/∂v = -I. The angles are the cached ones of v's current position (energy_at_start).
+Vec3d Orthogonalizer::gradient(VertexHandle v) {
   Vec3d g(0, 0, 0);
-  std::size_t k = 0;
-  for (auto f : cage_.vf_range(v)) {
-    const std::size_t face = k++;
-    if (!counted_[f.idx()]) continue;
-    const bool cached = angles_current(s, v, face);
-    int j = 0;
-    for (auto hh : cage_.fh_range(f)) {
-      const int corner = j++;
-      const VertexHandle at = cage_.to_vertex_handle(hh), prev = cage_.from_vertex_handle(hh);
-      const VertexHandle next = cage_.to_vertex_handle(cage_.next_halfedge_handle(hh));
-      if (at != v && prev != v && next != v) continue;
-      const Vec3d n = geo_.normal(at);
-      Vec3d a = cage_.point(prev) - cage_.point(at), b = cage_.point(next) - cage_.point(at);
+  const int vi = v.idx();
+  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
+    const int f = vf_[k];
+    if (!counted_[f]) continue;
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+      const int at = c_at_[c], prev = c_prev_[c], next = c_next_[c];
+      if (at != vi && prev != vi && next != vi) continue;
+      const Vec3d n = geo_.normal(VertexHandle(at));
+      Vec3d a = pos(prev) - pos(at), b = pos(next) - pos(at);
       a -= OpenMesh::dot(a, n) * n;
       b -= OpenMesh::dot(b, n) * n;
       const double la = a.sqrnorm(), lb = b.sqrnorm();
       if (!(la > 0 && lb > 0)) continue;
       const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
-      const double theta = cached ? s.face_angles[s.face_angle_start[face] + corner] : geo_.corner_angle(hh);
-      const double c = 2 * (theta - (flat_[hh.idx()] ? kPi : 0.5 * kPi));
-      if (prev == v) g += c * d_prev;
-      if (next == v) g += c * d_next;
-      if (at == v) g -= c * (d_prev + d_next);
+      const double cc = 2 * (angle(c) - target(c));
+      if (prev == vi) g += cc * d_prev;
+      if (next == vi) g += cc * d_next;
+      if (at == vi) g -= cc * (d_prev + d_next);
     }
   }
   if (o_.field && o_.field_weight > 0)
@@ -378,61 +421,121 @@ Vec3d Orthogonalizer::gradient(const OrthogonalizeScratch& s, VertexHandle v) {
   return g;
 }
 
-// E(v) at v's current position; keeps the corner angles of v's counted faces in s.
-double Orthogonalizer::energy(OrthogonalizeScratch& s, VertexHandle v) {
+// E(v) at v's current position, Σ over v's counted faces of Σ (θ − θ*)² over their corners (in
+// face order, each face summed on its own), plus the field term; lays out the scratch for v.
+double Orthogonalizer::energy_at_start(OrthogonalizeScratch& s, VertexHandle v) {
+  const int vi = v.idx();
+  s.base.clear();
+  int n = 0;
   double e = 0;
-  s.face_angles.clear();
-  s.face_angle_start.clear();
-  for (auto f : cage_.vf_range(v)) {
-    s.face_angle_start.push_back(counted_[f.idx()] ? static_cast<int>(s.face_angles.size()) : -1);
-    if (counted_[f.idx()]) e += face_energy(geo_, f, flat_, &s.face_angles);
+  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
+    const int f = vf_[k];
+    s.base.push_back(n);
+    n += face_off_[f + 1] - face_off_[f];
+    if (!counted_[f]) continue;
+    double fe = 0;
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+      const double a = angle(c), t = target(c);
+      fe += (a - t) * (a - t);
+    }
+    e += fe;
   }
-  s.angles_vertex = v;
-  s.angles_position = cage_.point(v);
+  s.trial.resize(static_cast<std::size_t>(n));
+  s.trial_known.assign(s.base.size(), 0);
   if (o_.field && o_.field_weight > 0) e += field_term(v);
   return e;
 }
 
-// fold_state of the k-th face f of vf_range(v), from the angles of energy(v) when they are current.
-int Orthogonalizer::face_fold_state(const OrthogonalizeScratch& s, VertexHandle v, FaceHandle f,
-                                    std::size_t k) const {
-  if (angles_current(s, v, k))
-    return fold_state_of(&s.face_angles[s.face_angle_start[k]], face_valence_[f.idx()], o_.corners);
-  return fold_state(geo_, f, o_.corners);
+// The angle of corner c (of the k-th face of v) at v's trial position.
+double Orthogonalizer::trial_angle(OrthogonalizeScratch& s, int v, int k, int c) {
+  if (!has(c, v)) return angle(c);
+  const int f = vf_[vf_off_[v] + k];
+  double& a = s.trial[static_cast<std::size_t>(s.base[k] + c - face_off_[f])];
+  if (!s.trial_known[k]) a = compute_angle(c);
+  return a;
 }
 
-// Fold states and smallest scaled Jacobians of v's faces before a step.
+// E(v) at v's trial position, the same sums in the same order as energy_at_start; returns a
+// partial sum >= bound as soon as one reaches it (the terms are >= 0 and rounding is monotone,
+// so the full sum would not be below bound either). Marks the counted faces' trial angles known
+// only when it ran to the end.
+double Orthogonalizer::energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, double bound) {
+  const int vi = v.idx();
+  std::fill(s.trial_known.begin(), s.trial_known.end(), 0);
+  double e = 0;
+  const int nk = vf_off_[vi + 1] - vf_off_[vi];
+  for (int k = 0; k < nk; ++k) {
+    const int f = vf_[vf_off_[vi] + k];
+    if (!counted_[f]) continue;
+    double fe = 0;
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+      const double a = trial_angle(s, vi, k, c), t = target(c);
+      fe += (a - t) * (a - t);
+    }
+    e += fe;
+    if (e >= bound) return e;
+  }
+  for (int k = 0; k < nk; ++k) s.trial_known[k] = counted_[vf_[vf_off_[vi] + k]];
+  if (o_.field && o_.field_weight > 0) e += field_term(v);
+  return e;
+}
+
+// Fold states (from the cached angles at v's current position) and smallest scaled Jacobians of
+// v's faces before a step.
 void Orthogonalizer::record_states(OrthogonalizeScratch& s, VertexHandle v) {
   s.state_before.clear();
   s.jacobian_before.clear();
-  std::size_t k = 0;
-  for (auto f : cage_.vf_range(v)) {
-    s.state_before.push_back(face_fold_state(s, v, f, k++));
-    if (!jacobian_known_[f.idx()]) {
-      jacobian_now_[f.idx()] = min_scaled_jacobian(cage_, f, flat_);
-      jacobian_known_[f.idx()] = 1;
+  const int vi = v.idx();
+  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
+    const int f = vf_[k];
+    s.angles.clear();
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) s.angles.push_back(angle(c));
+    s.state_before.push_back(fold_state_of(s.angles.data(), static_cast<int>(s.angles.size()), o_.corners));
+    if (!jacobian_known_[f]) {
+      jacobian_now_[f] = jacobian(f);
+      jacobian_known_[f] = 1;
     }
-    s.jacobian_before.push_back(jacobian_now_[f.idx()]);
+    s.jacobian_before.push_back(jacobian_now_[f]);
   }
 }
 
-// Does v's position fold one of its faces compared with record_states (see kMinJacobian)?
-bool Orthogonalizer::folds(const OrthogonalizeScratch& s, VertexHandle v) const {
-  std::size_t k = 0;
-  for (auto f : cage_.vf_range(v)) {
-    const int b = s.state_before[k], a = face_fold_state(s, v, f, k);
-    const double jb = s.jacobian_before[k++];
+// Does v's trial position fold one of its faces compared with record_states (see
+// kMinJacobian)? When it returns false, the trial angles of all of v's faces are known.
+bool Orthogonalizer::folds(OrthogonalizeScratch& s, VertexHandle v) {
+  const int vi = v.idx();
+  const int nk = vf_off_[vi + 1] - vf_off_[vi];
+  for (int k = 0; k < nk; ++k) {
+    const int f = vf_[vf_off_[vi] + k];
+    s.angles.clear();
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) s.angles.push_back(trial_angle(s, vi, k, c));
+    s.trial_known[k] = 1;
+    const int b = s.state_before[k];
+    const int a = fold_state_of(s.angles.data(), static_cast<int>(s.angles.size()), o_.corners);
     if (a < 0 ? b >= 0 : (b >= 0 && a > b)) return true;
-    if (min_scaled_jacobian(cage_, f, flat_) < std::min(jb, kMinJacobian)) return true;
+    if (jacobian(f) < std::min(s.jacobian_before[k], kMinJacobian)) return true;
   }
   return false;
+}
+
+// v keeps its trial position: the trial angles of the corners it is part of become the cached
+// ones, and its faces' Jacobians are recomputed on their next use.
+void Orthogonalizer::keep_trial(const OrthogonalizeScratch& s, VertexHandle v) {
+  const int vi = v.idx();
+  for (int k = 0; k < vf_off_[vi + 1] - vf_off_[vi]; ++k) {
+    const int f = vf_[vf_off_[vi] + k];
+    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c)
+      if (has(c, vi)) {
+        angle_[c] = s.trial[static_cast<std::size_t>(s.base[k] + c - face_off_[f])];
+        angle_known_[c] = 1;
+      }
+    jacobian_known_[f] = 0;
+  }
 }
 
 // One vertex's step (see the schedule above for what it reads and writes): a gradient step in
 // the tangent plane, halved until E(v) decreases and no face folds, back-projected onto M.
 void Orthogonalizer::update_vertex(VertexHandle v) {
   OrthogonalizeScratch& s = orthogonalize_scratch();
-  s.angles_vertex = VertexHandle();
   const Vec3d p = cage_.point(v);
   const Vec3d n = geo_.normal(v);
   // Tangent basis.
@@ -440,13 +543,11 @@ void Orthogonalizer::update_vertex(VertexHandle v) {
   if (!(t1.norm() > 0)) return;
   t1.normalize();
   const Vec3d t2 = OpenMesh::cross(n, t1);
-  const double e0 = energy(s, v);
-  int corners = 0;
-  for (auto f : cage_.vf_range(v))
-    if (counted_[f.idx()]) corners += face_valence_[f.idx()];
+  const double e0 = energy_at_start(s, v);
+  const int corners = counted_corners_[static_cast<std::size_t>(v.idx())];
   if (!(e0 > corners * kSettledRad * kSettledRad)) return;
   record_states(s, v);
-  const Vec3d G = gradient(s, v);
+  const Vec3d G = gradient(v);
   const double gx = OpenMesh::dot(G, t1);
   const double gy = OpenMesh::dot(G, t2);
   const double g = std::sqrt(gx * gx + gy * gy);
@@ -458,13 +559,13 @@ void Orthogonalizer::update_vertex(VertexHandle v) {
   bool done = false;
   for (int k = 0; k < 6 && !done; ++k, step *= 0.5) {
     cage_.point(v) = geo_.project(p + step * dir, v);
-    if (energy(s, v) < e0 && !folds(s, v)) done = true;
+    if (energy_at_trial(s, v, e0) < e0 && !folds(s, v)) done = true;
   }
   if (!done) {
     cage_.point(v) = p;
   } else {
     moved_[v.idx()] = 1;
-    for (auto f : cage_.vf_range(v)) jacobian_known_[f.idx()] = 0;
+    keep_trial(s, v);
   }
 }
 
@@ -482,13 +583,25 @@ void Orthogonalizer::sweep() {
 // Next sweep: the moved vertices and their neighbours.
 // Normals cached for vertices whose 1-ring did not move are still those of their positions:
 // only the moved vertices' neighbourhoods are dropped, then recomputed (the positions are
-// now fixed until the next sweep starts).
+// now fixed until the next sweep starts), and with them the cached angles of the corners at
+// those vertices.
 void Orthogonalizer::next_active_set() {
   std::fill(active_.begin(), active_.end(), 0);
+  auto forget_corners_at = [&](VertexHandle u) {
+    for (int k = vf_off_[u.idx()]; k < vf_off_[u.idx() + 1]; ++k) {
+      const int f = vf_[k];
+      for (int c = face_off_[f]; c < face_off_[f + 1]; ++c)
+        if (c_at_[c] == u.idx()) angle_known_[c] = 0;
+    }
+  };
   for (auto v : cage_.vertices())
     if (moved_[v.idx()]) {
       active_[v.idx()] = 1;
-      for (auto u : cage_.vv_range(v)) active_[u.idx()] = 1;
+      forget_corners_at(v);
+      for (auto u : cage_.vv_range(v)) {
+        active_[u.idx()] = 1;
+        forget_corners_at(u);
+      }
       geo_.invalidate_around(v);
     }
   refresh_normals();
