@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/geometry.h"
+#include "core/parallel.h"
 #include "remesh/post/sequence_insertion.h"
 
 #include <algorithm>
@@ -47,23 +48,38 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
   return e;
 }
 
-/// fan_error of the face as written, its queries started at the face of M that `geo` knows for
-/// the face's first corner (the cage's prop::kSurfaceLocation or a later walk).
-double face_surface_error(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f, double dense_above) {
-  return fan_error(face_polygon(geo.cage(), f), M, dense_above, geo.surface_face(f));
+/// True when each sample point of fan_error before the dense grid (the same points) lies within
+/// `bound` of M: fan_error is then at most bound (up to rounding) and, for bound <= dense_above,
+/// takes no grid samples. A within test stops at the first triangle near enough, much sooner than
+/// an exact closest point; the first sample that is not within ends the test.
+bool fan_within(const std::vector<Vec3d>& p, const SurfaceIndex& M, double bound, FaceHandle start) {
+  const size_t k = p.size();
+  Vec3d c(0, 0, 0);
+  for (const auto& q : p) c += q;
+  if (!M.within_from(c / static_cast<double>(k), bound, start)) return false;
+  for (size_t i = 0; i < k; ++i)
+    if (!M.within_from(0.5 * (p[i] + p[(i + 1) % k]), bound, start)) return false;
+  for (size_t i = 1; i + 1 < k; ++i)
+    if (!M.within_from((p[0] + p[i] + p[i + 1]) / 3.0, bound, start)) return false;
+  return true;
 }
+
 }  // namespace
 
 namespace {
 /// A face charged from the reference side is split around the charging point when M reaches
 /// this much farther from the face than the face's own samples are from M.
 constexpr double kProtrusion = 1.1;
+/// Bounds for within tests that stand for a distance comparison: a point within this fraction
+/// of a distance is certainly nearer than the distance itself, whatever the rounding of the
+/// squared distances the tests compare.
+constexpr double kSmallBound = 1.0 - 1e-9;
 
 /// One refine_far_faces call: the cage, its per-face errors and the split loop.
 class FarFaceRefiner {
  public:
   FarFaceRefiner(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o, double limit)
-      : cage_(cage), M_(M), o_(o), limit_(limit), geo_(cage, &M) {
+      : cage_(cage), M_(M), o_(o), limit_(limit), threads_(resolve_threads(o.threads)), geo_(cage, &M) {
     ao_.corners = o.corners;
     ao_.extend = o.extend;
     ao_.extend.corners = o.corners;
@@ -82,11 +98,27 @@ class FarFaceRefiner {
       if (fi < static_cast<int>(tried_.size())) tried_[fi] = 0;  // a changed face may be split again
     }
     own_error_.resize(cage_.n_faces(), 0.0);
+    std::vector<FaceHandle> todo;
     for (auto f : cage_.faces())
-      if (error_[f.idx()] < 0) {
-        error_[f.idx()] = own_error_[f.idx()] = face_surface_error(geo_, M_, f, 0.5 * limit_);
-        flipped_[f.idx()] = flipped_against(M_, face_polygon(cage_, f), geo_.surface_face(f)) == 1 ? 1 : 0;
-      }
+      if (error_[f.idx()] < 0) todo.push_back(f);
+    // Each face reads the cage and M and writes its own entries: the same for any thread count.
+    parallel_for(threads_, static_cast<int>(todo.size()), [&](int i) { measure(todo[i]); });
+  }
+
+  // A face's error and flipped flag. Only the exact error of a flipped face and whether the
+  // error of another exceeds a quarter of the limit are ever read (farthest_face compares flipped
+  // faces by error and others with the limit, rotate_fans skips faces within a quarter of it, a
+  // charge from the reference side exceeds the limit, hence any such error, and 1.1 times it), so
+  // a face that fan_within certifies within kSmallBound of a quarter of the limit keeps that
+  // bound as its error, not the exact value.
+  void measure(FaceHandle f) {
+    const std::vector<Vec3d> p = face_polygon(cage_, f);
+    const FaceHandle start = geo_.surface_face(f);
+    const bool flipped = flipped_against(M_, p, start) == 1;
+    const double small = kSmallBound * 0.25 * limit_;
+    const double e = !flipped && fan_within(p, M_, small, start) ? small : fan_error(p, M_, 0.5 * limit_, start);
+    error_[f.idx()] = own_error_[f.idx()] = e;
+    flipped_[f.idx()] = flipped ? 1 : 0;
   }
 
   int count_over() const {
@@ -114,9 +146,26 @@ class FarFaceRefiner {
     if (owner.empty()) return charged;
     const SurfaceIndex fans(soup);
     const TriMesh& m = M_.mesh();
-    auto charge = [&](const Vec3d& q) {
-      const ClosestPoint cp = fans.closest(q);
-      if (!(cp.distance > limit_) || !cp.location.face.is_valid()) return;
+    // The points: M's vertices, then its face centroids. Their closest points on the fans are
+    // found in parallel (only for points not within kSmallBound of the limit of a fan: those
+    // charge nothing) and charged in this order.
+    std::vector<Vec3d> points;
+    points.reserve(m.n_vertices() + m.n_faces());
+    for (auto v : m.vertices()) points.push_back(m.point(v));
+    for (auto f : m.faces()) {
+      Vec3d c(0, 0, 0);
+      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
+      points.push_back(c);
+    }
+    std::vector<ClosestPoint> found(points.size());
+    const double near = kSmallBound * limit_;
+    parallel_for(threads_, static_cast<int>(points.size()), [&](int i) {
+      if (!fans.within(points[static_cast<std::size_t>(i)], near)) found[static_cast<std::size_t>(i)] = fans.closest(points[static_cast<std::size_t>(i)]);
+    });
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const ClosestPoint& cp = found[i];
+      const Vec3d& q = points[i];
+      if (!(cp.distance > limit_) || !cp.location.face.is_valid()) continue;
       const std::size_t fi = static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())]);
       double& e = error_[fi];
       charged += e <= limit_ ? 1 : 0;
@@ -126,12 +175,6 @@ class FarFaceRefiner {
         // from M (a tail tip; on a cylinder both sides are alike and the midline split is right).
         far_point_[fi] = {cp.distance > kProtrusion * own_error_[fi], q};
       }
-    };
-    for (auto v : m.vertices()) charge(m.point(v));
-    for (auto f : m.faces()) {
-      Vec3d c(0, 0, 0);
-      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
-      charge(c);
     }
     return charged;
   }
@@ -258,6 +301,7 @@ class FarFaceRefiner {
   const SurfaceIndex& M_;
   const FidelityOptions& o_;
   const double limit_;
+  const int threads_;
   CageGeometry geo_;
   AdjustOptions ao_;
   std::vector<char> tried_;
@@ -274,6 +318,7 @@ class FarFaceRefiner {
 FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o) {
   if (!(o.max_distance_rel_diag >= 0) || o.max_sequences < 0 || !(o.max_added_fraction >= 0))
     throw UsageError("refine_far_faces: max_distance_rel_diag, max_sequences and max_added_fraction must be >= 0");
+  if (o.threads < 0) throw UsageError("refine_far_faces: threads must be >= 0");
   FidelityStats st;
   if (o.max_distance_rel_diag <= 0 || M.num_triangles() == 0) return st;
   const double limit = o.max_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm();

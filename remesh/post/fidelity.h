@@ -17,6 +17,8 @@ struct FidelityOptions {
   double max_added_fraction = 0.03;  // faces added at most, as a fraction of the cage's faces
   int max_faces_per_sequence = 12; // faces one insertion may add (the split quad and its extension)
   TExtendOptions extend;           // how the two new T-vertices' sequences are extended
+  /// Worker threads for the distance queries (0 = hardware); the result is the same for any count.
+  int threads = 1;
 };
 
 struct FidelityStats {

@@ -126,9 +126,12 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
                                    [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
   }
   progress_advance(progress);
-  if (options.refine && (options.relax || options.orthogonalize))
-    st.fidelity = timed_phase(options.fidelity_options, options.corners, &st.seconds_fidelity,
+  if (options.refine && (options.relax || options.orthogonalize)) {
+    FidelityOptions fo = options.fidelity_options;
+    fo.threads = options.threads;
+    st.fidelity = timed_phase(fo, options.corners, &st.seconds_fidelity,
                               [&](const FidelityOptions& o) { return refine_far_faces(cage, M, o); });
+  }
   if (options.repair_folds) st.folds = run_folds(cage, M, options, &st.seconds_folds);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
