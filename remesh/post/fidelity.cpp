@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -19,8 +20,11 @@ namespace {
 /// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
 /// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
 /// per triangle): on a curved n-gon the largest distance is often off the centroids.
-/// `start`: a face of M near the polygon (or invalid) for the first sample's query.
-double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start) {
+/// `start`: a face of M near the polygon (or invalid) for the first sample's query. The samples
+/// are taken in this order; once their largest distance reaches `stop_at` it is returned (a
+/// value >= stop_at then, not the full maximum).
+double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
+                 double stop_at = std::numeric_limits<double>::infinity()) {
   const size_t k = p.size();
   Vec3d c(0, 0, 0);
   for (const auto& q : p) c += q;
@@ -33,9 +37,9 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
     return cp.distance;
   };
   double e = distance(c / static_cast<double>(k));
-  for (size_t i = 0; i < k; ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
-  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
-  if (e <= dense_above) return e;
+  for (size_t i = 0; i < k && !(e >= stop_at); ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
+  for (size_t i = 1; i + 1 < k && !(e >= stop_at); ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
+  if (e <= dense_above || e >= stop_at) return e;
   constexpr int kSteps = 8;
   for (size_t i = 1; i + 1 < k; ++i)
     for (int u = 0; u <= kSteps; ++u)
@@ -44,6 +48,7 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
         if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
         const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
         e = std::max(e, distance(q));
+        if (e >= stop_at) return e;
       }
   return e;
 }
@@ -229,33 +234,49 @@ class FarFaceRefiner {
   // (a quad has two, an n-gon n), for faces beyond a quarter of the limit. Subdivision ignores the
   // start vertex; triangulating readers see the closer surface.
   void rotate_fans(FidelityStats& st) {
-    for (auto f : cage_.faces()) {
-      if (cage_.valence(f) < 4 || error_[f.idx()] <= 0.25 * limit_) continue;
-      std::vector<HalfedgeHandle> hs;
-      for (auto h : cage_.fh_range(f)) hs.push_back(h);
-      const std::vector<Vec3d> p = face_polygon(cage_, f);
-      const std::size_t k = p.size();
-      const FaceHandle start = geo_.surface_face(f);
-      double best = fan_error(p, M_, 0.0, start);
-      std::size_t best_r = 0;
-      for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
-        std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
-        q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
-        const double e = fan_error(q, M_, 0.0, start);
-        if (e < best - 1e-15) {
-          best = e;
-          best_r = r;
-        }
-      }
-      if (best_r > 0) {
-        cage_.set_halfedge_handle(f, hs[best_r]);
+    std::vector<FaceHandle> todo;
+    for (auto f : cage_.faces())
+      if (cage_.valence(f) >= 4 && error_[f.idx()] > 0.25 * limit_) todo.push_back(f);
+    // Each face's choice reads only the cage and M: in parallel, then applied in face order.
+    std::vector<std::pair<std::size_t, double>> choice(todo.size());
+    parallel_for(threads_, static_cast<int>(todo.size()), [&](int i) { choice[i] = best_fan(todo[i]); });
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      const FaceHandle f = todo[i];
+      if (choice[i].first > 0) {
+        std::size_t r = 0;
+        for (auto h : cage_.fh_range(f))
+          if (r++ == choice[i].first) {
+            cage_.set_halfedge_handle(f, h);
+            break;
+          }
         ++st.fans_rotated;
       }
-      error_[f.idx()] = best;
+      error_[f.idx()] = choice[i].second;
     }
   }
 
  private:
+  // The start (index into the face's corners as written) whose fan lies closest to M, and its
+  // error. A later start is taken only when its error is below the best one's by 1e-15, so its
+  // samples stop as soon as they reach that.
+  std::pair<std::size_t, double> best_fan(FaceHandle f) const {
+    const std::vector<Vec3d> p = face_polygon(cage_, f);
+    const std::size_t k = p.size();
+    const FaceHandle start = geo_.surface_face(f);
+    double best = fan_error(p, M_, 0.0, start);
+    std::size_t best_r = 0;
+    for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
+      std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
+      q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
+      const double e = fan_error(q, M_, 0.0, start, best - 1e-15);
+      if (e < best - 1e-15) {
+        best = e;
+        best_r = r;
+      }
+    }
+    return {best_r, best};
+  }
+
   // The farthest face, flipped faces first (at coarse sizes the budget runs out before every
   // far face is split); *sides_out: its geometric sides.
   FaceHandle farthest_face(std::size_t* sides_out) {
