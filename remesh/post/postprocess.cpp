@@ -115,9 +115,12 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   const bool pair_after_relax = options.relax;
   if (options.pair_defects && !pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.dissolve_slivers) st.slivers = run_slivers(cage, options, &st.seconds_slivers);
-  if (options.relax)
-    st.relax = timed_phase(options.relax_options, options.corners, &st.seconds_relax,
+  if (options.relax) {
+    CageRelaxOptions ro = options.relax_options;
+    ro.threads = options.threads;
+    st.relax = timed_phase(ro, options.corners, &st.seconds_relax,
                            [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
+  }
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.orthogonalize) {
     OrthogonalizeOptions oo = options.orthogonalize_options;

@@ -20,17 +20,8 @@ namespace {
 
 enum class VClass : char { Fixed, Regular, T, Slide };
 
-/// Sum over the non-flat corners of f of |θ - 90°| (radians): the face's rectangularity defect.
-double face_defect(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
-  double s = 0;
-  for (auto h : geo.cage().fh_range(f)) {
-    const double a = geo.corner_angle(h);
-    if (classify_corner(a, o) != CornerKind::Flat) s += std::abs(a - 0.5 * kPi);
-  }
-  return s;
-}
-
-/// fold_state from the corner angles a[0..n) of a face (in fh_range order).
+/// Number of non-convex corners of a face from its corner angles a[0..n) (fh_range order), or -1
+/// when its signed area (w.r.t. the local normals) is <= 0.
 int fold_state_of(const double* a, int n, const CornerOptions& o) {
   int nc = 0;
   double turn = 0;
@@ -44,17 +35,47 @@ int fold_state_of(const double* a, int n, const CornerOptions& o) {
   return nc;
 }
 
-/// Number of non-convex corners of f, or -1 when its signed area (w.r.t. the local normals) is <= 0.
-int fold_state(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
-  double small[16];
-  std::vector<double> big;
-  const int n = static_cast<int>(geo.cage().valence(f));
-  if (n > 16) big.resize(n);
-  double* a = n > 16 ? big.data() : small;
-  int k = 0;
-  for (auto h : geo.cage().fh_range(f)) a[k++] = geo.corner_angle(h);
-  return fold_state_of(a, n, o);
-}
+/// The corners of a cage whose connectivity stays fixed for a phase, laid out flat: corners of
+/// face f (fh_range order; corner = halfedge into its vertex) are [face_off[f], face_off[f + 1])
+/// with their halfedge, vertex, previous and next vertex indices; the faces of vertex v
+/// (vf_range order) are vf[vf_off[v] ...]. Deleted faces have no corners.
+struct CornerTable {
+  std::vector<int> face_off, he, at, prev, next, vf_off, vf;
+
+  explicit CornerTable(const PolyMesh& m) {
+    const std::size_t nf = m.n_faces(), nv = m.n_vertices();
+    face_off.assign(nf + 1, 0);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const FaceHandle fh(static_cast<int>(f));
+      face_off[f + 1] = face_off[f];
+      if (m.status(fh).deleted()) continue;
+      for (auto h : m.fh_range(fh)) {
+        ++face_off[f + 1];
+        he.push_back(h.idx());
+        at.push_back(m.to_vertex_handle(h).idx());
+        prev.push_back(m.from_vertex_handle(h).idx());
+        next.push_back(m.to_vertex_handle(m.next_halfedge_handle(h)).idx());
+      }
+    }
+    vf_off.assign(nv + 1, 0);
+    for (std::size_t v = 0; v < nv; ++v) {
+      vf_off[v + 1] = vf_off[v];
+      for (auto f : m.vf_range(VertexHandle(static_cast<int>(v)))) {
+        vf.push_back(f.idx());
+        ++vf_off[v + 1];
+      }
+    }
+  }
+  int corners() const { return static_cast<int>(he.size()); }
+  int faces() const { return static_cast<int>(face_off.size()) - 1; }
+  bool has(int c, int v) const { return at[c] == v || prev[c] == v || next[c] == v; }
+  /// Corner angle as CageGeometry::corner_angle computes it.
+  double angle(const PolyMesh& m, const CageGeometry& geo, int c) const {
+    return CageGeometry::angle_of(m.point(VertexHandle(prev[c])), m.point(VertexHandle(at[c])),
+                                  m.point(VertexHandle(next[c])), geo.normal(VertexHandle(at[c])));
+  }
+};
+
 /// Faces with exactly four geometric (non-flat) corners: the faces whose corners count.
 bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   int n = 0;
@@ -129,7 +150,7 @@ std::vector<std::vector<VertexHandle>> colour_by_faces(const PolyMesh& m, const 
 class Orthogonalizer {
  public:
   Orthogonalizer(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o, double h)
-      : cage_(cage), M_(M), o_(o), threads_(resolve_threads(o.threads)), geo_(cage, &M), h_(h) {}
+      : cage_(cage), M_(M), o_(o), threads_(resolve_threads(o.threads)), geo_(cage, &M), h_(h), ct_(cage) {}
 
   /// Requires h > 0 (the median edge length).
   OrthogonalizeStats run();
@@ -143,11 +164,9 @@ class Orthogonalizer {
   const Frame& frame_of(VertexHandle v, HalfedgeHandle h);
   double field_term(VertexHandle v);
   const Vec3d& pos(int v) const { return cage_.point(VertexHandle(v)); }
-  bool has(int c, int v) const { return c_at_[c] == v || c_prev_[c] == v || c_next_[c] == v; }
-  double target(int c) const { return flat_[c_he_[c]] ? kPi : 0.5 * kPi; }
-  double compute_angle(int c) const {
-    return CageGeometry::angle_of(pos(c_prev_[c]), pos(c_at_[c]), pos(c_next_[c]), geo_.normal(VertexHandle(c_at_[c])));
-  }
+  bool has(int c, int v) const { return ct_.has(c, v); }
+  double target(int c) const { return flat_[ct_.he[c]] ? kPi : 0.5 * kPi; }
+  double compute_angle(int c) const { return ct_.angle(cage_, geo_, c); }
   double angle(int c) {
     if (!angle_known_[c]) {
       angle_[c] = compute_angle(c);
@@ -184,9 +203,7 @@ class Orthogonalizer {
   const double h_;
   // The vertices whose normals a sweep or mean_deviation reads: those of every face.
   std::vector<VertexHandle> on_faces_;
-  // Corner tables (see above): corners of face f are [face_off_[f], face_off_[f + 1]); per
-  // corner its halfedge and its vertices; faces of vertex v are vf_[vf_off_[v] ...].
-  std::vector<int> face_off_, c_he_, c_at_, c_prev_, c_next_, vf_off_, vf_;
+  const CornerTable ct_;  // see above
   std::vector<int> counted_corners_;  // per vertex: corners of its counted faces
   std::vector<double> angle_;
   std::vector<char> angle_known_;
@@ -243,32 +260,10 @@ OrthogonalizeStats Orthogonalizer::run() {
 // are among the faces of these vertices. Their normals are computed in parallel up front and
 // after each sweep's invalidation, so that all other reads of the normals are read-only.
 void Orthogonalizer::build_tables() {
-  const std::size_t nf = cage_.n_faces(), nv = cage_.n_vertices();
-  face_off_.assign(nf + 1, 0);
-  for (std::size_t f = 0; f < nf; ++f) {
-    const FaceHandle fh(static_cast<int>(f));
-    face_off_[f + 1] = face_off_[f];
-    if (cage_.status(fh).deleted()) continue;
-    for (auto h : cage_.fh_range(fh)) {
-      ++face_off_[f + 1];
-      c_he_.push_back(h.idx());
-      c_at_.push_back(cage_.to_vertex_handle(h).idx());
-      c_prev_.push_back(cage_.from_vertex_handle(h).idx());
-      c_next_.push_back(cage_.to_vertex_handle(cage_.next_halfedge_handle(h)).idx());
-    }
-  }
-  angle_.assign(c_he_.size(), 0.0);
-  angle_known_.assign(c_he_.size(), 0);
-  vf_off_.assign(nv + 1, 0);
-  for (std::size_t v = 0; v < nv; ++v) {
-    const VertexHandle vh(static_cast<int>(v));
-    vf_off_[v + 1] = vf_off_[v];
-    for (auto f : cage_.vf_range(vh)) {
-      vf_.push_back(f.idx());
-      ++vf_off_[v + 1];
-    }
-    if (!cage_.is_isolated(vh)) on_faces_.push_back(vh);
-  }
+  angle_.assign(static_cast<std::size_t>(ct_.corners()), 0.0);
+  angle_known_.assign(static_cast<std::size_t>(ct_.corners()), 0);
+  for (auto v : cage_.vertices())
+    if (!cage_.is_isolated(v)) on_faces_.push_back(v);
 }
 
 void Orthogonalizer::refresh_normals() {
@@ -285,19 +280,19 @@ void Orthogonalizer::classify_faces() {
       flat_[hh.idx()] = classify_corner(geo_.corner_angle(hh), o_.corners) == CornerKind::Flat;
   }
   counted_corners_.assign(cage_.n_vertices(), 0);
-  for (std::size_t v = 0; v + 1 < vf_off_.size(); ++v)
-    for (int k = vf_off_[v]; k < vf_off_[v + 1]; ++k)
-      if (counted_[vf_[k]]) counted_corners_[v] += face_off_[vf_[k] + 1] - face_off_[vf_[k]];
+  for (std::size_t v = 0; v + 1 < ct_.vf_off.size(); ++v)
+    for (int k = ct_.vf_off[v]; k < ct_.vf_off[v + 1]; ++k)
+      if (counted_[ct_.vf[k]]) counted_corners_[v] += ct_.face_off[ct_.vf[k] + 1] - ct_.face_off[ct_.vf[k]];
 }
 
 // Mean |θ − 90°| (degrees) over the non-flat corners of the counted faces.
 double Orthogonalizer::mean_deviation() {
   double s = 0;
   int n = 0;
-  for (std::size_t f = 0; f + 1 < face_off_.size(); ++f) {
+  for (std::size_t f = 0; f + 1 < ct_.face_off.size(); ++f) {
     if (!counted_[f]) continue;
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
-      if (flat_[c_he_[c]]) continue;
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+      if (flat_[ct_.he[c]]) continue;
       s += std::abs(angle(c) - 0.5 * kPi);
       ++n;
     }
@@ -355,20 +350,20 @@ double Orthogonalizer::field_term(VertexHandle v) {
 // degenerate face or corner. T corners (flat) have a Jacobian near 0 by design.
 double Orthogonalizer::jacobian(int f) const {
   Vec3d n(0, 0, 0);
-  for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
-    const Vec3d& a = pos(c_prev_[c]);
-    const Vec3d& b = pos(c_at_[c]);
+  for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+    const Vec3d& a = pos(ct_.prev[c]);
+    const Vec3d& b = pos(ct_.at[c]);
     n += Vec3d((a[1] - b[1]) * (a[2] + b[2]), (a[2] - b[2]) * (a[0] + b[0]), (a[0] - b[0]) * (a[1] + b[1]));
   }
   const double ln = n.norm();
   if (!(ln > 0)) return -1;
   n /= ln;
   double mn = 1;
-  for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
-    if (flat_[c_he_[c]]) continue;
-    const Vec3d& p = pos(c_at_[c]);
-    const Vec3d u = pos(c_next_[c]) - p;
-    const Vec3d w = pos(c_prev_[c]) - p;
+  for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+    if (flat_[ct_.he[c]]) continue;
+    const Vec3d& p = pos(ct_.at[c]);
+    const Vec3d u = pos(ct_.next[c]) - p;
+    const Vec3d w = pos(ct_.prev[c]) - p;
     const double lu = u.norm(), lw = w.norm();
     if (!(lu > 0 && lw > 0)) return -1;
     mn = std::min(mn, OpenMesh::dot(OpenMesh::cross(u, w), n) / (lu * lw));
@@ -386,11 +381,11 @@ double Orthogonalizer::jacobian(int f) const {
 Vec3d Orthogonalizer::gradient(VertexHandle v) {
   Vec3d g(0, 0, 0);
   const int vi = v.idx();
-  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
-    const int f = vf_[k];
+  for (int k = ct_.vf_off[vi]; k < ct_.vf_off[vi + 1]; ++k) {
+    const int f = ct_.vf[k];
     if (!counted_[f]) continue;
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
-      const int at = c_at_[c], prev = c_prev_[c], next = c_next_[c];
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+      const int at = ct_.at[c], prev = ct_.prev[c], next = ct_.next[c];
       if (at != vi && prev != vi && next != vi) continue;
       const Vec3d n = geo_.normal(VertexHandle(at));
       Vec3d a = pos(prev) - pos(at), b = pos(next) - pos(at);
@@ -428,13 +423,13 @@ double Orthogonalizer::energy_at_start(OrthogonalizeScratch& s, VertexHandle v) 
   s.base.clear();
   int n = 0;
   double e = 0;
-  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
-    const int f = vf_[k];
+  for (int k = ct_.vf_off[vi]; k < ct_.vf_off[vi + 1]; ++k) {
+    const int f = ct_.vf[k];
     s.base.push_back(n);
-    n += face_off_[f + 1] - face_off_[f];
+    n += ct_.face_off[f + 1] - ct_.face_off[f];
     if (!counted_[f]) continue;
     double fe = 0;
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
       const double a = angle(c), t = target(c);
       fe += (a - t) * (a - t);
     }
@@ -449,8 +444,8 @@ double Orthogonalizer::energy_at_start(OrthogonalizeScratch& s, VertexHandle v) 
 // The angle of corner c (of the k-th face of v) at v's trial position.
 double Orthogonalizer::trial_angle(OrthogonalizeScratch& s, int v, int k, int c) {
   if (!has(c, v)) return angle(c);
-  const int f = vf_[vf_off_[v] + k];
-  double& a = s.trial[static_cast<std::size_t>(s.base[k] + c - face_off_[f])];
+  const int f = ct_.vf[ct_.vf_off[v] + k];
+  double& a = s.trial[static_cast<std::size_t>(s.base[k] + c - ct_.face_off[f])];
   if (!s.trial_known[k]) a = compute_angle(c);
   return a;
 }
@@ -463,19 +458,19 @@ double Orthogonalizer::energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, 
   const int vi = v.idx();
   std::fill(s.trial_known.begin(), s.trial_known.end(), 0);
   double e = 0;
-  const int nk = vf_off_[vi + 1] - vf_off_[vi];
+  const int nk = ct_.vf_off[vi + 1] - ct_.vf_off[vi];
   for (int k = 0; k < nk; ++k) {
-    const int f = vf_[vf_off_[vi] + k];
+    const int f = ct_.vf[ct_.vf_off[vi] + k];
     if (!counted_[f]) continue;
     double fe = 0;
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) {
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
       const double a = trial_angle(s, vi, k, c), t = target(c);
       fe += (a - t) * (a - t);
     }
     e += fe;
     if (e >= bound) return e;
   }
-  for (int k = 0; k < nk; ++k) s.trial_known[k] = counted_[vf_[vf_off_[vi] + k]];
+  for (int k = 0; k < nk; ++k) s.trial_known[k] = counted_[ct_.vf[ct_.vf_off[vi] + k]];
   if (o_.field && o_.field_weight > 0) e += field_term(v);
   return e;
 }
@@ -486,10 +481,10 @@ void Orthogonalizer::record_states(OrthogonalizeScratch& s, VertexHandle v) {
   s.state_before.clear();
   s.jacobian_before.clear();
   const int vi = v.idx();
-  for (int k = vf_off_[vi]; k < vf_off_[vi + 1]; ++k) {
-    const int f = vf_[k];
+  for (int k = ct_.vf_off[vi]; k < ct_.vf_off[vi + 1]; ++k) {
+    const int f = ct_.vf[k];
     s.angles.clear();
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) s.angles.push_back(angle(c));
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) s.angles.push_back(angle(c));
     s.state_before.push_back(fold_state_of(s.angles.data(), static_cast<int>(s.angles.size()), o_.corners));
     if (!jacobian_known_[f]) {
       jacobian_now_[f] = jacobian(f);
@@ -503,11 +498,11 @@ void Orthogonalizer::record_states(OrthogonalizeScratch& s, VertexHandle v) {
 // kMinJacobian)? When it returns false, the trial angles of all of v's faces are known.
 bool Orthogonalizer::folds(OrthogonalizeScratch& s, VertexHandle v) {
   const int vi = v.idx();
-  const int nk = vf_off_[vi + 1] - vf_off_[vi];
+  const int nk = ct_.vf_off[vi + 1] - ct_.vf_off[vi];
   for (int k = 0; k < nk; ++k) {
-    const int f = vf_[vf_off_[vi] + k];
+    const int f = ct_.vf[ct_.vf_off[vi] + k];
     s.angles.clear();
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c) s.angles.push_back(trial_angle(s, vi, k, c));
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) s.angles.push_back(trial_angle(s, vi, k, c));
     s.trial_known[k] = 1;
     const int b = s.state_before[k];
     const int a = fold_state_of(s.angles.data(), static_cast<int>(s.angles.size()), o_.corners);
@@ -521,11 +516,11 @@ bool Orthogonalizer::folds(OrthogonalizeScratch& s, VertexHandle v) {
 // ones, and its faces' Jacobians are recomputed on their next use.
 void Orthogonalizer::keep_trial(const OrthogonalizeScratch& s, VertexHandle v) {
   const int vi = v.idx();
-  for (int k = 0; k < vf_off_[vi + 1] - vf_off_[vi]; ++k) {
-    const int f = vf_[vf_off_[vi] + k];
-    for (int c = face_off_[f]; c < face_off_[f + 1]; ++c)
+  for (int k = 0; k < ct_.vf_off[vi + 1] - ct_.vf_off[vi]; ++k) {
+    const int f = ct_.vf[ct_.vf_off[vi] + k];
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
       if (has(c, vi)) {
-        angle_[c] = s.trial[static_cast<std::size_t>(s.base[k] + c - face_off_[f])];
+        angle_[c] = s.trial[static_cast<std::size_t>(s.base[k] + c - ct_.face_off[f])];
         angle_known_[c] = 1;
       }
     jacobian_known_[f] = 0;
@@ -588,10 +583,10 @@ void Orthogonalizer::sweep() {
 void Orthogonalizer::next_active_set() {
   std::fill(active_.begin(), active_.end(), 0);
   auto forget_corners_at = [&](VertexHandle u) {
-    for (int k = vf_off_[u.idx()]; k < vf_off_[u.idx() + 1]; ++k) {
-      const int f = vf_[k];
-      for (int c = face_off_[f]; c < face_off_[f + 1]; ++c)
-        if (c_at_[c] == u.idx()) angle_known_[c] = 0;
+    for (int k = ct_.vf_off[u.idx()]; k < ct_.vf_off[u.idx() + 1]; ++k) {
+      const int f = ct_.vf[k];
+      for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
+        if (ct_.at[c] == u.idx()) angle_known_[c] = 0;
     }
   };
   for (auto v : cage_.vertices())
@@ -712,92 +707,188 @@ Vec3d relaxed_position(const PolyMesh& cage, const CageGeometry& geo, const Rela
   return rc.cls[i] == VClass::Fixed ? p : q;
 }
 
-// Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
-// in sum, so that the relaxation never trades corner quality for uniformity.
-void undo_less_rectangular(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& corners,
-                           const std::vector<double>& defect_before, const std::vector<Vec3d>& old,
-                           std::vector<char>& moved, CageRelaxStats& st) {
-  std::vector<double> defect_after(cage.n_faces());
-  for (auto f : cage.faces()) defect_after[f.idx()] = face_defect(geo, f, corners);
-  std::vector<VertexHandle> undo;
-  for (auto v : cage.vertices()) {
-    if (!moved[v.idx()]) continue;
-    double d = 0;
-    for (auto f : cage.vf_range(v)) d += defect_after[f.idx()] - defect_before[f.idx()];
-    if (d > 1e-12) undo.push_back(v);
+// One run of relax_cage (Jacobi iterations, see relaxation.h) with the corner angles cached per
+// corner (CornerTable): an angle is recomputed only after one of the corner's three vertices
+// moved (a step or its undo) or its vertex's normal was dropped, so each value is exactly what
+// CageGeometry::corner_angle returns at that moment. The per-face and per-vertex loops run on the
+// worker threads: the normals are all computed first (each vertex writes only its own entries
+// and walk hint, as the serial face loop computed them lazily), a face's loop writes only its
+// own corners' angles and entries, a vertex's step only its own position and hint; the undo
+// passes stay serial (each undo changes what the next face sees).
+class Relaxer {
+ public:
+  Relaxer(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o)
+      : cage_(cage), o_(o), threads_(resolve_threads(o.threads)), geo_(cage, &M), ct_(cage),
+        angle_(static_cast<std::size_t>(ct_.corners()), 0.0), known_(static_cast<std::size_t>(ct_.corners()), 0) {
+    for (auto v : cage_.vertices())
+      if (!cage_.is_isolated(v)) on_faces_.push_back(v);
   }
-  for (auto v : undo) {
-    cage.point(v) = old[v.idx()];
-    moved[v.idx()] = 0;
+
+  CageRelaxStats run(Progress* progress);
+
+ private:
+  double angle(int c) {
+    if (!known_[c]) {
+      angle_[c] = ct_.angle(cage_, geo_, c);
+      known_[c] = 1;
+    }
+    return angle_[c];
+  }
+  // Fold state (fold_state_of) of face f from its corners' angles.
+  int fold(int f) {
+    double small[16];
+    std::vector<double> big;
+    const int n = ct_.face_off[f + 1] - ct_.face_off[f];
+    if (n > 16) big.resize(static_cast<std::size_t>(n));
+    double* a = n > 16 ? big.data() : small;
+    for (int j = 0; j < n; ++j) a[j] = angle(ct_.face_off[f] + j);
+    return fold_state_of(a, n, o_.corners);
+  }
+  // Sum over the non-flat corners of f of |θ - 90°| (radians): the face's rectangularity defect.
+  double defect(int f) {
+    double s = 0;
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+      const double a = angle(c);
+      if (classify_corner(a, o_.corners) != CornerKind::Flat) s += std::abs(a - 0.5 * kPi);
+    }
+    return s;
+  }
+  // Forgets the angles of the corners v is part of (v moved).
+  void forget_around(int v) {
+    for (int k = ct_.vf_off[v]; k < ct_.vf_off[v + 1]; ++k) {
+      const int f = ct_.vf[k];
+      for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
+        if (ct_.has(c, v)) known_[c] = 0;
+    }
+  }
+  // Forgets the angles of the corners at v (its normal was dropped).
+  void forget_at(int v) {
+    for (int k = ct_.vf_off[v]; k < ct_.vf_off[v + 1]; ++k) {
+      const int f = ct_.vf[k];
+      for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
+        if (ct_.at[c] == v) known_[c] = 0;
+    }
+  }
+  void restore(VertexHandle v, CageRelaxStats& st) {
+    cage_.point(v) = old_[v.idx()];
+    moved_[v.idx()] = 0;
+    forget_around(v.idx());
     ++st.reverted;
   }
+  void undo_less_rectangular(CageRelaxStats& st);
+  void undo_folds(CageRelaxStats& st);
+  double iterate(const RelaxClasses& rc, CageRelaxStats& st);
+
+  PolyMesh& cage_;
+  const CageRelaxOptions& o_;
+  const int threads_;
+  CageGeometry geo_;
+  const CornerTable ct_;
+  std::vector<double> angle_;
+  std::vector<char> known_;
+  std::vector<VertexHandle> on_faces_;
+  std::vector<Vec3d> old_, next_;
+  std::vector<char> moved_;
+  std::vector<int> before_;
+  std::vector<double> defect_before_, defect_after_;
+};
+
+// Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
+// in sum, so that the relaxation never trades corner quality for uniformity.
+void Relaxer::undo_less_rectangular(CageRelaxStats& st) {
+  parallel_for(threads_, ct_.faces(), [&](int f) { defect_after_[f] = defect(f); });
+  std::vector<VertexHandle> undo;
+  for (auto v : cage_.vertices()) {
+    if (!moved_[v.idx()]) continue;
+    double d = 0;
+    for (auto f : cage_.vf_range(v)) d += defect_after_[f.idx()] - defect_before_[f.idx()];
+    if (d > 1e-12) undo.push_back(v);
+  }
+  for (auto v : undo) restore(v, st);
 }
 
 // Undo moves that fold a face (angles measured with the normals cached at the old positions).
-void undo_folds(PolyMesh& cage, const CageGeometry& geo, const CornerOptions& corners, const std::vector<int>& before,
-                const std::vector<Vec3d>& old, std::vector<char>& moved, CageRelaxStats& st) {
+void Relaxer::undo_folds(CageRelaxStats& st) {
   for (int round = 0; round < 8; ++round) {
     bool any = false;
-    for (auto f : cage.faces()) {
-      const int b = before[f.idx()];
-      const int a = fold_state(geo, f, corners);
+    for (auto f : cage_.faces()) {
+      const int b = before_[f.idx()];
+      const int a = fold(f.idx());
       const bool worse = a < 0 ? b >= 0 : (b >= 0 && a > b);
       if (!worse) continue;
-      for (auto u : cage.fv_range(f)) {
-        if (!moved[u.idx()]) continue;
-        cage.point(u) = old[u.idx()];
-        moved[u.idx()] = 0;
-        ++st.reverted;
+      for (auto u : cage_.fv_range(f)) {
+        if (!moved_[u.idx()]) continue;
+        restore(u, st);
         any = true;
       }
     }
     if (!any) break;
   }
 }
+
+// One Jacobi iteration; returns the largest move.
+double Relaxer::iterate(const RelaxClasses& rc, CageRelaxStats& st) {
+  for (auto v : cage_.vertices()) old_[v.idx()] = cage_.point(v);
+  parallel_for(threads_, static_cast<int>(on_faces_.size()), [&](int i) { geo_.normal(on_faces_[i]); });
+  // Fold state and defect before the move, per face.
+  parallel_for(threads_, ct_.faces(), [&](int f) {
+    before_[f] = fold(f);
+    defect_before_[f] = defect(f);
+  });
+  parallel_for(threads_, static_cast<int>(cage_.n_vertices()), [&](int i) {
+    const VertexHandle v(i);
+    if (!cage_.status(v).deleted()) next_[i] = relaxed_position(cage_, geo_, rc, old_, o_.step, v);
+  });
+  for (auto v : cage_.vertices()) {
+    const std::size_t i = static_cast<std::size_t>(v.idx());
+    moved_[i] = (next_[i] - old_[i]).sqrnorm() > 0;
+    cage_.point(v) = next_[i];
+    if (moved_[i]) forget_around(v.idx());
+  }
+  undo_less_rectangular(st);
+  undo_folds(st);
+  double max_move = 0;
+  for (auto v : cage_.vertices()) {
+    max_move = std::max(max_move, (cage_.point(v) - old_[v.idx()]).norm());
+    if (cage_.point(v) != old_[v.idx()]) {  // see orthogonalize_cage
+      geo_.invalidate_around(v);
+      forget_at(v.idx());
+      for (auto u : cage_.vv_range(v)) forget_at(u.idx());
+    }
+  }
+  return max_move;
+}
+
+CageRelaxStats Relaxer::run(Progress* progress) {
+  CageRelaxStats st;
+  const std::size_t nv = cage_.n_vertices();
+  const double h = median_edge_length(cage_);
+  progress_stage(progress, "relax", o_.iterations);
+  const RelaxClasses rc = classify_vertices(cage_, geo_, o_, st);
+  old_.assign(nv, Vec3d(0, 0, 0));
+  next_.assign(nv, Vec3d(0, 0, 0));
+  moved_.assign(nv, 0);
+  before_.assign(static_cast<std::size_t>(ct_.faces()), 0);
+  defect_before_.assign(static_cast<std::size_t>(ct_.faces()), 0.0);
+  defect_after_.assign(static_cast<std::size_t>(ct_.faces()), 0.0);
+  for (int it = 0; it < o_.iterations; ++it) {
+    check_interrupt();
+    const double max_move = iterate(rc, st);
+    ++st.iterations;
+    if (it == 0) st.first_max_move = max_move;
+    st.last_max_move = max_move;
+    progress_advance(progress);
+    if (max_move <= o_.tolerance_rel_edge * h) break;
+  }
+  return st;
+}
 }  // namespace
 
 CageRelaxStats relax_cage(PolyMesh& cage, const SurfaceIndex& M, const CageRelaxOptions& o, Progress* progress) {
   if (!(o.step > 0.0 && o.step <= 1.0)) throw UsageError("relaxation step must be in (0, 1], got " + std::to_string(o.step));
   if (o.iterations < 0) throw UsageError("relaxation iterations must be >= 0");
-  CageRelaxStats st;
-  CageGeometry geo(cage, &M);
-  const std::size_t nv = cage.n_vertices();
-  const double h = median_edge_length(cage);
-  progress_stage(progress, "relax", o.iterations);
-  const RelaxClasses rc = classify_vertices(cage, geo, o, st);
-
-  std::vector<Vec3d> old(nv), next(nv);
-  std::vector<char> moved(nv, 0);
-  for (int it = 0; it < o.iterations; ++it) {
-    check_interrupt();
-    for (auto v : cage.vertices()) old[v.idx()] = cage.point(v);
-    // Fold state before the move, per face.
-    std::vector<int> before(cage.n_faces());
-    std::vector<double> defect_before(cage.n_faces());
-    for (auto f : cage.faces()) {
-      before[f.idx()] = fold_state(geo, f, o.corners);
-      defect_before[f.idx()] = face_defect(geo, f, o.corners);
-    }
-    double max_move = 0;
-    for (auto v : cage.vertices()) next[v.idx()] = relaxed_position(cage, geo, rc, old, o.step, v);
-    for (auto v : cage.vertices()) {
-      const std::size_t i = static_cast<std::size_t>(v.idx());
-      moved[i] = (next[i] - old[i]).sqrnorm() > 0;
-      cage.point(v) = next[i];
-    }
-    undo_less_rectangular(cage, geo, o.corners, defect_before, old, moved, st);
-    undo_folds(cage, geo, o.corners, before, old, moved, st);
-    for (auto v : cage.vertices()) {
-      max_move = std::max(max_move, (cage.point(v) - old[v.idx()]).norm());
-      if (cage.point(v) != old[v.idx()]) geo.invalidate_around(v);  // see orthogonalize_cage
-    }
-    ++st.iterations;
-    if (it == 0) st.first_max_move = max_move;
-    st.last_max_move = max_move;
-    progress_advance(progress);
-    if (max_move <= o.tolerance_rel_edge * h) break;
-  }
-  return st;
+  if (o.threads < 0) throw UsageError("relaxation threads must be >= 0");
+  return Relaxer(cage, M, o).run(progress);
 }
 
 }  // namespace qc

@@ -39,6 +39,7 @@ struct CageRelaxOptions {
   double tolerance_rel_edge = 1e-4;
   enum class FeatureMode { Slide, Fixed };
   FeatureMode feature_mode = FeatureMode::Slide;
+  int threads = 1;               // worker threads for the per-face and per-vertex loops (0 = hardware)
 };
 
 struct CageRelaxStats {
