@@ -161,6 +161,7 @@ class Planner {
         if (b < n) ok = ok && flat_[b];
       }
     }
+    corner_memo_.assign(static_cast<size_t>(n * n * n), std::numeric_limits<double>::quiet_NaN());
     cost_.assign(static_cast<size_t>(n * n), kInf);
     choice_.assign(static_cast<size_t>(n * n), Choice{});
     for (int i = 0; i + 1 < n; ++i) cost_[cidx(i, i + 1)] = 0;
@@ -287,9 +288,7 @@ class Planner {
     for (int t = 0; t < 4; ++t) {
       const int x = q[t];
       const int w = q[(t + 3) % 4], y = q[(t + 1) % 4];
-      const Vec3d& prev = run[(t + 3) % 4] ? P_[wrap(x - 1)] : P_[w];
-      const Vec3d& next = run[t] ? P_[wrap(x + 1)] : P_[y];
-      const double th = CageGeometry::angle_of(prev, P_[x], next, geo_.normal(V_[x])) / kDeg;
+      const double th = corner_deg(run[(t + 3) % 4] ? wrap(x - 1) : w, x, run[t] ? wrap(x + 1) : y);
       const double dev = th - 90.0;
       if (std::abs(dev) > o_.max_corner_dev_deg) return kInf;
       s += dev * dev;
@@ -304,6 +303,14 @@ class Planner {
     }
     if (std::abs(sum - 360.0) > 30.0 + flat_slack) return kInf;
     return s + kFlatPenalty * flats;
+  }
+
+  /// Inner angle (degrees) at loop vertex x between loop vertices prev and next, computed once per
+  /// plan: the programme meets the same corner in many candidate faces.
+  double corner_deg(int prev, int x, int next) const {
+    double& th = corner_memo_[static_cast<size_t>((prev * n_ + x) * n_ + next)];
+    if (std::isnan(th)) th = CageGeometry::angle_of(P_[prev], P_[x], P_[next], geo_.normal(V_[x])) / kDeg;
+    return th;
   }
 
   /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
@@ -341,6 +348,7 @@ class Planner {
   std::vector<char> flat_, run_;
   std::vector<double> flat_dev_;
   std::vector<double> cost_;
+  mutable std::vector<double> corner_memo_;  // corner_deg by (prev, x, next), NaN = not yet
   std::vector<Choice> choice_;
   std::vector<EdgeHandle> interior_;
   std::map<int, int> removed_;  // vertex index -> interior edges of the region at it
@@ -410,18 +418,88 @@ int count_defects(const PolyMesh& cage, const SurfaceIndex& M) {
   return n;
 }
 
+namespace {
+/// Per face of the cage, its geometric_count g. A face's g depends only on its corners' positions,
+/// normals (M's normal at the vertex, oriented by the vertex's faces), valences and boundary
+/// flags, which a pass changes only at the vertices of the regions it re-quadrangulates (their
+/// faces and edges; vertices never move or disappear): after a pass only the faces at those
+/// vertices are measured again, the others keep theirs through the garbage collection.
+class GeometricCounts {
+ public:
+  /// g of every face of `cage` (garbage-collected) with `geo` (fresh on it).
+  void measure_all(const PolyMesh& cage, const CageGeometry& geo) {
+    g_.assign(cage.n_faces(), 4);
+    for (auto f : cage.faces()) g_[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+  }
+  /// Marks the vertices of a re-quadrangulated region.
+  void touch(const PolyMesh& cage, const std::vector<std::vector<VertexHandle>>& faces) {
+    touched_.resize(cage.n_vertices(), 0);
+    for (const auto& f : faces)
+      for (auto v : f) touched_[static_cast<size_t>(v.idx())] = 1;
+  }
+  /// Garbage-collects `cage`, carrying each kept face's g to its new index.
+  void collect(PolyMesh& cage) {
+    std::vector<FaceHandle> handle(cage.n_faces());
+    std::vector<FaceHandle*> track;
+    track.reserve(handle.size());
+    for (size_t i = 0; i < handle.size(); ++i) {
+      handle[i] = FaceHandle(static_cast<int>(i));
+      track.push_back(&handle[i]);
+    }
+    std::vector<VertexHandle*> no_vertices;
+    std::vector<HalfedgeHandle*> no_halfedges;
+    cage.garbage_collection(no_vertices, no_halfedges, track);
+    std::vector<int> g(cage.n_faces(), 4);
+    for (size_t i = 0; i < handle.size(); ++i)
+      if (handle[i].is_valid() && i < g_.size()) g[static_cast<size_t>(handle[i].idx())] = g_[i];
+    g_ = std::move(g);
+  }
+  /// After collect: g of the faces at touched vertices from `geo` (fresh on the collected cage).
+  void remeasure(const PolyMesh& cage, const CageGeometry& geo) {
+    g_.resize(cage.n_faces(), 4);
+    std::vector<char> done(cage.n_faces(), 0);
+    for (size_t v = 0; v < touched_.size() && v < cage.n_vertices(); ++v) {
+      if (!touched_[v]) continue;
+      for (auto f : cage.vf_range(VertexHandle(static_cast<int>(v)))) {
+        if (done[static_cast<size_t>(f.idx())]) continue;
+        done[static_cast<size_t>(f.idx())] = 1;
+        g_[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+      }
+    }
+    touched_.assign(cage.n_vertices(), 0);
+  }
+  const std::vector<int>& g() const { return g_; }
+  int defects(const PolyMesh& cage) const {
+    int n = 0;
+    for (auto f : cage.faces()) n += g_[static_cast<size_t>(f.idx())] != 4 ? 1 : 0;
+    return n;
+  }
+
+ private:
+  std::vector<int> g_;
+  std::vector<char> touched_;
+};
+}  // namespace
+
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
   if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
     throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4");
   DefectPairingStats st;
   cage.garbage_collection();
   st.faces_before = static_cast<int>(cage.n_faces());
-  st.defects_before = count_defects(cage, M);
+  GeometricCounts counts;
+  bool settled = false;  // the last pass changed nothing: its counts are the cage's
+  if (o.max_passes <= 0) st.defects_before = count_defects(cage, M);
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     CageGeometry geo(cage, &M);
-    std::vector<int> g(cage.n_faces(), 4);
-    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+    if (pass == 0) {
+      counts.measure_all(cage, geo);
+      st.defects_before = counts.defects(cage);  // count_defects on the same cage
+    } else {
+      counts.remeasure(cage, geo);
+    }
+    const std::vector<int>& g = counts.g();
     Planner planner(cage, geo, M, o);
     std::vector<Plan> plans;
     // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
@@ -465,17 +543,21 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
       bool free = true;
       for (auto f : p.region) free = free && !used[static_cast<size_t>(f.idx())];
       if (!free || !planner.still_valid(p)) continue;
+      counts.touch(cage, p.faces);  // the region's vertices, also when apply restores its faces
       if (!apply(cage, p)) continue;
       for (auto f : p.region) used[static_cast<size_t>(f.idx())] = 1;
       ++applied;
     }
     st.passes = pass + 1;
     st.regions += applied;
-    cage.garbage_collection();
-    if (applied == 0) break;
+    counts.collect(cage);
+    if (applied == 0) {
+      settled = true;
+      break;
+    }
   }
   st.faces_after = static_cast<int>(cage.n_faces());
-  st.defects_after = count_defects(cage, M);
+  st.defects_after = settled ? counts.defects(cage) : count_defects(cage, M);
   return st;
 }
 
