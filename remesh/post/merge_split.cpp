@@ -65,10 +65,40 @@ FaceQuality face_quality(const CageGeometry& geo, FaceHandle f, const CornerOpti
 // quality of the two faces before the merge."
 
 namespace {
+/// Corner angles by halfedge while the positions and the normals stay fixed (the merges only
+/// remove edges, and `geo` keeps each normal once computed): an angle is a function of the
+/// corner's three vertices, kept with them and computed again only when they changed (the
+/// corner's face was merged). Each value is the one geo.corner_angle returns, computed at the
+/// same first request.
+class CornerAngleCache {
+ public:
+  explicit CornerAngleCache(const CageGeometry& geo) : geo_(geo) {}
+  double operator()(HalfedgeHandle h) {
+    const PolyMesh& m = geo_.cage();
+    const std::size_t i = static_cast<std::size_t>(h.idx());
+    if (i >= e_.size()) e_.resize(std::max(i + 1, m.n_halfedges()));
+    Entry& x = e_[i];
+    const int prev = m.from_vertex_handle(h).idx(), at = m.to_vertex_handle(h).idx();
+    const int next = m.to_vertex_handle(m.next_halfedge_handle(h)).idx();
+    if (x.prev != prev || x.at != at || x.next != next) {
+      x = {prev, at, next, geo_.corner_angle(h)};
+    }
+    return x.angle;
+  }
+
+ private:
+  struct Entry {
+    int prev = -1, at = -1, next = -1;
+    double angle = 0;
+  };
+  const CageGeometry& geo_;
+  std::vector<Entry> e_;
+};
+
 /// The paper's rule (§3.4.1), in passes: every candidate edge scored by the penalty decrease of
 /// its merge, the independent best ones removed.
-void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, const MergeOptions& o,
-                      double max_distance, MergeStats& st) {
+void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, CornerAngleCache& angle, const SurfaceIndex& M,
+                      const MergeOptions& o, double max_distance, MergeStats& st) {
   std::vector<int> mark;
   for (int pass = 0; pass < 64; ++pass) {
     check_interrupt();
@@ -93,16 +123,16 @@ void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
       for (auto v : cage.fv_range(f1)) common += mark[v.idx()] == e.idx() + 1 ? 1 : 0;
       if (common != 2) continue;
       std::vector<double> a0, a1, am;
-      for (auto h : cage.fh_range(f0)) a0.push_back(geo.corner_angle(h));
-      for (auto h : cage.fh_range(f1)) a1.push_back(geo.corner_angle(h));
+      for (auto h : cage.fh_range(f0)) a0.push_back(angle(h));
+      for (auto h : cage.fh_range(f1)) a1.push_back(angle(h));
       const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
       // Corners of the merged face: all but the endpoints' from each face, plus the two sums.
       for (auto h : cage.fh_range(f0))
-        if (h != h0 && h != p0) am.push_back(geo.corner_angle(h));
+        if (h != h0 && h != p0) am.push_back(angle(h));
       for (auto h : cage.fh_range(f1))
-        if (h != h1 && h != p1) am.push_back(geo.corner_angle(h));
-      am.push_back(geo.corner_angle(h0) + geo.corner_angle(p1));  // at v1
-      am.push_back(geo.corner_angle(p0) + geo.corner_angle(h1));  // at v0
+        if (h != h1 && h != p1) am.push_back(angle(h));
+      am.push_back(angle(h0) + angle(p1));  // at v1
+      am.push_back(angle(p0) + angle(h1));  // at v0
       // An endpoint of valence 3 keeps only two edges: allowed only when its merged corner is flat
       // (it is then dissolved), never as a bent valence-2 vertex.
       if (!cage.is_boundary(v1) && cage.valence(v1) == 3 &&
@@ -160,7 +190,7 @@ void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
 }
 
 /// The second stage: triangle pairs that form a convex quad. Returns the merges.
-int merge_triangle_pairs(PolyMesh& cage, const CageGeometry& geo, const MergeOptions& o) {
+int merge_triangle_pairs(PolyMesh& cage, const CageGeometry& geo, CornerAngleCache& angle, const MergeOptions& o) {
   int pair_merges = 0;
   // Beyond the paper's rule (§5: "heuristic rules that try to split or merge them"): two
   // triangles that form a convex quad (every corner below max_pair_corner_deg, none flat or
@@ -191,8 +221,8 @@ int merge_triangle_pairs(PolyMesh& cage, const CageGeometry& geo, const MergeOpt
         if (OpenMesh::dot(n0.normalized(), n1.normalized()) < std::cos(o.max_pair_fold_deg * kDeg)) continue;
       }
       const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
-      const double am[4] = {geo.corner_angle(h0) + geo.corner_angle(p1), geo.corner_angle(cage.next_halfedge_handle(h0)),
-                            geo.corner_angle(p0) + geo.corner_angle(h1), geo.corner_angle(cage.next_halfedge_handle(h1))};
+      const double am[4] = {angle(h0) + angle(p1), angle(cage.next_halfedge_handle(h0)),
+                            angle(p0) + angle(h1), angle(cage.next_halfedge_handle(h1))};
       bool ok = true;
       double dev = 0;
       for (double x : am) {
@@ -231,8 +261,9 @@ MergeStats merge_faces(PolyMesh& cage, const SurfaceIndex& M, const MergeOptions
       o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
           ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
           : 0.0;
-  merge_by_quality(cage, geo, M, o, max_distance, st);
-  if (o.merge_triangle_pairs) st.pair_merges = merge_triangle_pairs(cage, geo, o);
+  CornerAngleCache angle(geo);
+  merge_by_quality(cage, geo, angle, M, o, max_distance, st);
+  if (o.merge_triangle_pairs) st.pair_merges = merge_triangle_pairs(cage, geo, angle, o);
   if (o.dissolve_valence2) st.dissolved = dissolve_valence2_vertices(cage, geo, o.corners);
   cage.garbage_collection();
   return st;
