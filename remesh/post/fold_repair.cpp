@@ -3,6 +3,7 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/parallel.h"
 #include "remesh/post/cage_geometry.h"
 
 #include <algorithm>
@@ -40,11 +41,25 @@ std::vector<VertexHandle> merged_cycle(const PolyMesh& m, HalfedgeHandle h) {
   return cyc;
 }
 
+/// The flipped faces of the cage in face order, tested in parallel (each test reads the cage and M).
+std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, int threads) {
+  std::vector<char> flag(cage.n_faces(), 0);
+  parallel_for(threads, static_cast<int>(cage.n_faces()), [&](int i) {
+    const FaceHandle f(i);
+    flag[static_cast<std::size_t>(i)] = !cage.status(f).deleted() && is_flipped(geo, M, f) ? 1 : 0;
+  });
+  std::vector<FaceHandle> out;
+  for (auto f : cage.faces())
+    if (flag[static_cast<std::size_t>(f.idx())]) out.push_back(f);
+  return out;
+}
+
 }  // namespace
 
 FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& o) {
-  if (o.max_merged_vertices < 3 || o.max_passes < 0)
-    throw UsageError("repair_folds: max_merged_vertices must be >= 3 and max_passes >= 0");
+  if (o.max_merged_vertices < 3 || o.max_passes < 0 || o.threads < 0)
+    throw UsageError("repair_folds: max_merged_vertices must be >= 3, max_passes and threads >= 0");
+  const int threads = resolve_threads(o.threads);
   FoldRepairStats st;
   if (M.num_triangles() == 0) return st;
   const CageGeometry geo(cage, &M);  // feature tests and surface_face (no vertex normals are used)
@@ -54,11 +69,13 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
     return !cage.is_boundary(v) && !(has_fvert && cage.property(fvert, v) != 0);
   };
   bool removed = false;
+  // The flipped faces of the last scan, when nothing changed since (the count is the same after
+  // a garbage collection: the test does not depend on handles), else -1.
+  int unchanged_count = -1;
   for (int pass = 0; pass < o.max_passes; ++pass) {
-    std::vector<FaceHandle> flipped;
-    for (auto f : cage.faces())
-      if (!cage.status(f).deleted() && is_flipped(geo, M, f)) flipped.push_back(f);
+    const std::vector<FaceHandle> flipped = flipped_faces(cage, geo, M, threads);
     if (pass == 0) st.flipped_before = static_cast<int>(flipped.size());
+    unchanged_count = static_cast<int>(flipped.size());
     bool changed = false;
     for (FaceHandle f : flipped) {
       if (cage.status(f).deleted() || !is_flipped(geo, M, f)) continue;
@@ -130,9 +147,10 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
       }
     }
     if (!changed) break;
+    unchanged_count = -1;
   }
   if (removed) cage.garbage_collection();
-  for (auto f : cage.faces()) st.flipped_after += is_flipped(geo, M, f) ? 1 : 0;
+  st.flipped_after = unchanged_count >= 0 ? unchanged_count : static_cast<int>(flipped_faces(cage, geo, M, threads).size());
   return st;
 }
 

@@ -31,6 +31,7 @@ namespace qc {
 struct FoldRepairOptions {
   int max_merged_vertices = 6;  // a merge may create a face of at most this many vertices
   int max_passes = 3;           // repeat the sweep over the flipped faces at most this often
+  int threads = 1;              // worker threads for the flipped-face tests (0 = hardware); same result for any count
 };
 
 struct FoldRepairStats {

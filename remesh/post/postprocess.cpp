@@ -52,7 +52,9 @@ SliverStats run_slivers(PolyMesh& cage, const PostprocessOptions& options, doubl
 // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
 FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                           double* seconds) {
-  return timed(seconds, [&] { return repair_folds(cage, M, options.fold_options); });
+  FoldRepairOptions fo = options.fold_options;
+  fo.threads = options.threads;
+  return timed(seconds, [&] { return repair_folds(cage, M, fo); });
 }
 }  // namespace
 
