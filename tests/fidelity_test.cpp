@@ -255,3 +255,40 @@ TEST(Fidelity, APartOfTheSurfaceTheCageCutsOffChargesTheFaceNearest) {
   for (auto v : b.mesh.vertices()) nearest = std::min(nearest, (b.mesh.point(v) - Vec3d(0.7, 0.7, 0.3)).norm());
   EXPECT_LT(nearest, 1e-12);
 }
+
+TEST(Fidelity, SameResultForAnyThreadCount) {
+  // The per-face errors, the reference-side queries and the fan rotation run in parallel
+  // (fidelity.cpp): one and two threads must give the same cage. 16 × 48 quads (each spanning
+  // 22.5° of the circle, 0.019 from M at its centre) over a fine cylinder: with the limit at 0.4%
+  // of the diagonal (0.011) every face is too far; at 1.2% (0.034) every one is within a quarter
+  // of the limit, so no face is split.
+  const qc::TriMesh M = cylinder_tris(256, 48);
+  const qc::SurfaceIndex index(M);
+  for (const double limit : {0.004, 0.012}) {
+    PolyMesh one = cylinder_quads(16, 48), two = cylinder_quads(16, 48);
+    qc::FidelityOptions o;
+    o.max_distance_rel_diag = limit;
+    o.max_added_fraction = 0.25;
+    o.threads = 1;
+    const qc::FidelityStats s1 = qc::refine_far_faces(one, index, o);
+    o.threads = 2;
+    const qc::FidelityStats s2 = qc::refine_far_faces(two, index, o);
+    EXPECT_EQ(s1.faces_over_before, limit < 0.01 ? 768 : 0) << limit;
+    EXPECT_EQ(s1.faces_over_before, s2.faces_over_before) << limit;
+    EXPECT_EQ(s1.faces_over_after, s2.faces_over_after) << limit;
+    EXPECT_EQ(s1.sequences, s2.sequences) << limit;
+    EXPECT_EQ(s1.fans_rotated, s2.fans_rotated) << limit;
+    EXPECT_EQ(s1.sequences > 0, limit < 0.01) << limit;
+    ASSERT_EQ(one.n_faces(), two.n_faces()) << limit;
+    ASSERT_EQ(one.n_vertices(), two.n_vertices()) << limit;
+    int differ = 0;
+    for (auto v : one.vertices()) differ += one.point(v) != two.point(v);
+    for (auto f : one.faces())
+      differ += one.from_vertex_handle(one.halfedge_handle(f)) != two.from_vertex_handle(two.halfedge_handle(f));
+    EXPECT_EQ(differ, 0) << limit;
+  }
+  qc::FidelityOptions bad;
+  bad.threads = -1;
+  PolyMesh cage = cylinder_quads(8, 8);
+  EXPECT_THROW(qc::refine_far_faces(cage, index, bad), qc::UsageError);
+}

@@ -95,6 +95,9 @@ TEST(FoldRepair, ACageWithoutFoldsIsLeftAloneAndBadOptionsThrow) {
   bad = {};
   bad.max_passes = -1;
   EXPECT_THROW(qc::repair_folds(b.mesh, M, bad), qc::UsageError);
+  bad = {};
+  bad.threads = -1;
+  EXPECT_THROW(qc::repair_folds(b.mesh, M, bad), qc::UsageError);
 }
 
 TEST(FoldRepair, FlippedAgainstMatchesTheWindingOnAPlane) {

@@ -372,6 +372,33 @@ TEST(Orthogonalize, SameResultForAnyThreadCount) {
   }
 }
 
+TEST(Relaxation, SameResultForAnyThreadCount) {
+  // The per-face states and the Jacobi steps run in parallel (relaxation.cpp): one and two
+  // threads must give the same positions bit for bit, on a cage large enough (> 256 vertices and
+  // faces) for parallel_for to split the loops, curved (normals and back-projection onto M).
+  const qc::TriMesh cyl = cylinder(1.0, 2.0, 256, 64);
+  const qc::SurfaceIndex index(cyl);
+  const PolyMesh start = jittered_cylinder_cage(index, 1.0, 2.0, 96, 48, 0.3, 99);
+  PolyMesh one = start, two = start;
+  qc::CageRelaxOptions o;
+  o.threads = 1;
+  const qc::CageRelaxStats s1 = qc::relax_cage(one, index, o);
+  o.threads = 2;
+  const qc::CageRelaxStats s2 = qc::relax_cage(two, index, o);
+  EXPECT_GT(start.n_faces(), 4u * 256u);
+  EXPECT_EQ(s1.iterations, s2.iterations);
+  EXPECT_EQ(s1.reverted, s2.reverted);
+  EXPECT_EQ(s1.last_max_move, s2.last_max_move);
+  int differ = 0, moved = 0;
+  for (auto v : one.vertices()) {
+    differ += one.point(v) != two.point(v);
+    moved += one.point(v) != start.point(v);
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(moved, static_cast<int>(start.n_vertices()) / 2);
+  EXPECT_LT(mean_angle_deviation(one), 0.5 * mean_angle_deviation(start));
+}
+
 TEST(Relaxation, RejectsBadOptions) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
@@ -381,6 +408,9 @@ TEST(Relaxation, RejectsBadOptions) {
   EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
   o.step = 0.5;
   o.iterations = -1;
+  EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
+  o.iterations = 10;
+  o.threads = -1;
   EXPECT_THROW(qc::relax_cage(cage, index, o), qc::UsageError);
 }
 
