@@ -789,14 +789,14 @@ class Relaxer {
   std::vector<VertexHandle> on_faces_;
   std::vector<Vec3d> old_, next_;
   std::vector<char> moved_;
-  std::vector<int> before_;
+  std::vector<int> before_, touched_;
   std::vector<double> defect_before_, defect_after_;
 };
 
 // Quality guard (ours): undo the move of a vertex whose incident faces become less rectangular
 // in sum, so that the relaxation never trades corner quality for uniformity.
 void Relaxer::undo_less_rectangular(CageRelaxStats& st) {
-  parallel_for(threads_, ct_.faces(), [&](int f) { defect_after_[f] = defect(f); });
+  parallel_for(threads_, static_cast<int>(touched_.size()), [&](int i) { defect_after_[touched_[i]] = defect(touched_[i]); });
   std::vector<VertexHandle> undo;
   for (auto v : cage_.vertices()) {
     if (!moved_[v.idx()]) continue;
@@ -811,9 +811,10 @@ void Relaxer::undo_less_rectangular(CageRelaxStats& st) {
 void Relaxer::undo_folds(CageRelaxStats& st) {
   for (int round = 0; round < 8; ++round) {
     bool any = false;
-    for (auto f : cage_.faces()) {
-      const int b = before_[f.idx()];
-      const int a = fold(f.idx());
+    for (const int fi : touched_) {
+      const FaceHandle f(fi);
+      const int b = before_[fi];
+      const int a = fold(fi);
       const bool worse = a < 0 ? b >= 0 : (b >= 0 && a > b);
       if (!worse) continue;
       for (auto u : cage_.fv_range(f)) {
@@ -830,11 +831,6 @@ void Relaxer::undo_folds(CageRelaxStats& st) {
 double Relaxer::iterate(const RelaxClasses& rc, CageRelaxStats& st) {
   for (auto v : cage_.vertices()) old_[v.idx()] = cage_.point(v);
   parallel_for(threads_, static_cast<int>(on_faces_.size()), [&](int i) { geo_.normal(on_faces_[i]); });
-  // Fold state and defect before the move, per face.
-  parallel_for(threads_, ct_.faces(), [&](int f) {
-    before_[f] = fold(f);
-    defect_before_[f] = defect(f);
-  });
   parallel_for(threads_, static_cast<int>(cage_.n_vertices()), [&](int i) {
     const VertexHandle v(i);
     if (!cage_.status(v).deleted()) next_[i] = relaxed_position(cage_, geo_, rc, old_, o_.step, v);
@@ -842,6 +838,23 @@ double Relaxer::iterate(const RelaxClasses& rc, CageRelaxStats& st) {
   for (auto v : cage_.vertices()) {
     const std::size_t i = static_cast<std::size_t>(v.idx());
     moved_[i] = (next_[i] - old_[i]).sqrnorm() > 0;
+  }
+  // The faces with a moving vertex, in face order: the others keep their positions, hence their
+  // fold state and defect, and no guard reads them.
+  touched_.clear();
+  for (auto f : cage_.faces()) {
+    bool any = false;
+    for (int c = ct_.face_off[f.idx()]; c < ct_.face_off[f.idx() + 1] && !any; ++c) any = moved_[ct_.at[c]] != 0;
+    if (any) touched_.push_back(f.idx());
+  }
+  // Fold state and defect before the move.
+  parallel_for(threads_, static_cast<int>(touched_.size()), [&](int i) {
+    const int f = touched_[i];
+    before_[f] = fold(f);
+    defect_before_[f] = defect(f);
+  });
+  for (auto v : cage_.vertices()) {
+    const std::size_t i = static_cast<std::size_t>(v.idx());
     cage_.point(v) = next_[i];
     if (moved_[i]) forget_around(v.idx());
   }
