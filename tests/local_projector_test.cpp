@@ -47,8 +47,39 @@ TEST(LocalProjector, WalkMatchesBvhClosestPoint) {
     ASSERT_EQ(local[i].location.face, g.location.face) << i;
     EXPECT_EQ(local[i].location.bary, g.location.bary) << i;
     EXPECT_EQ(local[i].distance, g.distance) << i;
+    EXPECT_EQ(local[i].point, g.point) << i;
   }
   EXPECT_GT(walked, static_cast<int>(0.99 * pts.size()));
+}
+
+TEST(LocalProjector, AZeroAreaTriangleIsMeasuredAsItsEdges) {
+  // A sliver (a, b, m) with m the midpoint of ab between two fans: the walk takes the BVH's
+  // degenerate-triangle rule (closest point on its edges) and agrees with it bit for bit.
+  TriMesh m;
+  const auto a = m.add_vertex(Vec3d(0, 0, 0)), b = m.add_vertex(Vec3d(2, 0, 0)), mid = m.add_vertex(Vec3d(1, 0, 0));
+  const auto c = m.add_vertex(Vec3d(1, 1, 0)), d = m.add_vertex(Vec3d(1, -1, 0));
+  m.add_face(a, mid, c);
+  m.add_face(mid, b, c);
+  const FaceHandle sliver = m.add_face(a, b, mid);
+  m.add_face(b, a, d);
+  ASSERT_EQ(m.n_faces(), 4u);
+  const SurfaceIndex index(m);
+  const LocalProjector walk(index);
+  const std::vector<Vec3d> pts = {Vec3d(1.0, 0.0, 0.1), Vec3d(0.5, 1e-3, 0.05), Vec3d(1.5, -1e-3, -0.2),
+                                  Vec3d(0.2, 0.3, 0.01), Vec3d(1.8, -0.4, 0.3), Vec3d(-0.3, 0.0, 0.0)};
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (auto start : m.faces()) {
+      ClosestPoint local;
+      ASSERT_TRUE(walk.closest(pts[i], start, &local)) << i;
+      const ClosestPoint g = index.closest(pts[i]);
+      EXPECT_EQ(local.distance, g.distance) << i << " from " << start.idx();
+      EXPECT_EQ(local.point, g.point) << i << " from " << start.idx();
+    }
+  // From the sliver itself: the closest point on its edges, as closest_point_on_triangle gives it.
+  ClosestPoint on;
+  ASSERT_TRUE(walk.closest(Vec3d(0.7, 0.0, 0.4), sliver, &on));
+  EXPECT_NEAR(on.distance, 0.4, 1e-15);
+  EXPECT_EQ(on.point[2], 0.0);
 }
 
 TEST(LocalProjector, ClosestLocalFallsBackToTheBvhAndIsSharedByCopies) {
