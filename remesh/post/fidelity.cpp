@@ -164,8 +164,20 @@ class FarFaceRefiner {
     }
     std::vector<ClosestPoint> found(points.size());
     const double near = kSmallBound * limit_;
-    parallel_for(threads_, static_cast<int>(points.size()), [&](int i) {
-      if (!fans.within(points[static_cast<std::size_t>(i)], near)) found[static_cast<std::size_t>(i)] = fans.closest(points[static_cast<std::size_t>(i)]);
+    // Queried in M's spatial order (SurfaceIndex::spatial_key of the point's face, a vertex's
+    // first face): neighbouring queries then meet the same leaves of the fans' tree, which the
+    // within test's leaf cache keeps. Each answer is independent of the order.
+    std::vector<std::pair<int, int>> order;  // (key, point)
+    order.reserve(points.size());
+    for (auto v : m.vertices()) {
+      const auto f = m.cvf_begin(v);
+      order.emplace_back(f.is_valid() ? M_.spatial_key(*f) : -1, static_cast<int>(order.size()));
+    }
+    for (auto f : m.faces()) order.emplace_back(M_.spatial_key(f), static_cast<int>(order.size()));
+    std::sort(order.begin(), order.end());
+    parallel_for(threads_, static_cast<int>(order.size()), [&](int i) {
+      const std::size_t k = static_cast<std::size_t>(order[static_cast<std::size_t>(i)].second);
+      if (!fans.within(points[k], near)) found[k] = fans.closest(points[k]);
     });
     for (std::size_t i = 0; i < points.size(); ++i) {
       const ClosestPoint& cp = found[i];
