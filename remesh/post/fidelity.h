@@ -29,7 +29,7 @@ struct FidelityStats {
   int faces_charged_from_reference = 0;  // faces closest to a point of M beyond the limit (first pass)
 };
 
-/// While a face is farther from M than max_distance_rel_diag × M's diagonal (sampled as face_surface_error does: centroid,
+/// While a face is farther from M than max_distance_rel_diag × M's diagonal (sampled by fan_error in fidelity.cpp: centroid,
 /// edge midpoints, fan centroids, and a barycentric grid on faces above half the limit), splits the
 /// farthest one, faces flipped against M (flipped_against) first whatever their distance (§3.4.2
 /// rules for the new T-vertices):
