@@ -100,6 +100,7 @@ class CornerAngleCache {
 void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, CornerAngleCache& angle, const SurfaceIndex& M,
                       const MergeOptions& o, double max_distance, MergeStats& st) {
   std::vector<int> mark;
+  std::vector<double> a0, a1, am;  // corner angles of the two faces and of the merged one
   for (int pass = 0; pass < 64; ++pass) {
     check_interrupt();
     struct Cand {
@@ -122,7 +123,9 @@ void merge_by_quality(PolyMesh& cage, const CageGeometry& geo, CornerAngleCache&
       int common = 0;
       for (auto v : cage.fv_range(f1)) common += mark[v.idx()] == e.idx() + 1 ? 1 : 0;
       if (common != 2) continue;
-      std::vector<double> a0, a1, am;
+      a0.clear();
+      a1.clear();
+      am.clear();
       for (auto h : cage.fh_range(f0)) a0.push_back(angle(h));
       for (auto h : cage.fh_range(f1)) a1.push_back(angle(h));
       const HalfedgeHandle p0 = cage.prev_halfedge_handle(h0), p1 = cage.prev_halfedge_handle(h1);
