@@ -52,6 +52,7 @@ struct Plan {
 /// False unless it is one simple loop through every vertex of the region (a disk, no interior
 /// vertex).
 bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<HalfedgeHandle>& loop) {
+  static thread_local std::vector<VertexHandle> verts, lv;  // scratch, cleared before use
   loop.clear();
   auto inside = [&](HalfedgeHandle n) {  // n's edge is interior to the region
     const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(n));
@@ -59,7 +60,7 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
   };
   int boundary = 0;
   HalfedgeHandle start;
-  std::vector<VertexHandle> verts;
+  verts.clear();
   for (auto f : region)
     for (auto h : m.fh_range(f)) {
       verts.push_back(m.to_vertex_handle(h));
@@ -71,7 +72,7 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
   if (!start.is_valid()) return false;
   if (!merged_face_loop(m, start, inside, boundary, loop)) return false;
   if (static_cast<int>(loop.size()) != boundary) return false;
-  std::vector<VertexHandle> lv;
+  lv.clear();
   for (auto x : loop) lv.push_back(m.from_vertex_handle(x));
   std::sort(lv.begin(), lv.end());
   if (std::adjacent_find(lv.begin(), lv.end()) != lv.end()) return false;
@@ -81,20 +82,26 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
 }
 
 /// Edges with both faces in the region.
-std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region) {
-  std::vector<EdgeHandle> out;
+void interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<EdgeHandle>& out) {
+  out.clear();
   for (auto f : region)
     for (auto h : m.fh_range(f)) {
       const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(h));
       if (o.is_valid() && contains(region, o) && f.idx() < o.idx()) out.push_back(m.edge_handle(h));
     }
-  return out;
 }
 
 /// Would an edge a-b duplicate an edge that stays (one not among the region's interior edges)?
 bool duplicates_kept_edge(const PolyMesh& m, VertexHandle a, VertexHandle b, const std::vector<EdgeHandle>& interior) {
   const HalfedgeHandle h = m.find_halfedge(a, b);
   return h.is_valid() && std::find(interior.begin(), interior.end(), m.edge_handle(h)) == interior.end();
+}
+
+/// The same, as a new vector.
+std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region) {
+  std::vector<EdgeHandle> out;
+  interior_edges(m, region, out);
+  return out;
 }
 
 /// Vertex index -> number of the given edges incident to it.
@@ -119,17 +126,18 @@ class Planner {
   /// The best re-quadrangulation of the region, or cost = inf.
   Plan plan(const std::vector<FaceHandle>& region) {
     Plan best;
-    best.region = region;
-    std::vector<HalfedgeHandle> loop;
+    std::vector<HalfedgeHandle>& loop = loop_;
     if (!union_loop(m_, region, loop)) return best;
-    interior_ = interior_edges(m_, region);
+    interior_edges(m_, region, interior_);
     for (auto e : interior_)
       if (geo_.is_feature(e)) return best;
     const int n = static_cast<int>(loop.size());
     if (n < 4 || n > o_.max_loop_vertices) return best;
-    removed_ = edge_degree(m_, interior_);
-    std::vector<VertexHandle> vs(n);
-    std::vector<double> ang(n);
+    count_removed();
+    std::vector<VertexHandle>& vs = vs_;
+    std::vector<double>& ang = ang_;
+    vs.resize(n);
+    ang.resize(n);
     for (int t = 0; t < n; ++t) vs[t] = m_.from_vertex_handle(loop[t]);
     for (int t = 0; t < n; ++t)
       ang[t] = CageGeometry::angle_of(m_.point(vs[(t + n - 1) % n]), m_.point(vs[t]), m_.point(vs[(t + 1) % n]),
@@ -188,6 +196,7 @@ class Planner {
     if (top == kInf) return best;
     collect(0, top_j, top_choice, Closing::Run, best);
     best.cost = top / (4.0 * static_cast<double>(best.faces.size()));
+    best.region = region;
     return best;
   }
 
@@ -224,8 +233,10 @@ class Planner {
   /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
   /// there: interior, valence 3 once the region's interior edges are gone, and flat.
   bool is_flat(VertexHandle v, double angle) const {
-    const auto it = removed_.find(v.idx());
-    const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
+    int removed = 0;
+    for (const auto& [vi, d] : removed_)
+      if (vi == v.idx()) removed = d;
+    const int keep = static_cast<int>(m_.valence(v)) - removed;
     return is_t_vertex_corner(m_, v, keep, angle);
   }
 
@@ -351,7 +362,26 @@ class Planner {
   mutable std::vector<double> corner_memo_;  // corner_deg by (prev, x, next), NaN = not yet
   std::vector<Choice> choice_;
   std::vector<EdgeHandle> interior_;
-  std::map<int, int> removed_;  // vertex index -> interior edges of the region at it
+  // (vertex index, interior edges of the region at it), one entry per vertex (count_removed).
+  std::vector<std::pair<int, int>> removed_;
+  // Scratch of plan(), kept across calls.
+  std::vector<HalfedgeHandle> loop_;
+  std::vector<VertexHandle> vs_;
+  std::vector<double> ang_;
+
+  void count_removed() {
+    removed_.clear();
+    for (auto e : interior_)
+      for (const VertexHandle v : {m_.from_vertex_handle(m_.halfedge_handle(e, 0)), m_.to_vertex_handle(m_.halfedge_handle(e, 0))}) {
+        bool found = false;
+        for (auto& [vi, d] : removed_)
+          if (vi == v.idx()) {
+            ++d;
+            found = true;
+          }
+        if (!found) removed_.emplace_back(v.idx(), 1);
+      }
+  }
 
 };
 
