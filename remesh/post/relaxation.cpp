@@ -38,9 +38,10 @@ int fold_state_of(const double* a, int n, const CornerOptions& o) {
 /// The corners of a cage whose connectivity stays fixed for a phase, laid out flat: corners of
 /// face f (fh_range order; corner = halfedge into its vertex) are [face_off[f], face_off[f + 1])
 /// with their halfedge, vertex, previous and next vertex indices; the faces of vertex v
-/// (vf_range order) are vf[vf_off[v] ...]. Deleted faces have no corners.
+/// (vf_range order) are vf[vf_off[v] ...]; the corners at vertex v are at_c[at_off[v] ...] (in
+/// corner order). Deleted faces have no corners.
 struct CornerTable {
-  std::vector<int> face_off, he, at, prev, next, vf_off, vf;
+  std::vector<int> face_off, he, at, prev, next, vf_off, vf, at_off, at_c;
 
   explicit CornerTable(const PolyMesh& m) {
     const std::size_t nf = m.n_faces(), nv = m.n_vertices();
@@ -65,6 +66,12 @@ struct CornerTable {
         ++vf_off[v + 1];
       }
     }
+    at_off.assign(nv + 1, 0);
+    for (const int a : at) ++at_off[static_cast<std::size_t>(a) + 1];
+    for (std::size_t v = 0; v < nv; ++v) at_off[v + 1] += at_off[v];
+    at_c.assign(at.size(), 0);
+    std::vector<int> fill(at_off.begin(), at_off.end() - 1);
+    for (std::size_t c = 0; c < at.size(); ++c) at_c[static_cast<std::size_t>(fill[static_cast<std::size_t>(at[c])]++)] = static_cast<int>(c);
   }
   int corners() const { return static_cast<int>(he.size()); }
   int faces() const { return static_cast<int>(face_off.size()) - 1; }
@@ -75,13 +82,6 @@ struct CornerTable {
                                   m.point(VertexHandle(next[c])), geo.normal(VertexHandle(at[c])));
   }
 };
-
-/// Faces with exactly four geometric (non-flat) corners: the faces whose corners count.
-bool counted_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
-  int n = 0;
-  for (auto h : geo.cage().fh_range(f)) n += classify_corner(geo.corner_angle(h), o) != CornerKind::Flat;
-  return n == 4;
-}
 
 /// Per-thread scratch of one vertex update of orthogonalize_cage (thread_local: each worker of
 /// parallel_for keeps its own, so the buffers are not reallocated per vertex). The update resets
@@ -275,9 +275,13 @@ void Orthogonalizer::classify_faces() {
   counted_.assign(cage_.n_faces(), 0);
   flat_.assign(cage_.n_halfedges(), 0);
   for (auto f : cage_.faces()) {
-    counted_[f.idx()] = counted_face(geo_, f, o_.corners);
-    for (auto hh : cage_.fh_range(f))
-      flat_[hh.idx()] = classify_corner(geo_.corner_angle(hh), o_.corners) == CornerKind::Flat;
+    int geometric = 0;  // non-flat corners: a face counts with exactly four
+    for (int c = ct_.face_off[f.idx()]; c < ct_.face_off[f.idx() + 1]; ++c) {
+      const bool flat = classify_corner(angle(c), o_.corners) == CornerKind::Flat;
+      flat_[ct_.he[c]] = flat;
+      geometric += flat ? 0 : 1;
+    }
+    counted_[f.idx()] = geometric == 4;
   }
   counted_corners_.assign(cage_.n_vertices(), 0);
   for (std::size_t v = 0; v + 1 < ct_.vf_off.size(); ++v)
@@ -583,11 +587,7 @@ void Orthogonalizer::sweep() {
 void Orthogonalizer::next_active_set() {
   std::fill(active_.begin(), active_.end(), 0);
   auto forget_corners_at = [&](VertexHandle u) {
-    for (int k = ct_.vf_off[u.idx()]; k < ct_.vf_off[u.idx() + 1]; ++k) {
-      const int f = ct_.vf[k];
-      for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
-        if (ct_.at[c] == u.idx()) angle_known_[c] = 0;
-    }
+    for (int k = ct_.at_off[u.idx()]; k < ct_.at_off[u.idx() + 1]; ++k) angle_known_[ct_.at_c[k]] = 0;
   };
   for (auto v : cage_.vertices())
     if (moved_[v.idx()]) {
@@ -763,11 +763,7 @@ class Relaxer {
   }
   // Forgets the angles of the corners at v (its normal was dropped).
   void forget_at(int v) {
-    for (int k = ct_.vf_off[v]; k < ct_.vf_off[v + 1]; ++k) {
-      const int f = ct_.vf[k];
-      for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c)
-        if (ct_.at[c] == v) known_[c] = 0;
-    }
+    for (int k = ct_.at_off[v]; k < ct_.at_off[v + 1]; ++k) known_[ct_.at_c[k]] = 0;
   }
   void restore(VertexHandle v, CageRelaxStats& st) {
     cage_.point(v) = old_[v.idx()];
