@@ -275,7 +275,10 @@ class FarFaceRefiner {
     const std::vector<Vec3d> p = face_polygon(cage_, f);
     const std::size_t k = p.size();
     const FaceHandle start = geo_.surface_face(f);
-    double best = fan_error(p, M_, 0.0, start);
+    // The start as written: a face whose own error exceeds half the limit was measured with the
+    // grid already (update_errors), and that maximum is this one.
+    const double own = own_error_[static_cast<std::size_t>(f.idx())];
+    double best = own > 0.5 * limit_ ? own : fan_error(p, M_, 0.0, start);
     std::size_t best_r = 0;
     for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
       std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
