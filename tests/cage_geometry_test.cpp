@@ -75,3 +75,39 @@ TEST(CageGeometry, StartsWalksFromTheCagesSurfaceLocations) {
     ASSERT_TRUE(b.surface_face(f).is_valid());
   }
 }
+
+// A normal computed again for an unmoved vertex (after invalidate) keeps the closest point it was
+// found from: it equals the first bit for bit, and a moved vertex's normal equals the one a fresh
+// CageGeometry computes at the new position, also after a projection of the vertex elsewhere.
+TEST(CageGeometry, NormalsAfterInvalidationMatchAFreshComputation) {
+  qc::ShapeOptions so;
+  so.samples = 900;
+  so.seed = 7;
+  const qc::AnalyticShape s = qc::make_torus(2.0, 0.7, so);
+  const qc::SurfaceIndex index(s.mesh);
+  PolyMesh cage;
+  for (auto v : s.mesh.vertices()) cage.add_vertex(s.mesh.point(v) + 0.01 * s.normal[v.idx()]);
+  for (auto f : s.mesh.faces()) {
+    std::vector<qc::VertexHandle> vs;
+    for (auto w : s.mesh.fv_range(f)) vs.push_back(qc::VertexHandle(w.idx()));
+    cage.add_face(vs);
+  }
+  qc::CageGeometry geo(cage, &index);
+  std::vector<Vec3d> first;
+  for (auto v : cage.vertices()) first.push_back(geo.normal(v));
+  geo.invalidate();
+  int moved = 0;
+  for (auto v : cage.vertices()) {
+    ASSERT_EQ(geo.normal(v), first[v.idx()]) << v.idx();
+    if (v.idx() % 5 == 0) {
+      // A projection elsewhere moves the walk's start; the vertex then moves a little.
+      geo.project(cage.point(v) + Vec3d(0.05, 0.0, 0.0), v);
+      cage.point(v) += Vec3d(0.0, 0.003, 0.0);
+      ++moved;
+    }
+  }
+  geo.invalidate();
+  const qc::CageGeometry fresh(cage, &index);
+  for (auto v : cage.vertices()) ASSERT_LT((geo.normal(v) - fresh.normal(v)).norm(), 1e-12) << v.idx();
+  EXPECT_GT(moved, 100);
+}

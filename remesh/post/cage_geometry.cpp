@@ -34,6 +34,7 @@ CageGeometry::CageGeometry(const PolyMesh& cage, const SurfaceIndex* surface) : 
   normals_.resize(cage.n_vertices());
   cached_.assign(cage.n_vertices(), 0);
   hint_.assign(cage.n_vertices(), 0);
+  found_.resize(cage.n_vertices());
   OpenMesh::VPropHandleT<SurfaceLocation> loc;
   if (surface_ && cage.get_property_handle(loc, prop::kSurfaceLocation)) {
     const int nf = static_cast<int>(surface_->mesh().n_faces());
@@ -75,19 +76,33 @@ Vec3d CageGeometry::normal(VertexHandle v) const {
   }
   Vec3d nrm = cn;
   if (surface_) {
-    const ClosestPoint cp = closest_near(m.point(v), v);
-    if (std::isfinite(cp.distance)) {
-      Vec3d sn = surface_->normal_at(cp.location);
-      if (sn.sqrnorm() > 0) {
-        if (OpenMesh::dot(sn, cn) < 0) sn = -sn;
-        nrm = sn;
-      }
+    Vec3d sn = surface_normal(v);
+    if (sn.sqrnorm() > 0) {
+      if (OpenMesh::dot(sn, cn) < 0) sn = -sn;
+      nrm = sn;
     }
   }
   const double len = nrm.norm();
   normals_[i] = len > 0 ? nrm / len : Vec3d(0, 0, 1);
   cached_[i] = 1;
   return normals_[i];
+}
+
+// M's normal at the closest point to v ((0,0,0) when none is found). The closest point from the
+// walk's start hint_[v] is kept with the position it was found for: asked again for the same
+// position from the same start (the walk's previous answer: nothing moved v or queried for it
+// since), the walk would stop at once at that answer (it is the walk's local minimum, or the
+// BVH's global one when the walk had given up), so the kept normal is returned instead.
+Vec3d CageGeometry::surface_normal(VertexHandle v) const {
+  const std::size_t i = static_cast<std::size_t>(v.idx());
+  const Vec3d& p = cage_->point(v);
+  if (i >= found_.size()) found_.resize(std::max<std::size_t>(i + 1, cage_->n_vertices()));
+  Found& k = found_[i];
+  if (k.face >= 0 && i < hint_.size() && hint_[i] == k.face + 1 && k.point == p) return k.normal;
+  const ClosestPoint cp = closest_near(p, v);
+  const Vec3d sn = std::isfinite(cp.distance) ? surface_->normal_at(cp.location) : Vec3d(0, 0, 0);
+  if (cp.location.face.is_valid()) k = {cp.location.face.idx(), p, sn};
+  return sn;
 }
 
 double CageGeometry::angle_of(const Vec3d& prev, const Vec3d& at, const Vec3d& next, const Vec3d& n) {

@@ -36,7 +36,9 @@ CornerKind classify_corner(double angle_rad, const CornerOptions& options);
 /// Per-vertex local normals, feature flags and back-projection for a cage whose vertices lie on M.
 /// The normal of a vertex is M's interpolated normal at the closest point (oriented to agree with
 /// the cage's own area-weighted normal); without M (or when M is empty) the cage normal is used.
-/// Normals are cached per vertex; call invalidate() after moving vertices.
+/// Normals are cached per vertex; call invalidate() after moving vertices. A normal computed again
+/// for a vertex that has not moved (nor been projected elsewhere) since reuses the closest point
+/// on M it was found from: the walk from there would return it unchanged.
 /// Concurrency: the caches are sized for the cage's vertices at construction, so normal(v),
 /// project(p, v) and surface_face(v) may run on several threads at once for different v (each
 /// writes only v's entries; a cached normal is only read). Computing a normal reads the positions
@@ -94,7 +96,16 @@ class CageGeometry {
   mutable std::vector<Vec3d> normals_;
   mutable std::vector<char> cached_;
   mutable std::vector<int> hint_;  // per vertex: face of M last found near it, + 1 (0 = none)
+  // Per vertex: the last closest point a normal was computed from (face -1: none), see
+  // surface_normal.
+  struct Found {
+    int face = -1;
+    Vec3d point{0, 0, 0};
+    Vec3d normal{0, 0, 0};
+  };
+  mutable std::vector<Found> found_;
   ClosestPoint closest_near(const Vec3d& p, VertexHandle v) const;
+  Vec3d surface_normal(VertexHandle v) const;
 };
 
 /// The geometric corners (halfedges with non-flat corners, in face order) of face f.
