@@ -52,6 +52,7 @@ struct Plan {
 /// False unless it is one simple loop through every vertex of the region (a disk, no interior
 /// vertex).
 bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<HalfedgeHandle>& loop) {
+  static thread_local std::vector<VertexHandle> verts, lv;  // scratch, cleared before use
   loop.clear();
   auto inside = [&](HalfedgeHandle n) {  // n's edge is interior to the region
     const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(n));
@@ -59,7 +60,7 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
   };
   int boundary = 0;
   HalfedgeHandle start;
-  std::vector<VertexHandle> verts;
+  verts.clear();
   for (auto f : region)
     for (auto h : m.fh_range(f)) {
       verts.push_back(m.to_vertex_handle(h));
@@ -71,7 +72,7 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
   if (!start.is_valid()) return false;
   if (!merged_face_loop(m, start, inside, boundary, loop)) return false;
   if (static_cast<int>(loop.size()) != boundary) return false;
-  std::vector<VertexHandle> lv;
+  lv.clear();
   for (auto x : loop) lv.push_back(m.from_vertex_handle(x));
   std::sort(lv.begin(), lv.end());
   if (std::adjacent_find(lv.begin(), lv.end()) != lv.end()) return false;
@@ -81,20 +82,26 @@ bool union_loop(const PolyMesh& m, const std::vector<FaceHandle>& region, std::v
 }
 
 /// Edges with both faces in the region.
-std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region) {
-  std::vector<EdgeHandle> out;
+void interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region, std::vector<EdgeHandle>& out) {
+  out.clear();
   for (auto f : region)
     for (auto h : m.fh_range(f)) {
       const FaceHandle o = m.face_handle(m.opposite_halfedge_handle(h));
       if (o.is_valid() && contains(region, o) && f.idx() < o.idx()) out.push_back(m.edge_handle(h));
     }
-  return out;
 }
 
 /// Would an edge a-b duplicate an edge that stays (one not among the region's interior edges)?
 bool duplicates_kept_edge(const PolyMesh& m, VertexHandle a, VertexHandle b, const std::vector<EdgeHandle>& interior) {
   const HalfedgeHandle h = m.find_halfedge(a, b);
   return h.is_valid() && std::find(interior.begin(), interior.end(), m.edge_handle(h)) == interior.end();
+}
+
+/// The same, as a new vector.
+std::vector<EdgeHandle> interior_edges(const PolyMesh& m, const std::vector<FaceHandle>& region) {
+  std::vector<EdgeHandle> out;
+  interior_edges(m, region, out);
+  return out;
 }
 
 /// Vertex index -> number of the given edges incident to it.
@@ -119,17 +126,18 @@ class Planner {
   /// The best re-quadrangulation of the region, or cost = inf.
   Plan plan(const std::vector<FaceHandle>& region) {
     Plan best;
-    best.region = region;
-    std::vector<HalfedgeHandle> loop;
+    std::vector<HalfedgeHandle>& loop = loop_;
     if (!union_loop(m_, region, loop)) return best;
-    interior_ = interior_edges(m_, region);
+    interior_edges(m_, region, interior_);
     for (auto e : interior_)
       if (geo_.is_feature(e)) return best;
     const int n = static_cast<int>(loop.size());
     if (n < 4 || n > o_.max_loop_vertices) return best;
-    removed_ = edge_degree(m_, interior_);
-    std::vector<VertexHandle> vs(n);
-    std::vector<double> ang(n);
+    count_removed();
+    std::vector<VertexHandle>& vs = vs_;
+    std::vector<double>& ang = ang_;
+    vs.resize(n);
+    ang.resize(n);
     for (int t = 0; t < n; ++t) vs[t] = m_.from_vertex_handle(loop[t]);
     for (int t = 0; t < n; ++t)
       ang[t] = CageGeometry::angle_of(m_.point(vs[(t + n - 1) % n]), m_.point(vs[t]), m_.point(vs[(t + 1) % n]),
@@ -161,6 +169,7 @@ class Planner {
         if (b < n) ok = ok && flat_[b];
       }
     }
+    corner_memo_.assign(static_cast<size_t>(n * n * n), std::numeric_limits<double>::quiet_NaN());
     cost_.assign(static_cast<size_t>(n * n), kInf);
     choice_.assign(static_cast<size_t>(n * n), Choice{});
     for (int i = 0; i + 1 < n; ++i) cost_[cidx(i, i + 1)] = 0;
@@ -187,6 +196,7 @@ class Planner {
     if (top == kInf) return best;
     collect(0, top_j, top_choice, Closing::Run, best);
     best.cost = top / (4.0 * static_cast<double>(best.faces.size()));
+    best.region = region;
     return best;
   }
 
@@ -223,8 +233,10 @@ class Planner {
   /// A vertex may stay on a side of a new face (not as a corner) when it is a T-vertex corner
   /// there: interior, valence 3 once the region's interior edges are gone, and flat.
   bool is_flat(VertexHandle v, double angle) const {
-    const auto it = removed_.find(v.idx());
-    const int keep = static_cast<int>(m_.valence(v)) - (it == removed_.end() ? 0 : it->second);
+    int removed = 0;
+    for (const auto& [vi, d] : removed_)
+      if (vi == v.idx()) removed = d;
+    const int keep = static_cast<int>(m_.valence(v)) - removed;
     return is_t_vertex_corner(m_, v, keep, angle);
   }
 
@@ -287,9 +299,7 @@ class Planner {
     for (int t = 0; t < 4; ++t) {
       const int x = q[t];
       const int w = q[(t + 3) % 4], y = q[(t + 1) % 4];
-      const Vec3d& prev = run[(t + 3) % 4] ? P_[wrap(x - 1)] : P_[w];
-      const Vec3d& next = run[t] ? P_[wrap(x + 1)] : P_[y];
-      const double th = CageGeometry::angle_of(prev, P_[x], next, geo_.normal(V_[x])) / kDeg;
+      const double th = corner_deg(run[(t + 3) % 4] ? wrap(x - 1) : w, x, run[t] ? wrap(x + 1) : y);
       const double dev = th - 90.0;
       if (std::abs(dev) > o_.max_corner_dev_deg) return kInf;
       s += dev * dev;
@@ -304,6 +314,14 @@ class Planner {
     }
     if (std::abs(sum - 360.0) > 30.0 + flat_slack) return kInf;
     return s + kFlatPenalty * flats;
+  }
+
+  /// Inner angle (degrees) at loop vertex x between loop vertices prev and next, computed once per
+  /// plan: the programme meets the same corner in many candidate faces.
+  double corner_deg(int prev, int x, int next) const {
+    double& th = corner_memo_[static_cast<size_t>((prev * n_ + x) * n_ + next)];
+    if (std::isnan(th)) th = CageGeometry::angle_of(P_[prev], P_[x], P_[next], geo_.normal(V_[x])) / kDeg;
+    return th;
   }
 
   /// A chord may not duplicate an edge that stays (edges interior to the region are removed).
@@ -341,9 +359,29 @@ class Planner {
   std::vector<char> flat_, run_;
   std::vector<double> flat_dev_;
   std::vector<double> cost_;
+  mutable std::vector<double> corner_memo_;  // corner_deg by (prev, x, next), NaN = not yet
   std::vector<Choice> choice_;
   std::vector<EdgeHandle> interior_;
-  std::map<int, int> removed_;  // vertex index -> interior edges of the region at it
+  // (vertex index, interior edges of the region at it), one entry per vertex (count_removed).
+  std::vector<std::pair<int, int>> removed_;
+  // Scratch of plan(), kept across calls.
+  std::vector<HalfedgeHandle> loop_;
+  std::vector<VertexHandle> vs_;
+  std::vector<double> ang_;
+
+  void count_removed() {
+    removed_.clear();
+    for (auto e : interior_)
+      for (const VertexHandle v : {m_.from_vertex_handle(m_.halfedge_handle(e, 0)), m_.to_vertex_handle(m_.halfedge_handle(e, 0))}) {
+        bool found = false;
+        for (auto& [vi, d] : removed_)
+          if (vi == v.idx()) {
+            ++d;
+            found = true;
+          }
+        if (!found) removed_.emplace_back(v.idx(), 1);
+      }
+  }
 
 };
 
@@ -410,18 +448,88 @@ int count_defects(const PolyMesh& cage, const SurfaceIndex& M) {
   return n;
 }
 
+namespace {
+/// Per face of the cage, its geometric_count g. A face's g depends only on its corners' positions,
+/// normals (M's normal at the vertex, oriented by the vertex's faces), valences and boundary
+/// flags, which a pass changes only at the vertices of the regions it re-quadrangulates (their
+/// faces and edges; vertices never move or disappear): after a pass only the faces at those
+/// vertices are measured again, the others keep theirs through the garbage collection.
+class GeometricCounts {
+ public:
+  /// g of every face of `cage` (garbage-collected) with `geo` (fresh on it).
+  void measure_all(const PolyMesh& cage, const CageGeometry& geo) {
+    g_.assign(cage.n_faces(), 4);
+    for (auto f : cage.faces()) g_[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+  }
+  /// Marks the vertices of a re-quadrangulated region.
+  void touch(const PolyMesh& cage, const std::vector<std::vector<VertexHandle>>& faces) {
+    touched_.resize(cage.n_vertices(), 0);
+    for (const auto& f : faces)
+      for (auto v : f) touched_[static_cast<size_t>(v.idx())] = 1;
+  }
+  /// Garbage-collects `cage`, carrying each kept face's g to its new index.
+  void collect(PolyMesh& cage) {
+    std::vector<FaceHandle> handle(cage.n_faces());
+    std::vector<FaceHandle*> track;
+    track.reserve(handle.size());
+    for (size_t i = 0; i < handle.size(); ++i) {
+      handle[i] = FaceHandle(static_cast<int>(i));
+      track.push_back(&handle[i]);
+    }
+    std::vector<VertexHandle*> no_vertices;
+    std::vector<HalfedgeHandle*> no_halfedges;
+    cage.garbage_collection(no_vertices, no_halfedges, track);
+    std::vector<int> g(cage.n_faces(), 4);
+    for (size_t i = 0; i < handle.size(); ++i)
+      if (handle[i].is_valid() && i < g_.size()) g[static_cast<size_t>(handle[i].idx())] = g_[i];
+    g_ = std::move(g);
+  }
+  /// After collect: g of the faces at touched vertices from `geo` (fresh on the collected cage).
+  void remeasure(const PolyMesh& cage, const CageGeometry& geo) {
+    g_.resize(cage.n_faces(), 4);
+    std::vector<char> done(cage.n_faces(), 0);
+    for (size_t v = 0; v < touched_.size() && v < cage.n_vertices(); ++v) {
+      if (!touched_[v]) continue;
+      for (auto f : cage.vf_range(VertexHandle(static_cast<int>(v)))) {
+        if (done[static_cast<size_t>(f.idx())]) continue;
+        done[static_cast<size_t>(f.idx())] = 1;
+        g_[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+      }
+    }
+    touched_.assign(cage.n_vertices(), 0);
+  }
+  const std::vector<int>& g() const { return g_; }
+  int defects(const PolyMesh& cage) const {
+    int n = 0;
+    for (auto f : cage.faces()) n += g_[static_cast<size_t>(f.idx())] != 4 ? 1 : 0;
+    return n;
+  }
+
+ private:
+  std::vector<int> g_;
+  std::vector<char> touched_;
+};
+}  // namespace
+
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
   if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
     throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4");
   DefectPairingStats st;
   cage.garbage_collection();
   st.faces_before = static_cast<int>(cage.n_faces());
-  st.defects_before = count_defects(cage, M);
+  GeometricCounts counts;
+  bool settled = false;  // the last pass changed nothing: its counts are the cage's
+  if (o.max_passes <= 0) st.defects_before = count_defects(cage, M);
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     CageGeometry geo(cage, &M);
-    std::vector<int> g(cage.n_faces(), 4);
-    for (auto f : cage.faces()) g[static_cast<size_t>(f.idx())] = geometric_count(cage, geo, f);
+    if (pass == 0) {
+      counts.measure_all(cage, geo);
+      st.defects_before = counts.defects(cage);  // count_defects on the same cage
+    } else {
+      counts.remeasure(cage, geo);
+    }
+    const std::vector<int>& g = counts.g();
     Planner planner(cage, geo, M, o);
     std::vector<Plan> plans;
     // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
@@ -465,17 +573,21 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
       bool free = true;
       for (auto f : p.region) free = free && !used[static_cast<size_t>(f.idx())];
       if (!free || !planner.still_valid(p)) continue;
+      counts.touch(cage, p.faces);  // the region's vertices, also when apply restores its faces
       if (!apply(cage, p)) continue;
       for (auto f : p.region) used[static_cast<size_t>(f.idx())] = 1;
       ++applied;
     }
     st.passes = pass + 1;
     st.regions += applied;
-    cage.garbage_collection();
-    if (applied == 0) break;
+    counts.collect(cage);
+    if (applied == 0) {
+      settled = true;
+      break;
+    }
   }
   st.faces_after = static_cast<int>(cage.n_faces());
-  st.defects_after = count_defects(cage, M);
+  st.defects_after = settled ? counts.defects(cage) : count_defects(cage, M);
   return st;
 }
 

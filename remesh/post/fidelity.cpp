@@ -4,10 +4,12 @@
 #include "core/errors.h"
 #include "core/progress.h"
 #include "core/geometry.h"
+#include "core/parallel.h"
 #include "remesh/post/sequence_insertion.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -18,8 +20,11 @@ namespace {
 /// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
 /// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
 /// per triangle): on a curved n-gon the largest distance is often off the centroids.
-/// `start`: a face of M near the polygon (or invalid) for the first sample's query.
-double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start) {
+/// `start`: a face of M near the polygon (or invalid) for the first sample's query. The samples
+/// are taken in this order; once their largest distance reaches `stop_at` it is returned (a
+/// value >= stop_at then, not the full maximum).
+double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
+                 double stop_at = std::numeric_limits<double>::infinity()) {
   const size_t k = p.size();
   Vec3d c(0, 0, 0);
   for (const auto& q : p) c += q;
@@ -32,9 +37,9 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
     return cp.distance;
   };
   double e = distance(c / static_cast<double>(k));
-  for (size_t i = 0; i < k; ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
-  for (size_t i = 1; i + 1 < k; ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
-  if (e <= dense_above) return e;
+  for (size_t i = 0; i < k && !(e >= stop_at); ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
+  for (size_t i = 1; i + 1 < k && !(e >= stop_at); ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
+  if (e <= dense_above || e >= stop_at) return e;
   constexpr int kSteps = 8;
   for (size_t i = 1; i + 1 < k; ++i)
     for (int u = 0; u <= kSteps; ++u)
@@ -43,27 +48,43 @@ double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dens
         if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
         const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
         e = std::max(e, distance(q));
+        if (e >= stop_at) return e;
       }
   return e;
 }
 
-/// fan_error of the face as written, its queries started at the face of M that `geo` knows for
-/// the face's first corner (the cage's prop::kSurfaceLocation or a later walk).
-double face_surface_error(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f, double dense_above) {
-  return fan_error(face_polygon(geo.cage(), f), M, dense_above, geo.surface_face(f));
+/// True when each sample point of fan_error before the dense grid (the same points) lies within
+/// `bound` of M: fan_error is then at most bound (up to rounding) and, for bound <= dense_above,
+/// takes no grid samples. A within test stops at the first triangle near enough, much sooner than
+/// an exact closest point; the first sample that is not within ends the test.
+bool fan_within(const std::vector<Vec3d>& p, const SurfaceIndex& M, double bound, FaceHandle start) {
+  const size_t k = p.size();
+  Vec3d c(0, 0, 0);
+  for (const auto& q : p) c += q;
+  if (!M.within_from(c / static_cast<double>(k), bound, start)) return false;
+  for (size_t i = 0; i < k; ++i)
+    if (!M.within_from(0.5 * (p[i] + p[(i + 1) % k]), bound, start)) return false;
+  for (size_t i = 1; i + 1 < k; ++i)
+    if (!M.within_from((p[0] + p[i] + p[i + 1]) / 3.0, bound, start)) return false;
+  return true;
 }
+
 }  // namespace
 
 namespace {
 /// A face charged from the reference side is split around the charging point when M reaches
 /// this much farther from the face than the face's own samples are from M.
 constexpr double kProtrusion = 1.1;
+/// Bounds for within tests that stand for a distance comparison: a point within this fraction
+/// of a distance is certainly nearer than the distance itself, whatever the rounding of the
+/// squared distances the tests compare.
+constexpr double kSmallBound = 1.0 - 1e-9;
 
 /// One refine_far_faces call: the cage, its per-face errors and the split loop.
 class FarFaceRefiner {
  public:
   FarFaceRefiner(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o, double limit)
-      : cage_(cage), M_(M), o_(o), limit_(limit), geo_(cage, &M) {
+      : cage_(cage), M_(M), o_(o), limit_(limit), threads_(resolve_threads(o.threads)), geo_(cage, &M) {
     ao_.corners = o.corners;
     ao_.extend = o.extend;
     ao_.extend.corners = o.corners;
@@ -82,11 +103,27 @@ class FarFaceRefiner {
       if (fi < static_cast<int>(tried_.size())) tried_[fi] = 0;  // a changed face may be split again
     }
     own_error_.resize(cage_.n_faces(), 0.0);
+    std::vector<FaceHandle> todo;
     for (auto f : cage_.faces())
-      if (error_[f.idx()] < 0) {
-        error_[f.idx()] = own_error_[f.idx()] = face_surface_error(geo_, M_, f, 0.5 * limit_);
-        flipped_[f.idx()] = flipped_against(M_, face_polygon(cage_, f), geo_.surface_face(f)) == 1 ? 1 : 0;
-      }
+      if (error_[f.idx()] < 0) todo.push_back(f);
+    // Each face reads the cage and M and writes its own entries: the same for any thread count.
+    parallel_for(threads_, static_cast<int>(todo.size()), [&](int i) { measure(todo[i]); });
+  }
+
+  // A face's error and flipped flag. Only the exact error of a flipped face and whether the
+  // error of another exceeds a quarter of the limit are ever read (farthest_face compares flipped
+  // faces by error and others with the limit, rotate_fans skips faces within a quarter of it, a
+  // charge from the reference side exceeds the limit, hence any such error, and 1.1 times it), so
+  // a face that fan_within certifies within kSmallBound of a quarter of the limit keeps that
+  // bound as its error, not the exact value.
+  void measure(FaceHandle f) {
+    const std::vector<Vec3d> p = face_polygon(cage_, f);
+    const FaceHandle start = geo_.surface_face(f);
+    const bool flipped = flipped_against(M_, p, start) == 1;
+    const double small = kSmallBound * 0.25 * limit_;
+    const double e = !flipped && fan_within(p, M_, small, start) ? small : fan_error(p, M_, 0.5 * limit_, start);
+    error_[f.idx()] = own_error_[f.idx()] = e;
+    flipped_[f.idx()] = flipped ? 1 : 0;
   }
 
   int count_over() const {
@@ -114,9 +151,38 @@ class FarFaceRefiner {
     if (owner.empty()) return charged;
     const SurfaceIndex fans(soup);
     const TriMesh& m = M_.mesh();
-    auto charge = [&](const Vec3d& q) {
-      const ClosestPoint cp = fans.closest(q);
-      if (!(cp.distance > limit_) || !cp.location.face.is_valid()) return;
+    // The points: M's vertices, then its face centroids. Their closest points on the fans are
+    // found in parallel (only for points not within kSmallBound of the limit of a fan: those
+    // charge nothing) and charged in this order.
+    std::vector<Vec3d> points;
+    points.reserve(m.n_vertices() + m.n_faces());
+    for (auto v : m.vertices()) points.push_back(m.point(v));
+    for (auto f : m.faces()) {
+      Vec3d c(0, 0, 0);
+      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
+      points.push_back(c);
+    }
+    std::vector<ClosestPoint> found(points.size());
+    const double near = kSmallBound * limit_;
+    // Queried in M's spatial order (SurfaceIndex::spatial_key of the point's face, a vertex's
+    // first face): neighbouring queries then meet the same leaves of the fans' tree, which the
+    // within test's leaf cache keeps. Each answer is independent of the order.
+    std::vector<std::pair<int, int>> order;  // (key, point)
+    order.reserve(points.size());
+    for (auto v : m.vertices()) {
+      const auto f = m.cvf_begin(v);
+      order.emplace_back(f.is_valid() ? M_.spatial_key(*f) : -1, static_cast<int>(order.size()));
+    }
+    for (auto f : m.faces()) order.emplace_back(M_.spatial_key(f), static_cast<int>(order.size()));
+    std::sort(order.begin(), order.end());
+    parallel_for(threads_, static_cast<int>(order.size()), [&](int i) {
+      const std::size_t k = static_cast<std::size_t>(order[static_cast<std::size_t>(i)].second);
+      if (!fans.within(points[k], near)) found[k] = fans.closest(points[k]);
+    });
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const ClosestPoint& cp = found[i];
+      const Vec3d& q = points[i];
+      if (!(cp.distance > limit_) || !cp.location.face.is_valid()) continue;
       const std::size_t fi = static_cast<std::size_t>(owner[static_cast<std::size_t>(cp.location.face.idx())]);
       double& e = error_[fi];
       charged += e <= limit_ ? 1 : 0;
@@ -126,12 +192,6 @@ class FarFaceRefiner {
         // from M (a tail tip; on a cylinder both sides are alike and the midline split is right).
         far_point_[fi] = {cp.distance > kProtrusion * own_error_[fi], q};
       }
-    };
-    for (auto v : m.vertices()) charge(m.point(v));
-    for (auto f : m.faces()) {
-      Vec3d c(0, 0, 0);
-      for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;
-      charge(c);
     }
     return charged;
   }
@@ -186,33 +246,52 @@ class FarFaceRefiner {
   // (a quad has two, an n-gon n), for faces beyond a quarter of the limit. Subdivision ignores the
   // start vertex; triangulating readers see the closer surface.
   void rotate_fans(FidelityStats& st) {
-    for (auto f : cage_.faces()) {
-      if (cage_.valence(f) < 4 || error_[f.idx()] <= 0.25 * limit_) continue;
-      std::vector<HalfedgeHandle> hs;
-      for (auto h : cage_.fh_range(f)) hs.push_back(h);
-      const std::vector<Vec3d> p = face_polygon(cage_, f);
-      const std::size_t k = p.size();
-      const FaceHandle start = geo_.surface_face(f);
-      double best = fan_error(p, M_, 0.0, start);
-      std::size_t best_r = 0;
-      for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
-        std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
-        q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
-        const double e = fan_error(q, M_, 0.0, start);
-        if (e < best - 1e-15) {
-          best = e;
-          best_r = r;
-        }
-      }
-      if (best_r > 0) {
-        cage_.set_halfedge_handle(f, hs[best_r]);
+    std::vector<FaceHandle> todo;
+    for (auto f : cage_.faces())
+      if (cage_.valence(f) >= 4 && error_[f.idx()] > 0.25 * limit_) todo.push_back(f);
+    // Each face's choice reads only the cage and M: in parallel, then applied in face order.
+    std::vector<std::pair<std::size_t, double>> choice(todo.size());
+    parallel_for(threads_, static_cast<int>(todo.size()), [&](int i) { choice[i] = best_fan(todo[i]); });
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      const FaceHandle f = todo[i];
+      if (choice[i].first > 0) {
+        std::size_t r = 0;
+        for (auto h : cage_.fh_range(f))
+          if (r++ == choice[i].first) {
+            cage_.set_halfedge_handle(f, h);
+            break;
+          }
         ++st.fans_rotated;
       }
-      error_[f.idx()] = best;
+      error_[f.idx()] = choice[i].second;
     }
   }
 
  private:
+  // The start (index into the face's corners as written) whose fan lies closest to M, and its
+  // error. A later start is taken only when its error is below the best one's by 1e-15, so its
+  // samples stop as soon as they reach that.
+  std::pair<std::size_t, double> best_fan(FaceHandle f) const {
+    const std::vector<Vec3d> p = face_polygon(cage_, f);
+    const std::size_t k = p.size();
+    const FaceHandle start = geo_.surface_face(f);
+    // The start as written: a face whose own error exceeds half the limit was measured with the
+    // grid already (update_errors), and that maximum is this one.
+    const double own = own_error_[static_cast<std::size_t>(f.idx())];
+    double best = own > 0.5 * limit_ ? own : fan_error(p, M_, 0.0, start);
+    std::size_t best_r = 0;
+    for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
+      std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
+      q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
+      const double e = fan_error(q, M_, 0.0, start, best - 1e-15);
+      if (e < best - 1e-15) {
+        best = e;
+        best_r = r;
+      }
+    }
+    return {best_r, best};
+  }
+
   // The farthest face, flipped faces first (at coarse sizes the budget runs out before every
   // far face is split); *sides_out: its geometric sides.
   FaceHandle farthest_face(std::size_t* sides_out) {
@@ -258,6 +337,7 @@ class FarFaceRefiner {
   const SurfaceIndex& M_;
   const FidelityOptions& o_;
   const double limit_;
+  const int threads_;
   CageGeometry geo_;
   AdjustOptions ao_;
   std::vector<char> tried_;
@@ -274,6 +354,7 @@ class FarFaceRefiner {
 FidelityStats refine_far_faces(PolyMesh& cage, const SurfaceIndex& M, const FidelityOptions& o) {
   if (!(o.max_distance_rel_diag >= 0) || o.max_sequences < 0 || !(o.max_added_fraction >= 0))
     throw UsageError("refine_far_faces: max_distance_rel_diag, max_sequences and max_added_fraction must be >= 0");
+  if (o.threads < 0) throw UsageError("refine_far_faces: threads must be >= 0");
   FidelityStats st;
   if (o.max_distance_rel_diag <= 0 || M.num_triangles() == 0) return st;
   const double limit = o.max_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm();

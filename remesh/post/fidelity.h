@@ -17,6 +17,8 @@ struct FidelityOptions {
   double max_added_fraction = 0.03;  // faces added at most, as a fraction of the cage's faces
   int max_faces_per_sequence = 12; // faces one insertion may add (the split quad and its extension)
   TExtendOptions extend;           // how the two new T-vertices' sequences are extended
+  /// Worker threads for the distance queries (0 = hardware); the result is the same for any count.
+  int threads = 1;
 };
 
 struct FidelityStats {
@@ -27,7 +29,7 @@ struct FidelityStats {
   int faces_charged_from_reference = 0;  // faces closest to a point of M beyond the limit (first pass)
 };
 
-/// While a face is farther from M than max_distance_rel_diag × M's diagonal (sampled as face_surface_error does: centroid,
+/// While a face is farther from M than max_distance_rel_diag × M's diagonal (sampled by fan_error in fidelity.cpp: centroid,
 /// edge midpoints, fan centroids, and a barycentric grid on faces above half the limit), splits the
 /// farthest one, faces flipped against M (flipped_against) first whatever their distance (§3.4.2
 /// rules for the new T-vertices):

@@ -52,7 +52,9 @@ SliverStats run_slivers(PolyMesh& cage, const PostprocessOptions& options, doubl
 // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
 FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                           double* seconds) {
-  return timed(seconds, [&] { return repair_folds(cage, M, options.fold_options); });
+  FoldRepairOptions fo = options.fold_options;
+  fo.threads = options.threads;
+  return timed(seconds, [&] { return repair_folds(cage, M, fo); });
 }
 }  // namespace
 
@@ -115,9 +117,12 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   const bool pair_after_relax = options.relax;
   if (options.pair_defects && !pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.dissolve_slivers) st.slivers = run_slivers(cage, options, &st.seconds_slivers);
-  if (options.relax)
-    st.relax = timed_phase(options.relax_options, options.corners, &st.seconds_relax,
+  if (options.relax) {
+    CageRelaxOptions ro = options.relax_options;
+    ro.threads = options.threads;
+    st.relax = timed_phase(ro, options.corners, &st.seconds_relax,
                            [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
+  }
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.orthogonalize) {
     OrthogonalizeOptions oo = options.orthogonalize_options;
@@ -126,9 +131,12 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
                                    [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
   }
   progress_advance(progress);
-  if (options.refine && (options.relax || options.orthogonalize))
-    st.fidelity = timed_phase(options.fidelity_options, options.corners, &st.seconds_fidelity,
+  if (options.refine && (options.relax || options.orthogonalize)) {
+    FidelityOptions fo = options.fidelity_options;
+    fo.threads = options.threads;
+    st.fidelity = timed_phase(fo, options.corners, &st.seconds_fidelity,
                               [&](const FidelityOptions& o) { return refine_far_faces(cage, M, o); });
+  }
   if (options.repair_folds) st.folds = run_folds(cage, M, options, &st.seconds_folds);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);
