@@ -199,6 +199,7 @@ TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossF
 PostprocessOptions structure_options(const RemeshOptions& o, int cage_target) {
   PostprocessOptions structure = o.post;
   structure.target_faces = cage_target;
+  structure.threads = o.threads;
   if (o.pure_quad && o.target_faces > 0) {
     structure.target_faces = std::max(1, static_cast<int>(std::lround(cage_target * (1.0 - kPureQuadCountSlack))));
     structure.adjust_options.tolerance = std::min(structure.adjust_options.tolerance, kPureQuadCountSlack);
