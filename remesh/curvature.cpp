@@ -42,7 +42,10 @@ class CurvatureEstimator {
   void face_normals_and_areas();
   void edge_dihedrals();
   void flat_adjacency();
-  void choose_samples();
+  /// Vertices whose ball holds more than this are heavy (choose_samples).
+  static constexpr int kHeavyBallVertices = 300;
+  void mark_heavy_range(int begin, int end, std::vector<char>& heavy) const;
+  void choose_samples(const std::vector<char>& heavy);
   /// Estimates the vertices order[begin..end) that are their own sample; *inside_count = their
   /// summed neighbourhood sizes.
   void estimate_range(int begin, int end, long* inside_count);
@@ -183,28 +186,45 @@ void CurvatureEstimator::flat_adjacency() {
   order = morton_order(pts);
 }
 
-// Where the mesh is much finer than the radius (its 1-ring edges shorter than radius /
-// kDenseEdgeFactor on average: the ball would hold more than ~130 vertices, e.g. the fillets of a
-// CAD tessellation whose mean edge is set by large flat triangles), only one vertex per disk of
-// radius / kSampleSpacingFactor is estimated (the first in Morton order); the others of its disk
-// copy its tensor into their own tangent plane (copy_from_samples). Elsewhere every vertex is
-// estimated, so meshes of even density are unaffected.
-void CurvatureEstimator::choose_samples() {
-  constexpr double kDenseEdgeFactor = 10.0, kSampleSpacingFactor = 3.0;
-  sample.assign(nv, -1);
-  std::vector<char> dense(nv, 0);
-  for (int v = 0; v < nv; ++v) {
-    const int k = off[v + 1] - off[v];
-    if (k == 0) continue;
-    double sum = 0;
-    for (int j = off[v]; j < off[v + 1]; ++j) sum += len[nb_e[j]];
-    dense[v] = sum / k < radius_ / kDenseEdgeFactor ? 1 : 0;
+// Marks heavy[v] for the vertices of order[begin..end) whose ball holds more than
+// kHeavyBallVertices vertices (the walk stops there).
+void CurvatureEstimator::mark_heavy_range(int begin, int end, std::vector<char>& heavy) const {
+  std::vector<int> stamp(nv, -1), stack;
+  for (int oi = begin; oi < end; ++oi) {
+    const int vi = order[oi];
+    const Vec3d p = pts[vi];
+    int count = 0;
+    stack.assign(1, vi);
+    stamp[vi] = vi;
+    while (!stack.empty() && count <= kHeavyBallVertices) {
+      const int u = stack.back();
+      stack.pop_back();
+      ++count;
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        const int w = nb_v[k];
+        if (stamp[w] == vi || (u != vi && (pts[w] - p).sqrnorm() > r2)) continue;
+        stamp[w] = vi;
+        stack.push_back(w);
+      }
+    }
+    heavy[vi] = count > kHeavyBallVertices ? 1 : 0;
   }
+}
+
+// Where a ball holds more than kHeavyBallVertices vertices (the mesh much finer than the radius,
+// which is 3 mean edges of the whole mesh: e.g. the fillets of a CAD tessellation whose mean edge
+// is set by its large flat triangles), only one of those heavy vertices per disk of radius / 3 is
+// estimated (the first in Morton order) and the others of its disk copy its tensor
+// (copy_from_samples). Elsewhere every vertex is estimated: meshes of even density (~40 vertices
+// per ball) are unaffected.
+void CurvatureEstimator::choose_samples(const std::vector<char>& heavy) {
+  constexpr double kSampleSpacingFactor = 3.0;
+  sample.assign(nv, -1);
   const double s2 = (radius_ / kSampleSpacingFactor) * (radius_ / kSampleSpacingFactor);
   std::vector<char> assigned(nv, 0);
   std::vector<int> stack;
   for (int vi : order) {
-    if (!dense[vi] || assigned[vi]) continue;
+    if (!heavy[vi] || assigned[vi]) continue;
     assigned[vi] = 1;  // a sample: estimated itself
     stack.assign(1, vi);
     while (!stack.empty()) {
@@ -212,7 +232,7 @@ void CurvatureEstimator::choose_samples() {
       stack.pop_back();
       for (int k = off[u]; k < off[u + 1]; ++k) {
         const int w = nb_v[k];
-        if (assigned[w] || !dense[w] || (pts[w] - pts[vi]).sqrnorm() > s2) continue;
+        if (assigned[w] || !heavy[w] || (pts[w] - pts[vi]).sqrnorm() > s2) continue;
         assigned[w] = 1;
         sample[w] = vi;
         ++copied_;
@@ -350,20 +370,24 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
   E.face_normals_and_areas();
   E.edge_dihedrals();
   E.flat_adjacency();
-  E.choose_samples();
-  auto work = [&E](int begin, int end, long* inside_count) { E.estimate_range(begin, end, inside_count); };
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, std::max(1, nv / 2000));
-  std::vector<long> counts(threads, 0);
-  if (threads == 1) {
-    work(0, nv, &counts[0]);
-  } else {
+  // Runs job(begin, end, t) over the Morton order split into `threads` ranges (deterministic).
+  auto over_ranges = [&](auto&& job) {
+    if (threads == 1) return job(0, nv, 0);
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
-      pool.emplace_back(work, static_cast<int>(static_cast<long>(nv) * t / threads),
-                        static_cast<int>(static_cast<long>(nv) * (t + 1) / threads), &counts[t]);
+      pool.emplace_back(job, static_cast<int>(static_cast<long>(nv) * t / threads),
+                        static_cast<int>(static_cast<long>(nv) * (t + 1) / threads), t);
     for (auto& th : pool) th.join();
+  };
+  {
+    std::vector<char> heavy(nv, 0);
+    over_ranges([&E, &heavy](int begin, int end, int) { E.mark_heavy_range(begin, end, heavy); });
+    E.choose_samples(heavy);
   }
+  std::vector<long> counts(threads, 0);
+  over_ranges([&E, &counts](int begin, int end, int t) { E.estimate_range(begin, end, &counts[t]); });
   E.copy_from_samples();
   long total_inside = 0;
   for (long c : counts) total_inside += c;

@@ -9,10 +9,10 @@
 // Choices (the paper names only the estimator; docs/field.md has the reasons and the accuracy):
 // B is the connected part of the ball of radius `radius` around v (at least the 1-ring), weighted
 // by the smooth kernel (1 − d²/ρ²)²; the normal is the kernel-weighted mean of B's face normals
-// within max_normal_angle_deg of the 1-ring normal. Where the mesh is much finer than the radius
-// (1-ring edges below radius / 10: the ball would hold hundreds of vertices, e.g. a CAD
-// tessellation's fillets), one vertex per disk of radius / 3 is estimated and the others copy its
-// tensor into their own (1-ring normal) tangent plane. Units: curvatures in 1/length, positive where
+// within max_normal_angle_deg of the 1-ring normal. Where a ball holds more than 300 vertices
+// (the mesh much finer there than the radius, e.g. a CAD tessellation's fillets), one of those
+// vertices per disk of radius / 3 is estimated and the others copy its tensor into their own
+// (1-ring normal) tangent plane. Units: curvatures in 1/length, positive where
 // the surface bends away from its outward normal (sphere of radius R: k = +1/R); k_min <= k_max.
 #pragma once
 
@@ -53,7 +53,7 @@ struct CurvatureStats {
   double seconds = 0.0;
   double radius = 0.0;
   double mean_neighbourhood_vertices = 0.0;  // over all vertices (the copying ones count 0)
-  int copied_vertices = 0;  // vertices of dense parts that copy a nearby sample's estimate
+  int copied_vertices = 0;  // vertices with heavy balls that copy a nearby sample's estimate
 };
 
 /// Estimates principal curvatures and directions at every vertex of M. Isolated or degenerate
