@@ -8,6 +8,7 @@
 #include "remesh/spatial_order.h"
 
 #include <algorithm>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -227,6 +228,48 @@ PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& f
   return smoothing;
 }
 
+/// Resolution control after a run whose cage has `faces` faces (natural_faces before
+/// adjust_face_count): whether to re-run, the run's count miss (after the quad split with
+/// pure_quad: one face per corner), and the re-run's cage target and isotropic vertex count.
+struct RerunPlan {
+  bool needed = false;
+  double off = 0;  // |final count - target| / target
+  int cage_target = 0, isotropic_vertices = 0;
+};
+
+RerunPlan plan_rerun(const RemeshResult& R, const RemeshOptions& o, int faces, int natural_faces, int cage_target) {
+  RerunPlan plan;
+  const long final_faces = o.pure_quad ? pure_quad_face_count(R.cage) : faces;
+  const long natural_final = o.pure_quad ? std::lround(natural_faces * double(final_faces) / std::max(1, faces))
+                                         : natural_faces;
+  plan.off = std::abs(final_faces - o.target_faces) / double(o.target_faces);
+  const double natural_off = std::abs(natural_final - o.target_faces) / double(o.target_faces);
+  const double tolerance = o.pure_quad ? std::min(o.rerun_tolerance, 2.0 * kPureQuadCountSlack) : o.rerun_tolerance;
+  // adjust_face_count removes or inserts whole sequences and merges quad pairs: fine for a few
+  // percent, but it costs quads beyond (tweety: 10% removed, 84% -> 80% quads).
+  plan.needed = !(plan.off <= tolerance && natural_off <= o.rerun_adjusted_tolerance);
+  // The cage face count that would give target_faces, and the vertices for it. With pure_quad
+  // the structural aim is scaled by the miss: the phases after the count adjustment (defect
+  // pairing, fold merges) remove a few faces of a small cage, and the split multiplies them.
+  const double want = o.pure_quad ? cage_target * double(o.target_faces) / double(std::max(1L, final_faces))
+                                  : o.target_faces * double(std::max(1, faces)) / double(std::max(1L, final_faces));
+  plan.cage_target = std::max(1, static_cast<int>(std::lround(want)));
+  plan.isotropic_vertices = static_cast<int>(isotropic_vertices_for_target(
+      std::max(1, R.isotropic.vertices), std::max(1, natural_faces), plan.cage_target));
+  return plan;
+}
+
+/// pure_quad: the first run's result replaces the re-run's when the re-run's split count is
+/// farther from target_faces (timings and the run count stay the re-run's).
+void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int target_faces) {
+  if (std::abs(pure_quad_face_count(R.cage) - target_faces) / double(target_faces) <= first_off) return;
+  std::vector<StageTiming> timings = std::move(R.timings);
+  const int runs = R.runs;
+  R = std::move(first);
+  R.timings = std::move(timings);
+  R.runs = runs;
+}
+
 /// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
 /// more on the split mesh (RemeshOptions::smooth_pure_quad).
 void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
@@ -304,6 +347,9 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
 
   TriMesh Mp;
   QuadExtractionResult Q;
+  // pure_quad: the first run, kept when the re-run's split count lands farther from the target.
+  std::optional<RemeshResult> first;
+  double first_off = 0;
   for (int run = 0; run < 2; ++run) {
     R.runs = run + 1;
     R.isotropic_target = iso.target_vertices;
@@ -349,20 +395,14 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     // Resolution control: re-run once with the vertex count corrected by the final face count
     // (after the quad split with pure_quad: one face per corner).
     if (o.target_faces <= 0 || o.rerun_tolerance <= 0 || run == 1) break;
-    const long final_faces = o.pure_quad ? pure_quad_face_count(R.cage) : faces;
-    const long natural_final = o.pure_quad ? std::lround(natural_faces * double(final_faces) / std::max(1, faces))
-                                           : natural_faces;
-    const double off = std::abs(final_faces - o.target_faces) / double(o.target_faces);
-    const double natural_off = std::abs(natural_final - o.target_faces) / double(o.target_faces);
-    // adjust_face_count removes or inserts whole sequences and merges quad pairs: fine for a few
-    // percent, but it costs quads beyond (tweety: 10% removed, 84% -> 80% quads).
-    if (off <= o.rerun_tolerance && natural_off <= o.rerun_adjusted_tolerance) break;
-    // The cage face count that would give target_faces, and the vertices for it.
-    const double want = o.target_faces * double(std::max(1, faces)) / double(std::max(1L, final_faces));
-    cage_target = std::max(1, static_cast<int>(std::lround(want)));
-    iso.target_vertices = static_cast<int>(isotropic_vertices_for_target(
-        std::max(1, R.isotropic.vertices), std::max(1, natural_faces), cage_target));
+    const RerunPlan plan = plan_rerun(R, o, faces, natural_faces, cage_target);
+    if (!plan.needed) break;
+    if (o.pure_quad) first = R, first_off = plan.off;
+    cage_target = plan.cage_target;
+    iso.target_vertices = plan.isotropic_vertices;
   }
+
+  if (first) keep_closer_run(R, std::move(*first), first_off, o.target_faces);
 
   // §3.4.2 final relaxation, our orthogonalization and fidelity refinement, on the final cage
   // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing

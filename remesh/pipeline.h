@@ -77,7 +77,9 @@ struct RemeshOptions {
   /// Re-run isotropic → post-processing once when the final face count (after post-processing
   /// and its face-count adjustment, or after extraction with postprocess = false) is off by more
   /// than this fraction of target_faces (0 = never re-run). The re-run's vertex count is corrected
-  /// by the face count before the adjustment (isotropic_vertices_for_target).
+  /// by the face count before the adjustment (isotropic_vertices_for_target). With pure_quad the
+  /// tolerance is at most 2 kPureQuadCountSlack: the split multiplies a cage count that is one
+  /// face in 250 at 1000 quads, and its T-faces and triangles split into more quads than four.
   double rerun_tolerance = 0.05;
   /// ... or when post-processing had to adjust the count by more than this fraction of
   /// target_faces (the adjustment costs quads; see pipeline.cpp).
