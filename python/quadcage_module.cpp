@@ -197,8 +197,8 @@ repaired like files are (core/repair.h).
   (False = --no-lattice, the paper's route; docs/lattice.md);
 - fit_limit: fit the cage so that its Catmull-Clark limit surface approximates the input
   (--fit-limit; UsageError in a build without limit fitting);
-- threads: threads of the alignment and the orthogonalization (0 = hardware; the result does not
-  depend on it);
+- threads: threads of the cross field, the lattice, the alignment and the post-processing
+  (0 = hardware; the result does not depend on it);
 - progress: callable(stage: str, done: int, total: int) called at every stage and at most every
   progress_interval seconds (total 0 = unknown); returning False cancels the run, which raises
   KeyboardInterrupt (an exception raised by the callback is re-raised instead).
