@@ -3,7 +3,8 @@
 // (contiguous chunks handed out to whichever thread is free), so a loop whose iterations write
 // disjoint data gives the same result for any thread count and any assignment. threads <= 1 or
 // small n: a plain loop on the calling thread. The threads are persistent workers
-// (detail::WorkerPool); the calling thread takes part.
+// (detail::WorkerPool); the calling thread takes part. parallel_sum adds in fixed chunks;
+// greedy_colour_classes gives the colour classes of Gauss-Seidel sweeps run class by class.
 #pragma once
 
 #include <algorithm>
@@ -236,6 +237,30 @@ T parallel_sum(int threads, int n, const F& f, int chunk = 4096) {
   T total{};
   for (const T& s : part) total += s;
   return total;
+}
+
+/// Colour classes for Gauss-Seidel sweeps that run one class at a time in parallel: the items of
+/// `order` (indices in [0, n)) are taken in that order, each gets the smallest colour no
+/// already-coloured neighbour has; for_each_neighbour(i, visit) calls visit(j) for every item j
+/// that i's update reads or writes. Returns the items per colour, each in `order`'s order (so the
+/// sweep's result does not depend on the thread count).
+template <class F>
+std::vector<std::vector<int>> greedy_colour_classes(int n, const std::vector<int>& order, const F& for_each_neighbour) {
+  std::vector<int> colour(static_cast<size_t>(n), -1);
+  std::vector<std::vector<int>> classes;
+  std::vector<char> used;
+  for (int i : order) {
+    used.assign(classes.size() + 1, 0);
+    for_each_neighbour(i, [&](int j) {
+      if (colour[j] >= 0) used[colour[j]] = 1;
+    });
+    int c = 0;
+    while (used[c]) ++c;
+    colour[i] = c;
+    if (c == static_cast<int>(classes.size())) classes.emplace_back();
+    classes[c].push_back(i);
+  }
+  return classes;
 }
 
 }  // namespace qc

@@ -337,24 +337,14 @@ class Remesher {
     return count;
   }
 
-  /// Greedy colouring of the vertices in index order into colors_ (lists of vertex indices).
+  /// Greedy colouring of the live vertices in index order into colors_ (lists of vertex indices).
   void color_vertices() {
-    const int nv = static_cast<int>(mesh_.n_vertices());
-    std::vector<int> color(nv, -1);
-    colors_.clear();
-    std::vector<char> used;
-    for (int i = 0; i < nv; ++i) {
-      const VertexHandle v(i);
-      if (mesh_.status(v).deleted()) continue;
-      used.assign(colors_.size() + 1, 0);
-      for (auto u : mesh_.vv_range(v))
-        if (color[u.idx()] >= 0) used[color[u.idx()]] = 1;
-      int c = 0;
-      while (used[c]) ++c;
-      color[i] = c;
-      if (c == static_cast<int>(colors_.size())) colors_.emplace_back();
-      colors_[c].push_back(i);
-    }
+    std::vector<int> order;
+    order.reserve(mesh_.n_vertices());
+    for (auto v : mesh_.vertices()) order.push_back(v.idx());
+    colors_ = greedy_colour_classes(static_cast<int>(mesh_.n_vertices()), order, [this](int i, auto&& visit) {
+      for (auto u : mesh_.vv_range(VertexHandle(i))) visit(u.idx());
+    });
   }
 
   const ReferenceSurface& ref_;

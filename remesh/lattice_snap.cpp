@@ -192,26 +192,8 @@ void set_second_axes(Level& L) {
   for (int i = 0; i < L.size(); ++i) L.t[i] = cross(L.n[i], L.q[i]);
 }
 
-/// Greedy colouring of a level's graph in index order: lists of samples no two of which are linked.
-std::vector<std::vector<int>> color_samples(const Level& L) {
-  std::vector<int> color(L.size(), -1);
-  std::vector<std::vector<int>> groups;
-  std::vector<char> used;
-  for (int i = 0; i < L.size(); ++i) {
-    used.assign(groups.size() + 1, 0);
-    for (int k = L.begin[i]; k < L.begin[i + 1]; ++k)
-      if (color[L.adj[k]] >= 0) used[color[L.adj[k]]] = 1;
-    int c = 0;
-    while (used[c]) ++c;
-    color[i] = c;
-    if (c == static_cast<int>(groups.size())) groups.emplace_back();
-    groups[c].push_back(i);
-  }
-  return groups;
-}
-
 /// Gauss-Seidel sweeps of the position field on one level (its second axes set), colour by
-/// colour: an update reads only its neighbours, so the samples of one colour are independent,
+/// colour (greedy colouring in index order): an update reads only its neighbours, so the samples of one colour are independent,
 /// run in parallel, and the result is the same for any thread count.
 void smooth_positions(Level& L, double h, int sweeps, int threads) {
   const double inv_h = 1.0 / h;
@@ -219,7 +201,11 @@ void smooth_positions(Level& L, double h, int sweeps, int threads) {
   std::vector<Vec3d> middle(L.adj.size());
   for (int i = 0; i < L.size(); ++i)
     for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) middle[k] = middle_point(L.p[i], L.n[i], L.p[L.adj[k]], L.n[L.adj[k]]);
-  const std::vector<std::vector<int>> groups = color_samples(L);
+  std::vector<int> order(L.size());
+  for (int i = 0; i < L.size(); ++i) order[i] = i;
+  const std::vector<std::vector<int>> groups = greedy_colour_classes(L.size(), order, [&L](int i, auto&& visit) {
+    for (int k = L.begin[i]; k < L.begin[i + 1]; ++k) visit(L.adj[k]);
+  });
   auto update = [&](int i) {
     const Vec3d &pi = L.p[i], &ni = L.n[i], &qi = L.q[i], &ti = L.t[i];
     Vec3d sum = L.o[i];

@@ -115,4 +115,45 @@ TEST(Parallel, LoopsRunInAChildForkedAfterTheWorkersStarted) {
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
+TEST(Parallel, GreedyColourClassesSeparateNeighboursAndKeepTheOrder) {
+  // A 10 x 10 grid with diagonals (each cell's two triangles): every item in exactly one class,
+  // no two neighbours in one class, each class in the given order, and the greedy bound holds
+  // (a class index never exceeds the item's neighbour count).
+  const int w = 10, n = w * w;
+  auto neighbours = [w](int i, auto&& visit) {
+    const int x = i % w, y = i / w;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || dx == -dy) continue;  // the 6 neighbours of a triangulated grid
+        const int u = x + dx, v = y + dy;
+        if (u >= 0 && u < w && v >= 0 && v < w) visit(v * w + u);
+      }
+  };
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = (i * 37) % n;  // a permutation (37 and 100 coprime)
+  const auto classes = qc::greedy_colour_classes(n, order, neighbours);
+  std::vector<int> colour(n, -1), position(n);
+  for (int k = 0; k < n; ++k) position[order[k]] = k;
+  int total = 0;
+  for (size_t c = 0; c < classes.size(); ++c) {
+    for (size_t k = 0; k < classes[c].size(); ++k) {
+      const int i = classes[c][k];
+      ASSERT_EQ(colour[i], -1);
+      colour[i] = static_cast<int>(c);
+      if (k > 0) EXPECT_LT(position[classes[c][k - 1]], position[i]);
+      ++total;
+    }
+  }
+  EXPECT_EQ(total, n);
+  EXPECT_LE(classes.size(), 7u);
+  for (int i = 0; i < n; ++i) {
+    int degree = 0;
+    neighbours(i, [&](int j) {
+      EXPECT_NE(colour[i], colour[j]);
+      ++degree;
+    });
+    EXPECT_LE(colour[i], degree);
+  }
+}
+
 }  // namespace

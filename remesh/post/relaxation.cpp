@@ -105,23 +105,21 @@ OrthogonalizeScratch& orthogonalize_scratch() {
 }
 
 /// Greedy colouring of `vertices` (taken in the given order, vertex index order here) such that
-/// no two vertices of one colour lie on a common face: each takes the smallest colour not used by
-/// an already coloured vertex of its faces. Returns the vertices per colour, in the given order.
+/// no two vertices of one colour lie on a common face (core/parallel.h). Returns the vertices per
+/// colour, in the given order.
 std::vector<std::vector<VertexHandle>> colour_by_faces(const PolyMesh& m, const std::vector<VertexHandle>& vertices) {
-  std::vector<int> colour(m.n_vertices(), -1);
-  std::vector<std::vector<VertexHandle>> classes;
-  std::vector<char> used;
-  for (VertexHandle v : vertices) {
-    used.assign(classes.size() + 1, 0);
-    for (auto f : m.vf_range(v))
-      for (auto u : m.fv_range(f))
-        if (colour[u.idx()] >= 0) used[colour[u.idx()]] = 1;
-    const int c = static_cast<int>(std::find(used.begin(), used.end(), 0) - used.begin());
-    if (c == static_cast<int>(classes.size())) classes.emplace_back();
-    colour[v.idx()] = c;
-    classes[c].push_back(v);
-  }
-  return classes;
+  std::vector<int> order;
+  order.reserve(vertices.size());
+  for (VertexHandle v : vertices) order.push_back(v.idx());
+  const std::vector<std::vector<int>> classes =
+      greedy_colour_classes(static_cast<int>(m.n_vertices()), order, [&m](int i, auto&& visit) {
+        for (auto f : m.vf_range(VertexHandle(i)))
+          for (auto u : m.fv_range(f)) visit(u.idx());
+      });
+  std::vector<std::vector<VertexHandle>> out(classes.size());
+  for (size_t c = 0; c < classes.size(); ++c)
+    for (int i : classes[c]) out[c].emplace_back(i);
+  return out;
 }
 
 // One run of orthogonalize_cage: the state its steps share (pmp style, a private helper class).
