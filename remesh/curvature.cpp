@@ -72,6 +72,30 @@ class CurvatureEstimator {
   std::vector<int> sample;  // per vertex: -1 = estimated itself, else the vertex it copies
   int copied_ = 0;
 
+  // Depth-first walk over the connected part of the ball B(vi, radius), the 1-ring always included
+  // (the radius may be smaller than the local edges): visit(u) for each vertex as it is taken, at
+  // most `cap` of them. stamp marks the visited vertices with vi. Returns the vertices visited.
+  template <class Visit>
+  int walk_ball(int vi, std::vector<int>& stamp, std::vector<int>& stack, int cap, Visit&& visit) const {
+    const Vec3d p = pts[vi];
+    int count = 0;
+    stack.assign(1, vi);
+    stamp[vi] = vi;
+    while (!stack.empty() && count < cap) {
+      const int u = stack.back();
+      stack.pop_back();
+      visit(u);
+      ++count;
+      for (int k = off[u]; k < off[u + 1]; ++k) {
+        const int w = nb_v[k];
+        if (stamp[w] == vi || (u != vi && (pts[w] - p).sqrnorm() > r2)) continue;
+        stamp[w] = vi;
+        stack.push_back(w);
+      }
+    }
+    return count;
+  }
+
   // Smooth kernel (1 − d²/ρ²)² instead of a hard ball clip: the hard cut makes the estimate
   // jump as edges enter or leave the ball (noise ~1% of k at 25 vertices per ball).
   double kernel(double d2) const {
@@ -192,22 +216,7 @@ void CurvatureEstimator::mark_heavy_range(int begin, int end, std::vector<char>&
   std::vector<int> stamp(nv, -1), stack;
   for (int oi = begin; oi < end; ++oi) {
     const int vi = order[oi];
-    const Vec3d p = pts[vi];
-    int count = 0;
-    stack.assign(1, vi);
-    stamp[vi] = vi;
-    while (!stack.empty() && count <= kHeavyBallVertices) {
-      const int u = stack.back();
-      stack.pop_back();
-      ++count;
-      for (int k = off[u]; k < off[u + 1]; ++k) {
-        const int w = nb_v[k];
-        if (stamp[w] == vi || (u != vi && (pts[w] - p).sqrnorm() > r2)) continue;
-        stamp[w] = vi;
-        stack.push_back(w);
-      }
-    }
-    heavy[vi] = count > kHeavyBallVertices ? 1 : 0;
+    heavy[vi] = walk_ball(vi, stamp, stack, kHeavyBallVertices + 1, [](int) {}) > kHeavyBallVertices ? 1 : 0;
   }
 }
 
@@ -271,21 +280,7 @@ void CurvatureEstimator::estimate_range(int begin, int end, long* inside_count) 
     if (off[vi] == off[vi + 1] || sample[vi] >= 0) continue;  // isolated, or copies a sample
     const Vec3d p = pts[vi];
     inside.clear();
-    stack.assign(1, vi);
-    stamp_v[vi] = vi;
-    while (!stack.empty()) {
-      int u = stack.back();
-      stack.pop_back();
-      inside.push_back(u);
-      for (int k = off[u]; k < off[u + 1]; ++k) {
-        int w = nb_v[k];
-        if (stamp_v[w] == vi) continue;
-        // Always include the 1-ring (the radius may be smaller than the local edges).
-        if (u != vi && (pts[w] - p).sqrnorm() > r2) continue;
-        stamp_v[w] = vi;
-        stack.push_back(w);
-      }
-    }
+    walk_ball(vi, stamp_v, stack, nv, [&inside](int u) { inside.push_back(u); });
     total += static_cast<long>(inside.size());
     // Smoothed normal: kernel-weighted face normals of the neighbourhood, skipping faces across
     // a sharp feature (more than max_normal_angle_deg from the 1-ring normal) so that normals
