@@ -1,6 +1,7 @@
 #include "remesh/isotropic_remesh.h"
 
 #include "core/parallel.h"
+#include "core/stopwatch.h"
 
 #include "core/errors.h"
 
@@ -46,10 +47,6 @@ constexpr double kNoiseSigmas = 3.0;
 constexpr double kNoisyCurveTurnDeg = 25.0;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 int live_vertices(const TriMesh& m) {
   int n = 0;

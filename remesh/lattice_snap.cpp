@@ -2,6 +2,7 @@
 
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/stopwatch.h"
 #include "remesh/local_updates.h"
 
 #include <algorithm>
@@ -29,10 +30,6 @@ struct Level {
   std::vector<int> parent;    // index in the next coarser level
   int size() const { return static_cast<int>(p.size()); }
 };
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Vec3d tangent_unit(const Vec3d& v, const Vec3d& n) {
   Vec3d t = v - dot(v, n) * n;

@@ -2,6 +2,7 @@
 #include "remesh/post/postprocess.h"
 
 #include "core/progress.h"
+#include "core/stopwatch.h"
 
 #include <chrono>
 
@@ -18,10 +19,6 @@ int count_quads(const PolyMesh& m) {
 
 namespace {
 using PhaseClock = std::chrono::steady_clock;
-double seconds_since(PhaseClock::time_point a) {
-  return std::chrono::duration<double>(PhaseClock::now() - a).count();
-}
-
 /// Runs phase(), timing it into *seconds; returns its statistics.
 template <class Phase>
 auto timed(double* seconds, Phase&& phase) {
