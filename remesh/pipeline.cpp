@@ -228,6 +228,9 @@ PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& f
   return smoothing;
 }
 
+/// |faces - target| as a fraction of target (target > 0).
+double count_miss(long faces, int target) { return std::abs(faces - target) / double(target); }
+
 /// Resolution control after a run whose cage has `faces` faces (natural_faces before
 /// adjust_face_count): whether to re-run, the run's count miss (after the quad split with
 /// pure_quad: one face per corner), and the re-run's cage target and isotropic vertex count.
@@ -242,8 +245,8 @@ RerunPlan plan_rerun(const RemeshResult& R, const RemeshOptions& o, int faces, i
   const long final_faces = o.pure_quad ? pure_quad_face_count(R.cage) : faces;
   const long natural_final = o.pure_quad ? std::lround(natural_faces * double(final_faces) / std::max(1, faces))
                                          : natural_faces;
-  plan.off = std::abs(final_faces - o.target_faces) / double(o.target_faces);
-  const double natural_off = std::abs(natural_final - o.target_faces) / double(o.target_faces);
+  plan.off = count_miss(final_faces, o.target_faces);
+  const double natural_off = count_miss(natural_final, o.target_faces);
   const double tolerance = o.pure_quad ? std::min(o.rerun_tolerance, 2.0 * kPureQuadCountSlack) : o.rerun_tolerance;
   // adjust_face_count removes or inserts whole sequences and merges quad pairs: fine for a few
   // percent, but it costs quads beyond (tweety: 10% removed, 84% -> 80% quads).
@@ -262,7 +265,7 @@ RerunPlan plan_rerun(const RemeshResult& R, const RemeshOptions& o, int faces, i
 /// pure_quad: the first run's result replaces the re-run's when the re-run's split count is
 /// farther from target_faces (timings and the run count stay the re-run's).
 void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int target_faces) {
-  if (std::abs(pure_quad_face_count(R.cage) - target_faces) / double(target_faces) <= first_off) return;
+  if (count_miss(pure_quad_face_count(R.cage), target_faces) <= first_off) return;
   std::vector<StageTiming> timings = std::move(R.timings);
   const int runs = R.runs;
   R = std::move(first);
