@@ -641,10 +641,9 @@ struct CgResult {
 CgResult jacobi_cg(const Eigen::SparseMatrix<cd>& A, const Eigen::VectorXcd& b, Eigen::VectorXcd& x,
                    double tolerance, int max_iterations, int threads) {
   const int n = static_cast<int>(A.rows());
-  Eigen::VectorXd inv_diag = Eigen::VectorXd::Ones(n);
-  for (int i = 0; i < n; ++i)
-    for (Eigen::SparseMatrix<cd>::InnerIterator it(A, i); it; ++it)
-      if (it.row() == i && it.value().real() > 0) inv_diag[i] = 1.0 / it.value().real();
+  const Eigen::VectorXcd diagonal = A.diagonal();
+  Eigen::VectorXd inv_diag(n);
+  for (int i = 0; i < n; ++i) inv_diag[i] = diagonal[i].real() > 0 ? 1.0 / diagonal[i].real() : 1.0;
   auto multiply = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& out) {
     parallel_for(threads, n, [&](int i) {
       cd s(0, 0);
