@@ -163,5 +163,24 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
   EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
 }
 
+// --pure-quad at 1000 faces: the quarter-size cage has ~250 faces, so one face more or less of
+// it moves the split count by ~0.4%, and the structural phases after the count adjustment drop a
+// few; the resolution control re-runs beyond 3% and keeps the closer of the two runs. Counts:
+// fertility 1014, kitten 1016 (+1.4%, +1.6%).
+TEST(RemeshShared, PureQuadAtOneThousandFacesKeepsTheCount) {
+  for (const char* file : {"fertility.off", "kitten.obj"}) {
+    QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
+    const TriMesh M = load_trimesh(path.string());
+    RemeshOptions o;
+    o.target_faces = 1000;
+    o.pure_quad = true;
+    o.threads = 1;
+    const RemeshResult r = remesh(M, o);
+    std::printf("%s --pure-quad @ 1000: %zu faces, %d runs\n", file, r.cage.n_faces(), r.runs);
+    for (auto f : r.cage.faces()) ASSERT_EQ(r.cage.valence(f), 4u);
+    EXPECT_NEAR(static_cast<double>(r.cage.n_faces()), 1000.0, 20.0) << file;
+  }
+}
+
 }  // namespace
 }  // namespace qc
