@@ -2,6 +2,7 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/stopwatch.h"
 #include "fit/limit_matrix.h"
 #include "subdiv/limit.h"
 #include "subdiv/t_split.h"
@@ -19,10 +20,6 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
 using Trip = Eigen::Triplet<double>;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// The displacement of every cage vertex as a linear function of the free variables:
 /// d_v = sum_k dir_k * y_k (3n x m matrix P), by the constraint classes of the header.

@@ -9,6 +9,7 @@
 #include "core/local_projector.h"
 #include "core/parallel.h"
 #include "core/progress.h"
+#include "core/stopwatch.h"
 #include "remesh/alignment_kernels.h"
 #include "remesh/alignment_updates.h"
 #include "remesh/cross_field.h"
@@ -1099,7 +1100,7 @@ AlignmentStats align_to_field(TriMesh& m, const CrossField& field, const Referen
   const std::clock_t c0 = std::clock();
   check_options(o);
   AlignmentStats stats = Aligner(m, field, ref, o, progress).run();
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stats.seconds = seconds_since(t0);
   stats.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return stats;
 }

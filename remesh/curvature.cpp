@@ -1,5 +1,6 @@
 #include "remesh/curvature.h"
 
+#include "core/stopwatch.h"
 #include "remesh/spatial_order.h"
 
 #include <algorithm>
@@ -388,7 +389,7 @@ PrincipalFrames estimate_curvature(const TriMesh& M, const CurvatureOptions& opt
   for (long c : counts) total_inside += c;
 
   if (stats) {
-    stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats->seconds = seconds_since(t0);
     stats->radius = E.radius();
     stats->mean_neighbourhood_vertices = nv ? double(total_inside) / nv : 0.0;
     stats->copied_vertices = E.copied();

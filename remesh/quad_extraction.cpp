@@ -4,6 +4,7 @@
 #include "remesh/face_loop.h"
 #include "remesh/features.h"
 #include "core/geometry.h"
+#include "core/stopwatch.h"
 #include "core/surface_index.h"
 #include "core/constants.h"
 
@@ -601,7 +602,7 @@ QuadExtractionResult extract_quads(const TriMesh& m, const std::vector<double>& 
   if (o.t_vertex_pentagons) X.t_vertex_pentagons();
   if (o.absorb_max_corner_dev_deg > 0) X.absorb_triangles();
   X.assemble(R);
-  R.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  R.stats.seconds = seconds_since(t0);
   return R;
 }
 

@@ -11,6 +11,7 @@
 #include "core/metrics.h"
 #include "remesh/quality_json.h"
 #include "core/repair.h"
+#include "core/stopwatch.h"
 #include "tools/cli.h"
 
 #include <chrono>
@@ -97,7 +98,7 @@ int run(const Args& args) {
       deviation = limit_deviation(mesh, index, lopt);
     }
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = seconds_since(t0);
 
   if (json) {
     nlohmann::json j = to_json(report);

@@ -1,5 +1,6 @@
 #include "remesh/post/pure_quad.h"
 
+#include "core/stopwatch.h"
 #include "remesh/projection.h"
 
 #include <chrono>
@@ -123,7 +124,7 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
   cage = std::move(out);
   st.faces_after = static_cast<int>(cage.n_faces());
   st.vertices_after = static_cast<int>(cage.n_vertices());
-  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  st.seconds = seconds_since(t0);
   return st;
 }
 
