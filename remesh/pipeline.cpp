@@ -466,13 +466,19 @@ nlohmann::json structure_seconds(const StructureStats& p) {
 
 nlohmann::json smoothing_seconds(const SmoothingStats& p) {
   return {{"pairing", p.seconds_pairing}, {"slivers", p.seconds_slivers},
-          {"relax", p.seconds_relax},     {"orthogonalize", p.seconds_orthogonalize},
+          {"relax", p.seconds_relax},     {"rotation", p.seconds_rotation},
+          {"orthogonalize", p.seconds_orthogonalize},
           {"fidelity", p.seconds_fidelity}, {"folds", p.seconds_folds},
           {"total", p.seconds_total}};
 }
 
 nlohmann::json pairing_json(const DefectPairingStats& p) {
   return {{"defects_before", p.defects_before}, {"defects_after", p.defects_after}, {"regions", p.regions}};
+}
+
+nlohmann::json rotation_json(const EdgeRotationStats& p) {
+  return {{"rotations", p.rotations}, {"passes", p.passes}, {"valence_cost_before", p.cost_before},
+          {"valence_cost_after", p.cost_after}};
 }
 
 nlohmann::json slivers_json(const SliverStats& p) { return {{"found", p.slivers}, {"dissolved", p.dissolved}}; }
@@ -517,6 +523,7 @@ nlohmann::json smoothing_json(const SmoothingStats& s) {
           {"faces_after", s.faces_after},
           {"relax_iterations", s.relax.iterations},
           {"defect_pairing", pairing_json(s.pairing)},
+          {"edge_rotation", rotation_json(s.rotation)},
           {"slivers", slivers_json(s.slivers)},
           {"fidelity", fidelity_json(s.fidelity)},
           {"folds", folds_json(s.folds)},
@@ -560,6 +567,7 @@ nlohmann::json postprocess_json(const RemeshResult& r) {
       {"slivers", slivers_json(slivers)},
       {"folds", folds_json(folds)},
       {"defect_pairing", pairing},
+      {"edge_rotation", rotation_json(m.rotation)},
       {"mean_angle_deviation_deg", {{"before_orthogonalize", m.orthogonalize.mean_deviation_before_deg},
                                     {"after", m.orthogonalize.mean_deviation_after_deg}}},
       {"seconds", {{"merge", p.seconds_merge},
@@ -570,6 +578,7 @@ nlohmann::json postprocess_json(const RemeshResult& r) {
                    {"adjust", p.seconds_adjust},
                    {"slivers", p.seconds_slivers + m.seconds_slivers},
                    {"relax", m.seconds_relax},
+                   {"rotation", m.seconds_rotation},
                    {"orthogonalize", m.seconds_orthogonalize},
                    {"fidelity", m.seconds_fidelity},
                    {"folds", p.seconds_folds + m.seconds_folds},

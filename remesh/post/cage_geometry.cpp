@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <stdexcept>
+#include <utility>
 
 namespace qc {
 
@@ -203,6 +206,61 @@ HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v)
   for (auto h : m.fh_range(f))
     if (m.from_vertex_handle(h) == v) return h;
   return HalfedgeHandle();
+}
+
+namespace {
+struct EdgeTags {
+  bool feature = false;
+  double crease = 0;
+};
+}  // namespace
+
+bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region, const std::vector<std::vector<VertexHandle>>& new_faces) {
+  OpenMesh::EPropHandleT<bool> fe;
+  OpenMesh::EPropHandleT<double> cs;
+  const bool has_fe = m.get_property_handle(fe, prop::kFeatureEdge);
+  const bool has_cs = m.get_property_handle(cs, prop::kCreaseSharpness);
+  // Tags of the region's edges by vertex pair: boundary edges of M are deleted with their only face.
+  std::map<std::pair<int, int>, EdgeTags> tags;
+  std::vector<std::vector<VertexHandle>> old_faces;
+  for (auto f : region) {
+    std::vector<VertexHandle> vs;
+    for (auto h : m.fh_range(f)) {
+      vs.push_back(m.from_vertex_handle(h));
+      const EdgeHandle e = m.edge_handle(h);
+      int a = m.from_vertex_handle(h).idx(), b = m.to_vertex_handle(h).idx();
+      if (a > b) std::swap(a, b);
+      tags[{a, b}] = {has_fe && m.property(fe, e), has_cs ? m.property(cs, e) : 0.0};
+    }
+    old_faces.push_back(std::move(vs));
+  }
+  for (auto f : region) m.delete_face(f, false);
+  std::vector<FaceHandle> added;
+  for (const auto& f : new_faces) {
+    const FaceHandle nf = m.add_face(f);
+    if (!nf.is_valid()) break;
+    added.push_back(nf);
+  }
+  const bool ok = added.size() == new_faces.size();
+  if (!ok) {
+    for (auto f : added) m.delete_face(f, false);
+    for (const auto& f : old_faces)
+      if (!m.add_face(f).is_valid()) throw std::logic_error("replace_faces: could not restore a region");
+  }
+  const auto& faces = ok ? new_faces : old_faces;
+  for (const auto& f : faces)
+    for (size_t t = 0; t < f.size(); ++t) {
+      const HalfedgeHandle h = m.find_halfedge(f[t], f[(t + 1) % f.size()]);
+      if (!h.is_valid()) continue;
+      int a = f[t].idx(), b = f[(t + 1) % f.size()].idx();
+      if (a > b) std::swap(a, b);
+      const auto it = tags.find({a, b});
+      const EdgeTags tg = it == tags.end() ? EdgeTags{} : it->second;
+      const EdgeHandle e = m.edge_handle(h);
+      if (has_fe) m.property(fe, e) = tg.feature;
+      if (has_cs) m.property(cs, e) = tg.crease;
+    }
+  return ok;
 }
 
 double median_edge_length(const PolyMesh& m) {

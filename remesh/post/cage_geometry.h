@@ -125,6 +125,12 @@ void set_new_edge_props(PolyMesh& m, EdgeHandle e);
 /// Halfedge of face f starting at vertex v (invalid if v is not on f).
 HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v);
 
+/// Replaces the faces `region` by `new_faces` (vertex loops over existing vertices); edges that
+/// keep their vertex pair keep prop::kFeatureEdge / prop::kCreaseSharpness, new edges get none.
+/// False, with the mesh as before, when OpenMesh refuses a new face (non-manifold).
+bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region,
+                   const std::vector<std::vector<VertexHandle>>& new_faces);
+
 /// Median edge length of the cage (0 without edges): the unit of the `*_rel_edge` options of the
 /// post-processing phases.
 double median_edge_length(const PolyMesh& m);

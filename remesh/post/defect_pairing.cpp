@@ -385,59 +385,6 @@ class Planner {
 
 };
 
-struct EdgeTags {
-  bool feature = false;
-  double crease = 0;
-};
-
-/// Replaces the region's faces by the plan's faces; false (mesh unchanged) when OpenMesh refuses.
-bool apply(PolyMesh& m, const Plan& p) {
-  OpenMesh::EPropHandleT<bool> fe;
-  OpenMesh::EPropHandleT<double> cs;
-  const bool has_fe = m.get_property_handle(fe, prop::kFeatureEdge);
-  const bool has_cs = m.get_property_handle(cs, prop::kCreaseSharpness);
-  // Tags of the region's edges by vertex pair: boundary edges of M are deleted with their only face.
-  std::map<std::pair<int, int>, EdgeTags> tags;
-  std::vector<std::vector<VertexHandle>> old_faces;
-  for (auto f : p.region) {
-    std::vector<VertexHandle> vs;
-    for (auto h : m.fh_range(f)) {
-      vs.push_back(m.from_vertex_handle(h));
-      const EdgeHandle e = m.edge_handle(h);
-      int a = m.from_vertex_handle(h).idx(), b = m.to_vertex_handle(h).idx();
-      if (a > b) std::swap(a, b);
-      tags[{a, b}] = {has_fe && m.property(fe, e), has_cs ? m.property(cs, e) : 0.0};
-    }
-    old_faces.push_back(std::move(vs));
-  }
-  for (auto f : p.region) m.delete_face(f, false);
-  std::vector<FaceHandle> added;
-  for (const auto& f : p.faces) {
-    const FaceHandle nf = m.add_face(f);
-    if (!nf.is_valid()) break;
-    added.push_back(nf);
-  }
-  const bool ok = added.size() == p.faces.size();
-  if (!ok) {
-    for (auto f : added) m.delete_face(f, false);
-    for (const auto& f : old_faces)
-      if (!m.add_face(f).is_valid()) throw std::logic_error("pair_defects: could not restore a region");
-  }
-  const auto& faces = ok ? p.faces : old_faces;
-  for (const auto& f : faces)
-    for (size_t t = 0; t < f.size(); ++t) {
-      const HalfedgeHandle h = m.find_halfedge(f[t], f[(t + 1) % f.size()]);
-      if (!h.is_valid()) continue;
-      int a = f[t].idx(), b = f[(t + 1) % f.size()].idx();
-      if (a > b) std::swap(a, b);
-      const auto it = tags.find({a, b});
-      const EdgeTags tg = it == tags.end() ? EdgeTags{} : it->second;
-      const EdgeHandle e = m.edge_handle(h);
-      if (has_fe) m.property(fe, e) = tg.feature;
-      if (has_cs) m.property(cs, e) = tg.crease;
-    }
-  return ok;
-}
 }  // namespace
 
 int count_defects(const PolyMesh& cage, const SurfaceIndex& M) {
@@ -574,7 +521,7 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
       for (auto f : p.region) free = free && !used[static_cast<size_t>(f.idx())];
       if (!free || !planner.still_valid(p)) continue;
       counts.touch(cage, p.faces);  // the region's vertices, also when apply restores its faces
-      if (!apply(cage, p)) continue;
+      if (!replace_faces(cage, p.region, p.faces)) continue;
       for (auto f : p.region) used[static_cast<size_t>(f.idx())] = 1;
       ++applied;
     }

@@ -14,8 +14,9 @@
 //   dissolve_slivers    (ours, sliver_removal.h) merge near-collinear triangles into a neighbour
 //   repair_folds        (ours, fold_repair.h) merge or move faces flipped against M
 // Smoothing phases (postprocess_smoothing), once on the final cage:
-//   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, orthogonalize_cage (ours,
-//   relaxation.h), refine_far_faces (ours, fidelity.h), repair_folds
+//   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, rotate_edges (ours,
+//   edge_rotation.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
+//   fidelity.h), repair_folds
 // Both end with tag_t_vertices (prop::kTVertex for subdiv/). Every phase is a public function;
 // each keeps the mesh manifold, keeps faces simple, never removes or crosses a feature edge, and
 // garbage-collects before returning (handles are renumbered). docs/postprocess.md gives the
@@ -26,6 +27,7 @@
 #include "core/surface_index.h"
 #include "remesh/post/cage_geometry.h"
 #include "remesh/post/defect_pairing.h"
+#include "remesh/post/edge_rotation.h"
 #include "remesh/post/face_count.h"
 #include "remesh/post/fidelity.h"
 #include "remesh/post/fold_repair.h"
@@ -47,6 +49,7 @@ struct PostprocessOptions {
   bool remove_sequences = true;   // §3.4.2 removal
   // Smoothing phases (postprocess_smoothing).
   bool relax = true;            // §3.4.2 final relaxation
+  bool rotate_edges = true;     // ours: chords re-chosen for fewer irregular vertices (edge_rotation.h)
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
   // Clean-up phases run by both functions.
@@ -60,6 +63,7 @@ struct PostprocessOptions {
   TExtendOptions extend_options;
   TRemoveOptions remove_options;
   DefectPairingOptions pairing_options;
+  EdgeRotationOptions rotation_options;
   FidelityOptions fidelity_options;
   CageRelaxOptions relax_options;
   OrthogonalizeOptions orthogonalize_options;
@@ -96,10 +100,11 @@ struct SmoothingStats {
   DefectPairingStats pairing;
   SliverStats slivers;
   CageRelaxStats relax;
+  EdgeRotationStats rotation;
   OrthogonalizeStats orthogonalize;
   FidelityStats fidelity;
   FoldRepairStats folds;
-  double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_orthogonalize = 0,
+  double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_rotation = 0, seconds_orthogonalize = 0,
          seconds_fidelity = 0, seconds_folds = 0, seconds_total = 0;
 };
 
@@ -112,7 +117,7 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
 
 /// The smoothing phases, each when its flag is set, in this order: dissolve_slivers, relax_cage,
 /// pair_defects (first instead when relax is off: it judges corner angles, nearly final after the
-/// relaxation), orthogonalize_cage, refine_far_faces (when relax or orthogonalize), repair_folds;
+/// relaxation), rotate_edges, orthogonalize_cage, refine_far_faces (when relax or orthogonalize), repair_folds;
 /// then tag_t_vertices. They move vertices on M; refinement and the clean-up phases add or
 /// remove a few faces. Run once, on the final cage.
 SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options = {},

@@ -1,0 +1,139 @@
+// Tests for remesh/post/edge_rotation: chords of two-face polygons re-chosen for fewer irregular
+// vertices, on hand-built planar cages lying on a planar SurfaceIndex mesh.
+#include "remesh/post/edge_rotation.h"
+#include "support/planar_fixtures.h"
+
+#include "core/errors.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <utility>
+#include <vector>
+
+namespace {
+
+using qc::PolyMesh;
+using qc::test::CageBuilder;
+using qc::test::count_faces_with;
+using qc::test::plane_square;
+
+/// Unit-square grid cells [0, n)² except those for which skip(x, y) is true.
+template <class Skip>
+void grid(CageBuilder& b, int n, Skip skip) {
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      if (!skip(x, y)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
+}
+
+/// A 4×4 grid whose cells (1,1) and (2,1) are split along the chord (1,1)-(3,2) instead of the
+/// edge (2,1)-(2,2): (1,1) and (3,2) get valence 5, (2,1) and (2,2) valence 3 with a straight
+/// corner (T-vertices), so the valence cost is 2 and both faces have three geometric corners.
+CageBuilder rotated_grid() {
+  CageBuilder b;
+  grid(b, 4, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
+  b.face({{1, 1}, {2, 1}, {3, 1}, {3, 2}});
+  b.face({{3, 2}, {2, 2}, {1, 2}, {1, 1}});
+  return b;
+}
+
+int interior_valence_other_than_4(const PolyMesh& m) {
+  int n = 0;
+  for (auto v : m.vertices()) n += !m.is_boundary(v) && m.valence(v) != 4 ? 1 : 0;
+  return n;
+}
+
+TEST(EdgeRotation, RestoresTheGridEdge) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b = rotated_grid();
+  PolyMesh cage = b.mesh;
+  EXPECT_EQ(qc::valence_cost(cage, index), 2);
+  EXPECT_EQ(interior_valence_other_than_4(cage), 4);
+  const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
+  EXPECT_EQ(st.rotations, 1);
+  EXPECT_EQ(st.cost_before, 2);
+  EXPECT_EQ(st.cost_after, 0);
+  EXPECT_EQ(cage.n_faces(), 16u);
+  EXPECT_EQ(count_faces_with(cage, 4), 16);
+  EXPECT_EQ(interior_valence_other_than_4(cage), 0);
+  EXPECT_TRUE(cage.find_halfedge(b.v(2, 1), b.v(2, 2)).is_valid());
+  EXPECT_FALSE(cage.find_halfedge(b.v(1, 1), b.v(3, 2)).is_valid());
+  EXPECT_EQ(cage.n_vertices(), 25u);
+}
+
+TEST(EdgeRotation, RegularGridIsLeftAlone) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  grid(b, 4, [](int, int) { return false; });
+  PolyMesh cage = b.mesh;
+  const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
+  EXPECT_EQ(st.rotations, 0);
+  EXPECT_EQ(st.cost_before, 0);
+  EXPECT_EQ(st.passes, 1);
+  EXPECT_EQ(cage.n_faces(), 16u);
+}
+
+TEST(EdgeRotation, FeatureEdgeStays) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b = rotated_grid();
+  PolyMesh cage = b.mesh;
+  OpenMesh::EPropHandleT<bool> fe;
+  cage.add_property(fe, qc::prop::kFeatureEdge);
+  for (auto e : cage.edges()) cage.property(fe, e) = false;
+  const auto h = cage.find_halfedge(b.v(1, 1), b.v(3, 2));
+  ASSERT_TRUE(h.is_valid());
+  cage.property(fe, cage.edge_handle(h)) = true;
+  const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
+  EXPECT_EQ(st.rotations, 0);
+  EXPECT_EQ(st.cost_after, 2);
+  EXPECT_TRUE(cage.find_halfedge(b.v(1, 1), b.v(3, 2)).is_valid());
+}
+
+TEST(EdgeRotation, KeepsTagsOfTheUnionsOuterEdges) {
+  // The polygon's outer edges are re-created by the rotation: a feature tag on one survives.
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b = rotated_grid();
+  PolyMesh cage = b.mesh;
+  OpenMesh::EPropHandleT<bool> fe;
+  cage.add_property(fe, qc::prop::kFeatureEdge);
+  for (auto e : cage.edges()) cage.property(fe, e) = false;
+  cage.property(fe, cage.edge_handle(cage.find_halfedge(b.v(1, 2), b.v(2, 2)))) = true;
+  EXPECT_EQ(qc::rotate_edges(cage, index).rotations, 1);
+  const auto h = cage.find_halfedge(b.v(1, 2), b.v(2, 2));
+  ASSERT_TRUE(h.is_valid());
+  EXPECT_TRUE(cage.property(fe, cage.edge_handle(h)));
+  int tagged = 0;
+  for (auto e : cage.edges()) tagged += cage.property(fe, e) ? 1 : 0;
+  EXPECT_EQ(tagged, 1);
+}
+
+TEST(EdgeRotation, BoundaryVerticesKeepTheirValence) {
+  // The same chord in the bottom row: restoring the edge (2,0)-(2,1) would change the valence of
+  // the boundary vertex (2,0).
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  grid(b, 4, [](int x, int y) { return y == 0 && (x == 1 || x == 2); });
+  b.face({{1, 0}, {2, 0}, {3, 0}, {3, 1}});
+  b.face({{3, 1}, {2, 1}, {1, 1}, {1, 0}});
+  PolyMesh cage = b.mesh;
+  EXPECT_EQ(qc::rotate_edges(cage, index).rotations, 0);
+  EXPECT_TRUE(cage.find_halfedge(b.v(1, 0), b.v(3, 1)).is_valid());
+}
+
+TEST(EdgeRotation, RejectsACornerLimitOutsideTheRange) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = rotated_grid().mesh;
+  qc::EdgeRotationOptions o;
+  o.max_corner_dev_deg = 0.0;
+  EXPECT_THROW(qc::rotate_edges(cage, index, o), qc::UsageError);
+  o.max_corner_dev_deg = 91.0;
+  EXPECT_THROW(qc::rotate_edges(cage, index, o), qc::UsageError);
+}
+
+}  // namespace
