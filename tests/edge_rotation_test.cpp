@@ -125,6 +125,35 @@ TEST(EdgeRotation, BoundaryVerticesKeepTheirValence) {
   EXPECT_TRUE(cage.find_halfedge(b.v(1, 0), b.v(3, 1)).is_valid());
 }
 
+TEST(EdgeRotation, ThreeFaceRegionUndoesAShearedRow) {
+  // A 5×4 grid whose cells (1..3, 1) are re-split along (2,1)-(4,2) and (3,2)-(1,1): (1,1) and
+  // (4,2) get valence 5, (3,1) and (2,2) become T-vertices. No single edge rotation lowers the cost
+  // (each trades one valence 5 for another); the three-face region gives the grid back.
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 5; ++x)
+      if (!(y == 1 && x >= 1 && x <= 3)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
+  b.face({{2, 1}, {3, 1}, {4, 1}, {4, 2}});
+  b.face({{4, 2}, {3, 2}, {1, 1}, {2, 1}});
+  b.face({{3, 2}, {2, 2}, {1, 2}, {1, 1}});
+  PolyMesh two = b.mesh, three = b.mesh;
+  EXPECT_EQ(qc::valence_cost(two, index), 2);
+  qc::EdgeRotationOptions o;
+  o.max_region_faces = 2;
+  const qc::EdgeRotationStats s2 = qc::rotate_edges(two, index, o);
+  EXPECT_EQ(s2.rotations, 0);
+  EXPECT_EQ(s2.cost_after, 2);
+  const qc::EdgeRotationStats s3 = qc::rotate_edges(three, index);
+  EXPECT_EQ(s3.rotations, 1);
+  EXPECT_EQ(s3.cost_after, 0);
+  EXPECT_EQ(count_faces_with(three, 4), 20);
+  EXPECT_EQ(interior_valence_other_than_4(three), 0);
+  EXPECT_TRUE(three.find_halfedge(b.v(2, 1), b.v(2, 2)).is_valid());
+  EXPECT_TRUE(three.find_halfedge(b.v(3, 1), b.v(3, 2)).is_valid());
+}
+
 TEST(EdgeRotation, RejectsACornerLimitOutsideTheRange) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
@@ -133,6 +162,9 @@ TEST(EdgeRotation, RejectsACornerLimitOutsideTheRange) {
   o.max_corner_dev_deg = 0.0;
   EXPECT_THROW(qc::rotate_edges(cage, index, o), qc::UsageError);
   o.max_corner_dev_deg = 91.0;
+  EXPECT_THROW(qc::rotate_edges(cage, index, o), qc::UsageError);
+  o.max_corner_dev_deg = 60.0;
+  o.max_region_faces = 4;
   EXPECT_THROW(qc::rotate_edges(cage, index, o), qc::UsageError);
 }
 

@@ -1,10 +1,11 @@
-// Edge rotation (ours, see edge_rotation.h): chords of two-face polygons re-chosen where that
-// lowers the irregular-vertex cost.
+// Edge rotation (ours, see edge_rotation.h): chords of two- and three-face polygons re-chosen
+// where that lowers the irregular-vertex cost.
 #include "remesh/post/edge_rotation.h"
 
 #include "core/constants.h"
 #include "core/errors.h"
 #include "core/progress.h"
+#include "remesh/face_loop.h"
 #include "remesh/post/cage_geometry.h"
 
 #include <algorithm>
@@ -25,13 +26,27 @@ int vertex_cost(int valence, bool has_straight_corner) {
   return std::abs(valence - 4);
 }
 
-/// A chord replacing the edge between faces f1, f2: the new faces' vertex loops.
+using Loop = std::vector<VertexHandle>;
+using Chord = std::pair<VertexHandle, VertexHandle>;
+
+/// A region's faces re-split: the new faces' vertex loops.
 struct Candidate {
-  FaceHandle f1, f2;
-  std::vector<VertexHandle> polygon;                 // the union's vertices
-  std::vector<std::vector<VertexHandle>> faces;      // two loops
+  std::vector<FaceHandle> region;                    // the faces replaced (2 or 3)
+  Loop polygon;                                      // the union's vertices
+  std::vector<Loop> faces;                           // as many loops as region faces
+  std::vector<Chord> chords, inner;                  // new and removed edges
+  std::vector<Loop> old_faces;                       // the region's faces now
   int gain = 0;                                      // cost drop
   double corner_cost = 0;                            // Σ (θ − 90°)² over new geometric corners, deg²
+};
+
+/// A region: two faces across an edge, or three in a path; the union's boundary and inner edges.
+struct Region {
+  std::vector<FaceHandle> faces;
+  Loop polygon;
+  std::vector<Chord> inner;
+  std::vector<Loop> old_faces;
+  int defects = 0, triangles = 0;
 };
 
 class Evaluator {
@@ -39,58 +54,149 @@ class Evaluator {
   Evaluator(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const EdgeRotationOptions& o,
             const std::vector<int>& cost)
       : m_(m), geo_(geo), M_(M), o_(o), cost_(cost) {
+    valence_.resize(m.n_vertices());
+    blocked_.resize(m.n_vertices());
+    for (auto v : m.vertices()) {
+      valence_[static_cast<size_t>(v.idx())] = static_cast<int>(m.valence(v));
+      blocked_[static_cast<size_t>(v.idx())] =
+          m.is_boundary(v) || geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) > 2;
+    }
     max_dist_ = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
                     ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
                     : 0.0;
   }
 
-  /// The best chord for edge e, or gain 0.
-  Candidate best_for(EdgeHandle e) {
+  /// The best re-split of the faces `faces` (an edge-connected path) across the inner halfedges
+  /// `inner` (one per shared edge), or gain 0.
+  Candidate best_for(const std::vector<FaceHandle>& faces, const std::vector<HalfedgeHandle>& inner) {
     Candidate best;
-    if (m_.is_boundary(e) || geo_.is_feature(e)) return best;
-    const HalfedgeHandle h0 = m_.halfedge_handle(e, 0), h1 = m_.halfedge_handle(e, 1);
-    const FaceHandle f1 = m_.face_handle(h0), f2 = m_.face_handle(h1);
-    if (!f1.is_valid() || !f2.is_valid() || f1 == f2) return best;
-    // P = a, (f2 from a to b), b, (f1 from b to a).
-    std::vector<VertexHandle>& P = polygon_;
-    P.clear();
-    for (HalfedgeHandle h = m_.next_halfedge_handle(h1); h != h1; h = m_.next_halfedge_handle(h))
-      P.push_back(m_.from_vertex_handle(h));
-    const int kb = static_cast<int>(P.size());  // index of b
-    for (HalfedgeHandle h = m_.next_halfedge_handle(h0); h != h0; h = m_.next_halfedge_handle(h))
-      P.push_back(m_.from_vertex_handle(h));
-    const int n = static_cast<int>(P.size());
-    if (n > 12) return best;
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j)
-        if (P[i] == P[j]) return best;
-    const int old_defects = defect(m_, f1) + defect(m_, f2);
+    // Only vertices that cost now can make a re-split cheaper.
+    bool costly = false;
+    for (auto f : faces)
+      for (auto v : m_.fv_range(f)) costly = costly || cost_[static_cast<size_t>(v.idx())] > 0;
+    if (!costly) return best;
+    Region r;
+    if (!make_region(faces, inner, r)) return best;
+    taken_.clear();
+    const int n = static_cast<int>(r.polygon.size());
     for (int i = 0; i < n; ++i)
       for (int j = i + 2; j < n; ++j) {
-        if (i == 0 && j == n - 1) continue;  // adjacent along P
-        if (i == 0 && j == kb) continue;     // the edge itself
-        Candidate c;
-        if (!evaluate(P, kb, i, j, f1, f2, old_defects, c)) continue;
-        if (c.gain > best.gain || (c.gain == best.gain && c.gain > 0 && c.corner_cost < best.corner_cost))
-          best = std::move(c);
+        if (i == 0 && j == n - 1) continue;  // adjacent along the polygon
+        const Chord c1(r.polygon[static_cast<size_t>(i)], r.polygon[static_cast<size_t>(j)]);
+        if (r.inner.size() == 1 && !promising(r, {c1})) continue;
+        Loop A(r.polygon.begin() + i, r.polygon.begin() + j + 1), B;
+        for (int t = j; t != i + n + 1; ++t) B.push_back(r.polygon[static_cast<size_t>(t % n)]);
+        if (r.inner.size() == 1) {
+          consider(r, {c1}, {A, B});
+          continue;
+        }
+        for (int side = 0; side < 2; ++side) {
+          const Loop& S = side == 0 ? A : B;
+          const Loop& other = side == 0 ? B : A;
+          const int k = static_cast<int>(S.size());
+          for (int u = 0; u < k; ++u)
+            for (int w = u + 2; w < k; ++w) {
+              if (u == 0 && w == k - 1) continue;
+              const Chord c2(S[static_cast<size_t>(u)], S[static_cast<size_t>(w)]);
+              if (!promising(r, {c1, c2})) continue;
+              Loop S1(S.begin() + u, S.begin() + w + 1), S2;
+              for (int t = w; t != u + k + 1; ++t) S2.push_back(S[static_cast<size_t>(t % k)]);
+              consider(r, {c1, c2}, {other, S1, S2});
+            }
+        }
       }
+    for (auto& c : taken_)
+      if (c.gain > best.gain || (c.gain == best.gain && c.corner_cost < best.corner_cost)) best = std::move(c);
+    if (best.gain > 0) {
+      best.inner = r.inner;
+      best.old_faces = r.old_faces;
+    }
     return best;
   }
 
+  /// The distance test of the header comment (the costliest, run on the candidates about to be
+  /// applied only).
+  bool close_enough(const Candidate& c) {
+    if (max_dist_ <= 0) return true;
+    Region r;
+    r.inner = c.inner;
+    r.old_faces = c.old_faces;
+    return close_to_M(r, c.faces, c.chords);
+  }
+
  private:
-  int valence(VertexHandle v) const { return static_cast<int>(m_.valence(v)); }
+  int valence(VertexHandle v) const { return valence_[static_cast<size_t>(v.idx())]; }
 
   Vec3d pos(VertexHandle v) const { return m_.point(v); }
+
+  static bool same(const Chord& a, const Chord& b) {
+    return (a.first == b.first && a.second == b.second) || (a.first == b.second && a.second == b.first);
+  }
+
+  /// The union's boundary loop (simple, at most 12 vertices) and the old faces' figures.
+  bool make_region(const std::vector<FaceHandle>& faces, const std::vector<HalfedgeHandle>& inner, Region& r) const {
+    r.faces = faces;
+    for (auto h : inner) {
+      if (m_.is_boundary(m_.edge_handle(h)) || geo_.is_feature(m_.edge_handle(h))) return false;
+      r.inner.emplace_back(m_.from_vertex_handle(h), m_.to_vertex_handle(h));
+    }
+    auto crosses = [&](HalfedgeHandle h) {
+      for (auto g : inner)
+        if (h == g || h == m_.opposite_halfedge_handle(g)) return true;
+      return false;
+    };
+    HalfedgeHandle start;
+    for (auto h : m_.fh_range(faces[0]))
+      if (!crosses(h)) {
+        start = h;
+        break;
+      }
+    if (!start.is_valid()) return false;
+    std::vector<HalfedgeHandle> loop;
+    if (!merged_face_loop(m_, start, crosses, 12, loop)) return false;
+    size_t expected = 0;
+    for (auto f : faces) expected += m_.valence(f);
+    if (loop.size() + 2 * inner.size() != expected) return false;
+    for (auto h : loop) r.polygon.push_back(m_.from_vertex_handle(h));
+    for (size_t i = 0; i < r.polygon.size(); ++i)
+      for (size_t j = i + 1; j < r.polygon.size(); ++j)
+        if (r.polygon[i] == r.polygon[j]) return false;
+    for (auto f : faces) {
+      Loop l;
+      for (auto v : m_.fv_range(f)) l.push_back(v);
+      r.triangles += l.size() == 3 ? 1 : 0;
+      r.old_faces.push_back(std::move(l));
+      r.defects += defect(f);
+    }
+    return true;
+  }
+
+  /// Evaluates one re-split and keeps it in taken_ when the rules but the distance test take it.
+  void consider(const Region& r, std::vector<Chord> chords, std::vector<Loop> faces) {
+    // The re-split that gives back the old faces (same chords) is not a change.
+    bool all_old = true;
+    for (const Chord& c : chords) {
+      bool old = false;
+      for (const Chord& e : r.inner) old = old || same(c, e);
+      all_old = all_old && old;
+    }
+    if (all_old) return;
+    Candidate c;
+    c.faces = std::move(faces);
+    if (!evaluate(r, chords, c)) return;
+    c.chords = std::move(chords);
+    taken_.push_back(std::move(c));
+  }
   Vec3d centroid(const std::vector<VertexHandle>& f) const {
     Vec3d c(0, 0, 0);
     for (auto v : f) c += pos(v);
     return c / static_cast<double>(f.size());
   }
-  /// Samples of two faces split by chord (u, w): the chord's quarter points, each face's vertex
-  /// centroid and the midpoints between it and the face's vertices.
-  void samples(const std::vector<std::vector<VertexHandle>>& faces, VertexHandle u, VertexHandle w,
-               std::vector<Vec3d>& out) const {
-    for (double t : {0.25, 0.5, 0.75}) out.push_back((1 - t) * pos(u) + t * pos(w));
+  /// Samples of faces split by chords: the chords' quarter points, each face's vertex centroid and
+  /// the midpoints between it and the face's vertices.
+  void samples(const std::vector<Loop>& faces, const std::vector<Chord>& chords, std::vector<Vec3d>& out) const {
+    for (const Chord& c : chords)
+      for (double t : {0.25, 0.5, 0.75}) out.push_back((1 - t) * pos(c.first) + t * pos(c.second));
     for (const auto& f : faces) {
       const Vec3d c = centroid(f);
       out.push_back(c);
@@ -98,7 +204,7 @@ class Evaluator {
     }
   }
   /// Distance from p to the faces, each a fan of triangles around its vertex centroid.
-  double distance_to_faces(const Vec3d& p, const std::vector<std::vector<VertexHandle>>& faces) const {
+  double distance_to_faces(const Vec3d& p, const std::vector<Loop>& faces) const {
     double d = std::numeric_limits<double>::infinity();
     for (const auto& f : faces) {
       const Vec3d c = centroid(f);
@@ -110,28 +216,23 @@ class Evaluator {
     }
     return d;
   }
-  /// Are the new faces (chord (u, w)) as close to M as the old ones (f1, f2 split by (a, b)), in
-  /// both directions, or within max_dist_? From the faces to M: the samples' distance to M. From
-  /// M to the faces: the closest points on M of both sample sets, their distance to the faces
-  /// (a fold of the old faces over a ridge of M is not cut off).
-  bool close_to_M(const std::vector<std::vector<VertexHandle>>& faces, VertexHandle u, VertexHandle w, FaceHandle f1,
-                  FaceHandle f2, VertexHandle a, VertexHandle b) {
-    std::vector<std::vector<VertexHandle>>& old = old_faces_;
-    old.assign(2, {});
-    for (auto v : m_.fv_range(f1)) old[0].push_back(v);
-    for (auto v : m_.fv_range(f2)) old[1].push_back(v);
+  /// Are the new faces as close to M as the region's old ones, in both directions, or within
+  /// max_dist_? From the faces to M: the samples' distance to M. From M to the faces: the closest
+  /// points on M of both sample sets, their distance to the faces (a fold of the old faces over a
+  /// ridge of M is not cut off).
+  bool close_to_M(const Region& r, const std::vector<Loop>& faces, const std::vector<Chord>& chords) {
     std::vector<Vec3d>& sn = new_samples_;
     std::vector<Vec3d>& so = old_samples_;
     sn.clear();
     so.clear();
-    samples(faces, u, w, sn);
-    samples(old, a, b, so);
+    samples(faces, chords, sn);
+    samples(r.old_faces, r.inner, so);
     double to_M_new = 0, to_M_old = 0, from_M_new = 0, from_M_old = 0;
     auto visit = [&](const Vec3d& p, double* to_M) {
       const ClosestPoint cp = M_.closest(p);
       *to_M = std::max(*to_M, cp.distance);
       from_M_new = std::max(from_M_new, distance_to_faces(cp.point, faces));
-      from_M_old = std::max(from_M_old, distance_to_faces(cp.point, old));
+      from_M_old = std::max(from_M_old, distance_to_faces(cp.point, r.old_faces));
     };
     for (const Vec3d& p : sn) visit(p, &to_M_new);
     for (const Vec3d& p : so) visit(p, &to_M_old);
@@ -139,71 +240,95 @@ class Evaluator {
   }
 
   /// Faces of the mesh as they are: geometric corner count != 4.
-  int defect(const PolyMesh& m, FaceHandle f) const {
+  int defect(FaceHandle f) const {
     int g = 0;
-    for (auto h : m.fh_range(f)) {
-      const VertexHandle v = m.to_vertex_handle(h);
-      g += !m.is_boundary(v) && valence(v) == 3 && straight(geo_.corner_angle(h)) ? 0 : 1;
+    for (auto h : m_.fh_range(f)) {
+      const VertexHandle v = m_.to_vertex_handle(h);
+      g += !m_.is_boundary(v) && valence(v) == 3 && straight(geo_.corner_angle(h)) ? 0 : 1;
     }
     return g != 4 ? 1 : 0;
   }
 
-  /// Does v have a straight corner in a face other than f1, f2?
-  bool straight_outside(VertexHandle v, FaceHandle f1, FaceHandle f2) const {
+  /// Does v have a straight corner in a face outside the region?
+  bool straight_outside(VertexHandle v, const Region& r) const {
     for (auto h : m_.vih_range(v)) {
       const FaceHandle f = m_.face_handle(h);
-      if (!f.is_valid() || f == f1 || f == f2) continue;
+      if (!f.is_valid() || std::find(r.faces.begin(), r.faces.end(), f) != r.faces.end()) continue;
       if (straight(geo_.corner_angle(h))) return true;
     }
     return false;
   }
 
-  /// Chord (P[i], P[j]) of the union P of f1 (from P[kb] to P[0]) and f2 (from P[0] to P[kb]):
-  /// fills c and returns true when it is taken by the rules of the header comment.
-  bool evaluate(const std::vector<VertexHandle>& P, int kb, int i, int j, FaceHandle f1, FaceHandle f2,
-                int old_defects, Candidate& c) {
-    const int n = static_cast<int>(P.size());
-    const VertexHandle va = P[0], vb = P[static_cast<size_t>(kb)];
-    const VertexHandle vc = P[static_cast<size_t>(i)], vd = P[static_cast<size_t>(j)];
-    // Valence deltas: a and b lose the edge, c and d gain the chord.
-    auto delta = [&](VertexHandle v) { return (v == vc || v == vd ? 1 : 0) - (v == va || v == vb ? 1 : 0); };
+  /// Valence change of v under the last promising() call: the inner edges' ends lose one, the
+  /// chords' ends gain one.
+  int valence_delta(VertexHandle v) const {
+    for (size_t i = 0; i < changed_.size(); ++i)
+      if (changed_[i] == v) return deltas_[i];
+    return 0;
+  }
+
+  /// The valence rules, and an upper bound of the gain from valences alone (a new valence 3 may
+  /// be a T-vertex) above 0: most chords stop here, before any face is built or angle measured.
+  /// Fills changed_ / deltas_ (the vertices whose valence changes, by how much).
+  bool promising(const Region& r, const std::vector<Chord>& chords) {
     changed_.clear();
-    for (VertexHandle v : {va, vb, vc, vd})
-      if (delta(v) != 0 && std::find(changed_.begin(), changed_.end(), v) == changed_.end()) changed_.push_back(v);
-    for (VertexHandle v : changed_) {
-      if (m_.is_boundary(v) || geo_.feature_kind_prop(v) == 2 || geo_.feature_degree(v) > 2) return false;
-      if (valence(v) + delta(v) < 3) return false;
-    }
-    // Upper bound of the gain from valences alone (a new valence 3 may be a T-vertex): most chords
-    // stop here, before any angle is measured.
+    deltas_.clear();
+    auto add = [&](VertexHandle v, int d) {
+      for (size_t i = 0; i < changed_.size(); ++i)
+        if (changed_[i] == v) {
+          deltas_[i] += d;
+          return;
+        }
+      changed_.push_back(v);
+      deltas_.push_back(d);
+    };
+    for (const Chord& e : chords) add(e.first, 1), add(e.second, 1);
+    for (const Chord& e : r.inner) add(e.first, -1), add(e.second, -1);
+    size_t k = 0;
+    for (size_t i = 0; i < changed_.size(); ++i)
+      if (deltas_[i] != 0) changed_[k] = changed_[i], deltas_[k++] = deltas_[i];
+    changed_.resize(k);
+    deltas_.resize(k);
     int before = 0, least_after = 0;
-    for (VertexHandle v : changed_) {
-      const int k = valence(v) + delta(v);
+    for (size_t i = 0; i < k; ++i) {
+      const VertexHandle v = changed_[i];
+      const int val = valence(v) + deltas_[i];
+      if (val < 3 || blocked_[static_cast<size_t>(v.idx())]) return false;
       before += cost_[static_cast<size_t>(v.idx())];
-      least_after += k == 3 ? 0 : std::abs(k - 4);
+      least_after += val == 3 ? 0 : std::abs(val - 4);
     }
-    if (least_after >= before) return false;
+    return least_after < before;
+  }
+
+  /// The region re-split by `chords` into c.faces: fills c and returns true when it is taken by the
+  /// rules of the header comment but the distance test (close_to_M, run by best_for).
+  bool evaluate(const Region& r, const std::vector<Chord>& chords, Candidate& c) {
+    if (!promising(r, chords)) return false;
+    auto delta = [&](VertexHandle v) { return valence_delta(v); };
+    int before = 0;
+    for (VertexHandle v : changed_) before += cost_[static_cast<size_t>(v.idx())];
     // No more triangles than before (an all-quad cage stays all-quad).
-    const int s0 = j - i + 1, s1 = n - (j - i) + 1, old_tris = (kb == 2 ? 1 : 0) + (n - kb == 2 ? 1 : 0);
-    if ((s0 == 3 ? 1 : 0) + (s1 == 3 ? 1 : 0) > old_tris) return false;
-    if (m_.find_halfedge(vc, vd).is_valid()) return false;
-    c.faces.assign(2, {});
-    for (int t = i; t <= j; ++t) c.faces[0].push_back(P[static_cast<size_t>(t)]);
-    for (int t = j; t != i + n + 1; ++t) c.faces[1].push_back(P[static_cast<size_t>(t % n)]);
-    if (!corners_ok(c, delta, old_defects)) return false;
+    int triangles = 0;
+    for (const Loop& f : c.faces) triangles += f.size() == 3 ? 1 : 0;
+    if (triangles > r.triangles) return false;
+    // A chord may be an old inner edge (three faces: one of the two kept), never another edge.
+    for (const Chord& e : chords) {
+      bool old = false;
+      for (const Chord& i : r.inner) old = old || same(e, i);
+      if (!old && m_.find_halfedge(e.first, e.second).is_valid()) return false;
+    }
+    if (!corners_ok(c, delta, r.defects)) return false;
     int after = 0;
     for (VertexHandle v : changed_) {
-      bool new_s = straight_outside(v, f1, f2);
+      bool new_s = straight_outside(v, r);
       for (const auto& [w, st] : straight_new_)
         if (w == v) new_s = new_s || st;
       after += vertex_cost(valence(v) + delta(v), new_s);
     }
     c.gain = before - after;
     if (c.gain <= 0) return false;
-    if (max_dist_ > 0 && !close_to_M(c.faces, vc, vd, f1, f2, va, vb)) return false;
-    c.f1 = f1;
-    c.f2 = f2;
-    c.polygon = P;
+    c.region = r.faces;
+    c.polygon = r.polygon;
     return true;
   }
 
@@ -246,10 +371,15 @@ class Evaluator {
   const EdgeRotationOptions& o_;
   const std::vector<int>& cost_;  // per vertex, vertex_cost now
   double max_dist_ = 0;
-  std::vector<VertexHandle> polygon_, changed_;
+  // Per vertex, at construction (the mesh is not edited while candidates are evaluated): valence,
+  // and whether the valence must stay (boundary, feature corner or junction).
+  std::vector<int> valence_;
+  std::vector<char> blocked_;
+  std::vector<VertexHandle> changed_;
+  std::vector<int> deltas_;
+  std::vector<Candidate> taken_;  // re-splits of the current region
   std::vector<double> angles_;
   std::vector<std::pair<VertexHandle, bool>> straight_new_;
-  std::vector<std::vector<VertexHandle>> old_faces_;
   std::vector<Vec3d> new_samples_, old_samples_;
 };
 
@@ -257,15 +387,17 @@ class Evaluator {
 
 namespace {
 /// vertex_cost of every vertex (0 on the boundary and for isolated vertices).
+int cost_of(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v) {
+  if (cage.is_boundary(v) || cage.is_isolated(v)) return 0;
+  bool s = false;
+  for (auto h : cage.vih_range(v))
+    if (cage.face_handle(h).is_valid()) s = s || straight(geo.corner_angle(h));
+  return vertex_cost(static_cast<int>(cage.valence(v)), s);
+}
+
 std::vector<int> vertex_costs(const PolyMesh& cage, const CageGeometry& geo) {
   std::vector<int> cost(cage.n_vertices(), 0);
-  for (auto v : cage.vertices()) {
-    if (cage.is_boundary(v) || cage.is_isolated(v)) continue;
-    bool s = false;
-    for (auto h : cage.vih_range(v))
-      if (cage.face_handle(h).is_valid()) s = s || straight(geo.corner_angle(h));
-    cost[static_cast<size_t>(v.idx())] = vertex_cost(static_cast<int>(cage.valence(v)), s);
-  }
+  for (auto v : cage.vertices()) cost[static_cast<size_t>(v.idx())] = cost_of(cage, geo, v);
   return cost;
 }
 
@@ -276,47 +408,86 @@ int sum(const std::vector<int>& v) {
 }
 }  // namespace
 
+namespace {
+bool is_near(const PolyMesh& m, FaceHandle f, const std::vector<char>& near) {
+  for (auto v : m.fv_range(f))
+    if (near[static_cast<size_t>(v.idx())]) return true;
+  return false;
+}
+
+/// The best re-split of every region (two faces across an edge, three in a path through a middle
+/// face) that touches a `near` vertex and lowers the cost.
+void collect_candidates(const PolyMesh& cage, const CageGeometry& geo, Evaluator& eval, int max_region_faces,
+                        const std::vector<char>& near, std::vector<Candidate>& out) {
+  auto keep = [&](Candidate c) {
+    if (c.gain > 0) out.push_back(std::move(c));
+  };
+  for (auto e : cage.edges()) {
+    if (cage.is_boundary(e) || geo.is_feature(e)) continue;
+    const HalfedgeHandle h = cage.halfedge_handle(e, 0);
+    const FaceHandle f1 = cage.face_handle(h), f2 = cage.face_handle(cage.opposite_halfedge_handle(h));
+    if (f1 == f2 || !(is_near(cage, f1, near) || is_near(cage, f2, near))) continue;
+    keep(eval.best_for({f1, f2}, {h}));
+  }
+  for (auto f : cage.faces()) {
+    if (max_region_faces < 3) break;
+    if (!is_near(cage, f, near)) continue;
+    std::vector<HalfedgeHandle> hs;
+    for (auto h : cage.fh_range(f))
+      if (!cage.is_boundary(cage.edge_handle(h)) && !geo.is_feature(cage.edge_handle(h))) hs.push_back(h);
+    for (size_t i = 0; i < hs.size(); ++i)
+      for (size_t j = i + 1; j < hs.size(); ++j) {
+        const FaceHandle a = cage.face_handle(cage.opposite_halfedge_handle(hs[i]));
+        const FaceHandle b = cage.face_handle(cage.opposite_halfedge_handle(hs[j]));
+        if (a == b || a == f || b == f) continue;
+        keep(eval.best_for({a, f, b}, {cage.opposite_halfedge_handle(hs[i]), cage.opposite_halfedge_handle(hs[j])}));
+      }
+  }
+}
+}  // namespace
+
 int valence_cost(const PolyMesh& cage, const SurfaceIndex& M) {
   const CageGeometry geo(cage, &M);
   return sum(vertex_costs(cage, geo));
 }
 
 EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const EdgeRotationOptions& o) {
-  if (!(o.max_corner_dev_deg > 0) || o.max_corner_dev_deg > 90.0)
-    throw UsageError("rotate_edges: max_corner_dev_deg must be in (0, 90]");
+  if (!(o.max_corner_dev_deg > 0) || o.max_corner_dev_deg > 90.0 || o.max_region_faces < 2 ||
+      o.max_region_faces > 3)
+    throw UsageError("rotate_edges: max_corner_dev_deg must be in (0, 90], max_region_faces 2 or 3");
   EdgeRotationStats st;
   cage.garbage_collection();
   // Edges worth evaluating: all in the first pass, then those near the last pass's rotations.
-  std::vector<char> near(cage.n_vertices(), 1);
+  std::vector<char> near(cage.n_vertices(), 1), used;
+  std::vector<int> cost;
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     const CageGeometry geo(cage, &M);
-    const std::vector<int> cost = vertex_costs(cage, geo);
-    if (pass == 0) st.cost_before = sum(cost);
+    // Costs change only at the vertices of the last pass's polygons (their valences and corners).
+    if (pass == 0) {
+      cost = vertex_costs(cage, geo);
+      st.cost_before = sum(cost);
+    } else {
+      for (size_t v = 0; v < used.size(); ++v)
+        if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
+    }
     Evaluator eval(cage, geo, M, o, cost);
     std::vector<Candidate> cands;
-    for (auto e : cage.edges()) {
-      const HalfedgeHandle h = cage.halfedge_handle(e, 0);
-      if (!near[static_cast<size_t>(cage.from_vertex_handle(h).idx())] &&
-          !near[static_cast<size_t>(cage.to_vertex_handle(h).idx())])
-        continue;
-      Candidate c = eval.best_for(e);
-      if (c.gain > 0) cands.push_back(std::move(c));
-    }
+    collect_candidates(cage, geo, eval, o.max_region_faces, near, cands);
     std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
       if (a.gain != b.gain) return a.gain > b.gain;
       return a.corner_cost < b.corner_cost;
     });
     // Disjoint per pass: a candidate's gain depends on the valences of its polygon's vertices and
     // on the corners of their faces.
-    std::vector<char> used(cage.n_vertices(), 0);
+    used.assign(cage.n_vertices(), 0);
     int applied = 0;
     for (const Candidate& c : cands) {
       bool free = true;
       for (auto v : c.polygon)
         for (auto w : cage.vv_range(v)) free = free && !used[static_cast<size_t>(w.idx())];
-      if (!free) continue;
-      if (!replace_faces(cage, {c.f1, c.f2}, c.faces)) continue;
+      if (!free || !eval.close_enough(c)) continue;
+      if (!replace_faces(cage, c.region, c.faces)) continue;
       for (auto v : c.polygon) used[static_cast<size_t>(v.idx())] = 1;
       ++applied;
     }
@@ -333,7 +504,12 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
     cage.garbage_collection();
     if (applied == 0) break;
   }
-  st.cost_after = valence_cost(cage, M);
+  {
+    const CageGeometry geo(cage, &M);
+    for (size_t v = 0; v < used.size(); ++v)
+      if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
+  }
+  st.cost_after = sum(cost);
   return st;
 }
 
