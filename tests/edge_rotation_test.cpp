@@ -154,6 +154,44 @@ TEST(EdgeRotation, ThreeFaceRegionUndoesAShearedRow) {
   EXPECT_TRUE(three.find_halfedge(b.v(3, 1), b.v(3, 2)).is_valid());
 }
 
+TEST(EdgeRotation, SameResultForAnyThreadCount) {
+  // A 90×90 grid with the two-cell perturbation of rotated_grid every 6 cells: enough regions for
+  // the evaluation to run on several threads.
+  const qc::TriMesh M = plane_square(-1, 100);
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  auto perturbed = [](int x, int y) { return x % 6 == 1 && y % 6 == 1 && x < 85 && y < 85; };
+  for (int y = 0; y < 90; ++y)
+    for (int x = 0; x < 90; ++x) {
+      if (perturbed(x, y) || (x > 0 && perturbed(x - 1, y))) continue;
+      b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
+    }
+  int perturbations = 0;
+  for (int y = 0; y < 90; ++y)
+    for (int x = 0; x < 90; ++x)
+      if (perturbed(x, y)) {
+        b.face({{x, y}, {x + 1, y}, {x + 2, y}, {x + 2, y + 1}});
+        b.face({{x + 2, y + 1}, {x + 1, y + 1}, {x, y + 1}, {x, y}});
+        ++perturbations;
+      }
+  PolyMesh one = b.mesh, two = b.mesh;
+  qc::EdgeRotationOptions o;
+  const qc::EdgeRotationStats s1 = qc::rotate_edges(one, index, o);
+  o.threads = 2;
+  const qc::EdgeRotationStats s2 = qc::rotate_edges(two, index, o);
+  EXPECT_EQ(s1.cost_before, 2 * perturbations);
+  EXPECT_EQ(s1.cost_after, 0);
+  EXPECT_EQ(s1.rotations, perturbations);
+  EXPECT_EQ(s2.rotations, s1.rotations);
+  ASSERT_EQ(one.n_faces(), two.n_faces());
+  for (auto f : one.faces()) {
+    std::vector<int> a, c;
+    for (auto v : one.fv_range(f)) a.push_back(v.idx());
+    for (auto v : two.fv_range(qc::FaceHandle(f.idx()))) c.push_back(v.idx());
+    ASSERT_EQ(a, c) << "face " << f.idx();
+  }
+}
+
 TEST(EdgeRotation, RejectsACornerLimitOutsideTheRange) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);

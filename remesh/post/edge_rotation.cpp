@@ -4,6 +4,7 @@
 
 #include "core/constants.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "core/progress.h"
 #include "remesh/face_loop.h"
 #include "remesh/post/cage_geometry.h"
@@ -49,22 +50,40 @@ struct Region {
   int defects = 0, triangles = 0;
 };
 
+/// What every evaluator of one pass reads: per vertex its valence and whether the valence must
+/// stay (boundary, feature corner or junction; no rotation changes that), the cost now, the
+/// distance bound.
+struct PassData {
+  std::vector<int> valence;
+  std::vector<char> blocked;
+  const std::vector<int>* cost = nullptr;
+  double max_dist = 0;
+};
+
+PassData pass_data(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const EdgeRotationOptions& o,
+                   const std::vector<int>& cost) {
+  PassData d;
+  d.valence.resize(m.n_vertices());
+  d.blocked.resize(m.n_vertices());
+  for (auto v : m.vertices()) {
+    d.valence[static_cast<size_t>(v.idx())] = static_cast<int>(m.valence(v));
+    d.blocked[static_cast<size_t>(v.idx())] = m.is_boundary(v) || geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) > 2;
+  }
+  d.cost = &cost;
+  d.max_dist = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
+                   ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
+                   : 0.0;
+  return d;
+}
+
+/// Evaluates regions of one pass (the mesh is not edited meanwhile). Holds scratch space: one per
+/// thread. Reads the geometry's cached normals only, so several may run at once once the normals
+/// of the regions' vertices are computed.
 class Evaluator {
  public:
   Evaluator(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const EdgeRotationOptions& o,
-            const std::vector<int>& cost)
-      : m_(m), geo_(geo), M_(M), o_(o), cost_(cost) {
-    valence_.resize(m.n_vertices());
-    blocked_.resize(m.n_vertices());
-    for (auto v : m.vertices()) {
-      valence_[static_cast<size_t>(v.idx())] = static_cast<int>(m.valence(v));
-      blocked_[static_cast<size_t>(v.idx())] =
-          m.is_boundary(v) || geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) > 2;
-    }
-    max_dist_ = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
-                    ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
-                    : 0.0;
-  }
+            const PassData& d)
+      : m_(m), geo_(geo), M_(M), o_(o), cost_(*d.cost), valence_(d.valence), blocked_(d.blocked), max_dist_(d.max_dist) {}
 
   /// The best re-split of the faces `faces` (an edge-connected path) across the inner halfedges
   /// `inner` (one per shared edge), or gain 0.
@@ -369,12 +388,10 @@ class Evaluator {
   const CageGeometry& geo_;
   const SurfaceIndex& M_;
   const EdgeRotationOptions& o_;
-  const std::vector<int>& cost_;  // per vertex, vertex_cost now
+  const std::vector<int>& cost_;       // per vertex, vertex_cost now
+  const std::vector<int>& valence_;    // per vertex
+  const std::vector<char>& blocked_;   // per vertex: its valence must stay
   double max_dist_ = 0;
-  // Per vertex, at construction (the mesh is not edited while candidates are evaluated): valence,
-  // and whether the valence must stay (boundary, feature corner or junction).
-  std::vector<int> valence_;
-  std::vector<char> blocked_;
   std::vector<VertexHandle> changed_;
   std::vector<int> deltas_;
   std::vector<Candidate> taken_;  // re-splits of the current region
@@ -416,33 +433,63 @@ bool is_near(const PolyMesh& m, FaceHandle f, const std::vector<char>& near) {
 }
 
 /// The best re-split of every region (two faces across an edge, three in a path through a middle
-/// face) that touches a `near` vertex and lowers the cost.
-void collect_candidates(const PolyMesh& cage, const CageGeometry& geo, Evaluator& eval, int max_region_faces,
-                        const std::vector<char>& near, std::vector<Candidate>& out) {
-  auto keep = [&](Candidate c) {
-    if (c.gain > 0) out.push_back(std::move(c));
-  };
+/// face) that touches a `near` vertex and lowers the cost, in edge then face index order whatever
+/// the thread count.
+void collect_candidates(const PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M,
+                        const EdgeRotationOptions& o, const PassData& data, const std::vector<char>& near,
+                        std::vector<Candidate>& out) {
+  std::vector<int> edges, faces;
   for (auto e : cage.edges()) {
     if (cage.is_boundary(e) || geo.is_feature(e)) continue;
     const HalfedgeHandle h = cage.halfedge_handle(e, 0);
     const FaceHandle f1 = cage.face_handle(h), f2 = cage.face_handle(cage.opposite_halfedge_handle(h));
-    if (f1 == f2 || !(is_near(cage, f1, near) || is_near(cage, f2, near))) continue;
-    keep(eval.best_for({f1, f2}, {h}));
+    if (f1 != f2 && (is_near(cage, f1, near) || is_near(cage, f2, near))) edges.push_back(e.idx());
   }
-  for (auto f : cage.faces()) {
-    if (max_region_faces < 3) break;
-    if (!is_near(cage, f, near)) continue;
-    std::vector<HalfedgeHandle> hs;
-    for (auto h : cage.fh_range(f))
-      if (!cage.is_boundary(cage.edge_handle(h)) && !geo.is_feature(cage.edge_handle(h))) hs.push_back(h);
-    for (size_t i = 0; i < hs.size(); ++i)
-      for (size_t j = i + 1; j < hs.size(); ++j) {
-        const FaceHandle a = cage.face_handle(cage.opposite_halfedge_handle(hs[i]));
-        const FaceHandle b = cage.face_handle(cage.opposite_halfedge_handle(hs[j]));
-        if (a == b || a == f || b == f) continue;
-        keep(eval.best_for({a, f, b}, {cage.opposite_halfedge_handle(hs[i]), cage.opposite_halfedge_handle(hs[j])}));
+  if (o.max_region_faces >= 3)
+    for (auto f : cage.faces())
+      if (is_near(cage, f, near)) faces.push_back(f.idx());
+  // Normals of the regions' vertices first (lazily cached, one writer per vertex), then the
+  // evaluations, which only read them.
+  std::vector<char> seen(cage.n_vertices(), 0);
+  std::vector<VertexHandle> warm;
+  auto add = [&](VertexHandle x) {
+    if (!seen[static_cast<size_t>(x.idx())]) seen[static_cast<size_t>(x.idx())] = 1, warm.push_back(x);
+  };
+  for (auto v : cage.vertices())
+    if (near[static_cast<size_t>(v.idx())])
+      for (auto w : cage.vv_range(v)) {
+        add(w);
+        for (auto x : cage.vv_range(w)) add(x);
       }
-  }
+  parallel_for(o.threads, static_cast<int>(warm.size()), [&](int i) { geo.normal(warm[static_cast<size_t>(i)]); });
+  const int ne = static_cast<int>(edges.size()), n = ne + static_cast<int>(faces.size());
+  std::vector<std::vector<Candidate>> found(static_cast<size_t>(n));
+  constexpr int kChunk = 64;
+  parallel_for(o.threads, (n + kChunk - 1) / kChunk, [&](int chunk) {
+    Evaluator eval(cage, geo, M, o, data);
+    for (int i = chunk * kChunk; i < std::min(n, (chunk + 1) * kChunk); ++i) {
+      auto keep = [&](Candidate c) {
+        if (c.gain > 0) found[static_cast<size_t>(i)].push_back(std::move(c));
+      };
+      if (i < ne) {
+        const HalfedgeHandle h = cage.halfedge_handle(EdgeHandle(edges[static_cast<size_t>(i)]), 0);
+        keep(eval.best_for({cage.face_handle(h), cage.face_handle(cage.opposite_halfedge_handle(h))}, {h}));
+        continue;
+      }
+      const FaceHandle f(faces[static_cast<size_t>(i - ne)]);
+      std::vector<HalfedgeHandle> hs;
+      for (auto h : cage.fh_range(f))
+        if (!cage.is_boundary(cage.edge_handle(h)) && !geo.is_feature(cage.edge_handle(h)))
+          hs.push_back(cage.opposite_halfedge_handle(h));
+      for (size_t a = 0; a < hs.size(); ++a)
+        for (size_t b = a + 1; b < hs.size(); ++b) {
+          const FaceHandle fa = cage.face_handle(hs[a]), fb = cage.face_handle(hs[b]);
+          if (fa != fb && fa != f && fb != f) keep(eval.best_for({fa, f, fb}, {hs[a], hs[b]}));
+        }
+    }
+  });
+  for (auto& list : found)
+    for (auto& c : list) out.push_back(std::move(c));
 }
 }  // namespace
 
@@ -460,9 +507,12 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
   // Edges worth evaluating: all in the first pass, then those near the last pass's rotations.
   std::vector<char> near(cage.n_vertices(), 1), used;
   std::vector<int> cost;
+  // One geometry for all passes: vertices never move; the normals of the vertices whose faces
+  // changed are computed again.
+  CageGeometry geo(cage, &M);
+  PassData data;
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
-    const CageGeometry geo(cage, &M);
     // Costs change only at the vertices of the last pass's polygons (their valences and corners).
     if (pass == 0) {
       cost = vertex_costs(cage, geo);
@@ -471,9 +521,15 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
       for (size_t v = 0; v < used.size(); ++v)
         if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
     }
-    Evaluator eval(cage, geo, M, o, cost);
+    if (pass == 0) {
+      data = pass_data(cage, geo, M, o, cost);
+    } else {
+      for (size_t v = 0; v < used.size(); ++v)
+        if (used[v]) data.valence[v] = static_cast<int>(cage.valence(VertexHandle(static_cast<int>(v))));
+    }
+    Evaluator eval(cage, geo, M, o, data);
     std::vector<Candidate> cands;
-    collect_candidates(cage, geo, eval, o.max_region_faces, near, cands);
+    collect_candidates(cage, geo, M, o, data, near, cands);
     std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
       if (a.gain != b.gain) return a.gain > b.gain;
       return a.corner_cost < b.corner_cost;
@@ -494,6 +550,8 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
     st.passes = pass + 1;
     st.rotations += applied;
     // Vertices keep their indices through the collection (none is deleted).
+    for (size_t v = 0; v < used.size(); ++v)
+      if (used[v]) geo.invalidate_around(VertexHandle(static_cast<int>(v)));
     std::fill(near.begin(), near.end(), 0);
     for (size_t v = 0; v < used.size(); ++v)
       if (used[v])
@@ -504,11 +562,8 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
     cage.garbage_collection();
     if (applied == 0) break;
   }
-  {
-    const CageGeometry geo(cage, &M);
-    for (size_t v = 0; v < used.size(); ++v)
-      if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
-  }
+  for (size_t v = 0; v < used.size(); ++v)
+    if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
   st.cost_after = sum(cost);
   return st;
 }

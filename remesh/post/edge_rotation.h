@@ -41,6 +41,8 @@ struct EdgeRotationOptions {
   int max_passes = 8;
   /// Regions of 2 faces (edge rotation) or also 3 in a path (two chords at once).
   int max_region_faces = 3;
+  /// Worker threads for evaluating the regions (0 = hardware); the result is the same for any count.
+  int threads = 1;
 };
 
 struct EdgeRotationStats {

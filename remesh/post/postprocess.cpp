@@ -121,9 +121,12 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
                            [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
   }
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
-  if (options.rotate_edges)
-    st.rotation = timed_phase(options.rotation_options, options.corners, &st.seconds_rotation,
+  if (options.rotate_edges) {
+    EdgeRotationOptions eo = options.rotation_options;
+    eo.threads = options.threads;
+    st.rotation = timed_phase(eo, options.corners, &st.seconds_rotation,
                               [&](const EdgeRotationOptions& o) { return rotate_edges(cage, M, o); });
+  }
   if (options.orthogonalize) {
     OrthogonalizeOptions oo = options.orthogonalize_options;
     oo.threads = options.threads;

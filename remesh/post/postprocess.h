@@ -70,8 +70,8 @@ struct PostprocessOptions {
   int target_faces = 0;         // 0 = off; otherwise adjust_face_count toward it (structural phases)
   AdjustOptions adjust_options;
   /// Worker threads of the phases that use them (0 = hardware), copied into every phase like
-  /// `corners`: the relaxation, the orthogonalization, the fidelity refinement and the fold
-  /// repair. Results are the same for any count.
+  /// `corners`: the relaxation, the edge rotation, the orthogonalization, the fidelity refinement
+  /// and the fold repair. Results are the same for any count.
   int threads = 1;
 };
 
