@@ -295,6 +295,14 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
     for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
 }
 
+/// The vertex offset (vertex_offset.h) on the final cage, on the pipeline's threads.
+void offset_cage(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptions& o) {
+  VertexOffsetOptions vo = o.offset;
+  vo.threads = o.threads;
+  R.offset_stats = offset_vertices(R.cage, ref.surface(), vo);
+  R.offset = true;
+}
+
 }  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
@@ -427,6 +435,10 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     add_time(R, "pure_quad", clock.lap());
   }
   ensure_manifold_output(R);
+  if (o.postprocess && o.offset_vertices && !o.fit_limit) {
+    offset_cage(R, ref, o);
+    add_time(R, "offset", clock.lap());
+  }
   if (o.fit_limit) {
     progress_stage(progress, "limit fit", 0);
     RawMesh cage = to_raw_mesh(R.cage);
@@ -606,6 +618,11 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   json timings = json::object();
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
+  if (r.offset)
+    j["offset"] = {{"moved", r.offset_stats.moved},
+                   {"undone", r.offset_stats.undone},
+                   {"mean_move_rel_diag", r.offset_stats.mean_move / (r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0)},
+                   {"max_move_rel_diag", r.offset_stats.max_move / (r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0)}};
   if (r.limit_fitted) {
     const LimitFitStats& f = r.fit;
     j["limit_fit"] = to_json(f);

@@ -36,6 +36,7 @@
 #include "core/raw_mesh.h"
 
 #include "remesh/post/postprocess.h"
+#include "remesh/post/vertex_offset.h"
 #include "remesh/isotropic_remesh.h"
 #include "remesh/lattice_snap.h"
 #include "remesh/post/pure_quad.h"
@@ -120,6 +121,11 @@ struct RemeshOptions {
   /// leaves quads with a 120° corner (triangles) and a flat one (former T-vertices) that nothing
   /// else squares (docs/pure_quad.md).
   bool smooth_pure_quad = true;
+  /// With post-processing and without the limit fit: the cage's free vertices move off M by half
+  /// their faces' sag (remesh/post/vertex_offset.h), so that the cage straddles M (--on-surface
+  /// keeps them on M).
+  bool offset_vertices = true;
+  VertexOffsetOptions offset;
   /// Last stage (--fit-limit, on by default for glTF output): the cage's vertices are fitted so
   /// that its Catmull-Clark limit surface approximates M (fit/limit_fit.h, docs/fitting.md).
   bool fit_limit = false;
@@ -178,6 +184,8 @@ struct RemeshResult {
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
+  bool offset = false;              // the vertex offset ran (RemeshOptions::offset_vertices)
+  VertexOffsetStats offset_stats;
   LimitFitStats fit;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last

@@ -67,7 +67,7 @@ void run_case(const Case& c) {
 // the cage passes at 1.2–2.0% depending on the local connectivity); no flipped faces. The coarse
 // runs vary by a few tenths between equally good position fields (the sweep order): the bounds leave
 // that room.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 91.0, 97.6, 4.0, 0.85, 1.06}); }
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 91.0, 97.6, 4.0, 0.92, 1.06}); }
 TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 92.0, 98.4, 3.3, 0.62, 1.2}); }
 TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 97.5, 5.1, 1.15, 1.40}); }
 TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 85.0, 93.4, 5.6, 1.9, 2.1}); }

@@ -1,0 +1,121 @@
+// Vertex offset (ours, see vertex_offset.h): free cage vertices moved along their normals by half
+// their faces' mean sag.
+#include "remesh/post/vertex_offset.h"
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace qc {
+
+namespace {
+
+/// Vertices that keep their position: boundary, on a tagged feature edge or crease, or marked as
+/// a feature curve / corner vertex.
+std::vector<char> fixed_vertices(const PolyMesh& cage) {
+  std::vector<char> fixed(cage.n_vertices(), 0);
+  OpenMesh::EPropHandleT<bool> fe;
+  OpenMesh::EPropHandleT<double> cs;
+  OpenMesh::VPropHandleT<int> fv;
+  const bool has_fe = cage.get_property_handle(fe, prop::kFeatureEdge);
+  const bool has_cs = cage.get_property_handle(cs, prop::kCreaseSharpness);
+  const bool has_fv = cage.get_property_handle(fv, prop::kFeatureVertex);
+  for (auto v : cage.vertices()) {
+    bool f = cage.is_boundary(v) || cage.is_isolated(v) || (has_fv && cage.property(fv, v) > 0);
+    for (auto e : cage.ve_range(v)) f = f || (has_fe && cage.property(fe, e)) || (has_cs && cage.property(cs, e) > 0);
+    fixed[static_cast<size_t>(v.idx())] = f ? 1 : 0;
+  }
+  return fixed;
+}
+
+Vec3d face_normal(const PolyMesh& cage, FaceHandle f) { return newell_normal(face_polygon(cage, f)); }
+
+}  // namespace
+
+VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const VertexOffsetOptions& o) {
+  if (!(o.fraction >= 0 && o.fraction <= 1) || !(o.max_move_rel_edge >= 0))
+    throw UsageError("offset_vertices: fraction must be in [0, 1] and max_move_rel_edge >= 0");
+  VertexOffsetStats st;
+  if (M.num_triangles() == 0 || o.fraction == 0) return st;
+  const int nf = static_cast<int>(cage.n_faces()), nv = static_cast<int>(cage.n_vertices());
+  // Per face: unit normal and sag (signed distance from the centroid to M along the normal).
+  std::vector<Vec3d> normal(static_cast<size_t>(nf));
+  std::vector<double> sag(static_cast<size_t>(nf), 0.0);
+  parallel_for(o.threads, nf, [&](int i) {
+    const FaceHandle f(i);
+    if (cage.status(f).deleted()) return;
+    const std::vector<Vec3d> p = face_polygon(cage, f);
+    Vec3d c(0, 0, 0);
+    for (const Vec3d& q : p) c += q;
+    c /= static_cast<double>(p.size());
+    Vec3d n = newell_normal(p);
+    const double l = n.norm();
+    if (!(l > 0)) return;
+    n /= l;
+    normal[static_cast<size_t>(i)] = n;
+    sag[static_cast<size_t>(i)] = OpenMesh::dot(M.closest(c).point - c, n);
+  });
+  const std::vector<char> fixed = fixed_vertices(cage);
+  std::vector<Vec3d> target(static_cast<size_t>(nv));
+  std::vector<char> moving(static_cast<size_t>(nv), 0);
+  for (auto v : cage.vertices()) {
+    const size_t i = static_cast<size_t>(v.idx());
+    target[i] = cage.point(v);
+    if (fixed[i]) continue;
+    Vec3d n(0, 0, 0);
+    double s = 0, len = 0;
+    int k = 0, ke = 0;
+    for (auto f : cage.vf_range(v)) {
+      n += normal[static_cast<size_t>(f.idx())];
+      s += sag[static_cast<size_t>(f.idx())];
+      ++k;
+    }
+    for (auto h : cage.voh_range(v)) len += cage.calc_edge_length(h), ++ke;
+    const double nl = n.norm();
+    if (k == 0 || ke == 0 || !(nl > 0)) continue;
+    const double limit = o.max_move_rel_edge * len / ke;
+    const double d = std::clamp(o.fraction * s / k, -limit, limit);
+    if (d == 0) continue;
+    target[i] = cage.point(v) + (d / nl) * n;
+    moving[i] = 1;
+  }
+  const std::vector<Vec3d> before = [&] {
+    std::vector<Vec3d> p(static_cast<size_t>(nv));
+    for (auto v : cage.vertices()) p[static_cast<size_t>(v.idx())] = cage.point(v);
+    return p;
+  }();
+  for (auto v : cage.vertices()) cage.set_point(v, target[static_cast<size_t>(v.idx())]);
+  // A face that turned against its old normal takes its vertices back (repeated: an undone
+  // vertex changes its other faces too).
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (auto f : cage.faces()) {
+      const Vec3d& n0 = normal[static_cast<size_t>(f.idx())];
+      if (n0.sqrnorm() == 0 || OpenMesh::dot(face_normal(cage, f), n0) > 0) continue;
+      for (auto v : cage.fv_range(f)) {
+        const size_t i = static_cast<size_t>(v.idx());
+        if (!moving[i]) continue;
+        moving[i] = 0;
+        cage.set_point(v, before[i]);
+        ++st.undone;
+        changed = true;
+      }
+    }
+  }
+  for (auto v : cage.vertices()) {
+    const size_t i = static_cast<size_t>(v.idx());
+    if (!moving[i]) continue;
+    const double d = (cage.point(v) - before[i]).norm();
+    ++st.moved;
+    st.mean_move += d;
+    st.max_move = std::max(st.max_move, d);
+  }
+  if (st.moved > 0) st.mean_move /= st.moved;
+  return st;
+}
+
+}  // namespace qc
