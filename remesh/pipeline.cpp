@@ -481,7 +481,9 @@ nlohmann::json rotation_json(const EdgeRotationStats& p) {
           {"valence_cost_after", p.cost_after}};
 }
 
-nlohmann::json slivers_json(const SliverStats& p) { return {{"found", p.slivers}, {"dissolved", p.dissolved}}; }
+nlohmann::json slivers_json(const SliverStats& p) {
+  return {{"found", p.slivers}, {"dissolved", p.dissolved}, {"absorbed", p.absorbed}};
+}
 
 nlohmann::json folds_json(const FoldRepairStats& p) {
   return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved},
@@ -546,6 +548,7 @@ nlohmann::json postprocess_json(const RemeshResult& r) {
   SliverStats slivers = p.slivers;
   slivers.slivers += m.slivers.slivers;
   slivers.dissolved += m.slivers.dissolved;
+  slivers.absorbed += m.slivers.absorbed;
   nlohmann::json pairing = pairing_json(p.pairing);
   pairing["after_relaxation"] = pairing_json(m.pairing);
   nlohmann::json j = {

@@ -93,4 +93,87 @@ TEST(SliverRemoval, TheMergedFaceSizeIsCapped) {
   EXPECT_EQ(b.mesh.n_faces(), 6u);
 }
 
+/// A triangle t = (1, 0), (x, 0), (1, 1) right of the unit quad q = [0, 1]², with the quad
+/// (x, 0), (3, 0), (3, 1), (1, 1) beyond it, a row of quads above and a frame below. (1, 0) has
+/// valence 4 with corners of 90° in q and t: merged across the edge (1, 0)-(1, 1), q and t give a
+/// pentagon whose corner there is flat (a T-vertex), with corners 90°, 90°, atan(1 / (x - 1)) at
+/// (x, 0) and 90° + atan(x - 1) at (1, 1); (1, 1) drops from valence 5 to 4.
+CageBuilder triangle_beside_quad(double x) {
+  CageBuilder b;
+  b.face({{0, 0}, {1, 0}, {1, 1}, {0, 1}});               // q
+  b.face({{1, 0}, {x, 0}, {1, 1}});                       // t
+  b.face({{x, 0}, {3, 0}, {3, 1}, {1, 1}});               // beyond t
+  b.face({{0, 1}, {1, 1}, {1, 2}, {0, 2}});               // above
+  b.face({{1, 1}, {3, 1}, {3, 2}, {1, 2}});
+  b.face({{0, -1}, {1, -1}, {1, 0}, {0, 0}});             // below
+  b.face({{1, -1}, {3, -1}, {3, 0}, {x, 0}, {1, 0}});
+  return b;
+}
+
+TEST(SliverRemoval, ATriangleCompletingAQuadIsAbsorbed) {
+  CageBuilder b = triangle_beside_quad(1.7);  // corners 90 / 90 / 55.0 / 125.0 once (1, 0) is flat
+  const qc::SliverStats st = qc::absorb_triangles(b.mesh);
+  EXPECT_EQ(st.slivers, 0);
+  EXPECT_EQ(st.absorbed, 1);
+  EXPECT_EQ(b.mesh.n_faces(), 6u);
+  EXPECT_EQ(faces_with(b.mesh, 3), 0);
+  // q and t are one pentagon through (1, 0), (1.7, 0) and (0, 1); (1, 0) and (1, 1) lost the
+  // edge between them.
+  int merged = 0;
+  for (auto f : b.mesh.faces()) {
+    int hits = 0;
+    for (auto v : b.mesh.fv_range(f)) hits += (v == b.v(1, 0) || v == b.v(1.7, 0) || v == b.v(0, 1)) ? 1 : 0;
+    merged += b.mesh.valence(f) == 5 && hits == 3 ? 1 : 0;
+  }
+  EXPECT_EQ(merged, 1);
+  EXPECT_EQ(b.mesh.valence(b.v(1, 0)), 3u);
+  EXPECT_EQ(b.mesh.valence(b.v(1, 1)), 4u);
+}
+
+TEST(SliverRemoval, AbsorptionKeepsSkewedMergesFeaturesAndChecksItsOptions) {
+  // 35° off 90° at (1.7, 0) and (1, 1): above a 30° tolerance.
+  CageBuilder skewed = triangle_beside_quad(1.7);
+  qc::SliverOptions tight;
+  tight.absorb_max_corner_dev_deg = 30;
+  EXPECT_EQ(qc::absorb_triangles(skewed.mesh, tight).absorbed, 0);
+  EXPECT_EQ(faces_with(skewed.mesh, 3), 1);
+  // x = 1.2: 11.3° off, absorbed even at 30°.
+  CageBuilder mild = triangle_beside_quad(1.2);
+  EXPECT_EQ(qc::absorb_triangles(mild.mesh, tight).absorbed, 1);
+
+  // The edge between q and t tagged as a feature: kept.
+  CageBuilder tagged = triangle_beside_quad(1.7);
+  OpenMesh::EPropHandleT<bool> fe;
+  tagged.mesh.add_property(fe, qc::prop::kFeatureEdge);
+  for (auto e : tagged.mesh.edges()) tagged.mesh.property(fe, e) = false;
+  const auto he = tagged.mesh.find_halfedge(tagged.v(1, 0), tagged.v(1, 1));
+  ASSERT_TRUE(he.is_valid());
+  tagged.mesh.property(fe, tagged.mesh.edge_handle(he)) = true;
+  EXPECT_EQ(qc::absorb_triangles(tagged.mesh).absorbed, 0);
+  EXPECT_EQ(faces_with(tagged.mesh, 3), 1);
+
+  qc::SliverOptions bad;
+  bad.absorb_max_corner_dev_deg = 0;
+  EXPECT_THROW(qc::absorb_triangles(skewed.mesh, bad), qc::UsageError);
+  bad.absorb_max_corner_dev_deg = 91;
+  EXPECT_THROW(qc::absorb_triangles(skewed.mesh, bad), qc::UsageError);
+}
+
+TEST(SliverRemoval, AbsorptionAddsNoIrregularVertex) {
+  // As triangle_beside_quad(1.7), but the face beyond t reaches up to y = 2, so that (1, 1) has
+  // valence 4: the merge would leave it an irregular valence-3 vertex with a 125° corner.
+  CageBuilder b;
+  b.face({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  b.face({{1, 0}, {1.7, 0}, {1, 1}});
+  b.face({{1.7, 0}, {3, 0}, {3, 2}, {1, 2}, {1, 1}});
+  b.face({{0, 1}, {1, 1}, {1, 2}, {0, 2}});
+  b.face({{0, 2}, {1, 2}, {3, 2}, {3, 3}, {0, 3}});
+  b.face({{0, -1}, {1, -1}, {1, 0}, {0, 0}});
+  b.face({{1, -1}, {3, -1}, {3, 0}, {1.7, 0}, {1, 0}});
+  ASSERT_EQ(b.mesh.valence(b.v(1, 1)), 4u);
+  ASSERT_FALSE(b.mesh.is_boundary(b.v(1, 1)));
+  EXPECT_EQ(qc::absorb_triangles(b.mesh).absorbed, 0);
+  EXPECT_EQ(faces_with(b.mesh, 3), 1);
+}
+
 }  // namespace

@@ -46,6 +46,17 @@ SliverStats run_slivers(PolyMesh& cage, const PostprocessOptions& options, doubl
   return timed(seconds, [&] { return dissolve_slivers(cage, options.sliver_options); });
 }
 
+// After the refinement: slivers once more, and triangles merged into a neighbour that becomes a
+// geometric quad (sliver_removal.h); counted with the first sliver run's figures.
+void run_absorption(PolyMesh& cage, const PostprocessOptions& options, SmoothingStats& st) {
+  double seconds = 0;
+  const SliverStats late = timed(&seconds, [&] { return absorb_triangles(cage, options.sliver_options); });
+  st.slivers.slivers += late.slivers;
+  st.slivers.dissolved += late.dissolved;
+  st.slivers.absorbed += late.absorbed;
+  st.seconds_slivers += seconds;
+}
+
 // Faces flipped against M, where it is thin or sharply bent (fold_repair.h).
 FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                           double* seconds) {
@@ -137,6 +148,7 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
     st.fidelity = timed_phase(fo, options.corners, &st.seconds_fidelity,
                               [&](const FidelityOptions& o) { return refine_far_faces(cage, M, o); });
   }
+  if (options.dissolve_slivers) run_absorption(cage, options, st);
   if (options.repair_folds) st.folds = run_folds(cage, M, options, &st.seconds_folds);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);

@@ -16,7 +16,7 @@
 // Smoothing phases (postprocess_smoothing), once on the final cage:
 //   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, rotate_edges (ours,
 //   edge_rotation.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
-//   fidelity.h), repair_folds
+//   fidelity.h), absorb_triangles (ours, sliver_removal.h), repair_folds
 // Both end with tag_t_vertices (prop::kTVertex for subdiv/). Every phase is a public function;
 // each keeps the mesh manifold, keeps faces simple, never removes or crosses a feature edge, and
 // garbage-collects before returning (handles are renumbered). docs/postprocess.md gives the
@@ -117,7 +117,8 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
 
 /// The smoothing phases, each when its flag is set, in this order: dissolve_slivers, relax_cage,
 /// pair_defects (first instead when relax is off: it judges corner angles, nearly final after the
-/// relaxation), rotate_edges, orthogonalize_cage, refine_far_faces (when relax or orthogonalize), repair_folds;
+/// relaxation), rotate_edges, orthogonalize_cage, refine_far_faces (when relax or orthogonalize),
+/// absorb_triangles (with dissolve_slivers), repair_folds;
 /// then tag_t_vertices. They move vertices on M; refinement and the clean-up phases add or
 /// remove a few faces. Run once, on the final cage.
 SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options = {},

@@ -23,6 +23,88 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
   return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
 }
 
+/// Interior vertex irregular as the stats count it: valence != 4, T-vertices (valence 3 with a
+/// flat corner) excepted.
+int irregular(int valence, bool flat) { return valence == 4 || (valence == 3 && flat) ? 0 : 1; }
+
+bool is_flat_deg(double deg) { return std::abs(deg - 180.0) < 180.0 - kStraightCornerDeg; }
+
+/// The merge of triangle f into the face across halfedge h of f, judged by the merged face's
+/// corners: Candidate::ok when it has four geometric corners within max_dev_deg of 90°.
+struct Candidate {
+  bool ok = false;
+  int irregular_change = 0;
+  double deviation_deg = 0;
+  EdgeHandle edge;
+};
+
+Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, double max_dev_deg,
+                           int max_merged_vertices) {
+  Candidate c;
+  const EdgeHandle e = cage.edge_handle(h);
+  const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
+  if (geo.is_feature(e) || cage.is_boundary(ho)) return c;
+  const FaceHandle g = cage.face_handle(ho);
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  const VertexHandle apex = cage.to_vertex_handle(cage.next_halfedge_handle(h));
+  for (auto u : cage.fv_range(g))
+    if (u == apex) return c;
+  if (static_cast<int>(cage.valence(g)) + 1 > max_merged_vertices) return c;
+  for (auto v : {a, b})
+    if (static_cast<int>(cage.valence(v)) - 1 < min_valence(cage, v)) return c;
+  if (!cage.is_simple_link(e)) return c;
+  const double deg = 180.0 / kPi;
+  // Merged corners: at a and b the sums of the two faces' corners, elsewhere the faces' own.
+  std::vector<std::pair<VertexHandle, double>> corners;
+  corners.push_back({a, (geo.corner_angle(cage.prev_halfedge_handle(h)) + geo.corner_angle(ho)) * deg});
+  corners.push_back({apex, geo.corner_angle(cage.next_halfedge_handle(h)) * deg});
+  corners.push_back({b, (geo.corner_angle(h) + geo.corner_angle(cage.prev_halfedge_handle(ho))) * deg});
+  for (HalfedgeHandle k = cage.next_halfedge_handle(ho); k != cage.prev_halfedge_handle(ho);
+       k = cage.next_halfedge_handle(k))
+    corners.push_back({cage.to_vertex_handle(k), geo.corner_angle(k) * deg});
+  int geometric = 0;
+  for (const auto& [v, angle] : corners) {
+    const int valence = static_cast<int>(cage.valence(v)) - (v == a || v == b ? 1 : 0);
+    const bool flat = is_flat_deg(angle) && valence == 3 && !cage.is_boundary(v);
+    if (flat) continue;
+    ++geometric;
+    if (std::abs(angle - 90.0) > max_dev_deg) return c;
+    c.deviation_deg += std::abs(angle - 90.0);
+  }
+  if (geometric != 4) return c;
+  // Only a and b change valence (the edge goes).
+  for (const auto& [v, angle] : corners) {
+    if (!(v == a || v == b) || cage.is_boundary(v)) continue;
+    const int val = static_cast<int>(cage.valence(v));
+    c.irregular_change += irregular(val - 1, is_flat_deg(angle)) - irregular(val, false);
+  }
+  c.ok = true;
+  c.edge = e;
+  return c;
+}
+
+/// Merges triangles into a neighbour when the merged face is a geometric quad (SliverOptions::
+/// absorb_max_corner_dev_deg) without more irregular vertices; returns the number merged.
+int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o) {
+  int absorbed = 0;
+  for (auto f : cage.faces()) {
+    if (cage.status(f).deleted() || cage.valence(f) != 3) continue;
+    Candidate best;
+    for (auto h : cage.fh_range(f)) {
+      const Candidate c = judge_absorption(cage, geo, h, o.absorb_max_corner_dev_deg, o.max_merged_vertices);
+      if (!c.ok || c.irregular_change > 0) continue;
+      if (!best.ok || std::make_pair(c.irregular_change, c.deviation_deg) <
+                          std::make_pair(best.irregular_change, best.deviation_deg))
+        best = c;
+    }
+    if (!best.ok) continue;
+    // The cached normals stay valid: the merged face's Newell vector is the sum of the two faces'.
+    cage.remove_edge(best.edge);
+    ++absorbed;
+  }
+  return absorbed;
+}
+
 }  // namespace
 
 SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
@@ -66,6 +148,16 @@ SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
     removed = true;
   }
   if (removed) cage.garbage_collection();
+  return st;
+}
+
+SliverStats absorb_triangles(PolyMesh& cage, const SliverOptions& o) {
+  if (!(o.absorb_max_corner_dev_deg > 0 && o.absorb_max_corner_dev_deg <= 90))
+    throw UsageError("absorb_triangles: absorb_max_corner_dev_deg must be in (0, 90]");
+  SliverStats st = dissolve_slivers(cage, o);  // garbage-collected
+  const CageGeometry geo(cage, nullptr);  // the cage's own normals, as `stats` measures corners
+  st.absorbed = absorb_sweep(cage, geo, o);
+  if (st.absorbed > 0) cage.garbage_collection();
   return st;
 }
 

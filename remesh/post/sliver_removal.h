@@ -16,6 +16,18 @@
 // a tagged feature edge, when the face across already holds the obtuse vertex, when an end vertex
 // would drop below valence 3 (2 on the boundary), or when the merged face would have more than
 // max_merged_vertices vertices. One sweep in face order.
+//
+// absorb_triangles(cage, options) -> SliverStats: dissolve_slivers once more, then triangle
+// absorption, a clean-up after the smoothing has moved the vertices (postprocess.h). A triangle
+// merges into the face across one of its edges when the merged face is a geometric quad: four
+// corners once the flat ones are dropped (|θ − 180°| < 180° − kStraightCornerDeg at a vertex left
+// with valence 3, the T-vertex test of `quadcage stats`), each within absorb_max_corner_dev_deg
+// of 90°. Corners are measured in the tangent plane of the cage's own normal (no surface, as
+// `stats` measures them); at the edge's two ends the merged corner is the sum of the two faces'.
+// The merge is refused when it adds an irregular interior vertex (valence != 4, T-vertices
+// excepted: only the edge's ends change valence); of a triangle's valid merges the one that
+// removes the most irregular vertices wins, then the smallest sum of |θ − 90°|. Same edge
+// conditions as for slivers. One sweep in face order.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -28,14 +40,21 @@ struct SliverOptions {
   /// sum to at most 30° (height at most 13% of the long edge), already too thin for a triangle.
   double min_corner_deg = 150.0;
   int max_merged_vertices = 8;    // the merged face may have at most this many vertices
+  /// absorb_triangles: each geometric corner of the merged face within this of 90° (in (0, 90]).
+  double absorb_max_corner_dev_deg = 45.0;
 };
 
 struct SliverStats {
   int slivers = 0;    // triangles found with a corner >= min_corner_deg
   int dissolved = 0;  // of which merged into their neighbour
+  int absorbed = 0;   // absorb_triangles: triangles merged into a neighbour, now a geometric quad
 };
 
 /// Merges near-collinear triangles into the face across their long edge (see the header comment).
 SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& options = {});
+
+/// dissolve_slivers, then merges triangles into a neighbour that becomes a geometric quad (see the
+/// header comment).
+SliverStats absorb_triangles(PolyMesh& cage, const SliverOptions& options = {});
 
 }  // namespace qc
