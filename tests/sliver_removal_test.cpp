@@ -3,6 +3,12 @@
 #include "support/planar_fixtures.h"
 
 #include "core/errors.h"
+#include "core/raw_mesh.h"
+
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -128,6 +134,36 @@ TEST(SliverRemoval, ATriangleCompletingAQuadIsAbsorbed) {
   EXPECT_EQ(merged, 1);
   EXPECT_EQ(b.mesh.valence(b.v(1, 0)), 3u);
   EXPECT_EQ(b.mesh.valence(b.v(1, 1)), 4u);
+}
+
+/// The triangles a fan-triangulating reader sees: every face fanned from its written first vertex
+/// (to_raw_mesh), each as its sorted vertex positions.
+std::set<std::vector<std::pair<double, double>>> written_fans(const PolyMesh& m) {
+  const qc::RawMesh raw = qc::to_raw_mesh(m);
+  std::set<std::vector<std::pair<double, double>>> fans;
+  for (const auto& f : raw.faces)
+    for (size_t i = 1; i + 1 < f.size(); ++i) {
+      std::vector<std::pair<double, double>> t;
+      for (int v : {f[0], f[i], f[i + 1]}) t.push_back({raw.points[v][0], raw.points[v][1]});
+      std::sort(t.begin(), t.end());
+      fans.insert(t);
+    }
+  return fans;
+}
+
+TEST(SliverRemoval, AnAbsorbedTriangleLeavesTheWrittenSurfaceAsItWas) {
+  // Whichever vertex q is written from, the merged face is written so that its fan is t plus
+  // q's fan: the same triangles for `stats` and fan-triangulating readers.
+  for (int rotation = 0; rotation < 4; ++rotation) {
+    CageBuilder b = triangle_beside_quad(1.7);
+    const qc::FaceHandle q = qc::FaceHandle(0);
+    auto h = b.mesh.halfedge_handle(q);
+    for (int r = 0; r < rotation; ++r) h = b.mesh.next_halfedge_handle(h);
+    b.mesh.set_halfedge_handle(q, h);
+    const auto before = written_fans(b.mesh);
+    ASSERT_EQ(qc::absorb_triangles(b.mesh).absorbed, 1) << rotation;
+    EXPECT_EQ(written_fans(b.mesh), before) << rotation;
+  }
 }
 
 TEST(SliverRemoval, AbsorptionKeepsSkewedMergesFeaturesAndChecksItsOptions) {

@@ -35,7 +35,7 @@ struct Candidate {
   bool ok = false;
   int irregular_change = 0;
   double deviation_deg = 0;
-  EdgeHandle edge;
+  HalfedgeHandle h;  // of the triangle, on the removed edge
 };
 
 Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, double max_dev_deg,
@@ -79,8 +79,35 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
     c.irregular_change += irregular(val - 1, is_flat_deg(angle)) - irregular(val, false);
   }
   c.ok = true;
-  c.edge = e;
+  c.h = h;
   return c;
+}
+
+/// The vertex to write the merged face from (`to_raw_mesh` lists a face from the from-vertex of its
+/// halfedge handle; fan-triangulating readers and `stats` fan it from there) so that its fan is the
+/// triangle of h plus the fan the face across h was written with: one end of h's edge, chosen by
+/// that face's start vertex (a quad b, a, x, y written from x has the diagonal x-b, so b). Invalid
+/// when no end of the edge gives that fan.
+VertexHandle fan_preserving_start(const PolyMesh& cage, HalfedgeHandle h) {
+  const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
+  const FaceHandle g = cage.face_handle(ho);
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  const VertexHandle start = cage.from_vertex_handle(cage.halfedge_handle(g));
+  if (start == a || start == b) return start;
+  if (cage.valence(g) != 4) return VertexHandle();
+  // g = (b, a, x, y): x = to_vertex(next(ho)) pairs with b, y with a.
+  return start == cage.to_vertex_handle(cage.next_halfedge_handle(ho)) ? b : a;
+}
+
+/// Removes the edge of h (h in a triangle), writing the merged face from fan_preserving_start.
+void remove_keeping_fan(PolyMesh& cage, HalfedgeHandle h) {
+  const VertexHandle start = fan_preserving_start(cage, h);
+  const HalfedgeHandle kept = cage.prev_halfedge_handle(h);  // survives in the merged face
+  cage.remove_edge(cage.edge_handle(h));
+  if (!start.is_valid()) return;
+  const FaceHandle merged = cage.face_handle(kept);
+  for (auto k : cage.fh_range(merged))
+    if (cage.from_vertex_handle(k) == start) cage.set_halfedge_handle(merged, k);
 }
 
 /// Merges triangles into a neighbour when the merged face is a geometric quad (SliverOptions::
@@ -92,14 +119,14 @@ int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o
     Candidate best;
     for (auto h : cage.fh_range(f)) {
       const Candidate c = judge_absorption(cage, geo, h, o.absorb_max_corner_dev_deg, o.max_merged_vertices);
-      if (!c.ok || c.irregular_change > 0) continue;
+      if (!c.ok || c.irregular_change > 0 || !fan_preserving_start(cage, h).is_valid()) continue;
       if (!best.ok || std::make_pair(c.irregular_change, c.deviation_deg) <
                           std::make_pair(best.irregular_change, best.deviation_deg))
         best = c;
     }
     if (!best.ok) continue;
     // The cached normals stay valid: the merged face's Newell vector is the sum of the two faces'.
-    cage.remove_edge(best.edge);
+    remove_keeping_fan(cage, best.h);
     ++absorbed;
   }
   return absorbed;
@@ -107,7 +134,12 @@ int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o
 
 }  // namespace
 
-SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
+namespace {
+/// How a sliver merge writes the merged face: as OpenMesh leaves it, or from
+/// fan_preserving_start.
+enum class MergedFan { AsLeft, Preserved };
+
+SliverStats sliver_sweep(PolyMesh& cage, const SliverOptions& o, MergedFan fan) {
   if (!(o.min_corner_deg > 0 && o.min_corner_deg < 180) || o.max_merged_vertices < 4)
     throw UsageError("dissolve_slivers: min_corner_deg must be in (0, 180) and max_merged_vertices >= 4");
   SliverStats st;
@@ -143,18 +175,28 @@ SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
         static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
       continue;
     if (!cage.is_simple_link(e)) continue;
-    cage.remove_edge(e);
+    if (fan == MergedFan::Preserved) {
+      if (!fan_preserving_start(cage, lh).is_valid()) continue;
+      remove_keeping_fan(cage, lh);
+    } else {
+      cage.remove_edge(e);
+    }
     ++st.dissolved;
     removed = true;
   }
   if (removed) cage.garbage_collection();
   return st;
 }
+}  // namespace
+
+SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) { return sliver_sweep(cage, o, MergedFan::AsLeft); }
 
 SliverStats absorb_triangles(PolyMesh& cage, const SliverOptions& o) {
   if (!(o.absorb_max_corner_dev_deg > 0 && o.absorb_max_corner_dev_deg <= 90))
     throw UsageError("absorb_triangles: absorb_max_corner_dev_deg must be in (0, 90]");
-  SliverStats st = dissolve_slivers(cage, o);  // garbage-collected
+  // The cage is final here: merged faces are written with the fan they had (the same surface for
+  // `stats` and fan-triangulating readers).
+  SliverStats st = sliver_sweep(cage, o, MergedFan::Preserved);  // garbage-collected
   const CageGeometry geo(cage, nullptr);  // the cage's own normals, as `stats` measures corners
   st.absorbed = absorb_sweep(cage, geo, o);
   if (st.absorbed > 0) cage.garbage_collection();

@@ -27,7 +27,11 @@
 // The merge is refused when it adds an irregular interior vertex (valence != 4, T-vertices
 // excepted: only the edge's ends change valence); of a triangle's valid merges the one that
 // removes the most irregular vertices wins, then the smallest sum of |θ − 90°|. Same edge
-// conditions as for slivers. One sweep in face order.
+// conditions as for slivers. One sweep in face order. The cage is final there, so every merge of
+// absorb_triangles (its sliver merges too) keeps the written surface: the merged face is written
+// from the end of the edge whose fan is the triangle plus the fan the neighbour was written with
+// (to_raw_mesh writes a face from the from-vertex of its halfedge handle); a merge for which no
+// end gives that (a neighbour of five or more vertices written from elsewhere) is not made.
 #pragma once
 
 #include "core/mesh_types.h"
