@@ -132,9 +132,6 @@ int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o
   return absorbed;
 }
 
-}  // namespace
-
-namespace {
 /// How a sliver merge writes the merged face: as OpenMesh leaves it, or from
 /// fan_preserving_start.
 enum class MergedFan { AsLeft, Preserved };
@@ -189,7 +186,9 @@ SliverStats sliver_sweep(PolyMesh& cage, const SliverOptions& o, MergedFan fan) 
 }
 }  // namespace
 
-SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) { return sliver_sweep(cage, o, MergedFan::AsLeft); }
+SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
+  return sliver_sweep(cage, o, MergedFan::AsLeft);
+}
 
 SliverStats absorb_triangles(PolyMesh& cage, const SliverOptions& o) {
   if (!(o.absorb_max_corner_dev_deg > 0 && o.absorb_max_corner_dev_deg <= 90))
