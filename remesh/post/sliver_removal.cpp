@@ -23,9 +23,120 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
   return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
 }
 
-}  // namespace
+/// Interior vertex irregular as the stats count it: valence != 4, T-vertices (valence 3 with a
+/// flat corner) excepted.
+int irregular(int valence, bool flat) { return valence == 4 || (valence == 3 && flat) ? 0 : 1; }
 
-SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
+bool is_flat_deg(double deg) { return std::abs(deg - 180.0) < 180.0 - kStraightCornerDeg; }
+
+/// The merge of triangle f into the face across halfedge h of f, judged by the merged face's
+/// corners: Candidate::ok when it has four geometric corners within max_dev_deg of 90°.
+struct Candidate {
+  bool ok = false;
+  int irregular_change = 0;
+  double deviation_deg = 0;
+  HalfedgeHandle h;  // of the triangle, on the removed edge
+};
+
+Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, double max_dev_deg,
+                           int max_merged_vertices) {
+  Candidate c;
+  const EdgeHandle e = cage.edge_handle(h);
+  const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
+  if (geo.is_feature(e) || cage.is_boundary(ho)) return c;
+  const FaceHandle g = cage.face_handle(ho);
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  const VertexHandle apex = cage.to_vertex_handle(cage.next_halfedge_handle(h));
+  for (auto u : cage.fv_range(g))
+    if (u == apex) return c;
+  if (static_cast<int>(cage.valence(g)) + 1 > max_merged_vertices) return c;
+  for (auto v : {a, b})
+    if (static_cast<int>(cage.valence(v)) - 1 < min_valence(cage, v)) return c;
+  if (!cage.is_simple_link(e)) return c;
+  const double deg = 180.0 / kPi;
+  // Merged corners: at a and b the sums of the two faces' corners, elsewhere the faces' own.
+  std::vector<std::pair<VertexHandle, double>> corners;
+  corners.push_back({a, (geo.corner_angle(cage.prev_halfedge_handle(h)) + geo.corner_angle(ho)) * deg});
+  corners.push_back({apex, geo.corner_angle(cage.next_halfedge_handle(h)) * deg});
+  corners.push_back({b, (geo.corner_angle(h) + geo.corner_angle(cage.prev_halfedge_handle(ho))) * deg});
+  for (HalfedgeHandle k = cage.next_halfedge_handle(ho); k != cage.prev_halfedge_handle(ho);
+       k = cage.next_halfedge_handle(k))
+    corners.push_back({cage.to_vertex_handle(k), geo.corner_angle(k) * deg});
+  int geometric = 0;
+  for (const auto& [v, angle] : corners) {
+    const int valence = static_cast<int>(cage.valence(v)) - (v == a || v == b ? 1 : 0);
+    const bool flat = is_flat_deg(angle) && valence == 3 && !cage.is_boundary(v);
+    if (flat) continue;
+    ++geometric;
+    if (std::abs(angle - 90.0) > max_dev_deg) return c;
+    c.deviation_deg += std::abs(angle - 90.0);
+  }
+  if (geometric != 4) return c;
+  // Only a and b change valence (the edge goes).
+  for (const auto& [v, angle] : corners) {
+    if (!(v == a || v == b) || cage.is_boundary(v)) continue;
+    const int val = static_cast<int>(cage.valence(v));
+    c.irregular_change += irregular(val - 1, is_flat_deg(angle)) - irregular(val, false);
+  }
+  c.ok = true;
+  c.h = h;
+  return c;
+}
+
+/// The vertex to write the merged face from (`to_raw_mesh` lists a face from the from-vertex of its
+/// halfedge handle; fan-triangulating readers and `stats` fan it from there) so that its fan is the
+/// triangle of h plus the fan the face across h was written with: one end of h's edge, chosen by
+/// that face's start vertex (a quad b, a, x, y written from x has the diagonal x-b, so b). Invalid
+/// when no end of the edge gives that fan.
+VertexHandle fan_preserving_start(const PolyMesh& cage, HalfedgeHandle h) {
+  const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
+  const FaceHandle g = cage.face_handle(ho);
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  const VertexHandle start = cage.from_vertex_handle(cage.halfedge_handle(g));
+  if (start == a || start == b) return start;
+  if (cage.valence(g) != 4) return VertexHandle();
+  // g = (b, a, x, y): x = to_vertex(next(ho)) pairs with b, y with a.
+  return start == cage.to_vertex_handle(cage.next_halfedge_handle(ho)) ? b : a;
+}
+
+/// Removes the edge of h (h in a triangle), writing the merged face from fan_preserving_start.
+void remove_keeping_fan(PolyMesh& cage, HalfedgeHandle h) {
+  const VertexHandle start = fan_preserving_start(cage, h);
+  const HalfedgeHandle kept = cage.prev_halfedge_handle(h);  // survives in the merged face
+  cage.remove_edge(cage.edge_handle(h));
+  if (!start.is_valid()) return;
+  const FaceHandle merged = cage.face_handle(kept);
+  for (auto k : cage.fh_range(merged))
+    if (cage.from_vertex_handle(k) == start) cage.set_halfedge_handle(merged, k);
+}
+
+/// Merges triangles into a neighbour when the merged face is a geometric quad (SliverOptions::
+/// absorb_max_corner_dev_deg) without more irregular vertices; returns the number merged.
+int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o) {
+  int absorbed = 0;
+  for (auto f : cage.faces()) {
+    if (cage.status(f).deleted() || cage.valence(f) != 3) continue;
+    Candidate best;
+    for (auto h : cage.fh_range(f)) {
+      const Candidate c = judge_absorption(cage, geo, h, o.absorb_max_corner_dev_deg, o.max_merged_vertices);
+      if (!c.ok || c.irregular_change > 0 || !fan_preserving_start(cage, h).is_valid()) continue;
+      if (!best.ok || std::make_pair(c.irregular_change, c.deviation_deg) <
+                          std::make_pair(best.irregular_change, best.deviation_deg))
+        best = c;
+    }
+    if (!best.ok) continue;
+    // The cached normals stay valid: the merged face's Newell vector is the sum of the two faces'.
+    remove_keeping_fan(cage, best.h);
+    ++absorbed;
+  }
+  return absorbed;
+}
+
+/// How a sliver merge writes the merged face: as OpenMesh leaves it, or from
+/// fan_preserving_start.
+enum class MergedFan { AsLeft, Preserved };
+
+SliverStats sliver_sweep(PolyMesh& cage, const SliverOptions& o, MergedFan fan) {
   if (!(o.min_corner_deg > 0 && o.min_corner_deg < 180) || o.max_merged_vertices < 4)
     throw UsageError("dissolve_slivers: min_corner_deg must be in (0, 180) and max_merged_vertices >= 4");
   SliverStats st;
@@ -61,11 +172,33 @@ SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
         static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
       continue;
     if (!cage.is_simple_link(e)) continue;
-    cage.remove_edge(e);
+    if (fan == MergedFan::Preserved) {
+      if (!fan_preserving_start(cage, lh).is_valid()) continue;
+      remove_keeping_fan(cage, lh);
+    } else {
+      cage.remove_edge(e);
+    }
     ++st.dissolved;
     removed = true;
   }
   if (removed) cage.garbage_collection();
+  return st;
+}
+}  // namespace
+
+SliverStats dissolve_slivers(PolyMesh& cage, const SliverOptions& o) {
+  return sliver_sweep(cage, o, MergedFan::AsLeft);
+}
+
+SliverStats absorb_triangles(PolyMesh& cage, const SliverOptions& o) {
+  if (!(o.absorb_max_corner_dev_deg > 0 && o.absorb_max_corner_dev_deg <= 90))
+    throw UsageError("absorb_triangles: absorb_max_corner_dev_deg must be in (0, 90]");
+  // The cage is final here: merged faces are written with the fan they had (the same surface for
+  // `stats` and fan-triangulating readers).
+  SliverStats st = sliver_sweep(cage, o, MergedFan::Preserved);  // garbage-collected
+  const CageGeometry geo(cage, nullptr);  // the cage's own normals, as `stats` measures corners
+  st.absorbed = absorb_sweep(cage, geo, o);
+  if (st.absorbed > 0) cage.garbage_collection();
   return st;
 }
 
