@@ -284,6 +284,9 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   // repair would bring back non-quad faces or T-vertices.
   PostprocessOptions smoothing = smoothing_options(o, field);
   smoothing.pair_defects = smoothing.dissolve_slivers = smoothing.refine = smoothing.repair_folds = false;
+  // Edge rotation keeps an all-quad mesh all-quad but finds nothing to do on the split mesh (its
+  // irregular vertices are the split faces' centres, surrounded by regular ones).
+  smoothing.rotate_edges = false;
   // The orthogonalization alone: the relaxation before it changes nothing measurable here.
   smoothing.relax = false;
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);

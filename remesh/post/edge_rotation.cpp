@@ -89,20 +89,46 @@ class Evaluator {
   /// `inner` (one per shared edge), or gain 0.
   Candidate best_for(const std::vector<FaceHandle>& faces, const std::vector<HalfedgeHandle>& inner) {
     Candidate best;
-    // Only vertices that cost now can make a re-split cheaper.
-    bool costly = false;
+    // The valence changes sum to zero, so a cheaper re-split lowers a vertex of valence >= 5 and
+    // raises one of valence <= 3 (a T-vertex raised to 4 costs nothing), or raises a valence-3
+    // vertex that is no T-vertex (the one lowered may become a T-vertex): regions with neither
+    // are skipped.
+    bool high = false, low = false, costly_low = false;
     for (auto f : faces)
-      for (auto v : m_.fv_range(f)) costly = costly || cost_[static_cast<size_t>(v.idx())] > 0;
-    if (!costly) return best;
+      for (auto v : m_.fv_range(f)) {
+        const size_t i = static_cast<size_t>(v.idx());
+        if (blocked_[i]) continue;
+        high = high || valence_[i] >= 5;
+        low = low || valence_[i] <= 3;
+        costly_low = costly_low || (valence_[i] <= 3 && cost_[i] > 0);
+      }
+    if (!((high && low) || costly_low)) return best;
     Region r;
     if (!make_region(faces, inner, r)) return best;
     taken_.clear();
+    // Without a costly vertex of valence >= 5 at an inner edge (the only vertices that lose one),
+    // the cost can only drop at a chord's end on a valence-3 vertex that is no T-vertex.
+    bool inner_high = false;
+    for (const Chord& e : r.inner)
+      for (VertexHandle v : {e.first, e.second}) {
+        const size_t i = static_cast<size_t>(v.idx());
+        inner_high = inner_high || (!blocked_[i] && valence_[i] >= 5);
+      }
+    auto lowers = [&](const Chord& c) {
+      for (VertexHandle v : {c.first, c.second}) {
+        const size_t i = static_cast<size_t>(v.idx());
+        if (!blocked_[i] && valence_[i] <= 3 && cost_[i] > 0) return true;
+      }
+      return false;
+    };
     const int n = static_cast<int>(r.polygon.size());
     for (int i = 0; i < n; ++i)
       for (int j = i + 2; j < n; ++j) {
         if (i == 0 && j == n - 1) continue;  // adjacent along the polygon
         const Chord c1(r.polygon[static_cast<size_t>(i)], r.polygon[static_cast<size_t>(j)]);
-        if (r.inner.size() == 1 && !promising(r, {c1})) continue;
+        const bool c1_lowers = inner_high || lowers(c1);
+        if (r.inner.size() == 1 && !c1_lowers) continue;
+        if (r.inner.size() == 1 && !promising(r, &c1, 1)) continue;
         Loop A(r.polygon.begin() + i, r.polygon.begin() + j + 1), B;
         for (int t = j; t != i + n + 1; ++t) B.push_back(r.polygon[static_cast<size_t>(t % n)]);
         if (r.inner.size() == 1) {
@@ -117,7 +143,9 @@ class Evaluator {
             for (int w = u + 2; w < k; ++w) {
               if (u == 0 && w == k - 1) continue;
               const Chord c2(S[static_cast<size_t>(u)], S[static_cast<size_t>(w)]);
-              if (!promising(r, {c1, c2})) continue;
+              if (!c1_lowers && !lowers(c2)) continue;
+              const Chord pair[2] = {c1, c2};
+              if (!promising(r, pair, 2)) continue;
               Loop S1(S.begin() + u, S.begin() + w + 1), S2;
               for (int t = w; t != u + k + 1; ++t) S2.push_back(S[static_cast<size_t>(t % k)]);
               consider(r, {c1, c2}, {other, S1, S2});
@@ -289,7 +317,7 @@ class Evaluator {
   /// The valence rules, and an upper bound of the gain from valences alone (a new valence 3 may
   /// be a T-vertex) above 0: most chords stop here, before any face is built or angle measured.
   /// Fills changed_ / deltas_ (the vertices whose valence changes, by how much).
-  bool promising(const Region& r, const std::vector<Chord>& chords) {
+  bool promising(const Region& r, const Chord* chords, int n_chords) {
     changed_.clear();
     deltas_.clear();
     auto add = [&](VertexHandle v, int d) {
@@ -301,7 +329,7 @@ class Evaluator {
       changed_.push_back(v);
       deltas_.push_back(d);
     };
-    for (const Chord& e : chords) add(e.first, 1), add(e.second, 1);
+    for (int c = 0; c < n_chords; ++c) add(chords[c].first, 1), add(chords[c].second, 1);
     for (const Chord& e : r.inner) add(e.first, -1), add(e.second, -1);
     size_t k = 0;
     for (size_t i = 0; i < changed_.size(); ++i)
@@ -322,7 +350,7 @@ class Evaluator {
   /// The region re-split by `chords` into c.faces: fills c and returns true when it is taken by the
   /// rules of the header comment but the distance test (close_to_M, run by best_for).
   bool evaluate(const Region& r, const std::vector<Chord>& chords, Candidate& c) {
-    if (!promising(r, chords)) return false;
+    if (!promising(r, chords.data(), static_cast<int>(chords.size()))) return false;
     auto delta = [&](VertexHandle v) { return valence_delta(v); };
     int before = 0;
     for (VertexHandle v : changed_) before += cost_[static_cast<size_t>(v.idx())];

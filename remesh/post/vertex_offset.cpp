@@ -45,10 +45,12 @@ VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const V
   // Per face: unit normal and sag (signed distance from the centroid to M along the normal).
   std::vector<Vec3d> normal(static_cast<size_t>(nf));
   std::vector<double> sag(static_cast<size_t>(nf), 0.0);
+  std::vector<char> flipped(static_cast<size_t>(nf), 0);  // against M before the move (as `stats` counts)
   parallel_for(o.threads, nf, [&](int i) {
     const FaceHandle f(i);
     if (cage.status(f).deleted()) return;
     const std::vector<Vec3d> p = face_polygon(cage, f);
+    flipped[static_cast<size_t>(i)] = flipped_against(M, p) == 1 ? 1 : 0;
     Vec3d c(0, 0, 0);
     for (const Vec3d& q : p) c += q;
     c /= static_cast<double>(p.size());
@@ -89,13 +91,26 @@ VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const V
     return p;
   }();
   for (auto v : cage.vertices()) cage.set_point(v, target[static_cast<size_t>(v.idx())]);
-  // A face that turned against its old normal takes its vertices back (repeated: an undone
-  // vertex changes its other faces too).
+  // A face that turned against its old normal, or against M where it was not, takes its vertices
+  // back (repeated: an undone vertex changes its other faces too).
+  std::vector<char> moved_face(static_cast<size_t>(nf), 0);
   for (bool changed = true; changed;) {
     changed = false;
     for (auto f : cage.faces()) {
-      const Vec3d& n0 = normal[static_cast<size_t>(f.idx())];
-      if (n0.sqrnorm() == 0 || OpenMesh::dot(face_normal(cage, f), n0) > 0) continue;
+      bool any = false;
+      for (auto v : cage.fv_range(f)) any = any || moving[static_cast<size_t>(v.idx())];
+      moved_face[static_cast<size_t>(f.idx())] = any ? 1 : 0;
+    }
+    std::vector<char> bad(static_cast<size_t>(nf), 0);
+    parallel_for(o.threads, nf, [&](int i) {
+      const FaceHandle f(i);
+      if (!moved_face[static_cast<size_t>(i)]) return;
+      const Vec3d& n0 = normal[static_cast<size_t>(i)];
+      const bool turned = n0.sqrnorm() > 0 && OpenMesh::dot(face_normal(cage, f), n0) <= 0;
+      bad[static_cast<size_t>(i)] = turned || (!flipped[static_cast<size_t>(i)] && flipped_against(M, face_polygon(cage, f)) == 1);
+    });
+    for (auto f : cage.faces()) {
+      if (!bad[static_cast<size_t>(f.idx())]) continue;
       for (auto v : cage.fv_range(f)) {
         const size_t i = static_cast<size_t>(v.idx());
         if (!moving[i]) continue;

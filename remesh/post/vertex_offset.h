@@ -12,7 +12,8 @@
 // of its faces' normals) by fraction × the mean sag of its faces: with fraction ½ a sphere's
 // inscribed cage has equal errors at its vertices and its face centres, half the largest error
 // of the cage on M. The move is clamped to max_move_rel_edge × the vertex's mean edge length;
-// moves that would turn a face against its old normal are undone. Vertex positions only, one
+// moves that would turn a face against its old normal, or against M (as `quadcage stats` counts
+// flipped faces) where it was not, are undone. Vertex positions only, one
 // Jacobi step (every sag from the input positions): the same result for any thread count.
 #pragma once
 
