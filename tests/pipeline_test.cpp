@@ -166,6 +166,34 @@ TEST(Pipeline, TorusWithPostProcessing) {
   EXPECT_LT(q.mean_error_deg, 3.0);
 }
 
+// The vertex offset (vertex_offset.h) on a coarse torus cage: the free vertices move off M by half
+// their faces' sag, the two-sided Hausdorff distance drops (0.891% → 0.621% at 300 faces, 316
+// vertices moved) and with the offset off (--on-surface) every vertex stays on M.
+TEST(Pipeline, VertexOffsetLowersTheHausdorffDistanceOfACoarseCage) {
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 2;
+  AnalyticShape s = make_torus(2.0, 0.7, so);
+  const SurfaceIndex index(s.mesh);
+  QualityOptions qo;
+  qo.samples = 20000;
+  RemeshOptions o;
+  o.target_faces = 300;
+  o.threads = 1;
+  const RemeshResult off = remesh(s.mesh, o);
+  o.offset_vertices = false;
+  const RemeshResult on = remesh(s.mesh, o);
+  const double h_off = compute_quality(to_raw_mesh(off.cage), index, qo).hausdorff_pct;
+  const double h_on = compute_quality(to_raw_mesh(on.cage), index, qo).hausdorff_pct;
+  std::printf("torus @ 300: Hausdorff %.3f%% on M, %.3f%% offset (%d vertices moved, %d undone)\n", h_on, h_off,
+              off.offset_stats.moved, off.offset_stats.undone);
+  EXPECT_TRUE(off.offset);
+  EXPECT_FALSE(on.offset);
+  EXPECT_GT(off.offset_stats.moved, static_cast<int>(off.cage.n_vertices()) / 2);
+  EXPECT_LT(h_off, 0.85 * h_on);
+  for (auto v : on.cage.vertices()) EXPECT_LT(index.closest(on.cage.point(v)).distance, 1e-6);
+}
+
 // Normal noise of 0.2% of the diagonal at the triangle scale: the dihedral test between two
 // triangles marks hundreds of feature edges that pin the cage. The input's noise sets the
 // isotropic fidelity limit, so by default (isotropic.feature_scale_rel_edge < 0) the test runs at

@@ -131,6 +131,7 @@ int run(const Args& args) {
     if (auto v = args.value(name)) pass.insert(pass.end(), {std::string("--") + name, *v});
   if (args.flag("no-post")) pass.push_back("--no-post");
   if (args.flag("pure-quad")) pass.push_back("--pure-quad");
+  if (args.flag("on-surface")) pass.push_back("--on-surface");
   // remesh uses all cores by default; batch already runs --jobs children side by side.
   if (!args.value("threads")) pass.insert(pass.end(), {"--threads", "1"});
 
@@ -244,6 +245,7 @@ CommandRegistrar reg(
       {"pure-quad", "", "as in remesh", ""},
       {"guide", "FILE", "as in remesh", ""},
       {"no-post", "", "as in remesh", ""},
+      {"on-surface", "", "as in remesh", ""},
       {"quiet", "", "no progress lines", ""}},
      1, 1, run});
 
