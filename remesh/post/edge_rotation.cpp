@@ -364,7 +364,11 @@ class Evaluator {
       for (const Chord& i : r.inner) old = old || same(e, i);
       if (!old && m_.find_halfedge(e.first, e.second).is_valid()) return false;
     }
-    if (!corners_ok(c, delta, r.defects)) return false;
+    // Defects of the new faces, and of the faces outside the region at a vertex whose valence
+    // changes (a T-vertex raised to valence 4 turns its T-face into a pentagon; a vertex lowered
+    // to 3 with a straight corner outside makes that face a T-face).
+    if (!corners_ok(c, delta, r.defects + outside_defects(r, delta, true) - outside_defects(r, delta, false)))
+      return false;
     int after = 0;
     for (VertexHandle v : changed_) {
       bool new_s = straight_outside(v, r);
@@ -377,6 +381,29 @@ class Evaluator {
     c.region = r.faces;
     c.polygon = r.polygon;
     return true;
+  }
+
+  /// Defects among the faces outside the region that hold a vertex whose valence changes, with the
+  /// valences as they are (now) or after the change.
+  template <class Delta>
+  int outside_defects(const Region& r, const Delta& delta, bool now) {
+    outside_.clear();
+    for (VertexHandle v : changed_)
+      for (auto f : m_.vf_range(v))
+        if (std::find(r.faces.begin(), r.faces.end(), f) == r.faces.end() &&
+            std::find(outside_.begin(), outside_.end(), f) == outside_.end())
+          outside_.push_back(f);
+    int n = 0;
+    for (FaceHandle f : outside_) {
+      int g = 0;
+      for (auto h : m_.fh_range(f)) {
+        const VertexHandle v = m_.to_vertex_handle(h);
+        const int val = valence(v) + (now ? 0 : delta(v));
+        g += !m_.is_boundary(v) && val == 3 && straight(geo_.corner_angle(h)) ? 0 : 1;
+      }
+      n += g != 4 ? 1 : 0;
+    }
+    return n;
   }
 
   /// The new faces' corners: convex, within the limit, no more defects than old_defects; fills
@@ -422,6 +449,7 @@ class Evaluator {
   double max_dist_ = 0;
   std::vector<VertexHandle> changed_;
   std::vector<int> deltas_;
+  std::vector<FaceHandle> outside_;
   std::vector<Candidate> taken_;  // re-splits of the current region
   std::vector<double> angles_;
   std::vector<std::pair<VertexHandle, bool>> straight_new_;

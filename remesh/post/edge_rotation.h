@@ -16,8 +16,9 @@
 // by), so the summed cost over the vertices whose valence changes is the irregular-vertex measure
 // the cage is judged by. A re-split is taken when it lowers that cost and:
 //   - no more of the new faces are triangles than before (an all-quad cage stays all-quad);
-//   - no more new faces are defects (geometric corner count not 4) than old ones, and no new
-//     corner is non-convex;
+//   - no more faces are defects (geometric corner count not 4) than before, counting the new
+//     faces and the faces outside the region at a vertex whose valence changes (a T-vertex raised
+//     to valence 4 turns its T-face into a pentagon), and no new corner is non-convex;
 //   - every geometric corner of a new face with four of them is within max_corner_dev_deg of 90°;
 //   - no chord is an edge elsewhere; the new faces lie no farther from M than the old ones in
 //     both directions (faces to M, M to faces, by samples), or within max_surface_distance_rel_diag;
