@@ -75,17 +75,23 @@ TEST(EdgeRotation, RegularGridIsLeftAlone) {
   EXPECT_EQ(cage.n_faces(), 16u);
 }
 
+/// Adds prop::kFeatureEdge to the cage, true only on the edge (a, b) (which must exist).
+OpenMesh::EPropHandleT<bool> tag_one_feature(PolyMesh& cage, qc::VertexHandle a, qc::VertexHandle b) {
+  OpenMesh::EPropHandleT<bool> fe;
+  cage.add_property(fe, qc::prop::kFeatureEdge);
+  for (auto e : cage.edges()) cage.property(fe, e) = false;
+  const auto h = cage.find_halfedge(a, b);
+  EXPECT_TRUE(h.is_valid());
+  if (h.is_valid()) cage.property(fe, cage.edge_handle(h)) = true;
+  return fe;
+}
+
 TEST(EdgeRotation, FeatureEdgeStays) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b = rotated_grid();
   PolyMesh cage = b.mesh;
-  OpenMesh::EPropHandleT<bool> fe;
-  cage.add_property(fe, qc::prop::kFeatureEdge);
-  for (auto e : cage.edges()) cage.property(fe, e) = false;
-  const auto h = cage.find_halfedge(b.v(1, 1), b.v(3, 2));
-  ASSERT_TRUE(h.is_valid());
-  cage.property(fe, cage.edge_handle(h)) = true;
+  tag_one_feature(cage, b.v(1, 1), b.v(3, 2));
   const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
   EXPECT_EQ(st.rotations, 0);
   EXPECT_EQ(st.cost_after, 2);
@@ -98,10 +104,7 @@ TEST(EdgeRotation, KeepsTagsOfTheUnionsOuterEdges) {
   const qc::SurfaceIndex index(M);
   CageBuilder b = rotated_grid();
   PolyMesh cage = b.mesh;
-  OpenMesh::EPropHandleT<bool> fe;
-  cage.add_property(fe, qc::prop::kFeatureEdge);
-  for (auto e : cage.edges()) cage.property(fe, e) = false;
-  cage.property(fe, cage.edge_handle(cage.find_halfedge(b.v(1, 2), b.v(2, 2)))) = true;
+  const auto fe = tag_one_feature(cage, b.v(1, 2), b.v(2, 2));
   EXPECT_EQ(qc::rotate_edges(cage, index).rotations, 1);
   const auto h = cage.find_halfedge(b.v(1, 2), b.v(2, 2));
   ASSERT_TRUE(h.is_valid());
