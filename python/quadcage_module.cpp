@@ -57,8 +57,8 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
                      std::optional<int> iterations, bool post, double feature_angle,
-                     std::optional<double> feature_scale, bool pure_quad, bool lattice, bool fit_limit, int threads,
-                     bool return_stats, bool return_cage, const py::object& progress, double progress_interval) {
+                     std::optional<double> feature_scale, bool pure_quad, bool lattice, bool fit_limit, bool on_surface,
+                     int threads, bool return_stats, bool return_cage, const py::object& progress, double progress_interval) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
   if (target_faces < 0) throw UsageError("target_faces must be >= 0, got " + std::to_string(target_faces));
@@ -77,6 +77,7 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
   o.threads = threads;
   o.pure_quad = pure_quad;
   o.lattice = lattice;
+  o.offset_vertices = !on_surface;
 #if __has_include("fit/limit_fit.h")
   o.fit_limit = fit_limit;  // the pipeline's last stage (fit/limit_fit.h)
 #else
@@ -197,6 +198,8 @@ repaired like files are (core/repair.h).
   (False = --no-lattice, the paper's route; docs/lattice.md);
 - fit_limit: fit the cage so that its Catmull-Clark limit surface approximates the input
   (--fit-limit; UsageError in a build without limit fitting);
+- on_surface: keep the cage's vertices on the input (--on-surface; by default the free vertices
+  end half their faces' sag off it, so that the cage straddles the surface);
 - threads: threads of the cross field, the lattice, the alignment and the post-processing
   (0 = hardware; the result does not depend on it);
 - progress: callable(stage: str, done: int, total: int) called at every stage and at most every
@@ -240,7 +243,8 @@ PYBIND11_MODULE(quadcage, m) {
   register_io(m);
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
         "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
-        "feature_scale"_a = py::none(), "pure_quad"_a = false, "lattice"_a = true, "fit_limit"_a = false, "threads"_a = 1, "return_stats"_a = false,
+        "feature_scale"_a = py::none(), "pure_quad"_a = false, "lattice"_a = true, "fit_limit"_a = false, "on_surface"_a = false, "threads"_a = 1,
+        "return_stats"_a = false,
         "return_cage"_a = false, "progress"_a = py::none(), "progress_interval"_a = 0.1, kRemeshDoc);
   m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,
         "creases"_a = py::none(),

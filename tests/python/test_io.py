@@ -298,6 +298,36 @@ class CageResultTest(unittest.TestCase):
         self.assertLess(abs(len(c.faces) - 200), 0.15 * 200)
 
 
+class OnSurfaceTest(unittest.TestCase):
+    def test_vertices_stay_on_the_input_only_with_on_surface(self):
+        # a UV sphere of radius 1: by default the cage's free vertices move outward by half their
+        # faces' sag; with on_surface=True every vertex stays on the (finely tessellated) input
+        nu, nv = 48, 24
+        V = [(0.0, 0.0, 1.0), (0.0, 0.0, -1.0)]
+        for j in range(1, nv):
+            t = np.pi * j / nv
+            for i in range(nu):
+                p = 2 * np.pi * i / nu
+                V.append((np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)))
+        ring = lambda j, i: 2 + (j - 1) * nu + i % nu
+        F = []
+        for i in range(nu):
+            F.append((0, ring(1, i), ring(1, i + 1)))
+            F.append((1, ring(nv - 1, i + 1), ring(nv - 1, i)))
+            for j in range(1, nv - 1):
+                a, b, c, d = ring(j, i), ring(j + 1, i), ring(j + 1, i + 1), ring(j, i + 1)
+                F += [(a, b, c), (a, c, d)]
+        V, F = np.array(V), np.array(F)
+        off = quadcage.remesh(V, F, target_faces=150, return_cage=True)
+        on = quadcage.remesh(V, F, target_faces=150, on_surface=True, return_cage=True)
+        r_off, r_on = np.linalg.norm(off.V, axis=1), np.linalg.norm(on.V, axis=1)
+        self.assertIn("offset", off.report)
+        self.assertNotIn("offset", on.report)
+        self.assertLessEqual(r_on.max(), 1.0 + 1e-9)  # on the inscribed input, never outside it
+        self.assertGreater(r_on.min(), 0.994)
+        self.assertGreater(np.median(r_off), np.median(r_on) + 0.002)
+
+
 class ErrorTest(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
