@@ -624,11 +624,12 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   json timings = json::object();
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
+  const double diag = r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0;
   if (r.offset)
     j["offset"] = {{"moved", r.offset_stats.moved},
                    {"undone", r.offset_stats.undone},
-                   {"mean_move_rel_diag", r.offset_stats.mean_move / (r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0)},
-                   {"max_move_rel_diag", r.offset_stats.max_move / (r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0)}};
+                   {"mean_move_rel_diag", r.offset_stats.mean_move / diag},
+                   {"max_move_rel_diag", r.offset_stats.max_move / diag}};
   if (r.limit_fitted) {
     const LimitFitStats& f = r.fit;
     j["limit_fit"] = to_json(f);
@@ -636,7 +637,6 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   }
   j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
   // The scale each stage worked at, in one place (docs/field.md): why a cage looks as it does.
-  const double diag = r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0;
   j["scale"] = {{"target_edge_length", r.target_edge_length},
                 {"target_edge_rel_diag", r.target_edge_length / diag},
                 {"final_edge_length", r.isotropic.final_length},

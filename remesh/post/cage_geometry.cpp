@@ -163,6 +163,12 @@ FaceHandle CageGeometry::surface_face(FaceHandle f) const {
   return surface_face(cage_->from_vertex_handle(cage_->halfedge_handle(f)));
 }
 
+bool is_straight_corner(double angle_rad) { return std::abs(angle_rad / kDeg - 180.0) < 180.0 - kStraightCornerDeg; }
+
+bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad) {
+  return !on_boundary && valence == 3 && is_straight_corner(angle_rad);
+}
+
 std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
   std::vector<HalfedgeHandle> c;
   for (auto h : geo.cage().fh_range(f))

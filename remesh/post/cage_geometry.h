@@ -108,6 +108,24 @@ class CageGeometry {
   Vec3d surface_normal(VertexHandle v) const;
 };
 
+/// A straight corner as `quadcage stats` counts it (core/metrics.h): inner angle (radians) more
+/// than kStraightCornerDeg, i.e. within 180° − kStraightCornerDeg of 180°.
+bool is_straight_corner(double angle_rad);
+/// The corner of a T-vertex as `stats` counts it: an interior vertex of valence 3 (`valence`: its
+/// valence in the mesh being judged, which may be one after a planned edit) with a straight corner.
+bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad);
+/// Corners of f that are not T-vertex corners, with each vertex's valence from valence_of(v): the
+/// faces of four are the geometric quads `stats` counts (others are defects).
+template <class ValenceOf>
+int geometric_corner_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, const ValenceOf& valence_of) {
+  int g = 0;
+  for (auto h : m.fh_range(f)) {
+    const VertexHandle v = m.to_vertex_handle(h);
+    g += is_t_vertex_corner(m.is_boundary(v), valence_of(v), geo.corner_angle(h)) ? 0 : 1;
+  }
+  return g;
+}
+
 /// The geometric corners (halfedges with non-flat corners, in face order) of face f.
 std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
 /// True when f has exactly four geometric corners, all quasi-perpendicular.

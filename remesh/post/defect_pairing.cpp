@@ -20,21 +20,9 @@ namespace qc {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A T-vertex corner as `quadcage stats` counts it (metrics.h): an interior vertex of valence 3
-/// (`valence`: its valence in the mesh being judged) whose inner angle is within
-/// 180° − kStraightCornerDeg of 180°.
-bool is_t_vertex_corner(const PolyMesh& m, VertexHandle v, int valence, double angle_rad) {
-  return !m.is_boundary(v) && valence == 3 && std::abs(angle_rad / kDeg - 180.0) <= 180.0 - kStraightCornerDeg;
-}
-
-/// Geometric corners of f: all corners but the T-vertex corners.
+/// Geometric corners of f (cage_geometry.h), valences as they are.
 int geometric_count(const PolyMesh& m, const CageGeometry& geo, FaceHandle f) {
-  int g = 0;
-  for (auto h : m.fh_range(f)) {
-    const VertexHandle v = m.to_vertex_handle(h);
-    g += is_t_vertex_corner(m, v, static_cast<int>(m.valence(v)), geo.corner_angle(h)) ? 0 : 1;
-  }
-  return g;
+  return geometric_corner_count(m, geo, f, [&](VertexHandle v) { return static_cast<int>(m.valence(v)); });
 }
 
 bool contains(const std::vector<FaceHandle>& s, FaceHandle f) { return std::find(s.begin(), s.end(), f) != s.end(); }
@@ -237,7 +225,7 @@ class Planner {
     for (const auto& [vi, d] : removed_)
       if (vi == v.idx()) removed = d;
     const int keep = static_cast<int>(m_.valence(v)) - removed;
-    return is_t_vertex_corner(m_, v, keep, angle);
+    return is_t_vertex_corner(m_.is_boundary(v), keep, angle);
   }
 
   struct Choice {

@@ -19,8 +19,6 @@ namespace qc {
 
 namespace {
 
-bool straight(double angle_rad) { return std::abs(angle_rad / kDeg - 180.0) <= 180.0 - kStraightCornerDeg; }
-
 /// Cost of a vertex of valence k: |k − 4|, 0 for a T-vertex (valence 3 with a straight corner).
 int vertex_cost(int valence, bool has_straight_corner) {
   if (valence == 3 && has_straight_corner) return 0;
@@ -163,13 +161,7 @@ class Evaluator {
 
   /// The distance test of the header comment (the costliest, run on the candidates about to be
   /// applied only).
-  bool close_enough(const Candidate& c) {
-    if (max_dist_ <= 0) return true;
-    Region r;
-    r.inner = c.inner;
-    r.old_faces = c.old_faces;
-    return close_to_M(r, c.faces, c.chords);
-  }
+  bool close_enough(const Candidate& c) { return max_dist_ <= 0 || close_to_M(c); }
 
  private:
   int valence(VertexHandle v) const { return valence_[static_cast<size_t>(v.idx())]; }
@@ -263,23 +255,24 @@ class Evaluator {
     }
     return d;
   }
-  /// Are the new faces as close to M as the region's old ones, in both directions, or within
-  /// max_dist_? From the faces to M: the samples' distance to M. From M to the faces: the closest
-  /// points on M of both sample sets, their distance to the faces (a fold of the old faces over a
-  /// ridge of M is not cut off).
-  bool close_to_M(const Region& r, const std::vector<Loop>& faces, const std::vector<Chord>& chords) {
+  /// Are the candidate's new faces as close to M as the region's old ones, in both directions, or
+  /// within max_dist_? From the faces to M: the samples' distance to M. From M to the faces: the
+  /// closest points on M of both sample sets, their distance to the faces (a fold of the old faces
+  /// over a ridge of M is not cut off).
+  bool close_to_M(const Candidate& c) {
+    const std::vector<Loop>& faces = c.faces;
     std::vector<Vec3d>& sn = new_samples_;
     std::vector<Vec3d>& so = old_samples_;
     sn.clear();
     so.clear();
-    samples(faces, chords, sn);
-    samples(r.old_faces, r.inner, so);
+    samples(faces, c.chords, sn);
+    samples(c.old_faces, c.inner, so);
     double to_M_new = 0, to_M_old = 0, from_M_new = 0, from_M_old = 0;
     auto visit = [&](const Vec3d& p, double* to_M) {
       const ClosestPoint cp = M_.closest(p);
       *to_M = std::max(*to_M, cp.distance);
       from_M_new = std::max(from_M_new, distance_to_faces(cp.point, faces));
-      from_M_old = std::max(from_M_old, distance_to_faces(cp.point, r.old_faces));
+      from_M_old = std::max(from_M_old, distance_to_faces(cp.point, c.old_faces));
     };
     for (const Vec3d& p : sn) visit(p, &to_M_new);
     for (const Vec3d& p : so) visit(p, &to_M_old);
@@ -288,12 +281,7 @@ class Evaluator {
 
   /// Faces of the mesh as they are: geometric corner count != 4.
   int defect(FaceHandle f) const {
-    int g = 0;
-    for (auto h : m_.fh_range(f)) {
-      const VertexHandle v = m_.to_vertex_handle(h);
-      g += !m_.is_boundary(v) && valence(v) == 3 && straight(geo_.corner_angle(h)) ? 0 : 1;
-    }
-    return g != 4 ? 1 : 0;
+    return geometric_corner_count(m_, geo_, f, [&](VertexHandle v) { return valence(v); }) != 4 ? 1 : 0;
   }
 
   /// Does v have a straight corner in a face outside the region?
@@ -301,7 +289,7 @@ class Evaluator {
     for (auto h : m_.vih_range(v)) {
       const FaceHandle f = m_.face_handle(h);
       if (!f.is_valid() || std::find(r.faces.begin(), r.faces.end(), f) != r.faces.end()) continue;
-      if (straight(geo_.corner_angle(h))) return true;
+      if (is_straight_corner(geo_.corner_angle(h))) return true;
     }
     return false;
   }
@@ -316,7 +304,8 @@ class Evaluator {
 
   /// The valence rules, and an upper bound of the gain from valences alone (a new valence 3 may
   /// be a T-vertex) above 0: most chords stop here, before any face is built or angle measured.
-  /// Fills changed_ / deltas_ (the vertices whose valence changes, by how much).
+  /// Fills changed_ / deltas_ (the vertices whose valence changes, by how much) and before_ (their
+  /// cost now).
   bool promising(const Region& r, const Chord* chords, int n_chords) {
     changed_.clear();
     deltas_.clear();
@@ -336,24 +325,22 @@ class Evaluator {
       if (deltas_[i] != 0) changed_[k] = changed_[i], deltas_[k++] = deltas_[i];
     changed_.resize(k);
     deltas_.resize(k);
-    int before = 0, least_after = 0;
+    before_ = 0;
+    int least_after = 0;
     for (size_t i = 0; i < k; ++i) {
       const VertexHandle v = changed_[i];
       const int val = valence(v) + deltas_[i];
       if (val < 3 || blocked_[static_cast<size_t>(v.idx())]) return false;
-      before += cost_[static_cast<size_t>(v.idx())];
+      before_ += cost_[static_cast<size_t>(v.idx())];
       least_after += val == 3 ? 0 : std::abs(val - 4);
     }
-    return least_after < before;
+    return least_after < before_;
   }
 
-  /// The region re-split by `chords` into c.faces: fills c and returns true when it is taken by the
-  /// rules of the header comment but the distance test (close_to_M, run by best_for).
+  /// The region re-split by `chords` into c.faces, right after promising(r, chords) held: fills c
+  /// and returns true when it is taken by the rules of the header comment but the distance test
+  /// (close_enough, run on the candidates about to be applied).
   bool evaluate(const Region& r, const std::vector<Chord>& chords, Candidate& c) {
-    if (!promising(r, chords.data(), static_cast<int>(chords.size()))) return false;
-    auto delta = [&](VertexHandle v) { return valence_delta(v); };
-    int before = 0;
-    for (VertexHandle v : changed_) before += cost_[static_cast<size_t>(v.idx())];
     // No more triangles than before (an all-quad cage stays all-quad).
     int triangles = 0;
     for (const Loop& f : c.faces) triangles += f.size() == 3 ? 1 : 0;
@@ -367,49 +354,42 @@ class Evaluator {
     // Defects of the new faces, and of the faces outside the region at a vertex whose valence
     // changes (a T-vertex raised to valence 4 turns its T-face into a pentagon; a vertex lowered
     // to 3 with a straight corner outside makes that face a T-face).
-    if (!corners_ok(c, delta, r.defects + outside_defects(r, delta, true) - outside_defects(r, delta, false)))
-      return false;
+    if (!corners_ok(c, r.defects - outside_defect_change(r))) return false;
     int after = 0;
     for (VertexHandle v : changed_) {
       bool new_s = straight_outside(v, r);
       for (const auto& [w, st] : straight_new_)
         if (w == v) new_s = new_s || st;
-      after += vertex_cost(valence(v) + delta(v), new_s);
+      after += vertex_cost(valence(v) + valence_delta(v), new_s);
     }
-    c.gain = before - after;
+    c.gain = before_ - after;
     if (c.gain <= 0) return false;
     c.region = r.faces;
     c.polygon = r.polygon;
     return true;
   }
 
-  /// Defects among the faces outside the region that hold a vertex whose valence changes, with the
-  /// valences as they are (now) or after the change.
-  template <class Delta>
-  int outside_defects(const Region& r, const Delta& delta, bool now) {
+  /// How many more of the faces outside the region that hold a vertex whose valence changes are
+  /// defects after the change than now.
+  int outside_defect_change(const Region& r) {
     outside_.clear();
     for (VertexHandle v : changed_)
       for (auto f : m_.vf_range(v))
         if (std::find(r.faces.begin(), r.faces.end(), f) == r.faces.end() &&
             std::find(outside_.begin(), outside_.end(), f) == outside_.end())
           outside_.push_back(f);
-    int n = 0;
+    int change = 0;
     for (FaceHandle f : outside_) {
-      int g = 0;
-      for (auto h : m_.fh_range(f)) {
-        const VertexHandle v = m_.to_vertex_handle(h);
-        const int val = valence(v) + (now ? 0 : delta(v));
-        g += !m_.is_boundary(v) && val == 3 && straight(geo_.corner_angle(h)) ? 0 : 1;
-      }
-      n += g != 4 ? 1 : 0;
+      const int now = geometric_corner_count(m_, geo_, f, [&](VertexHandle v) { return valence(v); });
+      const int after = geometric_corner_count(m_, geo_, f, [&](VertexHandle v) { return valence(v) + valence_delta(v); });
+      change += (after != 4 ? 1 : 0) - (now != 4 ? 1 : 0);
     }
-    return n;
+    return change;
   }
 
   /// The new faces' corners: convex, within the limit, no more defects than old_defects; fills
   /// straight_new_ (changed vertices' straight corners) and c.corner_cost.
-  template <class Delta>
-  bool corners_ok(Candidate& c, const Delta& delta, int old_defects) {
+  bool corners_ok(Candidate& c, int old_defects) {
     straight_new_.clear();
     int new_defects = 0;
     c.corner_cost = 0;
@@ -422,9 +402,9 @@ class Evaluator {
         const double a = CageGeometry::angle_of(pos(f[static_cast<size_t>((t + k - 1) % k)]), pos(v),
                                                 pos(f[static_cast<size_t>((t + 1) % k)]), geo_.normal(v));
         if (classify_corner(a, o_.corners) == CornerKind::NonConvex) return false;
-        const bool s = straight(a);
-        if (delta(v) != 0) straight_new_.emplace_back(v, s);
-        const bool t_corner = s && !m_.is_boundary(v) && valence(v) + delta(v) == 3;
+        const int delta = valence_delta(v);
+        if (delta != 0) straight_new_.emplace_back(v, is_straight_corner(a));
+        const bool t_corner = is_t_vertex_corner(m_.is_boundary(v), valence(v) + delta, a);
         angles_[static_cast<size_t>(t)] = t_corner ? -1.0 : a / kDeg;
         g += t_corner ? 0 : 1;
       }
@@ -449,6 +429,7 @@ class Evaluator {
   double max_dist_ = 0;
   std::vector<VertexHandle> changed_;
   std::vector<int> deltas_;
+  int before_ = 0;
   std::vector<FaceHandle> outside_;
   std::vector<Candidate> taken_;  // re-splits of the current region
   std::vector<double> angles_;
@@ -464,7 +445,7 @@ int cost_of(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v) {
   if (cage.is_boundary(v) || cage.is_isolated(v)) return 0;
   bool s = false;
   for (auto h : cage.vih_range(v))
-    if (cage.face_handle(h).is_valid()) s = s || straight(geo.corner_angle(h));
+    if (cage.face_handle(h).is_valid()) s = s || is_straight_corner(geo.corner_angle(h));
   return vertex_cost(static_cast<int>(cage.valence(v)), s);
 }
 

@@ -27,8 +27,6 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
 /// flat corner) excepted.
 int irregular(int valence, bool flat) { return valence == 4 || (valence == 3 && flat) ? 0 : 1; }
 
-bool is_flat_deg(double deg) { return std::abs(deg - 180.0) < 180.0 - kStraightCornerDeg; }
-
 /// The merge of triangle f into the face across halfedge h of f, judged by the merged face's
 /// corners: Candidate::ok when it has four geometric corners within max_dev_deg of 90°.
 struct Candidate {
@@ -65,7 +63,7 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
   int geometric = 0;
   for (const auto& [v, angle] : corners) {
     const int valence = static_cast<int>(cage.valence(v)) - (v == a || v == b ? 1 : 0);
-    const bool flat = is_flat_deg(angle) && valence == 3 && !cage.is_boundary(v);
+    const bool flat = is_t_vertex_corner(cage.is_boundary(v), valence, angle * kDeg);
     if (flat) continue;
     ++geometric;
     if (std::abs(angle - 90.0) > max_dev_deg) return c;
@@ -76,7 +74,7 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
   for (const auto& [v, angle] : corners) {
     if (!(v == a || v == b) || cage.is_boundary(v)) continue;
     const int val = static_cast<int>(cage.valence(v));
-    c.irregular_change += irregular(val - 1, is_flat_deg(angle)) - irregular(val, false);
+    c.irregular_change += irregular(val - 1, is_straight_corner(angle * kDeg)) - irregular(val, false);
   }
   c.ok = true;
   c.h = h;

@@ -5,6 +5,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/parallel.h"
+#include "remesh/post/cage_geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,24 +14,6 @@
 namespace qc {
 
 namespace {
-
-/// Vertices that keep their position: boundary, on a tagged feature edge or crease, or marked as
-/// a feature curve / corner vertex.
-std::vector<char> fixed_vertices(const PolyMesh& cage) {
-  std::vector<char> fixed(cage.n_vertices(), 0);
-  OpenMesh::EPropHandleT<bool> fe;
-  OpenMesh::EPropHandleT<double> cs;
-  OpenMesh::VPropHandleT<int> fv;
-  const bool has_fe = cage.get_property_handle(fe, prop::kFeatureEdge);
-  const bool has_cs = cage.get_property_handle(cs, prop::kCreaseSharpness);
-  const bool has_fv = cage.get_property_handle(fv, prop::kFeatureVertex);
-  for (auto v : cage.vertices()) {
-    bool f = cage.is_boundary(v) || cage.is_isolated(v) || (has_fv && cage.property(fv, v) > 0);
-    for (auto e : cage.ve_range(v)) f = f || (has_fe && cage.property(fe, e)) || (has_cs && cage.property(cs, e) > 0);
-    fixed[static_cast<size_t>(v.idx())] = f ? 1 : 0;
-  }
-  return fixed;
-}
 
 Vec3d face_normal(const PolyMesh& cage, FaceHandle f) { return newell_normal(face_polygon(cage, f)); }
 
@@ -61,13 +44,16 @@ VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const V
     normal[static_cast<size_t>(i)] = n;
     sag[static_cast<size_t>(i)] = OpenMesh::dot(M.closest(c).point - c, n);
   });
-  const std::vector<char> fixed = fixed_vertices(cage);
-  std::vector<Vec3d> target(static_cast<size_t>(nv));
+  // Vertices that keep their position: boundary, on a feature edge or crease, a feature curve or
+  // corner vertex (cage_geometry.h), isolated.
+  const CageGeometry features(cage, nullptr);
+  std::vector<Vec3d> before(static_cast<size_t>(nv));
+  for (auto v : cage.vertices()) before[static_cast<size_t>(v.idx())] = cage.point(v);
+  std::vector<Vec3d> target = before;
   std::vector<char> moving(static_cast<size_t>(nv), 0);
   for (auto v : cage.vertices()) {
     const size_t i = static_cast<size_t>(v.idx());
-    target[i] = cage.point(v);
-    if (fixed[i]) continue;
+    if (cage.is_isolated(v) || features.on_feature(v)) continue;
     Vec3d n(0, 0, 0);
     double s = 0, len = 0;
     int k = 0, ke = 0;
@@ -82,33 +68,27 @@ VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const V
     const double limit = o.max_move_rel_edge * len / ke;
     const double d = std::clamp(o.fraction * s / k, -limit, limit);
     if (d == 0) continue;
-    target[i] = cage.point(v) + (d / nl) * n;
+    target[i] = before[i] + (d / nl) * n;
     moving[i] = 1;
   }
-  const std::vector<Vec3d> before = [&] {
-    std::vector<Vec3d> p(static_cast<size_t>(nv));
-    for (auto v : cage.vertices()) p[static_cast<size_t>(v.idx())] = cage.point(v);
-    return p;
-  }();
   for (auto v : cage.vertices()) cage.set_point(v, target[static_cast<size_t>(v.idx())]);
   // A face that turned against its old normal, or against M where it was not, takes its vertices
-  // back (repeated: an undone vertex changes its other faces too).
-  std::vector<char> moved_face(static_cast<size_t>(nf), 0);
+  // back (repeated: an undone vertex changes its other faces too, the only ones judged again).
+  std::vector<char> check(static_cast<size_t>(nf), 0), bad(static_cast<size_t>(nf), 0);
+  for (auto v : cage.vertices())
+    if (moving[static_cast<size_t>(v.idx())])
+      for (auto f : cage.vf_range(v)) check[static_cast<size_t>(f.idx())] = 1;
   for (bool changed = true; changed;) {
     changed = false;
-    for (auto f : cage.faces()) {
-      bool any = false;
-      for (auto v : cage.fv_range(f)) any = any || moving[static_cast<size_t>(v.idx())];
-      moved_face[static_cast<size_t>(f.idx())] = any ? 1 : 0;
-    }
-    std::vector<char> bad(static_cast<size_t>(nf), 0);
     parallel_for(o.threads, nf, [&](int i) {
+      bad[static_cast<size_t>(i)] = 0;
+      if (!check[static_cast<size_t>(i)]) return;
       const FaceHandle f(i);
-      if (!moved_face[static_cast<size_t>(i)]) return;
       const Vec3d& n0 = normal[static_cast<size_t>(i)];
       const bool turned = n0.sqrnorm() > 0 && OpenMesh::dot(face_normal(cage, f), n0) <= 0;
       bad[static_cast<size_t>(i)] = turned || (!flipped[static_cast<size_t>(i)] && flipped_against(M, face_polygon(cage, f)) == 1);
     });
+    std::fill(check.begin(), check.end(), 0);
     for (auto f : cage.faces()) {
       if (!bad[static_cast<size_t>(f.idx())]) continue;
       for (auto v : cage.fv_range(f)) {
@@ -118,6 +98,7 @@ VertexOffsetStats offset_vertices(PolyMesh& cage, const SurfaceIndex& M, const V
         cage.set_point(v, before[i]);
         ++st.undone;
         changed = true;
+        for (auto g : cage.vf_range(v)) check[static_cast<size_t>(g.idx())] = 1;
       }
     }
   }
