@@ -23,6 +23,37 @@ TEST(CageGeometry, ClassifiesCornersByTheirTolerances) {
   EXPECT_EQ(qc::classify_corner(30 * qc::kDeg, o), qc::CornerKind::Other);
 }
 
+// The T-corner rule of `quadcage stats`: straight beyond 160° either way of 180°, a T-vertex only
+// when interior and of valence 3; a quad with one such corner has three geometric corners.
+TEST(CageGeometry, TVertexCornersAsStatsCountsThem) {
+  EXPECT_TRUE(qc::is_straight_corner(161 * qc::kDeg));
+  EXPECT_TRUE(qc::is_straight_corner(199 * qc::kDeg));
+  EXPECT_FALSE(qc::is_straight_corner(159 * qc::kDeg));
+  EXPECT_FALSE(qc::is_straight_corner(201 * qc::kDeg));
+  EXPECT_TRUE(qc::is_t_vertex_corner(false, 3, 175 * qc::kDeg));
+  EXPECT_FALSE(qc::is_t_vertex_corner(true, 3, 175 * qc::kDeg));
+  EXPECT_FALSE(qc::is_t_vertex_corner(false, 4, 175 * qc::kDeg));
+  EXPECT_FALSE(qc::is_t_vertex_corner(false, 3, 150 * qc::kDeg));
+
+  // The 2×1 rectangle (0,0)-(2,0)-(2,1)-(0,1) with (1,0) on its lower side, above two unit
+  // squares: (1,0) is interior (its ring is closed), of valence 3, with a 180° corner in the
+  // rectangle, which therefore has four geometric corners.
+  PolyMesh m;
+  auto v = [&](double x, double y) { return m.add_vertex(Vec3d(x, y, 0)); };
+  const auto a = v(0, 0), t = v(1, 0), b = v(2, 0), c = v(2, 1), d = v(0, 1), e = v(0, -1), f = v(1, -1), g = v(2, -1);
+  const auto rect = m.add_face(std::vector<qc::VertexHandle>{a, t, b, c, d});
+  m.add_face(std::vector<qc::VertexHandle>{e, f, t, a});
+  m.add_face(std::vector<qc::VertexHandle>{f, g, b, t});
+  ASSERT_FALSE(m.is_boundary(t));
+  const qc::CageGeometry geo(m, nullptr);
+  const auto mesh_valence = [&](qc::VertexHandle u) { return static_cast<int>(m.valence(u)); };
+  EXPECT_EQ(qc::geometric_corner_count(m, geo, rect, mesh_valence), 4);
+  // Judged with valence 4 at (1,0) (the valence_of of a planned edit that adds an edge there), the
+  // corner counts: five.
+  const auto t_raised = [&](qc::VertexHandle u) { return u == t ? 4 : mesh_valence(u); };
+  EXPECT_EQ(qc::geometric_corner_count(m, geo, rect, t_raised), 5);
+}
+
 // CageGeometry starts its walks over M from the cage's prop::kSurfaceLocation when the cage
 // carries it (quad extraction copies M''s): the first query per vertex needs no BVH descent, and
 // the answers are those of a CageGeometry without the property, also from stale locations.

@@ -16,15 +16,8 @@ namespace {
 using qc::PolyMesh;
 using qc::test::CageBuilder;
 using qc::test::plane_square;
+using qc::test::grid_cells;
 using Pts = std::vector<std::pair<double, double>>;
-
-/// Unit-square grid cells [x0, x1) × [y0, y1) except those for which skip(x, y) is true.
-template <class Skip>
-void grid(CageBuilder& b, int x0, int x1, int y0, int y1, Skip skip) {
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x)
-      if (!skip(x, y)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
-}
 
 /// Mean |θ − 90°| over the geometric (non-flat) corners of all faces, degrees.
 double mean_corner_deviation(const PolyMesh& m, const qc::SurfaceIndex& M) {
@@ -54,7 +47,7 @@ TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  grid(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
+  grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
   b.face({{1, 1}, {2, 1}, {1, 2}});
   b.face({{2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}});
   PolyMesh cage = b.mesh;
@@ -74,7 +67,7 @@ TEST(DefectPairing, TrianglePairsWithATQuadThroughTheQuadBetween) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  grid(b, 0, 5, 0, 3, [](int x, int y) { return y == 1 && x >= 1 && x <= 3; });
+  grid_cells(b, 0, 5, 0, 3, [](int x, int y) { return y == 1 && x >= 1 && x <= 3; });
   b.face({{1, 1}, {2, 1}, {1, 2}});
   b.face({{2, 1}, {3, 1}, {2, 2}, {1, 2}});
   b.face({{3, 1}, {4, 1}, {4, 2}, {3, 2}, {2, 2}});
@@ -118,7 +111,7 @@ TEST(DefectPairing, LeavesALonelyTriangleAndBadRegionsAlone) {
   const qc::SurfaceIndex index(M);
   {  // One triangle in a grid (its partner would be far away): nothing to pair.
     CageBuilder b;
-    grid(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && x == 1; });
+    grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && x == 1; });
     b.face({{1, 1}, {2, 1}, {2, 2}});
     b.face({{1, 1}, {2, 2}, {1, 2}});
     PolyMesh cage = b.mesh;
@@ -128,16 +121,11 @@ TEST(DefectPairing, LeavesALonelyTriangleAndBadRegionsAlone) {
   }
   {  // Triangle and pentagon separated by a feature edge stay as they are.
     CageBuilder b;
-    grid(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
+    grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
     b.face({{1, 1}, {2, 1}, {1, 2}});
     b.face({{2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}});
     PolyMesh cage = b.mesh;
-    OpenMesh::EPropHandleT<bool> fe;
-    cage.add_property(fe, qc::prop::kFeatureEdge);
-    for (auto e : cage.edges()) cage.property(fe, e) = false;
-    const auto h = cage.find_halfedge(b.v(2, 1), b.v(1, 2));
-    ASSERT_TRUE(h.is_valid());
-    cage.property(fe, cage.edge_handle(h)) = true;
+    qc::test::tag_one_feature(cage, b.v(2, 1), b.v(1, 2));
     qc::DefectPairingOptions o;
     o.max_corner_dev_deg = 40;  // at 60° the triangle would join a grid square into a 45° trapezoid
     const qc::DefectPairingStats st = qc::pair_defects(cage, index, o);
@@ -161,7 +149,7 @@ TEST(DefectPairing, KeepsFeatureTagsOfTheRegionBoundary) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  grid(b, 0, 4, 0, 2, [](int x, int y) { return y == 0 && (x == 1 || x == 2); });
+  grid_cells(b, 0, 4, 0, 2, [](int x, int y) { return y == 0 && (x == 1 || x == 2); });
   b.face({{1, 0}, {2, 0}, {1, 1}});
   b.face({{2, 0}, {3, 0}, {3, 1}, {2, 1}, {1, 1}});
   PolyMesh cage = b.mesh;

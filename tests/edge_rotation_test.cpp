@@ -16,22 +16,16 @@ namespace {
 using qc::PolyMesh;
 using qc::test::CageBuilder;
 using qc::test::count_faces_with;
+using qc::test::grid_cells;
+using qc::test::tag_one_feature;
 using qc::test::plane_square;
-
-/// Unit-square grid cells [0, n)² except those for which skip(x, y) is true.
-template <class Skip>
-void grid(CageBuilder& b, int n, Skip skip) {
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x)
-      if (!skip(x, y)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
-}
 
 /// A 4×4 grid whose cells (1,1) and (2,1) are split along the chord (1,1)-(3,2) instead of the
 /// edge (2,1)-(2,2): (1,1) and (3,2) get valence 5, (2,1) and (2,2) valence 3 with a straight
 /// corner (T-vertices), so the valence cost is 2 and both faces have three geometric corners.
 CageBuilder rotated_grid() {
   CageBuilder b;
-  grid(b, 4, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
+  grid_cells(b, 0, 4, 0, 4, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
   b.face({{1, 1}, {2, 1}, {3, 1}, {3, 2}});
   b.face({{3, 2}, {2, 2}, {1, 2}, {1, 1}});
   return b;
@@ -66,24 +60,13 @@ TEST(EdgeRotation, RegularGridIsLeftAlone) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  grid(b, 4, [](int, int) { return false; });
+  grid_cells(b, 0, 4, 0, 4, [](int, int) { return false; });
   PolyMesh cage = b.mesh;
   const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
   EXPECT_EQ(st.rotations, 0);
   EXPECT_EQ(st.cost_before, 0);
   EXPECT_EQ(st.passes, 1);
   EXPECT_EQ(cage.n_faces(), 16u);
-}
-
-/// Adds prop::kFeatureEdge to the cage, true only on the edge (a, b) (which must exist).
-OpenMesh::EPropHandleT<bool> tag_one_feature(PolyMesh& cage, qc::VertexHandle a, qc::VertexHandle b) {
-  OpenMesh::EPropHandleT<bool> fe;
-  cage.add_property(fe, qc::prop::kFeatureEdge);
-  for (auto e : cage.edges()) cage.property(fe, e) = false;
-  const auto h = cage.find_halfedge(a, b);
-  EXPECT_TRUE(h.is_valid());
-  if (h.is_valid()) cage.property(fe, cage.edge_handle(h)) = true;
-  return fe;
 }
 
 TEST(EdgeRotation, FeatureEdgeStays) {
@@ -120,7 +103,7 @@ TEST(EdgeRotation, BoundaryVerticesKeepTheirValence) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  grid(b, 4, [](int x, int y) { return y == 0 && (x == 1 || x == 2); });
+  grid_cells(b, 0, 4, 0, 4, [](int x, int y) { return y == 0 && (x == 1 || x == 2); });
   b.face({{1, 0}, {2, 0}, {3, 0}, {3, 1}});
   b.face({{3, 1}, {2, 1}, {1, 1}, {1, 0}});
   PolyMesh cage = b.mesh;
@@ -135,9 +118,7 @@ TEST(EdgeRotation, ThreeFaceRegionUndoesAShearedRow) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
   CageBuilder b;
-  for (int y = 0; y < 4; ++y)
-    for (int x = 0; x < 5; ++x)
-      if (!(y == 1 && x >= 1 && x <= 3)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
+  grid_cells(b, 0, 5, 0, 4, [](int x, int y) { return y == 1 && x >= 1 && x <= 3; });
   b.face({{2, 1}, {3, 1}, {4, 1}, {4, 2}});
   b.face({{4, 2}, {3, 2}, {1, 1}, {2, 1}});
   b.face({{3, 2}, {2, 2}, {1, 2}, {1, 1}});
@@ -164,11 +145,7 @@ TEST(EdgeRotation, SameResultForAnyThreadCount) {
   const qc::SurfaceIndex index(M);
   CageBuilder b;
   auto perturbed = [](int x, int y) { return x % 6 == 1 && y % 6 == 1 && x < 85 && y < 85; };
-  for (int y = 0; y < 90; ++y)
-    for (int x = 0; x < 90; ++x) {
-      if (perturbed(x, y) || (x > 0 && perturbed(x - 1, y))) continue;
-      b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
-    }
+  grid_cells(b, 0, 90, 0, 90, [&](int x, int y) { return perturbed(x, y) || (x > 0 && perturbed(x - 1, y)); });
   int perturbations = 0;
   for (int y = 0; y < 90; ++y)
     for (int x = 0; x < 90; ++x)

@@ -69,12 +69,7 @@ TEST(SliverRemoval, ProperTrianglesFeaturesAndBadOptionsAreLeftAlone) {
 
   // A tagged feature edge under the sliver is kept.
   CageBuilder tagged = sliver_block(0.02);
-  OpenMesh::EPropHandleT<bool> fe;
-  tagged.mesh.add_property(fe, qc::prop::kFeatureEdge);
-  for (auto e : tagged.mesh.edges()) tagged.mesh.property(fe, e) = false;
-  const auto he = tagged.mesh.find_halfedge(tagged.v(0, 0), tagged.v(2, 0));
-  ASSERT_TRUE(he.is_valid());
-  tagged.mesh.property(fe, tagged.mesh.edge_handle(he)) = true;
+  qc::test::tag_one_feature(tagged.mesh, tagged.v(0, 0), tagged.v(2, 0));
   const qc::SliverStats st = qc::dissolve_slivers(tagged.mesh);
   EXPECT_EQ(st.slivers, 1);
   EXPECT_EQ(st.dissolved, 0);
@@ -179,12 +174,7 @@ TEST(SliverRemoval, AbsorptionKeepsSkewedMergesFeaturesAndChecksItsOptions) {
 
   // The edge between q and t tagged as a feature: kept.
   CageBuilder tagged = triangle_beside_quad(1.7);
-  OpenMesh::EPropHandleT<bool> fe;
-  tagged.mesh.add_property(fe, qc::prop::kFeatureEdge);
-  for (auto e : tagged.mesh.edges()) tagged.mesh.property(fe, e) = false;
-  const auto he = tagged.mesh.find_halfedge(tagged.v(1, 0), tagged.v(1, 1));
-  ASSERT_TRUE(he.is_valid());
-  tagged.mesh.property(fe, tagged.mesh.edge_handle(he)) = true;
+  qc::test::tag_one_feature(tagged.mesh, tagged.v(1, 0), tagged.v(1, 1));
   EXPECT_EQ(qc::absorb_triangles(tagged.mesh).absorbed, 0);
   EXPECT_EQ(faces_with(tagged.mesh, 3), 1);
 

@@ -48,6 +48,25 @@ class CageBuilder {
   std::map<std::pair<long long, long long>, int> ids_;
 };
 
+/// Unit-square grid cells [x0, x1) × [y0, y1) of b, except those for which skip(x, y) is true.
+template <class Skip>
+void grid_cells(CageBuilder& b, int x0, int x1, int y0, int y1, Skip skip) {
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      if (!skip(x, y)) b.face({{x, y}, {x + 1, y}, {x + 1, y + 1}, {x, y + 1}});
+}
+
+/// Adds prop::kFeatureEdge to m, true on the edge (a, b) only; a missing edge fails the test.
+inline OpenMesh::EPropHandleT<bool> tag_one_feature(PolyMesh& m, VertexHandle a, VertexHandle b) {
+  OpenMesh::EPropHandleT<bool> fe;
+  m.add_property(fe, prop::kFeatureEdge);
+  for (auto e : m.edges()) m.property(fe, e) = false;
+  const HalfedgeHandle h = m.find_halfedge(a, b);
+  EXPECT_TRUE(h.is_valid()) << "no edge to tag";
+  if (h.is_valid()) m.property(fe, m.edge_handle(h)) = true;
+  return fe;
+}
+
 /// Number of faces of m with exactly n corners.
 inline int count_faces_with(const PolyMesh& m, int n) {
   int c = 0;
