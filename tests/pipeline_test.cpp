@@ -5,6 +5,7 @@
 
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/load.h"
 #include "core/metrics.h"
 #include "core/repair.h"
 #include "testing/shapes.h"
@@ -401,6 +402,30 @@ TEST(RemeshCli, NoPostRunsLongerUnlessIterationsAreGiven) {
     const size_t expected = given ? 12u : 70u;
     EXPECT_EQ(j["alignment"]["iterations"].size(), expected);
     EXPECT_EQ(j["options"]["iterations"].get<int>(), static_cast<int>(expected));
+  }
+}
+
+// --on-surface: no vertex offset (the report has no "offset" block and every vertex stays on the
+// input); without it the report counts the moved vertices.
+TEST(RemeshCli, OnSurfaceKeepsTheVerticesOnTheInput) {
+  test::TempDir dir;
+  const std::string in = write_torus(dir, 1500, 3);
+  for (const bool on_surface : {false, true}) {
+    std::vector<std::string> args{"remesh", in, "-o", (dir / "a.obj").string(), "--target-faces", "300",
+                                  "--report", (dir / "r.json").string(), "--quiet"};
+    if (on_surface) args.push_back("--on-surface");
+    auto r = test::run_cli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
+    EXPECT_EQ(j.contains("offset"), !on_surface);
+    if (!on_surface) EXPECT_GT(j["offset"]["moved"].get<int>(), 100);
+    const TriMesh input = load_trimesh(in);
+    const SurfaceIndex index(input);
+    const RawMesh cage = read_raw_mesh(dir / "a.obj");
+    double far = 0;
+    for (const Vec3d& p : cage.points) far = std::max(far, index.closest(p).distance);
+    if (on_surface) EXPECT_LT(far, 1e-6);
+    else EXPECT_GT(far, 1e-4);
   }
 }
 
