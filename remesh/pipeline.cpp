@@ -306,6 +306,35 @@ void offset_cage(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptio
   R.offset = true;
 }
 
+/// The stages that move the final cage's vertices only: reaching the far points of M
+/// (far_points.h), then the vertex offset (vertex_offset.h) or the limit fit (fit/limit_fit.h).
+void place_vertices(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptions& o, Clock& clock,
+                    Progress* progress) {
+  if (o.postprocess && o.reach_far_points) {
+    FarPointOptions fo = o.far_points;
+    fo.threads = o.threads;
+    fo.noise = R.isotropic.surface_noise;
+    R.far_points = reach_far_points(R.cage, ref.surface(), fo);
+    R.reached = true;
+    add_time(R, "far_points", clock.lap());
+  }
+  if (o.postprocess && o.offset_vertices && !o.fit_limit) {
+    offset_cage(R, ref, o);
+    add_time(R, "offset", clock.lap());
+  }
+  if (o.fit_limit) {
+    progress_stage(progress, "limit fit", 0);
+    RawMesh cage = to_raw_mesh(R.cage);
+    cage.tags = R.tags;
+    const LimitFitResult fitted = fit_limit(cage, ref.surface(), o.fit);
+    size_t i = 0;
+    for (VertexHandle v : R.cage.vertices()) R.cage.set_point(v, fitted.points[i++]);
+    R.fit = fitted.stats;
+    R.limit_fitted = true;
+    add_time(R, "limit_fit", clock.lap());
+  }
+}
+
 }  // namespace
 
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
@@ -438,21 +467,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     add_time(R, "pure_quad", clock.lap());
   }
   ensure_manifold_output(R);
-  if (o.postprocess && o.offset_vertices && !o.fit_limit) {
-    offset_cage(R, ref, o);
-    add_time(R, "offset", clock.lap());
-  }
-  if (o.fit_limit) {
-    progress_stage(progress, "limit fit", 0);
-    RawMesh cage = to_raw_mesh(R.cage);
-    cage.tags = R.tags;
-    const LimitFitResult fitted = fit_limit(cage, ref.surface(), o.fit);
-    size_t i = 0;
-    for (VertexHandle v : R.cage.vertices()) R.cage.set_point(v, fitted.points[i++]);
-    R.fit = fitted.stats;
-    R.limit_fitted = true;
-    add_time(R, "limit_fit", clock.lap());
-  }
+  place_vertices(R, ref, o, clock, progress);
   R.timings.push_back({"total", total.lap()});
   return R;
 }
@@ -625,6 +640,12 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
   for (const auto& t : r.timings) timings[t.stage] = t.seconds;
   j["timings_seconds"] = timings;
   const double diag = r.isotropic.diagonal > 0 ? r.isotropic.diagonal : 1.0;
+  if (r.reached)
+    j["far_points"] = {{"candidates", r.far_points.candidates},
+                       {"moved", r.far_points.moved},
+                       {"largest_before_rel_diag", r.far_points.largest_before / diag},
+                       {"largest_after_rel_diag", r.far_points.largest_after / diag},
+                       {"seconds", r.far_points.seconds}};
   if (r.offset)
     j["offset"] = {{"moved", r.offset_stats.moved},
                    {"undone", r.offset_stats.undone},

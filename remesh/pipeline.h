@@ -36,6 +36,7 @@
 #include "core/raw_mesh.h"
 
 #include "remesh/post/postprocess.h"
+#include "remesh/post/far_points.h"
 #include "remesh/post/vertex_offset.h"
 #include "remesh/isotropic_remesh.h"
 #include "remesh/lattice_snap.h"
@@ -126,6 +127,10 @@ struct RemeshOptions {
   /// keeps them on M).
   bool offset_vertices = true;
   VertexOffsetOptions offset;
+  /// With post-processing, before the vertex offset: free cage vertices slide along M toward the
+  /// points of M farthest beyond the cage (remesh/post/far_points.h: thin tips a coarse cage cuts).
+  bool reach_far_points = true;
+  FarPointOptions far_points;
   /// Last stage (--fit-limit, on by default for glTF output): the cage's vertices are fitted so
   /// that its Catmull-Clark limit surface approximates M (fit/limit_fit.h, docs/fitting.md).
   bool fit_limit = false;
@@ -184,6 +189,8 @@ struct RemeshResult {
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
+  bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)
+  FarPointStats far_points;
   bool offset = false;              // the vertex offset ran (RemeshOptions::offset_vertices)
   VertexOffsetStats offset_stats;
   LimitFitStats fit;

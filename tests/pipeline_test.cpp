@@ -418,7 +418,9 @@ TEST(RemeshCli, OnSurfaceKeepsTheVerticesOnTheInput) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
     EXPECT_EQ(j.contains("offset"), !on_surface);
-    if (!on_surface) EXPECT_GT(j["offset"]["moved"].get<int>(), 100);
+    if (!on_surface) {
+      EXPECT_GT(j["offset"]["moved"].get<int>(), 100);
+    }
     const TriMesh input = load_trimesh(in);
     const SurfaceIndex index(input);
     const RawMesh cage = read_raw_mesh(dir / "a.obj");
@@ -442,8 +444,13 @@ TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   EXPECT_FALSE(a.empty());
   EXPECT_EQ(a, b);
   auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
-  for (const char* stage : {"features", "cross_field", "isotropic", "alignment", "extraction", "postprocess", "total"})
+  for (const char* stage : {"features", "cross_field", "isotropic", "alignment", "extraction", "postprocess",
+                            "far_points", "offset", "total"})
     EXPECT_TRUE(j["timings_seconds"].contains(stage)) << stage;
+  // The far points: counted, none left farther than the largest before.
+  ASSERT_TRUE(j.contains("far_points"));
+  EXPECT_GE(j["far_points"]["candidates"].get<int>(), j["far_points"]["moved"].get<int>());
+  EXPECT_LE(j["far_points"]["largest_after_rel_diag"].get<double>(), j["far_points"]["largest_before_rel_diag"].get<double>());
   EXPECT_EQ(j["alignment"]["iterations"].size(), 15u);
   // The alignment's phases add up to (at most) its wall time.
   double phases = 0;

@@ -269,6 +269,36 @@ bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region, const std
   return ok;
 }
 
+double fan_distance(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
+                    double stop_at) {
+  const size_t k = p.size();
+  Vec3d c(0, 0, 0);
+  for (const auto& q : p) c += q;
+  // Each sample starts its query at the previous sample's face, the first at `start`
+  // (closest_from: the same answer as closest, found sooner for neighbouring points).
+  FaceHandle hint = start;
+  auto distance = [&](const Vec3d& q) {
+    const ClosestPoint cp = M.closest_from(q, hint);
+    if (cp.location.face.is_valid()) hint = cp.location.face;
+    return cp.distance;
+  };
+  double e = distance(c / static_cast<double>(k));
+  for (size_t i = 0; i < k && !(e >= stop_at); ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
+  for (size_t i = 1; i + 1 < k && !(e >= stop_at); ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
+  if (e <= dense_above || e >= stop_at) return e;
+  constexpr int kSteps = 8;
+  for (size_t i = 1; i + 1 < k; ++i)
+    for (int u = 0; u <= kSteps; ++u)
+      for (int w = 0; u + w <= kSteps; ++w) {
+        const int r = kSteps - u - w;
+        if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
+        const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
+        e = std::max(e, distance(q));
+        if (e >= stop_at) return e;
+      }
+  return e;
+}
+
 double median_edge_length(const PolyMesh& m) {
   std::vector<double> l;
   l.reserve(m.n_edges());

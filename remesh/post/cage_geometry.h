@@ -19,6 +19,7 @@
 #include "core/mesh_types.h"
 #include "core/surface_index.h"
 
+#include <limits>
 #include <vector>
 
 namespace qc {
@@ -148,6 +149,16 @@ HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v)
 /// False, with the mesh as before, when OpenMesh refuses a new face (non-manifold).
 bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region,
                    const std::vector<std::vector<VertexHandle>>& new_faces);
+
+/// Largest distance to M over the sample points of the polygon p (in order): its vertex centroid,
+/// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
+/// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
+/// per triangle): on a curved n-gon the largest distance is often off the centroids.
+/// `start`: a face of M near the polygon (or invalid) for the first sample's query. The samples
+/// are taken in this order; once their largest distance reaches `stop_at` it is returned (a
+/// value >= stop_at then, not the full maximum).
+double fan_distance(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
+                    double stop_at = std::numeric_limits<double>::infinity());
 
 /// Median edge length of the cage (0 without edges): the unit of the `*_rel_edge` options of the
 /// post-processing phases.

@@ -16,43 +16,6 @@
 namespace qc {
 
 namespace {
-/// Largest distance to M over the sample points of the polygon p (in order): its vertex centroid,
-/// its edge midpoints and the centroids of its fan triangles from p[0]. When that estimate exceeds
-/// `dense_above`, each fan triangle is also sampled on a barycentric grid of step 1/8 (42 points
-/// per triangle): on a curved n-gon the largest distance is often off the centroids.
-/// `start`: a face of M near the polygon (or invalid) for the first sample's query. The samples
-/// are taken in this order; once their largest distance reaches `stop_at` it is returned (a
-/// value >= stop_at then, not the full maximum).
-double fan_error(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
-                 double stop_at = std::numeric_limits<double>::infinity()) {
-  const size_t k = p.size();
-  Vec3d c(0, 0, 0);
-  for (const auto& q : p) c += q;
-  // Each sample starts its query at the previous sample's face, the first at `start`
-  // (closest_from: the same answer as closest, found sooner for neighbouring points).
-  FaceHandle hint = start;
-  auto distance = [&](const Vec3d& q) {
-    const ClosestPoint cp = M.closest_from(q, hint);
-    if (cp.location.face.is_valid()) hint = cp.location.face;
-    return cp.distance;
-  };
-  double e = distance(c / static_cast<double>(k));
-  for (size_t i = 0; i < k && !(e >= stop_at); ++i) e = std::max(e, distance(0.5 * (p[i] + p[(i + 1) % k])));
-  for (size_t i = 1; i + 1 < k && !(e >= stop_at); ++i) e = std::max(e, distance((p[0] + p[i] + p[i + 1]) / 3.0));
-  if (e <= dense_above || e >= stop_at) return e;
-  constexpr int kSteps = 8;
-  for (size_t i = 1; i + 1 < k; ++i)
-    for (int u = 0; u <= kSteps; ++u)
-      for (int w = 0; u + w <= kSteps; ++w) {
-        const int r = kSteps - u - w;
-        if (u == kSteps || w == kSteps || r == kSteps) continue;  // the triangle's corners
-        const Vec3d q = (p[0] * r + p[i] * u + p[i + 1] * w) / static_cast<double>(kSteps);
-        e = std::max(e, distance(q));
-        if (e >= stop_at) return e;
-      }
-  return e;
-}
-
 /// True when each sample point of fan_error before the dense grid (the same points) lies within
 /// `bound` of M: fan_error is then at most bound (up to rounding) and, for bound <= dense_above,
 /// takes no grid samples. A within test stops at the first triangle near enough, much sooner than
@@ -121,7 +84,7 @@ class FarFaceRefiner {
     const FaceHandle start = geo_.surface_face(f);
     const bool flipped = flipped_against(M_, p, start) == 1;
     const double small = kSmallBound * 0.25 * limit_;
-    const double e = !flipped && fan_within(p, M_, small, start) ? small : fan_error(p, M_, 0.5 * limit_, start);
+    const double e = !flipped && fan_within(p, M_, small, start) ? small : fan_distance(p, M_, 0.5 * limit_, start);
     error_[f.idx()] = own_error_[f.idx()] = e;
     flipped_[f.idx()] = flipped ? 1 : 0;
   }
@@ -278,12 +241,12 @@ class FarFaceRefiner {
     // The start as written: a face whose own error exceeds half the limit was measured with the
     // grid already (update_errors), and that maximum is this one.
     const double own = own_error_[static_cast<std::size_t>(f.idx())];
-    double best = own > 0.5 * limit_ ? own : fan_error(p, M_, 0.0, start);
+    double best = own > 0.5 * limit_ ? own : fan_distance(p, M_, 0.0, start);
     std::size_t best_r = 0;
     for (std::size_t r = 1; r < (k == 4 ? 2 : k); ++r) {
       std::vector<Vec3d> q(p.begin() + static_cast<long>(r), p.end());
       q.insert(q.end(), p.begin(), p.begin() + static_cast<long>(r));
-      const double e = fan_error(q, M_, 0.0, start, best - 1e-15);
+      const double e = fan_distance(q, M_, 0.0, start, best - 1e-15);
       if (e < best - 1e-15) {
         best = e;
         best_r = r;

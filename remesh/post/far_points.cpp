@@ -1,0 +1,254 @@
+// Reaching M's farthest points (ours): see far_points.h.
+#include "remesh/post/far_points.h"
+
+#include "core/geometry.h"
+#include "core/parallel.h"
+#include "core/stopwatch.h"
+#include "remesh/post/cage_geometry.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <queue>
+#include <utility>
+#include <vector>
+
+namespace qc {
+
+namespace {
+
+constexpr double kFlatCornerDeg = 160.0;  // corners this straight are T corners, not checked
+constexpr std::array<double, 4> kSteps = {0.25, 0.5, 0.75, 1.0};
+
+/// The cage's faces as fans from their first vertex (triangle -> face), indexed for distances.
+struct Fans {
+  TriMesh mesh;
+  std::vector<int> face;
+  std::unique_ptr<SurfaceIndex> index;
+
+  explicit Fans(const PolyMesh& cage) {
+    for (auto v : cage.vertices()) mesh.add_vertex(cage.point(v));
+    for (auto f : cage.faces()) {
+      std::vector<VertexHandle> loop;
+      for (auto v : cage.fv_range(f)) loop.push_back(v);
+      for (size_t i = 1; i + 1 < loop.size(); ++i)
+        if (mesh.add_face(loop[0], loop[i], loop[i + 1]).is_valid()) face.push_back(f.idx());
+    }
+    index = std::make_unique<SurfaceIndex>(mesh);
+  }
+};
+
+/// Largest deviation from 90° of the corners of polygon p that are not flat (3D angles, degrees).
+double worst_corner_deg(const std::vector<Vec3d>& p) {
+  double worst = 0;
+  const size_t k = p.size();
+  for (size_t i = 0; i < k; ++i) {
+    const Vec3d a = p[(i + k - 1) % k] - p[i], b = p[(i + 1) % k] - p[i];
+    const double la = a.norm(), lb = b.norm();
+    if (!(la > 0 && lb > 0)) return 180.0;
+    const double deg = std::acos(std::clamp(OpenMesh::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 / M_PI;
+    if (deg <= kFlatCornerDeg) worst = std::max(worst, std::abs(deg - 90.0));
+  }
+  return worst;
+}
+
+class Reach {
+ public:
+  Reach(PolyMesh& cage, const SurfaceIndex& M, const FarPointOptions& o)
+      : cage_(cage), M_(M), o_(o), geo_(cage, &M) {
+    diag_ = (M.bbox_max() - M.bbox_min()).norm();
+    limit_ = std::max(o.min_distance_rel_diag * diag_, o.noise_sigmas * o.noise);
+    OpenMesh::VPropHandleT<bool> tv;
+    const bool has_tv = cage.get_property_handle(tv, prop::kTVertex);
+    free_.assign(cage.n_vertices(), 0);
+    for (auto v : cage.vertices())
+      free_[v.idx()] = !cage.is_boundary(v) && !geo_.on_feature(v) && !(has_tv && cage.property(tv, v));
+  }
+
+  /// Distances of M's vertices from the cage, the face nearest to each, and M's vertices per face.
+  double measure() {
+    const Fans fans(cage_);
+    const TriMesh& m = M_.mesh();
+    const int n = static_cast<int>(m.n_vertices());
+    distance_.assign(n, 0.0);
+    nearest_.assign(n, -1);
+    parallel_for(o_.threads, n, [&](int i) {
+      const ClosestPoint cp = fans.index->closest(m.point(VertexHandle(i)));
+      distance_[i] = cp.distance;
+      nearest_[i] = cp.location.face.is_valid() ? fans.face[cp.location.face.idx()] : -1;
+    });
+    near_face_.assign(cage_.n_faces(), {});
+    double largest = 0;
+    for (int i = 0; i < n; ++i) {
+      largest = std::max(largest, distance_[i]);
+      if (nearest_[i] >= 0) near_face_[nearest_[i]].push_back(i);
+    }
+    return largest;
+  }
+
+  /// The far points, farthest first (distances as they stand after each move); returns the
+  /// vertices moved. Stops when the farthest cannot be reached: a move elsewhere would not lower
+  /// the largest distance.
+  int run(int budget) {
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item> queue;
+    for (int i = 0; i < static_cast<int>(distance_.size()); ++i)
+      if (nearest_[i] >= 0 && distance_[i] > limit_) queue.emplace(distance_[i], -i);
+    candidates_ = static_cast<int>(queue.size());
+    moved_.assign(cage_.n_vertices(), 0);
+    int moved = 0;
+    while (!queue.empty() && moved < budget) {
+      const auto [d, neg] = queue.top();
+      queue.pop();
+      const int i = -neg;
+      if (d != distance_[i]) continue;  // stale: the point was measured again after a move
+      if (!(d > limit_) || !try_point(i, queue)) break;
+      ++moved;
+    }
+    return moved;
+  }
+
+  int candidates() const { return candidates_; }
+
+ private:
+  PolyMesh& cage_;
+  const SurfaceIndex& M_;
+  const FarPointOptions& o_;
+  CageGeometry geo_;
+  double diag_ = 0, limit_ = 0;
+  std::vector<char> free_, moved_;
+  std::vector<double> distance_;
+  std::vector<int> nearest_;
+  std::vector<std::vector<int>> near_face_;
+  int candidates_ = 0;
+
+  std::vector<Vec3d> polygon(FaceHandle f) const { return face_polygon(cage_, f); }
+
+  /// The faces of v and the faces sharing a vertex with them.
+  std::vector<FaceHandle> region(VertexHandle v) const {
+    std::vector<FaceHandle> r;
+    for (auto f : cage_.vf_range(v))
+      for (auto u : cage_.fv_range(f))
+        for (auto g : cage_.vf_range(u))
+          if (std::find(r.begin(), r.end(), g) == r.end()) r.push_back(g);
+    return r;
+  }
+
+  /// The larger of the distance of the M vertices nearest to the region's faces from those faces
+  /// and the distance of v's faces from M, with v where it is now.
+  double local_distance(VertexHandle v, const std::vector<FaceHandle>& faces) const {
+    double worst = 0;
+    for (auto f : cage_.vf_range(v)) {
+      const std::vector<Vec3d> p = polygon(f);
+      worst = std::max(worst, fan_distance(p, M_, 0.0, geo_.surface_face(f)));
+    }
+    for (FaceHandle f : faces)
+      for (int i : near_face_[f.idx()]) {
+        const Vec3d q = M_.mesh().point(VertexHandle(i));
+        double d = std::numeric_limits<double>::infinity();
+        for (FaceHandle g : faces) {
+          const std::vector<Vec3d> p = polygon(g);
+          for (size_t k = 1; k + 1 < p.size(); ++k)
+            d = std::min(d, (q - closest_point_on_triangle(q, p[0], p[k], p[k + 1], nullptr)).norm());
+        }
+        worst = std::max(worst, d);
+      }
+    return worst;
+  }
+
+  /// v's faces with v where it is now: none flipped against M, corners within bounds.
+  bool acceptable(VertexHandle v, const std::vector<double>& corner_before) const {
+    size_t k = 0;
+    for (auto f : cage_.vf_range(v)) {
+      const std::vector<Vec3d> p = polygon(f);
+      if (flipped_against(M_, p, geo_.surface_face(f)) != 0) return false;
+      if (worst_corner_deg(p) > std::max(o_.max_corner_dev_deg, corner_before[k++])) return false;
+    }
+    return true;
+  }
+
+  /// The M vertices nearest to the region's faces, measured again against them (v moved):
+  /// nearest face and distance (an upper bound of the distance from the whole cage), queued.
+  void remeasure(const std::vector<FaceHandle>& faces, std::priority_queue<std::pair<double, int>>& queue) {
+    std::vector<int> samples;
+    for (FaceHandle f : faces) {
+      samples.insert(samples.end(), near_face_[f.idx()].begin(), near_face_[f.idx()].end());
+      near_face_[f.idx()].clear();
+    }
+    std::sort(samples.begin(), samples.end());
+    for (int i : samples) {
+      const Vec3d q = M_.mesh().point(VertexHandle(i));
+      double d = std::numeric_limits<double>::infinity();
+      FaceHandle nearest;
+      for (FaceHandle g : faces) {
+        const std::vector<Vec3d> p = polygon(g);
+        for (size_t k = 1; k + 1 < p.size(); ++k) {
+          const double e = (q - closest_point_on_triangle(q, p[0], p[k], p[k + 1], nullptr)).norm();
+          if (e < d) d = e, nearest = g;
+        }
+      }
+      distance_[i] = d;
+      nearest_[i] = nearest.idx();
+      near_face_[nearest.idx()].push_back(i);
+      if (d > limit_) queue.emplace(d, -i);
+    }
+  }
+
+  /// Moves a free vertex of the face nearest to M vertex i toward it, when that pays (header).
+  bool try_point(int i, std::priority_queue<std::pair<double, int>>& queue) {
+    const FaceHandle f(nearest_[i]);
+    const Vec3d target = M_.mesh().point(VertexHandle(i));
+    std::vector<VertexHandle> order;
+    for (auto v : cage_.fv_range(f))
+      if (free_[v.idx()] && !moved_[v.idx()]) order.push_back(v);
+    std::stable_sort(order.begin(), order.end(), [&](VertexHandle a, VertexHandle b) {
+      return (cage_.point(a) - target).sqrnorm() < (cage_.point(b) - target).sqrnorm();
+    });
+    for (VertexHandle v : order) {
+      const std::vector<FaceHandle> faces = region(v);
+      std::vector<double> corner_before;
+      for (auto g : cage_.vf_range(v)) corner_before.push_back(worst_corner_deg(polygon(g)));
+      const Vec3d start = cage_.point(v);
+      const double before = local_distance(v, faces);
+      double best = (1.0 - o_.min_gain) * before;
+      Vec3d best_at = start;
+      for (double t : kSteps) {
+        cage_.set_point(v, M_.closest(start + t * (target - start)).point);
+        if (!acceptable(v, corner_before)) continue;
+        const double d = local_distance(v, faces);
+        if (d < best) best = d, best_at = cage_.point(v);
+      }
+      cage_.set_point(v, best_at);
+      if (best_at == start) continue;
+      geo_.invalidate_around(v);
+      moved_[v.idx()] = 1;
+      remeasure(faces, queue);
+      return true;
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+FarPointStats reach_far_points(PolyMesh& cage, const SurfaceIndex& M, const FarPointOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FarPointStats st;
+  if (M.mesh().n_faces() == 0 || cage.n_faces() == 0) return st;
+  cage.garbage_collection();
+  Reach reach(cage, M, options);
+  st.largest_before = st.largest_after = reach.measure();
+  const int budget = options.max_moved_fraction > 0
+                         ? std::max(1, static_cast<int>(std::lround(options.max_moved_fraction * cage.n_vertices())))
+                         : 0;
+  st.moved = reach.run(budget);
+  if (st.moved > 0) st.largest_after = reach.measure();
+  st.candidates = reach.candidates();
+  st.seconds = seconds_since(t0);
+  return st;
+}
+
+}  // namespace qc

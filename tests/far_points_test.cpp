@@ -1,0 +1,142 @@
+// Tests for remesh/post/far_points: cage vertices slide along M toward the points of M farthest
+// beyond the cage, on a 4×4 unit grid cage over a plane with a cone over one cell.
+#include "remesh/post/far_points.h"
+#include "support/planar_fixtures.h"
+
+#include "core/surface_index.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace {
+
+using qc::PolyMesh;
+using qc::TriMesh;
+using qc::Vec3d;
+
+/// The square [0, 4]² in z = 0 on a 0.05 grid, with a cone of height `height` and base radius 0.5
+/// over the centre (1.5, 1.5) of the cage's cell [1, 2]² (none when height is 0).
+TriMesh plane_with_cone(double height) {
+  TriMesh m;
+  constexpr int n = 80;
+  std::vector<qc::VertexHandle> v;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = 4.0 * i / n, y = 4.0 * j / n;
+      const double r = std::hypot(x - 1.5, y - 1.5);
+      v.push_back(m.add_vertex(Vec3d(x, y, height * std::max(0.0, 1.0 - r / 0.5))));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const auto a = v[j * (n + 1) + i], b = v[j * (n + 1) + i + 1], c = v[(j + 1) * (n + 1) + i + 1],
+                 d = v[(j + 1) * (n + 1) + i];
+      m.add_face(a, b, c);
+      m.add_face(a, c, d);
+    }
+  return m;
+}
+
+PolyMesh grid_cage() {
+  qc::test::CageBuilder b;
+  qc::test::grid_cells(b, 0, 4, 0, 4, [](int, int) { return false; });
+  return b.mesh;
+}
+
+std::vector<Vec3d> positions(const PolyMesh& m) {
+  std::vector<Vec3d> p;
+  for (auto v : m.vertices()) p.push_back(m.point(v));
+  return p;
+}
+
+TEST(FarPoints, TheCageReachesTowardTheConeTip) {
+  const TriMesh M = plane_with_cone(0.5);
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid_cage();
+  const std::vector<Vec3d> before = positions(cage);
+  const qc::FarPointStats st = qc::reach_far_points(cage, index);
+  // The tip lies 0.5 above the cell's face: the farthest point of M.
+  EXPECT_NEAR(st.largest_before, 0.5, 1e-9);
+  EXPECT_GT(st.candidates, 0);
+  EXPECT_GE(st.moved, 1);
+  EXPECT_LT(st.largest_after, 0.6 * st.largest_before) << st.moved;
+  int moved = 0;
+  for (auto v : cage.vertices()) {
+    const Vec3d p = cage.point(v);
+    if ((p - before[v.idx()]).norm() == 0) continue;
+    ++moved;
+    EXPECT_FALSE(cage.is_boundary(v));
+    EXPECT_LT(index.closest(p).distance, 1e-9) << "a moved vertex stays on M";
+  }
+  EXPECT_EQ(moved, st.moved);
+  for (auto f : cage.faces()) {
+    std::vector<Vec3d> p;
+    for (auto v : cage.fv_range(f)) p.push_back(cage.point(v));
+    EXPECT_EQ(qc::flipped_against(index, p), 0);
+  }
+}
+
+TEST(FarPoints, NothingMovesWhereMIsWithinTheLimit) {
+  const TriMesh M = plane_with_cone(0.0);
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = grid_cage();
+  const std::vector<Vec3d> before = positions(cage);
+  const qc::FarPointStats st = qc::reach_far_points(cage, index);
+  EXPECT_EQ(st.candidates, 0);
+  EXPECT_EQ(st.moved, 0);
+  EXPECT_EQ(positions(cage), before);
+}
+
+TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
+  const TriMesh M = plane_with_cone(0.5);
+  const qc::SurfaceIndex index(M);
+  {
+    PolyMesh cage = grid_cage();
+    const std::vector<Vec3d> before = positions(cage);
+    qc::FarPointOptions o;
+    o.max_moved_fraction = 0;
+    const qc::FarPointStats st = qc::reach_far_points(cage, index, o);
+    EXPECT_GT(st.candidates, 0);
+    EXPECT_EQ(st.moved, 0);
+    EXPECT_EQ(positions(cage), before);
+  }
+  {
+    // The corners of the cell under the cone lie on a feature curve: they stay, and the stage stops
+    // at the tip it cannot reach rather than moving vertices elsewhere.
+    PolyMesh cage = grid_cage();
+    OpenMesh::VPropHandleT<int> kind;
+    cage.add_property(kind, qc::prop::kFeatureVertex);
+    for (auto v : cage.vertices()) {
+      const Vec3d p = cage.point(v);
+      cage.property(kind, v) = p[0] >= 1 && p[0] <= 2 && p[1] >= 1 && p[1] <= 2 ? 1 : 0;
+    }
+    const std::vector<Vec3d> before = positions(cage);
+    EXPECT_EQ(qc::reach_far_points(cage, index).moved, 0);
+    EXPECT_EQ(positions(cage), before);
+  }
+  {
+    // Noise of 0.2 (model units) at five sigmas: the 0.5 tip is within the noise.
+    PolyMesh cage = grid_cage();
+    qc::FarPointOptions o;
+    o.noise = 0.2;
+    const qc::FarPointStats st = qc::reach_far_points(cage, index, o);
+    EXPECT_EQ(st.candidates, 0);
+    EXPECT_EQ(st.moved, 0);
+  }
+}
+
+TEST(FarPoints, SameResultForAnyThreadCount) {
+  const TriMesh M = plane_with_cone(0.5);
+  const qc::SurfaceIndex index(M);
+  PolyMesh one = grid_cage(), two = grid_cage();
+  qc::FarPointOptions o;
+  o.threads = 1;
+  qc::reach_far_points(one, index, o);
+  o.threads = 2;
+  qc::reach_far_points(two, index, o);
+  EXPECT_EQ(positions(one), positions(two));
+}
+
+}  // namespace
