@@ -68,19 +68,23 @@ class Reach {
       free_[v.idx()] = !cage.is_boundary(v) && !geo_.on_feature(v) && !(has_tv && cage.property(tv, v));
   }
 
-  /// Distances of M's vertices from the cage, the face nearest to each, and M's vertices per face.
+  /// Distances of M's vertices from the cage, the face nearest to each, and M's vertices per face;
+  /// nothing (largest 0) when every M vertex lies within limit_ (a quick test per vertex).
   double measure() {
     const Fans fans(cage_);
     const TriMesh& m = M_.mesh();
     const int n = static_cast<int>(m.n_vertices());
     distance_.assign(n, 0.0);
     nearest_.assign(n, -1);
+    near_face_.assign(cage_.n_faces(), {});
+    std::vector<char> far(n, 0);
+    parallel_for(o_.threads, n, [&](int i) { far[i] = !fans.index->within(m.point(VertexHandle(i)), limit_); });
+    if (std::find(far.begin(), far.end(), 1) == far.end()) return 0.0;
     parallel_for(o_.threads, n, [&](int i) {
       const ClosestPoint cp = fans.index->closest(m.point(VertexHandle(i)));
       distance_[i] = cp.distance;
       nearest_[i] = cp.location.face.is_valid() ? fans.face[cp.location.face.idx()] : -1;
     });
-    near_face_.assign(cage_.n_faces(), {});
     double largest = 0;
     for (int i = 0; i < n; ++i) {
       largest = std::max(largest, distance_[i]);
