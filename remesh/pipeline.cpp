@@ -274,7 +274,8 @@ void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int 
 }
 
 /// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
-/// more on the split mesh (RemeshOptions::smooth_pure_quad).
+/// more on the split mesh (RemeshOptions::smooth_pure_quad), then the fold repair by moves only and
+/// the undoing of the moves that left a face flipped against M (fold_repair.h).
 void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
                         Progress* progress) {
   R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
@@ -289,8 +290,17 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   smoothing.rotate_edges = false;
   // The orthogonalization alone: the relaxation before it changes nothing measurable here.
   smoothing.relax = false;
+  std::vector<Vec3d> before;
+  for (auto v : R.cage.vertices()) before.push_back(R.cage.point(v));
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
+  // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
+  // flipped against M (as `stats` counts). Moves only: a merge would leave the mesh all-quad no more.
+  FoldRepairOptions folds = smoothing.fold_options;
+  folds.max_merged_vertices = 4;
+  folds.threads = o.threads;
+  R.pure_quad_smoothing.folds = repair_folds(R.cage, ref.surface(), folds);
+  R.pure_quad_restored = undo_flipping_moves(R.cage, ref.surface(), before);
   // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
   // tool, OpenSubdiv included, subdivides it with the plain rules).
   OpenMesh::VPropHandleT<bool> tv;
@@ -730,7 +740,10 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
                       {"non_quads_before", p.non_quads_before}};
-    if (r.pure_quad_smoothed) j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
+    if (r.pure_quad_smoothed) {
+      j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
+      j["pure_quad"]["restored_vertices"] = r.pure_quad_restored;
+    }
   }
   int q = 0, t = 0, other = 0;
   for (auto f : r.cage.faces()) {

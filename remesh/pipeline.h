@@ -187,7 +187,8 @@ struct RemeshResult {
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
-  SmoothingStats pure_quad_smoothing;
+  SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
+  int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
   bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)
   FarPointStats far_points;

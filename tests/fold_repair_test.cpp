@@ -109,4 +109,32 @@ TEST(FoldRepair, FlippedAgainstMatchesTheWindingOnAPlane) {
   EXPECT_EQ(qc::flipped_against(M, {Vec3d(0, 0, 0), Vec3d(1, 0, 0)}), -1);
 }
 
+TEST(FoldRepair, UndoFlippingMovesPutsBackOnlyTheVerticesOfNewlyFlippedFaces) {
+  // A 2 × 2 grid whose centre moved slightly and whose corner (2, 2) was dragged across the centre,
+  // flipping the upper right quad: both its moved vertices go back.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2(&c);
+  std::vector<Vec3d> before;
+  for (auto v : b.mesh.vertices()) before.push_back(b.mesh.point(v));
+  const qc::VertexHandle corner = b.v(2, 2);
+  b.mesh.set_point(c, Vec3d(1.1, 0.9, 0));
+  b.mesh.set_point(corner, Vec3d(0.5, 0.5, 0));
+  ASSERT_GE(flipped(b.mesh, M), 1);
+  EXPECT_EQ(qc::undo_flipping_moves(b.mesh, M, before), 2);
+  EXPECT_EQ(flipped(b.mesh, M), 0);
+  EXPECT_EQ(b.mesh.point(corner), Vec3d(2, 2, 0));
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1, 1, 0));
+  // Nothing flipped: nothing moves back; a face flipped before stays as it is.
+  b.mesh.set_point(c, Vec3d(1.1, 0.9, 0));
+  before[c.idx()] = Vec3d(1.1, 0.9, 0);
+  EXPECT_EQ(qc::undo_flipping_moves(b.mesh, M, before), 0);
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1.1, 0.9, 0));
+  b.mesh.set_point(corner, Vec3d(0.5, 0.5, 0));
+  before[corner.idx()] = Vec3d(0.5, 0.5, 0);
+  EXPECT_EQ(qc::undo_flipping_moves(b.mesh, M, before), 0);
+  EXPECT_THROW(qc::undo_flipping_moves(b.mesh, M, std::vector<Vec3d>(2)), std::invalid_argument);
+}
+
 }  // namespace

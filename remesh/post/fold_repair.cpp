@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace qc {
@@ -152,6 +153,33 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
   if (removed) cage.garbage_collection();
   st.flipped_after = unchanged_count >= 0 ? unchanged_count : static_cast<int>(flipped_faces(cage, geo, M, threads).size());
   return st;
+}
+
+int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes) {
+  if (before.size() != cage.n_vertices()) throw std::invalid_argument("undo_flipping_moves: one position per vertex");
+  auto polygon_at = [&](FaceHandle f, bool old) {
+    std::vector<Vec3d> p;
+    for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
+    return p;
+  };
+  std::vector<char> was_flipped(cage.n_faces(), 0);
+  for (auto f : cage.faces()) was_flipped[f.idx()] = flipped_against(M, polygon_at(f, /*old=*/true)) == 1;
+  int restored = 0;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    std::vector<VertexHandle> back;
+    for (auto f : cage.faces()) {
+      if (was_flipped[f.idx()] || flipped_against(M, polygon_at(f, /*old=*/false)) != 1) continue;
+      for (auto v : cage.fv_range(f))
+        if (cage.point(v) != before[v.idx()]) back.push_back(v);
+    }
+    if (back.empty()) break;
+    for (VertexHandle v : back)
+      if (cage.point(v) != before[v.idx()]) {
+        cage.set_point(v, before[v.idx()]);
+        ++restored;
+      }
+  }
+  return restored;
 }
 
 }  // namespace qc

@@ -21,10 +21,14 @@
 //      when it strictly lowers the number of flipped faces around the vertex and folds none of
 //      them (no face around it turns degenerate).
 // Passes repeat until nothing changes or max_passes.
+// undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
+// mesh's orthogonalization), the vertices of faces it flipped go back where they were.
 #pragma once
 
 #include "core/mesh_types.h"
 #include "core/surface_index.h"
+
+#include <vector>
 
 namespace qc {
 
@@ -43,5 +47,11 @@ struct FoldRepairStats {
 
 /// Repairs faces that are flipped against M (see the header comment).
 FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& options = {});
+
+/// For a phase that moved vertices only: every face flipped against M now but not with the vertex
+/// positions `before` (one per vertex, as they were) gets its vertices back there; repeated for
+/// the faces that this flips, until none or max_passes. Returns the vertices put back. Keeps an
+/// all-quad mesh all-quad (repair_folds' merges would not).
+int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes = 8);
 
 }  // namespace qc

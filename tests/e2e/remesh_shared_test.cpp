@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <utility>
 
 namespace qc {
 namespace {
@@ -197,6 +198,27 @@ TEST(RemeshShared, PureQuadAtOneThousandFacesKeepsTheCount) {
     std::printf("%s --pure-quad @ 1000: %zu faces, %d runs\n", file, r.cage.n_faces(), r.runs);
     for (auto f : r.cage.faces()) ASSERT_EQ(r.cage.valence(f), 4u);
     EXPECT_NEAR(static_cast<double>(r.cage.n_faces()), 1000.0, 20.0) << file;
+  }
+}
+
+// --pure-quad at the paper's sizes: the orthogonalization on the split mesh judges folds in M's
+// tangent planes, and on thin parts it left faces flipped against M (fertility 2, elephant 4,
+// rockerarm 1); the fold repair by moves and the undoing of flipping moves leave none.
+TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
+  for (auto [file, target] : {std::pair{"fertility.off", 9486}, std::pair{"rockerarm.off", 6132}}) {
+    QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
+    const TriMesh M = load_trimesh(path.string());
+    RemeshOptions o;
+    o.target_faces = target;
+    o.pure_quad = true;
+    o.threads = 2;
+    const RemeshResult r = remesh(M, o);
+    const SurfaceIndex index(M);
+    const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
+    std::printf("%s --pure-quad @ %d: %ld faces, flipped %.3f%%, %d vertices put back\n", file, target, q.faces,
+                q.flipped_pct, r.pure_quad_restored);
+    EXPECT_EQ(q.flipped_pct, 0.0) << file;
+    EXPECT_EQ(q.quad_pct, 100.0) << file;
   }
 }
 
