@@ -252,10 +252,13 @@ SurfaceIndex::SurfaceIndex(const TriMesh& mesh, const SurfaceIndexOptions& optio
   build();
 }
 
+const std::array<Vec3d, 3> SurfaceIndex::kNoTriangle = {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)};
+
 void SurfaceIndex::build() {
   const TriMesh& m = *mesh_;
   const size_t nf = m.n_faces();
-  tris_.assign(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
+  // The triangles by face index, for the build only: the index keeps them in leaf order.
+  std::vector<std::array<Vec3d, 3>> tris(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
   fverts_.assign(nf, {-1, -1, -1});
   prims_.clear();
   prims_.reserve(nf);
@@ -263,7 +266,7 @@ void SurfaceIndex::build() {
     int k = 0;
     for (VertexHandle v : m.fv_range(f)) {
       if (k < 3) {
-        tris_[f.idx()][k] = m.point(v);
+        tris[f.idx()][k] = m.point(v);
         fverts_[f.idx()][k] = v.idx();
       }
       ++k;
@@ -272,7 +275,7 @@ void SurfaceIndex::build() {
   }
 
   vnormals_.assign(m.n_vertices(), Vec3d(0, 0, 0));
-  accumulate_vertex_normals(prims_, tris_, fverts_, options_.normal_weighting, vnormals_);
+  accumulate_vertex_normals(prims_, tris, fverts_, options_.normal_weighting, vnormals_);
 
   // BVH: binned SAH over centroids.
   nodes_.clear();
@@ -283,7 +286,7 @@ void SurfaceIndex::build() {
   std::vector<Vec3d> cent(nf);
   for (int fi : prims_) {
     Box b;
-    for (const Vec3d& q : tris_[fi]) b.grow(q);
+    for (const Vec3d& q : tris[fi]) b.grow(q);
     pbox[fi] = b;
     cent[fi] = (b.lo + b.hi) * 0.5;
   }
@@ -331,7 +334,7 @@ void SurfaceIndex::build() {
     tasks.push_back({left, task.depth + 1});
   }
   leaf_tris_.resize(prims_.size());
-  for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris_[prims_[i]];
+  for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris[prims_[i]];
   // Parents and the leaf of every face, for the bottom-up searches of within_from.
   parent_.assign(nodes_.size(), -1);
   face_leaf_.assign(nf, -1);
@@ -520,7 +523,7 @@ const LocalProjector& SurfaceIndex::local_projector() const {
 
 ClosestPoint SurfaceIndex::closest_local(const Vec3d& p, FaceHandle start) const {
   ClosestPoint cp;
-  if (start.is_valid() && start.idx() < static_cast<int>(tris_.size()) && local_projector().closest(p, start, &cp))
+  if (start.is_valid() && start.idx() < static_cast<int>(face_pos_.size()) && local_projector().closest(p, start, &cp))
     return cp;
   return closest_from(p, start);
 }
@@ -534,12 +537,12 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
 }
 
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {
-  const auto& t = tris_[loc.face.idx()];
+  const auto& t = triangle(loc.face);
   return t[0] * loc.bary[0] + t[1] * loc.bary[1] + t[2] * loc.bary[2];
 }
 
 Vec3d SurfaceIndex::face_normal(FaceHandle f) const {
-  const auto& t = tris_[f.idx()];
+  const auto& t = triangle(f);
   const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
   const double l = cr.norm();
   return l > 0.0 ? cr / l : Vec3d(0, 0, 0);

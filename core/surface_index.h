@@ -93,8 +93,11 @@ class SurfaceIndex {
   const Vec3d& vertex_normal(VertexHandle v) const { return vnormals_[v.idx()]; }
 
   const TriMesh& mesh() const { return *mesh_; }
-  /// Corner positions of face f in fv order (cached).
-  const std::array<Vec3d, 3>& triangle(FaceHandle f) const { return tris_[f.idx()]; }
+  /// Corner positions of face f in fv order (cached; zeros for a deleted face).
+  const std::array<Vec3d, 3>& triangle(FaceHandle f) const {
+    const size_t i = static_cast<size_t>(f.idx());
+    return i < face_pos_.size() && face_pos_[i] >= 0 ? leaf_tris_[static_cast<size_t>(face_pos_[i])] : kNoTriangle;
+  }
   /// Position of face f in the BVH's leaf order (-1 for a deleted or unknown face): faces close in
   /// this order are close in space and in memory, so queries issued in this order hit the cache.
   int spatial_key(FaceHandle f) const {
@@ -118,10 +121,10 @@ class SurfaceIndex {
   static constexpr int kMaxDepth = 96;  // depth bound enforced by the build (query stack size)
   const TriMesh* mesh_;
   SurfaceIndexOptions options_;
-  std::vector<std::array<Vec3d, 3>> tris_;
+  static const std::array<Vec3d, 3> kNoTriangle;  // triangle() of a deleted face: zeros
   std::vector<std::array<int, 3>> fverts_;  // vertex indices of each face in fv order
   std::vector<int> prims_;
-  std::vector<std::array<Vec3d, 3>> leaf_tris_;  // tris_ in prims_ order (contiguous per leaf)
+  std::vector<std::array<Vec3d, 3>> leaf_tris_;  // the triangles in prims_ order (contiguous per leaf)
   std::vector<Node> nodes_;
   std::vector<int> parent_;     // parent of each node (-1 for the root)
   std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
