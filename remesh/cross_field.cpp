@@ -605,6 +605,61 @@ Eigen::SparseMatrix<cd> pair_prolongation(const Eigen::SparseMatrix<cd>& A) {
   return P;
 }
 
+// The Galerkin product Pl^H A Pl of one aggregation level, without the fine-by-coarse product
+// Pl^H A that the sparse expression holds (about as large as A): each coarse column J from the
+// columns j of A of J's members, each such column first reduced to the aggregates (T(I, j) =
+// Σ conj(p_k) A(k, j) over the members k of I, in row order) and then added with weight p_j. The
+// sums run in the order of Eigen's column-by-column sparse product, so the values are the same.
+Eigen::SparseMatrix<cd> galerkin_product(const Eigen::SparseMatrix<cd>& A, const Eigen::SparseMatrix<cd>& Pl) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(Pl.cols());
+  std::vector<int> agg(n, -1);
+  std::vector<cd> phase(n);
+  for (int J = 0; J < m; ++J)
+    for (Eigen::SparseMatrix<cd>::InnerIterator it(Pl, J); it; ++it) {
+      agg[it.row()] = J;
+      phase[it.row()] = it.value();
+    }
+  std::vector<cd> t(m), acc(m);
+  std::vector<char> t_seen(m, 0), acc_seen(m, 0);
+  std::vector<int> t_rows, acc_rows;
+  // The result column by column (compressed: outer offsets, row indices, values).
+  std::vector<int> outer(m + 1, 0), inner;
+  std::vector<cd> values;
+  for (int J = 0; J < m; ++J) {
+    acc_rows.clear();
+    for (Eigen::SparseMatrix<cd>::InnerIterator pj(Pl, J); pj; ++pj) {
+      const int j = static_cast<int>(pj.row());
+      const cd y = pj.value();
+      t_rows.clear();
+      for (Eigen::SparseMatrix<cd>::InnerIterator it(A, j); it; ++it) {
+        const int k = static_cast<int>(it.row()), I = agg[k];
+        const cd x = std::conj(phase[k]);
+        if (!t_seen[I]) t_seen[I] = 1, t[I] = x * it.value(), t_rows.push_back(I);
+        else t[I] += x * it.value();
+      }
+      std::sort(t_rows.begin(), t_rows.end());  // T's column j as the sparse product stores it
+      for (int I : t_rows) {
+        t_seen[I] = 0;
+        if (!acc_seen[I]) acc_seen[I] = 1, acc[I] = t[I] * y, acc_rows.push_back(I);
+        else acc[I] += t[I] * y;
+      }
+    }
+    std::sort(acc_rows.begin(), acc_rows.end());
+    for (int I : acc_rows) {
+      acc_seen[I] = 0;
+      inner.push_back(I);
+      values.push_back(acc[I]);
+    }
+    outer[J + 1] = static_cast<int>(inner.size());
+  }
+  Eigen::SparseMatrix<cd> Ac(m, m);
+  Ac.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+  std::copy(outer.begin(), outer.end(), Ac.outerIndexPtr());
+  std::copy(inner.begin(), inner.end(), Ac.innerIndexPtr());
+  std::copy(values.begin(), values.end(), Ac.valuePtr());
+  return Ac;
+}
+
 // The start of the conjugate gradients: the exact solution among the fields that are constant
 // (up to the connection) on aggregates of 2^levels unknowns (Galerkin: the energy's minimum over
 // u = P U solves P^H A P U = P^H b), prolonged. It carries the field's large-scale part, which
@@ -617,7 +672,7 @@ Eigen::VectorXcd aggregated_start(const Eigen::SparseMatrix<cd>& A, const Eigen:
   for (int level = 0; level < levels && (level == 0 ? A.rows() : Ac.rows()) > kCoarsestUnknowns; ++level) {
     const Eigen::SparseMatrix<cd>& fine = level == 0 ? A : Ac;
     const Eigen::SparseMatrix<cd> Pl = pair_prolongation(fine);
-    Eigen::SparseMatrix<cd> next = Pl.adjoint() * fine * Pl;
+    Eigen::SparseMatrix<cd> next = galerkin_product(fine, Pl);  // fine may be Ac itself
     Ac = std::move(next);
     P = level == 0 ? Pl : Eigen::SparseMatrix<cd>(P * Pl);
   }
