@@ -59,14 +59,13 @@ class CurvatureEstimator {
   const CurvatureOptions& options;
   PrincipalFrames& out;
   const int nv, ne, nf;
-  std::vector<Vec3d> fn, vn, normal1, centroid;
+  std::vector<Vec3d> vn, normal1;
   std::vector<double> varea;
   double cos_sharp = 0;
-  std::vector<double> beta, len;
-  std::vector<Vec3d> dir, enormal;
+  std::vector<double> len;
   double radius_ = 0, r2 = 0;
   std::vector<int> off, nb_v, nb_e, nb_f;
-  std::vector<Vec3d> pts, emid;
+  std::vector<Vec3d> pts;
   std::vector<EdgeRec> erec;
   std::vector<FaceRec> frec;
   std::vector<int> order;
@@ -107,7 +106,7 @@ class CurvatureEstimator {
 
 // Face normals (area-weighted, i.e. twice the area times the unit normal) and vertex areas.
 void CurvatureEstimator::face_normals_and_areas() {
-  fn.assign(M.n_faces(), Vec3d(0, 0, 0));
+  frec.assign(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
   varea.assign(nv, 0.0);
   vn.assign(nv, Vec3d(0, 0, 0));
   for (auto f : M.faces()) {
@@ -115,7 +114,7 @@ void CurvatureEstimator::face_normals_and_areas() {
     VertexHandle a = M.from_vertex_handle(h), b = M.to_vertex_handle(h),
                  c = M.to_vertex_handle(M.next_halfedge_handle(h));
     Vec3d n = OpenMesh::cross(M.point(b) - M.point(a), M.point(c) - M.point(a));
-    fn[f.idx()] = n;
+    frec[f.idx()].an = n;
     double area = 0.5 * n.norm();
     for (VertexHandle v : {a, b, c}) {
       varea[v.idx()] += area / 3.0;
@@ -123,15 +122,15 @@ void CurvatureEstimator::face_normals_and_areas() {
     }
   }
   normal1.resize(nv);
-  centroid.resize(M.n_faces());
   for (int v = 0; v < nv; ++v) {
     double l = vn[v].norm();
     normal1[v] = out.normal[v] = l > 0 ? vn[v] / l : Vec3d(0, 0, 1);
   }
+  std::vector<Vec3d>().swap(vn);
   for (auto f : M.faces()) {
     Vec3d c(0, 0, 0);
     for (auto v : M.fv_range(f)) c += M.point(v);
-    centroid[f.idx()] = c / 3.0;
+    frec[f.idx()].centroid = c / 3.0;
   }
   cos_sharp = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
 }
@@ -139,10 +138,8 @@ void CurvatureEstimator::face_normals_and_areas() {
 // Per edge: signed dihedral angle beta (positive convex), unit direction, length; then the
 // neighbourhood radius from the mean edge length.
 void CurvatureEstimator::edge_dihedrals() {
-  beta.assign(ne, 0.0);
   len.assign(ne, 0.0);
-  dir.assign(ne, Vec3d(0, 0, 0));
-  enormal.assign(ne, Vec3d(0, 0, 1));
+  erec.assign(ne, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 1), 0.0});
   double total_len = 0;
   int counted = 0;
   for (auto e : M.edges()) {
@@ -152,19 +149,20 @@ void CurvatureEstimator::edge_dihedrals() {
     len[e.idx()] = l;
     total_len += l;
     ++counted;
-    if (l > 0) dir[e.idx()] = d / l;
+    EdgeRec& r = erec[e.idx()];
+    if (l > 0) r.dir = d / l;
     if (M.is_boundary(e)) continue;
     if (!options.ignore_edges.empty() && options.ignore_edges[e.idx()]) continue;
-    Vec3d n1 = fn[M.face_handle(h).idx()], n2 = fn[M.face_handle(M.opposite_halfedge_handle(h)).idx()];
+    Vec3d n1 = frec[M.face_handle(h).idx()].an, n2 = frec[M.face_handle(M.opposite_halfedge_handle(h)).idx()].an;
     double l1 = n1.norm(), l2 = n2.norm();
     if (l1 <= 0 || l2 <= 0 || l <= 0) continue;
     n1 /= l1;
     n2 /= l2;
     Vec3d ns = n1 + n2;
-    if (ns.norm() > 1e-12) enormal[e.idx()] = ns / ns.norm();
+    if (ns.norm() > 1e-12) r.normal = ns / ns.norm();
     Vec3d cr = OpenMesh::cross(n1, n2);
-    double s = OpenMesh::dot(cr, dir[e.idx()]) >= 0 ? 1.0 : -1.0;  // face(h) is left of h
-    beta[e.idx()] = s * std::atan2(cr.norm(), OpenMesh::dot(n1, n2));
+    double s = OpenMesh::dot(cr, r.dir) >= 0 ? 1.0 : -1.0;  // face(h) is left of h
+    r.bl = s * std::atan2(cr.norm(), OpenMesh::dot(n1, n2));  // beta; × length in flat_adjacency
   }
   const double mean_edge = counted ? total_len / counted : 0.0;
   radius_ = options.radius_edge_factor > 0 ? options.radius_edge_factor * mean_edge : options.radius;
@@ -181,7 +179,6 @@ void CurvatureEstimator::flat_adjacency() {
   nb_e.reserve(M.n_halfedges());
   nb_f.reserve(M.n_halfedges());
   pts.resize(nv);
-  emid.resize(ne);
   for (int vi = 0; vi < nv; ++vi) {
     pts[vi] = M.point(VertexHandle(vi));
     off[vi] = static_cast<int>(nb_v.size());
@@ -195,16 +192,9 @@ void CurvatureEstimator::flat_adjacency() {
   off[nv] = static_cast<int>(nb_v.size());
   for (auto e : M.edges()) {
     auto h = M.halfedge_handle(e, 0);
-    emid[e.idx()] = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
-    beta[e.idx()] *= len[e.idx()];  // from here on: beta × length
+    erec[e.idx()].mid = 0.5 * (M.point(M.from_vertex_handle(h)) + M.point(M.to_vertex_handle(h)));
+    erec[e.idx()].bl *= len[e.idx()];  // from here on: beta × length
   }
-  erec.resize(ne);
-  for (int e = 0; e < ne; ++e) erec[e] = {emid[e], dir[e], enormal[e], beta[e]};
-  frec.resize(nf);
-  for (int f = 0; f < nf; ++f) frec[f] = {centroid[f], fn[f]};
-  // The records hold them from here on (~40% of the estimator's memory on large inputs).
-  for (std::vector<Vec3d>* v : {&fn, &vn, &centroid, &dir, &enormal, &emid}) std::vector<Vec3d>().swap(*v);
-  std::vector<double>().swap(beta);
 
   // Visit vertices in Morton (Z-curve) order: consecutive neighbourhoods overlap, so the random
   // accesses of the walks hit the cache (scanned meshes often have poorly ordered vertices).
