@@ -605,6 +605,49 @@ Eigen::SparseMatrix<cd> pair_prolongation(const Eigen::SparseMatrix<cd>& A) {
   return P;
 }
 
+// A square sparse matrix from triplets as Eigen's setFromTriplets builds it (rows in order within
+// each column, duplicates summed in triplet order), filled straight into the matrix's own arrays
+// instead of through a transposed copy (as large as the matrix).
+Eigen::SparseMatrix<cd> from_triplets(int n, const std::vector<Eigen::Triplet<cd>>& trip) {
+  Eigen::SparseMatrix<cd> A(n, n);
+  A.resizeNonZeros(static_cast<Eigen::Index>(trip.size()));
+  int* outer = A.outerIndexPtr();
+  int* rows = A.innerIndexPtr();
+  cd* values = A.valuePtr();
+  std::fill(outer, outer + n + 1, 0);
+  for (const auto& t : trip) ++outer[t.col() + 1];
+  for (int j = 0; j < n; ++j) outer[j + 1] += outer[j];
+  std::vector<int> fill(outer, outer + n);
+  for (const auto& t : trip) {
+    const int k = fill[t.col()]++;
+    rows[k] = t.row();
+    values[k] = t.value();
+  }
+  // Per column: stable insertion sort by row, then duplicates merged left to right; compacted.
+  int write = 0;
+  for (int j = 0; j < n; ++j) {
+    const int begin = outer[j], end = outer[j + 1];
+    for (int k = begin + 1; k < end; ++k)
+      for (int i = k; i > begin && rows[i - 1] > rows[i]; --i) {
+        std::swap(rows[i - 1], rows[i]);
+        std::swap(values[i - 1], values[i]);
+      }
+    outer[j] = write;
+    for (int k = begin; k < end; ++k) {
+      if (k > begin && rows[k] == rows[write - 1]) {
+        values[write - 1] += values[k];
+        continue;
+      }
+      rows[write] = rows[k];
+      values[write] = values[k];
+      ++write;
+    }
+  }
+  outer[n] = write;
+  A.resizeNonZeros(write);
+  return A;
+}
+
 // The Galerkin product Pl^H A Pl of one aggregation level, without the fine-by-coarse product
 // Pl^H A that the sparse expression holds (about as large as A): each coarse column J from the
 // columns j of A of J's members, each such column first reduced to the aggregates (T(I, j) =
@@ -782,8 +825,7 @@ int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& 
       }
     }
     for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
-    Eigen::SparseMatrix<cd> A(nu, nu);
-    A.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SparseMatrix<cd> A = from_triplets(nu, trip);
     std::vector<Eigen::Triplet<cd>>().swap(trip);
     bool direct = options.solver == CrossFieldSolver::kDirect ||
                   (options.solver == CrossFieldSolver::kAuto &&
