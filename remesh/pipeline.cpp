@@ -278,7 +278,8 @@ void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int 
 /// the undoing of the moves that left a face flipped against M (fold_repair.h).
 void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
                         Progress* progress) {
-  R.pure_quad = split_to_quads(R.cage, &ref, o.pure);
+  std::vector<Vec3d> closest;
+  R.pure_quad = split_to_quads(R.cage, &ref, o.pure, &closest);
   R.pure_quad_split = true;
   if (!(o.postprocess && o.smooth_pure_quad && o.post.orthogonalize)) return;
   // The smoothing phases that keep the connectivity: pairing, slivers, refinement and fold
@@ -290,8 +291,6 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   smoothing.rotate_edges = false;
   // The orthogonalization alone: the relaxation before it changes nothing measurable here.
   smoothing.relax = false;
-  std::vector<Vec3d> before;
-  for (auto v : R.cage.vertices()) before.push_back(R.cage.point(v));
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
   // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
@@ -300,7 +299,8 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   folds.max_merged_vertices = 4;
   folds.threads = o.threads;
   R.pure_quad_smoothing.folds = repair_folds(R.cage, ref.surface(), folds);
-  R.pure_quad_restored = undo_flipping_moves(R.cage, ref.surface(), before);
+  // Faces flipped now go back to the split with every face point at M's closest point.
+  R.pure_quad_restored = undo_flipping_moves(R.cage, ref.surface(), closest);
   // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
   // tool, OpenSubdiv included, subdivides it with the plain rules).
   OpenMesh::VPropHandleT<bool> tv;
@@ -739,7 +739,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     const auto& p = r.pure_quad;
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
-                      {"non_quads_before", p.non_quads_before}};
+                      {"non_quads_before", p.non_quads_before}, {"sheet_points", p.sheet_points}};
     if (r.pure_quad_smoothed) {
       j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
       j["pure_quad"]["restored_vertices"] = r.pure_quad_restored;

@@ -5,6 +5,7 @@
 #include "remesh/post/pure_quad.h"
 
 #include "remesh/projection.h"
+#include "support/fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -231,6 +232,33 @@ TEST(PureQuad, ProjectsNewPointsOntoTheSurface) {
   for (auto v : projected.vertices()) projected_err = std::max(projected_err, std::abs(projected.point(v).norm() - 1));
   EXPECT_NEAR(loose_min, 1 / std::sqrt(3.0), 1e-9);  // face points of the unprojected split
   EXPECT_LT(projected_err, 2e-3);                      // chord error of the 8192-triangle sphere
+}
+
+TEST(PureQuad, AFacePointStaysOnItsCornersSheetOfAThinShell) {
+  // A hollow ball: the unit sphere outward and a sphere of radius 0.99 inward. The face centroids
+  // of a 4×4-per-side cube cage on the outer sphere lie deeper than 0.01 under it, nearer the
+  // inner sheet, whose normal is against the cage's: those face points are taken on the outer
+  // sheet, and their closest points are handed back for undo_flipping_moves.
+  RawMesh outer = test::icosphere(4, 1.0), inner = test::icosphere(4, 0.99);
+  const int n = static_cast<int>(outer.points.size());
+  for (const auto& p : inner.points) outer.points.push_back(p);
+  for (auto f : inner.faces) outer.faces.push_back({f[0] + n, f[2] + n, f[1] + n});
+  const TriMesh shell = test::to_trimesh(outer);
+  const ReferenceSurface ref(shell, ReferenceOptions{});
+  PolyMesh cage = test::cube_sphere_cage(4);
+  const int faces = static_cast<int>(cage.n_faces());
+  std::vector<Vec3d> closest;
+  const PureQuadStats st = split_to_quads(cage, &ref, PureQuadOptions{}, &closest);
+  EXPECT_GT(st.sheet_points, faces / 2);
+  ASSERT_EQ(closest.size(), cage.n_vertices());
+  int moved = 0;
+  for (auto v : cage.vertices()) {
+    if (closest[v.idx()] == cage.point(v)) continue;
+    ++moved;
+    EXPECT_NEAR(cage.point(v).norm(), 1.0, 2e-3) << v.idx();       // on the corners' sheet
+    EXPECT_NEAR(closest[v.idx()].norm(), 0.99, 2e-3) << v.idx();   // the nearer sheet
+  }
+  EXPECT_EQ(moved, st.sheet_points);
 }
 
 }  // namespace

@@ -19,30 +19,6 @@ namespace {
 using qc::PolyMesh;
 using qc::Vec3d;
 
-/// n×n quads per cube face, vertices on the unit sphere, faces outward.
-PolyMesh cube_sphere(int n) {
-  PolyMesh m;
-  std::map<std::tuple<long, long, long>, qc::VertexHandle> ids;
-  auto vertex = [&](Vec3d p) {
-    p /= p.norm();
-    const auto key = std::make_tuple(std::lround(p[0] * 1e6), std::lround(p[1] * 1e6), std::lround(p[2] * 1e6));
-    auto it = ids.find(key);
-    if (it != ids.end()) return it->second;
-    return ids[key] = m.add_vertex(p);
-  };
-  for (int axis = 0; axis < 3; ++axis)
-    for (int sign = -1; sign <= 1; sign += 2) {
-      Vec3d c(0, 0, 0), a(0, 0, 0), b(0, 0, 0);
-      c[axis] = sign;
-      a[(axis + 1) % 3] = 1;
-      b[(axis + 2) % 3] = sign;  // a × b points along +c
-      auto at = [&](int i, int j) { return vertex(c + a * (2.0 * i / n - 1) + b * (2.0 * j / n - 1)); };
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) m.add_face({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
-    }
-  return m;
-}
-
 /// Largest |distance to the unit sphere| over the vertices and the face centroids.
 double largest_error(const PolyMesh& m) {
   double e = 0;
@@ -59,7 +35,7 @@ double largest_error(const PolyMesh& m) {
 TEST(VertexOffset, HalvesTheErrorOfAnInscribedSphereCage) {
   const qc::TriMesh M = qc::test::icosphere_trimesh(5);
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = cube_sphere(6);
+  PolyMesh cage = qc::test::cube_sphere_cage(6);
   const double before = largest_error(cage);
   const qc::VertexOffsetStats st = qc::offset_vertices(cage, index);
   EXPECT_EQ(st.moved, static_cast<int>(cage.n_vertices()));
@@ -78,7 +54,7 @@ TEST(VertexOffset, HalvesTheErrorOfAnInscribedSphereCage) {
 TEST(VertexOffset, FeatureVerticesStayAndFractionZeroMovesNothing) {
   const qc::TriMesh M = qc::test::icosphere_trimesh(4);
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = cube_sphere(4);
+  PolyMesh cage = qc::test::cube_sphere_cage(4);
   OpenMesh::EPropHandleT<bool> fe;
   cage.add_property(fe, qc::prop::kFeatureEdge);
   for (auto e : cage.edges()) cage.property(fe, e) = false;
@@ -103,7 +79,7 @@ TEST(VertexOffset, MoveIsClampedToAFractionOfTheEdges) {
   // edge length (1.15 × 0.25 = 0.29): every vertex moves by exactly the clamp.
   const qc::TriMesh M = qc::test::icosphere_trimesh(4);
   const qc::SurfaceIndex index(M);
-  PolyMesh cage = cube_sphere(1);
+  PolyMesh cage = qc::test::cube_sphere_cage(1);
   const double edge = 2.0 / std::sqrt(3.0);
   qc::VertexOffsetOptions o;
   o.fraction = 1.0;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace qc {
@@ -17,7 +18,8 @@ long pure_quad_face_count(const PolyMesh& cage) {
   return n;
 }
 
-PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const PureQuadOptions& options) {
+PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const PureQuadOptions& options,
+                             std::vector<Vec3d>* closest_positions) {
   const auto t0 = std::chrono::steady_clock::now();
   cage.garbage_collection();
   PureQuadStats st;
@@ -57,7 +59,18 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
     if (has_corner) out.property(ocorner, v) = sharp;
     return v;
   };
-  auto surface_point = [&](const Vec3d& p) { return ref ? ref->closest_on_surface(p).point : p; };
+  // Face points taken on a corner's sheet, with their alternative at M's closest point (header).
+  std::vector<std::pair<VertexHandle, Vec3d>> alternatives;
+  auto face_point = [&](const Vec3d& p, VertexHandle corner) {
+    if (!ref) return p;
+    const ClosestPoint cp = ref->closest_on_surface(p);
+    if (!(OpenMesh::dot(ref->surface().normal_at(cp.location), geo.normal(corner)) < 0)) return cp.point;
+    alternatives.emplace_back(VertexHandle(static_cast<int>(out.n_vertices())), cp.point);
+    ++st.sheet_points;
+    // The walk from the corner's own place on M (the corner lies on M).
+    const FaceHandle start = ref->closest_on_surface(cage.point(corner)).location.face;
+    return ref->surface().closest_local(p, start).point;
+  };
 
   // Old vertices keep their index.
   for (auto v : cage.vertices())
@@ -91,7 +104,7 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
         ++n;
       }
     }
-    const VertexHandle P = add_vertex(surface_point(c / n), 0, -1, 0.0);
+    const VertexHandle P = add_vertex(face_point(c / n, cage.to_vertex_handle(hs[0])), 0, -1, 0.0);
     // hs[i] runs from corner i to corner i+1; the quad of corner to(hs[i]) is
     // (to(hs[i]), edge point of hs[i+1], P, edge point of hs[i]).
     const std::size_t k = hs.size();
@@ -120,6 +133,11 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
       out.property(ofeat, oe) = cage.is_boundary(e) || (has_feat && cage.property(feat, e));
       out.property(ocrease, oe) = has_crease ? cage.property(crease, e) : 0.0;
     }
+  }
+  if (closest_positions) {
+    closest_positions->clear();
+    for (auto v : out.vertices()) closest_positions->push_back(out.point(v));
+    for (const auto& [v, p] : alternatives) (*closest_positions)[v.idx()] = p;
   }
   cage = std::move(out);
   st.faces_after = static_cast<int>(cage.n_faces());

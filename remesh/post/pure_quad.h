@@ -12,7 +12,11 @@
 //   - edge points are edge midpoints, projected onto M (onto the input feature curves when the
 //     edge is a feature or boundary edge, so creases and boundaries keep their shape);
 //   - face points are the centroid of the face's geometric corners (T corners skipped, as in the
-//     T-vertex-aware rules of §5), projected onto M.
+//     T-vertex-aware rules of §5), projected onto M: its closest point, or on a thin part, where
+//     M's normal there is against the cage's at the face's first corner (the other sheet of M is
+//     nearer), the point a walk over M finds from that corner's sheet. closest_positions, when
+//     given, receives every vertex's position with the closest points instead (for
+//     undo_flipping_moves after a smoothing, fold_repair.h).
 // Without ref the points are not projected.
 //
 // Properties: both halves of a split edge keep its prop::kFeatureEdge and prop::kCreaseSharpness;
@@ -27,6 +31,8 @@
 #include "core/mesh_types.h"
 #include "remesh/post/t_vertices.h"
 
+#include <vector>
+
 namespace qc {
 
 class ReferenceSurface;
@@ -39,6 +45,7 @@ struct PureQuadStats {
   int faces_before = 0, faces_after = 0;
   int vertices_before = 0, vertices_after = 0;
   int non_quads_before = 0;  // faces with 3 or more than 4 corners before the split
+  int sheet_points = 0;      // face points taken on their first corner's sheet of M (thin parts)
   double seconds = 0;
 };
 
@@ -47,6 +54,7 @@ long pure_quad_face_count(const PolyMesh& cage);
 
 /// Splits every face into quads (see above). ref: the input surface for back-projection (nullptr:
 /// none).
-PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const PureQuadOptions& options = {});
+PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const PureQuadOptions& options = {},
+                             std::vector<Vec3d>* closest_positions = nullptr);
 
 }  // namespace qc

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <string>
 #include <utility>
 #include <vector>
@@ -139,6 +140,30 @@ inline TriMesh to_trimesh(const RawMesh& m) {
   for (const auto& f : m.faces)
     for (size_t j = 1; j + 1 < f.size(); ++j) t.add_face(vh[f[0]], vh[f[j]], vh[f[j + 1]]);
   return t;
+}
+
+/// n×n quads per cube face, vertices on the unit sphere, faces outward.
+inline PolyMesh cube_sphere_cage(int n) {
+  PolyMesh m;
+  std::map<std::tuple<long, long, long>, VertexHandle> ids;
+  auto vertex = [&](Vec3d p) {
+    p /= p.norm();
+    const auto key = std::make_tuple(std::lround(p[0] * 1e6), std::lround(p[1] * 1e6), std::lround(p[2] * 1e6));
+    auto it = ids.find(key);
+    if (it != ids.end()) return it->second;
+    return ids[key] = m.add_vertex(p);
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int sign = -1; sign <= 1; sign += 2) {
+      Vec3d c(0, 0, 0), a(0, 0, 0), b(0, 0, 0);
+      c[axis] = sign;
+      a[(axis + 1) % 3] = 1;
+      b[(axis + 2) % 3] = sign;  // a × b points along +c
+      auto at = [&](int i, int j) { return vertex(c + a * (2.0 * i / n - 1) + b * (2.0 * j / n - 1)); };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) m.add_face({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
 }
 
 /// icosphere(levels, r) as a TriMesh.
