@@ -564,6 +564,7 @@ nlohmann::json smoothing_json(const SmoothingStats& s) {
   return {{"faces_before", s.faces_before},
           {"faces_after", s.faces_after},
           {"relax_iterations", s.relax.iterations},
+          {"restored_vertices", s.restored},
           {"defect_pairing", pairing_json(s.pairing)},
           {"edge_rotation", rotation_json(s.rotation)},
           {"slivers", slivers_json(s.slivers)},

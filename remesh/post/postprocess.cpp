@@ -113,6 +113,15 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
   return st;
 }
 
+namespace {
+std::vector<Vec3d> vertex_positions(const PolyMesh& cage) {
+  std::vector<Vec3d> p;
+  p.reserve(cage.n_vertices());
+  for (auto v : cage.all_vertices()) p.push_back(cage.point(v));
+  return p;
+}
+}  // namespace
+
 SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                      Progress* progress) {
   const auto t_all = PhaseClock::now();
@@ -128,8 +137,10 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   if (options.relax) {
     CageRelaxOptions ro = options.relax_options;
     ro.threads = options.threads;
+    const std::vector<Vec3d> before = vertex_positions(cage);
     st.relax = timed_phase(ro, options.corners, &st.seconds_relax,
                            [&](const CageRelaxOptions& o) { return relax_cage(cage, M, o); });
+    st.restored += undo_flipping_moves(cage, M, before);
   }
   if (options.pair_defects && pair_after_relax) st.pairing = run_pairing(cage, M, options, &st.seconds_pairing);
   if (options.rotate_edges) {
@@ -141,8 +152,10 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   if (options.orthogonalize) {
     OrthogonalizeOptions oo = options.orthogonalize_options;
     oo.threads = options.threads;
+    const std::vector<Vec3d> before = vertex_positions(cage);
     st.orthogonalize = timed_phase(oo, options.corners, &st.seconds_orthogonalize,
                                    [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
+    st.restored += undo_flipping_moves(cage, M, before);
   }
   progress_advance(progress);
   if (options.refine && (options.relax || options.orthogonalize)) {

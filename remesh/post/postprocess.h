@@ -16,7 +16,9 @@
 // Smoothing phases (postprocess_smoothing), once on the final cage:
 //   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, rotate_edges (ours,
 //   edge_rotation.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
-//   fidelity.h), absorb_triangles (ours, sliver_removal.h), repair_folds
+//   fidelity.h), absorb_triangles (ours, sliver_removal.h), repair_folds; after the relaxation
+//   and after the orthogonalization, undo_flipping_moves (fold_repair.h) puts back the vertices
+//   of faces the phase flipped against M.
 // Both end with tag_t_vertices (prop::kTVertex for subdiv/). Every phase is a public function;
 // each keeps the mesh manifold, keeps faces simple, never removes or crosses a feature edge, and
 // garbage-collects before returning (handles are renumbered). docs/postprocess.md gives the
@@ -104,6 +106,7 @@ struct SmoothingStats {
   OrthogonalizeStats orthogonalize;
   FidelityStats fidelity;
   FoldRepairStats folds;
+  int restored = 0;  // vertices the relaxation or the orthogonalization moved into a flipped face, put back
   double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_rotation = 0, seconds_orthogonalize = 0,
          seconds_fidelity = 0, seconds_folds = 0, seconds_total = 0;
 };
