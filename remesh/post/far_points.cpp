@@ -1,6 +1,7 @@
 // Reaching M's farthest points (ours): see far_points.h.
 #include "remesh/post/far_points.h"
 
+#include "core/constants.h"
 #include "core/geometry.h"
 #include "core/parallel.h"
 #include "core/stopwatch.h"
@@ -20,7 +21,6 @@ namespace qc {
 
 namespace {
 
-constexpr double kFlatCornerDeg = 160.0;  // corners this straight are T corners, not checked
 constexpr std::array<double, 4> kSteps = {0.25, 0.5, 0.75, 1.0};
 
 /// The cage's faces as fans from their first vertex (triangle -> face), indexed for distances.
@@ -41,7 +41,8 @@ struct Fans {
   }
 };
 
-/// Largest deviation from 90° of the corners of polygon p that are not flat (3D angles, degrees).
+/// Largest deviation from 90° of the corners of polygon p that are not straight (3D angles, degrees;
+/// straight: beyond kStraightCornerDeg, the T corners `stats` drops).
 double worst_corner_deg(const std::vector<Vec3d>& p) {
   double worst = 0;
   const size_t k = p.size();
@@ -50,7 +51,7 @@ double worst_corner_deg(const std::vector<Vec3d>& p) {
     const double la = a.norm(), lb = b.norm();
     if (!(la > 0 && lb > 0)) return 180.0;
     const double deg = std::acos(std::clamp(OpenMesh::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 / M_PI;
-    if (deg <= kFlatCornerDeg) worst = std::max(worst, std::abs(deg - 90.0));
+    if (deg <= kStraightCornerDeg) worst = std::max(worst, std::abs(deg - 90.0));
   }
   return worst;
 }
@@ -131,6 +132,26 @@ class Reach {
 
   std::vector<Vec3d> polygon(FaceHandle f) const { return face_polygon(cage_, f); }
 
+  /// Distance from q to the fans of the polygons (their first vertex first); *nearest = the index
+  /// of the nearest polygon.
+  static double fan_distance_to(const Vec3d& q, const std::vector<std::vector<Vec3d>>& polygons, size_t* nearest) {
+    double d = std::numeric_limits<double>::infinity();
+    for (size_t g = 0; g < polygons.size(); ++g) {
+      const std::vector<Vec3d>& p = polygons[g];
+      for (size_t k = 1; k + 1 < p.size(); ++k) {
+        const double e = (q - closest_point_on_triangle(q, p[0], p[k], p[k + 1], nullptr)).norm();
+        if (e < d) d = e, *nearest = g;
+      }
+    }
+    return d;
+  }
+
+  std::vector<std::vector<Vec3d>> polygons(const std::vector<FaceHandle>& faces) const {
+    std::vector<std::vector<Vec3d>> p;
+    for (FaceHandle f : faces) p.push_back(polygon(f));
+    return p;
+  }
+
   /// The faces of v and the faces sharing a vertex with them.
   std::vector<FaceHandle> region(VertexHandle v) const {
     std::vector<FaceHandle> r;
@@ -149,17 +170,10 @@ class Reach {
       const std::vector<Vec3d> p = polygon(f);
       worst = std::max(worst, fan_distance(p, M_, 0.0, geo_.surface_face(f)));
     }
+    const std::vector<std::vector<Vec3d>> around = polygons(faces);
+    size_t nearest = 0;
     for (FaceHandle f : faces)
-      for (int i : near_face_[f.idx()]) {
-        const Vec3d q = M_.mesh().point(VertexHandle(i));
-        double d = std::numeric_limits<double>::infinity();
-        for (FaceHandle g : faces) {
-          const std::vector<Vec3d> p = polygon(g);
-          for (size_t k = 1; k + 1 < p.size(); ++k)
-            d = std::min(d, (q - closest_point_on_triangle(q, p[0], p[k], p[k + 1], nullptr)).norm());
-        }
-        worst = std::max(worst, d);
-      }
+      for (int i : near_face_[f.idx()]) worst = std::max(worst, fan_distance_to(M_.mesh().point(VertexHandle(i)), around, &nearest));
     return worst;
   }
 
@@ -183,20 +197,13 @@ class Reach {
       near_face_[f.idx()].clear();
     }
     std::sort(samples.begin(), samples.end());
+    const std::vector<std::vector<Vec3d>> around = polygons(faces);
     for (int i : samples) {
-      const Vec3d q = M_.mesh().point(VertexHandle(i));
-      double d = std::numeric_limits<double>::infinity();
-      FaceHandle nearest;
-      for (FaceHandle g : faces) {
-        const std::vector<Vec3d> p = polygon(g);
-        for (size_t k = 1; k + 1 < p.size(); ++k) {
-          const double e = (q - closest_point_on_triangle(q, p[0], p[k], p[k + 1], nullptr)).norm();
-          if (e < d) d = e, nearest = g;
-        }
-      }
+      size_t nearest = 0;
+      const double d = fan_distance_to(M_.mesh().point(VertexHandle(i)), around, &nearest);
       distance_[i] = d;
-      nearest_[i] = nearest.idx();
-      near_face_[nearest.idx()].push_back(i);
+      nearest_[i] = faces[nearest].idx();
+      near_face_[nearest_[i]].push_back(i);
       if (d > limit_) queue.emplace(d, -i);
     }
   }
