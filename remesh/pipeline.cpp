@@ -389,7 +389,8 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   CrossFieldOptions field_options = o.field;
   if (o.lattice && field_options.min_smoothing_length <= 0)
     // (--pure-quad: the output's edges are half the cage's, and so is its scale.)
-    field_options.min_smoothing_length = o.field_smoothing_rel_edge * target_length * (o.pure_quad ? 0.5 : 1.0);
+    field_options.min_smoothing_length =
+        o.pure_quad ? o.pure_quad_field_smoothing_rel_edge * 0.5 * target_length : o.field_smoothing_rel_edge * target_length;
   field_options.threads = field_options.curvature.threads = o.threads;
   CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
