@@ -294,9 +294,10 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
   // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
-  // flipped against M (as `stats` counts). Moves only: a merge would leave the mesh all-quad no more.
+  // flipped against M (as `stats` counts). Moves only: a merge or a collapse would leave the mesh all-quad no more.
   FoldRepairOptions folds = smoothing.fold_options;
   folds.max_merged_vertices = 4;
+  folds.collapse = false;  // a collapse would leave a triangle
   folds.threads = o.threads;
   R.pure_quad_smoothing.folds = repair_folds(R.cage, ref.surface(), folds);
   // Faces flipped now go back to the split with every face point at M's closest point.
@@ -527,7 +528,7 @@ nlohmann::json slivers_json(const SliverStats& p) {
 }
 
 nlohmann::json folds_json(const FoldRepairStats& p) {
-  return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved},
+  return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved}, {"collapsed", p.collapsed},
           {"flipped_after", p.flipped_after}};
 }
 

@@ -55,6 +55,76 @@ std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const CageGeometry& 
   return out;
 }
 
+
+/// f's polygon after the collapse of halfedge h (from(h) into to(h)): from(h) replaced by to(h),
+/// repeated corners dropped. Empty when a corner would appear twice apart (not simple).
+std::vector<Vec3d> collapsed_polygon(const PolyMesh& m, FaceHandle f, HalfedgeHandle h) {
+  const VertexHandle a = m.from_vertex_handle(h), b = m.to_vertex_handle(h);
+  std::vector<VertexHandle> vs;
+  for (auto v : m.fv_range(f)) {
+    const VertexHandle w = v == a ? b : v;
+    if (vs.empty() || vs.back() != w) vs.push_back(w);
+  }
+  while (vs.size() > 1 && vs.front() == vs.back()) vs.pop_back();
+  std::vector<int> ids;
+  for (auto v : vs) ids.push_back(v.idx());
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
+  std::vector<Vec3d> p;
+  for (auto v : vs) p.push_back(m.point(v));
+  return p;
+}
+
+/// 3. Collapse: an edge of f (no feature) whose from-vertex is free and untagged goes into its
+/// to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, the faces that
+/// lose a corner keep three and their other corners their minimum valence, and no face around
+/// the kept vertex is flipped or degenerate afterwards (tested on the polygons beforehand).
+template <class Movable>
+bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                      const Movable& movable) {
+  OpenMesh::VPropHandleT<bool> tvert;
+  const bool has_t = cage.get_property_handle(tvert, prop::kTVertex);
+  std::vector<HalfedgeHandle> hs;
+  for (auto h : cage.fh_range(f)) hs.push_back(h);
+  for (HalfedgeHandle h0 : hs)
+    for (HalfedgeHandle h : {h0, cage.opposite_halfedge_handle(h0)}) {
+      const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+      if (geo.is_feature(cage.edge_handle(h)) || !movable(a)) continue;
+      if (has_t && (cage.property(tvert, a) || cage.property(tvert, b))) continue;
+      bool ok = cage.is_collapse_ok(h);
+      // The faces on either side of the edge lose a corner; a triangle disappears and its third
+      // corner loses an edge.
+      for (HalfedgeHandle k : {h, cage.opposite_halfedge_handle(h)}) {
+        const FaceHandle g = cage.face_handle(k);
+        if (!ok || !g.is_valid()) continue;
+        if (cage.valence(g) == 3) {
+          const VertexHandle c = cage.to_vertex_handle(cage.next_halfedge_handle(k));
+          ok = static_cast<int>(cage.valence(c)) - 1 >= min_valence(cage, c);
+        }
+      }
+      if (!ok) continue;
+      std::vector<FaceHandle> around;
+      for (auto g : cage.vf_range(a)) around.push_back(g);
+      for (auto g : cage.vf_range(b)) around.push_back(g);
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      for (FaceHandle g : around) {
+        const bool on_edge = g == cage.face_handle(h) || g == cage.face_handle(cage.opposite_halfedge_handle(h));
+        const std::vector<Vec3d> p = collapsed_polygon(cage, g, h);
+        if (on_edge && cage.valence(g) == 3 && p.size() == 2) continue;  // the triangle disappears
+        if (p.size() < 3 || !(newell_normal(p).norm() > 0) || flipped_against(M, p, geo.surface_face(g)) != 0) {
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) continue;
+      cage.collapse(h);
+      return true;
+    }
+  return false;
+}
+
+
 }  // namespace
 
 FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& o) {
@@ -113,6 +183,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
       // 2. Move one of its vertices toward the projected mean of its neighbours.
       std::vector<VertexHandle> corners;
       for (auto v : cage.fv_range(f)) corners.push_back(v);
+      bool moved = false;
       for (VertexHandle v : corners) {
         if (!movable(v)) continue;
         Vec3d mean(0, 0, 0);
@@ -141,10 +212,14 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         }
         if (ok && after < before) {
           ++st.moved;
-          changed = true;
+          changed = moved = true;
           break;
         }
         cage.set_point(v, old);
+      }
+      if (!moved && o.collapse && collapse_flipped(cage, geo, M, f, movable)) {
+        ++st.collapsed;
+        removed = changed = true;
       }
     }
     if (!changed) break;

@@ -20,6 +20,11 @@
 //      onto M of the mean of its neighbours (the relaxation of §3.4.2 for that one vertex). Kept
 //      when it strictly lowers the number of flipped faces around the vertex and folds none of
 //      them (no face around it turns degenerate).
+//   3. Collapse: an edge of the face (no feature edge, its from-vertex free and neither end a
+//      T-vertex) goes into its to-vertex, when OpenMesh allows it, a triangle beside the edge
+//      (which disappears) leaves its third corner its minimum valence, and no face around the kept
+//      vertex is flipped or degenerate afterwards (a face across a part thinner than itself: a merge or a
+//      move of one vertex leaves it standing across).
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
 // mesh's orthogonalization), the vertices of faces it flipped go back where they were.
@@ -35,6 +40,7 @@ namespace qc {
 struct FoldRepairOptions {
   int max_merged_vertices = 6;  // a merge may create a face of at most this many vertices
   int max_passes = 3;           // repeat the sweep over the flipped faces at most this often
+  bool collapse = true;         // step 3 (collapse an edge of the face) where merge and move fail
   int threads = 1;              // worker threads for the flipped-face tests (0 = hardware); same result for any count
 };
 
@@ -42,6 +48,7 @@ struct FoldRepairStats {
   int flipped_before = 0;  // flipped faces found in the first pass
   int merged = 0;          // repaired by removing an edge
   int moved = 0;           // repaired by moving a vertex
+  int collapsed = 0;       // repaired by collapsing an edge
   int flipped_after = 0;   // flipped faces left
 };
 
