@@ -212,7 +212,8 @@ PostprocessOptions structure_options(const RemeshOptions& o, int cage_target) {
 /// With pure_quad: the fidelity refinement may add faces until the split count, at this cage's own
 /// split ratio (T-faces split into five quads, triangles three), is kPureQuadCountSlack above
 /// target_faces.
-void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& cage, int target_faces) {
+void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& cage, const RemeshOptions& o) {
+  const int target_faces = o.target_faces;
   const double faces = std::max<double>(1, cage.n_faces());
   const double split = std::max(1L, pure_quad_face_count(cage)) / faces;
   const double room = (target_faces * (1.0 + kPureQuadCountSlack) / split - faces) / faces;
@@ -264,8 +265,8 @@ RerunPlan plan_rerun(const RemeshResult& R, const RemeshOptions& o, int faces, i
 
 /// pure_quad: the first run's result replaces the re-run's when the re-run's split count is
 /// farther from target_faces (timings and the run count stay the re-run's).
-void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int target_faces) {
-  if (count_miss(pure_quad_face_count(R.cage), target_faces) <= first_off) return;
+void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, const RemeshOptions& o) {
+  if (count_miss(pure_quad_face_count(R.cage), o.target_faces) <= first_off) return;
   std::vector<StageTiming> timings = std::move(R.timings);
   const int runs = R.runs;
   R = std::move(first);
@@ -439,9 +440,15 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
       const StructureStats& S = R.structure_runs.emplace_back(
           postprocess_structure(R.cage, ref.surface(), structure, progress));
       R.postprocessed = true;
+      // --pure-quad: odd pairs and big even faces cut by chords now, so that the smoothing
+      // squares their quads and the count below is the split's.
+      if (o.pure_quad && o.chord_quads) {
+        R.chords = cut_by_chords(R.cage, &ref.surface(), o.chords);
+        R.chords_cut = true;
+      }
       collect_tags(R);
       add_time(R, "postprocess", clock.lap());
-      faces = S.faces_after;
+      faces = R.chords_cut ? static_cast<int>(R.cage.n_faces()) : S.faces_after;
       // The count before adjust_face_count: what this resolution gives by itself (the T-vertex
       // extension of §3.4.2 adds up to ~30% to the extracted count).
       natural_faces = S.adjust.faces_before > 0 ? S.adjust.faces_before : faces;
@@ -457,14 +464,14 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     iso.target_vertices = plan.isotropic_vertices;
   }
 
-  if (first) keep_closer_run(R, std::move(*first), first_off, o.target_faces);
+  if (first) keep_closer_run(R, std::move(*first), first_off, o);
 
   // §3.4.2 final relaxation, our orthogonalization and fidelity refinement, on the final cage
   // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing
   // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
     PostprocessOptions smoothing = smoothing_options(o, field);
-    if (o.pure_quad && o.target_faces > 0) limit_refinement_to_slack(smoothing, R.cage, o.target_faces);
+    if (o.pure_quad && o.target_faces > 0) limit_refinement_to_slack(smoothing, R.cage, o);
     R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
     R.smoothed = true;
     collect_tags(R);
@@ -743,6 +750,12 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
                       {"non_quads_before", p.non_quads_before}, {"sheet_points", p.sheet_points}};
+    if (r.chords_cut) {
+      const auto& c = r.chords;
+      j["pure_quad"]["chords"] = {{"odd_faces_before", c.odd_faces_before}, {"pairs_merged", c.pairs_merged},
+                                  {"faces_cut", c.faces_cut}, {"chords", c.chords}, {"faces_before", c.faces_before},
+                                  {"faces_after", c.faces_after}, {"seconds", c.seconds}};
+    }
     if (r.pure_quad_smoothed) {
       j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
       j["pure_quad"]["restored_vertices"] = r.pure_quad_restored;

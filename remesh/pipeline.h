@@ -40,6 +40,7 @@
 #include "remesh/post/vertex_offset.h"
 #include "remesh/isotropic_remesh.h"
 #include "remesh/lattice_snap.h"
+#include "remesh/post/chord_quads.h"
 #include "remesh/post/pure_quad.h"
 #include "fit/limit_fit.h"
 
@@ -119,6 +120,10 @@ struct RemeshOptions {
   /// target_faces / kPureQuadFacesPerFace).
   bool pure_quad = false;
   PureQuadOptions pure;
+  /// With pure_quad: before the split, odd faces across an edge merge and even faces with more
+  /// than four corners are cut into quads by chords (remesh/post/chord_quads.h).
+  bool chord_quads = true;
+  ChordQuadOptions chords;
   /// With pure_quad and post-processing: the orthogonalization runs again on the split mesh (no
   /// phase that changes the connectivity: the mesh stays all-quad). The split
   /// leaves quads with a 120° corner (triangles) and a flat one (former T-vertices) that nothing
@@ -188,6 +193,8 @@ struct RemeshResult {
   SmoothingStats smoothing;         // the smoothing phases, once on the final cage
   bool pure_quad_split = false;     // the cage was split into quads (RemeshOptions::pure_quad)
   PureQuadStats pure_quad;
+  bool chords_cut = false;          // cut_by_chords ran before the split (RemeshOptions::chord_quads)
+  ChordQuadStats chords;
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
   int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)

@@ -208,6 +208,22 @@ void set_new_edge_props(PolyMesh& m, EdgeHandle e) {
   if (m.get_property_handle(cs, prop::kCreaseSharpness)) m.property(cs, e) = 0.0;
 }
 
+std::vector<VertexHandle> merged_face_loop(const PolyMesh& m, HalfedgeHandle h) {
+  std::vector<VertexHandle> cyc;
+  const HalfedgeHandle o = m.opposite_halfedge_handle(h);
+  for (HalfedgeHandle k = m.next_halfedge_handle(h); k != h; k = m.next_halfedge_handle(k))
+    cyc.push_back(m.to_vertex_handle(k));  // ends with from(h)
+  for (HalfedgeHandle k = m.next_halfedge_handle(o); k != o; k = m.next_halfedge_handle(k))
+    if (k != m.prev_halfedge_handle(o)) cyc.push_back(m.to_vertex_handle(k));  // up to before to(h)
+  cyc.insert(cyc.begin(), m.to_vertex_handle(h));
+  // cyc: to(h), f's corners ..., from(h), g's corners ...; every vertex once, or not simple.
+  std::vector<int> ids;
+  for (auto v : cyc) ids.push_back(v.idx());
+  std::sort(ids.begin(), ids.end());
+  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
+  return cyc;
+}
+
 HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v) {
   for (auto h : m.fh_range(f))
     if (m.from_vertex_handle(h) == v) return h;

@@ -23,25 +23,6 @@ bool is_flipped(const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
   return flipped_against(M, face_polygon(geo.cage(), f), geo.surface_face(f)) == 1;
 }
 
-/// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
-/// to(h) round to from(h), then the opposite face's corners after from(h) up to to(h). Empty when
-/// the two faces share more than the edge's two vertices (the merged face would not be simple).
-std::vector<VertexHandle> merged_cycle(const PolyMesh& m, HalfedgeHandle h) {
-  std::vector<VertexHandle> cyc;
-  const HalfedgeHandle o = m.opposite_halfedge_handle(h);
-  for (HalfedgeHandle k = m.next_halfedge_handle(h); k != h; k = m.next_halfedge_handle(k))
-    cyc.push_back(m.to_vertex_handle(k));  // ends with from(h)
-  for (HalfedgeHandle k = m.next_halfedge_handle(o); k != o; k = m.next_halfedge_handle(k))
-    if (k != m.prev_halfedge_handle(o)) cyc.push_back(m.to_vertex_handle(k));  // up to before to(h)
-  cyc.insert(cyc.begin(), m.to_vertex_handle(h));
-  // cyc: to(h), f's corners ..., from(h), g's corners ...; every vertex once, or not simple.
-  std::vector<int> ids;
-  for (auto v : cyc) ids.push_back(v.idx());
-  std::sort(ids.begin(), ids.end());
-  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
-  return cyc;
-}
-
 /// The flipped faces of the cage in face order, tested in parallel (each test reads the cage and M).
 std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, int threads) {
   std::vector<char> flag(cage.n_faces(), 0);
@@ -161,7 +142,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
             static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
           continue;
-        const std::vector<VertexHandle> cyc = merged_cycle(cage, h);
+        const std::vector<VertexHandle> cyc = merged_face_loop(cage, h);
         if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
         std::vector<Vec3d> p;
         for (auto v : cyc) p.push_back(cage.point(v));
