@@ -339,6 +339,12 @@ std::vector<char> back_to_back_faces(const SubdivResult& ours) {
   return twin;
 }
 
+/// Limit tangents closer to parallel than this (|t1 × t2| / (|t1| |t2|), the sine of their angle)
+/// leave the normal to round-off: both sides sum the same stencils in different orders, and on a
+/// folded or pinched limit surface (a cage face folded onto its neighbour) the cross product is
+/// a difference of much larger terms. Such points are skipped like undefined normals.
+constexpr double kTangentParallelRel = 1e-8;
+
 /// Limit positions and normals on the last level, compared into cmp (vmap: compare_refined_points,
 /// il: t_influence of the last level, twin: back_to_back_faces).
 void compare_limit(const SubdivResult& ours, const OsdRefinement& osd, const std::vector<char>& il,
@@ -370,7 +376,7 @@ void compare_limit(const SubdivResult& ours, const OsdRefinement& osd, const std
                  last.vert_faces[v].size() == 2);
     Vec3d on = OpenMesh::cross(osd.limit_tangent1[o], osd.limit_tangent2[o]);
     double scale = osd.limit_tangent1[o].norm() * osd.limit_tangent2[o].norm();
-    if (!skip && (on.norm() <= 1e-12 * scale || scale == 0)) skip = true;
+    if (!skip && (on.norm() <= kTangentParallelRel * scale || scale == 0)) skip = true;
     std::vector<Vec3d> cands = skip ? std::vector<Vec3d>{} : limit_normal_candidates(last, v);
     if (cands.empty()) {
       ++cmp.skipped_normals;
