@@ -78,20 +78,26 @@ TEST(FoldRepair, AVertexDraggedAcrossAnEdgeMovesBackToItsNeighbours) {
   EXPECT_NEAR(b.mesh.point(c)[1], 1.0, 1e-12);
 }
 
-TEST(FoldRepair, AFanCentreOutsideItsLShapedLinkCollapsesIntoTheReflexCorner) {
-  // Six triangles around a free centre v whose link is an L (boundary vertices u0..u5, the reflex
-  // corner u3 = (0.5, 0.5)). v at (1.5, 1.5) flips the two triangles at u3; the mean of its
-  // neighbours, (0.83, 0.83), lies in the L's notch too (two flipped again), so no move is kept
-  // and merges are off: only the collapse of v into u3, a corner of the L's kernel, leaves the
-  // four triangles u3 u_i u_i+1 all unflipped.
-  const qc::TriMesh plane = qc::test::plane_square();
-  const SurfaceIndex M(plane);
+/// Six triangles around a free centre v = (1.5, 1.5) whose link is an L (boundary vertices
+/// u0..u5, the reflex corner u3 = (0.5, 0.5)).
+PolyMesh l_shaped_fan() {
   PolyMesh m;
   const std::vector<Vec3d> link = {{0, 0, 0}, {2, 0, 0}, {2, 0.5, 0}, {0.5, 0.5, 0}, {0.5, 2, 0}, {0, 2, 0}};
   std::vector<qc::VertexHandle> u;
   for (const Vec3d& p : link) u.push_back(m.add_vertex(p));
   const qc::VertexHandle v = m.add_vertex(Vec3d(1.5, 1.5, 0));
-  for (std::size_t i = 0; i < u.size(); ++i) ASSERT_TRUE(m.add_face(v, u[i], u[(i + 1) % u.size()]).is_valid());
+  for (std::size_t i = 0; i < u.size(); ++i) EXPECT_TRUE(m.add_face(v, u[i], u[(i + 1) % u.size()]).is_valid());
+  return m;
+}
+
+TEST(FoldRepair, AFanCentreOutsideItsLShapedLinkCollapsesIntoTheReflexCorner) {
+  // v at (1.5, 1.5) flips the two triangles at u3; the mean of its neighbours, (0.83, 0.83), lies
+  // in the L's notch too (two flipped again), so no move is kept and merges are off: only the
+  // collapse of v into u3, a corner of the L's kernel, leaves the four triangles u3 u_i u_i+1
+  // all unflipped.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  PolyMesh m = l_shaped_fan();
   ASSERT_EQ(flipped(m, M), 2);
   qc::FoldRepairOptions o;
   o.max_merged_vertices = 3;
@@ -106,11 +112,7 @@ TEST(FoldRepair, AFanCentreOutsideItsLShapedLinkCollapsesIntoTheReflexCorner) {
   EXPECT_EQ(flipped(m, M), 0);
   for (auto f : m.faces()) EXPECT_EQ(m.valence(f), 3u);
   // Without the collapse the two faces stay flipped.
-  PolyMesh m2;
-  std::vector<qc::VertexHandle> u2;
-  for (const Vec3d& p : link) u2.push_back(m2.add_vertex(p));
-  const qc::VertexHandle v2 = m2.add_vertex(Vec3d(1.5, 1.5, 0));
-  for (std::size_t i = 0; i < u2.size(); ++i) m2.add_face(v2, u2[i], u2[(i + 1) % u2.size()]);
+  PolyMesh m2 = l_shaped_fan();
   o.collapse = false;
   EXPECT_EQ(qc::repair_folds(m2, M, o).flipped_after, 2);
 }
