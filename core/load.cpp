@@ -5,7 +5,9 @@
 namespace qc {
 
 TriMesh load_trimesh(const std::string& path, RepairReport* report) {
-  return build_trimesh(read_raw_mesh(path), report);
+  RepairOptions options;
+  options.normals = MeshNormals::kNone;
+  return build_trimesh(read_raw_mesh(path), report, options);
 }
 
 PolyMesh load_polymesh(const std::string& path, RepairReport* report) {

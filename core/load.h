@@ -9,7 +9,8 @@
 
 namespace qc {
 
-/// read_raw_mesh + build_trimesh (polygons triangulated).
+/// read_raw_mesh + build_trimesh (polygons triangulated), for a reference surface M: without
+/// OpenMesh's normal properties (MeshNormals::kNone; build_trimesh(read_raw_mesh(path)) keeps them).
 TriMesh load_trimesh(const std::string& path, RepairReport* report = nullptr);
 /// read_raw_mesh + build_polymesh (n-gons kept).
 PolyMesh load_polymesh(const std::string& path, RepairReport* report = nullptr);

@@ -578,15 +578,45 @@ struct Repairer {
   }
 };
 
+/// Number of distinct edges (unordered vertex pairs) of the faces: what the mesh's edge arrays are
+/// reserved for, so that they hold no unused capacity (a bound such as V + 2F leaves ~40% of a
+/// triangle mesh's edge and halfedge arrays empty).
+size_t count_edges(const Repaired& r) {
+  const size_t nv = r.points.size();
+  std::vector<int> off(nv + 1, 0);
+  auto pairs = [&](auto&& visit) {
+    for (const auto& f : r.faces)
+      for (size_t i = 0; i < f.size(); ++i) {
+        const int a = f[i], b = f[(i + 1) % f.size()];
+        visit(std::min(a, b), std::max(a, b));
+      }
+  };
+  pairs([&](int lo, int) { ++off[static_cast<size_t>(lo) + 1]; });
+  for (size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+  std::vector<int> fill(off.begin(), off.end() - 1), other(static_cast<size_t>(off[nv]));
+  pairs([&](int lo, int hi) { other[static_cast<size_t>(fill[static_cast<size_t>(lo)]++)] = hi; });
+  size_t edges = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    auto b = other.begin() + off[v], e = other.begin() + off[v + 1];
+    std::sort(b, e);
+    edges += static_cast<size_t>(std::unique(b, e) - b);
+  }
+  return edges;
+}
+
 template <class Mesh>
 Mesh build(const RawMesh& raw, Polygons polygons, RepairReport* report, const RepairOptions& opt) {
   RepairReport rep;
   Repaired r = Repairer(raw, polygons, opt, rep).run();
   Mesh mesh;
+  if (opt.normals == MeshNormals::kNone) {
+    mesh.release_vertex_normals();
+    mesh.release_face_normals();
+  }
   OpenMesh::VPropHandleT<int> input_index;
   mesh.add_property(input_index, prop::kInputIndex);
   mesh.property(input_index).set_persistent(true);
-  mesh.reserve(r.points.size(), r.points.size() + r.faces.size() * 2, r.faces.size());
+  mesh.reserve(r.points.size(), count_edges(r), r.faces.size());
   std::vector<VertexHandle> vh(r.points.size());
   for (size_t i = 0; i < r.points.size(); ++i) {
     vh[i] = mesh.add_vertex(r.points[i]);
@@ -630,7 +660,7 @@ Mesh build(const RawMesh& raw, Polygons polygons, RepairReport* report, const Re
   rep.components = static_cast<int>(std::count(root.begin(), root.end(), 1));
   rep.vertices = static_cast<int>(mesh.n_vertices());
   rep.faces = static_cast<int>(mesh.n_faces());
-  mesh.update_normals();
+  if (opt.normals == MeshNormals::kComputed) mesh.update_normals();
   if (report) *report = rep;
   return mesh;
 }

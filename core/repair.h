@@ -31,10 +31,18 @@
 
 namespace qc {
 
+/// Whether the built mesh carries OpenMesh's vertex and face normal properties.
+enum class MeshNormals {
+  kComputed,  // present, computed (update_normals)
+  kNone,      // released (has_vertex_normals() false): a reference surface M, whose normals come
+              // from SurfaceIndex and the curvature estimator; 48 bytes per vertex and face less
+};
+
 struct RepairOptions {
   bool weld_exact_duplicates = true;   // merge vertices with exactly equal coordinates
   bool orient_consistently = true;     // flip faces so each component is consistently oriented
                                        // (false: edges whose two faces disagree are cut instead)
+  MeshNormals normals = MeshNormals::kComputed;
 };
 
 struct RepairReport {

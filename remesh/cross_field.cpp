@@ -53,45 +53,93 @@ inline Vec3d rotated_x(const Frame& F, int k) {
   }
 }
 
+/// The first outgoing halfedge h_0 of v's polar coordinates (Connection): at a boundary vertex the
+/// one after the boundary gap, so that the ccw sweep ends at the boundary halfedge; invalid for an
+/// isolated or deleted vertex.
+HalfedgeHandle first_halfedge(const TriMesh& M, VertexHandle v) {
+  HalfedgeHandle h0 = M.halfedge_handle(v);
+  if (!h0.is_valid() || M.status(v).deleted()) return HalfedgeHandle();
+  if (M.is_boundary(v)) {
+    HalfedgeHandle hb = h0;
+    for (auto h : M.voh_range(v))
+      if (M.is_boundary(h)) {
+        hb = h;
+        break;
+      }
+    h0 = M.opposite_halfedge_handle(M.prev_halfedge_handle(hb));
+  }
+  return h0;
+}
+
+/// θ of direction angle ps (tangent-plane angle in [0, 2π)) at a vertex whose sectors start at
+/// the tangent-plane angles psi and scaled angles theta (each followed implicitly by 2π): the
+/// piecewise linear map of Connection.
+double sector_angle(const std::vector<double>& theta, const std::vector<double>& psi, double ps) {
+  const int e = static_cast<int>(psi.size());
+  for (int k = 0; k < e; ++k) {
+    double p0 = psi[k], p1 = k + 1 < e ? psi[k + 1] : kTwoPi;
+    if (ps >= p0 && (ps < p1 || k + 1 == e)) {
+      double t0 = theta[k], t1 = k + 1 < e ? theta[k + 1] : kTwoPi;
+      double t = p1 > p0 ? (ps - p0) / (p1 - p0) : 0.0;
+      return t0 + t * (t1 - t0);
+    }
+  }
+  return ps;
+}
+
 /// Discrete Levi-Civita connection of Knöppel et al. 2013 on the vertex tangent planes.
 /// Each vertex v gets polar coordinates: outgoing halfedges h_0..h_{d-1} in ccw order get the
 /// "scaled" angles θ_k (cumulative corner angles × 2π/Θ_v, or × π/Θ_v at boundary vertices, whose
 /// gap sector then spans [π, 2π)), and tangent-plane angles ψ_k (projection onto the plane of the
-/// vertex normal, basis e1 = projection of h_0). A tangent direction is mapped between ψ and θ
-/// piecewise linearly per sector, so the two maps are exact inverses.
+/// vertex normal, basis e1 = projection of h_0). A tangent direction is mapped from ψ to θ
+/// piecewise linearly per sector.
+/// Built in two steps, so that the per-halfedge part is not alive during the smoothing's solve:
+/// the constructor sets the tangent bases (all the smoothing reads; n refers to the caller's
+/// normals, which must outlive the connection); intrinsic() walks every ring again for the θ of
+/// each halfedge, the face curvatures and the θ of each vertex's field direction (the sectors
+/// themselves are not kept).
 struct Connection {
-  std::vector<Vec3d> n, e1, e2;
-  std::vector<int> begin;          // per vertex: first sector index; size nv+1
-  std::vector<double> theta, psi;  // per sector start; per vertex followed implicitly by 2π
-  std::vector<double> he_theta;    // per halfedge: θ of the halfedge at its from-vertex
-  std::vector<double> face_K;      // per face: Σ scaled corner angles − π (Gauss-Bonnet exact)
+  const std::vector<Vec3d>& n;
+  std::vector<Vec3d> e1, e2;
+  std::vector<double> he_theta;  // per halfedge: θ of the halfedge at its from-vertex (intrinsic())
+  std::vector<double> face_K;    // per face: Σ scaled corner angles − π, Gauss-Bonnet exact (intrinsic())
 
-  Connection(const TriMesh& M, const std::vector<Vec3d>& normals) {
+  Connection(const TriMesh& M, const std::vector<Vec3d>& normals) : n(normals) {
     const int nv = static_cast<int>(M.n_vertices());
-    n = normals;
     e1.assign(nv, Vec3d(1, 0, 0));
     e2.assign(nv, Vec3d(0, 1, 0));
-    begin.assign(nv + 1, 0);
+    for (int vi = 0; vi < nv; ++vi) {
+      const VertexHandle v(vi);
+      const Vec3d nv3 = n[vi];
+      const HalfedgeHandle h0 = first_halfedge(M, v);
+      if (h0.is_valid()) {
+        Vec3d d0 = M.point(M.to_vertex_handle(h0)) - M.point(v);
+        d0 -= OpenMesh::dot(d0, nv3) * nv3;
+        double l = d0.norm();
+        e1[vi] = l > 1e-300 ? d0 / l : any_perpendicular(nv3);
+      } else {
+        e1[vi] = any_perpendicular(nv3);
+      }
+      e2[vi] = OpenMesh::cross(nv3, e1[vi]);
+    }
+  }
+
+  /// Sets he_theta and face_K, and phi[v] = the scaled angle θ of frames[v].x at v.
+  void intrinsic(const TriMesh& M, const std::vector<Frame>& frames, std::vector<double>& phi) {
+    const int nv = static_cast<int>(M.n_vertices());
     he_theta.assign(M.n_halfedges(), 0.0);
     std::vector<double> scale(nv, 1.0);
     std::vector<HalfedgeHandle> ring;
-    std::vector<double> alpha;
+    std::vector<double> alpha, theta, psi;
     for (int vi = 0; vi < nv; ++vi) {
       VertexHandle v(vi);
-      begin[vi] = static_cast<int>(theta.size());
-      const Vec3d nv3 = n[vi];
       ring.clear();
       alpha.clear();
-      HalfedgeHandle h0 = M.halfedge_handle(v);
-      if (h0.is_valid() && !M.status(v).deleted()) {
-        bool boundary = M.is_boundary(v);
-        if (boundary) {
-          // Sweep ccw from the outgoing halfedge after the boundary gap to the boundary one.
-          HalfedgeHandle hb = h0;
-          for (auto h : M.voh_range(v))
-            if (M.is_boundary(h)) { hb = h; break; }
-          h0 = M.opposite_halfedge_handle(M.prev_halfedge_handle(hb));
-        }
+      theta.clear();
+      psi.clear();
+      const HalfedgeHandle h0 = first_halfedge(M, v);
+      if (h0.is_valid()) {
+        const bool boundary = M.is_boundary(v);
         HalfedgeHandle h = h0;
         const Vec3d p = M.point(v);
         for (int guard = 0; guard < 1 << 20; ++guard) {
@@ -114,13 +162,7 @@ struct Connection {
           he_theta[ring[k].idx()] = acc;
           if (k < alpha.size()) acc += alpha[k] * scale[vi];
         }
-        // Tangent basis and ψ.
-        Vec3d d0 = M.point(M.to_vertex_handle(ring[0])) - p;
-        d0 -= OpenMesh::dot(d0, nv3) * nv3;
-        double l = d0.norm();
-        e1[vi] = l > 1e-300 ? d0 / l : any_perpendicular(nv3);
-        e2[vi] = OpenMesh::cross(nv3, e1[vi]);
-        const size_t first = begin[vi];
+        // ψ in the tangent basis.
         bool monotone = true;
         double prev = -1;
         for (size_t k = 0; k < ring.size(); ++k) {
@@ -131,16 +173,14 @@ struct Connection {
           psi.push_back(ang);
         }
         if (prev > kTwoPi - 1e-9) monotone = false;
-        if (!monotone)  // folded projection: use the intrinsic angles as tangent-plane angles
-          for (size_t k = 0; k < ring.size(); ++k) psi[first + k] = theta[first + k];
+        if (!monotone) psi = theta;  // folded projection: the intrinsic angles as tangent-plane angles
       } else {
         theta.push_back(0.0);
         psi.push_back(0.0);
-        e1[vi] = any_perpendicular(nv3);
-        e2[vi] = OpenMesh::cross(nv3, e1[vi]);
       }
+      const Vec3d& d = frames[vi].x;
+      phi[vi] = sector_angle(theta, psi, wrap_2pi(std::atan2(OpenMesh::dot(d, e2[vi]), OpenMesh::dot(d, e1[vi]))));
     }
-    begin[nv] = static_cast<int>(theta.size());
     face_K.assign(M.n_faces(), 0.0);
     for (auto f : M.faces()) {
       double s = 0;
@@ -158,38 +198,6 @@ struct Connection {
   /// Transport angle across halfedge h (i -> j): a direction at angle φ at i is φ + ρ at j.
   double rho(const TriMesh& M, HalfedgeHandle h) const {
     return he_theta[M.opposite_halfedge_handle(h).idx()] + M_PI - he_theta[h.idx()];
-  }
-
-  /// Scaled angle θ of a tangent direction d at vertex v.
-  double angle_of(int v, const Vec3d& d) const {
-    double ps = wrap_2pi(std::atan2(OpenMesh::dot(d, e2[v]), OpenMesh::dot(d, e1[v])));
-    const int b = begin[v], e = begin[v + 1];
-    for (int k = b; k < e; ++k) {
-      double p0 = psi[k], p1 = k + 1 < e ? psi[k + 1] : kTwoPi;
-      if (ps >= p0 && (ps < p1 || k + 1 == e)) {
-        double t0 = theta[k], t1 = k + 1 < e ? theta[k + 1] : kTwoPi;
-        double t = p1 > p0 ? (ps - p0) / (p1 - p0) : 0.0;
-        return t0 + t * (t1 - t0);
-      }
-    }
-    return ps;
-  }
-
-  /// Unit tangent direction at vertex v with scaled angle φ.
-  Vec3d direction_of(int v, double phi) const {
-    phi = wrap_2pi(phi);
-    const int b = begin[v], e = begin[v + 1];
-    double ps = phi;
-    for (int k = b; k < e; ++k) {
-      double t0 = theta[k], t1 = k + 1 < e ? theta[k + 1] : kTwoPi;
-      if (phi >= t0 && (phi < t1 || k + 1 == e)) {
-        double p0 = psi[k], p1 = k + 1 < e ? psi[k + 1] : kTwoPi;
-        double t = t1 > t0 ? (phi - t0) / (t1 - t0) : 0.0;
-        ps = p0 + t * (p1 - p0);
-        break;
-      }
-    }
-    return std::cos(ps) * e1[v] + std::sin(ps) * e2[v];
   }
 };
 
@@ -221,8 +229,9 @@ void find_singularities(const TriMesh& M, const Connection& C, const std::vector
   }
 }
 
-/// Builds the evaluator tables (§3.1 64-permutation consistency) and singularities.
-void finish_field(const TriMesh& M, const Connection& C, CrossField& cf, std::vector<Frame>& frames,
+/// Builds the evaluator tables (§3.1 64-permutation consistency) and singularities (C's intrinsic
+/// part is built here).
+void finish_field(const TriMesh& M, Connection& C, CrossField& cf, std::vector<Frame>& frames,
                   std::vector<std::array<int, 3>>& fverts, std::vector<std::uint8_t>& codes,
                   std::vector<Singularity>& sings) {
   const size_t nf = M.n_faces();
@@ -260,7 +269,7 @@ void finish_field(const TriMesh& M, const Connection& C, CrossField& cf, std::ve
     codes[f.idx()] = best_code;
   }
   std::vector<double> phi(frames.size());
-  for (size_t v = 0; v < frames.size(); ++v) phi[v] = C.angle_of(static_cast<int>(v), frames[v].x);
+  C.intrinsic(M, frames, phi);
   find_singularities(M, C, phi, sings);
   (void)cf;
 }
@@ -605,25 +614,14 @@ Eigen::SparseMatrix<cd> pair_prolongation(const Eigen::SparseMatrix<cd>& A) {
   return P;
 }
 
-// A square sparse matrix from triplets as Eigen's setFromTriplets builds it (rows in order within
-// each column, duplicates summed in triplet order), filled straight into the matrix's own arrays
-// instead of through a transposed copy (as large as the matrix).
-Eigen::SparseMatrix<cd> from_triplets(int n, const std::vector<Eigen::Triplet<cd>>& trip) {
-  Eigen::SparseMatrix<cd> A(n, n);
-  A.resizeNonZeros(static_cast<Eigen::Index>(trip.size()));
+// Finishes a square sparse matrix whose columns hold their entries unsorted and with duplicates
+// (as filled in the order of a triplet list): as Eigen's setFromTriplets builds it from that list,
+// rows in order within each column (stable), duplicates summed left to right, compacted.
+void compress_columns(Eigen::SparseMatrix<cd>& A) {
+  const int n = static_cast<int>(A.cols());
   int* outer = A.outerIndexPtr();
   int* rows = A.innerIndexPtr();
   cd* values = A.valuePtr();
-  std::fill(outer, outer + n + 1, 0);
-  for (const auto& t : trip) ++outer[t.col() + 1];
-  for (int j = 0; j < n; ++j) outer[j + 1] += outer[j];
-  std::vector<int> fill(outer, outer + n);
-  for (const auto& t : trip) {
-    const int k = fill[t.col()]++;
-    rows[k] = t.row();
-    values[k] = t.value();
-  }
-  // Per column: stable insertion sort by row, then duplicates merged left to right; compacted.
   int write = 0;
   for (int j = 0; j < n; ++j) {
     const int begin = outer[j], end = outer[j + 1];
@@ -645,7 +643,6 @@ Eigen::SparseMatrix<cd> from_triplets(int n, const std::vector<Eigen::Triplet<cd
   }
   outer[n] = write;
   A.resizeNonZeros(write);
-  return A;
 }
 
 // The Galerkin product Pl^H A Pl of one aggregation level, without the fine-by-coarse product
@@ -739,9 +736,11 @@ struct CgResult {
 CgResult jacobi_cg(const Eigen::SparseMatrix<cd>& A, const Eigen::VectorXcd& b, Eigen::VectorXcd& x,
                    double tolerance, int max_iterations, int threads) {
   const int n = static_cast<int>(A.rows());
-  const Eigen::VectorXcd diagonal = A.diagonal();
   Eigen::VectorXd inv_diag(n);
-  for (int i = 0; i < n; ++i) inv_diag[i] = diagonal[i].real() > 0 ? 1.0 / diagonal[i].real() : 1.0;
+  {
+    const Eigen::VectorXcd diagonal = A.diagonal();
+    for (int i = 0; i < n; ++i) inv_diag[i] = diagonal[i].real() > 0 ? 1.0 / diagonal[i].real() : 1.0;
+  }
   auto multiply = [&](const Eigen::VectorXcd& v, Eigen::VectorXcd& out) {
     parallel_for(threads, n, [&](int i) {
       cd s(0, 0);
@@ -783,9 +782,80 @@ CgResult jacobi_cg(const Eigen::SparseMatrix<cd>& A, const Eigen::VectorXcd& b, 
   return res;
 }
 
-// Assembles and solves (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them);
-// u gets the solution there and the fixed values at constrained vertices. Returns the CG
-// iterations (0 = direct solve); *residual = CG's relative residual (0 after the direct solve).
+// The system (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them): the matrix
+// filled column by column straight into its arrays, each column's entries in the order of a
+// triplet list of the edges' couplings followed by the diagonal (compress_columns then sorts and
+// merges them as setFromTriplets would), without the triplet list itself (as large as the matrix).
+struct FieldSystem {
+  Eigen::SparseMatrix<cd> A;
+  Eigen::VectorXcd rhs;
+};
+FieldSystem assemble_system(const TriMesh& M, const Connection& C, const DataTerm& D, const CurveConstraints& K,
+                            const std::vector<char>& is_corner, const std::vector<int>& unknown, int nu) {
+  const int nv = static_cast<int>(M.n_vertices());
+  FieldSystem S;
+  S.rhs = Eigen::VectorXcd::Zero(nu);
+  Eigen::VectorXcd& rhs = S.rhs;
+  std::vector<double> diag(nu, 0.0);
+  for (int v = 0; v < nv; ++v)
+    if (unknown[v] >= 0) {
+      diag[unknown[v]] += D.W[v];
+      rhs[unknown[v]] += D.W[v] * D.u0[v];
+    }
+  // Entries per column: one per coupling of two free vertices at either end, and the diagonal.
+  Eigen::SparseMatrix<cd>& A = S.A;
+  A.resize(nu, nu);
+  int* outer = A.outerIndexPtr();
+  std::fill(outer, outer + nu + 1, 1);
+  outer[0] = 0;
+  for (auto e : M.edges()) {
+    auto h = M.halfedge_handle(e, 0);
+    const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
+    if (is_corner[i] || is_corner[j] || unknown[i] < 0 || unknown[j] < 0) continue;
+    ++outer[unknown[i] + 1];
+    ++outer[unknown[j] + 1];
+  }
+  for (int k = 0; k < nu; ++k) outer[k + 1] += outer[k];
+  A.resizeNonZeros(outer[nu]);
+  outer = A.outerIndexPtr();
+  int* rows = A.innerIndexPtr();
+  cd* values = A.valuePtr();
+  std::vector<int> fill(outer, outer + nu);
+  auto put = [&](int row, int col, cd value) {
+    const int k = fill[col]++;
+    rows[k] = row;
+    values[k] = value;
+  };
+  // Cotangent weights per edge, clamped positive (obtuse/Delaunay-violating edges would make the
+  // connection Laplacian indefinite).
+  for (auto e : M.edges()) {
+    auto h = M.halfedge_handle(e, 0);
+    double w = 0.5 * (cot_at(M, h) + cot_at(M, M.opposite_halfedge_handle(h)));
+    w = std::max(w, 1e-3);
+    const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
+    if (is_corner[i] || is_corner[j]) continue;
+    const cd r = std::polar(1.0, 4.0 * transport(C, M.from_vertex_handle(h).idx(), M.to_vertex_handle(h).idx()));  // i -> j
+    const int ui = unknown[i], uj = unknown[j];
+    // E += w |u_j − r u_i|²: row i: w u_i − w conj(r) u_j; row j: w u_j − w r u_i.
+    if (ui >= 0) diag[ui] += w;
+    if (uj >= 0) diag[uj] += w;
+    if (ui >= 0 && uj >= 0) {
+      put(ui, uj, -w * std::conj(r));
+      put(uj, ui, -w * r);
+    } else if (ui >= 0 && K.is_fixed[j]) {
+      rhs[ui] += w * std::conj(r) * K.fixed[j];
+    } else if (uj >= 0 && K.is_fixed[i]) {
+      rhs[uj] += w * r * K.fixed[i];
+    }
+  }
+  for (int k = 0; k < nu; ++k) put(k, k, cd(diag[k], 0));
+  compress_columns(A);
+  return S;
+}
+
+// Solves (L + λW) u = λW u0 over the free vertices (unknown[v] >= 0, nu of them); u gets the
+// solution there and the fixed values at constrained vertices. Returns the CG iterations (0 =
+// direct solve); *residual = CG's relative residual (0 after the direct solve).
 int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& options, const DataTerm& D,
                 const CurveConstraints& K, const std::vector<char>& is_corner, const std::vector<int>& unknown,
                 int nu, std::vector<cd>& u, double* residual) {
@@ -793,40 +863,9 @@ int solve_field(const TriMesh& M, const Connection& C, const CrossFieldOptions& 
   int iterations = 0;
   *residual = 0.0;
   if (nu > 0) {
-    std::vector<Eigen::Triplet<cd>> trip;
-    trip.reserve(static_cast<size_t>(nu) + 2 * M.n_edges());
-    Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nu);
-    std::vector<double> diag(nu, 0.0);
-    for (int v = 0; v < nv; ++v)
-      if (unknown[v] >= 0) {
-        diag[unknown[v]] += D.W[v];
-        rhs[unknown[v]] += D.W[v] * D.u0[v];
-      }
-    // Cotangent weights per edge, clamped positive (obtuse/Delaunay-violating edges would make the
-    // connection Laplacian indefinite).
-    for (auto e : M.edges()) {
-      auto h = M.halfedge_handle(e, 0);
-      double w = 0.5 * (cot_at(M, h) + cot_at(M, M.opposite_halfedge_handle(h)));
-      w = std::max(w, 1e-3);
-      const int i = M.from_vertex_handle(h).idx(), j = M.to_vertex_handle(h).idx();
-      if (is_corner[i] || is_corner[j]) continue;
-      const cd r = std::polar(1.0, 4.0 * transport(C, M.from_vertex_handle(h).idx(), M.to_vertex_handle(h).idx()));  // i -> j
-      const int ui = unknown[i], uj = unknown[j];
-      // E += w |u_j − r u_i|²: row i: w u_i − w conj(r) u_j; row j: w u_j − w r u_i.
-      if (ui >= 0) diag[ui] += w;
-      if (uj >= 0) diag[uj] += w;
-      if (ui >= 0 && uj >= 0) {
-        trip.emplace_back(ui, uj, -w * std::conj(r));
-        trip.emplace_back(uj, ui, -w * r);
-      } else if (ui >= 0 && K.is_fixed[j]) {
-        rhs[ui] += w * std::conj(r) * K.fixed[j];
-      } else if (uj >= 0 && K.is_fixed[i]) {
-        rhs[uj] += w * r * K.fixed[i];
-      }
-    }
-    for (int k = 0; k < nu; ++k) trip.emplace_back(k, k, cd(diag[k], 0));
-    Eigen::SparseMatrix<cd> A = from_triplets(nu, trip);
-    std::vector<Eigen::Triplet<cd>>().swap(trip);
+    FieldSystem S = assemble_system(M, C, D, K, is_corner, unknown, nu);
+    const Eigen::SparseMatrix<cd>& A = S.A;
+    const Eigen::VectorXcd& rhs = S.rhs;
     bool direct = options.solver == CrossFieldSolver::kDirect ||
                   (options.solver == CrossFieldSolver::kAuto &&
                    (nu <= options.direct_solver_max_unknowns || !options.guides.empty()));
@@ -906,16 +945,19 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   CurvatureOptions copt = options.curvature;
   if (use_features) copt.ignore_edges = acc.edge;
   PrincipalFrames pf = estimate_curvature(M, copt);
+  std::vector<char>().swap(copt.ignore_edges);
   const double curvature_radius = pf.radius;
   const double t1 = now_seconds();
+  std::vector<Vec3d>().swap(pf.dir_max);  // not read by the field
   Connection C(M, pf.normal);
 
   DataTerm D = vertex_areas(M, pf);
   for (int v = 0; v < nv; ++v) D.phi0[v] = psi_of(C, v, pf.dir_min[v]);
   if (options.guides.empty()) anisotropy_data_term(nv, pf, options, D);
   else guide_data_term(M, C, pf, options, D);
+  std::vector<double>().swap(D.area);
 
-  const CurveConstraints K = curve_constraints(M, features, acc, C, pf, use_features);
+  CurveConstraints K = curve_constraints(M, features, acc, C, pf, use_features);
   std::vector<int> unknown(nv, -1);
   int nu = 0;
   for (int v = 0; v < nv; ++v)
@@ -926,6 +968,13 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
 
   double change = 0;
   std::vector<Frame> frames = normalised_frames(C, pf, u, D.phi0, &change);
+  // The solve's data is done with before the evaluator tables and the connection's intrinsic part.
+  const int constrained = K.constrained, guide_vertices = D.guide_vertices;
+  std::vector<cd>().swap(u);
+  std::vector<int>().swap(unknown);
+  D = DataTerm();
+  K = CurveConstraints();
+  acc = AcceptedFeatures();
   CrossField cf;
   cf.mesh_ = &M;
   finish_field(M, C, cf, frames, cf.face_vertices_, cf.face_codes_, cf.singularities_);
@@ -936,8 +985,8 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   if (stats) {
     stats->singularities = static_cast<int>(cf.singularities_.size());
     stats->index_sum = cf.index_sum();
-    stats->constrained_vertices = K.constrained;
-    stats->guide_vertices = D.guide_vertices;
+    stats->constrained_vertices = constrained;
+    stats->guide_vertices = guide_vertices;
     stats->seconds_curvature = t1 - t0;
     stats->curvature_radius = curvature_radius;
     stats->seconds_smoothing = t2 - t1;
