@@ -333,8 +333,8 @@ void SurfaceIndex::build() {
     tasks.push_back({left + 1, task.depth + 1});
     tasks.push_back({left, task.depth + 1});
   }
-  leaf_tris_.resize(prims_.size());
-  for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris[prims_[i]];
+  leaf_fv_.resize(prims_.size());
+  for (size_t i = 0; i < prims_.size(); ++i) leaf_fv_[i] = fverts_[prims_[i]];
   // Parents and the leaf of every face, for the bottom-up searches of within_from.
   parent_.assign(nodes_.size(), -1);
   face_leaf_.assign(nf, -1);
@@ -353,7 +353,7 @@ void SurfaceIndex::build() {
 
 // Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
 // bound_d2, which the visitor may shrink while it runs (closest point). visit(i) is called for
-// every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound, with the index
+// every leaf primitive i (index into leaf_fv_ / prims_) in a box within the bound, with the index
 // of its leaf node, and returns true to stop the descent. Returns true when stopped.
 template <class Visit>
 bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const {
@@ -392,9 +392,10 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
   // Lexicographic (distance, face index): the answer does not depend on the visiting order, so
   // the hint face and the per-thread leaf cache below (first upper bounds that prune the descent)
   // cannot change it.
-  auto consider = [&](int face, const std::array<Vec3d, 3>& t) {
+  const Vec3d* P = mesh_->points();
+  auto consider = [&](int face, const std::array<int, 3>& t) {
     Vec3d bary;
-    const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
+    const Vec3d q = closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], &bary);
     const double d2 = (p - q).sqrnorm();
     if (d2 > best_d2) return false;
     if (best_face >= 0 && d2 == best_d2 && face >= best_face) return false;
@@ -411,7 +412,7 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
     // Bottom-up from the hint's leaf: the leaf, then the sibling subtree of each ancestor (pruned
     // by the bound found so far). At the root every leaf within the bound has been offered once.
     auto visit = [&](int i, int) {
-      consider(prims_[i], leaf_tris_[i]);
+      consider(prims_[i], leaf_fv_[i]);
       return false;
     };
     descend(p, best_d2, visit, hint_leaf);
@@ -427,11 +428,11 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
   if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
     const Node& n = nodes_[leaf];
     if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= best_d2)
-      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_tris_[i]);
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_fv_[i]);
   }
   int best_leaf = -1;
   descend(p, best_d2, [&](int i, int node) {
-    if (consider(prims_[i], leaf_tris_[i])) best_leaf = node;
+    if (consider(prims_[i], leaf_fv_[i])) best_leaf = node;
     return false;
   }, 0);
   if (best_face >= 0) {
@@ -445,9 +446,10 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
 }
 
 bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
+  const Vec3d* P = mesh_->points();
   auto near = [&](int i) {
-    const auto& t = leaf_tris_[i];
-    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+    const auto& t = leaf_fv_[i];
+    return (p - closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], nullptr)).sqrnorm() <= max_d2;
   };
   // Coherence cache (per thread): the fidelity tests of local_updates query points a fraction of
   // an edge apart, so the leaf that answered the previous query often answers the next one. Any
@@ -474,9 +476,10 @@ bool SurfaceIndex::within_from(const Vec3d& p, double max_distance, FaceHandle h
   const int f = hint.is_valid() && hint.idx() < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint.idx()] : -1;
   if (f < 0) return any_within(p, max_distance * max_distance);
   const double max_d2 = max_distance * max_distance;
+  const Vec3d* P = mesh_->points();
   auto near = [&](int i, int) {
-    const auto& t = leaf_tris_[i];
-    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+    const auto& t = leaf_fv_[i];
+    return (p - closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], nullptr)).sqrnorm() <= max_d2;
   };
   // Bottom-up: the hint's leaf, then the sibling subtree of each ancestor in turn. At the root
   // every leaf has been offered, so the answer is that of within(); it only comes sooner when p
@@ -537,12 +540,12 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
 }
 
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {
-  const auto& t = triangle(loc.face);
+  const std::array<Vec3d, 3> t = triangle(loc.face);
   return t[0] * loc.bary[0] + t[1] * loc.bary[1] + t[2] * loc.bary[2];
 }
 
 Vec3d SurfaceIndex::face_normal(FaceHandle f) const {
-  const auto& t = triangle(f);
+  const std::array<Vec3d, 3> t = triangle(f);
   const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
   const double l = cr.norm();
   return l > 0.0 ? cr / l : Vec3d(0, 0, 0);

@@ -93,10 +93,13 @@ class SurfaceIndex {
   const Vec3d& vertex_normal(VertexHandle v) const { return vnormals_[v.idx()]; }
 
   const TriMesh& mesh() const { return *mesh_; }
-  /// Corner positions of face f in fv order (cached; zeros for a deleted face).
-  const std::array<Vec3d, 3>& triangle(FaceHandle f) const {
+  /// Corner positions of face f in fv order (M's points; zeros for a deleted face).
+  std::array<Vec3d, 3> triangle(FaceHandle f) const {
     const size_t i = static_cast<size_t>(f.idx());
-    return i < face_pos_.size() && face_pos_[i] >= 0 ? leaf_tris_[static_cast<size_t>(face_pos_[i])] : kNoTriangle;
+    if (!(i < face_pos_.size() && face_pos_[i] >= 0)) return kNoTriangle;
+    const std::array<int, 3>& v = fverts_[i];
+    const Vec3d* P = mesh_->points();
+    return {P[v[0]], P[v[1]], P[v[2]]};
   }
   /// Position of face f in the BVH's leaf order (-1 for a deleted or unknown face): faces close in
   /// this order are close in space and in memory, so queries issued in this order hit the cache.
@@ -124,11 +127,13 @@ class SurfaceIndex {
   static const std::array<Vec3d, 3> kNoTriangle;  // triangle() of a deleted face: zeros
   std::vector<std::array<int, 3>> fverts_;  // vertex indices of each face in fv order
   std::vector<int> prims_;
-  std::vector<std::array<Vec3d, 3>> leaf_tris_;  // the triangles in prims_ order (contiguous per leaf)
+  // Vertex indices of the triangles in prims_ order (contiguous per leaf): the leaves' corners are
+  // read from M's points (a copy of the corners in leaf order would take 72 bytes per triangle).
+  std::vector<std::array<int, 3>> leaf_fv_;
   std::vector<Node> nodes_;
   std::vector<int> parent_;     // parent of each node (-1 for the root)
   std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
-  std::vector<int> face_pos_;   // index of each face in prims_ / leaf_tris_ (-1 for deleted faces)
+  std::vector<int> face_pos_;   // index of each face in prims_ / leaf_fv_ (-1 for deleted faces)
   std::vector<Vec3d> vnormals_;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
