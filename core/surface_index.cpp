@@ -333,6 +333,7 @@ void SurfaceIndex::build() {
     tasks.push_back({left + 1, task.depth + 1});
     tasks.push_back({left, task.depth + 1});
   }
+  nodes_.shrink_to_fit();  // reserved for leaves of one triangle; ~60% of that is used
   leaf_fv_.resize(prims_.size());
   for (size_t i = 0; i < prims_.size(); ++i) leaf_fv_[i] = fverts_[prims_[i]];
   // Parents and the leaf of every face, for the bottom-up searches of within_from.

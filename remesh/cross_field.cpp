@@ -975,12 +975,16 @@ CrossField compute_cross_field(const TriMesh& M, const Features& features, const
   D = DataTerm();
   K = CurveConstraints();
   acc = AcceptedFeatures();
+  std::vector<Vec3d>().swap(pf.dir_min);
+  std::vector<Vec3d>().swap(pf.normal);  // C.n: read by the smoothing only
   CrossField cf;
   cf.mesh_ = &M;
   finish_field(M, C, cf, frames, cf.face_vertices_, cf.face_codes_, cf.singularities_);
   cf.frames_ = std::move(frames);
-  cf.k_min_ = std::move(pf.k_min);
-  cf.k_max_ = std::move(pf.k_max);
+  if (options.keep_principal_curvatures) {
+    cf.k_min_ = std::move(pf.k_min);
+    cf.k_max_ = std::move(pf.k_max);
+  }
   const double t2 = now_seconds();
   if (stats) {
     stats->singularities = static_cast<int>(cf.singularities_.size());

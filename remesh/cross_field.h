@@ -105,6 +105,9 @@ struct CrossFieldOptions {
   int aggregation_levels = 6;
   /// Threads of the iterative solve (0 = all cores); the result is the same for any count.
   int threads = 0;
+  /// Whether the field keeps the principal curvatures (CrossField::k_min, k_max; 16 bytes per
+  /// vertex of M). The remesher does not read them and turns this off.
+  bool keep_principal_curvatures = true;
 };
 
 struct CrossFieldStats {
@@ -146,7 +149,8 @@ class CrossField {
   /// (code k = rotation by k quarter turns about n: 0 x, 1 y, 2 −x, 3 −y).
   std::array<std::uint8_t, 3> face_permutation(FaceHandle f) const;
 
-  /// Principal curvatures per vertex when the field came from compute_cross_field (else empty).
+  /// Principal curvatures per vertex when the field came from compute_cross_field with
+  /// CrossFieldOptions::keep_principal_curvatures (else empty).
   const std::vector<double>& k_min() const { return k_min_; }
   const std::vector<double>& k_max() const { return k_max_; }
 

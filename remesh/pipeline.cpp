@@ -4,6 +4,7 @@
 #include "fit/fit_json.h"
 
 #include "core/errors.h"
+#include "core/load.h"
 #include "core/repair.h"
 #include "remesh/spatial_order.h"
 
@@ -391,7 +392,9 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     // (--pure-quad: the output's edges are half the cage's, and so is its scale.)
     field_options.min_smoothing_length = o.field_smoothing_rel_edge * target_length * (o.pure_quad ? 0.5 : 1.0);
   field_options.threads = field_options.curvature.threads = o.threads;
+  field_options.keep_principal_curvatures = false;
   CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
+  return_free_memory();  // the solve's temporaries, before the isotropic stage's copy of M
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
