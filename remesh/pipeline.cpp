@@ -4,7 +4,6 @@
 #include "fit/fit_json.h"
 
 #include "core/errors.h"
-#include "core/load.h"
 #include "core/repair.h"
 #include "remesh/spatial_order.h"
 
@@ -394,7 +393,6 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   field_options.threads = field_options.curvature.threads = o.threads;
   field_options.keep_principal_curvatures = false;
   CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
-  return_free_memory();  // the solve's temporaries, before the isotropic stage's copy of M
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
