@@ -385,6 +385,15 @@ TEST(CrossField, DeterministicAndEmptyInputs) {
   CrossField b = qc::compute_cross_field(s.mesh, features);
   for (auto v : s.mesh.vertices()) ASSERT_EQ(a.vertex_frame(v).x, b.vertex_frame(v).x);
   ASSERT_EQ(a.singularities().size(), b.singularities().size());
+  EXPECT_EQ(a.k_min().size(), s.mesh.n_vertices());
+  // Without the principal curvatures: the same field.
+  qc::CrossFieldOptions no_k;
+  no_k.keep_principal_curvatures = false;
+  CrossField c = qc::compute_cross_field(s.mesh, features, no_k);
+  EXPECT_TRUE(c.k_min().empty());
+  EXPECT_TRUE(c.k_max().empty());
+  for (auto v : s.mesh.vertices()) ASSERT_EQ(a.vertex_frame(v).x, c.vertex_frame(v).x);
+  ASSERT_EQ(a.singularities().size(), c.singularities().size());
   // Wrong frame count is a usage error; an empty mesh gives an empty field.
   EXPECT_THROW(CrossField::from_vertex_frames(s.mesh, std::vector<Frame>(3)), qc::UsageError);
   qc::TriMesh empty;

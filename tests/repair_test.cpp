@@ -370,6 +370,31 @@ TEST(Repair, LoadFromFile) {
   PolyMesh p = load_polymesh((dir / "m.off").string(), &r);
   EXPECT_EQ(p.n_vertices(), 4u);
   EXPECT_THROW(load_trimesh((dir / "none.off").string()), InputError);
+  // A reference surface: no normal properties.
+  EXPECT_FALSE(t.has_vertex_normals());
+  EXPECT_FALSE(t.has_face_normals());
+  EXPECT_TRUE(p.has_vertex_normals());
+}
+
+TEST(Repair, NormalsReleasedOnRequestWithTheSameMesh) {
+  RawMesh cube;
+  for (int i = 0; i < 8; ++i) cube.points.push_back(Vec3d(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  cube.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const TriMesh with = build_trimesh(cube);
+  RepairOptions o;
+  o.normals = MeshNormals::kNone;
+  const TriMesh without = build_trimesh(cube, nullptr, o);
+  ASSERT_TRUE(with.has_vertex_normals() && with.has_face_normals());
+  EXPECT_FALSE(without.has_vertex_normals());
+  EXPECT_FALSE(without.has_face_normals());
+  ASSERT_EQ(without.n_vertices(), 8u);
+  ASSERT_EQ(without.n_edges(), 18u);  // 12 cube edges + 6 diagonals
+  ASSERT_EQ(without.n_faces(), 12u);
+  for (auto h : with.halfedges()) {
+    EXPECT_EQ(without.to_vertex_handle(h), with.to_vertex_handle(h));
+    EXPECT_EQ(without.next_halfedge_handle(h), with.next_halfedge_handle(h));
+  }
+  EXPECT_NEAR(with.normal(FaceHandle(0)).norm(), 1.0, 1e-12);
 }
 
 /// Seeded random soups on a small integer grid: many coincident points, shared and non-manifold
