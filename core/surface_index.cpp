@@ -259,7 +259,7 @@ void SurfaceIndex::build() {
   const size_t nf = m.n_faces();
   // The triangles by face index, for the build only: the index keeps them in leaf order.
   std::vector<std::array<Vec3d, 3>> tris(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
-  fverts_.assign(nf, {-1, -1, -1});
+  std::vector<std::array<int, 3>> fverts(nf, {-1, -1, -1});
   prims_.clear();
   prims_.reserve(nf);
   for (FaceHandle f : m.faces()) {  // skips deleted faces
@@ -267,7 +267,7 @@ void SurfaceIndex::build() {
     for (VertexHandle v : m.fv_range(f)) {
       if (k < 3) {
         tris[f.idx()][k] = m.point(v);
-        fverts_[f.idx()][k] = v.idx();
+        fverts[f.idx()][k] = v.idx();
       }
       ++k;
     }
@@ -275,7 +275,7 @@ void SurfaceIndex::build() {
   }
 
   vnormals_.assign(m.n_vertices(), Vec3d(0, 0, 0));
-  accumulate_vertex_normals(prims_, tris, fverts_, options_.normal_weighting, vnormals_);
+  accumulate_vertex_normals(prims_, tris, fverts, options_.normal_weighting, vnormals_);
 
   // BVH: binned SAH over centroids.
   nodes_.clear();
@@ -335,7 +335,7 @@ void SurfaceIndex::build() {
   }
   nodes_.shrink_to_fit();  // reserved for leaves of one triangle; ~60% of that is used
   leaf_fv_.resize(prims_.size());
-  for (size_t i = 0; i < prims_.size(); ++i) leaf_fv_[i] = fverts_[prims_[i]];
+  for (size_t i = 0; i < prims_.size(); ++i) leaf_fv_[i] = fverts[prims_[i]];
   // Parents and the leaf of every face, for the bottom-up searches of within_from.
   parent_.assign(nodes_.size(), -1);
   face_leaf_.assign(nf, -1);
@@ -553,10 +553,12 @@ Vec3d SurfaceIndex::face_normal(FaceHandle f) const {
 }
 
 Vec3d SurfaceIndex::normal_at(const SurfaceLocation& loc) const {
-  const auto& fv = fverts_[loc.face.idx()];
+  const int pos = face_pos_[loc.face.idx()];
   Vec3d n(0, 0, 0);
-  for (int k = 0; k < 3; ++k)
-    if (fv[k] >= 0) n += vnormals_[fv[k]] * loc.bary[k];
+  if (pos >= 0) {
+    const std::array<int, 3>& fv = leaf_fv_[pos];
+    for (int k = 0; k < 3; ++k) n += vnormals_[fv[k]] * loc.bary[k];
+  }
   const double l = n.norm();
   if (l > 1e-12) return n / l;
   return face_normal(loc.face);

@@ -97,7 +97,7 @@ class SurfaceIndex {
   std::array<Vec3d, 3> triangle(FaceHandle f) const {
     const size_t i = static_cast<size_t>(f.idx());
     if (!(i < face_pos_.size() && face_pos_[i] >= 0)) return kNoTriangle;
-    const std::array<int, 3>& v = fverts_[i];
+    const std::array<int, 3>& v = leaf_fv_[static_cast<size_t>(face_pos_[i])];
     const Vec3d* P = mesh_->points();
     return {P[v[0]], P[v[1]], P[v[2]]};
   }
@@ -125,10 +125,10 @@ class SurfaceIndex {
   const TriMesh* mesh_;
   SurfaceIndexOptions options_;
   static const std::array<Vec3d, 3> kNoTriangle;  // triangle() of a deleted face: zeros
-  std::vector<std::array<int, 3>> fverts_;  // vertex indices of each face in fv order
   std::vector<int> prims_;
-  // Vertex indices of the triangles in prims_ order (contiguous per leaf): the leaves' corners are
-  // read from M's points (a copy of the corners in leaf order would take 72 bytes per triangle).
+  // Vertex indices (fv order) of the triangles in prims_ order, contiguous per leaf; face f's are
+  // at face_pos_[f]. The corners are read from M's points (a copy of them in leaf order would take
+  // 72 bytes per triangle).
   std::vector<std::array<int, 3>> leaf_fv_;
   std::vector<Node> nodes_;
   std::vector<int> parent_;     // parent of each node (-1 for the root)
