@@ -259,7 +259,7 @@ void SurfaceIndex::build() {
   const size_t nf = m.n_faces();
   // The triangles by face index, for the build only: the index keeps them in leaf order.
   std::vector<std::array<Vec3d, 3>> tris(nf, {Vec3d(0, 0, 0), Vec3d(0, 0, 0), Vec3d(0, 0, 0)});
-  fverts_.assign(nf, {-1, -1, -1});
+  std::vector<std::array<int, 3>> fverts(nf, {-1, -1, -1});
   prims_.clear();
   prims_.reserve(nf);
   for (FaceHandle f : m.faces()) {  // skips deleted faces
@@ -267,7 +267,7 @@ void SurfaceIndex::build() {
     for (VertexHandle v : m.fv_range(f)) {
       if (k < 3) {
         tris[f.idx()][k] = m.point(v);
-        fverts_[f.idx()][k] = v.idx();
+        fverts[f.idx()][k] = v.idx();
       }
       ++k;
     }
@@ -275,7 +275,7 @@ void SurfaceIndex::build() {
   }
 
   vnormals_.assign(m.n_vertices(), Vec3d(0, 0, 0));
-  accumulate_vertex_normals(prims_, tris, fverts_, options_.normal_weighting, vnormals_);
+  accumulate_vertex_normals(prims_, tris, fverts, options_.normal_weighting, vnormals_);
 
   // BVH: binned SAH over centroids.
   nodes_.clear();
@@ -333,8 +333,9 @@ void SurfaceIndex::build() {
     tasks.push_back({left + 1, task.depth + 1});
     tasks.push_back({left, task.depth + 1});
   }
-  leaf_tris_.resize(prims_.size());
-  for (size_t i = 0; i < prims_.size(); ++i) leaf_tris_[i] = tris[prims_[i]];
+  nodes_.shrink_to_fit();  // reserved for leaves of one triangle; ~60% of that is used
+  leaf_fv_.resize(prims_.size());
+  for (size_t i = 0; i < prims_.size(); ++i) leaf_fv_[i] = fverts[prims_[i]];
   // Parents and the leaf of every face, for the bottom-up searches of within_from.
   parent_.assign(nodes_.size(), -1);
   face_leaf_.assign(nf, -1);
@@ -353,7 +354,7 @@ void SurfaceIndex::build() {
 
 // Depth-first BVH descent shared by the queries: nearer child first, boxes pruned against
 // bound_d2, which the visitor may shrink while it runs (closest point). visit(i) is called for
-// every leaf primitive i (index into leaf_tris_ / prims_) in a box within the bound, with the index
+// every leaf primitive i (index into leaf_fv_ / prims_) in a box within the bound, with the index
 // of its leaf node, and returns true to stop the descent. Returns true when stopped.
 template <class Visit>
 bool SurfaceIndex::descend(const Vec3d& p, const double& bound_d2, Visit&& visit, int start) const {
@@ -392,9 +393,10 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
   // Lexicographic (distance, face index): the answer does not depend on the visiting order, so
   // the hint face and the per-thread leaf cache below (first upper bounds that prune the descent)
   // cannot change it.
-  auto consider = [&](int face, const std::array<Vec3d, 3>& t) {
+  const Vec3d* P = mesh_->points();
+  auto consider = [&](int face, const std::array<int, 3>& t) {
     Vec3d bary;
-    const Vec3d q = closest_point_on_triangle(p, t[0], t[1], t[2], &bary);
+    const Vec3d q = closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], &bary);
     const double d2 = (p - q).sqrnorm();
     if (d2 > best_d2) return false;
     if (best_face >= 0 && d2 == best_d2 && face >= best_face) return false;
@@ -411,7 +413,7 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
     // Bottom-up from the hint's leaf: the leaf, then the sibling subtree of each ancestor (pruned
     // by the bound found so far). At the root every leaf within the bound has been offered once.
     auto visit = [&](int i, int) {
-      consider(prims_[i], leaf_tris_[i]);
+      consider(prims_[i], leaf_fv_[i]);
       return false;
     };
     descend(p, best_d2, visit, hint_leaf);
@@ -427,11 +429,11 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
   if (owner == this && leaf >= 0 && leaf < static_cast<int>(nodes_.size())) {
     const Node& n = nodes_[leaf];
     if (n.count > 0 && box_dist2(p, n.lo, n.hi) <= best_d2)
-      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_tris_[i]);
+      for (int i = n.left_or_first; i < n.left_or_first + n.count; ++i) consider(prims_[i], leaf_fv_[i]);
   }
   int best_leaf = -1;
   descend(p, best_d2, [&](int i, int node) {
-    if (consider(prims_[i], leaf_tris_[i])) best_leaf = node;
+    if (consider(prims_[i], leaf_fv_[i])) best_leaf = node;
     return false;
   }, 0);
   if (best_face >= 0) {
@@ -445,9 +447,10 @@ ClosestPoint SurfaceIndex::query(const Vec3d& p, double max_d2, int hint_face) c
 }
 
 bool SurfaceIndex::any_within(const Vec3d& p, double max_d2) const {
+  const Vec3d* P = mesh_->points();
   auto near = [&](int i) {
-    const auto& t = leaf_tris_[i];
-    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+    const auto& t = leaf_fv_[i];
+    return (p - closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], nullptr)).sqrnorm() <= max_d2;
   };
   // Coherence cache (per thread): the fidelity tests of local_updates query points a fraction of
   // an edge apart, so the leaf that answered the previous query often answers the next one. Any
@@ -474,9 +477,10 @@ bool SurfaceIndex::within_from(const Vec3d& p, double max_distance, FaceHandle h
   const int f = hint.is_valid() && hint.idx() < static_cast<int>(face_leaf_.size()) ? face_leaf_[hint.idx()] : -1;
   if (f < 0) return any_within(p, max_distance * max_distance);
   const double max_d2 = max_distance * max_distance;
+  const Vec3d* P = mesh_->points();
   auto near = [&](int i, int) {
-    const auto& t = leaf_tris_[i];
-    return (p - closest_point_on_triangle(p, t[0], t[1], t[2], nullptr)).sqrnorm() <= max_d2;
+    const auto& t = leaf_fv_[i];
+    return (p - closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], nullptr)).sqrnorm() <= max_d2;
   };
   // Bottom-up: the hint's leaf, then the sibling subtree of each ancestor in turn. At the root
   // every leaf has been offered, so the answer is that of within(); it only comes sooner when p
@@ -537,22 +541,24 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
 }
 
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {
-  const auto& t = triangle(loc.face);
+  const std::array<Vec3d, 3> t = triangle(loc.face);
   return t[0] * loc.bary[0] + t[1] * loc.bary[1] + t[2] * loc.bary[2];
 }
 
 Vec3d SurfaceIndex::face_normal(FaceHandle f) const {
-  const auto& t = triangle(f);
+  const std::array<Vec3d, 3> t = triangle(f);
   const Vec3d cr = OpenMesh::cross(t[1] - t[0], t[2] - t[0]);
   const double l = cr.norm();
   return l > 0.0 ? cr / l : Vec3d(0, 0, 0);
 }
 
 Vec3d SurfaceIndex::normal_at(const SurfaceLocation& loc) const {
-  const auto& fv = fverts_[loc.face.idx()];
+  const int pos = face_pos_[loc.face.idx()];
   Vec3d n(0, 0, 0);
-  for (int k = 0; k < 3; ++k)
-    if (fv[k] >= 0) n += vnormals_[fv[k]] * loc.bary[k];
+  if (pos >= 0) {
+    const std::array<int, 3>& fv = leaf_fv_[pos];
+    for (int k = 0; k < 3; ++k) n += vnormals_[fv[k]] * loc.bary[k];
+  }
   const double l = n.norm();
   if (l > 1e-12) return n / l;
   return face_normal(loc.face);

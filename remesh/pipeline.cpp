@@ -394,6 +394,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     field_options.min_smoothing_length =
         o.pure_quad ? o.pure_quad_field_smoothing_rel_edge * 0.5 * target_length : o.field_smoothing_rel_edge * target_length;
   field_options.threads = field_options.curvature.threads = o.threads;
+  field_options.keep_principal_curvatures = false;
   CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
 
