@@ -7,6 +7,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 
 #include <cstdint>
 
@@ -45,5 +46,20 @@ inline constexpr const char* kCornerSharpness = "qc:corner";          // VPropHa
 inline constexpr const char* kTVertex = "qc:t_vertex";                // VPropHandleT<bool>
 inline constexpr const char* kInputIndex = "qc:input_index";          // VPropHandleT<int>: index in the file
 }  // namespace prop
+
+/// OpenMesh's error stream off for a scope: where a refused add_face is an answer the caller
+/// handles (a face that would make the mesh non-manifold), not an error to print.
+class QuietOpenMeshErrors {
+ public:
+  QuietOpenMeshErrors() : was_on_(::omerr().is_enabled()) { ::omerr().disable(); }
+  ~QuietOpenMeshErrors() {
+    if (was_on_) ::omerr().enable();
+  }
+  QuietOpenMeshErrors(const QuietOpenMeshErrors&) = delete;
+  QuietOpenMeshErrors& operator=(const QuietOpenMeshErrors&) = delete;
+
+ private:
+  bool was_on_;
+};
 
 }  // namespace qc

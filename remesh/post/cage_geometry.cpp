@@ -258,10 +258,13 @@ bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region, const std
   }
   for (auto f : region) m.delete_face(f, false);
   std::vector<FaceHandle> added;
-  for (const auto& f : new_faces) {
-    const FaceHandle nf = m.add_face(f);
-    if (!nf.is_valid()) break;
-    added.push_back(nf);
+  {
+    const QuietOpenMeshErrors quiet;  // a refused face is this function's answer
+    for (const auto& f : new_faces) {
+      const FaceHandle nf = m.add_face(f);
+      if (!nf.is_valid()) break;
+      added.push_back(nf);
+    }
   }
   const bool ok = added.size() == new_faces.size();
   if (!ok) {

@@ -30,6 +30,7 @@ struct Fans {
   std::unique_ptr<SurfaceIndex> index;
 
   explicit Fans(const PolyMesh& cage) {
+    const QuietOpenMeshErrors quiet;  // fan triangles that would be non-manifold are left out
     for (auto v : cage.vertices()) mesh.add_vertex(cage.point(v));
     for (auto f : cage.faces()) {
       std::vector<VertexHandle> loop;
