@@ -36,6 +36,22 @@ inline std::vector<Vec3d> face_polygon(const PolyMesh& cage, FaceHandle f) {
   return p;
 }
 
+/// The positions of a loop of the cage's vertices, in its order.
+inline std::vector<Vec3d> loop_polygon(const PolyMesh& cage, const std::vector<VertexHandle>& loop) {
+  std::vector<Vec3d> p;
+  p.reserve(loop.size());
+  for (VertexHandle v : loop) p.push_back(cage.point(v));
+  return p;
+}
+
+/// Every vertex's position, indexed by vertex index (deleted vertices included).
+inline std::vector<Vec3d> vertex_positions(const PolyMesh& cage) {
+  std::vector<Vec3d> p;
+  p.reserve(cage.n_vertices());
+  for (auto v : cage.all_vertices()) p.push_back(cage.point(v));
+  return p;
+}
+
 /// Newell normal of a closed polygon (its vector area times 2; zero when degenerate).
 inline Vec3d newell_normal(const std::vector<Vec3d>& p) {
   Vec3d n(0, 0, 0);

@@ -212,8 +212,7 @@ PostprocessOptions structure_options(const RemeshOptions& o, int cage_target) {
 /// With pure_quad: the fidelity refinement may add faces until the split count, at this cage's own
 /// split ratio (T-faces split into five quads, triangles three), is kPureQuadCountSlack above
 /// target_faces.
-void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& cage, const RemeshOptions& o) {
-  const int target_faces = o.target_faces;
+void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& cage, int target_faces) {
   const double faces = std::max<double>(1, cage.n_faces());
   const double split = std::max(1L, pure_quad_face_count(cage)) / faces;
   const double room = (target_faces * (1.0 + kPureQuadCountSlack) / split - faces) / faces;
@@ -265,8 +264,8 @@ RerunPlan plan_rerun(const RemeshResult& R, const RemeshOptions& o, int faces, i
 
 /// pure_quad: the first run's result replaces the re-run's when the re-run's split count is
 /// farther from target_faces (timings and the run count stay the re-run's).
-void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, const RemeshOptions& o) {
-  if (count_miss(pure_quad_face_count(R.cage), o.target_faces) <= first_off) return;
+void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int target_faces) {
+  if (count_miss(pure_quad_face_count(R.cage), target_faces) <= first_off) return;
   std::vector<StageTiming> timings = std::move(R.timings);
   const int runs = R.runs;
   R = std::move(first);
@@ -449,7 +448,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
       }
       collect_tags(R);
       add_time(R, "postprocess", clock.lap());
-      faces = R.chords_cut ? static_cast<int>(R.cage.n_faces()) : S.faces_after;
+      faces = static_cast<int>(R.cage.n_faces());  // after the chords, with --pure-quad
       // The count before adjust_face_count: what this resolution gives by itself (the T-vertex
       // extension of §3.4.2 adds up to ~30% to the extracted count).
       natural_faces = S.adjust.faces_before > 0 ? S.adjust.faces_before : faces;
@@ -465,14 +464,14 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
     iso.target_vertices = plan.isotropic_vertices;
   }
 
-  if (first) keep_closer_run(R, std::move(*first), first_off, o);
+  if (first) keep_closer_run(R, std::move(*first), first_off, o.target_faces);
 
   // §3.4.2 final relaxation, our orthogonalization and fidelity refinement, on the final cage
   // only. Defect pairing, sliver removal and fold repair run here a second time: the smoothing
   // moves vertices, and their statistics are kept apart from the structural runs'.
   if (o.postprocess && (o.post.relax || o.post.orthogonalize)) {
     PostprocessOptions smoothing = smoothing_options(o, field);
-    if (o.pure_quad && o.target_faces > 0) limit_refinement_to_slack(smoothing, R.cage, o);
+    if (o.pure_quad && o.target_faces > 0) limit_refinement_to_slack(smoothing, R.cage, o.target_faces);
     R.smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
     R.smoothed = true;
     collect_tags(R);

@@ -3,6 +3,7 @@
 #include "remesh/post/far_points.h"
 #include "support/planar_fixtures.h"
 
+#include "core/geometry.h"
 #include "core/surface_index.h"
 
 #include <gtest/gtest.h>
@@ -45,17 +46,11 @@ PolyMesh grid_cage() {
   return b.mesh;
 }
 
-std::vector<Vec3d> positions(const PolyMesh& m) {
-  std::vector<Vec3d> p;
-  for (auto v : m.vertices()) p.push_back(m.point(v));
-  return p;
-}
-
 TEST(FarPoints, TheCageReachesTowardTheConeTip) {
   const TriMesh M = plane_with_cone(0.5);
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid_cage();
-  const std::vector<Vec3d> before = positions(cage);
+  const std::vector<Vec3d> before = qc::vertex_positions(cage);
   const qc::FarPointStats st = qc::reach_far_points(cage, index);
   // The tip lies 0.5 above the cell's face: the farthest point of M.
   EXPECT_NEAR(st.largest_before, 0.5, 1e-9);
@@ -82,11 +77,11 @@ TEST(FarPoints, NothingMovesWhereMIsWithinTheLimit) {
   const TriMesh M = plane_with_cone(0.0);
   const qc::SurfaceIndex index(M);
   PolyMesh cage = grid_cage();
-  const std::vector<Vec3d> before = positions(cage);
+  const std::vector<Vec3d> before = qc::vertex_positions(cage);
   const qc::FarPointStats st = qc::reach_far_points(cage, index);
   EXPECT_EQ(st.candidates, 0);
   EXPECT_EQ(st.moved, 0);
-  EXPECT_EQ(positions(cage), before);
+  EXPECT_EQ(qc::vertex_positions(cage), before);
 }
 
 TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
@@ -94,13 +89,13 @@ TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
   const qc::SurfaceIndex index(M);
   {
     PolyMesh cage = grid_cage();
-    const std::vector<Vec3d> before = positions(cage);
+    const std::vector<Vec3d> before = qc::vertex_positions(cage);
     qc::FarPointOptions o;
     o.max_moved_fraction = 0;
     const qc::FarPointStats st = qc::reach_far_points(cage, index, o);
     EXPECT_GT(st.candidates, 0);
     EXPECT_EQ(st.moved, 0);
-    EXPECT_EQ(positions(cage), before);
+    EXPECT_EQ(qc::vertex_positions(cage), before);
   }
   {
     // The corners of the cell under the cone lie on a feature curve: they stay, and the stage stops
@@ -112,9 +107,9 @@ TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
       const Vec3d p = cage.point(v);
       cage.property(kind, v) = p[0] >= 1 && p[0] <= 2 && p[1] >= 1 && p[1] <= 2 ? 1 : 0;
     }
-    const std::vector<Vec3d> before = positions(cage);
+    const std::vector<Vec3d> before = qc::vertex_positions(cage);
     EXPECT_EQ(qc::reach_far_points(cage, index).moved, 0);
-    EXPECT_EQ(positions(cage), before);
+    EXPECT_EQ(qc::vertex_positions(cage), before);
   }
   {
     // Noise of 0.2 (model units) at five sigmas: the 0.5 tip is within the noise.
@@ -136,7 +131,7 @@ TEST(FarPoints, SameResultForAnyThreadCount) {
   qc::reach_far_points(one, index, o);
   o.threads = 2;
   qc::reach_far_points(two, index, o);
-  EXPECT_EQ(positions(one), positions(two));
+  EXPECT_EQ(qc::vertex_positions(one), qc::vertex_positions(two));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "support/planar_fixtures.h"
 
 #include "core/errors.h"
+#include "core/geometry.h"
 
 #include <gtest/gtest.h>
 
@@ -155,8 +156,7 @@ TEST(FoldRepair, UndoFlippingMovesPutsBackOnlyTheVerticesOfNewlyFlippedFaces) {
   const SurfaceIndex M(plane);
   qc::VertexHandle c;
   CageBuilder b = grid2(&c);
-  std::vector<Vec3d> before;
-  for (auto v : b.mesh.vertices()) before.push_back(b.mesh.point(v));
+  std::vector<Vec3d> before = qc::vertex_positions(b.mesh);
   const qc::VertexHandle corner = b.v(2, 2);
   b.mesh.set_point(c, Vec3d(1.1, 0.9, 0));
   b.mesh.set_point(corner, Vec3d(0.5, 0.5, 0));

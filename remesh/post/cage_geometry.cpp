@@ -3,6 +3,7 @@
 
 #include "core/geometry.h"
 #include "core/constants.h"
+#include "remesh/face_loop.h"
 
 #include <algorithm>
 #include <cmath>
@@ -208,20 +209,26 @@ void set_new_edge_props(PolyMesh& m, EdgeHandle e) {
   if (m.get_property_handle(cs, prop::kCreaseSharpness)) m.property(cs, e) = 0.0;
 }
 
-std::vector<VertexHandle> merged_face_loop(const PolyMesh& m, HalfedgeHandle h) {
-  std::vector<VertexHandle> cyc;
-  const HalfedgeHandle o = m.opposite_halfedge_handle(h);
-  for (HalfedgeHandle k = m.next_halfedge_handle(h); k != h; k = m.next_halfedge_handle(k))
-    cyc.push_back(m.to_vertex_handle(k));  // ends with from(h)
-  for (HalfedgeHandle k = m.next_halfedge_handle(o); k != o; k = m.next_halfedge_handle(k))
-    if (k != m.prev_halfedge_handle(o)) cyc.push_back(m.to_vertex_handle(k));  // up to before to(h)
-  cyc.insert(cyc.begin(), m.to_vertex_handle(h));
-  // cyc: to(h), f's corners ..., from(h), g's corners ...; every vertex once, or not simple.
+bool has_repeated_vertex(const std::vector<VertexHandle>& loop) {
   std::vector<int> ids;
-  for (auto v : cyc) ids.push_back(v.idx());
+  ids.reserve(loop.size());
+  for (VertexHandle v : loop) ids.push_back(v.idx());
   std::sort(ids.begin(), ids.end());
-  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
-  return cyc;
+  return std::adjacent_find(ids.begin(), ids.end()) != ids.end();
+}
+
+std::vector<VertexHandle> merged_pair_corners(const PolyMesh& m, HalfedgeHandle h) {
+  const EdgeHandle e = m.edge_handle(h);
+  const int max_len = static_cast<int>(m.valence(m.face_handle(h)) + m.valence(m.face_handle(m.opposite_halfedge_handle(h))));
+  std::vector<HalfedgeHandle> loop;
+  if (!merged_face_loop(m, m.next_halfedge_handle(h), [&](HalfedgeHandle n) { return m.edge_handle(n) == e; }, max_len,
+                        loop))
+    return {};
+  std::vector<VertexHandle> corners;
+  corners.reserve(loop.size());
+  for (HalfedgeHandle k : loop) corners.push_back(m.from_vertex_handle(k));  // to(h) first
+  if (has_repeated_vertex(corners)) return {};
+  return corners;
 }
 
 HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v) {

@@ -144,10 +144,14 @@ void set_new_edge_props(PolyMesh& m, EdgeHandle e);
 /// Halfedge of face f starting at vertex v (invalid if v is not on f).
 HalfedgeHandle outgoing_in_face(const PolyMesh& m, FaceHandle f, VertexHandle v);
 
-/// The polygon left when the edge of halfedge h (inside face f) is removed: f's corners from
-/// to(h) round to from(h), then the opposite face's corners after from(h) up to to(h). Empty when
-/// the two faces share more than the edge's two vertices (the merged face would not be simple).
-std::vector<VertexHandle> merged_face_loop(const PolyMesh& m, HalfedgeHandle h);
+/// True when a vertex appears twice in the loop (the polygon would not be simple).
+bool has_repeated_vertex(const std::vector<VertexHandle>& loop);
+
+/// The corners of the polygon left when the interior edge of halfedge h (inside face f) is
+/// removed (face_loop.h's walk across that one edge): f's corners from to(h) round to from(h),
+/// then the opposite face's corners after from(h) up to to(h). Empty when the two faces share more
+/// than the edge's two vertices (the merged face would not be simple).
+std::vector<VertexHandle> merged_pair_corners(const PolyMesh& m, HalfedgeHandle h);
 
 /// Replaces the faces `region` by `new_faces` (vertex loops over existing vertices); edges that
 /// keep their vertex pair keep prop::kFeatureEdge / prop::kCreaseSharpness, new edges get none.

@@ -84,12 +84,6 @@ Cut best_cut(const std::vector<Vec3d>& p, double max_dev) {
   return cut;
 }
 
-std::vector<Vec3d> loop_points(const PolyMesh& m, const std::vector<VertexHandle>& loop) {
-  std::vector<Vec3d> p;
-  for (VertexHandle v : loop) p.push_back(m.point(v));
-  return p;
-}
-
 /// One planned cut: the faces it replaces (one, or an odd pair), their loop and its quads.
 struct Planned {
   std::vector<FaceHandle> faces;
@@ -102,7 +96,7 @@ struct Planned {
 bool keeps_fidelity(const PolyMesh& cage, const SurfaceIndex& M, const Planned& p) {
   double old = 0;
   for (FaceHandle f : p.faces) old = std::max(old, fan_distance(face_polygon(cage, f), M, 0.0, FaceHandle()));
-  const std::vector<Vec3d> pts = loop_points(cage, p.loop);
+  const std::vector<Vec3d> pts = loop_polygon(cage, p.loop);
   double size = 0;  // round-off allowance: 1e-9 of the loop's extent
   for (const Vec3d& x : pts) size = std::max(size, (x - pts[0]).norm());
   const double limit = old + 1e-9 * size;
@@ -124,9 +118,9 @@ std::vector<Planned> plan_cuts(const PolyMesh& cage, const SurfaceIndex* M, cons
     const HalfedgeHandle h = cage.halfedge_handle(e, 0);
     const FaceHandle f0 = cage.face_handle(h), f1 = cage.face_handle(cage.opposite_halfedge_handle(h));
     if (cage.valence(f0) % 2 == 0 || cage.valence(f1) % 2 == 0 || !cage.is_simple_link(e)) continue;
-    std::vector<VertexHandle> loop = merged_face_loop(cage, h);
+    std::vector<VertexHandle> loop = merged_pair_corners(cage, h);
     if (loop.size() < 4) continue;
-    Cut cut = best_cut(loop_points(cage, loop), max_dev);
+    Cut cut = best_cut(loop_polygon(cage, loop), max_dev);
     if (cut.quads.empty()) continue;
     const double mean = cut.cost / static_cast<double>(4 * cut.quads.size());
     pairs.push_back({mean, Planned{{f0, f1}, std::move(loop), std::move(cut)}});
@@ -145,7 +139,7 @@ std::vector<Planned> plan_cuts(const PolyMesh& cage, const SurfaceIndex* M, cons
     if (used[f.idx()] || cage.valence(f) <= 4 || cage.valence(f) % 2 != 0) continue;
     std::vector<VertexHandle> loop;
     for (auto v : cage.fv_range(f)) loop.push_back(v);
-    Cut cut = best_cut(loop_points(cage, loop), max_dev);
+    Cut cut = best_cut(loop_polygon(cage, loop), max_dev);
     Planned p{{f}, std::move(loop), std::move(cut)};
     if (!p.cut.quads.empty() && (!M || keeps_fidelity(cage, *M, p))) plan.push_back(std::move(p));
   }

@@ -36,7 +36,6 @@ std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const CageGeometry& 
   return out;
 }
 
-
 /// f's polygon after the collapse of halfedge h (from(h) into to(h)): from(h) replaced by to(h),
 /// repeated corners dropped. Empty when a corner would appear twice apart (not simple).
 std::vector<Vec3d> collapsed_polygon(const PolyMesh& m, FaceHandle f, HalfedgeHandle h) {
@@ -47,19 +46,14 @@ std::vector<Vec3d> collapsed_polygon(const PolyMesh& m, FaceHandle f, HalfedgeHa
     if (vs.empty() || vs.back() != w) vs.push_back(w);
   }
   while (vs.size() > 1 && vs.front() == vs.back()) vs.pop_back();
-  std::vector<int> ids;
-  for (auto v : vs) ids.push_back(v.idx());
-  std::sort(ids.begin(), ids.end());
-  if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) return {};
-  std::vector<Vec3d> p;
-  for (auto v : vs) p.push_back(m.point(v));
-  return p;
+  if (has_repeated_vertex(vs)) return {};
+  return loop_polygon(m, vs);
 }
 
-/// 3. Collapse: an edge of f (no feature) whose from-vertex is free and untagged goes into its
-/// to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, the faces that
-/// lose a corner keep three and their other corners their minimum valence, and no face around
-/// the kept vertex is flipped or degenerate afterwards (tested on the polygons beforehand).
+/// 3. Collapse: an edge of f (no feature) whose from-vertex is free and neither end a T-vertex goes
+/// into its to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, a
+/// triangle beside the edge (which disappears) leaves its third corner its minimum valence, and no
+/// face around the kept vertex is flipped or degenerate afterwards (tested on the polygons first).
 template <class Movable>
 bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
                       const Movable& movable) {
@@ -105,7 +99,6 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
   return false;
 }
 
-
 }  // namespace
 
 FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& o) {
@@ -142,10 +135,9 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
             static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
           continue;
-        const std::vector<VertexHandle> cyc = merged_face_loop(cage, h);
+        const std::vector<VertexHandle> cyc = merged_pair_corners(cage, h);
         if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
-        std::vector<Vec3d> p;
-        for (auto v : cyc) p.push_back(cage.point(v));
+        const std::vector<Vec3d> p = loop_polygon(cage, cyc);
         const double agree = orientation_against(M, p, geo.surface_face(f));
         if (!(agree >= 0)) continue;  // flipped, or the test does not apply
         const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);

@@ -1,6 +1,7 @@
 // Post-processing: the structural and the smoothing phases in their order (postprocess.h).
 #include "remesh/post/postprocess.h"
 
+#include "core/geometry.h"
 #include "core/progress.h"
 #include "core/stopwatch.h"
 
@@ -112,15 +113,6 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
   st.seconds_total = seconds_since(t_all);
   return st;
 }
-
-namespace {
-std::vector<Vec3d> vertex_positions(const PolyMesh& cage) {
-  std::vector<Vec3d> p;
-  p.reserve(cage.n_vertices());
-  for (auto v : cage.all_vertices()) p.push_back(cage.point(v));
-  return p;
-}
-}  // namespace
 
 SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                      Progress* progress) {

@@ -1,5 +1,7 @@
 #include "remesh/post/pure_quad.h"
 
+#include "core/geometry.h"
+
 #include "core/stopwatch.h"
 #include "remesh/projection.h"
 
@@ -135,8 +137,7 @@ PureQuadStats split_to_quads(PolyMesh& cage, const ReferenceSurface* ref, const 
     }
   }
   if (closest_positions) {
-    closest_positions->clear();
-    for (auto v : out.vertices()) closest_positions->push_back(out.point(v));
+    *closest_positions = vertex_positions(out);
     for (const auto& [v, p] : alternatives) (*closest_positions)[v.idx()] = p;
   }
   cage = std::move(out);
