@@ -1,5 +1,6 @@
 // Chords before the all-quad split (`remesh --pure-quad`; docs/pure_quad.md "Chords before the
-// split"). The split (pure_quad.h) turns a face with n corners into n quads around a centre of
+// split"). The split (pure_quad.h, the Catmull-Clark topology step of §5 as the all-quad output of
+// §6's coarse-to-fine scheme) turns a face with n corners into n quads around a centre of
 // valence n: a triangle leaves a valence-3 centre, a T-face (five corners, one flat) a valence-5
 // centre and a flat corner at its T-vertex, a hexagon a valence-6 centre. An even face can
 // instead be cut into quads by chords between its corners, without a centre; two odd faces across
