@@ -45,6 +45,11 @@ constexpr double kNoiseSigmas = 3.0;
 /// On noisy inputs, feature curves whose mean turn between consecutive edges exceeds this
 /// (degrees) are noise (ReferenceOptions::max_curve_turn_deg): the cross field's own rule.
 constexpr double kNoisyCurveTurnDeg = 25.0;
+/// On noisy inputs, connected feature networks shorter than this many target edges in all are
+/// noise (ReferenceOptions::min_network_length): a smooth scan's noise leaves isolated creases a
+/// few edges long at the output's scale, a real crease runs on or joins a network. 4: the largest
+/// of 4 / 6 / 8 that keeps the coarse inputs read as noisy (tweety's facets) as they were.
+constexpr double kNoisyMinNetworkRelEdge = 4.0;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -531,6 +536,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   ro.features.scale_length = L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   ro.curve_turn_spacing_length = L;
+  ro.min_network_length = kNoisyMinNetworkRelEdge * L;
   return std::make_unique<ReferenceSurface>(input, ro);
 }
 

@@ -274,10 +274,47 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg,
     if (length >= min_length && !zigzag) continue;
     for (auto e : chain) features_.edge[e.idx()] = 0;
   }
+  recount_feature_vertices();
+}
+
+void ReferenceSurface::drop_small_networks(double min_length) {
+  const TriMesh& m = *mesh_;
+  // Union-find over the vertices of feature edges; a root's total length and boundary flag.
+  std::vector<int> parent(m.n_vertices());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  auto is_live_feature = [&](EdgeHandle e) { return !m.status(e).deleted() && features_.is_feature(e); };
+  for (auto e : m.edges()) {
+    if (!is_live_feature(e)) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    const int a = find(m.from_vertex_handle(h).idx()), b = find(m.to_vertex_handle(h).idx());
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  std::vector<double> length(m.n_vertices(), 0.0);
+  std::vector<char> boundary(m.n_vertices(), 0);
+  for (auto e : m.edges()) {
+    if (!is_live_feature(e)) continue;
+    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
+    length[r] += m.calc_edge_length(e);
+    boundary[r] = boundary[r] || m.is_boundary(e);
+  }
+  for (auto e : m.edges()) {
+    if (!is_live_feature(e)) continue;
+    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
+    if (!boundary[r] && length[r] < min_length) features_.edge[e.idx()] = 0;
+  }
+  recount_feature_vertices();
+}
+
+void ReferenceSurface::recount_feature_vertices() {
+  const TriMesh& m = *mesh_;
+  std::vector<int> count(m.n_vertices(), 0);
   // Recount and reclassify the vertices (features.h rule: 2 feature edges = curve, else corner).
   features_.num_feature_edges = 0;
   features_.num_corners = 0;
-  std::fill(count.begin(), count.end(), 0);
   for (auto e : m.edges())
     if (!m.status(e).deleted() && features_.is_feature(e)) {
       ++features_.num_feature_edges;
@@ -296,6 +333,7 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
     drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
+  if (options.min_network_length > 0) drop_small_networks(options.min_network_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
   // corner_scale_length > 0 the turn must also show at that scale (the directions to the curve
   // points corner_scale_length away on both sides): zigzags of a noisy curve turn sharply at every vertex but

@@ -98,6 +98,12 @@ struct ReferenceOptions {
   /// isotropic_remesh.h: 25° at one target edge).
   double max_curve_turn_deg = 0.0;
   double curve_turn_spacing_length = 0.0;
+  /// When > 0 (length units), connected sets of feature edges (joined at any vertex, junctions
+  /// included) without a boundary edge whose total length is below this are ignored: noise at
+  /// the output's scale leaves isolated short creases on smooth scans, while a real crease runs
+  /// on or joins a network. Applied after the curve rules above. The remesher sets it on noisy
+  /// inputs only (build_reference, isotropic_remesh.h).
+  double min_network_length = 0.0;
 };
 
 /// What projection needs to know about the input M. M must outlive this object and stay unchanged.
@@ -138,6 +144,8 @@ class ReferenceSurface {
  private:
   void init(const ReferenceOptions& options);
   void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
+  void drop_small_networks(double min_length);
+  void recount_feature_vertices();
   const TriMesh* mesh_;
   Features features_;
   std::unique_ptr<SurfaceIndex> index_;

@@ -233,6 +233,37 @@ TEST(ReferenceSurface, CurveTurnDropsZigzagChainsAndKeepsStraightOnes) {
   EXPECT_EQ(at_scale.features().num_feature_edges, 12);
 }
 
+TEST(ReferenceSurface, SmallFeatureNetworksAreDroppedAndJunctionsJoinANetwork) {
+  FlatFeaturePaths a = flat_feature_paths();
+  ReferenceOptions o;
+  o.features.boundaries_are_features = false;
+  // Staircase 6 sqrt(2) + 6 = 14.49 long, the L 9: below 10 only the L goes, below 15 both.
+  o.min_network_length = 10.0;
+  EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 12);
+  o.min_network_length = 15.0;
+  EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 0);
+  o.min_network_length = 8.5;
+  EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 21);
+  // A spur (4,9)-(4,10) makes (4,9) a junction: the L's chains are then 2, 7 and the spur's 1
+  // edge long. The chain rule at 3.5 drops the two short ones; as one network of 10 they stay.
+  const int n = 14;
+  const HalfedgeHandle spur = a.mesh.find_halfedge(VertexHandle(9 * (n + 1) + 4), VertexHandle(10 * (n + 1) + 4));
+  ASSERT_TRUE(spur.is_valid());
+  a.features.edge[a.mesh.edge_handle(spur).idx()] = 1;
+  a.features.vertex[9 * (n + 1) + 4] = kFeatureCorner;
+  a.features.vertex[10 * (n + 1) + 4] = kFeatureCorner;
+  ReferenceOptions chains;
+  chains.features.boundaries_are_features = false;
+  chains.min_curve_length = 3.5;
+  EXPECT_EQ(ReferenceSurface(a.mesh, a.features, chains).features().num_feature_edges, 12 + 7);
+  o.min_network_length = 9.5;
+  const ReferenceSurface net(a.mesh, a.features, o);
+  EXPECT_EQ(net.features().num_feature_edges, 12 + 10);
+  EXPECT_EQ(net.features().vertex[9 * (n + 1) + 4], kFeatureCorner);
+  o.min_network_length = 10.5;
+  EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 12);
+}
+
 TEST(Projection, FreeCurveAndCornerVertices) {
   TriMesh in = box(6);
   ReferenceSurface ref(in);

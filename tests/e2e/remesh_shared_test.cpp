@@ -114,11 +114,9 @@ namespace {
 
 // The elephant with Gaussian normal noise of σ = 0.2% of the diagonal (about a third of an input
 // edge; seeded, SplitMix64 + Box-Muller so the input is the same everywhere) at 8000 faces: the
-// dihedral test at one target edge still passes zigzag chains of noise, which the reference drops
-// on noisy inputs (their mean turn at one target edge exceeds 25°): 330 feature edges, 240
-// creases, 97.5% geometric quads, 5.6°, 11.3% irregular, 0.95% Hausdorff, 0.09% flipped against
-// the clean surface. Without that rule: 1,577 feature edges, 1,214 creases, 94.7%, 7.8°, 18.0%,
-// 1.04%, 0.15% flipped.
+// dihedral test at one target edge still passes edges of noise, which the reference drops on noisy
+// inputs: chains that zigzag at one target edge (mean turn above 25°) and connected networks
+// shorter than 4 target edges in all. The smooth model keeps a few feature edges, not hundreds.
 TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
   QC_REQUIRE_SHARED(path, "meshes/elephant.off");
   const TriMesh clean = load_trimesh(path.string());
@@ -154,11 +152,13 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
               "Hausdorff to the clean surface %.2f%%\n",
               r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
   EXPECT_TRUE(r.noisy_input);
-  EXPECT_LE(r.features, 500);
-  EXPECT_LE(r.tags.creases.size(), 400u);
-  EXPECT_GE(q.quad_pct_with_t, 96.8);
-  EXPECT_LE(q.angle_dev_deg, 6.3);
-  EXPECT_LE(q.irregular_pct, 13.0);
+  // Measured: 6 feature edges, 6 creases, 99.1%, 3.86°, 3.5%, 0.77%; with the curve rules
+  // alone 391 / 311 / 98.0% / 4.62° / 5.6% / 0.75%.
+  EXPECT_LE(r.features, 40);
+  EXPECT_LE(r.tags.creases.size(), 40u);
+  EXPECT_GE(q.quad_pct_with_t, 98.6);
+  EXPECT_LE(q.angle_dev_deg, 4.3);
+  EXPECT_LE(q.irregular_pct, 4.5);
   EXPECT_LE(q.hausdorff_pct, 1.2);
   EXPECT_LE(q.flipped_pct, 0.12);
   EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
