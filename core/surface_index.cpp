@@ -588,9 +588,14 @@ double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& poly
   if (!(n.norm() > 0)) return kNaN;
   const ClosestPoint cp = M.closest_from(c / static_cast<double>(polygon.size()), hint);
   if (!cp.location.face.is_valid()) return kNaN;
-  const Vec3d rn = M.face_normal(cp.location.face);
+  Vec3d rn = M.face_normal(cp.location.face);
+  if (const std::vector<Vec3d>& on = M.orientation_normals(); !on.empty()) {
+    rn = Vec3d(0, 0, 0);
+    int k = 0;
+    for (auto v : M.mesh().fv_range(cp.location.face)) rn += cp.location.bary[k++] * on[v.idx()];
+  }
   if (!(rn.sqrnorm() > 0)) return kNaN;
-  return OpenMesh::dot(n, rn) / (n.norm() * rn.norm());
+  return OpenMesh::dot(n, rn) / (n.norm() * rn.norm()) - M.orientation_min_cosine();
 }
 
 int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint) {

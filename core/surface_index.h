@@ -91,6 +91,16 @@ class SurfaceIndex {
   Vec3d face_normal(FaceHandle f) const;
   /// Unit vertex normal computed at build time ((0,0,0) for isolated / only-degenerate vertices).
   const Vec3d& vertex_normal(VertexHandle v) const { return vnormals_[v.idx()]; }
+  /// Normals that orientation_against compares with, per vertex of M (unit; interpolated
+  /// barycentrically at the closest point), and the cosine below which a polygon counts as
+  /// flipped against them: e.g. vertex normals smoothed at the output's scale on a noisy M, whose
+  /// triangle normals scatter. Empty (the default): M's triangle normals and cosine 0.
+  void set_orientation_normals(std::vector<Vec3d> normals, double min_cosine) {
+    onormals_ = std::move(normals);
+    omin_cos_ = onormals_.empty() ? 0.0 : min_cosine;
+  }
+  const std::vector<Vec3d>& orientation_normals() const { return onormals_; }
+  double orientation_min_cosine() const { return omin_cos_; }
 
   const TriMesh& mesh() const { return *mesh_; }
   /// Corner positions of face f in fv order (M's points; zeros for a deleted face).
@@ -135,6 +145,8 @@ class SurfaceIndex {
   std::vector<int> face_leaf_;  // leaf node of each face (-1 for deleted faces)
   std::vector<int> face_pos_;   // index of each face in prims_ / leaf_fv_ (-1 for deleted faces)
   std::vector<Vec3d> vnormals_;
+  std::vector<Vec3d> onormals_;  // set_orientation_normals (empty: triangle normals)
+  double omin_cos_ = 0.0;
   int depth_ = 0;
   Vec3d bbox_lo_, bbox_hi_;
   // The walk of closest_local, built on first use; a copy (or an assigned index) starts without
@@ -164,13 +176,14 @@ Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, 
 /// Orientation of a polygon (its corners in order, no repeats) against M: the flipped-face test of
 /// `quadcage stats` (metrics.h) and of the post-processing phases that must not add what it
 /// counts. The polygon's Newell normal is compared with the normal of M's triangle closest to its
-/// vertex centroid. Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test
+/// vertex centroid (or, when M has orientation normals, those interpolated at that point). Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test
 /// does not apply (fewer than 3 corners, a zero normal on either side, or M empty). hint: a face
 /// of M near the polygon (e.g. a corner's location); it speeds the exact closest-point query up
 /// (closest_from), the answer does not depend on it.
 int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint = FaceHandle());
-/// The cosine behind that test: between the polygon's Newell normal and M's normal there, NaN when
-/// the test does not apply. flipped_against is 1 exactly when it is < 0.
+/// The cosine behind that test: between the polygon's Newell normal and M's normal there, minus
+/// M's orientation_min_cosine (0 unless set), NaN when the test does not apply. flipped_against
+/// is 1 exactly when it is < 0.
 double orientation_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint = FaceHandle());
 
 }  // namespace qc

@@ -50,6 +50,12 @@ constexpr double kNoisyCurveTurnDeg = 25.0;
 /// few edges long at the output's scale, a real crease runs on or joins a network. 4: the largest
 /// of 4 / 6 / 8 that keeps the coarse inputs read as noisy (tweety's facets) as they were.
 constexpr double kNoisyMinNetworkRelEdge = 4.0;
+/// On noisy inputs, a cage face is flipped against M when its normal is farther than
+/// acos(0.4) ≈ 66° from M's vertex normals smoothed over one target edge
+/// (ReferenceOptions::orientation_min_cosine): with 0 the smoothed normals still let faces stand
+/// across the surface (flipped against the clean one: 6 of 7 noisy inputs kept some; 0.2 and 0.4
+/// measured, docs/smoothing.md).
+constexpr double kNoisyOrientationMinCosine = 0.4;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -537,6 +543,8 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   ro.curve_turn_spacing_length = L;
   ro.min_network_length = kNoisyMinNetworkRelEdge * L;
+  ro.orientation_smoothing_length = L;
+  ro.orientation_min_cosine = kNoisyOrientationMinCosine;
   return std::make_unique<ReferenceSurface>(input, ro);
 }
 

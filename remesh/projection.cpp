@@ -329,6 +329,40 @@ void ReferenceSurface::recount_feature_vertices() {
   }
 }
 
+namespace {
+
+/// M's vertex normals (SurfaceIndex::vertex_normal) averaged with their 1-ring neighbours' in
+/// Jacobi sweeps, floor((radius / mean edge)²) of them (at most 100): a diffusion whose spread is
+/// about `radius`. Unit length; a vertex whose sum vanishes keeps its own normal. Empty when M's
+/// edges are longer than `radius` (no sweep: its triangles already are at that scale).
+std::vector<Vec3d> smoothed_vertex_normals(const SurfaceIndex& index, double radius) {
+  const TriMesh& m = index.mesh();
+  double sum = 0;
+  int edges = 0;
+  for (auto e : m.edges())
+    if (!m.status(e).deleted()) sum += m.calc_edge_length(e), ++edges;
+  const double mean_edge = edges > 0 ? sum / edges : 0.0;
+  if (!(mean_edge > 0)) return {};
+  const double ratio = radius / mean_edge;
+  const int sweeps = static_cast<int>(std::min(100.0, std::floor(ratio * ratio)));
+  if (sweeps < 1) return {};
+  std::vector<Vec3d> n(m.n_vertices());
+  for (auto v : m.vertices()) n[v.idx()] = index.vertex_normal(v);
+  std::vector<Vec3d> next(n.size());
+  for (int s = 0; s < sweeps; ++s) {
+    for (auto v : m.vertices()) {
+      Vec3d a = n[v.idx()];
+      for (auto w : m.vv_range(v)) a += n[w.idx()];
+      const double l = a.norm();
+      next[v.idx()] = l > 0 ? a / l : n[v.idx()];
+    }
+    n.swap(next);
+  }
+  return n;
+}
+
+}  // namespace
+
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
@@ -388,6 +422,9 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
     ++features_.num_corners;
   }
   index_ = std::make_unique<SurfaceIndex>(m);
+  if (options.orientation_smoothing_length > 0)
+    index_->set_orientation_normals(smoothed_vertex_normals(*index_, options.orientation_smoothing_length),
+                                    options.orientation_min_cosine);
   std::vector<std::array<Vec3d, 2>> segs;
   for (auto e : m.edges()) {
     if (m.status(e).deleted() || !features_.is_feature(e)) continue;

@@ -104,6 +104,14 @@ struct ReferenceOptions {
   /// on or joins a network. Applied after the curve rules above. The remesher sets it on noisy
   /// inputs only (build_reference, isotropic_remesh.h).
   double min_network_length = 0.0;
+  /// When > 0 (length units), the flipped-face test against M (orientation_against,
+  /// surface_index.h) compares with M's vertex normals smoothed over about this radius instead of
+  /// its triangle normals, and a face counts as flipped below orientation_min_cosine: on a noisy
+  /// M the triangle normals scatter by tens of degrees, so a cage face standing across the
+  /// surface reads as unflipped. The remesher sets one target edge and 0.4 on noisy inputs only
+  /// (build_reference, isotropic_remesh.h).
+  double orientation_smoothing_length = 0.0;
+  double orientation_min_cosine = 0.0;
 };
 
 /// What projection needs to know about the input M. M must outlive this object and stay unchanged.

@@ -3,6 +3,7 @@
 #include "remesh/projection.h"
 #include "support/test_support.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -262,6 +263,55 @@ TEST(ReferenceSurface, SmallFeatureNetworksAreDroppedAndJunctionsJoinANetwork) {
   EXPECT_EQ(net.features().vertex[9 * (n + 1) + 4], kFeatureCorner);
   o.min_network_length = 10.5;
   EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 12);
+}
+
+TEST(ReferenceSurface, OrientationNormalsAreSmoothedAtTheGivenScale) {
+  // A unit grid in z = 0 with seeded height noise (σ 0.15 edge): its triangle normals scatter.
+  const int n = 30;
+  TriMesh m;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.add_vertex(Vec3d(i, j, noise(rng)));
+  auto id = [&](int i, int j) { return VertexHandle(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.add_face(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      m.add_face(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  ReferenceOptions o;
+  o.features.angle_deg = 180.0;
+  o.features.boundaries_are_features = false;
+  const ReferenceSurface plain(m, o);
+  EXPECT_TRUE(plain.surface().orientation_normals().empty());
+  double worst_triangle = 0;
+  for (auto f : m.faces()) worst_triangle = std::max(worst_triangle, std::acos(plain.surface().face_normal(f)[2]));
+  EXPECT_GT(worst_triangle * 180 / M_PI, 20.0);
+  o.orientation_smoothing_length = 4.0;  // 12 sweeps (mean edge 1.14 with the diagonals)
+  o.orientation_min_cosine = 0.4;
+  const ReferenceSurface smooth(m, o);
+  const std::vector<Vec3d>& on = smooth.surface().orientation_normals();
+  ASSERT_EQ(on.size(), m.n_vertices());
+  double worst_vertex = 0;
+  for (int j = 5; j <= n - 5; ++j)
+    for (int i = 5; i <= n - 5; ++i) worst_vertex = std::max(worst_vertex, std::acos(on[id(i, j).idx()][2]));
+  EXPECT_LT(worst_vertex * 180 / M_PI, 8.0);
+  // A square standing at 70° to the plane is flipped below cosine 0.4 (cos 70° = 0.34), one at
+  // 45° is not; lying flat, either way up decides.
+  auto tilted = [](double deg) {
+    const double c = std::cos(deg * M_PI / 180), s = std::sin(deg * M_PI / 180);
+    const Vec3d o(15, 15, 0), u(1, 0, 0), v(0, c, s);
+    return std::vector<Vec3d>{o, o + u, o + u + v, o + v};
+  };
+  EXPECT_EQ(flipped_against(smooth.surface(), tilted(70)), 1);
+  EXPECT_EQ(flipped_against(smooth.surface(), tilted(45)), 0);
+  EXPECT_NEAR(orientation_against(smooth.surface(), tilted(0)), 1.0 - 0.4, 0.02);
+  std::vector<Vec3d> down = tilted(0);
+  std::reverse(down.begin(), down.end());
+  EXPECT_EQ(flipped_against(smooth.surface(), down), 1);
+  // Radius below the mean edge: no sweep, the triangle normals stay.
+  o.orientation_smoothing_length = 0.9;
+  EXPECT_TRUE(ReferenceSurface(m, o).surface().orientation_normals().empty());
 }
 
 TEST(Projection, FreeCurveAndCornerVertices) {

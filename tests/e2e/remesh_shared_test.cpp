@@ -149,18 +149,20 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
   qo.samples = 20000;
   const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, qo);
   std::printf("noisy elephant: %d feature edges, %zu creases, %.1f%% geometric quads, %.2f deg, %.1f%% irregular, "
-              "Hausdorff to the clean surface %.2f%%\n",
-              r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
+              "Hausdorff to the clean surface %.2f%%, %.3f%% flipped against it\n",
+              r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct,
+              q.flipped_pct);
   EXPECT_TRUE(r.noisy_input);
-  // Measured: 6 feature edges, 6 creases, 99.1%, 3.86°, 3.5%, 0.77%; with the curve rules
-  // alone 391 / 311 / 98.0% / 4.62° / 5.6% / 0.75%.
+  // Measured: 6 feature edges, 6 creases, 99.1%, 3.89°, 3.6%, 0.77%, 0.025% flipped; with the
+  // curve rules alone and M's triangle normals for the flip test 391 / 311 / 98.0% / 4.62° /
+  // 5.6% / 0.75%.
   EXPECT_LE(r.features, 40);
   EXPECT_LE(r.tags.creases.size(), 40u);
   EXPECT_GE(q.quad_pct_with_t, 98.6);
   EXPECT_LE(q.angle_dev_deg, 4.3);
   EXPECT_LE(q.irregular_pct, 4.5);
   EXPECT_LE(q.hausdorff_pct, 1.2);
-  EXPECT_LE(q.flipped_pct, 0.12);
+  EXPECT_LE(q.flipped_pct, 0.05);
   EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
 }
 
