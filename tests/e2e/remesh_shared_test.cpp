@@ -153,9 +153,6 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
               r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct,
               q.flipped_pct);
   EXPECT_TRUE(r.noisy_input);
-  // Measured: 6 feature edges, 6 creases, 99.1%, 3.89°, 3.6%, 0.77%, 0.025% flipped; with the
-  // curve rules alone and M's triangle normals for the flip test 391 / 311 / 98.0% / 4.62° /
-  // 5.6% / 0.75%.
   EXPECT_LE(r.features, 40);
   EXPECT_LE(r.tags.creases.size(), 40u);
   EXPECT_GE(q.quad_pct_with_t, 98.6);
