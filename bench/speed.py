@@ -13,7 +13,8 @@ spell of the shared machine hits every method alike):
                          (pure, -f 5000), wall time and peak memory (/usr/bin/time %M)
   subdivision            level 3 + limit of the elephant --pure-quad cage (10,762 quads):
                          quadcage subdivide --levels 3 --limit and export .glb, vs OpenSubdiv Far
-                         (refine + Limit) timed by bench_subdiv's BM_OpenSubdivFarCageFile
+                         (refine + Limit) timed by bench_subdiv's BM_OpenSubdivFarCageFile; and
+                         subdivide on the quad-dominant cage at the same size (its T-vertices)
 
 Models (fertility 9486, rockerarm 6132, kitten 3916, elephant 10450, hand 8000 faces) from
 $QC_TEST_DATA/meshes (default ../shared), peers from $QC_TEST_DATA/peers; a missing mesh, peer or
@@ -170,6 +171,13 @@ def main():
                                 "1", "--quiet"], check=True)
             jobs[("subdiv", "qc")] = [qc, "subdivide", cage, "-o", os.path.join(a.work, "sub.obj"), "--levels", "3",
                                       "--limit", "--quiet"]
+            # The quad-dominant cage of the same model and size: T-vertices (§5) against the T-free cage.
+            tcage = os.path.join(a.work, "elephant_qd_cage.obj")
+            if not os.path.exists(tcage):
+                subprocess.run([qc, "remesh", ele, "-o", tcage, "--target-faces", "10450", "--threads", "1",
+                                "--quiet"], check=True)
+            jobs[("subdiv", "qct")] = [qc, "subdivide", tcage, "-o", os.path.join(a.work, "subt.obj"), "--levels",
+                                       "3", "--limit", "--quiet"]
             jobs[("subdiv", "glb")] = [qc, "export", cage, "-o", os.path.join(a.work, "sub.glb"), "--levels", "3",
                                        "--quiet"]
             if os.path.exists(bench_subdiv):
@@ -242,14 +250,23 @@ def write_md(res, models, runs):
             if r:
                 L.append("| %s | %.1f | %.0f |" % (lab, r["seconds"], r["peak_mb"]))
     sq, sg, sf = res.get("subdiv/qc"), res.get("subdiv/glb"), res.get("subdiv/far")
+    st = res.get("subdiv/qct")
     if sq or sf:
         L += ["", "| level 3 + limit of the elephant --pure-quad cage | seconds | peak MB |", "|---|---:|---:|"]
         for lab, r in (("quadcage subdivide --limit", sq), ("quadcage export .glb", sg),
-                       ("OpenSubdiv Far refine + Limit (bench_subdiv)", sf)):
+                       ("OpenSubdiv Far refine + Limit (bench_subdiv)", sf),
+                       ("quadcage subdivide --limit, the quad-dominant cage (T-vertices)", st)):
             if r:
                 L.append("| %s | %.2f | %.0f |" % (lab, r["seconds"], r["peak_mb"]))
+        notes = []
         if sq and sf:
-            L += ["", "subdivide / Far: %.1f×." % (sq["seconds"] / sf["seconds"])]
+            notes.append("subdivide / Far: %.1f×" % (sq["seconds"] / sf["seconds"]))
+        if sq and st:
+            notes.append("T-vertex cage / T-free cage: %.2f×" % (st["seconds"] / sq["seconds"]))
+        if sq and sg:
+            notes.append("export .glb / subdivide: %.2f×" % (sg["seconds"] / sq["seconds"]))
+        if notes:
+            L += ["", "; ".join(notes) + "."]
     return "\n".join(L) + "\n"
 
 
