@@ -56,6 +56,13 @@ constexpr double kNoisyMinNetworkRelEdge = 4.0;
 /// across the surface (flipped against the clean one: 6 of 7 noisy inputs kept some; 0.2 and 0.4
 /// measured, docs/smoothing.md).
 constexpr double kNoisyOrientationMinCosine = 0.4;
+/// An input whose noise exceeds this fraction of its own edges is noisy whatever the fidelity
+/// limit (NoiseEstimate::sigma_per_edge): Gaussian noise of 0.08 edge tilts the triangle normals by
+/// ~11° rms, and a few percent of the dihedrals pass a 35° test. The clean shared meshes stay
+/// below 0.07 (cow 0.068) but the coarse ones that the fidelity rule reads as noisy anyway
+/// (tweety 0.27, rockerarm_800 0.09); their noisy variants (σ 0.2% of the diagonal) are at
+/// 0.09–0.28, a 1.6M-triangle input with σ half its edge at 0.20 (its surface_noise reads 0).
+constexpr double kNoisePerEdge = 0.08;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -446,12 +453,12 @@ double metric_area(const ReferenceSurface& ref, double omega_abs) {
   return area;
 }
 
-double surface_noise(const ReferenceSurface& ref) {
+NoiseEstimate estimate_surface_noise(const ReferenceSurface& ref) {
   const TriMesh& m = ref.mesh();
   const SurfaceIndex& S = ref.surface();
   const int nv = static_cast<int>(m.n_vertices());
   const int stride = std::max(1, nv / kNoiseSamples);
-  std::vector<double> sigmas;
+  std::vector<double> sigmas, per_edge;
   std::vector<int> mark(nv, -1);
   std::vector<VertexHandle> ring;
   for (int i = 0; i < nv; i += stride) {
@@ -497,14 +504,29 @@ double surface_noise(const ReferenceSurface& ref) {
     e /= std::max(1, ne);
     const double facet = e * e * kappa / 8.0;
     sigmas.push_back(std::sqrt(std::max(0.0, sigma2 - facet * facet)));
+    // Noise of half an edge makes the fit's curvature anything (hundreds of radians per edge) and
+    // its chord error swallows the residual; a surface the mesh resolves turns by less than a
+    // radian per edge.
+    if (e > 0) {
+      const double resolved = e * std::min(kappa * e, 1.0) / 8.0;
+      per_edge.push_back(std::sqrt(std::max(0.0, sigma2 - resolved * resolved)) / e);
+    }
   }
-  if (sigmas.empty()) return 0.0;
-  // Lower quartile: noise is everywhere, while what a quadric misses on a clean surface (creases,
+  // Lower quartiles: noise is everywhere, while what a quadric misses on a clean surface (creases,
   // corners, fillets narrower than the 2-ring) is confined to parts of it.
-  const size_t q = sigmas.size() / 4;
-  std::nth_element(sigmas.begin(), sigmas.begin() + q, sigmas.end());
-  return sigmas[q];
+  auto lower_quartile = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    const size_t q = v.size() / 4;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(q), v.end());
+    return v[q];
+  };
+  NoiseEstimate est;
+  est.sigma = lower_quartile(sigmas);
+  est.sigma_per_edge = lower_quartile(per_edge);
+  return est;
 }
+
+double surface_noise(const ReferenceSurface& ref) { return estimate_surface_noise(ref).sigma; }
 
 double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options) {
   // Euclidean estimate (the metric one needs the surface index): A = (sqrt(3)/2) N L^2.
@@ -534,10 +556,13 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   if (ro.features.scale_length > 0 || options.feature_scale_rel_edge >= 0)
     return std::make_unique<ReferenceSurface>(input, ro);
   auto ref = std::make_unique<ReferenceSurface>(input, ro);
-  if (!(options.max_surface_distance_rel_diag > 0)) return ref;  // no fidelity limit
-  const double limit = std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
-                                options.max_surface_distance_rel_edge * L);
-  if (!(kNoiseSigmas * surface_noise(*ref) > limit)) return ref;
+  const NoiseEstimate noise = estimate_surface_noise(*ref);
+  // The noise sets the fidelity limit, or it tilts M's triangles so much that their dihedrals
+  // are noise whatever the limit.
+  const bool sets_limit = options.max_surface_distance_rel_diag > 0 &&
+                          kNoiseSigmas * noise.sigma > std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
+                                                                options.max_surface_distance_rel_edge * L);
+  if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
   ro.features.scale_length = L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;

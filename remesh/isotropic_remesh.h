@@ -133,7 +133,8 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// decided: ro.features.scale_length when it is > 0; else options.feature_scale_rel_edge * L when
 /// that is >= 0; else (auto) the test between two triangles, unless the input is noisy: when
 /// 3 * surface_noise exceeds the diagonal and edge terms of the fidelity limit (the noise sets
-/// the limit), the triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
+/// the limit), or the noise exceeds 0.08 of M's own edges (NoiseEstimate::sigma_per_edge), the
+/// triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
 /// test at one target edge and without the feature curves that zigzag at that scale (mean turn
 /// between points one target edge apart above 25°, ReferenceOptions::max_curve_turn_deg: the
 /// cross field's own rule for accepting a chain) and the connected feature networks shorter than
@@ -151,6 +152,16 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
 /// ~0.85 sigma for Gaussian normal noise of standard deviation sigma. The fidelity limit of the
 /// remesher is at least 3 times this (a smooth M' cannot come closer to a noisy M).
 double surface_noise(const ReferenceSurface& ref);
+
+struct NoiseEstimate {
+  double sigma = 0;           // surface_noise (length units)
+  /// The same quartile per input edge length (dimensionless), the fit's chord error taken with
+  /// its curvature bounded by one radian per edge: noise of half an edge makes the fit's
+  /// curvature arbitrarily large, and the unbounded chord error would swallow the residual.
+  double sigma_per_edge = 0;
+};
+/// Both noise figures in one pass over the samples.
+NoiseEstimate estimate_surface_noise(const ReferenceSurface& ref);
 
 /// JSON of the statistics (for --report): every field, passes as an array of objects.
 void to_json(nlohmann::json& j, const IsotropicPassStats& s);

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 
 using namespace qc;
@@ -312,6 +313,31 @@ TEST(IsotropicRemesh, CoarseTargetTriangleQualityOnTori) {
     EXPECT_LE(fraction_min_angle_below(r.mesh, 30.0), 0.01);
     EXPECT_LT(hausdorff(thin, r.mesh), 0.01 * ReferenceSurface(thin).diagonal());
   }
+}
+
+// Noise of about a third of an input edge on a dense torus, measured against the edges (the
+// 2-ring fits' curvature bounded by a radian per edge): the input reads as noisy even where no
+// fidelity limit is set, the clean torus does not.
+TEST(IsotropicRemesh, NoiseOfHalfAnEdgeReadsAsNoisyAgainstTheEdges) {
+  ShapeOptions so;
+  so.samples = 40000;
+  const TriMesh clean = make_torus(1.0, 0.35, so).mesh;
+  so.normal_noise = 0.002;
+  const TriMesh noisy = make_torus(1.0, 0.35, so).mesh;
+  const ReferenceSurface ref_clean(clean), ref_noisy(noisy);
+  const NoiseEstimate a = estimate_surface_noise(ref_clean), b = estimate_surface_noise(ref_noisy);
+  std::printf("sigma / diagonal %.5f%% / %.5f%%, per edge %.3f / %.3f\n", 100 * a.sigma / ref_clean.diagonal(),
+              100 * b.sigma / ref_noisy.diagonal(), a.sigma_per_edge, b.sigma_per_edge);
+  EXPECT_LT(a.sigma_per_edge, 0.02);
+  EXPECT_GT(b.sigma_per_edge, 0.15);
+  EXPECT_EQ(surface_noise(ref_noisy), b.sigma);
+  IsotropicOptions o;
+  o.max_surface_distance_rel_diag = 0;  // no fidelity limit: only the noise against the edges decides
+  bool noisy_read = false, clean_read = true;
+  build_reference(noisy, reference_options(noisy, o), o, 0.05, &noisy_read);
+  build_reference(clean, reference_options(clean, o), o, 0.05, &clean_read);
+  EXPECT_TRUE(noisy_read);
+  EXPECT_FALSE(clean_read);
 }
 
 // Normal noise of sigma = 0.2% of the diagonal: surface_noise finds it (lower quartile of the
