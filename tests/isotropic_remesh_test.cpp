@@ -315,15 +315,23 @@ TEST(IsotropicRemesh, CoarseTargetTriangleQualityOnTori) {
   }
 }
 
+namespace {
+/// The torus (R 1, r 0.35) sampled with `samples` points, clean and with Gaussian normal noise of
+/// 0.2% of the diagonal (the same samples).
+std::pair<TriMesh, TriMesh> clean_and_noisy_torus(int samples) {
+  ShapeOptions so;
+  so.samples = samples;
+  TriMesh clean = make_torus(1.0, 0.35, so).mesh;
+  so.normal_noise = 0.002;
+  return {std::move(clean), make_torus(1.0, 0.35, so).mesh};
+}
+}  // namespace
+
 // Noise of about a third of an input edge on a dense torus, measured against the edges (the
 // 2-ring fits' curvature bounded by a radian per edge): the input reads as noisy even where no
 // fidelity limit is set, the clean torus does not.
-TEST(IsotropicRemesh, NoiseOfHalfAnEdgeReadsAsNoisyAgainstTheEdges) {
-  ShapeOptions so;
-  so.samples = 40000;
-  const TriMesh clean = make_torus(1.0, 0.35, so).mesh;
-  so.normal_noise = 0.002;
-  const TriMesh noisy = make_torus(1.0, 0.35, so).mesh;
+TEST(IsotropicRemesh, NoiseOfAThirdOfAnEdgeReadsAsNoisyAgainstTheEdges) {
+  const auto [clean, noisy] = clean_and_noisy_torus(40000);
   const ReferenceSurface ref_clean(clean), ref_noisy(noisy);
   const NoiseEstimate a = estimate_surface_noise(ref_clean), b = estimate_surface_noise(ref_noisy);
   std::printf("sigma / diagonal %.5f%% / %.5f%%, per edge %.3f / %.3f\n", 100 * a.sigma / ref_clean.diagonal(),
@@ -344,11 +352,7 @@ TEST(IsotropicRemesh, NoiseOfHalfAnEdgeReadsAsNoisyAgainstTheEdges) {
 // 2-ring fit residuals, ~0.85 sigma) and the fidelity limit rises to 3 times that, so a smooth M'
 // forms; on the clean torus it finds none and the limit is unchanged.
 TEST(IsotropicRemesh, NoisyTorusRaisesTheFidelityLimitAndStaysWellShaped) {
-  ShapeOptions so;
-  so.samples = 8000;
-  const TriMesh clean = make_torus(1.0, 0.35, so).mesh;
-  so.normal_noise = 0.002;
-  const TriMesh noisy = make_torus(1.0, 0.35, so).mesh;
+  const auto [clean, noisy] = clean_and_noisy_torus(8000);
   const ReferenceSurface ref_clean(clean), ref_noisy(noisy);
   const double sigma = 0.002 * ref_noisy.diagonal();
   EXPECT_LT(surface_noise(ref_clean), 0.05 * sigma);
