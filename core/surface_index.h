@@ -176,8 +176,9 @@ Vec3d closest_point_on_triangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, 
 /// Orientation of a polygon (its corners in order, no repeats) against M: the flipped-face test of
 /// `quadcage stats` (metrics.h) and of the post-processing phases that must not add what it
 /// counts. The polygon's Newell normal is compared with the normal of M's triangle closest to its
-/// vertex centroid (or, when M has orientation normals, those interpolated at that point). Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test
-/// does not apply (fewer than 3 corners, a zero normal on either side, or M empty). hint: a face
+/// vertex centroid (or, when M has orientation normals, those interpolated at that point).
+/// Returns +1 when they disagree (flipped), 0 when they agree, -1 when the test does not apply
+/// (fewer than 3 corners, a zero normal on either side, or M empty). hint: a face
 /// of M near the polygon (e.g. a corner's location); it speeds the exact closest-point query up
 /// (closest_from), the answer does not depend on it.
 int flipped_against(const SurfaceIndex& M, const std::vector<Vec3d>& polygon, FaceHandle hint = FaceHandle());
