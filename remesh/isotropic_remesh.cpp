@@ -56,13 +56,6 @@ constexpr double kNoisyMinNetworkRelEdge = 4.0;
 /// across the surface (flipped against the clean one: 6 of 7 noisy inputs kept some; 0.2 and 0.4
 /// measured, docs/smoothing.md).
 constexpr double kNoisyOrientationMinCosine = 0.4;
-/// An input whose noise exceeds this fraction of its own edges is noisy whatever the fidelity
-/// limit (NoiseEstimate::sigma_per_edge): Gaussian noise of 0.08 edge tilts the triangle normals by
-/// ~11° rms, and a few percent of the dihedrals pass a 35° test. The clean shared meshes stay
-/// below 0.07 (cow 0.068) but the coarse ones that the fidelity rule reads as noisy anyway
-/// (tweety 0.27, rockerarm_800 0.09); their noisy variants (σ 0.2% of the diagonal) are at
-/// 0.09–0.28, a 1.6M-triangle input with σ half its edge at 0.20 (its surface_noise reads 0).
-constexpr double kNoisePerEdge = 0.08;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -549,7 +542,8 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 }
 
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
-                                                  const IsotropicOptions& options, double L, bool* noisy) {
+                                                  const IsotropicOptions& options, double L, bool* noisy,
+                                                  NoiseEstimate* noise_out) {
   if (noisy) *noisy = false;
   if (ro.features.scale_length <= 0 && options.feature_scale_rel_edge >= 0)
     ro.features.scale_length = options.feature_scale_rel_edge * L;
@@ -557,6 +551,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
     return std::make_unique<ReferenceSurface>(input, ro);
   auto ref = std::make_unique<ReferenceSurface>(input, ro);
   const NoiseEstimate noise = estimate_surface_noise(*ref);
+  if (noise_out) *noise_out = noise;
   // The noise sets the fidelity limit, or it tilts M's triangles so much that their dihedrals
   // are noise whatever the limit.
   const bool sets_limit = options.max_surface_distance_rel_diag > 0 &&
@@ -564,13 +559,17 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
+  return std::make_unique<ReferenceSurface>(input, noisy_reference_options(std::move(ro), L));
+}
+
+ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L) {
   ro.features.scale_length = L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   ro.curve_turn_spacing_length = L;
   ro.min_network_length = kNoisyMinNetworkRelEdge * L;
   ro.orientation_smoothing_length = L;
   ro.orientation_min_cosine = kNoisyOrientationMinCosine;
-  return std::make_unique<ReferenceSurface>(input, ro);
+  return ro;
 }
 
 IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {

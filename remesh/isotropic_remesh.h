@@ -141,9 +141,14 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// 4 target edges in all (ReferenceOptions::min_network_length); its flipped-face test compares
 /// with M's normals smoothed over one target edge, flipped below cosine 0.4
 /// (ReferenceOptions::orientation_smoothing_length). *noisy (optional) says which.
+struct NoiseEstimate;
+/// noise (optional): the input's noise figures when the rule ran (zeros when the scale was given).
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
                                                   const IsotropicOptions& options, double L,
-                                                  bool* noisy = nullptr);
+                                                  bool* noisy = nullptr, NoiseEstimate* noise = nullptr);
+/// The options build_reference rebuilds a noisy input's surface with, for target edge length L
+/// (the rules above); for a denoised copy of a noisy input (denoise.h) too.
+ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L);
 
 /// Noise level of M (length units): the lower quartile over sampled interior vertices of the
 /// residual standard deviation of a quadratic height fit z(x, y) over the vertex's 2-ring in its
@@ -153,6 +158,13 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
 /// remesher is at least 3 times this (a smooth M' cannot come closer to a noisy M).
 double surface_noise(const ReferenceSurface& ref);
 
+/// An input whose noise exceeds this fraction of its own edges is noisy whatever the fidelity
+/// limit (NoiseEstimate::sigma_per_edge): Gaussian noise of 0.08 edge tilts the triangle normals by
+/// ~11° rms, and a few percent of the dihedrals pass a 35° test. The clean shared meshes stay
+/// below 0.07 (cow 0.068) but the coarse ones that the fidelity rule reads as noisy anyway
+/// (tweety 0.27, rockerarm_800 0.09); their noisy variants (σ 0.2% of the diagonal) are at
+/// 0.09–0.28, a 1.6M-triangle input with σ half its edge at 0.20 (its surface_noise reads 0).
+inline constexpr double kNoisePerEdge = 0.08;
 struct NoiseEstimate {
   double sigma = 0;           // surface_noise (length units)
   /// The same quartile per input edge length (dimensionless), the fit's chord error taken with

@@ -374,8 +374,21 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
   const double target_length = estimate_edge_length(M, iso);
-  const auto reference = build_reference(M, reference_at_scale(o.reference, iso, target_length), iso,
-                                         target_length, &R.noisy_input);
+  const ReferenceOptions refo = reference_at_scale(o.reference, iso, target_length);
+  NoiseEstimate noise;
+  auto reference = build_reference(M, refo, iso, target_length, &R.noisy_input, &noise);
+  // Noise of more than kNoisePerEdge of M's own edges: every stage works on M denoised at its
+  // vertex scale (denoise.h), with the noisy input's reference rules. (Detail at the vertex scale
+  // that only the fidelity rule reads as noise, as an armadillo's skin, stays.)
+  TriMesh denoised_input;
+  const TriMesh* input = &M;
+  if (R.noisy_input && noise.sigma_per_edge > kNoisePerEdge)
+    R.denoise_steps = taubin_steps(mean_edge_length(M), target_length, o.denoise);
+  if (R.denoise_steps > 0) {
+    denoised_input = denoised(M, R.denoise_steps);
+    reference = std::make_unique<ReferenceSurface>(denoised_input, noisy_reference_options(refo, target_length));
+    input = &denoised_input;
+  }
   const ReferenceSurface& ref = *reference;
   R.features = ref.features().num_feature_edges;
   R.target_edge_length = target_length;
@@ -394,7 +407,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
         o.pure_quad ? o.pure_quad_field_smoothing_rel_edge * 0.5 * target_length : o.field_smoothing_rel_edge * target_length;
   field_options.threads = field_options.curvature.threads = o.threads;
   field_options.keep_principal_curvatures = false;
-  CrossField field = compute_cross_field(M, ref.features(), field_options, &R.field);
+  CrossField field = compute_cross_field(*input, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
@@ -676,7 +689,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     j["limit_fit"] = to_json(f);
     j["limit_fit"]["levels"] = o.fit.levels;
   }
-  j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input}};
+  j["features"] = {{"feature_edges", r.features}, {"corners", r.corners}, {"noisy_input", r.noisy_input},
+                   {"denoise_steps", r.denoise_steps}};
   // The scale each stage worked at, in one place (docs/field.md): why a cage looks as it does.
   j["scale"] = {{"target_edge_length", r.target_edge_length},
                 {"target_edge_rel_diag", r.target_edge_length / diag},
@@ -687,6 +701,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                 {"feature_edges", r.features},
                 {"feature_corners", r.corners},
                 {"noisy_input", r.noisy_input},
+                {"denoise_steps", r.denoise_steps},
                 {"surface_noise", r.isotropic.surface_noise},
                 {"field_singularities", r.field.singularities}};
   j["repaired_nonmanifold_edges"] = r.repaired_nonmanifold_edges;

@@ -28,6 +28,7 @@
 
 #include "remesh/alignment.h"
 #include "remesh/cross_field.h"
+#include "remesh/denoise.h"
 #include "remesh/features.h"
 #include "core/mesh_types.h"
 #include "core/progress.h"
@@ -98,6 +99,9 @@ struct RemeshOptions {
   /// stage then runs a short schedule (lattice_isotropic_iterations) and the alignment
   /// lattice_alignment_iterations: the lattice already follows the field.
   bool lattice = true;
+  /// On an input read as noisy (build_reference), the stages work on a copy denoised at its
+  /// vertex scale (denoise.h; max_steps 0 = off).
+  DenoiseOptions denoise;
   double lattice_fine_factor = 2.0;
   int lattice_isotropic_iterations = 4;
   int lattice_alignment_iterations = 10;
@@ -175,6 +179,7 @@ struct RemeshResult {
   int runs = 1;                     // isotropic → extraction runs (2 after a re-run)
   int features = 0, corners = 0;    // of the reference
   bool noisy_input = false;         // the input's noise set the dihedral test's scale (build_reference)
+  int denoise_steps = 0;            // Taubin λ|μ pairs applied to the noisy input (denoise.h)
   /// The scale the stages worked at (model units): the target edge length h estimated from the
   /// target count (the feature scale, curve and corner lengths derive from it) and the dihedral
   /// test's radius (0 = between two triangles) with the edges it rejected there.

@@ -116,7 +116,8 @@ namespace {
 // edge; seeded, SplitMix64 + Box-Muller so the input is the same everywhere) at 8000 faces: the
 // dihedral test at one target edge still passes edges of noise, which the reference drops on noisy
 // inputs: chains that zigzag at one target edge (mean turn above 25°) and connected networks
-// shorter than 4 target edges in all. The smooth model keeps a few feature edges, not hundreds.
+// shorter than 4 target edges in all; and every stage works on the input denoised by three Taubin
+// steps. The smooth model keeps a few feature edges, not hundreds.
 TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
   QC_REQUIRE_SHARED(path, "meshes/elephant.off");
   const TriMesh clean = load_trimesh(path.string());
@@ -153,12 +154,13 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
               r.features, r.tags.creases.size(), q.quad_pct_with_t, q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct,
               q.flipped_pct);
   EXPECT_TRUE(r.noisy_input);
+  EXPECT_EQ(r.denoise_steps, 3);
   EXPECT_LE(r.features, 40);
   EXPECT_LE(r.tags.creases.size(), 40u);
-  EXPECT_GE(q.quad_pct_with_t, 98.6);
-  EXPECT_LE(q.angle_dev_deg, 4.3);
-  EXPECT_LE(q.irregular_pct, 4.5);
-  EXPECT_LE(q.hausdorff_pct, 1.2);
+  EXPECT_GE(q.quad_pct_with_t, 99.3);
+  EXPECT_LE(q.angle_dev_deg, 3.3);
+  EXPECT_LE(q.irregular_pct, 2.8);
+  EXPECT_LE(q.hausdorff_pct, 0.6);
   EXPECT_LE(q.flipped_pct, 0.05);
   EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
 }

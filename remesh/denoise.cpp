@@ -1,0 +1,49 @@
+// Taubin λ|μ denoising of a noisy input (denoise.h).
+#include "remesh/denoise.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace qc {
+
+namespace {
+constexpr double kLambda = 0.5;
+constexpr double kMu = -0.53;
+}  // namespace
+
+int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& options) {
+  if (!(mean_edge > 0) || !(target_length > 0) || options.max_steps <= 0) return 0;
+  const double r = target_length / mean_edge;
+  return static_cast<int>(std::min<double>(options.max_steps, std::floor(options.max_steps * r * r)));
+}
+
+double mean_edge_length(const TriMesh& M) {
+  double sum = 0;
+  int n = 0;
+  for (auto e : M.edges())
+    if (!M.status(e).deleted()) sum += M.calc_edge_length(e), ++n;
+  return n > 0 ? sum / n : 0.0;
+}
+
+TriMesh denoised(const TriMesh& M, int steps) {
+  TriMesh out = M;
+  if (steps <= 0) return out;
+  std::vector<Vec3d> p(out.n_vertices()), q(out.n_vertices());
+  for (auto v : out.vertices()) p[v.idx()] = out.point(v);
+  for (int it = 0; it < 2 * steps; ++it) {
+    const double f = it % 2 == 0 ? kLambda : kMu;
+    for (auto v : out.vertices()) {
+      Vec3d c(0, 0, 0);
+      int n = 0;
+      for (auto w : out.vv_range(v)) c += p[w.idx()], ++n;
+      const Vec3d& x = p[v.idx()];
+      q[v.idx()] = n > 0 && !out.is_boundary(v) ? Vec3d(x + f * (c / static_cast<double>(n) - x)) : x;
+    }
+    p.swap(q);
+  }
+  for (auto v : out.vertices()) out.set_point(v, p[v.idx()]);
+  return out;
+}
+
+}  // namespace qc

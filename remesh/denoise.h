@@ -1,0 +1,31 @@
+// Denoising of a noisy input before the remesher's stages (ours; the paper assumes clean input,
+// its ref. [35] estimates directions robustly instead). On an input read as noisy
+// (build_reference, isotropic_remesh.h) the cross field, the curvature, the features and every
+// projection work on a copy of M smoothed at its vertex scale: Taubin's λ|μ filter (Taubin 1995,
+// "A signal processing approach to fair surface design"; λ = 0.5, μ = −0.53, uniform umbrella
+// weights), which removes the vertex-scale noise without the shrinking of plain Laplacian steps.
+//
+// taubin_steps(mean_edge, target_length): the λ|μ pairs, min(max_steps, floor(max_steps (h / e)²)):
+//   max_steps where M's edges e are at most the output's edge h, fewer where M is coarser than
+//   the output (its noise is then at the output's own scale), 0 where e >= sqrt(max_steps) h.
+// denoised(M, steps): M with every interior vertex filtered (boundary vertices stay); same
+//   connectivity and handles, so features and field unknowns index it as they index M.
+#pragma once
+
+#include "core/mesh_types.h"
+
+namespace qc {
+
+struct DenoiseOptions {
+  /// λ|μ pairs on an input that resolves the output (edges no longer than the target edge).
+  int max_steps = 3;
+};
+
+int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& options = {});
+
+/// M's mean edge length (model units; 0 for a mesh without edges).
+double mean_edge_length(const TriMesh& M);
+
+TriMesh denoised(const TriMesh& M, int steps);
+
+}  // namespace qc
