@@ -348,6 +348,27 @@ void place_vertices(RemeshResult& R, const ReferenceSurface& ref, const RemeshOp
 
 }  // namespace
 
+namespace {
+
+/// The reference surface for target edge length h (build_reference decides whether M is noisy).
+/// Noise of more than kNoisePerEdge of M's own edges: `denoised_input` becomes M denoised at its
+/// vertex scale (denoise.h, R.denoise_steps > 0) and the surface is built on it with the noisy
+/// input's rules. Detail at the vertex scale that only the fidelity rule reads as noise (an
+/// armadillo's skin) stays.
+std::unique_ptr<ReferenceSurface> reference_surface(const TriMesh& M, const RemeshOptions& o, const IsotropicOptions& iso,
+                                                    double target_length, RemeshResult& R, TriMesh& denoised_input) {
+  const ReferenceOptions refo = reference_at_scale(o.reference, iso, target_length);
+  NoiseEstimate noise;
+  auto reference = build_reference(M, refo, iso, target_length, &R.noisy_input, &noise);
+  if (R.noisy_input && noise.sigma_per_edge > kNoisePerEdge)
+    R.denoise_steps = taubin_steps(mean_edge_length(M), target_length, o.denoise);
+  if (R.denoise_steps <= 0) return reference;
+  denoised_input = denoised(M, R.denoise_steps);
+  return std::make_unique<ReferenceSurface>(denoised_input, noisy_reference_options(refo, target_length));
+}
+
+}  // namespace
+
 RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
   if (M.n_faces() == 0) throw InputError("input mesh has no faces");
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
@@ -374,21 +395,9 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // tessellations (rockerarm at 35°: 639 feature edges, 699 corners), each pinning M' vertices.
   progress_stage(progress, "features", 0);
   const double target_length = estimate_edge_length(M, iso);
-  const ReferenceOptions refo = reference_at_scale(o.reference, iso, target_length);
-  NoiseEstimate noise;
-  auto reference = build_reference(M, refo, iso, target_length, &R.noisy_input, &noise);
-  // Noise of more than kNoisePerEdge of M's own edges: every stage works on M denoised at its
-  // vertex scale (denoise.h), with the noisy input's reference rules. (Detail at the vertex scale
-  // that only the fidelity rule reads as noise, as an armadillo's skin, stays.)
-  TriMesh denoised_input;
-  const TriMesh* input = &M;
-  if (R.noisy_input && noise.sigma_per_edge > kNoisePerEdge)
-    R.denoise_steps = taubin_steps(mean_edge_length(M), target_length, o.denoise);
-  if (R.denoise_steps > 0) {
-    denoised_input = denoised(M, R.denoise_steps);
-    reference = std::make_unique<ReferenceSurface>(denoised_input, noisy_reference_options(refo, target_length));
-    input = &denoised_input;
-  }
+  TriMesh denoised_input;  // the input every stage works on when M is denoised (else M itself)
+  const auto reference = reference_surface(M, o, iso, target_length, R, denoised_input);
+  const TriMesh& input = R.denoise_steps > 0 ? denoised_input : M;
   const ReferenceSurface& ref = *reference;
   R.features = ref.features().num_feature_edges;
   R.target_edge_length = target_length;
@@ -407,7 +416,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
         o.pure_quad ? o.pure_quad_field_smoothing_rel_edge * 0.5 * target_length : o.field_smoothing_rel_edge * target_length;
   field_options.threads = field_options.curvature.threads = o.threads;
   field_options.keep_principal_curvatures = false;
-  CrossField field = compute_cross_field(*input, ref.features(), field_options, &R.field);
+  CrossField field = compute_cross_field(input, ref.features(), field_options, &R.field);
   add_time(R, "cross_field", clock.lap());
 
   AlignmentOptions align = o.alignment;
