@@ -225,7 +225,10 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
   const double h = std::sqrt(2 * area / (std::sqrt(3.0) * std::lround(900 / kFacesPerLatticeVertex)));
   EXPECT_NEAR(automatic.target_edge_length, h, 0.03 * h);
   EXPECT_DOUBLE_EQ(automatic.feature_scale_length, automatic.target_edge_length);
-  EXPECT_GT(automatic.features_rejected_at_scale, 100);
+  // The noise exceeds 8% of an input edge: the stages run on the torus denoised by three
+  // Taubin steps, where no dihedral passes even the triangle test.
+  EXPECT_EQ(automatic.denoise_steps, 3);
+  EXPECT_EQ(automatic.features_rejected_at_scale, 0);
   EXPECT_EQ(bare.feature_scale_length, 0.0);
   EXPECT_EQ(bare.features_rejected_at_scale, 0);
   EXPECT_GT(automatic.field.curvature_radius, 0.5 * h);
