@@ -434,6 +434,28 @@ TEST(RemeshCli, OnSurfaceKeepsTheVerticesOnTheInput) {
   }
 }
 
+// A noisy input (normal noise 0.2% of the diagonal) is denoised by three Taubin steps unless
+// --no-denoise is given; the report says how many ran.
+TEST(RemeshCli, NoDenoiseWorksOnTheInputAsGiven) {
+  test::TempDir dir;
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 5;
+  so.normal_noise = 0.002;
+  write_mesh(dir / "noisy.obj", make_torus(2.0, 0.7, so).mesh);
+  for (const bool off : {false, true}) {
+    std::vector<std::string> args{"remesh", (dir / "noisy.obj").string(), "-o", (dir / "a.obj").string(),
+                                  "--target-faces", "300", "--report", (dir / "r.json").string(), "--quiet"};
+    if (off) args.push_back("--no-denoise");
+    auto r = test::run_cli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
+    EXPECT_TRUE(j["features"]["noisy_input"].get<bool>());
+    EXPECT_EQ(j["features"]["denoise_steps"].get<int>(), off ? 0 : 3);
+    EXPECT_EQ(j["scale"]["denoise_steps"].get<int>(), off ? 0 : 3);
+  }
+}
+
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   test::TempDir dir;
   const std::string in = write_torus(dir, 1500, 3);

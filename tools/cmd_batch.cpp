@@ -132,6 +132,7 @@ int run(const Args& args) {
   if (args.flag("no-post")) pass.push_back("--no-post");
   if (args.flag("pure-quad")) pass.push_back("--pure-quad");
   if (args.flag("on-surface")) pass.push_back("--on-surface");
+  if (args.flag("no-denoise")) pass.push_back("--no-denoise");
   // remesh uses all cores by default; batch already runs --jobs children side by side.
   if (!args.value("threads")) pass.insert(pass.end(), {"--threads", "1"});
 
@@ -246,6 +247,7 @@ CommandRegistrar reg(
       {"guide", "FILE", "as in remesh", ""},
       {"no-post", "", "as in remesh", ""},
       {"on-surface", "", "as in remesh", ""},
+      {"no-denoise", "", "as in remesh", ""},
       {"quiet", "", "no progress lines", ""}},
      1, 1, run});
 

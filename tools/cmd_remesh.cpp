@@ -49,6 +49,7 @@ int run(const Args& args) {
   if (args.flag("fit-limit") && args.flag("no-fit-limit")) throw UsageError("--fit-limit and --no-fit-limit exclude each other");
   o.fit_limit = gltf_out ? !args.flag("no-fit-limit") : args.flag("fit-limit");
   if (args.flag("on-surface")) o.offset_vertices = false;
+  if (args.flag("no-denoise")) o.denoise.max_steps = 0;
   const bool quiet = args.flag("quiet") || args.flag("no-progress");
   check_output_path(out);
   if (!report_path.empty()) check_output_path(report_path);
@@ -96,7 +97,7 @@ int run(const Args& args) {
 CommandRegistrar reg(
     {"remesh", "triangle mesh -> feature-aligned quad-dominant cage (Lai, Kobbelt & Hu 2010)",
      "remesh IN -o OUT.{obj,off,ply,glb,gltf} [--target-faces N] [--omega W] [--guide FILE] [--iterations K] [--no-post] [--pure-quad] "
-     "[--fit-limit | --no-fit-limit] [--on-surface] [--report R.json] [--feature-angle DEG] [--feature-scale K] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
+     "[--fit-limit | --no-fit-limit] [--on-surface] [--no-denoise] [--report R.json] [--feature-angle DEG] [--feature-scale K] [--threads T] [--aggregation] [--max-faces N] [--progress] [--quiet]",
      "Cross field (§3.1), curvature adaptive isotropic remeshing (§3.2, Eq. 1), incremental alignment with\n"
      "local updates (§3.3, §4), quad extraction (§3.4) and post-processing (§3.4.1, §3.4.2). Interior\n"
      "feature edges are written as `t crease` lines (OBJ). The output is the same, byte for byte, for the\n"
@@ -113,6 +114,7 @@ CommandRegistrar reg(
       {"fit-limit", "", "last stage: fit the cage so that its Catmull-Clark limit surface approximates IN (docs/fitting.md)", "on for .glb/.gltf"},
       {"no-fit-limit", "", "with -o .glb/.gltf: export the limit surface of the unfitted cage", ""},
       {"on-surface", "", "keep the cage's vertices on IN (default: free vertices move off it by half their faces' sag, so that the cage straddles IN)", ""},
+      {"no-denoise", "", "work on IN as given even where its noise exceeds 8% of its edges (default: on a copy denoised by three Taubin steps, docs/field.md)", ""},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
       {"threads", "T", "threads of the cross field, the lattice, the alignment and the post-processing (0 = all cores; output does not depend on it)", "0"},
