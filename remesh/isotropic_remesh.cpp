@@ -559,7 +559,11 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
-  return std::make_unique<ReferenceSurface>(input, noisy_reference_options(std::move(ro), L));
+  ReferenceOptions nro = noisy_reference_options(std::move(ro), L);
+  // Detail at the vertex scale that only the fidelity rule reads as noise (a cow's or an
+  // armadillo's skin) keeps M's triangle normals for the flipped-face test.
+  if (!(noise.sigma_per_edge > kNoisePerEdge)) nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;
+  return std::make_unique<ReferenceSurface>(input, nro);
 }
 
 ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L) {

@@ -138,9 +138,10 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// test at one target edge and without the feature curves that zigzag at that scale (mean turn
 /// between points one target edge apart above 25°, ReferenceOptions::max_curve_turn_deg: the
 /// cross field's own rule for accepting a chain) and the connected feature networks shorter than
-/// 4 target edges in all (ReferenceOptions::min_network_length); its flipped-face test compares
-/// with M's normals smoothed over one target edge, flipped below cosine 0.4
-/// (ReferenceOptions::orientation_smoothing_length). *noisy (optional) says which.
+/// 4 target edges in all (ReferenceOptions::min_network_length); where the noise exceeds 0.08
+/// of M's edges, its flipped-face test compares with M's normals smoothed over one target edge,
+/// flipped below cosine 0.4 (ReferenceOptions::orientation_smoothing_length). *noisy (optional)
+/// says which.
 struct NoiseEstimate;
 /// noise (optional): the input's noise figures when the rule ran (zeros when the scale was given).
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
