@@ -66,11 +66,7 @@ TEST(FarPoints, TheCageReachesTowardTheConeTip) {
     EXPECT_LT(index.closest(p).distance, 1e-9) << "a moved vertex stays on M";
   }
   EXPECT_EQ(moved, st.moved);
-  for (auto f : cage.faces()) {
-    std::vector<Vec3d> p;
-    for (auto v : cage.fv_range(f)) p.push_back(cage.point(v));
-    EXPECT_EQ(qc::flipped_against(index, p), 0);
-  }
+  for (auto f : cage.faces()) EXPECT_EQ(qc::flipped_against(index, qc::face_polygon(cage, f)), 0);
 }
 
 TEST(FarPoints, NothingMovesWhereMIsWithinTheLimit) {

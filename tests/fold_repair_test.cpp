@@ -16,11 +16,7 @@ using qc::test::CageBuilder;
 
 int flipped(const PolyMesh& m, const SurfaceIndex& M) {
   int n = 0;
-  for (auto f : m.faces()) {
-    std::vector<Vec3d> p;
-    for (auto v : m.fv_range(f)) p.push_back(m.point(v));
-    n += qc::flipped_against(M, p) == 1 ? 1 : 0;
-  }
+  for (auto f : m.faces()) n += qc::flipped_against(M, qc::face_polygon(m, f)) == 1 ? 1 : 0;
   return n;
 }
 
