@@ -27,6 +27,15 @@ inline double corner_angle_in_plane(const Vec3d& prev, const Vec3d& at, const Ve
   return ang;
 }
 
+/// Mean length of M's edges (deleted ones skipped; 0 for a mesh without edges).
+inline double mean_edge_length(const TriMesh& M) {
+  double sum = 0;
+  int n = 0;
+  for (auto e : M.edges())
+    if (!M.status(e).deleted()) sum += M.calc_edge_length(e), ++n;
+  return n > 0 ? sum / n : 0.0;
+}
+
 /// A cage face's corners in the order the writers list them (to_raw_mesh): from the from-vertex
 /// of its halfedge handle. Fan-triangulating readers (`quadcage stats`, most importers) fan from
 /// the first of them.

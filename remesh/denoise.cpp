@@ -18,14 +18,6 @@ int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& o
   return static_cast<int>(std::min<double>(options.max_steps, std::floor(options.max_steps * r * r)));
 }
 
-double mean_edge_length(const TriMesh& M) {
-  double sum = 0;
-  int n = 0;
-  for (auto e : M.edges())
-    if (!M.status(e).deleted()) sum += M.calc_edge_length(e), ++n;
-  return n > 0 ? sum / n : 0.0;
-}
-
 TriMesh denoised(const TriMesh& M, int steps) {
   TriMesh out = M;
   if (steps <= 0) return out;

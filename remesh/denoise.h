@@ -23,9 +23,6 @@ struct DenoiseOptions {
 
 int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& options = {});
 
-/// M's mean edge length (model units; 0 for a mesh without edges).
-double mean_edge_length(const TriMesh& M);
-
 TriMesh denoised(const TriMesh& M, int steps);
 
 }  // namespace qc

@@ -541,9 +541,22 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   return ro;
 }
 
+namespace {
+/// The reference options of a noisy input for target edge length L (build_reference's rules).
+ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L) {
+  ro.features.scale_length = L;
+  ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
+  ro.curve_turn_spacing_length = L;
+  ro.min_network_length = kNoisyMinNetworkRelEdge * L;
+  ro.orientation_smoothing_length = L;
+  ro.orientation_min_cosine = kNoisyOrientationMinCosine;
+  return ro;
+}
+}  // namespace
+
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
                                                   const IsotropicOptions& options, double L, bool* noisy,
-                                                  NoiseEstimate* noise_out) {
+                                                  const NoisyInputMesh& noisy_mesh) {
   if (noisy) *noisy = false;
   if (ro.features.scale_length <= 0 && options.feature_scale_rel_edge >= 0)
     ro.features.scale_length = options.feature_scale_rel_edge * L;
@@ -551,7 +564,6 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
     return std::make_unique<ReferenceSurface>(input, ro);
   auto ref = std::make_unique<ReferenceSurface>(input, ro);
   const NoiseEstimate noise = estimate_surface_noise(*ref);
-  if (noise_out) *noise_out = noise;
   // The noise sets the fidelity limit, or it tilts M's triangles so much that their dihedrals
   // are noise whatever the limit.
   const bool sets_limit = options.max_surface_distance_rel_diag > 0 &&
@@ -563,18 +575,10 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   // Detail at the vertex scale that only the fidelity rule reads as noise (a cow's or an
   // armadillo's skin) keeps M's triangle normals for the flipped-face test.
   if (!(noise.sigma_per_edge > kNoisePerEdge)) nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;
-  return std::make_unique<ReferenceSurface>(input, nro);
+  const TriMesh* mesh = noisy_mesh ? noisy_mesh(noise) : nullptr;
+  return std::make_unique<ReferenceSurface>(mesh ? *mesh : input, nro);
 }
 
-ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L) {
-  ro.features.scale_length = L;
-  ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
-  ro.curve_turn_spacing_length = L;
-  ro.min_network_length = kNoisyMinNetworkRelEdge * L;
-  ro.orientation_smoothing_length = L;
-  ro.orientation_min_cosine = kNoisyOrientationMinCosine;
-  return ro;
-}
 
 IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
   validate(options);

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -143,13 +144,13 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// flipped below cosine 0.4 (ReferenceOptions::orientation_smoothing_length). *noisy (optional)
 /// says which.
 struct NoiseEstimate;
-/// noise (optional): the input's noise figures when the rule ran (zeros when the scale was given).
+/// On a noisy input, the mesh to build the noisy surface on instead of `input` (nullptr: input),
+/// given the input's noise figures: e.g. a denoised copy (denoise.h), with the same connectivity
+/// and handles, that outlives the surface.
+using NoisyInputMesh = std::function<const TriMesh*(const NoiseEstimate&)>;
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
                                                   const IsotropicOptions& options, double L,
-                                                  bool* noisy = nullptr, NoiseEstimate* noise = nullptr);
-/// The options build_reference rebuilds a noisy input's surface with, for target edge length L
-/// (the rules above); for a denoised copy of a noisy input (denoise.h) too.
-ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L);
+                                                  bool* noisy = nullptr, const NoisyInputMesh& noisy_mesh = {});
 
 /// Noise level of M (length units): the lower quartile over sampled interior vertices of the
 /// residual standard deviation of a quadratic height fit z(x, y) over the vertex's 2-ring in its

@@ -1,6 +1,8 @@
 // The remeshing pipeline: the only code that orders the stages (see pipeline.h).
 #include "remesh/pipeline.h"
 
+#include "core/geometry.h"
+
 #include "fit/fit_json.h"
 
 #include "core/errors.h"
@@ -352,19 +354,19 @@ namespace {
 
 /// The reference surface for target edge length h (build_reference decides whether M is noisy).
 /// Noise of more than kNoisePerEdge of M's own edges: `denoised_input` becomes M denoised at its
-/// vertex scale (denoise.h, R.denoise_steps > 0) and the surface is built on it with the noisy
-/// input's rules. Detail at the vertex scale that only the fidelity rule reads as noise (an
-/// armadillo's skin) stays.
+/// vertex scale (denoise.h, R.denoise_steps > 0) and the noisy surface is built on it. Detail at
+/// the vertex scale that only the fidelity rule reads as noise (an armadillo's skin) stays.
 std::unique_ptr<ReferenceSurface> reference_surface(const TriMesh& M, const RemeshOptions& o, const IsotropicOptions& iso,
                                                     double target_length, RemeshResult& R, TriMesh& denoised_input) {
-  const ReferenceOptions refo = reference_at_scale(o.reference, iso, target_length);
-  NoiseEstimate noise;
-  auto reference = build_reference(M, refo, iso, target_length, &R.noisy_input, &noise);
-  if (R.noisy_input && noise.sigma_per_edge > kNoisePerEdge)
+  auto denoise = [&](const NoiseEstimate& noise) -> const TriMesh* {
+    if (!(noise.sigma_per_edge > kNoisePerEdge)) return nullptr;
     R.denoise_steps = taubin_steps(mean_edge_length(M), target_length, o.denoise);
-  if (R.denoise_steps <= 0) return reference;
-  denoised_input = denoised(M, R.denoise_steps);
-  return std::make_unique<ReferenceSurface>(denoised_input, noisy_reference_options(refo, target_length));
+    if (R.denoise_steps <= 0) return nullptr;
+    denoised_input = denoised(M, R.denoise_steps);
+    return &denoised_input;
+  };
+  return build_reference(M, reference_at_scale(o.reference, iso, target_length), iso, target_length, &R.noisy_input,
+                         denoise);
 }
 
 }  // namespace

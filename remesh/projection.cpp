@@ -337,11 +337,7 @@ namespace {
 /// edges are longer than `radius` (no sweep: its triangles already are at that scale).
 std::vector<Vec3d> smoothed_vertex_normals(const SurfaceIndex& index, double radius) {
   const TriMesh& m = index.mesh();
-  double sum = 0;
-  int edges = 0;
-  for (auto e : m.edges())
-    if (!m.status(e).deleted()) sum += m.calc_edge_length(e), ++edges;
-  const double mean_edge = edges > 0 ? sum / edges : 0.0;
+  const double mean_edge = mean_edge_length(m);
   if (!(mean_edge > 0)) return {};
   const double ratio = radius / mean_edge;
   const int sweeps = static_cast<int>(std::min(100.0, std::floor(ratio * ratio)));
