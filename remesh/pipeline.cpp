@@ -412,10 +412,10 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // §3.1 cross field on M.
   progress_stage(progress, "cross field", 0);
   CrossFieldOptions field_options = o.field;
+  // (--pure-quad: target_length is the cage's edge, the split output's is half of it; the
+  // singularities are made in the cage, so the rule is the cage's.)
   if (o.lattice && field_options.min_smoothing_length <= 0)
-    // (--pure-quad: the output's edges are half the cage's, and so is its scale.)
-    field_options.min_smoothing_length =
-        o.pure_quad ? o.pure_quad_field_smoothing_rel_edge * 0.5 * target_length : o.field_smoothing_rel_edge * target_length;
+    field_options.min_smoothing_length = o.field_smoothing_rel_edge * target_length;
   field_options.threads = field_options.curvature.threads = o.threads;
   field_options.keep_principal_curvatures = false;
   CrossField field = compute_cross_field(input, ref.features(), field_options, &R.field);

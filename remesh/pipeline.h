@@ -106,11 +106,10 @@ struct RemeshOptions {
   int lattice_isotropic_iterations = 4;
   int lattice_alignment_iterations = 10;
   /// Under lattice snapping every field singularity becomes an irregular vertex: the §3.1 field
-  /// is smoothed over at least this many target edge lengths (CrossFieldOptions::
-  /// min_smoothing_length, unless set there; 0 = the field's own λ only). docs/lattice.md.
+  /// is smoothed over at least this many target edge lengths of the cage (CrossFieldOptions::
+  /// min_smoothing_length, unless set there; 0 = the field's own λ only; with pure_quad, edges of
+  /// the cage before the split, two of the output's). docs/lattice.md.
   double field_smoothing_rel_edge = 5.0;
-  /// The same for --pure-quad, in edges of the split output (half the cage's edges).
-  double pure_quad_field_smoothing_rel_edge = 3.0;
   /// Output faces per lattice vertex (> 0): faces_per_isotropic_vertex under lattice snapping.
   double faces_per_lattice_vertex = kFacesPerLatticeVertex;
   LatticeOptions lattice_options;

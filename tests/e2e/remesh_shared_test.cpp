@@ -222,5 +222,28 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
   }
 }
 
+// --pure-quad: the field is smoothed over five edges of the cage before the split (the cage's
+// rule; its singularities become the output's irregular vertices). Over three edges of the
+// split output instead, kitten at its paper size had 5.6° angle deviation and 4.4% irregular
+// vertices; now 4.3° and 3.6%.
+TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
+  QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
+  const TriMesh M = load_trimesh(path.string());
+  RemeshOptions o;
+  o.target_faces = 3916;
+  o.pure_quad = true;
+  o.threads = 2;
+  const RemeshResult r = remesh(M, o);
+  const SurfaceIndex index(M);
+  const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
+  std::printf("kitten --pure-quad @ 3916: %ld faces, angle %.2f°, irregular %.2f%%, Hausdorff %.3f%%\n", q.faces,
+              q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
+  EXPECT_EQ(q.quad_pct, 100.0);
+  EXPECT_LE(q.angle_dev_deg, 4.7);
+  EXPECT_LE(q.irregular_pct, 4.0);
+  EXPECT_LE(q.hausdorff_pct, 0.8);
+  EXPECT_NEAR(static_cast<double>(q.faces), 3916.0, 0.02 * 3916);
+}
+
 }  // namespace
 }  // namespace qc
