@@ -223,9 +223,9 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
 }
 
 // --pure-quad: the field is smoothed over five edges of the cage before the split (the cage's
-// rule; its singularities become the output's irregular vertices). Over three edges of the
-// split output instead, kitten at its paper size had 5.6° angle deviation and 4.4% irregular
-// vertices; now 4.3° and 3.6%.
+// rule; its singularities become the output's irregular vertices). Smoothed over three edges of
+// the split output, kitten at its paper size gets 5.6° angle deviation and 4.4% irregular
+// vertices; by the cage's rule 4.3° and 3.6%.
 TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
