@@ -579,7 +579,6 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   return std::make_unique<ReferenceSurface>(mesh ? *mesh : input, nro);
 }
 
-
 IsotropicResult isotropic_remesh(const TriMesh& input, const IsotropicOptions& options, Progress* progress) {
   validate(options);
   if (input.n_faces() == 0) throw InputError("isotropic remeshing: the input mesh has no faces");

@@ -182,6 +182,15 @@ TEST(RemeshShared, EdgeRotationLowersTheValenceCostOfACoarseCage) {
   EXPECT_GE(st.passes, 2);
 }
 
+/// M remeshed with --pure-quad at target_faces (the output does not depend on threads).
+RemeshResult remesh_pure_quad(const TriMesh& M, int target_faces, int threads) {
+  RemeshOptions o;
+  o.target_faces = target_faces;
+  o.pure_quad = true;
+  o.threads = threads;
+  return remesh(M, o);
+}
+
 // --pure-quad at 1000 faces: the quarter-size cage has ~250 faces, so one face more or less of
 // it moves the split count by ~0.4%, and the structural phases after the count adjustment drop a
 // few; the resolution control re-runs beyond 3% and keeps the closer of the two runs. Counts:
@@ -190,11 +199,7 @@ TEST(RemeshShared, PureQuadAtOneThousandFacesKeepsTheCount) {
   for (const char* file : {"fertility.off", "kitten.obj"}) {
     QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
     const TriMesh M = load_trimesh(path.string());
-    RemeshOptions o;
-    o.target_faces = 1000;
-    o.pure_quad = true;
-    o.threads = 1;
-    const RemeshResult r = remesh(M, o);
+    const RemeshResult r = remesh_pure_quad(M, 1000, 1);
     std::printf("%s --pure-quad @ 1000: %zu faces, %d runs\n", file, r.cage.n_faces(), r.runs);
     for (auto f : r.cage.faces()) ASSERT_EQ(r.cage.valence(f), 4u);
     EXPECT_NEAR(static_cast<double>(r.cage.n_faces()), 1000.0, 20.0) << file;
@@ -208,11 +213,7 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
   for (auto [file, target] : {std::pair{"fertility.off", 9486}, std::pair{"rockerarm.off", 6132}}) {
     QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
     const TriMesh M = load_trimesh(path.string());
-    RemeshOptions o;
-    o.target_faces = target;
-    o.pure_quad = true;
-    o.threads = 2;
-    const RemeshResult r = remesh(M, o);
+    const RemeshResult r = remesh_pure_quad(M, target, 2);
     const SurfaceIndex index(M);
     const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
     std::printf("%s --pure-quad @ %d: %ld faces, flipped %.3f%%, %d vertices put back\n", file, target, q.faces,
@@ -229,11 +230,7 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
 TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
-  RemeshOptions o;
-  o.target_faces = 3916;
-  o.pure_quad = true;
-  o.threads = 2;
-  const RemeshResult r = remesh(M, o);
+  const RemeshResult r = remesh_pure_quad(M, 3916, 2);
   const SurfaceIndex index(M);
   const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
   std::printf("kitten --pure-quad @ 3916: %ld faces, angle %.2f°, irregular %.2f%%, Hausdorff %.3f%%\n", q.faces,
