@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace qc {
@@ -18,9 +19,25 @@ int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& o
   return static_cast<int>(std::min<double>(options.max_steps, std::floor(options.max_steps * r * r)));
 }
 
-TriMesh denoised(const TriMesh& M, int steps) {
+namespace {
+/// The median edge length of M (0 without edges).
+double median_edge_length(const TriMesh& M) {
+  std::vector<double> len;
+  len.reserve(M.n_edges());
+  for (auto e : M.edges()) len.push_back(M.calc_edge_length(e));
+  if (len.empty()) return 0.0;
+  std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+  return len[len.size() / 2];
+}
+}  // namespace
+
+TriMesh denoised(const TriMesh& M, int steps, const DenoiseOptions& options) {
   TriMesh out = M;
   if (steps <= 0) return out;
+  const double radius = options.neighbour_radius_rel_median_edge > 0
+                            ? options.neighbour_radius_rel_median_edge * median_edge_length(M)
+                            : std::numeric_limits<double>::infinity();
+  const double r2 = radius * radius;
   std::vector<Vec3d> p(out.n_vertices()), q(out.n_vertices());
   for (auto v : out.vertices()) p[v.idx()] = out.point(v);
   for (int it = 0; it < 2 * steps; ++it) {
@@ -28,7 +45,8 @@ TriMesh denoised(const TriMesh& M, int steps) {
     for (auto v : out.vertices()) {
       Vec3d c(0, 0, 0);
       int n = 0;
-      for (auto w : out.vv_range(v)) c += p[w.idx()], ++n;
+      for (auto w : out.vv_range(v))
+        if ((M.point(w) - M.point(v)).sqrnorm() <= r2) c += p[w.idx()], ++n;
       const Vec3d& x = p[v.idx()];
       q[v.idx()] = n > 0 && !out.is_boundary(v) ? Vec3d(x + f * (c / static_cast<double>(n) - x)) : x;
     }

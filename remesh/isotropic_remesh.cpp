@@ -56,6 +56,9 @@ constexpr double kNoisyMinNetworkRelEdge = 4.0;
 /// across the surface (flipped against the clean one: 6 of 7 noisy inputs kept some; 0.2 and 0.4
 /// measured, docs/smoothing.md).
 constexpr double kNoisyOrientationMinCosine = 0.4;
+/// Noisy inputs: creases closer together than this many target edges count as one (the noise
+/// frays a crease into parallel pieces; ReferenceOptions::min_crease_spacing_length).
+constexpr double kNoisyCreaseSpacingRelEdge = 0.5;
 /// Input vertices sampled by surface_noise (evenly by index): enough for a stable quartile.
 constexpr int kNoiseSamples = 2000;
 
@@ -538,13 +541,15 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   const double L = estimate_edge_length(input, options);
   if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
   ro.corner_scale_length = options.corner_scale_rel_edge * L;
+  if (options.min_crease_spacing_rel_edge >= 0) ro.min_crease_spacing_length = options.min_crease_spacing_rel_edge * L;
   return ro;
 }
 
 namespace {
 /// The reference options of a noisy input for target edge length L (build_reference's rules).
-ReferenceOptions noisy_reference_options(ReferenceOptions ro, double L) {
+ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOptions& options, double L) {
   ro.features.scale_length = L;
+  if (options.min_crease_spacing_rel_edge < 0) ro.min_crease_spacing_length = kNoisyCreaseSpacingRelEdge * L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   ro.curve_turn_spacing_length = L;
   ro.min_network_length = kNoisyMinNetworkRelEdge * L;
@@ -571,7 +576,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
-  ReferenceOptions nro = noisy_reference_options(std::move(ro), L);
+  ReferenceOptions nro = noisy_reference_options(std::move(ro), options, L);
   // Detail at the vertex scale that only the fidelity rule reads as noise (a cow's or an
   // armadillo's skin) keeps M's triangle normals for the flipped-face test.
   if (!(noise.sigma_per_edge > kNoisePerEdge)) nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;

@@ -54,6 +54,13 @@ struct IsotropicOptions {
   /// (ReferenceOptions::corner_scale_length).
   /// 0 = adjacent input edges only.
   double corner_scale_rel_edge = 0.5;
+  /// Creases closer together than this many target edge lengths count as one (the stronger
+  /// stays; ReferenceOptions::min_crease_spacing_length). 0 = keep all. Negative (the default) =
+  /// decided from the input (build_reference): half a target edge on noisy inputs, whose creases
+  /// the noise frays into parallel pieces, else 0 (on clean organic models the few close creases
+  /// are real folds and dropping them costs Hausdorff; CAD parts with chamfers gain from 0.5,
+  /// docs/field.md).
+  double min_crease_spacing_rel_edge = -1.0;
   /// Scale of the dihedral test, in target edge lengths (FeatureOptions::scale_length): an edge is
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
   /// it (noise at the triangle scale does not). 0 = the two incident triangles only. Negative

@@ -152,6 +152,8 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
     refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
   if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
+  if (refo.min_crease_spacing_length <= 0 && iso.min_crease_spacing_rel_edge >= 0)
+    refo.min_crease_spacing_length = iso.min_crease_spacing_rel_edge * target_length;
   return refo;
 }
 
@@ -362,7 +364,7 @@ std::unique_ptr<ReferenceSurface> reference_surface(const TriMesh& M, const Reme
     if (!(noise.sigma_per_edge > kNoisePerEdge)) return nullptr;
     R.denoise_steps = taubin_steps(mean_edge_length(M), target_length, o.denoise);
     if (R.denoise_steps <= 0) return nullptr;
-    denoised_input = denoised(M, R.denoise_steps);
+    denoised_input = denoised(M, R.denoise_steps, o.denoise);
     return &denoised_input;
   };
   return build_reference(M, reference_at_scale(o.reference, iso, target_length), iso, target_length, &R.noisy_input,
@@ -405,6 +407,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   R.target_edge_length = target_length;
   R.feature_scale_length = ref.features().scale_length;
   R.features_rejected_at_scale = ref.features().num_rejected_at_scale;
+  R.creases_thinned = ref.num_thinned_creases();
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
   add_time(R, "features", clock.lap());
@@ -709,6 +712,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                 {"curvature_radius", r.field.curvature_radius},
                 {"feature_scale_length", r.feature_scale_length},
                 {"features_rejected_at_scale", r.features_rejected_at_scale},
+                {"creases_thinned", r.creases_thinned},
                 {"feature_edges", r.features},
                 {"feature_corners", r.corners},
                 {"noisy_input", r.noisy_input},

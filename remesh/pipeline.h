@@ -185,6 +185,9 @@ struct RemeshResult {
   double target_edge_length = 0.0;
   double feature_scale_length = 0.0;
   int features_rejected_at_scale = 0;
+  /// Feature edges dropped because a stronger crease runs closer than
+  /// isotropic.min_crease_spacing_rel_edge × h beside them (ReferenceOptions).
+  int creases_thinned = 0;
   CrossFieldStats field;
   IsotropicStats isotropic;
   bool lattice_snapped = false;

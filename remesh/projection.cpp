@@ -3,6 +3,9 @@
 #include "core/geometry.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -309,6 +312,174 @@ void ReferenceSurface::drop_small_networks(double min_length) {
   recount_feature_vertices();
 }
 
+namespace {
+
+/// The chains of feature edges through curve vertices (exactly two feature edges): curve id per
+/// edge index (-1 off the features), and per curve its length, length-weighted mean dihedral
+/// (degrees) and whether it holds a boundary edge.
+struct CurveLabels {
+  std::vector<int> of_edge;
+  std::vector<double> length, dihedral;
+  std::vector<char> boundary;
+};
+
+Vec3d face_unit_normal(const TriMesh& m, FaceHandle f) {
+  auto it = m.cfv_begin(f);
+  const Vec3d a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
+  const Vec3d n = OpenMesh::cross(b - a, c - a);
+  const double l = n.norm();
+  return l > 0 ? Vec3d(n / l) : Vec3d(0, 0, 0);
+}
+
+CurveLabels label_curves(const TriMesh& m, const Features& F) {
+  CurveLabels C;
+  auto live = [&](EdgeHandle e) { return !m.status(e).deleted() && F.is_feature(e); };
+  std::vector<int> count(m.n_vertices(), 0);
+  for (auto e : m.edges())
+    if (live(e)) ++count[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()], ++count[m.to_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+  C.of_edge.assign(m.n_edges(), -1);
+  std::vector<EdgeHandle> stack;
+  for (auto e0 : m.edges()) {
+    if (!live(e0) || C.of_edge[e0.idx()] >= 0) continue;
+    const int id = static_cast<int>(C.length.size());
+    C.length.push_back(0), C.dihedral.push_back(0), C.boundary.push_back(0);
+    C.of_edge[e0.idx()] = id;
+    stack.assign(1, e0);
+    while (!stack.empty()) {
+      const EdgeHandle e = stack.back();
+      stack.pop_back();
+      const double l = m.calc_edge_length(e);
+      C.length[id] += l;
+      if (m.is_boundary(e)) {
+        C.boundary[id] = 1;
+      } else {
+        const double c = OpenMesh::dot(face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 0))),
+                                       face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 1))));
+        C.dihedral[id] += l * std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+      }
+      for (int k = 0; k < 2; ++k) {
+        const VertexHandle v = k ? m.to_vertex_handle(m.halfedge_handle(e, 0)) : m.from_vertex_handle(m.halfedge_handle(e, 0));
+        if (count[v.idx()] != 2) continue;
+        for (auto g : m.ve_range(v))
+          if (live(g) && C.of_edge[g.idx()] < 0) C.of_edge[g.idx()] = id, stack.push_back(g);
+      }
+    }
+  }
+  for (size_t c = 0; c < C.length.size(); ++c)
+    if (C.length[c] > 0) C.dihedral[c] /= C.length[c];
+  return C;
+}
+
+/// Spatial hash of segments in cells of side `cell`: each segment is listed in the cells of its
+/// points every half cell.
+class SegmentGrid {
+ public:
+  explicit SegmentGrid(double cell) : cell_(cell) {}
+  void add(int id, const Vec3d& a, const Vec3d& b) {
+    const int n = 1 + static_cast<int>(std::ceil(2.0 * (b - a).norm() / cell_));
+    for (int k = 0; k <= n; ++k) {
+      std::vector<int>& list = cells_[key(a + (b - a) * (static_cast<double>(k) / n))];
+      if (list.empty() || list.back() != id) list.push_back(id);
+    }
+  }
+  /// Calls visit(id) for the segments listed within one cell of p (a segment may come twice).
+  template <class F>
+  void near(const Vec3d& p, F&& visit) const {
+    const auto c = coords(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(pack(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it != cells_.end())
+            for (int id : it->second) visit(id);
+        }
+  }
+
+ private:
+  double cell_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+  std::array<std::int64_t, 3> coords(const Vec3d& p) const {
+    return {static_cast<std::int64_t>(std::floor(p[0] / cell_)), static_cast<std::int64_t>(std::floor(p[1] / cell_)),
+            static_cast<std::int64_t>(std::floor(p[2] / cell_))};
+  }
+  static std::int64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
+  }
+  std::int64_t key(const Vec3d& p) const {
+    const auto c = coords(p);
+    return pack(c[0], c[1], c[2]);
+  }
+};
+
+}  // namespace
+
+void ReferenceSurface::thin_close_creases(double spacing, double min_curve_length) {
+  const TriMesh& m = *mesh_;
+  const CurveLabels C = label_curves(m, features_);
+  // (boundary, mean dihedral, length, -id): the stronger of two close curves stays.
+  auto stronger = [&](int a, int b) {
+    if (C.boundary[a] != C.boundary[b]) return C.boundary[a] > C.boundary[b];
+    if (C.dihedral[a] != C.dihedral[b]) return C.dihedral[a] > C.dihedral[b];
+    if (C.length[a] != C.length[b]) return C.length[a] > C.length[b];
+    return a < b;
+  };
+  struct Seg {
+    EdgeHandle e;
+    Vec3d a, b, dir, normal;
+    int curve;
+  };
+  std::vector<Seg> segs;
+  SegmentGrid grid(spacing);
+  for (auto e : m.edges()) {
+    const int c = C.of_edge[e.idx()];
+    if (c < 0) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    Seg s{e, m.point(m.from_vertex_handle(h)), m.point(m.to_vertex_handle(h)), {}, {0, 0, 0}, c};
+    const double l = (s.b - s.a).norm();
+    if (!(l > 0)) continue;
+    s.dir = (s.b - s.a) / l;
+    for (int k = 0; k < 2; ++k)
+      if (m.face_handle(m.halfedge_handle(e, k)).is_valid()) s.normal += face_unit_normal(m, m.face_handle(m.halfedge_handle(e, k)));
+    if (s.normal.norm() > 0) s.normal.normalize();
+    grid.add(static_cast<int>(segs.size()), s.a, s.b);
+    segs.push_back(s);
+  }
+  constexpr double kParallelCos = 0.866;  // 30°
+  constexpr double kSameSideCos = -0.3;   // edge normals less than ~107° apart
+  std::vector<EdgeHandle> drop;
+  std::vector<double> dominated_length(C.length.size(), 0.0);
+  for (const Seg& s : segs) {
+    if (C.boundary[s.curve]) continue;
+    const int n = 1 + static_cast<int>(std::floor(2.0 * (s.b - s.a).norm() / spacing));
+    int dominated = 0;
+    for (int k = 0; k < n; ++k) {
+      const Vec3d p = s.a + (s.b - s.a) * ((k + 0.5) / n);
+      bool hit = false;
+      grid.near(p, [&](int j) {
+        const Seg& t = segs[j];
+        if (hit || t.curve == s.curve || !stronger(t.curve, s.curve)) return;
+        if (std::abs(OpenMesh::dot(s.dir, t.dir)) < kParallelCos || OpenMesh::dot(s.normal, t.normal) < kSameSideCos) return;
+        // Beside t, not beyond its ends (a curve continuing this one through a junction is not close).
+        const Vec3d d = t.b - t.a;
+        const double u = OpenMesh::dot(p - t.a, d) / d.sqrnorm();
+        if (u < 0 || u > 1) return;
+        hit = (p - (t.a + d * u)).norm() < spacing;
+      });
+      dominated += hit ? 1 : 0;
+    }
+    if (2 * dominated > n) drop.push_back(s.e), dominated_length[s.curve] += (s.b - s.a).norm();
+  }
+  // A crease beside a stronger one for less than a curve's worth (max(2 spacings, the shortest
+  // kept curve)) stays: where two curves only touch (a junction, a passing bend) both are real.
+  const double min_run = std::max(2.0 * spacing, min_curve_length);
+  drop.erase(std::remove_if(drop.begin(), drop.end(),
+                            [&](EdgeHandle e) { return dominated_length[C.of_edge[e.idx()]] < min_run; }),
+             drop.end());
+  for (EdgeHandle e : drop) features_.edge[e.idx()] = 0;
+  num_thinned_ = static_cast<int>(drop.size());
+  drop_short_curves(min_curve_length, 0.0, 0.0);
+}
+
 void ReferenceSurface::recount_feature_vertices() {
   const TriMesh& m = *mesh_;
   std::vector<int> count(m.n_vertices(), 0);
@@ -364,6 +535,8 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
     drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
   if (options.min_network_length > 0) drop_small_networks(options.min_network_length);
+  if (options.min_crease_spacing_length > 0)
+    thin_close_creases(options.min_crease_spacing_length, options.min_curve_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With
   // corner_scale_length > 0 the turn must also show at that scale (the directions to the curve
   // points corner_scale_length away on both sides): zigzags of a noisy curve turn sharply at every vertex but

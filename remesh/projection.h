@@ -104,6 +104,16 @@ struct ReferenceOptions {
   /// on or joins a network. Applied after the curve rules above. The remesher sets it on noisy
   /// inputs only (build_reference, isotropic_remesh.h).
   double min_network_length = 0.0;
+  /// When > 0 (length units), creases closer together than this are one crease at the output's
+  /// scale: an interior feature edge with a parallel feature edge of another, stronger curve
+  /// (mean dihedral, then length) within this distance, on the same side of the part (edge
+  /// normals less than ~107° apart), is dropped (a chamfer, a fillet's rim, the teeth of a
+  /// CAD tessellation's fans: a cage edge h long cannot stand on both), where the curve runs
+  /// beside the stronger one for max(2 × this, min_curve_length) or more (where two curves only
+  /// touch, at a junction or a passing bend, both stay). Fragments left shorter than
+  /// min_curve_length go too. Applied after the curve and network rules; the remesher sets
+  /// IsotropicOptions::min_crease_spacing_rel_edge target edges.
+  double min_crease_spacing_length = 0.0;
   /// When > 0 (length units), the flipped-face test against M (orientation_against,
   /// surface_index.h) compares with M's vertex normals smoothed over about this radius instead of
   /// its triangle normals, and a face counts as flipped below orientation_min_cosine: on a noisy
@@ -128,6 +138,8 @@ class ReferenceSurface {
   const TriMesh& mesh() const { return *mesh_; }
   const SurfaceIndex& surface() const { return *index_; }
   const Features& features() const { return features_; }
+  /// Feature edges dropped by ReferenceOptions::min_crease_spacing_length (before the fragments).
+  int num_thinned_creases() const { return num_thinned_; }
   const SegmentIndex& feature_segments() const { return segments_; }
   /// Bounding-box diagonal of M (length unit of relative tolerances).
   double diagonal() const { return diagonal_; }
@@ -153,9 +165,11 @@ class ReferenceSurface {
   void init(const ReferenceOptions& options);
   void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
   void drop_small_networks(double min_length);
+  void thin_close_creases(double spacing, double min_curve_length);
   void recount_feature_vertices();
   const TriMesh* mesh_;
   Features features_;
+  int num_thinned_ = 0;
   std::unique_ptr<SurfaceIndex> index_;
   SegmentIndex segments_;
   std::vector<EdgeHandle> segment_edge_;  // input edge of each segment

@@ -68,3 +68,64 @@ TEST(Denoise, BoundaryVerticesStay) {
   EXPECT_GT(boundary, 0);
   EXPECT_GT(moved, 0);
 }
+
+namespace {
+
+/// A closed cylinder (radius 1, height 4, 64 sides) as CAD exports tessellate it: each cap a
+/// dense disc of five rings, the side one row of triangles 4 long.
+TriMesh cad_cylinder() {
+  TriMesh m;
+  constexpr int kSides = 64, kRings = 5;
+  std::vector<VertexHandle> ring[2][kRings];
+  VertexHandle centre[2];
+  for (int cap = 0; cap < 2; ++cap) {
+    const double z = cap == 0 ? 0.0 : 4.0;
+    centre[cap] = m.add_vertex(Vec3d(0, 0, z));
+    for (int r = 0; r < kRings; ++r)
+      for (int i = 0; i < kSides; ++i) {
+        const double a = 2 * M_PI * i / kSides, rad = 1.0 - 0.2 * r;
+        ring[cap][r].push_back(m.add_vertex(Vec3d(rad * std::cos(a), rad * std::sin(a), z)));
+      }
+  }
+  auto face = [&](VertexHandle a, VertexHandle b, VertexHandle c, bool flip) {
+    if (flip) m.add_face(a, c, b);
+    else m.add_face(a, b, c);
+  };
+  for (int cap = 0; cap < 2; ++cap) {
+    const bool flip = cap == 0;  // the bottom cap faces -z
+    for (int i = 0; i < kSides; ++i) {
+      const int j = (i + 1) % kSides;
+      for (int r = 0; r + 1 < kRings; ++r) {
+        face(ring[cap][r][i], ring[cap][r][j], ring[cap][r + 1][j], flip);
+        face(ring[cap][r][i], ring[cap][r + 1][j], ring[cap][r + 1][i], flip);
+      }
+      face(centre[cap], ring[cap][kRings - 1][i], ring[cap][kRings - 1][j], flip);
+    }
+  }
+  for (int i = 0; i < kSides; ++i) {
+    const int j = (i + 1) % kSides;
+    m.add_face(ring[0][0][i], ring[0][0][j], ring[1][0][j]);
+    m.add_face(ring[0][0][i], ring[1][0][j], ring[1][0][i]);
+  }
+  return m;
+}
+
+/// Largest move of a vertex along the cylinder's axis.
+double largest_axial_move(const TriMesh& before, const TriMesh& after) {
+  double worst = 0;
+  for (auto v : before.vertices()) worst = std::max(worst, std::abs(after.point(v)[2] - before.point(v)[2]));
+  return worst;
+}
+
+}  // namespace
+
+TEST(Denoise, LongTessellationEdgesDoNotPullVerticesAlongThePart) {
+  const TriMesh m = cad_cylinder();
+  ASSERT_EQ(m.n_faces(), 2u * (64 * 2 * 4 + 64) + 2 * 64);
+  // Every neighbour counted: the side's 4-long edges drag the caps' rims along the axis.
+  DenoiseOptions all;
+  all.neighbour_radius_rel_median_edge = 0;
+  EXPECT_GT(largest_axial_move(m, denoised(m, 3, all)), 0.3);
+  // Neighbours within four median edges (0.2 here) only: the rims stay in their caps' planes.
+  EXPECT_LT(largest_axial_move(m, denoised(m, 3)), 1e-12);
+}

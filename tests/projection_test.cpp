@@ -1,6 +1,7 @@
 // Projection of M' onto M: property accessors, the feature segment index (vs brute force),
 // surface / feature-curve / corner projection on generated meshes.
 #include "remesh/projection.h"
+#include "remesh/isotropic_remesh.h"
 #include "support/test_support.h"
 
 #include <algorithm>
@@ -263,6 +264,67 @@ TEST(ReferenceSurface, SmallFeatureNetworksAreDroppedAndJunctionsJoinANetwork) {
   EXPECT_EQ(net.features().vertex[9 * (n + 1) + 4], kFeatureCorner);
   o.min_network_length = 10.5;
   EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 12);
+}
+
+namespace {
+
+/// The unit square with its (1, 1) corner chamfered (width `w` along each side) extruded from
+/// z = 0 to z = 2 in n rows, capped by fans: five creases along z (three of 90°, the chamfer's two
+/// of 45°, w·√2 apart) and the two caps' rims.
+TriMesh chamfered_prism(double w, int n) {
+  TriMesh m;
+  const std::vector<Vec3d> profile = {{0, 0, 0}, {1, 0, 0}, {1, 1 - w, 0}, {1 - w, 1, 0}, {0, 1, 0}};
+  const int k = static_cast<int>(profile.size());
+  std::vector<std::vector<VertexHandle>> v(n + 1);
+  for (int r = 0; r <= n; ++r)
+    for (const Vec3d& p : profile) v[r].push_back(m.add_vertex(p + Vec3d(0, 0, 2.0 * r / n)));
+  for (int r = 0; r < n; ++r)
+    for (int i = 0; i < k; ++i) {
+      const int j = (i + 1) % k;
+      m.add_face(v[r][i], v[r][j], v[r + 1][j]);
+      m.add_face(v[r][i], v[r + 1][j], v[r + 1][i]);
+    }
+  const VertexHandle bottom = m.add_vertex(Vec3d(0.45, 0.45, 0)), top = m.add_vertex(Vec3d(0.45, 0.45, 2));
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    m.add_face(bottom, v[0][j], v[0][i]);
+    m.add_face(top, v[n][i], v[n][j]);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(ReferenceSurface, CreasesCloserThanTheSpacingAreOne) {
+  const int n = 8;
+  const TriMesh m = chamfered_prism(0.1, n);
+  const int rims = 2 * 5;
+  ReferenceOptions o;
+  const ReferenceSurface all(m, o);
+  EXPECT_EQ(all.features().num_feature_edges, 5 * n + rims);
+  EXPECT_EQ(all.num_thinned_creases(), 0);
+  // The chamfer's creases are 0.14 apart: at a spacing of 0.3 one of them stays.
+  o.min_crease_spacing_length = 0.3;
+  const ReferenceSurface thinned(m, o);
+  EXPECT_EQ(thinned.num_thinned_creases(), n);
+  EXPECT_EQ(thinned.features().num_feature_edges, 4 * n + rims);
+  int chamfer = 0;
+  for (auto e : m.edges()) {
+    if (!thinned.features().is_feature(e)) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    const Vec3d a = m.point(m.from_vertex_handle(h)), b = m.point(m.to_vertex_handle(h));
+    if (std::abs(a[2] - b[2]) > 0 && a[0] + a[1] > 1.5) ++chamfer;  // along z, on the chamfer
+  }
+  EXPECT_EQ(chamfer, n);
+  // The 90° creases are 0.9 and more apart from each other: a spacing below that keeps them all.
+  o.min_crease_spacing_length = 0.8;
+  EXPECT_EQ(ReferenceSurface(m, o).features().num_feature_edges, 4 * n + rims);
+  // The isotropic stage's reference: the spacing in target edges.
+  IsotropicOptions iso;
+  iso.target_vertices = 500;
+  iso.min_crease_spacing_rel_edge = 0.5;
+  EXPECT_DOUBLE_EQ(reference_options(m, iso).min_crease_spacing_length,
+                   iso.min_crease_spacing_rel_edge * estimate_edge_length(m, iso));
 }
 
 TEST(ReferenceSurface, OrientationNormalsAreSmoothedAtTheGivenScale) {

@@ -11,6 +11,9 @@
 #include "core/io.h"
 #include "core/metrics.h"
 #include "remesh/pipeline.h"
+#include "remesh/projection.h"
+#include "remesh/isotropic_remesh.h"
+#include "remesh/denoise.h"
 #include "core/repair.h"
 #include "support/test_support.h"
 
@@ -112,22 +115,15 @@ TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
 namespace qc {
 namespace {
 
-// The elephant with Gaussian normal noise of σ = 0.2% of the diagonal (about a third of an input
-// edge; seeded, SplitMix64 + Box-Muller so the input is the same everywhere) at 8000 faces: the
-// dihedral test at one target edge still passes edges of noise, which the reference drops on noisy
-// inputs: chains that zigzag at one target edge (mean turn above 25°) and connected networks
-// shorter than 4 target edges in all; and every stage works on the input denoised by three Taubin
-// steps. The smooth model keeps a few feature edges, not hundreds.
-TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
-  QC_REQUIRE_SHARED(path, "meshes/elephant.off");
-  const TriMesh clean = load_trimesh(path.string());
-  TriMesh M = clean;
+/// M with Gaussian normal noise of `rel_sigma` × its diagonal (seeded SplitMix64 + Box-Muller, so
+/// the input is the same everywhere).
+TriMesh with_normal_noise(TriMesh M, double rel_sigma) {
   M.request_face_normals();
   M.request_vertex_normals();
   M.update_normals();
   Vec3d lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
   for (auto v : M.vertices()) lo.minimize(M.point(v)), hi.maximize(M.point(v));
-  const double sigma = 0.002 * (hi - lo).norm();
+  const double sigma = rel_sigma * (hi - lo).norm();
   uint64_t state = 12345;
   auto uniform = [&state] {
     uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
@@ -142,6 +138,19 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
     moved.push_back(M.point(v) + sigma * g * M.normal(v));
   }
   for (auto v : M.vertices()) M.set_point(v, moved[v.idx()]);
+  return M;
+}
+
+// The elephant with Gaussian normal noise of σ = 0.2% of the diagonal (about a third of an input
+// edge; seeded, SplitMix64 + Box-Muller so the input is the same everywhere) at 8000 faces: the
+// dihedral test at one target edge still passes edges of noise, which the reference drops on noisy
+// inputs: chains that zigzag at one target edge (mean turn above 25°) and connected networks
+// shorter than 4 target edges in all; and every stage works on the input denoised by three Taubin
+// steps. The smooth model keeps a few feature edges, not hundreds.
+TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
+  QC_REQUIRE_SHARED(path, "meshes/elephant.off");
+  const TriMesh clean = load_trimesh(path.string());
+  const TriMesh M = with_normal_noise(clean, 0.002);
   RemeshOptions o;
   o.target_faces = 8000;
   const RemeshResult r = remesh(M, o);
@@ -163,6 +172,41 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
   EXPECT_LE(q.hausdorff_pct, 0.6);
   EXPECT_LE(q.flipped_pct, 0.05);
   EXPECT_NEAR(q.faces, 8000, 0.05 * 8000);
+}
+
+// The crank (a CAD tessellation: fans and strips of triangles across whole faces of the part)
+// with the same noise: the denoised copy the stages work on stays on the part, as its umbrella
+// leaves out the long fan edges (with every neighbour the end caps were pulled in by 3.3% of the
+// diagonal). At 8000 faces the clean crank's creases run closer than half a target edge to a
+// stronger one along most of their length; --crease-spacing 0.5 keeps the stronger only.
+TEST(RemeshShared, NoisyCrankIsDenoisedAlongThePartNotAcrossIt) {
+  QC_REQUIRE_SHARED(path, "meshes/crank.off");
+  TriMesh clean = load_trimesh(path.string());
+  const TriMesh noisy = with_normal_noise(clean, 0.002);
+  const SurfaceIndex index(clean);
+  const double diag = (index.bbox_max() - index.bbox_min()).norm();
+  auto largest_distance = [&](const TriMesh& m) {
+    double d = 0;
+    for (auto v : m.vertices()) d = std::max(d, index.closest(m.point(v)).distance);
+    return 100 * d / diag;
+  };
+  const double before = largest_distance(noisy), after = largest_distance(denoised(noisy, 3));
+  std::printf("noisy crank: largest vertex distance to the clean part %.2f%%, denoised %.2f%%\n", before, after);
+  EXPECT_LT(after, 0.6);
+  DenoiseOptions all;
+  all.neighbour_radius_rel_median_edge = 0;
+  EXPECT_GT(largest_distance(denoised(noisy, 3, all)), 2.0);
+
+  IsotropicOptions iso;
+  iso.target_vertices = 8000 / 2;
+  ReferenceOptions ro = reference_options(clean, iso);
+  const ReferenceSurface plain(clean, ro);
+  ro.min_crease_spacing_length = 0.5 * estimate_edge_length(clean, iso);
+  const ReferenceSurface thinned(clean, ro);
+  std::printf("clean crank: %d feature edges, %d with the crease spacing (%d thinned)\n",
+              plain.features().num_feature_edges, thinned.features().num_feature_edges, thinned.num_thinned_creases());
+  EXPECT_GT(plain.features().num_feature_edges, 9000);
+  EXPECT_LT(thinned.features().num_feature_edges, 0.7 * plain.features().num_feature_edges);
 }
 
 // Edge rotation on a coarse cage: kitten at 1000 faces has valence cost 71 before the rotations
