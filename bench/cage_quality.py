@@ -77,6 +77,9 @@ CASES = [
     ("fandisk-noisy@3000", "fandisk.off", 3000, True),
     ("casting@3000", "casting.off", 3000, False),
     ("casting-noisy@3000", "casting.off", 3000, True),
+    # A CAD tessellation (fans and strips across whole faces) with close parallel creases.
+    ("crank@8000", "crank.off", 8000, False),
+    ("crank-noisy@8000", "crank.off", 8000, True),
 ]
 METHODS = [("quadcage", "quadcage"), ("im", "Instant Meshes pure"), ("imd", "Instant Meshes -D"),
            ("qf", "QuadriFlow")]

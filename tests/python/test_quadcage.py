@@ -114,6 +114,12 @@ class RemeshTest(unittest.TestCase):
         np.testing.assert_array_equal(V2, self.out[0])
         self.assertEqual(faces2, self.out[1])
 
+    def test_crease_spacing_zero_is_the_default_on_a_clean_mesh(self):
+        # a clean input is not noisy: the automatic choice keeps every crease (0)
+        V2, faces2 = quadcage.remesh(self.V, self.F, target_faces=self.target, crease_spacing=0.0)
+        np.testing.assert_array_equal(V2, self.out[0])
+        self.assertEqual(faces2, self.out[1])
+
     def test_faces_as_lists_and_int32(self):
         # same input as lists / int32: identical result to the int64 array
         V2, faces2 = quadcage.remesh(self.V.tolist(), self.F.astype(np.int32), target_faces=self.target)
@@ -315,6 +321,8 @@ class BadInputTest(unittest.TestCase):
             quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], target_faces=-1)
         with self.assertRaises(quadcage.UsageError):
             quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], feature_scale=-1.0)
+        with self.assertRaises(quadcage.UsageError):
+            quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], crease_spacing=-1.0)
         with self.assertRaises(quadcage.InputError):
             quadcage.limit(self.V, self.F, creases=[(0, 99, 1.0)])
 
