@@ -376,7 +376,10 @@ class SegmentGrid {
  public:
   explicit SegmentGrid(double cell) : cell_(cell) {}
   void add(int id, const Vec3d& a, const Vec3d& b) {
-    const int n = 1 + static_cast<int>(std::ceil(2.0 * (b - a).norm() / cell_));
+    // (A segment longer than kMaxCells cells is listed at kMaxCells points: it may be missed
+    // between them, which only keeps a crease.)
+    constexpr double kMaxCells = 1e5;
+    const int n = 1 + static_cast<int>(std::ceil(std::min(kMaxCells, 2.0 * (b - a).norm() / cell_)));
     for (int k = 0; k <= n; ++k) {
       std::vector<int>& list = cells_[key(a + (b - a) * (static_cast<double>(k) / n))];
       if (list.empty() || list.back() != id) list.push_back(id);
@@ -415,6 +418,13 @@ class SegmentGrid {
 
 void ReferenceSurface::thin_close_creases(double spacing, double min_curve_length) {
   const TriMesh& m = *mesh_;
+  // A spacing below 1e-9 of the extent (a degenerate target) finds nothing and would overflow
+  // the grid's cell coordinates.
+  Vec3d lo(0, 0, 0), hi(0, 0, 0);
+  for (auto v : m.vertices())
+    if (v.idx() == 0) lo = hi = m.point(v);
+    else lo.minimize(m.point(v)), hi.maximize(m.point(v));
+  if (!(spacing > 1e-9 * (hi - lo).norm()) || !std::isfinite(spacing)) return;
   const CurveLabels C = label_curves(m, features_);
   // (boundary, mean dihedral, length, -id): the stronger of two close curves stays.
   auto stronger = [&](int a, int b) {
@@ -450,7 +460,7 @@ void ReferenceSurface::thin_close_creases(double spacing, double min_curve_lengt
   std::vector<double> dominated_length(C.length.size(), 0.0);
   for (const Seg& s : segs) {
     if (C.boundary[s.curve]) continue;
-    const int n = 1 + static_cast<int>(std::floor(2.0 * (s.b - s.a).norm() / spacing));
+    const int n = 1 + static_cast<int>(std::floor(std::min(1e5, 2.0 * (s.b - s.a).norm() / spacing)));
     int dominated = 0;
     for (int k = 0; k < n; ++k) {
       const Vec3d p = s.a + (s.b - s.a) * ((k + 0.5) / n);
