@@ -542,6 +542,7 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
   ro.corner_scale_length = options.corner_scale_rel_edge * L;
   if (options.min_crease_spacing_rel_edge >= 0) ro.min_crease_spacing_length = options.min_crease_spacing_rel_edge * L;
+  ro.min_corner_spacing_length = options.min_corner_spacing_rel_edge * L;
   return ro;
 }
 

@@ -61,6 +61,10 @@ struct IsotropicOptions {
   /// are real folds and dropping them costs Hausdorff; CAD parts with chamfers gain from 0.5,
   /// docs/field.md).
   double min_crease_spacing_rel_edge = -1.0;
+  /// Turns of a curve closer together than this many target edge lengths make one corner, the
+  /// sharpest (ReferenceOptions::min_corner_spacing_length). 0 = every turn (the default; CAD
+  /// parts with small holes and fillets gain from 0.5, organic models lose Hausdorff, docs/field.md).
+  double min_corner_spacing_rel_edge = 0.0;
   /// Scale of the dihedral test, in target edge lengths (FeatureOptions::scale_length): an edge is
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
   /// it (noise at the triangle scale does not). 0 = the two incident triangles only. Negative

@@ -154,6 +154,7 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
   if (refo.min_crease_spacing_length <= 0 && iso.min_crease_spacing_rel_edge >= 0)
     refo.min_crease_spacing_length = iso.min_crease_spacing_rel_edge * target_length;
+  if (refo.min_corner_spacing_length <= 0) refo.min_corner_spacing_length = iso.min_corner_spacing_rel_edge * target_length;
   return refo;
 }
 

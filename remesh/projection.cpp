@@ -540,6 +540,38 @@ std::vector<Vec3d> smoothed_vertex_normals(const SurfaceIndex& index, double rad
 
 }  // namespace
 
+void ReferenceSurface::keep_sharpest_turns(std::vector<int>& turns, const std::vector<double>& turn_cos,
+                                           double spacing) const {
+  const TriMesh& m = *mesh_;
+  auto sharper = [&](int u, int w) { return turn_cos[u] < turn_cos[w] || (turn_cos[u] == turn_cos[w] && u < w); };
+  std::vector<int> kept;
+  for (int vi : turns) {
+    // Walk both ways along the curve up to `spacing` (to its end, a junction, or once around).
+    bool keep = true;
+    for (auto h0 : m.voh_range(VertexHandle(vi))) {
+      if (!keep) break;
+      if (!features_.is_feature(m.edge_handle(h0))) continue;
+      VertexHandle prev(vi), cur = m.to_vertex_handle(h0);
+      double travelled = (m.point(cur) - m.point(prev)).norm();
+      for (int guard = 0; travelled <= spacing && guard < 100000 && cur.idx() != vi; ++guard) {
+        if (features_.vertex[cur.idx()] != kOnFeatureCurve) break;
+        if (turn_cos[cur.idx()] < 2.0 && sharper(cur.idx(), vi)) {
+          keep = false;
+          break;
+        }
+        VertexHandle step;
+        for (auto h : m.voh_range(cur))
+          if (features_.is_feature(m.edge_handle(h)) && m.to_vertex_handle(h) != prev) step = m.to_vertex_handle(h);
+        if (!step.is_valid()) break;
+        travelled += (m.point(step) - m.point(cur)).norm();
+        prev = cur, cur = step;
+      }
+    }
+    if (keep) kept.push_back(vi);
+  }
+  turns.swap(kept);
+}
+
 void ReferenceSurface::init(const ReferenceOptions& options) {
   const TriMesh& m = *mesh_;
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
@@ -583,19 +615,24 @@ void ReferenceSurface::init(const ReferenceOptions& options) {
     return la > 0 && lb > 0 && OpenMesh::dot(a, b) / (la * lb) < cos_turn;
   };
   std::vector<int> new_corners;
+  std::vector<double> turn_cos(m.n_vertices(), 2.0);  // cosine of a candidate's turn (smaller: sharper; 2 = none)
   for (auto v : m.vertices()) {
     if (m.status(v).deleted() || features_.vertex[v.idx()] != kOnFeatureCurve) continue;
     VertexHandle nb[2];
     if (curve_neighbours(v, nb) != 2) continue;
     const Vec3d p = m.point(v);
     if (!turns_more(p - m.point(nb[0]), m.point(nb[1]) - p)) continue;
+    Vec3d a = m.point(nb[0]), b = m.point(nb[1]);
     if (options.corner_scale_length > 0) {
-      const auto a = point_along(v, nb[0], options.corner_scale_length),
-                 b = point_along(v, nb[1], options.corner_scale_length);
-      if (!a || !b || !turns_more(p - *a, *b - p)) continue;
+      const auto sa = point_along(v, nb[0], options.corner_scale_length),
+                 sb = point_along(v, nb[1], options.corner_scale_length);
+      if (!sa || !sb || !turns_more(p - *sa, *sb - p)) continue;
+      a = *sa, b = *sb;
     }
+    turn_cos[v.idx()] = OpenMesh::dot((p - a).normalized(), (b - p).normalized());
     new_corners.push_back(v.idx());
   }
+  if (options.min_corner_spacing_length > 0) keep_sharpest_turns(new_corners, turn_cos, options.min_corner_spacing_length);
   for (int i : new_corners) {
     features_.vertex[i] = kFeatureCorner;
     ++features_.num_corners;

@@ -114,6 +114,12 @@ struct ReferenceOptions {
   /// min_curve_length go too. Applied after the curve and network rules; the remesher sets
   /// IsotropicOptions::min_crease_spacing_rel_edge target edges.
   double min_crease_spacing_length = 0.0;
+  /// When > 0 (length units), a turn of a curve is a corner only if no sharper turn lies within
+  /// this distance along the curve (before the next junction or end): a small hole's rim or a
+  /// fillet's end turns past curve_corner_angle_deg at every vertex at corner_scale_length, and
+  /// a cage edge about h long cannot stand on corners closer than that. IsotropicOptions::
+  /// min_corner_spacing_rel_edge target edges (off by default; docs/field.md).
+  double min_corner_spacing_length = 0.0;
   /// When > 0 (length units), the flipped-face test against M (orientation_against,
   /// surface_index.h) compares with M's vertex normals smoothed over about this radius instead of
   /// its triangle normals, and a face counts as flipped below orientation_min_cosine: on a noisy
@@ -166,6 +172,7 @@ class ReferenceSurface {
   void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
   void drop_small_networks(double min_length);
   void thin_close_creases(double spacing, double min_curve_length);
+  void keep_sharpest_turns(std::vector<int>& turns, const std::vector<double>& turn_cos, double spacing) const;
   void recount_feature_vertices();
   const TriMesh* mesh_;
   Features features_;

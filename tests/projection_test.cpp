@@ -327,6 +327,66 @@ TEST(ReferenceSurface, CreasesCloserThanTheSpacingAreOne) {
                    iso.min_crease_spacing_rel_edge * estimate_edge_length(m, iso));
 }
 
+namespace {
+
+/// The unit square with its (1, 1) corner rounded by a quarter circle of radius 0.1 in 4 segments,
+/// extruded from z = 0 to z = 2 in 4 rows, capped by fans: the side is smooth across the arc (22.5°
+/// between its facets), the caps' rims turn by 22.5° at each of the arc's 3 inner vertices.
+TriMesh rounded_prism() {
+  TriMesh m;
+  std::vector<Vec3d> profile = {{0, 0, 0}, {1, 0, 0}};
+  for (int k = 0; k <= 4; ++k) {
+    const double a = (M_PI / 2) * k / 4;
+    profile.push_back(Vec3d(0.9 + 0.1 * std::cos(a), 0.9 + 0.1 * std::sin(a), 0));
+  }
+  profile.push_back({0, 1, 0});
+  const int k = static_cast<int>(profile.size()), n = 4;
+  std::vector<std::vector<VertexHandle>> v(n + 1);
+  for (int r = 0; r <= n; ++r)
+    for (const Vec3d& p : profile) v[r].push_back(m.add_vertex(p + Vec3d(0, 0, 2.0 * r / n)));
+  for (int r = 0; r < n; ++r)
+    for (int i = 0; i < k; ++i) {
+      const int j = (i + 1) % k;
+      m.add_face(v[r][i], v[r][j], v[r + 1][j]);
+      m.add_face(v[r][i], v[r + 1][j], v[r + 1][i]);
+    }
+  const VertexHandle bottom = m.add_vertex(Vec3d(0.45, 0.45, 0)), top = m.add_vertex(Vec3d(0.45, 0.45, 2));
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    m.add_face(bottom, v[0][j], v[0][i]);
+    m.add_face(top, v[n][i], v[n][j]);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(ReferenceSurface, TurnsCloserThanTheCornerSpacingMakeOneCorner) {
+  const TriMesh m = rounded_prism();
+  ReferenceOptions o;
+  o.corner_scale_length = 0.05;  // the rims turn by 34–45° between points 0.05 apart on the arc
+  auto arc_corners = [&](const ReferenceSurface& ref) {
+    int n = 0;
+    for (auto v : m.vertices()) {
+      const Vec3d p = m.point(v);
+      if (ref.features().vertex[v.idx()] == kFeatureCorner && p[0] > 0.9 + 1e-9 && p[1] > 0.9 + 1e-9) ++n;
+    }
+    return n;
+  };
+  const ReferenceSurface every(m, o);
+  EXPECT_EQ(arc_corners(every), 2 * 3);  // each rim's 3 inner arc vertices
+  o.min_corner_spacing_length = 0.2;     // longer than the arc (0.157): one corner per rim
+  const ReferenceSurface one(m, o);
+  EXPECT_EQ(arc_corners(one), 2);
+  // The corners where the rims meet the side's three creases are junctions and stay.
+  EXPECT_EQ(one.features().num_corners, every.features().num_corners - arc_corners(every) + 2);
+  EXPECT_EQ(one.features().num_feature_edges, every.features().num_feature_edges);
+  IsotropicOptions iso;
+  iso.target_vertices = 500;
+  iso.min_corner_spacing_rel_edge = 0.5;
+  EXPECT_DOUBLE_EQ(reference_options(m, iso).min_corner_spacing_length, 0.5 * estimate_edge_length(m, iso));
+}
+
 TEST(ReferenceSurface, OrientationNormalsAreSmoothedAtTheGivenScale) {
   // A unit grid in z = 0 with seeded height noise (σ 0.15 edge): its triangle normals scatter.
   const int n = 30;

@@ -323,6 +323,8 @@ class BadInputTest(unittest.TestCase):
             quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], feature_scale=-1.0)
         with self.assertRaises(quadcage.UsageError):
             quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], crease_spacing=-1.0)
+        with self.assertRaises(quadcage.UsageError):
+            quadcage.remesh(self.V, [[0, 1, 3], [0, 3, 2]], corner_spacing=-1.0)
         with self.assertRaises(quadcage.InputError):
             quadcage.limit(self.V, self.F, creases=[(0, 99, 1.0)])
 
