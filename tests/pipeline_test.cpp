@@ -456,6 +456,31 @@ TEST(RemeshCli, NoDenoiseWorksOnTheInputAsGiven) {
   }
 }
 
+// --crease-spacing and --corner-spacing act on feature curves only: a torus has none, so its cage
+// is the default's byte for byte; out-of-range values are usage errors (exit 2).
+TEST(RemeshCli, CreaseAndCornerSpacingLeaveAFeaturelessInputAlone) {
+  test::TempDir dir;
+  ShapeOptions so;
+  so.samples = 1500;
+  write_mesh(dir / "torus.obj", make_torus(2.0, 0.7, so).mesh);
+  auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args{"remesh", (dir / "torus.obj").string(), "-o", (dir / out).string(),
+                                  "--target-faces", "300", "--report", (dir / (out + ".json")).string(), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return test::run_cli(args);
+  };
+  ASSERT_EQ(run("a.obj", {}).exit_code, 0);
+  ASSERT_EQ(run("b.obj", {"--crease-spacing", "0.5", "--corner-spacing", "0.5"}).exit_code, 0);
+  EXPECT_EQ(test::read_text(dir / "a.obj"), test::read_text(dir / "b.obj"));
+  EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "b.obj.json"))["scale"]["creases_thinned"].get<int>(), 0);
+  for (const std::string flag : {"--crease-spacing", "--corner-spacing"}) {
+    const auto r = run("c.obj", {flag, "-1"});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(flag.substr(2)), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "c.obj"));
+  }
+}
+
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   test::TempDir dir;
   const std::string in = write_torus(dir, 1500, 3);
