@@ -104,4 +104,11 @@ TEST(Batch, ListFileAndBadUsage) {
   EXPECT_EQ(r.exit_code, 2);
   r = run_cli({"batch", (dir / "list.txt").string()});
   EXPECT_EQ(r.exit_code, 2);
+  // The feature spacings go to every remesh child: a value out of range fails each file there.
+  for (const std::string flag : {"--crease-spacing", "--corner-spacing"}) {
+    r = run_cli({"batch", (dir / "list.txt").string(), "-o", (dir / "out4").string(), flag, "-1", "--report",
+                 (dir / "r.jsonl").string(), "--quiet"});
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(read_text(dir / "r.jsonl").find(flag + ": -1 is out of range"), std::string::npos);
+  }
 }

@@ -127,7 +127,8 @@ int run(const Args& args) {
 
   // Options handed to every `remesh` child unchanged.
   std::vector<std::string> pass;
-  for (const char* name : {"target-faces", "omega", "iterations", "feature-angle", "feature-scale", "threads", "guide"})
+  for (const char* name : {"target-faces", "omega", "iterations", "feature-angle", "feature-scale", "crease-spacing",
+                           "corner-spacing", "threads", "guide"})
     if (auto v = args.value(name)) pass.insert(pass.end(), {std::string("--") + name, *v});
   if (args.flag("no-post")) pass.push_back("--no-post");
   if (args.flag("pure-quad")) pass.push_back("--pure-quad");
@@ -242,6 +243,8 @@ CommandRegistrar reg(
       {"iterations", "K", "as in remesh", ""},
       {"feature-angle", "DEG", "as in remesh", ""},
       {"feature-scale", "K", "as in remesh", ""},
+      {"crease-spacing", "K", "as in remesh", ""},
+      {"corner-spacing", "K", "as in remesh", ""},
       {"threads", "T", "threads per remesh child (default 1: the children already run side by side)", ""},
       {"pure-quad", "", "as in remesh", ""},
       {"guide", "FILE", "as in remesh", ""},
