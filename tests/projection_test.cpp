@@ -268,12 +268,10 @@ TEST(ReferenceSurface, SmallFeatureNetworksAreDroppedAndJunctionsJoinANetwork) {
 
 namespace {
 
-/// The unit square with its (1, 1) corner chamfered (width `w` along each side) extruded from
-/// z = 0 to z = 2 in n rows, capped by fans: five creases along z (three of 90°, the chamfer's two
-/// of 45°, w·√2 apart) and the two caps' rims.
-TriMesh chamfered_prism(double w, int n) {
+/// The closed polygon `profile` (in z = 0, counter-clockwise) extruded to z = 2 in n rows of
+/// triangles, both ends capped by a fan around (0.45, 0.45).
+TriMesh extruded_prism(const std::vector<Vec3d>& profile, int n) {
   TriMesh m;
-  const std::vector<Vec3d> profile = {{0, 0, 0}, {1, 0, 0}, {1, 1 - w, 0}, {1 - w, 1, 0}, {0, 1, 0}};
   const int k = static_cast<int>(profile.size());
   std::vector<std::vector<VertexHandle>> v(n + 1);
   for (int r = 0; r <= n; ++r)
@@ -291,6 +289,13 @@ TriMesh chamfered_prism(double w, int n) {
     m.add_face(top, v[n][i], v[n][j]);
   }
   return m;
+}
+
+/// The unit square with its (1, 1) corner chamfered (width `w` along each side), extruded in n
+/// rows: five creases along z (three of 90°, the chamfer's two of 45°, w·√2 apart) and the two
+/// caps' rims.
+TriMesh chamfered_prism(double w, int n) {
+  return extruded_prism({{0, 0, 0}, {1, 0, 0}, {1, 1 - w, 0}, {1 - w, 1, 0}, {0, 1, 0}}, n);
 }
 
 }  // namespace
@@ -330,33 +335,16 @@ TEST(ReferenceSurface, CreasesCloserThanTheSpacingAreOne) {
 namespace {
 
 /// The unit square with its (1, 1) corner rounded by a quarter circle of radius 0.1 in 4 segments,
-/// extruded from z = 0 to z = 2 in 4 rows, capped by fans: the side is smooth across the arc (22.5°
-/// between its facets), the caps' rims turn by 22.5° at each of the arc's 3 inner vertices.
+/// extruded in 4 rows: the side is smooth across the arc (22.5° between its facets), the caps'
+/// rims turn by 22.5° at each of the arc's 3 inner vertices.
 TriMesh rounded_prism() {
-  TriMesh m;
   std::vector<Vec3d> profile = {{0, 0, 0}, {1, 0, 0}};
   for (int k = 0; k <= 4; ++k) {
     const double a = (M_PI / 2) * k / 4;
     profile.push_back(Vec3d(0.9 + 0.1 * std::cos(a), 0.9 + 0.1 * std::sin(a), 0));
   }
   profile.push_back({0, 1, 0});
-  const int k = static_cast<int>(profile.size()), n = 4;
-  std::vector<std::vector<VertexHandle>> v(n + 1);
-  for (int r = 0; r <= n; ++r)
-    for (const Vec3d& p : profile) v[r].push_back(m.add_vertex(p + Vec3d(0, 0, 2.0 * r / n)));
-  for (int r = 0; r < n; ++r)
-    for (int i = 0; i < k; ++i) {
-      const int j = (i + 1) % k;
-      m.add_face(v[r][i], v[r][j], v[r + 1][j]);
-      m.add_face(v[r][i], v[r + 1][j], v[r + 1][i]);
-    }
-  const VertexHandle bottom = m.add_vertex(Vec3d(0.45, 0.45, 0)), top = m.add_vertex(Vec3d(0.45, 0.45, 2));
-  for (int i = 0; i < k; ++i) {
-    const int j = (i + 1) % k;
-    m.add_face(bottom, v[0][j], v[0][i]);
-    m.add_face(top, v[n][i], v[n][j]);
-  }
-  return m;
+  return extruded_prism(profile, 4);
 }
 
 }  // namespace
