@@ -371,7 +371,8 @@ CurveLabels label_curves(const TriMesh& m, const Features& F) {
 }
 
 /// Spatial hash of segments in cells of side `cell`: each segment is listed in the cells of its
-/// points every half cell.
+/// points every half cell, so a point within 0.8 cell of a segment finds it among the 27 cells
+/// around its own (a listed point of the segment lies within sqrt(0.8² + 0.5²) < 1 cell of it).
 class SegmentGrid {
  public:
   explicit SegmentGrid(double cell) : cell_(cell) {}
@@ -439,7 +440,7 @@ void ReferenceSurface::thin_close_creases(double spacing, double min_curve_lengt
     int curve;
   };
   std::vector<Seg> segs;
-  SegmentGrid grid(spacing);
+  SegmentGrid grid(1.25 * spacing);
   for (auto e : m.edges()) {
     const int c = C.of_edge[e.idx()];
     if (c < 0) continue;
