@@ -87,6 +87,8 @@ class CageJob:
         o = self.options
         try:
             extra = {"fit_limit": True} if o["fit_limit"] else {}  # UsageError without limit fitting
+            if o.get("cad_part"):  # creases and corners at the cage's spacing (docs/field.md)
+                extra.update(crease_spacing=0.5, corner_spacing=0.5)
             self.cage = self.qc.remesh(self.V, self.F, target_faces=o["target_faces"], pure_quad=o["pure_quad"],
                                        feature_angle=o["feature_angle"], threads=o["threads"], return_cage=True,
                                        progress=self._progress, **extra)
@@ -137,6 +139,9 @@ class OBJECT_OT_quadcage_cage(bpy.types.Operator):
     feature_angle: bpy.props.FloatProperty(name="Feature angle", description="Dihedral angle (degrees) above "
                                            "which an edge is a feature: a crease of the cage", default=35.0,
                                            min=0.0, max=180.0)
+    cad_part: bpy.props.BoolProperty(name="CAD part", description="Creases closer together than half a "
+                                     "cage edge count as one, and so do the turns of a crease (machined parts "
+                                     "with chamfers, small holes and fillets)", default=False)
     fit_limit: bpy.props.BoolProperty(name="Fit limit surface", description="Move the cage so that its "
                                       "subdivision limit surface fits the source (needs quadcage.fit)",
                                       default=False)
@@ -152,7 +157,7 @@ class OBJECT_OT_quadcage_cage(bpy.types.Operator):
 
     def draw(self, context):
         layout = self.layout
-        for p in ("target_faces", "pure_quad", "feature_angle", "levels", "threads"):
+        for p in ("target_faces", "pure_quad", "feature_angle", "cad_part", "levels", "threads"):
             layout.prop(self, p)
         try:
             has_fit = hasattr(load_quadcage(preferences_path(context)), "fit")
@@ -163,7 +168,7 @@ class OBJECT_OT_quadcage_cage(bpy.types.Operator):
 
     def _options(self):
         return {"target_faces": self.target_faces, "pure_quad": self.pure_quad, "feature_angle": self.feature_angle,
-                "fit_limit": self.fit_limit, "threads": self.threads}
+                "cad_part": self.cad_part, "fit_limit": self.fit_limit, "threads": self.threads}
 
     def _start(self, context):
         qc = load_quadcage(preferences_path(context))

@@ -197,6 +197,24 @@ class QuadCageTest(unittest.TestCase):
         self.assertEqual(job.stage, "postprocess")
         self.assertIn("postprocess", job.status_text())
 
+    def test_cad_part_thins_a_chamfers_creases(self):
+        from quadcage_blender import operators
+        quadcage = operators.load_quadcage("")
+        bpy.ops.mesh.primitive_cube_add()
+        cube = bpy.context.active_object
+        bevel = cube.modifiers.new("bevel", "BEVEL")
+        bevel.width, bevel.segments = 0.05, 1  # every edge a chamfer: two 45° creases 0.07 apart
+        V, F = operators.meshes.triangles_of(bpy.context, cube)
+        thinned = {}
+        for cad in (False, True):
+            job = operators.CageJob(quadcage, V, F, {"target_faces": 300, "pure_quad": False, "feature_angle": 35.0,
+                                                     "cad_part": cad, "fit_limit": False, "threads": 1})
+            job.run()
+            self.assertIsNone(job.error)
+            thinned[cad] = job.cage.report["scale"]["creases_thinned"]
+        self.assertEqual(thinned[False], 0)
+        self.assertGreater(thinned[True], 0)
+
     def test_limit_surface_import(self):
         bpy.ops.mesh.primitive_torus_add(major_segments=48, minor_segments=16, location=(3.0, 0.0, 1.0))
         src = bpy.context.active_object
