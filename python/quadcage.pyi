@@ -64,19 +64,19 @@ def write(path: _StrPath, V: _ArrayLike, faces: _FacesIn, creases: Optional[Sequ
 
 @overload
 def remesh(V: _ArrayLike, F: _FacesIn, *, target_faces: int = 0, omega: float = 0.0, iterations: Optional[int] = None,
-           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: float = 0.0,
+           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: Optional[float] = None,
            pure_quad: bool = False, lattice: bool = True, fit_limit: bool = False, on_surface: bool = False, threads: int = 1, return_stats: Literal[False] = ...,
            return_cage: Literal[False] = ..., progress: Optional[_ProgressCallback] = None,
            progress_interval: float = 0.1) -> Tuple[_Points, _FaceList]: ...
 @overload
 def remesh(V: _ArrayLike, F: _FacesIn, *, target_faces: int = 0, omega: float = 0.0, iterations: Optional[int] = None,
-           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: float = 0.0,
+           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: Optional[float] = None,
            pure_quad: bool = False, lattice: bool = True, fit_limit: bool = False, on_surface: bool = False, threads: int = 1, return_stats: Literal[True],
            return_cage: Literal[False] = ..., progress: Optional[_ProgressCallback] = None,
            progress_interval: float = 0.1) -> Tuple[_Points, _FaceList, dict[str, Any]]: ...
 @overload
 def remesh(V: _ArrayLike, F: _FacesIn, *, target_faces: int = 0, omega: float = 0.0, iterations: Optional[int] = None,
-           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: float = 0.0,
+           post: bool = True, feature_angle: float = 35.0, feature_scale: Optional[float] = None, crease_spacing: Optional[float] = None, corner_spacing: Optional[float] = None,
            pure_quad: bool = False, lattice: bool = True, fit_limit: bool = False, on_surface: bool = False, threads: int = 1, return_stats: bool = False,
            return_cage: Literal[True], progress: Optional[_ProgressCallback] = None,
            progress_interval: float = 0.1) -> Cage: ...

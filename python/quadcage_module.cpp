@@ -57,7 +57,7 @@ py::tuple surface_to_py(const SurfaceMesh& s) {
 
 py::object remesh_py(const py::object& V, const py::object& F, int target_faces, double omega,
                      std::optional<int> iterations, bool post, double feature_angle,
-                     std::optional<double> feature_scale, std::optional<double> crease_spacing, double corner_spacing, bool pure_quad, bool lattice, bool fit_limit, bool on_surface,
+                     std::optional<double> feature_scale, std::optional<double> crease_spacing, std::optional<double> corner_spacing, bool pure_quad, bool lattice, bool fit_limit, bool on_surface,
                      int threads, bool return_stats, bool return_cage, const py::object& progress, double progress_interval) {
   RawMesh raw = raw_mesh_from_py(V, F, "remesh");
   RemeshOptions o = remesh_preset(post ? PostMode::Full : PostMode::None);
@@ -70,12 +70,13 @@ py::object remesh_py(const py::object& V, const py::object& F, int target_faces,
     throw UsageError("feature_scale must be finite and >= 0");
   if (crease_spacing && !(std::isfinite(*crease_spacing) && *crease_spacing >= 0))
     throw UsageError("crease_spacing must be finite and >= 0");
-  if (!(std::isfinite(corner_spacing) && corner_spacing >= 0)) throw UsageError("corner_spacing must be finite and >= 0");
+  if (corner_spacing && !(std::isfinite(*corner_spacing) && *corner_spacing >= 0))
+    throw UsageError("corner_spacing must be finite and >= 0");
   if (threads < 0) throw UsageError("threads must be >= 0");
   o.target_faces = target_faces;
   if (feature_scale) o.isotropic.feature_scale_rel_edge = *feature_scale;
   if (crease_spacing) o.isotropic.min_crease_spacing_rel_edge = *crease_spacing;
-  o.isotropic.min_corner_spacing_rel_edge = corner_spacing;
+  if (corner_spacing) o.isotropic.min_corner_spacing_rel_edge = *corner_spacing;
   o.isotropic.omega_rel_diag = omega;
   if (iterations) o.alignment.iterations = o.lattice_alignment_iterations = *iterations;
   o.reference.features.angle_deg = feature_angle;
@@ -199,9 +200,9 @@ repaired like files are (core/repair.h).
 - feature_scale: the dihedral test looks this many target edge lengths around an edge (None = 1
   on noisy inputs, else 0, the two incident triangles; docs/field.md);
 - crease_spacing: creases running closer together than this many target edge lengths count as
-  one, the stronger stays (None = 0.5 on noisy inputs, else 0; docs/field.md);
+  one, the stronger stays (None = 0.5 on noisy inputs and machined parts, else 0; docs/field.md);
 - corner_spacing: turns of a feature curve closer together than this many target edge lengths
-  make one corner, the sharpest (0 = every turn; CAD parts: 0.5 with crease_spacing=0.5);
+  make one corner, the sharpest (None = 0.5 on machined parts, else 0, every turn);
 - pure_quad: split every face into quads at the end (--pure-quad; target_faces counts the quads);
 - lattice: snap the isotropic mesh onto the lattice of a position field before the alignment
   (False = --no-lattice, the paper's route; docs/lattice.md);
@@ -252,7 +253,7 @@ PYBIND11_MODULE(quadcage, m) {
   register_io(m);
   m.def("remesh", &remesh_py, "V"_a, "F"_a, py::kw_only(), "target_faces"_a = 0, "omega"_a = 0.0,
         "iterations"_a = py::none(), "post"_a = true, "feature_angle"_a = 35.0,
-        "feature_scale"_a = py::none(), "crease_spacing"_a = py::none(), "corner_spacing"_a = 0.0, "pure_quad"_a = false, "lattice"_a = true, "fit_limit"_a = false, "on_surface"_a = false, "threads"_a = 1,
+        "feature_scale"_a = py::none(), "crease_spacing"_a = py::none(), "corner_spacing"_a = py::none(), "pure_quad"_a = false, "lattice"_a = true, "fit_limit"_a = false, "on_surface"_a = false, "threads"_a = 1,
         "return_stats"_a = false,
         "return_cage"_a = false, "progress"_a = py::none(), "progress_interval"_a = 0.1, kRemeshDoc);
   m.def("subdivide", &subdivide_py, "V"_a, "faces"_a, py::kw_only(), "levels"_a = 1, "limit"_a = false,

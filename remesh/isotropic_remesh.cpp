@@ -542,7 +542,10 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
   if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
   ro.corner_scale_length = options.corner_scale_rel_edge * L;
   if (options.min_crease_spacing_rel_edge >= 0) ro.min_crease_spacing_length = options.min_crease_spacing_rel_edge * L;
-  ro.min_corner_spacing_length = options.min_corner_spacing_rel_edge * L;
+  if (options.min_corner_spacing_rel_edge >= 0) ro.min_corner_spacing_length = options.min_corner_spacing_rel_edge * L;
+  ro.crease_spacing_if_part = options.min_crease_spacing_rel_edge < 0;
+  ro.corner_spacing_if_part = options.min_corner_spacing_rel_edge < 0;
+  ro.part_edge_length = L;
   return ro;
 }
 
@@ -577,10 +580,15 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
+  const double crease_spacing = ro.min_crease_spacing_length;
   ReferenceOptions nro = noisy_reference_options(std::move(ro), options, L);
   // Detail at the vertex scale that only the fidelity rule reads as noise (a cow's or an
   // armadillo's skin) keeps M's triangle normals for the flipped-face test.
-  if (!(noise.sigma_per_edge > kNoisePerEdge)) nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;
+  // Nor does it fray creases into parallel pieces: the crease spacing stays as it was.
+  if (!(noise.sigma_per_edge > kNoisePerEdge)) {
+    nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;
+    nro.min_crease_spacing_length = crease_spacing;
+  }
   const TriMesh* mesh = noisy_mesh ? noisy_mesh(noise) : nullptr;
   return std::make_unique<ReferenceSurface>(mesh ? *mesh : input, nro);
 }

@@ -56,15 +56,15 @@ struct IsotropicOptions {
   double corner_scale_rel_edge = 0.5;
   /// Creases closer together than this many target edge lengths count as one (the stronger
   /// stays; ReferenceOptions::min_crease_spacing_length). 0 = keep all. Negative (the default) =
-  /// decided from the input (build_reference): half a target edge on noisy inputs, whose creases
-  /// the noise frays into parallel pieces, else 0 (on clean organic models the few close creases
-  /// are real folds and dropping them costs Hausdorff; CAD parts with chamfers gain from 0.5,
-  /// docs/field.md).
+  /// decided from the input: half a target edge on inputs whose noise exceeds 8% of their edges
+  /// (build_reference; the noise frays a crease into parallel pieces) and on machined parts
+  /// (ReferenceOptions::part_edge_length), else 0 (on organic models the few close creases are
+  /// real folds, and dropping them costs Hausdorff; docs/field.md).
   double min_crease_spacing_rel_edge = -1.0;
   /// Turns of a curve closer together than this many target edge lengths make one corner, the
-  /// sharpest (ReferenceOptions::min_corner_spacing_length). 0 = every turn (the default; CAD
-  /// parts with small holes and fillets gain from 0.5, organic models lose Hausdorff, docs/field.md).
-  double min_corner_spacing_rel_edge = 0.0;
+  /// sharpest (ReferenceOptions::min_corner_spacing_length). 0 = every turn. Negative (the
+  /// default) = half a target edge on machined parts (small holes, fillet ends), else 0.
+  double min_corner_spacing_rel_edge = -1.0;
   /// Scale of the dihedral test, in target edge lengths (FeatureOptions::scale_length): an edge is
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
   /// it (noise at the triangle scale does not). 0 = the two incident triangles only. Negative

@@ -154,7 +154,11 @@ ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOption
   if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
   if (refo.min_crease_spacing_length <= 0 && iso.min_crease_spacing_rel_edge >= 0)
     refo.min_crease_spacing_length = iso.min_crease_spacing_rel_edge * target_length;
-  if (refo.min_corner_spacing_length <= 0) refo.min_corner_spacing_length = iso.min_corner_spacing_rel_edge * target_length;
+  if (refo.min_corner_spacing_length <= 0 && iso.min_corner_spacing_rel_edge >= 0)
+    refo.min_corner_spacing_length = iso.min_corner_spacing_rel_edge * target_length;
+  refo.crease_spacing_if_part = refo.crease_spacing_if_part || iso.min_crease_spacing_rel_edge < 0;
+  refo.corner_spacing_if_part = refo.corner_spacing_if_part || iso.min_corner_spacing_rel_edge < 0;
+  if (refo.part_edge_length <= 0) refo.part_edge_length = target_length;
   return refo;
 }
 
@@ -409,6 +413,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   R.feature_scale_length = ref.features().scale_length;
   R.features_rejected_at_scale = ref.features().num_rejected_at_scale;
   R.creases_thinned = ref.num_thinned_creases();
+  R.machined_part = ref.reads_as_part();
   R.corners = 0;
   for (int k : ref.features().vertex) R.corners += k == kFeatureCorner ? 1 : 0;
   add_time(R, "features", clock.lap());
@@ -714,6 +719,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                 {"feature_scale_length", r.feature_scale_length},
                 {"features_rejected_at_scale", r.features_rejected_at_scale},
                 {"creases_thinned", r.creases_thinned},
+                {"machined_part", r.machined_part},
                 {"feature_edges", r.features},
                 {"feature_corners", r.corners},
                 {"noisy_input", r.noisy_input},

@@ -188,6 +188,9 @@ struct RemeshResult {
   /// Feature edges dropped because a stronger crease runs closer than
   /// isotropic.min_crease_spacing_rel_edge × h beside them (ReferenceOptions).
   int creases_thinned = 0;
+  /// Whether M read as a machined part (ReferenceOptions::part_edge_length): its crease and corner
+  /// spacings were then half a target edge where left to the input.
+  bool machined_part = false;
   CrossFieldStats field;
   IsotropicStats isotropic;
   bool lattice_snapped = false;

@@ -314,6 +314,13 @@ void ReferenceSurface::drop_small_networks(double min_length) {
 
 namespace {
 
+/// A machined part (ReferenceOptions::part_spacing_length): creases on at least this share of a
+/// cage's edges, at least half of their length sharper than 60°.
+constexpr double kPartCreaseShare = 0.03;
+constexpr double kPartSharpCos = 0.5;
+/// Its crease and corner spacings, in cage edges.
+constexpr double kPartSpacingRelEdge = 0.5;
+
 /// The chains of feature edges through curve vertices (exactly two feature edges): curve id per
 /// edge index (-1 off the features), and per curve its length, length-weighted mean dihedral
 /// (degrees) and whether it holds a boundary edge.
@@ -573,11 +580,42 @@ void ReferenceSurface::keep_sharpest_turns(std::vector<int>& turns, const std::v
   turns.swap(kept);
 }
 
-void ReferenceSurface::init(const ReferenceOptions& options) {
+bool ReferenceSurface::is_part(double h) const {
   const TriMesh& m = *mesh_;
+  double crease = 0, sharp = 0, area = 0;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || !features_.is_feature(e) || m.is_boundary(e)) continue;
+    const double l = m.calc_edge_length(e);
+    crease += l;
+    const double c = OpenMesh::dot(face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 0))),
+                                   face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 1))));
+    if (c < kPartSharpCos) sharp += l;
+  }
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    auto it = m.cfv_begin(f);
+    const Vec3d a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
+    area += 0.5 * OpenMesh::cross(b - a, c - a).norm();
+  }
+  // A quad cage of edge h has about A / h² faces and 2 A / h² edges: the creases take
+  // (crease / h) / (2 A / h²) of them.
+  return area > 0 && crease * h / (2 * area) >= kPartCreaseShare && sharp >= 0.5 * crease;
+}
+
+void ReferenceSurface::init(const ReferenceOptions& options_in) {
+  const TriMesh& m = *mesh_;
+  ReferenceOptions options = options_in;
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
     drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
   if (options.min_network_length > 0) drop_small_networks(options.min_network_length);
+  if (options.part_edge_length > 0 && (options.crease_spacing_if_part || options.corner_spacing_if_part)) {
+    reads_as_part_ = is_part(options.part_edge_length);
+    const double spacing = kPartSpacingRelEdge * options.part_edge_length;
+    if (reads_as_part_ && options.crease_spacing_if_part && !(options.min_crease_spacing_length > 0))
+      options.min_crease_spacing_length = spacing;
+    if (reads_as_part_ && options.corner_spacing_if_part && !(options.min_corner_spacing_length > 0))
+      options.min_corner_spacing_length = spacing;
+  }
   if (options.min_crease_spacing_length > 0)
     thin_close_creases(options.min_crease_spacing_length, options.min_curve_length);
   // Sharp turns of a feature curve are corners (they must not be cut by sliding vertices). With

@@ -120,6 +120,15 @@ struct ReferenceOptions {
   /// a cage edge about h long cannot stand on corners closer than that. IsotropicOptions::
   /// min_corner_spacing_rel_edge target edges (off by default; docs/field.md).
   double min_corner_spacing_length = 0.0;
+  /// When > 0 (length units: the cage's edge h): if M reads as a machined part at this scale
+  /// (after the curve and network rules its creases would take at least 3% of the edges of a
+  /// quad cage of edge h, and dihedrals above 60° hold at least half of their length), each of
+  /// the two spacings above flagged by crease_spacing_if_part / corner_spacing_if_part and still 0
+  /// is set to half of it. The remesher sets it where the spacings are left to the input
+  /// (IsotropicOptions::min_crease_spacing_rel_edge, min_corner_spacing_rel_edge < 0).
+  double part_edge_length = 0.0;
+  bool crease_spacing_if_part = false;
+  bool corner_spacing_if_part = false;
   /// When > 0 (length units), the flipped-face test against M (orientation_against,
   /// surface_index.h) compares with M's vertex normals smoothed over about this radius instead of
   /// its triangle normals, and a face counts as flipped below orientation_min_cosine: on a noisy
@@ -146,6 +155,8 @@ class ReferenceSurface {
   const Features& features() const { return features_; }
   /// Feature edges dropped by ReferenceOptions::min_crease_spacing_length (before the fragments).
   int num_thinned_creases() const { return num_thinned_; }
+  /// Whether M read as a machined part (ReferenceOptions::part_spacing_length).
+  bool reads_as_part() const { return reads_as_part_; }
   const SegmentIndex& feature_segments() const { return segments_; }
   /// Bounding-box diagonal of M (length unit of relative tolerances).
   double diagonal() const { return diagonal_; }
@@ -177,6 +188,8 @@ class ReferenceSurface {
   const TriMesh* mesh_;
   Features features_;
   int num_thinned_ = 0;
+  bool reads_as_part_ = false;
+  bool is_part(double h) const;
   std::unique_ptr<SurfaceIndex> index_;
   SegmentIndex segments_;
   std::vector<EdgeHandle> segment_edge_;  // input edge of each segment

@@ -2,6 +2,7 @@
 // surface / feature-curve / corner projection on generated meshes.
 #include "remesh/projection.h"
 #include "remesh/isotropic_remesh.h"
+#include "testing/shapes.h"
 #include "support/test_support.h"
 
 #include <algorithm>
@@ -373,6 +374,35 @@ TEST(ReferenceSurface, TurnsCloserThanTheCornerSpacingMakeOneCorner) {
   iso.target_vertices = 500;
   iso.min_corner_spacing_rel_edge = 0.5;
   EXPECT_DOUBLE_EQ(reference_options(m, iso).min_corner_spacing_length, 0.5 * estimate_edge_length(m, iso));
+}
+
+// The chamfered prism is a machined part at a coarse cage's scale (its creases, mostly 90°, take
+// (17.8 × 0.3) / (2 × 9.9) = 27% of a cage's edges of length 0.3) but not at a fine one (0.9% at
+// 0.01): there its creases keep their own spacing.
+TEST(ReferenceSurface, AMachinedPartGetsItsSpacingsAtTheCagesScale) {
+  const int n = 8;
+  const TriMesh m = chamfered_prism(0.1, n);
+  ReferenceOptions o;
+  o.crease_spacing_if_part = o.corner_spacing_if_part = true;
+  o.part_edge_length = 0.3;
+  const ReferenceSurface coarse(m, o);
+  EXPECT_TRUE(coarse.reads_as_part());
+  EXPECT_EQ(coarse.num_thinned_creases(), n);  // the spacing is 0.15, the chamfer's creases 0.14 apart
+  o.part_edge_length = 0.01;
+  const ReferenceSurface fine(m, o);
+  EXPECT_FALSE(fine.reads_as_part());
+  EXPECT_EQ(fine.num_thinned_creases(), 0);
+  // Without the flags the rule only reports.
+  o.part_edge_length = 0.3;
+  o.crease_spacing_if_part = o.corner_spacing_if_part = false;
+  EXPECT_EQ(ReferenceSurface(m, o).num_thinned_creases(), 0);
+  // A torus has no creases: no part at any scale.
+  ShapeOptions so;
+  so.samples = 1500;
+  ReferenceOptions t;
+  t.crease_spacing_if_part = t.corner_spacing_if_part = true;
+  t.part_edge_length = 0.5;
+  EXPECT_FALSE(ReferenceSurface(make_torus(2.0, 0.7, so).mesh, t).reads_as_part());
 }
 
 TEST(ReferenceSurface, OrientationNormalsAreSmoothedAtTheGivenScale) {

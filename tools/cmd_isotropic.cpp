@@ -26,7 +26,7 @@ int run(const qc::cli::Args& args) {
   o.feature_angle_deg = args.get_double("feature-angle", o.feature_angle_deg, 0.0, 180.0);
   if (args.has("feature-scale")) o.feature_scale_rel_edge = args.get_double("feature-scale", 1.0, 0.0, 100.0);
   if (args.has("crease-spacing")) o.min_crease_spacing_rel_edge = args.get_double("crease-spacing", 0.0, 0.0, 10.0);
-  o.min_corner_spacing_rel_edge = args.get_double("corner-spacing", 0.0, 0.0, 10.0);
+  if (args.has("corner-spacing")) o.min_corner_spacing_rel_edge = args.get_double("corner-spacing", 0.0, 0.0, 10.0);
   o.iterations = static_cast<int>(args.get_int("iterations", o.iterations, 0, 1000));
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   const auto report = args.value("report");
@@ -85,8 +85,8 @@ qc::cli::CommandRegistrar reg({
      {"omega", "W", "curvature sensitivity of Eq. 1, fraction of the bbox diagonal", "0"},
      {"feature-angle", "DEG", "dihedral angle in degrees above which an edge is a feature", "35"},
      {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
-     {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs, else 0; docs/field.md)", "auto"},
-     {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; docs/field.md)", "0"},
+     {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs and machined parts, else 0; docs/field.md)", "auto"},
+     {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; default: 0.5 on machined parts, else 0; docs/field.md)", "auto"},
      {"iterations", "K", "remeshing iterations at the initial target length", "8"},
      {"threads", "T", "threads of the relaxation (0 = all cores; output does not depend on it)", "0"},
      {"report", "R.json", "write per-pass statistics as JSON", ""},

@@ -44,7 +44,7 @@ int run(const Args& args) {
   o.reference.features.angle_deg = args.get_double("feature-angle", o.reference.features.angle_deg, 0.0, 180.0);
   if (args.has("feature-scale")) o.isotropic.feature_scale_rel_edge = args.get_double("feature-scale", 1.0, 0.0, 100.0);
   if (args.has("crease-spacing")) o.isotropic.min_crease_spacing_rel_edge = args.get_double("crease-spacing", 0.0, 0.0, 10.0);
-  o.isotropic.min_corner_spacing_rel_edge = args.get_double("corner-spacing", 0.0, 0.0, 10.0);
+  if (args.has("corner-spacing")) o.isotropic.min_corner_spacing_rel_edge = args.get_double("corner-spacing", 0.0, 0.0, 10.0);
   o.threads = static_cast<int>(args.get_int("threads", 0, 0, 256));
   if (args.flag("aggregation")) o.alignment.aggregation = true;
   o.max_faces = static_cast<int>(args.get_int("max-faces", o.max_faces, 0, 2000000000L));
@@ -119,8 +119,8 @@ CommandRegistrar reg(
       {"no-denoise", "", "work on IN as given even where its noise exceeds 8% of its edges (default: on a copy denoised by three Taubin steps, docs/field.md)", ""},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
       {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
-      {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs, else 0; docs/field.md)", "auto"},
-      {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; docs/field.md)", "0"},
+      {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs and machined parts, else 0; docs/field.md)", "auto"},
+      {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; default: 0.5 on machined parts, else 0; docs/field.md)", "auto"},
       {"threads", "T", "threads of the cross field, the lattice, the alignment and the post-processing (0 = all cores; output does not depend on it)", "0"},
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},

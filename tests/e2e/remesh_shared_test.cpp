@@ -178,7 +178,8 @@ TEST(RemeshShared, NoisyElephantHasNoNoiseCreases) {
 // with the same noise: the denoised copy the stages work on stays on the part, as its umbrella
 // leaves out the long fan edges (with every neighbour the end caps were pulled in by 3.3% of the
 // diagonal). At 8000 faces the clean crank's creases run closer than half a target edge to a
-// stronger one along most of their length; --crease-spacing 0.5 keeps the stronger only.
+// stronger one along most of their length; the crease spacing keeps the stronger only, and the
+// crank reads as a machined part, which gets it (and the corner spacing) by default.
 TEST(RemeshShared, NoisyCrankIsDenoisedAlongThePartNotAcrossIt) {
   QC_REQUIRE_SHARED(path, "meshes/crank.off");
   TriMesh clean = load_trimesh(path.string());
@@ -199,6 +200,8 @@ TEST(RemeshShared, NoisyCrankIsDenoisedAlongThePartNotAcrossIt) {
 
   IsotropicOptions iso;
   iso.target_vertices = 8000 / 2;
+  const ReferenceSurface part(clean, reference_options(clean, iso));  // the defaults: a machined part
+  iso.min_crease_spacing_rel_edge = iso.min_corner_spacing_rel_edge = 0;
   ReferenceOptions ro = reference_options(clean, iso);
   const ReferenceSurface plain(clean, ro);
   ro.min_crease_spacing_length = 0.5 * estimate_edge_length(clean, iso);
@@ -207,6 +210,10 @@ TEST(RemeshShared, NoisyCrankIsDenoisedAlongThePartNotAcrossIt) {
               plain.features().num_feature_edges, thinned.features().num_feature_edges, thinned.num_thinned_creases());
   EXPECT_GT(plain.features().num_feature_edges, 9000);
   EXPECT_LT(thinned.features().num_feature_edges, 0.7 * plain.features().num_feature_edges);
+  EXPECT_FALSE(plain.reads_as_part());
+  EXPECT_TRUE(part.reads_as_part());
+  EXPECT_EQ(part.features().num_feature_edges, thinned.features().num_feature_edges);
+  EXPECT_LT(part.features().num_corners, thinned.features().num_corners);  // and the corner spacing
 }
 
 // Edge rotation on a coarse cage: kitten at 1000 faces has valence cost 71 before the rotations
