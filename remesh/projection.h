@@ -11,7 +11,10 @@
 //
 // ReferenceSurface bundles what projection needs about M: the BVH (SurfaceIndex), the detected
 // features (remesh/features.h) and a BVH over the feature segments, so that curve vertices of M'
-// are projected onto the nearest input feature polyline and free vertices onto the surface.
+// are projected onto the nearest input feature polyline and free vertices onto the surface. The
+// features are cleaned at the output's scale first (ReferenceOptions, in this order): short and
+// zigzag curves, small networks, creases closer than a spacing to a stronger one, and corners
+// closer than a spacing along a curve (the two spacings also by the machined-part rule).
 #pragma once
 
 #include "remesh/features.h"
