@@ -481,6 +481,32 @@ TEST(RemeshCli, CreaseAndCornerSpacingLeaveAFeaturelessInputAlone) {
   }
 }
 
+// The summary line says how the rules read the input: a cube (sharp creases on many of a
+// 300-face cage's edges) is a machined part, a noisy torus is noisy and denoised, a clean torus
+// neither.
+TEST(RemeshCli, SaysHowItReadTheInput) {
+  test::TempDir dir;
+  test::write_text(dir / "cube.obj",
+                   "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+                   "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\n"
+                   "f 4 1 5\nf 4 5 8\n");
+  ShapeOptions so;
+  so.samples = 3000;
+  so.seed = 5;
+  write_mesh(dir / "torus.obj", make_torus(2.0, 0.7, so).mesh);
+  so.normal_noise = 0.002;
+  write_mesh(dir / "noisy.obj", make_torus(2.0, 0.7, so).mesh);
+  auto read_as = [&](const std::string& in) {
+    const auto r = test::run_cli({"remesh", (dir / in).string(), "-o", (dir / "out.obj").string(), "--target-faces", "300"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const size_t at = r.err.find("input read as");
+    return at == std::string::npos ? std::string() : r.err.substr(at, r.err.find('\n', at) - at);
+  };
+  EXPECT_NE(read_as("cube.obj").find("a machined part"), std::string::npos);
+  EXPECT_EQ(read_as("noisy.obj"), "input read as noisy (denoised)");
+  EXPECT_EQ(read_as("torus.obj"), "");
+}
+
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {
   test::TempDir dir;
   const std::string in = write_torus(dir, 1500, 3);

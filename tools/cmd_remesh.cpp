@@ -84,6 +84,14 @@ int run(const Args& args) {
   }
   if (!quiet) {
     std::cerr << "remesh: " << summary(r.cage) << "; wrote " << out << "\n";
+    // The input-dependent choices of the feature and noise rules (docs/field.md).
+    if (r.noisy_input || r.machined_part) {
+      std::cerr << "  input read as";
+      if (r.noisy_input) std::cerr << " noisy" << (r.denoise_steps > 0 ? " (denoised)" : "");
+      if (r.machined_part) std::cerr << (r.noisy_input ? "," : "") << " a machined part (creases and corners at half a target edge)";
+      if (r.creases_thinned > 0) std::cerr << "; " << r.creases_thinned << " crease edges dropped beside stronger ones";
+      std::cerr << "\n";
+    }
     for (const auto& t : r.timings) std::cerr << "  " << t.stage << ": " << t.seconds << " s\n";
     // The resolution control reaches ±5% wherever the target leaves room; say so when
     // it does not, e.g. 300 faces for an input of 87 pieces.
