@@ -533,30 +533,45 @@ double estimate_edge_length(const TriMesh& input, const IsotropicOptions& option
   return std::sqrt(2.0 * area / (std::sqrt(3.0) * std::max(1, N)));
 }
 
+ReferenceOptions reference_at_scale(ReferenceOptions ro, const IsotropicOptions& options, double L) {
+  if (ro.min_curve_length <= 0 && options.min_feature_curve_rel_edge > 0)
+    ro.min_curve_length = options.min_feature_curve_rel_edge * L;
+  if (ro.corner_scale_length <= 0) ro.corner_scale_length = options.corner_scale_rel_edge * L;
+  if (ro.min_crease_spacing_length <= 0 && options.min_crease_spacing_rel_edge >= 0)
+    ro.min_crease_spacing_length = options.min_crease_spacing_rel_edge * L;
+  if (ro.min_corner_spacing_length <= 0 && options.min_corner_spacing_rel_edge >= 0)
+    ro.min_corner_spacing_length = options.min_corner_spacing_rel_edge * L;
+  ro.crease_spacing_if_part = ro.crease_spacing_if_part || options.min_crease_spacing_rel_edge < 0;
+  ro.corner_spacing_if_part = ro.corner_spacing_if_part || options.min_corner_spacing_rel_edge < 0;
+  if (ro.part_edge_length <= 0) ro.part_edge_length = L;
+  return ro;
+}
+
 ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options) {
   ReferenceOptions ro;
   ro.features.angle_deg = options.feature_angle_deg;
   ro.features.boundaries_are_features = options.boundaries_are_features;
   ro.curve_corner_angle_deg = options.curve_corner_angle_deg;
-  const double L = estimate_edge_length(input, options);
-  if (options.min_feature_curve_rel_edge > 0) ro.min_curve_length = options.min_feature_curve_rel_edge * L;
-  ro.corner_scale_length = options.corner_scale_rel_edge * L;
-  if (options.min_crease_spacing_rel_edge >= 0) ro.min_crease_spacing_length = options.min_crease_spacing_rel_edge * L;
-  if (options.min_corner_spacing_rel_edge >= 0) ro.min_corner_spacing_length = options.min_corner_spacing_rel_edge * L;
-  ro.crease_spacing_if_part = options.min_crease_spacing_rel_edge < 0;
-  ro.corner_spacing_if_part = options.min_corner_spacing_rel_edge < 0;
-  ro.part_edge_length = L;
-  return ro;
+  return reference_at_scale(ro, options, estimate_edge_length(input, options));
 }
 
 namespace {
 /// The reference options of a noisy input for target edge length L (build_reference's rules).
-ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOptions& options, double L) {
+/// `edge_noise`: the noise exceeds kNoisePerEdge of M's edges. Detail at the vertex scale that
+/// only the fidelity rule reads as noise (a cow's or an armadillo's skin) keeps M's triangle
+/// normals for the flipped-face test, and frays no crease: the orientation normals and the crease
+/// spacing are for noise at the edges' scale only.
+ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOptions& options, double L,
+                                         bool edge_noise) {
   ro.features.scale_length = L;
-  if (options.min_crease_spacing_rel_edge < 0) ro.min_crease_spacing_length = kNoisyCreaseSpacingRelEdge * L;
   ro.max_curve_turn_deg = kNoisyCurveTurnDeg;
   ro.curve_turn_spacing_length = L;
   ro.min_network_length = kNoisyMinNetworkRelEdge * L;
+  if (!edge_noise) {
+    ro.orientation_smoothing_length = ro.orientation_min_cosine = 0.0;
+    return ro;
+  }
+  if (options.min_crease_spacing_rel_edge < 0) ro.min_crease_spacing_length = kNoisyCreaseSpacingRelEdge * L;
   ro.orientation_smoothing_length = L;
   ro.orientation_min_cosine = kNoisyOrientationMinCosine;
   return ro;
@@ -580,15 +595,8 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
   if (noisy) *noisy = true;
-  const double crease_spacing = ro.min_crease_spacing_length;
-  ReferenceOptions nro = noisy_reference_options(std::move(ro), options, L);
-  // Detail at the vertex scale that only the fidelity rule reads as noise (a cow's or an
-  // armadillo's skin) keeps M's triangle normals for the flipped-face test.
-  // Nor does it fray creases into parallel pieces: the crease spacing stays as it was.
-  if (!(noise.sigma_per_edge > kNoisePerEdge)) {
-    nro.orientation_smoothing_length = nro.orientation_min_cosine = 0.0;
-    nro.min_crease_spacing_length = crease_spacing;
-  }
+  const ReferenceOptions nro =
+      noisy_reference_options(std::move(ro), options, L, noise.sigma_per_edge > kNoisePerEdge);
   const TriMesh* mesh = noisy_mesh ? noisy_mesh(noise) : nullptr;
   return std::make_unique<ReferenceSurface>(mesh ? *mesh : input, nro);
 }

@@ -136,8 +136,14 @@ IsotropicResult isotropic_remesh(const ReferenceSurface& ref, const IsotropicOpt
 /// target_vertices or M's vertex count), A = (sqrt(3)/2) N L^2.
 double estimate_edge_length(const TriMesh& input, const IsotropicOptions& options);
 
+/// `ro` with the lengths that scale with the target edge length L filled in where they are 0:
+/// the shortest kept feature chain (min_feature_curve_rel_edge), the corner scale, the crease and
+/// corner spacings where `options` sets them, the machined-part test's scale where it leaves them
+/// to the input. The dihedral test's scale is decided by build_reference.
+ReferenceOptions reference_at_scale(ReferenceOptions ro, const IsotropicOptions& options, double L);
+
 /// The reference-surface options the isotropic stage uses on `input`: its feature angle, corner
-/// turn angle and boundaries, and min_curve_length = min_feature_curve_rel_edge * estimated L (noisy
+/// turn angle and boundaries, and the lengths of reference_at_scale at the estimated L (noisy
 /// short feature chains are dropped at the scale of the output).
 ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions& options);
 

@@ -144,24 +144,6 @@ void refuse_beyond_max_faces(const TriMesh& M, const RemeshOptions& o) {
   }
 }
 
-/// The reference options with the lengths that scale with the target edge length h filled in
-/// where they are 0: the shortest kept feature chain and the corner scale
-/// (isotropic.min_feature_curve_rel_edge, corner_scale_rel_edge, as the isotropic stage alone
-/// uses them). The dihedral test's scale is decided by build_reference.
-ReferenceOptions reference_at_scale(ReferenceOptions refo, const IsotropicOptions& iso, double target_length) {
-  if (refo.min_curve_length <= 0 && iso.min_feature_curve_rel_edge > 0)
-    refo.min_curve_length = iso.min_feature_curve_rel_edge * target_length;
-  if (refo.corner_scale_length <= 0) refo.corner_scale_length = iso.corner_scale_rel_edge * target_length;
-  if (refo.min_crease_spacing_length <= 0 && iso.min_crease_spacing_rel_edge >= 0)
-    refo.min_crease_spacing_length = iso.min_crease_spacing_rel_edge * target_length;
-  if (refo.min_corner_spacing_length <= 0 && iso.min_corner_spacing_rel_edge >= 0)
-    refo.min_corner_spacing_length = iso.min_corner_spacing_rel_edge * target_length;
-  refo.crease_spacing_if_part = refo.crease_spacing_if_part || iso.min_crease_spacing_rel_edge < 0;
-  refo.corner_spacing_if_part = refo.corner_spacing_if_part || iso.min_corner_spacing_rel_edge < 0;
-  if (refo.part_edge_length <= 0) refo.part_edge_length = target_length;
-  return refo;
-}
-
 /// Vertices of the isotropic M' under lattice snapping: edges `factor` times shorter than the
 /// lattice spacing h, where h gives one lattice point per isotropic vertex of the plain run
 /// (A = (sqrt(3)/2) N L^2 for the triangles, A = V h^2 for the lattice).

@@ -330,15 +330,8 @@ struct CurveLabels {
   std::vector<char> boundary;
 };
 
-Vec3d face_unit_normal(const TriMesh& m, FaceHandle f) {
-  auto it = m.cfv_begin(f);
-  const Vec3d a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
-  const Vec3d n = OpenMesh::cross(b - a, c - a);
-  const double l = n.norm();
-  return l > 0 ? Vec3d(n / l) : Vec3d(0, 0, 0);
-}
-
-CurveLabels label_curves(const TriMesh& m, const Features& F) {
+CurveLabels label_curves(const SurfaceIndex& S, const Features& F) {
+  const TriMesh& m = S.mesh();
   CurveLabels C;
   auto live = [&](EdgeHandle e) { return !m.status(e).deleted() && F.is_feature(e); };
   std::vector<int> count(m.n_vertices(), 0);
@@ -360,8 +353,8 @@ CurveLabels label_curves(const TriMesh& m, const Features& F) {
       if (m.is_boundary(e)) {
         C.boundary[id] = 1;
       } else {
-        const double c = OpenMesh::dot(face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 0))),
-                                       face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 1))));
+        const double c = OpenMesh::dot(S.face_normal(m.face_handle(m.halfedge_handle(e, 0))),
+                                       S.face_normal(m.face_handle(m.halfedge_handle(e, 1))));
         C.dihedral[id] += l * std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
       }
       for (int k = 0; k < 2; ++k) {
@@ -428,12 +421,8 @@ void ReferenceSurface::thin_close_creases(double spacing, double min_curve_lengt
   const TriMesh& m = *mesh_;
   // A spacing below 1e-9 of the extent (a degenerate target) finds nothing and would overflow
   // the grid's cell coordinates.
-  Vec3d lo(0, 0, 0), hi(0, 0, 0);
-  for (auto v : m.vertices())
-    if (v.idx() == 0) lo = hi = m.point(v);
-    else lo.minimize(m.point(v)), hi.maximize(m.point(v));
-  if (!(spacing > 1e-9 * (hi - lo).norm()) || !std::isfinite(spacing)) return;
-  const CurveLabels C = label_curves(m, features_);
+  if (!(spacing > 1e-9 * diagonal_) || !std::isfinite(spacing)) return;
+  const CurveLabels C = label_curves(*index_, features_);
   // (boundary, mean dihedral, length, -id): the stronger of two close curves stays.
   auto stronger = [&](int a, int b) {
     if (C.boundary[a] != C.boundary[b]) return C.boundary[a] > C.boundary[b];
@@ -457,7 +446,7 @@ void ReferenceSurface::thin_close_creases(double spacing, double min_curve_lengt
     if (!(l > 0)) continue;
     s.dir = (s.b - s.a) / l;
     for (int k = 0; k < 2; ++k)
-      if (m.face_handle(m.halfedge_handle(e, k)).is_valid()) s.normal += face_unit_normal(m, m.face_handle(m.halfedge_handle(e, k)));
+      if (m.face_handle(m.halfedge_handle(e, k)).is_valid()) s.normal += index_->face_normal(m.face_handle(m.halfedge_handle(e, k)));
     if (s.normal.norm() > 0) s.normal.normalize();
     grid.add(static_cast<int>(segs.size()), s.a, s.b);
     segs.push_back(s);
@@ -582,29 +571,39 @@ void ReferenceSurface::keep_sharpest_turns(std::vector<int>& turns, const std::v
 
 bool ReferenceSurface::is_part(double h) const {
   const TriMesh& m = *mesh_;
-  double crease = 0, sharp = 0, area = 0;
+  double crease = 0, sharp = 0;
   for (auto e : m.edges()) {
     if (m.status(e).deleted() || !features_.is_feature(e) || m.is_boundary(e)) continue;
     const double l = m.calc_edge_length(e);
     crease += l;
-    const double c = OpenMesh::dot(face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 0))),
-                                   face_unit_normal(m, m.face_handle(m.halfedge_handle(e, 1))));
+    const double c = OpenMesh::dot(index_->face_normal(m.face_handle(m.halfedge_handle(e, 0))),
+                                   index_->face_normal(m.face_handle(m.halfedge_handle(e, 1))));
     if (c < kPartSharpCos) sharp += l;
-  }
-  for (auto f : m.faces()) {
-    if (m.status(f).deleted()) continue;
-    auto it = m.cfv_begin(f);
-    const Vec3d a = m.point(*it), b = m.point(*++it), c = m.point(*++it);
-    area += 0.5 * OpenMesh::cross(b - a, c - a).norm();
   }
   // A quad cage of edge h has about A / h² faces and 2 A / h² edges: the creases take
   // (crease / h) / (2 A / h²) of them.
-  return area > 0 && crease * h / (2 * area) >= kPartCreaseShare && sharp >= 0.5 * crease;
+  return area_ > 0 && crease * h / (2 * area_) >= kPartCreaseShare && sharp >= 0.5 * crease;
 }
 
 void ReferenceSurface::init(const ReferenceOptions& options_in) {
   const TriMesh& m = *mesh_;
   ReferenceOptions options = options_in;
+  // M's index, extent and area first: the feature rules below read them.
+  index_ = std::make_unique<SurfaceIndex>(m);
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  for (auto v : m.vertices()) {
+    if (m.status(v).deleted()) continue;
+    lo.minimize(m.point(v));
+    hi.maximize(m.point(v));
+  }
+  diagonal_ = m.n_vertices() ? (hi - lo).norm() : 0.0;
+  area_ = 0.0;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    const auto& t = index_->triangle(f);
+    area_ += 0.5 * OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
+  }
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
     drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
   if (options.min_network_length > 0) drop_small_networks(options.min_network_length);
@@ -676,7 +675,6 @@ void ReferenceSurface::init(const ReferenceOptions& options_in) {
     features_.vertex[i] = kFeatureCorner;
     ++features_.num_corners;
   }
-  index_ = std::make_unique<SurfaceIndex>(m);
   if (options.orientation_smoothing_length > 0)
     index_->set_orientation_normals(smoothed_vertex_normals(*index_, options.orientation_smoothing_length),
                                     options.orientation_min_cosine);
@@ -688,20 +686,6 @@ void ReferenceSurface::init(const ReferenceOptions& options_in) {
     segment_edge_.push_back(e);
   }
   segments_ = SegmentIndex(std::move(segs));
-  const double inf = std::numeric_limits<double>::infinity();
-  Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
-  for (auto v : m.vertices()) {
-    if (m.status(v).deleted()) continue;
-    lo.minimize(m.point(v));
-    hi.maximize(m.point(v));
-  }
-  diagonal_ = m.n_vertices() ? (hi - lo).norm() : 0.0;
-  area_ = 0.0;
-  for (auto f : m.faces()) {
-    if (m.status(f).deleted()) continue;
-    const auto& t = index_->triangle(f);
-    area_ += 0.5 * OpenMesh::cross(t[1] - t[0], t[2] - t[0]).norm();
-  }
 }
 
 ClosestPoint ReferenceSurface::closest_on_surface(const Vec3d& p) const { return index_->closest(p); }
