@@ -212,10 +212,18 @@ void limit_refinement_to_slack(PostprocessOptions& smoothing, const PolyMesh& ca
 
 /// The options of the smoothing phases: the post-processing's, with the orthogonalization keeping
 /// the cage's edges on the cross field and running on the pipeline's threads (relaxation.h).
+/// --pure-quad absorbs triangles by the geometric-quad rule, each corner within this of 90°.
+constexpr double kPureQuadAbsorbMaxCornerDevDeg = 45.0;
 PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& field) {
   PostprocessOptions smoothing = o.post;
   smoothing.orthogonalize_options.field = &field;
   smoothing.threads = o.threads;
+  // --pure-quad: the split counts corners, so a triangle is absorbed only into a geometric quad
+  // (a merge into a pentagon would drop the count by two quads, sliver_removal.h).
+  if (o.pure_quad) {
+    smoothing.sliver_options.absorb_rule = AbsorbRule::GeometricQuad;
+    smoothing.sliver_options.absorb_max_corner_dev_deg = kPureQuadAbsorbMaxCornerDevDeg;
+  }
   return smoothing;
 }
 

@@ -1,5 +1,6 @@
 // Tests for dissolve_slivers (remesh/post/sliver_removal.h) on small hand-built planar cages.
 #include "remesh/post/sliver_removal.h"
+#include "remesh/post/cage_geometry.h"
 #include "support/planar_fixtures.h"
 
 #include "core/errors.h"
@@ -200,6 +201,55 @@ TEST(SliverRemoval, AbsorptionAddsNoIrregularVertex) {
   ASSERT_FALSE(b.mesh.is_boundary(b.v(1, 1)));
   EXPECT_EQ(qc::absorb_triangles(b.mesh).absorbed, 0);
   EXPECT_EQ(faces_with(b.mesh, 3), 1);
+}
+
+TEST(SliverRemoval, TwoTrianglesAcrossAnEdgeBecomeOneQuad) {
+  // A 3 × 3 grid whose middle cell is split by its diagonal: both ends of the diagonal have
+  // valence 5. The merge leaves a quad, the two vertices regular and the written fans unchanged
+  // (both triangles are written from their corner off the diagonal).
+  CageBuilder b;
+  qc::test::grid_cells(b, 0, 3, 0, 3, [](int x, int y) { return x == 1 && y == 1; });
+  b.face({{2, 1}, {2, 2}, {1, 1}});
+  b.face({{1, 2}, {1, 1}, {2, 2}});
+  ASSERT_EQ(b.mesh.valence(b.v(1, 1)), 5u);
+  const auto before = written_fans(b.mesh);
+  const qc::SliverStats st = qc::absorb_triangles(b.mesh);
+  EXPECT_EQ(st.absorbed, 1);
+  EXPECT_EQ(faces_with(b.mesh, 3), 0);
+  EXPECT_EQ(b.mesh.n_faces(), 9u);
+  EXPECT_EQ(b.mesh.valence(b.v(1, 1)), 4u);
+  EXPECT_EQ(b.mesh.valence(b.v(2, 2)), 4u);
+  EXPECT_EQ(written_fans(b.mesh), before);
+}
+
+TEST(SliverRemoval, AMergeThatMakesAVertexATVertexCompletesTheFaceAcross) {
+  // v = (1, 1) has a straight corner in the pentagon P above it but valence 4: below it a thin
+  // triangle sits between two quads, so P has five geometric corners. Merging the triangle into a
+  // quad beside it leaves v (and the triangle's other end on y = 0) at valence 3 with a straight
+  // corner: two T-vertices, and P and the merged face are geometric quads.
+  CageBuilder b;
+  const qc::FaceHandle P = b.face({{0, 1}, {1, 1}, {2, 1}, {2, 2}, {0, 2}});
+  b.face({{0, 0}, {0.8, 0}, {1, 1}, {0, 1}});
+  b.face({{0.8, 0}, {1.2, 0}, {1, 1}});
+  b.face({{1.2, 0}, {2, 0}, {2, 1}, {1, 1}});
+  b.face({{0, -1}, {0.8, -1}, {0.8, 0}, {0, 0}});
+  b.face({{0.8, -1}, {1.2, -1}, {1.2, 0}, {0.8, 0}});
+  b.face({{1.2, -1}, {2, -1}, {2, 0}, {1.2, 0}});
+  ASSERT_EQ(b.mesh.valence(b.v(1, 1)), 4u);
+  const qc::SliverStats st = qc::absorb_triangles(b.mesh);
+  EXPECT_EQ(st.absorbed, 1);
+  EXPECT_EQ(faces_with(b.mesh, 3), 0);
+  EXPECT_EQ(b.mesh.valence(b.v(1, 1)), 3u);
+  int geometric_quads = 0;
+  const qc::CageGeometry geo(b.mesh, nullptr);
+  for (auto f : b.mesh.faces()) {
+    const int g = qc::geometric_corner_count(b.mesh, geo, f, [&](qc::VertexHandle v) {
+      return static_cast<int>(b.mesh.valence(v));
+    });
+    geometric_quads += g == 4 ? 1 : 0;
+  }
+  EXPECT_EQ(geometric_quads, 6);  // every face
+  EXPECT_EQ(b.mesh.valence(P), 5u);
 }
 
 }  // namespace

@@ -24,25 +24,59 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
 }
 
 /// Interior vertex irregular as the stats count it: valence != 4, T-vertices (valence 3 with a
-/// flat corner) excepted.
-int irregular(int valence, bool flat) { return valence == 4 || (valence == 3 && flat) ? 0 : 1; }
+/// straight corner) excepted.
+int irregular(int valence, bool straight) { return valence == 4 || (valence == 3 && straight) ? 0 : 1; }
 
-/// The merge of triangle f into the face across halfedge h of f, judged by the merged face's
-/// corners: Candidate::ok when it has four geometric corners within max_dev_deg of 90°.
+/// The merge of triangle f into the face across halfedge h of f, judged by SliverOptions::
+/// absorb_rule (sliver_removal.h) with the merged face's geometric corners within max_dev_deg of
+/// 90° (FewerDefects: straight ones excepted, which make a defect the count sees).
 struct Candidate {
   bool ok = false;
-  int irregular_change = 0;
+  /// The rule's cost change, < 0 or <= 0 when ok: AbsorbRule::FewerDefects, (defect faces +
+  /// irregular vertices) after - before; GeometricQuad, irregular vertices at the edge's ends.
+  int change = 0;
   double deviation_deg = 0;
   HalfedgeHandle h;  // of the triangle, on the removed edge
 };
 
-Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, double max_dev_deg,
-                           int max_merged_vertices) {
+/// Defect faces (not a geometric quad: a triangle, or five or more listed corners of which the
+/// T-vertex corners are not all but four) plus irregular interior vertices among the faces at a
+/// and b and the two vertices, before (valence_drop 0) or after (1) the edge a-b goes; the merged
+/// face is judged by the caller.
+int defects_at_ends(const PolyMesh& cage, const CageGeometry& geo, VertexHandle a, VertexHandle b,
+                    FaceHandle f, FaceHandle g, int valence_drop, double merged_a, double merged_b) {
+  auto valence_of = [&](VertexHandle v) {
+    return static_cast<int>(cage.valence(v)) - (v == a || v == b ? valence_drop : 0);
+  };
+  int defects = 0;
+  std::vector<FaceHandle> seen;
+  for (VertexHandle v : {a, b}) {
+    bool straight = valence_drop && is_straight_corner(v == a ? merged_a : merged_b);
+    for (auto hv : cage.vih_range(v)) {
+      const FaceHandle k = cage.face_handle(hv);
+      if (!k.is_valid()) continue;
+      const bool merged = k == f || k == g;
+      if (!(valence_drop && merged)) straight = straight || is_straight_corner(geo.corner_angle(hv));
+      if (merged && valence_drop) continue;  // the merged face: the caller's
+      if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;
+      seen.push_back(k);
+      const int n = static_cast<int>(cage.valence(k));
+      defects += n == 3 || (n > 4 && geometric_corner_count(cage, geo, k, valence_of) != 4) ? 1 : 0;
+    }
+    if (!cage.is_boundary(v)) defects += irregular(valence_of(v), straight);
+  }
+  return defects;
+}
+
+Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, const SliverOptions& o) {
+  const double max_dev_deg = o.absorb_max_corner_dev_deg;
+  const int max_merged_vertices = o.max_merged_vertices;
+  const bool fewer_defects = o.absorb_rule == AbsorbRule::FewerDefects;
   Candidate c;
   const EdgeHandle e = cage.edge_handle(h);
   const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
   if (geo.is_feature(e) || cage.is_boundary(ho)) return c;
-  const FaceHandle g = cage.face_handle(ho);
+  const FaceHandle f = cage.face_handle(h), g = cage.face_handle(ho);
   const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
   const VertexHandle apex = cage.to_vertex_handle(cage.next_halfedge_handle(h));
   for (auto u : cage.fv_range(g))
@@ -53,10 +87,12 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
   if (!cage.is_simple_link(e)) return c;
   const double deg = 180.0 / kPi;
   // Merged corners: at a and b the sums of the two faces' corners, elsewhere the faces' own.
+  const double at_a = geo.corner_angle(cage.prev_halfedge_handle(h)) + geo.corner_angle(ho);
+  const double at_b = geo.corner_angle(h) + geo.corner_angle(cage.prev_halfedge_handle(ho));
   std::vector<std::pair<VertexHandle, double>> corners;
-  corners.push_back({a, (geo.corner_angle(cage.prev_halfedge_handle(h)) + geo.corner_angle(ho)) * deg});
+  corners.push_back({a, at_a * deg});
   corners.push_back({apex, geo.corner_angle(cage.next_halfedge_handle(h)) * deg});
-  corners.push_back({b, (geo.corner_angle(h) + geo.corner_angle(cage.prev_halfedge_handle(ho))) * deg});
+  corners.push_back({b, at_b * deg});
   for (HalfedgeHandle k = cage.next_halfedge_handle(ho); k != cage.prev_halfedge_handle(ho);
        k = cage.next_halfedge_handle(k))
     corners.push_back({cage.to_vertex_handle(k), geo.corner_angle(k) * deg});
@@ -66,18 +102,27 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
     const bool flat = is_t_vertex_corner(cage.is_boundary(v), valence, angle * kDeg);
     if (flat) continue;
     ++geometric;
-    if (std::abs(angle - 90.0) > max_dev_deg) return c;
+    // A straight corner at a vertex that is no T-vertex is a fifth corner: a defect, counted below.
+    if (std::abs(angle - 90.0) > max_dev_deg && !(fewer_defects && is_straight_corner(angle * kDeg))) return c;
     c.deviation_deg += std::abs(angle - 90.0);
+  }
+  c.h = h;
+  if (fewer_defects) {
+    // `stats` counts a face of four listed corners as a quad whatever its corners.
+    const int merged_defect = corners.size() == 4 ? 0 : geometric != 4 ? 1 : 0;
+    c.change = merged_defect + defects_at_ends(cage, geo, a, b, f, g, 1, at_a, at_b) -
+               defects_at_ends(cage, geo, a, b, f, g, 0, 0, 0);
+    c.ok = c.change < 0;
+    return c;
   }
   if (geometric != 4) return c;
   // Only a and b change valence (the edge goes).
   for (const auto& [v, angle] : corners) {
     if (!(v == a || v == b) || cage.is_boundary(v)) continue;
     const int val = static_cast<int>(cage.valence(v));
-    c.irregular_change += irregular(val - 1, is_straight_corner(angle * kDeg)) - irregular(val, false);
+    c.change += irregular(val - 1, is_straight_corner(angle * kDeg)) - irregular(val, false);
   }
-  c.ok = true;
-  c.h = h;
+  c.ok = c.change <= 0;
   return c;
 }
 
@@ -86,20 +131,22 @@ Candidate judge_absorption(const PolyMesh& cage, const CageGeometry& geo, Halfed
 /// triangle of h plus the fan the face across h was written with: one end of h's edge, chosen by
 /// that face's start vertex (a quad b, a, x, y written from x has the diagonal x-b, so b). Invalid
 /// when no end of the edge gives that fan.
-VertexHandle fan_preserving_start(const PolyMesh& cage, HalfedgeHandle h) {
+VertexHandle fan_preserving_start(const PolyMesh& cage, HalfedgeHandle h, AbsorbRule rule) {
   const HalfedgeHandle ho = cage.opposite_halfedge_handle(h);
   const FaceHandle g = cage.face_handle(ho);
   const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
   const VertexHandle start = cage.from_vertex_handle(cage.halfedge_handle(g));
   if (start == a || start == b) return start;
+  // Two triangles: the quad's fan from a has their diagonal.
+  if (cage.valence(g) == 3 && rule == AbsorbRule::FewerDefects) return a;
   if (cage.valence(g) != 4) return VertexHandle();
   // g = (b, a, x, y): x = to_vertex(next(ho)) pairs with b, y with a.
   return start == cage.to_vertex_handle(cage.next_halfedge_handle(ho)) ? b : a;
 }
 
 /// Removes the edge of h (h in a triangle), writing the merged face from fan_preserving_start.
-void remove_keeping_fan(PolyMesh& cage, HalfedgeHandle h) {
-  const VertexHandle start = fan_preserving_start(cage, h);
+void remove_keeping_fan(PolyMesh& cage, HalfedgeHandle h, AbsorbRule rule) {
+  const VertexHandle start = fan_preserving_start(cage, h, rule);
   const HalfedgeHandle kept = cage.prev_halfedge_handle(h);  // survives in the merged face
   cage.remove_edge(cage.edge_handle(h));
   if (!start.is_valid()) return;
@@ -116,15 +163,14 @@ int absorb_sweep(PolyMesh& cage, const CageGeometry& geo, const SliverOptions& o
     if (cage.status(f).deleted() || cage.valence(f) != 3) continue;
     Candidate best;
     for (auto h : cage.fh_range(f)) {
-      const Candidate c = judge_absorption(cage, geo, h, o.absorb_max_corner_dev_deg, o.max_merged_vertices);
-      if (!c.ok || c.irregular_change > 0 || !fan_preserving_start(cage, h).is_valid()) continue;
-      if (!best.ok || std::make_pair(c.irregular_change, c.deviation_deg) <
-                          std::make_pair(best.irregular_change, best.deviation_deg))
+      const Candidate c = judge_absorption(cage, geo, h, o);
+      if (!c.ok || !fan_preserving_start(cage, h, o.absorb_rule).is_valid()) continue;
+      if (!best.ok || std::make_pair(c.change, c.deviation_deg) < std::make_pair(best.change, best.deviation_deg))
         best = c;
     }
     if (!best.ok) continue;
     // The cached normals stay valid: the merged face's Newell vector is the sum of the two faces'.
-    remove_keeping_fan(cage, best.h);
+    remove_keeping_fan(cage, best.h, o.absorb_rule);
     ++absorbed;
   }
   return absorbed;
@@ -171,8 +217,8 @@ SliverStats sliver_sweep(PolyMesh& cage, const SliverOptions& o, MergedFan fan) 
       continue;
     if (!cage.is_simple_link(e)) continue;
     if (fan == MergedFan::Preserved) {
-      if (!fan_preserving_start(cage, lh).is_valid()) continue;
-      remove_keeping_fan(cage, lh);
+      if (!fan_preserving_start(cage, lh, o.absorb_rule).is_valid()) continue;
+      remove_keeping_fan(cage, lh, o.absorb_rule);
     } else {
       cage.remove_edge(e);
     }

@@ -19,24 +19,37 @@
 //
 // absorb_triangles(cage, options) -> SliverStats: dissolve_slivers once more, then triangle
 // absorption, a clean-up after the smoothing has moved the vertices (postprocess.h). A triangle
-// merges into the face across one of its edges when the merged face is a geometric quad: four
-// corners once the flat ones are dropped (|θ − 180°| < 180° − kStraightCornerDeg at a vertex left
-// with valence 3, the T-vertex test of `quadcage stats`), each within absorb_max_corner_dev_deg
-// of 90°. Corners are measured in the tangent plane of the cage's own normal (no surface, as
-// `stats` measures them); at the edge's two ends the merged corner is the sum of the two faces'.
-// The merge is refused when it adds an irregular interior vertex (valence != 4, T-vertices
-// excepted: only the edge's ends change valence); of a triangle's valid merges the one that
-// removes the most irregular vertices wins, then the smallest sum of |θ − 90°|. Same edge
-// conditions as for slivers. One sweep in face order. The cage is final there, so every merge of
-// absorb_triangles (its sliver merges too) keeps the written surface: the merged face is written
-// from the end of the edge whose fan is the triangle plus the fan the neighbour was written with
-// (to_raw_mesh writes a face from the from-vertex of its halfedge handle); a merge for which no
-// end gives that (a neighbour of five or more vertices written from elsewhere) is not made.
+// merges into the face across one of its edges when the merge lowers the defects `quadcage stats`
+// counts (AbsorbRule::FewerDefects): faces that are not geometric quads (a triangle; five or more
+// listed corners of which not exactly four remain once the T-vertex corners are dropped:
+// |θ − 180°| < 180° − kStraightCornerDeg at an interior vertex of valence 3) plus irregular
+// interior vertices (valence != 4, T-vertices excepted), counted over the faces and vertices at
+// the removed edge's two ends, the only vertices whose valence changes. So two triangles make a
+// quad, a triangle and a quad make a T-quad, or a pentagon when that leaves two valence-5 vertices
+// regular, and a valence-4 vertex left at valence 3 makes the face where its corner is straight
+// a geometric quad. Every geometric corner of the merged face must be within
+// absorb_max_corner_dev_deg of 90° (straight ones excepted: they are counted as defects). With
+// AbsorbRule::GeometricQuad (the --pure-quad cage, whose split counts corners) the merged face
+// must be a geometric quad and no interior vertex may become irregular. Corners are measured in
+// the tangent plane of the cage's own normal (no surface, as `stats` measures them); at the
+// edge's two ends the merged corner is the sum of the two faces'. Of a triangle's valid merges
+// the largest drop wins, then the smallest Σ|θ − 90°|. Same edge conditions as for slivers. One
+// sweep in face order. The cage is final there, so every merge of absorb_triangles (its sliver
+// merges too) keeps the written surface: the merged face is written from the end of the edge
+// whose fan is the triangle plus the fan the neighbour was written with (to_raw_mesh writes a
+// face from the from-vertex of its halfedge handle); a merge for which no end gives that (a
+// neighbour of five or more vertices written from elsewhere) is not made.
 #pragma once
 
 #include "core/mesh_types.h"
 
 namespace qc {
+
+/// What absorb_triangles' merges must achieve (see the header comment).
+enum class AbsorbRule {
+  FewerDefects,   // fewer defect faces plus irregular vertices around the merge
+  GeometricQuad,  // the merged face a geometric quad, no vertex made irregular
+};
 
 struct SliverOptions {
   /// A triangle with a 3D corner at least this wide is a sliver. Below kStraightCornerDeg (160°,
@@ -45,13 +58,14 @@ struct SliverOptions {
   double min_corner_deg = 150.0;
   int max_merged_vertices = 8;    // the merged face may have at most this many vertices
   /// absorb_triangles: each geometric corner of the merged face within this of 90° (in (0, 90]).
-  double absorb_max_corner_dev_deg = 45.0;
+  double absorb_max_corner_dev_deg = 60.0;
+  AbsorbRule absorb_rule = AbsorbRule::FewerDefects;
 };
 
 struct SliverStats {
   int slivers = 0;    // triangles found with a corner >= min_corner_deg
   int dissolved = 0;  // of which merged into their neighbour
-  int absorbed = 0;   // absorb_triangles: triangles merged into a neighbour, now a geometric quad
+  int absorbed = 0;   // absorb_triangles: triangles merged into a neighbour
 };
 
 /// Merges near-collinear triangles into the face across their long edge (see the header comment).
