@@ -172,6 +172,47 @@ TEST(EdgeRotation, SameResultForAnyThreadCount) {
   }
 }
 
+/// A 4×4 grid whose cells (1,2) and (2,2) are a triangle (1,2)-(2,3)-(1,3) beside a pentagon
+/// (1,2)-(2,1.6)-(3,2)-(3,3)-(2,3), the pentagon's corner at (2,1.6) at 136°: two defects. The
+/// cell below (2,1.6) on the left is split by its diagonal (1,1)-(2,1.6), so that (2,1.6) has
+/// valence 4 and (1,2) valence 5: the grid's edge (2,1.6)-(2,3) brings (1,2) to 4 and (2,1.6) to 5,
+/// no change of the valence cost.
+CageBuilder defect_pair() {
+  CageBuilder b;
+  grid_cells(b, 0, 4, 0, 4, [](int x, int y) { return (y == 2 && (x == 1 || x == 2)) || (y == 1 && (x == 1 || x == 2)); });
+  b.face({{1, 2}, {2, 3}, {1, 3}});
+  b.face({{1, 2}, {2, 1.6}, {3, 2}, {3, 3}, {2, 3}});
+  b.face({{1, 1}, {2, 1}, {2, 1.6}});
+  b.face({{1, 1}, {2, 1.6}, {1, 2}});
+  b.face({{2, 1}, {3, 1}, {3, 2}, {2, 1.6}});
+  return b;
+}
+
+TEST(EdgeRotation, ATriangleBesideAPentagonBecomesTwoQuadsAtEqualCost) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  CageBuilder b = defect_pair();
+  ASSERT_EQ(b.mesh.valence(b.v(1, 2)), 5u);
+  ASSERT_EQ(b.mesh.valence(b.v(2, 1.6)), 4u);
+  // Cost only: nothing lowers the cost here.
+  PolyMesh cost_only = b.mesh;
+  qc::EdgeRotationOptions o;
+  o.min_region_defects = 0;
+  qc::rotate_edges(cost_only, index, o);
+  EXPECT_FALSE(cost_only.find_halfedge(b.v(2, 1.6), b.v(2, 3)).is_valid());
+  EXPECT_EQ(count_faces_with(cost_only, 5), 1);
+  // With the defects: the grid's edge, two quads, the same cost.
+  PolyMesh cage = b.mesh;
+  const qc::EdgeRotationStats st = qc::rotate_edges(cage, index);
+  EXPECT_EQ(st.rotations, 1);
+  EXPECT_EQ(st.cost_after, st.cost_before);
+  EXPECT_TRUE(cage.find_halfedge(b.v(2, 1.6), b.v(2, 3)).is_valid());
+  EXPECT_FALSE(cage.find_halfedge(b.v(1, 2), b.v(2, 3)).is_valid());
+  EXPECT_EQ(count_faces_with(cage, 5), 0);
+  EXPECT_EQ(count_faces_with(cage, 3), 2);  // the two triangles below, outside the pair
+  EXPECT_EQ(cage.n_faces(), b.mesh.n_faces());
+}
+
 TEST(EdgeRotation, RejectsACornerLimitOutsideTheRange) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);

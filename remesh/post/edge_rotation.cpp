@@ -36,6 +36,7 @@ struct Candidate {
   std::vector<Chord> chords, inner;                  // new and removed edges
   std::vector<Loop> old_faces;                       // the region's faces now
   int gain = 0;                                      // cost drop
+  int defect_drop = 0;                               // defect faces before - after
   double corner_cost = 0;                            // Σ (θ − 90°)² over new geometric corners, deg²
 };
 
@@ -100,7 +101,13 @@ class Evaluator {
         low = low || valence_[i] <= 3;
         costly_low = costly_low || (valence_[i] <= 3 && cost_[i] > 0);
       }
-    if (!((high && low) || costly_low)) return best;
+    // A region with min_region_defects defect faces may also be re-split for fewer defects at no
+    // valence cost (a triangle beside a pentagon: two quads).
+    int region_defects = 0;
+    if (o_.min_region_defects > 0)
+      for (auto f : faces) region_defects += defect(f);
+    defects_here_ = o_.min_region_defects > 0 && region_defects >= o_.min_region_defects;
+    if (!((high && low) || costly_low || defects_here_)) return best;
     Region r;
     if (!make_region(faces, inner, r)) return best;
     taken_.clear();
@@ -124,7 +131,7 @@ class Evaluator {
       for (int j = i + 2; j < n; ++j) {
         if (i == 0 && j == n - 1) continue;  // adjacent along the polygon
         const Chord c1(r.polygon[static_cast<size_t>(i)], r.polygon[static_cast<size_t>(j)]);
-        const bool c1_lowers = inner_high || lowers(c1);
+        const bool c1_lowers = inner_high || lowers(c1) || defects_here_;
         if (r.inner.size() == 1 && !c1_lowers) continue;
         if (r.inner.size() == 1 && !promising(r, &c1, 1)) continue;
         Loop A(r.polygon.begin() + i, r.polygon.begin() + j + 1), B;
@@ -334,7 +341,7 @@ class Evaluator {
       before_ += cost_[static_cast<size_t>(v.idx())];
       least_after += val == 3 ? 0 : std::abs(val - 4);
     }
-    return least_after < before_;
+    return least_after < before_ || (defects_here_ && least_after <= before_);
   }
 
   /// The region re-split by `chords` into c.faces, right after promising(r, chords) held: fills c
@@ -363,6 +370,10 @@ class Evaluator {
       after += vertex_cost(valence(v) + valence_delta(v), new_s);
     }
     c.gain = before_ - after;
+    if (defects_here_) {
+      if (c.gain < 0) return false;
+      c.gain += c.defect_drop;
+    }
     if (c.gain <= 0) return false;
     c.region = r.faces;
     c.polygon = r.polygon;
@@ -416,6 +427,7 @@ class Evaluator {
         if (g == 4) c.corner_cost += (a - 90.0) * (a - 90.0);
       }
     }
+    c.defect_drop = old_defects - new_defects;
     return new_defects <= old_defects;
   }
 
@@ -430,6 +442,7 @@ class Evaluator {
   std::vector<VertexHandle> changed_;
   std::vector<int> deltas_;
   int before_ = 0;
+  bool defects_here_ = false;  // the region holds two or more defect faces (best_for)
   std::vector<FaceHandle> outside_;
   std::vector<Candidate> taken_;  // re-splits of the current region
   std::vector<double> angles_;

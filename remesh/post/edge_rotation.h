@@ -14,7 +14,8 @@
 // edges lose one, the ends of the chords gain one. The cost of a vertex is |valence − 4|, 0 for a
 // T-vertex (valence 3 and a straight corner, kStraightCornerDeg: the rule `quadcage stats` counts
 // by), so the summed cost over the vertices whose valence changes is the irregular-vertex measure
-// the cage is judged by. A re-split is taken when it lowers that cost and:
+// the cage is judged by. A re-split is taken when it lowers that cost (or keeps it and has fewer
+// defects, below) and:
 //   - no more of the new faces are triangles than before (an all-quad cage stays all-quad);
 //   - no more faces are defects (geometric corner count not 4) than before, counting the new
 //     faces and the faces outside the region at a vertex whose valence changes (a T-vertex raised
@@ -23,8 +24,11 @@
 //   - no chord is an edge elsewhere; the new faces lie no farther from M than the old ones in
 //     both directions (faces to M, M to faces, by samples), or within max_surface_distance_rel_diag;
 //   - no boundary vertex and no feature corner changes its valence, and no vertex drops below 3.
-// Candidates are applied best first (largest cost drop, then smallest Σ(θ − 90°)² over the new
-// geometric corners), with disjoint neighbourhoods per pass; passes repeat until nothing changes.
+// A region with at least min_region_defects defect faces (a triangle beside a pentagon, the defects
+// `quadcage stats` counts) may also be re-split when the cost does not rise and the defects drop:
+// its gain is then the cost drop plus the defect drop. Candidates are applied best first (largest
+// gain, then smallest Σ(θ − 90°)² over the new geometric corners), with disjoint neighbourhoods
+// per pass; passes repeat until nothing changes.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -42,6 +46,9 @@ struct EdgeRotationOptions {
   int max_passes = 8;
   /// Regions of 2 faces (edge rotation) or also 3 in a path (two chords at once).
   int max_region_faces = 3;
+  /// Regions with at least this many defect faces are also re-split for fewer defects at equal
+  /// cost (see the header comment); 0 = cost only.
+  int min_region_defects = 2;
   /// Worker threads for evaluating the regions (0 = hardware); the result is the same for any count.
   int threads = 1;
 };
