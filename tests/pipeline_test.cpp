@@ -505,6 +505,15 @@ TEST(RemeshCli, SaysHowItReadTheInput) {
   EXPECT_NE(read_as("cube.obj").find("a machined part"), std::string::npos);
   EXPECT_EQ(read_as("noisy.obj"), "input read as noisy (denoised)");
   EXPECT_EQ(read_as("torus.obj"), "");
+  // --no-progress turns off the bar only; --quiet the summary too.
+  auto err_of = [&](const char* flag) {
+    const auto r = test::run_cli({"remesh", (dir / "torus.obj").string(), "-o", (dir / "out.obj").string(),
+                                  "--target-faces", "300", flag});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.err;
+  };
+  EXPECT_NE(err_of("--no-progress").find("remesh: "), std::string::npos);
+  EXPECT_EQ(err_of("--quiet").find("remesh: "), std::string::npos);
 }
 
 TEST(RemeshCli, ByteIdenticalOutputAndReport) {

@@ -52,14 +52,15 @@ int run(const Args& args) {
   o.fit_limit = gltf_out ? !args.flag("no-fit-limit") : args.flag("fit-limit");
   if (args.flag("on-surface")) o.offset_vertices = false;
   if (args.flag("no-denoise")) o.denoise.max_steps = 0;
-  const bool quiet = args.flag("quiet") || args.flag("no-progress");
+  const bool quiet = args.flag("quiet");  // no bar, no summary
+  const bool bar_off = quiet || args.flag("no-progress");
   check_output_path(out);
   if (!report_path.empty()) check_output_path(report_path);
 
   TriMesh M = load_trimesh(args.positional()[0]);
   if (auto g = args.value("guide")) o.field.guides = read_guide_file(*g);
 
-  ProgressBar bar(quiet ? ProgressDisplay::Off : ProgressDisplay::OnTerminal);
+  ProgressBar bar(bar_off ? ProgressDisplay::Off : ProgressDisplay::OnTerminal);
   RemeshResult r = remesh(M, o, &bar);
   bar.finish();
   if (gltf_out) {
@@ -133,7 +134,7 @@ CommandRegistrar reg(
       {"aggregation", "", "enable the rigid chains of §4.4 (off by default, see docs/alignment.md)", ""},
       {"max-faces", "N", "refuse runs whose output would exceed N faces (memory guard; 0 = no limit)", "5000000"},
       {"progress", "", "progress bar on stderr (stage, iteration, percent); shown only on a terminal", ""},
-      {"no-progress", "", "no progress bar, even on a terminal", ""},
+      {"no-progress", "", "no progress bar, even on a terminal (the summary is still printed)", ""},
       {"levels", "K", "with -o .glb/.gltf: Catmull-Clark levels of the exported limit surface", "3"},
       {"cage", "", "with -o .glb/.gltf: also embed the control cage", ""},
       {"cage-out", "FILE", "also write the cage (.obj/.off/.ply) beside a glTF output", ""},
