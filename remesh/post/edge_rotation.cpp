@@ -35,7 +35,7 @@ struct Candidate {
   std::vector<Loop> faces;                           // as many loops as region faces
   std::vector<Chord> chords, inner;                  // new and removed edges
   std::vector<Loop> old_faces;                       // the region's faces now
-  int gain = 0;                                      // cost drop
+  int gain = 0;                                      // cost drop (+ defect drop in a defect region)
   int defect_drop = 0;                               // defect faces before - after
   double corner_cost = 0;                            // Σ (θ − 90°)² over new geometric corners, deg²
 };

@@ -63,17 +63,17 @@ void run_case(const Case& c) {
   EXPECT_NEAR(q.faces, c.target_faces, 0.05 * c.target_faces);
 }
 
-// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1516 faces
-// 90.4% / 98.22% / 3.19° / 0.83° / 0.727%, rockerarm 1517 faces 93.6% / 99.21% / 2.89° / 0.71° /
-// 0.994%, kitten 1008 faces 89.9% / 98.31% / 4.13° / 0.83° / 0.851%, elephant 1511 faces
-// 88.2% / 96.36% / 4.86° / 1.75° / 1.155% (its tail is thinner than a lattice cell; the cage
+// Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1513 faces
+// 90.6% / 98.48% / 3.21° / 0.85° / 0.727%, rockerarm 1517 faces 93.6% / 99.21% / 2.89° / 0.71° /
+// 0.994%, kitten 1006 faces 90.3% / 99.20% / 4.00° / 0.68° / 1.092%, elephant 1499 faces
+// 88.7% / 97.20% / 4.80° / 1.74° / 1.142% (its tail is thinner than a lattice cell; the cage
 // passes parts of M at 1.2–2.0% until the far-point stage moves vertices toward them); no flipped
 // faces. The coarse runs vary by a few tenths between equally good position fields (the sweep
 // order): the bounds leave that room.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 89.5, 97.6, 3.8, 0.92, 1.0}); }
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 89.5, 98.0, 3.8, 0.92, 1.0}); }
 TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 92.5, 98.6, 3.3, 0.80, 1.2}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 97.5, 5.1, 1.15, 1.40}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 95.0, 5.4, 1.9, 1.4}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 98.5, 5.1, 1.15, 1.40}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 96.5, 5.4, 1.9, 1.4}); }
 
 // RemeshPaperSize: the targets at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
 // quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
