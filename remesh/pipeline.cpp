@@ -332,6 +332,13 @@ void place_vertices(RemeshResult& R, const ReferenceSurface& ref, const RemeshOp
     offset_cage(R, ref, o);
     add_time(R, "offset", clock.lap());
   }
+  // Near-T corners straightened last, on the written positions (t_straightening.h): the offset
+  // changes the corners a little, and `stats` judges T-vertices at kStraightCornerDeg.
+  if (o.postprocess && o.straighten_t_corners && !o.fit_limit && !o.pure_quad) {
+    R.straighten = straighten_t_corners(R.cage, ref.surface(), o.straighten);
+    R.straightened = true;
+    if (R.straighten.straightened > 0) collect_tags(R);  // the new T-vertex tags
+  }
   if (o.fit_limit) {
     progress_stage(progress, "limit fit", 0);
     RawMesh cage = to_raw_mesh(R.cage);
@@ -689,6 +696,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
                        {"largest_before_rel_diag", r.far_points.largest_before / diag},
                        {"largest_after_rel_diag", r.far_points.largest_after / diag},
                        {"seconds", r.far_points.seconds}};
+  if (r.straightened)
+    j["straighten"] = {{"candidates", r.straighten.candidates}, {"straightened", r.straighten.straightened}};
   if (r.offset)
     j["offset"] = {{"moved", r.offset_stats.moved},
                    {"undone", r.offset_stats.undone},

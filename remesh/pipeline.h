@@ -39,6 +39,7 @@
 #include "remesh/post/postprocess.h"
 #include "remesh/post/far_points.h"
 #include "remesh/post/vertex_offset.h"
+#include "remesh/post/t_straightening.h"
 #include "remesh/isotropic_remesh.h"
 #include "remesh/lattice_snap.h"
 #include "remesh/post/chord_quads.h"
@@ -141,6 +142,11 @@ struct RemeshOptions {
   /// points of M farthest beyond the cage (remesh/post/far_points.h: thin tips a coarse cage cuts).
   bool reach_far_points = true;
   FarPointOptions far_points;
+  /// With post-processing, after the vertex offset (not with the limit fit or --pure-quad):
+  /// valence-3 vertices whose corner is a little short of straight slide until it is, so that
+  /// their face is a geometric quad as `stats` counts (remesh/post/t_straightening.h).
+  bool straighten_t_corners = true;
+  TStraightenOptions straighten;
   /// Last stage (--fit-limit, on by default for glTF output): the cage's vertices are fitted so
   /// that its Catmull-Clark limit surface approximates M (fit/limit_fit.h, docs/fitting.md).
   bool fit_limit = false;
@@ -213,6 +219,8 @@ struct RemeshResult {
   FarPointStats far_points;
   bool offset = false;              // the vertex offset ran (RemeshOptions::offset_vertices)
   VertexOffsetStats offset_stats;
+  bool straightened = false;        // near-T corners were straightened (RemeshOptions::straighten_t_corners)
+  TStraightenStats straighten;
   LimitFitStats fit;
   int repaired_nonmanifold_edges = 0; // safety net: non-manifold cage edges split by repair (should be 0)
   std::vector<StageTiming> timings; // in order; "total" last
