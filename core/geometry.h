@@ -1,5 +1,5 @@
 // Small geometric helpers shared by several stages (header-only): the corner angle of a polygon in
-// a tangent plane (paper §3.4.1), a cage face's corner polygon in writer order, Newell normals and
+// a tangent plane (paper §3.4.1), the median edge length, a cage face's corner polygon in writer order, Newell normals and
 // the fewest edges a cage vertex may keep. Angles in radians, lengths in the mesh's units. The two
 // Newell forms (Σ p_i × p_{i+1}, and the per-axis (a_y − b_y)(a_z + b_z) sums of the indexed form)
 // agree up to rounding only; callers whose results are compared bit for bit keep their form.
@@ -34,6 +34,18 @@ inline double mean_edge_length(const TriMesh& M) {
   for (auto e : M.edges())
     if (!M.status(e).deleted()) sum += M.calc_edge_length(e), ++n;
   return n > 0 ? sum / n : 0.0;
+}
+
+/// Median length of m's edges (a TriMesh or a PolyMesh; 0 for a mesh without edges): the unit of
+/// the post-processing phases' `*_rel_edge` options and of the denoising umbrella's radius.
+template <class Mesh>
+double median_edge_length(const Mesh& m) {
+  std::vector<double> l;
+  l.reserve(m.n_edges());
+  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
+  if (l.empty()) return 0;
+  std::nth_element(l.begin(), l.begin() + static_cast<long>(l.size() / 2), l.end());
+  return l[l.size() / 2];
 }
 
 /// A cage face's corners in the order the writers list them (to_raw_mesh): from the from-vertex

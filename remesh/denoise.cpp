@@ -1,6 +1,8 @@
 // Taubin λ|μ denoising of a noisy input (denoise.h).
 #include "remesh/denoise.h"
 
+#include "core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,18 +20,6 @@ int taubin_steps(double mean_edge, double target_length, const DenoiseOptions& o
   const double r = target_length / mean_edge;
   return static_cast<int>(std::min<double>(options.max_steps, std::floor(options.max_steps * r * r)));
 }
-
-namespace {
-/// The median edge length of M (0 without edges).
-double median_edge_length(const TriMesh& M) {
-  std::vector<double> len;
-  len.reserve(M.n_edges());
-  for (auto e : M.edges()) len.push_back(M.calc_edge_length(e));
-  if (len.empty()) return 0.0;
-  std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
-  return len[len.size() / 2];
-}
-}  // namespace
 
 TriMesh denoised(const TriMesh& M, int steps, const DenoiseOptions& options) {
   TriMesh out = M;

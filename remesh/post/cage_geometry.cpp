@@ -325,13 +325,4 @@ double fan_distance(const std::vector<Vec3d>& p, const SurfaceIndex& M, double d
   return e;
 }
 
-double median_edge_length(const PolyMesh& m) {
-  std::vector<double> l;
-  l.reserve(m.n_edges());
-  for (auto e : m.edges()) l.push_back(m.calc_edge_length(e));
-  if (l.empty()) return 0;
-  std::nth_element(l.begin(), l.begin() + static_cast<long>(l.size() / 2), l.end());
-  return l[l.size() / 2];
-}
-
 }  // namespace qc

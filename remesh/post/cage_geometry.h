@@ -16,6 +16,7 @@
 // it is a boundary edge. No operator removes a feature edge or moves a vertex off its feature.
 #pragma once
 
+#include "core/geometry.h"
 #include "core/mesh_types.h"
 #include "core/surface_index.h"
 
@@ -127,6 +128,15 @@ int geometric_corner_count(const PolyMesh& m, const CageGeometry& geo, FaceHandl
   return g;
 }
 
+/// Is f a defect as `quadcage stats` counts faces: a triangle, or five or more listed corners of
+/// which not exactly four are geometric (valence_of as for geometric_corner_count)? A face of four
+/// listed corners is a quad whatever its corners.
+template <class ValenceOf>
+bool is_geometric_defect(const PolyMesh& m, const CageGeometry& geo, FaceHandle f, const ValenceOf& valence_of) {
+  const int n = static_cast<int>(m.valence(f));
+  return n == 3 || (n > 4 && geometric_corner_count(m, geo, f, valence_of) != 4);
+}
+
 /// The geometric corners (halfedges with non-flat corners, in face order) of face f.
 std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
 /// True when f has exactly four geometric corners, all quasi-perpendicular.
@@ -168,9 +178,5 @@ bool replace_faces(PolyMesh& m, const std::vector<FaceHandle>& region,
 /// value >= stop_at then, not the full maximum).
 double fan_distance(const std::vector<Vec3d>& p, const SurfaceIndex& M, double dense_above, FaceHandle start,
                     double stop_at = std::numeric_limits<double>::infinity());
-
-/// Median edge length of the cage (0 without edges): the unit of the `*_rel_edge` options of the
-/// post-processing phases.
-double median_edge_length(const PolyMesh& m);
 
 }  // namespace qc

@@ -60,8 +60,7 @@ int defects_at_ends(const PolyMesh& cage, const CageGeometry& geo, VertexHandle 
       if (merged && valence_drop) continue;  // the merged face: the caller's
       if (std::find(seen.begin(), seen.end(), k) != seen.end()) continue;
       seen.push_back(k);
-      const int n = static_cast<int>(cage.valence(k));
-      defects += n == 3 || (n > 4 && geometric_corner_count(cage, geo, k, valence_of) != 4) ? 1 : 0;
+      defects += is_geometric_defect(cage, geo, k, valence_of) ? 1 : 0;
     }
     if (!cage.is_boundary(v)) defects += irregular(valence_of(v), straight);
   }

@@ -13,14 +13,11 @@ namespace qc {
 
 namespace {
 
-/// A face `stats` does not count as a geometric quad: a triangle, or five or more listed corners
-/// of which not exactly four remain once the T-vertex corners are dropped.
-bool is_defect(const PolyMesh& cage, const CageGeometry& geo, FaceHandle f) {
-  const int n = static_cast<int>(cage.valence(f));
-  if (n == 3) return true;
-  if (n == 4) return false;
-  return geometric_corner_count(cage, geo, f, [&](VertexHandle u) { return static_cast<int>(cage.valence(u)); }) != 4;
-}
+/// A face's vertex valence as it stands.
+struct ValenceNow {
+  const PolyMesh& cage;
+  int operator()(VertexHandle u) const { return static_cast<int>(cage.valence(u)); }
+};
 
 /// The faces of v and of its neighbours, each once.
 std::vector<FaceHandle> faces_around(const PolyMesh& cage, VertexHandle v) {
@@ -49,9 +46,7 @@ std::vector<double> corner_devs(const PolyMesh& cage, const CageGeometry& geo, V
 
 bool any_flipped(const PolyMesh& cage, const SurfaceIndex& M, VertexHandle v) {
   for (auto f : cage.vf_range(v)) {
-    std::vector<Vec3d> p;
-    for (auto u : cage.fv_range(f)) p.push_back(cage.point(u));
-    if (flipped_against(M, p) == 1) return true;
+    if (flipped_against(M, face_polygon(cage, f)) == 1) return true;
   }
   return false;
 }
@@ -66,7 +61,7 @@ HalfedgeHandle candidate_corner(const PolyMesh& cage, const CageGeometry& geo, V
     const double a = geo.corner_angle(h) / kDeg;
     if (a < o.min_start_deg || a > kStraightCornerDeg) continue;
     // Geometric quad once this corner is straight: five geometric corners now.
-    if (geometric_corner_count(cage, geo, f, [&](VertexHandle u) { return static_cast<int>(cage.valence(u)); }) == 5)
+    if (geometric_corner_count(cage, geo, f, ValenceNow{cage}) == 5)
       return h;
   }
   return HalfedgeHandle();
@@ -86,14 +81,13 @@ TStraightenStats straighten_t_corners(PolyMesh& cage, const SurfaceIndex& M, con
     const Vec3d a = cage.point(cage.from_vertex_handle(h));
     const Vec3d b = cage.point(cage.to_vertex_handle(cage.next_halfedge_handle(h)));
     const Vec3d p0 = cage.point(v);
-    const Vec3d ab = b - a;
-    const double s = std::clamp(OpenMesh::dot(p0 - a, ab) / std::max(ab.sqrnorm(), 1e-300), 0.0, 1.0);
-    const Vec3d q = a + s * ab;
+    double s = 0;
+    const Vec3d q = closest_on_segment(p0, a, b, &s);
     // The vertex keeps its offset from M (the vertex offset ran before, vertex_offset.h).
     const Vec3d offset = p0 - M.closest(p0).point;
     const std::vector<FaceHandle> around = faces_around(cage, v);
     int defects_before = 0;
-    for (FaceHandle f : around) defects_before += is_defect(cage, geo, f) ? 1 : 0;
+    for (FaceHandle f : around) defects_before += is_geometric_defect(cage, geo, f, ValenceNow{cage}) ? 1 : 0;
     const std::vector<double> dev_before = corner_devs(cage, geo, v);
     bool kept = false;
     for (double t : {0.25, 0.5, 0.75, 1.0}) {
@@ -102,7 +96,7 @@ TStraightenStats straighten_t_corners(PolyMesh& cage, const SurfaceIndex& M, con
       if (geo.corner_angle(h) / kDeg < o.min_corner_deg) continue;
       if (any_flipped(cage, M, v)) break;
       int defects_after = 0;
-      for (FaceHandle f : around) defects_after += is_defect(cage, geo, f) ? 1 : 0;
+      for (FaceHandle f : around) defects_after += is_geometric_defect(cage, geo, f, ValenceNow{cage}) ? 1 : 0;
       if (defects_after >= defects_before) break;
       const std::vector<double> dev_after = corner_devs(cage, geo, v);
       bool corners_ok = dev_after.size() == dev_before.size();
