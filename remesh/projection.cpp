@@ -221,17 +221,30 @@ double mean_turn_deg(const std::vector<Vec3d>& pts, double spacing) {
   }
   return n ? sum / n : 0.0;
 }
-}  // namespace
 
-void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg, double turn_spacing) {
-  const TriMesh& m = *mesh_;
+/// Feature edges at each vertex of m (deleted edges left out).
+std::vector<int> feature_edge_counts(const TriMesh& m, const Features& F) {
   std::vector<int> count(m.n_vertices(), 0);
   for (auto e : m.edges())
-    if (!m.status(e).deleted() && features_.is_feature(e)) {
+    if (!m.status(e).deleted() && F.is_feature(e)) {
       auto h = m.halfedge_handle(e, 0);
       ++count[m.from_vertex_handle(h).idx()];
       ++count[m.to_vertex_handle(h).idx()];
     }
+  return count;
+}
+
+/// Cosine of the dihedral turn across the interior edge e of S's mesh: its two faces' normals.
+double normal_cos_across(const SurfaceIndex& S, EdgeHandle e) {
+  const TriMesh& m = S.mesh();
+  return OpenMesh::dot(S.face_normal(m.face_handle(m.halfedge_handle(e, 0))),
+                       S.face_normal(m.face_handle(m.halfedge_handle(e, 1))));
+}
+}  // namespace
+
+void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg, double turn_spacing) {
+  const TriMesh& m = *mesh_;
+  const std::vector<int> count = feature_edge_counts(m, features_);
   std::vector<char> visited(m.n_edges(), 0);
   std::vector<EdgeHandle> chain;
   for (auto e0 : m.edges()) {
@@ -334,9 +347,7 @@ CurveLabels label_curves(const SurfaceIndex& S, const Features& F) {
   const TriMesh& m = S.mesh();
   CurveLabels C;
   auto live = [&](EdgeHandle e) { return !m.status(e).deleted() && F.is_feature(e); };
-  std::vector<int> count(m.n_vertices(), 0);
-  for (auto e : m.edges())
-    if (live(e)) ++count[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()], ++count[m.to_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+  const std::vector<int> count = feature_edge_counts(m, F);
   C.of_edge.assign(m.n_edges(), -1);
   std::vector<EdgeHandle> stack;
   for (auto e0 : m.edges()) {
@@ -353,9 +364,7 @@ CurveLabels label_curves(const SurfaceIndex& S, const Features& F) {
       if (m.is_boundary(e)) {
         C.boundary[id] = 1;
       } else {
-        const double c = OpenMesh::dot(S.face_normal(m.face_handle(m.halfedge_handle(e, 0))),
-                                       S.face_normal(m.face_handle(m.halfedge_handle(e, 1))));
-        C.dihedral[id] += l * std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+        C.dihedral[id] += l * std::acos(std::clamp(normal_cos_across(S, e), -1.0, 1.0)) * 180.0 / M_PI;
       }
       for (int k = 0; k < 2; ++k) {
         const VertexHandle v = k ? m.to_vertex_handle(m.halfedge_handle(e, 0)) : m.from_vertex_handle(m.halfedge_handle(e, 0));
@@ -576,9 +585,7 @@ bool ReferenceSurface::is_part(double h) const {
     if (m.status(e).deleted() || !features_.is_feature(e) || m.is_boundary(e)) continue;
     const double l = m.calc_edge_length(e);
     crease += l;
-    const double c = OpenMesh::dot(index_->face_normal(m.face_handle(m.halfedge_handle(e, 0))),
-                                   index_->face_normal(m.face_handle(m.halfedge_handle(e, 1))));
-    if (c < kPartSharpCos) sharp += l;
+    if (normal_cos_across(*index_, e) < kPartSharpCos) sharp += l;
   }
   // A quad cage of edge h has about A / h² faces and 2 A / h² edges: the creases take
   // (crease / h) / (2 A / h²) of them.
