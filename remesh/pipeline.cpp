@@ -546,7 +546,7 @@ nlohmann::json structure_seconds(const StructureStats& p) {
 nlohmann::json smoothing_seconds(const SmoothingStats& p) {
   return {{"pairing", p.seconds_pairing}, {"slivers", p.seconds_slivers},
           {"relax", p.seconds_relax},     {"rotation", p.seconds_rotation},
-          {"orthogonalize", p.seconds_orthogonalize},
+          {"collapse", p.seconds_collapse}, {"orthogonalize", p.seconds_orthogonalize},
           {"fidelity", p.seconds_fidelity}, {"folds", p.seconds_folds},
           {"total", p.seconds_total}};
 }
@@ -599,6 +599,10 @@ nlohmann::json structure_json(const StructureStats& s) {
 }
 
 /// The smoothing phases' figures.
+nlohmann::json collapse_json(const DiagonalCollapseStats& c) {
+  return {{"collapses", c.collapses}, {"cost_before", c.cost_before}, {"cost_after", c.cost_after}};
+}
+
 nlohmann::json smoothing_json(const SmoothingStats& s) {
   return {{"faces_before", s.faces_before},
           {"faces_after", s.faces_after},
@@ -606,6 +610,7 @@ nlohmann::json smoothing_json(const SmoothingStats& s) {
           {"restored_vertices", s.restored},
           {"defect_pairing", pairing_json(s.pairing)},
           {"edge_rotation", rotation_json(s.rotation)},
+          {"diagonal_collapse", collapse_json(s.collapse)},
           {"slivers", slivers_json(s.slivers)},
           {"fidelity", fidelity_json(s.fidelity)},
           {"folds", folds_json(s.folds)},
@@ -651,6 +656,7 @@ nlohmann::json postprocess_json(const RemeshResult& r) {
       {"folds", folds_json(folds)},
       {"defect_pairing", pairing},
       {"edge_rotation", rotation_json(m.rotation)},
+      {"diagonal_collapse", collapse_json(m.collapse)},
       {"mean_angle_deviation_deg", {{"before_orthogonalize", m.orthogonalize.mean_deviation_before_deg},
                                     {"after", m.orthogonalize.mean_deviation_after_deg}}},
       {"seconds", {{"merge", p.seconds_merge},
@@ -662,6 +668,7 @@ nlohmann::json postprocess_json(const RemeshResult& r) {
                    {"slivers", p.seconds_slivers + m.seconds_slivers},
                    {"relax", m.seconds_relax},
                    {"rotation", m.seconds_rotation},
+                   {"collapse", m.seconds_collapse},
                    {"orthogonalize", m.seconds_orthogonalize},
                    {"fidelity", m.seconds_fidelity},
                    {"folds", p.seconds_folds + m.seconds_folds},

@@ -17,6 +17,7 @@ using qc::PolyMesh;
 using qc::test::CageBuilder;
 using qc::test::count_faces_with;
 using qc::test::grid_cells;
+using qc::test::interior_valence_other_than_4;
 using qc::test::tag_one_feature;
 using qc::test::plane_square;
 
@@ -29,12 +30,6 @@ CageBuilder rotated_grid() {
   b.face({{1, 1}, {2, 1}, {3, 1}, {3, 2}});
   b.face({{3, 2}, {2, 2}, {1, 2}, {1, 1}});
   return b;
-}
-
-int interior_valence_other_than_4(const PolyMesh& m) {
-  int n = 0;
-  for (auto v : m.vertices()) n += !m.is_boundary(v) && m.valence(v) != 4 ? 1 : 0;
-  return n;
 }
 
 TEST(EdgeRotation, RestoresTheGridEdge) {

@@ -166,6 +166,15 @@ FaceHandle CageGeometry::surface_face(FaceHandle f) const {
 
 bool is_straight_corner(double angle_rad) { return std::abs(angle_rad / kDeg - 180.0) < 180.0 - kStraightCornerDeg; }
 
+int irregularity_cost(const PolyMesh& m, const CageGeometry& geo, VertexHandle v) {
+  if (m.is_boundary(v) || m.is_isolated(v)) return 0;
+  const int valence = static_cast<int>(m.valence(v));
+  if (valence == 3)
+    for (auto h : m.vih_range(v))
+      if (m.face_handle(h).is_valid() && is_straight_corner(geo.corner_angle(h))) return 0;
+  return std::abs(valence - 4);
+}
+
 bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad) {
   return !on_boundary && valence == 3 && is_straight_corner(angle_rad);
 }

@@ -116,6 +116,9 @@ bool is_straight_corner(double angle_rad);
 /// The corner of a T-vertex as `stats` counts it: an interior vertex of valence 3 (`valence`: its
 /// valence in the mesh being judged, which may be one after a planned edit) with a straight corner.
 bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad);
+/// The irregularity `quadcage stats` counts at v: |valence − 4| at an interior vertex, 0 at a
+/// T-vertex (valence 3 with a straight corner), on the boundary and at an isolated vertex.
+int irregularity_cost(const PolyMesh& m, const CageGeometry& geo, VertexHandle v);
 /// Corners of f that are not T-vertex corners, with each vertex's valence from valence_of(v): the
 /// faces of four are the geometric quads `stats` counts (others are defects).
 template <class ValenceOf>

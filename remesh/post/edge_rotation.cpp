@@ -453,18 +453,9 @@ class Evaluator {
 }  // namespace
 
 namespace {
-/// vertex_cost of every vertex (0 on the boundary and for isolated vertices).
-int cost_of(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v) {
-  if (cage.is_boundary(v) || cage.is_isolated(v)) return 0;
-  bool s = false;
-  for (auto h : cage.vih_range(v))
-    if (cage.face_handle(h).is_valid()) s = s || is_straight_corner(geo.corner_angle(h));
-  return vertex_cost(static_cast<int>(cage.valence(v)), s);
-}
-
 std::vector<int> vertex_costs(const PolyMesh& cage, const CageGeometry& geo) {
   std::vector<int> cost(cage.n_vertices(), 0);
-  for (auto v : cage.vertices()) cost[static_cast<size_t>(v.idx())] = cost_of(cage, geo, v);
+  for (auto v : cage.vertices()) cost[static_cast<size_t>(v.idx())] = irregularity_cost(cage, geo, v);
   return cost;
 }
 
@@ -569,7 +560,7 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
       st.cost_before = sum(cost);
     } else {
       for (size_t v = 0; v < used.size(); ++v)
-        if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
+        if (used[v]) cost[v] = irregularity_cost(cage, geo, VertexHandle(static_cast<int>(v)));
     }
     if (pass == 0) {
       data = pass_data(cage, geo, M, o, cost);
@@ -613,7 +604,7 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
     if (applied == 0) break;
   }
   for (size_t v = 0; v < used.size(); ++v)
-    if (used[v]) cost[v] = cost_of(cage, geo, VertexHandle(static_cast<int>(v)));
+    if (used[v]) cost[v] = irregularity_cost(cage, geo, VertexHandle(static_cast<int>(v)));
   st.cost_after = sum(cost);
   return st;
 }

@@ -141,6 +141,9 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
     st.rotation = timed_phase(eo, options.corners, &st.seconds_rotation,
                               [&](const EdgeRotationOptions& o) { return rotate_edges(cage, M, o); });
   }
+  if (options.collapse_diagonals)
+    st.collapse = timed_phase(options.collapse_options, options.corners, &st.seconds_collapse,
+                              [&](const DiagonalCollapseOptions& o) { return collapse_diagonals(cage, M, o); });
   if (options.orthogonalize) {
     OrthogonalizeOptions oo = options.orthogonalize_options;
     oo.threads = options.threads;

@@ -15,7 +15,7 @@
 //   repair_folds        (ours, fold_repair.h) merge or move faces flipped against M
 // Smoothing phases (postprocess_smoothing), once on the final cage:
 //   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, rotate_edges (ours,
-//   edge_rotation.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
+//   edge_rotation.h), collapse_diagonals (ours, diagonal_collapse.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
 //   fidelity.h), absorb_triangles (ours, sliver_removal.h), repair_folds; after the relaxation
 //   and after the orthogonalization, undo_flipping_moves (fold_repair.h) puts back the vertices
 //   of faces the phase flipped against M.
@@ -29,6 +29,7 @@
 #include "core/surface_index.h"
 #include "remesh/post/cage_geometry.h"
 #include "remesh/post/defect_pairing.h"
+#include "remesh/post/diagonal_collapse.h"
 #include "remesh/post/edge_rotation.h"
 #include "remesh/post/face_count.h"
 #include "remesh/post/fidelity.h"
@@ -52,6 +53,7 @@ struct PostprocessOptions {
   // Smoothing phases (postprocess_smoothing).
   bool relax = true;            // §3.4.2 final relaxation
   bool rotate_edges = true;     // ours: chords re-chosen for fewer irregular vertices (edge_rotation.h)
+  bool collapse_diagonals = true;  // ours: quad diagonals merged for fewer irregular vertices (diagonal_collapse.h)
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
   // Clean-up phases run by both functions.
@@ -66,6 +68,7 @@ struct PostprocessOptions {
   TRemoveOptions remove_options;
   DefectPairingOptions pairing_options;
   EdgeRotationOptions rotation_options;
+  DiagonalCollapseOptions collapse_options;
   FidelityOptions fidelity_options;
   CageRelaxOptions relax_options;
   OrthogonalizeOptions orthogonalize_options;
@@ -103,11 +106,13 @@ struct SmoothingStats {
   SliverStats slivers;
   CageRelaxStats relax;
   EdgeRotationStats rotation;
+  DiagonalCollapseStats collapse;
   OrthogonalizeStats orthogonalize;
   FidelityStats fidelity;
   FoldRepairStats folds;
   int restored = 0;  // vertices the relaxation or the orthogonalization moved into a flipped face, put back
-  double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_rotation = 0, seconds_orthogonalize = 0,
+  double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_rotation = 0, seconds_collapse = 0,
+         seconds_orthogonalize = 0,
          seconds_fidelity = 0, seconds_folds = 0, seconds_total = 0;
 };
 
@@ -120,7 +125,7 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
 
 /// The smoothing phases, each when its flag is set, in this order: dissolve_slivers, relax_cage,
 /// pair_defects (first instead when relax is off: it judges corner angles, nearly final after the
-/// relaxation), rotate_edges, orthogonalize_cage, refine_far_faces (when relax or orthogonalize),
+/// relaxation), rotate_edges, collapse_diagonals, orthogonalize_cage, refine_far_faces (when relax or orthogonalize),
 /// absorb_triangles (with dissolve_slivers), repair_folds;
 /// then tag_t_vertices. They move vertices on M; refinement and the clean-up phases add or
 /// remove a few faces. Run once, on the final cage.

@@ -67,6 +67,13 @@ inline OpenMesh::EPropHandleT<bool> tag_one_feature(PolyMesh& m, VertexHandle a,
   return fe;
 }
 
+/// Number of interior vertices of m whose valence is not 4.
+inline int interior_valence_other_than_4(const PolyMesh& m) {
+  int n = 0;
+  for (auto v : m.vertices()) n += !m.is_boundary(v) && m.valence(v) != 4 ? 1 : 0;
+  return n;
+}
+
 /// Number of faces of m with exactly n corners.
 inline int count_faces_with(const PolyMesh& m, int n) {
   int c = 0;
