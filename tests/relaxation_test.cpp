@@ -143,6 +143,32 @@ TEST(Orthogonalize, LowersTheAngleDeviationLeftByTheRelaxation) {
   EXPECT_EQ(cage.point(qc::VertexHandle(3)), Vec3d(3, 0, 0));
 }
 
+TEST(Orthogonalize, SpatialCornersEndNearerToRightAnglesInSpace) {
+  // A coarse cube-sphere cage (valence-3 vertices at the cube's corners), jittered on the sphere:
+  // in the tangent plane the corners at a vertex sum to 360°, in space they need not, so the
+  // spatial measure reaches corners nearer to 90° as `stats` measures them (between the edges).
+  const qc::TriMesh M = qc::test::icosphere_trimesh(5);
+  const qc::SurfaceIndex index(M);
+  PolyMesh start = qc::test::cube_sphere_cage(4);
+  Lcg rng{99};
+  for (auto v : start.vertices())
+    start.point(v) = index.closest(start.point(v) + 0.02 * Vec3d(rng.next(), rng.next(), rng.next())).point;
+  const double before = mean_angle_deviation(start);
+  auto run = [&](qc::CornerMeasure measure) {
+    PolyMesh cage = start;
+    qc::OrthogonalizeOptions o;
+    o.measure = measure;
+    o.iterations = 30;
+    qc::orthogonalize_cage(cage, index, o);
+    return mean_angle_deviation(cage);
+  };
+  const double tangent = run(qc::CornerMeasure::TangentPlane);
+  const double spatial = run(qc::CornerMeasure::Spatial);
+  EXPECT_GT(before, 9.0);
+  EXPECT_LT(tangent, 6.0);
+  EXPECT_LT(spatial, tangent - 0.4) << "before " << before << " tangent " << tangent << " spatial " << spatial;
+}
+
 TEST(Orthogonalize, RejectsBadOptions) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);

@@ -164,7 +164,16 @@ class Orthogonalizer {
   const Vec3d& pos(int v) const { return cage_.point(VertexHandle(v)); }
   bool has(int c, int v) const { return ct_.has(c, v); }
   double target(int c) const { return flat_[ct_.he[c]] ? kPi : 0.5 * kPi; }
-  double compute_angle(int c) const { return ct_.angle(cage_, geo_, c); }
+  /// The corner angle E(v) holds: tangent-plane (ct_.angle) or, for the spatial corners, the angle
+  /// between the edges in space on the same side (2π − it where the tangent-plane corner is reflex).
+  double compute_angle(int c) const {
+    const double t = ct_.angle(cage_, geo_, c);
+    if (spatial_.empty() || !spatial_[static_cast<std::size_t>(c)]) return t;
+    const Vec3d& p = pos(ct_.at[c]);
+    const Vec3d a = pos(ct_.prev[c]) - p, b = pos(ct_.next[c]) - p;
+    const double s = std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
+    return t <= kPi ? s : 2 * kPi - s;
+  }
   double angle(int c) {
     if (!angle_known_[c]) {
       angle_[c] = compute_angle(c);
@@ -174,6 +183,7 @@ class Orthogonalizer {
   }
   double jacobian(int f) const;
   Vec3d gradient(VertexHandle v);
+  bool corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next);
   double energy_at_start(OrthogonalizeScratch& s, VertexHandle v);
   double energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, double bound);
   double trial_angle(OrthogonalizeScratch& s, int v, int k, int c);
@@ -205,6 +215,8 @@ class Orthogonalizer {
   std::vector<int> counted_corners_;  // per vertex: corners of its counted faces
   std::vector<double> angle_;
   std::vector<char> angle_known_;
+  // Per corner: measured in space (OrthogonalizeOptions::measure); empty = all in the tangent plane.
+  std::vector<char> spatial_;
   // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
   std::vector<char> counted_, flat_;
   std::vector<std::vector<VertexHandle>> colours_;
@@ -227,6 +239,16 @@ OrthogonalizeStats Orthogonalizer::run() {
   build_tables();
   refresh_normals();
   classify_faces();
+  if (o_.measure == CornerMeasure::Spatial) {
+    // Spatial corners at the free vertices (classify_faces measured the flat corners in the
+    // tangent plane; those stay there): the cached angles are computed again.
+    spatial_.assign(static_cast<std::size_t>(ct_.corners()), 0);
+    for (int c = 0; c < ct_.corners(); ++c) {
+      const VertexHandle v(ct_.at[c]);
+      spatial_[static_cast<std::size_t>(c)] = !flat_[ct_.he[c]] && !cage_.is_boundary(v) && !geo_.on_feature(v);
+    }
+    std::fill(angle_known_.begin(), angle_known_.end(), 0);
+  }
   const std::vector<VertexHandle> free = free_vertices();
   st.free_vertices = static_cast<int>(free.size());
   colours_ = colour_by_faces(cage_, free);
@@ -373,13 +395,42 @@ double Orthogonalizer::jacobian(int f) const {
   return mn;
 }
 
+// ∂θ/∂prev and ∂θ/∂next of corner c (∂θ/∂at is minus their sum). A spatial corner θ = angle(a, b)
+// of a = prev − at, b = next − at: ∂θ/∂a = (cos θ â − b̂) / (|a| sin θ), ∂θ/∂b alike (negated
+// on the reflex branch 2π − θ). A tangent-plane corner: below.
+//
 // ∂E(v)/∂v with the corner normals and edge frames held fixed, as the energy holds them while v
-// moves. A corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
+// moves. A tangent-plane corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
 // and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
 // a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
 // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
 // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
 // and ∂E/∂v = -I. The angles are the cached ones of v's current position (energy_at_start).
+bool Orthogonalizer::corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next) {
+  const int at = ct_.at[c], prev = ct_.prev[c], next = ct_.next[c];
+  Vec3d a = pos(prev) - pos(at), b = pos(next) - pos(at);
+  if (!spatial_.empty() && spatial_[static_cast<std::size_t>(c)]) {
+    const double la = a.norm(), lb = b.norm();
+    if (!(la > 0 && lb > 0)) return false;
+    const Vec3d ua = a / la, ub = b / lb;
+    const double cs = OpenMesh::dot(ua, ub), sn = OpenMesh::cross(ua, ub).norm();
+    if (!(sn > 1e-9)) return false;
+    // The reflex branch (tangent angle beyond π) measures 2π − θ: its derivatives change sign.
+    const double sign = angle(c) > kPi ? -1.0 : 1.0;
+    d_prev = sign * (cs * ua - ub) / (la * sn);
+    d_next = sign * (cs * ub - ua) / (lb * sn);
+    return true;
+  }
+  const Vec3d n = geo_.normal(VertexHandle(at));
+  a -= OpenMesh::dot(a, n) * n;
+  b -= OpenMesh::dot(b, n) * n;
+  const double la = a.sqrnorm(), lb = b.sqrnorm();
+  if (!(la > 0 && lb > 0)) return false;
+  d_prev = OpenMesh::cross(n, a) / la;
+  d_next = -OpenMesh::cross(n, b) / lb;
+  return true;
+}
+
 Vec3d Orthogonalizer::gradient(VertexHandle v) {
   Vec3d g(0, 0, 0);
   const int vi = v.idx();
@@ -389,13 +440,8 @@ Vec3d Orthogonalizer::gradient(VertexHandle v) {
     for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
       const int at = ct_.at[c], prev = ct_.prev[c], next = ct_.next[c];
       if (at != vi && prev != vi && next != vi) continue;
-      const Vec3d n = geo_.normal(VertexHandle(at));
-      Vec3d a = pos(prev) - pos(at), b = pos(next) - pos(at);
-      a -= OpenMesh::dot(a, n) * n;
-      b -= OpenMesh::dot(b, n) * n;
-      const double la = a.sqrnorm(), lb = b.sqrnorm();
-      if (!(la > 0 && lb > 0)) continue;
-      const Vec3d d_prev = OpenMesh::cross(n, a) / la, d_next = -OpenMesh::cross(n, b) / lb;
+      Vec3d d_prev, d_next;
+      if (!corner_derivatives(c, d_prev, d_next)) continue;
       const double cc = 2 * (angle(c) - target(c));
       if (prev == vi) g += cc * d_prev;
       if (next == vi) g += cc * d_next;

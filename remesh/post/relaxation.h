@@ -17,7 +17,10 @@
 // is the mean |θ − 90°| of quad corners, which averaging neighbours does not minimise. Each free
 // vertex (interior, on no feature) takes tangent-plane gradient steps on
 // E(v) = Σ (θ − θ*)² over the corners of its faces with four geometric corners (θ* = π/2, π at
-// flat T corners), plus a cross-field term when a field is given; kept only when E(v) drops and
+// flat T corners), plus a cross-field term when a field is given; θ is measured in space between
+// the corner's edges at free vertices (the angle `stats` reports: on a coarse cage it differs from
+// the tangent-plane angle by a few degrees where M curves; OrthogonalizeOptions::measure), in the
+// tangent plane at flat corners and fixed vertices; kept only when E(v) drops and
 // no face folds, then back-projected. Gauss-Seidel sweeps over a colouring of the free vertices
 // (no two of a colour share a face): the same result for any thread count.
 #pragma once
@@ -49,8 +52,16 @@ struct CageRelaxStats {
   double first_max_move = 0, last_max_move = 0;  // in model units
 };
 
+/// How orthogonalize_cage measures the corners at its free vertices: in the tangent plane of M at
+/// the corner's vertex (§3.4.1's corner geometry), or in space between the corner's two edges, as
+/// `quadcage stats` measures the angle deviation (docs/smoothing.md "Orthogonalization").
+enum class CornerMeasure { TangentPlane, Spatial };
+
 struct OrthogonalizeOptions {
   CornerOptions corners;    // which corners are flat (target π) and which faces count
+  /// Non-flat corners at free vertices (interior, on no feature); flat corners and those at other
+  /// vertices are measured in the tangent plane either way.
+  CornerMeasure measure = CornerMeasure::Spatial;
   int iterations = 10;      // sweeps
   /// Largest move per sweep, a multiple of the cage's median edge length.
   double max_step_rel_edge = 0.1;
