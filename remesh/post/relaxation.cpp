@@ -167,12 +167,14 @@ class Orthogonalizer {
   /// The corner angle E(v) holds: tangent-plane (ct_.angle) or, for the spatial corners, the angle
   /// between the edges in space on the same side (2π − it where the tangent-plane corner is reflex).
   double compute_angle(int c) const {
-    const double t = ct_.angle(cage_, geo_, c);
-    if (spatial_.empty() || !spatial_[static_cast<std::size_t>(c)]) return t;
+    if (spatial_.empty() || !spatial_[static_cast<std::size_t>(c)]) return ct_.angle(cage_, geo_, c);
+    // The tangent-plane corner is reflex where n · (b × a) < 0 (the projection into the plane of
+    // n keeps that component of the cross product).
     const Vec3d& p = pos(ct_.at[c]);
     const Vec3d a = pos(ct_.prev[c]) - p, b = pos(ct_.next[c]) - p;
-    const double s = std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
-    return t <= kPi ? s : 2 * kPi - s;
+    const Vec3d x = OpenMesh::cross(b, a);
+    const double s = fast_atan2(x.norm(), OpenMesh::dot(a, b));
+    return OpenMesh::dot(geo_.normal(VertexHandle(ct_.at[c])), x) >= 0 ? s : 2 * kPi - s;
   }
   double angle(int c) {
     if (!angle_known_[c]) {
