@@ -399,15 +399,7 @@ double Orthogonalizer::jacobian(int f) const {
 
 // ∂θ/∂prev and ∂θ/∂next of corner c (∂θ/∂at is minus their sum). A spatial corner θ = angle(a, b)
 // of a = prev − at, b = next − at: ∂θ/∂a = (cos θ â − b̂) / (|a| sin θ), ∂θ/∂b alike (negated
-// on the reflex branch 2π − θ). A tangent-plane corner: below.
-//
-// ∂E(v)/∂v with the corner normals and edge frames held fixed, as the energy holds them while v
-// moves. A tangent-plane corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
-// and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
-// a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
-// sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
-// E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
-// and ∂E/∂v = -I. The angles are the cached ones of v's current position (energy_at_start).
+// on the reflex branch 2π − θ). A tangent-plane corner: see gradient() below.
 bool Orthogonalizer::corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next) {
   const int at = ct_.at[c], prev = ct_.prev[c], next = ct_.next[c];
   Vec3d a = pos(prev) - pos(at), b = pos(next) - pos(at);
@@ -433,6 +425,13 @@ bool Orthogonalizer::corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next) {
   return true;
 }
 
+// ∂E(v)/∂v with the corner normals and edge frames held fixed, as the energy holds them while v
+// moves. A tangent-plane corner angle θ = atan2(n·(b'×a'), b'·a'), a' and b' the directions to the previous
+// and next corner projected into the plane of n (geometry.h corner_angle_in_plane), turns with
+// a' and against b': ∂θ/∂prev = n × a' / |a'|², ∂θ/∂next = -n × b' / |b'|², ∂θ/∂at = -(their
+// sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
+// E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
+// and ∂E/∂v = -I. The angles are the cached ones of v's current position (energy_at_start).
 Vec3d Orthogonalizer::gradient(VertexHandle v) {
   Vec3d g(0, 0, 0);
   const int vi = v.idx();
