@@ -64,16 +64,16 @@ void run_case(const Case& c) {
 }
 
 // Results (quads / incl. T-quads / angle deviation / planarity / Hausdorff): fertility 1513 faces
-// 90.6% / 98.48% / 3.21° / 0.85° / 0.727%, rockerarm 1517 faces 93.6% / 99.21% / 2.89° / 0.71° /
-// 0.994%, kitten 1006 faces 90.3% / 99.20% / 4.00° / 0.68° / 1.092%, elephant 1499 faces
-// 88.7% / 97.20% / 4.80° / 1.74° / 1.142% (its tail is thinner than a lattice cell; the cage
+// 90.4% / 98.61% / 3.14° / 0.87° / 0.749%, rockerarm 1516 faces 93.7% / 99.27% / 2.80° / 0.65° /
+// 0.760%, kitten 1007 faces 90.4% / 99.01% / 3.97° / 0.70° / 1.078%, elephant 1499 faces
+// 88.9% / 97.53% / 4.64° / 1.51° / 0.988% (its tail is thinner than a lattice cell; the cage
 // passes parts of M at 1.2–2.0% until the far-point stage moves vertices toward them); no flipped
 // faces. The coarse runs vary by a few tenths between equally good position fields (the sweep
 // order): the bounds leave that room.
-TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 89.5, 98.0, 3.8, 0.92, 1.0}); }
-TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 92.5, 98.6, 3.3, 0.80, 1.2}); }
-TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 98.5, 5.1, 1.15, 1.40}); }
-TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 96.5, 5.4, 1.9, 1.4}); }
+TEST(RemeshShared, Fertility) { run_case({"fertility.off", 1500, 89.5, 98.0, 3.6, 0.92, 1.0}); }
+TEST(RemeshShared, Rockerarm) { run_case({"rockerarm.off", 1500, 92.5, 98.6, 3.2, 0.80, 1.2}); }
+TEST(RemeshShared, Kitten) { run_case({"kitten.obj", 1000, 88.0, 98.5, 4.5, 1.15, 1.40}); }
+TEST(RemeshShared, Elephant) { run_case({"elephant.off", 1500, 86.5, 96.5, 5.1, 1.9, 1.4}); }
 
 // RemeshPaperSize: the targets at the paper's sizes (Table 1), the numbers docs/RESULTS.md reports:
 // quads incl. T-quads >= 98.5%, mean angle deviation <= 4°, planarity <= 0.5°, Hausdorff <= 0.5%
