@@ -598,11 +598,11 @@ nlohmann::json structure_json(const StructureStats& s) {
           {"seconds", structure_seconds(s)}};
 }
 
-/// The smoothing phases' figures.
 nlohmann::json collapse_json(const DiagonalCollapseStats& c) {
   return {{"collapses", c.collapses}, {"cost_before", c.cost_before}, {"cost_after", c.cost_after}};
 }
 
+/// The smoothing phases' figures.
 nlohmann::json smoothing_json(const SmoothingStats& s) {
   return {{"faces_before", s.faces_before},
           {"faces_after", s.faces_after},

@@ -166,13 +166,30 @@ FaceHandle CageGeometry::surface_face(FaceHandle f) const {
 
 bool is_straight_corner(double angle_rad) { return std::abs(angle_rad / kDeg - 180.0) < 180.0 - kStraightCornerDeg; }
 
+int irregularity_of(int valence, bool has_straight_corner) {
+  if (valence == 3 && has_straight_corner) return 0;
+  return std::abs(valence - 4);
+}
+
 int irregularity_cost(const PolyMesh& m, const CageGeometry& geo, VertexHandle v) {
   if (m.is_boundary(v) || m.is_isolated(v)) return 0;
   const int valence = static_cast<int>(m.valence(v));
+  bool straight = false;
   if (valence == 3)
     for (auto h : m.vih_range(v))
-      if (m.face_handle(h).is_valid() && is_straight_corner(geo.corner_angle(h))) return 0;
-  return std::abs(valence - 4);
+      straight = straight || (m.face_handle(h).is_valid() && is_straight_corner(geo.corner_angle(h)));
+  return irregularity_of(valence, straight);
+}
+
+bool valence_is_fixed(const PolyMesh& m, const CageGeometry& geo, VertexHandle v) {
+  return m.is_boundary(v) || geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) > 2;
+}
+
+int count_geometric_defects(const PolyMesh& m, const CageGeometry& geo, const std::vector<FaceHandle>& faces) {
+  auto valence = [&](VertexHandle v) { return static_cast<int>(m.valence(v)); };
+  int n = 0;
+  for (FaceHandle f : faces) n += is_geometric_defect(m, geo, f, valence) ? 1 : 0;
+  return n;
 }
 
 bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad) {

@@ -116,9 +116,14 @@ bool is_straight_corner(double angle_rad);
 /// The corner of a T-vertex as `stats` counts it: an interior vertex of valence 3 (`valence`: its
 /// valence in the mesh being judged, which may be one after a planned edit) with a straight corner.
 bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad);
-/// The irregularity `quadcage stats` counts at v: |valence − 4| at an interior vertex, 0 at a
-/// T-vertex (valence 3 with a straight corner), on the boundary and at an isolated vertex.
+/// The irregularity `quadcage stats` counts at an interior vertex of this valence: |valence − 4|,
+/// 0 for a T-vertex (valence 3 with a straight corner).
+int irregularity_of(int valence, bool has_straight_corner);
+/// irregularity_of at v as it stands; 0 on the boundary and at an isolated vertex.
 int irregularity_cost(const PolyMesh& m, const CageGeometry& geo, VertexHandle v);
+/// A vertex whose valence no connectivity edit may change: on the boundary, a feature corner
+/// (prop::kFeatureVertex 2) or a junction of more than two feature edges.
+bool valence_is_fixed(const PolyMesh& m, const CageGeometry& geo, VertexHandle v);
 /// Corners of f that are not T-vertex corners, with each vertex's valence from valence_of(v): the
 /// faces of four are the geometric quads `stats` counts (others are defects).
 template <class ValenceOf>
@@ -139,6 +144,9 @@ bool is_geometric_defect(const PolyMesh& m, const CageGeometry& geo, FaceHandle 
   const int n = static_cast<int>(m.valence(f));
   return n == 3 || (n > 4 && geometric_corner_count(m, geo, f, valence_of) != 4);
 }
+
+/// The faces among `faces` that are defects (is_geometric_defect with the valences as they stand).
+int count_geometric_defects(const PolyMesh& m, const CageGeometry& geo, const std::vector<FaceHandle>& faces);
 
 /// The geometric corners (halfedges with non-flat corners, in face order) of face f.
 std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);

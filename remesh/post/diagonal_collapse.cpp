@@ -1,6 +1,7 @@
 #include "remesh/post/diagonal_collapse.h"
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/progress.h"
 
 #include <algorithm>
@@ -33,9 +34,10 @@ bool mergeable(const PolyMesh& m, const CageGeometry& geo, const std::vector<int
   return kept && geo.feature_kind_prop(v) != 2 && geo.feature_degree(v) == 2;
 }
 
-/// Interior, valence >= 4, no feature corner or junction: a corner that may lose an edge.
+/// Valence >= 4 and free to change (interior, no feature corner or junction): a corner that may
+/// lose an edge.
 bool lowerable(const PolyMesh& m, const CageGeometry& geo, VertexHandle v) {
-  return !m.is_boundary(v) && m.valence(v) >= 4 && geo.feature_kind_prop(v) != 2 && geo.feature_degree(v) <= 2;
+  return m.valence(v) >= 4 && !valence_is_fixed(m, geo, v);
 }
 
 /// A and C share no neighbour but B and D, no edge, and no face but the quad.
@@ -116,12 +118,6 @@ Loop loop_of(const PolyMesh& m, FaceHandle f) {
   return l;
 }
 
-std::vector<Vec3d> points_of(const PolyMesh& m, const Loop& l) {
-  std::vector<Vec3d> p;
-  for (auto v : l) p.push_back(m.point(v));
-  return p;
-}
-
 /// Applies and judges one collapse: kept (true) or undone (false, the mesh as before).
 class Collapser {
  public:
@@ -145,7 +141,7 @@ class Collapser {
       for (auto& v : l)
         if (v == k.a) v = k.c;
       new_loops.push_back(std::move(l));
-      if (bound_ > 0) old_far = std::max(old_far, fan_distance(points_of(m_, old_loops.back()), M_, bound_,
+      if (bound_ > 0) old_far = std::max(old_far, fan_distance(loop_polygon(m_, old_loops.back()), M_, bound_,
                                                                geo_.surface_face(f)));
     }
     const int defects_before = defects({k.a, k.b, k.c, k.d});
@@ -184,10 +180,7 @@ class Collapser {
   }
 
   int defects(std::initializer_list<VertexHandle> vs) const {
-    int n = 0;
-    auto valence = [&](VertexHandle v) { return static_cast<int>(m_.valence(v)); };
-    for (auto f : faces_around(m_, vs)) n += is_geometric_defect(m_, geo_, f, valence) ? 1 : 0;
-    return n;
+    return count_geometric_defects(m_, geo_, faces_around(m_, vs));
   }
 
   /// Every corner of c's faces convex (a face turned against M has reflex tangent-plane corners).
@@ -202,7 +195,7 @@ class Collapser {
     if (bound_ <= 0) return true;
     const double limit = std::max(bound_, old_far);
     for (auto f : m_.vf_range(c))
-      if (fan_distance(points_of(m_, loop_of(m_, f)), M_, limit, geo_.surface_face(c), limit) >= limit) return false;
+      if (fan_distance(loop_polygon(m_, loop_of(m_, f)), M_, limit, geo_.surface_face(c), limit) >= limit) return false;
     return true;
   }
 

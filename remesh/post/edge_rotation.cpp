@@ -19,12 +19,6 @@ namespace qc {
 
 namespace {
 
-/// Cost of a vertex of valence k: |k − 4|, 0 for a T-vertex (valence 3 with a straight corner).
-int vertex_cost(int valence, bool has_straight_corner) {
-  if (valence == 3 && has_straight_corner) return 0;
-  return std::abs(valence - 4);
-}
-
 using Loop = std::vector<VertexHandle>;
 using Chord = std::pair<VertexHandle, VertexHandle>;
 
@@ -66,7 +60,7 @@ PassData pass_data(const PolyMesh& m, const CageGeometry& geo, const SurfaceInde
   d.blocked.resize(m.n_vertices());
   for (auto v : m.vertices()) {
     d.valence[static_cast<size_t>(v.idx())] = static_cast<int>(m.valence(v));
-    d.blocked[static_cast<size_t>(v.idx())] = m.is_boundary(v) || geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) > 2;
+    d.blocked[static_cast<size_t>(v.idx())] = valence_is_fixed(m, geo, v);
   }
   d.cost = &cost;
   d.max_dist = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
@@ -367,7 +361,7 @@ class Evaluator {
       bool new_s = straight_outside(v, r);
       for (const auto& [w, st] : straight_new_)
         if (w == v) new_s = new_s || st;
-      after += vertex_cost(valence(v) + valence_delta(v), new_s);
+      after += irregularity_of(valence(v) + valence_delta(v), new_s);
     }
     c.gain = before_ - after;
     if (defects_here_) {
@@ -435,7 +429,7 @@ class Evaluator {
   const CageGeometry& geo_;
   const SurfaceIndex& M_;
   const EdgeRotationOptions& o_;
-  const std::vector<int>& cost_;       // per vertex, vertex_cost now
+  const std::vector<int>& cost_;       // per vertex, irregularity_cost now
   const std::vector<int>& valence_;    // per vertex
   const std::vector<char>& blocked_;   // per vertex: its valence must stay
   double max_dist_ = 0;

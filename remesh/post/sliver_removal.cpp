@@ -23,9 +23,8 @@ double corner_3d(const PolyMesh& m, HalfedgeHandle h) {
   return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b));
 }
 
-/// Interior vertex irregular as the stats count it: valence != 4, T-vertices (valence 3 with a
-/// straight corner) excepted.
-int irregular(int valence, bool straight) { return valence == 4 || (valence == 3 && straight) ? 0 : 1; }
+/// Interior vertex irregular as the stats count it (1) or not (0): irregularity_of > 0.
+int irregular(int valence, bool straight) { return irregularity_of(valence, straight) > 0 ? 1 : 0; }
 
 /// The merge of triangle f into the face across halfedge h of f, judged by SliverOptions::
 /// absorb_rule (sliver_removal.h) with the merged face's geometric corners within max_dev_deg of

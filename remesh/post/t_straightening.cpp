@@ -86,8 +86,7 @@ TStraightenStats straighten_t_corners(PolyMesh& cage, const SurfaceIndex& M, con
     // The vertex keeps its offset from M (the vertex offset ran before, vertex_offset.h).
     const Vec3d offset = p0 - M.closest(p0).point;
     const std::vector<FaceHandle> around = faces_around(cage, v);
-    int defects_before = 0;
-    for (FaceHandle f : around) defects_before += is_geometric_defect(cage, geo, f, ValenceNow{cage}) ? 1 : 0;
+    const int defects_before = count_geometric_defects(cage, geo, around);
     const std::vector<double> dev_before = corner_devs(cage, geo, v);
     bool kept = false;
     for (double t : {0.25, 0.5, 0.75, 1.0}) {
@@ -95,9 +94,7 @@ TStraightenStats straighten_t_corners(PolyMesh& cage, const SurfaceIndex& M, con
       geo.invalidate_around(v);
       if (geo.corner_angle(h) / kDeg < o.min_corner_deg) continue;
       if (any_flipped(cage, M, v)) break;
-      int defects_after = 0;
-      for (FaceHandle f : around) defects_after += is_geometric_defect(cage, geo, f, ValenceNow{cage}) ? 1 : 0;
-      if (defects_after >= defects_before) break;
+      if (count_geometric_defects(cage, geo, around) >= defects_before) break;
       const std::vector<double> dev_after = corner_devs(cage, geo, v);
       bool corners_ok = dev_after.size() == dev_before.size();
       for (size_t i = 0; corners_ok && i < dev_after.size(); ++i)
