@@ -272,6 +272,22 @@ void keep_closer_run(RemeshResult& R, RemeshResult first, double first_off, int 
   R.runs = runs;
 }
 
+/// --pure-quad, after the structural phases: T-vertices chained to their partners (t_chains.h),
+/// odd pairs and big even faces cut by chords (chord_quads.h) now, so that the smoothing squares
+/// their quads and the re-run test counts the split's faces.
+void prepare_split(RemeshResult& R, const SurfaceIndex& M, const RemeshOptions& o) {
+  if (o.t_chains) {
+    TChainOptions co = o.chains;
+    co.corners = o.post.corners;
+    R.chains = resolve_t_chains(R.cage, M, co);
+    R.t_chains_run = true;
+  }
+  if (o.chord_quads) {
+    R.chords = cut_by_chords(R.cage, &M, o.chords);
+    R.chords_cut = true;
+  }
+}
+
 /// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
 /// more on the split mesh (RemeshOptions::smooth_pure_quad), then the fold repair by moves only and
 /// the undoing of the moves that left a face flipped against M (fold_repair.h).
@@ -470,12 +486,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
       const StructureStats& S = R.structure_runs.emplace_back(
           postprocess_structure(R.cage, ref.surface(), structure, progress));
       R.postprocessed = true;
-      // --pure-quad: odd pairs and big even faces cut by chords now, so that the smoothing
-      // squares their quads and the count below is the split's.
-      if (o.pure_quad && o.chord_quads) {
-        R.chords = cut_by_chords(R.cage, &ref.surface(), o.chords);
-        R.chords_cut = true;
-      }
+      if (o.pure_quad) prepare_split(R, ref.surface(), o);
       collect_tags(R);
       add_time(R, "postprocess", clock.lap());
       faces = static_cast<int>(R.cage.n_faces());  // after the chords, with --pure-quad
@@ -793,6 +804,13 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
                       {"non_quads_before", p.non_quads_before}, {"sheet_points", p.sheet_points}};
+    if (r.t_chains_run) {
+      const TChainStats& c = r.chains;
+      j["pure_quad"]["t_chains"] = {{"t_vertices_before", c.t_vertices_before}, {"t_vertices_after", c.t_vertices_after},
+                                    {"chains", c.chains}, {"met", c.met}, {"to_boundary", c.to_boundary},
+                                    {"to_triangle", c.to_triangle}, {"faces_added", c.faces_added},
+                                    {"max_faces", c.max_faces}, {"seconds", c.seconds}};
+    }
     if (r.chords_cut) {
       const auto& c = r.chords;
       j["pure_quad"]["chords"] = {{"odd_faces_before", c.odd_faces_before}, {"pairs_merged", c.pairs_merged},

@@ -43,6 +43,7 @@
 #include "remesh/isotropic_remesh.h"
 #include "remesh/lattice_snap.h"
 #include "remesh/post/chord_quads.h"
+#include "remesh/post/t_chains.h"
 #include "remesh/post/pure_quad.h"
 #include "fit/limit_fit.h"
 
@@ -128,6 +129,11 @@ struct RemeshOptions {
   /// than four corners are cut into quads by chords (remesh/post/chord_quads.h).
   bool chord_quads = true;
   ChordQuadOptions chords;
+  /// With pure_quad: before the chords, T-vertices' sequences are continued to a T-vertex facing
+  /// them, the boundary or a triangle (remesh/post/t_chains.h), so that neither leaves an
+  /// irregular vertex in the split.
+  bool t_chains = true;
+  TChainOptions chains;
   /// With pure_quad and post-processing: the orthogonalization runs again on the split mesh (no
   /// phase that changes the connectivity: the mesh stays all-quad). The split
   /// leaves quads with a 120° corner (triangles) and a flat one (former T-vertices) that nothing
@@ -211,6 +217,8 @@ struct RemeshResult {
   PureQuadStats pure_quad;
   bool chords_cut = false;          // cut_by_chords ran before the split (RemeshOptions::chord_quads)
   ChordQuadStats chords;
+  bool t_chains_run = false;        // resolve_t_chains ran before the chords (RemeshOptions::t_chains)
+  TChainStats chains;
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
   int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)

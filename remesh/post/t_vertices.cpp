@@ -82,8 +82,22 @@ struct FaceSides {
   double len[4] = {0, 0, 0, 0};
 };
 
-bool face_sides(const CageGeometry& geo, FaceHandle f, const CornerOptions& o, FaceSides* s) {
-  if (!is_regular_quad_face(geo, f, o)) return false;
+/// Four non-flat corners, none reflex.
+bool is_convex_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  int n = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    const CornerKind k = classify_corner(geo.corner_angle(h), o);
+    if (k == CornerKind::NonConvex) return false;
+    if (k != CornerKind::Flat && ++n > 4) return false;
+  }
+  return n == 4;
+}
+
+bool face_sides(const CageGeometry& geo, FaceHandle f, const CornerOptions& o, SequenceFaces through,
+                FaceSides* s) {
+  const bool crossable =
+      through == SequenceFaces::ConvexQuads ? is_convex_quad_face(geo, f, o) : is_regular_quad_face(geo, f, o);
+  if (!crossable) return false;
   const PolyMesh& m = geo.cage();
   const std::vector<HalfedgeHandle> c = geometric_corners(geo, f, o);
   for (int k = 0; k < 4; ++k) {
@@ -102,9 +116,11 @@ bool face_sides(const CageGeometry& geo, FaceHandle f, const CornerOptions& o, F
 }  // namespace
 
 int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, const TExtendOptions& o,
-                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps) {
+                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps,
+                        int* blocked_valence) {
   *met = false;
   *boundary = false;
+  if (blocked_valence) *blocked_valence = 0;
   int added = 0;
   HalfedgeHandle hin = t.flat;  // halfedge of the face to split, ending at the sequence's end vertex
   const int hard_limit = static_cast<int>(cage.n_faces()) + 1;
@@ -116,7 +132,10 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
     const VertexHandle v = cage.to_vertex_handle(hin);
     if (!F.is_valid() || geo.on_feature(v) || split_faces.count(F.idx())) break;
     FaceSides s;
-    if (!face_sides(geo, F, o.corners, &s)) break;
+    if (!face_sides(geo, F, o.corners, o.through, &s)) {
+      if (blocked_valence) *blocked_valence = static_cast<int>(cage.valence(F));
+      break;
+    }
     int k = -1;
     double sv = 0;
     for (int i = 0; i < 4 && k < 0; ++i) {
@@ -209,14 +228,12 @@ int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, con
   return added;
 }
 
-namespace {
-void undo_steps(PolyMesh& cage, const std::vector<SequenceStep>& steps) {
+void undo_sequence_steps(PolyMesh& cage, const std::vector<SequenceStep>& steps) {
   for (auto it = steps.rbegin(); it != steps.rend(); ++it) {
     cage.remove_edge(it->edge);
     if (it->vertex.is_valid()) cage.collapse(*cage.voh_range(it->vertex).begin());
   }
 }
-}  // namespace
 
 TExtendStats extend_t_vertex_sequences(PolyMesh& cage, const SurfaceIndex& M, const TExtendOptions& o) {
   TExtendStats st;
@@ -236,7 +253,7 @@ TExtendStats extend_t_vertex_sequences(PolyMesh& cage, const SurfaceIndex& M, co
       // would only have moved there, at the price of `added` thinner quads. Undo, newest step
       // first: remove
       // the inserted edge, then the vertex it split the opposite side with (now of valence 2).
-      undo_steps(cage, steps);
+      undo_sequence_steps(cage, steps);
       geo.invalidate();
       ++st.sequences_undone;
       st.faces_undone += added;

@@ -31,8 +31,13 @@ int tag_t_vertices(PolyMesh& cage, const SurfaceIndex* surface, const CornerOpti
 // ---------------------------------------------------------------------------------------------
 // Edge-sequence extension (§3.4.2, first half)
 
+/// The faces an edge sequence may cross: quads of quasi-perpendicular corners (the paper's
+/// "regular quad regions"), or any convex face with four non-flat corners.
+enum class SequenceFaces { RegularQuads, ConvexQuads };
+
 struct TExtendOptions {
   CornerOptions corners;
+  SequenceFaces through = SequenceFaces::RegularQuads;
   /// The extension stops when the exit point on the opposite side of the next face lies closer than
   /// close_fraction × (side length) to a vertex of that side ("sufficiently close to nearby edges");
   /// when that vertex is a T-vertex facing the sequence, the two are connected instead (met).
@@ -72,10 +77,17 @@ struct SequenceStep {
 
 /// Extends one sequence: v must be a T-vertex (flat corner in face(flat)). Returns faces added and
 /// sets *met / *boundary; appends the steps to *steps when given (no garbage collection, so the
-/// handles stay valid). Exposed for the sequence insertions of face-count control and fidelity
-/// refinement; max_faces 0 = unlimited.
+/// handles stay valid). When it stopped at a face it may not cross (options.through), sets
+/// *blocked_valence to that face's corner count, the sequence's end included (else 0). Exposed for
+/// the sequence insertions of face-count control and fidelity refinement and for the T-chains of
+/// the all-quad output (t_chains.h); max_faces 0 = unlimited.
 int extend_one_sequence(PolyMesh& cage, CageGeometry& geo, const TVertex& t, const TExtendOptions& options,
-                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps = nullptr);
+                        int max_faces, bool* met, bool* boundary, std::vector<SequenceStep>* steps = nullptr,
+                        int* blocked_valence = nullptr);
+
+/// Undoes the steps of extend_one_sequence, newest first: removes each inserted edge, then the
+/// vertex it split the opposite side with (no garbage collection).
+void undo_sequence_steps(PolyMesh& cage, const std::vector<SequenceStep>& steps);
 
 // ---------------------------------------------------------------------------------------------
 // Removal of short / crowded sequences (§3.4.2, second half)
