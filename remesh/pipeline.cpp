@@ -279,6 +279,13 @@ void prepare_split(RemeshResult& R, const SurfaceIndex& M, const RemeshOptions& 
   if (o.t_chains) {
     TChainOptions co = o.chains;
     co.corners = o.post.corners;
+    // Within the count's room, up to kPureQuadCountSlack above the target: a quad split in two
+    // adds about four split faces, and a count beyond the re-run tolerance would cost a second run.
+    if (o.target_faces > 0) {
+      const double faces = std::max<double>(1, R.cage.n_faces());
+      const double room = o.target_faces * (1.0 + kPureQuadCountSlack) - pure_quad_face_count(R.cage);
+      co.max_added_fraction = std::clamp(room / 4.0 / faces, 0.0, co.max_added_fraction);
+    }
     R.chains = resolve_t_chains(R.cage, M, co);
     R.t_chains_run = true;
   }

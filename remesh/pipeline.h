@@ -131,7 +131,8 @@ struct RemeshOptions {
   ChordQuadOptions chords;
   /// With pure_quad: before the chords, T-vertices' sequences are continued to a T-vertex facing
   /// them, the boundary or a triangle (remesh/post/t_chains.h), so that neither leaves an
-  /// irregular vertex in the split.
+  /// irregular vertex in the split; with target_faces, within the count's room (the split count
+  /// at most kPureQuadCountSlack above the target).
   bool t_chains = true;
   TChainOptions chains;
   /// With pure_quad and post-processing: the orthogonalization runs again on the split mesh (no
