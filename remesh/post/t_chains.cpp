@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 #include <vector>
 
 namespace qc {
@@ -62,7 +61,7 @@ bool acceptable(const PolyMesh& cage, const SurfaceIndex& M, const Chain& c, int
 }  // namespace
 
 TChainStats resolve_t_chains(PolyMesh& cage, const SurfaceIndex& M, const TChainOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
   TChainStats st;
   cage.garbage_collection();
   CageGeometry geo(cage, &M);
@@ -107,7 +106,7 @@ TChainStats resolve_t_chains(PolyMesh& cage, const SurfaceIndex& M, const TChain
   }
   cage.garbage_collection();
   st.t_vertices_after = tag_t_vertices(cage, &M, o.corners);
-  st.seconds = seconds_since(t0);
+  st.seconds = seconds_since(start);
   return st;
 }
 

@@ -8,10 +8,11 @@
 //   - reaches the boundary, or
 //   - ends on a side of a triangle, which becomes a four-corner face;
 // each quad crossed is split in two along the sequence. A chain that ends otherwise (a feature, a
-// face of five or more corners, a parallel sequence close by, a loop) or would split more than
-// `max_faces` quads is undone. Chains are tried shortest first (each measured on the cage as it
-// is, then undone), within a budget of added faces, each kept only when it still ends as
-// measured within the limits when made. Feature T-vertices are left alone.
+// face of five or more corners, a parallel sequence close by, a loop) or would split more quads
+// than the per-chain limit (TChainOptions) is undone. Chains are tried shortest first (each
+// measured on the cage as it is, then undone), within a budget of added faces, each kept only
+// when, made on the cage the earlier ones left, it still ends at one of the three within the
+// limits and folds no face against M. Feature T-vertices are left alone.
 // Input: a manifold PolyMesh cage on M; changed in place and garbage-collected (handles change).
 #pragma once
 
