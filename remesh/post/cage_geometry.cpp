@@ -192,6 +192,14 @@ int count_geometric_defects(const PolyMesh& m, const CageGeometry& geo, const st
   return n;
 }
 
+std::vector<FaceHandle> faces_of_vertices(const PolyMesh& m, const std::vector<VertexHandle>& vertices) {
+  std::vector<FaceHandle> out;
+  for (auto v : vertices)
+    for (auto f : m.vf_range(v))
+      if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+  return out;
+}
+
 bool is_t_vertex_corner(bool on_boundary, int valence, double angle_rad) {
   return !on_boundary && valence == 3 && is_straight_corner(angle_rad);
 }
@@ -210,6 +218,16 @@ bool is_regular_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOpt
     if (k == CornerKind::Flat) continue;
     if (k != CornerKind::Perpendicular) return false;
     if (++n > 4) return false;
+  }
+  return n == 4;
+}
+
+bool is_convex_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
+  int n = 0;
+  for (auto h : geo.cage().fh_range(f)) {
+    const CornerKind k = classify_corner(geo.corner_angle(h), o);
+    if (k == CornerKind::NonConvex) return false;
+    if (k != CornerKind::Flat && ++n > 4) return false;
   }
   return n == 4;
 }

@@ -147,11 +147,15 @@ bool is_geometric_defect(const PolyMesh& m, const CageGeometry& geo, FaceHandle 
 
 /// The faces among `faces` that are defects (is_geometric_defect with the valences as they stand).
 int count_geometric_defects(const PolyMesh& m, const CageGeometry& geo, const std::vector<FaceHandle>& faces);
+/// The faces incident to any of `vertices`, each once, in the order first met.
+std::vector<FaceHandle> faces_of_vertices(const PolyMesh& m, const std::vector<VertexHandle>& vertices);
 
 /// The geometric corners (halfedges with non-flat corners, in face order) of face f.
 std::vector<HalfedgeHandle> geometric_corners(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
 /// True when f has exactly four geometric corners, all quasi-perpendicular.
 bool is_regular_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
+/// True when f has exactly four geometric (non-flat) corners and no reflex corner.
+bool is_convex_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& options);
 
 // ---------------------------------------------------------------------------------------------
 // Cage edits shared by the phases

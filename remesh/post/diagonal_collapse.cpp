@@ -89,14 +89,6 @@ std::vector<Candidate> collect(const PolyMesh& m, const CageGeometry& geo, const
   return out;
 }
 
-std::vector<FaceHandle> faces_around(const PolyMesh& m, std::initializer_list<VertexHandle> vs) {
-  std::vector<FaceHandle> out;
-  for (auto v : vs)
-    for (auto f : m.vf_range(v))
-      if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
-  return out;
-}
-
 /// The quad, then the other faces of a and of c in one rotational order starting after the quad:
 /// each face shares an edge with the one before it, so re-adding them in this order never makes a
 /// vertex with two fans (OpenMesh's add_face cannot always link those).
@@ -179,8 +171,8 @@ class Collapser {
     geo_.invalidate_around(k.a);
   }
 
-  int defects(std::initializer_list<VertexHandle> vs) const {
-    return count_geometric_defects(m_, geo_, faces_around(m_, vs));
+  int defects(const std::vector<VertexHandle>& vs) const {
+    return count_geometric_defects(m_, geo_, faces_of_vertices(m_, vs));
   }
 
   /// Every corner of c's faces convex (a face turned against M has reflex tangent-plane corners).

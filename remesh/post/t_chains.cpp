@@ -1,5 +1,6 @@
 #include "remesh/post/t_chains.h"
 
+#include "core/geometry.h"
 #include "core/progress.h"
 #include "core/stopwatch.h"
 #include "remesh/post/t_vertices.h"
@@ -41,15 +42,11 @@ void undo(PolyMesh& cage, CageGeometry& geo, const Chain& c) {
 /// Does a face the chain split lie flipped against M (a new vertex projected onto another sheet
 /// of a thin part)?
 bool folds(const PolyMesh& cage, const SurfaceIndex& M, const Chain& c) {
-  std::vector<Vec3d> polygon;
   for (const SequenceStep& s : c.steps) {
     const HalfedgeHandle h = cage.halfedge_handle(s.edge, 0);
     for (const HalfedgeHandle g : {h, cage.opposite_halfedge_handle(h)}) {
       const FaceHandle f = cage.face_handle(g);
-      if (!f.is_valid()) continue;
-      polygon.clear();
-      for (auto v : cage.fv_range(f)) polygon.push_back(cage.point(v));
-      if (flipped_against(M, polygon) == 1) return true;
+      if (f.is_valid() && flipped_against(M, face_polygon(cage, f)) == 1) return true;
     }
   }
   return false;

@@ -21,14 +21,9 @@ struct ValenceNow {
 
 /// The faces of v and of its neighbours, each once.
 std::vector<FaceHandle> faces_around(const PolyMesh& cage, VertexHandle v) {
-  std::vector<FaceHandle> out;
-  auto add = [&](VertexHandle u) {
-    for (auto f : cage.vf_range(u))
-      if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
-  };
-  add(v);
-  for (auto u : cage.vv_range(v)) add(u);
-  return out;
+  std::vector<VertexHandle> ring{v};
+  for (auto u : cage.vv_range(v)) ring.push_back(u);
+  return faces_of_vertices(cage, ring);
 }
 
 /// |θ − 90°| (degrees) of the geometric corners of v's faces, in a fixed order (T corners: -1).

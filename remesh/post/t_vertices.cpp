@@ -82,17 +82,6 @@ struct FaceSides {
   double len[4] = {0, 0, 0, 0};
 };
 
-/// Four non-flat corners, none reflex.
-bool is_convex_quad_face(const CageGeometry& geo, FaceHandle f, const CornerOptions& o) {
-  int n = 0;
-  for (auto h : geo.cage().fh_range(f)) {
-    const CornerKind k = classify_corner(geo.corner_angle(h), o);
-    if (k == CornerKind::NonConvex) return false;
-    if (k != CornerKind::Flat && ++n > 4) return false;
-  }
-  return n == 4;
-}
-
 bool face_sides(const CageGeometry& geo, FaceHandle f, const CornerOptions& o, SequenceFaces through,
                 FaceSides* s) {
   const bool crossable =
