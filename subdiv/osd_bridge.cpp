@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -339,11 +340,15 @@ std::vector<char> back_to_back_faces(const SubdivResult& ours) {
   return twin;
 }
 
-/// Limit tangents closer to parallel than this (|t1 × t2| / (|t1| |t2|), the sine of their angle)
-/// leave the normal to round-off: both sides sum the same stencils in different orders, and on a
-/// folded or pinched limit surface (a cage face folded onto its neighbour) the cross product is
-/// a difference of much larger terms. Such points are skipped like undefined normals.
-constexpr double kTangentParallelRel = 1e-8;
+/// A limit normal is the cross product of two limit tangents, each a stencil sum over points of
+/// magnitude up to R (the largest coordinate of the last level). Its direction is known to about
+/// delta / p radians, with delta = kStencilRoundOff * eps * R the round-off of such a sum and
+/// p = |t1 x t2| / max(|t1|, |t2|) the shorter tangent's component across the longer. Where that
+/// bound exceeds kNormalRoundOffRad (well below any normal tolerance) the normal is round-off on
+/// both sides and is skipped like an undefined one: a folded or pinched limit surface, a boundary
+/// corner whose two edges are collinear.
+constexpr double kStencilRoundOff = 4.0;
+constexpr double kNormalRoundOffRad = 1e-8;
 
 /// Limit positions and normals on the last level, compared into cmp (vmap: compare_refined_points,
 /// il: t_influence of the last level, twin: back_to_back_faces).
@@ -352,6 +357,9 @@ void compare_limit(const SubdivResult& ours, const OsdRefinement& osd, const std
                    OsdComparison& cmp) {
   const SubdivLevel& last = ours.levels.back();
   LimitResult lim = evaluate_limit(last, ours.scheme);
+  double coord = 0;
+  for (const Vec3d& p : last.points) coord = std::max(coord, p.max_abs());
+  const double round_off = kStencilRoundOff * std::numeric_limits<double>::epsilon() * coord;
   for (int v = 0; v < last.num_vertices(); ++v) {
     bool near_t = il[v] || last.t_vertex[v];
     for (int e : last.vert_edges[v]) near_t = near_t || il[last.edges[e][0]] || il[last.edges[e][1]];
@@ -375,8 +383,8 @@ void compare_limit(const SubdivResult& ours, const OsdRefinement& osd, const std
                 ((last.rule[v] == VertexRule::Smooth || last.rule[v] == VertexRule::Dart) &&
                  last.vert_faces[v].size() == 2);
     Vec3d on = OpenMesh::cross(osd.limit_tangent1[o], osd.limit_tangent2[o]);
-    double scale = osd.limit_tangent1[o].norm() * osd.limit_tangent2[o].norm();
-    if (!skip && (on.norm() <= kTangentParallelRel * scale || scale == 0)) skip = true;
+    double longer = std::max(osd.limit_tangent1[o].norm(), osd.limit_tangent2[o].norm());
+    if (!skip && (longer == 0 || on.norm() / longer * kNormalRoundOffRad <= round_off)) skip = true;
     std::vector<Vec3d> cands = skip ? std::vector<Vec3d>{} : limit_normal_candidates(last, v);
     if (cands.empty()) {
       ++cmp.skipped_normals;

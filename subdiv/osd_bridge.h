@@ -36,7 +36,8 @@ struct OsdComparison {
   double max_limit_deviation = 0;       // same for limit positions of the last level / diag
   double max_normal_angle_deg = 0;      // largest angle between limit normals
   int compared_points = 0, compared_limit = 0, compared_normals = 0;
-  int skipped_normals = 0;  // valence-2, non-manifold, back-to-back sheets, T-influenced, no tangents
+  int skipped_normals = 0;  // valence-2, non-manifold, back-to-back sheets, T-influenced, no tangents,
+                            // round-off (docs/subdivision.md)
   int excluded_points = 0;              // T-influenced vertices (their rule differs by design)
   int unmapped = 0;                     // vertices without an OpenSubdiv counterpart (must be 0)
   int worst_level = -1, worst_vertex = -1;

@@ -78,6 +78,40 @@ TEST(OsdBridge, ComparisonCoversEveryVertexWithoutTVertices) {
   EXPECT_LT(c.max_refined_deviation, 1e-14);
 }
 
+TEST(OsdBridge, NormalsLeftToRoundOffAreSkippedNotCompared) {
+  // Cut from an all-quad cage of a scan with pinched holes: vertices 0, 4, 1, 7, 2 lie on one
+  // line, a boundary slit (vertex 5 is 4e-7 from vertex 1 across it), so the one-face corner at
+  // vertex 1 has collinear edges and its limit normal is round-off on both sides (145 degrees
+  // apart under a bound on the tangents' sine alone); the other normals are compared.
+  RawMesh m;
+  m.points = {
+      {-5.7867088790408836, 2.5178065658819317, -11.094497846855321},
+      {-5.7863466966183248, 2.5177630994914186, -11.094122661148639},
+      {-5.7859852208930631, 2.5177197179133621, -11.093748207511513},
+      {-5.5908285724059317, 2.2984441488950358, -10.77535419791656},
+      {-5.7865277878296038, 2.517784832686675, -11.094310254001979},
+      {-5.7863470499669747, 2.5177631418976469, -11.094123027183418},
+      {-5.7679398819582097, 2.9441994704048979, -11.32844586051143},
+      {-5.7861659587556939, 2.5177414087023906, -11.093935434330076},
+      {-5.4818905925440102, 2.319889016767501, -10.730408304377436},
+      {-5.5256986444144678, 2.5805985268603253, -10.877028984290243},
+      {-6.8268869481495731, 1.6775597674441833, -11.439317267448663},
+      {-7.0978418767964406, 2.5762433185339697, -11.505346662816326},
+      {-5.3959008967391862, 2.2443977742541725, -10.680287861978391},
+      {-5.5175197008172159, 2.9723938206874378, -11.123863314555285},
+      {-5.5032448952783772, 2.3935384140242975, -10.759380644649415},
+      {-6.1947836551736915, 1.1870572008816707, -10.968835136250881}};
+  m.faces = {{6, 0, 10, 11}, {3, 0, 4, 12}, {4, 1, 7, 12}, {7, 2, 8, 12}, {9, 2, 5, 13}, {5, 0, 6, 13}, {8, 2, 9, 14}, {10, 0, 3, 15}};
+  SubdivOptions o;
+  o.levels = 2;
+  OsdComparison c = compare_with_opensubdiv(m, o);
+  EXPECT_EQ(c.compared_limit, 160);
+  EXPECT_GE(c.compared_normals, 158);
+  EXPECT_LE(c.skipped_normals, 2);
+  EXPECT_LT(c.max_normal_angle_deg, 1e-8);
+  EXPECT_LT(c.max_limit_deviation, 1e-13);
+}
+
 TEST(OsdBridge, OsdCheckCommandExitCodes) {
   test::TempDir dir;
   write_mesh(dir / "cube.obj", quad_cube());
