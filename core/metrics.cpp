@@ -548,9 +548,14 @@ void compare_to_reference(const RawMesh& m, const SurfaceIndex& ref, QualityRepo
       pool.emplace_back(work, b, e);
     }
     for (auto& th : pool) th.join();
-    for (signed char st : state) {
-      oriented += st >= 0;
-      flipped += st == 1;
+    for (size_t fi = 0; fi < state.size(); ++fi) {
+      oriented += state[fi] >= 0;
+      if (state[fi] != 1) continue;
+      ++flipped;
+      if (static_cast<int>(r.flipped_faces_at.size()) >= QualityReport::kMaxFlippedListed) continue;
+      Vec3d c(0, 0, 0);
+      for (int v : m.faces[fi]) c += m.points[v];
+      r.flipped_faces_at.push_back(c / static_cast<double>(m.faces[fi].size()));
     }
   }
   r.flipped_pct = oriented ? 100.0 * static_cast<double>(flipped) / static_cast<double>(oriented) : QualityReport::kNaN;

@@ -68,6 +68,9 @@ struct QualityReport {
   double hausdorff_to_ref_pct = kNaN, hausdorff_from_ref_pct = kNaN;
   Vec3d hausdorff_to_ref_at{kNaN, kNaN, kNaN};    // the point of the mesh farthest from the reference
   Vec3d hausdorff_from_ref_at{kNaN, kNaN, kNaN};  // the point of the reference farthest from the mesh
+  /// Centroids (mean of the vertices) of the first kMaxFlippedListed flipped faces, file order.
+  std::vector<Vec3d> flipped_faces_at;
+  static constexpr int kMaxFlippedListed = 10;
   double rms_to_ref_pct = kNaN, rms_from_ref_pct = kNaN;
   long samples_mesh = 0, samples_reference = 0;
   long edges = 0, boundary_edges = 0, interior_vertices = 0, unreferenced_vertices = 0;

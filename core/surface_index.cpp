@@ -540,6 +540,30 @@ ClosestPoint SurfaceIndex::closest_within(const Vec3d& p, double max_distance) c
   return query(p, max_distance * max_distance, -1);
 }
 
+ClosestPoint SurfaceIndex::closest_facing(const Vec3d& p, const Vec3d& facing, double max_distance) const {
+  ClosestPoint best;
+  if (!(max_distance >= 0.0)) return best;
+  double best_d2 = max_distance * max_distance;
+  int best_face = -1;
+  const Vec3d* P = mesh_->points();
+  descend(p, best_d2, [&](int i, int) {
+    const std::array<int, 3>& t = leaf_fv_[i];
+    const int face = prims_[i];
+    if (!(OpenMesh::dot(OpenMesh::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]), facing) > 0)) return false;
+    Vec3d bary;
+    const Vec3d q = closest_point_on_triangle(p, P[t[0]], P[t[1]], P[t[2]], &bary);
+    const double d2 = (p - q).sqrnorm();
+    if (d2 > best_d2 || (best_face >= 0 && d2 == best_d2 && face >= best_face)) return false;
+    best_face = face, best_d2 = d2;
+    best.location.face = FaceHandle(face);
+    best.location.bary = bary;
+    best.point = q;
+    return false;
+  }, 0);
+  if (best_face >= 0) best.distance = std::sqrt(best_d2);
+  return best;
+}
+
 Vec3d SurfaceIndex::point_at(const SurfaceLocation& loc) const {
   const std::array<Vec3d, 3> t = triangle(loc.face);
   return t[0] * loc.bary[0] + t[1] * loc.bary[1] + t[2] * loc.bary[2];

@@ -64,6 +64,9 @@ class SurfaceIndex {
   /// vertex that moved a short way): its distance prunes the descent from the start. An invalid
   /// or deleted hint is ignored.
   ClosestPoint closest_from(const Vec3d& p, FaceHandle hint) const;
+  /// Closest point within max_distance on the triangles of M whose normal has a positive dot
+  /// product with `facing` (the sheet of a thin part that faces that way); distance = inf if none.
+  ClosestPoint closest_facing(const Vec3d& p, const Vec3d& facing, double max_distance) const;
   /// Closest point by a walk over M from triangle `start` (core/local_projector.h), for p a
   /// short move away from a known point of M in or near `start`; closest_from(p, start) when the
   /// walk gives up or `start` is invalid. The answer is closest(p)'s unless another part of M,

@@ -47,6 +47,9 @@ nlohmann::json to_json(const QualityReport& r) {
     j["hausdorff_to_ref_at"] = {num(r.hausdorff_to_ref_at[0]), num(r.hausdorff_to_ref_at[1]), num(r.hausdorff_to_ref_at[2])};
     j["hausdorff_from_ref_at"] = {num(r.hausdorff_from_ref_at[0]), num(r.hausdorff_from_ref_at[1]),
                                   num(r.hausdorff_from_ref_at[2])};
+    nlohmann::json at = nlohmann::json::array();
+    for (const Vec3d& c : r.flipped_faces_at) at.push_back({num(c[0]), num(c[1]), num(c[2])});
+    j["flipped_faces_at"] = at;
     j["rms_to_ref_pct"] = num(r.rms_to_ref_pct);
     j["rms_from_ref_pct"] = num(r.rms_from_ref_pct);
     j["samples_mesh"] = r.samples_mesh;

@@ -423,7 +423,15 @@ TEST(Reference, FlippedFaces) {
   EXPECT_EQ(qc::compute_quality(flipped, idx, o).flipped_pct, 100.0);
   RawMesh half = s;
   for (size_t i = 0; i < half.faces.size(); i += 2) std::reverse(half.faces[i].begin(), half.faces[i].end());
-  EXPECT_NEAR(qc::compute_quality(half, idx, o).flipped_pct, 50.0, 1e-12);  // 320 faces, 160 reversed
+  const QualityReport h = qc::compute_quality(half, idx, o);
+  EXPECT_NEAR(h.flipped_pct, 50.0, 1e-12);  // 320 faces, 160 reversed
+  // The first ten flipped faces are located (faces 0, 2, ..., 18).
+  ASSERT_EQ(h.flipped_faces_at.size(), 10u);
+  Vec3d c18(0, 0, 0);
+  for (int v : half.faces[18]) c18 += half.points[v] / 3.0;
+  EXPECT_NEAR((h.flipped_faces_at[9] - c18).norm(), 0.0, 1e-12);
+  EXPECT_EQ(qc::to_json(h)["flipped_faces_at"].size(), 10u);
+  EXPECT_TRUE(qc::compute_quality(s, idx, o).flipped_faces_at.empty());
 }
 
 TEST(Reference, ThreadCountDoesNotChangeResults) {

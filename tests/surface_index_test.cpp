@@ -218,6 +218,36 @@ TEST(SurfaceIndex, ClosestWithinRespectsBound) {
   EXPECT_TRUE(std::isinf(idx.closest_within(on, -1.0).distance));
 }
 
+TEST(SurfaceIndex, ClosestFacingMatchesBruteForceOverTheFacingTriangles) {
+  TriMesh m = make_soup(1000, 21);
+  SurfaceIndex idx(m);
+  std::mt19937 rng(22);
+  std::uniform_real_distribution<double> u(-0.5, 1.5), s(-1.0, 1.0);
+  int hits = 0, misses = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const Vec3d p(u(rng), u(rng), u(rng)), facing(s(rng), s(rng), s(rng));
+    double best = std::numeric_limits<double>::infinity();
+    for (auto f : m.faces()) {
+      auto it = m.cfv_iter(f);
+      const Vec3d a = m.point(*it++), b = m.point(*it++), c = m.point(*it);
+      if (OpenMesh::dot(OpenMesh::cross(b - a, c - a), facing) > 0) best = std::min(best, reference_dist2(p, a, b, c));
+    }
+    best = std::sqrt(best);
+    const ClosestPoint cp = idx.closest_facing(p, facing, 0.15);
+    if (best <= 0.15) {
+      ++hits;
+      ASSERT_NEAR(cp.distance, best, 1e-12);
+      expect_consistent(idx, p, cp);
+      EXPECT_GT(OpenMesh::dot(idx.face_normal(cp.location.face), facing), 0.0);
+    } else {
+      ++misses;
+      EXPECT_FALSE(cp.location.face.is_valid());
+    }
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(misses, 100);
+}
+
 TEST(SurfaceIndex, WithinAgreesWithBruteForce) {
   TriMesh m = make_soup(1000, 13);
   SurfaceIndex idx(m);

@@ -50,13 +50,27 @@ std::vector<Vec3d> collapsed_polygon(const PolyMesh& m, FaceHandle f, HalfedgeHa
   return loop_polygon(m, vs);
 }
 
-/// 3. Collapse: an edge of f (no feature) whose from-vertex is free and neither end a T-vertex goes
-/// into its to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, a
-/// triangle beside the edge (which disappears) leaves its third corner its minimum valence, and no
-/// face around the kept vertex is flipped or degenerate afterwards (tested on the polygons first).
+/// Which edges collapse_flipped may collapse.
+enum class CollapseEdges {
+  Free,         // no feature edge, its from-vertex free
+  AlongCurves,  // a feature or boundary edge whose from-vertex lies inside that curve (exactly two
+                // feature or boundary edges at it, no corner): the curve loses a vertex, keeps its ends
+};
+
+/// Whether v lies inside a feature or boundary curve: no corner, exactly two such edges, e one of them.
+bool inside_curve(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v, EdgeHandle e) {
+  if (geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) != 2 || !geo.is_feature(e)) return false;
+  const HalfedgeHandle h = cage.halfedge_handle(e, 0);
+  return cage.from_vertex_handle(h) == v || cage.to_vertex_handle(h) == v;
+}
+
+/// 3. Collapse: an edge of f (which edges: CollapseEdges) whose ends are no T-vertex goes into its
+/// to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, a triangle
+/// beside the edge (which disappears) leaves its third corner its minimum valence, and no face
+/// around the kept vertex is flipped or degenerate afterwards (tested on the polygons first).
 template <class Movable>
 bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
-                      const Movable& movable) {
+                      const Movable& movable, CollapseEdges which) {
   OpenMesh::VPropHandleT<bool> tvert;
   const bool has_t = cage.get_property_handle(tvert, prop::kTVertex);
   std::vector<HalfedgeHandle> hs;
@@ -64,7 +78,10 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
   for (HalfedgeHandle h0 : hs)
     for (HalfedgeHandle h : {h0, cage.opposite_halfedge_handle(h0)}) {
       const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
-      if (geo.is_feature(cage.edge_handle(h)) || !movable(a)) continue;
+      const EdgeHandle e = cage.edge_handle(h);
+      if (which == CollapseEdges::Free ? geo.is_feature(e) || !movable(a)
+                                       : !inside_curve(cage, geo, a, e))
+        continue;
       if (has_t && (cage.property(tvert, a) || cage.property(tvert, b))) continue;
       bool ok = cage.is_collapse_ok(h);
       // The faces on either side of the edge lose a corner; a triangle disappears and its third
@@ -95,6 +112,108 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
       if (!ok) continue;
       cage.collapse(h);
       return true;
+    }
+  return false;
+}
+
+/// Moves the vertices vs to the positions to together when that strictly lowers the number of
+/// flipped faces around them, flips none that was not and leaves none degenerate; else puts them
+/// back. Returns whether they moved.
+bool try_move(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, const std::vector<VertexHandle>& vs,
+              const std::vector<Vec3d>& to) {
+  std::vector<FaceHandle> around;
+  for (VertexHandle v : vs)
+    for (auto g : cage.vf_range(v)) around.push_back(g);
+  std::sort(around.begin(), around.end());
+  around.erase(std::unique(around.begin(), around.end()), around.end());
+  std::vector<bool> was_flipped;
+  int before = 0, after = 0;
+  for (FaceHandle g : around) {
+    was_flipped.push_back(is_flipped(geo, M, g));
+    before += was_flipped.back() ? 1 : 0;
+  }
+  std::vector<Vec3d> old;
+  for (std::size_t i = 0; i < vs.size(); ++i) old.push_back(cage.point(vs[i])), cage.set_point(vs[i], to[i]);
+  bool ok = true;
+  for (std::size_t i = 0; i < around.size() && ok; ++i) {
+    const std::vector<Vec3d> p = face_polygon(cage, around[i]);
+    const bool now = flipped_against(M, p, geo.surface_face(around[i])) == 1;
+    after += now ? 1 : 0;
+    if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
+  }
+  if (ok && after < before) return true;
+  for (std::size_t i = 0; i < vs.size(); ++i) cage.set_point(vs[i], old[i]);
+  return false;
+}
+
+/// Whether move_corners may also move all of a face's corners together.
+enum class Corners { OneByOne, AlsoTogether };
+
+/// The first movable corner v of f whose move to target(v, to) passes try_move; else, with
+/// Corners::AlsoTogether, all movable corners to their targets at once. target returns false
+/// where it has no position for v. Returns whether anything moved.
+template <class Movable, class Target>
+bool move_corners(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                  const Movable& movable, const Target& target, Corners corners) {
+  std::vector<VertexHandle> vs;
+  std::vector<Vec3d> to;
+  for (auto v : cage.fv_range(f)) {
+    Vec3d q;
+    if (!movable(v) || !target(v, q) || q == cage.point(v)) continue;
+    if (try_move(cage, geo, M, {v}, {q})) return true;
+    vs.push_back(v), to.push_back(q);
+  }
+  return corners == Corners::AlsoTogether && vs.size() > 1 && try_move(cage, geo, M, vs, to);
+}
+
+/// 2. Move for flipped face f: a free corner to the projected mean of its neighbours; else free
+/// corners onto the sheet of M that faces as f does (one, else all together); else a corner inside
+/// a feature or boundary curve slid along it toward a curve neighbour (half, then a quarter of
+/// the way; the curve keeps its vertices). Returns whether a vertex moved.
+template <class Movable>
+bool move_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                  const Movable& movable) {
+  if (move_corners(cage, geo, M, f, movable, [&](VertexHandle v, Vec3d& to) {
+        Vec3d mean(0, 0, 0);
+        int k = 0;
+        for (auto u : cage.vv_range(v)) mean += cage.point(u), ++k;
+        if (k < 3) return false;
+        to = M.closest(mean / static_cast<double>(k)).point;
+        return true;
+      }, Corners::OneByOne))
+    return true;
+  const Vec3d n = newell_normal(face_polygon(cage, f));
+  double reach = 0;
+  for (auto h : cage.fh_range(f)) reach = std::max(reach, cage.calc_edge_length(h));
+  if (move_corners(cage, geo, M, f, movable, [&](VertexHandle v, Vec3d& to) {
+        const ClosestPoint c = M.closest_facing(cage.point(v), n, reach);
+        if (!c.location.face.is_valid()) return false;
+        to = c.point;
+        return true;
+      }, Corners::AlsoTogether))
+    return true;
+  for (double t : {0.5, 0.25})
+    for (int side = 0; side < 2; ++side) {
+      auto curve_neighbour = [&](VertexHandle v, VertexHandle& to) {
+        int k = 0;
+        for (auto h : cage.voh_range(v))
+          if (geo.is_feature(cage.edge_handle(h)) && k++ == side) {
+            to = cage.to_vertex_handle(h);
+            return inside_curve(cage, geo, v, cage.edge_handle(h));
+          }
+        return false;
+      };
+      auto slidable = [&](VertexHandle v) {
+        VertexHandle b;
+        return curve_neighbour(v, b);
+      };
+      if (move_corners(cage, geo, M, f, slidable, [&](VertexHandle v, Vec3d& to) {
+            VertexHandle b;
+            if (!curve_neighbour(v, b)) return false;
+            to = M.closest(cage.point(v) + t * (cage.point(b) - cage.point(v))).point;
+            return true;
+          }, Corners::OneByOne))
+        return true;
     }
   return false;
 }
@@ -153,44 +272,15 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         ++st.merged;
         continue;
       }
-      // 2. Move one of its vertices toward the projected mean of its neighbours.
-      std::vector<VertexHandle> corners;
-      for (auto v : cage.fv_range(f)) corners.push_back(v);
-      bool moved = false;
-      for (VertexHandle v : corners) {
-        if (!movable(v)) continue;
-        Vec3d mean(0, 0, 0);
-        int k = 0;
-        for (auto u : cage.vv_range(v)) {
-          mean += cage.point(u);
-          ++k;
-        }
-        if (k < 3) continue;
-        const Vec3d old = cage.point(v);
-        std::vector<bool> was_flipped;
-        int before = 0, after = 0;
-        for (auto g : cage.vf_range(v)) {
-          was_flipped.push_back(is_flipped(geo, M, g));
-          before += was_flipped.back() ? 1 : 0;
-        }
-        cage.set_point(v, M.closest(mean / static_cast<double>(k)).point);
-        bool ok = true;
-        std::size_t i = 0;
-        for (auto g : cage.vf_range(v)) {
-          const std::vector<Vec3d> p = face_polygon(cage, g);
-          const bool now = flipped_against(M, p, geo.surface_face(g)) == 1;
-          after += now ? 1 : 0;
-          if ((now && !was_flipped[i]) || !(newell_normal(p).norm() > 0)) ok = false;
-          ++i;
-        }
-        if (ok && after < before) {
-          ++st.moved;
-          changed = moved = true;
-          break;
-        }
-        cage.set_point(v, old);
+      // 2. Move one of its vertices.
+      const bool moved = move_flipped(cage, geo, M, f, movable);
+      if (moved) {
+        ++st.moved;
+        changed = true;
       }
-      if (!moved && o.collapse && collapse_flipped(cage, geo, M, f, movable)) {
+      if (!moved && o.collapse &&
+          (collapse_flipped(cage, geo, M, f, movable, CollapseEdges::Free) ||
+           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurves))) {
         ++st.collapsed;
         removed = changed = true;
       }

@@ -17,14 +17,18 @@
 //      boundary). Of the merges whose face is not flipped, the one closest to a quad wins, then
 //      the one whose normal agrees best with M's.
 //   2. Move: a vertex of the face that is on no feature and no boundary goes to the projection
-//      onto M of the mean of its neighbours (the relaxation of §3.4.2 for that one vertex). Kept
-//      when it strictly lowers the number of flipped faces around the vertex and folds none of
-//      them (no face around it turns degenerate).
-//   3. Collapse: an edge of the face (no feature edge, its from-vertex free and neither end a
-//      T-vertex) goes into its to-vertex, when OpenMesh allows it, a triangle beside the edge
-//      (which disappears) leaves its third corner its minimum valence, and no face around the kept
-//      vertex is flipped or degenerate afterwards (a face across a part thinner than itself: a merge or a
-//      move of one vertex leaves it standing across).
+//      onto M of the mean of its neighbours (the relaxation of §3.4.2 for that one vertex); else
+//      such vertices go to the closest point of the sheet of M that faces as the face does
+//      (SurfaceIndex::closest_facing, within the face's longest edge; one, else all together: a
+//      face across a part thinner than itself); else a vertex inside a feature or boundary curve
+//      (no corner, two curve edges) slides along the curve, half then a quarter of the way to a
+//      curve neighbour, projected onto M. Each is kept when it strictly lowers the number of
+//      flipped faces around the moved vertices and flips or degenerates none of them.
+//   3. Collapse: an edge of the face (neither end a T-vertex) goes into its to-vertex: an edge
+//      that is no feature with a free from-vertex, else a feature or boundary edge whose
+//      from-vertex lies inside that curve (the curve loses a vertex and keeps its ends). Only when
+//      OpenMesh allows it, a triangle beside the edge (which disappears) leaves its third corner
+//      its minimum valence, and no face around the kept vertex is flipped or degenerate afterwards.
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
 // mesh's orthogonalization), the vertices of faces it flipped go back where they were.
