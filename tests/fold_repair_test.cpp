@@ -75,24 +75,31 @@ TEST(FoldRepair, AVertexDraggedAcrossAnEdgeMovesBackToItsNeighbours) {
   EXPECT_NEAR(b.mesh.point(c)[1], 1.0, 1e-12);
 }
 
-TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
-  // The centre of a 2 x 2 grid lies inside the feature curve y = 1 (tagged edges, vertex kind 1)
-  // and is pulled along it to x = 3.5, beyond the right side: the two right quads are flipped.
-  // It may not leave the curve: it slides along it, half way toward a curve neighbour.
-  const qc::TriMesh plane = qc::test::plane_square();
-  const SurfaceIndex M(plane);
-  qc::VertexHandle c;
-  CageBuilder b = grid2(&c);
+/// A 2 x 2 grid whose centre c lies on the feature curve y = 1 (tagged edges from x = 0 to x_end,
+/// vertex kind `kind` at c, 1 at the others), pulled along it to x = 3.5 beyond the right side:
+/// the two right quads are flipped.
+CageBuilder grid2_with_curve(qc::VertexHandle* c, int x_end, int kind) {
+  CageBuilder b = grid2(c);
   OpenMesh::EPropHandleT<bool> fe;
   OpenMesh::VPropHandleT<int> fv;
   b.mesh.add_property(fe, qc::prop::kFeatureEdge);
   b.mesh.add_property(fv, qc::prop::kFeatureVertex);
   for (auto e : b.mesh.edges()) b.mesh.property(fe, e) = false;
   for (auto v : b.mesh.vertices()) b.mesh.property(fv, v) = 0;
-  for (auto [x0, x1] : {std::pair{0, 1}, std::pair{1, 2}})
-    b.mesh.property(fe, b.mesh.edge_handle(b.mesh.find_halfedge(b.v(x0, 1), b.v(x1, 1)))) = true;
-  for (int x = 0; x <= 2; ++x) b.mesh.property(fv, b.v(x, 1)) = 1;
-  b.mesh.set_point(c, Vec3d(3.5, 1.0, 0));
+  for (int x = 0; x < x_end; ++x)
+    b.mesh.property(fe, b.mesh.edge_handle(b.mesh.find_halfedge(b.v(x, 1), b.v(x + 1, 1)))) = true;
+  for (int x = 0; x <= x_end; ++x) b.mesh.property(fv, b.v(x, 1)) = 1;
+  b.mesh.property(fv, *c) = kind;
+  b.mesh.set_point(*c, Vec3d(3.5, 1.0, 0));
+  return b;
+}
+
+TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
+  // The centre may not leave the curve: it slides along it, half way toward a curve neighbour.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2_with_curve(&c, /*x_end=*/2, /*kind=*/1);
   ASSERT_EQ(flipped(b.mesh, M), 2);
   qc::FoldRepairOptions o;
   o.max_merged_vertices = 4;
@@ -106,6 +113,24 @@ TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
   // Half way from x = 3.5 toward (2, 1) or (0, 1).
   const double x = b.mesh.point(c)[0];
   EXPECT_TRUE(std::abs(x - 2.75) < 1e-12 || std::abs(x - 1.75) < 1e-12) << x;
+}
+
+TEST(FoldRepair, TheEndOfACreaseSlidesAlongItsOneEdgeWhenNothingElseUnflipsTheFace) {
+  // The crease ends at the centre (one tagged edge, to (0, 1); a corner): it slides half way
+  // along that edge, to x = 1.75.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2_with_curve(&c, /*x_end=*/1, /*kind=*/2);
+  ASSERT_EQ(flipped(b.mesh, M), 2);
+  qc::FoldRepairOptions o;
+  o.max_merged_vertices = 4;
+  o.collapse = false;
+  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
+  EXPECT_GE(st.moved, 1);
+  EXPECT_EQ(st.flipped_after, 0);
+  EXPECT_NEAR(b.mesh.point(c)[0], 1.75, 1e-12);
+  EXPECT_NEAR(b.mesh.point(c)[1], 1.0, 1e-12);
 }
 
 /// Six triangles around a free centre v = (1.5, 1.5) whose link is an L (boundary vertices

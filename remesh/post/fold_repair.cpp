@@ -55,11 +55,22 @@ enum class CollapseEdges {
   Free,         // no feature edge, its from-vertex free
   AlongCurves,  // a feature or boundary edge whose from-vertex lies inside that curve (exactly two
                 // feature or boundary edges at it, no corner): the curve loses a vertex, keeps its ends
+  AlongCurveEnds,  // the same with CurveVertices::AndEnds (a kink or an end of the curve goes)
 };
 
-/// Whether v lies inside a feature or boundary curve: no corner, exactly two such edges, e one of them.
-bool inside_curve(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v, EdgeHandle e) {
-  if (geo.feature_kind_prop(v) == 2 || geo.feature_degree(v) != 2 || !geo.is_feature(e)) return false;
+/// Which vertices of a feature or boundary curve may slide along it or collapse into a neighbour.
+enum class CurveVertices {
+  Inside,    // no corner, exactly two curve edges
+  AndEnds,   // also corners and ends with one or two curve edges (a crease kink or end shorter than
+             // the cage's faces): only where the inside vertices could not unflip the face
+};
+
+/// Whether v may slide along curve edge e (incident to v) under `which`.
+bool on_curve(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v, EdgeHandle e, CurveVertices which) {
+  const int degree = geo.feature_degree(v);
+  if (which == CurveVertices::Inside ? geo.feature_kind_prop(v) == 2 || degree != 2 : degree < 1 || degree > 2)
+    return false;
+  if (!geo.is_feature(e)) return false;
   const HalfedgeHandle h = cage.halfedge_handle(e, 0);
   return cage.from_vertex_handle(h) == v || cage.to_vertex_handle(h) == v;
 }
@@ -80,7 +91,9 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
       const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
       const EdgeHandle e = cage.edge_handle(h);
       if (which == CollapseEdges::Free ? geo.is_feature(e) || !movable(a)
-                                       : !inside_curve(cage, geo, a, e))
+                                       : !on_curve(cage, geo, a, e,
+                                                   which == CollapseEdges::AlongCurves ? CurveVertices::Inside
+                                                                                       : CurveVertices::AndEnds))
         continue;
       if (has_t && (cage.property(tvert, a) || cage.property(tvert, b))) continue;
       bool ok = cage.is_collapse_ok(h);
@@ -166,10 +179,44 @@ bool move_corners(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M
   return corners == Corners::AlsoTogether && vs.size() > 1 && try_move(cage, geo, M, vs, to);
 }
 
+/// The slides of move_flipped: a corner of f that `which` admits (and, for AndEnds, that Inside
+/// did not) moves along its curve edge to a curve neighbour, half then a quarter of the way,
+/// projected onto M, kept by try_move's test.
+bool slide_along_curves(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                        CurveVertices which) {
+  for (double t : {0.5, 0.25})
+    for (int side = 0; side < 2; ++side) {
+      // The curve neighbour across v's side-th curve edge, when that edge may be slid along.
+      auto curve_neighbour = [&](VertexHandle v, VertexHandle& to) {
+        int k = 0;
+        for (auto h : cage.voh_range(v)) {
+          const EdgeHandle e = cage.edge_handle(h);
+          if (!geo.is_feature(e) || k++ != side) continue;
+          to = cage.to_vertex_handle(h);
+          return on_curve(cage, geo, v, e, which) &&
+                 (which == CurveVertices::Inside || !on_curve(cage, geo, v, e, CurveVertices::Inside));
+        }
+        return false;
+      };
+      auto slidable = [&](VertexHandle v) {
+        VertexHandle b;
+        return curve_neighbour(v, b);
+      };
+      auto target = [&](VertexHandle v, Vec3d& to) {
+        VertexHandle b;
+        if (!curve_neighbour(v, b)) return false;
+        to = M.closest(cage.point(v) + t * (cage.point(b) - cage.point(v))).point;
+        return true;
+      };
+      if (move_corners(cage, geo, M, f, slidable, target, Corners::OneByOne)) return true;
+    }
+  return false;
+}
+
 /// 2. Move for flipped face f: a free corner to the projected mean of its neighbours; else free
-/// corners onto the sheet of M that faces as f does (one, else all together); else a corner inside
-/// a feature or boundary curve slid along it toward a curve neighbour (half, then a quarter of
-/// the way; the curve keeps its vertices). Returns whether a vertex moved.
+/// corners onto the sheet of M that faces as f does (one, else all together); else a corner on a
+/// feature or boundary curve slid along it (slide_along_curves: vertices inside a curve first,
+/// then its kinks and ends). Returns whether a vertex moved.
 template <class Movable>
 bool move_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
                   const Movable& movable) {
@@ -192,30 +239,8 @@ bool move_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M
         return true;
       }, Corners::AlsoTogether))
     return true;
-  for (double t : {0.5, 0.25})
-    for (int side = 0; side < 2; ++side) {
-      auto curve_neighbour = [&](VertexHandle v, VertexHandle& to) {
-        int k = 0;
-        for (auto h : cage.voh_range(v))
-          if (geo.is_feature(cage.edge_handle(h)) && k++ == side) {
-            to = cage.to_vertex_handle(h);
-            return inside_curve(cage, geo, v, cage.edge_handle(h));
-          }
-        return false;
-      };
-      auto slidable = [&](VertexHandle v) {
-        VertexHandle b;
-        return curve_neighbour(v, b);
-      };
-      if (move_corners(cage, geo, M, f, slidable, [&](VertexHandle v, Vec3d& to) {
-            VertexHandle b;
-            if (!curve_neighbour(v, b)) return false;
-            to = M.closest(cage.point(v) + t * (cage.point(b) - cage.point(v))).point;
-            return true;
-          }, Corners::OneByOne))
-        return true;
-    }
-  return false;
+  return slide_along_curves(cage, geo, M, f, CurveVertices::Inside) ||
+         slide_along_curves(cage, geo, M, f, CurveVertices::AndEnds);
 }
 
 }  // namespace
@@ -280,7 +305,8 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
       }
       if (!moved && o.collapse &&
           (collapse_flipped(cage, geo, M, f, movable, CollapseEdges::Free) ||
-           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurves))) {
+           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurves) ||
+           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurveEnds))) {
         ++st.collapsed;
         removed = changed = true;
       }

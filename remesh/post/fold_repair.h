@@ -21,12 +21,14 @@
 //      such vertices go to the closest point of the sheet of M that faces as the face does
 //      (SurfaceIndex::closest_facing, within the face's longest edge; one, else all together: a
 //      face across a part thinner than itself); else a vertex inside a feature or boundary curve
-//      (no corner, two curve edges) slides along the curve, half then a quarter of the way to a
-//      curve neighbour, projected onto M. Each is kept when it strictly lowers the number of
-//      flipped faces around the moved vertices and flips or degenerates none of them.
+//      (no corner, two curve edges), then a kink or an end of one (one or two curve edges),
+//      slides along the curve, half then a quarter of the way to a curve neighbour, projected
+//      onto M. Each is kept when it strictly lowers the number of flipped faces around the moved
+//      vertices and flips or degenerates none of them.
 //   3. Collapse: an edge of the face (neither end a T-vertex) goes into its to-vertex: an edge
 //      that is no feature with a free from-vertex, else a feature or boundary edge whose
-//      from-vertex lies inside that curve (the curve loses a vertex and keeps its ends). Only when
+//      from-vertex lies inside that curve (the curve loses a vertex and keeps its ends), else one
+//      whose from-vertex is a kink or an end of the curve. Only when
 //      OpenMesh allows it, a triangle beside the edge (which disappears) leaves its third corner
 //      its minimum valence, and no face around the kept vertex is flipped or degenerate afterwards.
 // Passes repeat until nothing changes or max_passes.
