@@ -140,6 +140,10 @@ struct RemeshOptions {
   /// leaves quads with a 120° corner (triangles) and a flat one (former T-vertices) that nothing
   /// else squares (docs/pure_quad.md).
   bool smooth_pure_quad = true;
+  /// The field weight of that orthogonalization (OrthogonalizeOptions::field_weight; the cage's own
+  /// is 1): the split edges inherit the cage's alignment, and a full weight there mostly holds the
+  /// split quads' corners off 90° (docs/pure_quad.md).
+  double pure_quad_field_weight = 0.25;
   /// With post-processing and without the limit fit: the cage's free vertices move off M by half
   /// their faces' sag (remesh/post/vertex_offset.h), so that the cage straddles M (--on-surface
   /// keeps them on M).

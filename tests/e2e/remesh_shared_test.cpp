@@ -277,8 +277,8 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
 // --pure-quad: the field is smoothed over five edges of the cage before the split (the cage's
 // rule; its singularities become the output's irregular vertices). Smoothed over three edges of
 // the split output, kitten at its paper size gets 5.6° angle deviation and 4.4% irregular
-// vertices; by the cage's rule 4.3° and 3.6%, 4.1° and 3.1% with the T-chains (Hausdorff, one
-// spot, 0.67–0.82% over the target ± 3%).
+// vertices; by the cage's rule, with the T-chains and the split mesh orthogonalized at a quarter
+// of the cage's field weight, 4.0° and 3.1% (Hausdorff 0.61%; 0.62–0.73% over the target ± 3%).
 TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
@@ -288,9 +288,9 @@ TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   std::printf("kitten --pure-quad @ 3916: %ld faces, angle %.2f°, irregular %.2f%%, Hausdorff %.3f%%\n", q.faces,
               q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
   EXPECT_EQ(q.quad_pct, 100.0);
-  EXPECT_LE(q.angle_dev_deg, 4.4);
+  EXPECT_LE(q.angle_dev_deg, 4.2);
   EXPECT_LE(q.irregular_pct, 3.4);
-  EXPECT_LE(q.hausdorff_pct, 0.9);
+  EXPECT_LE(q.hausdorff_pct, 0.8);
   EXPECT_NEAR(static_cast<double>(q.faces), 3916.0, 0.02 * 3916);
 }
 
