@@ -340,15 +340,20 @@ void offset_cage(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptio
   R.offset = true;
 }
 
+/// The far-point stage (far_points.h) on R.cage with the pipeline's threads and M's noise.
+FarPointStats far_points_on_cage(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptions& o) {
+  FarPointOptions fo = o.far_points;
+  fo.threads = o.threads;
+  fo.noise = R.isotropic.surface_noise;
+  return reach_far_points(R.cage, ref.surface(), fo);
+}
+
 /// The stages that move the final cage's vertices only: reaching the far points of M
 /// (far_points.h), then the vertex offset (vertex_offset.h) or the limit fit (fit/limit_fit.h).
 void place_vertices(RemeshResult& R, const ReferenceSurface& ref, const RemeshOptions& o, Clock& clock,
                     Progress* progress) {
   if (o.postprocess && o.reach_far_points) {
-    FarPointOptions fo = o.far_points;
-    fo.threads = o.threads;
-    fo.noise = R.isotropic.surface_noise;
-    R.far_points = reach_far_points(R.cage, ref.surface(), fo);
+    R.far_points = far_points_on_cage(R, ref, o);
     R.reached = true;
     add_time(R, "far_points", clock.lap());
   }
@@ -531,6 +536,12 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // Quad-only output (--pure-quad): one Catmull-Clark topology step with cage positions.
   if (o.pure_quad) {
     progress_stage(progress, "pure quad", 0);
+    // The cage's faces are four times the split's: the far points it cuts off are reached there
+    // (the split mesh's small faces reach them one vertex at a time, docs/pure_quad.md).
+    if (o.postprocess && o.reach_far_points) {
+      R.far_points_cage = far_points_on_cage(R, ref, o);
+      R.reached_cage = true;
+    }
     split_to_all_quads(R, ref, field, o, progress);
     collect_tags(R);
     add_time(R, "pure_quad", clock.lap());
@@ -830,6 +841,10 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
       j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
       j["pure_quad"]["restored_vertices"] = r.pure_quad_restored;
     }
+    if (r.reached_cage)
+      j["pure_quad"]["far_points_cage"] = {{"candidates", r.far_points_cage.candidates},
+                                           {"moved", r.far_points_cage.moved},
+                                           {"seconds", r.far_points_cage.seconds}};
   }
   int q = 0, t = 0, other = 0;
   for (auto f : r.cage.faces()) {

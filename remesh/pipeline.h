@@ -229,6 +229,8 @@ struct RemeshResult {
   int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
   bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)
+  bool reached_cage = false;        // with pure_quad, also on the cage before the split
+  FarPointStats far_points_cage;
   FarPointStats far_points;
   bool offset = false;              // the vertex offset ran (RemeshOptions::offset_vertices)
   VertexOffsetStats offset_stats;

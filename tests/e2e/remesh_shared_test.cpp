@@ -278,7 +278,8 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
 // rule; its singularities become the output's irregular vertices). Smoothed over three edges of
 // the split output, kitten at its paper size gets 5.6° angle deviation and 4.4% irregular
 // vertices; by the cage's rule, with the T-chains and the split mesh orthogonalized at a quarter
-// of the cage's field weight, 4.0° and 3.1% (Hausdorff 0.61%; 0.62–0.73% over the target ± 3%).
+// of the cage's field weight, 4.0° and 3.1% (Hausdorff 0.64% with the far points reached on the
+// cage before the split; 0.62–0.73% over the target ± 3%).
 TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
