@@ -50,6 +50,42 @@ std::vector<Vec3d> collapsed_polygon(const PolyMesh& m, FaceHandle f, HalfedgeHa
   return loop_polygon(m, vs);
 }
 
+/// Collapses halfedge h (from-vertex into to-vertex, which stays) when OpenMesh allows it, a
+/// triangle beside the edge (which disappears) leaves its third corner its minimum valence, and no
+/// face around the kept vertex is flipped or degenerate afterwards (tested on the polygons first).
+bool collapse_if_sound(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, HalfedgeHandle h) {
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  bool ok = cage.is_collapse_ok(h);
+  // The faces on either side of the edge lose a corner; a triangle disappears and its third
+  // corner loses an edge.
+  for (HalfedgeHandle k : {h, cage.opposite_halfedge_handle(h)}) {
+    const FaceHandle g = cage.face_handle(k);
+    if (!ok || !g.is_valid()) continue;
+    if (cage.valence(g) == 3) {
+      const VertexHandle c = cage.to_vertex_handle(cage.next_halfedge_handle(k));
+      ok = static_cast<int>(cage.valence(c)) - 1 >= min_valence(cage, c);
+    }
+  }
+  if (!ok) return false;
+  std::vector<FaceHandle> around;
+  for (auto g : cage.vf_range(a)) around.push_back(g);
+  for (auto g : cage.vf_range(b)) around.push_back(g);
+  std::sort(around.begin(), around.end());
+  around.erase(std::unique(around.begin(), around.end()), around.end());
+  for (FaceHandle g : around) {
+    const bool on_edge = g == cage.face_handle(h) || g == cage.face_handle(cage.opposite_halfedge_handle(h));
+    const std::vector<Vec3d> p = collapsed_polygon(cage, g, h);
+    if (on_edge && cage.valence(g) == 3 && p.size() == 2) continue;  // the triangle disappears
+    if (p.size() < 3 || !(newell_normal(p).norm() > 0) || flipped_against(M, p, geo.surface_face(g)) != 0) {
+      ok = false;
+      break;
+    }
+  }
+  if (!ok) return false;
+  cage.collapse(h);
+  return true;
+}
+
 /// Which edges collapse_flipped may collapse.
 enum class CollapseEdges {
   Free,         // no feature edge, its from-vertex free
@@ -76,9 +112,7 @@ bool on_curve(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v, Edg
 }
 
 /// 3. Collapse: an edge of f (which edges: CollapseEdges) whose ends are no T-vertex goes into its
-/// to-vertex, which stays where it is. Kept only when OpenMesh allows the collapse, a triangle
-/// beside the edge (which disappears) leaves its third corner its minimum valence, and no face
-/// around the kept vertex is flipped or degenerate afterwards (tested on the polygons first).
+/// to-vertex, which stays where it is, when collapse_if_sound allows it.
 template <class Movable>
 bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
                       const Movable& movable, CollapseEdges which) {
@@ -96,35 +130,7 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
                                                                                        : CurveVertices::AndEnds))
         continue;
       if (has_t && (cage.property(tvert, a) || cage.property(tvert, b))) continue;
-      bool ok = cage.is_collapse_ok(h);
-      // The faces on either side of the edge lose a corner; a triangle disappears and its third
-      // corner loses an edge.
-      for (HalfedgeHandle k : {h, cage.opposite_halfedge_handle(h)}) {
-        const FaceHandle g = cage.face_handle(k);
-        if (!ok || !g.is_valid()) continue;
-        if (cage.valence(g) == 3) {
-          const VertexHandle c = cage.to_vertex_handle(cage.next_halfedge_handle(k));
-          ok = static_cast<int>(cage.valence(c)) - 1 >= min_valence(cage, c);
-        }
-      }
-      if (!ok) continue;
-      std::vector<FaceHandle> around;
-      for (auto g : cage.vf_range(a)) around.push_back(g);
-      for (auto g : cage.vf_range(b)) around.push_back(g);
-      std::sort(around.begin(), around.end());
-      around.erase(std::unique(around.begin(), around.end()), around.end());
-      for (FaceHandle g : around) {
-        const bool on_edge = g == cage.face_handle(h) || g == cage.face_handle(cage.opposite_halfedge_handle(h));
-        const std::vector<Vec3d> p = collapsed_polygon(cage, g, h);
-        if (on_edge && cage.valence(g) == 3 && p.size() == 2) continue;  // the triangle disappears
-        if (p.size() < 3 || !(newell_normal(p).norm() > 0) || flipped_against(M, p, geo.surface_face(g)) != 0) {
-          ok = false;
-          break;
-        }
-      }
-      if (!ok) continue;
-      cage.collapse(h);
-      return true;
+      if (collapse_if_sound(cage, geo, M, h)) return true;
     }
   return false;
 }
