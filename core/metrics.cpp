@@ -619,7 +619,14 @@ std::string format_table(const QualityReport& r) {
                                          ", from ref " + fmt(r.hausdorff_from_ref_pct, 4) + ")"});
     rows.push_back({"rms_pct", fmt(r.rms_pct, 4) + "  (to ref " + fmt(r.rms_to_ref_pct, 4) + ", from ref " +
                                    fmt(r.rms_from_ref_pct, 4) + ")"});
-    rows.push_back({"flipped_pct", fmt(r.flipped_pct, 2)});
+    std::string flipped = fmt(r.flipped_pct, 2);
+    if (!r.flipped_faces_at.empty()) {
+      const Vec3d& c = r.flipped_faces_at.front();
+      std::ostringstream at;
+      at << std::setprecision(6) << "  (first at " << c[0] << " " << c[1] << " " << c[2] << ")";
+      flipped += at.str();
+    }
+    rows.push_back({"flipped_pct", flipped});
   }
   size_t w = 0;
   for (const auto& [k, v] : rows) w = std::max(w, k.size());

@@ -431,6 +431,7 @@ TEST(Reference, FlippedFaces) {
   for (int v : half.faces[18]) c18 += half.points[v] / 3.0;
   EXPECT_NEAR((h.flipped_faces_at[9] - c18).norm(), 0.0, 1e-12);
   EXPECT_EQ(qc::to_json(h)["flipped_faces_at"].size(), 10u);
+  EXPECT_NE(qc::format_table(h).find("(first at "), std::string::npos);
   EXPECT_TRUE(qc::compute_quality(s, idx, o).flipped_faces_at.empty());
 }
 
