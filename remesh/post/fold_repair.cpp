@@ -332,13 +332,16 @@ int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector
     for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
     return p;
   };
+  // Faces of M near each cage face start the queries (the answer does not depend on them).
+  const CageGeometry geo(cage, &M);
   std::vector<char> was_flipped(cage.n_faces(), 0);
-  for (auto f : cage.faces()) was_flipped[f.idx()] = flipped_against(M, polygon_at(f, /*old=*/true)) == 1;
+  for (auto f : cage.faces())
+    was_flipped[f.idx()] = flipped_against(M, polygon_at(f, /*old=*/true), geo.surface_face(f)) == 1;
   int restored = 0;
   for (int pass = 0; pass < max_passes; ++pass) {
     std::vector<VertexHandle> back;
     for (auto f : cage.faces()) {
-      if (was_flipped[f.idx()] || flipped_against(M, polygon_at(f, /*old=*/false)) != 1) continue;
+      if (was_flipped[f.idx()] || flipped_against(M, polygon_at(f, /*old=*/false), geo.surface_face(f)) != 1) continue;
       for (auto v : cage.fv_range(f))
         if (cage.point(v) != before[v.idx()]) back.push_back(v);
     }
