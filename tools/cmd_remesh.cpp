@@ -100,7 +100,7 @@ int run(const Args& args) {
     if (o.target_faces > 0 && std::abs(faces - o.target_faces) > o.rerun_tolerance * o.target_faces)
       std::cerr << "warning: " << faces << " faces for --target-faces " << o.target_faces << " ("
                 << std::showpos << std::lround(100.0 * (faces - o.target_faces) / o.target_faces) << std::noshowpos
-                << "%): the input's pieces, holes, handles or features need a different count at this size\n";
+                << "%): the input's pieces, holes, handles, thin parts or features need a different count at this size\n";
   }
   return 0;
 }
