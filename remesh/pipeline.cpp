@@ -298,8 +298,8 @@ void prepare_split(RemeshResult& R, const SurfaceIndex& M, const RemeshOptions& 
 /// --pure-quad: the split (pure_quad.h) and, with post-processing, the orthogonalization once
 /// more on the split mesh (RemeshOptions::smooth_pure_quad), then the fold repair by moves only and
 /// the undoing of the moves that left a face flipped against M (fold_repair.h).
-void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
-                        Progress* progress) {
+void split_and_smooth(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
+                      Progress* progress) {
   std::vector<Vec3d> closest;
   R.pure_quad = split_to_quads(R.cage, &ref, o.pure, &closest);
   R.pure_quad_split = true;
@@ -330,6 +330,46 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   OpenMesh::VPropHandleT<bool> tv;
   if (R.cage.get_property_handle(tv, prop::kTVertex))
     for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
+}
+
+/// The cage's faces whose split quads ended flipped (split_to_quads gives face f of the cage, in
+/// face order, one quad per corner).
+std::vector<FaceHandle> parents_of_flipped(const PolyMesh& cage, const PolyMesh& split, const SurfaceIndex& M,
+                                           int threads) {
+  std::vector<int> parent;
+  for (auto f : cage.faces()) parent.insert(parent.end(), cage.valence(f), f.idx());
+  std::vector<FaceHandle> out;
+  for (FaceHandle g : flipped_faces(split, M, threads))
+    if (g.idx() < static_cast<int>(parent.size())) out.push_back(FaceHandle(parent[g.idx()]));
+  return out;
+}
+
+/// --pure-quad: split_and_smooth; where split quads of a thin cage face end flipped (the face is a
+/// sliver or folded, kPureQuadThinFace), that face is collapsed in the cage and the split runs
+/// again, kept when it leaves fewer flipped faces (docs/pure_quad.md).
+void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const RemeshOptions& o,
+                        Progress* progress) {
+  PolyMesh cage = R.cage;
+  split_and_smooth(R, ref, field, o, progress);
+  if (!o.postprocess) return;
+  const std::vector<FaceHandle> parents = parents_of_flipped(cage, R.cage, ref.surface(), o.threads);
+  if (parents.empty() || collapse_thin_faces(cage, ref.surface(), parents, kPureQuadThinFace) == 0) return;
+  const std::size_t flipped = flipped_faces(R.cage, ref.surface(), o.threads).size();
+  RemeshResult first_split;
+  first_split.cage = std::move(R.cage);
+  std::swap(first_split.pure_quad, R.pure_quad);
+  std::swap(first_split.pure_quad_smoothing, R.pure_quad_smoothing);
+  std::swap(first_split.pure_quad_restored, R.pure_quad_restored);
+  R.cage = std::move(cage);
+  split_and_smooth(R, ref, field, o, progress);
+  if (flipped_faces(R.cage, ref.surface(), o.threads).size() < flipped) {
+    ++R.pure_quad_thin_retries;
+    return;
+  }
+  R.cage = std::move(first_split.cage);
+  std::swap(first_split.pure_quad, R.pure_quad);
+  std::swap(first_split.pure_quad_smoothing, R.pure_quad_smoothing);
+  std::swap(first_split.pure_quad_restored, R.pure_quad_restored);
 }
 
 /// The vertex offset (vertex_offset.h) on the final cage, on the pipeline's threads.
@@ -823,7 +863,8 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     const auto& p = r.pure_quad;
     j["pure_quad"] = {{"faces_before", p.faces_before}, {"faces_after", p.faces_after},
                       {"vertices_before", p.vertices_before}, {"vertices_after", p.vertices_after},
-                      {"non_quads_before", p.non_quads_before}, {"sheet_points", p.sheet_points}};
+                      {"non_quads_before", p.non_quads_before}, {"sheet_points", p.sheet_points},
+                      {"thin_retries", r.pure_quad_thin_retries}};
     if (r.t_chains_run) {
       const TChainStats& c = r.chains;
       j["pure_quad"]["t_chains"] = {{"t_vertices_before", c.t_vertices_before}, {"t_vertices_after", c.t_vertices_after},

@@ -61,6 +61,9 @@ inline constexpr double kPureQuadFacesPerFace = 4.05;
 /// smoothing's fidelity refinement may add faces up to this fraction above it, so that the split
 /// count stays within about ±2% of target_faces.
 inline constexpr double kPureQuadCountSlack = 0.015;
+/// --pure-quad: a cage face thinner than this (Newell area over squared diameter; a 1:9 strip is
+/// 0.11, a square 0.5) whose split quads end flipped is collapsed and the split run again.
+inline constexpr double kPureQuadThinFace = 0.1;
 
 /// Final faces per isotropic vertex at Table-1 sizes, with and without post-processing (the
 /// T-vertex extension of §3.4.2 adds ~30% to the extracted count); docs/postprocess.md,
@@ -226,7 +229,8 @@ struct RemeshResult {
   TChainStats chains;
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
-  int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
+  int pure_quad_restored = 0;
+  int pure_quad_thin_retries = 0;   // splits run again after collapsing thin cage faces (kPureQuadThinFace)       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
   bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)
   bool reached_cage = false;        // with pure_quad, also on the cage before the split

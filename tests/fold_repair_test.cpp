@@ -133,6 +133,30 @@ TEST(FoldRepair, TheEndOfACreaseSlidesAlongItsOneEdgeWhenNothingElseUnflipsTheFa
   EXPECT_NEAR(b.mesh.point(c)[1], 1.0, 1e-12);
 }
 
+TEST(FoldRepair, AThinFaceCollapsesAcrossItsShortEdgesAndOthersStay) {
+  // Three columns of unit quads with a row of 1 x 0.05 strips between them: only the middle
+  // strip is handed over; it collapses across its two short edges (its neighbours in the row
+  // become triangles) and goes, a square listed with it is not thin and stays.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  CageBuilder b;
+  std::vector<qc::FaceHandle> strip, squares;
+  for (int x = 0; x < 3; ++x) {
+    squares.push_back(b.face({{x, 0}, {x + 1, 0}, {x + 1, 1}, {x, 1}}));
+    strip.push_back(b.face({{x, 1}, {x + 1, 1}, {x + 1, 1.05}, {x, 1.05}}));
+    b.face({{x, 1.05}, {x + 1, 1.05}, {x + 1, 2.05}, {x, 2.05}});
+  }
+  const int collapsed = qc::collapse_thin_faces(b.mesh, M, {strip[1], squares[1]}, 0.1);
+  EXPECT_EQ(collapsed, 2);
+  EXPECT_EQ(b.mesh.n_faces(), 8u);
+  EXPECT_EQ(flipped(b.mesh, M), 0);
+  int triangles = 0;
+  for (auto f : b.mesh.faces()) triangles += b.mesh.valence(f) == 3 ? 1 : 0;
+  EXPECT_EQ(triangles, 2);
+  EXPECT_TRUE(qc::flipped_faces(b.mesh, M).empty());
+  EXPECT_THROW(qc::collapse_thin_faces(b.mesh, M, {}, -1.0), qc::UsageError);
+}
+
 /// Six triangles around a free centre v = (1.5, 1.5) whose link is an L (boundary vertices
 /// u0..u5, the reflex corner u3 = (0.5, 0.5)).
 PolyMesh l_shaped_fan() {

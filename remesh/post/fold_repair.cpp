@@ -355,4 +355,63 @@ int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector
   return restored;
 }
 
+std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const SurfaceIndex& M, int threads) {
+  if (M.num_triangles() == 0) return {};
+  const CageGeometry geo(cage, &M);
+  return flipped_faces(cage, geo, M, resolve_threads(threads));
+}
+
+int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector<FaceHandle>& faces,
+                        double max_thinness) {
+  if (!(max_thinness >= 0)) throw UsageError("collapse_thin_faces: max_thinness must be >= 0");
+  if (M.num_triangles() == 0) return 0;
+  const CageGeometry geo(cage, &M);
+  OpenMesh::VPropHandleT<int> fvert;
+  const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
+  OpenMesh::VPropHandleT<bool> tvert;
+  const bool has_t = cage.get_property_handle(tvert, prop::kTVertex);
+  auto thinness = [&](FaceHandle f) {
+    const std::vector<Vec3d> p = face_polygon(cage, f);
+    double diameter2 = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) diameter2 = std::max(diameter2, (p[i] - p[j]).sqrnorm());
+    return diameter2 > 0 ? 0.5 * newell_normal(p).norm() / diameter2 : 0.0;
+  };
+  // The from-vertex may go: free, or inside a feature or boundary curve along that curve.
+  auto may_go = [&](HalfedgeHandle h) {
+    const VertexHandle a = cage.from_vertex_handle(h);
+    if (has_t && (cage.property(tvert, a) || cage.property(tvert, cage.to_vertex_handle(h)))) return false;
+    const EdgeHandle e = cage.edge_handle(h);
+    if (!geo.is_feature(e)) return !cage.is_boundary(a) && !(has_fvert && cage.property(fvert, a) != 0);
+    return on_curve(cage, geo, a, e, CurveVertices::Inside);
+  };
+  std::vector<std::pair<double, int>> thin;
+  for (FaceHandle f : faces)
+    if (f.is_valid() && !cage.status(f).deleted())
+      if (const double t = thinness(f); t < max_thinness) thin.push_back({t, f.idx()});
+  std::sort(thin.begin(), thin.end());
+  thin.erase(std::unique(thin.begin(), thin.end()), thin.end());
+  int collapsed = 0;
+  for (const auto& [t0, fi] : thin) {
+    const FaceHandle f(fi);
+    // Shortest edges first, until the face is gone or no longer thin.
+    for (int round = 0; round < 8 && !cage.status(f).deleted() && thinness(f) < max_thinness; ++round) {
+      std::vector<std::pair<double, HalfedgeHandle>> hs;
+      for (auto h : cage.fh_range(f)) hs.push_back({cage.calc_edge_length(h), h});
+      std::stable_sort(hs.begin(), hs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      bool done = false;
+      for (std::size_t i = 0; i < hs.size() && !done; ++i)
+        for (HalfedgeHandle h : {hs[i].second, cage.opposite_halfedge_handle(hs[i].second)})
+          if (may_go(h) && collapse_if_sound(cage, geo, M, h)) {
+            done = true;
+            break;
+          }
+      if (!done) break;
+      ++collapsed;
+    }
+  }
+  if (collapsed > 0) cage.garbage_collection();
+  return collapsed;
+}
+
 }  // namespace qc

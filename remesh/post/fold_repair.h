@@ -61,6 +61,18 @@ struct FoldRepairStats {
 /// Repairs faces that are flipped against M (see the header comment).
 FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRepairOptions& options = {});
 
+/// The faces of the cage flipped against M (the test above), in face order.
+std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const SurfaceIndex& M, int threads = 1);
+
+/// The faces of `faces` thinner than max_thinness (Newell area over squared diameter: 0.5 for a
+/// square, 0.11 for a 1:9 strip, small for a folded face) lose their shortest edges, thinnest
+/// first, until they are gone or no longer thin: an edge goes into its to-vertex when its
+/// from-vertex is free (or inside a feature or boundary curve, along it), neither end is a
+/// T-vertex and the collapse passes step 3's tests. Returns the collapses; garbage-collects when
+/// there were any (face handles change).
+int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector<FaceHandle>& faces,
+                        double max_thinness);
+
 /// For a phase that moved vertices only: every face flipped against M now but not with the vertex
 /// positions `before` (one per vertex, as they were) gets its vertices back there; repeated for
 /// the faces that this flips, until none or max_passes. Returns the vertices put back. Keeps an
