@@ -259,9 +259,12 @@ TEST(RemeshShared, PureQuadAtOneThousandFacesKeepsTheCount) {
 
 // --pure-quad at the paper's sizes: the orthogonalization on the split mesh judges folds in M's
 // tangent planes, and on thin parts it left faces flipped against M (fertility 2, elephant 4,
-// rockerarm 1); the fold repair by moves and the undoing of flipping moves leave none.
+// rockerarm 1); the fold repair by moves and the undoing of flipping moves leave none. Rockerarm
+// at 3% below its size has a sliver pentagon in the cage whose split quad stayed flipped: the
+// split runs again with it collapsed.
 TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
-  for (auto [file, target] : {std::pair{"fertility.off", 9486}, std::pair{"rockerarm.off", 6132}}) {
+  for (auto [file, target] :
+       {std::pair{"fertility.off", 9486}, std::pair{"rockerarm.off", 6132}, std::pair{"rockerarm.off", 5948}}) {
     QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
     const TriMesh M = load_trimesh(path.string());
     const RemeshResult r = remesh_pure_quad(M, target, 2);
