@@ -637,7 +637,7 @@ nlohmann::json slivers_json(const SliverStats& p) {
 
 nlohmann::json folds_json(const FoldRepairStats& p) {
   return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved}, {"collapsed", p.collapsed},
-          {"flipped_after", p.flipped_after}};
+          {"merged_across_creases", p.merged_across_creases}, {"flipped_after", p.flipped_after}};
 }
 
 nlohmann::json fidelity_json(const FidelityStats& p) {

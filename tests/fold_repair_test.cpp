@@ -53,6 +53,29 @@ TEST(FoldRepair, AFoldedTriangleMergesWithItsNeighbourIntoAQuad) {
   EXPECT_EQ(b.mesh.n_vertices(), 4u);
 }
 
+TEST(FoldRepair, AFoldedTriangleBehindACreaseMergesAcrossItWhenNothingElseUnflipsIt) {
+  // The folded triangle B C D of the first test with B D tagged as a crease: no plain merge, its
+  // corner C slides along the boundary without unfolding it, collapses are off; the crease edge
+  // goes and A B C D is one quad.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  CageBuilder b;
+  b.face({{0, 0}, {2, 0}, {0, 2}});  // A B D
+  const auto B = b.v(2, 0), D = b.v(0, 2);
+  const auto C = b.mesh.add_vertex(Vec3d(0.5, 0.5, 0));
+  b.mesh.add_face(B, C, D);
+  qc::test::tag_one_feature(b.mesh, B, D);
+  ASSERT_EQ(flipped(b.mesh, M), 1);
+  qc::FoldRepairOptions o;
+  o.collapse = false;
+  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
+  EXPECT_EQ(st.merged, 0);
+  EXPECT_EQ(st.merged_across_creases, 1);
+  EXPECT_EQ(st.flipped_after, 0);
+  ASSERT_EQ(b.mesh.n_faces(), 1u);
+  EXPECT_EQ(b.mesh.valence(*b.mesh.faces().begin()), 4u);
+}
+
 TEST(FoldRepair, AVertexDraggedAcrossAnEdgeMovesBackToItsNeighbours) {
   // The centre of a 2 × 2 grid pulled to x = 3.5, beyond the right side: both right quads wind
   // clockwise (their signed area is 3 - x). With merges limited to quads none applies, so the

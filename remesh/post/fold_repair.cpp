@@ -135,6 +135,40 @@ bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceInde
   return false;
 }
 
+/// Which edges best_merge may remove.
+enum class MergeEdges { NotFeatures, AlsoCreases };
+
+/// 1. Merge: the edge of f whose removal merges f with its neighbour into a face that is not
+/// flipped, simple, of at most max_vertices vertices, leaving both end vertices their minimum
+/// valence; of those, the merged face closest to a quad, then the one agreeing best with M.
+/// Boundary edges never; tagged feature edges with MergeEdges::AlsoCreases only. Invalid if none.
+HalfedgeHandle best_merge(const PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                          int max_vertices, MergeEdges which) {
+  HalfedgeHandle best;
+  int best_size_dev = 0;
+  double best_agree = 0;
+  for (auto h : cage.fh_range(f)) {
+    const EdgeHandle e = cage.edge_handle(h);
+    if (cage.is_boundary(e) || (geo.is_feature(e) && which == MergeEdges::NotFeatures)) continue;
+    const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+    if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
+        static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
+      continue;
+    const std::vector<VertexHandle> cyc = merged_pair_corners(cage, h);
+    if (cyc.size() < 3 || static_cast<int>(cyc.size()) > max_vertices) continue;
+    const std::vector<Vec3d> p = loop_polygon(cage, cyc);
+    const double agree = orientation_against(M, p, geo.surface_face(f));
+    if (!(agree >= 0)) continue;  // flipped, or the test does not apply
+    const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
+    if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
+      best = h;
+      best_size_dev = size_dev;
+      best_agree = agree;
+    }
+  }
+  return best;
+}
+
 /// Moves the vertices vs to the positions to together when that strictly lowers the number of
 /// flipped faces around them, flips none that was not and leaves none degenerate; else puts them
 /// back. Returns whether they moved.
@@ -275,28 +309,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
     for (FaceHandle f : flipped) {
       if (cage.status(f).deleted() || !is_flipped(geo, M, f)) continue;
       // 1. Merge with a neighbour across one of f's edges.
-      HalfedgeHandle best;
-      int best_size_dev = 0;
-      double best_agree = 0;
-      for (auto h : cage.fh_range(f)) {
-        const EdgeHandle e = cage.edge_handle(h);
-        if (geo.is_feature(e)) continue;  // boundary or tagged feature edge
-        const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
-        if (static_cast<int>(cage.valence(a)) - 1 < min_valence(cage, a) ||
-            static_cast<int>(cage.valence(b)) - 1 < min_valence(cage, b))
-          continue;
-        const std::vector<VertexHandle> cyc = merged_pair_corners(cage, h);
-        if (cyc.size() < 3 || static_cast<int>(cyc.size()) > o.max_merged_vertices) continue;
-        const std::vector<Vec3d> p = loop_polygon(cage, cyc);
-        const double agree = orientation_against(M, p, geo.surface_face(f));
-        if (!(agree >= 0)) continue;  // flipped, or the test does not apply
-        const int size_dev = std::abs(static_cast<int>(cyc.size()) - 4);
-        if (!best.is_valid() || size_dev < best_size_dev || (size_dev == best_size_dev && agree > best_agree)) {
-          best = h;
-          best_size_dev = size_dev;
-          best_agree = agree;
-        }
-      }
+      HalfedgeHandle best = best_merge(cage, geo, M, f, o.max_merged_vertices, MergeEdges::NotFeatures);
       if (best.is_valid() && cage.is_simple_link(cage.edge_handle(best))) {
         cage.remove_edge(cage.edge_handle(best));
         removed = changed = true;
@@ -315,6 +328,15 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
            collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurveEnds))) {
         ++st.collapsed;
         removed = changed = true;
+        continue;
+      }
+      // 4. Merge across a crease edge (the crease loses it) where nothing else unflips f.
+      if (moved) continue;
+      best = best_merge(cage, geo, M, f, o.max_merged_vertices, MergeEdges::AlsoCreases);
+      if (best.is_valid() && cage.is_simple_link(cage.edge_handle(best))) {
+        cage.remove_edge(cage.edge_handle(best));
+        removed = changed = true;
+        ++st.merged_across_creases;
       }
     }
     if (!changed) break;

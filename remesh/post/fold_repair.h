@@ -31,6 +31,8 @@
 //      whose from-vertex is a kink or an end of the curve. Only when
 //      OpenMesh allows it, a triangle beside the edge (which disappears) leaves its third corner
 //      its minimum valence, and no face around the kept vertex is flipped or degenerate afterwards.
+//   4. Merge across a crease: step 1 with tagged feature edges allowed (never boundary edges),
+//      where nothing above unflips the face: a crease shorter than the cage's faces loses an edge.
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
 // mesh's orthogonalization), the vertices of faces it flipped go back where they were.
@@ -55,6 +57,7 @@ struct FoldRepairStats {
   int merged = 0;          // repaired by removing an edge
   int moved = 0;           // repaired by moving a vertex
   int collapsed = 0;       // repaired by collapsing an edge
+  int merged_across_creases = 0;  // repaired by removing a crease edge (step 4)
   int flipped_after = 0;   // flipped faces left
 };
 
