@@ -298,5 +298,24 @@ TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   EXPECT_NEAR(static_cast<double>(q.faces), 3916.0, 0.02 * 3916);
 }
 
+// Quad-dominant cages at 900 faces on thin or feature-laden inputs: flipped faces there had every
+// corner on a crease shorter than the faces (sword's blade, casting's small features) or stood
+// across a thin part (cow); the fold repair's facing-sheet moves, slides, collapses and merges
+// along and across curves leave none (before: sword 1, casting 4, cow 2).
+TEST(RemeshShared, CoarseCagesOfThinAndFeatureLadenInputsHaveNoFlippedFace) {
+  for (const char* file : {"sword.obj", "casting.off", "cow.obj"}) {
+    QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
+    const TriMesh M = load_trimesh(path.string());
+    RemeshOptions o;
+    o.target_faces = 900;
+    o.threads = 2;
+    const RemeshResult r = remesh(M, o);
+    const SurfaceIndex index(M);
+    const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
+    std::printf("%s @ 900: %ld faces, flipped %.3f%%\n", file, q.faces, q.flipped_pct);
+    EXPECT_EQ(q.flipped_pct, 0.0) << file;
+  }
+}
+
 }  // namespace
 }  // namespace qc
