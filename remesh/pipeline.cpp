@@ -332,14 +332,13 @@ void split_and_smooth(RemeshResult& R, const ReferenceSurface& ref, const CrossF
     for (auto v : R.cage.vertices()) R.cage.property(tv, v) = false;
 }
 
-/// The cage's faces whose split quads ended flipped (split_to_quads gives face f of the cage, in
-/// face order, one quad per corner).
-std::vector<FaceHandle> parents_of_flipped(const PolyMesh& cage, const PolyMesh& split, const SurfaceIndex& M,
-                                           int threads) {
+/// The cage's faces whose split quads are among `flipped` (split_to_quads gives face f of the
+/// cage, in face order, one quad per corner).
+std::vector<FaceHandle> parents_of(const PolyMesh& cage, const std::vector<FaceHandle>& flipped) {
   std::vector<int> parent;
   for (auto f : cage.faces()) parent.insert(parent.end(), cage.valence(f), f.idx());
   std::vector<FaceHandle> out;
-  for (FaceHandle g : flipped_faces(split, M, threads))
+  for (FaceHandle g : flipped)
     if (g.idx() < static_cast<int>(parent.size())) out.push_back(FaceHandle(parent[g.idx()]));
   return out;
 }
@@ -352,9 +351,9 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   PolyMesh cage = R.cage;
   split_and_smooth(R, ref, field, o, progress);
   if (!o.postprocess) return;
-  const std::vector<FaceHandle> parents = parents_of_flipped(cage, R.cage, ref.surface(), o.threads);
-  if (parents.empty() || collapse_thin_faces(cage, ref.surface(), parents, kPureQuadThinFace) == 0) return;
-  const std::size_t flipped = flipped_faces(R.cage, ref.surface(), o.threads).size();
+  const std::vector<FaceHandle> flipped = flipped_faces(R.cage, ref.surface(), o.threads);
+  if (flipped.empty() || collapse_thin_faces(cage, ref.surface(), parents_of(cage, flipped), kPureQuadThinFace) == 0)
+    return;
   RemeshResult first_split;
   first_split.cage = std::move(R.cage);
   std::swap(first_split.pure_quad, R.pure_quad);
@@ -362,7 +361,7 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   std::swap(first_split.pure_quad_restored, R.pure_quad_restored);
   R.cage = std::move(cage);
   split_and_smooth(R, ref, field, o, progress);
-  if (flipped_faces(R.cage, ref.surface(), o.threads).size() < flipped) {
+  if (flipped_faces(R.cage, ref.surface(), o.threads).size() < flipped.size()) {
     ++R.pure_quad_thin_retries;
     return;
   }

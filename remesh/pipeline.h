@@ -229,8 +229,8 @@ struct RemeshResult {
   TChainStats chains;
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
-  int pure_quad_restored = 0;
-  int pure_quad_thin_retries = 0;   // splits run again after collapsing thin cage faces (kPureQuadThinFace)       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
+  int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
+  int pure_quad_thin_retries = 0;   // splits run again after collapsing thin cage faces (kPureQuadThinFace)
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
   bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)
   bool reached_cage = false;        // with pure_quad, also on the cage before the split

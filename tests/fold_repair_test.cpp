@@ -31,16 +31,23 @@ CageBuilder grid2(qc::VertexHandle* centre) {
   return b;
 }
 
-TEST(FoldRepair, AFoldedTriangleMergesWithItsNeighbourIntoAQuad) {
-  // The non-convex quad A B C D (reflex at C) split along B D: triangle B C D winds clockwise, so
-  // it is flipped against the plane, while A B C D is not.
-  const qc::TriMesh plane = qc::test::plane_square();
-  const SurfaceIndex M(plane);
+/// Triangle A B D = (0, 0), (2, 0), (0, 2) and triangle B C D with C = (0.5, 0.5): the split of the
+/// non-convex quad A B C D (reflex at C) along B D, so B C D winds clockwise.
+CageBuilder folded_triangle() {
   CageBuilder b;
   b.face({{0, 0}, {2, 0}, {0, 2}});  // A B D
   const auto B = b.v(2, 0), D = b.v(0, 2);
   const auto C = b.mesh.add_vertex(Vec3d(0.5, 0.5, 0));
   b.mesh.add_face(B, C, D);
+  return b;
+}
+
+TEST(FoldRepair, AFoldedTriangleMergesWithItsNeighbourIntoAQuad) {
+  // The non-convex quad A B C D (reflex at C) split along B D: triangle B C D winds clockwise, so
+  // it is flipped against the plane, while A B C D is not.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  CageBuilder b = folded_triangle();
   ASSERT_EQ(flipped(b.mesh, M), 1);
   const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M);
   EXPECT_EQ(st.flipped_before, 1);
@@ -59,11 +66,8 @@ TEST(FoldRepair, AFoldedTriangleBehindACreaseMergesAcrossItWhenNothingElseUnflip
   // goes and A B C D is one quad.
   const qc::TriMesh plane = qc::test::plane_square();
   const SurfaceIndex M(plane);
-  CageBuilder b;
-  b.face({{0, 0}, {2, 0}, {0, 2}});  // A B D
+  CageBuilder b = folded_triangle();
   const auto B = b.v(2, 0), D = b.v(0, 2);
-  const auto C = b.mesh.add_vertex(Vec3d(0.5, 0.5, 0));
-  b.mesh.add_face(B, C, D);
   qc::test::tag_one_feature(b.mesh, B, D);
   ASSERT_EQ(flipped(b.mesh, M), 1);
   qc::FoldRepairOptions o;
@@ -117,6 +121,14 @@ CageBuilder grid2_with_curve(qc::VertexHandle* c, int x_end, int kind) {
   return b;
 }
 
+/// repair_folds with moves only (no merge of quads, no collapse), as on an all-quad mesh.
+qc::FoldRepairStats repair_by_moves(PolyMesh& m, const SurfaceIndex& M) {
+  qc::FoldRepairOptions o;
+  o.max_merged_vertices = 4;
+  o.collapse = false;
+  return qc::repair_folds(m, M, o);
+}
+
 TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
   // The centre may not leave the curve: it slides along it, half way toward a curve neighbour.
   const qc::TriMesh plane = qc::test::plane_square();
@@ -124,10 +136,7 @@ TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
   qc::VertexHandle c;
   CageBuilder b = grid2_with_curve(&c, /*x_end=*/2, /*kind=*/1);
   ASSERT_EQ(flipped(b.mesh, M), 2);
-  qc::FoldRepairOptions o;
-  o.max_merged_vertices = 4;
-  o.collapse = false;
-  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
+  const qc::FoldRepairStats st = repair_by_moves(b.mesh, M);
   EXPECT_EQ(st.moved, 1);
   EXPECT_EQ(st.flipped_after, 0);
   EXPECT_EQ(flipped(b.mesh, M), 0);
@@ -146,10 +155,7 @@ TEST(FoldRepair, TheEndOfACreaseSlidesAlongItsOneEdgeWhenNothingElseUnflipsTheFa
   qc::VertexHandle c;
   CageBuilder b = grid2_with_curve(&c, /*x_end=*/1, /*kind=*/2);
   ASSERT_EQ(flipped(b.mesh, M), 2);
-  qc::FoldRepairOptions o;
-  o.max_merged_vertices = 4;
-  o.collapse = false;
-  const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
+  const qc::FoldRepairStats st = repair_by_moves(b.mesh, M);
   EXPECT_GE(st.moved, 1);
   EXPECT_EQ(st.flipped_after, 0);
   EXPECT_NEAR(b.mesh.point(c)[0], 1.75, 1e-12);

@@ -101,37 +101,44 @@ enum class CurveVertices {
              // the cage's faces): only where the inside vertices could not unflip the face
 };
 
-/// Whether v may slide along curve edge e (incident to v) under `which`.
-bool on_curve(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v, EdgeHandle e, CurveVertices which) {
+/// Whether v, an end of curve edge e, may slide along e or collapse along it under `which`.
+bool on_curve(const CageGeometry& geo, VertexHandle v, EdgeHandle e, CurveVertices which) {
   const int degree = geo.feature_degree(v);
   if (which == CurveVertices::Inside ? geo.feature_kind_prop(v) == 2 || degree != 2 : degree < 1 || degree > 2)
     return false;
-  if (!geo.is_feature(e)) return false;
-  const HalfedgeHandle h = cage.halfedge_handle(e, 0);
-  return cage.from_vertex_handle(h) == v || cage.to_vertex_handle(h) == v;
+  return geo.is_feature(e);
 }
 
-/// 3. Collapse: an edge of f (which edges: CollapseEdges) whose ends are no T-vertex goes into its
-/// to-vertex, which stays where it is, when collapse_if_sound allows it.
-template <class Movable>
-bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
-                      const Movable& movable, CollapseEdges which) {
+/// A free vertex: interior and on no feature; the moves of step 2 and the plain collapse take it.
+bool is_free(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v) {
+  return !cage.is_boundary(v) && geo.feature_kind_prop(v) == 0;
+}
+
+/// Whether halfedge h may collapse (from-vertex into to-vertex) under `which`: no T-vertex at
+/// either end, and for CollapseEdges::Free no feature edge with a free from-vertex, else a curve
+/// edge whose from-vertex on_curve admits.
+bool collapsible(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h, CollapseEdges which) {
+  const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
+  const EdgeHandle e = cage.edge_handle(h);
+  const bool admitted = which == CollapseEdges::Free
+                            ? !geo.is_feature(e) && is_free(cage, geo, a)
+                            : on_curve(geo, a, e,
+                                       which == CollapseEdges::AlongCurves ? CurveVertices::Inside
+                                                                           : CurveVertices::AndEnds);
+  if (!admitted) return false;
   OpenMesh::VPropHandleT<bool> tvert;
-  const bool has_t = cage.get_property_handle(tvert, prop::kTVertex);
+  return !cage.get_property_handle(tvert, prop::kTVertex) || (!cage.property(tvert, a) && !cage.property(tvert, b));
+}
+
+/// 3. Collapse: an edge of f that collapsible admits goes into its to-vertex, which stays where it
+/// is, when collapse_if_sound allows it.
+bool collapse_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
+                      CollapseEdges which) {
   std::vector<HalfedgeHandle> hs;
   for (auto h : cage.fh_range(f)) hs.push_back(h);
   for (HalfedgeHandle h0 : hs)
-    for (HalfedgeHandle h : {h0, cage.opposite_halfedge_handle(h0)}) {
-      const VertexHandle a = cage.from_vertex_handle(h), b = cage.to_vertex_handle(h);
-      const EdgeHandle e = cage.edge_handle(h);
-      if (which == CollapseEdges::Free ? geo.is_feature(e) || !movable(a)
-                                       : !on_curve(cage, geo, a, e,
-                                                   which == CollapseEdges::AlongCurves ? CurveVertices::Inside
-                                                                                       : CurveVertices::AndEnds))
-        continue;
-      if (has_t && (cage.property(tvert, a) || cage.property(tvert, b))) continue;
-      if (collapse_if_sound(cage, geo, M, h)) return true;
-    }
+    for (HalfedgeHandle h : {h0, cage.opposite_halfedge_handle(h0)})
+      if (collapsible(cage, geo, h, which) && collapse_if_sound(cage, geo, M, h)) return true;
   return false;
 }
 
@@ -233,22 +240,19 @@ bool slide_along_curves(PolyMesh& cage, const CageGeometry& geo, const SurfaceIn
           const EdgeHandle e = cage.edge_handle(h);
           if (!geo.is_feature(e) || k++ != side) continue;
           to = cage.to_vertex_handle(h);
-          return on_curve(cage, geo, v, e, which) &&
-                 (which == CurveVertices::Inside || !on_curve(cage, geo, v, e, CurveVertices::Inside));
+          return on_curve(geo, v, e, which) &&
+                 (which == CurveVertices::Inside || !on_curve(geo, v, e, CurveVertices::Inside));
         }
         return false;
       };
-      auto slidable = [&](VertexHandle v) {
-        VertexHandle b;
-        return curve_neighbour(v, b);
-      };
+      auto any = [](VertexHandle) { return true; };  // target admits the curve vertices
       auto target = [&](VertexHandle v, Vec3d& to) {
         VertexHandle b;
         if (!curve_neighbour(v, b)) return false;
         to = M.closest(cage.point(v) + t * (cage.point(b) - cage.point(v))).point;
         return true;
       };
-      if (move_corners(cage, geo, M, f, slidable, target, Corners::OneByOne)) return true;
+      if (move_corners(cage, geo, M, f, any, target, Corners::OneByOne)) return true;
     }
   return false;
 }
@@ -257,9 +261,8 @@ bool slide_along_curves(PolyMesh& cage, const CageGeometry& geo, const SurfaceIn
 /// corners onto the sheet of M that faces as f does (one, else all together); else a corner on a
 /// feature or boundary curve slid along it (slide_along_curves: vertices inside a curve first,
 /// then its kinks and ends). Returns whether a vertex moved.
-template <class Movable>
-bool move_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f,
-                  const Movable& movable) {
+bool move_flipped(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
+  auto movable = [&](VertexHandle v) { return is_free(cage, geo, v); };
   if (move_corners(cage, geo, M, f, movable, [&](VertexHandle v, Vec3d& to) {
         Vec3d mean(0, 0, 0);
         int k = 0;
@@ -292,11 +295,6 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
   FoldRepairStats st;
   if (M.num_triangles() == 0) return st;
   const CageGeometry geo(cage, &M);  // feature tests and surface_face (no vertex normals are used)
-  OpenMesh::VPropHandleT<int> fvert;
-  const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
-  auto movable = [&](VertexHandle v) {
-    return !cage.is_boundary(v) && !(has_fvert && cage.property(fvert, v) != 0);
-  };
   bool removed = false;
   // The flipped faces of the last scan, when nothing changed since (the count is the same after
   // a garbage collection: the test does not depend on handles), else -1.
@@ -317,15 +315,15 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         continue;
       }
       // 2. Move one of its vertices.
-      const bool moved = move_flipped(cage, geo, M, f, movable);
+      const bool moved = move_flipped(cage, geo, M, f);
       if (moved) {
         ++st.moved;
         changed = true;
       }
       if (!moved && o.collapse &&
-          (collapse_flipped(cage, geo, M, f, movable, CollapseEdges::Free) ||
-           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurves) ||
-           collapse_flipped(cage, geo, M, f, movable, CollapseEdges::AlongCurveEnds))) {
+          (collapse_flipped(cage, geo, M, f, CollapseEdges::Free) ||
+           collapse_flipped(cage, geo, M, f, CollapseEdges::AlongCurves) ||
+           collapse_flipped(cage, geo, M, f, CollapseEdges::AlongCurveEnds))) {
         ++st.collapsed;
         removed = changed = true;
         continue;
@@ -388,10 +386,6 @@ int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector
   if (!(max_thinness >= 0)) throw UsageError("collapse_thin_faces: max_thinness must be >= 0");
   if (M.num_triangles() == 0) return 0;
   const CageGeometry geo(cage, &M);
-  OpenMesh::VPropHandleT<int> fvert;
-  const bool has_fvert = cage.get_property_handle(fvert, prop::kFeatureVertex);
-  OpenMesh::VPropHandleT<bool> tvert;
-  const bool has_t = cage.get_property_handle(tvert, prop::kTVertex);
   auto thinness = [&](FaceHandle f) {
     const std::vector<Vec3d> p = face_polygon(cage, f);
     double diameter2 = 0;
@@ -401,11 +395,7 @@ int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector
   };
   // The from-vertex may go: free, or inside a feature or boundary curve along that curve.
   auto may_go = [&](HalfedgeHandle h) {
-    const VertexHandle a = cage.from_vertex_handle(h);
-    if (has_t && (cage.property(tvert, a) || cage.property(tvert, cage.to_vertex_handle(h)))) return false;
-    const EdgeHandle e = cage.edge_handle(h);
-    if (!geo.is_feature(e)) return !cage.is_boundary(a) && !(has_fvert && cage.property(fvert, a) != 0);
-    return on_curve(cage, geo, a, e, CurveVertices::Inside);
+    return collapsible(cage, geo, h, CollapseEdges::Free) || collapsible(cage, geo, h, CollapseEdges::AlongCurves);
   };
   std::vector<std::pair<double, int>> thin;
   for (FaceHandle f : faces)
