@@ -198,7 +198,8 @@ repaired like files are (core/repair.h).
 - post: run the §3.4.1/§3.4.2 post-processing;
 - feature_angle: dihedral angle (degrees) of feature edges;
 - feature_scale: the dihedral test looks this many target edge lengths around an edge (None = 1
-  on noisy inputs, else 0, the two incident triangles; docs/field.md);
+  on noisy inputs, 2 (h - e) / h on clean ones that are no machined part, h the target edge and e
+  the input's mean edge, else 0, the two incident triangles; docs/field.md);
 - crease_spacing: creases running closer together than this many target edge lengths count as
   one, the stronger stays (None = 0.5 on noisy inputs and machined parts, else 0; docs/field.md);
 - corner_spacing: turns of a feature curve closer together than this many target edge lengths

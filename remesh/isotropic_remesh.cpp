@@ -1,5 +1,7 @@
 #include "remesh/isotropic_remesh.h"
 
+#include "core/geometry.h"
+
 #include "core/parallel.h"
 #include "core/stopwatch.h"
 
@@ -576,6 +578,19 @@ ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOpt
   ro.orientation_min_cosine = kNoisyOrientationMinCosine;
   return ro;
 }
+/// A clean input's reference: `ref` (the dihedral test between two triangles) on a machined part,
+/// where the output is not coarser than M's edges, or where M has no interior feature edge; else
+/// rebuilt with the test at kOrganicFeatureScale × (L − e).
+std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, ReferenceOptions ro, double L,
+                                                    std::unique_ptr<ReferenceSurface> ref) {
+  const Features& F = ref->features();
+  if (ref->reads_as_part() || F.num_feature_edges <= F.num_boundary_edges) return ref;
+  const double r = kOrganicFeatureScale * (L - mean_edge_length(input));
+  if (!(r > 0)) return ref;
+  ro.features.scale_length = r;
+  ref.reset();  // one BVH at a time
+  return std::make_unique<ReferenceSurface>(input, ro);
+}
 }  // namespace
 
 std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, ReferenceOptions ro,
@@ -593,7 +608,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   const bool sets_limit = options.max_surface_distance_rel_diag > 0 &&
                           kNoiseSigmas * noise.sigma > std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
                                                                 options.max_surface_distance_rel_edge * L);
-  if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return ref;
+  if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return organic_reference(input, std::move(ro), L, std::move(ref));
   if (noisy) *noisy = true;
   const ReferenceOptions nro =
       noisy_reference_options(std::move(ro), options, L, noise.sigma_per_edge > kNoisePerEdge);

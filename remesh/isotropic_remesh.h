@@ -69,7 +69,9 @@ struct IsotropicOptions {
   /// a feature only if the surface turns by more than feature_angle_deg within this distance of
   /// it (noise at the triangle scale does not). 0 = the two incident triangles only. Negative
   /// (the default) = decided from the input (build_reference): one target edge when the input's
-  /// noise sets the fidelity limit, else the two triangles (docs/field.md).
+  /// noise sets the fidelity limit; on a clean input that is no machined part,
+  /// kOrganicFeatureScale × (h − e) where the target edge h exceeds M's mean edge e; else the two
+  /// triangles (docs/field.md).
   double feature_scale_rel_edge = -1.0;
   /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
   /// depend on it (moves go by vertex colour).
@@ -149,7 +151,9 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 
 /// The reference surface of `input` for target edge length L with the dihedral test's scale
 /// decided: ro.features.scale_length when it is > 0; else options.feature_scale_rel_edge * L when
-/// that is >= 0; else (auto) the test between two triangles, unless the input is noisy: when
+/// that is >= 0; else (auto) the test between two triangles, at kOrganicFeatureScale × (L − e)
+/// on a clean input that does not read as a machined part (ReferenceSurface::reads_as_part, e
+/// M's mean edge length, when L > e and M has interior feature edges), unless the input is noisy: when
 /// 3 * surface_noise exceeds the diagonal and edge terms of the fidelity limit (the noise sets
 /// the limit), or the noise exceeds 0.08 of M's own edges (NoiseEstimate::sigma_per_edge), the
 /// triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
@@ -184,6 +188,11 @@ double surface_noise(const ReferenceSurface& ref);
 /// (tweety 0.27, rockerarm_800 0.09); their noisy variants (σ 0.2% of the diagonal) are at
 /// 0.09–0.28, a 1.6M-triangle input with σ half its edge at 0.20 (its surface_noise reads 0).
 inline constexpr double kNoisePerEdge = 0.08;
+/// Clean organic inputs (no noise, not read as a machined part): the dihedral test looks this
+/// many times (h − e) around an edge, h the target edge, e M's mean edge. Where the output is
+/// as fine as M the two triangles decide, as before; as it coarsens, a detail crease of a scan
+/// (a fold, a chisel mark) must persist over the output's faces to pin them (docs/field.md).
+inline constexpr double kOrganicFeatureScale = 2.0;
 struct NoiseEstimate {
   double sigma = 0;           // surface_noise (length units)
   /// The same quartile per input edge length (dimensionless), the fit's chord error taken with

@@ -2,6 +2,7 @@
 // quality, two-sided Hausdorff distance, feature and boundary preservation, curvature adaptivity
 // with omega > 0 (Eq. 1), M' contract (locations on M), determinism, option validation.
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "remesh/isotropic_remesh.h"
 #include "testing/shapes.h"
 #include "support/test_support.h"
@@ -346,6 +347,40 @@ TEST(IsotropicRemesh, NoiseOfAThirdOfAnEdgeReadsAsNoisyAgainstTheEdges) {
   build_reference(clean, reference_options(clean, o), o, 0.05, &clean_read);
   EXPECT_TRUE(noisy_read);
   EXPECT_FALSE(clean_read);
+}
+
+// A clean organic input remeshed coarser than its own edges (a torus with one vertex raised by
+// most of an edge, a pit or chisel mark of a scan: its edges' dihedrals pass 35°): the automatic
+// dihedral test looks kOrganicFeatureScale × (L − e) around an edge and drops most of them; at
+// L below M's mean edge e the two triangles decide. A box reads as a machined part at a coarse
+// cage's scale: its 90° creases stay at the triangle test.
+TEST(IsotropicRemesh, CleanOrganicInputsTestDihedralsAtTheCoarseningScale) {
+  ShapeOptions so;
+  so.samples = 2000;
+  const AnalyticShape shape = make_torus(1.0, 0.35, so);
+  TriMesh torus = shape.mesh;
+  const VertexHandle raised(100);
+  torus.set_point(raised, torus.point(raised) + 0.6 * mean_edge_length(torus) * shape.normal[100]);
+  const double e = mean_edge_length(torus);
+  IsotropicOptions o;
+  const auto triangle_test = build_reference(torus, reference_options(torus, o), o, 0.5 * e);
+  EXPECT_EQ(triangle_test->features().scale_length, 0.0);
+  EXPECT_GT(triangle_test->features().num_feature_edges, 0);
+  const auto coarse = build_reference(torus, reference_options(torus, o), o, 3.0 * e);
+  EXPECT_DOUBLE_EQ(coarse->features().scale_length, kOrganicFeatureScale * 2.0 * e);
+  EXPECT_GT(coarse->features().num_rejected_at_scale, 0);
+  EXPECT_LT(coarse->features().num_feature_edges, triangle_test->features().num_feature_edges);
+
+  so.samples = 2000;
+  const TriMesh box = make_rounded_box(1.0, 1.0, 1.0, 0.0, so);
+  const double L = 4.0 * mean_edge_length(box);
+  ReferenceOptions ro = reference_options(box, o);
+  ro.part_edge_length = L;
+  const auto part = build_reference(box, ro, o, L);
+  EXPECT_TRUE(part->reads_as_part());
+  EXPECT_EQ(part->features().scale_length, 0.0);
+  EXPECT_GT(part->features().num_feature_edges, 0);
+  EXPECT_EQ(part->features().num_feature_edges, ReferenceSurface(box, ro).features().num_feature_edges);
 }
 
 // Normal noise of sigma = 0.2% of the diagonal: surface_noise finds it (lower quartile of the

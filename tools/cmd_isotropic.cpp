@@ -84,7 +84,7 @@ qc::cli::CommandRegistrar reg({
      {"target-vertices", "N", "requested vertex count (result within +-3%)", ""},
      {"omega", "W", "curvature sensitivity of Eq. 1, fraction of the bbox diagonal", "0"},
      {"feature-angle", "DEG", "dihedral angle in degrees above which an edge is a feature", "35"},
-     {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
+     {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, 2 (h - e) / h on clean organic ones, h the target edge, e the input's mean edge, else 0)", "auto"},
      {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs and machined parts, else 0; docs/field.md)", "auto"},
      {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; default: 0.5 on machined parts, else 0; docs/field.md)", "auto"},
      {"iterations", "K", "remeshing iterations at the initial target length", "8"},

@@ -127,7 +127,7 @@ CommandRegistrar reg(
       {"on-surface", "", "keep the cage's vertices on IN (default: free vertices move off it by half their faces' sag, so that the cage straddles IN)", ""},
       {"no-denoise", "", "work on IN as given even where its noise exceeds 8% of its edges (default: on a copy denoised by three Taubin steps, docs/field.md)", ""},
       {"feature-angle", "DEG", "dihedral angle above which an edge is a feature", "35"},
-      {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, else 0)", "auto"},
+      {"feature-scale", "K", "the dihedral test looks K target edge lengths around an edge (0: its two triangles; default: 1 on noisy inputs, 2 (h - e) / h on clean organic ones, h the target edge, e the input's mean edge, else 0)", "auto"},
       {"crease-spacing", "K", "creases running closer together than K target edge lengths count as one, the stronger stays (chamfers, narrow steps of CAD parts; default: 0.5 on noisy inputs and machined parts, else 0; docs/field.md)", "auto"},
       {"corner-spacing", "K", "turns of a feature curve closer together than K target edge lengths make one corner, the sharpest (small holes, fillet ends of CAD parts; default: 0.5 on machined parts, else 0; docs/field.md)", "auto"},
       {"threads", "T", "threads of the cross field, the lattice, the alignment and the post-processing (0 = all cores; output does not depend on it)", "0"},

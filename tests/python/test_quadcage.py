@@ -108,11 +108,25 @@ class RemeshTest(unittest.TestCase):
         np.testing.assert_array_equal(V2, self.out[0])
         self.assertEqual(faces2, self.out[1])
 
-    def test_feature_scale_zero_is_the_default_on_a_clean_mesh(self):
-        # a clean input is not noisy: the automatic choice is the two-triangle test (0)
-        V2, faces2 = quadcage.remesh(self.V, self.F, target_faces=self.target, feature_scale=0.0)
-        np.testing.assert_array_equal(V2, self.out[0])
-        self.assertEqual(faces2, self.out[1])
+    def test_feature_scale_on_a_clean_mesh_grows_with_the_coarsening(self):
+        # a clean organic input remeshed coarser than its own edges: the automatic dihedral test
+        # looks 2 (h - e) around an edge (h the target edge, e the input's mean edge), and the
+        # coarse torus's tessellation creases do not persist at that scale
+        scale = self.out[2]["scale"]
+        F = np.asarray(self.F)
+        edges = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+        V = np.asarray(self.V)
+        e = np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=1).mean()
+        h = scale["target_edge_length"]
+        self.assertGreater(h, e)
+        self.assertAlmostEqual(scale["feature_scale_length"], 2.0 * (h - e), delta=1e-9 * h)
+        self.assertGreater(scale["features_rejected_at_scale"], 0)
+        self.assertEqual(scale["feature_edges"], 0)
+        # the two-triangle test keeps them, and gives another cage
+        V0, faces0, report0 = quadcage.remesh(self.V, self.F, target_faces=self.target, feature_scale=0.0,
+                                              return_stats=True)
+        self.assertEqual(report0["scale"]["feature_scale_length"], 0.0)
+        self.assertGreater(report0["scale"]["feature_edges"], 0)
 
     def test_crease_spacing_zero_is_the_default_on_a_clean_mesh(self):
         # a clean input is not noisy: the automatic choice keeps every crease (0)
