@@ -192,6 +192,7 @@ PostprocessOptions structure_options(const RemeshOptions& o, int cage_target) {
   PostprocessOptions structure = o.post;
   structure.target_faces = cage_target;
   structure.threads = o.threads;
+  if (o.pure_quad) structure.pairing_options.max_surface_distance_rel_edge = 0.0;  // see smoothing_options
   if (o.pure_quad && o.target_faces > 0) {
     structure.target_faces = std::max(1, static_cast<int>(std::lround(cage_target * (1.0 - kPureQuadCountSlack))));
     structure.adjust_options.tolerance = std::min(structure.adjust_options.tolerance, kPureQuadCountSlack);
@@ -220,7 +221,10 @@ PostprocessOptions smoothing_options(const RemeshOptions& o, const CrossField& f
   smoothing.threads = o.threads;
   // --pure-quad: the split counts corners, so a triangle is absorbed only into a geometric quad
   // (a merge into a pentagon would drop the count by two quads, sliver_removal.h).
+  // The split turns a defect into a centre vertex anyway: its pairing keeps the diagonal bound
+  // alone (the quarter cage's faces are large, the bound at their edge would move the split off M).
   if (o.pure_quad) {
+    smoothing.pairing_options.max_surface_distance_rel_edge = 0.0;
     smoothing.sliver_options.absorb_rule = AbsorbRule::GeometricQuad;
     smoothing.sliver_options.absorb_max_corner_dev_deg = kPureQuadAbsorbMaxCornerDevDeg;
   }
@@ -636,7 +640,8 @@ nlohmann::json slivers_json(const SliverStats& p) {
 
 nlohmann::json folds_json(const FoldRepairStats& p) {
   return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved}, {"collapsed", p.collapsed},
-          {"merged_across_creases", p.merged_across_creases}, {"flipped_after", p.flipped_after}};
+          {"untangled", p.untangled}, {"merged_across_creases", p.merged_across_creases},
+          {"flipped_after", p.flipped_after}};
 }
 
 nlohmann::json fidelity_json(const FidelityStats& p) {

@@ -62,6 +62,31 @@ TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
   EXPECT_EQ(cage.n_vertices(), 20u);
 }
 
+TEST(DefectPairing, NewFacesMaySagAsFarAsAQuarterOfTheCagesEdge) {
+  // The cage of the first test 0.1 above its plane: every new face's centroid is 0.1 from M, more
+  // than 0.25% of M's diagonal (0.035) but less than a quarter of the cage's mean edge (~1).
+  const qc::TriMesh M = plane_square(-5, 5);
+  const qc::SurfaceIndex index(M);
+  CageBuilder b;
+  grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
+  b.face({{1, 1}, {2, 1}, {1, 2}});
+  b.face({{2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}});
+  PolyMesh lifted = b.mesh;
+  for (auto v : lifted.vertices()) lifted.set_point(v, lifted.point(v) + qc::Vec3d(0, 0, 0.1));
+  PolyMesh cage = lifted;
+  EXPECT_EQ(qc::pair_defects(cage, index).defects_after, 0);
+  // The diagonal term alone refuses the region.
+  qc::DefectPairingOptions o;
+  o.max_surface_distance_rel_edge = 0;
+  PolyMesh cage0 = lifted;
+  EXPECT_EQ(qc::pair_defects(cage0, index, o).defects_after, 1);
+  EXPECT_EQ(cage0.n_faces(), lifted.n_faces());
+  // A twentieth of the mean edge is below the lift: refused too.
+  o.max_surface_distance_rel_edge = 0.05;
+  PolyMesh cage1 = lifted;
+  EXPECT_EQ(qc::pair_defects(cage1, index, o).defects_after, 1);
+}
+
 TEST(DefectPairing, TrianglePairsWithATQuadThroughTheQuadBetween) {
   // Row y = 1, cells 1..3: triangle, a parallelogram with 45° corners, a T-quad trapezoid.
   const qc::TriMesh M = plane_square();
@@ -170,6 +195,9 @@ TEST(DefectPairing, RejectsBadOptions) {
   EXPECT_THROW(qc::pair_defects(cage, index, o), qc::UsageError);
   o = {};
   o.max_corner_dev_deg = 0;
+  EXPECT_THROW(qc::pair_defects(cage, index, o), qc::UsageError);
+  o = {};
+  o.max_surface_distance_rel_edge = -1;
   EXPECT_THROW(qc::pair_defects(cage, index, o), qc::UsageError);
 }
 

@@ -129,6 +129,28 @@ qc::FoldRepairStats repair_by_moves(PolyMesh& m, const SurfaceIndex& M) {
   return qc::repair_folds(m, M, o);
 }
 
+TEST(FoldRepair, ARingTurnedOverWithItsFaceIsRelaxedBackTogether) {
+  // A 4 × 4 grid of unit quads whose interior columns x = 1 and x = 3 swapped places: the four
+  // middle quads are mirrored (flipped) and the quads beside them fold over; no single vertex's
+  // move to its neighbours' mean undoes that, the Jacobi relaxation of the ring does.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  CageBuilder b;
+  for (int x = 0; x < 4; ++x)
+    for (int y = 0; y < 4; ++y) b.face({{x, y}, {x + 1.0, y}, {x + 1.0, y + 1.0}, {x, y + 1.0}});
+  for (int y = 1; y <= 3; ++y) {
+    b.mesh.set_point(b.v(1, y), Vec3d(3, y, 0));
+    b.mesh.set_point(b.v(3, y), Vec3d(1, y, 0));
+  }
+  ASSERT_GT(flipped(b.mesh, M), 0);
+  const qc::FoldRepairStats st = repair_by_moves(b.mesh, M);
+  std::printf("flipped %d -> %d: moved %d, untangled %d\n", st.flipped_before, st.flipped_after, st.moved, st.untangled);
+  EXPECT_GT(st.untangled, 0);
+  EXPECT_EQ(st.flipped_after, 0);
+  EXPECT_EQ(flipped(b.mesh, M), 0);
+  EXPECT_EQ(b.mesh.n_faces(), 16u);
+}
+
 TEST(FoldRepair, AFlippedFaceOnAFeatureCurveSlidesItsCurveVertexAlongTheCurve) {
   // The centre may not leave the curve: it slides along it, half way toward a curve neighbour.
   const qc::TriMesh plane = qc::test::plane_square();

@@ -251,8 +251,9 @@ TEST(Pipeline, NoisyTorusFeaturesAtTheTargetScale) {
 
 TEST(Pipeline, LatticeSnappingLeavesIrregularVerticesToTheField) {
   // The torus's field has no singularity: on the lattice-snapped cage almost every interior
-  // vertex is regular (or a T-vertex), while the paper's route leaves valence-3/5 pairs from its
-  // local updates. The report names the lattice stage.
+  // vertex is regular (or a T-vertex); the paper's route leaves valence-3/5 pairs from its local
+  // updates, most of which the post-processing pairs away (0.77% and 0.80%). The report names
+  // the lattice stage.
   ShapeOptions so;
   so.samples = 3000;
   so.seed = 4;
@@ -270,7 +271,7 @@ TEST(Pipeline, LatticeSnappingLeavesIrregularVerticesToTheField) {
   EXPECT_FALSE(paper.lattice_snapped);
   EXPECT_EQ(lattice.field.singularities, 0);
   EXPECT_LT(ql.irregular_pct, 1.0);
-  EXPECT_LT(ql.irregular_pct, 0.5 * qp.irregular_pct);
+  EXPECT_LE(ql.irregular_pct, qp.irregular_pct);
   EXPECT_NEAR(ql.faces, 900, 0.05 * 900);
   const auto j = to_json(lattice, o)["lattice"];
   EXPECT_GT(j["collapses"].get<int>(), 0);
@@ -297,6 +298,9 @@ TEST(Pipeline, MergesKeepTheCageNearTheSurface) {
   // snapping the extraction leaves no triangle pairs across the fillets to merge (0.77% either way).
   o.post.refine = false;
   o.lattice = false;
+  // The defect pairing's bound at the cage's edge lets its new faces sag as the cage's do: only
+  // the merges' bound is tested here.
+  o.post.pairing_options.max_surface_distance_rel_edge = 0;
   const double checked = hausdorff(o);
   o.post.merge_options.max_surface_distance_rel_diag = 0;
   const double unchecked = hausdorff(o);

@@ -102,14 +102,25 @@ std::map<int, int> edge_degree(const PolyMesh& m, const std::vector<EdgeHandle>&
   return d;
 }
 
+/// New faces' bound on their centroid's distance to M: the larger of the diagonal term and the
+/// cage-edge term of the options; 0 when the diagonal term is off.
+double surface_distance_bound(const PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
+  if (!(o.max_surface_distance_rel_diag > 0) || M.num_triangles() == 0) return 0.0;
+  double bound = o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm();
+  if (o.max_surface_distance_rel_edge > 0 && cage.n_edges() > 0) {
+    double length = 0;
+    for (auto e : cage.edges()) length += cage.calc_edge_length(e);
+    bound = std::max(bound, o.max_surface_distance_rel_edge * length / static_cast<double>(cage.n_edges()));
+  }
+  return bound;
+}
+
 class Planner {
  public:
-  Planner(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const DefectPairingOptions& o)
-      : m_(m), geo_(geo), M_(M), o_(o) {
-    max_dist_ = o.max_surface_distance_rel_diag > 0 && M.num_triangles() > 0
-                    ? o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm()
-                    : 0.0;
-  }
+  /// max_dist: the bound on new faces' centroid distance to M (0 = no test).
+  Planner(const PolyMesh& m, const CageGeometry& geo, const SurfaceIndex& M, const DefectPairingOptions& o,
+          double max_dist)
+      : m_(m), geo_(geo), M_(M), o_(o), max_dist_(max_dist) {}
 
   /// The best re-quadrangulation of the region, or cost = inf.
   Plan plan(const std::vector<FaceHandle>& region) {
@@ -210,6 +221,13 @@ class Planner {
         c /= static_cast<double>(f.size());
         if (!M_.within(c, max_dist_)) return false;
       }
+    // No new face turned against M (the test `quadcage stats` counts flipped faces by).
+    std::vector<Vec3d>& polygon = polygon_;
+    for (const auto& f : p.faces) {
+      polygon.clear();
+      for (auto v : f) polygon.push_back(m_.point(v));
+      if (flipped_against(M_, polygon) == 1) return false;
+    }
     return true;
   }
 
@@ -340,7 +358,7 @@ class Planner {
   const CageGeometry& geo_;
   const SurfaceIndex& M_;
   const DefectPairingOptions& o_;
-  double max_dist_ = 0;
+  const double max_dist_;
   int n_ = 0;
   std::vector<Vec3d> P_;
   std::vector<VertexHandle> V_;
@@ -352,7 +370,8 @@ class Planner {
   std::vector<EdgeHandle> interior_;
   // (vertex index, interior edges of the region at it), one entry per vertex (count_removed).
   std::vector<std::pair<int, int>> removed_;
-  // Scratch of plan(), kept across calls.
+  // Scratch of plan() and still_valid(), kept across calls.
+  mutable std::vector<Vec3d> polygon_;
   std::vector<HalfedgeHandle> loop_;
   std::vector<VertexHandle> vs_;
   std::vector<double> ang_;
@@ -447,11 +466,14 @@ class GeometricCounts {
 }  // namespace
 
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
-  if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4)
-    throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4");
+  if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4 ||
+      !(o.max_surface_distance_rel_edge >= 0))
+    throw UsageError("pair_defects: max_region_faces must be >= 1, max_corner_dev_deg > 0, max_loop_vertices >= 4, "
+                     "max_surface_distance_rel_edge >= 0");
   DefectPairingStats st;
   cage.garbage_collection();
   st.faces_before = static_cast<int>(cage.n_faces());
+  const double max_dist = surface_distance_bound(cage, M, o);
   GeometricCounts counts;
   bool settled = false;  // the last pass changed nothing: its counts are the cage's
   if (o.max_passes <= 0) st.defects_before = count_defects(cage, M);
@@ -465,7 +487,7 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
       counts.remeasure(cage, geo);
     }
     const std::vector<int>& g = counts.g();
-    Planner planner(cage, geo, M, o);
+    Planner planner(cage, geo, M, o, max_dist);
     std::vector<Plan> plans;
     // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
     // non-feature edges (depth first); each is re-quadrangulated when the programme finds a plan.

@@ -19,7 +19,8 @@
 // new corners plus (10°)² per flat vertex left on a side. A region is re-quadrangulated only when
 // every new corner is within max_corner_dev_deg of 90° and each face's corner sum within 30° of
 // 360°, no chord duplicates an edge, no interior vertex drops below valence 3, no feature edge is
-// removed, and each new face's corner centroid lies within max_surface_distance_rel_diag of M.
+// removed, and each new face's corner centroid lies within max_surface_distance_rel_diag of M
+// (or max_surface_distance_rel_edge of the cage's mean edge, the larger).
 // Candidates are applied best first (most defects, then smallest mean squared corner deviation,
 // then fewest faces), disjoint within a pass; passes repeat until nothing changes.
 #pragma once
@@ -34,8 +35,12 @@ struct DefectPairingOptions {
   int max_region_faces = 4;         // a defect and up to this many - 1 faces around it
   double max_corner_dev_deg = 60.0; // new faces: every corner within this of 90°
   /// New faces: corner centroid at most this fraction of M's bounding-box diagonal from M (0 = no
-  /// test); the same bound as for merges (postprocess.h).
+  /// test); the same bound as for merges (postprocess.h) ...
   double max_surface_distance_rel_diag = 0.0025;
+  /// ... or this fraction of the cage's mean edge length where that is larger (0 = the diagonal
+  /// term alone): a coarse cage's faces sag more, and so may the faces that replace its defects
+  /// (docs/smoothing.md "Defect pairing").
+  double max_surface_distance_rel_edge = 0.25;
   int max_loop_vertices = 24;       // regions whose boundary has more vertices are skipped
   int max_passes = 4;
 };

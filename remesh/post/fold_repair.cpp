@@ -257,6 +257,39 @@ bool slide_along_curves(PolyMesh& cage, const CageGeometry& geo, const SurfaceIn
   return false;
 }
 
+/// 4. Untangle flipped face f: its free corners and their free neighbours move together, Jacobi
+/// steps toward the mean of each one's neighbours projected onto M (a ring turned over with the
+/// face, which no single vertex's move undoes), kept after the first step that passes try_move.
+bool untangle(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
+  std::vector<VertexHandle> vs;
+  for (auto v : cage.fv_range(f)) {
+    if (is_free(cage, geo, v)) vs.push_back(v);
+    for (auto u : cage.vv_range(v))
+      if (is_free(cage, geo, u)) vs.push_back(u);
+  }
+  std::sort(vs.begin(), vs.end());
+  vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+  if (vs.empty()) return false;
+  std::vector<Vec3d> pos(vs.size());
+  for (size_t i = 0; i < vs.size(); ++i) pos[i] = cage.point(vs[i]);
+  auto at = [&](VertexHandle u) {
+    const auto it = std::lower_bound(vs.begin(), vs.end(), u);
+    return it != vs.end() && *it == u ? pos[static_cast<size_t>(it - vs.begin())] : cage.point(u);
+  };
+  for (int step = 0; step < 10; ++step) {
+    std::vector<Vec3d> next(vs.size());
+    for (size_t i = 0; i < vs.size(); ++i) {
+      Vec3d mean(0, 0, 0);
+      int k = 0;
+      for (auto u : cage.vv_range(vs[i])) mean += at(u), ++k;
+      next[i] = k >= 3 ? M.closest(mean / static_cast<double>(k)).point : pos[i];
+    }
+    pos = next;
+    if (try_move(cage, geo, M, vs, pos)) return true;
+  }
+  return false;
+}
+
 /// 2. Move for flipped face f: a free corner to the projected mean of its neighbours; else free
 /// corners onto the sheet of M that faces as f does (one, else all together); else a corner on a
 /// feature or boundary curve slid along it (slide_along_curves: vertices inside a curve first,
@@ -328,8 +361,14 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         removed = changed = true;
         continue;
       }
-      // 4. Merge across a crease edge (the crease loses it) where nothing else unflips f.
       if (moved) continue;
+      // 4. Relax the free vertices around f together.
+      if (untangle(cage, geo, M, f)) {
+        ++st.untangled;
+        changed = true;
+        continue;
+      }
+      // 5. Merge across a crease edge (the crease loses it) where nothing else unflips f.
       best = best_merge(cage, geo, M, f, o.max_merged_vertices, MergeEdges::AlsoCreases);
       if (best.is_valid() && cage.is_simple_link(cage.edge_handle(best))) {
         cage.remove_edge(cage.edge_handle(best));

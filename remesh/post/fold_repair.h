@@ -31,7 +31,10 @@
 //      whose from-vertex is a kink or an end of the curve. Only when
 //      OpenMesh allows it, a triangle beside the edge (which disappears) leaves its third corner
 //      its minimum valence, and no face around the kept vertex is flipped or degenerate afterwards.
-//   4. Merge across a crease: step 1 with tagged feature edges allowed (never boundary edges),
+//   4. Untangle: the free vertices of the face and their free neighbours move together, Jacobi
+//      steps (up to 10) toward the mean of each one's neighbours projected onto M, kept by the
+//      test of step 2 after the first step that passes it: a face turned over with its ring.
+//   5. Merge across a crease: step 1 with tagged feature edges allowed (never boundary edges),
 //      where nothing above unflips the face: a crease shorter than the cage's faces loses an edge.
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
@@ -57,7 +60,8 @@ struct FoldRepairStats {
   int merged = 0;          // repaired by removing an edge
   int moved = 0;           // repaired by moving a vertex
   int collapsed = 0;       // repaired by collapsing an edge
-  int merged_across_creases = 0;  // repaired by removing a crease edge (step 4)
+  int untangled = 0;       // repaired by relaxing the free vertices around the face (step 4)
+  int merged_across_creases = 0;  // repaired by removing a crease edge (step 5)
   int flipped_after = 0;   // flipped faces left
 };
 
