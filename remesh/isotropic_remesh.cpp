@@ -580,7 +580,7 @@ ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOpt
 }
 /// A clean input's reference: `ref` (the dihedral test between two triangles) on a machined part,
 /// where the output is not coarser than M's edges, or where M has no interior feature edge; else
-/// rebuilt with the test at kOrganicFeatureScale × (L − e).
+/// its features detected again with the test at kOrganicFeatureScale × (L − e), on its BVH.
 std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, ReferenceOptions ro, double L,
                                                     std::unique_ptr<ReferenceSurface> ref) {
   const Features& F = ref->features();
@@ -588,8 +588,7 @@ std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, Refere
   const double r = kOrganicFeatureScale * (L - mean_edge_length(input));
   if (!(r > 0)) return ref;
   ro.features.scale_length = r;
-  ref.reset();  // one BVH at a time
-  return std::make_unique<ReferenceSurface>(input, ro);
+  return std::make_unique<ReferenceSurface>(std::move(ref), ro);
 }
 }  // namespace
 

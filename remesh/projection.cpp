@@ -180,6 +180,12 @@ ReferenceSurface::ReferenceSurface(const TriMesh& input, const ReferenceOptions&
   init(options);
 }
 
+ReferenceSurface::ReferenceSurface(std::unique_ptr<ReferenceSurface> from, const ReferenceOptions& options)
+    : mesh_(from->mesh_), features_(detect_features(*from->mesh_, options.features)), index_(std::move(from->index_)) {
+  from.reset();
+  init(options);
+}
+
 ReferenceSurface::ReferenceSurface(const TriMesh& input, Features features, const ReferenceOptions& options)
     : mesh_(&input), features_(std::move(features)) {
   if (features_.edge.size() != input.n_edges() || features_.vertex.size() != input.n_vertices())
@@ -595,8 +601,8 @@ bool ReferenceSurface::is_part(double h) const {
 void ReferenceSurface::init(const ReferenceOptions& options_in) {
   const TriMesh& m = *mesh_;
   ReferenceOptions options = options_in;
-  // M's index, extent and area first: the feature rules below read them.
-  index_ = std::make_unique<SurfaceIndex>(m);
+  // M's index (unless handed over), extent and area first: the feature rules below read them.
+  if (!index_) index_ = std::make_unique<SurfaceIndex>(m);
   const double inf = std::numeric_limits<double>::infinity();
   Vec3d lo(inf, inf, inf), hi(-inf, -inf, -inf);
   for (auto v : m.vertices()) {

@@ -150,6 +150,9 @@ class ReferenceSurface {
   /// Uses the given features (per edge/vertex index of `input`); short curves are still dropped
   /// and sharp curve turns become corners per `options`.
   ReferenceSurface(const TriMesh& input, Features features, const ReferenceOptions& options = {});
+  /// The surface of the same M with features detected anew for `options`, on the BVH of `from`
+  /// (consumed; its orientation normals, if any, are kept): M's index is not built again.
+  ReferenceSurface(std::unique_ptr<ReferenceSurface> from, const ReferenceOptions& options);
   ReferenceSurface(const ReferenceSurface&) = delete;
   ReferenceSurface& operator=(const ReferenceSurface&) = delete;
 

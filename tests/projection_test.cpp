@@ -376,6 +376,24 @@ TEST(ReferenceSurface, TurnsCloserThanTheCornerSpacingMakeOneCorner) {
   EXPECT_DOUBLE_EQ(reference_options(m, iso).min_corner_spacing_length, 0.5 * estimate_edge_length(m, iso));
 }
 
+// Features detected anew on the BVH of an earlier surface of the same M: the same surface as one
+// built from scratch with those options.
+TEST(ReferenceSurface, FeaturesDetectedAgainOnAnEarlierBVHMatchAFreshSurface) {
+  const TriMesh m = chamfered_prism(0.1, 8);
+  ReferenceOptions first, second;
+  second.features.angle_deg = 50.0;  // the chamfer's 45° creases go
+  auto earlier = std::make_unique<ReferenceSurface>(m, first);
+  const SurfaceIndex* bvh = &earlier->surface();
+  const ReferenceSurface again(std::move(earlier), second);
+  const ReferenceSurface fresh(m, second);
+  EXPECT_EQ(&again.surface(), bvh);
+  EXPECT_EQ(again.features().edge, fresh.features().edge);
+  EXPECT_EQ(again.features().vertex, fresh.features().vertex);
+  EXPECT_LT(again.features().num_feature_edges, ReferenceSurface(m, first).features().num_feature_edges);
+  EXPECT_EQ(again.area(), fresh.area());
+  EXPECT_EQ(again.diagonal(), fresh.diagonal());
+}
+
 // The chamfered prism is a machined part at a coarse cage's scale (its creases, mostly 90°, take
 // (17.8 × 0.3) / (2 × 9.9) = 27% of a cage's edges of length 0.3) but not at a fine one (0.9% at
 // 0.01): there its creases keep their own spacing.
