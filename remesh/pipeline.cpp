@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <optional>
+#include <utility>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -168,20 +169,33 @@ IsotropicOptions lattice_isotropic_options(const IsotropicOptions& iso, const Re
 /// M' for the alignment: §3.2 isotropic, and with RemeshOptions::lattice a fine M' snapped onto
 /// the lattice of a position field (lattice_snap.h), in Morton order for the alignment's
 /// neighbourhood reads (spatial_order.h). R.isotropic (its vertex count the lattice's) and
-/// R.lattice are set.
+/// R.lattice are set. `fine` keeps the fine M' (and its statistics) of the first run for the
+/// re-run of the resolution control, which lays the lattice again at its corrected spacing on it:
+/// the fine mesh only samples M evenly, and the correction moves its edges' ratio to the lattice
+/// by a few percent (docs/postprocess.md, "Face-count control"). Not with pure_quad, which keeps
+/// the better of its two runs: there the re-run starts from a fine mesh of its own.
+using FineMesh = std::optional<std::pair<TriMesh, IsotropicStats>>;
 TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossField& field, const IsotropicOptions& iso,
-                      const RemeshOptions& o, Progress* progress) {
-  IsotropicResult I = isotropic_remesh(ref, o.lattice ? lattice_isotropic_options(iso, o) : iso, progress);
-  R.isotropic = I.stats;
-  if (o.lattice) {
-    LatticeOptions lo = o.lattice_options;
-    lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
-    lo.threads = o.threads;
-    R.lattice = snap_to_lattice(I.mesh, field, ref, lo);
-    R.lattice_snapped = true;
-    R.isotropic.vertices = R.lattice.vertices_after;
+                      const RemeshOptions& o, FineMesh& fine, Progress* progress) {
+  if (!o.lattice) {
+    IsotropicResult I = isotropic_remesh(ref, iso, progress);
+    R.isotropic = I.stats;
+    return spatially_ordered(I.mesh);
   }
-  return spatially_ordered(I.mesh);
+  if (!fine) {
+    IsotropicResult I = isotropic_remesh(ref, lattice_isotropic_options(iso, o), progress);
+    fine.emplace(std::move(I.mesh), I.stats);
+  }
+  TriMesh Mp = fine->first;  // the lattice replaces it
+  R.isotropic = fine->second;
+  if (o.pure_quad) fine.reset();
+  LatticeOptions lo = o.lattice_options;
+  lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
+  lo.threads = o.threads;
+  R.lattice = snap_to_lattice(Mp, field, ref, lo);
+  R.lattice_snapped = true;
+  R.isotropic.vertices = R.lattice.vertices_after;
+  return spatially_ordered(Mp);
 }
 
 /// The structural phases' options for a cage aimed at cage_target faces. With pure_quad the
@@ -509,11 +523,12 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   // pure_quad: the first run, kept when the re-run's split count lands farther from the target.
   std::optional<RemeshResult> first;
   double first_off = 0;
+  FineMesh fine;
   for (int run = 0; run < 2; ++run) {
     R.runs = run + 1;
     R.isotropic_target = iso.target_vertices;
     // §3.2 isotropic, curvature adaptive M'.
-    Mp = starting_mesh(R, ref, field, iso, o, progress);
+    Mp = starting_mesh(R, ref, field, iso, o, fine, progress);
     add_time(R, "isotropic", clock.lap());
 
     // §3.3 + §4 incremental alignment.

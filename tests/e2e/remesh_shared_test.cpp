@@ -107,6 +107,27 @@ TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
 // reference side, keeping a quarter of the face budget (fidelity.cpp; 0.455% without it).
 TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132, 0.43); }
 TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
+// Kitten at the paper's size misses the count on its first run (by ~12%) and runs
+// again at a corrected lattice spacing, on the first run's fine isotropic mesh: the re-run's
+// isotropic statistics are the first run's (its fine target set by the first vertex count).
+TEST(RemeshPaperSize, TheReRunLaysTheLatticeAgainOnTheFirstFineMesh) {
+  QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
+  const TriMesh M = load_trimesh(path.string());
+  RemeshOptions o;
+  o.target_faces = 3916;
+  o.threads = 1;
+  const RemeshResult r = remesh(M, o);
+  ASSERT_EQ(r.runs, 2);
+  const int first = static_cast<int>(std::lround(o.target_faces / o.faces_per_lattice_vertex));
+  auto fine_target = [&](int lattice) {
+    return static_cast<int>(std::lround(lattice * o.lattice_fine_factor * o.lattice_fine_factor * 2.0 / std::sqrt(3.0)));
+  };
+  EXPECT_NE(r.isotropic_target, first);
+  EXPECT_EQ(r.isotropic.target_vertices, fine_target(first));
+  EXPECT_EQ(r.isotropic.vertices, r.lattice.vertices_after);
+  EXPECT_NEAR(static_cast<double>(r.cage.n_faces()), o.target_faces, 0.05 * o.target_faces);
+}
+
 TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
 
 }  // namespace
