@@ -1,7 +1,6 @@
 #include "remesh/isotropic_remesh.h"
 
 #include "core/geometry.h"
-
 #include "core/parallel.h"
 #include "core/stopwatch.h"
 
@@ -578,6 +577,7 @@ ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOpt
   ro.orientation_min_cosine = kNoisyOrientationMinCosine;
   return ro;
 }
+
 /// A clean input's reference: `ref` (the dihedral test between two triangles) on a machined part,
 /// where the output is not coarser than M's edges, or where M has no interior feature edge; else
 /// its features detected again with the test at kOrganicFeatureScale × (L − e), on its BVH.
@@ -607,7 +607,8 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
   const bool sets_limit = options.max_surface_distance_rel_diag > 0 &&
                           kNoiseSigmas * noise.sigma > std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
                                                                 options.max_surface_distance_rel_edge * L);
-  if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge)) return organic_reference(input, std::move(ro), L, std::move(ref));
+  if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge))
+    return organic_reference(input, std::move(ro), L, std::move(ref));
   if (noisy) *noisy = true;
   const ReferenceOptions nro =
       noisy_reference_options(std::move(ro), options, L, noise.sigma_per_edge > kNoisePerEdge);

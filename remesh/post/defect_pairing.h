@@ -19,8 +19,9 @@
 // new corners plus (10°)² per flat vertex left on a side. A region is re-quadrangulated only when
 // every new corner is within max_corner_dev_deg of 90° and each face's corner sum within 30° of
 // 360°, no chord duplicates an edge, no interior vertex drops below valence 3, no feature edge is
-// removed, and each new face's corner centroid lies within max_surface_distance_rel_diag of M
-// (or max_surface_distance_rel_edge of the cage's mean edge, the larger).
+// removed, each new face's corner centroid lies within max_surface_distance_rel_diag of M (or
+// max_surface_distance_rel_edge of the cage's mean edge, the larger), and no new face is flipped
+// against M (flipped_against, the test `quadcage stats` counts).
 // Candidates are applied best first (most defects, then smallest mean squared corner deviation,
 // then fewest faces), disjoint within a pass; passes repeat until nothing changes.
 #pragma once
