@@ -40,17 +40,21 @@ int count_valence(const PolyMesh& m, unsigned k) {
   return c;
 }
 
-TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
-  // A 4×3 grid whose cells (1,1) and (2,1) are cut by the slanted edge (2,1)-(1,2) into a triangle
-  // and a trapezoid with a T-vertex at (2,2) (a T-quad, not a defect). The chord (2,1)-(2,2)
-  // restores two unit squares and removes the T-vertex.
-  const qc::TriMesh M = plane_square();
-  const qc::SurfaceIndex index(M);
+/// A 4×3 grid whose cells (1,1) and (2,1) are cut by the slanted edge (2,1)-(1,2) into a triangle
+/// and a trapezoid with a T-vertex at (2,2) (a T-quad, not a defect).
+PolyMesh triangle_beside_a_t_quad() {
   CageBuilder b;
   grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
   b.face({{1, 1}, {2, 1}, {1, 2}});
   b.face({{2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}});
-  PolyMesh cage = b.mesh;
+  return b.mesh;
+}
+
+TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
+  // The chord (2,1)-(2,2) restores two unit squares and removes the T-vertex.
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  PolyMesh cage = triangle_beside_a_t_quad();
   EXPECT_EQ(qc::count_defects(cage, index), 1);
   const qc::DefectPairingStats st = qc::pair_defects(cage, index);
   EXPECT_EQ(st.defects_before, 1);
@@ -63,15 +67,11 @@ TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
 }
 
 TEST(DefectPairing, NewFacesMaySagAsFarAsAQuarterOfTheCagesEdge) {
-  // The cage of the first test 0.1 above its plane: every new face's centroid is 0.1 from M, more
+  // The triangle beside a T-quad 0.1 above its plane: every new face's centroid is 0.1 from M, more
   // than 0.25% of M's diagonal (0.035) but less than a quarter of the cage's mean edge (~1).
   const qc::TriMesh M = plane_square(-5, 5);
   const qc::SurfaceIndex index(M);
-  CageBuilder b;
-  grid_cells(b, 0, 4, 0, 3, [](int x, int y) { return y == 1 && (x == 1 || x == 2); });
-  b.face({{1, 1}, {2, 1}, {1, 2}});
-  b.face({{2, 1}, {3, 1}, {3, 2}, {2, 2}, {1, 2}});
-  PolyMesh lifted = b.mesh;
+  PolyMesh lifted = triangle_beside_a_t_quad();
   for (auto v : lifted.vertices()) lifted.set_point(v, lifted.point(v) + qc::Vec3d(0, 0, 0.1));
   PolyMesh cage = lifted;
   EXPECT_EQ(qc::pair_defects(cage, index).defects_after, 0);
