@@ -258,8 +258,10 @@ bool slide_along_curves(PolyMesh& cage, const CageGeometry& geo, const SurfaceIn
 }
 
 /// 4. Untangle flipped face f: its free corners and their free neighbours move together, Jacobi
-/// steps toward the mean of each one's neighbours projected onto M (a ring turned over with the
-/// face, which no single vertex's move undoes), kept after the first step that passes try_move.
+/// steps (at most kUntangleSteps) toward the mean of each one's neighbours projected onto M (a
+/// ring turned over with the face, which no single vertex's move undoes), kept after the first
+/// step that passes try_move.
+constexpr int kUntangleSteps = 10;
 bool untangle(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
   std::vector<VertexHandle> vs;
   for (auto v : cage.fv_range(f)) {
@@ -276,7 +278,7 @@ bool untangle(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, Fa
     const auto it = std::lower_bound(vs.begin(), vs.end(), u);
     return it != vs.end() && *it == u ? pos[static_cast<size_t>(it - vs.begin())] : cage.point(u);
   };
-  for (int step = 0; step < 10; ++step) {
+  for (int step = 0; step < kUntangleSteps; ++step) {
     std::vector<Vec3d> next(vs.size());
     for (size_t i = 0; i < vs.size(); ++i) {
       Vec3d mean(0, 0, 0);
