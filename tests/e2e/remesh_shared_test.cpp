@@ -130,6 +130,34 @@ TEST(RemeshPaperSize, TheReRunLaysTheLatticeAgainOnTheFirstFineMesh) {
 
 TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
 
+// A clean photoscan at a coarse target: its detail creases (drapery, hair) pass the two-triangle
+// dihedral test but not the test at 2 (h - e), so they no longer pin the cage (demosthenes @ 2000
+// with the two-triangle test: 590 feature edges, 268 corners, 96.2% quads incl. T-quads, 8.8%
+// irregular; at scale 381 / 126, 98.1%, 6.1%; its sharper creases at scale then read as a machined
+// part's, whose corner spacing applies).
+TEST(RemeshShared, DetailCreasesOfAScanDoNotPinACoarseCage) {
+  QC_REQUIRE_SHARED(path, "meshes/demosthenes.obj");
+  const TriMesh M = load_trimesh(path.string());
+  RemeshOptions o;
+  o.target_faces = 2000;
+  o.threads = 2;
+  const RemeshResult r = remesh(M, o);
+  const QualityReport q = compute_quality(to_raw_mesh(r.cage), SurfaceIndex(M), QualityOptions{});
+  std::printf("demosthenes @ 2000: scale %.4f, %d rejected, %d feature edges, %d corners; %ld faces, %.2f%% incl. "
+              "T-quads, %.2f%% irregular, Hausdorff %.3f%%\n",
+              r.feature_scale_length, r.features_rejected_at_scale, r.features, r.corners, q.faces, q.quad_pct_with_t,
+              q.irregular_pct, q.hausdorff_pct);
+  EXPECT_FALSE(r.noisy_input);
+  EXPECT_GT(r.feature_scale_length, 0.0);
+  EXPECT_GT(r.features_rejected_at_scale, 400);
+  EXPECT_LT(r.corners, 200);
+  EXPECT_GE(q.quad_pct_with_t, 97.3);
+  EXPECT_LE(q.irregular_pct, 7.5);
+  EXPECT_LE(q.hausdorff_pct, 1.3);
+  EXPECT_EQ(q.flipped_pct, 0.0);
+  EXPECT_NEAR(q.faces, 2000, 0.05 * 2000);
+}
+
 }  // namespace
 }  // namespace qc
 
