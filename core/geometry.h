@@ -27,8 +27,10 @@ inline double corner_angle_in_plane(const Vec3d& prev, const Vec3d& at, const Ve
   return ang;
 }
 
-/// Mean length of M's edges (deleted ones skipped; 0 for a mesh without edges).
-inline double mean_edge_length(const TriMesh& M) {
+/// Mean length of M's edges (a TriMesh or a PolyMesh; deleted ones skipped; 0 for a mesh without
+/// edges).
+template <class Mesh>
+double mean_edge_length(const Mesh& M) {
   double sum = 0;
   int n = 0;
   for (auto e : M.edges())

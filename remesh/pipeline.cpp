@@ -182,13 +182,16 @@ TriMesh starting_mesh(RemeshResult& R, const ReferenceSurface& ref, const CrossF
     R.isotropic = I.stats;
     return spatially_ordered(I.mesh);
   }
-  if (!fine) {
+  const bool reused = fine.has_value();
+  if (!reused) {
     IsotropicResult I = isotropic_remesh(ref, lattice_isotropic_options(iso, o), progress);
     fine.emplace(std::move(I.mesh), I.stats);
   }
-  TriMesh Mp = fine->first;  // the lattice replaces it
   R.isotropic = fine->second;
-  if (o.pure_quad) fine.reset();
+  // The lattice replaces Mp: the first quad-dominant run keeps a copy for the re-run; the re-run
+  // and pure_quad take the fine mesh itself.
+  TriMesh Mp = reused || o.pure_quad ? std::move(fine->first) : fine->first;
+  if (reused || o.pure_quad) fine.reset();
   LatticeOptions lo = o.lattice_options;
   lo.spacing_length = std::sqrt(ref.area() / std::max(1, iso.target_vertices));
   lo.threads = o.threads;

@@ -2,6 +2,8 @@
 // starting at a non-quad face, by chords chosen with a dynamic programme over the path's polygon.
 #include "remesh/post/defect_pairing.h"
 
+#include "core/geometry.h"
+
 #include "core/errors.h"
 #include "remesh/face_loop.h"
 #include "core/progress.h"
@@ -107,11 +109,8 @@ std::map<int, int> edge_degree(const PolyMesh& m, const std::vector<EdgeHandle>&
 double surface_distance_bound(const PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
   if (!(o.max_surface_distance_rel_diag > 0) || M.num_triangles() == 0) return 0.0;
   double bound = o.max_surface_distance_rel_diag * (M.bbox_max() - M.bbox_min()).norm();
-  if (o.max_surface_distance_rel_edge > 0 && cage.n_edges() > 0) {
-    double length = 0;
-    for (auto e : cage.edges()) length += cage.calc_edge_length(e);
-    bound = std::max(bound, o.max_surface_distance_rel_edge * length / static_cast<double>(cage.n_edges()));
-  }
+  if (o.max_surface_distance_rel_edge > 0)
+    bound = std::max(bound, o.max_surface_distance_rel_edge * mean_edge_length(cage));
   return bound;
 }
 
