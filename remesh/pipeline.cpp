@@ -701,6 +701,7 @@ nlohmann::json smoothing_json(const SmoothingStats& s) {
           {"faces_after", s.faces_after},
           {"relax_iterations", s.relax.iterations},
           {"restored_vertices", s.restored},
+          {"reorthogonalized_vertices", s.reorthogonalized},
           {"defect_pairing", pairing_json(s.pairing)},
           {"edge_rotation", rotation_json(s.rotation)},
           {"diagonal_collapse", collapse_json(s.collapse)},

@@ -118,6 +118,35 @@ TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
   }
 }
 
+TEST(FarPoints, TheCageIsMeasuredByTheFansItIsWrittenWith) {
+  // A saddle quad, and M = its fan from the first corner face_polygon lists (as the writers list
+  // it and `stats` fans it), finely triangulated: nothing of M lies beyond that fan, while the
+  // fan across the other diagonal passes 0.5 from M's ridge along the first.
+  PolyMesh cage;
+  const std::vector<Vec3d> corners = {Vec3d(0, 0, 0), Vec3d(1, 0, 1), Vec3d(1, 1, 0), Vec3d(0, 1, 1)};
+  std::vector<qc::VertexHandle> loop;
+  for (const Vec3d& p : corners) loop.push_back(cage.add_vertex(p));
+  cage.add_face(loop);
+  const std::vector<Vec3d> q = qc::face_polygon(cage, *cage.faces_begin());
+  TriMesh M;
+  constexpr int n = 16;
+  for (int t = 1; t <= 2; ++t) {  // triangles (q0, q1, q2) and (q0, q2, q3), each split n × n
+    const Vec3d a = q[0], b = q[t], c = q[t + 1];
+    std::vector<std::vector<qc::VertexHandle>> row(n + 1);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n - i; ++j) row[i].push_back(M.add_vertex(a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n)));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n - i; ++j) {
+        M.add_face(row[i][j], row[i + 1][j], row[i][j + 1]);
+        if (j + 1 < n - i) M.add_face(row[i + 1][j], row[i + 1][j + 1], row[i][j + 1]);
+      }
+  }
+  const qc::SurfaceIndex index(M);
+  const qc::FarPointStats st = qc::reach_far_points(cage, index);
+  EXPECT_EQ(st.candidates, 0);
+  EXPECT_LT(st.largest_before, 1e-9);
+}
+
 TEST(FarPoints, SameResultForAnyThreadCount) {
   const TriMesh M = plane_with_cone(0.5);
   const qc::SurfaceIndex index(M);

@@ -202,6 +202,57 @@ TEST(PostprocessCurved, HeavilyDamagedCagesStayManifold) {
   }
 }
 
+TEST(PostprocessCurved, TheOrthogonalizationRunsAgainWhereTheRefinementChangedTheCage) {
+  // A coarse torus cage sags up to r (1 − cos(π/8)) = 0.053 (0.7% of the diagonal): the fidelity
+  // refinement splits faces, and the vertices it adds or re-connects are squared again; the rest
+  // keep the positions the first orthogonalization gave them.
+  const qc::AnalyticShape torus = qc::make_torus(2.0, 0.7, {.samples = 6000, .seed = 3});
+  const qc::SurfaceIndex M(torus.mesh);
+  auto smoothed = [&](bool again, qc::SmoothingStats* st) {
+    TorusCage tc = damaged_torus(M, 2.0, 0.7, 24, 8, 0.15, 0.0, 0.0, 7);
+    qc::PostprocessOptions o;
+    o.orthogonalize_refined = again;
+    o.fidelity_options.max_added_fraction = 0.08;
+    *st = qc::postprocess_smoothing(tc.cage, M, o);
+    return tc.cage;
+  };
+  qc::SmoothingStats with, without;
+  const PolyMesh a = smoothed(true, &with), b = smoothed(false, &without);
+  ASSERT_GT(with.fidelity.faces_added, 0);
+  ASSERT_EQ(a.n_vertices(), b.n_vertices());
+  EXPECT_EQ(without.reorthogonalized, 0);
+  EXPECT_GT(with.reorthogonalized, 0);
+  EXPECT_LT(with.reorthogonalized, static_cast<int>(a.n_vertices()) / 3);
+  int moved = 0;
+  for (auto v : a.vertices()) moved += a.point(v) != b.point(v) ? 1 : 0;
+  EXPECT_GT(moved, 0);
+  EXPECT_LE(moved, with.reorthogonalized);
+  // Over the quads with a moved corner (the same faces in both: only positions differ).
+  auto local_deviation = [&](const PolyMesh& m) {
+    double sum = 0;
+    int n = 0;
+    for (auto f : m.faces()) {
+      bool touched = false;
+      for (auto v : m.fv_range(f)) touched = touched || a.point(v) != b.point(v);
+      if (m.valence(f) != 4 || !touched) continue;
+      for (auto h : m.fh_range(f)) {
+        const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
+                    q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+        const double d = OpenMesh::dot((p - c).normalized(), (q - c).normalized());
+        sum += std::abs(std::acos(std::clamp(d, -1.0, 1.0)) * 180.0 / M_PI - 90.0);
+        ++n;
+      }
+    }
+    return n ? sum / n : 0.0;
+  };
+  const double dev_with = local_deviation(a), dev_without = local_deviation(b);
+  EXPECT_LT(dev_with, dev_without - 0.1);
+  EXPECT_LT(mean_quad_angle_deviation(a), mean_quad_angle_deviation(b));
+  for (auto vh : a.vertices()) EXPECT_LE(M.closest(a.point(vh)).distance, 1e-9);
+  std::printf("[ measured ] torus 24x8: %d faces added, %d vertices changed, %d moved, angle dev at them %.3f -> %.3f deg\n",
+              with.fidelity.faces_added, with.reorthogonalized, moved, dev_without, dev_with);
+}
+
 }  // namespace curved
 
 }  // namespace

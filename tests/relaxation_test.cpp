@@ -143,6 +143,36 @@ TEST(Orthogonalize, LowersTheAngleDeviationLeftByTheRelaxation) {
   EXPECT_EQ(cage.point(qc::VertexHandle(3)), Vec3d(3, 0, 0));
 }
 
+TEST(Orthogonalize, OnlyTheMovableVerticesMove) {
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  const PolyMesh start = jittered_grid(8, 0.3, 4242);
+  PolyMesh cage = start;
+  std::vector<char> movable(cage.n_vertices(), 0);
+  int interior_movable = 0;
+  for (auto v : cage.vertices()) {
+    movable[v.idx()] = cage.point(v)[0] < 4.0 ? 1 : 0;  // the left half
+    interior_movable += movable[v.idx()] && !cage.is_boundary(v) ? 1 : 0;
+  }
+  qc::OrthogonalizeOptions oo;
+  oo.iterations = 30;
+  oo.movable = &movable;
+  const qc::OrthogonalizeStats st = qc::orthogonalize_cage(cage, index, oo);
+  EXPECT_EQ(st.free_vertices, interior_movable);
+  EXPECT_GT(interior_movable, 18);
+  int moved = 0;
+  for (auto v : cage.vertices()) {
+    const bool changed = cage.point(v) != start.point(v);
+    if (!movable[v.idx()]) EXPECT_FALSE(changed) << v.idx();
+    moved += changed ? 1 : 0;
+  }
+  EXPECT_GT(moved, 15);
+  EXPECT_LT(st.mean_deviation_after_deg, st.mean_deviation_before_deg - 2.0);
+  std::vector<char> short_mask(3, 1);
+  oo.movable = &short_mask;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, oo), qc::UsageError);
+}
+
 TEST(Orthogonalize, SpatialCornersEndNearerToRightAnglesInSpace) {
   // A coarse cube-sphere cage (valence-3 vertices at the cube's corners), jittered on the sphere:
   // in the tangent plane the corners at a vertex sum to 360°, in space they need not, so the

@@ -29,14 +29,16 @@ struct Fans {
   std::vector<int> face;
   std::unique_ptr<SurfaceIndex> index;
 
+  // Fanned from the first corner of face_polygon, as the writers list them and `stats` measures,
+  // as unconnected triangles (two fans sharing a diagonal the other way round would be
+  // non-manifold as one mesh, and the points near the triangle left out would read far).
   explicit Fans(const PolyMesh& cage) {
-    const QuietOpenMeshErrors quiet;  // fan triangles that would be non-manifold are left out
-    for (auto v : cage.vertices()) mesh.add_vertex(cage.point(v));
     for (auto f : cage.faces()) {
-      std::vector<VertexHandle> loop;
-      for (auto v : cage.fv_range(f)) loop.push_back(v);
-      for (size_t i = 1; i + 1 < loop.size(); ++i)
-        if (mesh.add_face(loop[0], loop[i], loop[i + 1]).is_valid()) face.push_back(f.idx());
+      const std::vector<Vec3d> p = face_polygon(cage, f);
+      for (size_t i = 1; i + 1 < p.size(); ++i) {
+        mesh.add_face(mesh.add_vertex(p[0]), mesh.add_vertex(p[i]), mesh.add_vertex(p[i + 1]));
+        face.push_back(f.idx());
+      }
     }
     index = std::make_unique<SurfaceIndex>(mesh);
   }
@@ -225,11 +227,17 @@ class Reach {
       for (auto g : cage_.vf_range(v)) corner_before.push_back(worst_corner_deg(polygon(g)));
       const Vec3d start = cage_.point(v);
       const double before = local_distance(v, faces);
-      double best = (1.0 - o_.min_gain) * before;
+      // The far point must come min_gain closer to the region's faces, and the local distance
+      // must drop: another far point nearby may keep it from dropping by as much (it is reached
+      // from its own queue entry).
+      const double reach = (1.0 - o_.min_gain) * distance_[i];
+      double best = before;
       Vec3d best_at = start;
       for (double t : kSteps) {
         cage_.set_point(v, M_.closest(start + t * (target - start)).point);
         if (!acceptable(v, corner_before)) continue;
+        size_t nearest = 0;
+        if (fan_distance_to(target, polygons(faces), &nearest) > reach) continue;
         const double d = local_distance(v, faces);
         if (d < best) best = d, best_at = cage_.point(v);
       }

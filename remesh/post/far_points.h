@@ -16,7 +16,8 @@
 // closest point of M to the straight step). The position kept is the one with the smallest local
 // distance, the larger of (a) the distance of the M vertices nearest to the vertex's faces or to
 // their neighbours from those faces and (b) the distance of the vertex's faces from M (sampled as
-// the fidelity refinement does), when it is at least min_gain below the local distance before,
+// the fidelity refinement does), among the positions that bring the far point min_gain closer to
+// the faces around the vertex, when it is below the local distance before,
 // flips none of the vertex's faces against M, and leaves every corner of them within
 // max_corner_dev_deg of 90° or no farther from it than before. The far M vertices around it are
 // then measured again against the moved faces and queued again. A vertex moves once; at most
@@ -37,7 +38,7 @@ struct FarPointOptions {
   double noise = 0;
   double noise_sigmas = 5.0;
   double max_moved_fraction = 0.01;      // of the cage's vertices (at least one moves when any may)
-  double min_gain = 0.1;                 // relative drop of the local distance a move must bring
+  double min_gain = 0.1;                 // relative drop of the far point's distance a move must bring
   double max_corner_dev_deg = 60.0;      // corners of the moved vertex's faces (3D angles)
   int threads = 1;                       // worker threads of the distance queries (0 = hardware)
 };

@@ -5,7 +5,11 @@
 #include "core/progress.h"
 #include "core/stopwatch.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <functional>
+#include <unordered_map>
 
 namespace qc {
 
@@ -14,6 +18,50 @@ int count_quads(const PolyMesh& m) {
   int n = 0;
   for (auto f : m.faces()) n += m.valence(f) == 4 ? 1 : 0;
   return n;
+}
+
+// Which vertices the fidelity refinement and the triangle absorption changed: they add vertices
+// and replace faces but move no vertex, so a vertex is known by its position, and its ring by a
+// hash of its neighbours' positions (order-free). Vertices sharing a position read as changed.
+using PositionKey = std::array<double, 3>;
+struct PositionHash {
+  std::size_t operator()(const PositionKey& k) const {
+    std::size_t h = 1469598103934665603ull;
+    for (double x : k) h = (h ^ std::hash<double>()(x)) * 1099511628211ull;
+    return h;
+  }
+};
+using RingHashes = std::unordered_map<PositionKey, std::size_t, PositionHash>;
+PositionKey key_of(const Vec3d& p) { return {p[0], p[1], p[2]}; }
+
+std::size_t ring_hash(const PolyMesh& m, VertexHandle v) {
+  std::vector<std::size_t> hs;
+  for (auto u : m.vv_range(v)) hs.push_back(PositionHash()(key_of(m.point(u))));
+  std::sort(hs.begin(), hs.end());
+  std::size_t h = hs.size() + 1;  // never 0: 0 marks a shared position
+  for (std::size_t x : hs) h = (h ^ x) * 1099511628211ull;
+  return h == 0 ? 1 : h;
+}
+
+RingHashes ring_hashes(const PolyMesh& m) {
+  RingHashes map;
+  for (auto v : m.vertices()) {
+    if (m.is_isolated(v)) continue;
+    auto [it, fresh] = map.emplace(key_of(m.point(v)), ring_hash(m, v));
+    if (!fresh) it->second = 0;
+  }
+  return map;
+}
+
+// Per vertex index: 1 for a vertex that is new since `before` or whose ring changed.
+std::vector<char> changed_since(const PolyMesh& m, const RingHashes& before) {
+  std::vector<char> mark(m.n_vertices(), 0);
+  for (auto v : m.vertices()) {
+    if (m.is_isolated(v)) continue;
+    const auto it = before.find(key_of(m.point(v)));
+    mark[static_cast<std::size_t>(v.idx())] = it == before.end() || it->second != ring_hash(m, v);
+  }
+  return mark;
 }
 
 }  // namespace
@@ -66,6 +114,22 @@ FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const Postproce
   return timed(seconds, [&] { return repair_folds(cage, M, fo); });
 }
 }  // namespace
+
+// The orthogonalization (on the vertices `movable` marks, all free ones when nullptr), timed into
+// st.seconds_orthogonalize; the moves that flip a face are put back.
+OrthogonalizeStats run_orthogonalize(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
+                                     const std::vector<char>* movable, SmoothingStats& st) {
+  OrthogonalizeOptions oo = options.orthogonalize_options;
+  oo.threads = options.threads;
+  oo.movable = movable;
+  const std::vector<Vec3d> before = vertex_positions(cage);
+  double seconds = 0;
+  const OrthogonalizeStats os = timed_phase(oo, options.corners, &seconds,
+                                            [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
+  st.seconds_orthogonalize += seconds;
+  st.restored += undo_flipping_moves(cage, M, before);
+  return os;
+}
 
 StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                      Progress* progress) {
@@ -144,22 +208,24 @@ SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, cons
   if (options.collapse_diagonals)
     st.collapse = timed_phase(options.collapse_options, options.corners, &st.seconds_collapse,
                               [&](const DiagonalCollapseOptions& o) { return collapse_diagonals(cage, M, o); });
-  if (options.orthogonalize) {
-    OrthogonalizeOptions oo = options.orthogonalize_options;
-    oo.threads = options.threads;
-    const std::vector<Vec3d> before = vertex_positions(cage);
-    st.orthogonalize = timed_phase(oo, options.corners, &st.seconds_orthogonalize,
-                                   [&](const OrthogonalizeOptions& o) { return orthogonalize_cage(cage, M, o); });
-    st.restored += undo_flipping_moves(cage, M, before);
-  }
+  if (options.orthogonalize) st.orthogonalize = run_orthogonalize(cage, M, options, nullptr, st);
   progress_advance(progress);
-  if (options.refine && (options.relax || options.orthogonalize)) {
+  const bool refine = options.refine && (options.relax || options.orthogonalize);
+  const bool again = refine && options.orthogonalize && options.orthogonalize_refined;
+  RingHashes rings;
+  if (again) rings = ring_hashes(cage);
+  if (refine) {
     FidelityOptions fo = options.fidelity_options;
     fo.threads = options.threads;
     st.fidelity = timed_phase(fo, options.corners, &st.seconds_fidelity,
                               [&](const FidelityOptions& o) { return refine_far_faces(cage, M, o); });
   }
   if (options.dissolve_slivers) run_absorption(cage, options, st);
+  if (again) {
+    const std::vector<char> changed = changed_since(cage, rings);
+    st.reorthogonalized = static_cast<int>(std::count(changed.begin(), changed.end(), 1));
+    if (st.reorthogonalized > 0) run_orthogonalize(cage, M, options, &changed, st);
+  }
   if (options.repair_folds) st.folds = run_folds(cage, M, options, &st.seconds_folds);
   progress_advance(progress);
   st.t_vertices_after = tag_t_vertices(cage, &M, options.corners);

@@ -16,9 +16,10 @@
 // Smoothing phases (postprocess_smoothing), once on the final cage:
 //   dissolve_slivers, relax_cage (§3.4.2, relaxation.h), pair_defects, rotate_edges (ours,
 //   edge_rotation.h), collapse_diagonals (ours, diagonal_collapse.h), orthogonalize_cage (ours, relaxation.h), refine_far_faces (ours,
-//   fidelity.h), absorb_triangles (ours, sliver_removal.h), repair_folds; after the relaxation
-//   and after the orthogonalization, undo_flipping_moves (fold_repair.h) puts back the vertices
-//   of faces the phase flipped against M.
+//   fidelity.h), absorb_triangles (ours, sliver_removal.h), orthogonalize_cage again on the
+//   vertices those two added or re-connected, repair_folds; after the relaxation and after each
+//   orthogonalization, undo_flipping_moves (fold_repair.h) puts back the vertices of faces the
+//   phase flipped against M.
 // Both end with tag_t_vertices (prop::kTVertex for subdiv/). Every phase is a public function;
 // each keeps the mesh manifold, keeps faces simple, never removes or crosses a feature edge, and
 // garbage-collects before returning (handles are renumbered). docs/postprocess.md gives the
@@ -56,6 +57,9 @@ struct PostprocessOptions {
   bool collapse_diagonals = true;  // ours: quad diagonals merged for fewer irregular vertices (diagonal_collapse.h)
   bool orthogonalize = true;    // ours: corner angles toward π/2 after the relaxation (relaxation.h)
   bool refine = true;           // ours: refine_far_faces after the orthogonalization (when relax or orthogonalize run)
+  /// ours: after the refinement and the triangle absorption, the orthogonalization again on the
+  /// vertices they added or whose ring they changed (the rest keep their positions)
+  bool orthogonalize_refined = true;
   // Clean-up phases run by both functions.
   bool pair_defects = true;     // ours: defect pairing (defect_pairing.h)
   bool dissolve_slivers = true; // ours: near-collinear triangles merged into a neighbour (sliver_removal.h)
@@ -111,6 +115,7 @@ struct SmoothingStats {
   FidelityStats fidelity;
   FoldRepairStats folds;
   int restored = 0;  // vertices the relaxation or the orthogonalization moved into a flipped face, put back
+  int reorthogonalized = 0;  // vertices the refinement and absorption changed, orthogonalized again
   double seconds_pairing = 0, seconds_slivers = 0, seconds_relax = 0, seconds_rotation = 0, seconds_collapse = 0,
          seconds_orthogonalize = 0,
          seconds_fidelity = 0, seconds_folds = 0, seconds_total = 0;
@@ -126,7 +131,8 @@ StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, cons
 /// The smoothing phases, each when its flag is set, in this order: dissolve_slivers, relax_cage,
 /// pair_defects (first instead when relax is off: it judges corner angles, nearly final after the
 /// relaxation), rotate_edges, collapse_diagonals, orthogonalize_cage, refine_far_faces (when relax or orthogonalize),
-/// absorb_triangles (with dissolve_slivers), repair_folds;
+/// absorb_triangles (with dissolve_slivers), orthogonalize_cage on the vertices those two changed
+/// (orthogonalize_refined), repair_folds;
 /// then tag_t_vertices. They move vertices on M; refinement and the clean-up phases add or
 /// remove a few faces. Run once, on the final cage.
 SmoothingStats postprocess_smoothing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options = {},

@@ -331,6 +331,7 @@ std::vector<VertexHandle> Orthogonalizer::free_vertices() const {
   std::vector<VertexHandle> free;
   for (auto v : cage_.vertices()) {
     if (cage_.is_boundary(v) || geo_.on_feature(v)) continue;
+    if (o_.movable && !(*o_.movable)[static_cast<std::size_t>(v.idx())]) continue;
     bool any = false;
     for (auto f : cage_.vf_range(v)) any = any || counted_[f.idx()];
     if (any) free.push_back(v);
@@ -653,6 +654,8 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   if (!(o.max_step_rel_edge > 0)) throw UsageError("orthogonalization max_step_rel_edge must be > 0");
   if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
   if (o.threads < 0) throw UsageError("orthogonalization threads must be >= 0");
+  if (o.movable && o.movable->size() != cage.n_vertices())
+    throw UsageError("orthogonalization movable mask must have one entry per cage vertex");
   const double h = median_edge_length(cage);
   if (!(h > 0)) return OrthogonalizeStats();
   return Orthogonalizer(cage, M, o, h).run();

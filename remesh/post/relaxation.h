@@ -73,6 +73,9 @@ struct OrthogonalizeOptions {
   const CrossField* field = nullptr;
   double field_weight = 1.0;  // dimensionless, against the corner term (both in radians²)
   int threads = 1;          // worker threads for the vertices of one colour (0 = hardware)
+  /// Optional, per vertex index of the cage: only vertices marked 1 may move (nullptr = all
+  /// free vertices). The counted corners and the stopping test stay those of the whole cage.
+  const std::vector<char>* movable = nullptr;
 };
 
 struct OrthogonalizeStats {
