@@ -580,7 +580,9 @@ ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOpt
 
 /// A clean input's reference: `ref` (the dihedral test between two triangles) on a machined part,
 /// where the output is not coarser than M's edges, or where M has no interior feature edge; else
-/// its features detected again with the test at kOrganicFeatureScale × (L − e), on its BVH.
+/// its features detected again with the test at kOrganicFeatureScale × (L − e), on its BVH, and
+/// the networks shorter than kOrganicShortNetworkRelEdge × L dropped, shortest first, while their
+/// ends exceed kOrganicNetworkEndsPerCageVertex of the cage's vertices (about area / L²).
 std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, ReferenceOptions ro, double L,
                                                     std::unique_ptr<ReferenceSurface> ref) {
   const Features& F = ref->features();
@@ -588,6 +590,8 @@ std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, Refere
   const double r = kOrganicFeatureScale * (L - mean_edge_length(input));
   if (!(r > 0)) return ref;
   ro.features.scale_length = r;
+  ro.short_network_length = kOrganicShortNetworkRelEdge * L;
+  ro.max_network_ends = std::max(1, static_cast<int>(kOrganicNetworkEndsPerCageVertex * ref->area() / (L * L)));
   return std::make_unique<ReferenceSurface>(std::move(ref), ro);
 }
 }  // namespace

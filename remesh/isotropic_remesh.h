@@ -153,7 +153,8 @@ ReferenceOptions reference_options(const TriMesh& input, const IsotropicOptions&
 /// decided: ro.features.scale_length when it is > 0; else options.feature_scale_rel_edge * L when
 /// that is >= 0; else (auto) the test between two triangles, at kOrganicFeatureScale × (L − e)
 /// on a clean input that does not read as a machined part (ReferenceSurface::reads_as_part, e
-/// M's mean edge length, when L > e and M has interior feature edges), unless the input is noisy: when
+/// M's mean edge length, when L > e and M has interior feature edges; its short networks then go
+/// within the budget kOrganicNetworkEndsPerCageVertex), unless the input is noisy: when
 /// 3 * surface_noise exceeds the diagonal and edge terms of the fidelity limit (the noise sets
 /// the limit), or the noise exceeds 0.08 of M's own edges (NoiseEstimate::sigma_per_edge), the
 /// triangle-scale dihedrals are noise as well, and the surface is rebuilt with the
@@ -193,6 +194,12 @@ inline constexpr double kNoisePerEdge = 0.08;
 /// as fine as M the two triangles decide, as before; as it coarsens, a detail crease of a scan
 /// (a fold, a chisel mark) must persist over the output's faces to pin them (docs/field.md).
 inline constexpr double kOrganicFeatureScale = 2.0;
+/// Clean organic inputs at the cage's scale (as above): each end or junction of a feature network
+/// pins a cage vertex and leaves an odd face or an irregular vertex beside it. While the networks
+/// have more ends than this share of the cage's vertices (about M's area / h²), those shorter
+/// than kOrganicShortNetworkRelEdge target edges go, shortest first (docs/field.md).
+inline constexpr double kOrganicNetworkEndsPerCageVertex = 0.015;
+inline constexpr double kOrganicShortNetworkRelEdge = 6.0;
 struct NoiseEstimate {
   double sigma = 0;           // surface_noise (length units)
   /// The same quartile per input edge length (dimensionless), the fit's chord error taken with

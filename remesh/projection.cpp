@@ -331,6 +331,55 @@ void ReferenceSurface::drop_small_networks(double min_length) {
   recount_feature_vertices();
 }
 
+void ReferenceSurface::drop_short_networks_over_budget(double max_length, int max_ends) {
+  const TriMesh& m = *mesh_;
+  std::vector<int> parent(m.n_vertices());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  auto is_live_feature = [&](EdgeHandle e) { return !m.status(e).deleted() && features_.is_feature(e); };
+  std::vector<int> degree(m.n_vertices(), 0);
+  for (auto e : m.edges()) {
+    if (!is_live_feature(e)) continue;
+    const auto h = m.halfedge_handle(e, 0);
+    const int u = m.from_vertex_handle(h).idx(), w = m.to_vertex_handle(h).idx();
+    ++degree[u], ++degree[w];
+    const int a = find(u), b = find(w);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  std::vector<double> length(m.n_vertices(), 0.0);
+  std::vector<char> boundary(m.n_vertices(), 0);
+  std::vector<int> ends(m.n_vertices(), 0);
+  for (auto e : m.edges()) {
+    if (!is_live_feature(e)) continue;
+    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
+    length[r] += m.calc_edge_length(e);
+    boundary[r] = boundary[r] || m.is_boundary(e);
+  }
+  int total = 0;
+  for (auto v : m.vertices())
+    if (degree[v.idx()] > 0 && degree[v.idx()] != 2) ++ends[find(v.idx())], ++total;
+  if (total <= max_ends) return;
+  // Candidates shortest first (then by root index: deterministic).
+  std::vector<std::pair<double, int>> order;
+  for (auto v : m.vertices())
+    if (degree[v.idx()] > 0 && find(v.idx()) == v.idx() && !boundary[v.idx()] && length[v.idx()] < max_length)
+      order.emplace_back(length[v.idx()], v.idx());
+  std::sort(order.begin(), order.end());
+  std::vector<char> drop(m.n_vertices(), 0);
+  for (const auto& [len, r] : order) {
+    if (total <= max_ends) break;
+    drop[r] = 1;
+    total -= ends[r];
+  }
+  for (auto e : m.edges())
+    if (is_live_feature(e) && drop[find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx())])
+      features_.edge[e.idx()] = 0;
+  recount_feature_vertices();
+}
+
 namespace {
 
 /// A machined part (ReferenceOptions::part_spacing_length): creases on at least this share of a
@@ -620,6 +669,8 @@ void ReferenceSurface::init(const ReferenceOptions& options_in) {
   if (options.min_curve_length > 0 || options.max_curve_turn_deg > 0)
     drop_short_curves(options.min_curve_length, options.max_curve_turn_deg, options.curve_turn_spacing_length);
   if (options.min_network_length > 0) drop_small_networks(options.min_network_length);
+  if (options.short_network_length > 0 && options.max_network_ends > 0)
+    drop_short_networks_over_budget(options.short_network_length, options.max_network_ends);
   if (options.part_edge_length > 0 && (options.crease_spacing_if_part || options.corner_spacing_if_part)) {
     reads_as_part_ = is_part(options.part_edge_length);
     const double spacing = kPartSpacingRelEdge * options.part_edge_length;

@@ -107,6 +107,14 @@ struct ReferenceOptions {
   /// on or joins a network. Applied after the curve rules above. The remesher sets it on noisy
   /// inputs only (build_reference, isotropic_remesh.h).
   double min_network_length = 0.0;
+  /// When both are > 0: the networks without a boundary edge shorter than short_network_length
+  /// (length units) are also ignored, shortest first, while all networks together have more than
+  /// max_network_ends ends and junctions (vertices with one or three and more feature edges).
+  /// Each end pins a cage vertex and leaves an odd face or an irregular vertex beside it, so a
+  /// coarse cage affords only a few; a fine one keeps them all. Applied after min_network_length.
+  /// The remesher sets both on organic inputs (build_reference, isotropic_remesh.h).
+  double short_network_length = 0.0;
+  int max_network_ends = 0;
   /// When > 0 (length units), creases closer together than this are one crease at the output's
   /// scale: an interior feature edge with a parallel feature edge of another, stronger curve
   /// (mean dihedral, then length) within this distance, on the same side of the part (edge
@@ -188,6 +196,7 @@ class ReferenceSurface {
   void init(const ReferenceOptions& options);
   void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
   void drop_small_networks(double min_length);
+  void drop_short_networks_over_budget(double max_length, int max_ends);
   void thin_close_creases(double spacing, double min_curve_length);
   void keep_sharpest_turns(std::vector<int>& turns, const std::vector<double>& turn_cos, double spacing) const;
   void recount_feature_vertices();

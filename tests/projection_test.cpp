@@ -267,6 +267,24 @@ TEST(ReferenceSurface, SmallFeatureNetworksAreDroppedAndJunctionsJoinANetwork) {
   EXPECT_EQ(ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges, 12);
 }
 
+TEST(ReferenceSurface, ShortNetworksGoShortestFirstWhileTheirEndsExceedTheBudget) {
+  FlatFeaturePaths a = flat_feature_paths();
+  ReferenceOptions o;
+  o.features.boundaries_are_features = false;
+  auto edges_with = [&](double short_length, int max_ends) {
+    o.short_network_length = short_length;
+    o.max_network_ends = max_ends;
+    return ReferenceSurface(a.mesh, a.features, o).features().num_feature_edges;
+  };
+  // The staircase (14.49 long) and the L (9) have two ends each: four in all.
+  EXPECT_EQ(edges_with(15.0, 4), 21);  // within the budget: both stay
+  EXPECT_EQ(edges_with(15.0, 3), 12);  // the shorter goes first, and that is enough
+  EXPECT_EQ(edges_with(15.0, 2), 12);
+  EXPECT_EQ(edges_with(15.0, 1), 0);   // then the staircase as well
+  EXPECT_EQ(edges_with(10.0, 1), 12);  // the staircase is no candidate below 14.49
+  EXPECT_EQ(edges_with(0.0, 1), 21);   // off
+}
+
 namespace {
 
 /// The closed polygon `profile` (in z = 0, counter-clockwise) extruded to z = 2 in n rows of

@@ -134,7 +134,8 @@ TEST(RemeshPaperSize, Hand) { run_paper_size("hand.obj", 14763); }
 // dihedral test but not the test at 2 (h - e), so they no longer pin the cage (demosthenes @ 2000
 // with the two-triangle test: 590 feature edges, 268 corners, 96.2% quads incl. T-quads, 8.8%
 // irregular; at scale 381 / 126, 98.1%, 6.1%; its sharper creases at scale then read as a machined
-// part's, whose corner spacing applies).
+// part's, whose corner spacing applies). Its short networks then go within the ends' budget (1.5%
+// of the cage's vertices): 220 feature edges, 49 corners, 98.8%, 4.1% irregular.
 TEST(RemeshShared, DetailCreasesOfAScanDoNotPinACoarseCage) {
   QC_REQUIRE_SHARED(path, "meshes/demosthenes.obj");
   const TriMesh M = load_trimesh(path.string());
@@ -150,9 +151,9 @@ TEST(RemeshShared, DetailCreasesOfAScanDoNotPinACoarseCage) {
   EXPECT_FALSE(r.noisy_input);
   EXPECT_GT(r.feature_scale_length, 0.0);
   EXPECT_GT(r.features_rejected_at_scale, 400);
-  EXPECT_LT(r.corners, 200);
-  EXPECT_GE(q.quad_pct_with_t, 97.3);
-  EXPECT_LE(q.irregular_pct, 7.5);
+  EXPECT_LT(r.corners, 80);
+  EXPECT_GE(q.quad_pct_with_t, 98.3);
+  EXPECT_LE(q.irregular_pct, 5.5);
   EXPECT_LE(q.hausdorff_pct, 1.3);
   EXPECT_EQ(q.flipped_pct, 0.0);
   EXPECT_NEAR(q.faces, 2000, 0.05 * 2000);
