@@ -582,8 +582,10 @@ ReferenceOptions noisy_reference_options(ReferenceOptions ro, const IsotropicOpt
 /// where the output is not coarser than M's edges, or where M has no interior feature edge; else
 /// its features detected again with the test at kOrganicFeatureScale × (L − e), on its BVH, and
 /// the networks shorter than kOrganicShortNetworkRelEdge × L dropped, shortest first, while their
-/// ends exceed kOrganicNetworkEndsPerCageVertex of the cage's vertices (about area / L²).
-std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, ReferenceOptions ro, double L,
+/// ends exceed kOrganicNetworkEndsPerCageVertex of the output's vertices (about area / L² times
+/// options.output_vertices_per_cage_vertex).
+std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, ReferenceOptions ro,
+                                                    const IsotropicOptions& options, double L,
                                                     std::unique_ptr<ReferenceSurface> ref) {
   const Features& F = ref->features();
   if (ref->reads_as_part() || F.num_feature_edges <= F.num_boundary_edges) return ref;
@@ -591,7 +593,8 @@ std::unique_ptr<ReferenceSurface> organic_reference(const TriMesh& input, Refere
   if (!(r > 0)) return ref;
   ro.features.scale_length = r;
   ro.short_network_length = kOrganicShortNetworkRelEdge * L;
-  ro.max_network_ends = std::max(1, static_cast<int>(kOrganicNetworkEndsPerCageVertex * ref->area() / (L * L)));
+  const double output_vertices = options.output_vertices_per_cage_vertex * ref->area() / (L * L);
+  ro.max_network_ends = std::max(1, static_cast<int>(kOrganicNetworkEndsPerCageVertex * output_vertices));
   return std::make_unique<ReferenceSurface>(std::move(ref), ro);
 }
 }  // namespace
@@ -612,7 +615,7 @@ std::unique_ptr<ReferenceSurface> build_reference(const TriMesh& input, Referenc
                           kNoiseSigmas * noise.sigma > std::max(options.max_surface_distance_rel_diag * ref->diagonal(),
                                                                 options.max_surface_distance_rel_edge * L);
   if (!sets_limit && !(noise.sigma_per_edge > kNoisePerEdge))
-    return organic_reference(input, std::move(ro), L, std::move(ref));
+    return organic_reference(input, std::move(ro), options, L, std::move(ref));
   if (noisy) *noisy = true;
   const ReferenceOptions nro =
       noisy_reference_options(std::move(ro), options, L, noise.sigma_per_edge > kNoisePerEdge);

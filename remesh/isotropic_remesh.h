@@ -73,6 +73,9 @@ struct IsotropicOptions {
   /// kOrganicFeatureScale × (h − e) where the target edge h exceeds M's mean edge e; else the two
   /// triangles (docs/field.md).
   double feature_scale_rel_edge = -1.0;
+  /// Output vertices per vertex of the cage this stage aims at (4 with --pure-quad's split): the
+  /// budget of feature-network ends (kOrganicNetworkEndsPerCageVertex) is a share of the output's.
+  double output_vertices_per_cage_vertex = 1.0;
   /// Worker threads of the tangential relaxation (0 = all hardware threads). The result does not
   /// depend on it (moves go by vertex colour).
   int threads = 1;

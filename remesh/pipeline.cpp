@@ -482,6 +482,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   int cage_target = o.target_faces;
   if (o.pure_quad && o.target_faces > 0)
     cage_target = std::max(1, static_cast<int>(std::lround(o.target_faces / kPureQuadFacesPerFace)));
+  if (o.pure_quad) iso.output_vertices_per_cage_vertex = kPureQuadFacesPerFace;
   if (o.target_faces > 0)
     iso.target_vertices = std::max(4, static_cast<int>(std::lround(cage_target / faces_per_vertex)));
 

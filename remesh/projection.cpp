@@ -299,48 +299,29 @@ void ReferenceSurface::drop_short_curves(double min_length, double max_turn_deg,
   recount_feature_vertices();
 }
 
-void ReferenceSurface::drop_small_networks(double min_length) {
-  const TriMesh& m = *mesh_;
-  // Union-find over the vertices of feature edges; a root's total length and boundary flag.
-  std::vector<int> parent(m.n_vertices());
-  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
-  auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  auto is_live_feature = [&](EdgeHandle e) { return !m.status(e).deleted() && features_.is_feature(e); };
-  for (auto e : m.edges()) {
-    if (!is_live_feature(e)) continue;
-    const auto h = m.halfedge_handle(e, 0);
-    const int a = find(m.from_vertex_handle(h).idx()), b = find(m.to_vertex_handle(h).idx());
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-  std::vector<double> length(m.n_vertices(), 0.0);
-  std::vector<char> boundary(m.n_vertices(), 0);
-  for (auto e : m.edges()) {
-    if (!is_live_feature(e)) continue;
-    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
-    length[r] += m.calc_edge_length(e);
-    boundary[r] = boundary[r] || m.is_boundary(e);
-  }
-  for (auto e : m.edges()) {
-    if (!is_live_feature(e)) continue;
-    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
-    if (!boundary[r] && length[r] < min_length) features_.edge[e.idx()] = 0;
-  }
-  recount_feature_vertices();
-}
+namespace {
+/// The connected sets of M's live feature edges (joined at any vertex, junctions included): per
+/// vertex its set's root (the smallest vertex index of the set; -1 off the features), and per root
+/// the set's total length, whether it holds a boundary edge, and its ends and junctions
+/// (vertices with one or three and more feature edges).
+struct FeatureNetworks {
+  std::vector<int> root;
+  std::vector<double> length;
+  std::vector<char> boundary;
+  std::vector<int> ends;
+  int total_ends = 0;
+};
 
-void ReferenceSurface::drop_short_networks_over_budget(double max_length, int max_ends) {
-  const TriMesh& m = *mesh_;
-  std::vector<int> parent(m.n_vertices());
-  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+FeatureNetworks feature_networks(const TriMesh& m, const Features& features) {
+  const std::size_t n = m.n_vertices();
+  std::vector<int> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
   auto find = [&](int v) {
     while (parent[v] != v) v = parent[v] = parent[parent[v]];
     return v;
   };
-  auto is_live_feature = [&](EdgeHandle e) { return !m.status(e).deleted() && features_.is_feature(e); };
-  std::vector<int> degree(m.n_vertices(), 0);
+  auto is_live_feature = [&](EdgeHandle e) { return !m.status(e).deleted() && features.is_feature(e); };
+  std::vector<int> degree(n, 0);
   for (auto e : m.edges()) {
     if (!is_live_feature(e)) continue;
     const auto h = m.halfedge_handle(e, 0);
@@ -349,35 +330,61 @@ void ReferenceSurface::drop_short_networks_over_budget(double max_length, int ma
     const int a = find(u), b = find(w);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
-  std::vector<double> length(m.n_vertices(), 0.0);
-  std::vector<char> boundary(m.n_vertices(), 0);
-  std::vector<int> ends(m.n_vertices(), 0);
+  FeatureNetworks net;
+  net.root.assign(n, -1);
+  net.length.assign(n, 0.0);
+  net.boundary.assign(n, 0);
+  net.ends.assign(n, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (degree[v] > 0) net.root[v] = find(static_cast<int>(v));
   for (auto e : m.edges()) {
     if (!is_live_feature(e)) continue;
-    const int r = find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx());
-    length[r] += m.calc_edge_length(e);
-    boundary[r] = boundary[r] || m.is_boundary(e);
+    const int r = net.root[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+    net.length[r] += m.calc_edge_length(e);
+    net.boundary[r] = net.boundary[r] || m.is_boundary(e);
   }
-  int total = 0;
-  for (auto v : m.vertices())
-    if (degree[v.idx()] > 0 && degree[v.idx()] != 2) ++ends[find(v.idx())], ++total;
-  if (total <= max_ends) return;
+  for (std::size_t v = 0; v < n; ++v)
+    if (degree[v] > 0 && degree[v] != 2) ++net.ends[net.root[v]], ++net.total_ends;
+  return net;
+}
+}  // namespace
+
+// Drops the features of the networks `drop` marks (per root), then recounts the vertices.
+void ReferenceSurface::drop_networks(const std::vector<int>& root, const std::vector<char>& drop) {
+  const TriMesh& m = *mesh_;
+  for (auto e : m.edges()) {
+    if (m.status(e).deleted() || !features_.is_feature(e)) continue;
+    const int r = root[m.from_vertex_handle(m.halfedge_handle(e, 0)).idx()];
+    if (drop[r]) features_.edge[e.idx()] = 0;
+  }
+  recount_feature_vertices();
+}
+
+void ReferenceSurface::drop_small_networks(double min_length) {
+  const FeatureNetworks net = feature_networks(*mesh_, features_);
+  std::vector<char> drop(net.root.size(), 0);
+  for (std::size_t r = 0; r < net.root.size(); ++r)
+    drop[r] = net.root[r] == static_cast<int>(r) && !net.boundary[r] && net.length[r] < min_length;
+  drop_networks(net.root, drop);
+}
+
+void ReferenceSurface::drop_short_networks_over_budget(double max_length, int max_ends) {
+  const FeatureNetworks net = feature_networks(*mesh_, features_);
+  if (net.total_ends <= max_ends) return;
   // Candidates shortest first (then by root index: deterministic).
   std::vector<std::pair<double, int>> order;
-  for (auto v : m.vertices())
-    if (degree[v.idx()] > 0 && find(v.idx()) == v.idx() && !boundary[v.idx()] && length[v.idx()] < max_length)
-      order.emplace_back(length[v.idx()], v.idx());
+  for (std::size_t r = 0; r < net.root.size(); ++r)
+    if (net.root[r] == static_cast<int>(r) && !net.boundary[r] && net.length[r] < max_length)
+      order.emplace_back(net.length[r], static_cast<int>(r));
   std::sort(order.begin(), order.end());
-  std::vector<char> drop(m.n_vertices(), 0);
+  std::vector<char> drop(net.root.size(), 0);
+  int total = net.total_ends;
   for (const auto& [len, r] : order) {
     if (total <= max_ends) break;
     drop[r] = 1;
-    total -= ends[r];
+    total -= net.ends[r];
   }
-  for (auto e : m.edges())
-    if (is_live_feature(e) && drop[find(m.from_vertex_handle(m.halfedge_handle(e, 0)).idx())])
-      features_.edge[e.idx()] = 0;
-  recount_feature_vertices();
+  drop_networks(net.root, drop);
 }
 
 namespace {

@@ -197,6 +197,7 @@ class ReferenceSurface {
   void drop_short_curves(double min_length, double max_turn_deg, double turn_spacing);
   void drop_small_networks(double min_length);
   void drop_short_networks_over_budget(double max_length, int max_ends);
+  void drop_networks(const std::vector<int>& root, const std::vector<char>& drop);
   void thin_close_creases(double spacing, double min_curve_length);
   void keep_sharpest_turns(std::vector<int>& turns, const std::vector<double>& turn_cos, double spacing) const;
   void recount_feature_vertices();

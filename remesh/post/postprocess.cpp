@@ -115,6 +115,7 @@ FoldRepairStats run_folds(PolyMesh& cage, const SurfaceIndex& M, const Postproce
 }
 }  // namespace
 
+namespace {
 // The orthogonalization (on the vertices `movable` marks, all free ones when nullptr), timed into
 // st.seconds_orthogonalize; the moves that flip a face are put back.
 OrthogonalizeStats run_orthogonalize(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
@@ -130,6 +131,7 @@ OrthogonalizeStats run_orthogonalize(PolyMesh& cage, const SurfaceIndex& M, cons
   st.restored += undo_flipping_moves(cage, M, before);
   return os;
 }
+}  // namespace
 
 StructureStats postprocess_structure(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                      Progress* progress) {
