@@ -199,8 +199,9 @@ inline constexpr double kNoisePerEdge = 0.08;
 inline constexpr double kOrganicFeatureScale = 2.0;
 /// Clean organic inputs at the cage's scale (as above): each end or junction of a feature network
 /// pins a cage vertex and leaves an odd face or an irregular vertex beside it. While the networks
-/// have more ends than this share of the cage's vertices (about M's area / h²), those shorter
-/// than kOrganicShortNetworkRelEdge target edges go, shortest first (docs/field.md).
+/// have more ends than this share of the output's vertices (about M's area / h², times
+/// IsotropicOptions::output_vertices_per_cage_vertex), those shorter than
+/// kOrganicShortNetworkRelEdge target edges go, shortest first (docs/field.md).
 inline constexpr double kOrganicNetworkEndsPerCageVertex = 0.015;
 inline constexpr double kOrganicShortNetworkRelEdge = 6.0;
 struct NoiseEstimate {

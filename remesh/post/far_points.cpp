@@ -167,13 +167,14 @@ class Reach {
 
   /// The larger of the distance of the M vertices nearest to the region's faces from those faces
   /// and the distance of v's faces from M, with v where it is now.
-  double local_distance(VertexHandle v, const std::vector<FaceHandle>& faces) const {
+  /// `around`: polygons(faces) with v where it is now.
+  double local_distance(VertexHandle v, const std::vector<FaceHandle>& faces,
+                        const std::vector<std::vector<Vec3d>>& around) const {
     double worst = 0;
     for (auto f : cage_.vf_range(v)) {
       const std::vector<Vec3d> p = polygon(f);
       worst = std::max(worst, fan_distance(p, M_, 0.0, geo_.surface_face(f)));
     }
-    const std::vector<std::vector<Vec3d>> around = polygons(faces);
     size_t nearest = 0;
     for (FaceHandle f : faces)
       for (int i : near_face_[f.idx()]) worst = std::max(worst, fan_distance_to(M_.mesh().point(VertexHandle(i)), around, &nearest));
@@ -226,7 +227,7 @@ class Reach {
       std::vector<double> corner_before;
       for (auto g : cage_.vf_range(v)) corner_before.push_back(worst_corner_deg(polygon(g)));
       const Vec3d start = cage_.point(v);
-      const double before = local_distance(v, faces);
+      const double before = local_distance(v, faces, polygons(faces));
       // The far point must come min_gain closer to the region's faces, and the local distance
       // must drop: another far point nearby may keep it from dropping by as much (it is reached
       // from its own queue entry).
@@ -236,9 +237,10 @@ class Reach {
       for (double t : kSteps) {
         cage_.set_point(v, M_.closest(start + t * (target - start)).point);
         if (!acceptable(v, corner_before)) continue;
+        const std::vector<std::vector<Vec3d>> around = polygons(faces);
         size_t nearest = 0;
-        if (fan_distance_to(target, polygons(faces), &nearest) > reach) continue;
-        const double d = local_distance(v, faces);
+        if (fan_distance_to(target, around, &nearest) > reach) continue;
+        const double d = local_distance(v, faces, around);
         if (d < best) best = d, best_at = cage_.point(v);
       }
       cage_.set_point(v, best_at);
