@@ -9,7 +9,7 @@
 // Feature curves constrain a lattice line onto the curve, corners a lattice point onto the corner.
 //
 // snap_to_lattice(M', field, ref, options): computes the position field on M' (much finer than h,
-// e.g. edges of h/2) and collapses every edge whose two ends round to the same lattice point
+// e.g. edges of h/1.5) and collapses every edge whose two ends round to the same lattice point
 // (legality-checked local updates, remesh/local_updates.h), then moves each vertex onto its
 // lattice point (projected onto M). The result is a triangle mesh whose vertices are the lattice
 // points and whose edges are lattice steps and cell diagonals: triangle pairs of the §3.4

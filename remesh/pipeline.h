@@ -107,7 +107,7 @@ struct RemeshOptions {
   /// On an input read as noisy (build_reference), the stages work on a copy denoised at its
   /// vertex scale (denoise.h; max_steps 0 = off).
   DenoiseOptions denoise;
-  double lattice_fine_factor = 2.0;
+  double lattice_fine_factor = 1.5;
   int lattice_isotropic_iterations = 4;
   int lattice_alignment_iterations = 10;
   /// Under lattice snapping every field singularity becomes an irregular vertex: the §3.1 field

@@ -107,14 +107,14 @@ TEST(RemeshPaperSize, Fertility) { run_paper_size("fertility.off", 9486); }
 // reference side, keeping a quarter of the face budget (fidelity.cpp; 0.455% without it).
 TEST(RemeshPaperSize, Rockerarm) { run_paper_size("rockerarm.off", 6132, 0.43); }
 TEST(RemeshPaperSize, Kitten) { run_paper_size("kitten.obj", 3916); }
-// Kitten at the paper's size misses the count on its first run (by ~12%) and runs
+// Kitten at 1.03 x the paper's size misses the count on its first run and runs
 // again at a corrected lattice spacing, on the first run's fine isotropic mesh: the re-run's
 // isotropic statistics are the first run's (its fine target set by the first vertex count).
 TEST(RemeshPaperSize, TheReRunLaysTheLatticeAgainOnTheFirstFineMesh) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
   RemeshOptions o;
-  o.target_faces = 3916;
+  o.target_faces = 4033;
   o.threads = 1;
   const RemeshResult r = remesh(M, o);
   ASSERT_EQ(r.runs, 2);
