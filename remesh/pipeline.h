@@ -114,7 +114,7 @@ struct RemeshOptions {
   /// is smoothed over at least this many target edge lengths of the cage (CrossFieldOptions::
   /// min_smoothing_length, unless set there; 0 = the field's own λ only; with pure_quad, edges of
   /// the cage before the split, two of the output's). docs/lattice.md.
-  double field_smoothing_rel_edge = 5.0;
+  double field_smoothing_rel_edge = 12.0;
   /// Output faces per lattice vertex (> 0): faces_per_isotropic_vertex under lattice snapping.
   double faces_per_lattice_vertex = kFacesPerLatticeVertex;
   LatticeOptions lattice_options;

@@ -89,7 +89,8 @@ def step_wait():
         names = sorted(o.name for o in bpy.data.objects)
         check("undo removes the cage", names == ["Torus"], str(names))
         check("undo shows the source", not bpy.data.objects["Torus"].hide_get())
-        r = invoke(target_faces=4000, threads=1)
+        # a longer job (four times the faces) for the Esc to land in
+        r = invoke(target_faces=16000, threads=1)
         check("second invoke runs modal", r == {"RUNNING_MODAL"}, str(r))
         state["t0"] = time.time()
         return "escape"
