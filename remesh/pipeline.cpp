@@ -659,7 +659,7 @@ nlohmann::json slivers_json(const SliverStats& p) {
 
 nlohmann::json folds_json(const FoldRepairStats& p) {
   return {{"flipped_before", p.flipped_before}, {"merged", p.merged}, {"moved", p.moved}, {"collapsed", p.collapsed},
-          {"untangled", p.untangled}, {"merged_across_creases", p.merged_across_creases},
+          {"untangled", p.untangled}, {"merged_across_creases", p.merged_across_creases}, {"diagonals", p.diagonals},
           {"flipped_after", p.flipped_after}};
 }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <vector>
 
 namespace qc {
@@ -110,6 +111,39 @@ Loop loop_of(const PolyMesh& m, FaceHandle f) {
   return l;
 }
 
+/// Merges k.a into k.c (placed at p), the quad disappearing: the quad and the faces of a and c are
+/// rebuilt with a replaced by c. `keep` judges the result; when it returns false (or the region
+/// cannot be rebuilt) the faces and c's position are restored and false is returned. When kept, a
+/// is deleted (no garbage collection) and old_loops holds the region's faces before.
+template <class Keep>
+bool merge_diagonal(PolyMesh& m, const Candidate& k, const Vec3d& p, std::vector<Loop>& old_loops, Keep&& keep) {
+  const std::vector<FaceHandle> region = region_in_order(m, k);
+  for (size_t i = 0; i < region.size(); ++i)
+    if (std::find(region.begin() + static_cast<long>(i) + 1, region.end(), region[i]) != region.end()) return false;
+  std::vector<Loop> new_loops;
+  old_loops.clear();
+  for (auto f : region) {
+    old_loops.push_back(loop_of(m, f));
+    if (f == k.quad) continue;
+    Loop l = old_loops.back();
+    for (auto& v : l)
+      if (v == k.a) v = k.c;
+    new_loops.push_back(std::move(l));
+  }
+  const Vec3d old_c = m.point(k.c);
+  if (!replace_faces(m, region, new_loops)) return false;
+  m.set_point(k.c, p);
+  if (!keep()) {
+    std::vector<FaceHandle> now;
+    for (auto f : m.vf_range(k.c)) now.push_back(f);
+    if (!replace_faces(m, now, old_loops)) throw std::logic_error("collapse_diagonals: could not undo a collapse");
+    m.set_point(k.c, old_c);
+    return false;
+  }
+  m.delete_vertex(k.a, false);
+  return true;
+}
+
 /// Applies and judges one collapse: kept (true) or undone (false, the mesh as before).
 class Collapser {
  public:
@@ -121,41 +155,26 @@ class Collapser {
   }
 
   bool apply(const Candidate& k, std::vector<char>& touched) {
-    const std::vector<FaceHandle> region = region_in_order(m_, k);
-    for (size_t i = 0; i < region.size(); ++i)
-      if (std::find(region.begin() + static_cast<long>(i) + 1, region.end(), region[i]) != region.end()) return false;
-    std::vector<Loop> old_loops, new_loops;
     double old_far = 0;
-    for (auto f : region) {
-      old_loops.push_back(loop_of(m_, f));
-      if (f == k.quad) continue;
-      Loop l = old_loops.back();
-      for (auto& v : l)
-        if (v == k.a) v = k.c;
-      new_loops.push_back(std::move(l));
-      if (bound_ > 0) old_far = std::max(old_far, fan_distance(loop_polygon(m_, old_loops.back()), M_, bound_,
-                                                               geo_.surface_face(f)));
-    }
+    if (bound_ > 0)
+      for (auto f : region_in_order(m_, k))
+        if (f != k.quad)
+          old_far = std::max(old_far, fan_distance(loop_polygon(m_, loop_of(m_, f)), M_, bound_, geo_.surface_face(f)));
     const int defects_before = defects({k.a, k.b, k.c, k.d});
     const int cost_before = cost_[ix(k.a)] + cost_[ix(k.b)] + cost_[ix(k.c)] + cost_[ix(k.d)];
-    const Vec3d old_c = m_.point(k.c);
-    const Vec3d p = geo_.on_feature(k.c) ? old_c : geo_.project(0.5 * (m_.point(k.a) + old_c), k.c);
-    if (!replace_faces(m_, region, new_loops)) return false;
-    m_.set_point(k.c, p);
-    invalidate(k);
-    const int cost_after =
-        irregularity_cost(m_, geo_, k.c) + irregularity_cost(m_, geo_, k.b) + irregularity_cost(m_, geo_, k.d);
-    const bool ok = cost_after < cost_before && defects({k.b, k.c, k.d}) <= defects_before && shaped(k.c) &&
-                    near_M(k.c, old_far);
-    if (!ok) {
-      std::vector<FaceHandle> now;
-      for (auto f : m_.vf_range(k.c)) now.push_back(f);
-      if (!replace_faces(m_, now, old_loops)) throw std::logic_error("collapse_diagonals: could not undo a collapse");
-      m_.set_point(k.c, old_c);
+    const Vec3d p = geo_.on_feature(k.c) ? m_.point(k.c) : geo_.project(0.5 * (m_.point(k.a) + m_.point(k.c)), k.c);
+    std::vector<Loop> old_loops;
+    const bool kept = merge_diagonal(m_, k, p, old_loops, [&] {
+      invalidate(k);
+      const int cost_after =
+          irregularity_cost(m_, geo_, k.c) + irregularity_cost(m_, geo_, k.b) + irregularity_cost(m_, geo_, k.d);
+      return cost_after < cost_before && defects({k.b, k.c, k.d}) <= defects_before && shaped(k.c) &&
+             near_M(k.c, old_far);
+    });
+    if (!kept) {
       invalidate(k);
       return false;
     }
-    m_.delete_vertex(k.a, false);
     // The valences of a, b, c, d changed and the corners at c's neighbours moved.
     for (auto& l : old_loops)
       for (auto v : l) {
@@ -209,6 +228,22 @@ bool is_touched(const PolyMesh& m, const Candidate& k, const std::vector<char>& 
 }
 
 }  // namespace
+
+bool collapse_quad_diagonal(PolyMesh& cage, FaceHandle quad, VertexHandle a, const Vec3d& position,
+                            const std::function<bool()>& keep) {
+  if (cage.status(quad).deleted() || cage.valence(quad) != 4) return false;
+  VertexHandle v[4];
+  int i = 0, at = -1;
+  for (auto w : cage.fv_range(quad)) {
+    if (w == a) at = i;
+    v[i++] = w;
+  }
+  if (at < 0) return false;
+  const Candidate k{quad, a, v[(at + 1) % 4], v[(at + 2) % 4], v[(at + 3) % 4]};
+  if (!link_ok(cage, k)) return false;
+  std::vector<Loop> old_loops;
+  return merge_diagonal(cage, k, position, old_loops, keep);
+}
 
 DiagonalCollapseStats collapse_diagonals(PolyMesh& cage, const SurfaceIndex& M, const DiagonalCollapseOptions& o) {
   if (o.max_passes < 0 || !(o.max_surface_distance_rel_diag >= 0))

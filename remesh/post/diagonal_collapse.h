@@ -30,6 +30,8 @@
 #include "core/surface_index.h"
 #include "remesh/post/cage_geometry.h"
 
+#include <functional>
+
 namespace qc {
 
 struct DiagonalCollapseOptions {
@@ -46,6 +48,14 @@ struct DiagonalCollapseStats {
   int cost_before = 0, cost_after = 0;  // Σ irregularity_cost over the vertices
   int faces_before = 0, faces_after = 0;
 };
+
+/// One diagonal collapse of quad `quad`: its corner a merges into the opposite corner c, placed at
+/// `position`, when a and c share no neighbour but the quad's other two corners, no edge and no
+/// other face; `keep()` then judges the cage (c's faces in place, normals not refreshed) and on
+/// false everything is restored. Returns whether the collapse was kept (a deleted, no garbage
+/// collection). Used by the fold repair for a flipped quad between two opposite corners.
+bool collapse_quad_diagonal(PolyMesh& cage, FaceHandle quad, VertexHandle a, const Vec3d& position,
+                            const std::function<bool()>& keep);
 
 /// Collapses quad diagonals for fewer irregular vertices (see the header comment).
 DiagonalCollapseStats collapse_diagonals(PolyMesh& cage, const SurfaceIndex& M,

@@ -5,6 +5,7 @@
 #include "core/geometry.h"
 #include "core/parallel.h"
 #include "remesh/post/cage_geometry.h"
+#include "remesh/post/diagonal_collapse.h"
 
 #include <algorithm>
 #include <cmath>
@@ -128,6 +129,46 @@ bool collapsible(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h
   if (!admitted) return false;
   OpenMesh::VPropHandleT<bool> tvert;
   return !cage.get_property_handle(tvert, prop::kTVertex) || (!cage.property(tvert, a) && !cage.property(tvert, b));
+}
+
+/// No T-vertex (prop::kTVertex, when the cage has it).
+bool not_t_vertex(const PolyMesh& cage, VertexHandle v) {
+  OpenMesh::VPropHandleT<bool> tvert;
+  return !cage.get_property_handle(tvert, prop::kTVertex) || !cage.property(tvert, v);
+}
+
+/// 6. Diagonal collapse: f a quad with a free corner a (no T-vertex) opposite a free corner c, its
+/// other two corners of valence >= 4: a merges into c at the closest point of M to their midpoint
+/// (collapse_quad_diagonal), kept when no face around c is flipped or degenerate. A quad standing
+/// between two valence-3 corners across a knot of singularities has no vertex whose move unflips
+/// it, and its merge leaves a face across the knot.
+bool collapse_flipped_diagonal(PolyMesh& cage, const CageGeometry& geo, const SurfaceIndex& M, FaceHandle f) {
+  if (cage.valence(f) != 4) return false;
+  VertexHandle v[4];
+  int i = 0;
+  for (auto w : cage.fv_range(f)) v[i++] = w;
+  for (int s = 0; s < 2; ++s) {
+    const VertexHandle a = v[s], c = v[s + 2];
+    if (!is_free(cage, geo, a) || !is_free(cage, geo, c) || !not_t_vertex(cage, a) || !not_t_vertex(cage, c) ||
+        cage.valence(v[s + 1]) < 4 || cage.valence(v[(s + 3) % 4]) < 4)
+      continue;
+    const Vec3d p = M.closest_from(0.5 * (cage.point(a) + cage.point(c)), geo.surface_face(c)).point;
+    const bool kept = collapse_quad_diagonal(cage, f, a, p, [&] {
+      for (auto g : cage.vf_range(c)) {
+        const std::vector<Vec3d> poly = face_polygon(cage, g);
+        if (!(newell_normal(poly).norm() > 0) || flipped_against(M, poly, geo.surface_face(c)) == 1) return false;
+      }
+      return true;
+    });
+    if (kept) return true;
+    // Undone: the faces were rebuilt under new handles; the quad is the one at c holding a.
+    f = FaceHandle();
+    for (auto g : cage.vf_range(c))
+      for (auto w : cage.fv_range(g))
+        if (w == a && cage.valence(g) == 4) f = g;
+    if (!f.is_valid()) return false;
+  }
+  return false;
 }
 
 /// 3. Collapse: an edge of f that collapsible admits goes into its to-vertex, which stays where it
@@ -376,7 +417,14 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         cage.remove_edge(cage.edge_handle(best));
         removed = changed = true;
         ++st.merged_across_creases;
+        continue;
       }
+      // 6. Merge two opposite corners of a flipped quad (an undone try rebuilds f's faces).
+      if (o.collapse && collapse_flipped_diagonal(cage, geo, M, f)) {
+        ++st.diagonals;
+        changed = true;
+      }
+      removed = removed || cage.status(f).deleted();
     }
     if (!changed) break;
     unchanged_count = -1;

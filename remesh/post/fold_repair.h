@@ -36,6 +36,11 @@
 //      test of step 2 after the first step that passes it: a face turned over with its ring.
 //   5. Merge across a crease: step 1 with tagged feature edges allowed (never boundary edges),
 //      where nothing above unflips the face: a crease shorter than the cage's faces loses an edge.
+//   6. Diagonal collapse: a quad with two opposite free corners (no T-vertex) whose other two
+//      corners have valence >= 4 loses one of the two into the other, placed at the closest point
+//      of M to their midpoint (diagonal_collapse.h), when no face around it is then flipped or
+//      degenerate: a quad between two valence-3 corners across a knot of singularities. Like
+//      step 3 only with options.collapse (the all-quad mesh keeps its vertices).
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
 // mesh's orthogonalization), the vertices of faces it flipped go back where they were.
@@ -51,7 +56,7 @@ namespace qc {
 struct FoldRepairOptions {
   int max_merged_vertices = 6;  // a merge may create a face of at most this many vertices
   int max_passes = 3;           // repeat the sweep over the flipped faces at most this often
-  bool collapse = true;         // step 3 (collapse an edge of the face) where merge and move fail
+  bool collapse = true;         // steps 3 and 6 (collapse an edge or a diagonal of the face)
   int threads = 1;              // worker threads for the flipped-face tests (0 = hardware); same result for any count
 };
 
@@ -62,6 +67,7 @@ struct FoldRepairStats {
   int collapsed = 0;       // repaired by collapsing an edge
   int untangled = 0;       // repaired by relaxing the free vertices around the face (step 4)
   int merged_across_creases = 0;  // repaired by removing a crease edge (step 5)
+  int diagonals = 0;       // repaired by a diagonal collapse (step 6)
   int flipped_after = 0;   // flipped faces left
 };
 

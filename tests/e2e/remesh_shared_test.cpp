@@ -353,10 +353,10 @@ TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
 // Quad-dominant cages at 900 faces on thin or feature-laden inputs: flipped faces there had every
 // corner on a crease shorter than the faces (sword's blade, casting's small features) or stood
 // across a thin part (cow); the fold repair's facing-sheet moves, slides, collapses and merges
-// along and across curves leave none on sword and casting (before: sword 1, casting 4, cow 2);
-// cow keeps one (0.11%): a quad between a valence-7, a valence-5 and two valence-3 corners at the
-// base of a horn, which no repair step unfolds.
-TEST(RemeshShared, CoarseCagesOfThinAndFeatureLadenInputsAreRepairedOfFlippedFaces) {
+// along and across curves, and the diagonal collapse of a quad between two opposite valence-3
+// corners (cow: at the base of a horn, with a valence-7 and a valence-5 corner), leave none
+// (before: sword 1, casting 4, cow 2).
+TEST(RemeshShared, CoarseCagesOfThinAndFeatureLadenInputsHaveNoFlippedFace) {
   for (const char* file : {"sword.obj", "casting.off", "cow.obj"}) {
     QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
     const TriMesh M = load_trimesh(path.string());
@@ -367,8 +367,7 @@ TEST(RemeshShared, CoarseCagesOfThinAndFeatureLadenInputsAreRepairedOfFlippedFac
     const SurfaceIndex index(M);
     const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
     std::printf("%s @ 900: %ld faces, flipped %.3f%%\n", file, q.faces, q.flipped_pct);
-    EXPECT_LE(std::lround(q.flipped_pct * static_cast<double>(q.faces) / 100.0), std::string(file) == "cow.obj" ? 1 : 0)
-        << file;
+    EXPECT_EQ(q.flipped_pct, 0.0) << file;
   }
 }
 
