@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace {
 
 using qc::PolyMesh;
@@ -103,6 +105,59 @@ TEST(DiagonalCollapse, RejectsBadOptions) {
   qc::DiagonalCollapseOptions o;
   o.max_passes = -1;
   EXPECT_THROW(qc::collapse_diagonals(cage, index, o), qc::UsageError);
+}
+
+/// The quad of split_vertex_grid with A (2.7, 3) as its first found corner, and A.
+std::pair<qc::FaceHandle, qc::VertexHandle> split_quad(const PolyMesh& m) {
+  for (auto f : m.faces())
+    for (auto v : m.fv_range(f))
+      if ((m.point(v) - qc::Vec3d(2.7, 3, 0)).norm() < 1e-9 && m.valence(f) == 4) {
+        bool has_c = false;
+        for (auto w : m.fv_range(f)) has_c = has_c || (m.point(w) - qc::Vec3d(3.3, 3, 0)).norm() < 1e-9;
+        if (has_c) return {f, v};
+      }
+  return {qc::FaceHandle(), qc::VertexHandle()};
+}
+
+TEST(DiagonalCollapse, OneQuadsDiagonalCollapsesWhenKeptAndIsRestoredWhenRefused) {
+  PolyMesh cage = split_vertex_grid().mesh;
+  std::vector<qc::Vec3d> before;
+  for (auto v : cage.vertices()) before.push_back(cage.point(v));
+  auto [quad, a] = split_quad(cage);
+  ASSERT_TRUE(quad.is_valid());
+  // Refused: the same faces (under new handles) and positions.
+  int asked = 0;
+  EXPECT_FALSE(qc::collapse_quad_diagonal(cage, quad, a, qc::Vec3d(3, 3, 0), [&] { return ++asked, false; }));
+  EXPECT_EQ(asked, 1);
+  cage.garbage_collection();
+  EXPECT_EQ(count_faces_with(cage, 4), 37);
+  EXPECT_EQ(interior_valence_other_than_4(cage), 4);
+  ASSERT_EQ(cage.n_vertices(), before.size());
+  for (auto v : cage.vertices()) EXPECT_EQ(cage.point(v), before[static_cast<size_t>(v.idx())]);
+  // Kept: A merged into C at (3, 3); the grid is regular again.
+  std::tie(quad, a) = split_quad(cage);
+  ASSERT_TRUE(quad.is_valid());
+  EXPECT_TRUE(qc::collapse_quad_diagonal(cage, quad, a, qc::Vec3d(3, 3, 0), [] { return true; }));
+  cage.garbage_collection();
+  EXPECT_EQ(count_faces_with(cage, 4), 36);
+  EXPECT_EQ(cage.n_vertices(), 49u);
+  EXPECT_EQ(interior_valence_other_than_4(cage), 0);
+  EXPECT_TRUE(has_vertex_at(cage, 3, 3));
+  EXPECT_FALSE(has_vertex_at(cage, 2.7, 3));
+  EXPECT_FALSE(has_vertex_at(cage, 3.3, 3));
+}
+
+/// A corner and its neighbour along the quad are not opposite corners: no collapse.
+TEST(DiagonalCollapse, ACornerNotInTheQuadIsRefused) {
+  PolyMesh cage = split_vertex_grid().mesh;
+  auto [quad, a] = split_quad(cage);
+  ASSERT_TRUE(quad.is_valid());
+  qc::VertexHandle outside;
+  for (auto v : cage.vertices())
+    if ((cage.point(v) - qc::Vec3d(0, 0, 0)).norm() < 1e-9) outside = v;
+  ASSERT_TRUE(outside.is_valid());
+  EXPECT_FALSE(qc::collapse_quad_diagonal(cage, quad, outside, qc::Vec3d(3, 3, 0), [] { return true; }));
+  EXPECT_EQ(count_faces_with(cage, 4), 37);
 }
 
 }  // namespace
