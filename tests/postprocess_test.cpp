@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 namespace {
@@ -143,11 +144,13 @@ void expect_valid_torus(const PolyMesh& m, bool check_valence = true) {
   EXPECT_EQ(chi, 0);
 }
 
-double mean_quad_angle_deviation(const PolyMesh& m) {
+/// Mean |corner − 90°| (degrees, 3D) over the quads of m that `counted` admits (all by default).
+double mean_quad_angle_deviation(const PolyMesh& m,
+                                 const std::function<bool(qc::FaceHandle)>& counted = [](qc::FaceHandle) { return true; }) {
   double s = 0;
   int n = 0;
   for (auto f : m.faces()) {
-    if (m.valence(f) != 4) continue;
+    if (m.valence(f) != 4 || !counted(f)) continue;
     for (auto h : m.fh_range(f)) {
       const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
                   q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
@@ -229,21 +232,11 @@ TEST(PostprocessCurved, TheOrthogonalizationRunsAgainWhereTheRefinementChangedTh
   EXPECT_LE(moved, with.reorthogonalized);
   // Over the quads with a moved corner (the same faces in both: only positions differ).
   auto local_deviation = [&](const PolyMesh& m) {
-    double sum = 0;
-    int n = 0;
-    for (auto f : m.faces()) {
-      bool touched = false;
-      for (auto v : m.fv_range(f)) touched = touched || a.point(v) != b.point(v);
-      if (m.valence(f) != 4 || !touched) continue;
-      for (auto h : m.fh_range(f)) {
-        const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
-                    q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
-        const double d = OpenMesh::dot((p - c).normalized(), (q - c).normalized());
-        sum += std::abs(std::acos(std::clamp(d, -1.0, 1.0)) * 180.0 / M_PI - 90.0);
-        ++n;
-      }
-    }
-    return n ? sum / n : 0.0;
+    return mean_quad_angle_deviation(m, [&](qc::FaceHandle f) {
+      for (auto v : m.fv_range(f))
+        if (a.point(v) != b.point(v)) return true;
+      return false;
+    });
   };
   const double dev_with = local_deviation(a), dev_without = local_deviation(b);
   EXPECT_LT(dev_with, dev_without - 0.1);

@@ -115,6 +115,12 @@ bool is_free(const PolyMesh& cage, const CageGeometry& geo, VertexHandle v) {
   return !cage.is_boundary(v) && geo.feature_kind_prop(v) == 0;
 }
 
+/// No T-vertex (prop::kTVertex, when the cage has it).
+bool not_t_vertex(const PolyMesh& cage, VertexHandle v) {
+  OpenMesh::VPropHandleT<bool> tvert;
+  return !cage.get_property_handle(tvert, prop::kTVertex) || !cage.property(tvert, v);
+}
+
 /// Whether halfedge h may collapse (from-vertex into to-vertex) under `which`: no T-vertex at
 /// either end, and for CollapseEdges::Free no feature edge with a free from-vertex, else a curve
 /// edge whose from-vertex on_curve admits.
@@ -126,15 +132,7 @@ bool collapsible(const PolyMesh& cage, const CageGeometry& geo, HalfedgeHandle h
                             : on_curve(geo, a, e,
                                        which == CollapseEdges::AlongCurves ? CurveVertices::Inside
                                                                            : CurveVertices::AndEnds);
-  if (!admitted) return false;
-  OpenMesh::VPropHandleT<bool> tvert;
-  return !cage.get_property_handle(tvert, prop::kTVertex) || (!cage.property(tvert, a) && !cage.property(tvert, b));
-}
-
-/// No T-vertex (prop::kTVertex, when the cage has it).
-bool not_t_vertex(const PolyMesh& cage, VertexHandle v) {
-  OpenMesh::VPropHandleT<bool> tvert;
-  return !cage.get_property_handle(tvert, prop::kTVertex) || !cage.property(tvert, v);
+  return admitted && not_t_vertex(cage, a) && not_t_vertex(cage, b);
 }
 
 /// 6. Diagonal collapse: f a quad with a free corner a (no T-vertex) opposite a free corner c, its
