@@ -335,6 +335,7 @@ void split_and_smooth(RemeshResult& R, const ReferenceSurface& ref, const CrossF
   // The orthogonalization alone: the relaxation before it changes nothing measurable here.
   smoothing.relax = false;
   smoothing.orthogonalize_options.field_weight = o.pure_quad_field_weight;
+  smoothing.orthogonalize_options.planarity_weight = o.pure_quad_planarity_weight;
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
   // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
@@ -469,6 +470,7 @@ RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
   if (!(o.pure_quad_field_weight >= 0)) throw UsageError("pure_quad_field_weight must be >= 0");
+  if (!(o.pure_quad_planarity_weight >= 0)) throw UsageError("pure_quad_planarity_weight must be >= 0");
   const double faces_per_vertex = o.lattice ? o.faces_per_lattice_vertex : o.faces_per_isotropic_vertex;
   refuse_beyond_max_faces(M, o);
   RemeshResult R;

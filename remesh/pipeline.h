@@ -147,6 +147,10 @@ struct RemeshOptions {
   /// is 1): the split edges inherit the cage's alignment, and a full weight there mostly holds the
   /// split quads' corners off 90° (docs/pure_quad.md).
   double pure_quad_field_weight = 0.25;
+  /// Its planarity weight (OrthogonalizeOptions::planarity_weight; the cage's own is 0): the split
+  /// quads of a curved cage face are twisted, and squaring their corners alone twists them more
+  /// (docs/pure_quad.md "Planarity").
+  double pure_quad_planarity_weight = 128.0;
   /// With post-processing and without the limit fit: the cage's free vertices move off M by half
   /// their faces' sag (remesh/post/vertex_offset.h), so that the cage straddles M (--on-surface
   /// keeps them on M).

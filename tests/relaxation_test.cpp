@@ -49,6 +49,25 @@ double mean_angle_deviation(const PolyMesh& m) {
   return s / n;
 }
 
+/// Mean 360° − Σθ over the quads (θ the corners in space, degrees): `stats`' planarity.
+double mean_planarity(const PolyMesh& m) {
+  double s = 0;
+  int n = 0;
+  for (auto f : m.faces()) {
+    if (m.valence(f) != 4) continue;
+    double sum = 0;
+    for (auto h : m.fh_range(f)) {
+      const Vec3d p = m.point(m.from_vertex_handle(h)), c = m.point(m.to_vertex_handle(h)),
+                  q = m.point(m.to_vertex_handle(m.next_halfedge_handle(h)));
+      const Vec3d a = (p - c).normalized(), b = (q - c).normalized();
+      sum += std::acos(std::clamp(OpenMesh::dot(a, b), -1.0, 1.0)) * 180.0 / M_PI;
+    }
+    s += 360.0 - sum;
+    ++n;
+  }
+  return s / n;
+}
+
 TEST(Relaxation, RegularGridIsAFixedPoint) {
   const qc::TriMesh M = plane_square();
   const qc::SurfaceIndex index(M);
@@ -215,6 +234,50 @@ TEST(Orthogonalize, RejectsBadOptions) {
   o = {};
   o.threads = -1;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  o = {};
+  o.planarity_weight = -1;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  o = {};
+  o.planarity_huber_deg = 0;
+  EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+}
+
+TEST(Orthogonalize, APlanarityTermUntwistsQuadsOffThePrincipalDirections) {
+  // A band of 24 × 7 quads around a torus (R 2, r 0.7), each ring sheared by a third of a quad
+  // against the last: its quads cross the principal directions. Squaring their corners turns them
+  // into rectangles that cross the curvature lines, which twists them (the planarity `stats`
+  // reports rises about threefold); the planarity term keeps them flatter.
+  const qc::TriMesh M = qc::test::to_trimesh(qc::test::quad_torus(192, 64, 2.0, 0.7));
+  const qc::SurfaceIndex index(M);
+  const int n = 24, m = 8;
+  PolyMesh start;
+  std::vector<qc::VertexHandle> vh;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double u = 2 * M_PI * (i + j / 3.0) / n, v = 2 * M_PI * j / m;
+      const Vec3d p((2.0 + 0.7 * std::cos(v)) * std::cos(u), (2.0 + 0.7 * std::cos(v)) * std::sin(u), 0.7 * std::sin(v));
+      vh.push_back(start.add_vertex(index.closest(p).point));
+    }
+  // Ring m would be ring 0 turned by m / 3 quads: the band stays open (rings 0 .. m − 1).
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j + 1 < m; ++j)
+      start.add_face({vh[i * m + j], vh[((i + 1) % n) * m + j], vh[((i + 1) % n) * m + j + 1], vh[i * m + j + 1]});
+  auto run = [&](double weight) {
+    PolyMesh cage = start;
+    qc::OrthogonalizeOptions o;
+    o.iterations = 30;
+    o.planarity_weight = weight;
+    qc::orthogonalize_cage(cage, index, o);
+    return cage;
+  };
+  const PolyMesh plain = run(0.0), flat = run(128.0);
+  const double p0 = mean_planarity(start), p_plain = mean_planarity(plain), p_flat = mean_planarity(flat);
+  std::printf("[ measured ] sheared torus band: planarity %.3f -> %.3f (corners only) / %.3f (with planarity), "
+              "angle %.2f -> %.2f / %.2f deg\n",
+              p0, p_plain, p_flat, mean_angle_deviation(start), mean_angle_deviation(plain), mean_angle_deviation(flat));
+  EXPECT_GT(p_plain, 2.0 * p0);
+  EXPECT_LT(p_flat, 0.8 * p_plain);
+  EXPECT_LT(mean_angle_deviation(flat), 0.7 * mean_angle_deviation(start));
 }
 
 TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {

@@ -221,6 +221,17 @@ class Orthogonalizer {
   std::vector<char> spatial_;
   // Counted faces and corner targets, fixed for the whole run (connectivity does not change).
   std::vector<char> counted_, flat_;
+  // Per face: a counted quad whose four corners are spatial, whose planarity 2π − Σθ E(v) holds
+  // (with OrthogonalizeOptions::planarity_weight > 0).
+  std::vector<char> planar_;
+  // The planarity penalty (OrthogonalizeOptions::planarity_huber_deg as δ, radians): huber(r) = r²
+  // for |r| <= δ, 2δ|r| − δ² beyond.
+  double planarity_huber_ = 0;
+  double huber(double r) const {
+    const double a = std::abs(r), d = planarity_huber_;
+    return a <= d ? r * r : 2 * d * a - d * d;
+  }
+  void classify_planar_faces();
   std::vector<std::vector<VertexHandle>> colours_;
   // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1). A frame is a
   // function of the midpoint and of the face of M its query starts from, both kept with it: when
@@ -251,6 +262,7 @@ OrthogonalizeStats Orthogonalizer::run() {
     }
     std::fill(angle_known_.begin(), angle_known_.end(), 0);
   }
+  classify_planar_faces();
   const std::vector<VertexHandle> free = free_vertices();
   st.free_vertices = static_cast<int>(free.size());
   colours_ = colour_by_faces(cage_, free);
@@ -309,6 +321,19 @@ void Orthogonalizer::classify_faces() {
   for (std::size_t v = 0; v + 1 < ct_.vf_off.size(); ++v)
     for (int k = ct_.vf_off[v]; k < ct_.vf_off[v + 1]; ++k)
       if (counted_[ct_.vf[k]]) counted_corners_[v] += ct_.face_off[ct_.vf[k] + 1] - ct_.face_off[ct_.vf[k]];
+}
+
+// The faces whose planarity E(v) holds: counted quads with four spatial corners.
+void Orthogonalizer::classify_planar_faces() {
+  planar_.assign(cage_.n_faces(), 0);
+  planarity_huber_ = o_.planarity_huber_deg * kPi / 180.0;
+  if (!(o_.planarity_weight > 0) || spatial_.empty()) return;
+  for (int f = 0; f < static_cast<int>(cage_.n_faces()); ++f) {
+    if (!counted_[f] || ct_.face_off[f + 1] - ct_.face_off[f] != 4) continue;
+    bool all = true;
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) all = all && spatial_[static_cast<std::size_t>(c)];
+    planar_[f] = all;
+  }
 }
 
 // Mean |θ − 90°| (degrees) over the non-flat corners of the counted faces.
@@ -439,16 +464,21 @@ Vec3d Orthogonalizer::gradient(VertexHandle v) {
   for (int k = ct_.vf_off[vi]; k < ct_.vf_off[vi + 1]; ++k) {
     const int f = ct_.vf[k];
     if (!counted_[f]) continue;
+    Vec3d d_sum(0, 0, 0);  // ∂(Σθ)/∂v over the face's corners
+    double sum = 0;
     for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+      sum += angle(c);
       const int at = ct_.at[c], prev = ct_.prev[c], next = ct_.next[c];
       if (at != vi && prev != vi && next != vi) continue;
       Vec3d d_prev, d_next;
       if (!corner_derivatives(c, d_prev, d_next)) continue;
-      const double cc = 2 * (angle(c) - target(c));
-      if (prev == vi) g += cc * d_prev;
-      if (next == vi) g += cc * d_next;
-      if (at == vi) g -= cc * (d_prev + d_next);
+      const Vec3d d = prev == vi ? d_prev : next == vi ? d_next : -(d_prev + d_next);
+      g += 2 * (angle(c) - target(c)) * d;
+      d_sum += d;
     }
+    // The planarity term's derivative, clamped at ±δ past the Huber threshold.
+    if (planar_[f])
+      g += 2 * o_.planarity_weight * std::clamp(sum - 2 * kPi, -planarity_huber_, planarity_huber_) * d_sum;
   }
   if (o_.field && o_.field_weight > 0)
     for (auto h : cage_.voh_range(v)) {
@@ -478,11 +508,13 @@ double Orthogonalizer::energy_at_start(OrthogonalizeScratch& s, VertexHandle v) 
     s.base.push_back(n);
     n += ct_.face_off[f + 1] - ct_.face_off[f];
     if (!counted_[f]) continue;
-    double fe = 0;
+    double fe = 0, sum = 0;
     for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
       const double a = angle(c), t = target(c);
       fe += (a - t) * (a - t);
+      sum += a;
     }
+    if (planar_[f]) fe += o_.planarity_weight * huber(sum - 2 * kPi);
     e += fe;
   }
   s.trial.resize(static_cast<std::size_t>(n));
@@ -512,11 +544,13 @@ double Orthogonalizer::energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, 
   for (int k = 0; k < nk; ++k) {
     const int f = ct_.vf[ct_.vf_off[vi] + k];
     if (!counted_[f]) continue;
-    double fe = 0;
+    double fe = 0, sum = 0;
     for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
       const double a = trial_angle(s, vi, k, c), t = target(c);
       fe += (a - t) * (a - t);
+      sum += a;
     }
+    if (planar_[f]) fe += o_.planarity_weight * huber(sum - 2 * kPi);
     e += fe;
     if (e >= bound) return e;
   }
@@ -653,6 +687,8 @@ OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, con
   if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
   if (!(o.max_step_rel_edge > 0)) throw UsageError("orthogonalization max_step_rel_edge must be > 0");
   if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
+  if (!(o.planarity_weight >= 0)) throw UsageError("orthogonalization planarity_weight must be >= 0");
+  if (!(o.planarity_huber_deg > 0)) throw UsageError("orthogonalization planarity_huber_deg must be > 0");
   if (o.threads < 0) throw UsageError("orthogonalization threads must be >= 0");
   if (o.movable && o.movable->size() != cage.n_vertices())
     throw UsageError("orthogonalization movable mask must have one entry per cage vertex");

@@ -17,7 +17,8 @@
 // is the mean |θ − 90°| of quad corners, which averaging neighbours does not minimise. Each free
 // vertex (interior, on no feature) takes tangent-plane gradient steps on
 // E(v) = Σ (θ − θ*)² over the corners of its faces with four geometric corners (θ* = π/2, π at
-// flat T corners), plus a cross-field term when a field is given; θ is measured in space between
+// flat T corners), plus a cross-field term when a field is given and a planarity term when
+// asked; θ is measured in space between
 // the corner's edges at free vertices (the angle `stats` reports: on a coarse cage it differs from
 // the tangent-plane angle by a few degrees where M curves; OrthogonalizeOptions::measure), in the
 // tangent plane at flat corners and fixed vertices; kept only when E(v) drops and
@@ -72,6 +73,13 @@ struct OrthogonalizeOptions {
   /// midpoint (frames cached per sweep). Keeps the alignment of §3.3 while squaring corners.
   const CrossField* field = nullptr;
   double field_weight = 1.0;  // dimensionless, against the corner term (both in radians²)
+  /// E(v) also holds planarity_weight · huber(2π − Σθ) over v's quads whose four corners are
+  /// measured in space (the planarity `stats` reports: a quad's spatial corners sum to 2π only when
+  /// it is planar); huber(r) = r² up to planarity_huber_deg, linear beyond, so that a quad which
+  /// M's curvature bends at the cage's scale does not buy its planarity with its corners.
+  /// Dimensionless, against the corner term (radians²); 0 = off (the default).
+  double planarity_weight = 0.0;
+  double planarity_huber_deg = 1.0;
   int threads = 1;          // worker threads for the vertices of one colour (0 = hardware)
   /// Optional, per vertex index of the cage: only vertices marked 1 may move (nullptr = all
   /// free vertices). The counted corners and the stopping test stay those of the whole cage.

@@ -334,17 +334,19 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
 // the split output, kitten at its paper size gets 5.6° angle deviation and 4.4% irregular
 // vertices; by the cage's rule, with the T-chains and the split mesh orthogonalized at a quarter
 // of the cage's field weight, 3.5° and 2.7% (Hausdorff 0.39% with the far points reached on the
-// cage before the split).
+// cage before the split). The split mesh's planarity term trades 0.27° of that angle for
+// planarity 0.46 -> 0.39° (Instant Meshes at this count: 4.47°, 0.54°).
 TEST(RemeshShared, PureQuadFieldIsSmoothedAtTheCagesScale) {
   QC_REQUIRE_SHARED(path, "meshes/kitten.obj");
   const TriMesh M = load_trimesh(path.string());
   const RemeshResult r = remesh_pure_quad(M, 3916, 2);
   const SurfaceIndex index(M);
   const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
-  std::printf("kitten --pure-quad @ 3916: %ld faces, angle %.2f°, irregular %.2f%%, Hausdorff %.3f%%\n", q.faces,
-              q.angle_dev_deg, q.irregular_pct, q.hausdorff_pct);
+  std::printf("kitten --pure-quad @ 3916: %ld faces, angle %.2f°, planarity %.3f°, irregular %.2f%%, Hausdorff %.3f%%\n",
+              q.faces, q.angle_dev_deg, q.planarity_deg, q.irregular_pct, q.hausdorff_pct);
   EXPECT_EQ(q.quad_pct, 100.0);
-  EXPECT_LE(q.angle_dev_deg, 3.8);
+  EXPECT_LE(q.angle_dev_deg, 3.95);
+  EXPECT_LE(q.planarity_deg, 0.43);
   EXPECT_LE(q.irregular_pct, 3.1);
   EXPECT_LE(q.hausdorff_pct, 0.6);
   EXPECT_NEAR(static_cast<double>(q.faces), 3916.0, 0.02 * 3916);
