@@ -18,12 +18,12 @@
 // vertex (interior, on no feature) takes tangent-plane gradient steps on
 // E(v) = Σ (θ − θ*)² over the corners of its faces with four geometric corners (θ* = π/2, π at
 // flat T corners), plus a cross-field term when a field is given and a planarity term when
-// asked; θ is measured in space between
-// the corner's edges at free vertices (the angle `stats` reports: on a coarse cage it differs from
-// the tangent-plane angle by a few degrees where M curves; OrthogonalizeOptions::measure), in the
-// tangent plane at flat corners and fixed vertices; kept only when E(v) drops and
-// no face folds, then back-projected. Gauss-Seidel sweeps over a colouring of the free vertices
-// (no two of a colour share a face): the same result for any thread count.
+// asked; θ is measured in space between the corner's edges at free vertices (the angle `stats`
+// reports: on a coarse cage it differs from the tangent-plane angle by a few degrees where M
+// curves; OrthogonalizeOptions::measure), in the tangent plane at flat corners and fixed
+// vertices; kept only when E(v) drops and no face folds, then back-projected. Gauss-Seidel sweeps
+// over a colouring of the free vertices (no two of a colour share a face): the same result for
+// any thread count.
 #pragma once
 
 #include "remesh/cross_field.h"
