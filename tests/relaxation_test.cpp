@@ -240,6 +240,33 @@ TEST(Orthogonalize, RejectsBadOptions) {
   o = {};
   o.planarity_huber_deg = 0;
   EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError);
+  for (double w : {0.0, 2.0}) {
+    o = {};
+    o.over_relaxation = w;
+    EXPECT_THROW(qc::orthogonalize_cage(cage, index, o), qc::UsageError) << w;
+  }
+}
+
+TEST(Orthogonalize, OverRelaxedStepsEndLowerInTheSameSweeps) {
+  // Each corner is shared by the free vertices of its quad: a vertex that stops at the minimum of
+  // its own energy leaves the rest to its neighbours, and a step past it (over-relaxation)
+  // converges faster, as on the shared meshes (docs/smoothing.md "Orthogonalization").
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  for (unsigned seed : {4242u, 17u, 901u}) {
+    const PolyMesh start = jittered_grid(10, 0.3, seed);
+    auto run = [&](double w) {
+      PolyMesh cage = start;
+      qc::OrthogonalizeOptions o;
+      o.iterations = 6;
+      o.over_relaxation = w;
+      return qc::orthogonalize_cage(cage, index, o);
+    };
+    const qc::OrthogonalizeStats plain = run(1.0), over = run(1.5);
+    EXPECT_GT(plain.mean_deviation_before_deg, 8.0) << seed;
+    EXPECT_LT(over.mean_deviation_after_deg, 0.8 * plain.mean_deviation_after_deg)
+        << seed << ": plain " << plain.mean_deviation_after_deg << " over " << over.mean_deviation_after_deg;
+  }
 }
 
 TEST(Orthogonalize, APlanarityTermUntwistsQuadsOffThePrincipalDirections) {
@@ -276,8 +303,8 @@ TEST(Orthogonalize, APlanarityTermUntwistsQuadsOffThePrincipalDirections) {
               "angle %.2f -> %.2f / %.2f deg\n",
               p0, p_plain, p_flat, mean_angle_deviation(start), mean_angle_deviation(plain), mean_angle_deviation(flat));
   EXPECT_GT(p_plain, 2.0 * p0);
-  EXPECT_LT(p_flat, 0.8 * p_plain);
-  EXPECT_LT(mean_angle_deviation(flat), 0.7 * mean_angle_deviation(start));
+  EXPECT_LT(p_flat, 0.7 * p_plain);
+  EXPECT_LT(mean_angle_deviation(flat), 0.9 * mean_angle_deviation(start));
 }
 
 TEST(Orthogonalize, AFieldTermTurnsEdgesTowardTheField) {

@@ -184,7 +184,11 @@ class Orthogonalizer {
     return angle_[c];
   }
   double jacobian(int f) const;
-  Vec3d gradient(VertexHandle v);
+  /// Gauss-Newton normal matrix JᵀJ of E(v)'s residuals in the tangent basis (t1, t2).
+  struct TangentNormal {
+    double a11 = 0, a12 = 0, a22 = 0;
+  };
+  Vec3d gradient(VertexHandle v, const Vec3d& t1, const Vec3d& t2, TangentNormal& jtj);
   bool corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next);
   double energy_at_start(OrthogonalizeScratch& s, VertexHandle v);
   double energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, double bound);
@@ -458,8 +462,17 @@ bool Orthogonalizer::corner_derivatives(int c, Vec3d& d_prev, Vec3d& d_next) {
 // sum); (θ - θ*)² contributes 2(θ - θ*) ∂θ. The field term φ = min(ψ, π/2 - ψ) of an edge
 // E = b - v, ψ = atan2(|E·y|, |E·x|): ∂ψ/∂E = (|E·x| sgn(E·y) y - |E·y| sgn(E·x) x) / |(E·x, E·y)|²,
 // and ∂E/∂v = -I. The angles are the cached ones of v's current position (energy_at_start).
-Vec3d Orthogonalizer::gradient(VertexHandle v) {
+// jtj sums d dᵀ over the residuals r (θ − θ*, √field_weight φ, the planarity's) with derivative d:
+// E ≈ E0 + gᵀs + sᵀ(JᵀJ)s near v, the Gauss-Newton model update_vertex sizes its step by.
+Vec3d Orthogonalizer::gradient(VertexHandle v, const Vec3d& t1, const Vec3d& t2, TangentNormal& jtj) {
   Vec3d g(0, 0, 0);
+  // w d dᵀ of a residual with derivative d (and weight w), in the tangent basis.
+  auto add = [&](const Vec3d& d, double w) {
+    const double x = OpenMesh::dot(d, t1), y = OpenMesh::dot(d, t2);
+    jtj.a11 += w * x * x;
+    jtj.a12 += w * x * y;
+    jtj.a22 += w * y * y;
+  };
   const int vi = v.idx();
   for (int k = ct_.vf_off[vi]; k < ct_.vf_off[vi + 1]; ++k) {
     const int f = ct_.vf[k];
@@ -474,11 +487,16 @@ Vec3d Orthogonalizer::gradient(VertexHandle v) {
       if (!corner_derivatives(c, d_prev, d_next)) continue;
       const Vec3d d = prev == vi ? d_prev : next == vi ? d_next : -(d_prev + d_next);
       g += 2 * (angle(c) - target(c)) * d;
+      add(d, 1);
       d_sum += d;
     }
     // The planarity term's derivative, clamped at ±δ past the Huber threshold.
-    if (planar_[f])
-      g += 2 * o_.planarity_weight * std::clamp(sum - 2 * kPi, -planarity_huber_, planarity_huber_) * d_sum;
+    // (its Gauss-Newton weight scaled by δ/|r| there, as iteratively reweighted least squares).
+    if (planar_[f]) {
+      const double r = sum - 2 * kPi;
+      g += 2 * o_.planarity_weight * std::clamp(r, -planarity_huber_, planarity_huber_) * d_sum;
+      add(d_sum, o_.planarity_weight * std::min(1.0, planarity_huber_ / std::max(std::abs(r), 1e-300)));
+    }
   }
   if (o_.field && o_.field_weight > 0)
     for (auto h : cage_.voh_range(v)) {
@@ -492,6 +510,7 @@ Vec3d Orthogonalizer::gradient(VertexHandle v) {
       const Vec3d dpsi = (std::abs(ex) * (ey < 0 ? -1.0 : 1.0) * fr.y - std::abs(ey) * (ex < 0 ? -1.0 : 1.0) * fr.x) / r2;
       const Vec3d dphi = psi < 0.25 * kPi ? dpsi : -dpsi;
       g -= o_.field_weight * 2 * phi * dphi;
+      add(dphi, o_.field_weight);
     }
   return g;
 }
@@ -611,8 +630,11 @@ void Orthogonalizer::keep_trial(const OrthogonalizeScratch& s, VertexHandle v) {
   }
 }
 
-// One vertex's step (see the schedule above for what it reads and writes): a gradient step in
-// the tangent plane, halved until E(v) decreases and no face folds, back-projected onto M.
+// One vertex's step (see the schedule above for what it reads and writes): along −∇E(v) in the
+// tangent plane, first OrthogonalizeOptions::over_relaxation times the minimiser of the
+// Gauss-Newton model on that line (E/|∇E|, the length that zeroes the linear model, where the
+// model is flat along it), capped, then halved until E(v) decreases and no face folds;
+// back-projected onto M.
 void Orthogonalizer::update_vertex(VertexHandle v) {
   OrthogonalizeScratch& s = orthogonalize_scratch();
   const Vec3d p = cage_.point(v);
@@ -626,7 +648,8 @@ void Orthogonalizer::update_vertex(VertexHandle v) {
   const int corners = counted_corners_[static_cast<std::size_t>(v.idx())];
   if (!(e0 > corners * kSettledRad * kSettledRad)) return;
   record_states(s, v);
-  const Vec3d G = gradient(v);
+  TangentNormal jtj;
+  const Vec3d G = gradient(v, t1, t2, jtj);
   const double gx = OpenMesh::dot(G, t1);
   const double gy = OpenMesh::dot(G, t2);
   const double g = std::sqrt(gx * gx + gy * gy);
@@ -634,7 +657,11 @@ void Orthogonalizer::update_vertex(VertexHandle v) {
   // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
   const double max_move = o_.max_step_rel_edge * h_;
   Vec3d dir = -(gx * t1 + gy * t2) / g;
-  double step = std::min(max_move, e0 / g);
+  // Along −∇E the Gauss-Newton model E0 − t|g| + t² ĝᵀ(JᵀJ)ĝ is least at t* = |g| / (2 ĝᵀ(JᵀJ)ĝ).
+  const double ux = gx / g, uy = gy / g;
+  const double curvature = jtj.a11 * ux * ux + 2 * jtj.a12 * ux * uy + jtj.a22 * uy * uy;
+  double step = curvature > 0 ? o_.over_relaxation * g / (2 * curvature) : e0 / g;
+  step = std::min(max_move, step);
   bool done = false;
   for (int k = 0; k < 6 && !done; ++k, step *= 0.5) {
     cage_.point(v) = geo_.project(p + step * dir, v);
@@ -686,6 +713,8 @@ void Orthogonalizer::next_active_set() {
 OrthogonalizeStats orthogonalize_cage(PolyMesh& cage, const SurfaceIndex& M, const OrthogonalizeOptions& o) {
   if (o.iterations < 0) throw UsageError("orthogonalization iterations must be >= 0");
   if (!(o.max_step_rel_edge > 0)) throw UsageError("orthogonalization max_step_rel_edge must be > 0");
+  if (!(o.over_relaxation > 0 && o.over_relaxation < 2))
+    throw UsageError("orthogonalization over_relaxation must be in (0, 2)");
   if (!(o.field_weight >= 0)) throw UsageError("orthogonalization field_weight must be >= 0");
   if (!(o.planarity_weight >= 0)) throw UsageError("orthogonalization planarity_weight must be >= 0");
   if (!(o.planarity_huber_deg > 0)) throw UsageError("orthogonalization planarity_huber_deg must be > 0");

@@ -15,7 +15,7 @@
 //
 // orthogonalize_cage(cage, M, options) -> OrthogonalizeStats (ours): the paper's quality figure
 // is the mean |θ − 90°| of quad corners, which averaging neighbours does not minimise. Each free
-// vertex (interior, on no feature) takes tangent-plane gradient steps on
+// vertex (interior, on no feature) takes over-relaxed steepest-descent steps in the tangent plane on
 // E(v) = Σ (θ − θ*)² over the corners of its faces with four geometric corners (θ* = π/2, π at
 // flat T corners), plus a cross-field term when a field is given and a planarity term when
 // asked; θ is measured in space between the corner's edges at free vertices (the angle `stats`
@@ -66,6 +66,11 @@ struct OrthogonalizeOptions {
   int iterations = 10;      // sweeps
   /// Largest move per sweep, a multiple of the cage's median edge length.
   double max_step_rel_edge = 0.1;
+  /// A vertex's first trial step along −∇E(v) is this multiple of the minimiser of E(v)'s
+  /// Gauss-Newton model on that line, in (0, 2): each corner is shared by the free vertices of its
+  /// face, so a step past a vertex's own minimum converges faster (successive over-relaxation;
+  /// docs/smoothing.md "Orthogonalization").
+  double over_relaxation = 1.5;
   /// Stop when the mean |θ − θ*| over the counted corners improves by less than this.
   double tolerance_deg = 1e-3;
   /// Optional cross field on M (§3.1): E(v) then also holds field_weight · Σ φ² over v's edges,
