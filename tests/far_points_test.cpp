@@ -80,6 +80,27 @@ TEST(FarPoints, NothingMovesWhereMIsWithinTheLimit) {
   EXPECT_EQ(qc::vertex_positions(cage), before);
 }
 
+TEST(FarPoints, TheLimitIsTheSmallerOfTheDiagonalAndTheCageEdgeRule) {
+  // The tip lies 0.5 beyond the cage, whose edges are 1: with the diagonal rule out of the way
+  // (100% of the diagonal), 0.4 edges queue it and 0.6 edges do not; and with the edge rule out of
+  // the way, the default 0.4% of the diagonal does.
+  const TriMesh M = plane_with_cone(0.5);
+  const qc::SurfaceIndex index(M);
+  auto run = [&](double rel_diag, double rel_edge) {
+    PolyMesh cage = grid_cage();
+    qc::FarPointOptions o;
+    o.min_distance_rel_diag = rel_diag;
+    o.min_distance_rel_edge = rel_edge;
+    return qc::reach_far_points(cage, index, o);
+  };
+  const qc::FarPointStats near = run(1.0, 0.4), beyond = run(1.0, 0.6), by_diag = run(0.004, 100.0);
+  EXPECT_GT(near.candidates, 0);
+  EXPECT_GE(near.moved, 1);
+  EXPECT_EQ(beyond.candidates, 0);
+  EXPECT_EQ(beyond.moved, 0);
+  EXPECT_GT(by_diag.candidates, near.candidates);  // 0.4% of the diagonal (0.023) is below 0.4 edges
+}
+
 TEST(FarPoints, NoBudgetNoFreeVertexOrNoiseLeavesTheCage) {
   const TriMesh M = plane_with_cone(0.5);
   const qc::SurfaceIndex index(M);

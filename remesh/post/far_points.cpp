@@ -64,7 +64,8 @@ class Reach {
   Reach(PolyMesh& cage, const SurfaceIndex& M, const FarPointOptions& o)
       : cage_(cage), M_(M), o_(o), geo_(cage, &M) {
     diag_ = (M.bbox_max() - M.bbox_min()).norm();
-    limit_ = std::max(o.min_distance_rel_diag * diag_, o.noise_sigmas * o.noise);
+    const double near = std::min(o.min_distance_rel_diag * diag_, o.min_distance_rel_edge * median_edge_length(cage));
+    limit_ = std::max(near, o.noise_sigmas * o.noise);
     OpenMesh::VPropHandleT<bool> tv;
     const bool has_tv = cage.get_property_handle(tv, prop::kTVertex);
     free_.assign(cage.n_vertices(), 0);

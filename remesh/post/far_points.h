@@ -9,8 +9,9 @@
 // On a coarse cage a thin or pointed part of M (an ear tip, a finger, a tail) can lie beyond the
 // faces; it sets the two-sided Hausdorff distance, and no split of those faces reaches it (new
 // vertices are projections of points of the cage onto M, not M's extreme points). M's vertices
-// farther from the cage than min_distance_rel_diag × M's diagonal (and than noise_sigmas × M's
-// noise) are taken farthest first; for
+// farther from the cage than the smaller of min_distance_rel_diag × M's diagonal and
+// min_distance_rel_edge × the cage's median edge (a dense cage's misses are small against M but
+// large against its faces), and than noise_sigmas × M's noise, are taken farthest first; for
 // each, every free vertex (interior, on no feature, no T-vertex) of the cage face nearest to it
 // tries positions on M a quarter, half, three quarters and all of the way toward it (each the
 // closest point of M to the straight step). The position kept is the one with the smallest local
@@ -33,6 +34,7 @@ namespace qc {
 
 struct FarPointOptions {
   double min_distance_rel_diag = 0.004;  // points nearer than this (fraction of M's diagonal) are left alone
+  double min_distance_rel_edge = 0.2;    // ... or than this multiple of the cage's median edge length
   /// M's noise (model units; the isotropic stage's surface_noise estimate, 0 on clean meshes):
   /// points nearer than noise_sigmas × noise are left alone too (on a scan they are noise).
   double noise = 0;
