@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <utility>
 
 namespace qc {
@@ -131,6 +130,40 @@ Vec3d average_axis(const Vec3d& a, double wa, const Vec3d& b, const Vec3d& nb, d
   return tangent_unit(a * wa + cand[best] * wb, n);
 }
 
+/// The links of the coarser level C: each pair of parents joined by fine links, with the sum of
+/// their weights (added in fine order), each parent's list sorted by the other parent. Bucketed
+/// by parent, then sorted stably within the bucket.
+void link_parents(const Level& fine, Level& C) {
+  struct Link {
+    int b;
+    double w;
+  };
+  std::vector<int> start(C.size() + 1, 0);
+  for (int i = 0; i < fine.size(); ++i)
+    for (int k = fine.begin[i]; k < fine.begin[i + 1]; ++k)
+      if (fine.parent[i] != fine.parent[fine.adj[k]]) ++start[fine.parent[i] + 1];
+  for (int c = 0; c < C.size(); ++c) start[c + 1] += start[c];
+  std::vector<Link> links(static_cast<std::size_t>(start.back()));
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int i = 0; i < fine.size(); ++i)
+    for (int k = fine.begin[i]; k < fine.begin[i + 1]; ++k) {
+      const int a = fine.parent[i], b = fine.parent[fine.adj[k]];
+      if (a != b) links[static_cast<std::size_t>(fill[a]++)] = {b, fine.weight[k]};
+    }
+  C.begin.assign(C.size() + 1, 0);
+  for (int c = 0; c < C.size(); ++c) {
+    const auto first = links.begin() + start[c], last = links.begin() + start[c + 1];
+    std::stable_sort(first, last, [](const Link& x, const Link& y) { return x.b < y.b; });
+    for (auto it = first; it != last;) {
+      double w = 0.0;
+      const int b = it->b;
+      for (; it != last && it->b == b; ++it) w += it->w;
+      C.adj.push_back(b), C.weight.push_back(w);
+    }
+    C.begin[c + 1] = static_cast<int>(C.adj.size());
+  }
+}
+
 /// Pairs neighbouring samples (greedy matching by normal agreement times area ratio, as Jakob et
 /// al.'s downsampling) into the next coarser level; fine.parent is set.
 Level coarsen(Level& fine) {
@@ -169,17 +202,7 @@ Level coarsen(Level& fine) {
     if (fine.parent[e.i] < 0 && fine.parent[e.j] < 0) add(e.i, e.j);
   for (int i = 0; i < fine.size(); ++i)
     if (fine.parent[i] < 0) add(i, -1);
-  std::vector<std::map<int, double>> links(C.size());
-  for (int i = 0; i < fine.size(); ++i)
-    for (int k = fine.begin[i]; k < fine.begin[i + 1]; ++k) {
-      const int a = fine.parent[i], b = fine.parent[fine.adj[k]];
-      if (a != b) links[a][b] += fine.weight[k];
-    }
-  C.begin.assign(C.size() + 1, 0);
-  for (int c = 0; c < C.size(); ++c) {
-    for (const auto& [b, w] : links[c]) C.adj.push_back(b), C.weight.push_back(w);
-    C.begin[c + 1] = static_cast<int>(C.adj.size());
-  }
+  link_parents(fine, C);
   return C;
 }
 
