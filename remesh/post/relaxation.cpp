@@ -490,8 +490,8 @@ Vec3d Orthogonalizer::gradient(VertexHandle v, const Vec3d& t1, const Vec3d& t2,
       add(d, 1);
       d_sum += d;
     }
-    // The planarity term's derivative, clamped at ±δ past the Huber threshold.
-    // (its Gauss-Newton weight scaled by δ/|r| there, as iteratively reweighted least squares).
+    // The planarity term: its derivative clamped at ±δ past the Huber threshold, its Gauss-Newton
+    // weight scaled by δ/|r| there (as iteratively reweighted least squares).
     if (planar_[f]) {
       const double r = sum - 2 * kPi;
       g += 2 * o_.planarity_weight * std::clamp(r, -planarity_huber_, planarity_huber_) * d_sum;
@@ -654,9 +654,8 @@ void Orthogonalizer::update_vertex(VertexHandle v) {
   const double gy = OpenMesh::dot(G, t2);
   const double g = std::sqrt(gx * gx + gy * gy);
   if (!(g > 0)) return;
-  // Newton-like first guess on the 1D quadratic model e0 - g s + ..., capped, then halving.
   const double max_move = o_.max_step_rel_edge * h_;
-  Vec3d dir = -(gx * t1 + gy * t2) / g;
+  const Vec3d dir = -(gx * t1 + gy * t2) / g;
   // Along −∇E the Gauss-Newton model E0 − t|g| + t² ĝᵀ(JᵀJ)ĝ is least at t* = |g| / (2 ĝᵀ(JᵀJ)ĝ).
   const double ux = gx / g, uy = gy / g;
   const double curvature = jtj.a11 * ux * ux + 2 * jtj.a12 * ux * uy + jtj.a22 * uy * uy;
