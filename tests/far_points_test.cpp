@@ -67,6 +67,16 @@ TEST(FarPoints, TheCageReachesTowardTheConeTip) {
   }
   EXPECT_EQ(moved, st.moved);
   for (auto f : cage.faces()) EXPECT_EQ(qc::flipped_against(index, qc::face_polygon(cage, f)), 0);
+  // largest_after is the largest distance of an M vertex from the moved cage's written fans.
+  TriMesh fans;
+  for (auto f : cage.faces()) {
+    const std::vector<Vec3d> p = qc::face_polygon(cage, f);
+    for (size_t i = 1; i + 1 < p.size(); ++i) fans.add_face(fans.add_vertex(p[0]), fans.add_vertex(p[i]), fans.add_vertex(p[i + 1]));
+  }
+  const qc::SurfaceIndex fan_index(fans);
+  double largest = 0;
+  for (auto v : M.vertices()) largest = std::max(largest, fan_index.closest(M.point(v)).distance);
+  EXPECT_DOUBLE_EQ(st.largest_after, largest);
 }
 
 TEST(FarPoints, NothingMovesWhereMIsWithinTheLimit) {

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numeric>
 #include <queue>
 #include <utility>
 #include <vector>
@@ -121,6 +122,31 @@ class Reach {
   }
 
   int candidates() const { return candidates_; }
+
+  /// What measure() would return after run()'s moves, without measuring every M vertex again.
+  /// Every stored distance bounds the vertex's distance from the cage from above (it is the
+  /// distance to its recorded face, and the vertices of every face a move changed were measured
+  /// again), so the vertices are measured in descending stored order until the largest found
+  /// reaches the next bound.
+  double largest_after_moves() const {
+    const Fans fans(cage_);
+    const TriMesh& m = M_.mesh();
+    std::vector<int> order(distance_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return distance_[a] > distance_[b] || (distance_[a] == distance_[b] && a < b);
+    });
+    double best = 0;
+    int at = -1;
+    for (int i : order) {
+      if (!(distance_[i] > best)) break;
+      const double d = fans.index->closest(m.point(VertexHandle(i))).distance;
+      if (d > best) best = d, at = i;
+    }
+    // measure() reads 0 when every M vertex lies within the limit (its quick test).
+    if (at < 0 || fans.index->within(m.point(VertexHandle(at)), limit_)) return 0.0;
+    return best;
+  }
 
  private:
   PolyMesh& cage_;
@@ -268,7 +294,7 @@ FarPointStats reach_far_points(PolyMesh& cage, const SurfaceIndex& M, const FarP
                          ? std::max(1, static_cast<int>(std::lround(options.max_moved_fraction * cage.n_vertices())))
                          : 0;
   st.moved = reach.run(budget);
-  if (st.moved > 0) st.largest_after = reach.measure();
+  if (st.moved > 0) st.largest_after = reach.largest_after_moves();
   st.candidates = reach.candidates();
   st.seconds = seconds_since(t0);
   return st;
