@@ -126,19 +126,23 @@ class Reach {
   /// What measure() would return after run()'s moves, without measuring every M vertex again.
   /// Every stored distance bounds the vertex's distance from the cage from above (it is the
   /// distance to its recorded face, and the vertices of every face a move changed were measured
-  /// again), so the vertices are measured in descending stored order until the largest found
-  /// reaches the next bound.
+  /// again), so the vertices are measured in descending stored order (taken from a heap, ties by
+  /// index) until the largest found reaches the next bound.
   double largest_after_moves() const {
     const Fans fans(cage_);
     const TriMesh& m = M_.mesh();
-    std::vector<int> order(distance_.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return distance_[a] > distance_[b] || (distance_[a] == distance_[b] && a < b);
-    });
+    std::vector<int> heap(distance_.size());
+    std::iota(heap.begin(), heap.end(), 0);
+    const auto below = [&](int a, int b) {
+      return distance_[a] < distance_[b] || (distance_[a] == distance_[b] && a > b);
+    };
+    std::make_heap(heap.begin(), heap.end(), below);
     double best = 0;
     int at = -1;
-    for (int i : order) {
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end(), below);
+      const int i = heap.back();
+      heap.pop_back();
       if (!(distance_[i] > best)) break;
       const double d = fans.index->closest(m.point(VertexHandle(i))).distance;
       if (d > best) best = d, at = i;

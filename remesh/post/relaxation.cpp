@@ -236,6 +236,19 @@ class Orthogonalizer {
     return a <= d ? r * r : 2 * d * a - d * d;
   }
   void classify_planar_faces();
+  /// A counted face's share of E(v): Σ (θ − θ*)² over its corners, plus the planarity term when
+  /// the face holds it; angle_of(c) gives corner c's angle (cached, or at v's trial position).
+  template <class AngleOf>
+  double face_energy(int f, AngleOf&& angle_of) {
+    double fe = 0, sum = 0;
+    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
+      const double a = angle_of(c), t = target(c);
+      fe += (a - t) * (a - t);
+      sum += a;
+    }
+    if (planar_[f]) fe += o_.planarity_weight * huber(sum - 2 * kPi);
+    return fe;
+  }
   std::vector<std::vector<VertexHandle>> colours_;
   // Field frames at edge midpoints, refreshed once per sweep (stamp = sweep + 1). A frame is a
   // function of the midpoint and of the face of M its query starts from, both kept with it: when
@@ -527,14 +540,7 @@ double Orthogonalizer::energy_at_start(OrthogonalizeScratch& s, VertexHandle v) 
     s.base.push_back(n);
     n += ct_.face_off[f + 1] - ct_.face_off[f];
     if (!counted_[f]) continue;
-    double fe = 0, sum = 0;
-    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
-      const double a = angle(c), t = target(c);
-      fe += (a - t) * (a - t);
-      sum += a;
-    }
-    if (planar_[f]) fe += o_.planarity_weight * huber(sum - 2 * kPi);
-    e += fe;
+    e += face_energy(f, [&](int c) { return angle(c); });
   }
   s.trial.resize(static_cast<std::size_t>(n));
   s.trial_known.assign(s.base.size(), 0);
@@ -563,14 +569,7 @@ double Orthogonalizer::energy_at_trial(OrthogonalizeScratch& s, VertexHandle v, 
   for (int k = 0; k < nk; ++k) {
     const int f = ct_.vf[ct_.vf_off[vi] + k];
     if (!counted_[f]) continue;
-    double fe = 0, sum = 0;
-    for (int c = ct_.face_off[f]; c < ct_.face_off[f + 1]; ++c) {
-      const double a = trial_angle(s, vi, k, c), t = target(c);
-      fe += (a - t) * (a - t);
-      sum += a;
-    }
-    if (planar_[f]) fe += o_.planarity_weight * huber(sum - 2 * kPi);
-    e += fe;
+    e += face_energy(f, [&](int c) { return trial_angle(s, vi, k, c); });
     if (e >= bound) return e;
   }
   for (int k = 0; k < nk; ++k) s.trial_known[k] = counted_[ct_.vf[ct_.vf_off[vi] + k]];
