@@ -66,6 +66,43 @@ TEST(DefectPairing, TriangleNextToATQuadBecomesTwoSquares) {
   EXPECT_EQ(cage.n_vertices(), 20u);
 }
 
+/// Faces of m as index lists, in face order.
+std::vector<std::vector<int>> face_lists(const PolyMesh& m) {
+  std::vector<std::vector<int>> out;
+  for (auto f : m.faces()) {
+    out.emplace_back();
+    for (auto v : m.fv_range(f)) out.back().push_back(v.idx());
+  }
+  return out;
+}
+
+TEST(DefectPairing, TheRegionsArePlannedOnThreadsWithTheSerialResult) {
+  // 10 × 4 blocks of 4 × 3 cells, each holding the triangle beside a T-quad: enough regions for
+  // two threads, and each pattern pairs on its own.
+  CageBuilder b;
+  for (int by = 0; by < 4; ++by)
+    for (int bx = 0; bx < 10; ++bx) {
+      const int x0 = 4 * bx, y0 = 3 * by;
+      grid_cells(b, x0, x0 + 4, y0, y0 + 3, [&](int x, int y) { return y == y0 + 1 && (x == x0 + 1 || x == x0 + 2); });
+      b.face({{x0 + 1, y0 + 1}, {x0 + 2, y0 + 1}, {x0 + 1, y0 + 2}});
+      b.face({{x0 + 2, y0 + 1}, {x0 + 3, y0 + 1}, {x0 + 3, y0 + 2}, {x0 + 2, y0 + 2}, {x0 + 1, y0 + 2}});
+    }
+  const qc::TriMesh M = plane_square();
+  const qc::SurfaceIndex index(M);
+  PolyMesh serial = b.mesh, threaded = b.mesh;
+  qc::DefectPairingOptions o;
+  const qc::DefectPairingStats s1 = qc::pair_defects(serial, index, o);
+  o.threads = 2;
+  const qc::DefectPairingStats s2 = qc::pair_defects(threaded, index, o);
+  EXPECT_EQ(s1.defects_before, 40);
+  EXPECT_EQ(s1.defects_after, 0);
+  EXPECT_EQ(s1.regions, 40);
+  EXPECT_EQ(s2.defects_after, s1.defects_after);
+  EXPECT_EQ(s2.regions, s1.regions);
+  EXPECT_EQ(face_lists(threaded), face_lists(serial));
+  EXPECT_EQ(serial.n_faces(), 480u);
+}
+
 TEST(DefectPairing, NewFacesMaySagAsFarAsAQuarterOfTheCagesEdge) {
   // The triangle beside a T-quad 0.1 above its plane: every new face's centroid is 0.1 from M, more
   // than 0.25% of M's diagonal (0.035) but less than a quarter of the cage's mean edge (~1).

@@ -8,8 +8,10 @@
 #include "remesh/face_loop.h"
 #include "core/progress.h"
 #include "core/constants.h"
+#include "core/parallel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -464,6 +466,37 @@ class GeometricCounts {
 };
 }  // namespace
 
+namespace {
+/// The regions of a pass in the order the programme meets them: face paths D0, F1, .., Fk
+/// (k < max_faces) starting at a defect D0 (faces in index order), across non-feature edges,
+/// depth first; a region holding two defects is found from the one with the smaller index.
+std::vector<std::vector<FaceHandle>> enumerate_regions(const PolyMesh& cage, const CageGeometry& geo,
+                                                       const std::vector<int>& g, int max_faces) {
+  std::vector<std::vector<FaceHandle>> out;
+  std::vector<FaceHandle> path;
+  auto dfs = [&](auto&& self) -> void {
+    out.push_back(path);
+    if (static_cast<int>(path.size()) >= max_faces) return;
+    const FaceHandle f = path.back();
+    for (auto h : cage.fh_range(f)) {
+      if (geo.is_feature(cage.edge_handle(h))) continue;
+      const FaceHandle n = cage.face_handle(cage.opposite_halfedge_handle(h));
+      if (!n.is_valid() || contains(path, n)) continue;
+      if (g[static_cast<size_t>(n.idx())] != 4 && n.idx() < path.front().idx()) continue;
+      path.push_back(n);
+      self(self);
+      path.pop_back();
+    }
+  };
+  for (auto f : cage.faces()) {
+    if (g[static_cast<size_t>(f.idx())] == 4) continue;
+    path.assign(1, f);
+    dfs(dfs);
+  }
+  return out;
+}
+}  // namespace
+
 DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const DefectPairingOptions& o) {
   if (o.max_region_faces < 1 || !(o.max_corner_dev_deg > 0) || o.max_loop_vertices < 4 ||
       !(o.max_surface_distance_rel_edge >= 0))
@@ -486,36 +519,31 @@ DefectPairingStats pair_defects(PolyMesh& cage, const SurfaceIndex& M, const Def
       counts.remeasure(cage, geo);
     }
     const std::vector<int>& g = counts.g();
-    Planner planner(cage, geo, M, o, max_dist);
+    const std::vector<std::vector<FaceHandle>> regions = enumerate_regions(cage, geo, g, o.max_region_faces);
+    // Every normal a programme reads, computed before the threads share geo (each from M without
+    // a hint, the same in any order: geo is fresh and vertices do not move).
+    for (const auto& region : regions)
+      for (auto f : region)
+        for (auto v : cage.fv_range(f)) geo.normal(v);
+    std::vector<Plan> planned(regions.size());
+    const int threads = std::min<int>(resolve_threads(o.threads), std::max<int>(1, static_cast<int>(regions.size()) / 64));
+    std::vector<Planner> planners(static_cast<std::size_t>(threads), Planner(cage, geo, M, o, max_dist));
+    std::atomic<int> next{0};
+    auto work = [&](int k) {
+      constexpr int kChunk = 16;
+      for (int lo = next.fetch_add(kChunk); lo < static_cast<int>(regions.size()); lo = next.fetch_add(kChunk))
+        for (int i = lo; i < std::min<int>(lo + kChunk, static_cast<int>(regions.size())); ++i)
+          planned[static_cast<std::size_t>(i)] = planners[static_cast<std::size_t>(k)].plan(regions[static_cast<std::size_t>(i)]);
+    };
+    if (threads > 1) detail::run_partitions(threads, work);
+    else work(0);
+    Planner& planner = planners.front();
     std::vector<Plan> plans;
-    // Regions: face paths D0, F1, .., Fk (k < max_region_faces) starting at a defect D0, across
-    // non-feature edges (depth first); each is re-quadrangulated when the programme finds a plan.
-    std::vector<FaceHandle> path;
-    auto try_region = [&]() {
-      Plan p = planner.plan(path);
-      if (p.cost == kInf) return;
-      for (auto f : path) p.defects += g[static_cast<size_t>(f.idx())] != 4 ? 1 : 0;
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      Plan& p = planned[i];
+      if (p.cost == kInf) continue;
+      for (auto f : regions[i]) p.defects += g[static_cast<size_t>(f.idx())] != 4 ? 1 : 0;
       plans.push_back(std::move(p));
-    };
-    auto dfs = [&](auto&& self) -> void {
-      try_region();
-      if (static_cast<int>(path.size()) >= o.max_region_faces) return;
-      const FaceHandle f = path.back();
-      for (auto h : cage.fh_range(f)) {
-        if (geo.is_feature(cage.edge_handle(h))) continue;
-        const FaceHandle n = cage.face_handle(cage.opposite_halfedge_handle(h));
-        if (!n.is_valid() || contains(path, n)) continue;
-        // A region holding two defects is found from the one with the smaller index.
-        if (g[static_cast<size_t>(n.idx())] != 4 && n.idx() < path.front().idx()) continue;
-        path.push_back(n);
-        self(self);
-        path.pop_back();
-      }
-    };
-    for (auto f : cage.faces()) {
-      if (g[static_cast<size_t>(f.idx())] == 4) continue;
-      path.assign(1, f);
-      dfs(dfs);
     }
     // Best first: most defects removed, then rectangularity, then fewest faces changed.
     std::stable_sort(plans.begin(), plans.end(), [](const Plan& a, const Plan& b) {

@@ -23,7 +23,8 @@
 // max_surface_distance_rel_edge of the cage's mean edge, the larger), and no new face is flipped
 // against M (flipped_against, the test `quadcage stats` counts).
 // Candidates are applied best first (most defects, then smallest mean squared corner deviation,
-// then fewest faces), disjoint within a pass; passes repeat until nothing changes.
+// then fewest faces), disjoint within a pass; passes repeat until nothing changes. The regions
+// of a pass are planned on options.threads threads, the plans applied serially.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -44,6 +45,9 @@ struct DefectPairingOptions {
   double max_surface_distance_rel_edge = 0.25;
   int max_loop_vertices = 24;       // regions whose boundary has more vertices are skipped
   int max_passes = 4;
+  /// Worker threads for the regions' programmes (0 = hardware); the result is the same for any
+  /// count (the regions are planned independently and applied in the serial order).
+  int threads = 1;
 };
 
 struct DefectPairingStats {

@@ -86,7 +86,9 @@ auto timed_phase(Options o, const CornerOptions& corners, double* seconds, Phase
 
 DefectPairingStats run_pairing(PolyMesh& cage, const SurfaceIndex& M, const PostprocessOptions& options,
                                double* seconds) {
-  return timed(seconds, [&] { return pair_defects(cage, M, options.pairing_options); });
+  DefectPairingOptions po = options.pairing_options;
+  po.threads = options.threads;
+  return timed(seconds, [&] { return pair_defects(cage, M, po); });
 }
 
 // Slivers left by extraction and the structural phases, merged before the smoothing phases
