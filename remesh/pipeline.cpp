@@ -339,14 +339,23 @@ void split_and_smooth(RemeshResult& R, const ReferenceSurface& ref, const CrossF
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
   // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
-  // flipped against M (as `stats` counts). Moves only: a merge or a collapse would leave the mesh all-quad no more.
+  // flipped against M (as `stats` counts). Moves only: a merge or an edge collapse would leave the
+  // mesh all-quad no more, and the vertices keep their indices for the undoing below.
   FoldRepairOptions folds = smoothing.fold_options;
   folds.max_merged_vertices = 4;
-  folds.collapse = false;  // a collapse would leave a triangle
+  folds.collapse = folds.diagonal_collapse = false;
   folds.threads = o.threads;
   R.pure_quad_smoothing.folds = repair_folds(R.cage, ref.surface(), folds);
   // Faces flipped now go back to the split with every face point at M's closest point.
   R.pure_quad_restored = undo_flipping_moves(R.cage, ref.surface(), closest);
+  // What is still flipped (tiny or folded quads at crease corners and thin parts): the repair once
+  // more with the diagonal collapse, which keeps every other face a quad.
+  if (R.pure_quad_smoothing.folds.flipped_after > 0 || R.pure_quad_restored > 0) {
+    folds.diagonal_collapse = true;
+    const FoldRepairStats last = repair_folds(R.cage, ref.surface(), folds);
+    R.pure_quad_smoothing.folds.diagonals += last.diagonals;
+    R.pure_quad_smoothing.folds.flipped_after = last.flipped_after;
+  }
   // The smoothing tags flat valence-3 corners as T-vertices; an all-quad mesh has none (every
   // tool, OpenSubdiv included, subdivides it with the plain rules).
   OpenMesh::VPropHandleT<bool> tv;

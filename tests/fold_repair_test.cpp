@@ -71,7 +71,7 @@ TEST(FoldRepair, AFoldedTriangleBehindACreaseMergesAcrossItWhenNothingElseUnflip
   qc::test::tag_one_feature(b.mesh, B, D);
   ASSERT_EQ(flipped(b.mesh, M), 1);
   qc::FoldRepairOptions o;
-  o.collapse = false;
+  o.collapse = o.diagonal_collapse = false;
   const qc::FoldRepairStats st = qc::repair_folds(b.mesh, M, o);
   EXPECT_EQ(st.merged, 0);
   EXPECT_EQ(st.merged_across_creases, 1);
@@ -125,7 +125,7 @@ CageBuilder grid2_with_curve(qc::VertexHandle* c, int x_end, int kind) {
 qc::FoldRepairStats repair_by_moves(PolyMesh& m, const SurfaceIndex& M) {
   qc::FoldRepairOptions o;
   o.max_merged_vertices = 4;
-  o.collapse = false;
+  o.collapse = o.diagonal_collapse = false;
   return qc::repair_folds(m, M, o);
 }
 
@@ -243,7 +243,7 @@ TEST(FoldRepair, AFanCentreOutsideItsLShapedLinkCollapsesIntoTheReflexCorner) {
   for (auto f : m.faces()) EXPECT_EQ(m.valence(f), 3u);
   // Without the collapse the two faces stay flipped.
   PolyMesh m2 = l_shaped_fan();
-  o.collapse = false;
+  o.collapse = o.diagonal_collapse = false;
   EXPECT_EQ(qc::repair_folds(m2, M, o).flipped_after, 2);
 }
 

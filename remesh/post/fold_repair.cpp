@@ -418,7 +418,7 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
         continue;
       }
       // 6. Merge two opposite corners of a flipped quad (an undone try rebuilds f's faces).
-      if (o.collapse && collapse_flipped_diagonal(cage, geo, M, f)) {
+      if (o.diagonal_collapse && collapse_flipped_diagonal(cage, geo, M, f)) {
         ++st.diagonals;
         changed = true;
       }

@@ -39,8 +39,9 @@
 //   6. Diagonal collapse: a quad with two opposite free corners (no T-vertex) whose other two
 //      corners have valence >= 4 loses one of the two into the other, placed at the closest point
 //      of M to their midpoint (diagonal_collapse.h), when no face around it is then flipped or
-//      degenerate: a quad between two valence-3 corners across a knot of singularities. Like
-//      step 3 only with options.collapse (the all-quad mesh keeps its vertices).
+//      degenerate: a quad between two valence-3 corners across a knot of singularities. Only
+//      with options.diagonal_collapse; every other face keeps its corner count, so the all-quad
+//      mesh may use it (after undo_flipping_moves, which needs the vertices' indices).
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
 // mesh's orthogonalization), the vertices of faces it flipped go back where they were.
@@ -56,7 +57,10 @@ namespace qc {
 struct FoldRepairOptions {
   int max_merged_vertices = 6;  // a merge may create a face of at most this many vertices
   int max_passes = 3;           // repeat the sweep over the flipped faces at most this often
-  bool collapse = true;         // steps 3 and 6 (collapse an edge or a diagonal of the face)
+  bool collapse = true;         // step 3 (collapse an edge of the face)
+  /// Step 6 (merge two opposite corners of a flipped quad): every other face keeps its corner
+  /// count, so an all-quad mesh stays all-quad.
+  bool diagonal_collapse = true;
   int threads = 1;              // worker threads for the flipped-face tests (0 = hardware); same result for any count
 };
 

@@ -297,15 +297,21 @@ RemeshResult remesh_pure_quad(const TriMesh& M, int target_faces, int threads) {
 // --pure-quad at 1000 faces: the quarter-size cage has ~250 faces, so one face more or less of
 // it moves the split count by ~0.4%, and the structural phases after the count adjustment drop a
 // few; the resolution control re-runs beyond 3% and keeps the closer of the two runs. Counts:
-// fertility 1014, kitten 1016 (+1.4%, +1.6%).
+// fertility 1014, kitten 1016 (+1.4%, +1.6%). Fertility's split mesh keeps a quad flipped against
+// M that no move unflips; the fold repair's diagonal collapse, which leaves every other face a
+// quad, takes it.
 TEST(RemeshShared, PureQuadAtOneThousandFacesKeepsTheCount) {
   for (const char* file : {"fertility.off", "kitten.obj"}) {
     QC_REQUIRE_SHARED(path, std::string("meshes/") + file);
     const TriMesh M = load_trimesh(path.string());
     const RemeshResult r = remesh_pure_quad(M, 1000, 1);
-    std::printf("%s --pure-quad @ 1000: %zu faces, %d runs\n", file, r.cage.n_faces(), r.runs);
+    const SurfaceIndex index(M);
+    const QualityReport q = compute_quality(to_raw_mesh(r.cage), index, QualityOptions{});
+    std::printf("%s --pure-quad @ 1000: %zu faces, %d runs, flipped %.3f%%\n", file, r.cage.n_faces(), r.runs,
+                q.flipped_pct);
     for (auto f : r.cage.faces()) ASSERT_EQ(r.cage.valence(f), 4u);
     EXPECT_NEAR(static_cast<double>(r.cage.n_faces()), 1000.0, 20.0) << file;
+    EXPECT_EQ(q.flipped_pct, 0.0) << file;
   }
 }
 
