@@ -338,6 +338,12 @@ void split_and_smooth(RemeshResult& R, const ReferenceSurface& ref, const CrossF
   smoothing.orthogonalize_options.planarity_weight = o.pure_quad_planarity_weight;
   R.pure_quad_smoothing = postprocess_smoothing(R.cage, ref.surface(), smoothing, progress);
   R.pure_quad_smoothed = true;
+  // The orthogonalization may stretch a quad across a groove of M the split had followed.
+  if (o.pure_quad_sag_rel_diag > 0 || o.pure_quad_sag_rel_edge > 0) {
+    const double diagonal = (ref.surface().bbox_max() - ref.surface().bbox_min()).norm();
+    const double limit = std::max(o.pure_quad_sag_rel_diag * diagonal, o.pure_quad_sag_rel_edge * mean_edge_length(R.cage));
+    R.pure_quad_unsagged = undo_sagging_moves(R.cage, ref.surface(), closest, limit, o.pure_quad_sag_growth);
+  }
   // The orthogonalization's fold test is in M's tangent planes; on thin parts a face can still end
   // flipped against M (as `stats` counts). Moves only: a merge or an edge collapse would leave the
   // mesh all-quad no more, and the vertices keep their indices for the undoing below.
@@ -390,6 +396,7 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   std::swap(first_split.pure_quad, R.pure_quad);
   std::swap(first_split.pure_quad_smoothing, R.pure_quad_smoothing);
   std::swap(first_split.pure_quad_restored, R.pure_quad_restored);
+  std::swap(first_split.pure_quad_unsagged, R.pure_quad_unsagged);
   R.cage = std::move(cage);
   split_and_smooth(R, ref, field, o, progress);
   if (flipped_faces(R.cage, ref.surface(), o.threads).size() < flipped.size()) {
@@ -400,6 +407,7 @@ void split_to_all_quads(RemeshResult& R, const ReferenceSurface& ref, const Cros
   std::swap(first_split.pure_quad, R.pure_quad);
   std::swap(first_split.pure_quad_smoothing, R.pure_quad_smoothing);
   std::swap(first_split.pure_quad_restored, R.pure_quad_restored);
+  std::swap(first_split.pure_quad_unsagged, R.pure_quad_unsagged);
 }
 
 /// The vertex offset (vertex_offset.h) on the final cage, on the pipeline's threads.
@@ -474,12 +482,21 @@ std::unique_ptr<ReferenceSurface> reference_surface(const TriMesh& M, const Reme
 
 }  // namespace
 
-RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
-  if (M.n_faces() == 0) throw InputError("input mesh has no faces");
+namespace {
+/// The options remesh reads itself (each stage checks its own).
+void check_options(const RemeshOptions& o) {
   if (o.target_faces < 0) throw UsageError("target_faces must be >= 0");
   if (!(o.faces_per_isotropic_vertex > 0)) throw UsageError("faces_per_isotropic_vertex must be > 0");
   if (!(o.pure_quad_field_weight >= 0)) throw UsageError("pure_quad_field_weight must be >= 0");
   if (!(o.pure_quad_planarity_weight >= 0)) throw UsageError("pure_quad_planarity_weight must be >= 0");
+  if (!(o.pure_quad_sag_rel_diag >= 0 && o.pure_quad_sag_rel_edge >= 0 && o.pure_quad_sag_growth >= 0))
+    throw UsageError("pure_quad_sag_rel_diag, pure_quad_sag_rel_edge and pure_quad_sag_growth must be >= 0");
+}
+}  // namespace
+
+RemeshResult remesh(const TriMesh& M, const RemeshOptions& o, Progress* progress) {
+  if (M.n_faces() == 0) throw InputError("input mesh has no faces");
+  check_options(o);
   const double faces_per_vertex = o.lattice ? o.faces_per_lattice_vertex : o.faces_per_isotropic_vertex;
   refuse_beyond_max_faces(M, o);
   RemeshResult R;
@@ -916,6 +933,7 @@ nlohmann::json to_json(const RemeshResult& r, const RemeshOptions& o) {
     if (r.pure_quad_smoothed) {
       j["pure_quad"]["smoothing"] = smoothing_json(r.pure_quad_smoothing);
       j["pure_quad"]["restored_vertices"] = r.pure_quad_restored;
+      j["pure_quad"]["unsagged_vertices"] = r.pure_quad_unsagged;
     }
     if (r.reached_cage)
       j["pure_quad"]["far_points_cage"] = {{"candidates", r.far_points_cage.candidates},

@@ -151,6 +151,13 @@ struct RemeshOptions {
   /// quads of a curved cage face are twisted, and squaring their corners alone twists them more
   /// (docs/pure_quad.md "Planarity").
   double pure_quad_planarity_weight = 128.0;
+  /// After that orthogonalization, the vertices of every face it made sag farther from M than the
+  /// larger of pure_quad_sag_rel_diag × M's bounding-box diagonal and pure_quad_sag_rel_edge × the
+  /// split mesh's mean edge, and more than pure_quad_sag_growth × the face's sag after the split,
+  /// go back to the split's positions (undo_sagging_moves, fold_repair.h; docs/pure_quad.md "Sag").
+  double pure_quad_sag_rel_diag = 0.004;
+  double pure_quad_sag_rel_edge = 0.5;
+  double pure_quad_sag_growth = 1.25;
   /// With post-processing and without the limit fit: the cage's free vertices move off M by half
   /// their faces' sag (remesh/post/vertex_offset.h), so that the cage straddles M (--on-surface
   /// keeps them on M).
@@ -234,6 +241,7 @@ struct RemeshResult {
   bool pure_quad_smoothed = false;  // the split mesh was smoothed (RemeshOptions::smooth_pure_quad)
   SmoothingStats pure_quad_smoothing;  // its folds: the moves-only fold repair after it
   int pure_quad_restored = 0;       // vertices put back where the smoothing flipped a face (undo_flipping_moves)
+  int pure_quad_unsagged = 0;       // vertices put back where the smoothing made a face sag (undo_sagging_moves)
   int pure_quad_thin_retries = 0;   // splits run again after collapsing thin cage faces (kPureQuadThinFace)
   bool limit_fitted = false;        // the limit fit ran (RemeshOptions::fit_limit)
   bool reached = false;             // the far points were reached for (RemeshOptions::reach_far_points)

@@ -305,4 +305,29 @@ TEST(FoldRepair, UndoFlippingMovesPutsBackOnlyTheVerticesOfNewlyFlippedFaces) {
   EXPECT_THROW(qc::undo_flipping_moves(b.mesh, M, std::vector<Vec3d>(2)), std::invalid_argument);
 }
 
+TEST(FoldRepair, UndoSaggingMovesPutsBackTheVerticesOfFacesThatNowSagFar) {
+  // The 2 × 2 grid on the plane with its centre lifted off it: a lift of 1 makes its four quads
+  // sag 0.75 at a quarter of their edges from the centre, beyond the limit of 0.3: it goes back.
+  const qc::TriMesh plane = qc::test::plane_square();
+  const SurfaceIndex M(plane);
+  qc::VertexHandle c;
+  CageBuilder b = grid2(&c);
+  std::vector<Vec3d> before = qc::vertex_positions(b.mesh);
+  b.mesh.set_point(c, Vec3d(1, 1, 1.0));
+  EXPECT_EQ(qc::undo_sagging_moves(b.mesh, M, before, 0.3, 1.25), 1);
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1, 1, 0));
+  // A lift of 0.2 (sag 0.15) stays.
+  b.mesh.set_point(c, Vec3d(1, 1, 0.2));
+  EXPECT_EQ(qc::undo_sagging_moves(b.mesh, M, before, 0.3, 1.25), 0);
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1, 1, 0.2));
+  // Sagging 0.45 before and 0.4875 now: beyond the limit but within 1.25 × what it was, it stays;
+  // within 1.05 × it does not.
+  before[c.idx()] = Vec3d(1, 1, 0.6);
+  b.mesh.set_point(c, Vec3d(1, 1, 0.65));
+  EXPECT_EQ(qc::undo_sagging_moves(b.mesh, M, before, 0.3, 1.25), 0);
+  EXPECT_EQ(qc::undo_sagging_moves(b.mesh, M, before, 0.3, 1.05), 1);
+  EXPECT_EQ(b.mesh.point(c), Vec3d(1, 1, 0.6));
+  EXPECT_THROW(qc::undo_sagging_moves(b.mesh, M, std::vector<Vec3d>(2), 0.3, 1.25), std::invalid_argument);
+}
+
 }  // namespace

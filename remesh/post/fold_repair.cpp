@@ -462,6 +462,51 @@ int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector
   return restored;
 }
 
+int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, double max_distance,
+                       double max_growth, int max_passes) {
+  if (before.size() != cage.n_vertices()) throw std::invalid_argument("undo_sagging_moves: one position per vertex");
+  if (!(max_distance > 0) || M.num_triangles() == 0) return 0;
+  const CageGeometry geo(cage, &M);
+  // The largest distance to M over face f's tested points, with the current positions or those
+  // of `before`.
+  auto sag = [&](FaceHandle f, bool old) {
+    std::vector<Vec3d> p;
+    for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
+    const FaceHandle hint = geo.surface_face(f);
+    Vec3d c(0, 0, 0);
+    double d = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      c += p[i];
+      const Vec3d& a = p[i];
+      const Vec3d& b = p[(i + 1) % p.size()];
+      for (double t : {0.25, 0.5, 0.75}) d = std::max(d, M.closest_from(a + t * (b - a), hint).distance);
+    }
+    return std::max(d, M.closest_from(c / static_cast<double>(p.size()), hint).distance);
+  };
+  std::vector<double> sag_before(cage.n_faces(), -1.0);
+  int restored = 0;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    std::vector<VertexHandle> back;
+    for (auto f : cage.faces()) {
+      bool moved = false;
+      for (auto v : cage.fv_range(f)) moved = moved || cage.point(v) != before[v.idx()];
+      if (!moved) continue;
+      if (sag_before[f.idx()] < 0) sag_before[f.idx()] = sag(f, /*old=*/true);
+      const double now = sag(f, /*old=*/false);
+      if (now <= max_distance || now <= max_growth * sag_before[f.idx()]) continue;
+      for (auto v : cage.fv_range(f))
+        if (cage.point(v) != before[v.idx()]) back.push_back(v);
+    }
+    if (back.empty()) break;
+    for (VertexHandle v : back)
+      if (cage.point(v) != before[v.idx()]) {
+        cage.set_point(v, before[v.idx()]);
+        ++restored;
+      }
+  }
+  return restored;
+}
+
 std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const SurfaceIndex& M, int threads) {
   if (M.num_triangles() == 0) return {};
   const CageGeometry geo(cage, &M);

@@ -96,4 +96,13 @@ int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector
 /// all-quad mesh all-quad (repair_folds' merges would not).
 int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes = 8);
 
+/// For a phase that moved vertices only: every face with a point farther than max_distance (model
+/// units) from M now, none with the positions `before`, gets its moved vertices back there
+/// (points tested: its corners' edges at a quarter, half and three quarters, and its vertex
+/// centroid); repeated for the faces this makes sag, until none or max_passes. Returns the
+/// vertices put back. The all-quad mesh's orthogonalization stretches some quads across a groove
+/// of M that the split had followed.
+int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, double max_distance,
+                       double max_growth, int max_passes = 4);
+
 }  // namespace qc

@@ -335,6 +335,24 @@ TEST(RemeshShared, PureQuadAtPaperSizeHasNoFlippedFace) {
   }
 }
 
+// --pure-quad on elephant at its paper size: the split mesh's orthogonalization stretched a quad
+// 2.6 edges long across a groove of the mouth that the split had followed, 0.60% of the diagonal
+// off M (Instant Meshes at this count: 0.37%); its vertices go back to the split's positions
+// (undo_sagging_moves), and the output stays within 0.29%.
+TEST(RemeshShared, PureQuadDoesNotStretchQuadsAcrossGrooves) {
+  QC_REQUIRE_SHARED(path, "meshes/elephant.off");
+  const TriMesh M = load_trimesh(path.string());
+  const RemeshResult r = remesh_pure_quad(M, 10450, 2);
+  QualityOptions qo;
+  qo.samples = 20000;
+  const QualityReport q = compute_quality(to_raw_mesh(r.cage), SurfaceIndex(M), qo);
+  std::printf("elephant --pure-quad @ 10450: %ld faces, Hausdorff %.3f%%, %d vertices put back from a sag\n", q.faces,
+              q.hausdorff_pct, r.pure_quad_unsagged);
+  EXPECT_GT(r.pure_quad_unsagged, 0);
+  EXPECT_LE(q.hausdorff_pct, 0.37);
+  EXPECT_EQ(q.quad_pct, 100.0);
+}
+
 // --pure-quad: the field is smoothed over twelve edges of the cage before the split (the cage's
 // rule; its singularities become the output's irregular vertices). Smoothed over three edges of
 // the split output, kitten at its paper size gets 5.6° angle deviation and 4.4% irregular
