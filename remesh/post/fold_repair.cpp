@@ -467,21 +467,32 @@ int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<
   if (before.size() != cage.n_vertices()) throw std::invalid_argument("undo_sagging_moves: one position per vertex");
   if (!(max_distance > 0) || M.num_triangles() == 0) return 0;
   const CageGeometry geo(cage, &M);
-  // The largest distance to M over face f's tested points, with the current positions or those
-  // of `before`.
-  auto sag = [&](FaceHandle f, bool old) {
-    std::vector<Vec3d> p;
+  // Face f's tested points, with the current positions or those of `before`.
+  auto points = [&](FaceHandle f, bool old) {
+    std::vector<Vec3d> p, out;
     for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
-    const FaceHandle hint = geo.surface_face(f);
     Vec3d c(0, 0, 0);
-    double d = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
       c += p[i];
       const Vec3d& a = p[i];
       const Vec3d& b = p[(i + 1) % p.size()];
-      for (double t : {0.25, 0.5, 0.75}) d = std::max(d, M.closest_from(a + t * (b - a), hint).distance);
+      for (double t : {0.25, 0.5, 0.75}) out.push_back(a + t * (b - a));
     }
-    return std::max(d, M.closest_from(c / static_cast<double>(p.size()), hint).distance);
+    out.push_back(c / static_cast<double>(p.size()));
+    return out;
+  };
+  // The largest distance to M over those points (the cheap test first: all within max_distance).
+  auto sag = [&](FaceHandle f, bool old) {
+    const FaceHandle hint = geo.surface_face(f);
+    double d = 0;
+    for (const Vec3d& q : points(f, old)) d = std::max(d, M.closest_from(q, hint).distance);
+    return d;
+  };
+  auto near = [&](FaceHandle f) {
+    const FaceHandle hint = geo.surface_face(f);
+    for (const Vec3d& q : points(f, /*old=*/false))
+      if (!M.within_from(q, max_distance, hint)) return false;
+    return true;
   };
   std::vector<double> sag_before(cage.n_faces(), -1.0);
   int restored = 0;
@@ -491,6 +502,7 @@ int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<
       bool moved = false;
       for (auto v : cage.fv_range(f)) moved = moved || cage.point(v) != before[v.idx()];
       if (!moved) continue;
+      if (near(f)) continue;
       if (sag_before[f.idx()] < 0) sag_before[f.idx()] = sag(f, /*old=*/true);
       const double now = sag(f, /*old=*/false);
       if (now <= max_distance || now <= max_growth * sag_before[f.idx()]) continue;
