@@ -44,7 +44,8 @@
 //      mesh may use it (after undo_flipping_moves, which needs the vertices' indices).
 // Passes repeat until nothing changes or max_passes.
 // undo_flipping_moves(cage, M, before): after a phase that only moved vertices (the all-quad
-// mesh's orthogonalization), the vertices of faces it flipped go back where they were.
+// mesh's orthogonalization), the vertices of faces it flipped go back where they were;
+// undo_sagging_moves does the same for the faces it moved far off M.
 #pragma once
 
 #include "core/mesh_types.h"
@@ -96,12 +97,12 @@ int collapse_thin_faces(PolyMesh& cage, const SurfaceIndex& M, const std::vector
 /// all-quad mesh all-quad (repair_folds' merges would not).
 int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes = 8);
 
-/// For a phase that moved vertices only: every face with a point farther than max_distance (model
-/// units) from M now, none with the positions `before`, gets its moved vertices back there
-/// (points tested: its corners' edges at a quarter, half and three quarters, and its vertex
-/// centroid); repeated for the faces this makes sag, until none or max_passes. Returns the
-/// vertices put back. The all-quad mesh's orthogonalization stretches some quads across a groove
-/// of M that the split had followed.
+/// For a phase that moved vertices only: every face whose sag (the largest distance to M of its
+/// edges' points at a quarter, half and three quarters and of its vertex centroid) is now beyond
+/// max_distance (model units) and beyond max_growth × its sag with the positions `before` gets its
+/// moved vertices back there; repeated for the faces this changes, until none or max_passes.
+/// Returns the vertices put back. The all-quad mesh's orthogonalization stretches some quads
+/// across a groove of M that the split had followed.
 int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, double max_distance,
                        double max_growth, int max_passes = 4);
 
