@@ -432,6 +432,30 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
   return st;
 }
 
+namespace {
+/// The vertices of every face bad(f) names go back to `before` where they moved; repeated for the
+/// faces that this makes bad, until none or max_passes. Returns the vertices put back.
+template <class Bad>
+int put_back(PolyMesh& cage, const std::vector<Vec3d>& before, int max_passes, Bad&& bad) {
+  int restored = 0;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    std::vector<VertexHandle> back;
+    for (auto f : cage.faces()) {
+      if (!bad(f)) continue;
+      for (auto v : cage.fv_range(f))
+        if (cage.point(v) != before[v.idx()]) back.push_back(v);
+    }
+    if (back.empty()) break;
+    for (VertexHandle v : back)
+      if (cage.point(v) != before[v.idx()]) {
+        cage.set_point(v, before[v.idx()]);
+        ++restored;
+      }
+  }
+  return restored;
+}
+}  // namespace
+
 int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes) {
   if (before.size() != cage.n_vertices()) throw std::invalid_argument("undo_flipping_moves: one position per vertex");
   auto polygon_at = [&](FaceHandle f, bool old) {
@@ -444,22 +468,9 @@ int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector
   std::vector<char> was_flipped(cage.n_faces(), 0);
   for (auto f : cage.faces())
     was_flipped[f.idx()] = flipped_against(M, polygon_at(f, /*old=*/true), geo.surface_face(f)) == 1;
-  int restored = 0;
-  for (int pass = 0; pass < max_passes; ++pass) {
-    std::vector<VertexHandle> back;
-    for (auto f : cage.faces()) {
-      if (was_flipped[f.idx()] || flipped_against(M, polygon_at(f, /*old=*/false), geo.surface_face(f)) != 1) continue;
-      for (auto v : cage.fv_range(f))
-        if (cage.point(v) != before[v.idx()]) back.push_back(v);
-    }
-    if (back.empty()) break;
-    for (VertexHandle v : back)
-      if (cage.point(v) != before[v.idx()]) {
-        cage.set_point(v, before[v.idx()]);
-        ++restored;
-      }
-  }
-  return restored;
+  return put_back(cage, before, max_passes, [&](FaceHandle f) {
+    return !was_flipped[f.idx()] && flipped_against(M, polygon_at(f, /*old=*/false), geo.surface_face(f)) == 1;
+  });
 }
 
 int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, double max_distance,
@@ -495,28 +506,14 @@ int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<
     return true;
   };
   std::vector<double> sag_before(cage.n_faces(), -1.0);
-  int restored = 0;
-  for (int pass = 0; pass < max_passes; ++pass) {
-    std::vector<VertexHandle> back;
-    for (auto f : cage.faces()) {
-      bool moved = false;
-      for (auto v : cage.fv_range(f)) moved = moved || cage.point(v) != before[v.idx()];
-      if (!moved) continue;
-      if (near(f)) continue;
-      if (sag_before[f.idx()] < 0) sag_before[f.idx()] = sag(f, /*old=*/true);
-      const double now = sag(f, /*old=*/false);
-      if (now <= max_distance || now <= max_growth * sag_before[f.idx()]) continue;
-      for (auto v : cage.fv_range(f))
-        if (cage.point(v) != before[v.idx()]) back.push_back(v);
-    }
-    if (back.empty()) break;
-    for (VertexHandle v : back)
-      if (cage.point(v) != before[v.idx()]) {
-        cage.set_point(v, before[v.idx()]);
-        ++restored;
-      }
-  }
-  return restored;
+  return put_back(cage, before, max_passes, [&](FaceHandle f) {
+    bool moved = false;
+    for (auto v : cage.fv_range(f)) moved = moved || cage.point(v) != before[v.idx()];
+    if (!moved || near(f)) return false;
+    if (sag_before[f.idx()] < 0) sag_before[f.idx()] = sag(f, /*old=*/true);
+    const double now = sag(f, /*old=*/false);
+    return now > max_distance && now > max_growth * sag_before[f.idx()];
+  });
 }
 
 std::vector<FaceHandle> flipped_faces(const PolyMesh& cage, const SurfaceIndex& M, int threads) {
