@@ -546,16 +546,27 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
   // changed are computed again.
   CageGeometry geo(cage, &M);
   PassData data;
+  int last_total = 0;        // the summed cost after the previous pass
+  bool defect_gain = false;  // the previous pass applied a re-split with fewer defect faces
   for (int pass = 0; pass < o.max_passes; ++pass) {
     check_interrupt();
     // Costs change only at the vertices of the last pass's polygons (their valences and corners).
     if (pass == 0) {
       cost = vertex_costs(cage, geo);
       st.cost_before = sum(cost);
+      last_total = st.cost_before;
     } else {
       for (size_t v = 0; v < used.size(); ++v)
         if (used[v]) cost[v] = irregularity_cost(cage, geo, VertexHandle(static_cast<int>(v)));
+      // The gains are judged on each pass's cached corners; a corner at the straight-corner
+      // threshold can read straight when judged and not once its normal is refreshed, so that
+      // re-splits cycle without lowering the cost. A pass that lowered neither the cost nor any
+      // defect ends the rotation.
+      const int total = sum(cost);
+      if (total >= last_total && !defect_gain) break;
+      last_total = total;
     }
+    defect_gain = false;
     if (pass == 0) {
       data = pass_data(cage, geo, M, o, cost);
     } else {
@@ -580,6 +591,7 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
       if (!free || !eval.close_enough(c)) continue;
       if (!replace_faces(cage, c.region, c.faces)) continue;
       for (auto v : c.polygon) used[static_cast<size_t>(v.idx())] = 1;
+      defect_gain = defect_gain || c.defect_drop > 0;
       ++applied;
     }
     st.passes = pass + 1;

@@ -100,6 +100,9 @@ void run_paper_size(const char* file, int target, double max_hausdorff_pct = 0.5
   EXPECT_EQ(q.nonmanifold_edges, 0);
   EXPECT_EQ(q.components, 1);
   EXPECT_NEAR(q.faces, target, 0.05 * target);
+  // The edge rotation ends when a pass lowers neither the cost nor a defect: re-splits at the
+  // straight-corner threshold cycled through every pass on half of these models.
+  EXPECT_LT(r.smoothing.rotation.passes, qc::EdgeRotationOptions{}.max_passes) << file;
 }
 
 TEST(RemeshPaperSize, Elephant) { run_paper_size("elephant.off", 10450); }
