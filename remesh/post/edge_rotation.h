@@ -29,8 +29,8 @@
 // its gain is then the cost drop plus the defect drop. Candidates are applied best first (largest
 // gain, then smallest Σ(θ − 90°)² over the new geometric corners), with disjoint neighbourhoods
 // per pass; passes repeat until a pass lowers neither the summed cost nor any defect (the gains are
-// judged on each pass's cached corners, and a corner at the straight-corner threshold can read
-// straight then and not once its normal is refreshed: such re-splits would cycle), or max_passes.
+// judged on each pass's cached corners; re-splits whose predicted T-vertex did not come out so
+// cycled), or max_passes.
 #pragma once
 
 #include "core/mesh_types.h"
