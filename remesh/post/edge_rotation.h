@@ -28,9 +28,8 @@
 // `quadcage stats` counts) may also be re-split when the cost does not rise and the defects drop:
 // its gain is then the cost drop plus the defect drop. Candidates are applied best first (largest
 // gain, then smallest Σ(θ − 90°)² over the new geometric corners), with disjoint neighbourhoods
-// per pass; passes repeat until a pass lowers neither the summed cost nor any defect (the gains are
-// judged on each pass's cached corners; re-splits whose predicted T-vertex did not come out so
-// cycled), or max_passes.
+// per pass; passes repeat until a pass lowers neither the summed cost nor any defect (re-splits
+// whose claimed gains the measured cost did not show cycled), or max_passes.
 #pragma once
 
 #include "core/mesh_types.h"
