@@ -558,10 +558,9 @@ EdgeRotationStats rotate_edges(PolyMesh& cage, const SurfaceIndex& M, const Edge
     } else {
       for (size_t v = 0; v < used.size(); ++v)
         if (used[v]) cost[v] = irregularity_cost(cage, geo, VertexHandle(static_cast<int>(v)));
-      // The gains are judged on each pass's cached corners; a corner at the straight-corner
-      // threshold can read straight when judged and not once its normal is refreshed, so that
-      // re-splits cycle without lowering the cost. A pass that lowered neither the cost nor any
-      // defect ends the rotation.
+      // A pass that lowered neither the cost nor any defect ends the rotation: the gain leaves out
+      // a vertex that loses an inner edge and gains a chord (its valence stays, its straight
+      // corner may not), so re-splits can claim gains the measured cost does not show, and cycle.
       const int total = sum(cost);
       if (total >= last_total && !defect_gain) break;
       last_total = total;

@@ -435,6 +435,13 @@ FoldRepairStats repair_folds(PolyMesh& cage, const SurfaceIndex& M, const FoldRe
 namespace {
 /// The vertices of every face bad(f) names go back to `before` where they moved; repeated for the
 /// faces that this makes bad, until none or max_passes. Returns the vertices put back.
+/// Face f's corner positions, now or (old) as in `before`.
+std::vector<Vec3d> corners_at(const PolyMesh& cage, FaceHandle f, const std::vector<Vec3d>& before, bool old) {
+  std::vector<Vec3d> p;
+  for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
+  return p;
+}
+
 template <class Bad>
 int put_back(PolyMesh& cage, const std::vector<Vec3d>& before, int max_passes, Bad&& bad) {
   int restored = 0;
@@ -458,11 +465,7 @@ int put_back(PolyMesh& cage, const std::vector<Vec3d>& before, int max_passes, B
 
 int undo_flipping_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<Vec3d>& before, int max_passes) {
   if (before.size() != cage.n_vertices()) throw std::invalid_argument("undo_flipping_moves: one position per vertex");
-  auto polygon_at = [&](FaceHandle f, bool old) {
-    std::vector<Vec3d> p;
-    for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
-    return p;
-  };
+  auto polygon_at = [&](FaceHandle f, bool old) { return corners_at(cage, f, before, old); };
   // Faces of M near each cage face start the queries (the answer does not depend on them).
   const CageGeometry geo(cage, &M);
   std::vector<char> was_flipped(cage.n_faces(), 0);
@@ -480,8 +483,8 @@ int undo_sagging_moves(PolyMesh& cage, const SurfaceIndex& M, const std::vector<
   const CageGeometry geo(cage, &M);
   // Face f's tested points, with the current positions or those of `before`.
   auto points = [&](FaceHandle f, bool old) {
-    std::vector<Vec3d> p, out;
-    for (auto v : cage.fv_range(f)) p.push_back(old ? before[v.idx()] : cage.point(v));
+    const std::vector<Vec3d> p = corners_at(cage, f, before, old);
+    std::vector<Vec3d> out;
     Vec3d c(0, 0, 0);
     for (std::size_t i = 0; i < p.size(); ++i) {
       c += p[i];
